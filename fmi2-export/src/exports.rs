@@ -1,0 +1,1161 @@
+//! The generic bodies of the 34 FMI 2.0 functions. The shims that `export_cosim!` emits in
+//! each FMU crate forward here one to one.
+//!
+//! Every body that takes an instance runs through [`dispatch`]: handle check, poison check,
+//! call-sequence check against `state::allowed`, then the body inside `catch_unwind`, then
+//! one mapping of the result to `fmi2Status` with logging at the point of failure.
+#![allow(unsafe_code, clippy::missing_safety_doc)]
+
+use std::ffi::c_char;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use model_description::{BaseType, VarType, Variable};
+
+use crate::ffi::{
+    self, fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
+    fmi2Discard, fmi2Error, fmi2FMUstate, fmi2False, fmi2Integer, fmi2LastSuccessfulTime, fmi2OK,
+    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Terminated, fmi2True, fmi2Type,
+    fmi2ValueReference,
+};
+use crate::fmu_state;
+use crate::instance::{Instance, Sim, base_name, instance_tag};
+use crate::logger::{Category, Logger};
+use crate::model::{CoSimModel, ModelError};
+use crate::resource;
+use crate::state::{Func, State, allowed, settable};
+
+/// Why a call failed, as reported by a body.
+#[derive(Debug)]
+pub(crate) enum CallError {
+    /// `fmi2Error`; the instance goes to the Error state.
+    Error(String),
+    /// `fmi2Discard` from a status query (logged under logStatusDiscard when enabled).
+    Discard(String),
+    /// `fmi2Discard` from `fmi2DoStep`: always logged, the instance is in StepFailed.
+    StepDiscarded(String),
+}
+
+type CallResult = Result<fmi2Status, CallError>;
+
+fn error<T>(msg: impl Into<String>) -> Result<T, CallError> {
+    Err(CallError::Error(msg.into()))
+}
+
+/// Relative tolerance of communication-point and stop-time checks:
+/// `|t - expected| <= TIME_TOLERANCE * max(1, |t|)`.
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+fn time_tolerance(t: f64) -> f64 {
+    TIME_TOLERANCE * t.abs().max(1.0)
+}
+
+/// The message of a caught panic payload.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s
+    } else {
+        "unknown panic payload"
+    }
+}
+
+/// Runs `body` on the instance behind `c` with every check of the boundary.
+///
+/// # Safety
+/// `c` is NULL or a handle returned by `instantiate::<M>` and not yet freed.
+unsafe fn dispatch<M: CoSimModel>(
+    c: fmi2Component,
+    func: Func,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
+    let outer = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `c` is NULL or one of our live instance handles (caller's contract).
+        let Some(inst) = (unsafe { ffi::from_handle::<Instance<M>>(c, instance_tag::<M>()) })
+        else {
+            // No instance, hence no logger to report through.
+            return fmi2Error;
+        };
+        let name = func.name();
+        if inst.poisoned
+            && !matches!(
+                func,
+                Func::Reset | Func::FreeInstance | Func::SetDebugLogging
+            )
+        {
+            inst.logger.log(
+                fmi2Error,
+                Category::StatusError,
+                &format!(
+                    "{name}: the instance is unusable after an internal error; \
+                     call fmi2Reset or fmi2FreeInstance"
+                ),
+            );
+            return fmi2Error;
+        }
+        if !allowed(func, inst.sim.state) {
+            inst.logger.log(
+                fmi2Error,
+                Category::StatusError,
+                &format!("{name}: illegal call sequence (state {})", inst.sim.state),
+            );
+            inst.sim.state = State::Error;
+            return fmi2Error;
+        }
+        match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
+            Ok(Ok(status)) => status,
+            Ok(Err(CallError::Error(m))) => {
+                inst.logger
+                    .log(fmi2Error, Category::StatusError, &format!("{name}: {m}"));
+                inst.sim.state = State::Error;
+                fmi2Error
+            }
+            Ok(Err(CallError::Discard(m))) => {
+                inst.logger.log(
+                    fmi2Discard,
+                    Category::StatusDiscard,
+                    &format!("{name}: {m}"),
+                );
+                fmi2Discard
+            }
+            Ok(Err(CallError::StepDiscarded(m))) => {
+                // A failed step is always reported, like an error.
+                inst.logger
+                    .log(fmi2Discard, Category::StatusError, &format!("{name}: {m}"));
+                fmi2Discard
+            }
+            Err(payload) => {
+                inst.poisoned = true;
+                inst.sim.state = State::Error;
+                inst.logger.log(
+                    fmi2Error,
+                    Category::StatusError,
+                    &format!(
+                        "{name}: internal error (panic: {}); the instance is unusable until \
+                         fmi2Reset",
+                        panic_message(payload.as_ref())
+                    ),
+                );
+                fmi2Error
+            }
+        }
+    }));
+    outer.unwrap_or(fmi2Error)
+}
+
+// ---------------------------------------------------------------------------------------
+// Common functions
+// ---------------------------------------------------------------------------------------
+
+/// `fmi2GetTypesPlatform`: `"default"`.
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// `fmi2GetVersion`: `"2.0"`.
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2Instantiate`.
+///
+/// # Safety
+/// String arguments are NULL or NUL-terminated; `functions` is NULL or points to a valid
+/// `fmi2CallbackFunctions` (it is copied; the master may free it afterwards).
+pub unsafe fn instantiate<M: CoSimModel>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or valid for reads by the caller's contract; copied by value.
+        let Some(functions) = (unsafe { functions.as_ref() }).copied() else {
+            return std::ptr::null_mut();
+        };
+        if functions.logger.is_none() {
+            return std::ptr::null_mut();
+        }
+        let info = M::INFO;
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let name = (!instance_name.is_null())
+            .then(|| unsafe { std::ffi::CStr::from_ptr(instance_name) }.to_string_lossy());
+        let placeholder = format!("{} (unnamed instance)", info.model_identifier);
+        let shown = name
+            .as_deref()
+            .filter(|n| !n.is_empty())
+            .unwrap_or(&placeholder);
+        let mut logger = Logger::new(
+            functions.logger,
+            functions.componentEnvironment,
+            shown,
+            logging_on != 0,
+        );
+        let fail = |logger: &Logger, msg: String| {
+            logger.log(
+                fmi2Error,
+                Category::StatusError,
+                &format!("fmi2Instantiate: {msg}"),
+            );
+            std::ptr::null_mut()
+        };
+        let Some(name) = name.filter(|n| !n.is_empty()) else {
+            return fail(&logger, "instanceName must be a non-empty string".into());
+        };
+        if fmu_type != fmi2CoSimulation {
+            let kind = if fmu_type == ffi::fmi2ModelExchange {
+                "fmi2ModelExchange".to_string()
+            } else {
+                format!("unknown fmuType {fmu_type}")
+            };
+            return fail(
+                &logger,
+                format!(
+                    "{} supports Co-Simulation only, not {kind}",
+                    info.model_identifier
+                ),
+            );
+        }
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        match unsafe { ffi::c_str(fmu_guid) } {
+            Some(g) if g == info.guid => {}
+            Some(g) => {
+                return fail(
+                    &logger,
+                    format!(
+                        "GUID \"{g}\" does not match {} (expected \"{}\")",
+                        info.model_identifier, info.guid
+                    ),
+                );
+            }
+            None => return fail(&logger, "fmuGUID is NULL or not UTF-8".into()),
+        }
+        // SAFETY: NULL or NUL-terminated by the caller's contract.
+        let location = unsafe { ffi::c_str(fmu_resource_location) };
+        let resource_dir = match location.map(resource::file_uri_to_path) {
+            None => None,
+            Some(Ok(p)) => Some(p),
+            Some(Err(e)) => {
+                // These FMUs need no resources: an unusable location is only a warning.
+                logger.log(
+                    ffi::fmi2Warning,
+                    Category::StatusWarning,
+                    &format!("fmi2Instantiate: ignoring fmuResourceLocation: {e}"),
+                );
+                None
+            }
+        };
+        let sim = match Sim::<M>::new() {
+            Ok(s) => s,
+            Err(m) => return fail(&logger, m),
+        };
+        logger = Logger::new(
+            functions.logger,
+            functions.componentEnvironment,
+            &name,
+            logging_on != 0,
+        );
+        logger.log(
+            fmi2OK,
+            Category::Events,
+            &format!(
+                "fmi2Instantiate: {} instance \"{name}\" created (resources: {})",
+                info.model_identifier,
+                resource_dir.as_deref().unwrap_or("none")
+            ),
+        );
+        let inst = Instance {
+            tag: instance_tag::<M>(),
+            logger,
+            resource_dir,
+            poisoned: false,
+            sim,
+            fmu_states: Vec::new(),
+        };
+        ffi::into_handle(Box::new(inst))
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+/// `fmi2FreeInstance`: frees the instance and every FMU state it handed out. NULL is a no-op.
+///
+/// # Safety
+/// `c` is NULL or a live handle from `instantiate::<M>`; it is invalid afterwards.
+pub unsafe fn free_instance<M: CoSimModel>(c: fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: NULL or a live handle by the caller's contract.
+        let Some(inst) = (unsafe { ffi::from_handle::<Instance<M>>(c, instance_tag::<M>()) })
+        else {
+            return;
+        };
+        inst.logger
+            .log(fmi2OK, Category::Events, "fmi2FreeInstance");
+        for s in inst.fmu_states.drain(..) {
+            // SAFETY: every registered pointer came from `into_handle` and is still live.
+            drop(unsafe { ffi::free_handle::<Sim<M>>(s.cast()) });
+        }
+        inst.tag = 0;
+        // SAFETY: `c` is the live handle checked above; the master must not use it again.
+        drop(unsafe { ffi::free_handle::<Instance<M>>(c) });
+    }));
+}
+
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `categories` is NULL or points to `n` string pointers.
+pub unsafe fn set_debug_logging<M: CoSimModel>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or `n` pointers by the caller's contract.
+        let Ok(ptrs) = (unsafe { ffi::slice(categories, n) }) else {
+            return error(format!("categories is NULL but nCategories = {n}"));
+        };
+        let mut names = Vec::with_capacity(ptrs.len());
+        for (i, &p) in ptrs.iter().enumerate() {
+            // SAFETY: each entry is NULL or NUL-terminated by the caller's contract.
+            match unsafe { ffi::c_str(p) } {
+                Some(s) => names.push(s),
+                None => return error(format!("categories[{i}] is NULL or not UTF-8")),
+            }
+        }
+        inst.logger
+            .set_debug_logging(logging_on != 0, &names)
+            .map_err(CallError::Error)?;
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetDebugLogging, body) }
+}
+
+/// `fmi2SetupExperiment`.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn setup_experiment<M: CoSimModel>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        if !start_time.is_finite() {
+            return error(format!("startTime = {start_time} is not finite"));
+        }
+        let tolerance = if tolerance_defined != 0 {
+            if !(tolerance.is_finite() && tolerance > 0.0) {
+                return error(format!("tolerance = {tolerance} must be finite and > 0"));
+            }
+            Some(tolerance)
+        } else {
+            None
+        };
+        let stop = if stop_time_defined != 0 {
+            if !stop_time.is_finite() || stop_time < start_time {
+                return error(format!(
+                    "stopTime = {stop_time} must be finite and >= startTime = {start_time}"
+                ));
+            }
+            Some(stop_time)
+        } else {
+            None
+        };
+        let sim = &mut inst.sim;
+        sim.start_time = start_time;
+        sim.time = start_time;
+        sim.last_successful_time = start_time;
+        sim.stop_time = stop;
+        sim.tolerance = tolerance;
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetupExperiment, body) }
+}
+
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        inst.sim.state = State::InitializationMode;
+        inst.logger
+            .log(fmi2OK, Category::Events, "fmi2EnterInitializationMode");
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::EnterInitializationMode, body) }
+}
+
+/// `fmi2ExitInitializationMode`: validates the parameters (through the model) and computes
+/// the initial state.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let sim = &mut inst.sim;
+        match sim.model.exit_initialization(sim.start_time) {
+            Ok(()) => {}
+            Err(ModelError::Error(m) | ModelError::Discard(m)) => return error(m),
+        }
+        sim.time = sim.start_time;
+        sim.last_successful_time = sim.start_time;
+        sim.terminated = false;
+        sim.state = State::StepComplete;
+        inst.logger
+            .log(fmi2OK, Category::Events, "fmi2ExitInitializationMode");
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::ExitInitializationMode, body) }
+}
+
+/// `fmi2Terminate`.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        inst.sim.state = State::Terminated;
+        inst.logger.log(fmi2OK, Category::Events, "fmi2Terminate");
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::Terminate, body) }
+}
+
+/// `fmi2Reset`: back to Instantiated with every start value, as if just instantiated
+/// (name, logger and logging switches are kept).
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        inst.sim = Sim::new().map_err(CallError::Error)?;
+        inst.poisoned = false;
+        inst.logger.log(fmi2OK, Category::Events, "fmi2Reset");
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::Reset, body) }
+}
+
+// ---------------------------------------------------------------------------------------
+// Get / Set
+// ---------------------------------------------------------------------------------------
+
+/// The variable with value reference `vr` and base type `base`, or a message naming both.
+fn lookup<M: CoSimModel>(vr: u32, base: BaseType) -> Result<&'static Variable, CallError> {
+    let info = M::INFO;
+    if let Some(v) = info.variable(vr, base) {
+        return Ok(v);
+    }
+    let other = info.variables.iter().find(|v| v.value_reference == vr);
+    error(match other {
+        Some(v) => format!(
+            "value reference {vr} is the {} variable '{}', not a {} variable",
+            base_name(v.ty.base_type()),
+            v.name,
+            base_name(base)
+        ),
+        None => format!(
+            "unknown value reference {vr}: {} has no {} variable with it",
+            info.model_identifier,
+            base_name(base)
+        ),
+    })
+}
+
+/// Shared body of the four Get functions: checks every value reference first, then writes
+/// the values (non-finite Reals are refused, never returned).
+fn get_values<M: CoSimModel, T: Copy>(
+    inst: &mut Instance<M>,
+    base: BaseType,
+    vrs: &[fmi2ValueReference],
+    out: &mut [T],
+    get: impl Fn(&mut M, u32) -> Option<T>,
+    finite: impl Fn(&T) -> bool,
+) -> CallResult {
+    for &vr in vrs {
+        lookup::<M>(vr, base)?;
+    }
+    for (o, &vr) in out.iter_mut().zip(vrs) {
+        let Some(v) = get(&mut inst.sim.model, vr) else {
+            return error(format!(
+                "internal error: the model does not implement vr {vr}"
+            ));
+        };
+        if !finite(&v) {
+            return error(format!(
+                "internal error: variable '{}' (vr {vr}) is not finite",
+                lookup::<M>(vr, base)?.name
+            ));
+        }
+        *o = v;
+    }
+    Ok(fmi2OK)
+}
+
+/// Checks that `value` may be written to `v` in `state`; the message names the variable.
+fn check_set<T: std::fmt::Display>(
+    v: &Variable,
+    state: State,
+    value: T,
+    valid: impl FnOnce(&VarType) -> Result<(), String>,
+) -> Result<(), CallError> {
+    let vr = v.value_reference;
+    if let Err(why) = settable(v, state) {
+        return error(format!(
+            "cannot set '{}' (vr {vr}) in state {state}: {why}",
+            v.name
+        ));
+    }
+    valid(&v.ty).map_err(|why| {
+        CallError::Error(format!("'{}' (vr {vr}) = {value} rejected: {why}", v.name))
+    })
+}
+
+fn check_real(ty: &VarType, x: f64) -> Result<(), String> {
+    if !x.is_finite() {
+        return Err("not a finite number".into());
+    }
+    if let VarType::Real { min, max, .. } = *ty {
+        if let Some(min) = min.filter(|&m| x < m) {
+            return Err(format!("below min = {min}"));
+        }
+        if let Some(max) = max.filter(|&m| x > m) {
+            return Err(format!("above max = {max}"));
+        }
+    }
+    Ok(())
+}
+
+fn check_integer<M: CoSimModel>(ty: &VarType, x: i32) -> Result<(), String> {
+    match *ty {
+        VarType::Integer { min, max, .. } => {
+            if let Some(min) = min.filter(|&m| x < m) {
+                return Err(format!("below min = {min}"));
+            }
+            if let Some(max) = max.filter(|&m| x > m) {
+                return Err(format!("above max = {max}"));
+            }
+            Ok(())
+        }
+        VarType::Enumeration { declared_type, .. } => match M::INFO.enum_type(declared_type) {
+            Some(t) if t.contains(x) => Ok(()),
+            Some(t) => {
+                let items: Vec<String> = t
+                    .items
+                    .iter()
+                    .map(|i| format!("{} = {}", i.value, i.name))
+                    .collect();
+                Err(format!(
+                    "not an item of {declared_type} ({})",
+                    items.join(", ")
+                ))
+            }
+            None => Err(format!(
+                "internal error: unknown enumeration type {declared_type}"
+            )),
+        },
+        _ => Ok(()),
+    }
+}
+
+/// Shared body of the Set functions: validates every (vr, value) pair first, so a rejected
+/// call stores nothing, then writes them in order.
+fn set_values<M: CoSimModel, T: Copy + std::fmt::Display>(
+    inst: &mut Instance<M>,
+    base: BaseType,
+    vrs: &[fmi2ValueReference],
+    values: &[T],
+    valid: impl Fn(&VarType, T) -> Result<(), String>,
+    set: impl Fn(&mut M, u32, T) -> Option<()>,
+) -> CallResult {
+    let state = inst.sim.state;
+    for (&vr, &x) in vrs.iter().zip(values) {
+        let v = lookup::<M>(vr, base)?;
+        check_set(v, state, x, |ty| valid(ty, x))?;
+    }
+    for (&vr, &x) in vrs.iter().zip(values) {
+        if set(&mut inst.sim.model, vr, x).is_none() {
+            return error(format!(
+                "internal error: the model does not implement vr {vr}"
+            ));
+        }
+    }
+    Ok(fmi2OK)
+}
+
+macro_rules! in_slices {
+    ($vr:expr, $nvr:expr, $values:expr, $slice:ident) => {{
+        // SAFETY: `vr` and `value` are NULL or arrays of `nvr` elements (caller's contract).
+        let vrs = unsafe { ffi::slice($vr, $nvr) };
+        // SAFETY: as above.
+        let vals = unsafe { ffi::$slice($values, $nvr) };
+        match (vrs, vals) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(_), _) => return error(format!("vr is NULL but nvr = {}", $nvr)),
+            (_, Err(_)) => return error(format!("value is NULL but nvr = {}", $nvr)),
+        }
+    }};
+}
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn get_real<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        get_values(inst, BaseType::Real, vrs, out, M::get_real, |x| {
+            x.is_finite()
+        })
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetReal, body) }
+}
+
+/// `fmi2GetInteger` (Integer and Enumeration variables).
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn get_integer<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        get_values(inst, BaseType::Integer, vrs, out, M::get_integer, |_| true)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetInteger, body) }
+}
+
+/// `fmi2GetBoolean`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn get_boolean<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        let get = |m: &mut M, vr| {
+            m.get_boolean(vr)
+                .map(|b| if b { fmi2True } else { fmi2False })
+        };
+        get_values(inst, BaseType::Boolean, vrs, out, get, |_| true)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetBoolean, body) }
+}
+
+/// `fmi2GetString`: these FMUs have no String variables, so any `nvr > 0` names an unknown
+/// value reference.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn get_string<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        get_values(inst, BaseType::String, vrs, out, |_, _| None, |_| true)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetString, body) }
+}
+
+/// `fmi2SetReal`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn set_real<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        set_values(inst, BaseType::Real, vrs, vals, check_real, M::set_real)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetReal, body) }
+}
+
+/// `fmi2SetInteger` (Integer and Enumeration variables).
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn set_integer<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        set_values(
+            inst,
+            BaseType::Integer,
+            vrs,
+            vals,
+            check_integer::<M>,
+            M::set_integer,
+        )
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetInteger, body) }
+}
+
+/// `fmi2SetBoolean`: 0 is false, any other value true (C convention).
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn set_boolean<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
+        set_values(inst, BaseType::Boolean, vrs, vals, |_, _| Ok(()), set)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetBoolean, body) }
+}
+
+/// `fmi2SetString`: no String variables exist, so any `nvr > 0` is an unknown reference.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+pub unsafe fn set_string<M: CoSimModel>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    let body = |_: &mut Instance<M>| {
+        let (vrs, _) = in_slices!(vr, nvr, value, slice);
+        for &vr in vrs {
+            lookup::<M>(vr, BaseType::String)?;
+        }
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetString, body) }
+}
+
+// ---------------------------------------------------------------------------------------
+// FMU state
+// ---------------------------------------------------------------------------------------
+
+/// The registered FMU state behind `s`, or an error if `s` is not one of this instance's.
+fn own_state<M>(inst: &Instance<M>, s: fmi2FMUstate) -> Result<*mut Sim<M>, CallError> {
+    let p = s.cast::<Sim<M>>();
+    if inst.fmu_states.contains(&p) {
+        Ok(p)
+    } else {
+        error(format!("{s:p} is not a live FMU state of this instance"))
+    }
+}
+
+/// Stores `sim` into `*slot`: overwrites the state already there if it is one of ours,
+/// allocates and registers a new one if `*slot` is NULL.
+fn store_state<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    slot: &mut fmi2FMUstate,
+    sim: Sim<M>,
+) -> CallResult {
+    if slot.is_null() {
+        let p = ffi::into_handle(Box::new(sim));
+        inst.fmu_states.push(p.cast());
+        *slot = p;
+    } else {
+        let p = own_state(inst, *slot)?;
+        // SAFETY: `p` is a live FMU state registered by this instance.
+        unsafe { *p = sim };
+    }
+    Ok(fmi2OK)
+}
+
+/// `fmi2GetFMUstate`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+pub unsafe fn get_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(slot) = (unsafe { ffi::out(state) }) else {
+            return error("FMUstate is NULL");
+        };
+        let snapshot = inst.sim.clone();
+        store_state(inst, slot, snapshot)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetFMUstate, body) }
+}
+
+/// `fmi2SetFMUstate`: restores everything, the lifecycle state included.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let p = own_state(inst, state)?;
+        // SAFETY: `p` is a live FMU state registered by this instance.
+        inst.sim = unsafe { (*p).clone() };
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetFMUstate, body) }
+}
+
+/// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL; `*state == NULL` is a no-op.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+pub unsafe fn free_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(slot) = (unsafe { ffi::out(state) }) else {
+            return error("FMUstate is NULL");
+        };
+        if slot.is_null() {
+            return Ok(fmi2OK);
+        }
+        let p = own_state(inst, *slot)?;
+        inst.fmu_states.retain(|&q| q != p);
+        // SAFETY: `p` was registered (so live) and is now unregistered: freed once.
+        drop(unsafe { ffi::free_handle::<Sim<M>>(p.cast()) });
+        *slot = std::ptr::null_mut();
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::FreeFMUstate, body) }
+}
+
+/// `fmi2SerializedFMUstateSize`: the exact size `fmi2SerializeFMUstate` writes.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `size` NULL or valid.
+pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let p = own_state(inst, state)?;
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(size) = (unsafe { ffi::out(size) }) else {
+            return error("size is NULL");
+        };
+        // SAFETY: `p` is a live FMU state registered by this instance.
+        *size = fmu_state::serialize(unsafe { &*p }).len();
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SerializedFMUstateSize, body) }
+}
+
+/// `fmi2SerializeFMUstate`: `size` must be exactly `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `bytes` NULL or writable for `size` bytes.
+pub unsafe fn serialize_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let p = own_state(inst, state)?;
+        // SAFETY: `p` is a live FMU state registered by this instance.
+        let data = fmu_state::serialize(unsafe { &*p });
+        if size != data.len() {
+            return error(format!(
+                "size = {size} but the serialized FMU state has {} bytes \
+                 (fmi2SerializedFMUstateSize)",
+                data.len()
+            ));
+        }
+        // SAFETY: NULL or writable for `size` bytes by the caller's contract.
+        let Ok(out) = (unsafe { ffi::slice_mut(bytes.cast::<u8>(), size) }) else {
+            return error("serializedState is NULL");
+        };
+        out.copy_from_slice(&data);
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SerializeFMUstate, body) }
+}
+
+/// `fmi2DeSerializeFMUstate`: validates the bytes (magic, version, GUID, length, checksum,
+/// every field) before anything is stored.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `bytes` NULL or readable for `size` bytes; `state` NULL or valid.
+pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or readable for `size` bytes by the caller's contract.
+        let Ok(data) = (unsafe { ffi::slice(bytes.cast::<u8>(), size) }) else {
+            return error("serializedState is NULL");
+        };
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(slot) = (unsafe { ffi::out(state) }) else {
+            return error("FMUstate is NULL");
+        };
+        let sim = fmu_state::deserialize::<M>(data)
+            .map_err(|e| CallError::Error(format!("invalid serialized FMU state: {e}")))?;
+        store_state(inst, slot, sim)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::DeSerializeFMUstate, body) }
+}
+
+// ---------------------------------------------------------------------------------------
+// Unsupported optional functions
+// ---------------------------------------------------------------------------------------
+
+/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body =
+        |_: &mut Instance<M>| error("not supported (providesDirectionalDerivative=\"false\")");
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetDirectionalDerivative, body) }
+}
+
+/// `fmi2SetRealInputDerivatives`: not supported (`canInterpolateInputs="false"`).
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |_: &mut Instance<M>| error("not supported (canInterpolateInputs=\"false\")");
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::SetRealInputDerivatives, body) }
+}
+
+/// `fmi2GetRealOutputDerivatives`: not supported (`maxOutputDerivativeOrder="0"`).
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |_: &mut Instance<M>| error("not supported (maxOutputDerivativeOrder=\"0\")");
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetRealOutputDerivatives, body) }
+}
+
+/// `fmi2CancelStep`: legal only while a step is in progress, which never happens here
+/// (steps are synchronous), so the call-sequence check always rejects it.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+    let body = |_: &mut Instance<M>| {
+        error("no asynchronous step to cancel (canRunAsynchronuously=\"false\")")
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::CancelStep, body) }
+}
+
+// ---------------------------------------------------------------------------------------
+// Co-Simulation
+// ---------------------------------------------------------------------------------------
+
+/// `fmi2DoStep`: integrates `[t, t + h]` with the inputs held.
+///
+/// Checks: `t` is the current communication point within [`TIME_TOLERANCE`] (the master's
+/// `t` is then adopted, so time never accumulates round-off), `h > 0` and finite, and
+/// `t + h <= stopTime` (same tolerance) when a stop time was defined.
+///
+/// # Safety
+/// `c` as for [`dispatch`].
+pub unsafe fn do_step<M: CoSimModel>(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        let sim = &mut inst.sim;
+        if !t.is_finite() || (t - sim.time).abs() > time_tolerance(t) {
+            return error(format!(
+                "currentCommunicationPoint = {t} but expected {}",
+                sim.time
+            ));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return error(format!(
+                "communicationStepSize = {h} must be finite and > 0"
+            ));
+        }
+        if let Some(stop) = sim.stop_time.filter(|&s| t + h > s + time_tolerance(s)) {
+            return error(format!(
+                "currentCommunicationPoint + communicationStepSize = {} is past \
+                 stopTime = {stop}",
+                t + h
+            ));
+        }
+        match sim.model.do_step(t, h) {
+            Ok(()) => {
+                sim.time = t + h;
+                sim.last_successful_time = sim.time;
+                Ok(fmi2OK)
+            }
+            Err(ModelError::Discard(m)) => {
+                sim.time = t;
+                sim.last_successful_time = t;
+                sim.terminated = true;
+                sim.state = State::StepFailed;
+                Err(CallError::StepDiscarded(format!(
+                    "step from t = {t} with h = {h} failed: {m}; the FMU keeps the state \
+                     at t = {t} and cannot continue (fmi2Terminated = true)"
+                )))
+            }
+            Err(ModelError::Error(m)) => error(m),
+        }
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::DoStep, body) }
+}
+
+/// `fmi2GetStatus`: `fmi2DoStepStatus` and `fmi2PendingStatus` only concern asynchronous
+/// steps, which these FMUs never run: always Discard.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `value` NULL or valid.
+pub unsafe fn get_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    let body = |_: &mut Instance<M>| {
+        if value.is_null() {
+            return error("value is NULL");
+        }
+        Err(CallError::Discard(format!(
+            "status kind {kind} is not available: steps never run asynchronously"
+        )))
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetStatus, body) }
+}
+
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` only.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `value` NULL or valid.
+pub unsafe fn get_real_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(value) = (unsafe { ffi::out(value) }) else {
+            return error("value is NULL");
+        };
+        if kind != fmi2LastSuccessfulTime {
+            return Err(CallError::Discard(format!(
+                "status kind {kind} is not a Real status (only fmi2LastSuccessfulTime = 2)"
+            )));
+        }
+        *value = inst.sim.last_successful_time;
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetRealStatus, body) }
+}
+
+/// `fmi2GetBooleanStatus`: `fmi2Terminated` only (true after a discarded step).
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `value` NULL or valid.
+pub unsafe fn get_boolean_status<M: CoSimModel>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
+        // SAFETY: NULL or valid by the caller's contract.
+        let Some(value) = (unsafe { ffi::out(value) }) else {
+            return error("value is NULL");
+        };
+        if kind != fmi2Terminated {
+            return Err(CallError::Discard(format!(
+                "status kind {kind} is not a Boolean status (only fmi2Terminated = 3)"
+            )));
+        }
+        *value = if inst.sim.terminated {
+            fmi2True
+        } else {
+            fmi2False
+        };
+        Ok(fmi2OK)
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, Func::GetBooleanStatus, body) }
+}
+
+/// `fmi2GetIntegerStatus` and `fmi2GetStringStatus`: FMI 2.0 defines no such status kinds.
+///
+/// # Safety
+/// `c` as for [`dispatch`]; `value` NULL or valid.
+pub unsafe fn get_no_status<M: CoSimModel, T>(
+    c: fmi2Component,
+    func: Func,
+    kind: fmi2StatusKind,
+    value: *mut T,
+) -> fmi2Status {
+    let body = |_: &mut Instance<M>| {
+        if value.is_null() {
+            return error("value is NULL");
+        }
+        Err(CallError::Discard(format!(
+            "status kind {kind} is not available"
+        )))
+    };
+    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
+    unsafe { dispatch::<M>(c, func, body) }
+}

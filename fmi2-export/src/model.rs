@@ -1,0 +1,192 @@
+//! What an FMU crate implements: a plain Rust model behind the [`CoSimModel`] trait.
+//!
+//! The model never sees pointers, `fmi2Status` or the FMI call-sequence state: the export
+//! layer has already checked the call sequence, the value reference, the base type, the
+//! variable's permission to be set, finiteness and `min`/`max` (all from the model's
+//! [`ModelInfo`] table) before any method here is called.
+
+use model_description::ModelInfo;
+
+/// An error a model reports from `exit_initialization` or `do_step`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// The step cannot be completed (e.g. the state became non-finite); the model has kept
+    /// its last good state. Reported as `fmi2Discard` with terminated = true.
+    Discard(String),
+    /// Invalid parameters or another unrecoverable problem. Reported as `fmi2Error`.
+    Error(String),
+}
+
+/// A Co-Simulation model exported through the FMI 2.0 layer.
+///
+/// `Default` gives a model whose every variable is then set to its start value from
+/// [`CoSimModel::INFO`] by the export layer (at `fmi2Instantiate` and `fmi2Reset`), so the
+/// start values live in one place only. `Clone` makes the FMU state (`fmi2GetFMUstate`);
+/// a clone must continue bit-identically.
+pub trait CoSimModel: Clone + Default + 'static {
+    /// The variable table, GUID and identifiers of this FMU.
+    const INFO: &'static ModelInfo;
+
+    /// Value of the Real variable `vr` (known to be a Real variable of `INFO`). Called in
+    /// initialization mode too, where calculated values must follow the current parameters.
+    /// Returns `None` only if the model does not implement `vr` (a bug).
+    fn get_real(&mut self, vr: u32) -> Option<f64>;
+
+    /// Sets the Real variable `vr` (already checked: settable now, finite, within min/max).
+    /// Returns `None` only if the model does not implement `vr` (a bug).
+    fn set_real(&mut self, vr: u32, value: f64) -> Option<()>;
+
+    /// Value of the Integer or Enumeration variable `vr`.
+    fn get_integer(&mut self, _vr: u32) -> Option<i32> {
+        None
+    }
+
+    /// Sets the Integer or Enumeration variable `vr` (already checked, enumeration values
+    /// are declared items).
+    fn set_integer(&mut self, _vr: u32, _value: i32) -> Option<()> {
+        None
+    }
+
+    /// Value of the Boolean variable `vr`.
+    fn get_boolean(&mut self, _vr: u32) -> Option<bool> {
+        None
+    }
+
+    /// Sets the Boolean variable `vr`.
+    fn set_boolean(&mut self, _vr: u32, _value: bool) -> Option<()> {
+        None
+    }
+
+    /// `fmi2ExitInitializationMode`: validate the parameters as a whole and compute the
+    /// initial state at `start_time`.
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
+
+    /// `fmi2DoStep`: advance from `t` to `t + h` (h > 0, finite) with the inputs held.
+    /// Must not allocate on success. On `Err` the model keeps the state it had at `t`.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
+
+    /// Appends the complete model state (parameters, inputs, states, caches that affect
+    /// results) to `w`, for `fmi2SerializeFMUstate`.
+    fn write_state(&self, w: &mut StateWriter);
+
+    /// Reads back what [`CoSimModel::write_state`] wrote, validating every value.
+    fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError>;
+}
+
+/// A serialized FMU state is malformed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StateFormatError(pub String);
+
+impl std::fmt::Display for StateFormatError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Little-endian byte writer for FMU-state payloads.
+#[derive(Debug, Default)]
+pub struct StateWriter {
+    bytes: Vec<u8>,
+}
+
+impl StateWriter {
+    /// Appends an `f64` as its little-endian IEEE-754 bits (exact round trip, NaN payloads
+    /// included).
+    pub fn f64(&mut self, v: f64) {
+        self.bytes.extend_from_slice(&v.to_bits().to_le_bytes());
+    }
+    /// Appends an `i32`.
+    pub fn i32(&mut self, v: i32) {
+        self.bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Appends a `u64`.
+    pub fn u64(&mut self, v: u64) {
+        self.bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    /// Appends a `bool` as one byte (0 or 1).
+    pub fn bool(&mut self, v: bool) {
+        self.bytes.push(u8::from(v));
+    }
+    /// Appends one byte.
+    pub fn u8(&mut self, v: u8) {
+        self.bytes.push(v);
+    }
+    /// The bytes written so far.
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.bytes
+    }
+}
+
+/// Bounds-checked little-endian reader over an FMU-state payload.
+#[derive(Debug)]
+pub struct StateReader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> StateReader<'a> {
+    /// A reader over `bytes`.
+    pub fn new(bytes: &'a [u8]) -> StateReader<'a> {
+        StateReader { bytes, pos: 0 }
+    }
+
+    fn take<const N: usize>(&mut self, what: &str) -> Result<[u8; N], StateFormatError> {
+        let end = self.pos.checked_add(N).filter(|&e| e <= self.bytes.len());
+        let Some(end) = end else {
+            return Err(StateFormatError(format!(
+                "truncated: {what} needs {N} bytes at offset {} of {}",
+                self.pos,
+                self.bytes.len()
+            )));
+        };
+        let mut a = [0u8; N];
+        a.copy_from_slice(&self.bytes[self.pos..end]);
+        self.pos = end;
+        Ok(a)
+    }
+
+    /// Reads an `f64`; `what` names it in the error message.
+    pub fn f64(&mut self, what: &str) -> Result<f64, StateFormatError> {
+        Ok(f64::from_bits(u64::from_le_bytes(self.take(what)?)))
+    }
+    /// Reads an `f64` that must be finite.
+    pub fn finite_f64(&mut self, what: &str) -> Result<f64, StateFormatError> {
+        let v = self.f64(what)?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(StateFormatError(format!("{what} = {v} is not finite")))
+        }
+    }
+    /// Reads an `i32`.
+    pub fn i32(&mut self, what: &str) -> Result<i32, StateFormatError> {
+        Ok(i32::from_le_bytes(self.take(what)?))
+    }
+    /// Reads a `u64`.
+    pub fn u64(&mut self, what: &str) -> Result<u64, StateFormatError> {
+        Ok(u64::from_le_bytes(self.take(what)?))
+    }
+    /// Reads one byte.
+    pub fn u8(&mut self, what: &str) -> Result<u8, StateFormatError> {
+        Ok(self.take::<1>(what)?[0])
+    }
+    /// Reads a `bool` (the byte must be 0 or 1).
+    pub fn bool(&mut self, what: &str) -> Result<bool, StateFormatError> {
+        match self.u8(what)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            b => Err(StateFormatError(format!("{what}: {b} is not a boolean"))),
+        }
+    }
+    /// Fails unless every byte was consumed.
+    pub fn finish(&self) -> Result<(), StateFormatError> {
+        if self.pos == self.bytes.len() {
+            Ok(())
+        } else {
+            Err(StateFormatError(format!(
+                "{} unexpected trailing bytes",
+                self.bytes.len() - self.pos
+            )))
+        }
+    }
+}

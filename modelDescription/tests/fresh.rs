@@ -1,0 +1,484 @@
+//! The committed `modelDescription/xml/*.xml` files are generated from the tables and kept fresh
+//! here (rust-analyzer's `ensure_file_contents`); the tables pass `write::check`, which itself
+//! catches the mistakes of fmi2-export.md §10; the XML parses back to the tables.
+
+use std::{fs, path::Path};
+
+use model_description::{
+    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
+    Variability, Variable, plant, write,
+};
+use quick_xml::{Reader, XmlVersion, events::Event};
+
+/// Every committed XML file and the table it is rendered from.
+const XML_FILES: &[(&ModelInfo, &str)] = &[(&plant::PLANT, "ScaraPlant.xml")];
+
+#[test]
+fn committed_xml_is_fresh() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("xml");
+    let stale: Vec<String> = XML_FILES
+        .iter()
+        .filter(|(info, file)| {
+            !ensure_file_contents(&dir.join(file), &write::model_description_xml(info))
+        })
+        .map(|(_, file)| format!("modelDescription/xml/{file}"))
+        .collect();
+    assert!(
+        stale.is_empty(),
+        "{} not up to date with the tables in model-description; regenerate with\n    \
+         UPDATE_XML=1 cargo test -p model-description --test fresh",
+        stale.join(", ")
+    );
+}
+
+/// True if `path` holds `contents`; otherwise rewrites it when `UPDATE_XML=1` (and then returns
+/// true) or returns false.
+fn ensure_file_contents(path: &Path, contents: &str) -> bool {
+    if fs::read_to_string(path).is_ok_and(|old| old.replace("\r\n", "\n") == contents) {
+        return true;
+    }
+    if std::env::var("UPDATE_XML").is_ok_and(|v| v == "1") {
+        fs::create_dir_all(path.parent().unwrap()).unwrap();
+        fs::write(path, contents).unwrap();
+        eprintln!("updated {}", path.display());
+        return true;
+    }
+    false
+}
+
+#[test]
+fn tables_pass_check() {
+    for (info, _) in XML_FILES {
+        assert_eq!(write::check(info), Ok(()));
+    }
+    assert_eq!(write::check(&TOY), Ok(()));
+}
+
+// A small model with what the plant lacks: an enumeration, Integer and Boolean variables, a
+// calculatedParameter, a local and an output with feedthrough.
+const MODE: EnumType = EnumType {
+    name: "Mode",
+    description: "Operating mode",
+    items: &[
+        EnumItem {
+            name: "off",
+            value: 1,
+            description: "No output",
+        },
+        EnumItem {
+            name: "on",
+            value: 2,
+            description: "Output follows the input",
+        },
+    ],
+};
+
+const fn var(
+    name: &'static str,
+    value_reference: u32,
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+    ty: VarType,
+) -> Variable {
+    Variable {
+        name,
+        value_reference,
+        description: "",
+        causality,
+        variability,
+        initial,
+        ty,
+        dependencies: Dependencies::NotListed,
+    }
+}
+
+const fn real(start: Option<f64>) -> VarType {
+    VarType::Real {
+        start,
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+    }
+}
+
+const TOY_VARIABLES: &[Variable] = &[
+    var(
+        "u",
+        1,
+        Causality::Input,
+        Variability::Continuous,
+        None,
+        real(Some(0.0)),
+    ),
+    Variable {
+        dependencies: Dependencies::On(&[1, 3], "dependent"),
+        ..var(
+            "y",
+            2,
+            Causality::Output,
+            Variability::Continuous,
+            Some(Initial::Calculated),
+            real(None),
+        )
+    },
+    var(
+        "n",
+        3,
+        Causality::Input,
+        Variability::Discrete,
+        None,
+        VarType::Integer {
+            start: Some(2),
+            min: Some(0),
+            max: Some(10),
+        },
+    ),
+    var(
+        "mode",
+        4,
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        VarType::Enumeration {
+            declared_type: "Mode",
+            start: Some(2),
+        },
+    ),
+    var(
+        "enabled",
+        5,
+        Causality::Parameter,
+        Variability::Tunable,
+        Some(Initial::Exact),
+        VarType::Boolean { start: Some(true) },
+    ),
+    var(
+        "gain",
+        6,
+        Causality::CalculatedParameter,
+        Variability::Fixed,
+        Some(Initial::Calculated),
+        VarType::Real {
+            start: None,
+            unit: Some("rad"),
+            display_unit: Some("deg"),
+            min: None,
+            max: None,
+        },
+    ),
+    var(
+        "memory",
+        7,
+        Causality::Local,
+        Variability::Discrete,
+        Some(Initial::Exact),
+        real(Some(1e-9)),
+    ),
+    Variable {
+        dependencies: Dependencies::None,
+        ..var(
+            "z",
+            8,
+            Causality::Output,
+            Variability::Discrete,
+            Some(Initial::Exact),
+            real(Some(0.5)),
+        )
+    },
+];
+
+const TOY: ModelInfo = ModelInfo {
+    model_name: "Toy",
+    model_identifier: "Toy",
+    guid: "{00000000-0000-0000-0000-000000000000}",
+    description: "Test model & <friends>",
+    version: "1",
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 2.0,
+        step_size: 0.01,
+    },
+    enum_types: &[MODE],
+    variables: TOY_VARIABLES,
+};
+
+#[test]
+fn toy_xml_has_type_definitions_and_dependencies() {
+    let xml = write::model_description_xml(&TOY);
+    for expected in [
+        r#"description="Test model &amp; &lt;friends&gt;""#,
+        "<TypeDefinitions>\n    <SimpleType name=\"Mode\" description=\"Operating mode\">\n      \
+         <Enumeration>\n        <Item name=\"off\" value=\"1\" description=\"No output\"/>",
+        r#"<Enumeration declaredType="Mode" start="2"/>"#,
+        r#"<Integer min="0" max="10" start="2"/>"#,
+        r#"<Boolean start="true"/>"#,
+        r#"<Real start="1e-9"/>"#,
+        r#"<Unknown index="2" dependencies="1 3" dependenciesKind="dependent dependent"/>"#,
+        r#"<Unknown index="8" dependencies=""/>"#,
+        // Only the calculated output and the calculatedParameter, sorted; not the exact `z`.
+        "<InitialUnknowns>\n      <Unknown index=\"2\"/>\n      <Unknown index=\"6\"/>\n    \
+         </InitialUnknowns>",
+    ] {
+        assert!(xml.contains(expected), "missing {expected:?} in\n{xml}");
+    }
+    let units = xml.find("<UnitDefinitions>").unwrap();
+    let types = xml.find("<TypeDefinitions>").unwrap();
+    let logs = xml.find("<LogCategories>").unwrap();
+    assert!(units < types && types < logs);
+    // Only the one unit the toy uses is defined.
+    assert_eq!(xml.matches("<Unit ").count(), 1);
+    assert!(!xml.contains("canHandleMultipleSetPerTimeInstant"));
+    assert!(!xml.contains("generationDateAndTime"));
+    assert_parses_back(&TOY, &xml);
+}
+
+#[test]
+fn plant_xml_parses_back_to_the_table() {
+    for (info, _) in XML_FILES {
+        assert_parses_back(info, &write::model_description_xml(info));
+    }
+}
+
+/// What the test reads back from the XML.
+#[derive(Debug, Default)]
+struct Parsed {
+    /// (name, causality, start) per ScalarVariable, in order.
+    variables: Vec<(String, String, Option<String>)>,
+    outputs: Vec<usize>,
+    initial_unknowns: Vec<usize>,
+}
+
+fn parse(xml: &str) -> Parsed {
+    let mut reader = Reader::from_str(xml);
+    let mut parsed = Parsed::default();
+    let mut list = "";
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Eof => break,
+            Event::Start(e) | Event::Empty(e) => {
+                let attr = |key: &str| {
+                    e.try_get_attribute(key).unwrap().map(|a| {
+                        a.normalized_value(XmlVersion::Explicit1_0)
+                            .unwrap()
+                            .into_owned()
+                    })
+                };
+                match e.name().as_ref() {
+                    "ScalarVariable" => parsed.variables.push((
+                        attr("name").unwrap(),
+                        attr("causality").unwrap(),
+                        None,
+                    )),
+                    "Real" | "Integer" | "Boolean" | "Enumeration" if list.is_empty() => {
+                        if let Some(v) = parsed.variables.last_mut() {
+                            v.2 = attr("start");
+                        }
+                    }
+                    "Outputs" => list = "Outputs",
+                    "InitialUnknowns" => list = "InitialUnknowns",
+                    "Unknown" => {
+                        let index = attr("index").unwrap().parse().unwrap();
+                        match list {
+                            "Outputs" => parsed.outputs.push(index),
+                            "InitialUnknowns" => parsed.initial_unknowns.push(index),
+                            other => panic!("<Unknown> inside {other:?}"),
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            Event::End(e) if matches!(e.name().as_ref(), "Outputs" | "InitialUnknowns") => {
+                list = "";
+            }
+            _ => {}
+        }
+    }
+    parsed
+}
+
+fn assert_parses_back(info: &ModelInfo, xml: &str) {
+    let parsed = parse(xml);
+    let names: Vec<&str> = parsed.variables.iter().map(|v| v.0.as_str()).collect();
+    let table: Vec<&str> = info.variables.iter().map(|v| v.name).collect();
+    assert_eq!(names, table);
+
+    // <Outputs> points at exactly the causality="output" variables, in order.
+    let outputs: Vec<usize> = (1..=parsed.variables.len())
+        .filter(|&i| parsed.variables[i - 1].1 == "output")
+        .collect();
+    assert!(
+        !outputs.is_empty()
+            || info
+                .variables
+                .iter()
+                .all(|v| v.causality != Causality::Output)
+    );
+    assert_eq!(parsed.outputs, outputs, "{}: <Outputs>", info.model_name);
+
+    let initial_unknowns: Vec<usize> = (1..=info.variables.len())
+        .filter(|&i| write::is_initial_unknown(&info.variables[i - 1]))
+        .collect();
+    assert_eq!(
+        parsed.initial_unknowns, initial_unknowns,
+        "{}: <InitialUnknowns>",
+        info.model_name
+    );
+
+    // Every start attribute is the table's start, bit for bit.
+    for (v, (name, _, start)) in info.variables.iter().zip(&parsed.variables) {
+        let start = start.as_deref();
+        match v.ty {
+            VarType::Real { start: s, .. } => {
+                let back = start.map(|s| s.parse::<f64>().unwrap().to_bits());
+                assert_eq!(back, s.map(f64::to_bits), "{name}: start {start:?}");
+            }
+            VarType::Integer { start: s, .. } | VarType::Enumeration { start: s, .. } => {
+                assert_eq!(start.map(|s| s.parse::<i32>().unwrap()), s, "{name}");
+            }
+            VarType::Boolean { start: s } => {
+                assert_eq!(start.map(|s| s.parse::<bool>().unwrap()), s, "{name}");
+            }
+        }
+    }
+}
+
+/// `base` with the variable called `name` replaced by `edit(variable)`.
+fn with_variable(base: &ModelInfo, name: &str, edit: impl FnOnce(&mut Variable)) -> ModelInfo {
+    let mut variables = base.variables.to_vec();
+    edit(variables.iter_mut().find(|v| v.name == name).unwrap());
+    ModelInfo {
+        variables: Vec::leak(variables),
+        ..*base
+    }
+}
+
+/// Asserts that `check` fails on `info` with a message containing `needle`.
+fn assert_rejected(info: &ModelInfo, needle: &str) {
+    let errors = write::check(info).expect_err(needle);
+    assert!(
+        errors.iter().any(|e| e.contains(needle)),
+        "no {needle:?} in {errors:#?}"
+    );
+}
+
+#[test]
+fn check_rejects_an_illegal_combination() {
+    let info = with_variable(&plant::PLANT, "m1", |v| {
+        v.variability = Variability::Continuous
+    });
+    assert_rejected(
+        &info,
+        "illegal combination causality=parameter, variability=continuous",
+    );
+    let info = with_variable(&plant::PLANT, "theta1", |v| {
+        v.variability = Variability::Tunable
+    });
+    assert_rejected(
+        &info,
+        "illegal combination causality=output, variability=tunable",
+    );
+    let info = with_variable(&plant::PLANT, "m1", |v| {
+        v.initial = Some(Initial::Calculated)
+    });
+    assert_rejected(
+        &info,
+        "initial=calculated is not allowed for causality=parameter",
+    );
+    let info = with_variable(&TOY, "n", |v| v.variability = Variability::Continuous);
+    assert_rejected(&info, "only Real variables can be continuous");
+}
+
+#[test]
+fn check_rejects_a_duplicate_name_or_value_reference() {
+    let info = with_variable(&plant::PLANT, "m2", |v| v.name = "m1");
+    assert_rejected(&info, "variable `m1`: duplicate name");
+    let info = with_variable(&plant::PLANT, "m2", |v| v.value_reference = plant::vr::M1);
+    assert_rejected(
+        &info,
+        "value reference 20 of base type Real is also used by `m1`",
+    );
+    // Value references only need to be unique per base type.
+    let info = with_variable(&TOY, "mode", |v| v.value_reference = 2);
+    assert_eq!(write::check(&info), Ok(()));
+}
+
+#[test]
+fn check_rejects_unknown_units() {
+    let info = with_variable(&plant::PLANT, "m1", |v| {
+        if let VarType::Real { unit, .. } = &mut v.ty {
+            *unit = Some("lb");
+        }
+    });
+    assert_rejected(&info, "unit `lb` is not defined");
+    let info = with_variable(&plant::PLANT, "theta1", |v| {
+        if let VarType::Real { display_unit, .. } = &mut v.ty {
+            *display_unit = Some("mm");
+        }
+    });
+    assert_rejected(&info, "displayUnit `mm` is not a display unit of `rad`");
+}
+
+#[test]
+fn check_rejects_an_input_with_initial() {
+    let info = with_variable(&plant::PLANT, "tau1", |v| v.initial = Some(Initial::Exact));
+    assert_rejected(&info, "initial=exact is not allowed for causality=input");
+}
+
+#[test]
+fn check_rejects_missing_or_extra_starts() {
+    let info = with_variable(&plant::PLANT, "l1", |v| {
+        if let VarType::Real { start, .. } = &mut v.ty {
+            *start = None;
+        }
+    });
+    assert_rejected(
+        &info,
+        "variable `l1`: a start value is required for causality=parameter",
+    );
+    let info = with_variable(&plant::PLANT, "x", |v| v.ty = real(Some(0.0)));
+    assert_rejected(
+        &info,
+        "variable `x`: a start value is not allowed for causality=output, initial=calculated",
+    );
+    let info = with_variable(&plant::PLANT, "tau2", |v| v.ty = real(None));
+    assert_rejected(
+        &info,
+        "variable `tau2`: a start value is required for causality=input",
+    );
+}
+
+#[test]
+fn check_rejects_bad_values() {
+    let info = with_variable(&plant::PLANT, "max_step", |v| {
+        if let VarType::Real { start, .. } = &mut v.ty {
+            *start = Some(2.0);
+        }
+    });
+    assert_rejected(&info, "start 2 > max 1");
+    let info = with_variable(&TOY, "mode", |v| {
+        v.ty = VarType::Enumeration {
+            declared_type: "Mode",
+            start: Some(3),
+        };
+    });
+    assert_rejected(&info, "start 3 is not an item of `Mode`");
+    let info = with_variable(&TOY, "mode", |v| {
+        v.ty = VarType::Enumeration {
+            declared_type: "Colour",
+            start: Some(1),
+        };
+    });
+    assert_rejected(&info, "declaredType `Colour` is not defined");
+    let info = with_variable(&TOY, "y", |v| {
+        v.dependencies = Dependencies::On(&[6], "dependent")
+    });
+    assert_rejected(&info, "depends on `gain`, which is not an input");
+    let info = with_variable(&TOY, "y", |v| {
+        v.dependencies = Dependencies::On(&[99], "dependent")
+    });
+    assert_rejected(&info, "dependency on unknown value reference 99");
+    let info = with_variable(&TOY, "u", |v| v.dependencies = Dependencies::None);
+    assert_rejected(&info, "only outputs can have dependencies");
+}

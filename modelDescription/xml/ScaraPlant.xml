@@ -1,0 +1,125 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ScaraPlant" guid="{34b0f28e-3142-4862-ba63-55a56c2e0619}" description="Nonlinear two-link SCARA robot (Lagrange equations 16-21 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;), torques in, joint angles, rates and arm-tip position out" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ScaraPlant" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg.m2/s">
+      <BaseUnit kg="1" m="2" s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Lifecycle calls: instantiation, initialization, reset, FMU state"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error (always logged)"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (never returned by these FMUs)"/>
+    <Category name="logAll" description="Everything above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="tau1" valueReference="1" description="Generalized torque on the absolute angle theta1 (motor 1)" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau2" valueReference="2" description="Generalized torque on the absolute angle theta2 (motor 2)" causality="input" variability="continuous">
+      <Real unit="N.m" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta1" valueReference="10" description="Absolute angle of link 1 from the y axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta2" valueReference="11" description="Absolute angle of link 2 from the y axis" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega1" valueReference="12" description="Angular rate der(theta1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega2" valueReference="13" description="Angular rate der(theta2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="x" valueReference="14" description="Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="15" description="Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="m1" valueReference="20" description="Mass of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.08"/>
+    </ScalarVariable>
+    <ScalarVariable name="m2" valueReference="21" description="Mass of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.064"/>
+    </ScalarVariable>
+    <ScalarVariable name="l1" valueReference="22" description="Joint-to-centre-of-gravity distance of link 1 (half its length)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.07"/>
+    </ScalarVariable>
+    <ScalarVariable name="l2" valueReference="23" description="Joint-to-centre-of-gravity distance of link 2 (half its length)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.056"/>
+    </ScalarVariable>
+    <ScalarVariable name="f1" valueReference="24" description="Viscous friction of motor shaft 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2/s" min="0" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="f2" valueReference="25" description="Viscous friction of motor shaft 2 (acts on der(theta2) - der(theta1))" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2/s" min="0" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="h1" valueReference="26" description="Moment of inertia of motor 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0025"/>
+    </ScalarVariable>
+    <ScalarVariable name="h2" valueReference="27" description="Moment of inertia of motor 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0025"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta1_start" valueReference="30" description="Initial theta1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta2_start" valueReference="31" description="Initial theta2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega1_start" valueReference="32" description="Initial omega1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega2_start" valueReference="33" description="Initial omega2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="deg/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="max_step" valueReference="40" description="Largest internal RK4 step: each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-9" max="1" start="0.001"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="3"/>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

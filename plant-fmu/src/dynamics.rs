@@ -1,0 +1,228 @@
+//! Equations of motion of the two-link SCARA robot, implemented as printed in the paper
+//! (eqs 16-21, Table 2), on nalgebra fixed-size types. No FMI code.
+//!
+//! State: absolute angles `θ = [θ1, θ2]` measured from the y axis [rad] and their rates
+//! `θ̇ = [ω1, ω2]` [rad/s]. The generalized torques `τ = [τ1, τ2]` [N·m] act on the absolute
+//! angles (eq. 15). The model is
+//!
+//! ```text
+//! J0(θ) θ̈ + D0(θ) θ̇² + F0 θ̇ = τ                      (16), θ̇² element-wise
+//! J0 = [[J11, J12 c], [J12 c, J22]],  D0 = [[0, -J12 s], [J12 s, 0]],
+//! F0 = [[f1 + f2, -f2], [-f2, f2]],    c = cos(θ2 - θ1), s = sin(θ2 - θ1)     (17)
+//! J11 = (m1 + 4 m2) l1² + I1 + h1,  J12 = J21 = 2 m2 l1 l2,  J22 = m2 l2² + I2 + h2
+//! I_i = 4/3 m_i l_i²                                                      (8), (9)
+//! ```
+//!
+//! `l_i` is the joint-to-centre-of-gravity distance (half the link length) and `h_i` the motor
+//! inertia (`J_i` of Table 1). Eq. (8) already contains `m_i l_i²`, which eq. (10) adds again;
+//! the paper's equations are used as printed (project NOTES.md, item 3).
+
+use core::fmt;
+
+use nalgebra::{Matrix2, Vector2};
+
+/// Physical parameters of the robot (Table 1), in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScaraParams {
+    /// Mass of link 1 [kg].
+    pub m1: f64,
+    /// Mass of link 2 [kg].
+    pub m2: f64,
+    /// Joint-to-centre-of-gravity distance of link 1, half its length [m].
+    pub l1: f64,
+    /// Joint-to-centre-of-gravity distance of link 2, half its length [m].
+    pub l2: f64,
+    /// Viscous friction of motor shaft 1, on `ω1` [kg·m²/s].
+    pub f1: f64,
+    /// Viscous friction of motor shaft 2, on the relative rate `ω2 - ω1` [kg·m²/s].
+    pub f2: f64,
+    /// Moment of inertia of motor 1 [kg·m²].
+    pub h1: f64,
+    /// Moment of inertia of motor 2 [kg·m²].
+    pub h2: f64,
+}
+
+impl Default for ScaraParams {
+    /// The values of Table 2.
+    fn default() -> Self {
+        Self {
+            m1: 0.080,
+            m2: 0.064,
+            l1: 0.070,
+            l2: 0.056,
+            f1: 0.002,
+            f2: 0.002,
+            h1: 0.0025,
+            h2: 0.0025,
+        }
+    }
+}
+
+impl ScaraParams {
+    /// `J11 = (m1 + 4 m2) l1² + I1 + h1` with `I1 = 4/3 m1 l1²` (eqs 8, 18) [kg·m²].
+    pub fn j11(&self) -> f64 {
+        let l1_sq = self.l1 * self.l1;
+        (self.m1 + 4.0 * self.m2) * l1_sq + 4.0 / 3.0 * self.m1 * l1_sq + self.h1
+    }
+
+    /// `J12 = J21 = 2 m2 l1 l2` (eqs 19, 20) [kg·m²].
+    pub fn j12(&self) -> f64 {
+        2.0 * self.m2 * self.l1 * self.l2
+    }
+
+    /// `J22 = m2 l2² + I2 + h2` with `I2 = 4/3 m2 l2²` (eqs 9, 21) [kg·m²].
+    pub fn j22(&self) -> f64 {
+        let l2_sq = self.l2 * self.l2;
+        self.m2 * l2_sq + 4.0 / 3.0 * self.m2 * l2_sq + self.h2
+    }
+
+    /// Checks that every parameter is finite and non-negative and that `J0(θ)` is symmetric
+    /// positive definite for every angle. Since `det J0 = J11 J22 - J12² cos²(θ2 - θ1)`, the worst
+    /// case is `|cos| = 1`: the condition is `J11 > 0` and `J11 J22 - J12² > 0`.
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        let named = [
+            (self.m1, "m1 must be finite and >= 0"),
+            (self.m2, "m2 must be finite and >= 0"),
+            (self.l1, "l1 must be finite and >= 0"),
+            (self.l2, "l2 must be finite and >= 0"),
+            (self.f1, "f1 must be finite and >= 0"),
+            (self.f2, "f2 must be finite and >= 0"),
+            (self.h1, "h1 must be finite and >= 0"),
+            (self.h2, "h2 must be finite and >= 0"),
+        ];
+        for (value, problem) in named {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(DynamicsError::InvalidParameter(problem));
+            }
+        }
+        let (j11, j12, j22) = (self.j11(), self.j12(), self.j22());
+        // Products of finite parameters can still overflow.
+        if !(j11.is_finite() && j12.is_finite() && j22.is_finite()) {
+            return Err(DynamicsError::NonFinite);
+        }
+        let det = j11 * j22 - j12 * j12;
+        if !(j11 > 0.0 && det.is_finite() && det > 0.0) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        Ok(())
+    }
+}
+
+/// Why a dynamics evaluation or a parameter set was rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum DynamicsError {
+    /// An input, parameter or intermediate result is NaN or infinite.
+    NonFinite,
+    /// The mass matrix `J0(θ)` is not symmetric positive definite.
+    NotPositiveDefinite,
+    /// A parameter is out of range; the text names it and its constraint.
+    InvalidParameter(&'static str),
+}
+
+impl fmt::Display for DynamicsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("non-finite value in the SCARA dynamics"),
+            Self::NotPositiveDefinite => {
+                f.write_str("mass matrix J0(theta) is not symmetric positive definite")
+            }
+            Self::InvalidParameter(problem) => write!(f, "invalid parameter: {problem}"),
+        }
+    }
+}
+
+impl std::error::Error for DynamicsError {}
+
+/// `(sin, cos)` of the relative angle `θ2 - θ1`, the only angle the dynamics depend on.
+fn relative_sin_cos(q: &Vector2<f64>) -> (f64, f64) {
+    (q[1] - q[0]).sin_cos()
+}
+
+/// `J0(θ)` from `J11, J12, J22` and `c = cos(θ2 - θ1)`.
+fn mass_matrix_from(j11: f64, j12: f64, j22: f64, c: f64) -> Matrix2<f64> {
+    let off = j12 * c;
+    Matrix2::new(j11, off, off, j22)
+}
+
+/// `D0(θ) θ̇² = [-J12 s ω2², J12 s ω1²]` with `s = sin(θ2 - θ1)`.
+fn velocity_terms_from(j12: f64, s: f64, qd: &Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-j12 * s * qd[1] * qd[1], j12 * s * qd[0] * qd[0])
+}
+
+/// The mass (inertia) matrix `J0(θ)` of eq. (17) [kg·m²].
+pub fn mass_matrix(p: &ScaraParams, q: &Vector2<f64>) -> Matrix2<f64> {
+    let (_, c) = relative_sin_cos(q);
+    mass_matrix_from(p.j11(), p.j12(), p.j22(), c)
+}
+
+/// The centrifugal/Coriolis torques `D0(θ) θ̇²` of eq. (16), `θ̇²` element-wise [N·m].
+pub fn velocity_terms(p: &ScaraParams, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
+    let (s, _) = relative_sin_cos(q);
+    velocity_terms_from(p.j12(), s, qd)
+}
+
+/// The viscous friction torques `F0 θ̇ = [f1 ω1 - f2 (ω2 - ω1), f2 (ω2 - ω1)]` [N·m].
+pub fn friction_torque(p: &ScaraParams, qd: &Vector2<f64>) -> Vector2<f64> {
+    let relative = p.f2 * (qd[1] - qd[0]);
+    Vector2::new(p.f1 * qd[0] - relative, relative)
+}
+
+/// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].
+///
+/// `J0` is factored as `L Lᵀ` (2×2 Cholesky), which fails exactly when it is not positive
+/// definite. Returns [`DynamicsError::NonFinite`] if `J0` or the result is not finite.
+pub fn forward_dynamics(
+    p: &ScaraParams,
+    q: &Vector2<f64>,
+    qd: &Vector2<f64>,
+    tau: &Vector2<f64>,
+) -> Result<Vector2<f64>, DynamicsError> {
+    let (s, c) = relative_sin_cos(q);
+    let (j11, j12, j22) = (p.j11(), p.j12(), p.j22());
+    let m = mass_matrix_from(j11, j12, j22, c);
+    if !m.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite);
+    }
+    let b = tau - velocity_terms_from(j12, s, qd) - friction_torque(p, qd);
+
+    // J0 = L Lᵀ with L = [[l11, 0], [l21, l22]].
+    let a = m[(0, 0)];
+    if !(a > 0.0) {
+        return Err(DynamicsError::NotPositiveDefinite);
+    }
+    let l11 = a.sqrt();
+    let l21 = m[(1, 0)] / l11;
+    let schur = m[(1, 1)] - l21 * l21;
+    if !(schur > 0.0) {
+        return Err(DynamicsError::NotPositiveDefinite);
+    }
+    let l22 = schur.sqrt();
+    // Forward substitution L y = b, then back substitution Lᵀ θ̈ = y.
+    let y0 = b[0] / l11;
+    let y1 = (b[1] - l21 * y0) / l22;
+    let qdd1 = y1 / l22;
+    let qdd0 = (y0 - l21 * qdd1) / l11;
+    let qdd = Vector2::new(qdd0, qdd1);
+    if qdd.iter().all(|v| v.is_finite()) {
+        Ok(qdd)
+    } else {
+        Err(DynamicsError::NonFinite)
+    }
+}
+
+/// The kinetic energy `E = ½ θ̇ᵀ J0(θ) θ̇` [J]; eq. (10) with `J_i = h_i` is the same quantity.
+pub fn kinetic_energy(p: &ScaraParams, q: &Vector2<f64>, qd: &Vector2<f64>) -> f64 {
+    0.5 * qd.dot(&(mass_matrix(p, q) * qd))
+}
+
+/// The arm-tip position `[x, y]` of eqs (5), (6): `x = 2 l1 sin θ1 + 2 l2 sin θ2`,
+/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` [m].
+pub fn tip_position(p: &ScaraParams, q: &Vector2<f64>) -> Vector2<f64> {
+    let (s1, c1) = q[0].sin_cos();
+    let (s2, c2) = q[1].sin_cos();
+    Vector2::new(
+        2.0 * p.l1 * s1 + 2.0 * p.l2 * s2,
+        2.0 * p.l1 * c1 + 2.0 * p.l2 * c2,
+    )
+}

@@ -1,0 +1,4 @@
+//! ScaraPlant FMU.
+
+pub mod dynamics;
+pub mod integrator;

@@ -1,0 +1,3 @@
+//! Co-simulation master.
+
+pub mod reference;
