@@ -10,7 +10,12 @@
 //! Safety contract of every helper: the master passes pointers that are either NULL or valid
 //! for the documented length, as FMI 2.0 §2.1 requires of it. NULL is always checked here;
 //! validity of a non-NULL pointer cannot be checked and is the master's obligation.
-#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals, unsafe_code)]
+#![allow(
+    non_camel_case_types,
+    non_snake_case,
+    non_upper_case_globals,
+    unsafe_code
+)]
 
 use std::ffi::{CStr, c_char, c_int, c_uint, c_void};
 
