@@ -349,11 +349,11 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         if !start_time.is_finite() {
-            return error(format!("startTime = {start_time} is not finite"));
+            return error(format!("startTime = {start_time:?} is not finite"));
         }
         let tolerance = if tolerance_defined != 0 {
             if !(tolerance.is_finite() && tolerance > 0.0) {
-                return error(format!("tolerance = {tolerance} must be finite and > 0"));
+                return error(format!("tolerance = {tolerance:?} must be finite and > 0"));
             }
             Some(tolerance)
         } else {
@@ -362,7 +362,7 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
         let stop = if stop_time_defined != 0 {
             if !stop_time.is_finite() || stop_time < start_time {
                 return error(format!(
-                    "stopTime = {stop_time} must be finite and >= startTime = {start_time}"
+                    "stopTime = {stop_time:?} must be finite and >= startTime = {start_time:?}"
                 ));
             }
             Some(stop_time)
@@ -507,7 +507,7 @@ fn get_values<M: CoSimModel, T: Copy>(
 }
 
 /// Checks that `value` may be written to `v` in `state`; the message names the variable.
-fn check_set<T: std::fmt::Display>(
+fn check_set<T: std::fmt::Debug>(
     v: &Variable,
     state: State,
     value: T,
@@ -521,7 +521,7 @@ fn check_set<T: std::fmt::Display>(
         ));
     }
     valid(&v.ty).map_err(|why| {
-        CallError::Error(format!("'{}' (vr {vr}) = {value} rejected: {why}", v.name))
+        CallError::Error(format!("'{}' (vr {vr}) = {value:?} rejected: {why}", v.name))
     })
 }
 
@@ -531,10 +531,10 @@ fn check_real(ty: &VarType, x: f64) -> Result<(), String> {
     }
     if let VarType::Real { min, max, .. } = *ty {
         if let Some(min) = min.filter(|&m| x < m) {
-            return Err(format!("below min = {min}"));
+            return Err(format!("below min = {min:?}"));
         }
         if let Some(max) = max.filter(|&m| x > m) {
-            return Err(format!("above max = {max}"));
+            return Err(format!("above max = {max:?}"));
         }
     }
     Ok(())
@@ -574,7 +574,7 @@ fn check_integer<M: CoSimModel>(ty: &VarType, x: i32) -> Result<(), String> {
 
 /// Shared body of the Set functions: validates every (vr, value) pair first, so a rejected
 /// call stores nothing, then writes them in order.
-fn set_values<M: CoSimModel, T: Copy + std::fmt::Display>(
+fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     inst: &mut Instance<M>,
     base: BaseType,
     vrs: &[fmi2ValueReference],
@@ -1021,19 +1021,19 @@ pub unsafe fn do_step<M: CoSimModel>(
         let sim = &mut inst.sim;
         if !t.is_finite() || (t - sim.time).abs() > time_tolerance(t) {
             return error(format!(
-                "currentCommunicationPoint = {t} but expected {}",
+                "currentCommunicationPoint = {t:?} but expected {:?}",
                 sim.time
             ));
         }
         if !(h.is_finite() && h > 0.0) {
             return error(format!(
-                "communicationStepSize = {h} must be finite and > 0"
+                "communicationStepSize = {h:?} must be finite and > 0"
             ));
         }
         if let Some(stop) = sim.stop_time.filter(|&s| t + h > s + time_tolerance(s)) {
             return error(format!(
-                "currentCommunicationPoint + communicationStepSize = {} is past \
-                 stopTime = {stop}",
+                "currentCommunicationPoint + communicationStepSize = {:?} is past \
+                 stopTime = {stop:?}",
                 t + h
             ));
         }
@@ -1049,8 +1049,8 @@ pub unsafe fn do_step<M: CoSimModel>(
                 sim.terminated = true;
                 sim.state = State::StepFailed;
                 Err(CallError::StepDiscarded(format!(
-                    "step from t = {t} with h = {h} failed: {m}; the FMU keeps the state \
-                     at t = {t} and cannot continue (fmi2Terminated = true)"
+                    "step from t = {t:?} with h = {h:?} failed: {m}; the FMU keeps the state \
+                     at t = {t:?} and cannot continue (fmi2Terminated = true)"
                 )))
             }
             Err(ModelError::Error(m)) => error(m),

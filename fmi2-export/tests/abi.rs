@@ -337,7 +337,9 @@ fn callback_field_types(o: fmi2_export::ffi::fmi2CallbackFunctions) -> sys::fmi2
 // ---------------------------------------------------------------------------------------
 
 struct Capture;
-static MESSAGES: OnceLock<Mutex<HashMap<String, Vec<(log::Level, String)>>>> = OnceLock::new();
+/// Messages per instance name (the logger's target).
+type Log = HashMap<String, Vec<String>>;
+static MESSAGES: OnceLock<Mutex<Log>> = OnceLock::new();
 
 impl log::Log for Capture {
     fn enabled(&self, _: &log::Metadata<'_>) -> bool {
@@ -349,7 +351,7 @@ impl log::Log for Capture {
             .unwrap()
             .entry(record.target().to_string())
             .or_default()
-            .push((record.level(), record.args().to_string()));
+            .push(record.args().to_string());
     }
     fn flush(&self) {}
 }
@@ -363,7 +365,7 @@ fn messages(instance: &str) -> Vec<String> {
         .lock()
         .unwrap()
         .get(instance)
-        .map(|v| v.iter().map(|(_, m)| m.clone()).collect())
+        .cloned()
         .unwrap_or_default()
 }
 
@@ -728,8 +730,8 @@ fn rejected_values_store_nothing() {
     for (vr, v, why) in [
         (K, f64::NAN, "not a finite number"),
         (K, f64::INFINITY, "not a finite number"),
-        (K, -1.0, "below min = 0"),
-        (K, 101.0, "above max = 100"),
+        (K, -1.0, "below min = 0.0"),
+        (K, 101.0, "above max = 100.0"),
     ] {
         // The valid first value of the same call must not be stored either.
         assert_eq!(inst.set_real(&[U, vr], &[5.0, v]), ERROR);
@@ -784,7 +786,7 @@ fn do_step_checks_time() {
     let inst = instantiate("time");
     inst.init(Some(1.0));
     assert_eq!(inst.step(0.0, 0.0), ERROR);
-    assert!(last_message("time").contains("communicationStepSize = 0 must be finite and > 0"));
+    assert!(last_message("time").contains("communicationStepSize = 0.0 must be finite and > 0"));
     assert_eq!(inst.reset(), OK);
     inst.init(Some(1.0));
     assert_eq!(inst.step(0.0, 0.25), OK);
@@ -796,7 +798,7 @@ fn do_step_checks_time() {
     assert_eq!(inst.step(0.0, 0.1), OK);
     assert_eq!(inst.step(0.1 + 1e-12, 0.8999999999999999), OK);
     assert_eq!(inst.step(1.0, 0.1), ERROR);
-    assert!(last_message("time").contains("past stopTime = 1"));
+    assert!(last_message("time").contains("past stopTime = 1.0"));
     // Without a stop time any horizon is fine.
     assert_eq!(inst.reset(), OK);
     inst.init(None);

@@ -30,8 +30,11 @@ pub mod vr {
     pub const MAX_STEP: u32 = 40;
 }
 
-/// Default of `max_step`: the largest internal integrator step [s].
-pub const DEFAULT_MAX_STEP: f64 = 1e-3;
+/// Default of `max_step`: the largest internal integrator step [s]. With classic RK4, 1e-4 s
+/// (10 sub-steps per 1 ms communication step) keeps the joint-angle error on the test motions
+/// (paper's 30/0 deg, parallel 30/30 deg, aggressive 90/-60 deg) below 6e-11 rad against a
+/// 1e-14 reference over 1 s; 1e-3 s gives up to 6e-7 rad.
+pub const DEFAULT_MAX_STEP: f64 = 1e-4;
 
 const fn real(
     start: Option<f64>,

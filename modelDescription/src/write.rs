@@ -366,7 +366,10 @@ fn write_model_structure(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
             Dependencies::NotListed => {}
             Dependencies::None => attrs.push(("dependencies", String::new())),
             Dependencies::On(vrs, kind) => {
-                let deps: Vec<String> = vrs.iter().map(|&vr| index_of(vr).to_string()).collect();
+                // One kind for all, so sorting the indices keeps the two lists aligned.
+                let mut deps: Vec<usize> = vrs.iter().map(|&vr| index_of(vr)).collect();
+                deps.sort_unstable();
+                let deps: Vec<String> = deps.iter().map(usize::to_string).collect();
                 attrs.push(("dependencies", deps.join(" ")));
                 attrs.push(("dependenciesKind", vec![kind; vrs.len()].join(" ")));
             }

@@ -101,7 +101,7 @@
       <Real unit="rad/s" displayUnit="deg/s" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="max_step" valueReference="40" description="Largest internal RK4 step: each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-9" max="1" start="0.001"/>
+      <Real unit="s" min="1e-9" max="1" start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

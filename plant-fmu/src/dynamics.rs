@@ -188,13 +188,13 @@ pub fn forward_dynamics(
 
     // J0 = L Lᵀ with L = [[l11, 0], [l21, l22]].
     let a = m[(0, 0)];
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         return Err(DynamicsError::NotPositiveDefinite);
     }
     let l11 = a.sqrt();
     let l21 = m[(1, 0)] / l11;
     let schur = m[(1, 1)] - l21 * l21;
-    if !(schur > 0.0) {
+    if schur.is_nan() || schur <= 0.0 {
         return Err(DynamicsError::NotPositiveDefinite);
     }
     let l22 = schur.sqrt();

@@ -24,8 +24,7 @@ const RATIO_SNAP: f64 = 1e-9;
 /// At least 1 and at most [`MAX_SUBSTEPS`]; a NaN ratio or a non-positive one gives 1.
 pub fn substeps(h: f64, max_step: f64) -> u32 {
     let ratio = h / max_step;
-    if !(ratio > 1.0) {
-        // Also catches NaN.
+    if ratio.is_nan() || ratio <= 1.0 {
         return 1;
     }
     if ratio >= f64::from(MAX_SUBSTEPS) {
@@ -42,11 +41,7 @@ pub fn substeps(h: f64, max_step: f64) -> u32 {
 }
 
 /// The time derivative `[ω1, ω2, θ̈1, θ̈2]` of the state under the torques `tau`.
-pub fn derivative(
-    p: &ScaraParams,
-    x: &State,
-    tau: &Vector2<f64>,
-) -> Result<State, DynamicsError> {
+pub fn derivative(p: &ScaraParams, x: &State, tau: &Vector2<f64>) -> Result<State, DynamicsError> {
     let q = Vector2::new(x[0], x[1]);
     let qd = Vector2::new(x[2], x[3]);
     let qdd = forward_dynamics(p, &q, &qd, tau)?;
@@ -70,7 +65,9 @@ pub fn integrate(
         return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
     }
     if !(max_step.is_finite() && max_step > 0.0) {
-        return Err(DynamicsError::InvalidParameter("max_step must be finite and > 0"));
+        return Err(DynamicsError::InvalidParameter(
+            "max_step must be finite and > 0",
+        ));
     }
     if !(x.iter().all(|v| v.is_finite()) && tau.iter().all(|v| v.is_finite())) {
         return Err(DynamicsError::NonFinite);

@@ -43,7 +43,11 @@ impl ScaraPlant {
     /// The state the outputs show: the integrated one, or before initialization the one the
     /// start parameters describe (outputs are `initial="calculated"` from them).
     fn current(&self) -> &State {
-        if self.initialized { &self.x } else { &self.start }
+        if self.initialized {
+            &self.x
+        } else {
+            &self.start
+        }
     }
 
     fn param_mut(&mut self, r: u32) -> Option<&mut f64> {
@@ -113,8 +117,8 @@ impl CoSimModel for ScaraPlant {
                 Ok(())
             }
             Err(e) => Err(ModelError::Discard(format!(
-                "{e} (tau1 = {}, tau2 = {}, state before the step theta1 = {}, theta2 = {}, \
-                 omega1 = {}, omega2 = {})",
+                "{e} (tau1 = {:?}, tau2 = {:?}, state before the step theta1 = {:?}, theta2 = {:?}, \
+                 omega1 = {:?}, omega2 = {:?})",
                 self.tau[0], self.tau[1], self.x[0], self.x[1], self.x[2], self.x[3]
             ))),
         }
@@ -122,10 +126,25 @@ impl CoSimModel for ScaraPlant {
 
     fn write_state(&self, w: &mut StateWriter) {
         let p = &self.params;
-        for v in [p.m1, p.m2, p.l1, p.l2, p.f1, p.f2, p.h1, p.h2, self.max_step] {
+        for v in [
+            p.m1,
+            p.m2,
+            p.l1,
+            p.l2,
+            p.f1,
+            p.f2,
+            p.h1,
+            p.h2,
+            self.max_step,
+        ] {
             w.f64(v);
         }
-        for v in self.start.iter().chain(self.tau.iter()).chain(self.x.iter()) {
+        for v in self
+            .start
+            .iter()
+            .chain(self.tau.iter())
+            .chain(self.x.iter())
+        {
             w.f64(*v);
         }
         w.bool(self.initialized);
@@ -144,16 +163,32 @@ impl CoSimModel for ScaraPlant {
             h2: f("h2")?,
         };
         let max_step = f("max_step")?;
-        let start = State::new(f("theta1_start")?, f("theta2_start")?, f("omega1_start")?, f("omega2_start")?);
+        let start = State::new(
+            f("theta1_start")?,
+            f("theta2_start")?,
+            f("omega1_start")?,
+            f("omega2_start")?,
+        );
         let tau = Vector2::new(f("tau1")?, f("tau2")?);
         let x = State::new(f("theta1")?, f("theta2")?, f("omega1")?, f("omega2")?);
         let initialized = r.bool("initialized")?;
-        if !(max_step > 0.0) {
-            return Err(StateFormatError(format!("max_step = {max_step} must be > 0")));
+        if max_step.is_nan() || max_step <= 0.0 {
+            return Err(StateFormatError(format!(
+                "max_step = {max_step} must be > 0"
+            )));
         }
         if initialized {
-            params.validate().map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            params
+                .validate()
+                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
         }
-        Ok(ScaraPlant { params, start, max_step, tau, x, initialized })
+        Ok(ScaraPlant {
+            params,
+            start,
+            max_step,
+            tau,
+            x,
+            initialized,
+        })
     }
 }

@@ -269,7 +269,8 @@ impl Motion {
     /// `(θ, θ̇, θ̈)` at time `t`.
     pub fn kinematics(&self, t: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
         let s = t - self.t_start;
-        if !(s > 0.0) {
+        // Before the start (or NaN): at rest at zero.
+        if s.is_nan() || s <= 0.0 {
             return ([0.0; 2], [0.0; 2], [0.0; 2]);
         }
         let l = self.lambda;
@@ -470,5 +471,13 @@ mod tests {
         let tight = integrate_extrapolated(|x| rhs(&p, x, tau), x0, 1e-3, 1e-16, 1e-17);
         assert!(max_abs_diff(&one, &half) < 1e-13, "{one:?} vs {half:?}");
         assert!(max_abs_diff(&one, &tight) < 1e-13, "{one:?} vs {tight:?}");
+        // A long interval in one call agrees with a hundred short ones.
+        let x0 = [0.2, -0.4, 6.0, -9.0];
+        let long = solve_held(&p, x0, [0.01, -0.02], 0.1);
+        let mut short = x0;
+        for _ in 0..100 {
+            short = solve_held(&p, short, [0.01, -0.02], 1e-3);
+        }
+        assert!(max_abs_diff(&long, &short) < 1e-12, "{long:?} vs {short:?}");
     }
 }

@@ -1,1 +1,146 @@
-fn main() {}
+//! `cargo xtask`: the project's automation, in Rust (matklad/cargo-xtask).
+//!
+//! Run it through the alias in `.cargo/config.toml`:
+//!
+//! - `cargo xtask fmu`: build the FMU crates in release mode and package each one as
+//!   `target/fmu/<modelIdentifier>.fmu` (reproducible zip, XML rendered from
+//!   `model-description`).
+//! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
+//!   (FMPy) tests in a venv at `tests/python/.venv`.
+//!
+//! Dependencies stay minimal (`zip`, `model-description`): no argument parser, child builds go
+//! through `$CARGO`.
+
+mod fmu;
+mod html;
+mod libclang;
+mod test;
+
+use std::{
+    env,
+    path::{Path, PathBuf},
+    process::{Command, ExitCode},
+};
+
+type DynError = Box<dyn std::error::Error>;
+
+const HELP: &str = "\
+Usage: cargo xtask <command>
+
+Commands:
+  fmu     build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu
+  test    run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
+  help    print this message
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = env::args().skip(1).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let result = match args.as_slice() {
+        ["fmu"] => fmu::run(),
+        ["test"] => test::run(),
+        ["help" | "-h" | "--help"] => {
+            eprint!("{HELP}");
+            Ok(())
+        }
+        [] => {
+            eprint!("{HELP}");
+            return ExitCode::FAILURE;
+        }
+        _ => {
+            eprint!("unknown command `{}`\n\n{HELP}", args.join(" "));
+            return ExitCode::FAILURE;
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The workspace root: the parent of this crate's manifest directory.
+fn project_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives one level below the workspace root")
+        .to_path_buf()
+}
+
+/// Cargo's target directory: `$CARGO_TARGET_DIR` (relative to the current directory, as cargo
+/// reads it) or `<project root>/target`.
+fn target_dir() -> PathBuf {
+    match env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) if !dir.is_empty() => {
+            let dir = PathBuf::from(dir);
+            let dir = if dir.is_absolute() {
+                dir
+            } else {
+                env::current_dir().map(|cwd| cwd.join(&dir)).unwrap_or(dir)
+            };
+            dir.canonicalize().unwrap_or(dir)
+        }
+        _ => project_root().join("target"),
+    }
+}
+
+/// A `cargo` command (the one running us, from `$CARGO`) in the project root, pointed at the same
+/// target directory whatever its own working directory.
+fn cargo() -> Command {
+    let mut cmd = Command::new(env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    cmd.current_dir(project_root());
+    if env::var_os("CARGO_TARGET_DIR").is_some() {
+        cmd.env("CARGO_TARGET_DIR", target_dir());
+    }
+    cmd
+}
+
+/// Runs `cmd` to completion, echoing it first; a non-zero exit is an error.
+fn run(cmd: &mut Command) -> Result<(), DynError> {
+    let line = display(cmd);
+    eprintln!("$ {line}");
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run `{line}`: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("`{line}` failed ({status})").into())
+    }
+}
+
+fn display(cmd: &Command) -> String {
+    let mut parts = vec![Path::new(cmd.get_program()).display().to_string()];
+    parts.extend(cmd.get_args().map(|a| a.to_string_lossy().into_owned()));
+    parts.join(" ")
+}
+
+/// `path` relative to the project root when it lies inside it, for messages.
+fn pretty(path: &Path) -> String {
+    path.strip_prefix(project_root())
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+/// True when we may install system packages ourselves: root on Debian or Ubuntu.
+fn root_on_debian() -> bool {
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|out| out.status.success() && out.stdout.trim_ascii() == b"0");
+    root && Path::new("/etc/debian_version").exists()
+}
+
+/// `apt-get update` then `apt-get install -y <packages>`, non-interactively.
+fn apt_install(packages: &[&str]) -> Result<(), DynError> {
+    let apt = || {
+        let mut cmd = Command::new("apt-get");
+        cmd.env("DEBIAN_FRONTEND", "noninteractive");
+        cmd
+    };
+    run(apt().arg("update"))?;
+    run(apt().args(["install", "-y"]).args(packages))
+}

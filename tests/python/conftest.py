@@ -1,0 +1,81 @@
+"""Shared fixtures for the FMPy tests of the packaged FMUs.
+
+The archives are built by `cargo xtask fmu` (which `cargo xtask test` runs first). They are
+looked up in, by priority: `$SCARA_FMU_DIR`, `$CARGO_TARGET_DIR/fmu` (relative to the
+working directory, as cargo reads it), `<project root>/target/fmu`, where the project root
+is the directory that holds `tests/python`.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+from fmpy import extract, read_model_description
+
+PYTHON_DIR = Path(__file__).resolve().parent
+PROJECT_ROOT = PYTHON_DIR.parents[1]
+
+#: Table 2 of the paper: the plant's parameter defaults.
+TABLE2 = {
+    "m1": 0.080,
+    "m2": 0.064,
+    "l1": 0.070,
+    "l2": 0.056,
+    "f1": 0.002,
+    "f2": 0.002,
+    "h1": 0.0025,
+    "h2": 0.0025,
+}
+
+
+def fmu_dir() -> Path:
+    env = os.environ.get("SCARA_FMU_DIR")
+    if env:
+        return Path(env).resolve()
+    target = os.environ.get("CARGO_TARGET_DIR")
+    if target:
+        return (Path.cwd() / target).resolve() / "fmu"
+    return PROJECT_ROOT / "target" / "fmu"
+
+
+def fmu_archive(model_identifier: str) -> Path:
+    path = fmu_dir() / f"{model_identifier}.fmu"
+    if not path.is_file():
+        pytest.exit(
+            f"{path} does not exist: build the FMUs first with `cargo xtask fmu` "
+            "(or point SCARA_FMU_DIR / CARGO_TARGET_DIR at the directory that holds them)",
+            returncode=1,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def plant_fmu() -> Path:
+    """Path of ScaraPlant.fmu."""
+    return fmu_archive("ScaraPlant")
+
+
+@pytest.fixture(scope="session")
+def plant_md(plant_fmu):
+    return read_model_description(str(plant_fmu))
+
+
+@pytest.fixture(scope="session")
+def plant_vr(plant_md) -> dict[str, int]:
+    return {v.name: v.valueReference for v in plant_md.modelVariables}
+
+
+@pytest.fixture(scope="session")
+def plant_unzipdir(plant_fmu, tmp_path_factory) -> Path:
+    """The whole archive, extracted once for the session."""
+    d = extract(str(plant_fmu), unzipdir=tmp_path_factory.mktemp("ScaraPlant"))
+    yield Path(d)
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def table2() -> dict[str, float]:
+    return dict(TABLE2)

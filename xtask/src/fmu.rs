@@ -1,0 +1,243 @@
+//! `cargo xtask fmu`: check the tables, build the FMU crates in release mode and package each
+//! as `target/fmu/<modelIdentifier>.fmu` (fmi2-export.md §12, style.md §2 items 14-15).
+//!
+//! The archive: `modelDescription.xml` rendered from `model-description` (never extracted from
+//! the binary), `binaries/<platform>/<modelIdentifier>.<ext>` (the cdylib renamed, no `lib`
+//! prefix), `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
+//! entries, fixed mtime (1980-01-01 00:00) and modes: the same inputs give the same bytes.
+
+use std::{
+    fs,
+    io::{Cursor, Write},
+};
+
+use model_description::{Causality, ModelInfo, plant, write};
+use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
+
+use crate::{DynError, cargo, html, libclang, pretty, run as run_cmd, target_dir};
+
+/// One FMU: the cdylib crate that implements it, its table, its README.
+#[derive(Debug)]
+pub(crate) struct Fmu {
+    pub(crate) crate_name: &'static str,
+    pub(crate) info: &'static ModelInfo,
+    /// Relative to the project root; rendered into `documentation/index.html` if it exists.
+    pub(crate) readme: &'static str,
+}
+
+/// Every FMU the project ships.
+pub(crate) const FMUS: &[Fmu] = &[Fmu {
+    crate_name: "plant-fmu",
+    info: &plant::PLANT,
+    readme: "plant-fmu/README.md",
+}];
+
+/// The platform folder under `binaries/` and the shared library's prefix and extension on the
+/// host (FMI 2.0 §2.4; aarch64 Linux also uses `linux64`, as FMPy and rust-fmi expect).
+const PLATFORM: (&str, &str, &str) = if cfg!(target_os = "windows") {
+    ("win64", "", "dll")
+} else if cfg!(target_os = "macos") {
+    ("darwin64", "lib", "dylib")
+} else {
+    ("linux64", "lib", "so")
+};
+
+pub(crate) fn run() -> Result<(), DynError> {
+    libclang::ensure()?;
+    build_and_package()
+}
+
+/// Everything but the libclang check (`cargo xtask test` does that once itself).
+pub(crate) fn build_and_package() -> Result<(), DynError> {
+    check_tables()?;
+
+    let mut build = cargo();
+    build.args(["build", "--release"]);
+    for fmu in FMUS {
+        build.args(["-p", fmu.crate_name]);
+    }
+    run_cmd(&mut build)?;
+
+    let target = target_dir();
+    let out_dir = target.join("fmu");
+    fs::create_dir_all(&out_dir)?;
+    for fmu in FMUS {
+        let (platform, prefix, ext) = PLATFORM;
+        let id = fmu.info.model_identifier;
+        let lib = target.join("release").join(format!(
+            "{prefix}{}.{ext}",
+            fmu.crate_name.replace('-', "_")
+        ));
+        let binary = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+
+        let readme_path = crate::project_root().join(fmu.readme);
+        let readme = fs::read_to_string(&readme_path).ok();
+        let entries = vec![
+            (
+                "modelDescription.xml".to_owned(),
+                write::model_description_xml(fmu.info).into_bytes(),
+            ),
+            (format!("binaries/{platform}/{id}.{ext}"), binary),
+            (
+                "documentation/index.html".to_owned(),
+                html::page(fmu.info, readme.as_deref()).into_bytes(),
+            ),
+        ];
+        let sizes: Vec<(String, usize)> =
+            entries.iter().map(|(n, b)| (n.clone(), b.len())).collect();
+        let bytes = archive(entries)?;
+
+        // Write next to the target and rename, so a reader never sees half an archive.
+        let path = out_dir.join(format!("{id}.fmu"));
+        let tmp = out_dir.join(format!(".{id}.fmu.tmp"));
+        fs::write(&tmp, &bytes)?;
+        fs::rename(&tmp, &path)?;
+
+        let count = |c: Causality| {
+            fmu.info
+                .variables
+                .iter()
+                .filter(|v| v.causality == c)
+                .count()
+        };
+        println!(
+            "built {} ({} bytes, fnv1a64 {:016x})",
+            pretty(&path),
+            bytes.len(),
+            fnv1a64(&bytes)
+        );
+        println!(
+            "  GUID {}, {} variables ({} inputs, {} outputs, {} parameters)",
+            fmu.info.guid,
+            fmu.info.variables.len(),
+            count(Causality::Input),
+            count(Causality::Output),
+            count(Causality::Parameter)
+        );
+        if readme.is_none() {
+            println!(
+                "  ({} not found: documentation from the model description)",
+                fmu.readme
+            );
+        }
+        for (name, size) in sizes {
+            println!("  {name} ({size} bytes)");
+        }
+    }
+    Ok(())
+}
+
+/// Runs `model_description::write::check` on every table; all problems are reported at once.
+fn check_tables() -> Result<(), DynError> {
+    let errors: Vec<String> = FMUS
+        .iter()
+        .filter_map(|fmu| write::check(fmu.info).err())
+        .flatten()
+        .collect();
+    if errors.is_empty() {
+        return Ok(());
+    }
+    for e in &errors {
+        eprintln!("  {e}");
+    }
+    Err(format!(
+        "{} problem(s) in the model-description tables",
+        errors.len()
+    )
+    .into())
+}
+
+/// A reproducible zip of `entries` (name, contents): sorted by name, deflated, with a fixed
+/// time, system and mode.
+pub(crate) fn archive(mut entries: Vec<(String, Vec<u8>)>) -> Result<Vec<u8>, DynError> {
+    entries.sort_by(|a, b| a.0.cmp(&b.0));
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .compression_level(Some(6))
+        .last_modified_time(DateTime::default())
+        .system(System::Unix)
+        .unix_permissions(0o644);
+    let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
+    for (name, contents) in &entries {
+        if name.contains('\\') || name.starts_with(['/', '.']) {
+            return Err(format!("bad archive entry name `{name}`").into());
+        }
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(contents)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
+
+/// 64-bit FNV-1a, printed so that two builds can be compared at a glance (no hashing crate).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Read;
+
+    use super::*;
+
+    /// The entry names in central-directory order.
+    fn entry_names(zip: &[u8]) -> Vec<String> {
+        let mut archive = zip::ZipArchive::new(Cursor::new(zip)).unwrap();
+        (0..archive.len())
+            .map(|i| archive.by_index(i).unwrap().name().to_owned())
+            .collect()
+    }
+
+    fn entries() -> Vec<(String, Vec<u8>)> {
+        [
+            ("modelDescription.xml", "<x/>"),
+            ("documentation/index.html", "<p>"),
+            ("binaries/linux64/A.so", "elf"),
+        ]
+        .into_iter()
+        .map(|(n, c)| (n.to_owned(), c.as_bytes().to_vec()))
+        .collect()
+    }
+
+    #[test]
+    fn archive_is_sorted_and_reproducible() {
+        let zip = archive(entries()).unwrap();
+        assert_eq!(
+            entry_names(&zip),
+            [
+                "binaries/linux64/A.so",
+                "documentation/index.html",
+                "modelDescription.xml"
+            ]
+        );
+        let mut reversed = entries();
+        reversed.reverse();
+        assert_eq!(archive(reversed).unwrap(), zip);
+
+        let mut archive = zip::ZipArchive::new(Cursor::new(&zip)).unwrap();
+        let mut file = archive.by_name("modelDescription.xml").unwrap();
+        assert_eq!(file.compression(), CompressionMethod::Deflated);
+        assert_eq!(file.last_modified(), Some(DateTime::default()));
+        assert_eq!(file.unix_mode().map(|m| m & 0o777), Some(0o644));
+        let mut text = String::new();
+        file.read_to_string(&mut text).unwrap();
+        assert_eq!(text, "<x/>");
+    }
+
+    #[test]
+    fn archive_rejects_bad_names() {
+        for bad in ["binaries\\win64\\A.dll", "/abs", "./rel"] {
+            assert!(
+                archive(vec![(bad.to_owned(), Vec::new())]).is_err(),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn fnv_reference_values() {
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+}

@@ -1,0 +1,115 @@
+//! Making sure libclang is there: the tests build `fmi-sys` and the `fmi` importer, whose
+//! build scripts run bindgen (the FMUs themselves do not need it, fmi2-export.md §12).
+
+use std::{env, fs, path::Path, process::Command};
+
+use crate::{DynError, apt_install, root_on_debian};
+
+const MISSING: &str = "libclang is required to build the tests: install it with `sudo apt-get \
+                       install libclang-dev` (Debian/Ubuntu), `sudo dnf install clang-devel` \
+                       (Fedora), or set LIBCLANG_PATH";
+
+/// Finds libclang, installs it when we are root on Debian/Ubuntu, or fails saying how to.
+pub(crate) fn ensure() -> Result<(), DynError> {
+    // Only Linux is probed; elsewhere bindgen reports a missing libclang itself.
+    if !cfg!(target_os = "linux") || found() {
+        return Ok(());
+    }
+    if root_on_debian() {
+        eprintln!("libclang not found: installing libclang-dev");
+        apt_install(&["libclang-dev"])?;
+        if found() {
+            return Ok(());
+        }
+    }
+    eprintln!("{MISSING}");
+    Err("libclang not found".into())
+}
+
+fn found() -> bool {
+    if let Some(path) = env::var_os("LIBCLANG_PATH") {
+        let path = Path::new(&path);
+        if path.is_file() || dir_has_libclang(path) {
+            return true;
+        }
+    }
+    let ldconfig = ["ldconfig", "/sbin/ldconfig", "/usr/sbin/ldconfig"]
+        .iter()
+        .find_map(|cmd| {
+            Command::new(cmd)
+                .arg("-p")
+                .output()
+                .ok()
+                .filter(|o| o.status.success())
+        });
+    if let Some(out) = ldconfig {
+        let listing = String::from_utf8_lossy(&out.stdout);
+        if listing.split_whitespace().any(is_libclang) {
+            return true;
+        }
+    }
+    let mut dirs = vec![
+        "/usr/lib".into(),
+        "/usr/lib64".into(),
+        "/usr/local/lib".into(),
+    ];
+    for parent in ["/usr/lib", "/lib"] {
+        for entry in fs::read_dir(parent).into_iter().flatten().flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.starts_with("llvm-") {
+                dirs.push(entry.path().join("lib"));
+            } else if name.ends_with("-linux-gnu") {
+                dirs.push(entry.path());
+            }
+        }
+    }
+    dirs.iter()
+        .any(|d: &std::path::PathBuf| dir_has_libclang(d))
+}
+
+fn dir_has_libclang(dir: &Path) -> bool {
+    fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| is_libclang(&e.file_name().to_string_lossy()))
+}
+
+/// The names clang-sys loads: `libclang.so`, `libclang.so.N`, `libclang-N.so`, `libclang-N.so.M`
+/// (possibly as a full path), but not `libclang-cpp.so`, the C++ library, which bindgen cannot use.
+fn is_libclang(path: &str) -> bool {
+    let name = path.rsplit('/').next().unwrap_or(path);
+    let Some(rest) = name.strip_prefix("libclang") else {
+        return false;
+    };
+    let versioned = rest
+        .strip_prefix('-')
+        .is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit()) && r.contains(".so"));
+    rest.starts_with(".so") || versioned
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_libclang;
+
+    #[test]
+    fn recognises_libclang_names() {
+        for yes in [
+            "libclang.so",
+            "libclang.so.1",
+            "libclang-14.so.13",
+            "/usr/lib/libclang-19.so",
+        ] {
+            assert!(is_libclang(yes), "{yes}");
+        }
+        for no in [
+            "libclang-cpp.so.14",
+            "libclangBasic.a",
+            "libclang.a",
+            "libc.so.6",
+            "=>",
+        ] {
+            assert!(!is_libclang(no), "{no}");
+        }
+    }
+}
