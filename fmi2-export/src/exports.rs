@@ -1,7 +1,7 @@
 //! The generic bodies of the 34 FMI 2.0 functions. The shims that `export_cosim!` emits in
 //! each FMU crate forward here one to one.
 //!
-//! Every body that takes an instance runs through [`dispatch`]: handle check, poison check,
+//! Every body that takes an instance runs through `dispatch`: handle check, poison check,
 //! call-sequence check against `state::allowed`, then the body inside `catch_unwind`, then
 //! one mapping of the result to `fmi2Status` with logging at the point of failure.
 #![allow(unsafe_code, clippy::missing_safety_doc)]
@@ -306,7 +306,7 @@ pub unsafe fn free_instance<M: CoSimModel>(c: fmi2Component) {
 /// `fmi2SetDebugLogging`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `categories` is NULL or points to `n` string pointers.
+/// `c` as for `dispatch`; `categories` is NULL or points to `n` string pointers.
 pub unsafe fn set_debug_logging<M: CoSimModel>(
     c: fmi2Component,
     logging_on: fmi2Boolean,
@@ -338,7 +338,7 @@ pub unsafe fn set_debug_logging<M: CoSimModel>(
 /// `fmi2SetupExperiment`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn setup_experiment<M: CoSimModel>(
     c: fmi2Component,
     tolerance_defined: fmi2Boolean,
@@ -384,7 +384,7 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
 /// `fmi2EnterInitializationMode`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         inst.sim.state = State::InitializationMode;
@@ -400,7 +400,7 @@ pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2
 /// the initial state.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let sim = &mut inst.sim;
@@ -423,7 +423,7 @@ pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2S
 /// `fmi2Terminate`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         inst.sim.state = State::Terminated;
@@ -438,7 +438,7 @@ pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
 /// (name, logger and logging switches are kept).
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         inst.sim = Sim::new().map_err(CallError::Error)?;
@@ -521,7 +521,10 @@ fn check_set<T: std::fmt::Debug>(
         ));
     }
     valid(&v.ty).map_err(|why| {
-        CallError::Error(format!("'{}' (vr {vr}) = {value:?} rejected: {why}", v.name))
+        CallError::Error(format!(
+            "'{}' (vr {vr}) = {value:?} rejected: {why}",
+            v.name
+        ))
     })
 }
 
@@ -614,7 +617,7 @@ macro_rules! in_slices {
 /// `fmi2GetReal`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn get_real<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -634,7 +637,7 @@ pub unsafe fn get_real<M: CoSimModel>(
 /// `fmi2GetInteger` (Integer and Enumeration variables).
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn get_integer<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -652,7 +655,7 @@ pub unsafe fn get_integer<M: CoSimModel>(
 /// `fmi2GetBoolean`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn get_boolean<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -675,7 +678,7 @@ pub unsafe fn get_boolean<M: CoSimModel>(
 /// value reference.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn get_string<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -693,7 +696,7 @@ pub unsafe fn get_string<M: CoSimModel>(
 /// `fmi2SetReal`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn set_real<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -711,7 +714,7 @@ pub unsafe fn set_real<M: CoSimModel>(
 /// `fmi2SetInteger` (Integer and Enumeration variables).
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn set_integer<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -736,7 +739,7 @@ pub unsafe fn set_integer<M: CoSimModel>(
 /// `fmi2SetBoolean`: 0 is false, any other value true (C convention).
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn set_boolean<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -755,7 +758,7 @@ pub unsafe fn set_boolean<M: CoSimModel>(
 /// `fmi2SetString`: no String variables exist, so any `nvr > 0` is an unknown reference.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `vr`/`value` NULL or arrays of `nvr` elements.
+/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
 pub unsafe fn set_string<M: CoSimModel>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -809,7 +812,7 @@ fn store_state<M: CoSimModel>(
 /// `fmi2GetFMUstate`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+/// `c` as for `dispatch`; `state` NULL or a valid pointer to an `fmi2FMUstate`.
 pub unsafe fn get_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
@@ -829,7 +832,7 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
 /// `fmi2SetFMUstate`: restores everything, the lifecycle state included.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let p = own_state(inst, state)?;
@@ -844,7 +847,7 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate
 /// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL; `*state == NULL` is a no-op.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `state` NULL or a valid pointer to an `fmi2FMUstate`.
+/// `c` as for `dispatch`; `state` NULL or a valid pointer to an `fmi2FMUstate`.
 pub unsafe fn free_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
@@ -871,7 +874,7 @@ pub unsafe fn free_fmu_state<M: CoSimModel>(
 /// `fmi2SerializedFMUstateSize`: the exact size `fmi2SerializeFMUstate` writes.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `size` NULL or valid.
+/// `c` as for `dispatch`; `size` NULL or valid.
 pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -894,7 +897,7 @@ pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
 /// `fmi2SerializeFMUstate`: `size` must be exactly `fmi2SerializedFMUstateSize`.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `bytes` NULL or writable for `size` bytes.
+/// `c` as for `dispatch`; `bytes` NULL or writable for `size` bytes.
 pub unsafe fn serialize_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -927,7 +930,7 @@ pub unsafe fn serialize_fmu_state<M: CoSimModel>(
 /// every field) before anything is stored.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `bytes` NULL or readable for `size` bytes; `state` NULL or valid.
+/// `c` as for `dispatch`; `bytes` NULL or readable for `size` bytes; `state` NULL or valid.
 pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
     c: fmi2Component,
     bytes: *const fmi2Byte,
@@ -958,7 +961,7 @@ pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
 /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body =
         |_: &mut Instance<M>| error("not supported (providesDirectionalDerivative=\"false\")");
@@ -969,7 +972,7 @@ pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi
 /// `fmi2SetRealInputDerivatives`: not supported (`canInterpolateInputs="false"`).
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |_: &mut Instance<M>| error("not supported (canInterpolateInputs=\"false\")");
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
@@ -979,7 +982,7 @@ pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi
 /// `fmi2GetRealOutputDerivatives`: not supported (`maxOutputDerivativeOrder="0"`).
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |_: &mut Instance<M>| error("not supported (maxOutputDerivativeOrder=\"0\")");
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
@@ -990,7 +993,7 @@ pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fm
 /// (steps are synchronous), so the call-sequence check always rejects it.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         error("no asynchronous step to cancel (canRunAsynchronuously=\"false\")")
@@ -1010,7 +1013,7 @@ pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
 /// `t + h <= stopTime` (same tolerance) when a stop time was defined.
 ///
 /// # Safety
-/// `c` as for [`dispatch`].
+/// `c` as for `dispatch`.
 pub unsafe fn do_step<M: CoSimModel>(
     c: fmi2Component,
     t: fmi2Real,
@@ -1064,7 +1067,7 @@ pub unsafe fn do_step<M: CoSimModel>(
 /// steps, which these FMUs never run: always Discard.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `value` NULL or valid.
+/// `c` as for `dispatch`; `value` NULL or valid.
 pub unsafe fn get_status<M: CoSimModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -1085,7 +1088,7 @@ pub unsafe fn get_status<M: CoSimModel>(
 /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` only.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `value` NULL or valid.
+/// `c` as for `dispatch`; `value` NULL or valid.
 pub unsafe fn get_real_status<M: CoSimModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -1111,7 +1114,7 @@ pub unsafe fn get_real_status<M: CoSimModel>(
 /// `fmi2GetBooleanStatus`: `fmi2Terminated` only (true after a discarded step).
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `value` NULL or valid.
+/// `c` as for `dispatch`; `value` NULL or valid.
 pub unsafe fn get_boolean_status<M: CoSimModel>(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -1141,7 +1144,7 @@ pub unsafe fn get_boolean_status<M: CoSimModel>(
 /// `fmi2GetIntegerStatus` and `fmi2GetStringStatus`: FMI 2.0 defines no such status kinds.
 ///
 /// # Safety
-/// `c` as for [`dispatch`]; `value` NULL or valid.
+/// `c` as for `dispatch`; `value` NULL or valid.
 pub unsafe fn get_no_status<M: CoSimModel, T>(
     c: fmi2Component,
     func: Func,

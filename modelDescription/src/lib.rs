@@ -158,25 +158,97 @@ pub const DEG_PER_RAD: f64 = 57.295_779_513_082_32;
 
 /// Every unit the two FMUs use.
 pub const UNITS: &[Unit] = &[
-    Unit { name: "s", kg: 0, m: 0, s: 1, rad: 0, display_units: &[] },
-    Unit { name: "rad", kg: 0, m: 0, s: 0, rad: 1, display_units: &[("deg", DEG_PER_RAD)] },
-    Unit { name: "rad/s", kg: 0, m: 0, s: -1, rad: 1, display_units: &[("deg/s", DEG_PER_RAD)] },
-    Unit { name: "m", kg: 0, m: 1, s: 0, rad: 0, display_units: &[("mm", 1000.0)] },
-    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0, display_units: &[] },
-    Unit { name: "N.m", kg: 1, m: 2, s: -2, rad: 0, display_units: &[] },
-    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0, display_units: &[] },
+    Unit {
+        name: "s",
+        kg: 0,
+        m: 0,
+        s: 1,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "rad",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 1,
+        display_units: &[("deg", DEG_PER_RAD)],
+    },
+    Unit {
+        name: "rad/s",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 1,
+        display_units: &[("deg/s", DEG_PER_RAD)],
+    },
+    Unit {
+        name: "m",
+        kg: 0,
+        m: 1,
+        s: 0,
+        rad: 0,
+        display_units: &[("mm", 1000.0)],
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "N.m",
+        kg: 1,
+        m: 2,
+        s: -2,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "kg.m2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: 0,
+        display_units: &[],
+    },
     // Viscous friction coefficient: torque per angular rate, N.m.s/rad = kg.m2/s (Table 1).
-    Unit { name: "kg.m2/s", kg: 1, m: 2, s: -1, rad: 0, display_units: &[] },
-    Unit { name: "1/s", kg: 0, m: 0, s: -1, rad: 0, display_units: &[] },
+    Unit {
+        name: "kg.m2/s",
+        kg: 1,
+        m: 2,
+        s: -1,
+        rad: 0,
+        display_units: &[],
+    },
+    Unit {
+        name: "1/s",
+        kg: 0,
+        m: 0,
+        s: -1,
+        rad: 0,
+        display_units: &[],
+    },
 ];
 
 /// The log categories both FMUs declare in `<LogCategories>` (name, description).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Lifecycle calls: instantiation, initialization, reset, FMU state"),
+    (
+        "logEvents",
+        "Lifecycle calls: instantiation, initialization, reset, FMU state",
+    ),
     ("logStatusWarning", "Calls that return fmi2Warning"),
     ("logStatusDiscard", "Calls that return fmi2Discard"),
-    ("logStatusError", "Calls that return fmi2Error (always logged)"),
-    ("logStatusFatal", "Calls that return fmi2Fatal (never returned by these FMUs)"),
+    (
+        "logStatusError",
+        "Calls that return fmi2Error (always logged)",
+    ),
+    (
+        "logStatusFatal",
+        "Calls that return fmi2Fatal (never returned by these FMUs)",
+    ),
     ("logAll", "Everything above"),
 ];
 
@@ -226,7 +298,10 @@ impl ModelInfo {
 
     /// 1-based `<ScalarVariable>` index of the variable with value reference `vr`.
     pub fn index_of(&self, vr: u32) -> Option<usize> {
-        self.variables.iter().position(|v| v.value_reference == vr).map(|i| i + 1)
+        self.variables
+            .iter()
+            .position(|v| v.value_reference == vr)
+            .map(|i| i + 1)
     }
 }
 

@@ -30,7 +30,7 @@ pub mod vr {
     pub const MAX_STEP: u32 = 40;
 }
 
-/// Default of `max_step`: the largest internal integrator step [s]. With classic RK4, 1e-4 s
+/// Default of `max_step`: the largest internal integrator step (s). With classic RK4, 1e-4 s
 /// (10 sub-steps per 1 ms communication step) keeps the joint-angle error on the test motions
 /// (paper's 30/0 deg, parallel 30/30 deg, aggressive 90/-60 deg) below 6e-11 rad against a
 /// 1e-14 reference over 1 s; 1e-3 s gives up to 6e-7 rad.
@@ -42,7 +42,13 @@ const fn real(
     display_unit: Option<&'static str>,
     min: Option<f64>,
 ) -> VarType {
-    VarType::Real { start, unit, display_unit, min, max: None }
+    VarType::Real {
+        start,
+        unit,
+        display_unit,
+        min,
+        max: None,
+    }
 }
 
 const fn input(name: &'static str, vr: u32, description: &'static str) -> Variable {
@@ -100,14 +106,58 @@ const fn parameter(
 
 /// The plant's variables in `<ModelVariables>` order.
 pub const VARIABLES: &[Variable] = &[
-    input("tau1", vr::TAU1, "Generalized torque on the absolute angle theta1 (motor 1)"),
-    input("tau2", vr::TAU2, "Generalized torque on the absolute angle theta2 (motor 2)"),
-    output("theta1", vr::THETA1, "Absolute angle of link 1 from the y axis", "rad", Some("deg")),
-    output("theta2", vr::THETA2, "Absolute angle of link 2 from the y axis", "rad", Some("deg")),
-    output("omega1", vr::OMEGA1, "Angular rate der(theta1)", "rad/s", Some("deg/s")),
-    output("omega2", vr::OMEGA2, "Angular rate der(theta2)", "rad/s", Some("deg/s")),
-    output("x", vr::X, "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", None),
-    output("y", vr::Y, "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", None),
+    input(
+        "tau1",
+        vr::TAU1,
+        "Generalized torque on the absolute angle theta1 (motor 1)",
+    ),
+    input(
+        "tau2",
+        vr::TAU2,
+        "Generalized torque on the absolute angle theta2 (motor 2)",
+    ),
+    output(
+        "theta1",
+        vr::THETA1,
+        "Absolute angle of link 1 from the y axis",
+        "rad",
+        Some("deg"),
+    ),
+    output(
+        "theta2",
+        vr::THETA2,
+        "Absolute angle of link 2 from the y axis",
+        "rad",
+        Some("deg"),
+    ),
+    output(
+        "omega1",
+        vr::OMEGA1,
+        "Angular rate der(theta1)",
+        "rad/s",
+        Some("deg/s"),
+    ),
+    output(
+        "omega2",
+        vr::OMEGA2,
+        "Angular rate der(theta2)",
+        "rad/s",
+        Some("deg/s"),
+    ),
+    output(
+        "x",
+        vr::X,
+        "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)",
+        "m",
+        None,
+    ),
+    output(
+        "y",
+        vr::Y,
+        "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)",
+        "m",
+        None,
+    ),
     parameter("m1", vr::M1, "Mass of link 1", 0.080, "kg", None, Some(0.0)),
     parameter("m2", vr::M2, "Mass of link 2", 0.064, "kg", None, Some(0.0)),
     parameter(
@@ -128,7 +178,15 @@ pub const VARIABLES: &[Variable] = &[
         None,
         Some(0.0),
     ),
-    parameter("f1", vr::F1, "Viscous friction of motor shaft 1", 0.002, "kg.m2/s", None, Some(0.0)),
+    parameter(
+        "f1",
+        vr::F1,
+        "Viscous friction of motor shaft 1",
+        0.002,
+        "kg.m2/s",
+        None,
+        Some(0.0),
+    ),
     parameter(
         "f2",
         vr::F2,
@@ -138,12 +196,60 @@ pub const VARIABLES: &[Variable] = &[
         None,
         Some(0.0),
     ),
-    parameter("h1", vr::H1, "Moment of inertia of motor 1", 0.0025, "kg.m2", None, Some(0.0)),
-    parameter("h2", vr::H2, "Moment of inertia of motor 2", 0.0025, "kg.m2", None, Some(0.0)),
-    parameter("theta1_start", vr::THETA1_START, "Initial theta1", 0.0, "rad", Some("deg"), None),
-    parameter("theta2_start", vr::THETA2_START, "Initial theta2", 0.0, "rad", Some("deg"), None),
-    parameter("omega1_start", vr::OMEGA1_START, "Initial omega1", 0.0, "rad/s", Some("deg/s"), None),
-    parameter("omega2_start", vr::OMEGA2_START, "Initial omega2", 0.0, "rad/s", Some("deg/s"), None),
+    parameter(
+        "h1",
+        vr::H1,
+        "Moment of inertia of motor 1",
+        0.0025,
+        "kg.m2",
+        None,
+        Some(0.0),
+    ),
+    parameter(
+        "h2",
+        vr::H2,
+        "Moment of inertia of motor 2",
+        0.0025,
+        "kg.m2",
+        None,
+        Some(0.0),
+    ),
+    parameter(
+        "theta1_start",
+        vr::THETA1_START,
+        "Initial theta1",
+        0.0,
+        "rad",
+        Some("deg"),
+        None,
+    ),
+    parameter(
+        "theta2_start",
+        vr::THETA2_START,
+        "Initial theta2",
+        0.0,
+        "rad",
+        Some("deg"),
+        None,
+    ),
+    parameter(
+        "omega1_start",
+        vr::OMEGA1_START,
+        "Initial omega1",
+        0.0,
+        "rad/s",
+        Some("deg/s"),
+        None,
+    ),
+    parameter(
+        "omega2_start",
+        vr::OMEGA2_START,
+        "Initial omega2",
+        0.0,
+        "rad/s",
+        Some("deg/s"),
+        None,
+    ),
     Variable {
         name: "max_step",
         value_reference: vr::MAX_STEP,
@@ -172,7 +278,11 @@ pub const PLANT: ModelInfo = ModelInfo {
                   of 2-Link SCARA Robot by using Internal Model Control'), torques in, joint \
                   angles, rates and arm-tip position out",
     version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.001 },
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.0,
+        step_size: 0.001,
+    },
     enum_types: &[],
     variables: VARIABLES,
 };

@@ -1,7 +1,7 @@
 //! Equations of motion of the two-link SCARA robot, implemented as printed in the paper
 //! (eqs 16-21, Table 2), on nalgebra fixed-size types. No FMI code.
 //!
-//! State: absolute angles `θ = [θ1, θ2]` measured from the y axis [rad] and their rates
+//! State: absolute angles `θ = [θ1, θ2]` measured from the y axis (rad) and their rates
 //! `θ̇ = [ω1, ω2]` [rad/s]. The generalized torques `τ = [τ1, τ2]` [N·m] act on the absolute
 //! angles (eq. 15). The model is
 //!
@@ -24,13 +24,13 @@ use nalgebra::{Matrix2, Vector2};
 /// Physical parameters of the robot (Table 1), in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScaraParams {
-    /// Mass of link 1 [kg].
+    /// Mass of link 1 (kg).
     pub m1: f64,
-    /// Mass of link 2 [kg].
+    /// Mass of link 2 (kg).
     pub m2: f64,
-    /// Joint-to-centre-of-gravity distance of link 1, half its length [m].
+    /// Joint-to-centre-of-gravity distance of link 1, half its length (m).
     pub l1: f64,
-    /// Joint-to-centre-of-gravity distance of link 2, half its length [m].
+    /// Joint-to-centre-of-gravity distance of link 2, half its length (m).
     pub l2: f64,
     /// Viscous friction of motor shaft 1, on `ω1` [kg·m²/s].
     pub f1: f64,
@@ -211,13 +211,13 @@ pub fn forward_dynamics(
     }
 }
 
-/// The kinetic energy `E = ½ θ̇ᵀ J0(θ) θ̇` [J]; eq. (10) with `J_i = h_i` is the same quantity.
+/// The kinetic energy `E = ½ θ̇ᵀ J0(θ) θ̇` (J); eq. (10) with `J_i = h_i` is the same quantity.
 pub fn kinetic_energy(p: &ScaraParams, q: &Vector2<f64>, qd: &Vector2<f64>) -> f64 {
     0.5 * qd.dot(&(mass_matrix(p, q) * qd))
 }
 
 /// The arm-tip position `[x, y]` of eqs (5), (6): `x = 2 l1 sin θ1 + 2 l2 sin θ2`,
-/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` [m].
+/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` (m).
 pub fn tip_position(p: &ScaraParams, q: &Vector2<f64>) -> Vector2<f64> {
     let (s1, c1) = q[0].sin_cos();
     let (s2, c2) = q[1].sin_cos();

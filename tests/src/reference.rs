@@ -14,13 +14,13 @@
 /// Plant parameters (Table 1); `Default` is Table 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
-    /// Mass of link 1 [kg].
+    /// Mass of link 1 (kg).
     pub m1: f64,
-    /// Mass of link 2 [kg].
+    /// Mass of link 2 (kg).
     pub m2: f64,
-    /// Joint-to-centre-of-gravity distance of link 1 [m].
+    /// Joint-to-centre-of-gravity distance of link 1 (m).
     pub l1: f64,
-    /// Joint-to-centre-of-gravity distance of link 2 [m].
+    /// Joint-to-centre-of-gravity distance of link 2 (m).
     pub l2: f64,
     /// Viscous friction on `ω1` [kg·m²/s].
     pub f1: f64,
@@ -94,13 +94,13 @@ pub fn rhs(p: &Params, x: &[f64; 4], tau: [f64; 2]) -> [f64; 4] {
     ]
 }
 
-/// Kinetic energy `½ θ̇ᵀ J0(θ) θ̇` [J].
+/// Kinetic energy `½ θ̇ᵀ J0(θ) θ̇` (J).
 pub fn kinetic_energy(p: &Params, x: &[f64; 4]) -> f64 {
     let jw = mass_times(p, [x[0], x[1]], [x[2], x[3]]);
     0.5 * (x[2] * jw[0] + x[3] * jw[1])
 }
 
-/// Arm-tip position `[x, y]` of eqs (5), (6) [m].
+/// Arm-tip position `(x, y)` of eqs (5), (6) (m).
 pub fn tip_position(p: &Params, th: [f64; 2]) -> [f64; 2] {
     [
         2.0 * p.l1 * th[0].sin() + 2.0 * p.l2 * th[1].sin(),
@@ -223,11 +223,11 @@ pub fn solve_held(p: &Params, x0: [f64; 4], tau: [f64; 2], h: f64) -> [f64; 4] {
 /// `1/(λ s + 1)³`. Continuous with its first two derivatives at `t_start`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion {
-    /// Final angles `[θ1, θ2]` [rad].
+    /// Final angles `(θ1, θ2)` (rad).
     pub target: [f64; 2],
-    /// Start of the motion [s].
+    /// Start of the motion (s).
     pub t_start: f64,
-    /// Time constant `λ` [s].
+    /// Time constant `λ` (s).
     pub lambda: f64,
 }
 
