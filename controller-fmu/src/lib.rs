@@ -1,2 +1,22 @@
-//! The SCARA controller FMU (`ScaraController`). Placeholder crate: the controller is the
-//! subject of the next issue; nothing is exported or packaged yet.
+//! The `ScaraController` FMU: the IMC position controller of the paper (section 3) with IMC
+//! filter and reference filter, and the PID of Table 3, as an FMI 2.0 Co-Simulation FMU.
+//!
+//! - [`nominal`]: the controller's own linear model `J θ̈ + F0 θ̇ = τ` (eqs 23-29).
+//! - [`imc`]: `Q~ = P~⁻¹`, the IMC filter, and the two realisations (classical equivalent,
+//!   literal IMC with internal model) with their closed forms.
+//! - [`pid`]: the decentralised PID.
+//! - [`reference`]: the internal step and the reference filter.
+//! - [`lti`]: state-space blocks and their exact zero-order-hold discretisation.
+//! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
+//!
+//! The 34 `fmi2*` C functions are emitted by `fmi2_export::export_cosim!`.
+#![deny(unsafe_code)]
+
+pub mod imc;
+pub mod lti;
+pub mod model;
+pub mod nominal;
+pub mod pid;
+pub mod reference;
+
+fmi2_export::export_cosim!(model::ScaraController);

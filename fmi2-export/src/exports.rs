@@ -387,6 +387,11 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
 /// `c` as for `dispatch`.
 pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
+        let sim = &mut inst.sim;
+        match sim.model.enter_initialization(sim.start_time) {
+            Ok(()) => {}
+            Err(ModelError::Error(m) | ModelError::Discard(m)) => return error(m),
+        }
         inst.sim.state = State::InitializationMode;
         inst.logger
             .log(fmi2OK, Category::Events, "fmi2EnterInitializationMode");
@@ -583,12 +588,15 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     vrs: &[fmi2ValueReference],
     values: &[T],
     valid: impl Fn(&VarType, T) -> Result<(), String>,
+    model_valid: impl Fn(&M, u32, T) -> Result<(), String>,
     set: impl Fn(&mut M, u32, T) -> Option<()>,
 ) -> CallResult {
     let state = inst.sim.state;
     for (&vr, &x) in vrs.iter().zip(values) {
         let v = lookup::<M>(vr, base)?;
-        check_set(v, state, x, |ty| valid(ty, x))?;
+        check_set(v, state, x, |ty| {
+            valid(ty, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
+        })?;
     }
     for (&vr, &x) in vrs.iter().zip(values) {
         if set(&mut inst.sim.model, vr, x).is_none() {
@@ -705,7 +713,15 @@ pub unsafe fn set_real<M: CoSimModel>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
-        set_values(inst, BaseType::Real, vrs, vals, check_real, M::set_real)
+        set_values(
+            inst,
+            BaseType::Real,
+            vrs,
+            vals,
+            check_real,
+            M::check_real,
+            M::set_real,
+        )
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, Func::SetReal, body) }
@@ -729,6 +745,7 @@ pub unsafe fn set_integer<M: CoSimModel>(
             vrs,
             vals,
             check_integer::<M>,
+            M::check_integer,
             M::set_integer,
         )
     };
@@ -749,7 +766,15 @@ pub unsafe fn set_boolean<M: CoSimModel>(
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
         let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
-        set_values(inst, BaseType::Boolean, vrs, vals, |_, _| Ok(()), set)
+        set_values(
+            inst,
+            BaseType::Boolean,
+            vrs,
+            vals,
+            |_, _| Ok(()),
+            |_, _, _| Ok(()),
+            set,
+        )
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, Func::SetBoolean, body) }

@@ -36,6 +36,18 @@ pub trait CoSimModel: Clone + Default + 'static {
     /// Returns `None` only if the model does not implement `vr` (a bug).
     fn set_real(&mut self, vr: u32, value: f64) -> Option<()>;
 
+    /// Model-specific check of a Real value before `set_real` (after the generic checks of
+    /// finiteness and `min`/`max`), e.g. a strict bound `lambda > 0`. `Err` says why; the
+    /// whole Set call is then rejected and nothing is stored.
+    fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Model-specific check of an Integer/Enumeration value before `set_integer`.
+    fn check_integer(&self, _vr: u32, _value: i32) -> Result<(), String> {
+        Ok(())
+    }
+
     /// Value of the Integer or Enumeration variable `vr`.
     fn get_integer(&mut self, _vr: u32) -> Option<i32> {
         None
@@ -55,6 +67,11 @@ pub trait CoSimModel: Clone + Default + 'static {
     /// Sets the Boolean variable `vr`.
     fn set_boolean(&mut self, _vr: u32, _value: bool) -> Option<()> {
         None
+    }
+
+    /// `fmi2EnterInitializationMode`: the experiment's start time is known from here on.
+    fn enter_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
+        Ok(())
     }
 
     /// `fmi2ExitInitializationMode`: validate the parameters as a whole and compute the

@@ -195,6 +195,13 @@ impl CoSimModel for TestModel {
         }
         Some(())
     }
+    fn check_real(&self, vr: u32, v: f64) -> Result<(), String> {
+        if vr == G && v == 7.0 {
+            Err("g must not be 7".into())
+        } else {
+            Ok(())
+        }
+    }
     fn get_integer(&mut self, vr: u32) -> Option<i32> {
         match vr {
             N => Some(self.n),
@@ -741,6 +748,13 @@ fn rejected_values_store_nothing() {
         assert_eq!(inst.get_real(&[U, K]).unwrap(), vec![0.0, 2.0]);
         assert_eq!(inst.reset(), OK);
     }
+    // The model's own check runs in the validation pass too.
+    assert_eq!(inst.set_real(&[U, G], &[5.0, 7.0]), ERROR);
+    assert!(last_message("values").contains("'g' (vr 4) = 7.0 rejected: g must not be 7"));
+    assert_eq!(inst.reset(), OK);
+    assert_eq!(inst.enter(), OK);
+    assert_eq!(inst.get_real(&[U, G]).unwrap(), vec![0.0, 1.0]);
+    assert_eq!(inst.reset(), OK);
     assert_eq!(inst.set_integer(&[N], &[6]), ERROR);
     assert!(last_message("values").contains("above max = 5"));
     assert_eq!(inst.reset(), OK);

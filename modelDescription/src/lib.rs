@@ -6,6 +6,7 @@
 //! the same tables at run time (start values, permissions, bounds) and `xtask` renders the XML
 //! from them with [`write::model_description_xml`], so binary and XML cannot drift apart.
 
+pub mod controller;
 pub mod plant;
 pub mod write;
 
@@ -229,6 +230,31 @@ pub const UNITS: &[Unit] = &[
         m: 0,
         s: -1,
         rad: 0,
+        display_units: &[],
+    },
+    // PID gains on the joint-angle error in rad (controller): Kp, Ki, Kd.
+    Unit {
+        name: "N.m/rad",
+        kg: 1,
+        m: 2,
+        s: -2,
+        rad: -1,
+        display_units: &[],
+    },
+    Unit {
+        name: "N.m/(rad.s)",
+        kg: 1,
+        m: 2,
+        s: -3,
+        rad: -1,
+        display_units: &[],
+    },
+    Unit {
+        name: "N.m.s/rad",
+        kg: 1,
+        m: 2,
+        s: -1,
+        rad: -1,
         display_units: &[],
     },
 ];

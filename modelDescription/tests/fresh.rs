@@ -6,12 +6,15 @@ use std::{fs, path::Path};
 
 use model_description::{
     Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
-    Variability, Variable, plant, write,
+    Variability, Variable, controller, plant, write,
 };
 use quick_xml::{Reader, XmlVersion, events::Event};
 
 /// Every committed XML file and the table it is rendered from.
-const XML_FILES: &[(&ModelInfo, &str)] = &[(&plant::PLANT, "ScaraPlant.xml")];
+const XML_FILES: &[(&ModelInfo, &str)] = &[
+    (&plant::PLANT, "ScaraPlant.xml"),
+    (&controller::CONTROLLER, "ScaraController.xml"),
+];
 
 #[test]
 fn committed_xml_is_fresh() {

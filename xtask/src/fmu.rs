@@ -11,7 +11,7 @@ use std::{
     io::{Cursor, Write},
 };
 
-use model_description::{Causality, ModelInfo, plant, write};
+use model_description::{Causality, ModelInfo, controller, plant, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
 use crate::{DynError, cargo, html, libclang, pretty, run as run_cmd, target_dir};
@@ -26,11 +26,18 @@ pub(crate) struct Fmu {
 }
 
 /// Every FMU the project ships.
-pub(crate) const FMUS: &[Fmu] = &[Fmu {
-    crate_name: "plant-fmu",
-    info: &plant::PLANT,
-    readme: "plant-fmu/README.md",
-}];
+pub(crate) const FMUS: &[Fmu] = &[
+    Fmu {
+        crate_name: "plant-fmu",
+        info: &plant::PLANT,
+        readme: "plant-fmu/README.md",
+    },
+    Fmu {
+        crate_name: "controller-fmu",
+        info: &controller::CONTROLLER,
+        readme: "controller-fmu/README.md",
+    },
+];
 
 /// The platform folder under `binaries/` and the shared library's prefix and extension on the
 /// host (FMI 2.0 §2.4; aarch64 Linux also uses `linux64`, as FMPy and rust-fmi expect).

@@ -1,0 +1,470 @@
+//! The FMI side of the controller: value references ↔ fields, the sampled-data semantics
+//! of one communication step. No FMI state, pointers or statuses: `fmi2-export` handles those.
+//!
+//! At a communication point `t_k` the block input is `w_k = [r(t_k), y_k]` with `y_k` the
+//! measured angles just set by the master and `r(t_k)` the (filtered) reference at `t_k`.
+//! The torque `τ_k = C x_k + D w_k` is available right away (direct feedthrough: a
+//! Gauss-Seidel master has no artificial delay); `fmi2DoStep(t_k, h)` then advances
+//! `x_{k+1} = Φ(h) x_k + Γ(h) w_k`, the exact discretisation for `w_k` held over the step.
+
+use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+use model_description::ModelInfo;
+use model_description::controller::{CONTROLLER, mode, reference, structure, vr};
+use nalgebra::SVector;
+
+use crate::imc::{self, Filter};
+use crate::lti::{Block, Discrete, Lti, NW, NX};
+use crate::nominal::NominalParams;
+use crate::pid::{self, Gains};
+use crate::reference::{filter_step, filtered_step, step};
+
+/// All parameters of the controller (the FMU's fixed parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    pub mode: i32,
+    pub structure: i32,
+    pub reference: i32,
+    pub lambda: [f64; 2],
+    pub n: [i32; 2],
+    /// Reference filter time constants as set; negative = automatic `n λ`.
+    pub tr: [f64; 2],
+    pub gains: [Gains; 2],
+    /// PID derivative filter bandwidth `N` [1/s].
+    pub big_n: f64,
+    pub nominal: NominalParams,
+    pub step_time: f64,
+    pub step_theta: [f64; 2],
+}
+
+impl Default for Params {
+    /// The paper's values (Tables 2 and 3, section 4.2); the FMU applies the start values of
+    /// its variable table over these.
+    fn default() -> Self {
+        let g = |k| Gains {
+            kp: k,
+            ki: k,
+            kd: k,
+        };
+        Params {
+            mode: mode::IMC,
+            structure: structure::CLASSICAL,
+            reference: reference::INTERNAL_STEP,
+            lambda: [0.01; 2],
+            n: [3; 2],
+            tr: [-1.0; 2],
+            gains: [g(0.5), g(1.0)],
+            big_n: 100.0,
+            nominal: NominalParams::default(),
+            step_time: 0.1,
+            step_theta: [model_description::controller::STEP_THETA1_DEFAULT, 0.0],
+        }
+    }
+}
+
+impl Params {
+    /// The reference filter time constant used for joint `i`: `Tr_i`, or `n_i λ_i` if
+    /// `Tr_i < 0`.
+    pub fn tr_effective(&self, i: usize) -> f64 {
+        if self.tr[i] < 0.0 {
+            f64::from(self.n[i]) * self.lambda[i]
+        } else {
+            self.tr[i]
+        }
+    }
+
+    /// The continuous controller block for these parameters, or why they are invalid.
+    pub fn block(&self) -> Result<Lti, String> {
+        for i in 0..2 {
+            let k = i + 1;
+            if !(self.lambda[i] > 0.0 && self.lambda[i].is_finite()) {
+                return Err(format!("lambda{k} = {:?} must be > 0", self.lambda[i]));
+            }
+            let n = self.n[i];
+            if !(model_description::controller::N_MIN..=model_description::controller::N_MAX)
+                .contains(&n)
+            {
+                return Err(format!("n{k} = {n} is outside the supported range 3..=6"));
+            }
+        }
+        if !(self.big_n > 0.0 && self.big_n.is_finite()) {
+            return Err(format!("N = {:?} must be > 0", self.big_n));
+        }
+        let nominal = self.nominal.nominal()?;
+        let filters = [0, 1].map(|i| Filter {
+            lambda: self.lambda[i],
+            n: self.n[i] as usize,
+        });
+        Ok(match (self.mode, self.structure) {
+            (mode::PID, _) => pid::pid(self.gains, self.big_n),
+            (mode::IMC, structure::LITERAL) => imc::literal(&nominal, filters),
+            (mode::IMC, structure::CLASSICAL) => imc::classical(&nominal, filters),
+            (m, s) => return Err(format!("unknown mode {m} or structure {s}")),
+        })
+    }
+}
+
+/// The `ScaraController` FMU model.
+#[derive(Debug, Clone)]
+pub struct ScaraController {
+    p: Params,
+    /// Measured angles `[θ1, θ2]` [rad] (inputs).
+    y: [f64; 2],
+    /// External reference inputs `[θ1_ref, θ2_ref]` [rad].
+    r_in: [f64; 2],
+    /// Controller state.
+    x: SVector<f64, NX>,
+    /// Reference filter outputs for the external reference, at the current point.
+    r_f: [f64; 2],
+    /// The current communication point [s].
+    t: f64,
+    /// The block, built at `fmi2ExitInitializationMode` (None before).
+    block: Option<Block>,
+    /// The discretisations for the last two step sizes used. Each is a pure function of the
+    /// exact step size, so the cache never changes a result.
+    cache: [Option<Discrete>; 2],
+    cache_next: usize,
+}
+
+impl Default for ScaraController {
+    fn default() -> Self {
+        ScaraController {
+            p: Params::default(),
+            y: [0.0; 2],
+            r_in: [0.0; 2],
+            x: SVector::zeros(),
+            r_f: [0.0; 2],
+            t: 0.0,
+            block: None,
+            cache: [None, None],
+            cache_next: 0,
+        }
+    }
+}
+
+impl ScaraController {
+    /// The reference the feedback law sees at the current point: the reference filter's
+    /// output for IMC, the raw reference for PID.
+    fn reference_now(&self) -> [f64; 2] {
+        let p = &self.p;
+        let filtered = p.mode == mode::IMC;
+        [0, 1].map(|i| match (p.reference, filtered) {
+            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 => self.r_f[i],
+            (reference::EXTERNAL, _) => self.r_in[i],
+            (_, true) => filtered_step(self.t, p.step_time, p.step_theta[i], p.tr_effective(i)),
+            (_, false) => step(self.t, p.step_time, p.step_theta[i]),
+        })
+    }
+
+    fn inputs(&self) -> SVector<f64, NW> {
+        let r = self.reference_now();
+        SVector::<f64, NW>::new(r[0], r[1], self.y[0], self.y[1])
+    }
+
+    /// `[τ1, τ2, ŷ1, ŷ2]` at the current point. Before initialization the block is built on
+    /// the fly from the current parameters (zero if they are invalid).
+    fn outputs(&self) -> SVector<f64, 4> {
+        let w = self.inputs();
+        match &self.block {
+            Some(b) => b.output(&self.x, &w),
+            None => match self.p.block().and_then(|l| Block::from_lti(&l)) {
+                Ok(b) => b.output(&self.x, &w),
+                Err(_) => SVector::zeros(),
+            },
+        }
+    }
+
+    fn real_mut(&mut self, r: u32) -> Option<&mut f64> {
+        let p = &mut self.p;
+        Some(match r {
+            vr::THETA1 => &mut self.y[0],
+            vr::THETA2 => &mut self.y[1],
+            vr::THETA1_REF => &mut self.r_in[0],
+            vr::THETA2_REF => &mut self.r_in[1],
+            vr::LAMBDA1 => &mut p.lambda[0],
+            vr::LAMBDA2 => &mut p.lambda[1],
+            vr::TR1 => &mut p.tr[0],
+            vr::TR2 => &mut p.tr[1],
+            vr::KP1 => &mut p.gains[0].kp,
+            vr::KI1 => &mut p.gains[0].ki,
+            vr::KD1 => &mut p.gains[0].kd,
+            vr::KP2 => &mut p.gains[1].kp,
+            vr::KI2 => &mut p.gains[1].ki,
+            vr::KD2 => &mut p.gains[1].kd,
+            vr::N => &mut p.big_n,
+            vr::M1 => &mut p.nominal.m1,
+            vr::M2 => &mut p.nominal.m2,
+            vr::L1 => &mut p.nominal.l1,
+            vr::L2 => &mut p.nominal.l2,
+            vr::F1 => &mut p.nominal.f1,
+            vr::F2 => &mut p.nominal.f2,
+            vr::H1 => &mut p.nominal.h1,
+            vr::H2 => &mut p.nominal.h2,
+            vr::STEP_TIME => &mut p.step_time,
+            vr::STEP_THETA1 => &mut p.step_theta[0],
+            vr::STEP_THETA2 => &mut p.step_theta[1],
+            _ => return None,
+        })
+    }
+
+    fn integer_mut(&mut self, r: u32) -> Option<&mut i32> {
+        let p = &mut self.p;
+        Some(match r {
+            vr::MODE => &mut p.mode,
+            vr::STRUCTURE => &mut p.structure,
+            vr::REFERENCE => &mut p.reference,
+            vr::N1 => &mut p.n[0],
+            vr::N2 => &mut p.n[1],
+            _ => return None,
+        })
+    }
+}
+
+/// The discretisation of `block` for step size `h`, from `cache` or computed into it
+/// (no allocation).
+fn discrete<'a>(
+    cache: &'a mut [Option<Discrete>; 2],
+    next: &mut usize,
+    block: &Block,
+    h: f64,
+) -> &'a Discrete {
+    let hit = cache
+        .iter()
+        .position(|d| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits()));
+    let i = hit.unwrap_or_else(|| {
+        let i = *next;
+        cache[i] = Some(block.discretize(h));
+        *next = 1 - i;
+        i
+    });
+    cache[i].get_or_insert_with(|| block.discretize(h))
+}
+
+impl CoSimModel for ScaraController {
+    const INFO: &'static ModelInfo = &CONTROLLER;
+
+    fn get_real(&mut self, r: u32) -> Option<f64> {
+        Some(match r {
+            vr::TAU1 => self.outputs()[0],
+            vr::TAU2 => self.outputs()[1],
+            vr::MODEL_THETA1 => self.outputs()[2],
+            vr::MODEL_THETA2 => self.outputs()[3],
+            vr::THETA1_REF_FILTERED => self.reference_now()[0],
+            vr::THETA2_REF_FILTERED => self.reference_now()[1],
+            vr::TR1_EFFECTIVE => self.p.tr_effective(0),
+            vr::TR2_EFFECTIVE => self.p.tr_effective(1),
+            _ => *self.real_mut(r)?,
+        })
+    }
+
+    fn set_real(&mut self, r: u32, value: f64) -> Option<()> {
+        *self.real_mut(r)? = value;
+        Some(())
+    }
+
+    fn check_real(&self, r: u32, value: f64) -> Result<(), String> {
+        match r {
+            vr::LAMBDA1 | vr::LAMBDA2 | vr::N if value <= 0.0 => Err("must be > 0".into()),
+            _ => Ok(()),
+        }
+    }
+
+    fn get_integer(&mut self, r: u32) -> Option<i32> {
+        self.integer_mut(r).map(|v| *v)
+    }
+
+    fn set_integer(&mut self, r: u32, value: i32) -> Option<()> {
+        *self.integer_mut(r)? = value;
+        Some(())
+    }
+
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        self.t = start_time;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        let lti = self
+            .p
+            .block()
+            .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?;
+        self.block = Some(Block::from_lti(&lti).map_err(ModelError::Error)?);
+        self.x = SVector::zeros();
+        self.t = start_time;
+        // The external reference filter starts in steady state at the initial reference.
+        self.r_f = self.r_in;
+        self.cache = [None, None];
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
+        self.t = t;
+        let w = self.inputs();
+        let Some(block) = self.block.as_ref() else {
+            return Err(ModelError::Error(
+                "internal error: controller not initialized".into(),
+            ));
+        };
+        let next = discrete(&mut self.cache, &mut self.cache_next, block, h).step(&self.x, &w);
+        if !next.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::Discard(format!(
+                "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
+                 reference = {:?}, {:?})",
+                w[2], w[3], w[0], w[1]
+            )));
+        }
+        self.x = next;
+        for i in 0..2 {
+            self.r_f[i] = filter_step(
+                self.r_f[i],
+                self.r_in[i],
+                h,
+                self.p.tr_effective(i).max(0.0),
+            );
+        }
+        self.t = t + h;
+        Ok(())
+    }
+
+    fn write_state(&self, w: &mut StateWriter) {
+        let p = &self.p;
+        for v in [p.mode, p.structure, p.reference, p.n[0], p.n[1]] {
+            w.i32(v);
+        }
+        let q = &p.nominal;
+        let g = &p.gains;
+        for v in [
+            p.lambda[0],
+            p.lambda[1],
+            p.tr[0],
+            p.tr[1],
+            g[0].kp,
+            g[0].ki,
+            g[0].kd,
+            g[1].kp,
+            g[1].ki,
+            g[1].kd,
+            p.big_n,
+            q.m1,
+            q.m2,
+            q.l1,
+            q.l2,
+            q.f1,
+            q.f2,
+            q.h1,
+            q.h2,
+            p.step_time,
+            p.step_theta[0],
+            p.step_theta[1],
+            self.y[0],
+            self.y[1],
+            self.r_in[0],
+            self.r_in[1],
+            self.r_f[0],
+            self.r_f[1],
+            self.t,
+        ] {
+            w.f64(v);
+        }
+        for v in self.x.iter() {
+            w.f64(*v);
+        }
+        w.bool(self.block.is_some());
+    }
+
+    fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
+        let mut i = |what: &str| r.i32(what);
+        let (mode, structure, reference, n1, n2) = (
+            i("mode")?,
+            i("structure")?,
+            i("reference")?,
+            i("n1")?,
+            i("n2")?,
+        );
+        let mut f = |what: &str| r.finite_f64(what);
+        let lambda = [f("lambda1")?, f("lambda2")?];
+        let tr = [f("Tr1")?, f("Tr2")?];
+        let g1 = Gains {
+            kp: f("Kp1")?,
+            ki: f("Ki1")?,
+            kd: f("Kd1")?,
+        };
+        let g2 = Gains {
+            kp: f("Kp2")?,
+            ki: f("Ki2")?,
+            kd: f("Kd2")?,
+        };
+        let big_n = f("N")?;
+        let nominal = NominalParams {
+            m1: f("m1")?,
+            m2: f("m2")?,
+            l1: f("l1")?,
+            l2: f("l2")?,
+            f1: f("f1")?,
+            f2: f("f2")?,
+            h1: f("h1")?,
+            h2: f("h2")?,
+        };
+        let step_time = f("step_time")?;
+        let step_theta = [f("step_theta1")?, f("step_theta2")?];
+        let y = [f("theta1")?, f("theta2")?];
+        let r_in = [f("theta1_ref")?, f("theta2_ref")?];
+        let r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
+        let t = f("time")?;
+        let mut x = SVector::<f64, NX>::zeros();
+        for (k, v) in x.iter_mut().enumerate() {
+            *v = r.finite_f64(&format!("controller state {k}"))?;
+        }
+        let initialized = r.bool("initialized")?;
+        for (name, v, items) in [
+            ("mode", mode, [mode::IMC, mode::PID]),
+            (
+                "structure",
+                structure,
+                [structure::CLASSICAL, structure::LITERAL],
+            ),
+            (
+                "reference",
+                reference,
+                [reference::INTERNAL_STEP, reference::EXTERNAL],
+            ),
+        ] {
+            if !items.contains(&v) {
+                return Err(StateFormatError(format!(
+                    "{name} = {v} is not a declared item"
+                )));
+            }
+        }
+        let p = Params {
+            mode,
+            structure,
+            reference,
+            lambda,
+            n: [n1, n2],
+            tr,
+            gains: [g1, g2],
+            big_n,
+            nominal,
+            step_time,
+            step_theta,
+        };
+        let block = if initialized {
+            let lti = p
+                .block()
+                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            Some(Block::from_lti(&lti).map_err(StateFormatError)?)
+        } else {
+            None
+        };
+        Ok(ScaraController {
+            p,
+            y,
+            r_in,
+            x,
+            r_f,
+            t,
+            block,
+            cache: [None, None],
+            cache_next: 0,
+        })
+    }
+}

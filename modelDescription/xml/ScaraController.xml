@@ -1,0 +1,201 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ScaraController" guid="{a98137d4-310b-4de2-9bd8-147375d3cb28}" description="IMC position controller of the two-link SCARA robot with IMC filter and reference filter (section 3 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;); PID of Table 3 selectable" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ScaraController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg.m2/s">
+      <BaseUnit kg="1" m="2" s="-1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m/(rad.s)">
+      <BaseUnit kg="1" m="2" s="-3" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="ControlMode" description="Control law">
+      <Enumeration>
+        <Item name="IMC" value="1" description="Internal Model Control with IMC filter and reference filter (paper, section 3)"/>
+        <Item name="PID" value="2" description="Decentralised PID per joint (paper, Table 3)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ImcStructure" description="Realisation of the IMC law">
+      <Enumeration>
+        <Item name="classical" value="1" description="Equivalent classical feedback C = Q (I - P~ Q)^-1 (internally stable)"/>
+        <Item name="literal" value="2" description="Fig. 2/3 structure with the internal model P~ in parallel (marginally stable)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="ReferenceSource" description="Source of the reference angles">
+      <Enumeration>
+        <Item name="internal_step" value="1" description="Step at step_time to (step_theta1, step_theta2)"/>
+        <Item name="external" value="2" description="The inputs theta1_ref, theta2_ref"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Lifecycle calls: instantiation, initialization, reset, FMU state"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error (always logged)"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (never returned by these FMUs)"/>
+    <Category name="logAll" description="Everything above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="theta1" valueReference="1" description="Measured absolute angle of link 1 (from the plant)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta2" valueReference="2" description="Measured absolute angle of link 2 (from the plant)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta1_ref" valueReference="3" description="Reference for theta1 (used when reference = external)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta2_ref" valueReference="4" description="Reference for theta2 (used when reference = external)" causality="input" variability="continuous">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau1" valueReference="10" description="Torque command for joint 1 (to the plant&apos;s tau1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tau2" valueReference="11" description="Torque command for joint 2 (to the plant&apos;s tau2)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta1_ref_filtered" valueReference="20" description="Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="theta2_ref_filtered" valueReference="21" description="Reference after the reference filter 1/(Tr2 s + 1), at the communication point (IMC); the raw reference (PID)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="model_theta1" valueReference="22" description="Output theta1 of the internal model P~ (literal IMC structure; 0 otherwise)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="model_theta2" valueReference="23" description="Output theta2 of the internal model P~ (literal IMC structure; 0 otherwise)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="mode" valueReference="30" description="Control law: 1 = IMC, 2 = PID" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ControlMode" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="structure" valueReference="31" description="IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1, 2 = literal IMC with internal model" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ImcStructure" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference" valueReference="32" description="Reference source: 1 = internal step, 2 = external inputs theta1_ref, theta2_ref" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ReferenceSource" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda1" valueReference="40" description="IMC filter time constant of joint 1 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda2" valueReference="41" description="IMC filter time constant of joint 2 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="n1" valueReference="42" description="IMC filter order of joint 1: f1 = (n1 lambda1 s + 1)/(lambda1 s + 1)^n1" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="3" max="6" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="n2" valueReference="43" description="IMC filter order of joint 2: f2 = (n2 lambda2 s + 1)/(lambda2 s + 1)^n2" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="3" max="6" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="Tr1" valueReference="44" description="Reference filter time constant of joint 1; negative (default) = automatic n1*lambda1, 0 = no reference filter" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Tr2" valueReference="45" description="Reference filter time constant of joint 2; negative (default) = automatic n2*lambda2, 0 = no reference filter" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Tr1_effective" valueReference="46" description="Reference filter time constant used for joint 1" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Tr2_effective" valueReference="47" description="Reference filter time constant used for joint 2" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="Kp1" valueReference="50" description="PID proportional gain, joint 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" min="0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="Ki1" valueReference="51" description="PID integral gain, joint 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/(rad.s)" min="0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="Kd1" valueReference="52" description="PID derivative gain, joint 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="Kp2" valueReference="53" description="PID proportional gain, joint 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Ki2" valueReference="54" description="PID integral gain, joint 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/(rad.s)" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="Kd2" valueReference="55" description="PID derivative gain, joint 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="N" valueReference="56" description="PID derivative filter bandwidth: D term Kd N s/(s + N) (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="100"/>
+    </ScalarVariable>
+    <ScalarVariable name="m1" valueReference="60" description="Nominal model: mass of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.08"/>
+    </ScalarVariable>
+    <ScalarVariable name="m2" valueReference="61" description="Nominal model: mass of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.064"/>
+    </ScalarVariable>
+    <ScalarVariable name="l1" valueReference="62" description="Nominal model: joint-to-centre-of-gravity distance of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.07"/>
+    </ScalarVariable>
+    <ScalarVariable name="l2" valueReference="63" description="Nominal model: joint-to-centre-of-gravity distance of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.056"/>
+    </ScalarVariable>
+    <ScalarVariable name="f1" valueReference="64" description="Nominal model: viscous friction of motor shaft 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2/s" min="0" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="f2" valueReference="65" description="Nominal model: viscous friction of motor shaft 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2/s" min="0" start="0.002"/>
+    </ScalarVariable>
+    <ScalarVariable name="h1" valueReference="66" description="Nominal model: moment of inertia of motor 1" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0025"/>
+    </ScalarVariable>
+    <ScalarVariable name="h2" valueReference="67" description="Nominal model: moment of inertia of motor 2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="0.0025"/>
+    </ScalarVariable>
+    <ScalarVariable name="step_time" valueReference="70" description="Time of the internal reference step" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="step_theta1" valueReference="71" description="Internal step reference for theta1 after step_time (0 before)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.5235987755982988"/>
+    </ScalarVariable>
+    <ScalarVariable name="step_theta2" valueReference="72" description="Internal step reference for theta2 after step_time (0 before)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="5" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
