@@ -94,12 +94,21 @@ impl Params {
             lambda: self.lambda[i],
             n: self.n[i] as usize,
         });
-        Ok(match (self.mode, self.structure) {
+        let lti = match (self.mode, self.structure) {
             (mode::PID, _) => pid::pid(self.gains, self.big_n),
             (mode::IMC, structure::LITERAL) => imc::literal(&nominal, filters),
             (mode::IMC, structure::CLASSICAL) => imc::classical(&nominal, filters),
             (m, s) => return Err(format!("unknown mode {m} or structure {s}")),
-        })
+        };
+        let finite = |m: &nalgebra::DMatrix<f64>| m.iter().all(|v| v.is_finite());
+        if !(finite(&lti.a) && finite(&lti.b) && finite(&lti.c) && finite(&lti.d)) {
+            return Err(format!(
+                "the controller's matrices overflow for lambda = {:?}, N = {:?} and the \
+                 nominal parameters: choose less extreme values",
+                self.lambda, self.big_n
+            ));
+        }
+        Ok(lti)
     }
 }
 
@@ -148,7 +157,10 @@ impl ScaraController {
         let p = &self.p;
         let filtered = p.mode == mode::IMC;
         [0, 1].map(|i| match (p.reference, filtered) {
-            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 => self.r_f[i],
+            // Before initialization the filter state is not set yet; it starts at `r_in`.
+            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && self.block.is_some() => {
+                self.r_f[i]
+            }
             (reference::EXTERNAL, _) => self.r_in[i],
             (_, true) => filtered_step(self.t, p.step_time, p.step_theta[i], p.tr_effective(i)),
             (_, false) => step(self.t, p.step_time, p.step_theta[i]),

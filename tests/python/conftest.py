@@ -12,11 +12,14 @@ import os
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 
+import master
+from master import PROJECT_ROOT
+
 PYTHON_DIR = Path(__file__).resolve().parent
-PROJECT_ROOT = PYTHON_DIR.parents[1]
 
 #: Table 2 of the paper: the plant's parameter defaults.
 TABLE2 = {
@@ -52,6 +55,24 @@ def fmu_archive(model_identifier: str) -> Path:
     return path
 
 
+def scara_master(archives: list[Path], args: list[str], columns) -> np.ndarray:
+    """`scara-master args...` on the archives under test (``master.scara_master``): skips
+    the test while the binary does not exist, fails it if the binary would load other
+    archives than ``archives`` or exits with an error."""
+    if not master.has_master_binary():
+        pytest.skip("the Rust master `scara-master` (integration-tests bin) does not exist yet")
+    try:
+        master.master_env(archives)
+        return master.scara_master(args, columns, archives)
+    except (ValueError, RuntimeError) as e:
+        pytest.fail(str(e))
+
+
+def extracted(archive: Path, tmp_path_factory) -> Path:
+    """The whole archive, extracted into a fresh directory named after it."""
+    return Path(extract(str(archive), unzipdir=tmp_path_factory.mktemp(archive.stem)))
+
+
 @pytest.fixture(scope="session")
 def plant_fmu() -> Path:
     """Path of ScaraPlant.fmu."""
@@ -71,8 +92,27 @@ def plant_vr(plant_md) -> dict[str, int]:
 @pytest.fixture(scope="session")
 def plant_unzipdir(plant_fmu, tmp_path_factory) -> Path:
     """The whole archive, extracted once for the session."""
-    d = extract(str(plant_fmu), unzipdir=tmp_path_factory.mktemp("ScaraPlant"))
-    yield Path(d)
+    d = extracted(plant_fmu, tmp_path_factory)
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def controller_fmu() -> Path:
+    """Path of ScaraController.fmu."""
+    return fmu_archive("ScaraController")
+
+
+@pytest.fixture(scope="session")
+def controller_md(controller_fmu):
+    return read_model_description(str(controller_fmu))
+
+
+@pytest.fixture(scope="session")
+def controller_unzipdir(controller_fmu, tmp_path_factory) -> Path:
+    """The whole archive, extracted once for the session."""
+    d = extracted(controller_fmu, tmp_path_factory)
+    yield d
     shutil.rmtree(d, ignore_errors=True)
 
 

@@ -7,15 +7,24 @@ Instantiated, the communication points are non-cumulative (``t_k = start + k*h``
 
 ``Slave`` wraps one instance; ``run_open_loop`` drives one plant with a torque function and
 records its outputs in the same structured-array layout as ``fmpy.simulate_fmu`` (a ``time``
-column, then the outputs in ``<ModelVariables>`` order). The coupled plant + controller loop
-(Gauss-Seidel: controller reads theta, plant reads tau, both step) builds on the same
-``Slave`` primitives.
+column, then the outputs in ``<ModelVariables>`` order). ``run_coupled`` is the plant +
+controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both step) on the same
+``Slave`` primitives, row for row what the Rust master's ``run_coupled`` computes.
+
+``scara_master`` runs that Rust master (the ``scara-master`` binary of tests/src/bin) and
+parses its CSV, to compare the two.
 """
 
 from __future__ import annotations
 
+import csv
+import functools
+import io
+import json
 import math
+import os
 import shutil
+import subprocess
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence, Union
 
@@ -26,6 +35,8 @@ from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
 
 #: The plant's outputs, in <ModelVariables> order (the CSV columns of `scara-master`).
 PLANT_OUTPUTS = ("theta1", "theta2", "omega1", "omega2", "x", "y")
+#: The columns of a coupled run (`scara-master closed-loop`): angles and torques at t_k.
+COUPLED_COLUMNS = ("time", "theta1", "theta2", "tau1", "tau2")
 
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
@@ -59,6 +70,7 @@ class Slave:
         self.model_description = read_model_description(str(path))
         self._own_dir = unzipdir is None
         self.fmu, self.vr = load(path, name, unzipdir)
+        self.types = {v.name: v.type for v in self.model_description.modelVariables}
         self.unzipdir = Path(self.fmu.unzipDirectory)
         self._instantiated = False
         try:
@@ -106,11 +118,35 @@ class Slave:
     # -- values ----------------------------------------------------------------------------
 
     def set(self, values: Mapping[str, float]):
-        names = list(values)
-        self.fmu.setReal([self.vr[n] for n in names], [float(values[n]) for n in names])
+        """Sets variables by name: Real with ``setReal``, Integer and Enumeration with
+        ``setInteger`` (the value must be integral), Boolean with ``setBoolean``; one call
+        per type, in the order given within a type."""
+        by_type: dict[str, list[str]] = {}
+        for n in values:
+            by_type.setdefault(self.types[n], []).append(n)
+        for ty, names in by_type.items():
+            vrs = [self.vr[n] for n in names]
+            if ty == "Real":
+                self.fmu.setReal(vrs, [float(values[n]) for n in names])
+            elif ty in ("Integer", "Enumeration"):
+                ints = [int(values[n]) for n in names]
+                if any(i != values[n] for i, n in zip(ints, names)):
+                    raise ValueError(f"non-integral value for {names}")
+                self.fmu.setInteger(vrs, ints)
+            elif ty == "Boolean":
+                self.fmu.setBoolean(vrs, [bool(values[n]) for n in names])
+            else:
+                raise TypeError(f"{names}: {ty} variables are not supported")
 
-    def get(self, names: Iterable[str]) -> list[float]:
-        return self.fmu.getReal([self.vr[n] for n in names])
+    def get(self, names: Iterable[str]) -> list:
+        """Reads variables by name: Reals as float (one ``getReal`` if all are Real),
+        Integer and Enumeration as int, Boolean as bool."""
+        names = list(names)
+        if all(self.types[n] == "Real" for n in names):
+            return self.fmu.getReal([self.vr[n] for n in names])
+        getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                   "Enumeration": self.fmu.getInteger, "Boolean": self.fmu.getBoolean}
+        return [getters[self.types[n]]([self.vr[n]])[0] for n in names]
 
     def get_one(self, name: str) -> float:
         return self.get([name])[0]
@@ -205,3 +241,129 @@ def run_open_loop(
         rows += s.step_open_loop(torque, h, 0, n, start=start, outputs=outputs)
         s.terminate()
         return s.result(rows, outputs)
+
+
+def split_coupled_parameters(parameters: Mapping[str, float] | None):
+    """``{"plant.m2": 0.08, "controller.mode": 2}`` -> (plant's, controller's) parameters."""
+    plant, controller = {}, {}
+    for name, value in (parameters or {}).items():
+        prefix, _, rest = name.partition(".")
+        if prefix == "plant" and rest:
+            plant[rest] = value
+        elif prefix == "controller" and rest:
+            controller[rest] = value
+        else:
+            raise ValueError(f"parameter {name!r}: expected plant.<name> or controller.<name>")
+    return plant, controller
+
+
+def run_coupled(
+    plant_path,
+    controller_path,
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+) -> np.ndarray:
+    """Plant and controller in closed loop from 0 to ``stop``, Gauss-Seidel with fixed steps
+    ``h`` (the design's master template, fmi2-export.md §13).
+
+    ``parameters`` are ``plant.<name>`` / ``controller.<name>``, set while Instantiated. At
+    each ``t_k = k*h`` the controller gets the plant's angles, the plant the controller's
+    torques (direct feedthrough: computed from those angles), a row ``(t_k, theta1, theta2,
+    tau1, tau2)`` is recorded, then the controller and the plant step. The last row is at
+    ``stop``. Columns: ``COUPLED_COLUMNS``.
+    """
+    n = steps(0.0, stop, h)
+    plant_parameters, controller_parameters = split_coupled_parameters(parameters)
+    with Slave(plant_path, name="plant") as plant, \
+            Slave(controller_path, name="controller") as controller:
+        for s, p in ((plant, plant_parameters), (controller, controller_parameters)):
+            s.setup(0.0, stop)
+            if p:
+                s.set(p)
+        for s in (controller, plant):
+            s.initialize()
+        rows = []
+        for k in range(n + 1):
+            t = k * h
+            theta = plant.get(["theta1", "theta2"])
+            controller.set({"theta1": theta[0], "theta2": theta[1]})
+            tau = controller.get(["tau1", "tau2"])
+            plant.set({"tau1": tau[0], "tau2": tau[1]})
+            rows.append((t, *theta, *tau))
+            if k < n:
+                controller.do_step(t, h)
+                plant.do_step(t, h)
+        for s in (controller, plant):
+            s.terminate()
+    return np.array(rows, dtype=[(c, np.float64) for c in COUPLED_COLUMNS])
+
+
+# -- the Rust master ------------------------------------------------------------------------
+
+#: The workspace root (the directory that holds tests/python).
+PROJECT_ROOT = Path(__file__).resolve().parents[2]
+CARGO = os.environ.get("CARGO", "cargo")
+# The master's build profile does not change a number (the FMUs are the same release .so and
+# the master only does t = k*h). Debug by default: `cargo xtask test` has built it already in
+# its `cargo test --workspace --all-targets` stage, whereas a cold release build of the `fmi`
+# crate takes over a minute. SCARA_MASTER_PROFILE=release runs the contract's `--release` form.
+PROFILE = os.environ.get("SCARA_MASTER_PROFILE", "dev")
+BUILD_TIMEOUT = 1800
+
+
+@functools.lru_cache(maxsize=None)
+def has_master_binary() -> bool:
+    """Whether the integration-tests package has the `scara-master` binary."""
+    try:
+        out = subprocess.run(
+            [CARGO, "metadata", "--no-deps", "--format-version", "1"],
+            cwd=PROJECT_ROOT, capture_output=True, text=True, check=True, timeout=120,
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return False
+    for package in json.loads(out)["packages"]:
+        if package["name"] == "integration-tests":
+            return any(t["name"] == "scara-master" and "bin" in t["kind"]
+                       for t in package["targets"])
+    return False
+
+
+def master_env(archives: Sequence[Path]) -> dict[str, str]:
+    """The environment for cargo and `scara-master`, which finds the archives in
+    `$CARGO_TARGET_DIR/fmu` (made absolute here: cargo runs in the project root, while a
+    relative value is meant from our working directory, as cargo and xtask read it).
+
+    Raises ``ValueError`` unless those are the ``archives`` under test."""
+    env = dict(os.environ)
+    target = env.get("CARGO_TARGET_DIR")
+    target_dir = (Path.cwd() / target).resolve() if target else PROJECT_ROOT / "target"
+    if target:
+        env["CARGO_TARGET_DIR"] = str(target_dir)
+    for archive in archives:
+        theirs = target_dir / "fmu" / Path(archive).name
+        if not (theirs.is_file() and os.path.samefile(theirs, archive)):
+            raise ValueError(
+                f"scara-master would load {theirs}, not the archive under test {archive} "
+                "(set CARGO_TARGET_DIR, not only SCARA_FMU_DIR, to compare them)")
+    return env
+
+
+def scara_master(args: Sequence[str], columns: Sequence[str],
+                 archives: Sequence[Path]) -> np.ndarray:
+    """Runs `scara-master args...` (through `cargo run`, which builds it if needed) on the
+    ``archives`` under test and parses its CSV, whose header must be ``columns``, into a
+    structured array. Raises ``RuntimeError`` if it fails."""
+    env = master_env(archives)
+    cmd = [CARGO, "run", "-q", "--profile", PROFILE, "-p", "integration-tests",
+           "--bin", "scara-master", "--", *args]
+    proc = subprocess.run(cmd, cwd=PROJECT_ROOT, env=env, capture_output=True, text=True,
+                          timeout=BUILD_TIMEOUT)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-4000:]}")
+    rows = [r for r in csv.reader(io.StringIO(proc.stdout)) if r]
+    header = [c.strip() for c in rows[0]]
+    if header != list(columns):
+        raise RuntimeError(f"unexpected CSV header {header}, expected {list(columns)}")
+    data = [tuple(float(c) for c in r) for r in rows[1:]]
+    return np.array(data, dtype=[(n, np.float64) for n in columns])

@@ -1,4 +1,5 @@
-//! Where the packaged FMUs are, and building them when they are missing or stale.
+//! Where the packaged FMUs are, building them when they are missing or stale, and what
+//! their shared libraries export.
 //!
 //! The test command runs `cargo xtask fmu` first; [`ensure_fmus`] is the fallback that makes
 //! a plain `cargo test` work on a fresh clone or after an edit of the FMU sources.
@@ -20,10 +21,101 @@ pub struct Packaged {
 }
 
 /// Every archive `cargo xtask fmu` writes.
-pub const PACKAGED: &[Packaged] = &[Packaged {
-    model_identifier: model_description::plant::PLANT.model_identifier,
-    sources: &["plant-fmu", "fmi2-export", "modelDescription", "xtask"],
-}];
+pub const PACKAGED: &[Packaged] = &[
+    Packaged {
+        model_identifier: model_description::plant::PLANT.model_identifier,
+        sources: &["plant-fmu", "fmi2-export", "modelDescription", "xtask"],
+    },
+    Packaged {
+        model_identifier: model_description::controller::CONTROLLER.model_identifier,
+        sources: &["controller-fmu", "fmi2-export", "modelDescription", "xtask"],
+    },
+];
+
+/// The 34 functions of FMI 2.0 Co-Simulation (fmi2-export.md §1): 25 common, 9 CS.
+pub const FMI2_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// The dynamic symbols a shared library defines (`nm -D --defined-only`, binutils), sorted.
+pub fn exported_symbols(library: &Path) -> Result<Vec<String>, String> {
+    let out = Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(library)
+        .output()
+        .map_err(|e| format!("cannot run nm (binutils): {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "nm -D --defined-only {} failed: {}",
+            library.display(),
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let mut symbols: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().last().map(str::to_owned))
+        .collect();
+    symbols.sort();
+    Ok(symbols)
+}
+
+/// `Ok` if `library` exports exactly the 34 [`FMI2_FUNCTIONS`], else what is missing and what
+/// is extra.
+pub fn check_fmi2_exports(library: &Path) -> Result<(), String> {
+    let exported = exported_symbols(library)?;
+    let missing: Vec<&str> = FMI2_FUNCTIONS
+        .iter()
+        .copied()
+        .filter(|f| !exported.iter().any(|e| e == f))
+        .collect();
+    let extra: Vec<&str> = exported
+        .iter()
+        .map(String::as_str)
+        .filter(|e| !FMI2_FUNCTIONS.contains(e))
+        .collect();
+    if missing.is_empty() && extra.is_empty() && exported.len() == FMI2_FUNCTIONS.len() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} exports {} symbols; missing: {missing:?}; extra: {extra:?}",
+            library.display(),
+            exported.len()
+        ))
+    }
+}
 
 /// The workspace root (the parent of this crate's directory).
 pub fn workspace_root() -> PathBuf {

@@ -4,22 +4,26 @@
 //! The FMUs are only ever loaded from the packaged archives in `target/fmu/` through
 //! `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu` (style.md §5).
 //!
-//! - [`archive`]: where the archives are, and building them once per process when missing or
-//!   stale ([`archive::ensure_fmus`]).
+//! - [`archive`]: where the archives are, building them once per process when missing or
+//!   stale ([`archive::ensure_fmus`]), and the symbols their libraries export.
 //! - [`slave`]: [`Fmu`] (an imported archive) and [`Slave`] (one instance), name-based
 //!   access through the archive's `modelDescription.xml`, errors carrying the FMI status.
-//! - [`master`]: the communication grid, connections between slaves and the open-loop plant
-//!   runner ([`master::run_open_loop`]).
+//! - [`master`]: the communication grid, connections between slaves, the open-loop plant
+//!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
+//!   ([`master::run_coupled`]).
 //! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
 //!   messages per instance for tests.
 //! - [`reference`](mod@reference): the independent reference solution of the plant ODE.
+//! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
+//!   `fmi` crate's parser drops.
 
 pub mod archive;
 pub mod logging;
 pub mod master;
 pub mod reference;
 pub mod slave;
+pub mod xml;
 
 pub use archive::{ensure_fmus, fmu_dir};
-pub use master::{Row, run_open_loop};
+pub use master::{CoupledRow, Row, run_coupled, run_open_loop};
 pub use slave::{Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};

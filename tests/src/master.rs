@@ -1,12 +1,13 @@
-//! The co-simulation master: the communication grid, connections between slaves, and the
-//! open-loop run of the plant alone.
+//! The co-simulation master: the communication grid, connections between slaves, the
+//! open-loop run of the plant alone and the closed loop of plant and controller.
 //!
 //! A fixed-step master (fmi2-export.md §13) steps every slave from `t_k = start + k h`
 //! (computed, never summed) over `h`, the last step cut to the stop time. Slaves are kept in a
 //! `Vec<Slave>`; a [`Connection`] names an output of one and an input of another, resolved
-//! once to value references ([`Link`]). The coupled plant + controller master moves the
-//! links into each slave in Gauss-Seidel order before the steps; the plant alone, here, gets
-//! its torques from a function of time instead.
+//! once to value references ([`Link`]). The coupled plant + controller master
+//! ([`run_coupled`]) moves the links into each slave in Gauss-Seidel order before the steps
+//! ([`exchange`]); the plant alone ([`run_open_loop`]) gets its torques from a function of
+//! time instead.
 
 use crate::slave::{Fmu, MasterError, Result, Slave};
 
@@ -232,5 +233,214 @@ pub fn run_open_loop(
     let mut slave = fmu.instantiate(fmu.model_identifier())?;
     let rows = simulate_open_loop(&mut slave, params, tau, h, stop)?;
     slave.terminate()?;
+    Ok(rows)
+}
+
+/// The controller's measured-angle inputs, in the order of the angle arrays.
+pub const CONTROLLER_MEASUREMENTS: [&str; 2] = ["theta1", "theta2"];
+/// The controller's external reference inputs.
+pub const CONTROLLER_REFERENCES: [&str; 2] = ["theta1_ref", "theta2_ref"];
+/// The controller's outputs, in the order of the torque arrays.
+pub const CONTROLLER_OUTPUTS: [&str; 2] = ["tau1", "tau2"];
+
+/// The controller's input and output value references, resolved once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ControllerPorts {
+    pub theta: [u32; 2],
+    pub theta_ref: [u32; 2],
+    pub tau: [u32; 2],
+}
+
+impl ControllerPorts {
+    pub fn resolve(fmu: &Fmu) -> Result<ControllerPorts> {
+        let pair = |names: [&str; 2]| -> Result<[u32; 2]> {
+            let v = fmu.real_refs(&names)?;
+            Ok([v[0], v[1]])
+        };
+        Ok(ControllerPorts {
+            theta: pair(CONTROLLER_MEASUREMENTS)?,
+            theta_ref: pair(CONTROLLER_REFERENCES)?,
+            tau: pair(CONTROLLER_OUTPUTS)?,
+        })
+    }
+
+    /// Sets the measured angles `theta1`, `theta2`.
+    pub fn set_theta(&self, slave: &mut Slave, theta: [f64; 2]) -> Result<()> {
+        slave.set_real(&self.theta, &theta)
+    }
+
+    /// Sets the external references `theta1_ref`, `theta2_ref`.
+    pub fn set_theta_ref(&self, slave: &mut Slave, theta_ref: [f64; 2]) -> Result<()> {
+        slave.set_real(&self.theta_ref, &theta_ref)
+    }
+
+    /// Reads the torques `tau1`, `tau2`.
+    pub fn read_tau(&self, slave: &mut Slave) -> Result<[f64; 2]> {
+        let mut tau = [0.0; 2];
+        slave.get_real(&self.tau, &mut tau)?;
+        Ok(tau)
+    }
+}
+
+/// Index of the plant in the coupled master's slaves.
+pub const PLANT: usize = 0;
+/// Index of the controller in the coupled master's slaves.
+pub const CONTROLLER: usize = 1;
+/// The order in which the coupled master feeds and steps its slaves (Gauss-Seidel): the
+/// controller first (its torques follow the angles just measured), then the plant.
+pub const GAUSS_SEIDEL_ORDER: [usize; 2] = [CONTROLLER, PLANT];
+
+/// The closed loop: the plant's angles into the controller's measurements, the controller's
+/// torques into the plant.
+pub fn scara_loop() -> Vec<Connection> {
+    vec![
+        Connection::new((PLANT, "theta1"), (CONTROLLER, "theta1")),
+        Connection::new((PLANT, "theta2"), (CONTROLLER, "theta2")),
+        Connection::new((CONTROLLER, "tau1"), (PLANT, "tau1")),
+        Connection::new((CONTROLLER, "tau2"), (PLANT, "tau2")),
+    ]
+}
+
+/// Moves the values of `links` in Gauss-Seidel order: for each slave of `order`, the links
+/// into it, each reading its source's current value (so a slave earlier in the order
+/// already sees its new inputs when a later one reads its outputs).
+pub fn exchange(slaves: &mut [Slave], links: &[Link], order: &[usize]) -> Result<()> {
+    for &to in order {
+        for link in links.iter().filter(|l| l.to == to) {
+            link.transfer(slaves)?;
+        }
+    }
+    Ok(())
+}
+
+/// Parameter names and values, set in order.
+pub type Params<'a> = Vec<(&'a str, f64)>;
+
+/// Splits `plant.name=value` / `controller.name=value` parameters into the plant's and the
+/// controller's.
+pub fn split_coupled_params<'a>(params: &[(&'a str, f64)]) -> Result<(Params<'a>, Params<'a>)> {
+    let (mut plant, mut controller) = (Vec::new(), Vec::new());
+    for &(name, value) in params {
+        match name.split_once('.') {
+            Some(("plant", n)) if !n.is_empty() => plant.push((n, value)),
+            Some(("controller", n)) if !n.is_empty() => controller.push((n, value)),
+            _ => {
+                return Err(MasterError::Usage(format!(
+                    "parameter `{name}`: expected plant.<name> or controller.<name>"
+                )));
+            }
+        }
+    }
+    Ok((plant, controller))
+}
+
+/// The closed loop at one communication point `t_k`: the plant's angles and the torques the
+/// controller computes from them (direct feedthrough), which the plant then holds over
+/// `[t_k, t_k+1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoupledRow {
+    /// Time (s).
+    pub time: f64,
+    /// Joint angles (rad).
+    pub theta: [f64; 2],
+    /// Torques (N·m).
+    pub tau: [f64; 2],
+}
+
+impl CoupledRow {
+    /// The CSV header of [`CoupledRow::csv_line`].
+    pub const CSV_HEADER: &'static str = "time,theta1,theta2,tau1,tau2";
+
+    /// Time, angles and torques as bit patterns, for bit-identity checks.
+    pub fn to_bits(&self) -> [u64; 5] {
+        [
+            self.time.to_bits(),
+            self.theta[0].to_bits(),
+            self.theta[1].to_bits(),
+            self.tau[0].to_bits(),
+            self.tau[1].to_bits(),
+        ]
+    }
+
+    /// The row as CSV, each float in the shortest form that reads back to the same `f64`.
+    pub fn csv_line(&self) -> String {
+        format!(
+            "{:e},{:e},{:e},{:e},{:e}",
+            self.time, self.theta[0], self.theta[1], self.tau[0], self.tau[1]
+        )
+    }
+}
+
+/// Runs an instantiated (or reset) plant and controller, `slaves[PLANT]` and
+/// `slaves[CONTROLLER]`, in closed loop from 0 to `stop`, Gauss-Seidel with fixed steps `h`
+/// (fmi2-export.md §13): sets `params` (`plant.<name>` / `controller.<name>`, while
+/// Instantiated), sets both up with that stop time and initializes them; then at each
+/// communication point `t_k` moves the angles into the controller and its torques into the
+/// plant ([`exchange`], [`GAUSS_SEIDEL_ORDER`]), records a [`CoupledRow`] and steps both over
+/// `[t_k, t_k + h_k]`. The last row is at `stop` (angles and torques there, not stepped).
+/// Does not terminate.
+pub fn simulate_coupled(
+    slaves: &mut [Slave],
+    params: &[(&str, f64)],
+    h: f64,
+    stop: f64,
+) -> Result<Vec<CoupledRow>> {
+    if slaves.len() != 2 {
+        return Err(MasterError::Usage(format!(
+            "the coupled master needs a plant and a controller, not {} slaves",
+            slaves.len()
+        )));
+    }
+    let steps = communication_steps(0.0, h, stop)?;
+    let (plant_params, controller_params) = split_coupled_params(params)?;
+    let links = scara_loop()
+        .iter()
+        .map(|c| Link::resolve(slaves, c))
+        .collect::<Result<Vec<_>>>()?;
+    let plant = PlantPorts::resolve(slaves[PLANT].fmu())?;
+    let controller = ControllerPorts::resolve(slaves[CONTROLLER].fmu())?;
+    slaves[PLANT].set_all(&plant_params)?;
+    slaves[CONTROLLER].set_all(&controller_params)?;
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].initialize(0.0, Some(stop))?;
+    }
+    let mut rows = Vec::with_capacity(steps.len() + 1);
+    let mut record = |slaves: &mut [Slave], time: f64| -> Result<()> {
+        exchange(slaves, &links, &GAUSS_SEIDEL_ORDER)?;
+        let mut theta = [0.0; 2];
+        slaves[PLANT].get_real(&plant.outputs[..2], &mut theta)?;
+        let tau = controller.read_tau(&mut slaves[CONTROLLER])?;
+        rows.push(CoupledRow { time, theta, tau });
+        Ok(())
+    };
+    for &(t, hk) in &steps {
+        record(slaves, t)?;
+        for i in GAUSS_SEIDEL_ORDER {
+            slaves[i].do_step(t, hk)?;
+        }
+    }
+    let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
+    record(slaves, end)?;
+    Ok(rows)
+}
+
+/// The plant and controller in closed loop ([`simulate_coupled`]): new instances named
+/// `plant` and `controller` of the two archives (loaded in one process: the importer
+/// `dlopen`s them `RTLD_LOCAL`), run, terminated and freed.
+pub fn run_coupled(
+    plant: &Fmu,
+    controller: &Fmu,
+    h: f64,
+    stop: f64,
+    params: &[(&str, f64)],
+) -> Result<Vec<CoupledRow>> {
+    let mut slaves = vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+    ];
+    let rows = simulate_coupled(&mut slaves, params, h, stop)?;
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
     Ok(rows)
 }

@@ -21,7 +21,7 @@ use fmi::{
     traits::{FmiImport, FmiStatus},
 };
 
-use crate::archive;
+use crate::{archive, xml};
 
 /// The failing statuses of an FMI call (OK and Warning are success).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -199,9 +199,34 @@ impl Fmu {
         Fmu::packaged(model_description::plant::PLANT.model_identifier)
     }
 
+    /// The packaged `ScaraController` FMU.
+    pub fn controller() -> Result<Fmu> {
+        Fmu::packaged(model_description::controller::CONTROLLER.model_identifier)
+    }
+
     /// The archive's `modelDescription.xml`, as parsed by the `fmi` crate.
     pub fn model_description(&self) -> &Fmi2ModelDescription {
         self.inner.import.model_description()
+    }
+
+    /// The text of the archive's `modelDescription.xml` (as unzipped by the importer).
+    pub fn model_description_xml(&self) -> Result<String> {
+        let path = self.unzipped_dir().join("modelDescription.xml");
+        std::fs::read_to_string(&path).map_err(|e| MasterError::Access {
+            name: path.display().to_string(),
+            reason: format!("cannot read: {e}"),
+        })
+    }
+
+    /// The archive's `<ScalarVariable>`s read with quick-xml ([`xml::scalar_variables`]),
+    /// with the attributes the `fmi` crate's parser drops (those of `<Enumeration>`).
+    pub fn xml_variables(&self) -> Result<Vec<xml::XmlVariable>> {
+        xml::scalar_variables(&self.model_description_xml()?).map_err(|reason| {
+            MasterError::Access {
+                name: format!("{}/modelDescription.xml", self.path().display()),
+                reason,
+            }
+        })
     }
 
     /// The archive this was imported from.

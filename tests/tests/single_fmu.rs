@@ -8,6 +8,7 @@ use std::process::Command;
 use fmi::fmi2::schema::ScalarVariableElement;
 use integration_tests::{
     Fmu, Row, Slave, Status,
+    archive::{self, FMI2_FUNCTIONS},
     logging::take_messages,
     master::{
         Connection, Link, PLANT_OUTPUTS, PlantPorts, communication_steps, run_open_loop,
@@ -394,44 +395,6 @@ fn assert_outputs_follow_starts(s: &mut Slave, l1: f64, l2: f64, start: impl Fn(
     );
 }
 
-/// The 34 functions of FMI 2.0 Co-Simulation (fmi2-export.md §1).
-const FMI2_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
-
 #[test]
 fn shipped_library_exports_exactly_the_34_functions() {
     let fmu = plant();
@@ -441,26 +404,11 @@ fn shipped_library_exports_exactly_the_34_functions() {
         "{}",
         lib.display()
     );
-    let out = Command::new("nm")
-        .args(["-D", "--defined-only"])
-        .arg(&lib)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run nm (binutils): {e}"));
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut exported: Vec<String> = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .filter_map(|l| l.split_whitespace().last().map(str::to_owned))
-        .collect();
-    exported.sort();
-    let mut want: Vec<String> = FMI2_FUNCTIONS.iter().map(|s| (*s).to_owned()).collect();
+    let mut want = FMI2_FUNCTIONS.to_vec();
     want.sort();
     want.dedup();
     assert_eq!(want.len(), 34);
-    assert_eq!(exported, want);
+    archive::check_fmi2_exports(&lib).unwrap();
 }
 
 fn logged(instance: &str) -> String {
