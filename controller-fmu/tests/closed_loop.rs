@@ -9,7 +9,8 @@
 //! A sample-and-hold acts on smooth signals like a delay of `h/2` (to first order in `h`). The
 //! error `e = r − θ` is sampled and held into the controller; its dynamic part `C x` is
 //! sampled and held once more at the output, its feedthrough `D e_k` is not. Per joint (the
-//! perfect model makes the loop `P C = diag(c_i)/s²`), the controller acts as
+//! perfect model makes the loop `P C = diag(c_i)/s²`; the small friction coupling that the
+//! holds leave, see the decoupling test, is neglected here), the controller acts as
 //! `c_eff ≈ c (1 − s h/2 · (2 − d/c))`, `d = c(∞)`. With the loop gain `L = c/s²`,
 //! `T = L/(1 + L) = f` and `S = 1 − f`, a relative loop change `α` on the reference path and
 //! `β` on the feedback path changes the response by `δy ≈ f (α − f β) r`. So:
@@ -331,8 +332,10 @@ fn step_response_is_eq_43_up_to_the_sampling_error() {
             // the plant's velocity (integral of the held w_k) and the controller's integrator
             // (exact integral of w): |ε| ≤ 2 h max |θ̈_j| (one step of acceleration within the
             // step, one for the staircase-vs-exact integral). Joint i's loop passes an
-            // acceleration to its angle through (1 − f)/s² = λ² Σ_{j=0}^{n−2} (j + 1)/(λs + 1)^{j+2},
-            // a positive impulse response of integral C(n, 2) λ².
+            // acceleration to its angle through
+            // (1 − f)/s² = λ² g(λs)/(λs + 1)^n = λ² Σ_{j=0}^{n−2} (j + 1)/(λs + 1)^{j+2},
+            // a positive impulse response of integral C(n, 2) λ². (For n ≥ 4, c has no
+            // feedthrough and the O(h) part of ε averages out: the coupling is then O(h²).)
             let other = 1 - joint;
             let max_acc = max_abs((0..=20_000).map(|i| eq43(TS + i as f64 * 1e-5, n)[2]));
             let cn2 = (n * (n - 1) / 2) as f64;
@@ -425,7 +428,7 @@ fn rise_90(y: impl IntoIterator<Item = f64>, dt: f64) -> f64 {
 #[test]
 fn a_slower_reference_filter_rises_later() {
     let n = 3;
-    let mut rises = vec![];
+    let (mut rises, mut rises_cont) = (vec![], vec![]);
     for tr in [n as f64 * LAMBDA, 0.06] {
         let run = simulate(&imc(n), &NominalParams::default(), tr, 0, H, T_END);
         let len = run.theta.len();
@@ -438,10 +441,24 @@ fn a_slower_reference_filter_rises_later() {
         let sampled = rise_90(run.theta.iter().map(|th| th[0]), H);
         let t_cont = rise_90(cont.iter().copied(), H);
         let t_pred = rise_90(cont.iter().zip(&pred).map(|(c, p)| c + p), H);
-        eprintln!("Tr {tr}: sampled {sampled} cont {t_cont} pred {t_pred}");
+        // The sampled rise is the predicted one, up to the remainder (≤ 25 % of the largest
+        // predicted error, as asserted above) divided by the slope there.
+        let k90 = (t_cont / H) as usize;
+        let slope = (cont[k90 + 1] - cont[k90]) / H;
+        let tol = 0.25 * max_abs(pred.iter().copied()) / slope;
+        assert!(
+            (sampled - t_pred).abs() <= tol,
+            "Tr = {tr}: 90 % at {sampled} s, predicted {t_pred} ± {tol} (continuous {t_cont})"
+        );
         rises.push(sampled);
+        rises_cont.push(t_cont);
     }
-    assert!(rises[1] > rises[0] + 0.02, "{rises:?}");
+    // Tr = 0.06 is slower, by about the continuous difference (76 ms).
+    let (d, dc) = (rises[1] - rises[0], rises_cont[1] - rises_cont[0]);
+    assert!(
+        d >= 0.9 * dc && dc > 0.05,
+        "sampled {rises:?}, continuous {rises_cont:?}"
+    );
 }
 
 #[test]

@@ -192,14 +192,14 @@ fn q_block_and_literal_structure() {
             let s = jw(w);
             let e = rel(&tf(&q, s), &q_closed_form(s, &p, filters));
             assert!(e <= 1e-9, "{filters:?}: Q at {w} rad/s: {e:e}");
-            // The literal block as a whole contains the internal model's double integrators,
-            // which are uncontrollable from [r, y] combined with their cancellation in Q:
-            // its (sI − A)⁻¹ grows like 1/s² while the result grows like 1/s, so at low
-            // frequency the TF is a difference of large, nearly equal terms (relative error
-            // ~3e-5 at 0.1 rad/s). That is a property of evaluating this realisation, not an
-            // error of the block (its time response matches the classical one to 1e-12 in
-            // `closed_loop.rs`); so compare the whole block only where it is well
-            // conditioned, and Q itself (above) at every frequency.
+            // The literal block as a whole contains the internal model's poles at s = 0,
+            // cancelled by the zeros of Q at s = 0 (modes that do not show in τ). Its
+            // (sI − A)⁻¹ is then much larger than the result at low frequency, where the TF
+            // is a difference of large, nearly equal terms: the relative error of evaluating
+            // it grows like ω⁻⁴ towards low frequency, ~2e-5 at 0.1 rad/s for n = 3. That is
+            // the conditioning of this realisation, not an error of the block (its closed
+            // loop matches the classical one to 1e-9 rad in `closed_loop.rs`). So compare
+            // the whole block where it is well conditioned, Q itself at every frequency.
             if w >= 10.0 {
                 let g = tf(&lit, s);
                 let (gr, gy) = torque_parts(&g);
