@@ -42,7 +42,7 @@ use crate::nominal::Nominal;
 /// One joint's IMC filter: `f = (n λ s + 1)/(λ s + 1)^n`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Filter {
-    /// Time constant `λ` [s], > 0.
+    /// Time constant `λ` (s), > 0.
     pub lambda: f64,
     /// Order `n` (3 to 6).
     pub n: usize,

@@ -5,7 +5,7 @@
 //! - [`imc`]: `Q~ = P~⁻¹`, the IMC filter, and the two realisations (classical equivalent,
 //!   literal IMC with internal model) with their closed forms.
 //! - [`pid`]: the decentralised PID.
-//! - [`reference`]: the internal step and the reference filter.
+//! - [`reference`](mod@reference): the internal step and the reference filter.
 //! - [`lti`]: state-space blocks and their exact zero-order-hold discretisation.
 //! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
 //!

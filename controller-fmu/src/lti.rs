@@ -69,7 +69,7 @@ pub struct Block {
 /// The zero-order-hold discretisation of a [`Block`] for one step size.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discrete {
-    /// The step size `h` [s] this is for.
+    /// The step size `h` (s) this is for.
     pub h: f64,
     /// `Φ = e^{A h}`.
     pub phi: SMatrix<f64, NX, NX>,
