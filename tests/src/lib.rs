@@ -11,6 +11,7 @@
 //! - [`master`]: the communication grid, connections between slaves, the open-loop plant
 //!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
 //!   ([`master::run_coupled`]).
+//! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
 //! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
 //!   messages per instance for tests.
 //! - [`reference`](mod@reference): the independent reference solution of the plant ODE.
@@ -20,6 +21,7 @@
 pub mod archive;
 pub mod logging;
 pub mod master;
+pub mod metrics;
 pub mod reference;
 pub mod slave;
 pub mod xml;
