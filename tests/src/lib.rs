@@ -27,5 +27,5 @@ pub mod slave;
 pub mod xml;
 
 pub use archive::{ensure_fmus, fmu_dir};
-pub use master::{CoupledRow, Row, run_coupled, run_open_loop};
+pub use master::{CoupledRow, CoupledRun, Row, Scenario, run_coupled, run_open_loop, run_scenario};
 pub use slave::{Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};

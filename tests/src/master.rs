@@ -371,20 +371,47 @@ impl CoupledRow {
     }
 }
 
+/// What a coupled run does beyond the plain loop.
+#[derive(Debug, Clone, Default)]
+pub struct Scenario<'a> {
+    /// `plant.<name>` / `controller.<name>` parameters, set while Instantiated.
+    pub params: Vec<(&'a str, f64)>,
+    /// A constant torque disturbance the master adds to the controller's torques before
+    /// passing them to the plant (N·m). The recorded torques are the controller's.
+    pub torque_offset: [f64; 2],
+    /// Extra Real variables recorded at every communication point, as (slave index, name).
+    pub record: Vec<(usize, &'a str)>,
+}
+
+/// A coupled run: one [`CoupledRow`] per communication point and, per row, the values of
+/// [`Scenario::record`] in order.
+#[derive(Debug, Clone, Default)]
+pub struct CoupledRun {
+    pub rows: Vec<CoupledRow>,
+    pub recorded: Vec<Vec<f64>>,
+}
+
+impl CoupledRun {
+    /// The time series of recorded variable `k` (index into [`Scenario::record`]).
+    pub fn series(&self, k: usize) -> Vec<f64> {
+        self.recorded.iter().map(|r| r[k]).collect()
+    }
+}
+
 /// Runs an instantiated (or reset) plant and controller, `slaves[PLANT]` and
 /// `slaves[CONTROLLER]`, in closed loop from 0 to `stop`, Gauss-Seidel with fixed steps `h`
-/// (fmi2-export.md §13): sets `params` (`plant.<name>` / `controller.<name>`, while
-/// Instantiated), sets both up with that stop time and initializes them; then at each
-/// communication point `t_k` moves the angles into the controller and its torques into the
-/// plant ([`exchange`], [`GAUSS_SEIDEL_ORDER`]), records a [`CoupledRow`] and steps both over
-/// `[t_k, t_k + h_k]`. The last row is at `stop` (angles and torques there, not stepped).
-/// Does not terminate.
-pub fn simulate_coupled(
+/// (fmi2-export.md §13): sets the scenario's parameters (while Instantiated), sets both up
+/// with that stop time and initializes them; then at each communication point `t_k` moves
+/// the angles into the controller and its torques (plus the scenario's offset) into the
+/// plant ([`exchange`], [`GAUSS_SEIDEL_ORDER`]), records a [`CoupledRow`] and the scenario's
+/// variables, and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values
+/// there, not stepped). Does not terminate.
+pub fn simulate_scenario(
     slaves: &mut [Slave],
-    params: &[(&str, f64)],
+    scenario: &Scenario<'_>,
     h: f64,
     stop: f64,
-) -> Result<Vec<CoupledRow>> {
+) -> Result<CoupledRun> {
     if slaves.len() != 2 {
         return Err(MasterError::Usage(format!(
             "the coupled master needs a plant and a controller, not {} slaves",
@@ -392,25 +419,56 @@ pub fn simulate_coupled(
         )));
     }
     let steps = communication_steps(0.0, h, stop)?;
-    let (plant_params, controller_params) = split_coupled_params(params)?;
+    let (plant_params, controller_params) = split_coupled_params(&scenario.params)?;
     let links = scara_loop()
         .iter()
         .map(|c| Link::resolve(slaves, c))
         .collect::<Result<Vec<_>>>()?;
     let plant = PlantPorts::resolve(slaves[PLANT].fmu())?;
     let controller = ControllerPorts::resolve(slaves[CONTROLLER].fmu())?;
+    let recorded_refs = scenario
+        .record
+        .iter()
+        .map(|&(i, name)| {
+            let slave = slaves.get(i).ok_or_else(|| {
+                MasterError::Usage(format!("no slave {i} to record `{name}` from"))
+            })?;
+            Ok((i, slave.fmu().real_refs(&[name])?[0]))
+        })
+        .collect::<Result<Vec<_>>>()?;
     slaves[PLANT].set_all(&plant_params)?;
     slaves[CONTROLLER].set_all(&controller_params)?;
     for i in GAUSS_SEIDEL_ORDER {
         slaves[i].initialize(0.0, Some(stop))?;
     }
-    let mut rows = Vec::with_capacity(steps.len() + 1);
+    let mut run = CoupledRun {
+        rows: Vec::with_capacity(steps.len() + 1),
+        recorded: Vec::with_capacity(if recorded_refs.is_empty() {
+            0
+        } else {
+            steps.len() + 1
+        }),
+    };
+    let disturbed = scenario.torque_offset != [0.0; 2];
     let mut record = |slaves: &mut [Slave], time: f64| -> Result<()> {
         exchange(slaves, &links, &GAUSS_SEIDEL_ORDER)?;
         let mut theta = [0.0; 2];
         slaves[PLANT].get_real(&plant.outputs[..2], &mut theta)?;
         let tau = controller.read_tau(&mut slaves[CONTROLLER])?;
-        rows.push(CoupledRow { time, theta, tau });
+        if disturbed {
+            let d = scenario.torque_offset;
+            plant.set_tau(&mut slaves[PLANT], [tau[0] + d[0], tau[1] + d[1]])?;
+        }
+        run.rows.push(CoupledRow { time, theta, tau });
+        if !recorded_refs.is_empty() {
+            let mut values = Vec::with_capacity(recorded_refs.len());
+            for &(i, vr) in &recorded_refs {
+                let mut v = [0.0];
+                slaves[i].get_real(&[vr], &mut v)?;
+                values.push(v[0]);
+            }
+            run.recorded.push(values);
+        }
         Ok(())
     };
     for &(t, hk) in &steps {
@@ -421,7 +479,41 @@ pub fn simulate_coupled(
     }
     let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
     record(slaves, end)?;
-    Ok(rows)
+    Ok(run)
+}
+
+/// [`simulate_scenario`] with parameters only.
+pub fn simulate_coupled(
+    slaves: &mut [Slave],
+    params: &[(&str, f64)],
+    h: f64,
+    stop: f64,
+) -> Result<Vec<CoupledRow>> {
+    let scenario = Scenario {
+        params: params.to_vec(),
+        ..Scenario::default()
+    };
+    Ok(simulate_scenario(slaves, &scenario, h, stop)?.rows)
+}
+
+/// A scenario run on new instances named `plant` and `controller` of the two archives
+/// (loaded in one process: the importer `dlopen`s them `RTLD_LOCAL`), terminated and freed.
+pub fn run_scenario(
+    plant: &Fmu,
+    controller: &Fmu,
+    scenario: &Scenario<'_>,
+    h: f64,
+    stop: f64,
+) -> Result<CoupledRun> {
+    let mut slaves = vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+    ];
+    let run = simulate_scenario(&mut slaves, scenario, h, stop)?;
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
+    Ok(run)
 }
 
 /// The plant and controller in closed loop ([`simulate_coupled`]): new instances named
@@ -434,13 +526,9 @@ pub fn run_coupled(
     stop: f64,
     params: &[(&str, f64)],
 ) -> Result<Vec<CoupledRow>> {
-    let mut slaves = vec![
-        plant.instantiate("plant")?,
-        controller.instantiate("controller")?,
-    ];
-    let rows = simulate_coupled(&mut slaves, params, h, stop)?;
-    for i in GAUSS_SEIDEL_ORDER {
-        slaves[i].terminate()?;
-    }
-    Ok(rows)
+    let scenario = Scenario {
+        params: params.to_vec(),
+        ..Scenario::default()
+    };
+    Ok(run_scenario(plant, controller, &scenario, h, stop)?.rows)
 }
