@@ -12,16 +12,22 @@
 //!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
 //!   ([`master::run_coupled`]).
 //! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
+//! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
+//!   the metrics, the CSV of a run with recorded variables.
 //! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
 //!   messages per instance for tests.
 //! - [`reference`](mod@reference): the independent reference solution of the plant ODE.
+//! - [`imc_theory`]: closed forms of the paper's IMC loop (eqs 42-43) and the first-order
+//!   theory of the sampled loop's error, for the tests against the paper.
 //! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
 //!   `fmi` crate's parser drops.
 
 pub mod archive;
+pub mod imc_theory;
 pub mod logging;
 pub mod master;
 pub mod metrics;
+pub mod paper;
 pub mod reference;
 pub mod slave;
 pub mod xml;

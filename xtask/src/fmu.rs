@@ -56,10 +56,23 @@ pub(crate) fn run() -> Result<(), DynError> {
 
 /// Everything but the libclang check (`cargo xtask test` does that once itself).
 pub(crate) fn build_and_package() -> Result<(), DynError> {
+    package(true)
+}
+
+/// [`build_and_package`] for commands whose stdout is something else: a quiet cargo build and
+/// one line per archive on stderr.
+pub(crate) fn build_and_package_quietly() -> Result<(), DynError> {
+    package(false)
+}
+
+fn package(report: bool) -> Result<(), DynError> {
     check_tables()?;
 
     let mut build = cargo();
     build.args(["build", "--release"]);
+    if !report {
+        build.arg("--quiet");
+    }
     for fmu in FMUS {
         build.args(["-p", fmu.crate_name]);
     }
@@ -100,6 +113,10 @@ pub(crate) fn build_and_package() -> Result<(), DynError> {
         fs::write(&tmp, &bytes)?;
         fs::rename(&tmp, &path)?;
 
+        if !report {
+            eprintln!("built {}", pretty(&path));
+            continue;
+        }
         let count = |c: Causality| {
             fmu.info
                 .variables

@@ -7,6 +7,10 @@
 //!   `model-description`).
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
 //!   (FMPy) tests in a venv at `tests/python/.venv`.
+//! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
+//!   (`scara-master closed-loop`), printing the step-response metrics.
+//! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
+//!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
 //!
 //! Dependencies stay minimal (`zip`, `model-description`): no argument parser, child builds go
 //! through `$CARGO`.
@@ -14,6 +18,9 @@
 mod fmu;
 mod html;
 mod libclang;
+mod paper;
+mod python;
+mod simulate;
 mod test;
 
 use std::{
@@ -28,9 +35,16 @@ const HELP: &str = "\
 Usage: cargo xtask <command>
 
 Commands:
-  fmu     build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu
-  test    run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
-  help    print this message
+  fmu       build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu
+  test      run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
+  simulate  [--mode imc|pid] [--step s] [--stop s] [--set plant.name=value ...]
+            [--set controller.name=value ...] [--out file.csv]
+            [--record plant.name|controller.name ...] [--disturbance tau1=N.m|tau2=N.m ...]
+            build the FMUs, run them in closed loop (defaults: IMC, 1 ms, 0..1 s) and print
+            the metrics table (with --out, also write the CSV)
+  paper     reproduce the paper: target/paper/<case>.csv and report.md, the figures
+            (tests/python/paper_figures.py), docs/paper-report.md
+  help      print this message
 ";
 
 fn main() -> ExitCode {
@@ -39,6 +53,8 @@ fn main() -> ExitCode {
     let result = match args.as_slice() {
         ["fmu"] => fmu::run(),
         ["test"] => test::run(),
+        ["simulate", rest @ ..] => simulate::run(rest),
+        ["paper"] => paper::run(),
         ["help" | "-h" | "--help"] => {
             eprint!("{HELP}");
             Ok(())
@@ -94,6 +110,23 @@ fn cargo() -> Command {
     if env::var_os("CARGO_TARGET_DIR").is_some() {
         cmd.env("CARGO_TARGET_DIR", target_dir());
     }
+    cmd
+}
+
+/// `$CARGO run --release -q -p integration-tests --bin scara-master --`: the Rust master
+/// (callers build the FMUs and check libclang first).
+fn scara_master() -> Command {
+    let mut cmd = cargo();
+    cmd.args([
+        "run",
+        "--release",
+        "-q",
+        "-p",
+        "integration-tests",
+        "--bin",
+        "scara-master",
+        "--",
+    ]);
     cmd
 }
 

@@ -1,0 +1,168 @@
+//! The `scara-master` CLI's metrics, recording and paper options, run as a process on the
+//! packaged archives (the plain CSV of `open-loop` and `closed-loop` is checked bit for bit in
+//! `single_fmu.rs` and `controller_fmu.rs`).
+
+use std::process::{Command, Output};
+
+use integration_tests::{
+    Fmu, Scenario,
+    master::{CONTROLLER, PLANT},
+    paper::{PAPER_CASES, PAPER_RECORD},
+    run_scenario,
+};
+
+fn scara_master(args: &[&str]) -> Output {
+    // Build the archives here first, so that the child does not race other tests' builds.
+    integration_tests::ensure_fmus().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The table rows of `markdown_table` for `case`, joints 1 and 2.
+fn assert_table(stdout: &str, case: &str) {
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(lines[0].starts_with("scenario: mode "), "{stdout}");
+    assert!(
+        lines.iter().any(|l| l.starts_with("| case | joint |")),
+        "{stdout}"
+    );
+    for joint in [1, 2] {
+        let row = format!("| {case} | {joint} |");
+        assert_eq!(
+            lines.iter().filter(|l| l.starts_with(&row)).count(),
+            1,
+            "{row}: {stdout}"
+        );
+    }
+}
+
+#[test]
+fn closed_loop_metrics_and_out() {
+    let out = scara_master(&["closed-loop", "--mode", "pid", "--stop", "0.5", "--metrics"]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_table(&stdout, "PID");
+    assert!(stdout.lines().next().unwrap().contains("controller.mode=2"));
+    assert!(!stdout.contains("time,"), "no CSV with --metrics");
+
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("run.csv");
+    let out = scara_master(&[
+        "closed-loop",
+        "--stop",
+        "0.2",
+        "--set",
+        "controller.structure=2",
+        "--record",
+        "plant.x",
+        "--record",
+        "controller.model_theta1",
+        "--disturbance",
+        "tau1=0.01",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_table(&stdout, "IMC");
+    assert!(stdout.lines().next().unwrap().contains("structure literal"));
+    assert!(stdout.lines().next().unwrap().contains("tau1 += 0.01"));
+
+    // The CSV holds the recorded columns, as the same scenario run in-process gives them.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time,theta1,theta2,tau1,tau2,plant.x,controller.model_theta1")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let scenario = Scenario {
+        params: vec![("controller.structure", 2.0)],
+        torque_offset: [0.01, 0.0],
+        record: vec![(PLANT, "x"), (CONTROLLER, "model_theta1")],
+    };
+    let want = run_scenario(
+        &Fmu::plant().unwrap(),
+        &Fmu::controller().unwrap(),
+        &scenario,
+        1e-3,
+        0.2,
+    )
+    .unwrap();
+    assert_eq!(rows.len(), want.rows.len());
+    assert_eq!(rows.len(), 201);
+    for (k, row) in rows.iter().enumerate() {
+        let w = &want.rows[k];
+        let expected = [
+            w.time,
+            w.theta[0],
+            w.theta[1],
+            w.tau[0],
+            w.tau[1],
+            want.recorded[k][0],
+            want.recorded[k][1],
+        ];
+        assert_eq!(row.len(), 7);
+        for (got, exp) in row.iter().zip(expected) {
+            assert_eq!(got.to_bits(), exp.to_bits(), "row {k}");
+        }
+    }
+    // The literal structure's internal model runs.
+    assert!(rows.iter().any(|r| r[6] != 0.0));
+}
+
+#[test]
+fn closed_loop_rejects_an_unknown_recorded_variable() {
+    integration_tests::ensure_fmus().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+        .args(["closed-loop", "--stop", "0.01", "--record", "plant.nope"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nope"));
+    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+        .args(["closed-loop", "--mode", "lqr"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn paper_writes_every_case_and_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = scara_master(&["paper", "--out-dir", dir.path().to_str().unwrap()]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let header = format!(
+        "time,theta1,theta2,tau1,tau2,{}",
+        PAPER_RECORD.map(|(_, n)| n).join(",")
+    );
+    assert_eq!(
+        header,
+        "time,theta1,theta2,tau1,tau2,x,y,theta1_ref_filtered,theta2_ref_filtered,\
+         model_theta1,model_theta2"
+    );
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for case in PAPER_CASES {
+        let path = dir.path().join(format!("{}.csv", case.name));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().next(), Some(header.as_str()), "{}", case.name);
+        let rows = (case.stop / 1e-3).round() as usize + 1;
+        assert_eq!(text.lines().count(), rows + 1, "{}", case.name);
+        assert!(stdout.contains(&path.display().to_string()));
+        assert!(report.contains(&format!("- `{}`: ", case.name)));
+        for joint in [1, 2] {
+            assert!(report.contains(&format!("| {} | {joint} |", case.name)));
+        }
+    }
+    assert!(report.starts_with("# "));
+    assert!(report.contains("under PID (paper: \"vibrating about 1 deg\")"));
+}

@@ -1,0 +1,73 @@
+//! The Python environment of the tests and the figures: a venv at `tests/python/.venv` with
+//! `tests/python/requirements.txt` installed (pinned), created by `python3 -m venv`.
+
+use std::{
+    path::{Path, PathBuf},
+    process::Command,
+};
+
+use crate::{DynError, apt_install, project_root, root_on_debian, run as run_cmd};
+
+/// The venv's interpreter, the venv created if missing and the requirements (re)installed;
+/// `None` when `tests/python/requirements.txt` does not exist.
+pub(crate) fn venv_python() -> Result<Option<PathBuf>, DynError> {
+    let dir = project_root().join("tests/python");
+    let requirements = dir.join("requirements.txt");
+    if !requirements.exists() {
+        return Ok(None);
+    }
+    let venv = dir.join(".venv");
+    let python = venv.join(if cfg!(windows) {
+        "Scripts/python.exe"
+    } else {
+        "bin/python"
+    });
+    if !python.exists() {
+        ensure_venv_module()?;
+        run_cmd(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
+    }
+    run_cmd(
+        Command::new(&python)
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "-r",
+            ])
+            .arg(&requirements),
+    )?;
+    Ok(Some(python))
+}
+
+/// `python3 -m venv` needs the venv and ensurepip modules (Debian ships them as python3-venv).
+fn ensure_venv_module() -> Result<(), DynError> {
+    let has_venv = || {
+        Command::new("python3")
+            .args(["-c", "import venv, ensurepip"])
+            .output()
+            .map(|out| out.status.success())
+    };
+    match has_venv() {
+        Err(e) => {
+            return Err(
+                format!("python3 is required for the Python tests and figures: {e}").into(),
+            );
+        }
+        Ok(true) => return Ok(()),
+        Ok(false) => {}
+    }
+    if root_on_debian() && Path::new("/usr/bin/apt-get").exists() {
+        eprintln!("python3's venv module is missing: installing python3-venv");
+        apt_install(&["python3-venv"])?;
+        if has_venv().unwrap_or(false) {
+            return Ok(());
+        }
+    }
+    Err(
+        "python3's venv module is missing: install it with `sudo apt-get install python3-venv` \
+         (Debian/Ubuntu) or `sudo dnf install python3` (Fedora)"
+            .into(),
+    )
+}
