@@ -468,9 +468,10 @@ fn lookup<M: CoSimModel>(vr: u32, base: BaseType) -> Result<&'static Variable, C
     let other = info.variables.iter().find(|v| v.value_reference == vr);
     error(match other {
         Some(v) => format!(
-            "value reference {vr} is the {} variable '{}', not a {} variable",
+            "value reference {vr} is the {} variable '{}', not {} {} variable",
             base_name(v.ty.base_type()),
             v.name,
+            if base == BaseType::Integer { "an" } else { "a" },
             base_name(base)
         ),
         None => format!(
@@ -502,7 +503,8 @@ fn get_values<M: CoSimModel, T: Copy>(
         };
         if !finite(&v) {
             return error(format!(
-                "internal error: variable '{}' (vr {vr}) is not finite",
+                "variable '{}' (vr {vr}) is not finite (overflow for the current inputs and \
+                 state); no value is returned",
                 lookup::<M>(vr, base)?.name
             ));
         }

@@ -71,6 +71,10 @@ pub mod reference {
 pub const N_MIN: i32 = 3;
 pub const N_MAX: i32 = 6;
 
+/// Bound of the angle inputs [rad]: far beyond any real motion (about 160 000 turns), and
+/// small enough that the torques `C x + D w` cannot overflow.
+pub const INPUT_ANGLE_LIMIT: f64 = 1e6;
+
 /// 30 degrees in radians: the paper's step of theta1 (section 4.2).
 pub const STEP_THETA1_DEFAULT: f64 = std::f64::consts::PI / 6.0;
 
@@ -170,7 +174,13 @@ const fn input(name: &'static str, vr: u32, description: &'static str) -> Variab
         Causality::Input,
         Variability::Continuous,
         None,
-        real(Some(0.0), "rad", Some("deg"), None),
+        VarType::Real {
+            start: Some(0.0),
+            unit: Some("rad"),
+            display_unit: Some("deg"),
+            min: Some(-INPUT_ANGLE_LIMIT),
+            max: Some(INPUT_ANGLE_LIMIT),
+        },
     )
 }
 

@@ -69,16 +69,16 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="theta1" valueReference="1" description="Measured absolute angle of link 1 (from the plant)" causality="input" variability="continuous">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta2" valueReference="2" description="Measured absolute angle of link 2 (from the plant)" causality="input" variability="continuous">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta1_ref" valueReference="3" description="Reference for theta1 (used when reference = external)" causality="input" variability="continuous">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="theta2_ref" valueReference="4" description="Reference for theta2 (used when reference = external)" causality="input" variability="continuous">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1000000" max="1000000" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="tau1" valueReference="10" description="Torque command for joint 1 (to the plant&apos;s tau1)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>

@@ -1,0 +1,212 @@
+//! Call-sequence fuzzing of an FMI 2.0 Co-Simulation FMU through its exported C functions.
+//!
+//! Test-only (never linked into a shipped FMU). One generator feeds both the stable
+//! `proptest` tests and the cargo-fuzz/libFuzzer targets: [`decode`] turns any byte string
+//! into a sequence of [`Call`]s (every one of the 34 `fmi2*` functions, with NULL pointers,
+//! `nvr` = 0 and huge, unknown value references, NaN/Inf/huge values, bad times and step
+//! sizes, truncated/corrupted/foreign serialized states, foreign and freed FMU-state
+//! pointers, odd `fmi2Instantiate` arguments, …), and [`encode`] turns hand-written
+//! sequences back into bytes (fuzz seeds).
+//!
+//! [`run`] executes a sequence against the FMU's C entry points (an [`Fmi2Api`] table built
+//! by [`api!`] from the FMU crate's root shims) and checks every returned status against an
+//! independent [`oracle`]: the FMI 2.0 call-sequence table and the documented rules of
+//! `shared/design/fmi2-export.md` (§2, §5, §6, §8, §9), re-encoded here, plus the variable
+//! tables of `model-description` (the documented interface). Besides the statuses it checks
+//! that no panic is caught inside the FMU (an "internal error" log line), that every Error is
+//! logged, that Get returns the values that were set, that outputs are written and finite,
+//! and that after any storm of rejected calls `fmi2Reset` plus a normal run gives outputs
+//! bit-identical to a fresh instance's.
+//!
+//! All `unsafe` code (the raw C calls) is in the private module `raw`.
+
+mod driver;
+pub mod input;
+mod logcap;
+pub mod oracle;
+mod raw;
+
+pub use driver::{Failure, KnownIssue, Options, run, run_bytes, run_with};
+pub use input::{Call, decode, encode};
+
+use std::ffi::c_char;
+
+use fmi2_export::ffi::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
+    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+
+/// The 34 FMI 2.0 common and Co-Simulation entry points of one FMU, as typed function
+/// pointers (the crate's `#[export_name = "fmi2…"]` shims). Build it with [`api!`].
+#[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
+pub struct Fmi2Api {
+    pub get_types_platform: extern "C" fn() -> *const c_char,
+    pub get_version: extern "C" fn() -> *const c_char,
+    pub set_debug_logging:
+        unsafe extern "C" fn(fmi2Component, fmi2Boolean, usize, *const fmi2String) -> fmi2Status,
+    pub instantiate: unsafe extern "C" fn(
+        fmi2String,
+        fmi2Type,
+        fmi2String,
+        fmi2String,
+        *const fmi2CallbackFunctions,
+        fmi2Boolean,
+        fmi2Boolean,
+    ) -> fmi2Component,
+    pub free_instance: unsafe extern "C" fn(fmi2Component),
+    pub setup_experiment: unsafe extern "C" fn(
+        fmi2Component,
+        fmi2Boolean,
+        fmi2Real,
+        fmi2Real,
+        fmi2Boolean,
+        fmi2Real,
+    ) -> fmi2Status,
+    pub enter_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub exit_initialization_mode: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub terminate: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub reset: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub get_real: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *mut fmi2Real,
+    ) -> fmi2Status,
+    pub get_integer: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *mut fmi2Integer,
+    ) -> fmi2Status,
+    pub get_boolean: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *mut fmi2Boolean,
+    ) -> fmi2Status,
+    pub get_string: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *mut fmi2String,
+    ) -> fmi2Status,
+    pub set_real: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Real,
+    ) -> fmi2Status,
+    pub set_integer: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Integer,
+    ) -> fmi2Status,
+    pub set_boolean: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Boolean,
+    ) -> fmi2Status,
+    pub set_string: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2String,
+    ) -> fmi2Status,
+    pub get_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+    pub set_fmu_state: unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status,
+    pub free_fmu_state: unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status,
+    pub serialized_fmu_state_size:
+        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut usize) -> fmi2Status,
+    pub serialize_fmu_state:
+        unsafe extern "C" fn(fmi2Component, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status,
+    pub de_serialize_fmu_state: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2Byte,
+        usize,
+        *mut fmi2FMUstate,
+    ) -> fmi2Status,
+    pub get_directional_derivative: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Real,
+        *mut fmi2Real,
+    ) -> fmi2Status,
+    pub set_real_input_derivatives: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Integer,
+        *const fmi2Real,
+    ) -> fmi2Status,
+    pub get_real_output_derivatives: unsafe extern "C" fn(
+        fmi2Component,
+        *const fmi2ValueReference,
+        usize,
+        *const fmi2Integer,
+        *mut fmi2Real,
+    ) -> fmi2Status,
+    pub do_step: unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status,
+    pub cancel_step: unsafe extern "C" fn(fmi2Component) -> fmi2Status,
+    pub get_status:
+        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Status) -> fmi2Status,
+    pub get_real_status:
+        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Real) -> fmi2Status,
+    pub get_integer_status:
+        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status,
+    pub get_boolean_status:
+        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status,
+    pub get_string_status:
+        unsafe extern "C" fn(fmi2Component, fmi2StatusKind, *mut fmi2String) -> fmi2Status,
+}
+
+/// The [`Fmi2Api`] of an FMU crate whose root holds the shims that
+/// `fmi2_export::export_cosim!` emits: `fmi2_conformance::api!(plant_fmu)`.
+///
+/// A signature mismatch is a compile error, so the table always matches the crate.
+#[macro_export]
+macro_rules! api {
+    ($($krate:ident)::+) => {
+        $crate::Fmi2Api {
+            get_types_platform: $($krate)::+::fmi2_get_types_platform,
+            get_version: $($krate)::+::fmi2_get_version,
+            set_debug_logging: $($krate)::+::fmi2_set_debug_logging,
+            instantiate: $($krate)::+::fmi2_instantiate,
+            free_instance: $($krate)::+::fmi2_free_instance,
+            setup_experiment: $($krate)::+::fmi2_setup_experiment,
+            enter_initialization_mode: $($krate)::+::fmi2_enter_initialization_mode,
+            exit_initialization_mode: $($krate)::+::fmi2_exit_initialization_mode,
+            terminate: $($krate)::+::fmi2_terminate,
+            reset: $($krate)::+::fmi2_reset,
+            get_real: $($krate)::+::fmi2_get_real,
+            get_integer: $($krate)::+::fmi2_get_integer,
+            get_boolean: $($krate)::+::fmi2_get_boolean,
+            get_string: $($krate)::+::fmi2_get_string,
+            set_real: $($krate)::+::fmi2_set_real,
+            set_integer: $($krate)::+::fmi2_set_integer,
+            set_boolean: $($krate)::+::fmi2_set_boolean,
+            set_string: $($krate)::+::fmi2_set_string,
+            get_fmu_state: $($krate)::+::fmi2_get_fmu_state,
+            set_fmu_state: $($krate)::+::fmi2_set_fmu_state,
+            free_fmu_state: $($krate)::+::fmi2_free_fmu_state,
+            serialized_fmu_state_size: $($krate)::+::fmi2_serialized_fmu_state_size,
+            serialize_fmu_state: $($krate)::+::fmi2_serialize_fmu_state,
+            de_serialize_fmu_state: $($krate)::+::fmi2_de_serialize_fmu_state,
+            get_directional_derivative: $($krate)::+::fmi2_get_directional_derivative,
+            set_real_input_derivatives: $($krate)::+::fmi2_set_real_input_derivatives,
+            get_real_output_derivatives: $($krate)::+::fmi2_get_real_output_derivatives,
+            do_step: $($krate)::+::fmi2_do_step,
+            cancel_step: $($krate)::+::fmi2_cancel_step,
+            get_status: $($krate)::+::fmi2_get_status,
+            get_real_status: $($krate)::+::fmi2_get_real_status,
+            get_integer_status: $($krate)::+::fmi2_get_integer_status,
+            get_boolean_status: $($krate)::+::fmi2_get_boolean_status,
+            get_string_status: $($krate)::+::fmi2_get_string_status,
+        }
+    };
+}

@@ -1,0 +1,498 @@
+//! The independent oracle: what an FMI 2.0 Co-Simulation FMU must answer, re-encoded from the
+//! design document `shared/design/fmi2-export.md` (§2 call-sequence table and transitions,
+//! §5 Get/Set, §6 DoStep, §8 status functions, §9 FMU state) and the variable tables of
+//! `model-description`. It deliberately does **not** call `fmi2_export::state`: a mistake
+//! there must show up here as a mismatch.
+//!
+//! Abstract lifecycle states (StepInProgress and StepCanceled are unreachable: no
+//! asynchronous steps): Instantiated, InitializationMode, StepComplete, StepFailed,
+//! Terminated, Error. Rules:
+//! - an illegal call returns Error and moves to Error; so does every other Error;
+//! - Reset → Instantiated with every start value; ExitInitializationMode OK → StepComplete;
+//!   DoStep OK → StepComplete, Discard → StepFailed (terminated = true); Terminate →
+//!   Terminated; SetFMUstate restores everything, the lifecycle state included;
+//! - DoStep: `|t − expected| ≤ 1e-9·max(1,|t|)`, `h > 0` finite, `t + h ≤ stop + 1e-9·max(1,|stop|)`
+//!   when a stop time is defined;
+//! - Get/Set: `nvr = 0` → OK; NULL arrays with `nvr > 0` → Error; unknown value reference or
+//!   wrong base type → Error; Set: settable in the state (footnotes ¹²³ of §2), value finite
+//!   and within `[min, max]`, enumeration items only.
+//!
+//! Model-specific rules ([`Model`]) document what the generic rules cannot know:
+//! - ScaraController: `lambda1`, `lambda2`, `N` must be `> 0` (their descriptions say so);
+//! - ScaraPlant: a step that needs more than 1e6 RK4 sub-steps (`h / max_step > 1e6`) is an
+//!   Error;
+//! - both: ExitInitializationMode may reject (Error) extreme but in-range parameters (e.g. a
+//!   mass matrix that is not SPD or overflows): with moderate parameters it must succeed;
+//!   DoStep may Discard (divergence) unless the run is "calm" (start parameters, small
+//!   inputs, short horizon), where it must succeed.
+//!
+//! Where the answer depends on numerics the oracle accepts the documented alternatives and
+//! then follows the FMU's answer.
+
+use model_description::{BaseType, Causality, Initial, ModelInfo, VarType, Variability, Variable};
+
+/// FMI status codes.
+pub const OK: u32 = 0;
+pub const WARNING: u32 = 1;
+pub const DISCARD: u32 = 2;
+pub const ERROR: u32 = 3;
+pub const FATAL: u32 = 4;
+pub const PENDING: u32 = 5;
+
+/// The name of a status code.
+pub fn status_name(s: u32) -> String {
+    match s {
+        OK => "OK".into(),
+        WARNING => "Warning".into(),
+        DISCARD => "Discard".into(),
+        ERROR => "Error".into(),
+        FATAL => "Fatal".into(),
+        PENDING => "Pending".into(),
+        other => format!("invalid status {other}"),
+    }
+}
+
+/// A set of acceptable statuses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Expect(u8);
+
+impl Expect {
+    pub const OK: Expect = Expect(1);
+    pub const DISCARD: Expect = Expect(4);
+    pub const ERROR: Expect = Expect(8);
+    /// Any status an FMU may return (never Fatal or Pending: §2).
+    pub const ANY: Expect = Expect(1 | 2 | 4 | 8);
+
+    pub const fn or(self, o: Expect) -> Expect {
+        Expect(self.0 | o.0)
+    }
+
+    /// True if `status` is acceptable.
+    pub fn accepts(self, status: u32) -> bool {
+        status < 4 && self.0 & (1 << status) != 0
+    }
+}
+
+impl std::fmt::Display for Expect {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names: Vec<String> = (0..4)
+            .filter(|s| self.0 & (1 << s) != 0)
+            .map(status_name)
+            .collect();
+        f.write_str(&names.join(" or "))
+    }
+}
+
+/// The abstract lifecycle states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LState {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+/// The functions as the oracle's table knows them (Instantiate has no instance and is not
+/// in the table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum F {
+    GetTypesPlatform,
+    GetVersion,
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    Get,
+    Set,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializedFmuStateSize,
+    SerializeFmuState,
+    DeSerializeFmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+/// The §2 table: may `f` be called in state `s`? (SIP and SCan columns dropped: never
+/// reached.)
+pub fn legal(f: F, s: LState) -> bool {
+    use LState::*;
+    match f {
+        F::GetTypesPlatform | F::GetVersion | F::SetDebugLogging => true,
+        F::FreeInstance
+        | F::Reset
+        | F::GetFmuState
+        | F::SetFmuState
+        | F::FreeFmuState
+        | F::SerializedFmuStateSize
+        | F::SerializeFmuState
+        | F::DeSerializeFmuState => true,
+        F::SetupExperiment | F::EnterInitializationMode => s == Instantiated,
+        F::ExitInitializationMode => s == InitializationMode,
+        F::Terminate => matches!(s, StepComplete | StepFailed),
+        F::Get | F::GetDirectionalDerivative => s != Instantiated,
+        F::Set | F::SetRealInputDerivatives => {
+            matches!(s, Instantiated | InitializationMode | StepComplete)
+        }
+        F::GetRealOutputDerivatives => matches!(s, StepComplete | StepFailed | Terminated | Error),
+        F::DoStep => s == StepComplete,
+        F::CancelStep => false,
+        F::GetStatus => matches!(s, StepComplete | StepFailed | Terminated),
+    }
+}
+
+/// Footnotes ¹²³ of §2 (and §5): may `v` be set in state `s`?
+pub fn settable(v: &Variable, s: LState) -> bool {
+    let input = v.causality == Causality::Input;
+    let non_constant = v.variability != Variability::Constant;
+    match s {
+        LState::Instantiated => {
+            input || (non_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
+        }
+        LState::InitializationMode => input || (non_constant && v.initial == Some(Initial::Exact)),
+        LState::StepComplete => {
+            input
+                || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+        }
+        _ => false,
+    }
+}
+
+/// §6: is `t` the expected communication point?
+pub fn time_matches(t: f64, expected: f64) -> bool {
+    t.is_finite() && (t - expected).abs() <= 1e-9 * t.abs().max(1.0)
+}
+
+/// §6: does a step to `end` stay within `stop`?
+pub fn within_stop(end: f64, stop: f64) -> bool {
+    end <= stop + 1e-9 * stop.abs().max(1.0)
+}
+
+/// A variable's tracked value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Int(i32),
+    Bool(bool),
+}
+
+impl Value {
+    fn same(self, o: Value) -> bool {
+        match (self, o) {
+            (Value::Real(a), Value::Real(b)) => a.to_bits() == b.to_bits(),
+            (a, b) => a == b,
+        }
+    }
+}
+
+/// Variables whose value the oracle tracks: inputs and non-calculated parameters (what a
+/// Get must return is exactly what was set, or the start value).
+pub fn tracked(v: &Variable) -> bool {
+    v.causality == Causality::Input
+        || (v.causality == Causality::Parameter
+            && matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
+}
+
+/// The start value of a tracked variable.
+fn start_value(v: &Variable) -> Option<Value> {
+    match v.ty {
+        VarType::Real { start, .. } => start.map(Value::Real),
+        VarType::Integer { start, .. } | VarType::Enumeration { start, .. } => {
+            start.map(Value::Int)
+        }
+        VarType::Boolean { start } => start.map(Value::Bool),
+    }
+}
+
+/// What an FMU state (and the instance itself) holds, abstractly. `fmi2GetFMUstate` copies
+/// it, `fmi2SetFMUstate` restores it whole.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Abstract {
+    pub state: LState,
+    pub start: f64,
+    pub stop: Option<f64>,
+    /// The communication point the next DoStep must start at.
+    pub time: f64,
+    /// `fmi2LastSuccessfulTime`.
+    pub last_ok: f64,
+    /// `fmi2Terminated`.
+    pub terminated: bool,
+    /// Values of the tracked variables, by table index (`None` for untracked ones).
+    pub values: Vec<Option<Value>>,
+    /// The communication point at ExitInitializationMode.
+    pub init_time: f64,
+    /// True while every step since initialization was calm ([`Model::step`]).
+    pub calm: bool,
+}
+
+impl Abstract {
+    /// A freshly instantiated (or reset) instance.
+    pub fn new(info: &ModelInfo) -> Abstract {
+        Abstract {
+            state: LState::Instantiated,
+            start: 0.0,
+            stop: None,
+            time: 0.0,
+            last_ok: 0.0,
+            terminated: false,
+            values: info
+                .variables
+                .iter()
+                .map(|v| if tracked(v) { start_value(v) } else { None })
+                .collect(),
+            init_time: 0.0,
+            calm: true,
+        }
+    }
+
+    /// The tracked value of the variable named `name`.
+    pub fn value(&self, info: &ModelInfo, name: &str) -> Option<Value> {
+        let i = info.variables.iter().position(|v| v.name == name)?;
+        self.values[i]
+    }
+
+    fn real(&self, info: &ModelInfo, name: &str) -> Option<f64> {
+        match self.value(info, name)? {
+            Value::Real(x) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// True if the tracked value `got` of variable `i` is what the oracle expects (or it
+    /// tracks nothing there).
+    pub fn value_matches(&self, i: usize, got: Value) -> bool {
+        self.values[i].is_none_or(|v| v.same(got))
+    }
+
+    /// True if every tracked parameter is at its start value.
+    fn parameters_at_start(&self, info: &ModelInfo) -> bool {
+        info.variables
+            .iter()
+            .zip(&self.values)
+            .filter(|(v, _)| v.causality == Causality::Parameter)
+            .all(|(v, x)| match (start_value(v), x) {
+                (Some(s), Some(x)) => s.same(*x),
+                _ => true,
+            })
+    }
+}
+
+/// The variable of base type `base` with value reference `vr` (Enumerations are accessed as
+/// Integer), by table index.
+pub fn lookup(info: &ModelInfo, vr: u32, base: BaseType) -> Option<usize> {
+    info.variables
+        .iter()
+        .position(|v| v.value_reference == vr && v.ty.base_type() == base)
+}
+
+/// Which model-specific rules apply.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    Plant,
+    Controller,
+    /// Any other FMU: only the generic rules; numerics-dependent answers are all accepted.
+    Generic,
+}
+
+/// The largest number of plant RK4 sub-steps the driver lets one DoStep take (a bigger
+/// step that the FMU would accept is skipped, to keep runs fast).
+pub const PLANT_STEP_COST_LIMIT: f64 = 20_000.0;
+
+impl Model {
+    pub fn of(info: &ModelInfo) -> Model {
+        match info.model_identifier {
+            "ScaraPlant" => Model::Plant,
+            "ScaraController" => Model::Controller,
+            _ => Model::Generic,
+        }
+    }
+
+    /// May `v` hold `x` (after the generic finiteness and range checks)?
+    pub fn real_ok(self, v: &Variable, x: f64) -> bool {
+        match (self, v.name) {
+            (Model::Controller, "lambda1" | "lambda2" | "N") => x > 0.0,
+            _ => true,
+        }
+    }
+
+    /// The acceptable answers of ExitInitializationMode for these parameters.
+    pub fn exit_init(self, info: &ModelInfo, a: &Abstract) -> Expect {
+        let within = |name: &str, lo: f64, hi: f64| {
+            a.real(info, name)
+                .is_some_and(|x| (lo..=hi).contains(&x))
+        };
+        let all = |names: &[&str], lo: f64, hi: f64| names.iter().all(|n| within(n, lo, hi));
+        let moderate = match self {
+            Model::Plant => {
+                all(&["m1", "m2", "l1", "l2", "h1", "h2"], 1e-3, 1e3)
+                    && all(&["f1", "f2"], 0.0, 1e3)
+            }
+            Model::Controller => {
+                all(&["m1", "m2", "l1", "l2", "h1", "h2"], 1e-3, 1e3)
+                    && all(&["f1", "f2"], 0.0, 1e3)
+                    && all(&["lambda1", "lambda2"], 1e-3, 1e3)
+                    && within("N", 1e-3, 1e4)
+                    && all(&["Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2"], 0.0, 1e3)
+            }
+            Model::Generic => false,
+        };
+        if moderate {
+            Expect::OK
+        } else {
+            Expect::OK.or(Expect::ERROR)
+        }
+    }
+
+    /// The acceptable answers of a DoStep of size `h` whose generic checks passed, and
+    /// whether the step is calm. `None`: the driver skips the call (too expensive to run).
+    pub fn step(self, info: &ModelInfo, a: &Abstract, h: f64) -> Option<(Expect, bool)> {
+        let small = |names: &[&str], bound: f64| {
+            names
+                .iter()
+                .all(|n| a.real(info, n).is_some_and(|x| x.abs() <= bound))
+        };
+        match self {
+            Model::Plant => {
+                let max_step = a.real(info, "max_step").unwrap_or(f64::NAN);
+                let ratio = h / max_step;
+                if ratio > 1e6 {
+                    return Some((Expect::ERROR, false));
+                }
+                if ratio > PLANT_STEP_COST_LIMIT {
+                    return None;
+                }
+                let calm = a.calm
+                    && a.parameters_at_start(info)
+                    && small(&["tau1", "tau2"], 0.1)
+                    && h <= 0.25
+                    && a.time + h - a.init_time <= 2.0;
+                Some((Self::discard_unless(calm), calm))
+            }
+            Model::Controller => {
+                let calm = a.calm
+                    && a.parameters_at_start(info)
+                    && small(&["theta1", "theta2", "theta1_ref", "theta2_ref"], 10.0)
+                    && h <= 1.0;
+                Some((Self::discard_unless(calm), calm))
+            }
+            Model::Generic => Some((Expect::ANY, false)),
+        }
+    }
+
+    fn discard_unless(calm: bool) -> Expect {
+        if calm {
+            Expect::OK
+        } else {
+            Expect::OK.or(Expect::DISCARD)
+        }
+    }
+
+    /// The GUID of "the other FMU", for wrong-GUID and foreign-state inputs.
+    pub fn other_guid(info: &ModelInfo) -> &'static str {
+        let plant = model_description::plant::PLANT.guid;
+        let controller = model_description::controller::CONTROLLER.guid;
+        if info.guid == plant {
+            controller
+        } else {
+            plant
+        }
+    }
+}
+
+/// Is `x` a valid value for Real variable `v` (finite, within `[min, max]`, model rules)?
+pub fn real_valid(model: Model, v: &Variable, x: f64) -> bool {
+    let VarType::Real { min, max, .. } = v.ty else {
+        return false;
+    };
+    x.is_finite()
+        && min.is_none_or(|m| x >= m)
+        && max.is_none_or(|m| x <= m)
+        && model.real_ok(v, x)
+}
+
+/// Is `x` a valid value for Integer/Enumeration variable `v`?
+pub fn int_valid(info: &ModelInfo, v: &Variable, x: i32) -> bool {
+    match v.ty {
+        VarType::Integer { min, max, .. } => min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m),
+        VarType::Enumeration { declared_type, .. } => info
+            .enum_types
+            .iter()
+            .find(|t| t.name == declared_type)
+            .is_some_and(|t| t.items.iter().any(|i| i.value == x)),
+        _ => false,
+    }
+}
+
+/// A 64-bit FNV-1a hash (the GUID fingerprint the serialized-state header carries, used to
+/// forge "a state of the other FMU").
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The next float below `x` (for "just below min").
+pub fn next_down(x: f64) -> f64 {
+    if x.is_nan() || x == f64::NEG_INFINITY {
+        return x;
+    }
+    if x == 0.0 {
+        return -f64::from_bits(1);
+    }
+    let b = x.to_bits();
+    f64::from_bits(if x > 0.0 { b - 1 } else { b + 1 })
+}
+
+/// The next float above `x`.
+pub fn next_up(x: f64) -> f64 {
+    -next_down(-x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_spot_checks() {
+        use LState::*;
+        assert!(legal(F::Reset, Error));
+        assert!(!legal(F::Get, Instantiated));
+        assert!(legal(F::Get, Error));
+        assert!(!legal(F::GetStatus, Error));
+        assert!(legal(F::GetStatus, Terminated));
+        assert!(!legal(F::DoStep, StepFailed));
+        assert!(!legal(F::CancelStep, StepComplete));
+        assert!(legal(F::GetRealOutputDerivatives, Error));
+        assert!(!legal(F::GetRealOutputDerivatives, InitializationMode));
+    }
+
+    #[test]
+    fn tolerances() {
+        assert!(time_matches(1.0 + 5e-10, 1.0));
+        assert!(!time_matches(1.0 + 2e-9, 1.0));
+        assert!(!time_matches(f64::NAN, 1.0));
+        assert!(within_stop(1.0 + 5e-10, 1.0));
+        assert!(!within_stop(1.0 + 2e-9, 1.0));
+    }
+
+    #[test]
+    fn neighbours() {
+        assert!(next_down(0.0) < 0.0);
+        assert!(next_up(0.0) > 0.0);
+        assert!(next_down(1e-9) < 1e-9 && next_up(1.0) > 1.0);
+        assert_eq!(next_up(next_down(1.0)), 1.0);
+    }
+}

@@ -1,0 +1,1996 @@
+//! Bad input answers (README "Reliability"): one table of bad inputs, each row run through the
+//! shared library of the packaged archive with raw C calls (so NULL callbacks, a wrong GUID or
+//! Model Exchange can be passed), the logger being `fmi-sys`'s C variadic
+//! `callback_logger_handler`, which `vsnprintf`s the message as an importer does.
+//!
+//! For every row and FMU: the answer (status, or NULL / an instance from `fmi2Instantiate`),
+//! the logged message (a substring, at the level of the status), nothing stored by a rejected
+//! call (the listed variables read back equal those of a twin instance that got the same setup
+//! but not the call), the state afterwards (`fmi2CancelStep`, never legal, logs the state it
+//! was called in; in Error the functions legal there work and the others are refused), and
+//! that `fmi2Reset` recovers the instance for a normal run.
+//!
+//! The README table between `<!-- bad-inputs:begin -->` and `<!-- bad-inputs:end -->` is
+//! rendered from [`cases`]; `UPDATE_README=1` rewrites it.
+#![allow(unsafe_code)]
+
+use std::ffi::CString;
+use std::fs;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
+use std::ptr::{null, null_mut};
+
+use fmi_sys::fmi2::{self as sys, Fmi2Binding};
+use integration_tests::archive::workspace_root;
+use integration_tests::logging::{FmuMessage, take_messages};
+use integration_tests::{Fmu, VarKind};
+use log::Level;
+
+const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
+const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
+const DISCARD: sys::fmi2Status = sys::fmi2Status_fmi2Discard;
+const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
+const CO_SIMULATION: sys::fmi2Type = sys::fmi2Type_fmi2CoSimulation;
+
+const H: f64 = 1e-3;
+const STOP: f64 = 1.0;
+/// Steps taken by [`stepped`]; it ends at `T_STEPPED`.
+const STEPS: u32 = 10;
+const T_STEPPED: f64 = STEPS as f64 * H;
+
+const BEGIN: &str = "<!-- bad-inputs:begin -->";
+const END: &str = "<!-- bad-inputs:end -->";
+
+// ---------------------------------------------------------------------------------------
+// The two libraries
+// ---------------------------------------------------------------------------------------
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Which {
+    Plant,
+    Controller,
+    /// A row for each FMU, with the same expected answer (`<FMU>` in the message is the model
+    /// identifier).
+    Both,
+}
+
+impl Which {
+    fn each(self) -> &'static [Which] {
+        match self {
+            Which::Plant => &[Which::Plant],
+            Which::Controller => &[Which::Controller],
+            Which::Both => &[Which::Plant, Which::Controller],
+        }
+    }
+
+    fn column(self) -> &'static str {
+        match self {
+            Which::Plant => "ScaraPlant",
+            Which::Controller => "ScaraController",
+            Which::Both => "both",
+        }
+    }
+}
+
+/// One packaged FMU's shared library, loaded from the unzipped archive.
+struct Lib {
+    // Dropped (dlclose) before the import that owns the unzip directory.
+    sys: Fmi2Binding,
+    fmu: Fmu,
+    id: String,
+    guid: CString,
+    uri: CString,
+    /// The first input: `tau1` of the plant, `theta1` of the controller.
+    input: &'static str,
+}
+
+impl Lib {
+    fn load(fmu: Fmu, input: &'static str) -> Lib {
+        let path = fmu.shared_library().expect("shared library path");
+        // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std.
+        let sys = unsafe { Fmi2Binding::new(&path) }
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        let md = fmu.model_description();
+        Lib {
+            id: fmu.model_identifier().to_owned(),
+            guid: CString::new(md.guid.as_str()).unwrap(),
+            uri: CString::new(fmu.resource_uri()).unwrap(),
+            sys,
+            fmu,
+            input,
+        }
+    }
+
+    fn vr(&self, name: &str) -> u32 {
+        self.fmu
+            .variable(name)
+            .unwrap_or_else(|e| panic!("{}: {e}", self.id))
+            .value_reference
+    }
+
+    fn kind(&self, name: &str) -> VarKind {
+        self.fmu.variable(name).expect("variable").kind
+    }
+}
+
+struct Libs {
+    plant: Lib,
+    controller: Lib,
+}
+
+impl Libs {
+    fn load() -> Libs {
+        let plant = Fmu::plant().unwrap_or_else(|e| panic!("cannot load the plant: {e}"));
+        let controller =
+            Fmu::controller().unwrap_or_else(|e| panic!("cannot load the controller: {e}"));
+        Libs {
+            plant: Lib::load(plant, "tau1"),
+            controller: Lib::load(controller, "theta1"),
+        }
+    }
+
+    fn get(&self, which: Which) -> &Lib {
+        match which {
+            Which::Plant => &self.plant,
+            Which::Controller => &self.controller,
+            Which::Both => unreachable!("a row is run per FMU"),
+        }
+    }
+
+    fn other(&self, which: Which) -> &Lib {
+        match which {
+            Which::Plant => &self.controller,
+            _ => &self.plant,
+        }
+    }
+}
+
+fn callbacks() -> sys::fmi2CallbackFunctions {
+    sys::fmi2CallbackFunctions {
+        logger: Some(sys::logger::callback_logger_handler),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: null_mut(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// An instance and the raw calls
+// ---------------------------------------------------------------------------------------
+
+/// The answer of a call: a status, or what `fmi2Instantiate` returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Answer {
+    Null,
+    Instance,
+    Status(sys::fmi2Status),
+}
+
+impl Answer {
+    fn cell(self) -> String {
+        match self {
+            Answer::Null => "`NULL`".into(),
+            Answer::Instance => "instance".into(),
+            Answer::Status(s) => format!("`{}`", status_name(s)),
+        }
+    }
+
+    /// The log level the importer gives the message that explains this answer.
+    fn level(self) -> Level {
+        match self {
+            Answer::Null | Answer::Status(ERROR) => Level::Error,
+            Answer::Instance | Answer::Status(WARNING) => Level::Warn,
+            Answer::Status(DISCARD) => Level::Trace,
+            Answer::Status(_) => Level::Info,
+        }
+    }
+}
+
+fn status_name(s: sys::fmi2Status) -> &'static str {
+    match s {
+        OK => "fmi2OK",
+        WARNING => "fmi2Warning",
+        DISCARD => "fmi2Discard",
+        ERROR => "fmi2Error",
+        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
+        sys::fmi2Status_fmi2Pending => "fmi2Pending",
+        _ => "(not an fmi2Status)",
+    }
+}
+
+/// An instance of one library (possibly NULL), freed on drop.
+struct Inst<'a> {
+    lib: &'a Lib,
+    c: sys::fmi2Component,
+}
+
+impl Drop for Inst<'_> {
+    fn drop(&mut self) {
+        if !self.c.is_null() {
+            // SAFETY: `c` came from this library's fmi2Instantiate and is freed once.
+            unsafe { self.lib.sys.fmi2FreeInstance(self.c) };
+        }
+    }
+}
+
+/// The arguments of `fmi2Instantiate`, the good ones unless a row changes them.
+struct Args {
+    name: Option<CString>,
+    fmu_type: sys::fmi2Type,
+    guid: Option<CString>,
+    other_guid: CString,
+    uri: Option<CString>,
+    functions: Option<sys::fmi2CallbackFunctions>,
+    logging_on: bool,
+}
+
+fn st(s: sys::fmi2Status) -> Answer {
+    Answer::Status(s)
+}
+
+impl<'a> Inst<'a> {
+    fn instantiate(lib: &'a Lib, name: &str) -> Inst<'a> {
+        let mut i = Inst { lib, c: null_mut() };
+        let args = Args {
+            name: Some(CString::new(name).unwrap()),
+            fmu_type: CO_SIMULATION,
+            guid: Some(lib.guid.clone()),
+            other_guid: CString::default(),
+            uri: Some(lib.uri.clone()),
+            functions: Some(callbacks()),
+            logging_on: true,
+        };
+        assert_eq!(i.instantiate_with(&args), Answer::Instance, "{name}");
+        i
+    }
+
+    fn instantiate_with(&mut self, a: &Args) -> Answer {
+        let ptr = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
+        let functions = a.functions.as_ref().map_or(null(), |f| f as *const _);
+        // SAFETY: NULL or NUL-terminated strings and a valid callback struct, all alive for
+        // the call (the FMU copies what it keeps).
+        self.c = unsafe {
+            self.lib.sys.fmi2Instantiate(
+                ptr(&a.name),
+                a.fmu_type,
+                ptr(&a.guid),
+                ptr(&a.uri),
+                functions,
+                0,
+                i32::from(a.logging_on),
+            )
+        };
+        if self.c.is_null() {
+            Answer::Null
+        } else {
+            Answer::Instance
+        }
+    }
+
+    fn sys(&self) -> &'a Fmi2Binding {
+        &self.lib.sys
+    }
+
+    fn vrs(&self, names: &[&str]) -> Vec<u32> {
+        names.iter().map(|n| self.lib.vr(n)).collect()
+    }
+
+    fn set_real(&mut self, names: &[&str], values: &[f64]) -> Answer {
+        self.set_real_vr(&self.vrs(names), values)
+    }
+
+    fn set_real_vr(&mut self, vr: &[u32], values: &[f64]) -> Answer {
+        assert_eq!(vr.len(), values.len());
+        // SAFETY: arrays of vr.len() elements.
+        st(unsafe {
+            self.sys()
+                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
+        })
+    }
+
+    fn set_integer(&mut self, names: &[&str], values: &[i32]) -> Answer {
+        self.set_integer_vr(&self.vrs(names), values)
+    }
+
+    fn set_integer_vr(&mut self, vr: &[u32], values: &[i32]) -> Answer {
+        assert_eq!(vr.len(), values.len());
+        // SAFETY: arrays of vr.len() elements.
+        st(unsafe {
+            self.sys()
+                .fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
+        })
+    }
+
+    fn get_real_vr(&mut self, vr: &[u32], out: &mut [f64]) -> Answer {
+        assert_eq!(vr.len(), out.len());
+        // SAFETY: arrays of vr.len() elements.
+        st(unsafe {
+            self.sys()
+                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        })
+    }
+
+    fn get_real(&mut self, names: &[&str]) -> Answer {
+        self.get_real_vr(&self.vrs(names), &mut vec![0.0; names.len()])
+    }
+
+    fn get_integer_vr(&mut self, vr: &[u32], out: &mut [i32]) -> Answer {
+        assert_eq!(vr.len(), out.len());
+        // SAFETY: arrays of vr.len() elements.
+        st(unsafe {
+            self.sys()
+                .fmi2GetInteger(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        })
+    }
+
+    /// The values of `names` as text (Reals with `{:?}`, exact), read with GetReal or
+    /// GetInteger, each call asserted OK.
+    fn read(&mut self, names: &[&str]) -> Vec<String> {
+        names
+            .iter()
+            .map(|&n| {
+                let vr = [self.lib.vr(n)];
+                match self.lib.kind(n) {
+                    VarKind::Real => {
+                        let mut v = [f64::NAN];
+                        assert_eq!(self.get_real_vr(&vr, &mut v), st(OK), "GetReal {n}");
+                        format!("{n} = {:?}", v[0])
+                    }
+                    VarKind::Integer | VarKind::Enumeration => {
+                        let mut v = [i32::MIN];
+                        assert_eq!(self.get_integer_vr(&vr, &mut v), st(OK), "GetInteger {n}");
+                        format!("{n} = {}", v[0])
+                    }
+                    k => panic!("{n}: no read-back for {k:?}"),
+                }
+            })
+            .collect()
+    }
+
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe {
+            self.sys().fmi2SetupExperiment(
+                self.c,
+                0,
+                0.0,
+                start,
+                i32::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    fn enter(&mut self) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2EnterInitializationMode(self.c) })
+    }
+
+    fn exit(&mut self) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2ExitInitializationMode(self.c) })
+    }
+
+    fn step(&mut self, t: f64, h: f64) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2DoStep(self.c, t, h, 1) })
+    }
+
+    fn terminate(&mut self) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2Terminate(self.c) })
+    }
+
+    fn reset(&mut self) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2Reset(self.c) })
+    }
+
+    fn cancel_step(&mut self) -> Answer {
+        // SAFETY: live instance.
+        st(unsafe { self.sys().fmi2CancelStep(self.c) })
+    }
+
+    fn real_status(&mut self, kind: sys::fmi2StatusKind) -> (Answer, f64) {
+        let mut v = f64::NAN;
+        // SAFETY: valid out pointer.
+        let s = unsafe { self.sys().fmi2GetRealStatus(self.c, kind, &mut v) };
+        (st(s), v)
+    }
+
+    fn boolean_status(&mut self, kind: sys::fmi2StatusKind) -> (Answer, i32) {
+        let mut v = -1;
+        // SAFETY: valid out pointer.
+        let s = unsafe { self.sys().fmi2GetBooleanStatus(self.c, kind, &mut v) };
+        (st(s), v)
+    }
+
+    fn get_state(&mut self) -> sys::fmi2FMUstate {
+        let mut s: sys::fmi2FMUstate = null_mut();
+        // SAFETY: valid out pointer.
+        must(st(unsafe { self.sys().fmi2GetFMUstate(self.c, &mut s) }));
+        s
+    }
+
+    fn serialize(&mut self, s: sys::fmi2FMUstate) -> Vec<u8> {
+        let mut size = 0usize;
+        // SAFETY: valid out pointer.
+        must(st(unsafe {
+            self.sys().fmi2SerializedFMUstateSize(self.c, s, &mut size)
+        }));
+        let mut bytes = vec![0u8; size];
+        // SAFETY: a buffer of `size` bytes.
+        must(st(unsafe {
+            self.sys()
+                .fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr().cast(), size)
+        }));
+        bytes
+    }
+
+    /// Deserializes `bytes` into `*slot` (which must stay NULL if the bytes are rejected).
+    fn deserialize(&mut self, bytes: &[u8], slot: &mut sys::fmi2FMUstate) -> Answer {
+        // SAFETY: a buffer of bytes.len() bytes and a valid out pointer.
+        st(unsafe {
+            self.sys()
+                .fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), slot)
+        })
+    }
+
+    /// A run from an instantiated instance: initialization, `STEPS` steps with the first
+    /// input at `u`.
+    fn run(&mut self, u: f64) {
+        must(self.setup_experiment(0.0, Some(STOP)));
+        must(self.enter());
+        must(self.exit());
+        let input = self.lib.input;
+        must(self.set_real(&[input], &[u]));
+        for k in 0..STEPS {
+            must(self.step(f64::from(k) * H, H));
+        }
+    }
+}
+
+fn must(a: Answer) {
+    assert_eq!(a, st(OK), "a setup call failed");
+}
+
+/// What a row's setup and call work on: the instance under test (NULL until instantiated),
+/// helpers, and scratch data the setup hands to the call.
+struct Ctx<'a> {
+    libs: &'a Libs,
+    which: Which,
+    name: String,
+    /// The instance name the FMU logs under (a placeholder when the name is NULL or empty).
+    log_as: String,
+    i: Inst<'a>,
+    helpers: Vec<Inst<'a>>,
+    bytes: Vec<u8>,
+    /// An FMU state of this instance (made by the setup).
+    state: sys::fmi2FMUstate,
+    /// An FMU state of another instance.
+    foreign: sys::fmi2FMUstate,
+    /// The out slot of a rejected call: must stay NULL.
+    slot: sys::fmi2FMUstate,
+}
+
+impl<'a> std::ops::Deref for Ctx<'a> {
+    type Target = Inst<'a>;
+    fn deref(&self) -> &Inst<'a> {
+        &self.i
+    }
+}
+
+impl std::ops::DerefMut for Ctx<'_> {
+    fn deref_mut(&mut self) -> &mut Self::Target {
+        &mut self.i
+    }
+}
+
+impl<'a> Ctx<'a> {
+    fn new(libs: &'a Libs, which: Which, name: &str) -> Ctx<'a> {
+        Ctx {
+            libs,
+            which,
+            name: name.to_owned(),
+            log_as: name.to_owned(),
+            i: Inst {
+                lib: libs.get(which),
+                c: null_mut(),
+            },
+            helpers: Vec::new(),
+            bytes: Vec::new(),
+            state: null_mut(),
+            foreign: null_mut(),
+            slot: null_mut(),
+        }
+    }
+
+    fn lib(&self) -> &'a Lib {
+        self.i.lib
+    }
+
+    /// The good arguments of `fmi2Instantiate` for this row's instance.
+    fn args(&self) -> Args {
+        Args {
+            name: Some(CString::new(self.name.as_str()).unwrap()),
+            fmu_type: CO_SIMULATION,
+            guid: Some(self.lib().guid.clone()),
+            other_guid: self.libs.other(self.which).guid.clone(),
+            uri: Some(self.lib().uri.clone()),
+            functions: Some(callbacks()),
+            logging_on: true,
+        }
+    }
+
+    /// `fmi2Instantiate` with the good arguments changed by `edit`.
+    fn try_instantiate(&mut self, edit: impl FnOnce(&mut Args)) -> Answer {
+        let mut a = self.args();
+        edit(&mut a);
+        if a.name.as_ref().is_none_or(|n| n.is_empty()) {
+            self.log_as = format!("{} (unnamed instance)", self.lib().id);
+        }
+        self.i.instantiate_with(&a)
+    }
+
+    /// A helper instance of `lib` that has run `STEPS` steps with the first input at `u`.
+    fn helper(&mut self, lib: &'a Lib, u: f64) -> &mut Inst<'a> {
+        let name = format!("{}-helper{}", self.name, self.helpers.len());
+        let mut h = Inst::instantiate(lib, &name);
+        h.run(u);
+        self.helpers.push(h);
+        self.helpers.last_mut().unwrap()
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Setups
+// ---------------------------------------------------------------------------------------
+
+/// No instance: the call instantiates.
+fn nothing(_: &mut Ctx<'_>) {}
+
+fn instantiated(x: &mut Ctx<'_>) {
+    assert_eq!(x.try_instantiate(|_| {}), Answer::Instance);
+}
+
+fn in_init(x: &mut Ctx<'_>) {
+    instantiated(x);
+    must(x.setup_experiment(0.0, Some(STOP)));
+    must(x.enter());
+}
+
+fn initialized(x: &mut Ctx<'_>) {
+    in_init(x);
+    must(x.exit());
+}
+
+/// Initialized, then `STEPS` steps with the first input at 0.01: at `T_STEPPED`.
+fn stepped(x: &mut Ctx<'_>) {
+    instantiated(x);
+    x.run(0.01);
+}
+
+fn terminated(x: &mut Ctx<'_>) {
+    stepped(x);
+    must(x.terminate());
+}
+
+/// Stepped, with this instance's state serialized into `x.bytes`.
+fn serialized(x: &mut Ctx<'_>) {
+    stepped(x);
+    x.state = x.get_state();
+    let s = x.state;
+    x.bytes = x.serialize(s);
+}
+
+/// Stepped, with a live FMU state of another instance of the same FMU in `x.foreign`.
+fn with_foreign_state(x: &mut Ctx<'_>) {
+    stepped(x);
+    let lib = x.lib();
+    x.foreign = x.helper(lib, -0.02).get_state();
+}
+
+/// Stepped, then the plant's torque set to 1e300: the next step overflows.
+fn huge_torque(x: &mut Ctx<'_>) {
+    stepped(x);
+    must(x.set_real(&["tau1"], &[1e300]));
+}
+
+/// FNV-1a, as the FMU state's checksum.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Header of a serialized state: magic 8, version 4, GUID hash 8, payload length 8.
+const HEADER: usize = 28;
+
+/// `bytes` with its trailing checksum recomputed (so only the content is wrong).
+fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
+    let n = bytes.len() - 8;
+    let sum = fnv1a(&bytes[HEADER..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+    bytes
+}
+
+// ---------------------------------------------------------------------------------------
+// Row checks
+// ---------------------------------------------------------------------------------------
+
+/// After a Discard: `fmi2Terminated` is true and `fmi2LastSuccessfulTime` the step's start.
+fn terminated_at_step_start(x: &mut Ctx<'_>) {
+    assert_eq!(
+        x.boolean_status(sys::fmi2StatusKind_fmi2Terminated),
+        (st(OK), 1),
+        "fmi2Terminated"
+    );
+    let (s, t) = x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime);
+    assert_eq!(s, st(OK));
+    assert_eq!(
+        t.to_bits(),
+        T_STEPPED.to_bits(),
+        "fmi2LastSuccessfulTime {t}"
+    );
+}
+
+/// The rejected `fmi2SetDebugLogging` switched nothing on: `fmi2Reset` logs nothing (its
+/// message is a logEvents one). The instance is put back in the Error state (by the illegal
+/// `fmi2CancelStep`, which stores nothing) for the checks that follow.
+fn events_still_off(x: &mut Ctx<'_>) {
+    assert_eq!(x.reset(), st(OK));
+    let log = take_messages(&x.name);
+    assert!(log.is_empty(), "logEvents was switched on:{}", show(&log));
+    assert_eq!(x.cancel_step(), st(ERROR));
+}
+
+/// A rejected deserialization stores no FMU state.
+fn slot_stays_null(x: &mut Ctx<'_>) {
+    assert!(x.slot.is_null(), "the rejected call wrote *FMUstate");
+}
+
+/// The foreign FMU state was neither freed nor changed: its owner can still restore it.
+fn foreign_state_intact(x: &mut Ctx<'_>) {
+    let (h, s) = (&mut x.helpers[0], x.foreign);
+    // SAFETY: `s` is a live state of the helper instance.
+    assert_eq!(st(unsafe { h.sys().fmi2SetFMUstate(h.c, s) }), st(OK));
+}
+
+// ---------------------------------------------------------------------------------------
+// The table
+// ---------------------------------------------------------------------------------------
+
+type Setup = fn(&mut Ctx<'_>);
+type Call = fn(&mut Ctx<'_>) -> Answer;
+
+/// One bad input and the documented answer.
+struct Case {
+    fmu: Which,
+    /// What is wrong, for the README.
+    input: &'static str,
+    setup: Setup,
+    call: Call,
+    expected_status: Answer,
+    /// A substring of the message logged by the call: `<FMU>` stands for the model
+    /// identifier, `…` for any text. Empty: nothing is logged.
+    expected_log: &'static str,
+    /// The state the instance is in afterwards; `None`: there is no instance.
+    after: Option<&'static str>,
+    /// Variables that must read back as without the call (compared with a twin instance).
+    stored_nothing_check: Option<&'static [&'static str]>,
+    /// Further row-specific assertions, run right after the call.
+    check: Option<Setup>,
+}
+
+impl Case {
+    fn stores_nothing(mut self, names: &'static [&'static str]) -> Case {
+        self.stored_nothing_check = Some(names);
+        self
+    }
+
+    fn check(mut self, f: Setup) -> Case {
+        self.check = Some(f);
+        self
+    }
+
+    /// No instance exists before or after the call.
+    fn no_instance(mut self) -> Case {
+        self.after = None;
+        self
+    }
+}
+
+/// A call answered `fmi2Error`; the instance is in the Error state afterwards.
+fn error(fmu: Which, input: &'static str, setup: Setup, call: Call, log: &'static str) -> Case {
+    answer(fmu, input, setup, call, st(ERROR), log, "Error")
+}
+
+/// An `fmi2Instantiate` answered NULL.
+fn null_answer(fmu: Which, input: &'static str, call: Call, log: &'static str) -> Case {
+    Case {
+        after: None,
+        ..answer(fmu, input, nothing, call, Answer::Null, log, "")
+    }
+}
+
+fn answer(
+    fmu: Which,
+    input: &'static str,
+    setup: Setup,
+    call: Call,
+    expected_status: Answer,
+    expected_log: &'static str,
+    after: &'static str,
+) -> Case {
+    Case {
+        fmu,
+        input,
+        setup,
+        call,
+        expected_status,
+        expected_log,
+        after: Some(after),
+        stored_nothing_check: None,
+        check: None,
+    }
+}
+
+use Which::{Both, Controller, Plant};
+
+fn cases() -> Vec<Case> {
+    vec![
+        // fmi2Instantiate
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with the other FMU's GUID",
+            |x| x.try_instantiate(|a| a.guid = Some(a.other_guid.clone())),
+            "fmi2Instantiate: GUID \"{…}\" does not match <FMU> (expected \"{…}\")",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with fmuGUID = NULL",
+            |x| x.try_instantiate(|a| a.guid = None),
+            "fmi2Instantiate: fmuGUID is NULL or not UTF-8",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with fmuType = fmi2ModelExchange",
+            |x| x.try_instantiate(|a| a.fmu_type = sys::fmi2Type_fmi2ModelExchange),
+            "fmi2Instantiate: <FMU> supports Co-Simulation only, not fmi2ModelExchange",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with fmuType = 7",
+            |x| x.try_instantiate(|a| a.fmu_type = 7),
+            "fmi2Instantiate: <FMU> supports Co-Simulation only, not unknown fmuType 7",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with functions = NULL",
+            |x| x.try_instantiate(|a| a.functions = None),
+            "",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with functions->logger = NULL",
+            |x| {
+                x.try_instantiate(|a| {
+                    a.functions = Some(sys::fmi2CallbackFunctions {
+                        logger: None,
+                        ..callbacks()
+                    })
+                })
+            },
+            "",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with instanceName = NULL (logged as `<FMU> (unnamed instance)`)",
+            |x| x.try_instantiate(|a| a.name = None),
+            "fmi2Instantiate: instanceName must be a non-empty string",
+        ),
+        null_answer(
+            Both,
+            "`fmi2Instantiate` with instanceName = \"\"",
+            |x| x.try_instantiate(|a| a.name = Some(CString::default())),
+            "fmi2Instantiate: instanceName must be a non-empty string",
+        ),
+        answer(
+            Both,
+            "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", loggingOn",
+            nothing,
+            |x| x.try_instantiate(|a| a.uri = Some(c"http://x".into())),
+            Answer::Instance,
+            "fmi2Instantiate: ignoring fmuResourceLocation: \"http://x\" is not a file: URI",
+            "Instantiated",
+        ),
+        answer(
+            Both,
+            "`fmi2Instantiate` with fmuResourceLocation = \"file://otherhost/x\", loggingOn",
+            nothing,
+            |x| x.try_instantiate(|a| a.uri = Some(c"file://otherhost/x".into())),
+            Answer::Instance,
+            "fmi2Instantiate: ignoring fmuResourceLocation: \"file://otherhost/x\" has an \
+             authority other than localhost",
+            "Instantiated",
+        ),
+        answer(
+            Both,
+            "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", logging off",
+            nothing,
+            |x| {
+                x.try_instantiate(|a| {
+                    a.uri = Some(c"http://x".into());
+                    a.logging_on = false;
+                })
+            },
+            Answer::Instance,
+            "",
+            "Instantiated",
+        ),
+        // Set permissions
+        error(
+            Plant,
+            "`fmi2SetReal` of the output theta1 (Instantiated)",
+            instantiated,
+            |x| x.set_real(&["theta1"], &[0.1]),
+            "fmi2SetReal: cannot set 'theta1' (vr 10) in state Instantiated: an output cannot \
+             be set",
+        )
+        .stores_nothing(&["theta1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` of the output tau1 (StepComplete)",
+            stepped,
+            |x| x.set_real(&["tau1"], &[0.1]),
+            "fmi2SetReal: cannot set 'tau1' (vr 10) in state StepComplete: an output cannot be \
+             set",
+        )
+        .stores_nothing(&["tau1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` of the local theta1_ref_filtered",
+            instantiated,
+            |x| x.set_real(&["theta1_ref_filtered"], &[0.1]),
+            "fmi2SetReal: cannot set 'theta1_ref_filtered' (vr 20) in state Instantiated: a \
+             calculated variable cannot be set",
+        )
+        .stores_nothing(&["theta1_ref_filtered"]),
+        error(
+            Controller,
+            "`fmi2SetReal` of the calculated parameter Tr1_effective",
+            instantiated,
+            |x| x.set_real(&["Tr1_effective"], &[0.1]),
+            "fmi2SetReal: cannot set 'Tr1_effective' (vr 46) in state Instantiated: a \
+             calculated parameter cannot be set",
+        )
+        .stores_nothing(&["Tr1_effective"]),
+        error(
+            Plant,
+            "`fmi2SetReal` of the fixed parameter m1 = 0.1 after initialization",
+            initialized,
+            |x| x.set_real(&["m1"], &[0.1]),
+            "fmi2SetReal: cannot set 'm1' (vr 20) in state StepComplete: a fixed parameter \
+             cannot be set after initialization",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` of the fixed parameter lambda1 = 0.02 after initialization",
+            initialized,
+            |x| x.set_real(&["lambda1"], &[0.02]),
+            "fmi2SetReal: cannot set 'lambda1' (vr 40) in state StepComplete: a fixed \
+             parameter cannot be set after initialization",
+        )
+        .stores_nothing(&["lambda1"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` of the fixed parameter n1 = 4 after initialization",
+            stepped,
+            |x| x.set_integer(&["n1"], &[4]),
+            "fmi2SetInteger: cannot set 'n1' (vr 42) in state StepComplete: a fixed parameter \
+             cannot be set after initialization",
+        )
+        .stores_nothing(&["n1"]),
+        // Unknown value references, wrong types, NULL arrays
+        error(
+            Both,
+            "`fmi2SetReal` of vr 999",
+            instantiated,
+            |x| x.set_real_vr(&[999], &[1.0]),
+            "fmi2SetReal: unknown value reference 999: <FMU> has no Real variable with it",
+        )
+        .stores_nothing(&["theta1"]),
+        error(
+            Both,
+            "`fmi2GetReal` of vr 999",
+            initialized,
+            |x| x.get_real_vr(&[999], &mut [0.0]),
+            "fmi2GetReal: unknown value reference 999: <FMU> has no Real variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2SetInteger` of vr 999",
+            instantiated,
+            |x| x.set_integer_vr(&[999], &[1]),
+            "fmi2SetInteger: unknown value reference 999: <FMU> has no Integer variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2GetInteger` of vr 999",
+            initialized,
+            |x| x.get_integer_vr(&[999], &mut [0]),
+            "fmi2GetInteger: unknown value reference 999: <FMU> has no Integer variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2SetBoolean` of vr 999",
+            instantiated,
+            // SAFETY: arrays of one element.
+            |x| st(unsafe { x.sys().fmi2SetBoolean(x.c, [999].as_ptr(), 1, [1].as_ptr()) }),
+            "fmi2SetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2GetBoolean` of vr 999",
+            initialized,
+            |x| {
+                let mut v = [0];
+                // SAFETY: arrays of one element.
+                st(unsafe {
+                    x.sys()
+                        .fmi2GetBoolean(x.c, [999].as_ptr(), 1, v.as_mut_ptr())
+                })
+            },
+            "fmi2GetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2SetString` of vr 999",
+            instantiated,
+            // SAFETY: arrays of one element, the string NUL-terminated.
+            |x| {
+                st(unsafe {
+                    x.sys()
+                        .fmi2SetString(x.c, [999].as_ptr(), 1, [c"a".as_ptr()].as_ptr())
+                })
+            },
+            "fmi2SetString: unknown value reference 999: <FMU> has no String variable with it",
+        ),
+        error(
+            Both,
+            "`fmi2GetString` of vr 999",
+            initialized,
+            |x| {
+                let mut v: [sys::fmi2String; 1] = [null()];
+                // SAFETY: arrays of one element.
+                st(unsafe {
+                    x.sys()
+                        .fmi2GetString(x.c, [999].as_ptr(), 1, v.as_mut_ptr())
+                })
+            },
+            "fmi2GetString: unknown value reference 999: <FMU> has no String variable with it",
+        ),
+        error(
+            Plant,
+            "`fmi2GetInteger` of vr 20 (the Real m1)",
+            initialized,
+            |x| x.get_integer_vr(&[20], &mut [0]),
+            "fmi2GetInteger: value reference 20 is the Real variable 'm1', not an Integer variable",
+        ),
+        error(
+            Controller,
+            "`fmi2SetReal` of vr 30 (the Enumeration mode)",
+            instantiated,
+            |x| x.set_real_vr(&[30], &[2.0]),
+            "fmi2SetReal: value reference 30 is the Integer variable 'mode', not a Real variable",
+        )
+        .stores_nothing(&["mode"]),
+        error(
+            Both,
+            "`fmi2SetReal` with value = NULL, nvr = 1",
+            instantiated,
+            // SAFETY: vr has one element; value is NULL (rejected, never read).
+            |x| st(unsafe { x.sys().fmi2SetReal(x.c, [1].as_ptr(), 1, null()) }),
+            "fmi2SetReal: value is NULL but nvr = 1",
+        )
+        .stores_nothing(&["theta1"]),
+        error(
+            Both,
+            "`fmi2GetReal` with vr = NULL, nvr = 2",
+            initialized,
+            // SAFETY: vr is NULL (rejected, never read); value has two elements.
+            |x| st(unsafe { x.sys().fmi2GetReal(x.c, null(), 2, [0.0; 2].as_mut_ptr()) }),
+            "fmi2GetReal: vr is NULL but nvr = 2",
+        ),
+        answer(
+            Both,
+            "`fmi2GetReal` with NULL arrays and nvr = 0 (accepted)",
+            initialized,
+            // SAFETY: nvr = 0: the arrays are not read.
+            |x| st(unsafe { x.sys().fmi2GetReal(x.c, null(), 0, null_mut()) }),
+            st(OK),
+            "",
+            "StepComplete",
+        ),
+        // Non-finite values
+        error(
+            Plant,
+            "`fmi2SetReal` tau1 = NaN (StepComplete)",
+            stepped,
+            |x| x.set_real(&["tau1"], &[f64::NAN]),
+            "fmi2SetReal: 'tau1' (vr 1) = NaN rejected: not a finite number",
+        )
+        .stores_nothing(&["tau1", "theta1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` theta1 = inf (StepComplete)",
+            stepped,
+            |x| x.set_real(&["theta1"], &[f64::INFINITY]),
+            "fmi2SetReal: 'theta1' (vr 1) = inf rejected: not a finite number",
+        )
+        .stores_nothing(&["theta1", "tau1"]),
+        error(
+            Plant,
+            "`fmi2SetReal` m1 = NaN",
+            instantiated,
+            |x| x.set_real(&["m1"], &[f64::NAN]),
+            "fmi2SetReal: 'm1' (vr 20) = NaN rejected: not a finite number",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` m1 = NaN",
+            instantiated,
+            |x| x.set_real(&["m1"], &[f64::NAN]),
+            "fmi2SetReal: 'm1' (vr 60) = NaN rejected: not a finite number",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Plant,
+            "`fmi2SetReal` theta1_start = -inf (InitializationMode)",
+            in_init,
+            |x| x.set_real(&["theta1_start"], &[f64::NEG_INFINITY]),
+            "fmi2SetReal: 'theta1_start' (vr 30) = -inf rejected: not a finite number",
+        )
+        .stores_nothing(&["theta1_start", "theta1"]),
+        // Physical ranges
+        error(
+            Plant,
+            "`fmi2SetReal` m1 = -1",
+            instantiated,
+            |x| x.set_real(&["m1"], &[-1.0]),
+            "fmi2SetReal: 'm1' (vr 20) = -1.0 rejected: below min = 0.0",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` m1 = -1",
+            instantiated,
+            |x| x.set_real(&["m1"], &[-1.0]),
+            "fmi2SetReal: 'm1' (vr 60) = -1.0 rejected: below min = 0.0",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Plant,
+            "`fmi2SetReal` tau1 = 0.5 and m1 = -1 in one call",
+            instantiated,
+            |x| x.set_real(&["tau1", "m1"], &[0.5, -1.0]),
+            "fmi2SetReal: 'm1' (vr 20) = -1.0 rejected: below min = 0.0",
+        )
+        .stores_nothing(&["tau1", "m1"]),
+        error(
+            Plant,
+            "`fmi2SetReal` max_step = 0",
+            instantiated,
+            |x| x.set_real(&["max_step"], &[0.0]),
+            "fmi2SetReal: 'max_step' (vr 40) = 0.0 rejected: below min = 1e-9",
+        )
+        .stores_nothing(&["max_step"]),
+        error(
+            Plant,
+            "`fmi2SetReal` max_step = 2",
+            instantiated,
+            |x| x.set_real(&["max_step"], &[2.0]),
+            "fmi2SetReal: 'max_step' (vr 40) = 2.0 rejected: above max = 1.0",
+        )
+        .stores_nothing(&["max_step"]),
+        error(
+            Controller,
+            "`fmi2SetReal` lambda1 = 0",
+            instantiated,
+            |x| x.set_real(&["lambda1"], &[0.0]),
+            "fmi2SetReal: 'lambda1' (vr 40) = 0.0 rejected: must be > 0",
+        )
+        .stores_nothing(&["lambda1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` lambda1 = -1",
+            instantiated,
+            |x| x.set_real(&["lambda1"], &[-1.0]),
+            "fmi2SetReal: 'lambda1' (vr 40) = -1.0 rejected: below min = 0.0",
+        )
+        .stores_nothing(&["lambda1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` theta1 = 0.1 and lambda2 = 0 in one call",
+            instantiated,
+            |x| x.set_real(&["theta1", "lambda2"], &[0.1, 0.0]),
+            "fmi2SetReal: 'lambda2' (vr 41) = 0.0 rejected: must be > 0",
+        )
+        .stores_nothing(&["theta1", "lambda2", "tau1"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` n1 = 2",
+            instantiated,
+            |x| x.set_integer(&["n1"], &[2]),
+            "fmi2SetInteger: 'n1' (vr 42) = 2 rejected: below min = 3",
+        )
+        .stores_nothing(&["n1"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` n1 = 7",
+            instantiated,
+            |x| x.set_integer(&["n1"], &[7]),
+            "fmi2SetInteger: 'n1' (vr 42) = 7 rejected: above max = 6",
+        )
+        .stores_nothing(&["n1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` N = 0",
+            instantiated,
+            |x| x.set_real(&["N"], &[0.0]),
+            "fmi2SetReal: 'N' (vr 56) = 0.0 rejected: must be > 0",
+        )
+        .stores_nothing(&["N"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` mode = 3",
+            instantiated,
+            |x| x.set_integer(&["mode"], &[3]),
+            "fmi2SetInteger: 'mode' (vr 30) = 3 rejected: not an item of ControlMode (1 = IMC, \
+             2 = PID)",
+        )
+        .stores_nothing(&["mode"]),
+        error(
+            Plant,
+            "`fmi2ExitInitializationMode` with l1 = h1 = 0 (each valid, J0 singular)",
+            |x| {
+                instantiated(x);
+                must(x.set_real(&["l1", "h1"], &[0.0, 0.0]));
+                must(x.setup_experiment(0.0, Some(STOP)));
+                must(x.enter());
+            },
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: mass matrix J0(theta) is not \
+             symmetric positive definite",
+        ),
+        error(
+            Controller,
+            "`fmi2ExitInitializationMode` with l1 = h1 = 0 (each valid, J singular)",
+            |x| {
+                instantiated(x);
+                must(x.set_real(&["l1", "h1"], &[0.0, 0.0]));
+                must(x.setup_experiment(0.0, Some(STOP)));
+                must(x.enter());
+            },
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: nominal inertia matrix J = … is \
+             not positive definite",
+        ),
+        // fmi2SetupExperiment
+        error(
+            Both,
+            "`fmi2SetupExperiment` with stopTime < startTime",
+            instantiated,
+            |x| x.setup_experiment(0.0, Some(-1.0)),
+            "fmi2SetupExperiment: stopTime = -1.0 must be finite and >= startTime = 0.0",
+        ),
+        error(
+            Both,
+            "`fmi2SetupExperiment` with startTime = NaN",
+            instantiated,
+            |x| x.setup_experiment(f64::NAN, None),
+            "fmi2SetupExperiment: startTime = NaN is not finite",
+        ),
+        error(
+            Both,
+            "`fmi2SetupExperiment` with tolerance = 0 (defined)",
+            instantiated,
+            // SAFETY: live instance.
+            |x| st(unsafe { x.sys().fmi2SetupExperiment(x.c, 1, 0.0, 0.0, 0, 0.0) }),
+            "fmi2SetupExperiment: tolerance = 0.0 must be finite and > 0",
+        ),
+        // fmi2DoStep
+        error(
+            Both,
+            "`fmi2DoStep` before initialization",
+            instantiated,
+            |x| x.step(0.0, H),
+            "fmi2DoStep: illegal call sequence (state Instantiated)",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` in initialization mode",
+            in_init,
+            |x| x.step(0.0, H),
+            "fmi2DoStep: illegal call sequence (state InitializationMode)",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` after `fmi2Terminate`",
+            terminated,
+            |x| x.step(T_STEPPED, H),
+            "fmi2DoStep: illegal call sequence (state Terminated)",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` at t = 0.5 instead of 0",
+            initialized,
+            |x| x.step(0.5, H),
+            "fmi2DoStep: currentCommunicationPoint = 0.5 but expected 0.0",
+        )
+        .stores_nothing(&["theta1"]),
+        error(
+            Both,
+            "`fmi2DoStep` at t = NaN",
+            initialized,
+            |x| x.step(f64::NAN, H),
+            "fmi2DoStep: currentCommunicationPoint = NaN but expected 0.0",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` with h = 0",
+            initialized,
+            |x| x.step(0.0, 0.0),
+            "fmi2DoStep: communicationStepSize = 0.0 must be finite and > 0",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` with h = -0.001",
+            initialized,
+            |x| x.step(0.0, -H),
+            "fmi2DoStep: communicationStepSize = -0.001 must be finite and > 0",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep` with h = NaN",
+            initialized,
+            |x| x.step(0.0, f64::NAN),
+            "fmi2DoStep: communicationStepSize = NaN must be finite and > 0",
+        ),
+        error(
+            Both,
+            "`fmi2DoStep(0, 1.5)` past stopTime = 1",
+            initialized,
+            |x| x.step(0.0, 1.5),
+            "fmi2DoStep: currentCommunicationPoint + communicationStepSize = 1.5 is past \
+             stopTime = 1.0",
+        )
+        .stores_nothing(&["theta1"]),
+        answer(
+            Plant,
+            "`fmi2DoStep` with tau1 = 1e300 (the step overflows)",
+            huge_torque,
+            |x| x.step(T_STEPPED, H),
+            st(DISCARD),
+            "fmi2DoStep: step from t = 0.01 with h = 0.001 failed: non-finite value in the \
+             SCARA dynamics (tau1 = 1e300, …); the FMU keeps the state at t = 0.01 and cannot \
+             continue (fmi2Terminated = true)",
+            "StepFailed",
+        )
+        .stores_nothing(&["theta1", "theta2", "omega1", "omega2", "x", "y"])
+        .check(terminated_at_step_start),
+        error(
+            Plant,
+            "`fmi2DoStep` again after a discarded step",
+            |x| {
+                huge_torque(x);
+                assert_eq!(x.step(T_STEPPED, H), st(DISCARD));
+            },
+            |x| x.step(T_STEPPED, H),
+            "fmi2DoStep: illegal call sequence (state StepFailed)",
+        ),
+        error(
+            Controller,
+            "`fmi2SetReal` theta1 = 1e308 (beyond the input range ±1e6 rad)",
+            stepped,
+            |x| x.set_real(&["theta1"], &[1e308]),
+            "fmi2SetReal: 'theta1' (vr 1) = 1e308 rejected: above max = 1000000.0",
+        )
+        .stores_nothing(&["theta1", "tau1"]),
+        // Status queries
+        answer(
+            Both,
+            "`fmi2GetRealStatus(fmi2Terminated)`",
+            stepped,
+            |x| x.real_status(sys::fmi2StatusKind_fmi2Terminated).0,
+            st(DISCARD),
+            "fmi2GetRealStatus: status kind 3 is not a Real status (only \
+             fmi2LastSuccessfulTime = 2)",
+            "StepComplete",
+        ),
+        answer(
+            Both,
+            "`fmi2GetBooleanStatus(fmi2LastSuccessfulTime)`",
+            stepped,
+            |x| {
+                x.boolean_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime)
+                    .0
+            },
+            st(DISCARD),
+            "fmi2GetBooleanStatus: status kind 2 is not a Boolean status (only fmi2Terminated \
+             = 3)",
+            "StepComplete",
+        ),
+        answer(
+            Both,
+            "`fmi2GetStatus(fmi2DoStepStatus)`",
+            stepped,
+            |x| {
+                let mut v = OK;
+                // SAFETY: valid out pointer.
+                st(unsafe {
+                    x.sys()
+                        .fmi2GetStatus(x.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut v)
+                })
+            },
+            st(DISCARD),
+            "fmi2GetStatus: status kind 0 is not available: steps never run asynchronously",
+            "StepComplete",
+        ),
+        answer(
+            Both,
+            "`fmi2GetIntegerStatus(fmi2LastSuccessfulTime)`",
+            stepped,
+            |x| {
+                let mut v = 0;
+                // SAFETY: valid out pointer.
+                st(unsafe {
+                    x.sys().fmi2GetIntegerStatus(
+                        x.c,
+                        sys::fmi2StatusKind_fmi2LastSuccessfulTime,
+                        &mut v,
+                    )
+                })
+            },
+            st(DISCARD),
+            "fmi2GetIntegerStatus: status kind 2 is not available",
+            "StepComplete",
+        ),
+        answer(
+            Both,
+            "`fmi2GetStringStatus(fmi2PendingStatus)`",
+            stepped,
+            |x| {
+                let mut v: sys::fmi2String = null();
+                // SAFETY: valid out pointer.
+                st(unsafe {
+                    x.sys()
+                        .fmi2GetStringStatus(x.c, sys::fmi2StatusKind_fmi2PendingStatus, &mut v)
+                })
+            },
+            st(DISCARD),
+            "fmi2GetStringStatus: status kind 1 is not available",
+            "StepComplete",
+        ),
+        error(
+            Both,
+            "`fmi2GetRealStatus` with value = NULL",
+            stepped,
+            // SAFETY: the NULL out pointer is rejected, never written.
+            |x| {
+                st(unsafe {
+                    x.sys().fmi2GetRealStatus(
+                        x.c,
+                        sys::fmi2StatusKind_fmi2LastSuccessfulTime,
+                        null_mut(),
+                    )
+                })
+            },
+            "fmi2GetRealStatus: value is NULL",
+        ),
+        error(
+            Both,
+            "`fmi2GetRealStatus` before initialization",
+            instantiated,
+            |x| x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime).0,
+            "fmi2GetRealStatus: illegal call sequence (state Instantiated)",
+        ),
+        // FMU state
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of 64 random bytes",
+            |x| {
+                stepped(x);
+                let mut r: u64 = 0x2545_f491_4f6c_dd1d;
+                x.bytes = (0..64)
+                    .map(|_| {
+                        r ^= r << 13;
+                        r ^= r >> 7;
+                        r ^= r << 17;
+                        r.to_le_bytes()[0]
+                    })
+                    .collect();
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: not a serialized FMU state \
+             of this FMU (wrong magic)",
+        )
+        .stores_nothing(&["theta1"])
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of the first 20 bytes of a valid state",
+            |x| {
+                serialized(x);
+                x.bytes.truncate(20);
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: 20 bytes is too short for a \
+             serialized FMU state (at least 36)",
+        )
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of a valid state without its last byte",
+            |x| {
+                serialized(x);
+                x.bytes.pop();
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: size is … bytes but the \
+             header announces …",
+        )
+        .stores_nothing(&["theta1"])
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of the other FMU's state",
+            |x| {
+                stepped(x);
+                let other = x.libs.other(x.which);
+                let h = x.helper(other, 0.01);
+                let s = h.get_state();
+                x.bytes = h.serialize(s);
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: the serialized FMU state \
+             belongs to another FMU (not <FMU> {…})",
+        )
+        .stores_nothing(&["theta1"])
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of a valid state with one bit flipped",
+            |x| {
+                serialized(x);
+                let mid = x.bytes.len() / 2;
+                x.bytes[mid] ^= 0x10;
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: checksum mismatch: the \
+             serialized FMU state is corrupted",
+        )
+        .stores_nothing(&["theta1"])
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` of a valid state with format version 9",
+            |x| {
+                serialized(x);
+                x.bytes[8] = 9;
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: serialized FMU state format \
+             version 9 is not supported (expected 1)",
+        )
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate`: lifecycle state 9, checksum recomputed",
+            |x| {
+                serialized(x);
+                x.bytes[HEADER] = 9;
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: invalid lifecycle state 9",
+        )
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate`: time = NaN, checksum recomputed",
+            |x| {
+                serialized(x);
+                // Payload: state u8, start f64, stop defined u8, stop f64, tolerance defined
+                // u8, tolerance f64, then the time.
+                let at = HEADER + 1 + 8 + 1 + 8 + 1 + 8;
+                x.bytes[at..at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: time = NaN is not finite",
+        )
+        .stores_nothing(&["theta1"])
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2DeSerializeFMUstate` with serializedState = NULL, size = 64",
+            stepped,
+            |x| {
+                let mut slot = null_mut();
+                // SAFETY: the NULL buffer is rejected, never read.
+                let s = unsafe { x.sys().fmi2DeSerializeFMUstate(x.c, null(), 64, &mut slot) };
+                x.slot = slot;
+                st(s)
+            },
+            "fmi2DeSerializeFMUstate: serializedState is NULL",
+        )
+        .check(slot_stays_null),
+        error(
+            Both,
+            "`fmi2SetFMUstate` with a state of another instance",
+            with_foreign_state,
+            // SAFETY: the pointer is a live state, of another instance (only compared).
+            |x| st(unsafe { x.sys().fmi2SetFMUstate(x.c, x.foreign) }),
+            "fmi2SetFMUstate: 0x… is not a live FMU state of this instance",
+        )
+        .stores_nothing(&["theta1"])
+        .check(foreign_state_intact),
+        error(
+            Both,
+            "`fmi2SetFMUstate(NULL)`",
+            stepped,
+            // SAFETY: NULL is rejected, never dereferenced.
+            |x| st(unsafe { x.sys().fmi2SetFMUstate(x.c, null_mut()) }),
+            "fmi2SetFMUstate: 0x0 is not a live FMU state of this instance",
+        )
+        .stores_nothing(&["theta1"]),
+        error(
+            Both,
+            "`fmi2FreeFMUstate` of a state of another instance",
+            with_foreign_state,
+            |x| {
+                let mut s = x.foreign;
+                // SAFETY: a valid pointer to a state pointer of another instance.
+                let r = unsafe { x.sys().fmi2FreeFMUstate(x.c, &mut s) };
+                assert_eq!(s, x.foreign, "the slot was changed");
+                st(r)
+            },
+            "fmi2FreeFMUstate: 0x… is not a live FMU state of this instance",
+        )
+        .check(foreign_state_intact),
+        error(
+            Both,
+            "`fmi2SerializeFMUstate` with size = 4",
+            serialized,
+            |x| {
+                let mut buf = [0u8; 4];
+                // SAFETY: a buffer of 4 bytes, announced as 4.
+                st(unsafe {
+                    x.sys()
+                        .fmi2SerializeFMUstate(x.c, x.state, buf.as_mut_ptr().cast(), 4)
+                })
+            },
+            "fmi2SerializeFMUstate: size = 4 but the serialized FMU state has … bytes \
+             (fmi2SerializedFMUstateSize)",
+        ),
+        error(
+            Both,
+            "`fmi2GetFMUstate` with FMUstate = NULL",
+            stepped,
+            // SAFETY: the NULL out pointer is rejected, never written.
+            |x| st(unsafe { x.sys().fmi2GetFMUstate(x.c, null_mut()) }),
+            "fmi2GetFMUstate: FMUstate is NULL",
+        ),
+        // Logging
+        error(
+            Both,
+            "`fmi2SetDebugLogging(on, [logEvents, logNope])`, logging off",
+            |x| {
+                assert_eq!(
+                    x.try_instantiate(|a| a.logging_on = false),
+                    Answer::Instance
+                )
+            },
+            |x| {
+                let cats = [c"logEvents".as_ptr(), c"logNope".as_ptr()];
+                // SAFETY: an array of two NUL-terminated strings.
+                st(unsafe { x.sys().fmi2SetDebugLogging(x.c, 1, 2, cats.as_ptr()) })
+            },
+            "fmi2SetDebugLogging: unknown log category \"logNope\"; valid categories are: \
+             logEvents, logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, \
+             logAll",
+        )
+        .check(events_still_off),
+        error(
+            Both,
+            "`fmi2SetDebugLogging` with categories = NULL, nCategories = 1",
+            instantiated,
+            // SAFETY: the NULL array is rejected, never read.
+            |x| st(unsafe { x.sys().fmi2SetDebugLogging(x.c, 1, 1, null()) }),
+            "fmi2SetDebugLogging: categories is NULL but nCategories = 1",
+        ),
+        // Unsupported functions
+        error(
+            Both,
+            "`fmi2GetDirectionalDerivative`",
+            initialized,
+            // SAFETY: zero-length arrays, not read.
+            |x| {
+                st(unsafe {
+                    x.sys().fmi2GetDirectionalDerivative(
+                        x.c,
+                        null(),
+                        0,
+                        null(),
+                        0,
+                        null(),
+                        null_mut(),
+                    )
+                })
+            },
+            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative=\"false\")",
+        ),
+        error(
+            Both,
+            "`fmi2SetRealInputDerivatives`",
+            initialized,
+            // SAFETY: arrays of one element.
+            |x| {
+                st(unsafe {
+                    x.sys().fmi2SetRealInputDerivatives(
+                        x.c,
+                        [1].as_ptr(),
+                        1,
+                        [1].as_ptr(),
+                        [1.0].as_ptr(),
+                    )
+                })
+            },
+            "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=\"false\")",
+        ),
+        error(
+            Both,
+            "`fmi2GetRealOutputDerivatives`",
+            stepped,
+            // SAFETY: arrays of one element.
+            |x| {
+                st(unsafe {
+                    x.sys().fmi2GetRealOutputDerivatives(
+                        x.c,
+                        [10].as_ptr(),
+                        1,
+                        [1].as_ptr(),
+                        [0.0].as_mut_ptr(),
+                    )
+                })
+            },
+            "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=\"0\")",
+        ),
+        error(
+            Both,
+            "`fmi2CancelStep` (no asynchronous steps)",
+            stepped,
+            |x| x.cancel_step(),
+            "fmi2CancelStep: illegal call sequence (state StepComplete)",
+        ),
+        // No instance
+        answer(
+            Both,
+            "`fmi2DoStep` on a NULL instance",
+            nothing,
+            |x| x.step(0.0, H),
+            st(ERROR),
+            "",
+            "",
+        )
+        .no_instance(),
+    ]
+}
+
+fn deserialize_bytes(x: &mut Ctx<'_>) -> Answer {
+    let bytes = std::mem::take(&mut x.bytes);
+    let mut slot = null_mut();
+    let a = x.deserialize(&bytes, &mut slot);
+    x.slot = slot;
+    a
+}
+
+// ---------------------------------------------------------------------------------------
+// Running a row
+// ---------------------------------------------------------------------------------------
+
+/// True if `text` contains `pattern`, where `…` matches any text and `<FMU>` is `id`.
+fn matches(text: &str, pattern: &str, id: &str) -> bool {
+    let pattern = pattern.replace("<FMU>", id);
+    let mut rest = text;
+    for piece in pattern.split('…') {
+        match rest.find(piece) {
+            Some(at) => rest = &rest[at + piece.len()..],
+            None => return false,
+        }
+    }
+    true
+}
+
+fn messages(x: &Ctx<'_>) -> Vec<FmuMessage> {
+    let mut m = take_messages(&x.name);
+    if x.log_as != x.name {
+        m.extend(take_messages(&x.log_as));
+    }
+    m
+}
+
+fn show(messages: &[FmuMessage]) -> String {
+    messages
+        .iter()
+        .map(|m| format!("\n  [{} {}] {}", m.instance, m.level, m.text))
+        .collect()
+}
+
+/// The expected message (or none) was logged by the call.
+fn assert_logged(x: &Ctx<'_>, case: &Case, got: &[FmuMessage]) {
+    let id = &x.lib().id;
+    if case.expected_log.is_empty() {
+        assert!(got.is_empty(), "expected no message, got:{}", show(got));
+        return;
+    }
+    let hit = got
+        .iter()
+        .find(|m| matches(&m.text, case.expected_log, id))
+        .unwrap_or_else(|| {
+            panic!(
+                "no message containing {:?}; got:{}",
+                case.expected_log,
+                show(got)
+            )
+        });
+    assert_eq!(
+        hit.instance, x.log_as,
+        "logged under the wrong instance name"
+    );
+    assert_eq!(
+        hit.level,
+        case.expected_status.level(),
+        "level of {:?}",
+        hit.text
+    );
+}
+
+/// In Error: Get*, the FMU-state functions and SetDebugLogging work, the rest is refused.
+fn assert_error_state_rules(x: &mut Ctx<'_>) {
+    let c = x.c;
+    let sys = x.sys();
+    // SAFETY: live instance; nvr = 0 with NULL arrays, valid out pointers.
+    unsafe {
+        assert_eq!(sys.fmi2GetReal(c, null(), 0, null_mut()), OK, "GetReal");
+        assert_eq!(
+            sys.fmi2GetInteger(c, null(), 0, null_mut()),
+            OK,
+            "GetInteger"
+        );
+        assert_eq!(
+            sys.fmi2GetBoolean(c, null(), 0, null_mut()),
+            OK,
+            "GetBoolean"
+        );
+        assert_eq!(sys.fmi2GetString(c, null(), 0, null_mut()), OK, "GetString");
+        let mut s: sys::fmi2FMUstate = null_mut();
+        assert_eq!(sys.fmi2GetFMUstate(c, &mut s), OK, "GetFMUstate");
+        let mut size = 0;
+        assert_eq!(
+            sys.fmi2SerializedFMUstateSize(c, s, &mut size),
+            OK,
+            "SerializedFMUstateSize"
+        );
+        assert_eq!(sys.fmi2SetFMUstate(c, s), OK, "SetFMUstate");
+        assert_eq!(sys.fmi2FreeFMUstate(c, &mut s), OK, "FreeFMUstate");
+        assert_eq!(
+            sys.fmi2SetDebugLogging(c, 1, 0, null()),
+            OK,
+            "SetDebugLogging"
+        );
+    }
+    take_messages(&x.name);
+    let refused: [(&str, Call); 7] = [
+        ("fmi2SetReal", |x| {
+            // SAFETY: nvr = 0.
+            st(unsafe { x.sys().fmi2SetReal(x.c, null(), 0, null()) })
+        }),
+        ("fmi2SetupExperiment", |x| x.setup_experiment(0.0, None)),
+        ("fmi2EnterInitializationMode", |x| x.enter()),
+        ("fmi2ExitInitializationMode", |x| x.exit()),
+        ("fmi2DoStep", |x| x.step(0.0, H)),
+        ("fmi2Terminate", |x| x.terminate()),
+        ("fmi2GetRealStatus", |x| {
+            x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime).0
+        }),
+    ];
+    for (name, call) in refused {
+        assert_eq!(call(x), st(ERROR), "{name} in Error");
+        let log = take_messages(&x.name);
+        let want = format!("{name}: illegal call sequence (state Error)");
+        assert!(
+            log.iter().any(|m| m.text.contains(&want)),
+            "{want:?} not in{}",
+            show(&log)
+        );
+    }
+}
+
+/// `fmi2CancelStep` is never legal: it logs the state it was called in (then the instance is
+/// in Error).
+fn assert_state(x: &mut Ctx<'_>, state: &str) {
+    take_messages(&x.name);
+    assert_eq!(x.cancel_step(), st(ERROR), "CancelStep");
+    let log = take_messages(&x.name);
+    let want = format!("fmi2CancelStep: illegal call sequence (state {state})");
+    assert!(
+        log.iter().any(|m| m.text.contains(&want)),
+        "expected state {state}:{}",
+        show(&log)
+    );
+}
+
+/// Reset recovers the instance: a normal initialization and step work.
+fn assert_recovers(x: &mut Ctx<'_>) {
+    assert_eq!(x.reset(), st(OK), "Reset");
+    x.run(0.01);
+    assert_eq!(x.read(&["theta1"]).len(), 1);
+}
+
+fn run_case(libs: &Libs, which: Which, name: &str, case: &Case) {
+    let mut x = Ctx::new(libs, which, name);
+    (case.setup)(&mut x);
+    messages(&x);
+    let got = (case.call)(&mut x);
+    let log = messages(&x);
+    assert_eq!(got, case.expected_status, "answer; log:{}", show(&log));
+    assert_logged(&x, case, &log);
+    if let Some(check) = case.check {
+        check(&mut x);
+    }
+    if let Some(names) = case.stored_nothing_check {
+        let mut twin = Ctx::new(libs, which, &format!("{name}-twin"));
+        (case.setup)(&mut twin);
+        // Put the twin in the Error state without storing anything, as reading requires.
+        assert_eq!(twin.cancel_step(), st(ERROR));
+        assert_eq!(
+            x.read(names),
+            twin.read(names),
+            "the rejected call stored something"
+        );
+    }
+    match case.after {
+        None => assert!(x.c.is_null(), "an instance was created"),
+        Some(state) => {
+            assert!(!x.c.is_null(), "no instance");
+            if state == "Error" {
+                assert_error_state_rules(&mut x);
+            }
+            assert_state(&mut x, state);
+            assert_recovers(&mut x);
+        }
+    }
+}
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+        .unwrap_or_else(|| "(panic)".into())
+}
+
+#[test]
+fn bad_inputs_answer_as_documented() {
+    let libs = Libs::load();
+    let cases = cases();
+    let mut failures = Vec::new();
+    let mut runs = 0;
+    for (i, case) in cases.iter().enumerate() {
+        for &which in case.fmu.each() {
+            let name = format!("bad{i}-{}", which.column());
+            runs += 1;
+            let r = catch_unwind(AssertUnwindSafe(|| run_case(&libs, which, &name, case)));
+            if let Err(p) = r {
+                failures.push(format!(
+                    "row {i} ({}, {}): {}",
+                    which.column(),
+                    case.input,
+                    panic_text(p.as_ref())
+                ));
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {runs} runs failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// The README table
+// ---------------------------------------------------------------------------------------
+
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// The markdown table of `cases`.
+fn table(cases: &[Case]) -> String {
+    let mut out =
+        String::from("| FMU | input | status | log message (substring) |\n|---|---|---|---|\n");
+    for c in cases {
+        let mut status = c.expected_status.cell();
+        match c.after {
+            Some("Error") | None => {}
+            Some(state) => status.push_str(&format!(", then {state}")),
+        }
+        let log = if c.expected_log.is_empty() {
+            "(none)".to_owned()
+        } else {
+            format!("`{}`", c.expected_log)
+        };
+        out.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            c.fmu.column(),
+            cell(c.input),
+            cell(&status),
+            cell(&log)
+        ));
+    }
+    out
+}
+
+fn readme() -> PathBuf {
+    workspace_root().join("README.md")
+}
+
+/// README.md with the block between the markers replaced by `table`, or why not.
+fn with_table(text: &str, table: &str) -> Result<String, String> {
+    let b = text
+        .find(BEGIN)
+        .ok_or_else(|| format!("README.md has no {BEGIN} marker"))?;
+    let e = text
+        .find(END)
+        .filter(|&e| e > b)
+        .ok_or_else(|| format!("README.md has no {END} marker after {BEGIN}"))?;
+    Ok(format!("{}{BEGIN}\n{table}{}", &text[..b], &text[e..]))
+}
+
+#[test]
+fn readme_table_is_rendered_from_the_cases() {
+    let path = readme();
+    let text = fs::read_to_string(&path).expect("README.md");
+    let text = text.replace("\r\n", "\n");
+    let new = with_table(&text, &table(&cases())).unwrap_or_else(|e| panic!("{e}"));
+    if new == text {
+        return;
+    }
+    if std::env::var("UPDATE_README").is_ok_and(|v| v == "1") {
+        fs::write(&path, new).expect("write README.md");
+        eprintln!("updated {}", path.display());
+        return;
+    }
+    panic!(
+        "the bad-input table in README.md is not the one rendered from tests/tests/bad_inputs.rs; \
+         regenerate it with\n    UPDATE_README=1 cargo test -p integration-tests --test bad_inputs"
+    );
+}
+
+#[test]
+fn pattern_matching() {
+    assert!(matches("fmi2X: a 0x12 b", "fmi2X: a 0x… b", "P"));
+    assert!(matches(
+        "x GUID \"{1}\" does not match P (",
+        "GUID \"{…}\" does not match <FMU>",
+        "P"
+    ));
+    assert!(!matches("b a", "a…b", "P"));
+    assert!(!matches("abc", "abd", "P"));
+}
