@@ -183,7 +183,9 @@ pub enum Cats {
     /// `nCategories = 0`, NULL array: all categories.
     All,
     /// `nCategories > 0` (1, or `usize::MAX` if `huge`) with a NULL array.
-    NullArray { huge: bool },
+    NullArray {
+        huge: bool,
+    },
     List(Vec<Cat>),
 }
 
@@ -419,6 +421,17 @@ pub enum Call {
     Check {
         inst: Inst,
     },
+    /// Guided: the next natural call for the instance's current (oracle) state, so that
+    /// random sequences reach deep states: Instantiate if the slot is empty; in
+    /// Instantiated a SetupExperiment (stop 1 if `arg & 1`) or EnterInitializationMode; in
+    /// InitializationMode ExitInitializationMode; in StepComplete a DoStep of
+    /// `SMALL_STEPS[arg >> 4]` from the expected point (Terminate if that passes the stop
+    /// time); in StepFailed Terminate; otherwise (Terminated, Error, unknown) Reset. With
+    /// `arg & 8`, from Instantiated (after the Reset, if any) the whole initialization.
+    Advance {
+        inst: Inst,
+        arg: u8,
+    },
 }
 
 // ---------------------------------------------------------------------------------------
@@ -625,18 +638,19 @@ enum Op {
     GetStatus,
     Init,
     Check,
+    Advance,
 }
 
 /// Each operation with its weight (out of the total, at most 256).
-const OPS: [(Op, u8); 26] = [
+const OPS: [(Op, u8); 27] = [
     (Op::GetTypesPlatform, 1),
     (Op::GetVersion, 1),
     (Op::SetDebugLogging, 4),
     (Op::Instantiate, 4),
     (Op::FreeInstance, 2),
-    (Op::SetupExperiment, 8),
-    (Op::Enter, 10),
-    (Op::Exit, 10),
+    (Op::SetupExperiment, 6),
+    (Op::Enter, 4),
+    (Op::Exit, 4),
     (Op::Terminate, 4),
     (Op::Reset, 6),
     (Op::Get, 16),
@@ -655,6 +669,7 @@ const OPS: [(Op, u8); 26] = [
     (Op::GetStatus, 6),
     (Op::Init, 8),
     (Op::Check, 2),
+    (Op::Advance, 72),
 ];
 
 const fn total_weight() -> u16 {
@@ -922,8 +937,8 @@ fn call(r: &mut Reader<'_>) -> Call {
                 ty,
                 vrs,
                 nvr,
-                null_vr: flags % 16 == 1,
-                null_values: flags % 16 == 2,
+                null_vr: matches!(flags % 16, 1 | 3),
+                null_values: matches!(flags % 16, 2 | 3),
             }
         }
         Op::Set => {
@@ -944,8 +959,8 @@ fn call(r: &mut Reader<'_>) -> Call {
                 vrs,
                 values,
                 nvr,
-                null_vr: flags % 16 == 1,
-                null_values: flags % 16 == 2,
+                null_vr: matches!(flags % 16, 1 | 3),
+                null_values: matches!(flags % 16, 2 | 3),
             }
         }
         Op::GetFmuState => Call::GetFmuState {
@@ -1043,6 +1058,10 @@ fn call(r: &mut Reader<'_>) -> Call {
             stop: r.bool(),
         },
         Op::Check => Call::Check { inst: inst(r) },
+        Op::Advance => Call::Advance {
+            inst: inst(r),
+            arg: r.u8(),
+        },
     }
 }
 
@@ -1509,12 +1528,18 @@ fn enc_call(w: &mut Writer, c: &Call) {
             op(w, Op::Check);
             enc_inst(w, *inst);
         }
+        Call::Advance { inst, arg } => {
+            op(w, Op::Advance);
+            enc_inst(w, *inst);
+            w.u8(*arg);
+        }
     }
 }
 
 fn null_flags(null_vr: bool, null_values: bool) -> u8 {
     match (null_vr, null_values) {
-        (true, _) => 1,
+        (true, true) => 3,
+        (true, false) => 1,
         (false, true) => 2,
         (false, false) => 0,
     }

@@ -25,8 +25,11 @@ pub mod input;
 mod logcap;
 pub mod oracle;
 mod raw;
+pub mod sequences;
 
-pub use driver::{Failure, KnownIssue, Options, run, run_bytes, run_with};
+pub use driver::{
+    Failure, KnownIssue, Options, run, run_bytes, run_traced, run_with, status_histogram,
+};
 pub use input::{Call, decode, encode};
 
 use std::ffi::c_char;

@@ -161,8 +161,7 @@ pub fn settable(v: &Variable, s: LState) -> bool {
         }
         LState::InitializationMode => input || (non_constant && v.initial == Some(Initial::Exact)),
         LState::StepComplete => {
-            input
-                || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+            input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
         }
         _ => false,
     }
@@ -328,8 +327,7 @@ impl Model {
     /// The acceptable answers of ExitInitializationMode for these parameters.
     pub fn exit_init(self, info: &ModelInfo, a: &Abstract) -> Expect {
         let within = |name: &str, lo: f64, hi: f64| {
-            a.real(info, name)
-                .is_some_and(|x| (lo..=hi).contains(&x))
+            a.real(info, name).is_some_and(|x| (lo..=hi).contains(&x))
         };
         let all = |names: &[&str], lo: f64, hi: f64| names.iter().all(|n| within(n, lo, hi));
         let moderate = match self {
@@ -389,6 +387,23 @@ impl Model {
         }
     }
 
+    /// True if the instance's values are "calm": parameters at their start values, small
+    /// inputs, and every step so far calm. Calculated values are then finite for sure.
+    pub fn values_calm(self, info: &ModelInfo, a: &Abstract) -> bool {
+        let small = |names: &[&str], bound: f64| {
+            names
+                .iter()
+                .all(|n| a.real(info, n).is_some_and(|x| x.abs() <= bound))
+        };
+        a.calm
+            && a.parameters_at_start(info)
+            && match self {
+                Model::Plant => small(&["tau1", "tau2"], 0.1),
+                Model::Controller => small(&["theta1", "theta2", "theta1_ref", "theta2_ref"], 10.0),
+                Model::Generic => false,
+            }
+    }
+
     fn discard_unless(calm: bool) -> Expect {
         if calm {
             Expect::OK
@@ -414,16 +429,15 @@ pub fn real_valid(model: Model, v: &Variable, x: f64) -> bool {
     let VarType::Real { min, max, .. } = v.ty else {
         return false;
     };
-    x.is_finite()
-        && min.is_none_or(|m| x >= m)
-        && max.is_none_or(|m| x <= m)
-        && model.real_ok(v, x)
+    x.is_finite() && min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m) && model.real_ok(v, x)
 }
 
 /// Is `x` a valid value for Integer/Enumeration variable `v`?
 pub fn int_valid(info: &ModelInfo, v: &Variable, x: i32) -> bool {
     match v.ty {
-        VarType::Integer { min, max, .. } => min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m),
+        VarType::Integer { min, max, .. } => {
+            min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m)
+        }
         VarType::Enumeration { declared_type, .. } => info
             .enum_types
             .iter()

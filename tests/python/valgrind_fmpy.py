@@ -28,6 +28,8 @@ The logger is FMPy's C proxy (it ``vsnprintf``s each message, as FMPy does) in f
 no-op (libc ``free`` of the NULL componentEnvironment): no Python code runs while an FMU
 function is on the stack, so any report whose top frames are in Python, numpy or ld.so has
 no FMU frame below them (what keeps tests/valgrind/python.supp from hiding an FMU report).
+The outputs, status values and serialized states the FMUs return are compared with libc's
+``memcmp``, so an uninitialised byte among them is reported there, not inside libpython.
 
 Exit status 0 when every check passed (valgrind's verdict is its own exit status).
 """
@@ -38,6 +40,7 @@ import argparse
 import ctypes
 import os
 import shutil
+import struct
 import sys
 import tempfile
 import time
@@ -109,6 +112,27 @@ def expect(cond, what):
         raise Check(what)
 
 
+_LIBC = ctypes.CDLL(None)
+_LIBC.memcmp.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t]
+_LIBC.memcmp.restype = ctypes.c_int
+
+
+def defined(data: bytes, what: str):
+    """Compares ``data`` with a copy of itself with libc's memcmp, which looks at every byte:
+    under memcheck an undefined byte (an uninitialised value from an FMU, copied through
+    ctypes and Python unchecked) is reported at memcmp (memcheck's own), where no
+    suppression applies. Python's own comparisons would report it inside libpython."""
+    a = ctypes.create_string_buffer(data, len(data))
+    b = ctypes.create_string_buffer(data, len(data))
+    expect(_LIBC.memcmp(a, b, len(data)) == 0, f"{what}: memcmp")
+
+
+def reals(values, what: str) -> list[float]:
+    """``values`` after checking that every bit is defined."""
+    defined(struct.pack(f"={len(values)}d", *values), what)
+    return values
+
+
 class Model:
     """One extracted archive: what a new FMU2Slave needs, and how to drive it."""
 
@@ -161,11 +185,12 @@ def lifecycle(m: Model, fmu: FMU2Slave, i: int):
     m.initialize(fmu, stop=1.0)
     for k in range(5):
         m.step(fmu, k)
-    values = fmu.getReal(m.outputs)
+    values = reals(fmu.getReal(m.outputs), f"{m.name} outputs")
     expect(all(v == v for v in values), f"{m.name}: NaN output")
     if variant == 1:
         fmu.terminate()
-        expect(fmu.getRealStatus(fmi2LastSuccessfulTime) == 5 * H,
+        last = reals([fmu.getRealStatus(fmi2LastSuccessfulTime)], f"{m.name} status")[0]
+        expect(last == 5 * H,
                f"{m.name}: last successful time")
     elif variant == 2:
         try:  # an unknown value reference: Error (logged), instance in state Error
@@ -212,12 +237,13 @@ def states(m: Model, n: int):
             s = fmu.getFMUstate()
             fmu.fmi2GetFMUstate(fmu.component, ctypes.byref(s))  # into the existing state
             data = fmu.serializeFMUstate(s)
+            defined(data, f"{m.name} serialized state")
             s2 = fmu.deSerializeFMUstate(data)
             if i % 2:
                 fmu.deSerializeFMUstate(data, state=s2)  # into an existing state
             m.step(fmu, 50)
             fmu.setFMUstate(s2)
-            values = [v.hex() for v in fmu.getReal(m.outputs)]
+            values = [v.hex() for v in reals(fmu.getReal(m.outputs), f"{m.name} outputs")]
             reference = reference or values
             expect(values == reference, f"{m.name}: restored values differ in round {i}")
             if i % 100 == 99:

@@ -311,10 +311,6 @@ impl<'a> Inst<'a> {
         })
     }
 
-    fn get_real(&mut self, names: &[&str]) -> Answer {
-        self.get_real_vr(&self.vrs(names), &mut vec![0.0; names.len()])
-    }
-
     fn get_integer_vr(&mut self, vr: &[u32], out: &mut [i32]) -> Answer {
         assert_eq!(vr.len(), out.len());
         // SAFETY: arrays of vr.len() elements.

@@ -16,12 +16,14 @@
 //! through `$CARGO`.
 
 mod fmu;
+mod fuzz;
 mod html;
 mod libclang;
 mod paper;
 mod python;
 mod simulate;
 mod test;
+mod valgrind;
 
 use std::{
     env,
@@ -44,6 +46,9 @@ Commands:
             the metrics table (with --out, also write the CSV)
   paper     reproduce the paper: target/paper/<case>.csv and report.md, the figures
             (tests/python/paper_figures.py), docs/paper-report.md
+  valgrind  memcheck over the Rust integration tests and an FMPy run of both FMUs, summary
+  fuzz      [--seconds N] [plant_calls|controller_calls]  libFuzzer (nightly, ASan) on random
+            FMI call sequences, N s per target (default 60); installs cargo-fuzz if missing
   help      print this message
 ";
 
@@ -55,6 +60,8 @@ fn main() -> ExitCode {
         ["test"] => test::run(),
         ["simulate", rest @ ..] => simulate::run(rest),
         ["paper"] => paper::run(),
+        ["fuzz", rest @ ..] => fuzz::run(rest),
+        ["valgrind", rest @ ..] => valgrind::run(rest),
         ["help" | "-h" | "--help"] => {
             eprint!("{HELP}");
             Ok(())

@@ -7,7 +7,7 @@
 //!                          [--set controller.name=value ...] [--mode imc|pid]
 //!                          [--record plant.name|controller.name ...]
 //!                          [--disturbance tau1=N.m|tau2=N.m ...]
-//!                          [--out file.csv] [--metrics]
+//!                          [--out file.csv] [--metrics | --summary]
 //!                          [--plant-fmu path/to/ScaraPlant.fmu]
 //!                          [--controller-fmu path/to/ScaraController.fmu]
 //! scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]
@@ -30,7 +30,12 @@
 //! CSV there and prints the metrics instead; `--metrics` prints only the metrics: one line with
 //! the scenario, then the table of `integration_tests::metrics::markdown_table` for the
 //! controller's step (`step_time`, `step_theta1/2` from the overrides or the start values; the
-//! reference is 0 before the step, see `integration_tests::paper`).
+//! reference is 0 before the step, see `integration_tests::paper`). `--summary` prints, instead
+//! of the CSV, its header and last row (recorded columns read once, at the end), then
+//! `rows: N`, `fnv1a64: <16 hex digits>` (FNV-1a 64 of every row's time, angles and torques as
+//! little-endian `f64` bits, row by row) and each slave's `fmi2LastSuccessfulTime`
+//! (`plant.last_successful_time: …`, `controller.last_successful_time: …`): the check of a
+//! long run without its CSV.
 //!
 //! `paper` runs every case of `integration_tests::paper::PAPER_CASES` and writes
 //! `DIR/<case>.csv` (`time,theta1,theta2,tau1,tau2,x,y,theta1_ref_filtered,
@@ -45,8 +50,8 @@ use std::{
 
 use fmi::schema::traits::DefaultExperiment;
 use integration_tests::{
-    Fmu, MasterError, Row, Scenario,
-    master::{CONTROLLER, PLANT},
+    CoupledRow, Fmu, MasterError, Row, Scenario,
+    master::{CONTROLLER, GAUSS_SEIDEL_ORDER, PLANT, simulate_scenario},
     metrics::markdown_table,
     paper, run_open_loop, run_scenario,
 };
@@ -58,7 +63,7 @@ Usage: scara-master open-loop [--tau1 N.m] [--tau2 N.m] [--step s] [--stop s]
                                 [--set controller.name=value ...] [--mode imc|pid]
                                 [--record plant.name|controller.name ...]
                                 [--disturbance tau1=N.m|tau2=N.m ...]
-                                [--out file.csv] [--metrics]
+                                [--out file.csv] [--metrics | --summary]
                                 [--plant-fmu path/to/ScaraPlant.fmu]
                                 [--controller-fmu path/to/ScaraController.fmu]
        scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]
@@ -68,7 +73,8 @@ time,theta1,theta2,omega1,omega2,x,y
 closed-loop runs ScaraPlant and ScaraController coupled (Gauss-Seidel) and prints:
 time,theta1,theta2,tau1,tau2[,recorded variables]
 (with --out, the CSV goes to the file and the metrics table to stdout; with --metrics, only
-the metrics table)
+the metrics table; with --summary, the header, the last row, the row count, an FNV-1a hash of
+all rows and both FMUs' last successful time)
 paper runs the paper-reproduction cases and writes DIR/<case>.csv and DIR/report.md
 ";
 
@@ -150,6 +156,8 @@ struct ClosedLoop {
     out: Option<PathBuf>,
     /// Only the metrics on stdout, no CSV.
     metrics: bool,
+    /// Only the last row, the row count, the hash of all rows and the last successful times.
+    summary: bool,
 }
 
 impl ClosedLoop {
@@ -227,6 +235,7 @@ fn parse_closed_loop(mut args: impl Iterator<Item = String>) -> Result<ClosedLoo
             }
             "--out" => o.out = Some(args.next().ok_or("--out needs a path")?.into()),
             "--metrics" => o.metrics = true,
+            "--summary" => o.summary = true,
             "--plant-fmu" => {
                 o.plant_fmu = Some(args.next().ok_or("--plant-fmu needs a path")?.into());
             }
@@ -235,6 +244,9 @@ fn parse_closed_loop(mut args: impl Iterator<Item = String>) -> Result<ClosedLoo
             }
             _ => return Err(format!("unknown argument `{flag}`")),
         }
+    }
+    if o.summary && o.prints_metrics() {
+        return Err("--summary cannot be combined with --out or --metrics".to_owned());
     }
     Ok(o)
 }
@@ -291,6 +303,63 @@ fn scenario_line(
     line
 }
 
+/// 64-bit FNV-1a of the rows' bits: per row, time, angles and torques as little-endian `f64`.
+fn rows_fnv1a64(rows: &[CoupledRow]) -> u64 {
+    rows.iter()
+        .flat_map(|r| r.to_bits())
+        .flat_map(u64::to_le_bytes)
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+/// `--summary`: the run of `run_scenario` on instances of its own (named `plant` and
+/// `controller` too) so that their status can be read before they are terminated; the
+/// recorded variables are read once, after the last exchange.
+fn closed_loop_summary(
+    o: &ClosedLoop,
+    plant: &Fmu,
+    controller: &Fmu,
+    scenario: &Scenario<'_>,
+    step: f64,
+    stop: f64,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let mut slaves = vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+    ];
+    let plain = Scenario {
+        record: Vec::new(),
+        ..scenario.clone()
+    };
+    let run = simulate_scenario(&mut slaves, &plain, step, stop)?;
+    let last = run.rows.last().ok_or("the run has no rows")?;
+    let mut out = String::from(CoupledRow::CSV_HEADER);
+    for (_, _, column) in &o.record {
+        out.push(',');
+        out.push_str(column);
+    }
+    out.push('\n');
+    out.push_str(&last.csv_line());
+    for &(i, name) in &scenario.record {
+        let value = slaves[i].get_real_by_name(name)?;
+        out.push_str(&format!(",{value:e}"));
+    }
+    out.push_str(&format!(
+        "\nrows: {}\nfnv1a64: {:016x}\n",
+        run.rows.len(),
+        rows_fnv1a64(&run.rows)
+    ));
+    for (i, name) in [(PLANT, "plant"), (CONTROLLER, "controller")] {
+        let t = slaves[i].last_successful_time()?;
+        out.push_str(&format!("{name}.last_successful_time: {t:e}\n"));
+    }
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
+    Ok(out)
+}
+
 fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
     let md = plant.model_description();
@@ -302,6 +371,13 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         torque_offset: o.disturbance,
         record: o.record.iter().map(|(i, n, _)| (*i, n.as_str())).collect(),
     };
+    if o.summary {
+        let summary = closed_loop_summary(o, &plant, &controller, &scenario, step, stop)?;
+        let mut out = io::stdout().lock();
+        out.write_all(summary.as_bytes())?;
+        out.flush()?;
+        return Ok(());
+    }
     let run = run_scenario(&plant, &controller, &scenario, step, stop)?;
     let columns: Vec<&str> = o.record.iter().map(|(_, _, c)| c.as_str()).collect();
     let csv = paper::run_csv(&run, &columns);
@@ -497,6 +573,32 @@ mod tests {
             let e = parse_closed_loop(args(a)).unwrap_err();
             assert!(e.contains(needle), "{a:?}: {e}");
         }
+    }
+
+    #[test]
+    fn summary_option() {
+        let o = parse_closed_loop(args(&["--summary", "--stop", "3600"])).unwrap();
+        assert!(o.summary && !o.prints_metrics());
+        for a in [
+            &["--summary", "--metrics"][..],
+            &["--out", "x.csv", "--summary"][..],
+        ] {
+            let e = parse_closed_loop(args(a)).unwrap_err();
+            assert!(e.contains("--summary cannot be combined"), "{a:?}: {e}");
+        }
+        // FNV-1a 64 of no bytes is the offset basis; one row hashes its 40 bytes in order.
+        assert_eq!(rows_fnv1a64(&[]), 0xcbf2_9ce4_8422_2325);
+        let row = CoupledRow {
+            time: 1.0,
+            theta: [0.5, -0.0],
+            tau: [f64::MIN_POSITIVE, 2.0],
+        };
+        let bytes: Vec<u8> = row.to_bits().iter().flat_map(|b| b.to_le_bytes()).collect();
+        let expected = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+        assert_eq!(rows_fnv1a64(&[row]), expected);
+        assert_ne!(rows_fnv1a64(&[row, row]), expected);
     }
 
     #[test]

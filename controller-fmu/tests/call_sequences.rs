@@ -1,0 +1,249 @@
+//! FMI 2.0 call-sequence fuzzing of ScaraController through its exported C functions
+//! (`fmi2-conformance`): random sequences of every `fmi2*` call with random and hostile
+//! arguments, each answer checked against an independent oracle of the FMI 2.0 state table
+//! and the documented rules; plus hand-written regression sequences for each rule (also the
+//! seeds of the cargo-fuzz target `controller_calls`).
+//!
+//! More cases: `PROPTEST_CASES=100000 cargo test -p controller-fmu --test call_sequences`.
+//! Seeds: `UPDATE_FUZZ_SEEDS=1 cargo test -p controller-fmu --test call_sequences` rewrites
+//! `fuzz/corpus/controller_calls/`.
+
+use std::path::PathBuf;
+
+use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
+use fmi2_conformance::sequences::{check, get, init, reset, set_int, set_real, step};
+use fmi2_conformance::{Fmi2Api, KnownIssue, Options, api, encode, run_bytes, run_traced};
+use model_description::controller::{CONTROLLER, vr};
+use proptest::collection::vec;
+use proptest::prelude::*;
+
+const A: Inst = Inst::A;
+
+fn fmu() -> Fmi2Api {
+    api!(controller_fmu)
+}
+
+/// Strict except for the one open bug, which the ignored test
+/// `known_issue_huge_step_hangs` reproduces: with it tolerated the driver skips the DoSteps
+/// that could hang (h > 1e6 or extreme parameters).
+fn options() -> Options {
+    Options {
+        tolerate: vec![KnownIssue::ControllerHugeStepHangs],
+        ..Options::default()
+    }
+}
+
+proptest! {
+    // 256 cases by default (PROPTEST_CASES overrides); failures are not persisted: the
+    // regression sequences below are the committed record.
+    #![proptest_config(ProptestConfig {
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn random_call_sequences(data in vec(any::<u8>(), 0..1024)) {
+        if let Err(f) = run_bytes(&fmu(), &CONTROLLER, &data, &options()) {
+            prop_assert!(false, "{}", f);
+        }
+    }
+}
+
+fn status(which: StatusFn, kind: u32) -> Call {
+    Call::GetStatus {
+        inst: A,
+        which,
+        kind,
+        null_value: false,
+    }
+}
+
+/// The controller's own rules: (name, calls, substrings that must appear in the trace, in
+/// order).
+fn controller_sequences() -> Vec<(&'static str, Vec<Call>, Vec<&'static str>)> {
+    vec![
+        (
+            "controller_positive_parameters",
+            vec![
+                set_real(A, &[(vr::LAMBDA1, 0.0)]),
+                reset(A),
+                set_real(A, &[(vr::N, 0.0)]),
+                reset(A),
+                set_real(A, &[(vr::LAMBDA2, -1.0)]),
+                reset(A),
+                set_int(&[(vr::N1, 2)]),
+                reset(A),
+                set_int(&[(vr::N2, 7)]),
+                reset(A),
+                set_int(&[(vr::MODE, 3)]),
+                reset(A),
+                set_real(A, &[(vr::LAMBDA1, 0.02), (vr::N, 50.0)]),
+                set_int(&[(vr::N1, 6), (vr::STRUCTURE, 2)]),
+                init(A, true),
+                step(A, 1e-3),
+                get(Ty::Real, &[vr::TAU1, vr::TAU2, vr::MODEL_THETA1]),
+                get(Ty::Integer, &[vr::N1, vr::MODE, vr::STRUCTURE]),
+                check(A),
+            ],
+            vec![
+                "-> Error", "-> OK", "-> Error", "-> OK", "-> Error", "-> OK", "-> Error", "-> OK",
+                "-> Error", "-> OK", "-> Error", "-> OK", "-> OK", "-> OK",
+            ],
+        ),
+        (
+            "controller_singular_nominal_model",
+            vec![
+                set_real(A, &[(vr::L1, 0.0), (vr::H1, 0.0)]),
+                init(A, false),
+                get(Ty::Real, &[vr::TAU1]),
+                check(A),
+            ],
+            vec!["fmi2ExitInitializationMode(slot Some(0)) -> Error"],
+        ),
+        (
+            "controller_input_bounds",
+            vec![
+                init(A, false),
+                set_real(A, &[(vr::THETA1, 1e7)]),
+                reset(A),
+                init(A, false),
+                set_real(A, &[(vr::THETA1, 1e6), (vr::THETA2, -1e6)]),
+                get(Ty::Real, &[vr::TAU1, vr::TAU2]),
+                step(A, 1e-3),
+                check(A),
+            ],
+            vec![
+                "[(1, Real(10000000.0))], nvr 1, values array) -> Error",
+                "nvr 2, values array) -> OK",
+            ],
+        ),
+        (
+            "controller_pid_external_reference",
+            vec![
+                set_int(&[(vr::MODE, 2), (vr::REFERENCE, 2)]),
+                set_real(A, &[(vr::THETA1_REF, 0.5), (vr::KP1, 2.0)]),
+                init(A, true),
+                set_real(A, &[(vr::THETA1, 0.1), (vr::THETA2_REF, -0.2)]),
+                get(
+                    Ty::Real,
+                    &[vr::TAU1, vr::THETA1_REF_FILTERED, vr::TR1_EFFECTIVE],
+                ),
+                step(A, 0.01),
+                step(A, 0.5),
+                status(StatusFn::Real, 2),
+                Call::Terminate { inst: A },
+                check(A),
+            ],
+            vec!["h 0.5, false) -> OK", "fmi2Terminate(slot Some(0)) -> OK"],
+        ),
+    ]
+}
+
+fn all_sequences() -> Vec<(&'static str, Vec<Call>, Vec<&'static str>)> {
+    fmi2_conformance::sequences::generic(&CONTROLLER)
+        .into_iter()
+        .map(|(n, c)| (n, c, Vec::new()))
+        .chain(controller_sequences())
+        .collect()
+}
+
+#[test]
+fn regression_sequences() {
+    for (name, calls, wanted) in all_sequences() {
+        let (result, trace) = run_traced(&fmu(), &CONTROLLER, &calls, &options());
+        if let Err(f) = result {
+            panic!("sequence {name}:\n{f}");
+        }
+        // The expected answers appear in this order among the sequence's own calls.
+        let mut lines = trace.iter().filter(|l| l.starts_with('#'));
+        for w in wanted {
+            assert!(
+                lines.any(|l| l.contains(w)),
+                "sequence {name}: no call matching {w:?} (in order) in\n{}",
+                trace.join("\n")
+            );
+        }
+    }
+}
+
+/// The committed seed corpus of the fuzz target is exactly the regression sequences.
+#[test]
+fn fuzz_seeds_are_current() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/controller_calls");
+    let update = std::env::var_os("UPDATE_FUZZ_SEEDS").is_some();
+    if update {
+        std::fs::create_dir_all(&dir).unwrap();
+    }
+    let mut stale = Vec::new();
+    for (name, calls, _) in all_sequences() {
+        let bytes = encode(&calls);
+        // Debug: NaN != NaN, but the bits must round-trip.
+        assert_eq!(
+            format!("{:?}", fmi2_conformance::decode(&bytes)),
+            format!("{calls:?}"),
+            "{name} does not round-trip"
+        );
+        let path = dir.join(name);
+        if update {
+            std::fs::write(&path, &bytes).unwrap();
+        } else if std::fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
+            stale.push(name);
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "stale fuzz seeds {stale:?} in {}: run UPDATE_FUZZ_SEEDS=1 cargo test -p controller-fmu \
+         --test call_sequences",
+        dir.display()
+    );
+}
+
+/// Replays a fuzz artifact: `FMI2_REPLAY=fuzz/artifacts/<target>/<file> cargo test -p
+/// controller-fmu --test call_sequences replay -- --ignored --nocapture` prints the decoded calls
+/// and the outcome (with the same options as the tests).
+#[test]
+#[ignore]
+fn replay() {
+    let path = std::env::var("FMI2_REPLAY").expect("set FMI2_REPLAY to an input file");
+    let data = std::fs::read(&path).expect("readable input");
+    let calls = fmi2_conformance::decode(&data);
+    for (i, c) in calls.iter().enumerate() {
+        println!("#{i} {c:?}");
+    }
+    let (result, trace) = run_traced(&fmu(), &CONTROLLER, &calls, &options());
+    println!("{}", trace.join("\n"));
+    if let Err(f) = result {
+        panic!("{f}");
+    }
+}
+
+/// `cargo test -p controller-fmu --test call_sequences coverage -- --ignored --nocapture`: how
+/// often each function answered what, over 300 pseudo-random sequences.
+#[test]
+#[ignore]
+fn coverage() {
+    for (k, v) in fmi2_conformance::status_histogram(&fmu(), &CONTROLLER, &options(), 300, 600, 7) {
+        println!("{v:7} {k}");
+    }
+}
+
+/// Open bug (found by the fuzzer), reproduced strictly: after a normal initialization
+/// without stop time, `fmi2DoStep(0, 1e38)` never returns (1e30 still works). `Block::discretize` → nalgebra `Matrix::exp` of `A·h`: the matrix powers
+/// of its scaling estimate overflow to inf, the scaling exponent becomes `u64::MAX`, and
+/// the squaring loop (nalgebra-0.35.0 `src/linalg/exp.rs:552`) runs forever. Run with
+/// `-- --ignored`; it fails after 20 s until the FMU is fixed.
+#[test]
+#[ignore]
+fn known_issue_huge_step_hangs() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let calls = vec![init(A, false), step(A, 1e38), check(A)];
+        let r = fmi2_conformance::run(&fmu(), &CONTROLLER, &calls).map_err(|f| f.to_string());
+        let _ = tx.send(r);
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(20)) {
+        Ok(Ok(())) => {}
+        Ok(Err(f)) => panic!("{f}"),
+        Err(_) => panic!("fmi2DoStep(t = 0, h = 1e38) did not return within 20 s"),
+    }
+}

@@ -1,0 +1,2160 @@
+//! Executes a call sequence against an FMU and checks every answer against the oracle.
+
+use std::collections::HashMap;
+use std::ffi::{CStr, CString};
+use std::fmt;
+use std::sync::Mutex;
+
+use model_description::{BaseType, Causality, LOG_CATEGORIES, ModelInfo, VarType};
+
+use crate::Fmi2Api;
+use crate::input::{
+    BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, LARGE_NVR,
+    NameArg, ResArg, SMALL_STEPS, SetVal, SizeArg, SlotArg, StateRef, StatusFn, StepArg, TimeArg,
+    Ty,
+};
+use crate::logcap::{self, Record};
+use crate::oracle::{
+    self, Abstract, DISCARD, ERROR, Expect, F, LState, Model, OK, Value, legal, lookup, settable,
+    status_name,
+};
+use crate::raw;
+
+/// FMU bugs that are known and reported but not fixed yet. A test that lists one in
+/// [`Options::tolerate`] accepts that behaviour (and only that) so that it keeps guarding
+/// everything else; the strict regression tests of each FMU reproduce the bug.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KnownIssue {
+    /// ScaraController: a DoStep whose `A·h` is huge enough that the matrix powers in the
+    /// matrix exponential overflow never returns (nalgebra's `exp` computes an infinite
+    /// scaling exponent and squares `u64::MAX` times). With this tolerated, the driver skips
+    /// controller DoSteps with `h > 1e6` or non-moderate parameters.
+    ControllerHugeStepHangs,
+}
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The FMU is documented to recognise any `fmi2FMUstate` value that is not one of its
+    /// live FMU states (foreign, freed, another instance's) without dereferencing it (a
+    /// registry, `fmi2-export` `own_state`). Only then are such values passed.
+    pub fmu_states_checked_by_registry: bool,
+    /// Known FMU bugs to accept (see [`KnownIssue`]).
+    pub tolerate: Vec<KnownIssue>,
+}
+
+impl Default for Options {
+    /// Strict, for FMUs built on `fmi2-export` (registry-checked FMU states).
+    fn default() -> Self {
+        Options {
+            fmu_states_checked_by_registry: true,
+            tolerate: Vec::new(),
+        }
+    }
+}
+
+/// A mismatch between the FMU and the oracle.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    /// Index of the call in the sequence (`None`: set-up or final check), and of the
+    /// sub-call for the macro calls.
+    pub index: String,
+    /// The call as executed (arguments resolved).
+    pub call: String,
+    pub expected: String,
+    pub actual: String,
+    pub reason: String,
+    /// The FMU's last log message before the failure.
+    pub last_log: Option<String>,
+    /// The calls executed so far, with their statuses (the last ones).
+    pub trace: Vec<String>,
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "FMI 2.0 conformance failure at call {}:", self.index)?;
+        writeln!(f, "  call:     {}", self.call)?;
+        writeln!(f, "  expected: {}", self.expected)?;
+        writeln!(f, "  actual:   {}", self.actual)?;
+        writeln!(f, "  reason:   {}", self.reason)?;
+        writeln!(
+            f,
+            "  last log: {}",
+            self.last_log.as_deref().unwrap_or("(none)")
+        )?;
+        writeln!(f, "  trace (most recent last):")?;
+        for line in &self.trace {
+            writeln!(f, "    {line}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Failure {}
+
+/// Runs `calls` with the default (strict) [`Options`].
+pub fn run(api: &Fmi2Api, info: &'static ModelInfo, calls: &[Call]) -> Result<(), Box<Failure>> {
+    run_with(api, info, calls, &Options::default())
+}
+
+/// Decodes `data` ([`crate::decode`]) and runs it: the entry point of the fuzz targets and
+/// the proptest tests.
+pub fn run_bytes(
+    api: &Fmi2Api,
+    info: &'static ModelInfo,
+    data: &[u8],
+    opts: &Options,
+) -> Result<(), Box<Failure>> {
+    run_with(api, info, &crate::decode(data), opts)
+}
+
+/// Runs `calls`: a fresh instance in slot A (plus one captured serialized state and a
+/// golden reference run on a third, temporary instance), then the calls, then the health
+/// check on every live instance, then FreeInstance of all.
+pub fn run_with(
+    api: &Fmi2Api,
+    info: &'static ModelInfo,
+    calls: &[Call],
+    opts: &Options,
+) -> Result<(), Box<Failure>> {
+    run_traced(api, info, calls, opts).0
+}
+
+/// [`run_with`], also returning the trace of every executed call with its answer (for
+/// coverage statistics and debugging).
+pub fn run_traced(
+    api: &Fmi2Api,
+    info: &'static ModelInfo,
+    calls: &[Call],
+    opts: &Options,
+) -> (Result<(), Box<Failure>>, Vec<String>) {
+    let mut d = Driver::new(api, info, opts);
+    let result = d.run(calls);
+    d.free_all();
+    (result, std::mem::take(&mut d.trace))
+}
+
+/// How often each function answered with each status over `runs` pseudo-random inputs of
+/// `len` bytes (a deterministic xorshift stream from `seed`): a quick look at how deep the
+/// generator gets. Failures count under `"FAILURE"`.
+pub fn status_histogram(
+    api: &Fmi2Api,
+    info: &'static ModelInfo,
+    opts: &Options,
+    runs: usize,
+    len: usize,
+    seed: u64,
+) -> std::collections::BTreeMap<String, usize> {
+    let mut x = seed | 1;
+    let mut hist = std::collections::BTreeMap::new();
+    for _ in 0..runs {
+        let data: Vec<u8> = (0..len)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x as u8
+            })
+            .collect();
+        let (r, trace) = run_traced(api, info, &crate::decode(&data), opts);
+        if r.is_err() {
+            *hist.entry("FAILURE".to_string()).or_default() += 1;
+        }
+        for line in trace.iter().filter(|l| l.starts_with('#')) {
+            let mut words = line.split_whitespace();
+            let func = words.nth(1).unwrap_or("?").split('(').next().unwrap_or("?");
+            let answer = if line.contains(") skipped (") {
+                "skipped"
+            } else {
+                line.rsplit("-> ").next().unwrap_or("?")
+            };
+            if func.starts_with("fmi2") && !func.starts_with("fmi2FreeInstance") {
+                *hist.entry(format!("{func} {answer}")).or_default() += 1;
+            }
+        }
+    }
+    hist
+}
+
+const MAX_BUFFERS: usize = 8;
+const TRACE_LEN: usize = 40;
+
+#[derive(Debug)]
+struct Slot {
+    inst: Option<raw::Instance>,
+    /// `None`: the oracle does not know the content (an arbitrary deserialized state was
+    /// set); it learns it again at Reset.
+    abs: Option<Abstract>,
+}
+
+#[derive(Debug)]
+struct LiveState {
+    addr: usize,
+    owner: usize,
+    snapshot: Option<Abstract>,
+}
+
+/// How the prelude of a call with an instance went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pre {
+    /// NULL handle: Error, nothing changes.
+    Null,
+    /// The state is unknown: any answer.
+    Unknown,
+    /// Illegal in the current state: Error → state Error.
+    Illegal,
+    Legal,
+}
+
+/// How an `fmi2FMUstate` value relates to the instance it is given to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Owned {
+    Null,
+    /// Index into `live`.
+    Own(usize),
+    Foreign,
+}
+
+struct Driver<'a> {
+    api: &'a Fmi2Api,
+    info: &'static ModelInfo,
+    model: Model,
+    opts: &'a Options,
+    slots: [Slot; 2],
+    live: Vec<LiveState>,
+    freed: Vec<usize>,
+    buffers: Vec<(Vec<u8>, Option<Abstract>)>,
+    /// Memory that is no FMU state (its address is passed as one).
+    dummy: Box<[u64; 4]>,
+    trace: Vec<String>,
+    index: String,
+    last_log: Option<String>,
+    golden: Vec<u64>,
+}
+
+impl fmt::Debug for Driver<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Driver")
+            .field("model", &self.info.model_identifier)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The golden outputs of the health-check run, per GUID, the first ever computed in this
+/// process: every later fresh or reset instance must reproduce them bit for bit.
+static GOLDEN_BY_GUID: Mutex<Option<HashMap<&'static str, Vec<u64>>>> = Mutex::new(None);
+
+fn slot_index(i: Inst) -> Option<usize> {
+    match i {
+        Inst::A => Some(0),
+        Inst::B => Some(1),
+        Inst::Null => None,
+    }
+}
+
+impl<'a> Driver<'a> {
+    fn new(api: &'a Fmi2Api, info: &'static ModelInfo, opts: &'a Options) -> Driver<'a> {
+        Driver {
+            api,
+            info,
+            model: Model::of(info),
+            opts,
+            slots: [
+                Slot {
+                    inst: None,
+                    abs: None,
+                },
+                Slot {
+                    inst: None,
+                    abs: None,
+                },
+            ],
+            live: Vec::new(),
+            freed: Vec::new(),
+            buffers: Vec::new(),
+            dummy: Box::new([0x5A5A_5A5A_5A5A_5A5A; 4]),
+            trace: Vec::new(),
+            index: "setup".into(),
+            last_log: None,
+            golden: Vec::new(),
+        }
+    }
+
+    fn run(&mut self, calls: &[Call]) -> Result<(), Box<Failure>> {
+        if !logcap::install() {
+            return Err(self.fail(
+                "log capture",
+                "-",
+                "-",
+                "another `log` logger is installed in this process".into(),
+            ));
+        }
+        logcap::take();
+        // The golden run on a fresh, temporary instance.
+        self.index = "setup".into();
+        self.instantiate_normal(1)?;
+        self.golden = self.health_check(1)?;
+        self.free_slot(1);
+        {
+            let mut map = GOLDEN_BY_GUID.lock().unwrap_or_else(|e| e.into_inner());
+            let first = map
+                .get_or_insert_with(HashMap::new)
+                .entry(self.info.guid)
+                .or_insert_with(|| self.golden.clone());
+            if *first != self.golden {
+                let (a, b) = (first.clone(), self.golden.clone());
+                return Err(self.fail(
+                    "golden run",
+                    "the same outputs as the first fresh instance of this process",
+                    "different outputs",
+                    format!(
+                        "a fresh instance does not reproduce an earlier fresh instance's \
+                         outputs (state shared between instances?): {}",
+                        describe_diff(self.info, &a, &b)
+                    ),
+                ));
+            }
+        }
+        // Slot A: a fresh instance, and one valid serialized state of it.
+        self.instantiate_normal(0)?;
+        let slot = SlotArg::Holding(StateRef::Null);
+        self.exec(&Call::GetFmuState {
+            inst: Inst::A,
+            slot,
+        })?;
+        let k = (self.live.len() - 1) as u8;
+        self.exec(&Call::SerializeFmuState {
+            inst: Inst::A,
+            state: StateRef::Live(k),
+            size: SizeArg::Exact,
+            null_bytes: false,
+        })?;
+        self.exec(&Call::FreeFmuState {
+            inst: Inst::A,
+            slot: SlotArg::Holding(StateRef::Live(k)),
+        })?;
+        if self.buffers.is_empty() {
+            return Err(self.fail(
+                "setup",
+                "a serialized FMU state",
+                "none",
+                "could not serialize the state of a fresh instance".into(),
+            ));
+        }
+        for (i, c) in calls.iter().enumerate() {
+            self.index = format!("#{i}");
+            self.exec(c)?;
+        }
+        self.index = "final".into();
+        for s in 0..2 {
+            if self.slots[s].inst.is_some() {
+                self.check(s)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn free_all(&mut self) {
+        for s in 0..2 {
+            self.free_slot(s);
+        }
+        logcap::take();
+    }
+
+    // -----------------------------------------------------------------------------------
+    // Bookkeeping helpers
+    // -----------------------------------------------------------------------------------
+
+    fn fail(&self, call: &str, expected: &str, actual: &str, reason: String) -> Box<Failure> {
+        let start = self.trace.len().saturating_sub(TRACE_LEN);
+        Box::new(Failure {
+            index: self.index.clone(),
+            call: call.to_string(),
+            expected: expected.to_string(),
+            actual: actual.to_string(),
+            reason,
+            last_log: self.last_log.clone(),
+            trace: self.trace[start..].to_vec(),
+        })
+    }
+
+    fn tolerates(&self, k: KnownIssue) -> bool {
+        self.opts.tolerate.contains(&k)
+    }
+
+    fn handle(&self, s: Option<usize>) -> Option<&raw::Instance> {
+        s.and_then(|s| self.slots[s].inst.as_ref())
+    }
+
+    /// The slot of `i` if it holds an instance.
+    fn live_slot(&self, i: Inst) -> Option<usize> {
+        slot_index(i).filter(|&s| self.slots[s].inst.is_some())
+    }
+
+    fn pre(&self, s: Option<usize>, f: F) -> Pre {
+        let Some(s) = s else { return Pre::Null };
+        let always = matches!(
+            f,
+            F::SetDebugLogging
+                | F::Reset
+                | F::GetFmuState
+                | F::SetFmuState
+                | F::FreeFmuState
+                | F::SerializedFmuStateSize
+                | F::SerializeFmuState
+                | F::DeSerializeFmuState
+        );
+        match &self.slots[s].abs {
+            None if always => Pre::Legal,
+            None => Pre::Unknown,
+            Some(a) if legal(f, a.state) => Pre::Legal,
+            Some(_) => Pre::Illegal,
+        }
+    }
+
+    fn abs(&self, s: usize) -> Option<&Abstract> {
+        self.slots[s].abs.as_ref()
+    }
+
+    fn abs_mut(&mut self, s: usize) -> Option<&mut Abstract> {
+        self.slots[s].abs.as_mut()
+    }
+
+    fn state_value(&self, r: StateRef) -> usize {
+        let registry = self.opts.fmu_states_checked_by_registry;
+        match r {
+            StateRef::Null => 0,
+            StateRef::Live(k) if !self.live.is_empty() => {
+                self.live[usize::from(k) % self.live.len()].addr
+            }
+            StateRef::Live(_) => 0,
+            StateRef::Freed(k) if registry && !self.freed.is_empty() => {
+                self.freed[usize::from(k) % self.freed.len()]
+            }
+            StateRef::Freed(_) | StateRef::Dummy if registry => self.dummy.as_ptr() as usize,
+            StateRef::InstanceHandle(i) if registry => {
+                self.handle(slot_index(i)).map_or(0, raw::Instance::addr)
+            }
+            _ => 0,
+        }
+    }
+
+    fn owned(&self, s: usize, addr: usize) -> Owned {
+        if addr == 0 {
+            return Owned::Null;
+        }
+        match self.live.iter().position(|l| l.addr == addr) {
+            Some(k) if self.live[k].owner == s => Owned::Own(k),
+            _ => Owned::Foreign,
+        }
+    }
+
+    fn free_slot(&mut self, s: usize) {
+        if let Some(inst) = self.slots[s].inst.take() {
+            raw::free_instance(self.api, Some(inst));
+            self.trace
+                .push(format!("{} FreeInstance(slot {s})", self.index));
+            // The instance freed its FMU states.
+            let (gone, keep): (Vec<_>, Vec<_>) = std::mem::take(&mut self.live)
+                .into_iter()
+                .partition(|l| l.owner == s);
+            self.live = keep;
+            self.freed.extend(gone.into_iter().map(|l| l.addr));
+            self.freed.truncate(64);
+        }
+        self.slots[s].abs = None;
+        logcap::take();
+    }
+
+    /// Checks one answer: status acceptable, no internal error logged, every Error logged;
+    /// records it in the trace.
+    fn verify(
+        &mut self,
+        call: &str,
+        expect: Expect,
+        status: u32,
+        has_logger: bool,
+    ) -> Result<Vec<Record>, Box<Failure>> {
+        let logs = logcap::take();
+        if let Some(r) = logs.last() {
+            self.last_log = Some(format!("[{}] {}: {}", r.level, r.target, r.message));
+        }
+        self.trace
+            .push(format!("{} {call} -> {}", self.index, status_name(status)));
+        for r in &logs {
+            let m = r.message.to_lowercase();
+            if m.contains("internal error") || m.contains("panic") {
+                return Err(self.fail(
+                    call,
+                    &expect.to_string(),
+                    &status_name(status),
+                    format!("the FMU logged an internal error: {}", r.message),
+                ));
+            }
+        }
+        if !expect.accepts(status) {
+            return Err(self.fail(
+                call,
+                &expect.to_string(),
+                &status_name(status),
+                "status differs from the FMI 2.0 state table / documented rules".into(),
+            ));
+        }
+        if has_logger && status == ERROR && !logs.iter().any(|r| r.level == log::Level::Error) {
+            return Err(self.fail(
+                call,
+                &expect.to_string(),
+                &status_name(status),
+                "fmi2Error returned without an error message (errors are always logged)".into(),
+            ));
+        }
+        Ok(logs)
+    }
+
+    /// The full expectation for a call given its prelude and the expectation if legal, and
+    /// the verification; moves the instance to Error on Error.
+    fn finish(
+        &mut self,
+        s: Option<usize>,
+        pre: Pre,
+        call: &str,
+        legal_expect: Expect,
+        status: u32,
+    ) -> Result<Vec<Record>, Box<Failure>> {
+        let expect = match pre {
+            Pre::Null | Pre::Illegal => Expect::ERROR,
+            Pre::Unknown => Expect::ANY,
+            Pre::Legal => legal_expect,
+        };
+        let logs = self.verify(call, expect, status, s.is_some())?;
+        if status == ERROR
+            && let Some(a) = s.and_then(|s| self.abs_mut(s))
+        {
+            a.state = LState::Error;
+        }
+        Ok(logs)
+    }
+
+    // -----------------------------------------------------------------------------------
+    // Instantiate
+    // -----------------------------------------------------------------------------------
+
+    fn instantiate_normal(&mut self, s: usize) -> Result<(), Box<Failure>> {
+        self.instantiate(s, &InstantiateArgs::NORMAL)?;
+        if self.slots[s].inst.is_none() {
+            return Err(self.fail(
+                "fmi2Instantiate (normal arguments)",
+                "an instance",
+                "NULL",
+                "a correct fmi2Instantiate failed".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    fn instantiate(&mut self, s: usize, a: &InstantiateArgs) -> Result<(), Box<Failure>> {
+        self.free_slot(s);
+        let name: Option<CString> = match a.name {
+            NameArg::Normal => Some(CString::new(format!("inst{s}")).expect("no NUL")),
+            NameArg::Null => None,
+            NameArg::Empty => Some(CString::default()),
+            NameArg::Percent => Some(c"a%s%n%d%%b".to_owned()),
+            NameArg::Long => Some(CString::new("x".repeat(300)).expect("no NUL")),
+            NameArg::NonUtf8 => Some(CString::new(vec![0xC3, 0x28, b'n']).expect("no NUL")),
+            NameArg::Newline => Some(c"a\nb".to_owned()),
+        };
+        let fmu_type = match a.fmu_type {
+            FmuType::CoSimulation => 1,
+            FmuType::ModelExchange => 0,
+            FmuType::Other(x) => x,
+        };
+        let guid: Option<String> = match a.guid {
+            GuidArg::Correct => Some(self.info.guid.into()),
+            GuidArg::Null => None,
+            GuidArg::OtherFmu => Some(Model::other_guid(self.info).into()),
+            GuidArg::Empty => Some(String::new()),
+            GuidArg::Garbage => Some("{not-a-guid}".into()),
+            GuidArg::Braceless => Some(self.info.guid.trim_matches(['{', '}']).into()),
+            GuidArg::Uppercase => Some(self.info.guid.to_uppercase()),
+        };
+        let guid = guid.map(|g| CString::new(g).expect("no NUL"));
+        let resource: Option<CString> = match a.resource {
+            ResArg::Null => None,
+            ResArg::Good => Some(c"file:///tmp/scara%20fmu/resources".to_owned()),
+            ResArg::GoodSlash => Some(c"file:///tmp/scara%20fmu/resources/".to_owned()),
+            ResArg::FileColon => Some(c"file:/tmp/x".to_owned()),
+            ResArg::Localhost => Some(c"file://localhost/tmp/x/".to_owned()),
+            ResArg::Http => Some(c"http://example.com/x".to_owned()),
+            ResArg::BadEscape => Some(c"file:///x%zz".to_owned()),
+            ResArg::NulEscape => Some(c"file:///x%00".to_owned()),
+            ResArg::Empty => Some(CString::default()),
+            ResArg::NonUtf8 => Some(CString::new(vec![b'f', 0xFF, 0xFE]).expect("no NUL")),
+            ResArg::Relative => Some(c"resources".to_owned()),
+        };
+        let env = self.dummy.as_ptr() as *mut std::ffi::c_void;
+        let mut functions = fmi2_export::ffi::fmi2CallbackFunctions {
+            logger: raw::c_logger(),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let callbacks = match a.callbacks {
+            CbArg::Normal => raw::Callbacks::Struct(functions),
+            CbArg::NullStruct => raw::Callbacks::Null,
+            CbArg::NullLogger => {
+                functions.logger = None;
+                raw::Callbacks::Struct(functions)
+            }
+            CbArg::WithMemory => {
+                (functions.allocateMemory, functions.freeMemory) = raw::allocators();
+                raw::Callbacks::Struct(functions)
+            }
+            CbArg::WithEnv => {
+                functions.componentEnvironment = env;
+                raw::Callbacks::Struct(functions)
+            }
+        };
+        let has_logger = !matches!(a.callbacks, CbArg::NullStruct | CbArg::NullLogger);
+        let name_ok = name.as_ref().is_some_and(|n| !n.is_empty());
+        let expect_ok = has_logger
+            && name_ok
+            && fmu_type == 1
+            && guid
+                .as_ref()
+                .is_some_and(|g| g.as_bytes() == self.info.guid.as_bytes());
+        let got = raw::instantiate(
+            self.api,
+            name.as_deref(),
+            fmu_type,
+            guid.as_deref(),
+            resource.as_deref(),
+            callbacks,
+            a.visible,
+            a.logging_on,
+        );
+        let call = format!("fmi2Instantiate(slot {s}, {a:?})");
+        let logs = logcap::take();
+        if let Some(r) = logs.last() {
+            self.last_log = Some(format!("[{}] {}: {}", r.level, r.target, r.message));
+        }
+        self.trace.push(format!(
+            "{} {call} -> {}",
+            self.index,
+            if got.is_some() { "instance" } else { "NULL" }
+        ));
+        let ok = got.is_some();
+        self.slots[s].inst = got;
+        if let Some(r) = logs.iter().find(|r| {
+            let m = r.message.to_lowercase();
+            m.contains("internal error") || m.contains("panic")
+        }) {
+            return Err(self.fail(
+                &call,
+                "-",
+                "-",
+                format!("the FMU logged an internal error: {}", r.message),
+            ));
+        }
+        if ok != expect_ok {
+            return Err(self.fail(
+                &call,
+                if expect_ok { "an instance" } else { "NULL" },
+                if ok { "an instance" } else { "NULL" },
+                "fmi2Instantiate must fail exactly for NULL callbacks/logger, a NULL or empty \
+                 name, a fmuType other than fmi2CoSimulation, or a GUID other than the model's"
+                    .into(),
+            ));
+        }
+        if !ok && has_logger && !logs.iter().any(|r| r.level == log::Level::Error) {
+            return Err(self.fail(
+                &call,
+                "an error message",
+                "none",
+                "a failed fmi2Instantiate with a logger must say why".into(),
+            ));
+        }
+        if ok {
+            self.slots[s].abs = Some(Abstract::new(self.info));
+        }
+        Ok(())
+    }
+
+    // -----------------------------------------------------------------------------------
+    // One call
+    // -----------------------------------------------------------------------------------
+
+    fn exec(&mut self, call: &Call) -> Result<(), Box<Failure>> {
+        match call {
+            Call::GetTypesPlatform => {
+                let got = raw::static_string(self.api.get_types_platform);
+                self.trace
+                    .push(format!("{} fmi2GetTypesPlatform -> {got:?}", self.index));
+                if got.as_deref() != Some("default") {
+                    return Err(self.fail(
+                        "fmi2GetTypesPlatform",
+                        "\"default\"",
+                        &format!("{got:?}"),
+                        "wrong platform string".into(),
+                    ));
+                }
+                Ok(())
+            }
+            Call::GetVersion => {
+                let got = raw::static_string(self.api.get_version);
+                self.trace
+                    .push(format!("{} fmi2GetVersion -> {got:?}", self.index));
+                if got.as_deref() != Some("2.0") {
+                    return Err(self.fail(
+                        "fmi2GetVersion",
+                        "\"2.0\"",
+                        &format!("{got:?}"),
+                        "wrong version string".into(),
+                    ));
+                }
+                Ok(())
+            }
+            Call::SetDebugLogging { inst, on, cats } => self.set_debug_logging(*inst, *on, cats),
+            Call::Instantiate { slot, args } => {
+                let s = slot_index(*slot).unwrap_or(0);
+                self.instantiate(s, args)
+            }
+            Call::FreeInstance { inst } => {
+                match self.live_slot(*inst) {
+                    Some(s) => self.free_slot(s),
+                    None => {
+                        raw::free_instance(self.api, None);
+                        self.trace
+                            .push(format!("{} fmi2FreeInstance(NULL)", self.index));
+                        let logs = logcap::take();
+                        if !logs.is_empty() {
+                            return Err(self.fail(
+                                "fmi2FreeInstance(NULL)",
+                                "a silent no-op",
+                                "a log message",
+                                "FreeInstance(NULL) has no logger to log to".into(),
+                            ));
+                        }
+                    }
+                }
+                Ok(())
+            }
+            Call::SetupExperiment {
+                inst,
+                tolerance_defined,
+                tolerance,
+                start,
+                stop_defined,
+                stop,
+            } => self.setup_experiment(
+                *inst,
+                tolerance_defined.then_some(*tolerance),
+                *tolerance,
+                *start,
+                stop_defined.then_some(*stop),
+                *stop,
+            ),
+            Call::EnterInitializationMode { inst } => {
+                self.lifecycle(*inst, F::EnterInitializationMode)
+            }
+            Call::ExitInitializationMode { inst } => {
+                self.lifecycle(*inst, F::ExitInitializationMode)
+            }
+            Call::Terminate { inst } => self.lifecycle(*inst, F::Terminate),
+            Call::Reset { inst } => self.lifecycle(*inst, F::Reset),
+            Call::Get {
+                inst,
+                ty,
+                vrs,
+                nvr,
+                null_vr,
+                null_values,
+            } => self
+                .get(*inst, *ty, vrs, *nvr, *null_vr, *null_values)
+                .map(|_| ()),
+            Call::Set {
+                inst,
+                ty,
+                vrs,
+                values,
+                nvr,
+                null_vr,
+                null_values,
+            } => self.set(*inst, *ty, vrs, values, *nvr, *null_vr, *null_values),
+            Call::GetFmuState { inst, slot } => self.get_fmu_state(*inst, *slot),
+            Call::SetFmuState { inst, state } => self.set_fmu_state(*inst, *state),
+            Call::FreeFmuState { inst, slot } => self.free_fmu_state(*inst, *slot),
+            Call::SerializedFmuStateSize {
+                inst,
+                state,
+                null_size,
+            } => self.serialized_size(*inst, *state, *null_size).map(|_| ()),
+            Call::SerializeFmuState {
+                inst,
+                state,
+                size,
+                null_bytes,
+            } => self.serialize(*inst, *state, *size, *null_bytes),
+            Call::DeSerializeFmuState { inst, bytes, slot } => {
+                self.deserialize(*inst, bytes, *slot)
+            }
+            Call::GetDirectionalDerivative { inst } => self.unsupported(*inst, 0),
+            Call::SetRealInputDerivatives { inst } => self.unsupported(*inst, 1),
+            Call::GetRealOutputDerivatives { inst } => self.unsupported(*inst, 2),
+            Call::CancelStep { inst } => self.unsupported(*inst, 3),
+            Call::DoStep {
+                inst,
+                t,
+                h,
+                no_set_prior,
+            } => self.do_step(*inst, *t, *h, *no_set_prior),
+            Call::GetStatus {
+                inst,
+                which,
+                kind,
+                null_value,
+            } => self.get_status(*inst, *which, *kind, *null_value),
+            Call::Init { inst, stop } => {
+                let stop_value = if *stop { 1.0 } else { 0.0 };
+                self.setup_experiment(*inst, None, 0.0, 0.0, stop.then_some(1.0), stop_value)?;
+                self.lifecycle(*inst, F::EnterInitializationMode)?;
+                self.lifecycle(*inst, F::ExitInitializationMode)
+            }
+            Call::Check { inst } => match self.live_slot(*inst) {
+                Some(s) => self.check(s),
+                None => Ok(()),
+            },
+            Call::Advance { inst, arg } => self.advance(*inst, *arg),
+        }
+    }
+
+    /// [`Call::Advance`]: the next natural call for the oracle's state of the instance.
+    fn advance(&mut self, inst: Inst, arg: u8) -> Result<(), Box<Failure>> {
+        let inst = if inst == Inst::Null { Inst::A } else { inst };
+        let Some(s) = self.live_slot(inst) else {
+            let s = slot_index(inst).unwrap_or(0);
+            return self.instantiate(s, &InstantiateArgs::NORMAL);
+        };
+        let full = arg & 8 != 0;
+        let state = self.abs(s).map(|a| a.state);
+        if matches!(
+            state,
+            None | Some(LState::Terminated | LState::Error | LState::Instantiated)
+        ) {
+            if state != Some(LState::Instantiated) {
+                self.exec(&Call::Reset { inst })?;
+                if !full {
+                    return Ok(());
+                }
+            }
+            if full && self.abs(s).is_some_and(|a| a.state == LState::Instantiated) {
+                return self.exec(&Call::Init {
+                    inst,
+                    stop: arg & 1 != 0,
+                });
+            }
+        }
+        let Some(a) = self.abs(s) else {
+            return Ok(());
+        };
+        let h = SMALL_STEPS[usize::from(arg >> 4) % SMALL_STEPS.len()];
+        let next = match a.state {
+            LState::Instantiated if arg & 2 != 0 && a.start == 0.0 && a.stop.is_none() => {
+                Call::SetupExperiment {
+                    inst,
+                    tolerance_defined: false,
+                    tolerance: 0.0,
+                    start: 0.0,
+                    stop_defined: arg & 1 != 0,
+                    stop: 1.0,
+                }
+            }
+            LState::Instantiated => Call::EnterInitializationMode { inst },
+            LState::InitializationMode => Call::ExitInitializationMode { inst },
+            LState::StepComplete
+                if a.stop
+                    .is_some_and(|stop| !oracle::within_stop(a.time + h, stop)) =>
+            {
+                Call::Terminate { inst }
+            }
+            LState::StepComplete => Call::DoStep {
+                inst,
+                t: TimeArg::Expected,
+                h: StepArg::Val(h),
+                no_set_prior: arg & 4 != 0,
+            },
+            LState::StepFailed => Call::Terminate { inst },
+            LState::Terminated | LState::Error => Call::Reset { inst },
+        };
+        self.exec(&next)
+    }
+
+    fn set_debug_logging(&mut self, inst: Inst, on: bool, cats: &Cats) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::SetDebugLogging);
+        let names: Vec<Option<CString>>;
+        let (arg, legal_expect): (Result<Vec<Option<&CStr>>, usize>, Expect) = match cats {
+            Cats::All => (Err(0), Expect::OK),
+            Cats::NullArray { huge } => (Err(if *huge { usize::MAX } else { 1 }), Expect::ERROR),
+            Cats::List(list) => {
+                names = list
+                    .iter()
+                    .map(|c| match c {
+                        Cat::Known(k) => Some(
+                            CString::new(LOG_CATEGORIES[usize::from(*k) % LOG_CATEGORIES.len()].0)
+                                .expect("no NUL"),
+                        ),
+                        Cat::Unknown => Some(c"logFoo".to_owned()),
+                        Cat::Empty => Some(CString::default()),
+                        Cat::NullEntry => None,
+                        Cat::WrongCase => Some(c"LOGALL".to_owned()),
+                        Cat::NonUtf8 => Some(CString::new(vec![0xFF, b'l']).expect("no NUL")),
+                    })
+                    .collect();
+                let valid = list.iter().all(|c| matches!(c, Cat::Known(_)));
+                (
+                    Ok(names.iter().map(|n| n.as_deref()).collect()),
+                    if valid { Expect::OK } else { Expect::ERROR },
+                )
+            }
+        };
+        let status = match &arg {
+            Ok(v) => raw::set_debug_logging(self.api, self.handle(s), on, Ok(v)),
+            Err(n) => raw::set_debug_logging(self.api, self.handle(s), on, Err(*n)),
+        };
+        let desc = format!("fmi2SetDebugLogging(slot {s:?}, {on}, {cats:?})");
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        Ok(())
+    }
+
+    fn setup_experiment(
+        &mut self,
+        inst: Inst,
+        tol: Option<f64>,
+        tol_value: f64,
+        start: f64,
+        stop: Option<f64>,
+        stop_value: f64,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::SetupExperiment);
+        let mut legal_expect = Expect::OK;
+        if !start.is_finite() || tol.is_some_and(|t| !t.is_finite()) {
+            legal_expect = Expect::ERROR;
+        } else if let Some(stop) = stop
+            && (!stop.is_finite() || stop < start)
+        {
+            legal_expect = Expect::ERROR;
+        } else if tol.is_some_and(|t| t <= 0.0) {
+            // Not documented either way: follow the FMU.
+            legal_expect = Expect::OK.or(Expect::ERROR);
+        }
+        let status = raw::setup_experiment(
+            self.api,
+            self.handle(s),
+            tol,
+            tol_value,
+            start,
+            stop,
+            stop_value,
+        );
+        let desc = format!(
+            "fmi2SetupExperiment(slot {s:?}, tolerance {tol:?}, start {start:?}, stop {stop:?})"
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if pre == Pre::Legal
+            && status == OK
+            && let Some(a) = s.and_then(|s| self.abs_mut(s))
+        {
+            a.start = start;
+            a.time = start;
+            a.last_ok = start;
+            a.stop = stop;
+        }
+        Ok(())
+    }
+
+    /// Enter/ExitInitializationMode, Terminate, Reset.
+    fn lifecycle(&mut self, inst: Inst, f: F) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, f);
+        let (func, name) = match f {
+            F::EnterInitializationMode => (
+                self.api.enter_initialization_mode,
+                "fmi2EnterInitializationMode",
+            ),
+            F::ExitInitializationMode => (
+                self.api.exit_initialization_mode,
+                "fmi2ExitInitializationMode",
+            ),
+            F::Terminate => (self.api.terminate, "fmi2Terminate"),
+            _ => (self.api.reset, "fmi2Reset"),
+        };
+        let legal_expect = match (f, s.and_then(|s| self.abs(s))) {
+            (F::ExitInitializationMode, Some(a)) => self.model.exit_init(self.info, a),
+            _ => Expect::OK,
+        };
+        let status = raw::simple(func, self.handle(s));
+        self.finish(s, pre, &format!("{name}(slot {s:?})"), legal_expect, status)?;
+        let Some(s) = s else { return Ok(()) };
+        if pre != Pre::Legal || status != OK {
+            return Ok(());
+        }
+        let info = self.info;
+        if f == F::Reset {
+            self.slots[s].abs = Some(Abstract::new(info));
+            return Ok(());
+        }
+        if let Some(a) = self.abs_mut(s) {
+            match f {
+                F::EnterInitializationMode => a.state = LState::InitializationMode,
+                F::ExitInitializationMode => {
+                    a.state = LState::StepComplete;
+                    a.time = a.start;
+                    a.last_ok = a.start;
+                    a.terminated = false;
+                    a.init_time = a.start;
+                    a.calm = true;
+                }
+                _ => a.state = LState::Terminated,
+            }
+        }
+        Ok(())
+    }
+
+    /// Resolves value references and `nvr`: (vrs array, nvr, arrays usable).
+    fn resolve_vrs(&self, vrs: &[crate::input::Vr], nvr: Count) -> (Vec<u32>, usize, bool) {
+        let n_vars = self.info.variables.len().max(1);
+        let mut list: Vec<u32> = vrs
+            .iter()
+            .map(|v| match *v {
+                crate::input::Vr::Var(b) => self
+                    .info
+                    .variables
+                    .get(usize::from(b) % n_vars)
+                    .map_or(0, |v| v.value_reference),
+                crate::input::Vr::Raw(x) => x,
+            })
+            .collect();
+        match nvr {
+            Count::Len => {
+                let n = list.len();
+                (list, n, true)
+            }
+            Count::Zero => (list, 0, true),
+            Count::Prefix(k) => {
+                let n = usize::from(k) % (list.len() + 1);
+                (list, n, true)
+            }
+            Count::HugeNull => (list, usize::MAX, false),
+            Count::Large => {
+                if list.is_empty() {
+                    list.push(self.info.variables.first().map_or(0, |v| v.value_reference));
+                }
+                let cycled = list.iter().copied().cycle().take(LARGE_NVR).collect();
+                (cycled, LARGE_NVR, true)
+            }
+        }
+    }
+
+    fn base(ty: Ty) -> BaseType {
+        match ty {
+            Ty::Real => BaseType::Real,
+            Ty::Integer => BaseType::Integer,
+            Ty::Boolean => BaseType::Boolean,
+            Ty::String => BaseType::String,
+        }
+    }
+
+    /// A Get call; returns the values (Real bits / Integer / Boolean as u64) on OK.
+    fn get(
+        &mut self,
+        inst: Inst,
+        ty: Ty,
+        vrs: &[crate::input::Vr],
+        nvr: Count,
+        null_vr: bool,
+        null_values: bool,
+    ) -> Result<Option<Vec<u64>>, Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::Get);
+        let (list, n, arrays) = self.resolve_vrs(vrs, nvr);
+        let vr_arr = (arrays && !null_vr).then_some(&list[..]);
+        let with_values = arrays && !null_values;
+        let base = Self::base(ty);
+        let indices: Vec<Option<usize>> = if vr_arr.is_some() {
+            list[..n]
+                .iter()
+                .map(|&v| lookup(self.info, v, base))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let legal_expect = if n == 0 {
+            Expect::OK
+        } else if vr_arr.is_none() || !with_values || indices.iter().any(Option::is_none) {
+            Expect::ERROR
+        } else {
+            Expect::OK
+        };
+        let h = self.handle(s);
+        let len = list.len();
+        let (status, values): (u32, Vec<u64>) = match ty {
+            Ty::Real => {
+                let mut out = vec![f64::from_bits(0x7FF8_DEAD_BEEF_0001); len];
+                let st = raw::get(
+                    self.api.get_real,
+                    h,
+                    vr_arr,
+                    n,
+                    with_values.then_some(&mut out[..]),
+                );
+                (st, out.iter().map(|x| x.to_bits()).collect())
+            }
+            Ty::Integer | Ty::Boolean => {
+                let f = if ty == Ty::Integer {
+                    self.api.get_integer
+                } else {
+                    self.api.get_boolean
+                };
+                let mut out = vec![i32::MIN + 12345; len];
+                let st = raw::get(f, h, vr_arr, n, with_values.then_some(&mut out[..]));
+                (st, out.iter().map(|&x| x as u32 as u64).collect())
+            }
+            Ty::String => {
+                let mut out = vec![std::ptr::null::<std::ffi::c_char>(); len];
+                let st = raw::get(
+                    self.api.get_string,
+                    h,
+                    vr_arr,
+                    n,
+                    with_values.then_some(&mut out[..]),
+                );
+                (st, Vec::new())
+            }
+        };
+        let shown: Vec<u32> = list.iter().take(8).copied().collect();
+        let desc = format!(
+            "fmi2Get{ty:?}(slot {s:?}, vr {}{shown:?}{}, nvr {n}, values {})",
+            if vr_arr.is_some() { "" } else { "NULL " },
+            if list.len() > 8 { "…" } else { "" },
+            if with_values { "buffer" } else { "NULL" }
+        );
+        // A calculated value that overflowed is refused ("… is not finite …; no value is
+        // returned", exports.rs), which depends on numerics: accepted unless the values are
+        // calm, and then only with that message.
+        let calculated = indices
+            .iter()
+            .flatten()
+            .any(|&i| !oracle::tracked(&self.info.variables[i]));
+        let calm = s
+            .and_then(|s| self.abs(s))
+            .is_some_and(|a| self.model.values_calm(self.info, a));
+        let expect = if legal_expect == Expect::OK && calculated && !calm {
+            Expect::OK.or(Expect::ERROR)
+        } else {
+            legal_expect
+        };
+        let logs = self.finish(s, pre, &desc, expect, status)?;
+        if pre == Pre::Legal
+            && legal_expect == Expect::OK
+            && status == ERROR
+            && !logs.iter().any(|r| r.message.contains("not finite"))
+        {
+            return Err(self.fail(
+                &desc,
+                "OK (or Error for a non-finite calculated value)",
+                "Error",
+                "a Get may only be refused because a calculated value is not finite".into(),
+            ));
+        }
+        if pre != Pre::Legal || status != OK || n == 0 {
+            return Ok(None);
+        }
+        // Outputs written, finite, and tracked values as set.
+        let Some(a) = s.and_then(|s| self.abs(s)) else {
+            return Ok(None);
+        };
+        for (k, (&idx, &bits)) in indices.iter().zip(&values).enumerate() {
+            let Some(i) = idx else { continue };
+            let v = &self.info.variables[i];
+            let got = match ty {
+                Ty::Real => Value::Real(f64::from_bits(bits)),
+                Ty::Integer => Value::Int(bits as u32 as i32),
+                Ty::Boolean => Value::Bool(bits != 0),
+                Ty::String => continue,
+            };
+            let bad = match (ty, got) {
+                (Ty::Real, Value::Real(x)) if !x.is_finite() => Some("not finite (or unwritten)"),
+                (Ty::Integer, Value::Int(x))
+                    if a.values[i].is_none() && !oracle::int_valid(self.info, v, x) =>
+                {
+                    Some("outside its declared range (or unwritten)")
+                }
+                (Ty::Boolean, _) if !matches!(bits, 0 | 1) => Some("not fmi2True/fmi2False"),
+                _ if !a.value_matches(i, got) => {
+                    Some("not the value last set (or the start value)")
+                }
+                _ => None,
+            };
+            if let Some(why) = bad {
+                return Err(self.fail(
+                    &desc,
+                    &format!("{:?}", a.values[i]),
+                    &format!("{got:?}"),
+                    format!(
+                        "value {k} ('{}', vr {}) is {why}",
+                        v.name, v.value_reference
+                    ),
+                ));
+            }
+        }
+        Ok(Some(values))
+    }
+
+    /// The concrete value a [`SetVal`] means for variable `i` (if known).
+    fn set_value(&self, i: Option<usize>, ty: Ty, v: SetVal) -> Value {
+        let var = i.map(|i| &self.info.variables[i]);
+        match ty {
+            Ty::Real => {
+                let (start, min, max) = match var.map(|v| v.ty) {
+                    Some(VarType::Real {
+                        start, min, max, ..
+                    }) => (start, min, max),
+                    _ => (None, None, None),
+                };
+                Value::Real(match v {
+                    SetVal::Start => start.unwrap_or(0.0),
+                    SetVal::Min => min.unwrap_or(-1e300),
+                    SetVal::Max => max.unwrap_or(1e300),
+                    SetVal::BelowMin => min.map_or(f64::NEG_INFINITY, oracle::next_down),
+                    SetVal::AboveMax => max.map_or(f64::INFINITY, oracle::next_up),
+                    SetVal::Real(x) => x,
+                    SetVal::Int(x) => f64::from(x),
+                    SetVal::Str(_) => 0.0,
+                })
+            }
+            Ty::Integer | Ty::Boolean => {
+                let (start, min, max) = match var.map(|v| v.ty) {
+                    Some(VarType::Integer { start, min, max }) => (start, min, max),
+                    Some(VarType::Enumeration {
+                        declared_type,
+                        start,
+                    }) => {
+                        let items = self
+                            .info
+                            .enum_types
+                            .iter()
+                            .find(|t| t.name == declared_type)
+                            .map(|t| t.items);
+                        let lo = items.and_then(|it| it.iter().map(|i| i.value).min());
+                        let hi = items.and_then(|it| it.iter().map(|i| i.value).max());
+                        (start, lo, hi)
+                    }
+                    Some(VarType::Boolean { start }) => (start.map(i32::from), Some(0), Some(1)),
+                    _ => (None, None, None),
+                };
+                Value::Int(match v {
+                    SetVal::Start => start.unwrap_or(0),
+                    SetVal::Min => min.unwrap_or(i32::MIN),
+                    SetVal::Max => max.unwrap_or(i32::MAX),
+                    SetVal::BelowMin => min.map_or(i32::MIN, |m| m.wrapping_sub(1)),
+                    SetVal::AboveMax => max.map_or(i32::MAX, |m| m.wrapping_add(1)),
+                    SetVal::Int(x) => x,
+                    SetVal::Real(x) => x as i32,
+                    SetVal::Str(b) => i32::from(b),
+                })
+            }
+            Ty::String => Value::Int(match v {
+                SetVal::Str(b) => i32::from(b % 3),
+                _ => 0,
+            }),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn set(
+        &mut self,
+        inst: Inst,
+        ty: Ty,
+        vrs: &[crate::input::Vr],
+        values: &[SetVal],
+        nvr: Count,
+        null_vr: bool,
+        null_values: bool,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::Set);
+        let (list, n, arrays) = self.resolve_vrs(vrs, nvr);
+        let vr_arr = (arrays && !null_vr).then_some(&list[..]);
+        let with_values = arrays && !null_values;
+        let base = Self::base(ty);
+        let indices: Vec<Option<usize>> =
+            list.iter().map(|&v| lookup(self.info, v, base)).collect();
+        let vals: Vec<Value> = (0..list.len())
+            .map(|k| {
+                let v = if values.is_empty() {
+                    SetVal::Start
+                } else {
+                    values[k % values.len()]
+                };
+                self.set_value(indices[k], ty, v)
+            })
+            .collect();
+        let state = s.and_then(|s| self.abs(s)).map(|a| a.state);
+        let legal_expect = if n == 0 {
+            Expect::OK
+        } else if vr_arr.is_none() || !with_values {
+            Expect::ERROR
+        } else {
+            let all_ok = (0..n).all(|k| {
+                let Some(i) = indices[k] else { return false };
+                let v = &self.info.variables[i];
+                if !state.is_some_and(|st| settable(v, st)) {
+                    return false;
+                }
+                match (ty, vals[k]) {
+                    (Ty::Real, Value::Real(x)) => oracle::real_valid(self.model, v, x),
+                    (Ty::Integer, Value::Int(x)) => oracle::int_valid(self.info, v, x),
+                    (Ty::Boolean, _) => true,
+                    _ => false,
+                }
+            });
+            if all_ok { Expect::OK } else { Expect::ERROR }
+        };
+        let h = self.handle(s);
+        let vals_arr = with_values;
+        let status = match ty {
+            Ty::Real => {
+                let xs: Vec<f64> = vals
+                    .iter()
+                    .map(|v| match v {
+                        Value::Real(x) => *x,
+                        _ => 0.0,
+                    })
+                    .collect();
+                raw::set(self.api.set_real, h, vr_arr, n, vals_arr.then_some(&xs[..]))
+            }
+            Ty::Integer | Ty::Boolean => {
+                let xs: Vec<i32> = vals
+                    .iter()
+                    .map(|v| match v {
+                        Value::Int(x) => *x,
+                        _ => 0,
+                    })
+                    .collect();
+                let f = if ty == Ty::Integer {
+                    self.api.set_integer
+                } else {
+                    self.api.set_boolean
+                };
+                raw::set(f, h, vr_arr, n, vals_arr.then_some(&xs[..]))
+            }
+            Ty::String => {
+                let strings = [c"x".to_owned(), CString::default()];
+                let ptrs: Vec<*const std::ffi::c_char> = vals
+                    .iter()
+                    .map(|v| match v {
+                        Value::Int(0) => strings[0].as_ptr(),
+                        Value::Int(1) => strings[1].as_ptr(),
+                        _ => std::ptr::null(),
+                    })
+                    .collect();
+                raw::set(
+                    self.api.set_string,
+                    h,
+                    vr_arr,
+                    n,
+                    vals_arr.then_some(&ptrs[..]),
+                )
+            }
+        };
+        let shown: Vec<(u32, Value)> = list
+            .iter()
+            .copied()
+            .zip(vals.iter().copied())
+            .take(6)
+            .collect();
+        let desc = format!(
+            "fmi2Set{ty:?}(slot {s:?}, {}{shown:?}{}, nvr {n}, values {})",
+            if vr_arr.is_some() { "" } else { "vr NULL " },
+            if list.len() > 6 { "…" } else { "" },
+            if with_values { "array" } else { "NULL" }
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if pre == Pre::Legal
+            && status == OK
+            && let Some(a) = s.and_then(|s| self.slots[s].abs.as_mut())
+        {
+            for k in 0..n.min(list.len()) {
+                if let Some(i) = indices[k]
+                    && a.values[i].is_some()
+                {
+                    a.values[i] = Some(match vals[k] {
+                        Value::Int(x) if ty == Ty::Boolean => Value::Bool(x != 0),
+                        v => v,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    // -----------------------------------------------------------------------------------
+    // FMU state
+    // -----------------------------------------------------------------------------------
+
+    fn snapshot(&self, s: usize) -> Option<Abstract> {
+        self.slots[s].abs.clone()
+    }
+
+    fn get_fmu_state(&mut self, inst: Inst, slot: SlotArg) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::GetFmuState);
+        let mut value = match slot {
+            SlotArg::NullPtr => None,
+            SlotArg::Holding(r) => Some(self.state_value(r) as fmi2_export::ffi::fmi2FMUstate),
+        };
+        let before = value;
+        let owned = match (s, before) {
+            (Some(s), Some(v)) => Some(self.owned(s, v as usize)),
+            _ => None,
+        };
+        let legal_expect = match owned {
+            Some(Owned::Null | Owned::Own(_)) => Expect::OK,
+            _ => Expect::ERROR,
+        };
+        let status = raw::state_slot(self.api.get_fmu_state, self.handle(s), value.as_mut());
+        let desc = format!("fmi2GetFMUstate(slot {s:?}, {slot:?} = {before:?})");
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        let (Some(s), Pre::Legal, OK) = (s, pre, status) else {
+            if value != before {
+                return Err(self.fail(
+                    &desc,
+                    "*FMUstate unchanged",
+                    &format!("{value:?}"),
+                    "a failed call wrote its output".into(),
+                ));
+            }
+            return Ok(());
+        };
+        let snap = self.snapshot(s);
+        match owned {
+            Some(Owned::Null) => {
+                let p = value.unwrap_or(std::ptr::null_mut()) as usize;
+                if p == 0 || self.live.iter().any(|l| l.addr == p) {
+                    return Err(self.fail(
+                        &desc,
+                        "a new FMU state",
+                        &format!("{p:#x}"),
+                        "GetFMUstate with *FMUstate = NULL must allocate a new state".into(),
+                    ));
+                }
+                self.freed.retain(|&f| f != p);
+                self.live.push(LiveState {
+                    addr: p,
+                    owner: s,
+                    snapshot: snap,
+                });
+            }
+            Some(Owned::Own(k)) => {
+                if value != before {
+                    return Err(self.fail(
+                        &desc,
+                        "*FMUstate unchanged (overwritten in place)",
+                        &format!("{value:?}"),
+                        "GetFMUstate with an existing state must overwrite it".into(),
+                    ));
+                }
+                self.live[k].snapshot = snap;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    fn set_fmu_state(&mut self, inst: Inst, state: StateRef) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::SetFmuState);
+        let value = self.state_value(state);
+        let owned = s.map(|s| self.owned(s, value));
+        let legal_expect = match owned {
+            Some(Owned::Own(_)) => Expect::OK,
+            _ => Expect::ERROR,
+        };
+        let status = raw::set_fmu_state(
+            self.api,
+            self.handle(s),
+            value as fmi2_export::ffi::fmi2FMUstate,
+        );
+        let desc = format!("fmi2SetFMUstate(slot {s:?}, {state:?} = {value:#x})");
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if let (Some(s), Pre::Legal, OK, Some(Owned::Own(k))) = (s, pre, status, owned) {
+            self.slots[s].abs = self.live[k].snapshot.clone();
+        }
+        Ok(())
+    }
+
+    fn free_fmu_state(&mut self, inst: Inst, slot: SlotArg) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::FreeFmuState);
+        let mut value = match slot {
+            SlotArg::NullPtr => None,
+            SlotArg::Holding(r) => Some(self.state_value(r) as fmi2_export::ffi::fmi2FMUstate),
+        };
+        let before = value;
+        let owned = match (s, before) {
+            (Some(s), Some(v)) => Some(self.owned(s, v as usize)),
+            _ => None,
+        };
+        let legal_expect = match owned {
+            Some(Owned::Null | Owned::Own(_)) => Expect::OK,
+            _ => Expect::ERROR,
+        };
+        let status = raw::state_slot(self.api.free_fmu_state, self.handle(s), value.as_mut());
+        let desc = format!("fmi2FreeFMUstate(slot {s:?}, {slot:?} = {before:?})");
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if let (Pre::Legal, OK, Some(Owned::Own(k))) = (pre, status, owned) {
+            if value.is_some_and(|v| !v.is_null()) {
+                return Err(self.fail(
+                    &desc,
+                    "*FMUstate = NULL",
+                    &format!("{value:?}"),
+                    "FreeFMUstate must set *FMUstate to NULL".into(),
+                ));
+            }
+            let gone = self.live.remove(k);
+            self.freed.insert(0, gone.addr);
+            self.freed.truncate(64);
+        } else if value != before {
+            return Err(self.fail(
+                &desc,
+                "*FMUstate unchanged",
+                &format!("{value:?}"),
+                "a no-op or failed FreeFMUstate changed *FMUstate".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// `fmi2SerializedFMUstateSize`; the size on OK.
+    fn serialized_size(
+        &mut self,
+        inst: Inst,
+        state: StateRef,
+        null_size: bool,
+    ) -> Result<Option<usize>, Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::SerializedFmuStateSize);
+        let value = self.state_value(state);
+        let owned = s.map(|s| self.owned(s, value));
+        let legal_expect = match owned {
+            Some(Owned::Own(_)) if !null_size => Expect::OK,
+            _ => Expect::ERROR,
+        };
+        let mut size = usize::MAX;
+        let status = raw::serialized_size(
+            self.api,
+            self.handle(s),
+            value as fmi2_export::ffi::fmi2FMUstate,
+            (!null_size).then_some(&mut size),
+        );
+        let desc = format!(
+            "fmi2SerializedFMUstateSize(slot {s:?}, {state:?} = {value:#x}, size {})",
+            if null_size { "NULL" } else { "ptr" }
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if status == OK {
+            if size == 0 || size == usize::MAX {
+                return Err(self.fail(
+                    &desc,
+                    "a size",
+                    &format!("{size}"),
+                    "OK without a plausible size written".into(),
+                ));
+            }
+            return Ok(Some(size));
+        }
+        Ok(None)
+    }
+
+    fn serialize(
+        &mut self,
+        inst: Inst,
+        state: StateRef,
+        size_arg: SizeArg,
+        null_bytes: bool,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let value = self.state_value(state);
+        let owned = s.map(|s| self.owned(s, value));
+        // The exact size, from a (checked) fmi2SerializedFMUstateSize when it should work.
+        let exact = if matches!(owned, Some(Owned::Own(_))) {
+            self.serialized_size(inst, state, false)?
+        } else {
+            None
+        };
+        let pre = self.pre(s, F::SerializeFmuState);
+        let base = exact.unwrap_or(100);
+        let size = match size_arg {
+            SizeArg::Exact => base,
+            SizeArg::Delta(d) => (base as i64 + i64::from(d)).max(0) as usize,
+            SizeArg::HugeNull => usize::MAX,
+        };
+        let mut buf = (!null_bytes && size_arg != SizeArg::HugeNull).then(|| vec![0xA5u8; size]);
+        let legal_expect = match (owned, exact) {
+            (Some(Owned::Own(_)), Some(n)) if size == n && buf.is_some() => Expect::OK,
+            _ => Expect::ERROR,
+        };
+        let status = raw::serialize(
+            self.api,
+            self.handle(s),
+            value as fmi2_export::ffi::fmi2FMUstate,
+            buf.as_deref_mut(),
+            size,
+        );
+        let desc = format!(
+            "fmi2SerializeFMUstate(slot {s:?}, {state:?} = {value:#x}, size {size}, bytes {})",
+            if buf.is_some() { "buffer" } else { "NULL" }
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if let (Pre::Legal, OK, Some(Owned::Own(k)), Some(bytes)) = (pre, status, owned, buf) {
+            let snap = self.live[k].snapshot.clone();
+            if self.buffers.len() >= MAX_BUFFERS {
+                self.buffers.remove(1);
+            }
+            self.buffers.push((bytes, snap));
+        }
+        Ok(())
+    }
+
+    fn deserialize(
+        &mut self,
+        inst: Inst,
+        bytes: &BytesArg,
+        slot: SlotArg,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::DeSerializeFmuState);
+        let pick = |k: u8| -> (Vec<u8>, Option<Abstract>) {
+            self.buffers[usize::from(k) % self.buffers.len()].clone()
+        };
+        // (bytes, validity): Some(true) valid with that snapshot, Some(false) invalid,
+        // None unknown.
+        let (data, valid, snap): (Option<Vec<u8>>, Option<bool>, Option<Abstract>) = match bytes {
+            BytesArg::Null => (None, Some(false), None),
+            BytesArg::Valid(k) => {
+                let (b, snap) = pick(*k);
+                (Some(b), Some(true), snap)
+            }
+            BytesArg::Truncated(k, len) => {
+                let (mut b, _) = pick(*k);
+                let n = usize::from(*len) % b.len().max(1);
+                b.truncate(n);
+                (Some(b), Some(false), None)
+            }
+            BytesArg::Flipped(k, pos, mask) => {
+                let (mut b, _) = pick(*k);
+                if !b.is_empty() {
+                    let p = usize::from(*pos) % b.len();
+                    b[p] ^= (*mask).max(1);
+                }
+                (Some(b), Some(false), None)
+            }
+            BytesArg::Extended(k) => {
+                let (mut b, _) = pick(*k);
+                b.push(0);
+                (Some(b), Some(false), None)
+            }
+            BytesArg::OtherFmu(k) => {
+                let (mut b, _) = pick(*k);
+                // Header: magic (8), version (4), GUID fingerprint (8), … (design §9).
+                if b.len() >= 20 {
+                    let fp = oracle::fnv1a(Model::other_guid(self.info).as_bytes());
+                    b[12..20].copy_from_slice(&fp.to_le_bytes());
+                }
+                (Some(b), Some(false), None)
+            }
+            BytesArg::Random(v) => (Some(v.clone()), None, None),
+        };
+        let mut value = match slot {
+            SlotArg::NullPtr => None,
+            SlotArg::Holding(r) => Some(self.state_value(r) as fmi2_export::ffi::fmi2FMUstate),
+        };
+        let before = value;
+        let owned = match (s, before) {
+            (Some(s), Some(v)) => Some(self.owned(s, v as usize)),
+            _ => None,
+        };
+        let slot_ok = matches!(owned, Some(Owned::Null | Owned::Own(_)));
+        let legal_expect = match (slot_ok, valid) {
+            (true, Some(true)) => Expect::OK,
+            (true, None) => Expect::OK.or(Expect::ERROR),
+            _ => Expect::ERROR,
+        };
+        let size = data.as_ref().map_or(0, Vec::len);
+        let status = raw::deserialize(
+            self.api,
+            self.handle(s),
+            data.as_deref(),
+            size,
+            value.as_mut(),
+        );
+        let desc = format!(
+            "fmi2DeSerializeFMUstate(slot {s:?}, {} ({size} bytes), {slot:?} = {before:?})",
+            match bytes {
+                BytesArg::Random(_) => "Random".to_string(),
+                other => format!("{other:?}"),
+            }
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        let (Some(s), Pre::Legal, OK) = (s, pre, status) else {
+            if value != before {
+                return Err(self.fail(
+                    &desc,
+                    "*FMUstate unchanged",
+                    &format!("{value:?}"),
+                    "a failed call wrote its output".into(),
+                ));
+            }
+            return Ok(());
+        };
+        match owned {
+            Some(Owned::Null) => {
+                let p = value.unwrap_or(std::ptr::null_mut()) as usize;
+                if p == 0 || self.live.iter().any(|l| l.addr == p) {
+                    return Err(self.fail(
+                        &desc,
+                        "a new FMU state",
+                        &format!("{p:#x}"),
+                        "DeSerializeFMUstate with *FMUstate = NULL must allocate".into(),
+                    ));
+                }
+                self.freed.retain(|&f| f != p);
+                self.live.push(LiveState {
+                    addr: p,
+                    owner: s,
+                    snapshot: snap,
+                });
+            }
+            Some(Owned::Own(k)) => {
+                if value != before {
+                    return Err(self.fail(
+                        &desc,
+                        "*FMUstate unchanged",
+                        &format!("{value:?}"),
+                        "overwriting an existing state must keep the pointer".into(),
+                    ));
+                }
+                self.live[k].snapshot = snap;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    // -----------------------------------------------------------------------------------
+    // Co-Simulation
+    // -----------------------------------------------------------------------------------
+
+    fn unsupported(&mut self, inst: Inst, which: u8) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let (f, name) = match which {
+            0 => (F::GetDirectionalDerivative, "fmi2GetDirectionalDerivative"),
+            1 => (F::SetRealInputDerivatives, "fmi2SetRealInputDerivatives"),
+            2 => (F::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives"),
+            _ => (F::CancelStep, "fmi2CancelStep"),
+        };
+        let pre = self.pre(s, f);
+        let status = if which == 3 {
+            raw::simple(self.api.cancel_step, self.handle(s))
+        } else {
+            raw::derivatives(self.api, which, self.handle(s))
+        };
+        // Not supported (capability flags false) / never legal: always Error.
+        self.finish(
+            s,
+            pre,
+            &format!("{name}(slot {s:?})"),
+            Expect::ERROR,
+            status,
+        )?;
+        Ok(())
+    }
+
+    fn do_step(
+        &mut self,
+        inst: Inst,
+        t: TimeArg,
+        h: StepArg,
+        nsp: bool,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::DoStep);
+        let a = s.and_then(|s| self.abs(s)).cloned();
+        let expected = a.as_ref().map_or(0.0, |a| a.time);
+        let stop = a.as_ref().and_then(|a| a.stop);
+        let t = match t {
+            TimeArg::Expected => expected,
+            TimeArg::Rel(r) => expected + r * expected.abs().max(1.0),
+            TimeArg::Abs(x) => x,
+        };
+        let h = match h {
+            StepArg::Small(k) => SMALL_STEPS[usize::from(k) % SMALL_STEPS.len()],
+            StepArg::Val(x) => x,
+            StepArg::ToStop => stop.map_or(1e-3, |stop| stop - t),
+            StepArg::PastStop(r) => stop.map_or(1e-3, |stop| {
+                stop - t + r.abs().max(1e-6) * stop.abs().max(1.0)
+            }),
+        };
+        let desc = format!("fmi2DoStep(slot {s:?}, t {t:?}, h {h:?}, {nsp})");
+        let mut calm = false;
+        let legal_expect = match &a {
+            Some(a) if pre == Pre::Legal => {
+                if !(oracle::time_matches(t, a.time) && h.is_finite() && h > 0.0)
+                    || stop.is_some_and(|stop| !oracle::within_stop(t + h, stop))
+                {
+                    Expect::ERROR
+                } else {
+                    if self.may_hang(a, h) {
+                        self.trace
+                            .push(format!("{} {desc} skipped (known issue)", self.index));
+                        return Ok(());
+                    }
+                    match self.model.step(self.info, a, h) {
+                        Some((e, c)) => {
+                            calm = c;
+                            e
+                        }
+                        None => {
+                            self.trace
+                                .push(format!("{} {desc} skipped (too expensive)", self.index));
+                            return Ok(());
+                        }
+                    }
+                }
+            }
+            _ => Expect::ERROR,
+        };
+        if pre == Pre::Unknown && !self.safe_unknown_step(h) {
+            self.trace
+                .push(format!("{} {desc} skipped (unknown state)", self.index));
+            return Ok(());
+        }
+        let status = raw::do_step(self.api, self.handle(s), t, h, nsp);
+        let logs = self.finish(s, pre, &desc, legal_expect, status)?;
+        if status == DISCARD && logs.is_empty() {
+            return Err(self.fail(
+                &desc,
+                "a log message",
+                "none",
+                "a discarded step must be reported".into(),
+            ));
+        }
+        let (Some(s), Pre::Legal) = (s, pre) else {
+            return Ok(());
+        };
+        if let Some(a) = self.abs_mut(s) {
+            match status {
+                OK => {
+                    a.time = t + h;
+                    a.last_ok = a.time;
+                    a.calm = a.calm && calm;
+                }
+                DISCARD => {
+                    a.state = LState::StepFailed;
+                    a.terminated = true;
+                    a.time = t;
+                    a.last_ok = t;
+                    a.calm = false;
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// True if the step would run into a tolerated known hang (the controller's matrix
+    /// exponential of a huge `A·h`): the driver then skips it.
+    fn may_hang(&self, a: &Abstract, h: f64) -> bool {
+        self.model == Model::Controller
+            && self.tolerates(KnownIssue::ControllerHugeStepHangs)
+            && (h > 1e6 || self.model.exit_init(self.info, a) != Expect::OK)
+    }
+
+    /// Whether a DoStep on an instance of unknown content is safe to run (bounded time).
+    fn safe_unknown_step(&self, h: f64) -> bool {
+        match self.model {
+            Model::Plant => h <= 1e-2,
+            Model::Controller => !self.tolerates(KnownIssue::ControllerHugeStepHangs),
+            Model::Generic => true,
+        }
+    }
+
+    fn get_status(
+        &mut self,
+        inst: Inst,
+        which: StatusFn,
+        kind: u32,
+        null_value: bool,
+    ) -> Result<(), Box<Failure>> {
+        let s = self.live_slot(inst);
+        let pre = self.pre(s, F::GetStatus);
+        let a = s.and_then(|s| self.abs(s)).cloned();
+        let legal_expect = if null_value {
+            Expect::ERROR
+        } else {
+            match (which, kind) {
+                (StatusFn::Real, 2) | (StatusFn::Boolean, 3) => Expect::OK,
+                _ => Expect::DISCARD,
+            }
+        };
+        let h = self.handle(s);
+        let mut r = f64::from_bits(0x7FF8_DEAD_BEEF_0002);
+        let mut i = i32::MIN + 777;
+        let mut st = 77u32;
+        let mut p: fmi2_export::ffi::fmi2String = std::ptr::null();
+        let (status, name) = match which {
+            StatusFn::Status => (
+                raw::status(
+                    self.api.get_status,
+                    h,
+                    kind,
+                    (!null_value).then_some(&mut st),
+                ),
+                "fmi2GetStatus",
+            ),
+            StatusFn::Real => (
+                raw::status(
+                    self.api.get_real_status,
+                    h,
+                    kind,
+                    (!null_value).then_some(&mut r),
+                ),
+                "fmi2GetRealStatus",
+            ),
+            StatusFn::Integer => (
+                raw::status(
+                    self.api.get_integer_status,
+                    h,
+                    kind,
+                    (!null_value).then_some(&mut i),
+                ),
+                "fmi2GetIntegerStatus",
+            ),
+            StatusFn::Boolean => (
+                raw::status(
+                    self.api.get_boolean_status,
+                    h,
+                    kind,
+                    (!null_value).then_some(&mut i),
+                ),
+                "fmi2GetBooleanStatus",
+            ),
+            StatusFn::String => (
+                raw::status(
+                    self.api.get_string_status,
+                    h,
+                    kind,
+                    (!null_value).then_some(&mut p),
+                ),
+                "fmi2GetStringStatus",
+            ),
+        };
+        let desc = format!(
+            "{name}(slot {s:?}, kind {kind}, value {})",
+            if null_value { "NULL" } else { "ptr" }
+        );
+        self.finish(s, pre, &desc, legal_expect, status)?;
+        if let (Pre::Legal, OK, Some(a)) = (pre, status, a) {
+            let (ok, want, got) = match which {
+                StatusFn::Real => (
+                    r.to_bits() == a.last_ok.to_bits(),
+                    format!("{:?}", a.last_ok),
+                    format!("{r:?}"),
+                ),
+                _ => (
+                    i == i32::from(a.terminated),
+                    format!("{}", i32::from(a.terminated)),
+                    format!("{i}"),
+                ),
+            };
+            if !ok {
+                return Err(self.fail(
+                    &desc,
+                    &want,
+                    &got,
+                    "wrong fmi2LastSuccessfulTime / fmi2Terminated".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    // -----------------------------------------------------------------------------------
+    // Health check
+    // -----------------------------------------------------------------------------------
+
+    /// Reset + a normal run on slot `s`; every call must return OK and the outputs must be
+    /// bit-identical to the golden run's.
+    fn check(&mut self, s: usize) -> Result<(), Box<Failure>> {
+        let got = self.health_check(s)?;
+        if got != self.golden {
+            let golden = self.golden.clone();
+            return Err(self.fail(
+                &format!("health check (slot {s})"),
+                "the outputs of a fresh instance",
+                "different outputs",
+                format!(
+                    "Reset + a normal run does not reproduce a fresh instance's run: {}",
+                    describe_diff(self.info, &golden, &got)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The health-check run on slot `s` (which must hold an instance); returns the bits of
+    /// every Real and Integer variable at the end.
+    fn health_check(&mut self, s: usize) -> Result<Vec<u64>, Box<Failure>> {
+        let outer = std::mem::take(&mut self.index);
+        let inst = if s == 0 { Inst::A } else { Inst::B };
+        let result = self.health_check_body(inst, &outer);
+        self.index = outer;
+        result
+    }
+
+    fn health_check_body(&mut self, inst: Inst, outer: &str) -> Result<Vec<u64>, Box<Failure>> {
+        let info = self.info;
+        let reals: Vec<crate::input::Vr> = (0..info.variables.len())
+            .filter(|&i| info.variables[i].ty.base_type() == BaseType::Real)
+            .map(|i| crate::input::Vr::Raw(info.variables[i].value_reference))
+            .collect();
+        let ints: Vec<crate::input::Vr> = (0..info.variables.len())
+            .filter(|&i| info.variables[i].ty.base_type() == BaseType::Integer)
+            .map(|i| crate::input::Vr::Raw(info.variables[i].value_reference))
+            .collect();
+        let inputs: Vec<(crate::input::Vr, SetVal)> = info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input && v.ty.base_type() == BaseType::Real)
+            .enumerate()
+            .map(|(k, v)| {
+                (
+                    crate::input::Vr::Raw(v.value_reference),
+                    SetVal::Real(0.01 * (k as f64 + 1.0) * if k % 2 == 0 { 1.0 } else { -1.0 }),
+                )
+            })
+            .collect();
+        let h = 1e-3;
+        let mut steps: Vec<Call> = vec![
+            Call::Reset { inst },
+            Call::SetupExperiment {
+                inst,
+                tolerance_defined: false,
+                tolerance: 0.0,
+                start: 0.0,
+                stop_defined: true,
+                stop: 1.0,
+            },
+            Call::EnterInitializationMode { inst },
+        ];
+        if !inputs.is_empty() {
+            steps.push(Call::Set {
+                inst,
+                ty: Ty::Real,
+                vrs: inputs.iter().map(|p| p.0).collect(),
+                values: inputs.iter().map(|p| p.1).collect(),
+                nvr: Count::Len,
+                null_vr: false,
+                null_values: false,
+            });
+        }
+        steps.push(Call::ExitInitializationMode { inst });
+        for k in 0..5 {
+            steps.push(Call::DoStep {
+                inst,
+                t: TimeArg::Abs(k as f64 * h),
+                h: StepArg::Val(h),
+                no_set_prior: false,
+            });
+        }
+        let mut out = Vec::new();
+        for (k, c) in steps.iter().enumerate() {
+            self.index = format!("{outer} check.{k}");
+            let n_trace = self.trace.len();
+            self.exec(c)?;
+            self.require_ok(n_trace, c)?;
+        }
+        for (k, (ty, vrs)) in [(Ty::Real, &reals), (Ty::Integer, &ints)]
+            .into_iter()
+            .enumerate()
+        {
+            if vrs.is_empty() {
+                continue;
+            }
+            self.index = format!("{outer} check.get{k}");
+            let n_trace = self.trace.len();
+            let got = self.get(inst, ty, vrs, Count::Len, false, false)?;
+            let call = format!("fmi2Get{ty:?}(all)");
+            match got {
+                Some(v) => out.extend(v),
+                None => {
+                    return Err(self.fail(
+                        &call,
+                        "OK",
+                        self.trace.get(n_trace).map_or("?", String::as_str),
+                        "the health check's Get failed".into(),
+                    ));
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Every trace line since `n` must say OK (the health check tolerates nothing else).
+    fn require_ok(&self, n: usize, c: &Call) -> Result<(), Box<Failure>> {
+        for line in &self.trace[n..] {
+            if !line.ends_with("-> OK") && !line.ends_with("-> instance") {
+                return Err(self.fail(
+                    &format!("{c:?}"),
+                    "OK",
+                    line,
+                    "a call of the health check (Reset + normal run) did not succeed".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Names the first differing variable of two health-check outputs.
+fn describe_diff(info: &ModelInfo, a: &[u64], b: &[u64]) -> String {
+    let names: Vec<(&str, bool)> = info
+        .variables
+        .iter()
+        .filter(|v| v.ty.base_type() == BaseType::Real)
+        .map(|v| (v.name, true))
+        .chain(
+            info.variables
+                .iter()
+                .filter(|v| v.ty.base_type() == BaseType::Integer)
+                .map(|v| (v.name, false)),
+        )
+        .collect();
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        if x != y {
+            let (name, real) = names.get(k).copied().unwrap_or(("?", true));
+            return if real {
+                format!(
+                    "'{name}': {:?} vs {:?}",
+                    f64::from_bits(*x),
+                    f64::from_bits(*y)
+                )
+            } else {
+                format!("'{name}': {} vs {}", *x as u32 as i32, *y as u32 as i32)
+            };
+        }
+    }
+    format!("{} vs {} values", a.len(), b.len())
+}

@@ -1,0 +1,782 @@
+//! Hand-written regression sequences covering each rule of the oracle, for any FMU (they
+//! pick their variables from its table). The FMU test crates run them, add model-specific
+//! ones, and write them as the fuzz seed corpus.
+
+use model_description::{BaseType, Causality, ModelInfo, Variable};
+
+use crate::input::{
+    BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, NameArg,
+    ResArg, SetVal, SizeArg, SlotArg, StateRef, StatusFn, StepArg, TimeArg, Ty, Vr,
+};
+
+const A: Inst = Inst::A;
+const B: Inst = Inst::B;
+
+fn find(info: &ModelInfo, pred: impl Fn(&Variable) -> bool) -> u32 {
+    info.variables
+        .iter()
+        .find(|v| pred(v))
+        .map_or(0, |v| v.value_reference)
+}
+
+/// The variables the sequences use.
+#[derive(Debug, Clone, Copy)]
+pub struct Picks {
+    /// A Real input.
+    pub input: u32,
+    /// A Real parameter with `min = 0`.
+    pub parameter: u32,
+    /// A Real output.
+    pub output: u32,
+}
+
+impl Picks {
+    pub fn of(info: &ModelInfo) -> Picks {
+        let real = |v: &Variable| v.ty.base_type() == BaseType::Real;
+        Picks {
+            input: find(info, |v| real(v) && v.causality == Causality::Input),
+            parameter: find(info, |v| {
+                real(v)
+                    && v.causality == Causality::Parameter
+                    && matches!(v.ty, model_description::VarType::Real { min: Some(m), .. } if m == 0.0)
+            }),
+            output: find(info, |v| real(v) && v.causality == Causality::Output),
+        }
+    }
+}
+
+/// A Get of `vrs` (Real unless `ty`) on slot A with everything normal.
+pub fn get(ty: Ty, vrs: &[u32]) -> Call {
+    Call::Get {
+        inst: A,
+        ty,
+        vrs: vrs.iter().map(|&v| Vr::Raw(v)).collect(),
+        nvr: Count::Len,
+        null_vr: false,
+        null_values: false,
+    }
+}
+
+/// A SetReal of `(vr, value)` pairs on `inst`.
+pub fn set_real(inst: Inst, pairs: &[(u32, f64)]) -> Call {
+    Call::Set {
+        inst,
+        ty: Ty::Real,
+        vrs: pairs.iter().map(|p| Vr::Raw(p.0)).collect(),
+        values: pairs.iter().map(|p| SetVal::Real(p.1)).collect(),
+        nvr: Count::Len,
+        null_vr: false,
+        null_values: false,
+    }
+}
+
+/// A SetInteger of `(vr, value)` pairs on slot A.
+pub fn set_int(pairs: &[(u32, i32)]) -> Call {
+    Call::Set {
+        inst: A,
+        ty: Ty::Integer,
+        vrs: pairs.iter().map(|p| Vr::Raw(p.0)).collect(),
+        values: pairs.iter().map(|p| SetVal::Int(p.1)).collect(),
+        nvr: Count::Len,
+        null_vr: false,
+        null_values: false,
+    }
+}
+
+/// A DoStep on `inst` from the expected point.
+pub fn step(inst: Inst, h: f64) -> Call {
+    Call::DoStep {
+        inst,
+        t: TimeArg::Expected,
+        h: StepArg::Val(h),
+        no_set_prior: false,
+    }
+}
+
+/// Initialization with stop time 1 (`stop`) or none.
+pub fn init(inst: Inst, stop: bool) -> Call {
+    Call::Init { inst, stop }
+}
+
+pub fn reset(inst: Inst) -> Call {
+    Call::Reset { inst }
+}
+
+pub fn check(inst: Inst) -> Call {
+    Call::Check { inst }
+}
+
+fn status(which: StatusFn, kind: u32) -> Call {
+    Call::GetStatus {
+        inst: A,
+        which,
+        kind,
+        null_value: false,
+    }
+}
+
+fn instantiate(slot: Inst, f: impl FnOnce(&mut InstantiateArgs)) -> Call {
+    let mut args = InstantiateArgs::NORMAL;
+    f(&mut args);
+    Call::Instantiate { slot, args }
+}
+
+fn debug(inst: Inst, cats: Cats) -> Call {
+    Call::SetDebugLogging {
+        inst,
+        on: true,
+        cats,
+    }
+}
+
+/// The generic regression sequences, by name.
+pub fn generic(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
+    let p = Picks::of(info);
+    let live = |k| StateRef::Live(k);
+    vec![
+        (
+            "illegal_calls",
+            vec![
+                step(A, 1e-3),
+                reset(A),
+                get(Ty::Real, &[p.output]),
+                reset(A),
+                Call::ExitInitializationMode { inst: A },
+                reset(A),
+                Call::Terminate { inst: A },
+                reset(A),
+                init(A, true),
+                Call::EnterInitializationMode { inst: A },
+                get(Ty::Real, &[p.output]),
+                step(A, 1e-3),
+                reset(A),
+                init(A, true),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: false,
+                    tolerance: 0.0,
+                    start: 0.0,
+                    stop_defined: false,
+                    stop: 0.0,
+                },
+                check(A),
+            ],
+        ),
+        (
+            "error_state_and_fmu_state",
+            vec![
+                init(A, false),
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Abs(0.5),
+                    h: StepArg::Val(1e-3),
+                    no_set_prior: false,
+                },
+                get(Ty::Real, &[p.output, p.input]),
+                set_real(A, &[(p.input, 0.0)]),
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::SetFmuState {
+                    inst: A,
+                    state: live(0),
+                },
+                step(A, 1e-3),
+                Call::Terminate { inst: A },
+                reset(A),
+                check(A),
+            ],
+        ),
+        (
+            "get_set_rules",
+            vec![
+                set_real(A, &[(p.input, 0.01), (p.parameter, 0.05)]),
+                set_real(A, &[(p.output, 0.0)]),
+                reset(A),
+                Call::EnterInitializationMode { inst: A },
+                Call::Get {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![],
+                    nvr: Count::Zero,
+                    null_vr: true,
+                    null_values: true,
+                },
+                Call::Get {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![Vr::Raw(p.output), Vr::Raw(p.input)],
+                    nvr: Count::Len,
+                    null_vr: true,
+                    null_values: false,
+                },
+                reset(A),
+                Call::EnterInitializationMode { inst: A },
+                get(Ty::Real, &[9999]),
+                reset(A),
+                Call::EnterInitializationMode { inst: A },
+                get(Ty::Integer, &[p.parameter]),
+                reset(A),
+                init(A, false),
+                set_real(A, &[(p.parameter, 0.05)]),
+                reset(A),
+                init(A, false),
+                set_real(A, &[(p.input, f64::NAN)]),
+                reset(A),
+                init(A, false),
+                Call::Set {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![Vr::Raw(p.input)],
+                    values: vec![SetVal::Real(0.02)],
+                    nvr: Count::Large,
+                    null_vr: false,
+                    null_values: false,
+                },
+                Call::Get {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![Vr::Raw(p.input), Vr::Raw(p.output)],
+                    nvr: Count::Large,
+                    null_vr: false,
+                    null_values: false,
+                },
+                Call::Set {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![Vr::Raw(p.input)],
+                    values: vec![SetVal::Real(0.0)],
+                    nvr: Count::HugeNull,
+                    null_vr: false,
+                    null_values: false,
+                },
+                reset(A),
+                Call::Set {
+                    inst: A,
+                    ty: Ty::String,
+                    vrs: vec![],
+                    values: vec![],
+                    nvr: Count::Zero,
+                    null_vr: true,
+                    null_values: true,
+                },
+                Call::Set {
+                    inst: A,
+                    ty: Ty::Real,
+                    vrs: vec![Vr::Raw(p.parameter)],
+                    values: vec![SetVal::BelowMin],
+                    nvr: Count::Len,
+                    null_vr: false,
+                    null_values: false,
+                },
+                reset(A),
+                Call::Set {
+                    inst: A,
+                    ty: Ty::Boolean,
+                    vrs: vec![Vr::Raw(9999)],
+                    values: vec![SetVal::Int(1)],
+                    nvr: Count::Len,
+                    null_vr: false,
+                    null_values: false,
+                },
+                reset(A),
+                Call::Set {
+                    inst: A,
+                    ty: Ty::String,
+                    vrs: vec![Vr::Raw(p.input)],
+                    values: vec![SetVal::Str(0)],
+                    nvr: Count::Len,
+                    null_vr: false,
+                    null_values: false,
+                },
+                check(A),
+            ],
+        ),
+        (
+            "do_step_rules",
+            vec![
+                init(A, true),
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Rel(5e-10),
+                    h: StepArg::Val(1e-3),
+                    no_set_prior: true,
+                },
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Rel(2e-9),
+                    h: StepArg::Val(1e-3),
+                    no_set_prior: false,
+                },
+                reset(A),
+                init(A, true),
+                step(A, 0.0),
+                reset(A),
+                init(A, true),
+                step(A, f64::NAN),
+                reset(A),
+                init(A, true),
+                step(A, -1e-3),
+                reset(A),
+                init(A, true),
+                step(A, f64::INFINITY),
+                reset(A),
+                init(A, true),
+                step(A, 0.25),
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Expected,
+                    h: StepArg::ToStop,
+                    no_set_prior: false,
+                },
+                step(A, 1e-3),
+                reset(A),
+                init(A, true),
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Expected,
+                    h: StepArg::PastStop(1e-6),
+                    no_set_prior: false,
+                },
+                reset(A),
+                init(A, false),
+                step(A, 1.0),
+                step(A, 1e-3),
+                Call::GetStatus {
+                    inst: A,
+                    which: StatusFn::Real,
+                    kind: 2,
+                    null_value: false,
+                },
+                check(A),
+            ],
+        ),
+        (
+            "setup_experiment_rules",
+            vec![
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: false,
+                    tolerance: 0.0,
+                    start: f64::NAN,
+                    stop_defined: false,
+                    stop: 0.0,
+                },
+                reset(A),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: false,
+                    tolerance: 0.0,
+                    start: 0.0,
+                    stop_defined: true,
+                    stop: -1.0,
+                },
+                reset(A),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: true,
+                    tolerance: f64::INFINITY,
+                    start: 0.0,
+                    stop_defined: false,
+                    stop: 0.0,
+                },
+                reset(A),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: true,
+                    tolerance: 0.0,
+                    start: 0.0,
+                    stop_defined: false,
+                    stop: 0.0,
+                },
+                reset(A),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: true,
+                    tolerance: 1e-6,
+                    start: 1.0,
+                    stop_defined: true,
+                    stop: 2.0,
+                },
+                Call::EnterInitializationMode { inst: A },
+                Call::ExitInitializationMode { inst: A },
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Abs(1.0),
+                    h: StepArg::Val(0.1),
+                    no_set_prior: false,
+                },
+                Call::DoStep {
+                    inst: A,
+                    t: TimeArg::Abs(0.0),
+                    h: StepArg::Val(0.1),
+                    no_set_prior: false,
+                },
+                check(A),
+            ],
+        ),
+        (
+            "fmu_state_rules",
+            vec![
+                init(A, false),
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                step(A, 1e-3),
+                Call::SetFmuState {
+                    inst: A,
+                    state: live(0),
+                },
+                step(A, 1e-3),
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(live(0)),
+                },
+                Call::SerializedFmuStateSize {
+                    inst: A,
+                    state: live(0),
+                    null_size: false,
+                },
+                Call::SerializeFmuState {
+                    inst: A,
+                    state: live(0),
+                    size: SizeArg::Exact,
+                    null_bytes: false,
+                },
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Valid(1),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::SetFmuState {
+                    inst: A,
+                    state: live(1),
+                },
+                step(A, 1e-3),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Valid(0),
+                    slot: SlotArg::Holding(live(1)),
+                },
+                Call::SetFmuState {
+                    inst: A,
+                    state: live(1),
+                },
+                Call::SerializeFmuState {
+                    inst: A,
+                    state: live(0),
+                    size: SizeArg::Delta(-1),
+                    null_bytes: false,
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Truncated(1, 20),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Flipped(1, 100, 1),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::OtherFmu(1),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Extended(1),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Random(b"FMI2SCRA\x01\x00\x00\x00 not a state".to_vec()),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Null,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                reset(A),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Valid(0),
+                    slot: SlotArg::NullPtr,
+                },
+                reset(A),
+                Call::SetFmuState {
+                    inst: A,
+                    state: StateRef::Null,
+                },
+                reset(A),
+                Call::SetFmuState {
+                    inst: A,
+                    state: StateRef::Dummy,
+                },
+                reset(A),
+                Call::SetFmuState {
+                    inst: A,
+                    state: StateRef::InstanceHandle(A),
+                },
+                reset(A),
+                Call::FreeFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(live(0)),
+                },
+                Call::SetFmuState {
+                    inst: A,
+                    state: StateRef::Freed(0),
+                },
+                reset(A),
+                Call::FreeFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Freed(0)),
+                },
+                reset(A),
+                Call::FreeFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::NullPtr,
+                },
+                reset(A),
+                Call::SerializedFmuStateSize {
+                    inst: A,
+                    state: live(0),
+                    null_size: true,
+                },
+                reset(A),
+                Call::SerializeFmuState {
+                    inst: A,
+                    state: live(0),
+                    size: SizeArg::HugeNull,
+                    null_bytes: true,
+                },
+                reset(A),
+                Call::SerializeFmuState {
+                    inst: A,
+                    state: live(0),
+                    size: SizeArg::Exact,
+                    null_bytes: true,
+                },
+                check(A),
+            ],
+        ),
+        (
+            "two_instances",
+            vec![
+                instantiate(B, |_| {}),
+                init(A, false),
+                init(B, false),
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::SetFmuState {
+                    inst: B,
+                    state: live(0),
+                },
+                reset(B),
+                Call::FreeFmuState {
+                    inst: B,
+                    slot: SlotArg::Holding(live(0)),
+                },
+                reset(B),
+                Call::SerializeFmuState {
+                    inst: A,
+                    state: live(0),
+                    size: SizeArg::Exact,
+                    null_bytes: false,
+                },
+                Call::DeSerializeFmuState {
+                    inst: B,
+                    bytes: BytesArg::Valid(1),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::SetFmuState {
+                    inst: B,
+                    state: live(1),
+                },
+                step(B, 1e-3),
+                Call::FreeInstance { inst: A },
+                Call::SetFmuState {
+                    inst: B,
+                    state: StateRef::Freed(0),
+                },
+                step(A, 1e-3),
+                reset(B),
+                check(B),
+                instantiate(A, |_| {}),
+                check(A),
+            ],
+        ),
+        (
+            "instantiate_arguments",
+            vec![
+                instantiate(B, |a| a.name = NameArg::Null),
+                instantiate(B, |a| a.name = NameArg::Empty),
+                instantiate(B, |a| a.fmu_type = FmuType::ModelExchange),
+                instantiate(B, |a| a.fmu_type = FmuType::Other(7)),
+                instantiate(B, |a| a.guid = GuidArg::OtherFmu),
+                instantiate(B, |a| a.guid = GuidArg::Null),
+                instantiate(B, |a| a.guid = GuidArg::Empty),
+                instantiate(B, |a| a.guid = GuidArg::Braceless),
+                instantiate(B, |a| a.guid = GuidArg::Uppercase),
+                instantiate(B, |a| a.callbacks = CbArg::NullStruct),
+                instantiate(B, |a| a.callbacks = CbArg::NullLogger),
+                Call::FreeInstance { inst: B },
+                instantiate(B, |a| {
+                    a.resource = ResArg::Http;
+                    a.logging_on = true;
+                }),
+                instantiate(B, |a| a.resource = ResArg::NonUtf8),
+                instantiate(B, |a| {
+                    a.resource = ResArg::NulEscape;
+                    a.callbacks = CbArg::WithMemory;
+                }),
+                instantiate(B, |a| {
+                    a.resource = ResArg::Null;
+                    a.callbacks = CbArg::WithEnv;
+                    a.visible = true;
+                }),
+                instantiate(B, |a| {
+                    a.name = NameArg::Percent;
+                    a.resource = ResArg::BadEscape;
+                    a.logging_on = true;
+                }),
+                step(B, 1e-3),
+                instantiate(B, |a| a.name = NameArg::NonUtf8),
+                step(B, 1e-3),
+                instantiate(B, |a| a.name = NameArg::Long),
+                instantiate(B, |a| a.name = NameArg::Newline),
+                check(B),
+            ],
+        ),
+        (
+            "debug_logging",
+            vec![
+                debug(A, Cats::All),
+                debug(A, Cats::List(vec![Cat::Known(0), Cat::Known(5)])),
+                debug(A, Cats::List(vec![Cat::Known(1), Cat::Unknown])),
+                reset(A),
+                debug(A, Cats::NullArray { huge: false }),
+                reset(A),
+                debug(A, Cats::NullArray { huge: true }),
+                reset(A),
+                debug(A, Cats::List(vec![Cat::NullEntry])),
+                reset(A),
+                debug(A, Cats::List(vec![Cat::WrongCase])),
+                reset(A),
+                debug(A, Cats::List(vec![Cat::NonUtf8, Cat::Empty])),
+                reset(A),
+                debug(Inst::Null, Cats::All),
+                init(A, false),
+                step(A, 1e-3),
+                check(A),
+            ],
+        ),
+        (
+            "status_functions",
+            vec![
+                status(StatusFn::Real, 2),
+                reset(A),
+                init(A, true),
+                step(A, 0.01),
+                status(StatusFn::Status, 0),
+                status(StatusFn::Status, 1),
+                status(StatusFn::Real, 2),
+                status(StatusFn::Real, 3),
+                status(StatusFn::Boolean, 3),
+                status(StatusFn::Boolean, 2),
+                status(StatusFn::Integer, 2),
+                status(StatusFn::String, 1),
+                status(StatusFn::Real, u32::MAX),
+                Call::GetStatus {
+                    inst: A,
+                    which: StatusFn::Boolean,
+                    kind: 3,
+                    null_value: true,
+                },
+                reset(A),
+                init(A, true),
+                Call::Terminate { inst: A },
+                status(StatusFn::Real, 2),
+                status(StatusFn::Boolean, 3),
+                get(Ty::Real, &[p.output]),
+                check(A),
+            ],
+        ),
+        (
+            "unsupported_and_free_any_time",
+            vec![
+                Call::GetDirectionalDerivative { inst: A },
+                reset(A),
+                Call::SetRealInputDerivatives { inst: A },
+                reset(A),
+                init(A, false),
+                Call::GetRealOutputDerivatives { inst: A },
+                reset(A),
+                init(A, false),
+                Call::CancelStep { inst: A },
+                Call::GetFmuState {
+                    inst: A,
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::FreeInstance { inst: A },
+                step(A, 1e-3),
+                Call::FreeInstance { inst: A },
+                Call::GetTypesPlatform,
+                Call::GetVersion,
+                Call::Advance { inst: A, arg: 8 },
+                Call::Advance { inst: A, arg: 0 },
+                Call::Advance { inst: A, arg: 0x10 },
+                check(A),
+            ],
+        ),
+        (
+            "storm_then_check",
+            vec![
+                step(A, 1e-3),
+                set_real(A, &[(p.input, f64::NAN), (9999, 1.0)]),
+                get(Ty::Boolean, &[p.input]),
+                Call::DeSerializeFmuState {
+                    inst: A,
+                    bytes: BytesArg::Flipped(0, 7, 0x80),
+                    slot: SlotArg::Holding(StateRef::Null),
+                },
+                Call::SetFmuState {
+                    inst: A,
+                    state: StateRef::Dummy,
+                },
+                Call::ExitInitializationMode { inst: A },
+                set_real(A, &[(p.parameter, -1.0)]),
+                Call::SetupExperiment {
+                    inst: A,
+                    tolerance_defined: false,
+                    tolerance: 0.0,
+                    start: f64::INFINITY,
+                    stop_defined: true,
+                    stop: f64::NAN,
+                },
+                Call::CancelStep { inst: A },
+                debug(A, Cats::List(vec![Cat::NullEntry])),
+                Call::Terminate { inst: A },
+                step(Inst::Null, 1e-3),
+                reset(Inst::Null),
+                check(A),
+            ],
+        ),
+    ]
+}

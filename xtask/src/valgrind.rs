@@ -1,0 +1,473 @@
+//! `cargo xtask valgrind`: memcheck over the Rust master's integration tests and over an FMPy
+//! run of both FMUs, with a summary.
+//!
+//! - Rust: the test binaries of `tests/tests/{single_fmu,controller_fmu,reload,threads}.rs`
+//!   (built in the test profile; the FMUs are the release libraries of the archives), each
+//!   under valgrind with no suppressions.
+//! - FMPy: `tests/python/valgrind_fmpy.py` in the test venv with `PYTHONMALLOC=malloc` and
+//!   `tests/valgrind/python.supp` (reports entirely inside the interpreter, numpy and ld.so).
+//!
+//! Every run uses `--leak-check=full --errors-for-leak-kinds=definite,indirect
+//! --error-exitcode=1`: an error, or a definitely or indirectly lost block, fails it.
+//! `--keep-debuginfo=yes` keeps the symbols of the FMU libraries the importers `dlclose`, so a
+//! leak in one is shown with its frames. The runs share the CPUs (valgrind runs a process on
+//! one core); logs go to `<target>/valgrind/<run>.valgrind.log`, the programs' own output to
+//! `<run>.out`. valgrind itself is installed with apt-get when missing and we are root on
+//! Debian.
+
+use std::{
+    collections::VecDeque,
+    fs,
+    path::{Path, PathBuf},
+    process::{Command, Stdio},
+    sync::Mutex,
+    thread,
+    time::{Duration, Instant},
+};
+
+use crate::{
+    DynError, apt_install, cargo, display, fmu, libclang, pretty, project_root, python,
+    root_on_debian, target_dir,
+};
+
+pub(crate) const HELP: &str = "\
+Usage: cargo xtask valgrind
+
+Builds the FMUs, the integration tests single_fmu, controller_fmu, reload and threads, and the
+Python venv, then runs under valgrind (memcheck) each test binary and
+tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
+dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each),
+and prints the errors and definitely/indirectly lost bytes of every run. Fails if any run
+has an error or a lost block. Logs: <target>/valgrind/.
+";
+
+/// The integration tests run under valgrind, with a rough cost (s) to start the longest first.
+const RUST_TESTS: &[(&str, u32)] = &[
+    ("threads", 45),
+    ("controller_fmu", 25),
+    ("reload", 20),
+    ("single_fmu", 15),
+];
+const FMPY_COST: u32 = 60;
+
+/// The memcheck options of every run.
+const MEMCHECK: &[&str] = &[
+    "--tool=memcheck",
+    "--leak-check=full",
+    "--show-leak-kinds=definite,indirect",
+    "--errors-for-leak-kinds=definite,indirect",
+    "--error-exitcode=1",
+    "--keep-debuginfo=yes",
+    "--num-callers=40",
+];
+
+pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
+    match args {
+        [] => {}
+        ["-h" | "--help" | "help"] => {
+            eprint!("{HELP}");
+            return Ok(());
+        }
+        _ => return Err(format!("unknown arguments `{}`\n\n{HELP}", args.join(" ")).into()),
+    }
+    let started = Instant::now();
+    let version = ensure_valgrind()?;
+    libclang::ensure()?;
+    fmu::build_and_package_quietly()?;
+    let tests = test_binaries()?;
+    let python = python::venv_python()?;
+
+    let out_dir = target_dir().join("valgrind");
+    fs::create_dir_all(&out_dir)?;
+    let mut jobs: Vec<Job> = RUST_TESTS
+        .iter()
+        .map(|&(name, cost)| rust_job(name, cost, &tests, &out_dir))
+        .collect::<Result<_, _>>()?;
+    match &python {
+        Some(python) => jobs.push(fmpy_job(python, &out_dir)),
+        None => eprintln!("valgrind: tests/python/requirements.txt is missing: no FMPy run"),
+    }
+    jobs.sort_by_key(|j| std::cmp::Reverse(j.cost));
+
+    let workers = thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(jobs.len());
+    eprintln!(
+        "valgrind: {version}, {} runs on {workers} CPUs, logs in {}",
+        jobs.len(),
+        pretty(&out_dir)
+    );
+    let outcomes = run_jobs(jobs, workers);
+
+    println!(
+        "\nvalgrind (memcheck) summary, logs in {}:",
+        pretty(&out_dir)
+    );
+    let mut failed = Vec::new();
+    for o in &outcomes {
+        let verdict = if o.passed() { "ok" } else { "FAILED" };
+        println!(
+            "  {:<30} {verdict:<6} {:>6.1} s  {}",
+            o.job.title,
+            o.elapsed.as_secs_f64(),
+            o.note
+        );
+        for line in &o.summary {
+            println!("      {line}");
+        }
+        if !o.passed() {
+            failed.push(format!(
+                "{} ({}; output {})",
+                o.job.title,
+                pretty(&o.job.log),
+                pretty(&o.job.out)
+            ));
+        }
+    }
+    println!(
+        "valgrind: {} of {} runs clean, {:.0} s in all",
+        outcomes.len() - failed.len(),
+        outcomes.len(),
+        started.elapsed().as_secs_f64()
+    );
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("valgrind found problems in: {}", failed.join(", ")).into())
+    }
+}
+
+/// `valgrind --version`, installing valgrind first if it is missing and we may.
+fn ensure_valgrind() -> Result<String, DynError> {
+    let version = || {
+        Command::new("valgrind")
+            .arg("--version")
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    if let Some(v) = version() {
+        return Ok(v);
+    }
+    if root_on_debian() {
+        eprintln!("valgrind is missing: installing it");
+        apt_install(&["valgrind"])?;
+        if let Some(v) = version() {
+            return Ok(v);
+        }
+    }
+    Err("valgrind is required: install it (e.g. `sudo apt-get install valgrind`)".into())
+}
+
+/// Builds the integration tests of [`RUST_TESTS`] (`cargo test --no-run`) and returns each
+/// one's executable, from cargo's JSON messages.
+fn test_binaries() -> Result<Vec<(String, PathBuf)>, DynError> {
+    let mut cmd = cargo();
+    cmd.args([
+        "test",
+        "-p",
+        "integration-tests",
+        "--no-run",
+        "--message-format=json",
+    ]);
+    for (name, _) in RUST_TESTS {
+        cmd.args(["--test", name]);
+    }
+    eprintln!("$ {}", display(&cmd));
+    let out = cmd.stderr(Stdio::inherit()).output()?;
+    if !out.status.success() {
+        return Err(format!("`{}` failed ({})", display(&cmd), out.status).into());
+    }
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    Ok(stdout.lines().filter_map(test_executable).collect())
+}
+
+/// `(target name, executable)` of a cargo `compiler-artifact` message for a test target.
+fn test_executable(line: &str) -> Option<(String, PathBuf)> {
+    if !line.contains(r#""reason":"compiler-artifact""#) {
+        return None;
+    }
+    let target = &line[line.find(r#""target":{"#)?..];
+    if !target.starts_with(r#""target":{"kind":["test"]"#) {
+        return None;
+    }
+    let name = json_string(target, "name")?;
+    let executable = json_string(line, "executable")?;
+    Some((name, PathBuf::from(executable)))
+}
+
+/// The first string value of `"key":"…"` in `json`, unescaped (`\"`, `\\`, `\/`).
+fn json_string(json: &str, key: &str) -> Option<String> {
+    let start = json.find(&format!(r#""{key}":""#))? + key.len() + 4;
+    let mut value = String::new();
+    let mut chars = json[start..].chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => return Some(value),
+            '\\' => value.push(chars.next()?),
+            c => value.push(c),
+        }
+    }
+    None
+}
+
+/// One program under valgrind.
+#[derive(Debug)]
+struct Job {
+    title: String,
+    cost: u32,
+    command: Command,
+    log: PathBuf,
+    out: PathBuf,
+    /// The start of the program's result line (the test harness' or the script's), shown in
+    /// the summary.
+    note_prefix: &'static str,
+}
+
+fn valgrind(log: &Path) -> Command {
+    let mut cmd = Command::new("valgrind");
+    cmd.args(MEMCHECK)
+        .arg(format!("--log-file={}", log.display()));
+    cmd
+}
+
+/// The environment's `CARGO_TARGET_DIR`, made absolute for children in other directories.
+fn pin_target_dir(cmd: &mut Command) {
+    if std::env::var_os("CARGO_TARGET_DIR").is_some() {
+        cmd.env("CARGO_TARGET_DIR", target_dir());
+    }
+}
+
+fn rust_job(
+    name: &str,
+    cost: u32,
+    tests: &[(String, PathBuf)],
+    out_dir: &Path,
+) -> Result<Job, DynError> {
+    let exe = tests
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, exe)| exe)
+        .ok_or_else(|| format!("cargo built no test binary `{name}`"))?;
+    let log = out_dir.join(format!("{name}.valgrind.log"));
+    let mut command = valgrind(&log);
+    // As `cargo test` runs it: in the package's directory.
+    command.arg(exe).current_dir(project_root().join("tests"));
+    pin_target_dir(&mut command);
+    Ok(Job {
+        title: format!("rust: tests/{name}.rs"),
+        cost,
+        command,
+        out: out_dir.join(format!("{name}.out")),
+        log,
+        note_prefix: "test result:",
+    })
+}
+
+fn fmpy_job(python: &Path, out_dir: &Path) -> Job {
+    let log = out_dir.join("fmpy.valgrind.log");
+    let root = project_root();
+    let mut command = valgrind(&log);
+    command
+        .arg(format!(
+            "--suppressions={}",
+            root.join("tests/valgrind/python.supp").display()
+        ))
+        .arg(python)
+        .arg(root.join("tests/python/valgrind_fmpy.py"))
+        .arg("--fmu-dir")
+        .arg(target_dir().join("fmu"))
+        .env("PYTHONMALLOC", "malloc")
+        .current_dir(&root);
+    Job {
+        title: "fmpy: valgrind_fmpy.py".to_owned(),
+        cost: FMPY_COST,
+        command,
+        out: out_dir.join("fmpy.out"),
+        log,
+        note_prefix: "valgrind_fmpy:",
+    }
+}
+
+#[derive(Debug)]
+struct Outcome {
+    job: Job,
+    exit_ok: bool,
+    elapsed: Duration,
+    /// valgrind's ERROR SUMMARY and lost-bytes lines of the main process.
+    summary: Vec<String>,
+    clean: bool,
+    note: String,
+}
+
+impl Outcome {
+    fn passed(&self) -> bool {
+        self.exit_ok && self.clean
+    }
+}
+
+/// Runs the jobs on `workers` threads, longest first; the outcomes in the jobs' order.
+fn run_jobs(jobs: Vec<Job>, workers: usize) -> Vec<Outcome> {
+    let queue = Mutex::new(jobs.into_iter().enumerate().collect::<VecDeque<_>>());
+    let done = Mutex::new(Vec::new());
+    thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| {
+                loop {
+                    let Some((i, job)) = queue.lock().unwrap().pop_front() else {
+                        break;
+                    };
+                    let outcome = run_job(job);
+                    eprintln!(
+                        "valgrind: {} {} ({:.1} s)",
+                        outcome.job.title,
+                        if outcome.passed() { "ok" } else { "FAILED" },
+                        outcome.elapsed.as_secs_f64()
+                    );
+                    done.lock().unwrap().push((i, outcome));
+                }
+            });
+        }
+    });
+    let mut done = done.into_inner().unwrap();
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, o)| o).collect()
+}
+
+fn run_job(mut job: Job) -> Outcome {
+    eprintln!("$ {}", display(&job.command));
+    let started = Instant::now();
+    let status = fs::File::create(&job.out).and_then(|out| {
+        let err = out.try_clone()?;
+        job.command.stdout(out).stderr(err).status()
+    });
+    let elapsed = started.elapsed();
+    let output = fs::read_to_string(&job.out).unwrap_or_default();
+    let note = output
+        .lines()
+        .rev()
+        .find(|l| l.starts_with(job.note_prefix))
+        .unwrap_or("(no result line: see the output)")
+        .to_owned();
+    let (summary, clean) = match fs::read_to_string(&job.log) {
+        Ok(log) => parse_log(&log),
+        Err(e) => (vec![format!("no valgrind log: {e}")], false),
+    };
+    let exit_ok = match status {
+        Ok(s) => s.success(),
+        Err(e) => {
+            let _ = fs::write(&job.out, format!("cannot run valgrind: {e}\n"));
+            false
+        }
+    };
+    Outcome {
+        job,
+        exit_ok,
+        elapsed,
+        summary,
+        clean,
+        note,
+    }
+}
+
+/// The main process's `ERROR SUMMARY` and `definitely/indirectly lost` lines (without the
+/// `==pid==` prefix), and whether they say 0 errors and 0 bytes lost.
+fn parse_log(log: &str) -> (Vec<String>, bool) {
+    // The first line names the process valgrind started; children (fork) log under others.
+    let prefix = log
+        .lines()
+        .next()
+        .and_then(|l| l.split_whitespace().next())
+        .unwrap_or("==");
+    let lines: Vec<&str> = log
+        .lines()
+        .filter_map(|l| l.strip_prefix(prefix))
+        .map(str::trim)
+        .collect();
+    let find = |key: &str| lines.iter().rev().find(|l| l.starts_with(key)).copied();
+    let mut summary = Vec::new();
+    let mut clean = true;
+    match find("ERROR SUMMARY:") {
+        Some(l) => {
+            clean &= l.starts_with("ERROR SUMMARY: 0 errors");
+            summary.push(l.to_owned());
+        }
+        None => {
+            clean = false;
+            summary.push("no ERROR SUMMARY (did valgrind finish?)".to_owned());
+        }
+    }
+    if find("All heap blocks were freed").is_some() {
+        summary.push("All heap blocks were freed -- no leaks are possible".to_owned());
+    } else {
+        for key in ["definitely lost:", "indirectly lost:", "suppressed:"] {
+            match find(key) {
+                Some(l) => {
+                    if key != "suppressed:" {
+                        clean &= l.starts_with(&format!("{key} 0 bytes"));
+                    }
+                    summary.push(l.to_owned());
+                }
+                None if key == "suppressed:" => {}
+                None => {
+                    clean = false;
+                    summary.push(format!("no `{key}` line"));
+                }
+            }
+        }
+    }
+    (summary, clean)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_test_executables_in_cargo_messages() {
+        let line = r#"{"reason":"compiler-artifact","package_id":"x","target":{"kind":["test"],"crate_types":["bin"],"name":"single_fmu","src_path":"/w/tests/tests/single_fmu.rs","test":true},"profile":{},"filenames":["/w/target/debug/deps/single_fmu-0a"],"executable":"/w/target/debug/deps/single_fmu-0a","fresh":true}"#;
+        assert_eq!(
+            test_executable(line),
+            Some((
+                "single_fmu".to_owned(),
+                PathBuf::from("/w/target/debug/deps/single_fmu-0a")
+            ))
+        );
+        let lib = line.replace(r#""kind":["test"]"#, r#""kind":["lib"]"#);
+        assert_eq!(test_executable(&lib), None);
+        assert_eq!(test_executable(r#"{"reason":"build-finished"}"#), None);
+        assert_eq!(
+            json_string(r#"{"a":"x\"y\\z"}"#, "a").as_deref(),
+            Some(r#"x"y\z"#)
+        );
+    }
+
+    #[test]
+    fn reads_the_main_process_summary() {
+        let clean = "==7== Memcheck, a memory error detector\n\
+                     ==8== ERROR SUMMARY: 3 errors from 1 contexts (suppressed: 0 from 0)\n\
+                     ==7== LEAK SUMMARY:\n\
+                     ==7==    definitely lost: 0 bytes in 0 blocks\n\
+                     ==7==    indirectly lost: 0 bytes in 0 blocks\n\
+                     ==7==      possibly lost: 48 bytes in 1 blocks\n\
+                     ==7==         suppressed: 3,120 bytes in 53 blocks\n\
+                     ==7== ERROR SUMMARY: 0 errors from 0 contexts (suppressed: 1320 from 62)\n";
+        let (summary, ok) = parse_log(clean);
+        assert!(ok, "{summary:?}");
+        assert_eq!(summary.len(), 4);
+        assert!(summary[0].contains("suppressed: 1320"));
+
+        let leaky = clean.replace(
+            "definitely lost: 0 bytes in 0 blocks",
+            "definitely lost: 1,000 bytes in 1 blocks",
+        );
+        assert!(!parse_log(&leaky).1);
+        let erring = clean.replace("==7== ERROR SUMMARY: 0", "==7== ERROR SUMMARY: 2");
+        assert!(!parse_log(&erring).1);
+        let freed = "==9== Memcheck\n==9== All heap blocks were freed -- no leaks are possible\n\
+                     ==9== ERROR SUMMARY: 0 errors from 0 contexts (suppressed: 0 from 0)\n";
+        assert!(parse_log(freed).1);
+        assert!(!parse_log("==9== Memcheck\n").1);
+    }
+}
