@@ -29,6 +29,12 @@ pub const NW: usize = 4;
 pub const NZ: usize = 4;
 const NA: usize = NX + NW;
 
+/// Largest `‖[A, B]‖₁ · h` the discretisation accepts. The matrix exponential scales `A h`
+/// down by `2^s` with `s ≈ log2 ‖A h‖` and squares back; its estimate uses powers of `A h` up
+/// to the 13th, which stay finite below about 1e23. 1e14 (47 squarings) keeps a wide margin;
+/// with the default parameters (‖A‖ about 1e3) it allows steps up to about 1e11 s.
+pub const MAX_SCALED_NORM: f64 = 1e14;
+
 /// A continuous state-space system of any size (built at initialization; may allocate).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lti {
@@ -102,16 +108,37 @@ impl Block {
         Ok(blk)
     }
 
-    /// The exact discretisation for inputs held over a step of `h` seconds (`h > 0`).
-    pub fn discretize(&self, h: f64) -> Discrete {
+    /// The exact discretisation for inputs held over a step of `h` seconds (`h > 0`), or
+    /// `Err` with a message if `‖[A, B]‖₁ h` exceeds [`MAX_SCALED_NORM`]: the matrix
+    /// exponential's scaling-and-squaring would overflow (and nalgebra's would not return).
+    pub fn discretize(&self, h: f64) -> Result<Discrete, String> {
+        let norm = (0..NX)
+            .map(|j| self.a.column(j).abs().sum())
+            .chain((0..NW).map(|j| self.b.column(j).abs().sum()))
+            .fold(0.0_f64, f64::max);
+        let scaled = norm * h;
+        if !(scaled.is_finite() && scaled <= MAX_SCALED_NORM) {
+            return Err(format!(
+                "communicationStepSize = {h:?} is too long for the controller's dynamics \
+                 (‖A‖·h = {scaled:?} > {MAX_SCALED_NORM:e}); use steps shorter than {:?} s",
+                MAX_SCALED_NORM / norm
+            ));
+        }
         let mut m = SMatrix::<f64, NA, NA>::zeros();
         m.view_mut((0, 0), (NX, NX)).copy_from(&(self.a * h));
         m.view_mut((0, NX), (NX, NW)).copy_from(&(self.b * h));
         let e = m.exp();
-        Discrete {
+        let d = Discrete {
             h,
             phi: e.fixed_view::<NX, NX>(0, 0).into_owned(),
             gamma: e.fixed_view::<NX, NW>(0, NX).into_owned(),
+        };
+        if d.phi.iter().chain(d.gamma.iter()).all(|v| v.is_finite()) {
+            Ok(d)
+        } else {
+            Err(format!(
+                "the controller's discretisation for h = {h:?} is not finite"
+            ))
         }
     }
 

@@ -238,17 +238,22 @@ fn discrete<'a>(
     next: &mut usize,
     block: &Block,
     h: f64,
-) -> &'a Discrete {
-    let hit = cache
+) -> Result<&'a Discrete, String> {
+    let i = match cache
         .iter()
-        .position(|d| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits()));
-    let i = hit.unwrap_or_else(|| {
-        let i = *next;
-        cache[i] = Some(block.discretize(h));
-        *next = 1 - i;
-        i
-    });
-    cache[i].get_or_insert_with(|| block.discretize(h))
+        .position(|d| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits()))
+    {
+        Some(i) => i,
+        None => {
+            let i = *next;
+            cache[i] = Some(block.discretize(h)?);
+            *next = 1 - i;
+            i
+        }
+    };
+    cache[i]
+        .as_ref()
+        .ok_or_else(|| "internal error: empty discretisation cache".to_owned())
 }
 
 impl CoSimModel for ScaraController {
@@ -316,7 +321,9 @@ impl CoSimModel for ScaraController {
                 "internal error: controller not initialized".into(),
             ));
         };
-        let next = discrete(&mut self.cache, &mut self.cache_next, block, h).step(&self.x, &w);
+        let next = discrete(&mut self.cache, &mut self.cache_next, block, h)
+            .map_err(ModelError::Error)?
+            .step(&self.x, &w);
         if !next.iter().all(|v| v.is_finite()) {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
 use fmi2_conformance::sequences::{check, get, init, reset, set_int, set_real, step};
-use fmi2_conformance::{Fmi2Api, KnownIssue, Options, api, encode, run_bytes, run_traced};
+use fmi2_conformance::{Fmi2Api, Options, api, encode, run_bytes, run_traced};
 use model_description::controller::{CONTROLLER, vr};
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -23,14 +23,9 @@ fn fmu() -> Fmi2Api {
     api!(controller_fmu)
 }
 
-/// Strict except for the one open bug, which the ignored test
-/// `known_issue_huge_step_hangs` reproduces: with it tolerated the driver skips the DoSteps
-/// that could hang (h > 1e6 or extreme parameters).
+/// Strict: no known issue is tolerated.
 fn options() -> Options {
-    Options {
-        tolerate: vec![KnownIssue::ControllerHugeStepHangs],
-        ..Options::default()
-    }
+    Options::default()
 }
 
 proptest! {
@@ -227,14 +222,12 @@ fn coverage() {
     }
 }
 
-/// Open bug (found by the fuzzer), reproduced strictly: after a normal initialization
-/// without stop time, `fmi2DoStep(0, 1e38)` never returns (1e30 still works). `Block::discretize` → nalgebra `Matrix::exp` of `A·h`: the matrix powers
-/// of its scaling estimate overflow to inf, the scaling exponent becomes `u64::MAX`, and
-/// the squaring loop (nalgebra-0.35.0 `src/linalg/exp.rs:552`) runs forever. Run with
-/// `-- --ignored`; it fails after 20 s until the FMU is fixed.
+/// Found by the fuzzer (fixed): after a normal initialization without stop time,
+/// `fmi2DoStep(0, 1e38)` used to never return (nalgebra's `Matrix::exp` of a huge `A·h`
+/// loops forever). The controller now refuses steps with `‖A‖·h > 1e14` with `fmi2Error`
+/// at once; the test fails if the call does not return within 20 s.
 #[test]
-#[ignore]
-fn known_issue_huge_step_hangs() {
+fn huge_step_is_refused_quickly() {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let calls = vec![init(A, false), step(A, 1e38), check(A)];

@@ -65,7 +65,7 @@ impl Run {
 /// with parameters `plant`, from rest.
 fn simulate(ctrl: &Lti, plant: &NominalParams, tr: f64, joint: usize, h: f64, t_end: f64) -> Run {
     let blk = Block::from_lti(ctrl).unwrap();
-    let disc = blk.discretize(h);
+    let disc = blk.discretize(h).unwrap();
     let (j, f0) = common::j_f0(plant);
     let jinv = j.try_inverse().unwrap();
     let mut x = SVector::<f64, NX>::zeros();

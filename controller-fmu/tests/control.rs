@@ -296,7 +296,7 @@ fn discretisation_matches_an_independent_integration() {
         let blk = Block::from_lti(&sys).unwrap();
         let nx = sys.nx();
         for h in [1e-3, 4e-3] {
-            let d = blk.discretize(h);
+            let d = blk.discretize(h).unwrap();
             // The fastest pole is 100 rad/s (PID's N) or at most about 4/λ = 400 rad/s: steps
             // of 5 µs keep |p dt| ≤ 2e-3, where RK4's relative error is ~(p dt)⁴/120 per unit
             // of p t, far below the tolerance.
@@ -340,7 +340,7 @@ fn discretisation_of_the_pid_is_its_closed_form() {
     };
     let blk = Block::from_lti(&pid([g, g], n)).unwrap();
     for h in [1e-4, 1e-3, 0.05] {
-        let d = blk.discretize(h);
+        let d = blk.discretize(h).unwrap();
         let decay = (-n * h).exp();
         for i in 0..2 {
             let (int, filt) = (2 * i, 2 * i + 1);
@@ -362,8 +362,8 @@ fn held_input_steps_compose_exactly() {
     for (name, sys) in blocks() {
         let blk = Block::from_lti(&sys).unwrap();
         for h in [1e-4, 1e-3] {
-            let one = blk.discretize(h);
-            let big = blk.discretize(k as f64 * h);
+            let one = blk.discretize(h).unwrap();
+            let big = blk.discretize(k as f64 * h).unwrap();
             let mut phi_k = SMatrix::<f64, NX, NX>::identity();
             let mut gamma_k = SMatrix::<f64, NX, NW>::zeros();
             for _ in 0..k {

@@ -28,7 +28,8 @@ pub enum KnownIssue {
     /// ScaraController: a DoStep whose `A·h` is huge enough that the matrix powers in the
     /// matrix exponential overflow never returns (nalgebra's `exp` computes an infinite
     /// scaling exponent and squares `u64::MAX` times). With this tolerated, the driver skips
-    /// controller DoSteps with `h > 1e6` or non-moderate parameters.
+    /// controller DoSteps with `h > 1e6` or non-moderate parameters. Fixed (the controller
+    /// now refuses steps with `‖A‖·h > 1e14`); kept to replay old artifacts against old builds.
     ControllerHugeStepHangs,
 }
 

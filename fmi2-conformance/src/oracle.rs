@@ -381,7 +381,17 @@ impl Model {
                     && a.parameters_at_start(info)
                     && small(&["theta1", "theta2", "theta1_ref", "theta2_ref"], 10.0)
                     && h <= 1.0;
-                Some((Self::discard_unless(calm), calm))
+                // A step so long that ‖A‖·h > 1e14 cannot be discretised: Error (documented
+                // in controller-fmu/README.md). With the start parameters ‖A‖ < 1e5, so any
+                // h ≤ 1e9 s is fine there; otherwise the answer depends on the parameters.
+                let expect = if calm {
+                    Expect::OK
+                } else if a.parameters_at_start(info) && h <= 1e9 {
+                    Expect::OK.or(Expect::DISCARD)
+                } else {
+                    Expect::OK.or(Expect::DISCARD).or(Expect::ERROR)
+                };
+                Some((expect, calm))
             }
             Model::Generic => Some((Expect::ANY, false)),
         }
