@@ -71,7 +71,7 @@ pub mod reference {
 pub const N_MIN: i32 = 3;
 pub const N_MAX: i32 = 6;
 
-/// Bound of the angle inputs [rad]: far beyond any real motion (about 160 000 turns), and
+/// Bound of the angle inputs (rad): far beyond any real motion (about 160 000 turns), and
 /// small enough that the torques `C x + D w` cannot overflow.
 pub const INPUT_ANGLE_LIMIT: f64 = 1e6;
 
