@@ -21,6 +21,7 @@
 //! All `unsafe` code (the raw C calls) is in the private module `raw`.
 
 mod driver;
+pub mod harness;
 pub mod input;
 mod logcap;
 pub mod oracle;

@@ -10,9 +10,10 @@
 
 use std::path::PathBuf;
 
+use fmi2_conformance::harness::{self, Sequence};
 use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
 use fmi2_conformance::sequences::{check, get, init, reset, set_real, step};
-use fmi2_conformance::{Fmi2Api, Options, api, encode, run_bytes, run_traced};
+use fmi2_conformance::{Fmi2Api, Options, api, run_bytes};
 use model_description::plant::{PLANT, vr};
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -54,7 +55,7 @@ fn status(which: StatusFn, kind: u32) -> Call {
 }
 
 /// The plant's own rules: (name, calls, substrings that must appear in the trace, in order).
-fn plant_sequences() -> Vec<(&'static str, Vec<Call>, Vec<&'static str>)> {
+fn plant_sequences() -> Vec<Sequence> {
     vec![
         (
             "plant_huge_torque_discards",
@@ -150,90 +151,35 @@ fn plant_sequences() -> Vec<(&'static str, Vec<Call>, Vec<&'static str>)> {
     ]
 }
 
-fn all_sequences() -> Vec<(&'static str, Vec<Call>, Vec<&'static str>)> {
-    fmi2_conformance::sequences::generic(&PLANT)
-        .into_iter()
-        .map(|(n, c)| (n, c, Vec::new()))
-        .chain(plant_sequences())
-        .collect()
+fn all_sequences() -> Vec<Sequence> {
+    harness::with_generic(&PLANT, plant_sequences())
 }
 
 #[test]
 fn regression_sequences() {
-    for (name, calls, wanted) in all_sequences() {
-        let (result, trace) = run_traced(&fmu(), &PLANT, &calls, &options());
-        if let Err(f) = result {
-            panic!("sequence {name}:\n{f}");
-        }
-        // The expected answers appear in this order among the sequence's own calls.
-        let mut lines = trace.iter().filter(|l| l.starts_with('#'));
-        for w in wanted {
-            assert!(
-                lines.any(|l| l.contains(w)),
-                "sequence {name}: no call matching {w:?} (in order) in\n{}",
-                trace.join("\n")
-            );
-        }
-    }
+    harness::check_regressions(&fmu(), &PLANT, &options(), &all_sequences());
 }
 
 /// The committed seed corpus of the fuzz target is exactly the regression sequences.
 #[test]
 fn fuzz_seeds_are_current() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/plant_calls");
-    let update = std::env::var_os("UPDATE_FUZZ_SEEDS").is_some();
-    if update {
-        std::fs::create_dir_all(&dir).unwrap();
-    }
-    let mut stale = Vec::new();
-    for (name, calls, _) in all_sequences() {
-        let bytes = encode(&calls);
-        // Debug: NaN != NaN, but the bits must round-trip.
-        assert_eq!(
-            format!("{:?}", fmi2_conformance::decode(&bytes)),
-            format!("{calls:?}"),
-            "{name} does not round-trip"
-        );
-        let path = dir.join(name);
-        if update {
-            std::fs::write(&path, &bytes).unwrap();
-        } else if std::fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
-            stale.push(name);
-        }
-    }
-    assert!(
-        stale.is_empty(),
-        "stale fuzz seeds {stale:?} in {}: run UPDATE_FUZZ_SEEDS=1 cargo test -p plant-fmu \
-         --test call_sequences",
-        dir.display()
-    );
+    harness::check_fuzz_seeds(&dir, &all_sequences(), "plant-fmu");
 }
 
 /// Replays a fuzz artifact: `FMI2_REPLAY=fuzz/artifacts/<target>/<file> cargo test -p
 /// plant-fmu --test call_sequences replay -- --ignored --nocapture` prints the decoded calls
-/// and the outcome (with the same options as the tests).
+/// and the outcome (with the same options as the tests). A developer tool, not a test.
 #[test]
 #[ignore]
 fn replay() {
-    let path = std::env::var("FMI2_REPLAY").expect("set FMI2_REPLAY to an input file");
-    let data = std::fs::read(&path).expect("readable input");
-    let calls = fmi2_conformance::decode(&data);
-    for (i, c) in calls.iter().enumerate() {
-        println!("#{i} {c:?}");
-    }
-    let (result, trace) = run_traced(&fmu(), &PLANT, &calls, &options());
-    println!("{}", trace.join("\n"));
-    if let Err(f) = result {
-        panic!("{f}");
-    }
+    harness::replay_from_env(&fmu(), &PLANT, &options());
 }
 
 /// `cargo test -p plant-fmu --test call_sequences coverage -- --ignored --nocapture`: how
-/// often each function answered what, over 300 pseudo-random sequences.
+/// often each function answered what, over 300 pseudo-random sequences. A developer tool.
 #[test]
 #[ignore]
 fn coverage() {
-    for (k, v) in fmi2_conformance::status_histogram(&fmu(), &PLANT, &options(), 300, 600, 7) {
-        println!("{v:7} {k}");
-    }
+    harness::print_coverage(&fmu(), &PLANT, &options());
 }
