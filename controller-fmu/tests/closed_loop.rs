@@ -32,6 +32,9 @@ use controller_fmu::imc::{Filter, classical, literal};
 use controller_fmu::lti::{Block, Lti, NW, NX};
 use controller_fmu::nominal::NominalParams;
 use controller_fmu::reference::filtered_step;
+use integration_tests::imc_theory::{
+    binomial as binom, factorial, g_delta, impulse, poly_add as padd, poly_mul as pmul,
+};
 use nalgebra::{SVector, Vector2};
 
 /// The IMC filter time constant of these tests [s] (Table 3).
@@ -102,10 +105,6 @@ fn imc(n: usize) -> Lti {
     classical(&nom, [Filter { lambda: LAMBDA, n }; 2])
 }
 
-fn factorial(k: usize) -> f64 {
-    (1..=k).map(|i| i as f64).product()
-}
-
 /// Eq. (43) for a step `R` at `TS`: `R (1 − e^{−τ} Σ_{k<n} τ^k/k!)`, `τ = (t − TS)/λ`, and
 /// its first two time derivatives.
 fn eq43(t: f64, n: usize) -> [f64; 3] {
@@ -125,76 +124,6 @@ fn eq43(t: f64, n: usize) -> [f64; 3] {
 fn eq42(t: f64, n: usize) -> f64 {
     let [y, v, _] = eq43(t, n);
     y + n as f64 * LAMBDA * v
-}
-
-// Polynomials in σ, coefficients in ascending order.
-
-fn pmul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    let mut c = vec![0.0; a.len() + b.len() - 1];
-    for (i, x) in a.iter().enumerate() {
-        for (j, y) in b.iter().enumerate() {
-            c[i + j] += x * y;
-        }
-    }
-    c
-}
-
-fn padd(a: &[f64], b: &[f64], kb: f64) -> Vec<f64> {
-    (0..a.len().max(b.len()))
-        .map(|i| a.get(i).copied().unwrap_or(0.0) + kb * b.get(i).copied().unwrap_or(0.0))
-        .collect()
-}
-
-/// `(σ + 1)^n`.
-fn binom(n: usize) -> Vec<f64> {
-    (0..n).fold(vec![1.0], |p, _| pmul(&p, &[1.0, 1.0]))
-}
-
-/// `g(σ) = ((σ + 1)^n − 1 − n σ)/σ²` and `δ = λ² c(∞)` (`n` if `c` is biproper, else 0).
-fn g_delta(n: usize) -> (Vec<f64>, f64) {
-    let g = binom(n)[2..].to_vec();
-    let delta = if g.len() == 2 { n as f64 } else { 0.0 };
-    (g, delta)
-}
-
-/// The impulse response of `num(σ)/den(σ)` (strictly proper) at `τ = k dτ`, `k = 0..=count`,
-/// by RK4 on its controllable canonical form.
-fn impulse(num: &[f64], den: &[f64], dtau: f64, count: usize) -> Vec<f64> {
-    let m = den.len() - 1;
-    assert!(num.len() <= m, "not strictly proper");
-    let lead = den[m];
-    let a: Vec<f64> = den.iter().map(|v| v / lead).collect();
-    let c: Vec<f64> = (0..m)
-        .map(|k| num.get(k).copied().unwrap_or(0.0) / lead)
-        .collect();
-    let deriv = |x: &[f64]| -> Vec<f64> {
-        let mut d: Vec<f64> = x[1..].to_vec();
-        d.push(-(0..m).map(|k| a[k] * x[k]).sum::<f64>());
-        d
-    };
-    let out = |x: &[f64]| (0..m).map(|k| c[k] * x[k]).sum::<f64>();
-    let axpy = |x: &[f64], k: &[f64], s: f64| -> Vec<f64> {
-        x.iter().zip(k).map(|(x, k)| x + s * k).collect()
-    };
-    // The impulse puts the state at B = e_m.
-    let mut x = vec![0.0; m];
-    x[m - 1] = 1.0;
-    let sub = (dtau / 0.002).ceil() as usize;
-    let dt = dtau / sub as f64;
-    let mut res = vec![out(&x)];
-    for _ in 0..count {
-        for _ in 0..sub {
-            let k1 = deriv(&x);
-            let k2 = deriv(&axpy(&x, &k1, dt / 2.0));
-            let k3 = deriv(&axpy(&x, &k2, dt / 2.0));
-            let k4 = deriv(&axpy(&x, &k3, dt));
-            for i in 0..m {
-                x[i] += (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) * dt / 6.0;
-            }
-        }
-        res.push(out(&x));
-    }
-    res
 }
 
 /// The predicted sampling error `−(h/2)(R/λ) ρ((t_k − TS)/λ)` at every sample of a run of
