@@ -19,7 +19,7 @@
 //! controller and of the internal model. The block is discretised as a whole: discretising
 //! its parts one by one would break the exact inverse relation between `Q` and the model.
 
-use nalgebra::{DMatrix, SMatrix};
+use nalgebra::{DMatrix, SMatrix, SVector};
 
 /// Largest state dimension of a controller block (literal IMC with `n1 = n2 = 6`: 6 + 6 + 4).
 pub const NX: usize = 16;
@@ -63,13 +63,19 @@ impl Lti {
 
 /// A controller block padded to the fixed maximal size [`NX`]: unused states have zero rows
 /// and columns, so they stay at zero and do not affect the outputs. Fixed-size matrices keep
-/// every per-step operation free of heap allocation.
+/// every per-step operation free of heap allocation. The per-step products ([`Block::output`],
+/// [`Discrete::step`]) only visit the `nx` active states, with the same bits as the full
+/// products.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Block {
+    /// The active state dimension (`≤ NX`): states `nx..NX` are padding.
+    pub nx: usize,
     pub a: SMatrix<f64, NX, NX>,
     pub b: SMatrix<f64, NX, NW>,
     pub c: SMatrix<f64, NZ, NX>,
     pub d: SMatrix<f64, NZ, NW>,
+    /// What the padded columns of `C` add to `C x` (signed zeros, see [`padding_zeros`]).
+    c_pad: SVector<f64, NZ>,
 }
 
 /// The zero-order-hold discretisation of a [`Block`] for one step size.
@@ -81,6 +87,45 @@ pub struct Discrete {
     pub phi: SMatrix<f64, NX, NX>,
     /// `Γ = ∫₀ʰ e^{A s} ds B`.
     pub gamma: SMatrix<f64, NX, NW>,
+    /// The block's active state dimension.
+    nx: usize,
+    /// What the padded columns of `Φ` add to `Φ x` (signed zeros, see [`padding_zeros`]).
+    phi_pad: SVector<f64, NX>,
+}
+
+/// `y_i = Σ_{j < x.len()} a_ij x_j` for the rows `i < rows`, summed over `j` in increasing
+/// order starting from `a_i0 x_0`: the order of nalgebra's `a * x` (column by column), so the
+/// result has the same bits as the full product restricted to these rows and columns. Rows
+/// `rows..R` are left at `−0`.
+///
+/// The per-step products use it on the leading `nx` states only. The padded states are
+/// exactly `+0` (they start at 0 and `Φ` keeps them there: its padded rows are those of the
+/// identity, `Γ`'s are zero), so each padded column adds a signed zero `a_ij · (+0)` to the
+/// full product. Adding those zeros back ([`padding_zeros`], one add per row) keeps even the
+/// sign of a zero result, and thus every bit, of the full `NX`-state product.
+fn mat_vec<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    x: &[f64],
+    rows: usize,
+) -> SVector<f64, R> {
+    // −0 is the neutral element of `+` (`−0 + v = v` for every v, +0 included).
+    let mut y = SVector::<f64, R>::repeat(-0.0);
+    let y_rows = &mut y.as_mut_slice()[..rows];
+    for (col, &xj) in a.as_slice().chunks_exact(R).zip(x) {
+        for (yi, &aij) in y_rows.iter_mut().zip(&col[..rows]) {
+            *yi += aij * xj;
+        }
+    }
+    y
+}
+
+/// Per row of `a`, the sum of `a_ij · (+0)` over the padded columns `j ≥ cols`: the signed
+/// zero those columns add to `a x` when the padded states are `+0` (`−0`, neutral, if none).
+fn padding_zeros<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    cols: usize,
+) -> SVector<f64, R> {
+    SVector::from_fn(|i, _| (cols..C).fold(-0.0, |acc, j| acc + a[(i, j)] * 0.0))
 }
 
 impl Block {
@@ -96,15 +141,18 @@ impl Block {
             ));
         }
         let mut blk = Block {
+            nx,
             a: SMatrix::zeros(),
             b: SMatrix::zeros(),
             c: SMatrix::zeros(),
             d: SMatrix::zeros(),
+            c_pad: SVector::zeros(),
         };
         blk.a.view_mut((0, 0), (nx, nx)).copy_from(&lti.a);
         blk.b.view_mut((0, 0), (nx, NW)).copy_from(&lti.b);
         blk.c.view_mut((0, 0), (NZ, nx)).copy_from(&lti.c);
         blk.d.copy_from(&lti.d);
+        blk.c_pad = padding_zeros(&blk.c, nx);
         Ok(blk)
     }
 
@@ -128,11 +176,21 @@ impl Block {
         m.view_mut((0, 0), (NX, NX)).copy_from(&(self.a * h));
         m.view_mut((0, NX), (NX, NW)).copy_from(&(self.b * h));
         let e = m.exp();
+        let phi = e.fixed_view::<NX, NX>(0, 0).into_owned();
         let d = Discrete {
             h,
-            phi: e.fixed_view::<NX, NX>(0, 0).into_owned(),
+            phi,
             gamma: e.fixed_view::<NX, NW>(0, NX).into_owned(),
+            nx: self.nx,
+            phi_pad: padding_zeros(&phi, self.nx),
         };
+        // The zero rows and columns of `[A, B]` stay exactly zero through the exponential
+        // (Padé approximant and squaring), which `Discrete::step` relies on; also tested in
+        // `tests/control.rs`.
+        debug_assert!((self.nx..NX).all(|r| {
+            (0..NX).all(|c| d.phi[(r, c)] == if r == c { 1.0 } else { 0.0 })
+                && (0..NW).all(|c| d.gamma[(r, c)] == 0.0)
+        }));
         if d.phi.iter().chain(d.gamma.iter()).all(|v| v.is_finite()) {
             Ok(d)
         } else {
@@ -142,15 +200,26 @@ impl Block {
         }
     }
 
-    /// The outputs `z = C x + D w`.
-    pub fn output(&self, x: &SMatrix<f64, NX, 1>, w: &SMatrix<f64, NW, 1>) -> SMatrix<f64, NZ, 1> {
-        self.c * x + self.d * w
+    /// The outputs `z = C x + D w` (`x` with its padded states at 0), as `4 nx + 16`
+    /// multiply-adds.
+    pub fn output(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
+        let cx = mat_vec(&self.c, &x.as_slice()[..self.nx], NZ);
+        let dw = mat_vec(&self.d, w.as_slice(), NZ);
+        SVector::from_fn(|i, _| (cx[i] + self.c_pad[i]) + dw[i])
     }
 }
 
 impl Discrete {
-    /// The state one step later, `Φ x + Γ w`.
-    pub fn step(&self, x: &SMatrix<f64, NX, 1>, w: &SMatrix<f64, NW, 1>) -> SMatrix<f64, NX, 1> {
-        self.phi * x + self.gamma * w
+    /// The state one step later, `Φ x + Γ w` (`x` with its padded states at 0, which stay
+    /// so), as `nx² + 4 nx` multiply-adds.
+    pub fn step(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> SVector<f64, NX> {
+        let n = self.nx;
+        let phi_x = mat_vec(&self.phi, &x.as_slice()[..n], n);
+        let gamma_w = mat_vec(&self.gamma, w.as_slice(), n);
+        let mut next = *x;
+        for i in 0..n {
+            next[i] = (phi_x[i] + self.phi_pad[i]) + gamma_w[i];
+        }
+        next
     }
 }

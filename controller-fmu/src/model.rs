@@ -6,6 +6,12 @@
 //! The torque `τ_k = C x_k + D w_k` is available right away (direct feedthrough: a
 //! Gauss-Seidel master has no artificial delay); `fmi2DoStep(t_k, h)` then advances
 //! `x_{k+1} = Φ(h) x_k + Γ(h) w_k`, the exact discretisation for `w_k` held over the step.
+//!
+//! Per communication step a master sets the inputs, reads `τ` and steps. `w_k` and `z_k` are
+//! computed once, at the first read, and reused by the other reads and by the step, until an
+//! input, a parameter, the time or the state changes; what a step of size `h` needs (`Φ`,
+//! `Γ`, the reference filter's `e^{−h/Tr}`) is computed once per step size. Both caches are
+//! pure functions of the model's state, so they never change a result.
 
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
@@ -13,10 +19,10 @@ use model_description::controller::{CONTROLLER, mode, reference, structure, vr};
 use nalgebra::SVector;
 
 use crate::imc::{self, Filter};
-use crate::lti::{Block, Discrete, Lti, NW, NX};
+use crate::lti::{Block, Discrete, Lti, NW, NX, NZ};
 use crate::nominal::NominalParams;
 use crate::pid::{self, Gains};
-use crate::reference::{filter_step, filtered_step, step};
+use crate::reference::{FilterStep, filtered_step, step};
 
 /// All parameters of the controller (the FMU's fixed parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,10 +134,32 @@ pub struct ScaraController {
     t: f64,
     /// The block, built at `fmi2ExitInitializationMode` (None before).
     block: Option<Block>,
-    /// The discretisations for the last two step sizes used. Each is a pure function of the
-    /// exact step size, so the cache never changes a result.
-    cache: [Option<Discrete>; 2],
+    /// What a step needs, for the last two step sizes used. Each is a pure function of the
+    /// parameters and the exact step size, so the cache never changes a result.
+    cache: [Option<StepData>; 2],
     cache_next: usize,
+    /// The block input and output at the current point, once computed (see
+    /// [`ScaraController::point`]); `None` whenever anything they depend on has changed.
+    point: Option<Point>,
+}
+
+/// What a step of size `h` needs besides the state and inputs.
+#[derive(Debug, Clone, PartialEq)]
+struct StepData {
+    /// `Φ(h)`, `Γ(h)` of the block.
+    disc: Discrete,
+    /// The external reference filters' step (per joint, with `e^{−h/Tr_i}` computed once).
+    filter: [FilterStep; 2],
+}
+
+/// The block at the current communication point: a pure function of the parameters, the
+/// inputs, the time, the state and the reference filter state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Point {
+    /// Block input `w = [r1, r2, y1, y2]` [rad].
+    w: SVector<f64, NW>,
+    /// Block output `z = [τ1, τ2, ŷ1, ŷ2]` [N·m, rad].
+    z: SVector<f64, NZ>,
 }
 
 impl Default for ScaraController {
@@ -146,6 +174,7 @@ impl Default for ScaraController {
             block: None,
             cache: [None, None],
             cache_next: 0,
+            point: None,
         }
     }
 }
@@ -172,17 +201,34 @@ impl ScaraController {
         SVector::<f64, NW>::new(r[0], r[1], self.y[0], self.y[1])
     }
 
-    /// `[τ1, τ2, ŷ1, ŷ2]` at the current point. Before initialization the block is built on
-    /// the fly from the current parameters (zero if they are invalid).
-    fn outputs(&self) -> SVector<f64, 4> {
-        let w = self.inputs();
+    /// The outputs `[τ1, τ2, ŷ1, ŷ2]` for block input `w` and the current state. Before
+    /// initialization the block is built on the fly from the current parameters (zero if
+    /// they are invalid).
+    fn outputs(&self, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
         match &self.block {
-            Some(b) => b.output(&self.x, &w),
+            Some(b) => b.output(&self.x, w),
             None => match self.p.block().and_then(|l| Block::from_lti(&l)) {
-                Ok(b) => b.output(&self.x, &w),
+                Ok(b) => b.output(&self.x, w),
                 Err(_) => SVector::zeros(),
             },
         }
+    }
+
+    /// `w` and `z` at the current point, computed on the first call after a change and
+    /// reused until the next: every setter, `enter/exit_initialization` and `do_step` reset
+    /// [`ScaraController::point`], and a deserialized or fresh model starts without it, so
+    /// this always equals the recomputation (bit for bit).
+    fn point(&mut self) -> Point {
+        if let Some(point) = self.point {
+            return point;
+        }
+        let w = self.inputs();
+        let point = Point {
+            w,
+            z: self.outputs(&w),
+        };
+        self.point = Some(point);
+        point
     }
 
     fn real_mut(&mut self, r: u32) -> Option<&mut f64> {
@@ -231,22 +277,26 @@ impl ScaraController {
     }
 }
 
-/// The discretisation of `block` for step size `h`, from `cache` or computed into it
-/// (no allocation).
-fn discrete<'a>(
-    cache: &'a mut [Option<Discrete>; 2],
+/// What a step of size `h` of `block` with parameters `p` needs, from `cache` or computed
+/// into it (no allocation).
+fn step_data<'a>(
+    cache: &'a mut [Option<StepData>; 2],
     next: &mut usize,
     block: &Block,
+    p: &Params,
     h: f64,
-) -> Result<&'a Discrete, String> {
-    let i = match cache
-        .iter()
-        .position(|d| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits()))
-    {
+) -> Result<&'a StepData, String> {
+    let i = match cache.iter().position(|d| {
+        d.as_ref()
+            .is_some_and(|d| d.disc.h.to_bits() == h.to_bits())
+    }) {
         Some(i) => i,
         None => {
             let i = *next;
-            cache[i] = Some(block.discretize(h)?);
+            cache[i] = Some(StepData {
+                disc: block.discretize(h)?,
+                filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
+            });
             *next = 1 - i;
             i
         }
@@ -261,12 +311,12 @@ impl CoSimModel for ScaraController {
 
     fn get_real(&mut self, r: u32) -> Option<f64> {
         Some(match r {
-            vr::TAU1 => self.outputs()[0],
-            vr::TAU2 => self.outputs()[1],
-            vr::MODEL_THETA1 => self.outputs()[2],
-            vr::MODEL_THETA2 => self.outputs()[3],
-            vr::THETA1_REF_FILTERED => self.reference_now()[0],
-            vr::THETA2_REF_FILTERED => self.reference_now()[1],
+            vr::TAU1 => self.point().z[0],
+            vr::TAU2 => self.point().z[1],
+            vr::MODEL_THETA1 => self.point().z[2],
+            vr::MODEL_THETA2 => self.point().z[3],
+            vr::THETA1_REF_FILTERED => self.point().w[0],
+            vr::THETA2_REF_FILTERED => self.point().w[1],
             vr::TR1_EFFECTIVE => self.p.tr_effective(0),
             vr::TR2_EFFECTIVE => self.p.tr_effective(1),
             _ => *self.real_mut(r)?,
@@ -274,6 +324,7 @@ impl CoSimModel for ScaraController {
     }
 
     fn set_real(&mut self, r: u32, value: f64) -> Option<()> {
+        self.point = None;
         *self.real_mut(r)? = value;
         Some(())
     }
@@ -290,11 +341,13 @@ impl CoSimModel for ScaraController {
     }
 
     fn set_integer(&mut self, r: u32, value: i32) -> Option<()> {
+        self.point = None;
         *self.integer_mut(r)? = value;
         Some(())
     }
 
     fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        self.point = None;
         self.t = start_time;
         Ok(())
     }
@@ -310,20 +363,31 @@ impl CoSimModel for ScaraController {
         // The external reference filter starts in steady state at the initial reference.
         self.r_f = self.r_in;
         self.cache = [None, None];
+        self.point = None;
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
-        self.t = t;
-        let w = self.inputs();
+        // The master's `t` may differ from ours within the FMI layer's tolerance: the step
+        // starts at the master's.
+        if t.to_bits() != self.t.to_bits() {
+            self.t = t;
+            self.point = None;
+        }
+        // w_k as the master saw it through `tau`; the state and time change below.
+        let w = match self.point.take() {
+            Some(point) => point.w,
+            None => self.inputs(),
+        };
         let Some(block) = self.block.as_ref() else {
             return Err(ModelError::Error(
                 "internal error: controller not initialized".into(),
             ));
         };
-        let next = discrete(&mut self.cache, &mut self.cache_next, block, h)
-            .map_err(ModelError::Error)?
-            .step(&self.x, &w);
+        let data = step_data(&mut self.cache, &mut self.cache_next, block, &self.p, h)
+            .map_err(ModelError::Error)?;
+        let next = data.disc.step(&self.x, &w);
+        let filter = data.filter;
         if !next.iter().all(|v| v.is_finite()) {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
@@ -332,13 +396,10 @@ impl CoSimModel for ScaraController {
             )));
         }
         self.x = next;
-        for i in 0..2 {
-            self.r_f[i] = filter_step(
-                self.r_f[i],
-                self.r_in[i],
-                h,
-                self.p.tr_effective(i).max(0.0),
-            );
+        // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r_in`
+        // (stepped whatever the reference source: it is part of the FMU state).
+        for (i, f) in filter.iter().enumerate() {
+            self.r_f[i] = f.apply(self.r_f[i], self.r_in[i]);
         }
         self.t = t + h;
         Ok(())
@@ -484,6 +545,7 @@ impl CoSimModel for ScaraController {
             block,
             cache: [None, None],
             cache_next: 0,
+            point: None,
         })
     }
 }

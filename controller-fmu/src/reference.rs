@@ -30,6 +30,10 @@ pub fn filtered_step(t: f64, t_s: f64, r1: f64, tr: f64) -> f64 {
     let s = t - t_s;
     if s <= 0.0 {
         0.0
+    } else if r1 == 0.0 && tr > 0.0 {
+        // A joint that does not step: skip the exponential. Same bits as the product below,
+        // whose factor `1 − e^{−s/T}` is in [0, 1] for T > 0.
+        r1
     } else {
         r1 * -(-s / tr).exp_m1()
     }
@@ -37,9 +41,31 @@ pub fn filtered_step(t: f64, t_s: f64, r1: f64, tr: f64) -> f64 {
 
 /// One exact step of the filter for an input held over `h`: the new filter output.
 pub fn filter_step(r_f: f64, r_in: f64, h: f64, tr: f64) -> f64 {
-    if tr == 0.0 {
-        return r_in;
+    FilterStep::new(h, tr).apply(r_f, r_in)
+}
+
+/// [`filter_step`] for one step size `h`, with its exponential computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterStep {
+    /// `e^{−h/T} − 1` (in [−1, 0] for T > 0), or `None` for `T = 0` (no filter).
+    decay_m1: Option<f64>,
+}
+
+impl FilterStep {
+    /// The step of `h` seconds (> 0) of the filter with time constant `tr` (≥ 0).
+    pub fn new(h: f64, tr: f64) -> FilterStep {
+        // expm1 for accuracy at small h/T.
+        FilterStep {
+            decay_m1: (tr != 0.0).then(|| (-h / tr).exp_m1()),
+        }
     }
-    // r_f + (1 − e^{−h/T}) (r_in − r_f), with expm1 for accuracy at small h/T.
-    r_f - (-h / tr).exp_m1() * (r_in - r_f)
+
+    /// The filter output one step later, for the output `r_f` now and the input `r_in`
+    /// held over the step: `r_f + (1 − e^{−h/T}) (r_in − r_f)`.
+    pub fn apply(&self, r_f: f64, r_in: f64) -> f64 {
+        match self.decay_m1 {
+            Some(decay_m1) => r_f - decay_m1 * (r_in - r_f),
+            None => r_in,
+        }
+    }
 }

@@ -7,9 +7,10 @@
 #![allow(unsafe_code, clippy::missing_safety_doc)]
 
 use std::ffi::c_char;
+use std::marker::PhantomData;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use model_description::{BaseType, VarType, Variable};
+use model_description::{BaseType, VarIndex, VarType, Variable};
 
 use crate::ffi::{
     self, fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
@@ -459,12 +460,24 @@ pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
 // Get / Set
 // ---------------------------------------------------------------------------------------
 
+/// The constant-time variable index of `M`, built at compile time from `M::INFO.variables`
+/// (a value reference `>= VR_LIMIT` or one shared within a base type is a compile error of
+/// the FMU crate).
+struct Index<M>(PhantomData<M>);
+
+impl<M: CoSimModel> Index<M> {
+    const VARIABLES: &'static VarIndex = &VarIndex::new(M::INFO.variables);
+}
+
 /// The variable with value reference `vr` and base type `base`, or a message naming both.
+///
+/// Constant time on success (every value of every Get/Set call comes through here); only
+/// the error message searches the table.
 fn lookup<M: CoSimModel>(vr: u32, base: BaseType) -> Result<&'static Variable, CallError> {
-    let info = M::INFO;
-    if let Some(v) = info.variable(vr, base) {
+    if let Some(v) = Index::<M>::VARIABLES.get(vr, base) {
         return Ok(v);
     }
+    let info = M::INFO;
     let other = info.variables.iter().find(|v| v.value_reference == vr);
     error(match other {
         Some(v) => format!(

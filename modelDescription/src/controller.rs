@@ -2,8 +2,8 @@
 //! (section 3) with IMC filter and reference filter, and the PID of Table 3, selectable.
 
 use crate::{
-    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
-    Variability, Variable,
+    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarIndex,
+    VarType, Variability, Variable,
 };
 
 /// Value references of the controller's variables.
@@ -502,6 +502,10 @@ pub const VARIABLES: &[Variable] = &[
         real(Some(0.0), "rad", Some("deg"), None),
     ),
 ];
+
+// Compile-time check that the table can be indexed by `VarIndex` (value references below
+// `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
+const _: VarIndex = VarIndex::new(VARIABLES);
 
 /// The `ScaraController` FMU.
 pub const CONTROLLER: ModelInfo = ModelInfo {

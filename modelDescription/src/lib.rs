@@ -306,6 +306,8 @@ impl ModelInfo {
     /// The variable with value reference `vr` and base type `base`, if any.
     ///
     /// Value references are unique per base type (FMI 2.0 §2.2.7); ours are unique overall.
+    /// This searches the table; a hot path uses a [`VarIndex`] built from
+    /// [`ModelInfo::variables`] instead (same answers, constant time).
     pub fn variable(&self, vr: u32, base: BaseType) -> Option<&'static Variable> {
         self.variables
             .iter()
@@ -328,6 +330,86 @@ impl ModelInfo {
             .iter()
             .position(|v| v.value_reference == vr)
             .map(|i| i + 1)
+    }
+}
+
+/// Value references of a table indexed by [`VarIndex`] must be below this.
+pub const VR_LIMIT: usize = 128;
+
+/// Number of [`BaseType`]s (the first index of [`VarIndex`]'s slots).
+const N_BASE_TYPES: usize = 4;
+
+/// Constant-time lookup of a variable by value reference and base type: the same answers
+/// as [`ModelInfo::variable`] on the table it was built from, without a search.
+///
+/// Built by the `const fn` [`VarIndex::new`] from the variable table itself, so it is derived
+/// data, not a second source of truth: `const I: VarIndex = VarIndex::new(VARIABLES);`
+/// fails to compile (the const evaluation panics) if a value reference is `>= VR_LIMIT`, if
+/// two variables of one base type share a value reference, or if there are more than 254
+/// variables.
+#[derive(Clone, Copy)]
+pub struct VarIndex {
+    variables: &'static [Variable],
+    /// `slots[base as usize][vr]`: 1 + the position in `variables` of the variable with that
+    /// base type and value reference; 0: none.
+    slots: [[u8; VR_LIMIT]; N_BASE_TYPES],
+}
+
+impl std::fmt::Debug for VarIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VarIndex")
+            .field("variables", &self.variables.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl VarIndex {
+    /// The index of `variables`.
+    ///
+    /// # Panics
+    /// If a value reference is `>= VR_LIMIT`, a value reference occurs twice within one base
+    /// type, or there are more than 254 variables. In a `const` this is a compile error.
+    pub const fn new(variables: &'static [Variable]) -> VarIndex {
+        assert!(
+            variables.len() < u8::MAX as usize,
+            "VarIndex: more than 254 variables"
+        );
+        let mut slots = [[0u8; VR_LIMIT]; N_BASE_TYPES];
+        let mut i = 0;
+        while i < variables.len() {
+            let v = &variables[i];
+            assert!(
+                v.value_reference < VR_LIMIT as u32,
+                "VarIndex: a value reference is >= VR_LIMIT"
+            );
+            let vr = v.value_reference as usize;
+            let base = v.ty.base_type() as usize;
+            assert!(
+                slots[base][vr] == 0,
+                "VarIndex: two variables of one base type share a value reference"
+            );
+            // Lossless: i < variables.len() < 255 (asserted above).
+            slots[base][vr] = (i + 1) as u8;
+            i += 1;
+        }
+        VarIndex { variables, slots }
+    }
+
+    /// The variable with value reference `vr` and base type `base`, if any (as
+    /// [`ModelInfo::variable`]).
+    pub const fn get(&self, vr: u32, base: BaseType) -> Option<&'static Variable> {
+        if vr >= VR_LIMIT as u32 {
+            return None;
+        }
+        match self.slots[base as usize][vr as usize] {
+            0 => None,
+            p => Some(&self.variables[p as usize - 1]),
+        }
+    }
+
+    /// The table the index was built from.
+    pub const fn variables(&self) -> &'static [Variable] {
+        self.variables
     }
 }
 

@@ -2,7 +2,8 @@
 //! (eqs 16-21), parameters of Table 2.
 
 use crate::{
-    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarType, Variability, Variable,
+    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
+    Variable,
 };
 
 /// Value references of the plant's variables (all Real).
@@ -30,11 +31,11 @@ pub mod vr {
     pub const MAX_STEP: u32 = 40;
 }
 
-/// Default of `max_step`: the largest internal integrator step (s). With classic RK4, 1e-4 s
-/// (10 sub-steps per 1 ms communication step) keeps the joint-angle error on the test motions
-/// (paper's 30/0 deg, parallel 30/30 deg, aggressive 90/-60 deg) below 6e-11 rad against a
-/// 1e-14 reference over 1 s; 1e-3 s gives up to 6e-7 rad.
-pub const DEFAULT_MAX_STEP: f64 = 1e-4;
+/// Default of `max_step`: the largest internal integrator step (s). With the eighth-order
+/// DOP853 method, 1e-3 s (one step per 1 ms communication step) keeps the joint-angle error on
+/// the test motions (paper's 30/0 deg, parallel 30/30 deg, aggressive 90/-60 deg) near 1e-14
+/// rad against a 1e-14 reference over 1 s (`plant-fmu/README.md`, "Accuracy").
+pub const DEFAULT_MAX_STEP: f64 = 1e-3;
 
 const fn real(
     start: Option<f64>,
@@ -253,8 +254,8 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "max_step",
         value_reference: vr::MAX_STEP,
-        description: "Largest internal RK4 step: each communication step h is split into \
-                      ceil(h/max_step) equal sub-steps",
+        description: "Largest internal integrator step (DOP853, order 8): each communication \
+                      step h is split into ceil(h/max_step) equal sub-steps",
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         initial: Some(Initial::Exact),
@@ -269,11 +270,15 @@ pub const VARIABLES: &[Variable] = &[
     },
 ];
 
+// Compile-time check that the table can be indexed by `VarIndex` (value references below
+// `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
+const _: VarIndex = VarIndex::new(VARIABLES);
+
 /// The `ScaraPlant` FMU.
 pub const PLANT: ModelInfo = ModelInfo {
     model_name: "ScaraPlant",
     model_identifier: "ScaraPlant",
-    guid: "{34b0f28e-3142-4862-ba63-55a56c2e0619}",
+    guid: "{e77cf2e1-9111-4d39-9976-e21d7430a5aa}",
     description: "Nonlinear two-link SCARA robot (Lagrange equations 16-21 of 'Position Control \
                   of 2-Link SCARA Robot by using Internal Model Control'), torques in, joint \
                   angles, rates and arm-tip position out",

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ScaraPlant" guid="{34b0f28e-3142-4862-ba63-55a56c2e0619}" description="Nonlinear two-link SCARA robot (Lagrange equations 16-21 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;), torques in, joint angles, rates and arm-tip position out" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ScaraPlant" guid="{e77cf2e1-9111-4d39-9976-e21d7430a5aa}" description="Nonlinear two-link SCARA robot (Lagrange equations 16-21 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;), torques in, joint angles, rates and arm-tip position out" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ScaraPlant" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -100,8 +100,8 @@
     <ScalarVariable name="omega2_start" valueReference="33" description="Initial omega2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="max_step" valueReference="40" description="Largest internal RK4 step: each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="1e-9" max="1" start="0.0001"/>
+    <ScalarVariable name="max_step" valueReference="40" description="Largest internal integrator step (DOP853, order 8): each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-9" max="1" start="0.001"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

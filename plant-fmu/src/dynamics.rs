@@ -168,47 +168,81 @@ pub fn friction_torque(p: &ScaraParams, qd: &Vector2<f64>) -> Vector2<f64> {
     Vector2::new(p.f1 * qd[0] - relative, relative)
 }
 
-/// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].
-///
-/// `J0` is factored as `L Lᵀ` (2×2 Cholesky), which fails exactly when it is not positive
-/// definite. Returns [`DynamicsError::NonFinite`] if `J0` or the result is not finite.
+/// The constant coefficients of eq. (16) for one parameter set: `J11`, `J12`, `J22` of
+/// eqs (18)-(21) [kg·m²] and the friction coefficients [kg·m²/s]. Computing them once per
+/// communication step keeps the integrator's right-hand side to the angle-dependent part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    pub j11: f64,
+    pub j12: f64,
+    pub j22: f64,
+    pub f1: f64,
+    pub f2: f64,
+}
+
+impl ScaraParams {
+    /// The coefficients of eq. (16) for these parameters.
+    pub fn coefficients(&self) -> Coefficients {
+        Coefficients {
+            j11: self.j11(),
+            j12: self.j12(),
+            j22: self.j22(),
+            f1: self.f1,
+            f2: self.f2,
+        }
+    }
+}
+
+impl Coefficients {
+    /// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].
+    ///
+    /// With `c = cos(θ2 - θ1)`, `det J0 = J11 J22 - (J12 c)²` and the 2×2 inverse is
+    /// `[[J22, -J12 c], [-J12 c, J11]] / det`. `J0` is symmetric positive definite exactly when
+    /// `J11 > 0` and `det > 0`; otherwise [`DynamicsError::NotPositiveDefinite`]
+    /// ([`DynamicsError::NonFinite`] if an entry of `J0` or the result is not finite).
+    #[inline]
+    pub fn acceleration(
+        &self,
+        q: &Vector2<f64>,
+        qd: &Vector2<f64>,
+        tau: &Vector2<f64>,
+    ) -> Result<Vector2<f64>, DynamicsError> {
+        let (s, c) = relative_sin_cos(q);
+        let (j11, j22) = (self.j11, self.j22);
+        let off = self.j12 * c;
+        let det = j11 * j22 - off * off;
+        if !(j11 > 0.0 && det > 0.0 && det.is_finite()) {
+            return Err(if j11.is_finite() && j22.is_finite() && off.is_finite() {
+                DynamicsError::NotPositiveDefinite
+            } else {
+                DynamicsError::NonFinite
+            });
+        }
+        // b = τ - D0 θ̇² - F0 θ̇, with D0 θ̇² = [-J12 s ω2², J12 s ω1²] and
+        // F0 θ̇ = [f1 ω1 - f2 (ω2 - ω1), f2 (ω2 - ω1)].
+        let j12s = self.j12 * s;
+        let relative = self.f2 * (qd[1] - qd[0]);
+        let b0 = tau[0] + j12s * qd[1] * qd[1] - (self.f1 * qd[0] - relative);
+        let b1 = tau[1] - j12s * qd[0] * qd[0] - relative;
+        let inv = 1.0 / det;
+        let qdd = Vector2::new((j22 * b0 - off * b1) * inv, (j11 * b1 - off * b0) * inv);
+        if qdd[0].is_finite() && qdd[1].is_finite() {
+            Ok(qdd)
+        } else {
+            Err(DynamicsError::NonFinite)
+        }
+    }
+}
+
+/// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²]; see
+/// [`Coefficients::acceleration`].
 pub fn forward_dynamics(
     p: &ScaraParams,
     q: &Vector2<f64>,
     qd: &Vector2<f64>,
     tau: &Vector2<f64>,
 ) -> Result<Vector2<f64>, DynamicsError> {
-    let (s, c) = relative_sin_cos(q);
-    let (j11, j12, j22) = (p.j11(), p.j12(), p.j22());
-    let m = mass_matrix_from(j11, j12, j22, c);
-    if !m.iter().all(|v| v.is_finite()) {
-        return Err(DynamicsError::NonFinite);
-    }
-    let b = tau - velocity_terms_from(j12, s, qd) - friction_torque(p, qd);
-
-    // J0 = L Lᵀ with L = [[l11, 0], [l21, l22]].
-    let a = m[(0, 0)];
-    if a.is_nan() || a <= 0.0 {
-        return Err(DynamicsError::NotPositiveDefinite);
-    }
-    let l11 = a.sqrt();
-    let l21 = m[(1, 0)] / l11;
-    let schur = m[(1, 1)] - l21 * l21;
-    if schur.is_nan() || schur <= 0.0 {
-        return Err(DynamicsError::NotPositiveDefinite);
-    }
-    let l22 = schur.sqrt();
-    // Forward substitution L y = b, then back substitution Lᵀ θ̈ = y.
-    let y0 = b[0] / l11;
-    let y1 = (b[1] - l21 * y0) / l22;
-    let qdd1 = y1 / l22;
-    let qdd0 = (y0 - l21 * qdd1) / l11;
-    let qdd = Vector2::new(qdd0, qdd1);
-    if qdd.iter().all(|v| v.is_finite()) {
-        Ok(qdd)
-    } else {
-        Err(DynamicsError::NonFinite)
-    }
+    p.coefficients().acceleration(q, qd, tau)
 }
 
 /// The kinetic energy `E = ½ θ̇ᵀ J0(θ) θ̇` (J); eq. (10) with `J_i = h_i` is the same quantity.

@@ -15,7 +15,7 @@ pub struct ScaraPlant {
     params: ScaraParams,
     /// `[theta1_start, theta2_start, omega1_start, omega2_start]`.
     start: State,
-    /// Largest internal RK4 step [s].
+    /// Largest internal integrator step [s].
     max_step: f64,
     /// The torques `[tau1, tau2]` [N·m], held over each step.
     tau: Vector2<f64>,

@@ -8,7 +8,7 @@ use plant_fmu::dynamics::{
     DynamicsError, ScaraParams, forward_dynamics, friction_torque, kinetic_energy, mass_matrix,
     tip_position, velocity_terms,
 };
-use plant_fmu::integrator::{MAX_SUBSTEPS, State, integrate, substeps};
+use plant_fmu::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
 
 const DEG: f64 = core::f64::consts::PI / 180.0;
 
@@ -335,10 +335,11 @@ fn rest_stays_at_rest_exactly() {
 
 #[test]
 fn energy_is_conserved_without_friction_and_torque() {
-    // RK4's local error on a mode e^{iΩt} is |Ωh|⁵/120 (the first omitted Taylor term), so over
-    // T/h steps the relative state error is at most T Ω⁵ h⁴ / 120 and the energy's twice that.
-    // Ω bounds the rates at which the configuration changes: Ω = |ω1| + |ω2| (conserved E keeps
-    // the rates of this order).
+    // An order-8 method's local error on a mode e^{iΩt} is of the size of the first omitted
+    // Taylor term |Ωh|⁹/9!, so over T/h steps the relative state error is about
+    // T Ω⁹ h⁸ / 9! and the energy's twice that; 1e-13 allows for round-off over the steps.
+    // Ω bounds the rates at which the configuration changes: the largest |ω1| + |ω2| seen
+    // along the trajectory (the rates vary with the configuration at constant energy).
     for p in perturbed() {
         let p = ScaraParams {
             f1: 0.0,
@@ -347,19 +348,21 @@ fn energy_is_conserved_without_friction_and_torque() {
         };
         let x0 = State::new(0.3, -0.5, 4.0, -6.0);
         let e0 = energy(&p, &x0);
-        let omega: f64 = 10.0;
         let t_end = 1.0;
-        for max_step in [1e-3, DEFAULT_MAX_STEP] {
+        for max_step in [0.02, 0.01, DEFAULT_MAX_STEP] {
             let mut x = x0;
             let mut drift: f64 = 0.0;
-            for _ in 0..1000 {
-                x = integrate(&p, &x, &Vector2::zeros(), 1e-3, max_step).expect("finite");
+            let mut omega: f64 = x0[2].abs() + x0[3].abs();
+            let h = max_step.max(1e-3);
+            for _ in 0..(t_end / h).round() as usize {
+                x = integrate(&p, &x, &Vector2::zeros(), h, max_step).expect("finite");
                 drift = drift.max((energy(&p, &x) - e0).abs() / e0);
+                omega = omega.max(x[2].abs() + x[3].abs());
             }
-            let bound = 2.0 * t_end * omega.powi(5) * max_step.powi(4) / 120.0 + 1e-13;
+            let bound = 2.0 * t_end * omega.powi(9) * max_step.powi(8) / 362_880.0 + 1e-13;
             assert!(
                 drift <= bound,
-                "{p:?} max_step {max_step}: drift {drift:e} > {bound:e}"
+                "{p:?} max_step {max_step}: drift {drift:e} > {bound:e} (Ω = {omega})"
             );
         }
     }
@@ -409,7 +412,8 @@ fn power_balance_holds_along_a_trajectory() {
     }
 }
 
-/// The RK4 error over one 0.1 s interval split into `n` sub-steps, against the reference.
+/// The integrator's error over one 0.1 s interval split into `n` sub-steps, against the
+/// reference.
 fn one_interval_error(n: u32) -> f64 {
     let p = ScaraParams::default();
     let x0 = [0.2, -0.4, 6.0, -9.0];
@@ -422,16 +426,47 @@ fn one_interval_error(n: u32) -> f64 {
 }
 
 #[test]
-fn rk4_converges_with_order_four() {
-    let errors: Vec<f64> = [10, 20, 40, 80]
-        .into_iter()
-        .map(one_interval_error)
-        .collect();
+fn integrator_converges_with_order_eight() {
+    // Halving the sub-step divides the error by 2⁸ = 256 while it is above round-off.
+    let errors: Vec<f64> = [1, 2, 4].into_iter().map(one_interval_error).collect();
     for pair in errors.windows(2) {
         let order = (pair[0] / pair[1]).log2();
         assert!(
-            (3.8..=4.2).contains(&order),
+            (7.5..=8.7).contains(&order),
             "errors {errors:?}, order {order}"
+        );
+    }
+    assert!(errors[2] > 1e-13, "errors {errors:?} reached round-off");
+}
+
+#[test]
+fn dop853_tableau_meets_the_quadrature_order_conditions() {
+    // Row sums are the nodes, and the weights integrate t^k exactly for k <= 7:
+    // Σ b_i c_i^k = 1/(k + 1) (the order conditions of the bushy trees).
+    let integrator::Tableau { a, b, c } = integrator::tableau();
+    for (s, row) in a.iter().enumerate() {
+        let sum: f64 = row.iter().map(|&(_, v)| v).sum();
+        // Round-off of the sum: a few ulps of the largest partial sums.
+        let scale: f64 = row.iter().map(|&(_, v)| v.abs()).sum();
+        assert!(
+            (sum - c[s + 1]).abs() <= 4.0 * f64::EPSILON * scale,
+            "row {}: {sum} vs {}",
+            s + 2,
+            c[s + 1]
+        );
+        assert!(
+            row.iter().all(|&(j, _)| j <= s),
+            "row {} is not explicit",
+            s + 2
+        );
+    }
+    for k in 0..8 {
+        let q: f64 = b.iter().map(|&(i, w)| w * c[i].powi(k)).sum();
+        let want = 1.0 / f64::from(k + 1);
+        let scale: f64 = b.iter().map(|&(_, w)| w.abs()).sum();
+        assert!(
+            (q - want).abs() <= 8.0 * f64::EPSILON * scale,
+            "k = {k}: {q} vs {want}"
         );
     }
 }

@@ -72,7 +72,7 @@ def test_odd_output_intervals(plant_fmu, reference_1ms, interval):
     for t_master, t_fmu in fmu_times:
         assert abs(t_master - t_fmu) <= 1e-12
     # With the torque held constant, the trajectory does not depend on the communication
-    # grid beyond the integrator's own error (far below 1e-9 rad at max_step = 1e-4).
+    # grid beyond the integrator's own error (far below 1e-9 rad at the default max_step).
     end = reference_1ms[-1]
     for n in PLANT_OUTPUTS:
         assert abs(r[n][-1] - end[n]) <= 1e-9, n

@@ -9,12 +9,15 @@
 //!   (FMPy) tests in a venv at `tests/python/.venv`.
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
 //!   (`scara-master closed-loop`), printing the step-response metrics.
+//! - `cargo xtask bench [--quick]`: the benchmarks and the performance report
+//!   (`docs/performance.md`, README "Performance").
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
 //!
 //! Dependencies stay minimal (`zip`, `model-description`): no argument parser, child builds go
 //! through `$CARGO`.
 
+mod bench;
 mod fmu;
 mod fuzz;
 mod html;
@@ -46,6 +49,9 @@ Commands:
             the metrics table (with --out, also write the CSV)
   paper     reproduce the paper: target/paper/<case>.csv and report.md, the figures
             (tests/python/paper_figures.py), docs/paper-report.md
+  bench     [--quick]  criterion benchmarks (the packaged FMUs through the C ABI, the same
+            physics direct in Rust, integrator work-precision, scale) and the FMPy loop;
+            writes target/bench/report.md, docs/performance.md and the README's table
   valgrind  memcheck over the Rust integration tests and an FMPy run of both FMUs, summary
   fuzz      [--seconds N] [plant_calls|controller_calls]  libFuzzer (nightly, ASan) on random
             FMI call sequences, N s per target (default 60); installs cargo-fuzz if missing
@@ -60,6 +66,7 @@ fn main() -> ExitCode {
         ["test"] => test::run(),
         ["simulate", rest @ ..] => simulate::run(rest),
         ["paper"] => paper::run(),
+        ["bench", rest @ ..] => bench::run_bench(rest),
         ["fuzz", rest @ ..] => fuzz::run(rest),
         ["valgrind", rest @ ..] => valgrind::run(rest),
         ["help" | "-h" | "--help"] => {

@@ -1,0 +1,181 @@
+//! The packaged FMUs through their C ABI (`dlopen`ed from `target/fmu/*.fmu`), per call and at
+//! scale. `cargo xtask bench` runs this with the physics benchmarks of `plant-fmu` and
+//! `controller-fmu` (the same work called directly in Rust) and writes the report.
+//!
+//! Timings:
+//! - `abi/plant/set_real_2`, `abi/plant/get_real_2`: `fmi2SetReal([tau1, tau2])`,
+//!   `fmi2GetReal([theta1, theta2])`.
+//! - `abi/plant/set_real_2+do_step`: the paper motion's torque (`tests/src/reference.rs`,
+//!   sampled every 1 ms) set, then `fmi2DoStep(h = 1 ms)`; 1 s of motion, then reset.
+//! - `abi/controller/…`: the same for the controller, its inputs the paper motion's angles.
+//! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop (get θ, set θ, get τ, set τ,
+//!   two DoSteps), the paper's 1 s experiment, repeated.
+//! - `scale/*/instantiate+init+free`: one instance's whole life without steps.
+//! - `scale/batch_1000_runs`: 1 000 independent coupled 1-s runs on all cores.
+//!
+//! Not timings (to `$SCARA_BENCH_OUT/abi.tsv`): heap bytes per live instance (glibc
+//! `mallinfo2` before and after 200 initialized instances that took one step).
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, SamplingMode};
+use integration_tests::reference::{PAPER_MOTION, Params};
+use model_description::{controller, plant};
+use scara_bench::report::{bench_mode, record};
+use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores};
+
+const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
+const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];
+const CONTROLLER_THETA: [u32; 2] = [controller::vr::THETA1, controller::vr::THETA2];
+const CONTROLLER_TAU: [u32; 2] = [controller::vr::TAU1, controller::vr::TAU2];
+
+/// The paper motion's torques and angles at the communication points of 1 s.
+fn paper_motion() -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+    let p = Params::default();
+    (0..STEPS_PER_RUN)
+        .map(|k| {
+            let t = k as f64 * H;
+            let x = PAPER_MOTION.state(t);
+            (PAPER_MOTION.torque(&p, t), [x[0], x[1]])
+        })
+        .unzip()
+}
+
+fn per_call(c: &mut Criterion, fmus: &Fmus) {
+    let (torques, angles) = paper_motion();
+    let mut g = c.benchmark_group("abi");
+
+    for (name, lib, inputs, outputs, table) in [
+        ("plant", &fmus.plant, PLANT_TAU, PLANT_THETA, &torques),
+        (
+            "controller",
+            &fmus.controller,
+            CONTROLLER_THETA,
+            CONTROLLER_TAU,
+            &angles,
+        ),
+    ] {
+        let mut inst = lib.instantiate(name).expect("instantiate");
+        inst.initialize().expect("initialize");
+        g.bench_function(format!("{name}/set_real_2"), |b| {
+            let mut k = 0;
+            b.iter(|| {
+                inst.set_real(&inputs, black_box(&table[k])).expect("set");
+                k = (k + 1) % STEPS_PER_RUN;
+            })
+        });
+        g.bench_function(format!("{name}/get_real_2"), |b| {
+            let mut out = [0.0; 2];
+            b.iter(|| {
+                inst.get_real(&outputs, &mut out).expect("get");
+                black_box(&out);
+            })
+        });
+        g.bench_function(format!("{name}/set_real_2+do_step"), |b| {
+            b.iter_custom(|iters| {
+                let mut spent = Duration::ZERO;
+                let mut k = 0;
+                inst.reset().expect("reset");
+                inst.initialize().expect("initialize");
+                let mut start = Instant::now();
+                for _ in 0..iters {
+                    if k == STEPS_PER_RUN {
+                        spent += start.elapsed();
+                        inst.reset().expect("reset");
+                        inst.initialize().expect("initialize");
+                        k = 0;
+                        start = Instant::now();
+                    }
+                    inst.set_real(&inputs, &table[k]).expect("set");
+                    inst.do_step(k as f64 * H, H).expect("step");
+                    k += 1;
+                }
+                spent + start.elapsed()
+            })
+        });
+    }
+
+    let mut loop_ = Coupled::new(fmus).expect("coupled");
+    g.bench_function("coupled/step", |b| {
+        b.iter_custom(|iters| {
+            let mut spent = Duration::ZERO;
+            loop_.restart().expect("restart");
+            let mut start = Instant::now();
+            for _ in 0..iters {
+                if loop_.time() >= 1.0 - 0.5 * H {
+                    spent += start.elapsed();
+                    loop_.restart().expect("restart");
+                    start = Instant::now();
+                }
+                loop_.step().expect("step");
+            }
+            spent + start.elapsed()
+        })
+    });
+    g.finish();
+}
+
+fn scale(c: &mut Criterion, fmus: &Fmus) {
+    let mut g = c.benchmark_group("scale");
+    for (name, lib) in [("plant", &fmus.plant), ("controller", &fmus.controller)] {
+        g.bench_function(format!("{name}/instantiate+init+free"), |b| {
+            b.iter(|| {
+                let mut inst = lib.instantiate(name).expect("instantiate");
+                inst.initialize().expect("initialize");
+                drop(black_box(inst));
+            })
+        });
+    }
+    let threads = cores();
+    record("abi.tsv", "threads", threads);
+    g.sampling_mode(SamplingMode::Flat)
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    let runs = if bench_mode() { 1000 } else { 2 };
+    g.bench_function("batch_1000_runs", |b| {
+        b.iter(|| black_box(batch(fmus, runs, threads).expect("batch")))
+    });
+    g.finish();
+}
+
+/// Heap bytes in use, main arena and mmapped chunks (glibc).
+fn heap_in_use() -> usize {
+    // SAFETY: mallinfo2 has no preconditions; it only reads the allocator's statistics.
+    #[allow(unsafe_code)]
+    let m = unsafe { libc::mallinfo2() };
+    m.uordblks + m.hblkhd
+}
+
+fn memory(fmus: &Fmus) {
+    const N: usize = 200;
+    for (name, lib, inputs, h) in [
+        ("plant", &fmus.plant, PLANT_TAU, H),
+        ("controller", &fmus.controller, CONTROLLER_THETA, H),
+    ] {
+        let before = heap_in_use();
+        let instances: Vec<_> = (0..N)
+            .map(|_| {
+                let mut inst = lib.instantiate(name).expect("instantiate");
+                inst.initialize().expect("initialize");
+                inst.set_real(&inputs, &[0.01, 0.0]).expect("set");
+                inst.do_step(0.0, h).expect("step");
+                inst
+            })
+            .collect();
+        let after = heap_in_use();
+        let per = after.saturating_sub(before) as f64 / N as f64;
+        record("abi.tsv", &format!("memory/{name}"), format!("{per:.0}"));
+        println!("{name}: {per:.0} heap bytes per initialized instance (after one step)");
+        drop(instances);
+    }
+}
+
+fn main() {
+    let fmus = Fmus::load().expect("packaged FMUs (cargo xtask fmu)");
+    memory(&fmus);
+    let mut c = Criterion::default().configure_from_args();
+    per_call(&mut c, &fmus);
+    scale(&mut c, &fmus);
+    c.final_summary();
+}

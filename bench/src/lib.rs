@@ -1,0 +1,165 @@
+//! Benchmark support: the packaged FMUs loaded with `dlopen` and called through their raw
+//! FMI 2.0 C functions, exactly as an importer written in C calls them (no wrapper between
+//! the benchmark and the ABI), plus the closed loop both benchmarks and the batch run use.
+//!
+//! `unsafe` is confined to [`ffi`]; everything else is safe code on [`Instance`].
+
+pub mod ffi;
+pub mod report;
+
+use std::path::PathBuf;
+
+pub use ffi::{Instance, Library};
+use model_description::{controller, plant};
+
+/// The communication step of every benchmark [s].
+pub const H: f64 = 1e-3;
+/// Steps of one 1-second run at [`H`].
+pub const STEPS_PER_RUN: usize = 1000;
+
+/// The shared library of the packaged archive `target/fmu/<model_identifier>.fmu`, unzipped
+/// to `target/bench-fmu/<model_identifier>/` (rebuilding the archives first if they are stale).
+pub fn packaged_library(model_identifier: &str) -> Result<PathBuf, String> {
+    integration_tests::archive::ensure_fmus()?;
+    let archive = integration_tests::archive::fmu_path(model_identifier);
+    let dir = integration_tests::archive::target_dir()
+        .join("bench-fmu")
+        .join(model_identifier);
+    let file = std::fs::File::open(&archive).map_err(|e| format!("{}: {e}", archive.display()))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", archive.display()))?;
+    let inner = format!("binaries/linux64/{model_identifier}.so");
+    let mut entry = zip
+        .by_name(&inner)
+        .map_err(|e| format!("{}: no {inner}: {e}", archive.display()))?;
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let out = dir.join(format!("{model_identifier}.so"));
+    let mut f = std::fs::File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::io::copy(&mut entry, &mut f).map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(out)
+}
+
+/// Both FMUs, loaded once.
+#[derive(Debug)]
+pub struct Fmus {
+    pub plant: Library,
+    pub controller: Library,
+}
+
+impl Fmus {
+    /// Loads the packaged plant and controller.
+    pub fn load() -> Result<Fmus, String> {
+        Ok(Fmus {
+            plant: Library::open(&packaged_library("ScaraPlant")?, plant::PLANT.guid)?,
+            controller: Library::open(
+                &packaged_library("ScaraController")?,
+                controller::CONTROLLER.guid,
+            )?,
+        })
+    }
+}
+
+/// The closed loop of the paper with default parameters (IMC, internal 30° step at 0.1 s),
+/// Gauss-Seidel at [`H`]: per communication step the four Get/Set calls and two DoSteps.
+#[derive(Debug)]
+pub struct Coupled {
+    pub plant: Instance,
+    pub controller: Instance,
+    t: f64,
+}
+
+/// `[theta1, theta2]` of the plant (outputs) and of the controller (inputs).
+const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];
+const CONTROLLER_THETA: [u32; 2] = [controller::vr::THETA1, controller::vr::THETA2];
+/// `[tau1, tau2]` of the controller (outputs) and of the plant (inputs).
+const CONTROLLER_TAU: [u32; 2] = [controller::vr::TAU1, controller::vr::TAU2];
+const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
+
+impl Coupled {
+    /// Two fresh instances, initialized at `t = 0`.
+    pub fn new(fmus: &Fmus) -> Result<Coupled, String> {
+        let mut c = Coupled {
+            plant: fmus.plant.instantiate("plant")?,
+            controller: fmus.controller.instantiate("controller")?,
+            t: 0.0,
+        };
+        c.plant.initialize()?;
+        c.controller.initialize()?;
+        Ok(c)
+    }
+
+    /// Back to `t = 0` (`fmi2Reset` and initialization again).
+    pub fn restart(&mut self) -> Result<(), String> {
+        self.plant.reset()?;
+        self.controller.reset()?;
+        self.plant.initialize()?;
+        self.controller.initialize()?;
+        self.t = 0.0;
+        Ok(())
+    }
+
+    /// One communication step: θ from the plant to the controller, τ back, both DoSteps.
+    #[inline]
+    pub fn step(&mut self) -> Result<(), String> {
+        let mut theta = [0.0; 2];
+        let mut tau = [0.0; 2];
+        self.plant.get_real(&PLANT_THETA, &mut theta)?;
+        self.controller.set_real(&CONTROLLER_THETA, &theta)?;
+        self.controller.get_real(&CONTROLLER_TAU, &mut tau)?;
+        self.plant.set_real(&PLANT_TAU, &tau)?;
+        self.controller.do_step(self.t, H)?;
+        self.plant.do_step(self.t, H)?;
+        self.t += H;
+        Ok(())
+    }
+
+    /// The communication point of the next step [s].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The plant's `[theta1, theta2]` now [rad].
+    pub fn theta(&mut self) -> Result<[f64; 2], String> {
+        let mut theta = [0.0; 2];
+        self.plant.get_real(&PLANT_THETA, &mut theta)?;
+        Ok(theta)
+    }
+}
+
+/// One independent 1-second run (fresh instances, [`STEPS_PER_RUN`] steps, freed), returning
+/// the final `theta1` [rad].
+pub fn one_run(fmus: &Fmus) -> Result<f64, String> {
+    let mut c = Coupled::new(fmus)?;
+    for _ in 0..STEPS_PER_RUN {
+        c.step()?;
+    }
+    Ok(c.theta()?[0])
+}
+
+/// `runs` independent runs spread over `threads` threads (each takes the next run number
+/// from a shared counter). Returns the sum of the final `theta1`, so nothing is optimized away.
+pub fn batch(fmus: &Fmus, runs: usize, threads: usize) -> Result<f64, String> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads.max(1))
+            .map(|_| {
+                s.spawn(|| {
+                    let mut sum = 0.0;
+                    while next.fetch_add(1, Ordering::Relaxed) < runs {
+                        sum += one_run(fmus)?;
+                    }
+                    Ok::<f64, String>(sum)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| w.join().map_err(|_| "a batch thread panicked".to_owned())?)
+            .sum()
+    })
+}
+
+/// The number of threads "all cores" means here.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}

@@ -1,0 +1,212 @@
+//! The plant's physics called directly in Rust (no FMI layer), and the work-precision of its
+//! integrator settings. `cargo xtask bench` runs this with `scara-bench`'s ABI benchmarks and
+//! writes the report.
+//!
+//! Timings (one communication step of h = 1 ms along the paper's motion: torques of
+//! `tests/src/reference.rs` sampled every 1 ms and held; 1 s of motion, then from rest again):
+//! - `direct/plant/integrate`: [`integrate`] at the default `max_step`;
+//! - `direct/plant/set_real_2+do_step`, `…/get_real_2`, `…/set_real_2`: the model behind the FMU
+//!   (`CoSimModel`) doing what `fmi2SetReal`/`fmi2DoStep`/`fmi2GetReal` ask of it, without the C
+//!   boundary: the ABI benchmark minus this is the cost of the FMI layer;
+//! - `wp/dop853/max_step=…` and `wp/rk4/substeps=…`: time per step of the plant's scheme at
+//!   several `max_step`, and of classic RK4 (on the same right-hand side) for comparison.
+//!
+//! Not timings (to `$SCARA_BENCH_OUT/wp.tsv`): for each setting, the largest joint-angle error
+//! over 1 s against the Gragg-Bulirsch-Stoer reference (rtol 1e-14) on the three motions.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::Criterion;
+use fmi2_export::CoSimModel;
+use integration_tests::reference::{self as reference, MOTIONS, Motion, PAPER_MOTION};
+use model_description::plant::{DEFAULT_MAX_STEP, vr};
+use nalgebra::Vector2;
+use plant_fmu::dynamics::ScaraParams;
+use plant_fmu::integrator::{State, integrate};
+use plant_fmu::model::ScaraPlant;
+use scara_bench::report::{bench_mode, record};
+use scara_bench::{H, STEPS_PER_RUN as STEPS};
+
+fn torques(motion: &Motion) -> Vec<Vector2<f64>> {
+    let p = reference::Params::default();
+    (0..STEPS)
+        .map(|k| Vector2::from(motion.torque(&p, k as f64 * H)))
+        .collect()
+}
+
+/// Classic RK4 with `n` sub-steps over `h`, on the same right-hand side as the plant (the
+/// coefficients of eq. 16 computed once per step), for the work-precision comparison.
+fn rk4(p: &ScaraParams, x: &State, tau: &Vector2<f64>, h: f64, n: u32) -> State {
+    let k = p.coefficients();
+    let f = |y: &State| {
+        let qdd = k
+            .acceleration(&Vector2::new(y[0], y[1]), &Vector2::new(y[2], y[3]), tau)
+            .expect("finite");
+        State::new(y[2], y[3], qdd[0], qdd[1])
+    };
+    let dt = h / f64::from(n);
+    let mut y = *x;
+    for _ in 0..n {
+        let k1 = f(&y);
+        let k2 = f(&(y + k1 * (0.5 * dt)));
+        let k3 = f(&(y + k2 * (0.5 * dt)));
+        let k4 = f(&(y + k3 * dt));
+        y += (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
+    }
+    y
+}
+
+/// Times `step` over the paper motion's torques, from rest every 1 s (the reset not timed).
+fn time_steps(
+    iters: u64,
+    taus: &[Vector2<f64>],
+    mut step: impl FnMut(&State, &Vector2<f64>) -> State,
+) -> Duration {
+    let mut spent = Duration::ZERO;
+    let mut x = State::zeros();
+    let mut k = 0;
+    let mut start = Instant::now();
+    for _ in 0..iters {
+        if k == STEPS {
+            spent += start.elapsed();
+            x = State::zeros();
+            k = 0;
+            start = Instant::now();
+        }
+        x = step(black_box(&x), &taus[k]);
+        k += 1;
+    }
+    spent + start.elapsed()
+}
+
+/// The largest joint-angle error of `step` over 1 s on each motion, against the reference.
+fn errors(mut step: impl FnMut(&State, &Vector2<f64>) -> State) -> Vec<f64> {
+    let rp = reference::Params::default();
+    MOTIONS
+        .iter()
+        .map(|(_, m)| {
+            let want = reference::simulate_held(&rp, m, [0.0; 4], H, STEPS);
+            let mut x = State::zeros();
+            let mut worst: f64 = 0.0;
+            for (k, tau) in torques(m).iter().enumerate() {
+                x = step(&x, tau);
+                worst = worst
+                    .max((x[0] - want[k + 1][0]).abs())
+                    .max((x[1] - want[k + 1][1]).abs());
+            }
+            worst
+        })
+        .collect()
+}
+
+fn direct(c: &mut Criterion) {
+    let p = ScaraParams::default();
+    let taus = torques(&PAPER_MOTION);
+    let mut g = c.benchmark_group("direct/plant");
+    g.bench_function("integrate", |b| {
+        b.iter_custom(|iters| {
+            time_steps(iters, &taus, |x, tau| {
+                integrate(&p, x, tau, H, DEFAULT_MAX_STEP).expect("finite")
+            })
+        })
+    });
+
+    let fresh = || {
+        let mut m = ScaraPlant::default();
+        m.exit_initialization(0.0).expect("init");
+        m
+    };
+    let mut m = fresh();
+    g.bench_function("set_real_2+do_step", |b| {
+        b.iter_custom(|iters| {
+            let mut spent = Duration::ZERO;
+            m = fresh();
+            let mut k = 0;
+            let mut start = Instant::now();
+            for _ in 0..iters {
+                if k == STEPS {
+                    spent += start.elapsed();
+                    m = fresh();
+                    k = 0;
+                    start = Instant::now();
+                }
+                let tau = black_box(taus[k]);
+                m.set_real(vr::TAU1, tau[0]).expect("vr");
+                m.set_real(vr::TAU2, tau[1]).expect("vr");
+                m.do_step(k as f64 * H, H).expect("step");
+                k += 1;
+            }
+            spent + start.elapsed()
+        })
+    });
+    g.bench_function("get_real_2", |b| {
+        b.iter(|| {
+            black_box(m.get_real(black_box(vr::THETA1)));
+            black_box(m.get_real(black_box(vr::THETA2)));
+        })
+    });
+    g.bench_function("set_real_2", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            let tau = black_box(taus[k]);
+            m.set_real(black_box(vr::TAU1), tau[0]).expect("vr");
+            m.set_real(black_box(vr::TAU2), tau[1]).expect("vr");
+            k = (k + 1) % STEPS;
+        })
+    });
+    g.finish();
+}
+
+fn work_precision(c: &mut Criterion) {
+    let p = ScaraParams::default();
+    let taus = torques(&PAPER_MOTION);
+    let mut g = c.benchmark_group("wp");
+    for max_step in [1e-3, 5e-4, 2.5e-4, 1e-4] {
+        let step =
+            |x: &State, tau: &Vector2<f64>| integrate(&p, x, tau, H, max_step).expect("finite");
+        let id = format!("dop853/max_step={max_step:e}");
+        g.bench_function(&id, |b| {
+            b.iter_custom(|iters| time_steps(iters, &taus, step))
+        });
+        if bench_mode() {
+            let e = errors(step);
+            let substeps = plant_fmu::integrator::substeps(H, max_step);
+            record(
+                "wp.tsv",
+                &id,
+                format!(
+                    "{}\t{}\t{:e}\t{:e}\t{:e}",
+                    12 * substeps,
+                    max_step == DEFAULT_MAX_STEP,
+                    e[0],
+                    e[1],
+                    e[2]
+                ),
+            );
+        }
+    }
+    for n in [1, 2, 3, 4, 5, 10] {
+        let step = |x: &State, tau: &Vector2<f64>| rk4(&p, x, tau, H, n);
+        let id = format!("rk4/substeps={n}");
+        g.bench_function(&id, |b| {
+            b.iter_custom(|iters| time_steps(iters, &taus, step))
+        });
+        if bench_mode() {
+            let e = errors(step);
+            record(
+                "wp.tsv",
+                &id,
+                format!("{}\tfalse\t{:e}\t{:e}\t{:e}", 4 * n, e[0], e[1], e[2]),
+            );
+        }
+    }
+    g.finish();
+}
+
+fn main() {
+    let mut c = Criterion::default().configure_from_args();
+    direct(&mut c);
+    work_precision(&mut c);
+    c.final_summary();
+}
