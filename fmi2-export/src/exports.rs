@@ -10,7 +10,7 @@ use std::ffi::c_char;
 use std::marker::PhantomData;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use model_description::{BaseType, VarIndex, VarType, Variable};
+use model_description::{BaseType, VR_LIMIT, VarIndex, VarType, Variable};
 
 use crate::ffi::{
     self, fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
@@ -23,7 +23,7 @@ use crate::instance::{Instance, Sim, base_name, instance_tag};
 use crate::logger::{Category, Logger};
 use crate::model::{CoSimModel, ModelError};
 use crate::resource;
-use crate::state::{Func, State, allowed, settable};
+use crate::state::{Func, State, allowed, settable, settable_states};
 
 /// Why a call failed, as reported by a body.
 #[derive(Debug)]
@@ -63,8 +63,13 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
 
 /// Runs `body` on the instance behind `c` with every check of the boundary.
 ///
+/// The checks on the way in (handle, poisoning, call sequence) are a few loads and compares;
+/// everything that reports a problem is out of line (`#[cold]`), so the successful call of a
+/// Get/Set/DoStep is a short straight path. `body` and the reports run inside `catch_unwind`.
+///
 /// # Safety
 /// `c` is NULL or a handle returned by `instantiate::<M>` and not yet freed.
+#[inline(always)]
 unsafe fn dispatch<M: CoSimModel>(
     c: fmi2Component,
     func: Func,
@@ -77,71 +82,106 @@ unsafe fn dispatch<M: CoSimModel>(
             // No instance, hence no logger to report through.
             return fmi2Error;
         };
-        let name = func.name();
         if inst.poisoned
             && !matches!(
                 func,
                 Func::Reset | Func::FreeInstance | Func::SetDebugLogging
             )
         {
-            inst.logger.log(
-                fmi2Error,
-                Category::StatusError,
-                &format!(
-                    "{name}: the instance is unusable after an internal error; \
-                     call fmi2Reset or fmi2FreeInstance"
-                ),
-            );
-            return fmi2Error;
+            return refuse_poisoned(inst, func);
         }
         if !allowed(func, inst.sim.state) {
-            inst.logger.log(
-                fmi2Error,
-                Category::StatusError,
-                &format!("{name}: illegal call sequence (state {})", inst.sim.state),
-            );
-            inst.sim.state = State::Error;
-            return fmi2Error;
+            return refuse_sequence(inst, func);
         }
         match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
             Ok(Ok(status)) => status,
-            Ok(Err(CallError::Error(m))) => {
-                inst.logger
-                    .log(fmi2Error, Category::StatusError, &format!("{name}: {m}"));
-                inst.sim.state = State::Error;
-                fmi2Error
-            }
-            Ok(Err(CallError::Discard(m))) => {
-                inst.logger.log(
-                    fmi2Discard,
-                    Category::StatusDiscard,
-                    &format!("{name}: {m}"),
-                );
-                fmi2Discard
-            }
-            Ok(Err(CallError::StepDiscarded(m))) => {
-                // A failed step is always reported, like an error.
-                inst.logger
-                    .log(fmi2Discard, Category::StatusError, &format!("{name}: {m}"));
-                fmi2Discard
-            }
-            Err(payload) => {
-                inst.poisoned = true;
-                inst.sim.state = State::Error;
-                inst.logger.log(
-                    fmi2Error,
-                    Category::StatusError,
-                    &format!(
-                        "{name}: internal error (panic: {}); the instance is unusable until \
-                         fmi2Reset",
-                        panic_message(payload.as_ref())
-                    ),
-                );
-                fmi2Error
-            }
+            Ok(Err(e)) => report(inst, func, e),
+            Err(payload) => report_panic(inst, func, payload.as_ref()),
         }
     }));
     outer.unwrap_or(fmi2Error)
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_poisoned<M: CoSimModel>(inst: &mut Instance<M>, func: Func) -> fmi2Status {
+    inst.logger.log(
+        fmi2Error,
+        Category::StatusError,
+        &format!(
+            "{}: the instance is unusable after an internal error; \
+             call fmi2Reset or fmi2FreeInstance",
+            func.name()
+        ),
+    );
+    fmi2Error
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_sequence<M: CoSimModel>(inst: &mut Instance<M>, func: Func) -> fmi2Status {
+    inst.logger.log(
+        fmi2Error,
+        Category::StatusError,
+        &format!(
+            "{}: illegal call sequence (state {})",
+            func.name(),
+            inst.sim.state
+        ),
+    );
+    inst.sim.state = State::Error;
+    fmi2Error
+}
+
+/// Logs a refused call and returns its status (Error also moves the instance to Error).
+#[cold]
+#[inline(never)]
+fn report<M: CoSimModel>(inst: &mut Instance<M>, func: Func, e: CallError) -> fmi2Status {
+    let name = func.name();
+    match e {
+        CallError::Error(m) => {
+            inst.logger
+                .log(fmi2Error, Category::StatusError, &format!("{name}: {m}"));
+            inst.sim.state = State::Error;
+            fmi2Error
+        }
+        CallError::Discard(m) => {
+            inst.logger.log(
+                fmi2Discard,
+                Category::StatusDiscard,
+                &format!("{name}: {m}"),
+            );
+            fmi2Discard
+        }
+        CallError::StepDiscarded(m) => {
+            // A failed step is always reported, like an error.
+            inst.logger
+                .log(fmi2Discard, Category::StatusError, &format!("{name}: {m}"));
+            fmi2Discard
+        }
+    }
+}
+
+/// After a panic in `body`: the instance is poisoned (only Reset/FreeInstance work).
+#[cold]
+#[inline(never)]
+fn report_panic<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    func: Func,
+    payload: &(dyn std::any::Any + Send),
+) -> fmi2Status {
+    inst.poisoned = true;
+    inst.sim.state = State::Error;
+    inst.logger.log(
+        fmi2Error,
+        Category::StatusError,
+        &format!(
+            "{}: internal error (panic: {}); the instance is unusable until fmi2Reset",
+            func.name(),
+            panic_message(payload)
+        ),
+    );
+    fmi2Error
 }
 
 // ---------------------------------------------------------------------------------------
@@ -467,19 +507,92 @@ struct Index<M>(PhantomData<M>);
 
 impl<M: CoSimModel> Index<M> {
     const VARIABLES: &'static VarIndex = &VarIndex::new(M::INFO.variables);
+    const REAL_SLOTS: &'static [RealSlot; VR_LIMIT] = &real_slots(M::INFO.variables);
+}
+
+/// What accepting one value of `fmi2SetReal` needs to know of its variable, precomputed at
+/// compile time: the states in which it may be set (a mask of `State::bit`s, from
+/// `settable`; 0 for a value reference that is no Real variable) and its range (`min`/`max`,
+/// infinite when absent). A value passes exactly when `check_set` with `check_real` would
+/// accept it; anything else goes the way that names the problem.
+#[derive(Debug, Clone, Copy)]
+struct RealSlot {
+    states: u16,
+    min: f64,
+    max: f64,
+}
+
+const fn real_slots(variables: &'static [Variable]) -> [RealSlot; VR_LIMIT] {
+    let mut slots = [RealSlot {
+        states: 0,
+        min: f64::INFINITY,
+        max: f64::NEG_INFINITY,
+    }; VR_LIMIT];
+    let mut i = 0;
+    while i < variables.len() {
+        let v = &variables[i];
+        if let VarType::Real { min, max, .. } = v.ty {
+            // In range: `VarIndex::new` rejects value references >= VR_LIMIT at compile time
+            // (and an out-of-range index here is a compile error too).
+            slots[v.value_reference as usize] = RealSlot {
+                states: settable_states(v),
+                min: match min {
+                    Some(m) => m,
+                    None => f64::NEG_INFINITY,
+                },
+                max: match max {
+                    Some(m) => m,
+                    None => f64::INFINITY,
+                },
+            };
+        }
+        i += 1;
+    }
+    slots
+}
+
+/// True if every `(vr, x)` is a Real variable settable in `state` with `x` finite and in
+/// range, and the model accepts it: the successful `fmi2SetReal` without the per-variable
+/// lookups of the general path (which reports what is wrong when this says false).
+#[inline(always)]
+fn real_values_ok<M: CoSimModel>(
+    model: &M,
+    state: State,
+    vrs: &[fmi2ValueReference],
+    values: &[f64],
+) -> bool {
+    let bit = state.bit();
+    let slots = Index::<M>::REAL_SLOTS;
+    vrs.iter().zip(values).all(|(&vr, &x)| {
+        slots.get(vr as usize).is_some_and(|slot| {
+            slot.states & bit != 0
+                && x.is_finite()
+                && x >= slot.min
+                && x <= slot.max
+                && model.check_real(vr, x).is_ok()
+        })
+    })
 }
 
 /// The variable with value reference `vr` and base type `base`, or a message naming both.
 ///
 /// Constant time on success (every value of every Get/Set call comes through here); only
-/// the error message searches the table.
+/// the error message, built out of line, searches the table.
+#[inline(always)]
 fn lookup<M: CoSimModel>(vr: u32, base: BaseType) -> Result<&'static Variable, CallError> {
-    if let Some(v) = Index::<M>::VARIABLES.get(vr, base) {
-        return Ok(v);
+    match Index::<M>::VARIABLES.get(vr, base) {
+        Some(v) => Ok(v),
+        None => Err(lookup_error::<M>(vr, base)),
     }
+}
+
+/// Why `vr` names no `base` variable of `M`.
+#[cold]
+#[inline(never)]
+fn lookup_error<M: CoSimModel>(vr: u32, base: BaseType) -> CallError {
     let info = M::INFO;
     let other = info.variables.iter().find(|v| v.value_reference == vr);
-    error(match other {
+    CallError::Error(match other {
         Some(v) => format!(
             "value reference {vr} is the {} variable '{}', not {} {} variable",
             base_name(v.ty.base_type()),
@@ -527,40 +640,65 @@ fn get_values<M: CoSimModel, T: Copy>(
 }
 
 /// Checks that `value` may be written to `v` in `state`; the message names the variable.
+#[inline(always)]
 fn check_set<T: std::fmt::Debug>(
     v: &Variable,
     state: State,
     value: T,
     valid: impl FnOnce(&VarType) -> Result<(), String>,
 ) -> Result<(), CallError> {
-    let vr = v.value_reference;
     if let Err(why) = settable(v, state) {
-        return error(format!(
-            "cannot set '{}' (vr {vr}) in state {state}: {why}",
-            v.name
-        ));
+        return Err(not_settable(v, state, why));
     }
-    valid(&v.ty).map_err(|why| {
-        CallError::Error(format!(
-            "'{}' (vr {vr}) = {value:?} rejected: {why}",
-            v.name
-        ))
-    })
+    valid(&v.ty).map_err(|why| rejected(v, value, why))
 }
 
+#[cold]
+#[inline(never)]
+fn not_settable(v: &Variable, state: State, why: &str) -> CallError {
+    CallError::Error(format!(
+        "cannot set '{}' (vr {}) in state {state}: {why}",
+        v.name, v.value_reference
+    ))
+}
+
+#[cold]
+#[inline(never)]
+fn rejected<T: std::fmt::Debug>(v: &Variable, value: T, why: String) -> CallError {
+    CallError::Error(format!(
+        "'{}' (vr {}) = {value:?} rejected: {why}",
+        v.name, v.value_reference
+    ))
+}
+
+/// `x` is finite and within `ty`'s `min`/`max`; the reason otherwise.
+#[inline(always)]
 fn check_real(ty: &VarType, x: f64) -> Result<(), String> {
+    let (min, max) = match *ty {
+        VarType::Real { min, max, .. } => (min, max),
+        _ => (None, None),
+    };
+    let in_range = x.is_finite() && min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m);
+    if in_range {
+        Ok(())
+    } else {
+        Err(real_out_of_range(x, min, max))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn real_out_of_range(x: f64, min: Option<f64>, max: Option<f64>) -> String {
     if !x.is_finite() {
-        return Err("not a finite number".into());
+        return "not a finite number".into();
     }
-    if let VarType::Real { min, max, .. } = *ty {
-        if let Some(min) = min.filter(|&m| x < m) {
-            return Err(format!("below min = {min:?}"));
-        }
-        if let Some(max) = max.filter(|&m| x > m) {
-            return Err(format!("above max = {max:?}"));
-        }
+    if let Some(min) = min.filter(|&m| x < m) {
+        return format!("below min = {min:?}");
     }
-    Ok(())
+    match max.filter(|&m| x > m) {
+        Some(max) => format!("above max = {max:?}"),
+        None => "internal error: value in range".into(),
+    }
 }
 
 fn check_integer<M: CoSimModel>(ty: &VarType, x: i32) -> Result<(), String> {
@@ -595,23 +733,41 @@ fn check_integer<M: CoSimModel>(ty: &VarType, x: i32) -> Result<(), String> {
     }
 }
 
+/// How a Set function validates its values: `value` against the variable's type, `model`
+/// by the model's own hook, and `all` the fast test of the whole call that, when it says
+/// yes, stands for both (`real_values_ok`; `|_, _, _, _| false` where there is none).
+struct SetChecks<V, MV, A> {
+    value: V,
+    model: MV,
+    all: A,
+}
+
 /// Shared body of the Set functions: validates every (vr, value) pair first, so a rejected
 /// call stores nothing, then writes them in order.
 fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     inst: &mut Instance<M>,
     base: BaseType,
-    vrs: &[fmi2ValueReference],
-    values: &[T],
-    valid: impl Fn(&VarType, T) -> Result<(), String>,
-    model_valid: impl Fn(&M, u32, T) -> Result<(), String>,
+    (vrs, values): (&[fmi2ValueReference], &[T]),
+    checks: SetChecks<
+        impl Fn(&VarType, T) -> Result<(), String>,
+        impl Fn(&M, u32, T) -> Result<(), String>,
+        impl Fn(&M, State, &[fmi2ValueReference], &[T]) -> bool,
+    >,
     set: impl Fn(&mut M, u32, T) -> Option<()>,
 ) -> CallResult {
+    let SetChecks {
+        value: valid,
+        model: model_valid,
+        all: all_ok,
+    } = checks;
     let state = inst.sim.state;
-    for (&vr, &x) in vrs.iter().zip(values) {
-        let v = lookup::<M>(vr, base)?;
-        check_set(v, state, x, |ty| {
-            valid(ty, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
-        })?;
+    if !all_ok(&inst.sim.model, state, vrs, values) {
+        for (&vr, &x) in vrs.iter().zip(values) {
+            let v = lookup::<M>(vr, base)?;
+            check_set(v, state, x, |ty| {
+                valid(ty, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
+            })?;
+        }
     }
     for (&vr, &x) in vrs.iter().zip(values) {
         if set(&mut inst.sim.model, vr, x).is_none() {
@@ -728,15 +884,12 @@ pub unsafe fn set_real<M: CoSimModel>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
-        set_values(
-            inst,
-            BaseType::Real,
-            vrs,
-            vals,
-            check_real,
-            M::check_real,
-            M::set_real,
-        )
+        let checks = SetChecks {
+            value: check_real,
+            model: M::check_real,
+            all: real_values_ok::<M>,
+        };
+        set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, Func::SetReal, body) }
@@ -754,15 +907,12 @@ pub unsafe fn set_integer<M: CoSimModel>(
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
-        set_values(
-            inst,
-            BaseType::Integer,
-            vrs,
-            vals,
-            check_integer::<M>,
-            M::check_integer,
-            M::set_integer,
-        )
+        let checks = SetChecks {
+            value: check_integer::<M>,
+            model: M::check_integer,
+            all: |_: &M, _, _: &[u32], _: &[i32]| false,
+        };
+        set_values(inst, BaseType::Integer, (vrs, vals), checks, M::set_integer)
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, Func::SetInteger, body) }
@@ -781,15 +931,12 @@ pub unsafe fn set_boolean<M: CoSimModel>(
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
         let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
-        set_values(
-            inst,
-            BaseType::Boolean,
-            vrs,
-            vals,
-            |_, _| Ok(()),
-            |_, _, _| Ok(()),
-            set,
-        )
+        let checks = SetChecks {
+            value: |_: &VarType, _| Ok(()),
+            model: |_: &M, _, _| Ok(()),
+            all: |_: &M, _, _: &[u32], _: &[fmi2Boolean]| false,
+        };
+        set_values(inst, BaseType::Boolean, (vrs, vals), checks, set)
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, Func::SetBoolean, body) }
@@ -1201,4 +1348,113 @@ pub unsafe fn get_no_status<M: CoSimModel, T>(
     };
     // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
     unsafe { dispatch::<M>(c, func, body) }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The `fmi2SetReal` fast path accepts exactly what the general path accepts.
+    use super::*;
+    use crate::model::{StateFormatError, StateReader, StateWriter};
+    use model_description::ModelInfo;
+
+    /// A model with a given variable table that accepts everything of its own.
+    macro_rules! table_model {
+        ($name:ident, $info:expr) => {
+            #[derive(Debug, Default, Clone)]
+            struct $name;
+            impl CoSimModel for $name {
+                const INFO: &'static ModelInfo = $info;
+                fn get_real(&mut self, _: u32) -> Option<f64> {
+                    Some(0.0)
+                }
+                fn set_real(&mut self, _: u32, _: f64) -> Option<()> {
+                    Some(())
+                }
+                fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
+                    Ok(())
+                }
+                fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+                    Ok(())
+                }
+                fn write_state(&self, _: &mut StateWriter) {}
+                fn read_state(_: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
+                    Ok($name)
+                }
+            }
+        };
+    }
+    table_model!(Plant, &model_description::plant::PLANT);
+    table_model!(Controller, &model_description::controller::CONTROLLER);
+
+    fn general_path_accepts<M: CoSimModel>(m: &M, state: State, vr: u32, x: f64) -> bool {
+        lookup::<M>(vr, BaseType::Real).is_ok_and(|v| {
+            check_set(v, state, x, |ty| {
+                check_real(ty, x).and_then(|()| m.check_real(vr, x))
+            })
+            .is_ok()
+        })
+    }
+
+    fn same_answers<M: CoSimModel + Default>() {
+        let m = M::default();
+        let mut checked = 0;
+        for vr in 0..(VR_LIMIT as u32 + 3) {
+            let bounds = M::INFO
+                .variable(vr, BaseType::Real)
+                .and_then(|v| match v.ty {
+                    VarType::Real { min, max, .. } => Some([min, max]),
+                    _ => None,
+                })
+                .unwrap_or([None, None]);
+            let mut values = vec![
+                0.0,
+                -0.0,
+                1.0,
+                -1.0,
+                1e300,
+                -1e300,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NAN,
+                f64::MIN_POSITIVE,
+            ];
+            for b in bounds.into_iter().flatten() {
+                let eps = b.abs().max(1e-300) * 1e-12;
+                values.extend([b, b + eps, b - eps]);
+            }
+            for state in State::ALL {
+                for &x in &values {
+                    assert_eq!(
+                        real_values_ok::<M>(&m, state, &[vr], &[x]),
+                        general_path_accepts(&m, state, vr, x),
+                        "{}: vr {vr}, state {state}, x {x:?}",
+                        M::INFO.model_identifier
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 1000);
+        // Several values at once: all must pass.
+        let inputs: Vec<u32> = M::INFO
+            .variables
+            .iter()
+            .filter(|v| {
+                v.causality == model_description::Causality::Input
+                    && v.ty.base_type() == BaseType::Real
+            })
+            .map(|v| v.value_reference)
+            .collect();
+        let ok = vec![0.0; inputs.len()];
+        assert!(real_values_ok::<M>(&m, State::StepComplete, &inputs, &ok));
+        let mut bad = ok.clone();
+        *bad.last_mut().expect("inputs") = f64::NAN;
+        assert!(!real_values_ok::<M>(&m, State::StepComplete, &inputs, &bad));
+    }
+
+    #[test]
+    fn fast_set_real_path_agrees_with_the_general_one() {
+        same_answers::<Plant>();
+        same_answers::<Controller>();
+    }
 }

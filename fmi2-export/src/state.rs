@@ -41,7 +41,7 @@ impl State {
         State::ALL.get(usize::from(b)).copied()
     }
 
-    const fn bit(self) -> u16 {
+    pub(crate) const fn bit(self) -> u16 {
         1 << self as u8
     }
 }
@@ -240,21 +240,23 @@ use model_description::{Causality, Initial, Variability, Variable};
 /// Instantiated, non-constant variables with initial exact or approx, and inputs; in
 /// InitializationMode, non-constant variables with initial exact, and inputs; in
 /// StepComplete, inputs and tunable parameters. `Err` carries the reason.
-pub fn settable(v: &Variable, s: State) -> Result<(), &'static str> {
-    if v.causality == Causality::Input {
+#[inline]
+pub const fn settable(v: &Variable, s: State) -> Result<(), &'static str> {
+    if matches!(v.causality, Causality::Input) {
         return Ok(());
     }
     match v.causality {
         Causality::Independent => return Err("the independent variable cannot be set"),
-        Causality::Output if v.initial == Some(Initial::Calculated) || v.initial.is_none() => {
+        Causality::Output if matches!(v.initial, Some(Initial::Calculated) | None) => {
             return Err("an output cannot be set");
         }
         Causality::CalculatedParameter => return Err("a calculated parameter cannot be set"),
         _ => {}
     }
-    if v.variability == Variability::Constant {
+    if matches!(v.variability, Variability::Constant) {
         return Err("a constant cannot be set");
     }
+    let parameter = matches!(v.causality, Causality::Parameter);
     match (s, v.initial) {
         (State::Instantiated, Some(Initial::Exact | Initial::Approx)) => Ok(()),
         (State::Instantiated, _) => Err("a calculated variable cannot be set"),
@@ -262,12 +264,10 @@ pub fn settable(v: &Variable, s: State) -> Result<(), &'static str> {
         (State::InitializationMode, _) => {
             Err("only variables with initial=\"exact\" can be set in initialization mode")
         }
-        (State::StepComplete, _)
-            if v.causality == Causality::Parameter && v.variability == Variability::Tunable =>
-        {
+        (State::StepComplete, _) if parameter && matches!(v.variability, Variability::Tunable) => {
             Ok(())
         }
-        (State::StepComplete, _) if v.causality == Causality::Parameter => {
+        (State::StepComplete, _) if parameter => {
             Err("a fixed parameter cannot be set after initialization")
         }
         (State::StepComplete, _) => {
@@ -275,4 +275,17 @@ pub fn settable(v: &Variable, s: State) -> Result<(), &'static str> {
         }
         _ => Err("variables cannot be set in this state"),
     }
+}
+
+/// The states in which `v` may be set, as a mask of [`State::bit`]s (`settable` for each).
+pub const fn settable_states(v: &Variable) -> u16 {
+    let mut mask = 0;
+    let mut i = 0;
+    while i < State::ALL.len() {
+        if settable(v, State::ALL[i]).is_ok() {
+            mask |= State::ALL[i].bit();
+        }
+        i += 1;
+    }
+    mask
 }

@@ -31,10 +31,11 @@ pub mod vr {
     pub const MAX_STEP: u32 = 40;
 }
 
-/// Default of `max_step`: the largest internal integrator step (s). With the eighth-order
-/// DOP853 method, 1e-3 s (one step per 1 ms communication step) keeps the joint-angle error on
-/// the test motions (paper's 30/0 deg, parallel 30/30 deg, aggressive 90/-60 deg) near 1e-14
-/// rad against a 1e-14 reference over 1 s (`plant-fmu/README.md`, "Accuracy").
+/// Default of `max_step`: the largest internal integrator step (s). With Butcher's
+/// sixth-order Runge-Kutta method, 1e-3 s (one step per 1 ms communication step) keeps the
+/// joint-angle error on the test motions (paper's 30/0 deg: 6e-14 rad, parallel 30/30 deg,
+/// aggressive 90/-60 deg: 5e-11 rad) against a 1e-14 reference over 1 s
+/// (`plant-fmu/README.md`, "Accuracy").
 pub const DEFAULT_MAX_STEP: f64 = 1e-3;
 
 const fn real(
@@ -254,7 +255,7 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         name: "max_step",
         value_reference: vr::MAX_STEP,
-        description: "Largest internal integrator step (DOP853, order 8): each communication \
+        description: "Largest internal integrator step (Runge-Kutta, order 6): each communication \
                       step h is split into ceil(h/max_step) equal sub-steps",
         causality: Causality::Parameter,
         variability: Variability::Fixed,

@@ -100,7 +100,7 @@
     <ScalarVariable name="omega2_start" valueReference="33" description="Initial omega2" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="max_step" valueReference="40" description="Largest internal integrator step (DOP853, order 8): each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="max_step" valueReference="40" description="Largest internal integrator step (Runge-Kutta, order 6): each communication step h is split into ceil(h/max_step) equal sub-steps" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="1e-9" max="1" start="0.001"/>
     </ScalarVariable>
   </ModelVariables>

@@ -8,8 +8,9 @@
 //! - `direct/plant/set_real_2+do_step`, `…/get_real_2`, `…/set_real_2`: the model behind the FMU
 //!   (`CoSimModel`) doing what `fmi2SetReal`/`fmi2DoStep`/`fmi2GetReal` ask of it, without the C
 //!   boundary: the ABI benchmark minus this is the cost of the FMI layer;
-//! - `wp/dop853/max_step=…` and `wp/rk4/substeps=…`: time per step of the plant's scheme at
-//!   several `max_step`, and of classic RK4 (on the same right-hand side) for comparison.
+//! - `wp/<method>/max_step=…`: time per step of the plant's method (RK6) at several
+//!   `max_step`, and of classic RK4 and DOP853 for comparison (same stepping code and
+//!   right-hand side).
 //!
 //! Not timings (to `$SCARA_BENCH_OUT/wp.tsv`): for each setting, the largest joint-angle error
 //! over 1 s against the Gragg-Bulirsch-Stoer reference (rtol 1e-14) on the three motions.
@@ -23,7 +24,7 @@ use integration_tests::reference::{self as reference, MOTIONS, Motion, PAPER_MOT
 use model_description::plant::{DEFAULT_MAX_STEP, vr};
 use nalgebra::Vector2;
 use plant_fmu::dynamics::ScaraParams;
-use plant_fmu::integrator::{State, integrate};
+use plant_fmu::integrator::{DOP853, RK4, RK6, State, Tableau, integrate, integrate_with};
 use plant_fmu::model::ScaraPlant;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{H, STEPS_PER_RUN as STEPS};
@@ -33,28 +34,6 @@ fn torques(motion: &Motion) -> Vec<Vector2<f64>> {
     (0..STEPS)
         .map(|k| Vector2::from(motion.torque(&p, k as f64 * H)))
         .collect()
-}
-
-/// Classic RK4 with `n` sub-steps over `h`, on the same right-hand side as the plant (the
-/// coefficients of eq. 16 computed once per step), for the work-precision comparison.
-fn rk4(p: &ScaraParams, x: &State, tau: &Vector2<f64>, h: f64, n: u32) -> State {
-    let k = p.coefficients();
-    let f = |y: &State| {
-        let qdd = k
-            .acceleration(&Vector2::new(y[0], y[1]), &Vector2::new(y[2], y[3]), tau)
-            .expect("finite");
-        State::new(y[2], y[3], qdd[0], qdd[1])
-    };
-    let dt = h / f64::from(n);
-    let mut y = *x;
-    for _ in 0..n {
-        let k1 = f(&y);
-        let k2 = f(&(y + k1 * (0.5 * dt)));
-        let k3 = f(&(y + k2 * (0.5 * dt)));
-        let k4 = f(&(y + k3 * dt));
-        y += (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0);
-    }
-    y
 }
 
 /// Times `step` over the paper motion's torques, from rest every 1 s (the reset not timed).
@@ -107,7 +86,7 @@ fn direct(c: &mut Criterion) {
     g.bench_function("integrate", |b| {
         b.iter_custom(|iters| {
             time_steps(iters, &taus, |x, tau| {
-                integrate(&p, x, tau, H, DEFAULT_MAX_STEP).expect("finite")
+                integrate(&p, x, tau, H, black_box(DEFAULT_MAX_STEP)).expect("finite")
             })
         })
     });
@@ -162,42 +141,40 @@ fn work_precision(c: &mut Criterion) {
     let p = ScaraParams::default();
     let taus = torques(&PAPER_MOTION);
     let mut g = c.benchmark_group("wp");
-    for max_step in [1e-3, 5e-4, 2.5e-4, 1e-4] {
-        let step =
-            |x: &State, tau: &Vector2<f64>| integrate(&p, x, tau, H, max_step).expect("finite");
-        let id = format!("dop853/max_step={max_step:e}");
+    // The plant's method at several max_step, and the two others at 1..10 sub-steps per
+    // 1 ms, all through the same stepping code and right-hand side.
+    let settings: Vec<(&Tableau, f64)> = [1e-3, 5e-4, 2.5e-4, 1e-4]
+        .into_iter()
+        .map(|m| (&RK6, m))
+        .chain(
+            [1, 2, 3, 4, 5, 10]
+                .into_iter()
+                .map(|n| (&RK4, H / f64::from(n))),
+        )
+        .chain([1, 2].into_iter().map(|n| (&DOP853, H / f64::from(n))))
+        .collect();
+    for (method, max_step) in settings {
+        let step = |x: &State, tau: &Vector2<f64>| {
+            integrate_with(method, &p, x, tau, H, black_box(max_step)).expect("finite")
+        };
+        let substeps = plant_fmu::integrator::substeps(H, max_step);
+        let id = format!("{}/max_step={max_step:.3e}", method.name);
         g.bench_function(&id, |b| {
             b.iter_custom(|iters| time_steps(iters, &taus, step))
         });
         if bench_mode() {
             let e = errors(step);
-            let substeps = plant_fmu::integrator::substeps(H, max_step);
+            let default = std::ptr::eq(method, &RK6) && max_step == DEFAULT_MAX_STEP;
             record(
                 "wp.tsv",
                 &id,
                 format!(
-                    "{}\t{}\t{:e}\t{:e}\t{:e}",
-                    12 * substeps,
-                    max_step == DEFAULT_MAX_STEP,
+                    "{}\t{default}\t{:e}\t{:e}\t{:e}",
+                    method.stages() * substeps as usize,
                     e[0],
                     e[1],
                     e[2]
                 ),
-            );
-        }
-    }
-    for n in [1, 2, 3, 4, 5, 10] {
-        let step = |x: &State, tau: &Vector2<f64>| rk4(&p, x, tau, H, n);
-        let id = format!("rk4/substeps={n}");
-        g.bench_function(&id, |b| {
-            b.iter_custom(|iters| time_steps(iters, &taus, step))
-        });
-        if bench_mode() {
-            let e = errors(step);
-            record(
-                "wp.tsv",
-                &id,
-                format!("{}\tfalse\t{:e}\t{:e}\t{:e}", 4 * n, e[0], e[1], e[2]),
             );
         }
     }

@@ -2,7 +2,7 @@
 //! Co-Simulation FMU.
 //!
 //! - [`dynamics`]: the equations of motion (paper eqs 16-21), pure nalgebra, no FMI.
-//! - [`integrator`]: DOP853 (order 8) over one communication step with the torques held.
+//! - [`integrator`]: sixth-order Runge-Kutta over one communication step, torques held.
 //! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
 //!
 //! The 34 `fmi2*` C functions are emitted by `fmi2_export::export_cosim!`.

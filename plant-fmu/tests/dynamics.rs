@@ -335,9 +335,10 @@ fn rest_stays_at_rest_exactly() {
 
 #[test]
 fn energy_is_conserved_without_friction_and_torque() {
-    // An order-8 method's local error on a mode e^{iΩt} is of the size of the first omitted
-    // Taylor term |Ωh|⁹/9!, so over T/h steps the relative state error is about
-    // T Ω⁹ h⁸ / 9! and the energy's twice that; 1e-13 allows for round-off over the steps.
+    // An order-p method's local error on a mode e^{iΩt} is of the size of the first omitted
+    // Taylor term |Ωh|^(p+1)/(p+1)!, so over T/h steps the relative state error is about
+    // T Ω^(p+1) h^p / (p+1)! and the energy's twice that; 1e-13 allows for round-off over the
+    // steps. The plant's method has p = 6.
     // Ω bounds the rates at which the configuration changes: the largest |ω1| + |ω2| seen
     // along the trajectory (the rates vary with the configuration at constant energy).
     for p in perturbed() {
@@ -359,7 +360,10 @@ fn energy_is_conserved_without_friction_and_torque() {
                 drift = drift.max((energy(&p, &x) - e0).abs() / e0);
                 omega = omega.max(x[2].abs() + x[3].abs());
             }
-            let bound = 2.0 * t_end * omega.powi(9) * max_step.powi(8) / 362_880.0 + 1e-13;
+            let order = integrator::RK6.order as i32;
+            let factorial: f64 = (1..=order + 1).map(f64::from).product();
+            let bound =
+                2.0 * t_end * omega.powi(order + 1) * max_step.powi(order) / factorial + 1e-13;
             assert!(
                 drift <= bound,
                 "{p:?} max_step {max_step}: drift {drift:e} > {bound:e} (Ω = {omega})"
@@ -412,62 +416,93 @@ fn power_balance_holds_along_a_trajectory() {
     }
 }
 
-/// The integrator's error over one 0.1 s interval split into `n` sub-steps, against the
+/// The error of `method` over one 0.1 s interval split into `n` sub-steps, against the
 /// reference.
-fn one_interval_error(n: u32) -> f64 {
+fn one_interval_error(method: &integrator::Tableau, n: u32) -> f64 {
     let p = ScaraParams::default();
     let x0 = [0.2, -0.4, 6.0, -9.0];
     let tau = [0.01, -0.02];
     let h = 0.1;
     let want = reference::solve_held(&to_reference(&p), x0, tau, h);
     let x = State::from(x0);
-    let got = integrate(&p, &x, &Vector2::from(tau), h, h / f64::from(n)).expect("finite");
+    let got = integrator::integrate_with(method, &p, &x, &Vector2::from(tau), h, h / f64::from(n))
+        .expect("finite");
     (got - State::from(want)).abs().max()
 }
 
 #[test]
-fn integrator_converges_with_order_eight() {
-    // Halving the sub-step divides the error by 2⁸ = 256 while it is above round-off.
-    let errors: Vec<f64> = [1, 2, 4].into_iter().map(one_interval_error).collect();
-    for pair in errors.windows(2) {
-        let order = (pair[0] / pair[1]).log2();
+fn each_method_converges_with_its_order() {
+    // Halving the sub-step divides the error by 2^order while it is above round-off; the
+    // plant's method (RK6) is checked with the two others, whose tableaus are only used for
+    // comparisons, so that a mistyped coefficient shows in any of them.
+    for (method, ns) in [
+        (&integrator::RK4, [8, 16, 32]),
+        (&integrator::RK6, [2, 4, 8]),
+        (&integrator::DOP853, [1, 2, 4]),
+    ] {
+        let errors: Vec<f64> = ns
+            .into_iter()
+            .map(|n| one_interval_error(method, n))
+            .collect();
+        let order = f64::from(method.order);
+        for pair in errors.windows(2) {
+            let observed = (pair[0] / pair[1]).log2();
+            assert!(
+                (order - 0.5..=order + 0.7).contains(&observed),
+                "{}: errors {errors:?}, observed order {observed}",
+                method.name
+            );
+        }
         assert!(
-            (7.5..=8.7).contains(&order),
-            "errors {errors:?}, order {order}"
+            errors[2] > 1e-13,
+            "{}: errors {errors:?} reached round-off",
+            method.name
         );
     }
-    assert!(errors[2] > 1e-13, "errors {errors:?} reached round-off");
+    // The plant integrates with RK6.
+    let x = State::new(0.2, -0.4, 6.0, -9.0);
+    let tau = Vector2::new(0.01, -0.02);
+    let p = ScaraParams::default();
+    assert_eq!(
+        integrate(&p, &x, &tau, 1e-3, 1e-3),
+        integrator::integrate_with(&integrator::RK6, &p, &x, &tau, 1e-3, 1e-3)
+    );
 }
 
 #[test]
-fn dop853_tableau_meets_the_quadrature_order_conditions() {
-    // Row sums are the nodes, and the weights integrate t^k exactly for k <= 7:
-    // Σ b_i c_i^k = 1/(k + 1) (the order conditions of the bushy trees).
-    let integrator::Tableau { a, b, c } = integrator::tableau();
-    for (s, row) in a.iter().enumerate() {
-        let sum: f64 = row.iter().map(|&(_, v)| v).sum();
-        // Round-off of the sum: a few ulps of the largest partial sums.
-        let scale: f64 = row.iter().map(|&(_, v)| v.abs()).sum();
-        assert!(
-            (sum - c[s + 1]).abs() <= 4.0 * f64::EPSILON * scale,
-            "row {}: {sum} vs {}",
-            s + 2,
-            c[s + 1]
-        );
-        assert!(
-            row.iter().all(|&(j, _)| j <= s),
-            "row {} is not explicit",
-            s + 2
-        );
-    }
-    for k in 0..8 {
-        let q: f64 = b.iter().map(|&(i, w)| w * c[i].powi(k)).sum();
-        let want = 1.0 / f64::from(k + 1);
-        let scale: f64 = b.iter().map(|&(_, w)| w.abs()).sum();
-        assert!(
-            (q - want).abs() <= 8.0 * f64::EPSILON * scale,
-            "k = {k}: {q} vs {want}"
-        );
+fn tableaus_meet_the_quadrature_order_conditions() {
+    // Row sums are the nodes, the methods are explicit, and the weights integrate t^k exactly
+    // for k < order: Σ b_i c_i^k = 1/(k + 1) (the order conditions of the bushy trees).
+    for t in [integrator::RK4, integrator::RK6, integrator::DOP853] {
+        assert_eq!(t.c.len(), t.stages(), "{}", t.name);
+        for (s, row) in t.a.iter().enumerate() {
+            let sum: f64 = row.iter().map(|&(_, v)| v).sum();
+            // Round-off of the sum: a few ulps of the largest partial sums.
+            let scale: f64 = row.iter().map(|&(_, v)| v.abs()).sum();
+            assert!(
+                (sum - t.c[s + 1]).abs() <= 4.0 * f64::EPSILON * scale,
+                "{} row {}: {sum} vs {}",
+                t.name,
+                s + 2,
+                t.c[s + 1]
+            );
+            assert!(
+                row.iter().all(|&(j, _)| j <= s),
+                "{} row {} is not explicit",
+                t.name,
+                s + 2
+            );
+        }
+        let scale: f64 = t.b.iter().map(|&(_, w)| w.abs()).sum();
+        for k in 0..t.order as i32 {
+            let q: f64 = t.b.iter().map(|&(i, w)| w * t.c[i].powi(k)).sum();
+            let want = 1.0 / f64::from(k + 1);
+            assert!(
+                (q - want).abs() <= 8.0 * f64::EPSILON * scale,
+                "{} k = {k}: {q} vs {want}",
+                t.name
+            );
+        }
     }
 }
 

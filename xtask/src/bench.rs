@@ -376,9 +376,10 @@ impl Report<'_> {
             "Time per 1 ms communication step on the paper motion (direct in Rust) against the \
              largest joint-angle error over 1 s versus the Gragg-Bulirsch-Stoer reference \
              (`tests/src/reference.rs`, rtol 1e-14), on the three test motions. The plant's \
-             scheme is DOP853 (order 8) with `max_step`; classic RK4 on the same right-hand \
-             side is shown for comparison. *Front*: no other setting is both faster and more \
-             accurate on the paper motion.\n"
+             method is Butcher's RK6 (order 6, 7 stages) with `max_step`; classic RK4 and \
+             DOP853 (order 8) on the same right-hand side and stepping code are shown for \
+             comparison (`max_step = h/n`: n sub-steps). *Front*: no other setting is both \
+             faster and more accurate on the paper motion.\n"
         )?;
         writeln!(
             r,
