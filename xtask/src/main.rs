@@ -18,6 +18,7 @@
 //! through `$CARGO`.
 
 mod bench;
+mod callgrind;
 mod fmu;
 mod fuzz;
 mod html;
