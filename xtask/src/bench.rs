@@ -1,4 +1,4 @@
-//! `cargo xtask bench [--quick]`: the benchmark suite and its report.
+//! `cargo xtask bench [--quick | --report-only]`: the benchmark suite and its report.
 //!
 //! 1. the FMUs (`cargo xtask fmu`), then criterion benchmarks: `plant-fmu` (`physics`: the
 //!    plant's physics and integrator work-precision, direct in Rust), `controller-fmu`
@@ -12,7 +12,8 @@
 //! Timings are criterion's median with its 95 % confidence interval, read from
 //! `target/criterion/**/new/{benchmark,estimates}.json`; the other numbers from the
 //! `$SCARA_BENCH_OUT` files the benchmarks write. `--quick` shortens warm-up and measurement
-//! (1 s / 2 s instead of 3 s / 5 s per benchmark) for a smoke run.
+//! (1 s / 2 s instead of 3 s / 5 s per benchmark) for a smoke run; `--report-only` re-renders
+//! the report from the results of the last run (`target/criterion`, `target/bench`).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -42,48 +43,24 @@ struct Estimate {
 }
 
 pub(crate) fn run_bench(args: &[&str]) -> Result<(), DynError> {
-    let quick = match args {
-        [] => false,
-        ["--quick"] => true,
-        _ => return Err(format!("unknown arguments {args:?} (expected [--quick])").into()),
+    let (quick, measure) = match args {
+        [] => (false, true),
+        ["--quick"] => (true, true),
+        ["--report-only"] => (false, false),
+        _ => {
+            return Err(
+                format!("unknown arguments {args:?} (expected [--quick | --report-only])").into(),
+            );
+        }
     };
-    libclang::ensure()?;
-    fmu::build_and_package()?;
     let out = target_dir().join("bench");
     let criterion = target_dir().join("criterion");
-    for dir in [&out, &criterion] {
-        if dir.exists() {
-            fs::remove_dir_all(dir)?;
-        }
-    }
-    fs::create_dir_all(&out)?;
-    let timing: &[&str] = if quick {
-        &["--warm-up-time", "1", "--measurement-time", "2"]
-    } else {
-        &[]
-    };
-    for (package, bench) in [
-        ("plant-fmu", "physics"),
-        ("controller-fmu", "physics"),
-        ("scara-bench", "abi"),
-    ] {
-        run(cargo()
-            .args(["bench", "-p", package, "--bench", bench, "--"])
-            .args(timing)
-            .env("SCARA_BENCH_OUT", &out))?;
-    }
     let fmpy = out.join("fmpy.tsv");
-    match python::venv_python()? {
-        Some(py) => run(Command::new(py)
-            .arg("tests/python/bench_fmpy.py")
-            .args(["--runs", if quick { "3" } else { "7" }, "--out"])
-            .arg(&fmpy)
-            .current_dir(project_root())
-            .env("SCARA_FMU_DIR", target_dir().join("fmu")))?,
-        None => eprintln!("no tests/python/requirements.txt: FMPy comparison skipped"),
-    }
-
-    let split = callgrind::coupled_step()?;
+    let split = if measure {
+        measure_all(quick, &out, &criterion, &fmpy)?
+    } else {
+        read_split(&out)
+    };
     let estimates = read_estimates(&criterion)?;
     let report = Report {
         t: &estimates,
@@ -106,6 +83,70 @@ pub(crate) fn run_bench(args: &[&str]) -> Result<(), DynError> {
         pretty(&docs)
     );
     Ok(())
+}
+
+/// The instruction split saved by the last measuring run, if any.
+fn read_split(out: &Path) -> Option<Split> {
+    let t = read_tsv(&out.join("callgrind.tsv")).ok()?;
+    let get = |k: &str| t.get(k)?.parse().ok();
+    Some(Split {
+        total: get("total")?,
+        fmus: get("fmus")?,
+        layer: get("layer")?,
+    })
+}
+
+/// Runs every benchmark (criterion results to `criterion`, the rest to `out`) and the
+/// instruction counts; returns the latter.
+fn measure_all(
+    quick: bool,
+    out: &Path,
+    criterion: &Path,
+    fmpy: &Path,
+) -> Result<Option<Split>, DynError> {
+    libclang::ensure()?;
+    fmu::build_and_package()?;
+    for dir in [out, criterion] {
+        if dir.exists() {
+            fs::remove_dir_all(dir)?;
+        }
+    }
+    fs::create_dir_all(out)?;
+    let timing: &[&str] = if quick {
+        &["--warm-up-time", "1", "--measurement-time", "2"]
+    } else {
+        &[]
+    };
+    for (package, bench) in [
+        ("plant-fmu", "physics"),
+        ("controller-fmu", "physics"),
+        ("scara-bench", "abi"),
+    ] {
+        run(cargo()
+            .args(["bench", "-p", package, "--bench", bench, "--"])
+            .args(timing)
+            .env("SCARA_BENCH_OUT", out))?;
+    }
+    match python::venv_python()? {
+        Some(py) => run(Command::new(py)
+            .arg("tests/python/bench_fmpy.py")
+            .args(["--runs", if quick { "3" } else { "7" }, "--out"])
+            .arg(fmpy)
+            .current_dir(project_root())
+            .env("SCARA_FMU_DIR", target_dir().join("fmu")))?,
+        None => eprintln!("no tests/python/requirements.txt: FMPy comparison skipped"),
+    }
+    let split = callgrind::coupled_step()?;
+    if let Some(sp) = split {
+        fs::write(
+            out.join("callgrind.tsv"),
+            format!(
+                "total\t{}\nfmus\t{}\nlayer\t{}\n",
+                sp.total, sp.fmus, sp.layer
+            ),
+        )?;
+    }
+    Ok(split)
 }
 
 /// Every `new/benchmark.json` + `new/estimates.json` pair under `dir`, by full id.
@@ -372,6 +413,21 @@ impl Report<'_> {
                 100.0 * sp.layer / physics
             )?;
         }
+        let mut call_overheads = Vec::new();
+        for (abi, direct) in [
+            ("abi/plant/set_real_2", "direct/plant/set_real_2"),
+            ("abi/plant/get_real_2", "direct/plant/get_real_2"),
+            (
+                "abi/controller/set_real_2",
+                "direct/controller/imc/set_real_2",
+            ),
+            (
+                "abi/controller/get_real_2",
+                "direct/controller/imc/get_real_2",
+            ),
+        ] {
+            call_overheads.push(m(abi)? - m(direct)?);
+        }
         if overhead >= OVERHEAD_TARGET {
             writeln!(
                 r,
@@ -380,11 +436,13 @@ impl Report<'_> {
                  call-sequence state, NULL and alignment of both arrays, a panic guard) plus, per \
                  value, a constant-time lookup, for a Set the permission in the current state and \
                  the range, for a Get the finiteness of the result; every failure path is out of \
-                 line. That is about 4–9 ns per call here, {} per step, against physics that \
+                 line. That is {}–{} per Get/Set call here, {} per step, against physics that \
                  costs {} per step (the plant's 7 right-hand-side evaluations, each bound by the \
                  latency of `sin`/`cos` and one division, and the controller's 4-state update). \
                  Removing any of these checks would break the contract the FMUs are tested \
                  against (README, \"Reliability\"), so the ratio is reported, not forced.\n",
+                ns(call_overheads.iter().copied().fold(f64::INFINITY, f64::min)),
+                ns(call_overheads.iter().copied().fold(0.0, f64::max)),
                 ns(coupled - direct_coupled),
                 ns(direct_coupled)
             )?;

@@ -9,7 +9,7 @@
 //!   (FMPy) tests in a venv at `tests/python/.venv`.
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
 //!   (`scara-master closed-loop`), printing the step-response metrics.
-//! - `cargo xtask bench [--quick]`: the benchmarks and the performance report
+//! - `cargo xtask bench [--quick | --report-only]`: the benchmarks and the performance report
 //!   (`docs/performance.md`, README "Performance").
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
@@ -50,9 +50,10 @@ Commands:
             the metrics table (with --out, also write the CSV)
   paper     reproduce the paper: target/paper/<case>.csv and report.md, the figures
             (tests/python/paper_figures.py), docs/paper-report.md
-  bench     [--quick]  criterion benchmarks (the packaged FMUs through the C ABI, the same
+  bench     [--quick | --report-only]  criterion benchmarks (the packaged FMUs through the C ABI, the same
             physics direct in Rust, integrator work-precision, scale) and the FMPy loop;
             writes target/bench/report.md, docs/performance.md and the README's table
+            (--report-only: only re-render them from the last run's results)
   valgrind  memcheck over the Rust integration tests and an FMPy run of both FMUs, summary
   fuzz      [--seconds N] [plant_calls|controller_calls]  libFuzzer (nightly, ASan) on random
             FMI call sequences, N s per target (default 60); installs cargo-fuzz if missing
