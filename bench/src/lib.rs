@@ -12,7 +12,7 @@ use std::path::PathBuf;
 pub use ffi::{Instance, Library};
 use model_description::{controller, plant};
 
-/// The communication step of every benchmark [s].
+/// The communication step of every benchmark (s).
 pub const H: f64 = 1e-3;
 /// Steps of one 1-second run at [`H`].
 pub const STEPS_PER_RUN: usize = 1000;
@@ -112,12 +112,12 @@ impl Coupled {
         Ok(())
     }
 
-    /// The communication point of the next step [s].
+    /// The communication point of the next step (s).
     pub fn time(&self) -> f64 {
         self.t
     }
 
-    /// The plant's `[theta1, theta2]` now [rad].
+    /// The plant's `[theta1, theta2]` now (rad).
     pub fn theta(&mut self) -> Result<[f64; 2], String> {
         let mut theta = [0.0; 2];
         self.plant.get_real(&PLANT_THETA, &mut theta)?;
@@ -126,7 +126,7 @@ impl Coupled {
 }
 
 /// One independent 1-second run (fresh instances, [`STEPS_PER_RUN`] steps, freed), returning
-/// the final `theta1` [rad].
+/// the final `theta1` (rad).
 pub fn one_run(fmus: &Fmus) -> Result<f64, String> {
     let mut c = Coupled::new(fmus)?;
     for _ in 0..STEPS_PER_RUN {
