@@ -277,7 +277,7 @@ pub const fn settable(v: &Variable, s: State) -> Result<(), &'static str> {
     }
 }
 
-/// The states in which `v` may be set, as a mask of [`State::bit`]s (`settable` for each).
+/// The states in which `v` may be set, as a mask of `State::bit`s (`settable` for each).
 pub const fn settable_states(v: &Variable) -> u16 {
     let mut mask = 0;
     let mut i = 0;

@@ -31,10 +31,10 @@ const END: &str = "<!-- performance:end -->";
 const COUPLED_TARGET_NS: f64 = 1000.0;
 const OVERHEAD_TARGET: f64 = 0.10;
 const BATCH_TARGET_S: f64 = 5.0;
-/// The joint-angle error at or below which the default must be on the efficient front [rad].
+/// The joint-angle error at or below which the default must be on the efficient front (rad).
 const ERROR_TARGET: f64 = 1e-9;
 
-/// A criterion estimate: median and its 95 % confidence interval [ns].
+/// A criterion estimate: median and its 95 % confidence interval (ns).
 #[derive(Debug, Clone, Copy)]
 struct Estimate {
     median: f64,
