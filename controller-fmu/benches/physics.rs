@@ -64,6 +64,9 @@ fn main() {
                         start = Instant::now();
                     }
                     let y = black_box(ys[k]);
+                    // Opaque to the optimizer: nothing is hoisted across calls, as through
+                    // the ABI.
+                    let m = black_box(&mut m);
                     m.set_real(vr::THETA1, y[0]).expect("vr");
                     m.set_real(vr::THETA2, y[1]).expect("vr");
                     m.do_step(k as f64 * H, H).expect("step");
@@ -77,6 +80,7 @@ fn main() {
     m.do_step(0.0, H).expect("step");
     g.bench_function("imc/get_real_2", |b| {
         b.iter(|| {
+            let m = black_box(&mut m);
             black_box(m.get_real(black_box(vr::TAU1)));
             black_box(m.get_real(black_box(vr::TAU2)));
         })
@@ -85,6 +89,7 @@ fn main() {
         let mut k = 0;
         b.iter(|| {
             let y = black_box(ys[k]);
+            let m = black_box(&mut m);
             m.set_real(black_box(vr::THETA1), y[0]).expect("vr");
             m.set_real(black_box(vr::THETA2), y[1]).expect("vr");
             k = (k + 1) % STEPS;

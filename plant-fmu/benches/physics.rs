@@ -111,6 +111,8 @@ fn direct(c: &mut Criterion) {
                     start = Instant::now();
                 }
                 let tau = black_box(taus[k]);
+                // Opaque to the optimizer: nothing is hoisted across calls, as through the ABI.
+                let m = black_box(&mut m);
                 m.set_real(vr::TAU1, tau[0]).expect("vr");
                 m.set_real(vr::TAU2, tau[1]).expect("vr");
                 m.do_step(k as f64 * H, H).expect("step");
@@ -121,6 +123,7 @@ fn direct(c: &mut Criterion) {
     });
     g.bench_function("get_real_2", |b| {
         b.iter(|| {
+            let m = black_box(&mut m);
             black_box(m.get_real(black_box(vr::THETA1)));
             black_box(m.get_real(black_box(vr::THETA2)));
         })
@@ -129,6 +132,7 @@ fn direct(c: &mut Criterion) {
         let mut k = 0;
         b.iter(|| {
             let tau = black_box(taus[k]);
+            let m = black_box(&mut m);
             m.set_real(black_box(vr::TAU1), tau[0]).expect("vr");
             m.set_real(black_box(vr::TAU2), tau[1]).expect("vr");
             k = (k + 1) % STEPS;
