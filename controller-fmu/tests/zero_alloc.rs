@@ -1,9 +1,9 @@
 //! The co-simulation hot path of ScaraController allocates nothing, in each control law.
 //!
-//! A counting `#[global_allocator]` (wrapping `System`) counts, per thread and only while
-//! armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
+//! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`)
+//! counts, per thread and only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
 //! through its real exported C functions (the `fmi2*` shims of `export_cosim!`, as an
-//! [`Fmi2Api`] table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the measured angles
+//! `Fmi2Api` table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the measured angles
 //! (the paper's closed-loop motion to 30 deg, so every signal moves), `fmi2GetReal` of the
 //! torques and of the four local signals (filtered references, internal-model outputs),
 //! `fmi2DoStep`. The first step, then 2000 such steps must allocate and free nothing, for the
@@ -20,212 +20,16 @@
 //! Counting is per thread, so the test harness's own threads and the other tests of this file
 //! (run in parallel) cannot disturb the counts.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::ffi::{CStr, CString};
-use std::ptr::{null, null_mut};
-use std::thread::LocalKey;
+use std::ffi::CStr;
 
-use fmi2_conformance::{Fmi2Api, api};
-use fmi2_export::ffi::fmi2Integer;
-use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2ComponentEnvironment, fmi2OK,
-    fmi2Status, fmi2String,
-};
+use fmi2_conformance::alloc_count::{Counting, Fmu, NONE, assert_counter_counts, counted};
+use fmi2_conformance::api;
+use fmi2_export::ffi::{fmi2Integer, fmi2OK, fmi2Status};
 use integration_tests::reference::PAPER_MOTION;
 use model_description::controller::{CONTROLLER, mode, structure, vr};
 
-// ---------------------------------------------------------------------------------------
-// Counting allocator
-// ---------------------------------------------------------------------------------------
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-    static FREES: Cell<u64> = const { Cell::new(0) };
-}
-
-/// Counts one event on this thread if counting is armed here. `const`-initialised
-/// thread-locals without destructors need no allocation and no registration; `try_with`
-/// because the allocator may run while the thread's locals are being torn down.
-fn note(counter: &'static LocalKey<Cell<u64>>) {
-    if ARMED.try_with(Cell::get).unwrap_or(false) {
-        let _ = counter.try_with(|c| c.set(c.get() + 1));
-    }
-}
-
-struct Counting;
-
-// SAFETY: every method forwards its arguments unchanged to `System` and returns its result;
-// the counting around it neither allocates nor panics.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note(&ALLOCS);
-        // SAFETY: our caller upholds `GlobalAlloc::alloc`'s contract, which we pass on.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note(&ALLOCS);
-        // SAFETY: as `alloc`.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note(&ALLOCS);
-        // SAFETY: `ptr` was allocated by `System` (every allocation goes through here) with
-        // `layout`, per our caller's contract.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        note(&FREES);
-        // SAFETY: as `realloc`.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Heap events on this thread while armed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Counts {
-    /// `alloc`, `alloc_zeroed` and `realloc` calls.
-    allocs: u64,
-    /// `dealloc` calls.
-    frees: u64,
-}
-
-const NONE: Counts = Counts {
-    allocs: 0,
-    frees: 0,
-};
-
-/// Disarms on drop, so that a panic inside [`counted`] does not leave counting on.
-struct Disarm;
-
-impl Drop for Disarm {
-    fn drop(&mut self) {
-        ARMED.set(false);
-    }
-}
-
-/// Runs `f` with counting armed on this thread and returns its result and the counts.
-/// `f` should only call the FMU and record into preallocated storage.
-fn counted<R>(f: impl FnOnce() -> R) -> (R, Counts) {
-    ALLOCS.set(0);
-    FREES.set(0);
-    let guard = Disarm;
-    ARMED.set(true);
-    let r = f();
-    drop(guard);
-    let counts = Counts {
-        allocs: ALLOCS.get(),
-        frees: FREES.get(),
-    };
-    (r, counts)
-}
-
-// ---------------------------------------------------------------------------------------
-// The FMU through its C entry points
-// ---------------------------------------------------------------------------------------
-
-// fmi-sys's C variadic logger (vsnprintf, then the `log` crate), linked in through
-// `fmi2-conformance`, which uses it too. Only reached on failing calls here.
-unsafe extern "C" {
-    fn callback_logger_handler(
-        component_environment: fmi2ComponentEnvironment,
-        instance_name: fmi2String,
-        status: fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-}
-
-/// A live ScaraController instance; freed on drop.
-struct Fmu {
-    api: Fmi2Api,
-    c: fmi2Component,
-}
-
-impl Fmu {
-    /// `fmi2Instantiate` (Co-Simulation, the controller's GUID, no resources, logging off).
-    fn instantiate(name: &CStr) -> Fmu {
-        let api = api!(controller_fmu);
-        let guid = CString::new(CONTROLLER.guid).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: Some(callback_logger_handler),
-            // canNotUseMemoryManagementFunctions: never called, not required.
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        // SAFETY: the strings are NUL-terminated and outlive the call, the resource location
-        // may be NULL, `callbacks` is a valid struct (the FMU copies it) whose logger is a C
-        // variadic function of the FMI signature.
-        let c = unsafe {
-            (api.instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                null(),
-                &callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate failed");
-        Fmu { api, c }
-    }
-
-    /// `fmi2SetupExperiment` (no tolerance, no stop time), `fmi2EnterInitializationMode`,
-    /// `fmi2ExitInitializationMode`.
-    fn initialize(&self, start: f64) {
-        // SAFETY (these three calls): `self.c` is a live handle from `fmi2Instantiate`, freed
-        // only in `drop`; the other arguments are scalars.
-        let s = unsafe { (self.api.setup_experiment)(self.c, 0, 0.0, start, 0, 0.0) };
-        assert_eq!(s, fmi2OK, "fmi2SetupExperiment");
-        // SAFETY: as above.
-        let s = unsafe { (self.api.enter_initialization_mode)(self.c) };
-        assert_eq!(s, fmi2OK, "fmi2EnterInitializationMode");
-        // SAFETY: as above.
-        let s = unsafe { (self.api.exit_initialization_mode)(self.c) };
-        assert_eq!(s, fmi2OK, "fmi2ExitInitializationMode");
-    }
-
-    fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: live handle (see `initialize`); both arrays hold `vrs.len()` elements.
-        unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-
-    fn set_integer(&self, vrs: &[u32], values: &[fmi2Integer]) -> fmi2Status {
-        assert_eq!(vrs.len(), values.len());
-        // SAFETY: live handle; both arrays hold `vrs.len()` elements.
-        unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-
-    fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        assert_eq!(vrs.len(), out.len());
-        // SAFETY: live handle; `vrs` readable and `out` writable for `vrs.len()` elements.
-        unsafe { (self.api.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
-    }
-
-    fn do_step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: live handle; scalars.
-        unsafe { (self.api.do_step)(self.c, t, h, 1) }
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        // SAFETY: the live handle from `fmi2Instantiate`; never used again.
-        unsafe { (self.api.free_instance)(self.c) }
-    }
-}
 
 // ---------------------------------------------------------------------------------------
 // The tests
@@ -290,7 +94,7 @@ fn run(name: &CStr, control_mode: fmi2Integer, imc_structure: fmi2Integer) -> Se
     let theta: Vec<[f64; 2]> = (0..=STEPS)
         .map(|k| PAPER_MOTION.kinematics(k as f64 * H).0)
         .collect();
-    let fmu = Fmu::instantiate(name);
+    let fmu = Fmu::instantiate(api!(controller_fmu), CONTROLLER.guid, name);
     assert_eq!(
         fmu.set_integer(&[vr::MODE, vr::STRUCTURE], &[control_mode, imc_structure]),
         fmi2OK
@@ -356,32 +160,7 @@ fn run(name: &CStr, control_mode: fmi2Integer, imc_structure: fmi2Integer) -> Se
 
 #[test]
 fn the_counter_counts() {
-    let (v, counts) = counted(|| std::hint::black_box(vec![1u8; 16]));
-    assert_eq!(counts.allocs, 1, "{counts:?}");
-    drop(v);
-    let (v, counts) = counted(|| {
-        let mut v: Vec<u64> = Vec::with_capacity(1);
-        v.extend([1, 2, 3]);
-        std::hint::black_box(v)
-    });
-    assert_eq!(
-        counts,
-        Counts {
-            allocs: 2,
-            frees: 0
-        },
-        "alloc + realloc"
-    );
-    let ((), counts) = counted(|| drop(v));
-    assert_eq!(
-        counts,
-        Counts {
-            allocs: 0,
-            frees: 1
-        }
-    );
-    let (_, counts) = counted(|| std::hint::black_box(1.0f64).sin());
-    assert_eq!(counts, NONE);
+    assert_counter_counts();
 }
 
 #[test]

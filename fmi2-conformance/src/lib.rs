@@ -18,8 +18,10 @@
 //! and that after any storm of rejected calls `fmi2Reset` plus a normal run gives outputs
 //! bit-identical to a fresh instance's.
 //!
-//! All `unsafe` code (the raw C calls) is in the private module `raw`.
+//! All `unsafe` code is in the private module `raw` (the raw C calls) and in [`alloc_count`]
+//! (the counting allocator and the instance of the zero-allocation tests).
 
+pub mod alloc_count;
 mod driver;
 pub mod harness;
 pub mod input;
