@@ -166,6 +166,25 @@ fn display(cmd: &Command) -> String {
     parts.join(" ")
 }
 
+/// Replaces the text between the lines `begin` and `end` of the file at `path` with `body`
+/// (markers kept); writes only if something changed.
+fn replace_between_markers(
+    path: &Path,
+    begin: &str,
+    end: &str,
+    body: &str,
+) -> Result<(), DynError> {
+    let text = std::fs::read_to_string(path)?;
+    let (Some(b), Some(e)) = (text.find(begin), text.find(end)) else {
+        return Err(format!("{} has no {begin} ... {end} markers", path.display()).into());
+    };
+    let new = format!("{}{begin}\n{body}{}", &text[..b], &text[e..]);
+    if new != text {
+        std::fs::write(path, new)?;
+    }
+    Ok(())
+}
+
 /// `path` relative to the project root when it lies inside it, for messages.
 fn pretty(path: &Path) -> String {
     path.strip_prefix(project_root())

@@ -9,7 +9,8 @@
 use std::{fs, path::Path, process::Command};
 
 use crate::{
-    DynError, fmu, libclang, pretty, project_root, python, run as run_cmd, scara_master, target_dir,
+    DynError, fmu, libclang, pretty, project_root, python, replace_between_markers, run as run_cmd,
+    scara_master, target_dir,
 };
 
 const SCRIPT: &str = "tests/python/paper_figures.py";
@@ -19,10 +20,6 @@ const END: &str = "<!-- paper-metrics:end -->";
 
 /// Replaces the metrics table between the markers in the README with the report's.
 fn update_readme_metrics(readme: &Path, report: &str) -> Result<(), DynError> {
-    let text = fs::read_to_string(readme)?;
-    let (Some(b), Some(e)) = (text.find(BEGIN), text.find(END)) else {
-        return Err(format!("{} has no {BEGIN} ... {END} markers", readme.display()).into());
-    };
     let metrics = report
         .split("## Metrics")
         .nth(1)
@@ -32,16 +29,7 @@ fn update_readme_metrics(readme: &Path, report: &str) -> Result<(), DynError> {
         .skip_while(|l| !l.starts_with('|'))
         .take_while(|l| l.starts_with('|'))
         .collect();
-    let new = format!(
-        "{}{BEGIN}\n{}\n{}",
-        &text[..b],
-        table.join("\n"),
-        &text[e..]
-    );
-    if new != text {
-        fs::write(readme, new)?;
-    }
-    Ok(())
+    replace_between_markers(readme, BEGIN, END, &format!("{}\n", table.join("\n")))
 }
 
 pub(crate) fn run() -> Result<(), DynError> {
