@@ -17,13 +17,13 @@
 //! `mallinfo2` before and after 200 initialized instances that took one step).
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
 use integration_tests::reference::{PAPER_MOTION, Params};
 use model_description::{controller, plant};
 use scara_bench::report::{bench_mode, record};
-use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores};
+use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
 
 const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
 const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];
@@ -74,24 +74,18 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
         });
         g.bench_function(format!("{name}/set_real_2+do_step"), |b| {
             b.iter_custom(|iters| {
-                let mut spent = Duration::ZERO;
-                let mut k = 0;
-                inst.reset().expect("reset");
-                inst.initialize().expect("initialize");
-                let mut start = Instant::now();
-                for _ in 0..iters {
-                    if k == STEPS_PER_RUN {
-                        spent += start.elapsed();
+                time_runs(
+                    iters,
+                    &mut inst,
+                    |inst| {
                         inst.reset().expect("reset");
                         inst.initialize().expect("initialize");
-                        k = 0;
-                        start = Instant::now();
-                    }
-                    inst.set_real(&inputs, &table[k]).expect("set");
-                    inst.do_step(k as f64 * H, H).expect("step");
-                    k += 1;
-                }
-                spent + start.elapsed()
+                    },
+                    |inst, k| {
+                        inst.set_real(&inputs, &table[k]).expect("set");
+                        inst.do_step(k as f64 * H, H).expect("step");
+                    },
+                )
             })
         });
     }
@@ -99,18 +93,12 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
     let mut loop_ = Coupled::new(fmus).expect("coupled");
     g.bench_function("coupled/step", |b| {
         b.iter_custom(|iters| {
-            let mut spent = Duration::ZERO;
-            loop_.restart().expect("restart");
-            let mut start = Instant::now();
-            for _ in 0..iters {
-                if loop_.time() >= 1.0 - 0.5 * H {
-                    spent += start.elapsed();
-                    loop_.restart().expect("restart");
-                    start = Instant::now();
-                }
-                loop_.step().expect("step");
-            }
-            spent + start.elapsed()
+            time_runs(
+                iters,
+                &mut loop_,
+                |l| l.restart().expect("restart"),
+                |l, _| l.step().expect("step"),
+            )
         })
     });
     g.finish();

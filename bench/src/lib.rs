@@ -38,6 +38,33 @@ pub fn packaged_library(model_identifier: &str) -> Result<PathBuf, String> {
     Ok(out)
 }
 
+/// Times `iters` calls of `step(state, k)` for criterion's `iter_custom`, in runs of
+/// [`STEPS_PER_RUN`] steps (`k` the step within the run): `restart(state)` before each run is
+/// not timed.
+pub fn time_runs<S>(
+    iters: u64,
+    state: &mut S,
+    mut restart: impl FnMut(&mut S),
+    mut step: impl FnMut(&mut S, usize),
+) -> std::time::Duration {
+    use std::time::{Duration, Instant};
+    let mut spent = Duration::ZERO;
+    restart(state);
+    let mut k = 0;
+    let mut start = Instant::now();
+    for _ in 0..iters {
+        if k == STEPS_PER_RUN {
+            spent += start.elapsed();
+            restart(state);
+            k = 0;
+            start = Instant::now();
+        }
+        step(state, k);
+        k += 1;
+    }
+    spent + start.elapsed()
+}
+
 /// Both FMUs, loaded once.
 #[derive(Debug)]
 pub struct Fmus {

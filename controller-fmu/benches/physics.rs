@@ -12,14 +12,13 @@
 //! The ABI benchmark of the same calls minus these is the cost of the FMI layer.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
 
 use controller_fmu::model::ScaraController;
 use criterion::Criterion;
 use fmi2_export::CoSimModel;
 use integration_tests::reference::PAPER_MOTION;
 use model_description::controller::{mode, structure, vr};
-use scara_bench::{H, STEPS_PER_RUN as STEPS};
+use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
 
 /// The measured angles of the paper motion at the communication points.
 fn angles() -> Vec<[f64; 2]> {
@@ -52,27 +51,20 @@ fn main() {
     ] {
         g.bench_function(format!("{name}/set_real_2+do_step"), |b| {
             b.iter_custom(|iters| {
-                let mut spent = Duration::ZERO;
-                let mut m = fresh(mode, structure);
-                let mut k = 0;
-                let mut start = Instant::now();
-                for _ in 0..iters {
-                    if k == STEPS {
-                        spent += start.elapsed();
-                        m = fresh(mode, structure);
-                        k = 0;
-                        start = Instant::now();
-                    }
-                    let y = black_box(ys[k]);
-                    // Opaque to the optimizer: nothing is hoisted across calls, as through
-                    // the ABI.
-                    let m = black_box(&mut m);
-                    m.set_real(vr::THETA1, y[0]).expect("vr");
-                    m.set_real(vr::THETA2, y[1]).expect("vr");
-                    m.do_step(k as f64 * H, H).expect("step");
-                    k += 1;
-                }
-                spent + start.elapsed()
+                time_runs(
+                    iters,
+                    &mut fresh(mode, structure),
+                    |m| *m = fresh(mode, structure),
+                    |m, k| {
+                        let y = black_box(ys[k]);
+                        // Opaque to the optimizer: nothing is hoisted across calls, as through
+                        // the ABI.
+                        let m = black_box(m);
+                        m.set_real(vr::THETA1, y[0]).expect("vr");
+                        m.set_real(vr::THETA2, y[1]).expect("vr");
+                        m.do_step(k as f64 * H, H).expect("step");
+                    },
+                )
             })
         });
     }

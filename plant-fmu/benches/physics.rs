@@ -16,7 +16,7 @@
 //! over 1 s against the Gragg-Bulirsch-Stoer reference (rtol 1e-14) on the three motions.
 
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use criterion::Criterion;
 use fmi2_export::CoSimModel;
@@ -27,7 +27,7 @@ use plant_fmu::dynamics::ScaraParams;
 use plant_fmu::integrator::{DOP853, RK4, RK6, State, Tableau, integrate, integrate_with};
 use plant_fmu::model::ScaraPlant;
 use scara_bench::report::{bench_mode, record};
-use scara_bench::{H, STEPS_PER_RUN as STEPS};
+use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
 
 fn torques(motion: &Motion) -> Vec<Vector2<f64>> {
     let p = reference::Params::default();
@@ -42,21 +42,12 @@ fn time_steps(
     taus: &[Vector2<f64>],
     mut step: impl FnMut(&State, &Vector2<f64>) -> State,
 ) -> Duration {
-    let mut spent = Duration::ZERO;
-    let mut x = State::zeros();
-    let mut k = 0;
-    let mut start = Instant::now();
-    for _ in 0..iters {
-        if k == STEPS {
-            spent += start.elapsed();
-            x = State::zeros();
-            k = 0;
-            start = Instant::now();
-        }
-        x = step(black_box(&x), &taus[k]);
-        k += 1;
-    }
-    spent + start.elapsed()
+    time_runs(
+        iters,
+        &mut State::zeros(),
+        |x| *x = State::zeros(),
+        |x, k| *x = step(black_box(x), &taus[k]),
+    )
 }
 
 /// The largest joint-angle error of `step` over 1 s on each motion, against the reference.
@@ -99,26 +90,20 @@ fn direct(c: &mut Criterion) {
     let mut m = fresh();
     g.bench_function("set_real_2+do_step", |b| {
         b.iter_custom(|iters| {
-            let mut spent = Duration::ZERO;
-            m = fresh();
-            let mut k = 0;
-            let mut start = Instant::now();
-            for _ in 0..iters {
-                if k == STEPS {
-                    spent += start.elapsed();
-                    m = fresh();
-                    k = 0;
-                    start = Instant::now();
-                }
-                let tau = black_box(taus[k]);
-                // Opaque to the optimizer: nothing is hoisted across calls, as through the ABI.
-                let m = black_box(&mut m);
-                m.set_real(vr::TAU1, tau[0]).expect("vr");
-                m.set_real(vr::TAU2, tau[1]).expect("vr");
-                m.do_step(k as f64 * H, H).expect("step");
-                k += 1;
-            }
-            spent + start.elapsed()
+            time_runs(
+                iters,
+                &mut m,
+                |m| *m = fresh(),
+                |m, k| {
+                    let tau = black_box(taus[k]);
+                    // Opaque to the optimizer: nothing is hoisted across calls, as through
+                    // the ABI.
+                    let m = black_box(m);
+                    m.set_real(vr::TAU1, tau[0]).expect("vr");
+                    m.set_real(vr::TAU2, tau[1]).expect("vr");
+                    m.do_step(k as f64 * H, H).expect("step");
+                },
+            )
         })
     });
     g.bench_function("get_real_2", |b| {

@@ -50,12 +50,8 @@ pub fn substeps(h: f64, max_step: f64) -> u32 {
     n as u32
 }
 
-/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` of the state under the torques `tau`.
-pub fn derivative(p: &ScaraParams, x: &State, tau: &Vector2<f64>) -> Result<State, DynamicsError> {
-    rhs(&p.coefficients(), x, tau)
-}
-
-/// [`derivative`] with the coefficients of eq. (16) computed once.
+/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` of the state `x` under the torques `tau`, with
+/// the coefficients `k` of eq. (16) computed once per step.
 #[inline(always)]
 fn rhs(k: &Coefficients, x: &State, tau: &Vector2<f64>) -> Result<State, DynamicsError> {
     let q = Vector2::new(x[0], x[1]);
