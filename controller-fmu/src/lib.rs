@@ -7,6 +7,7 @@
 //! - [`pid`]: the decentralised PID.
 //! - [`reference`](mod@reference): the internal step and the reference filter.
 //! - [`lti`]: state-space blocks and their exact zero-order-hold discretisation.
+//! - [`predictor`]: the one-step prediction of the angles for Jacobi masters (`master_delay`).
 //! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
 //!
 //! The 34 `fmi2*` C functions are emitted by `fmi2_export::export_cosim!`.
@@ -17,6 +18,7 @@ pub mod lti;
 pub mod model;
 pub mod nominal;
 pub mod pid;
+pub mod predictor;
 pub mod reference;
 
 fmi2_export::export_cosim!(model::ScaraController);

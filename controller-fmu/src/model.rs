@@ -12,6 +12,12 @@
 //! input, a parameter, the time or the state changes; what a step of size `h` needs (`Φ`,
 //! `Γ`, the reference filter's `e^{−h/Tr}`) is computed once per step size. Both caches are
 //! pure functions of the model's state, so they never change a result.
+//!
+//! With `master_delay = 1` (Jacobi masters, see [`crate::predictor`]) the torque at `t_k`
+//! depends on nothing set at `t_k`: the measured angles are replaced by their prediction
+//! `θ̂_k` from the angles set at `t_{k−1}`, and an unfiltered external reference is the one set
+//! at `t_{k−1}`. So the order in which a master reads and sets values at a communication point
+//! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
@@ -22,6 +28,7 @@ use crate::imc::{self, Filter};
 use crate::lti::{Block, Discrete, Lti, NW, NX, NZ};
 use crate::nominal::NominalParams;
 use crate::pid::{self, Gains};
+use crate::predictor::{PredictorState, PredictorStep};
 use crate::reference::{FilterStep, filtered_step, step};
 
 /// All parameters of the controller (the FMU's fixed parameters).
@@ -40,6 +47,8 @@ pub struct Params {
     pub nominal: NominalParams,
     pub step_time: f64,
     pub step_theta: [f64; 2],
+    /// Communication steps by which the master delays the measured angles (0 or 1).
+    pub master_delay: i32,
 }
 
 impl Default for Params {
@@ -63,6 +72,7 @@ impl Default for Params {
             nominal: NominalParams::default(),
             step_time: 0.1,
             step_theta: [model_description::controller::STEP_THETA1_DEFAULT, 0.0],
+            master_delay: 0,
         }
     }
 }
@@ -91,6 +101,12 @@ impl Params {
             {
                 return Err(format!("n{k} = {n} is outside the supported range 3..=6"));
             }
+        }
+        if !(0..=model_description::controller::MASTER_DELAY_MAX).contains(&self.master_delay) {
+            return Err(format!(
+                "master_delay = {} is outside the supported range 0..=1",
+                self.master_delay
+            ));
         }
         if !(self.big_n > 0.0 && self.big_n.is_finite()) {
             return Err(format!("N = {:?} must be > 0", self.big_n));
@@ -130,6 +146,11 @@ pub struct ScaraController {
     x: SVector<f64, NX>,
     /// Reference filter outputs for the external reference, at the current point.
     r_f: [f64; 2],
+    /// `master_delay = 1`: the delay predictor (the angles `θ̂` predicted for the current
+    /// point, see [`crate::predictor`]) and the external reference set at the previous point
+    /// [rad]. Unused (kept at their initial values) otherwise.
+    pred: PredictorState,
+    r_held: [f64; 2],
     /// The current communication point [s].
     t: f64,
     /// The block, built at `fmi2ExitInitializationMode` (None before).
@@ -148,6 +169,8 @@ pub struct ScaraController {
 struct StepData {
     /// `Φ(h)`, `Γ(h)` of the block.
     disc: Discrete,
+    /// The delay predictor's step (`master_delay = 1` only).
+    predictor: Option<PredictorStep>,
     /// The external reference filters' step (per joint, with `e^{−h/Tr_i}` computed once).
     filter: [FilterStep; 2],
 }
@@ -170,6 +193,8 @@ impl Default for ScaraController {
             r_in: [0.0; 2],
             x: SVector::zeros(),
             r_f: [0.0; 2],
+            pred: PredictorState::at_rest(nalgebra::Vector2::zeros()),
+            r_held: [0.0; 2],
             t: 0.0,
             block: None,
             cache: [None, None],
@@ -185,20 +210,31 @@ impl ScaraController {
     fn reference_now(&self) -> [f64; 2] {
         let p = &self.p;
         let filtered = p.mode == mode::IMC;
+        let initialized = self.block.is_some();
         [0, 1].map(|i| match (p.reference, filtered) {
             // Before initialization the filter state is not set yet; it starts at `r_in`.
-            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && self.block.is_some() => {
-                self.r_f[i]
-            }
+            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && initialized => self.r_f[i],
+            (reference::EXTERNAL, _) if self.delayed() => self.r_held[i],
             (reference::EXTERNAL, _) => self.r_in[i],
             (_, true) => filtered_step(self.t, p.step_time, p.step_theta[i], p.tr_effective(i)),
             (_, false) => step(self.t, p.step_time, p.step_theta[i]),
         })
     }
 
+    /// True once initialized with `master_delay = 1`: the feedback law then uses the
+    /// predicted angles and the held reference.
+    fn delayed(&self) -> bool {
+        self.p.master_delay == 1 && self.block.is_some()
+    }
+
     fn inputs(&self) -> SVector<f64, NW> {
         let r = self.reference_now();
-        SVector::<f64, NW>::new(r[0], r[1], self.y[0], self.y[1])
+        let y = if self.delayed() {
+            [self.pred.predicted[0], self.pred.predicted[1]]
+        } else {
+            self.y
+        };
+        SVector::<f64, NW>::new(r[0], r[1], y[0], y[1])
     }
 
     /// The outputs `[τ1, τ2, ŷ1, ŷ2]` for block input `w` and the current state. Before
@@ -272,6 +308,7 @@ impl ScaraController {
             vr::REFERENCE => &mut p.reference,
             vr::N1 => &mut p.n[0],
             vr::N2 => &mut p.n[1],
+            vr::MASTER_DELAY => &mut p.master_delay,
             _ => return None,
         })
     }
@@ -293,8 +330,13 @@ fn step_data<'a>(
         Some(i) => i,
         None => {
             let i = *next;
+            let predictor = match p.master_delay {
+                0 => None,
+                _ => Some(PredictorStep::new(&p.nominal.nominal()?, h)?),
+            };
             cache[i] = Some(StepData {
                 disc: block.discretize(h)?,
+                predictor,
                 filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
             });
             *next = 1 - i;
@@ -362,6 +404,10 @@ impl CoSimModel for ScaraController {
         self.t = start_time;
         // The external reference filter starts in steady state at the initial reference.
         self.r_f = self.r_in;
+        // The delay predictor starts from the angles and reference set so far (in
+        // initialization mode, or the start values), with the model at rest.
+        self.pred = PredictorState::at_rest(self.y.into());
+        self.r_held = self.r_in;
         self.cache = [None, None];
         self.point = None;
         Ok(())
@@ -374,11 +420,10 @@ impl CoSimModel for ScaraController {
             self.t = t;
             self.point = None;
         }
-        // w_k as the master saw it through `tau`; the state and time change below.
-        let w = match self.point.take() {
-            Some(point) => point.w,
-            None => self.inputs(),
-        };
+        // w_k (and the torque) as the master saw them through `tau`; the state and time
+        // change below.
+        let point = self.point();
+        self.point = None;
         let Some(block) = self.block.as_ref() else {
             return Err(ModelError::Error(
                 "internal error: controller not initialized".into(),
@@ -386,14 +431,31 @@ impl CoSimModel for ScaraController {
         };
         let data = step_data(&mut self.cache, &mut self.cache_next, block, &self.p, h)
             .map_err(ModelError::Error)?;
+        let w = point.w;
         let next = data.disc.step(&self.x, &w);
         let filter = data.filter;
+        // The prediction for t + h, from the angles measured at t and the torque held over
+        // the step (`master_delay = 1`).
+        let predicted = data.predictor.map(|step| {
+            let tau = nalgebra::Vector2::new(point.z[0], point.z[1]);
+            self.pred.advance(&step, self.y.into(), tau)
+        });
         if !next.iter().all(|v| v.is_finite()) {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
                  reference = {:?}, {:?})",
                 w[2], w[3], w[0], w[1]
             )));
+        }
+        if let Some(pred) = predicted {
+            if !pred.is_finite() {
+                return Err(ModelError::Discard(format!(
+                    "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 = {:?})",
+                    self.y[0], self.y[1]
+                )));
+            }
+            self.pred = pred;
+            self.r_held = self.r_in;
         }
         self.x = next;
         // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r_in`
@@ -407,7 +469,14 @@ impl CoSimModel for ScaraController {
 
     fn write_state(&self, w: &mut StateWriter) {
         let p = &self.p;
-        for v in [p.mode, p.structure, p.reference, p.n[0], p.n[1]] {
+        for v in [
+            p.mode,
+            p.structure,
+            p.reference,
+            p.n[0],
+            p.n[1],
+            p.master_delay,
+        ] {
             w.i32(v);
         }
         let q = &p.nominal;
@@ -441,11 +510,13 @@ impl CoSimModel for ScaraController {
             self.r_in[1],
             self.r_f[0],
             self.r_f[1],
+            self.r_held[0],
+            self.r_held[1],
             self.t,
         ] {
             w.f64(v);
         }
-        for v in self.x.iter() {
+        for v in self.x.iter().chain(&self.pred.to_array()) {
             w.f64(*v);
         }
         w.bool(self.block.is_some());
@@ -453,12 +524,13 @@ impl CoSimModel for ScaraController {
 
     fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
         let mut i = |what: &str| r.i32(what);
-        let (mode, structure, reference, n1, n2) = (
+        let (mode, structure, reference, n1, n2, master_delay) = (
             i("mode")?,
             i("structure")?,
             i("reference")?,
             i("n1")?,
             i("n2")?,
+            i("master_delay")?,
         );
         let mut f = |what: &str| r.finite_f64(what);
         let lambda = [f("lambda1")?, f("lambda2")?];
@@ -489,11 +561,17 @@ impl CoSimModel for ScaraController {
         let y = [f("theta1")?, f("theta2")?];
         let r_in = [f("theta1_ref")?, f("theta2_ref")?];
         let r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
+        let r_held = [f("held theta1_ref")?, f("held theta2_ref")?];
         let t = f("time")?;
         let mut x = SVector::<f64, NX>::zeros();
         for (k, v) in x.iter_mut().enumerate() {
             *v = r.finite_f64(&format!("controller state {k}"))?;
         }
+        let mut pred = [0.0; 10];
+        for (k, v) in pred.iter_mut().enumerate() {
+            *v = r.finite_f64(&format!("delay predictor state {k}"))?;
+        }
+        let pred = PredictorState::from_array(pred);
         let initialized = r.bool("initialized")?;
         for (name, v, items) in [
             ("mode", mode, [mode::IMC, mode::PID]),
@@ -514,6 +592,11 @@ impl CoSimModel for ScaraController {
                 )));
             }
         }
+        if !(0..=model_description::controller::MASTER_DELAY_MAX).contains(&master_delay) {
+            return Err(StateFormatError(format!(
+                "master_delay = {master_delay} is outside 0..=1"
+            )));
+        }
         let p = Params {
             mode,
             structure,
@@ -526,6 +609,7 @@ impl CoSimModel for ScaraController {
             nominal,
             step_time,
             step_theta,
+            master_delay,
         };
         let block = if initialized {
             let lti = p
@@ -541,6 +625,8 @@ impl CoSimModel for ScaraController {
             r_in,
             x,
             r_f,
+            pred,
+            r_held,
             t,
             block,
             cache: [None, None],

@@ -86,9 +86,14 @@ struct Seen {
     final_ref_filtered: [f64; 2],
 }
 
-/// Runs the scenario on a fresh instance with `mode` and `structure` and asserts that the
-/// counted steps allocate nothing.
-fn run(name: &CStr, control_mode: fmi2Integer, imc_structure: fmi2Integer) -> Seen {
+/// Runs the scenario on a fresh instance with `mode`, `structure` and `master_delay` and
+/// asserts that the counted steps allocate nothing.
+fn run(
+    name: &CStr,
+    control_mode: fmi2Integer,
+    imc_structure: fmi2Integer,
+    master_delay: fmi2Integer,
+) -> Seen {
     // The measured angles follow the paper's closed-loop motion (to 30 deg at 0.1 s, the
     // controller's default internal reference step).
     let theta: Vec<[f64; 2]> = (0..=STEPS)
@@ -96,7 +101,10 @@ fn run(name: &CStr, control_mode: fmi2Integer, imc_structure: fmi2Integer) -> Se
         .collect();
     let fmu = Fmu::instantiate(api!(controller_fmu), CONTROLLER.guid, name);
     assert_eq!(
-        fmu.set_integer(&[vr::MODE, vr::STRUCTURE], &[control_mode, imc_structure]),
+        fmu.set_integer(
+            &[vr::MODE, vr::STRUCTURE, vr::MASTER_DELAY],
+            &[control_mode, imc_structure, master_delay]
+        ),
         fmi2OK
     );
     fmu.initialize(0.0);
@@ -165,7 +173,7 @@ fn the_counter_counts() {
 
 #[test]
 fn imc_classical_allocates_nothing() {
-    let seen = run(c"zero_alloc_imc", mode::IMC, structure::CLASSICAL);
+    let seen = run(c"zero_alloc_imc", mode::IMC, structure::CLASSICAL, 0);
     // Coupled: the decoupling law also drives joint 2.
     assert!(seen.max_abs_tau[1] > 0.0, "{seen:?}");
     // Classical structure: no internal model output.
@@ -174,13 +182,20 @@ fn imc_classical_allocates_nothing() {
 
 #[test]
 fn imc_literal_allocates_nothing() {
-    let seen = run(c"zero_alloc_imc_literal", mode::IMC, structure::LITERAL);
+    let seen = run(c"zero_alloc_imc_literal", mode::IMC, structure::LITERAL, 0);
     assert!(seen.max_abs_model_theta1 > 0.1, "{seen:?}");
 }
 
 #[test]
 fn pid_allocates_nothing() {
-    let seen = run(c"zero_alloc_pid", mode::PID, structure::CLASSICAL);
+    let seen = run(c"zero_alloc_pid", mode::PID, structure::CLASSICAL, 0);
     // Decentralised: joint 2 stays at its reference 0, so only tau1 acts.
     assert_eq!(seen.max_abs_tau[1], 0.0, "{seen:?}");
+}
+
+#[test]
+fn jacobi_compensation_allocates_nothing() {
+    // master_delay = 1: the delay predictor's discretisation is cached with the block's.
+    let seen = run(c"zero_alloc_delay", mode::IMC, structure::CLASSICAL, 1);
+    assert!(seen.max_abs_tau[1] > 0.0, "{seen:?}");
 }

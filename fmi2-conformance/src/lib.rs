@@ -11,7 +11,8 @@
 //! [`run`] executes a sequence against the FMU's C entry points (an [`Fmi2Api`] table built
 //! by [`api!`] from the FMU crate's root shims) and checks every returned status against an
 //! independent [`oracle`]: the FMI 2.0 call-sequence table and the documented rules of
-//! `shared/design/fmi2-export.md` (§2, §5, §6, §8, §9), re-encoded here, plus the variable
+//! FMI 2.0.4 standard (§2.1, §4.2: the call sequence, Get/Set, DoStep, the status functions and
+//! FMU state) as the README states them, re-encoded here, plus the variable
 //! tables of `model-description` (the documented interface). Besides the statuses it checks
 //! that no panic is caught inside the FMU (an "internal error" log line), that every Error is
 //! logged, that Get returns the values that were set, that outputs are written and finite,

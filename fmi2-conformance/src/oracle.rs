@@ -1,6 +1,6 @@
 //! The independent oracle: what an FMI 2.0 Co-Simulation FMU must answer, re-encoded from the
-//! design document `shared/design/fmi2-export.md` (§2 call-sequence table and transitions,
-//! §5 Get/Set, §6 DoStep, §8 status functions, §9 FMU state) and the variable tables of
+//! FMI 2.0.4 standard as the README (section "FMI 2.0 behaviour") states it (the call-sequence
+//! table and transitions of §4.2.4, Get/Set, DoStep, the status functions, FMU state) and the variable tables of
 //! `model-description`. It deliberately does **not** call `fmi2_export::state`: a mistake
 //! there must show up here as a mismatch.
 //!

@@ -645,12 +645,12 @@ fn check_set<T: std::fmt::Debug>(
     v: &Variable,
     state: State,
     value: T,
-    valid: impl FnOnce(&VarType) -> Result<(), String>,
+    valid: impl FnOnce(&Variable) -> Result<(), String>,
 ) -> Result<(), CallError> {
     if let Err(why) = settable(v, state) {
         return Err(not_settable(v, state, why));
     }
-    valid(&v.ty).map_err(|why| rejected(v, value, why))
+    valid(v).map_err(|why| rejected(v, value, why))
 }
 
 #[cold]
@@ -701,16 +701,18 @@ fn real_out_of_range(x: f64, min: Option<f64>, max: Option<f64>) -> String {
     }
 }
 
-fn check_integer<M: CoSimModel>(ty: &VarType, x: i32) -> Result<(), String> {
-    match *ty {
+/// `x` is within the Integer variable's `min`/`max` (an out-of-range message repeats the
+/// variable's description, which lists what the values of a switch mean), or a declared item
+/// of its Enumeration type; the reason otherwise.
+fn check_integer<M: CoSimModel>(v: &Variable, x: i32) -> Result<(), String> {
+    match v.ty {
         VarType::Integer { min, max, .. } => {
-            if let Some(min) = min.filter(|&m| x < m) {
-                return Err(format!("below min = {min}"));
-            }
-            if let Some(max) = max.filter(|&m| x > m) {
-                return Err(format!("above max = {max}"));
-            }
-            Ok(())
+            let bound = match (min.filter(|&m| x < m), max.filter(|&m| x > m)) {
+                (Some(min), _) => format!("below min = {min}"),
+                (None, Some(max)) => format!("above max = {max}"),
+                (None, None) => return Ok(()),
+            };
+            Err(format!("{bound} ({})", v.description))
         }
         VarType::Enumeration { declared_type, .. } => match M::INFO.enum_type(declared_type) {
             Some(t) if t.contains(x) => Ok(()),
@@ -749,7 +751,7 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     base: BaseType,
     (vrs, values): (&[fmi2ValueReference], &[T]),
     checks: SetChecks<
-        impl Fn(&VarType, T) -> Result<(), String>,
+        impl Fn(&Variable, T) -> Result<(), String>,
         impl Fn(&M, u32, T) -> Result<(), String>,
         impl Fn(&M, State, &[fmi2ValueReference], &[T]) -> bool,
     >,
@@ -764,8 +766,8 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     if !all_ok(&inst.sim.model, state, vrs, values) {
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = lookup::<M>(vr, base)?;
-            check_set(v, state, x, |ty| {
-                valid(ty, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
+            check_set(v, state, x, |v| {
+                valid(v, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
             })?;
         }
     }
@@ -885,7 +887,7 @@ pub unsafe fn set_real<M: CoSimModel>(
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
         let checks = SetChecks {
-            value: check_real,
+            value: |v: &Variable, x| check_real(&v.ty, x),
             model: M::check_real,
             all: real_values_ok::<M>,
         };
@@ -932,7 +934,7 @@ pub unsafe fn set_boolean<M: CoSimModel>(
         let (vrs, vals) = in_slices!(vr, nvr, value, slice);
         let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
         let checks = SetChecks {
-            value: |_: &VarType, _| Ok(()),
+            value: |_: &Variable, _| Ok(()),
             model: |_: &M, _, _| Ok(()),
             all: |_: &M, _, _: &[u32], _: &[fmi2Boolean]| false,
         };
@@ -1388,8 +1390,8 @@ mod tests {
 
     fn general_path_accepts<M: CoSimModel>(m: &M, state: State, vr: u32, x: f64) -> bool {
         lookup::<M>(vr, BaseType::Real).is_ok_and(|v| {
-            check_set(v, state, x, |ty| {
-                check_real(ty, x).and_then(|()| m.check_real(vr, x))
+            check_set(v, state, x, |v| {
+                check_real(&v.ty, x).and_then(|()| m.check_real(vr, x))
             })
             .is_ok()
         })

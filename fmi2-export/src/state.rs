@@ -193,8 +193,8 @@ const T: u16 = S::Terminated.bit();
 const E: u16 = S::Error.bit();
 const ANY: u16 = I | INIT | SC | SIP | SF | SCAN | T | E;
 
-/// The set of states in which `f` may be called, FMI 2.0.4 §4.2.4 (the table in
-/// `shared/design/fmi2-export.md` §2). Set* is further restricted per variable by
+/// The set of states in which `f` may be called, FMI 2.0.4 §4.2.4 (its state machine of
+/// calling sequences for Co-Simulation). Set* is further restricted per variable by
 /// [`settable`]. `Instantiate` has no instance and is not looked up here.
 pub const fn allowed_mask(f: Func) -> u16 {
     match f {

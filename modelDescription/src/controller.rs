@@ -2,8 +2,8 @@
 //! (section 3) with IMC filter and reference filter, and the PID of Table 3, selectable.
 
 use crate::{
-    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarIndex,
-    VarType, Variability, Variable,
+    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
+    Variable,
 };
 
 /// Value references of the controller's variables.
@@ -21,6 +21,7 @@ pub mod vr {
     pub const MODE: u32 = 30;
     pub const STRUCTURE: u32 = 31;
     pub const REFERENCE: u32 = 32;
+    pub const MASTER_DELAY: u32 = 33;
     pub const LAMBDA1: u32 = 40;
     pub const LAMBDA2: u32 = 41;
     pub const N1: u32 = 42;
@@ -67,6 +68,9 @@ pub mod reference {
     pub const EXTERNAL: i32 = 2;
 }
 
+/// The largest supported `master_delay` (communication steps).
+pub const MASTER_DELAY_MAX: i32 = 1;
+
 /// The smallest and largest supported IMC filter order `n`.
 pub const N_MIN: i32 = 3;
 pub const N_MAX: i32 = 6;
@@ -77,58 +81,6 @@ pub const INPUT_ANGLE_LIMIT: f64 = 1e6;
 
 /// 30 degrees in radians: the paper's step of theta1 (section 4.2).
 pub const STEP_THETA1_DEFAULT: f64 = std::f64::consts::PI / 6.0;
-
-/// The enumeration types of the controller.
-pub const ENUM_TYPES: &[EnumType] = &[
-    EnumType {
-        name: "ControlMode",
-        description: "Control law",
-        items: &[
-            EnumItem {
-                name: "IMC",
-                value: mode::IMC,
-                description: "Internal Model Control with IMC filter and reference filter (paper, section 3)",
-            },
-            EnumItem {
-                name: "PID",
-                value: mode::PID,
-                description: "Decentralised PID per joint (paper, Table 3)",
-            },
-        ],
-    },
-    EnumType {
-        name: "ImcStructure",
-        description: "Realisation of the IMC law",
-        items: &[
-            EnumItem {
-                name: "classical",
-                value: structure::CLASSICAL,
-                description: "Equivalent classical feedback C = Q (I - P~ Q)^-1 (internally stable)",
-            },
-            EnumItem {
-                name: "literal",
-                value: structure::LITERAL,
-                description: "Fig. 2/3 structure with the internal model P~ in parallel (marginally stable)",
-            },
-        ],
-    },
-    EnumType {
-        name: "ReferenceSource",
-        description: "Source of the reference angles",
-        items: &[
-            EnumItem {
-                name: "internal_step",
-                value: reference::INTERNAL_STEP,
-                description: "Step at step_time to (step_theta1, step_theta2)",
-            },
-            EnumItem {
-                name: "external",
-                value: reference::EXTERNAL,
-                description: "The inputs theta1_ref, theta2_ref",
-            },
-        ],
-    },
-];
 
 const fn real(
     start: Option<f64>,
@@ -202,20 +154,24 @@ const fn parameter(
     )
 }
 
-const fn enumeration(
+/// An Integer switch: a fixed parameter whose values `min..=max` name alternatives (listed in
+/// its description). Plain `<Integer>`, not `<Enumeration>`: several co-simulation engines
+/// (libcosim, Ecos) ignore or cannot set FMI 2.0 enumerations.
+const fn switch(
     name: &'static str,
     vr: u32,
     description: &'static str,
-    ty: &'static str,
     start: i32,
+    max: i32,
 ) -> Variable {
     parameter(
         name,
         vr,
         description,
-        VarType::Enumeration {
-            declared_type: ty,
+        VarType::Integer {
             start: Some(start),
+            min: Some(1),
+            max: Some(max),
         },
     )
 }
@@ -318,26 +274,36 @@ pub const VARIABLES: &[Variable] = &[
         vr::MODEL_THETA2,
         "Output theta2 of the internal model P~ (literal IMC structure; 0 otherwise)",
     ),
-    enumeration(
+    switch(
         "mode",
         vr::MODE,
-        "Control law: 1 = IMC, 2 = PID",
-        "ControlMode",
+        "Control law: 1 = IMC (Internal Model Control, paper section 3), 2 = PID (paper Table 3)",
         mode::IMC,
+        mode::PID,
     ),
-    enumeration(
+    switch(
         "structure",
         vr::STRUCTURE,
-        "IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1, 2 = literal IMC with internal model",
-        "ImcStructure",
+        "IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1 (internally stable), 2 = literal IMC with the internal model P~ in parallel (marginally stable)",
         structure::CLASSICAL,
+        structure::LITERAL,
     ),
-    enumeration(
+    switch(
         "reference",
         vr::REFERENCE,
-        "Reference source: 1 = internal step, 2 = external inputs theta1_ref, theta2_ref",
-        "ReferenceSource",
+        "Reference source: 1 = internal step at step_time to (step_theta1, step_theta2), 2 = external inputs theta1_ref, theta2_ref",
         reference::INTERNAL_STEP,
+        reference::EXTERNAL,
+    ),
+    parameter(
+        "master_delay",
+        vr::MASTER_DELAY,
+        "Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)",
+        VarType::Integer {
+            start: Some(0),
+            min: Some(0),
+            max: Some(MASTER_DELAY_MAX),
+        },
     ),
     parameter(
         "lambda1",
@@ -511,7 +477,7 @@ const _: VarIndex = VarIndex::new(VARIABLES);
 pub const CONTROLLER: ModelInfo = ModelInfo {
     model_name: "ScaraController",
     model_identifier: "ScaraController",
-    guid: "{a98137d4-310b-4de2-9bd8-147375d3cb28}",
+    guid: "{8587f33b-f4e1-4fb3-a888-7e1d0f65439e}",
     description: "IMC position controller of the two-link SCARA robot with IMC filter and \
                   reference filter (section 3 of 'Position Control of 2-Link SCARA Robot by \
                   using Internal Model Control'); PID of Table 3 selectable",
@@ -521,6 +487,6 @@ pub const CONTROLLER: ModelInfo = ModelInfo {
         stop_time: 1.0,
         step_size: 0.001,
     },
-    enum_types: ENUM_TYPES,
+    enum_types: &[],
     variables: VARIABLES,
 };

@@ -1,10 +1,10 @@
 //! Renders a [`ModelInfo`] as an FMI 2.0 Co-Simulation `modelDescription.xml`, and checks a
 //! [`ModelInfo`] against the rules the XML must satisfy.
 //!
-//! The rules come from `shared/design/fmi2-export.md`: §1 (the `<CoSimulation>` flags), §10
-//! (root attributes, element order, units, the legal causality/variability/initial/start
-//! combinations, `<ModelStructure>`) and §11 (what the `fmi` crate's parser, `fmi-schema` 0.8,
-//! rejects). The output is deterministic: no `generationDateAndTime`, fixed attribute order,
+//! The rules come from the FMI 2.0.4 standard (§2.2: the `<CoSimulation>` flags, root
+//! attributes, element order, units, the legal causality/variability/initial/start
+//! combinations, `<ModelStructure>`), from what FMPy's `validate_fmu` checks, and from what the
+//! `fmi` crate's parser, `fmi-schema` 0.8, rejects (unknown attributes and children). The output is deterministic: no `generationDateAndTime`, fixed attribute order,
 //! and every `f64` in its shortest round-trip form.
 
 use std::collections::HashSet;

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ScaraController" guid="{a98137d4-310b-4de2-9bd8-147375d3cb28}" description="IMC position controller of the two-link SCARA robot with IMC filter and reference filter (section 3 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;); PID of Table 3 selectable" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ScaraController" guid="{8587f33b-f4e1-4fb3-a888-7e1d0f65439e}" description="IMC position controller of the two-link SCARA robot with IMC filter and reference filter (section 3 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;); PID of Table 3 selectable" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ScaraController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -38,26 +38,6 @@
       <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
   </UnitDefinitions>
-  <TypeDefinitions>
-    <SimpleType name="ControlMode" description="Control law">
-      <Enumeration>
-        <Item name="IMC" value="1" description="Internal Model Control with IMC filter and reference filter (paper, section 3)"/>
-        <Item name="PID" value="2" description="Decentralised PID per joint (paper, Table 3)"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="ImcStructure" description="Realisation of the IMC law">
-      <Enumeration>
-        <Item name="classical" value="1" description="Equivalent classical feedback C = Q (I - P~ Q)^-1 (internally stable)"/>
-        <Item name="literal" value="2" description="Fig. 2/3 structure with the internal model P~ in parallel (marginally stable)"/>
-      </Enumeration>
-    </SimpleType>
-    <SimpleType name="ReferenceSource" description="Source of the reference angles">
-      <Enumeration>
-        <Item name="internal_step" value="1" description="Step at step_time to (step_theta1, step_theta2)"/>
-        <Item name="external" value="2" description="The inputs theta1_ref, theta2_ref"/>
-      </Enumeration>
-    </SimpleType>
-  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Lifecycle calls: instantiation, initialization, reset, FMU state"/>
     <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
@@ -98,14 +78,17 @@
     <ScalarVariable name="model_theta2" valueReference="23" description="Output theta2 of the internal model P~ (literal IMC structure; 0 otherwise)" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="30" description="Control law: 1 = IMC, 2 = PID" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="ControlMode" start="1"/>
+    <ScalarVariable name="mode" valueReference="30" description="Control law: 1 = IMC (Internal Model Control, paper section 3), 2 = PID (paper Table 3)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="structure" valueReference="31" description="IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1, 2 = literal IMC with internal model" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="ImcStructure" start="1"/>
+    <ScalarVariable name="structure" valueReference="31" description="IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1 (internally stable), 2 = literal IMC with the internal model P~ in parallel (marginally stable)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="reference" valueReference="32" description="Reference source: 1 = internal step, 2 = external inputs theta1_ref, theta2_ref" causality="parameter" variability="fixed" initial="exact">
-      <Enumeration declaredType="ReferenceSource" start="1"/>
+    <ScalarVariable name="reference" valueReference="32" description="Reference source: 1 = internal step at step_time to (step_theta1, step_theta2), 2 = external inputs theta1_ref, theta2_ref" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="2" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="master_delay" valueReference="33" description="Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="lambda1" valueReference="40" description="IMC filter time constant of joint 1 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.01"/>
@@ -194,8 +177,8 @@
     <InitialUnknowns>
       <Unknown index="5"/>
       <Unknown index="6"/>
-      <Unknown index="20"/>
       <Unknown index="21"/>
+      <Unknown index="22"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -73,32 +73,37 @@ def test_validate_fmu_reports_no_problem(controller_fmu):
     assert validate_fmu(str(controller_fmu)) == []
 
 
-def test_enumeration_types(controller_md):
-    types = {t.name: t for t in controller_md.typeDefinitions}
-    assert set(types) == {"ControlMode", "ImcStructure", "ReferenceSource"}
-    items = {name: [(i.name, int(i.value)) for i in t.items] for name, t in types.items()}
-    assert all(t.type == "Enumeration" for t in types.values())
-    assert items == {
-        "ControlMode": [("IMC", 1), ("PID", 2)],
-        "ImcStructure": [("classical", 1), ("literal", 2)],
-        "ReferenceSource": [("internal_step", 1), ("external", 2)],
-    }
+def test_switches_are_integers(controller_md):
+    """The control-law switches are plain Integer parameters with min/max and a description
+    that names every value: libcosim ignores FMI 2.0 Enumerations and Ecos cannot set them."""
+    assert list(controller_md.typeDefinitions) == []
     by_name = {v.name: v for v in controller_md.modelVariables}
-    for name, declared in [("mode", "ControlMode"), ("structure", "ImcStructure"),
-                           ("reference", "ReferenceSource")]:
+    switches = {
+        # name: (value reference, start, min, max, words the description must name)
+        "mode": (30, 1, 1, 2, ["1 = IMC", "2 = PID"]),
+        "structure": (31, 1, 1, 2, ["1 = classical", "2 = literal"]),
+        "reference": (32, 1, 1, 2, ["1 = internal step", "2 = external"]),
+        "master_delay": (33, 0, 0, 1, ["0 for Gauss-Seidel", "1 for Jacobi"]),
+    }
+    for name, (vr, start, lo, hi, words) in switches.items():
         v = by_name[name]
-        assert (v.type, v.declaredType.name, int(v.start)) == ("Enumeration", declared, 1), name
+        assert (v.type, v.valueReference, int(v.start), int(v.min), int(v.max)) == (
+            "Integer", vr, start, lo, hi), name
+        assert (v.causality, v.variability, v.initial) == ("parameter", "fixed", "exact"), name
+        assert v.declaredType is None, name
+        for w in words:
+            assert w in v.description, (name, w)
 
 
 def test_variables(controller_md):
     md = controller_md
     by_name = {v.name: v for v in md.modelVariables}
-    assert len(by_name) == len(md.modelVariables) == 39, "duplicate or missing names"
+    assert len(by_name) == len(md.modelVariables) == 40, "duplicate or missing names"
     assert md.coSimulation.modelIdentifier == "ScaraController"
     assert md.coSimulation.canHandleVariableCommunicationStepSize is True
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     # Non-Real parameters must say variability="fixed" (the default would be continuous).
-    for name in ("mode", "structure", "reference", "n1", "n2"):
+    for name in ("mode", "structure", "reference", "master_delay", "n1", "n2"):
         v = by_name[name]
         assert (v.causality, v.variability, v.initial) == ("parameter", "fixed", "exact"), name
     for name in ("n1", "n2"):

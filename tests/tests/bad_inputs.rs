@@ -977,7 +977,7 @@ fn cases() -> Vec<Case> {
         ),
         error(
             Controller,
-            "`fmi2SetReal` of vr 30 (the Enumeration mode)",
+            "`fmi2SetReal` of vr 30 (the Integer switch mode)",
             instantiated,
             |x| x.set_real_vr(&[30], &[2.0]),
             "fmi2SetReal: value reference 30 is the Integer variable 'mode', not a Real variable",
@@ -1145,10 +1145,36 @@ fn cases() -> Vec<Case> {
             "`fmi2SetInteger` mode = 3",
             instantiated,
             |x| x.set_integer(&["mode"], &[3]),
-            "fmi2SetInteger: 'mode' (vr 30) = 3 rejected: not an item of ControlMode (1 = IMC, \
-             2 = PID)",
+            "fmi2SetInteger: 'mode' (vr 30) = 3 rejected: above max = 2 (Control law: 1 = IMC",
         )
         .stores_nothing(&["mode"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` structure = 0",
+            instantiated,
+            |x| x.set_integer(&["structure"], &[0]),
+            "fmi2SetInteger: 'structure' (vr 31) = 0 rejected: below min = 1 (IMC realisation: 1 = \
+             classical",
+        )
+        .stores_nothing(&["structure"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` master_delay = 2",
+            instantiated,
+            |x| x.set_integer(&["master_delay"], &[2]),
+            "fmi2SetInteger: 'master_delay' (vr 33) = 2 rejected: above max = 1 (Communication \
+             steps by which the master delays the measured angles",
+        )
+        .stores_nothing(&["master_delay"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` of the fixed parameter master_delay = 1 after initialization",
+            stepped,
+            |x| x.set_integer(&["master_delay"], &[1]),
+            "fmi2SetInteger: cannot set 'master_delay' (vr 33) in state StepComplete: a fixed \
+             parameter cannot be set after initialization",
+        )
+        .stores_nothing(&["master_delay"]),
         error(
             Plant,
             "`fmi2ExitInitializationMode` with l1 = h1 = 0 (each valid, J0 singular)",

@@ -177,12 +177,14 @@ fn assert_starts_match_xml(s: &mut Slave, vars: &[XmlVariable]) -> usize {
 fn start_values_of_the_xml_are_the_binary_defaults() {
     let fmu = controller();
     let vars = fmu.xml_variables().unwrap();
-    assert_eq!(vars.len(), 39);
+    assert_eq!(vars.len(), 40);
     let mut s = fmu.instantiate("starts").unwrap();
     s.setup_experiment(None, 0.0, None).unwrap();
     s.enter_initialization_mode().unwrap();
-    // 4 inputs and 27 parameters, of them 3 Enumerations and 2 Integers.
-    assert_eq!(assert_starts_match_xml(&mut s, &vars), 31);
+    // 4 inputs and 28 parameters, of them 6 Integers (the switches mode, structure,
+    // reference, master_delay and the orders n1, n2) and no Enumeration (several
+    // co-simulation engines ignore FMI 2.0 enumerations).
+    assert_eq!(assert_starts_match_xml(&mut s, &vars), 32);
     let count = |k: VarKind| {
         vars.iter()
             .filter(|v| v.kind == k && v.start().is_some())
@@ -190,7 +192,7 @@ fn start_values_of_the_xml_are_the_binary_defaults() {
     };
     assert_eq!(
         (count(VarKind::Enumeration), count(VarKind::Integer)),
-        (3, 2)
+        (0, 6)
     );
     // Exactly the calculated variables have no start.
     let no_start: Vec<&str> = vars
@@ -509,7 +511,7 @@ fn internal_step_reference_through_the_filter() {
 }
 
 /// Non-default configurations, each with its own state layout.
-const CONFIGS: [(&str, &[(&str, f64)]); 5] = [
+const CONFIGS: [(&str, &[(&str, f64)]); 6] = [
     ("imc-classical", &[]),
     (
         "imc-literal",
@@ -523,6 +525,10 @@ const CONFIGS: [(&str, &[(&str, f64)]); 5] = [
     (
         "literal-external",
         &[("reference", 2.0), ("structure", 2.0), ("Tr1", 0.0)],
+    ),
+    (
+        "jacobi-compensated",
+        &[("master_delay", 1.0), ("reference", 2.0), ("Tr2", 0.0)],
     ),
 ];
 
@@ -552,7 +558,7 @@ fn reset_restores_start_values_and_reruns_bit_identically() {
         s.reset().unwrap();
         s.setup_experiment(None, 0.0, None).unwrap();
         s.enter_initialization_mode().unwrap();
-        assert_eq!(assert_starts_match_xml(&mut s, &vars), 31, "{name}");
+        assert_eq!(assert_starts_match_xml(&mut s, &vars), 32, "{name}");
         s.exit_initialization_mode().unwrap();
         let defaults = drive(&mut s, 0, 300);
         assert_bit_identical(

@@ -16,6 +16,7 @@ pub(crate) fn j_f0(p: &NominalParams) -> (Matrix2<f64>, Matrix2<f64>) {
 }
 
 /// Table 2 with link 2 half as heavy again (`m2` +50 %): the model-mismatch case.
+#[allow(dead_code)] // not every test file uses it
 pub(crate) fn heavier_link2() -> NominalParams {
     let d = NominalParams::default();
     NominalParams {
