@@ -148,7 +148,7 @@ pub struct ScaraController {
     r_f: [f64; 2],
     /// `master_delay = 1`: the delay predictor (the angles `θ̂` predicted for the current
     /// point, see [`crate::predictor`]) and the external reference set at the previous point
-    /// [rad]. Unused (kept at their initial values) otherwise.
+    /// (rad). Unused (kept at their initial values) otherwise.
     pred: PredictorState,
     r_held: [f64; 2],
     /// The current communication point [s].

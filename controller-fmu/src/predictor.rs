@@ -41,15 +41,15 @@ use crate::nominal::Nominal;
 /// The predictor's matrices for one step size `h`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PredictorStep {
-    /// Angle increment per initial rate, `Φ_pv` [s].
+    /// Angle increment per initial rate, `Φ_pv` (s).
     pub phi_pv: Matrix2<f64>,
-    /// Rate transition `Φ_vv` [1].
+    /// Rate transition `Φ_vv` (1).
     pub phi_vv: Matrix2<f64>,
-    /// Angle increment per held torque, `Γ_p` [rad/(N·m)].
+    /// Angle increment per held torque, `Γ_p` (rad/(N·m)).
     pub gamma_p: Matrix2<f64>,
-    /// Rate increment per held torque, `Γ_v` [rad/(s·N·m)].
+    /// Rate increment per held torque, `Γ_v` (rad/(s·N·m)).
     pub gamma_v: Matrix2<f64>,
-    /// `Φ_vv Φ_pv⁻¹` [1/s]: the rate at the end of a step from the angle increment it
+    /// `Φ_vv Φ_pv⁻¹` (1/s): the rate at the end of a step from the angle increment it
     /// cannot explain by the torque.
     pub rate_gain: Matrix2<f64>,
 }
@@ -57,7 +57,7 @@ pub struct PredictorStep {
 /// What the predictor carries from one communication point to the next.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PredictorState {
-    /// The angles `θ̂_k` predicted for the current point [rad].
+    /// The angles `θ̂_k` predicted for the current point (rad).
     pub predicted: Vector2<f64>,
     /// The rate at the current point is `rate_gain (θ_k − rate_origin) + rate_offset`, with
     /// the gain and offset of the last step and `rate_origin = θ_{k−1} + Γ_p τ_{k−1}`.

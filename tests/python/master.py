@@ -8,8 +8,9 @@ Instantiated, the communication points are non-cumulative (``t_k = start + k*h``
 ``Slave`` wraps one instance; ``run_open_loop`` drives one plant with a torque function and
 records its outputs in the same structured-array layout as ``fmpy.simulate_fmu`` (a ``time``
 column, then the outputs in ``<ModelVariables>`` order). ``run_coupled`` is the plant +
-controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both step) on the same
-``Slave`` primitives, row for row what the Rust master's ``run_coupled`` computes.
+controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both step; or Jacobi:
+all outputs read, then all inputs set, both step) on the same ``Slave`` primitives, row for
+row what the Rust master's ``run_scenario`` computes for the same algorithm.
 
 ``scara_master`` runs that Rust master (the ``scara-master`` binary of tests/src/bin) and
 parses its CSV, to compare the two.
@@ -37,6 +38,13 @@ from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
 PLANT_OUTPUTS = ("theta1", "theta2", "omega1", "omega2", "x", "y")
 #: The columns of a coupled run (`scara-master closed-loop`): angles and torques at t_k.
 COUPLED_COLUMNS = ("time", "theta1", "theta2", "tau1", "tau2")
+#: The coupled master's algorithms (`scara-master closed-loop --algorithm`).
+ALGORITHMS = ("gauss-seidel", "jacobi")
+#: The exchange of a Jacobi run at t_0, right after initialization (the Rust master's
+#: ``JACOBI_FIRST_POINT`` in tests/src/master.rs; keep both the same): "jacobi" reads all
+#: outputs (the controller's torques computed with its start inputs) before setting any
+#: input, "gauss-seidel" would feed the angles at t_0 to the controller first.
+JACOBI_FIRST_POINT = "jacobi"
 
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
@@ -263,16 +271,21 @@ def run_coupled(
     h: float = 1e-3,
     stop: float = 1.0,
     parameters: Mapping[str, float] | None = None,
+    algorithm: str = "gauss-seidel",
 ) -> np.ndarray:
-    """Plant and controller in closed loop from 0 to ``stop``, Gauss-Seidel with fixed steps
-    ``h`` (the design's master template, fmi2-export.md §13).
+    """Plant and controller in closed loop from 0 to ``stop`` with fixed steps ``h`` (the
+    design's master template, fmi2-export.md §13), ``algorithm`` one of ``ALGORITHMS``.
 
     ``parameters`` are ``plant.<name>`` / ``controller.<name>``, set while Instantiated. At
-    each ``t_k = k*h`` the controller gets the plant's angles, the plant the controller's
-    torques (direct feedthrough: computed from those angles), a row ``(t_k, theta1, theta2,
-    tau1, tau2)`` is recorded, then the controller and the plant step. The last row is at
-    ``stop``. Columns: ``COUPLED_COLUMNS``.
+    each ``t_k = k*h``, Gauss-Seidel: the controller gets the plant's angles, the plant the
+    controller's torques (direct feedthrough: computed from those angles); Jacobi: the angles
+    and the torques (computed with the controller's inputs of ``t_{k-1}``) are read first,
+    then set (at t_0 as ``JACOBI_FIRST_POINT`` says). A row ``(t_k, theta1, theta2, tau1,
+    tau2)`` is recorded (the torques the plant holds over the next step), then the controller
+    and the plant step. The last row is at ``stop``. Columns: ``COUPLED_COLUMNS``.
     """
+    if algorithm not in ALGORITHMS:
+        raise ValueError(f"algorithm {algorithm!r}: expected gauss-seidel or jacobi")
     n = steps(0.0, stop, h)
     plant_parameters, controller_parameters = split_coupled_parameters(parameters)
     with Slave(plant_path, name="plant") as plant, \
@@ -286,9 +299,14 @@ def run_coupled(
         rows = []
         for k in range(n + 1):
             t = k * h
+            point = JACOBI_FIRST_POINT if algorithm == "jacobi" and k == 0 else algorithm
             theta = plant.get(["theta1", "theta2"])
-            controller.set({"theta1": theta[0], "theta2": theta[1]})
-            tau = controller.get(["tau1", "tau2"])
+            if point == "jacobi":
+                tau = controller.get(["tau1", "tau2"])
+                controller.set({"theta1": theta[0], "theta2": theta[1]})
+            else:
+                controller.set({"theta1": theta[0], "theta2": theta[1]})
+                tau = controller.get(["tau1", "tau2"])
             plant.set({"tau1": tau[0], "tau2": tau[1]})
             rows.append((t, *theta, *tau))
             if k < n:

@@ -25,7 +25,11 @@ CASES = {
     "imc_literal": {"controller.structure": 2},
     "parallel_30": {"controller.step_theta2": math.pi / 6},
     "imc_m2_plus_50": {"plant.m2": 0.096},
+    "jacobi": {},
+    "jacobi_compensated": {"controller.master_delay": 1},
 }
+#: The cases not run Gauss-Seidel: name -> algorithm (as in tests/src/paper.rs).
+ALGORITHM = {"jacobi": "jacobi", "jacobi_compensated": "jacobi"}
 TOLERANCE = 1e-12
 
 
@@ -40,8 +44,8 @@ def main(argv: list[str]) -> int:
         "## Cross-check with the FMPy master",
         "",
         "The same cases run by the FMPy master (`tests/python/master.py`, `FMU2Slave`, "
-        "Gauss-Seidel, t_k = k·h) on the same archives; largest differences from the Rust "
-        "master's CSVs:",
+        "Gauss-Seidel or, for the jacobi cases, Jacobi, t_k = k·h) on the same archives; "
+        "largest differences from the Rust master's CSVs:",
         "",
         "| case | max abs Δθ (rad) | max abs Δτ (N.m) |",
         "|---|---|---|",
@@ -50,7 +54,8 @@ def main(argv: list[str]) -> int:
     for case, parameters in CASES.items():
         rust = np.genfromtxt(in_dir / f"{case}.csv", delimiter=",", names=True)
         fmpy = run_coupled(plant, controller, h=1e-3, stop=float(rust["time"][-1]),
-                           parameters=parameters)
+                           parameters=parameters,
+                           algorithm=ALGORITHM.get(case, "gauss-seidel"))
         if len(fmpy) != len(rust):
             print(f"{case}: {len(fmpy)} FMPy rows, {len(rust)} Rust rows", file=sys.stderr)
             return 1

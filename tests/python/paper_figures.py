@@ -53,6 +53,7 @@ FIGURES = {
     "torques.png": ("imc_tr_auto", "pid"),
     "parallel_links.png": ("parallel_30",),
     "disturbance.png": ("disturbance_classical", "disturbance_literal"),
+    "jacobi.png": ("imc_tr_auto", "jacobi", "jacobi_compensated"),
 }
 #: The figures the README's "Reproducing the paper" section links (copied into FIG_DIR).
 README_FIGURES = tuple(FIGURES)
@@ -285,6 +286,34 @@ def disturbance(cases, path: Path) -> None:
     save(fig, path)
 
 
+def jacobi(cases, path: Path) -> None:
+    """θ1 of the paper's IMC under the Gauss-Seidel master (``imc_tr_auto``), the Jacobi
+    master (one step of delay on the controller's feedthrough) and the Jacobi master with the
+    controller's compensation ``master_delay = 1``."""
+    gs = cases["imc_tr_auto"]
+    fig, (ax,) = new_figure()
+    t = gs["time"]
+    ax.plot(t, reference_step(t), color=C_REF, lw=1.0, ls=":", label="reference step 30°")
+    for case, label, color, ls in (
+        ("jacobi", "Jacobi", C_PID, "-"),
+        ("imc_tr_auto", "Gauss-Seidel (GS)", C_IMC, "-"),
+        ("jacobi_compensated", "Jacobi, master_delay = 1", C_ALT, "--"),
+    ):
+        c = cases[case]
+        th = deg(c["theta1"])
+        label = f"{label}: overshoot {overshoot(th):.2f} %"
+        if case != "imc_tr_auto" and len(c["time"]) == len(t):
+            gap = float(np.max(np.abs(th - deg(gs["theta1"]))))
+            label += f", max |θ1 − θ1,GS| {gap:.2g}°"
+        ax.plot(c["time"], th, color=color, ls=ls, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_title("Co-simulation master: Gauss-Seidel vs Jacobi (IMC, Tr = nλ, h = 1 ms)")
+    ax.set_ylabel("θ1 [deg]")
+    ax.set_xlim(0.0, 1.0)
+    ax.legend(loc="center right")
+    save(fig, path)
+
+
 def metres(v: np.ndarray) -> np.ndarray:
     return v
 
@@ -336,6 +365,7 @@ def write_figures(in_dir: Path) -> list[Path]:
         "torques.png": torques,
         "parallel_links.png": parallel_links,
         "disturbance.png": disturbance,
+        "jacobi.png": jacobi,
     }
     written = []
     with matplotlib.rc_context():

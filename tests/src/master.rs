@@ -5,9 +5,10 @@
 //! (computed, never summed) over `h`, the last step cut to the stop time. Slaves are kept in a
 //! `Vec<Slave>`; a [`Connection`] names an output of one and an input of another, resolved
 //! once to value references ([`Link`]). The coupled plant + controller master
-//! ([`run_coupled`]) moves the links into each slave in Gauss-Seidel order before the steps
-//! ([`exchange`]); the plant alone ([`run_open_loop`]) gets its torques from a function of
-//! time instead.
+//! ([`run_coupled`], [`simulate_scenario`]) moves the links into each slave in Gauss-Seidel
+//! order before the steps ([`exchange`]) or, with [`Algorithm::Jacobi`], reads every output
+//! before it sets any input ([`exchange_with`]); the plant alone ([`run_open_loop`]) gets
+//! its torques from a function of time instead.
 
 use crate::slave::{Fmu, MasterError, Result, Slave};
 
@@ -371,6 +372,81 @@ impl CoupledRow {
     }
 }
 
+/// The coupled master's co-simulation algorithm: the order of the exchange at a
+/// communication point.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum Algorithm {
+    /// At `t_k` the plant's angles go into the controller, then the controller's torques
+    /// (computed from those angles: direct feedthrough) into the plant, then both step.
+    #[default]
+    GaussSeidel,
+    /// As libcosim, Ecos and FMPy's `simulate_ssp` do it: every slave steps from `t_k` with
+    /// the inputs set at `t_k`; at `t_k+1` all outputs are read first (the controller's
+    /// torques still computed with its inputs from `t_k`), then all inputs are set. The
+    /// controller's feedthrough thus acts on the previous point's angles: one step of delay.
+    Jacobi,
+}
+
+impl Algorithm {
+    /// Every algorithm, in the order of their names on the command line.
+    pub const ALL: [Algorithm; 2] = [Algorithm::GaussSeidel, Algorithm::Jacobi];
+
+    /// The command-line name: `gauss-seidel` or `jacobi`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::GaussSeidel => "gauss-seidel",
+            Algorithm::Jacobi => "jacobi",
+        }
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+
+    /// `gauss-seidel` or `jacobi`; anything else is an error naming both.
+    fn from_str(s: &str) -> std::result::Result<Algorithm, String> {
+        Algorithm::ALL
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| format!("algorithm `{s}`: expected gauss-seidel or jacobi"))
+    }
+}
+
+/// The exchange of an [`Algorithm::Jacobi`] run at `t_0`, right after initialization: the one
+/// place to change it. `Jacobi` (as every later point): the master reads all outputs (the
+/// plant's angles at `t_0`, the controller's torques computed with whatever inputs it has,
+/// i.e. its start values or what its initialization set), then sets all inputs.
+/// `GaussSeidel` would instead give the controller the angles at `t_0` before its torques
+/// are read (an engine that iterates its connections once during initialization).
+pub const JACOBI_FIRST_POINT: Algorithm = Algorithm::Jacobi;
+
+/// Moves the values of `links` with `algorithm`: Gauss-Seidel through [`exchange`] in
+/// [`GAUSS_SEIDEL_ORDER`]; Jacobi reads every source first, then sets every destination (no
+/// slave sees another's new inputs).
+pub fn exchange_with(slaves: &mut [Slave], links: &[Link], algorithm: Algorithm) -> Result<()> {
+    match algorithm {
+        Algorithm::GaussSeidel => exchange(slaves, links, &GAUSS_SEIDEL_ORDER),
+        Algorithm::Jacobi => {
+            let mut values = Vec::with_capacity(links.len());
+            for link in links {
+                let mut v = [0.0];
+                slaves[link.from].get_real(&[link.from_vr], &mut v)?;
+                values.push(v[0]);
+            }
+            for (link, v) in links.iter().zip(values) {
+                slaves[link.to].set_real(&[link.to_vr], &[v])?;
+            }
+            Ok(())
+        }
+    }
+}
+
 /// What a coupled run does beyond the plain loop.
 #[derive(Debug, Clone, Default)]
 pub struct Scenario<'a> {
@@ -381,6 +457,8 @@ pub struct Scenario<'a> {
     pub torque_offset: [f64; 2],
     /// Extra Real variables recorded at every communication point, as (slave index, name).
     pub record: Vec<(usize, &'a str)>,
+    /// The co-simulation algorithm (default Gauss-Seidel).
+    pub algorithm: Algorithm,
 }
 
 /// A coupled run: one [`CoupledRow`] per communication point and, per row, the values of
@@ -398,14 +476,100 @@ impl CoupledRun {
     }
 }
 
+/// The coupled loop's value references, resolved once, and the exchange at a communication
+/// point.
+struct CoupledLoop {
+    links: Vec<Link>,
+    plant: PlantPorts,
+    controller: ControllerPorts,
+    recorded: Vec<(usize, u32)>,
+    torque_offset: [f64; 2],
+}
+
+impl CoupledLoop {
+    fn resolve(slaves: &[Slave], scenario: &Scenario<'_>) -> Result<CoupledLoop> {
+        let links = scara_loop()
+            .iter()
+            .map(|c| Link::resolve(slaves, c))
+            .collect::<Result<Vec<_>>>()?;
+        let recorded = scenario
+            .record
+            .iter()
+            .map(|&(i, name)| {
+                let slave = slaves.get(i).ok_or_else(|| {
+                    MasterError::Usage(format!("no slave {i} to record `{name}` from"))
+                })?;
+                Ok((i, slave.fmu().real_refs(&[name])?[0]))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(CoupledLoop {
+            links,
+            plant: PlantPorts::resolve(slaves[PLANT].fmu())?,
+            controller: ControllerPorts::resolve(slaves[CONTROLLER].fmu())?,
+            recorded,
+            torque_offset: scenario.torque_offset,
+        })
+    }
+
+    /// The communication point `time` with `algorithm`; appends its row and recorded values
+    /// to `run`. Gauss-Seidel: the exchange, the disturbance, then the angles, the torques
+    /// (computed from those angles) and the recorded variables are read. Jacobi: the angles,
+    /// the torques (computed with the controller's inputs of the previous point) and the
+    /// recorded variables are read first, then the exchange and the disturbance set the
+    /// inputs. Either way the row's torques are those the plant holds (before the
+    /// disturbance is added) over the next step, and the recorded values are read with them.
+    fn point(
+        &self,
+        slaves: &mut [Slave],
+        algorithm: Algorithm,
+        time: f64,
+        run: &mut CoupledRun,
+    ) -> Result<()> {
+        let read_first = algorithm == Algorithm::Jacobi;
+        if !read_first {
+            exchange_with(slaves, &self.links, algorithm)?;
+        }
+        let mut theta = [0.0; 2];
+        slaves[PLANT].get_real(&self.plant.outputs[..2], &mut theta)?;
+        let tau = self.controller.read_tau(&mut slaves[CONTROLLER])?;
+        let disturb = |slaves: &mut [Slave]| -> Result<()> {
+            let d = self.torque_offset;
+            if d != [0.0; 2] {
+                self.plant
+                    .set_tau(&mut slaves[PLANT], [tau[0] + d[0], tau[1] + d[1]])?;
+            }
+            Ok(())
+        };
+        if !read_first {
+            disturb(slaves)?;
+        }
+        run.rows.push(CoupledRow { time, theta, tau });
+        if !self.recorded.is_empty() {
+            let mut values = Vec::with_capacity(self.recorded.len());
+            for &(i, vr) in &self.recorded {
+                let mut v = [0.0];
+                slaves[i].get_real(&[vr], &mut v)?;
+                values.push(v[0]);
+            }
+            run.recorded.push(values);
+        }
+        if read_first {
+            exchange_with(slaves, &self.links, algorithm)?;
+            disturb(slaves)?;
+        }
+        Ok(())
+    }
+}
+
 /// Runs an instantiated (or reset) plant and controller, `slaves[PLANT]` and
-/// `slaves[CONTROLLER]`, in closed loop from 0 to `stop`, Gauss-Seidel with fixed steps `h`
-/// (fmi2-export.md §13): sets the scenario's parameters (while Instantiated), sets both up
-/// with that stop time and initializes them; then at each communication point `t_k` moves
-/// the angles into the controller and its torques (plus the scenario's offset) into the
-/// plant ([`exchange`], [`GAUSS_SEIDEL_ORDER`]), records a [`CoupledRow`] and the scenario's
-/// variables, and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values
-/// there, not stepped). Does not terminate.
+/// `slaves[CONTROLLER]`, in closed loop from 0 to `stop` with fixed steps `h` (fmi2-export.md
+/// §13) and the scenario's [`Algorithm`]: sets the scenario's parameters (while
+/// Instantiated), sets both up with that stop time and initializes them; then at each
+/// communication point `t_k` exchanges the angles and the torques (plus the scenario's
+/// offset), recording a [`CoupledRow`] and the scenario's variables (Gauss-Seidel: after
+/// the exchange, [`GAUSS_SEIDEL_ORDER`]; Jacobi: before it, [`JACOBI_FIRST_POINT`] at
+/// `t_0`), and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values there,
+/// not stepped). Does not terminate.
 pub fn simulate_scenario(
     slaves: &mut [Slave],
     scenario: &Scenario<'_>,
@@ -420,22 +584,7 @@ pub fn simulate_scenario(
     }
     let steps = communication_steps(0.0, h, stop)?;
     let (plant_params, controller_params) = split_coupled_params(&scenario.params)?;
-    let links = scara_loop()
-        .iter()
-        .map(|c| Link::resolve(slaves, c))
-        .collect::<Result<Vec<_>>>()?;
-    let plant = PlantPorts::resolve(slaves[PLANT].fmu())?;
-    let controller = ControllerPorts::resolve(slaves[CONTROLLER].fmu())?;
-    let recorded_refs = scenario
-        .record
-        .iter()
-        .map(|&(i, name)| {
-            let slave = slaves.get(i).ok_or_else(|| {
-                MasterError::Usage(format!("no slave {i} to record `{name}` from"))
-            })?;
-            Ok((i, slave.fmu().real_refs(&[name])?[0]))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let coupled = CoupledLoop::resolve(slaves, scenario)?;
     slaves[PLANT].set_all(&plant_params)?;
     slaves[CONTROLLER].set_all(&controller_params)?;
     for i in GAUSS_SEIDEL_ORDER {
@@ -443,42 +592,24 @@ pub fn simulate_scenario(
     }
     let mut run = CoupledRun {
         rows: Vec::with_capacity(steps.len() + 1),
-        recorded: Vec::with_capacity(if recorded_refs.is_empty() {
+        recorded: Vec::with_capacity(if coupled.recorded.is_empty() {
             0
         } else {
             steps.len() + 1
         }),
     };
-    let disturbed = scenario.torque_offset != [0.0; 2];
-    let mut record = |slaves: &mut [Slave], time: f64| -> Result<()> {
-        exchange(slaves, &links, &GAUSS_SEIDEL_ORDER)?;
-        let mut theta = [0.0; 2];
-        slaves[PLANT].get_real(&plant.outputs[..2], &mut theta)?;
-        let tau = controller.read_tau(&mut slaves[CONTROLLER])?;
-        if disturbed {
-            let d = scenario.torque_offset;
-            plant.set_tau(&mut slaves[PLANT], [tau[0] + d[0], tau[1] + d[1]])?;
-        }
-        run.rows.push(CoupledRow { time, theta, tau });
-        if !recorded_refs.is_empty() {
-            let mut values = Vec::with_capacity(recorded_refs.len());
-            for &(i, vr) in &recorded_refs {
-                let mut v = [0.0];
-                slaves[i].get_real(&[vr], &mut v)?;
-                values.push(v[0]);
-            }
-            run.recorded.push(values);
-        }
-        Ok(())
+    let algorithm_at = |k: usize| match scenario.algorithm {
+        Algorithm::Jacobi if k == 0 => JACOBI_FIRST_POINT,
+        a => a,
     };
-    for &(t, hk) in &steps {
-        record(slaves, t)?;
+    for (k, &(t, hk)) in steps.iter().enumerate() {
+        coupled.point(slaves, algorithm_at(k), t, &mut run)?;
         for i in GAUSS_SEIDEL_ORDER {
             slaves[i].do_step(t, hk)?;
         }
     }
     let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
-    record(slaves, end)?;
+    coupled.point(slaves, algorithm_at(steps.len()), end, &mut run)?;
     Ok(run)
 }
 

@@ -1,4 +1,4 @@
-//! The paper reproduction (section 4, NOTES items 15-18): the cases, their CSV files and the
+//! The paper reproduction (section 4, paper notes items 15-18): the cases, their CSV files and the
 //! report, and the helpers `scara-master closed-loop` shares with it (the controller's step,
 //! the metrics of a run, the CSV of a run with recorded variables).
 //!
@@ -12,7 +12,7 @@
 use std::f64::consts::{FRAC_PI_6, PI};
 
 use crate::{
-    master::{CONTROLLER, PLANT},
+    master::{Algorithm, CONTROLLER, PLANT},
     metrics::{JointMetrics, Signal, Step, joint_metrics, markdown_table},
     slave::{Fmu, MasterError, Result},
     {CoupledRun, Scenario, run_scenario},
@@ -114,6 +114,8 @@ pub struct PaperCase {
     pub torque_offset: [f64; 2],
     /// Stop time (s).
     pub stop: f64,
+    /// The master's co-simulation algorithm.
+    pub algorithm: Algorithm,
 }
 
 /// The communication step of every case (s).
@@ -128,14 +130,16 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "imc_no_ref_filter",
         description: "IMC without the reference filter (Tr1 = Tr2 = 0): Fig. 4 \"without\" \
-                      (NOTES item 15).",
+                      (paper notes item 15).",
         params: &[("controller.Tr1", 0.0), ("controller.Tr2", 0.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "imc_tr_0.01",
@@ -143,6 +147,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[("controller.Tr1", 0.01), ("controller.Tr2", 0.01)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "imc_tr_0.06",
@@ -150,6 +155,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[("controller.Tr1", 0.06), ("controller.Tr2", 0.06)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "pid",
@@ -159,6 +165,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[("controller.mode", 2.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "imc_literal",
@@ -167,17 +174,19 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[("controller.structure", 2.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "parallel_30",
         description: "IMC with both references stepping to 30°: the links stay parallel, \
-                      where the nonlinear plant is exactly the linearised one (NOTES item 6).",
+                      where the nonlinear plant is exactly the linearised one (paper notes item 6).",
         params: &[
             ("controller.step_theta1", FRAC_PI_6),
             ("controller.step_theta2", FRAC_PI_6),
         ],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "imc_m2_plus_50",
@@ -186,6 +195,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[("plant.m2", 0.096)],
         torque_offset: [0.0; 2],
         stop: 1.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "disturbance_classical",
@@ -194,15 +204,36 @@ pub const PAPER_CASES: &[PaperCase] = &[
         params: &[],
         torque_offset: [0.01, 0.0],
         stop: 3.0,
+        algorithm: Algorithm::GaussSeidel,
     },
     PaperCase {
         name: "disturbance_literal",
         description: "As disturbance_classical in the literal structure: the angles are the \
                       same, but the internal model's output model_theta1 ramps (the \
-                      structure is only marginally stable, NOTES item 13).",
+                      structure is only marginally stable, paper notes item 13).",
         params: &[("controller.structure", 2.0)],
         torque_offset: [0.01, 0.0],
         stop: 3.0,
+        algorithm: Algorithm::GaussSeidel,
+    },
+    PaperCase {
+        name: "jacobi",
+        description: "The paper's IMC as imc_tr_auto, coupled Jacobi as libcosim, Ecos and \
+                      FMPy's simulate_ssp do it: the controller's direct feedthrough acts on \
+                      the angles of the previous communication point (one step of delay).",
+        params: &[],
+        torque_offset: [0.0; 2],
+        stop: 1.0,
+        algorithm: Algorithm::Jacobi,
+    },
+    PaperCase {
+        name: "jacobi_compensated",
+        description: "As jacobi with controller.master_delay = 1: the controller predicts the \
+                      angles one step ahead with its internal model (Jacobi compensation).",
+        params: &[("controller.master_delay", 1.0)],
+        torque_offset: [0.0; 2],
+        stop: 1.0,
+        algorithm: Algorithm::Jacobi,
     },
 ];
 
@@ -244,6 +275,7 @@ pub fn run_case(plant: &Fmu, controller: &Fmu, case: &PaperCase) -> Result<CaseR
         params: case.params.to_vec(),
         torque_offset: case.torque_offset,
         record: PAPER_RECORD.to_vec(),
+        algorithm: case.algorithm,
     };
     let run = run_scenario(plant, controller, &scenario, PAPER_STEP, case.stop)?;
     let steps = controller_steps(controller, case.params)?;
@@ -263,9 +295,10 @@ pub fn report(runs: &[CaseRun]) -> String {
     let mut out = String::from(
         "# Paper reproduction: IMC and PID position control of the 2-link SCARA robot\n\n\
          Generated by `cargo xtask paper` (`scara-master paper`): ScaraPlant.fmu and \
-         ScaraController.fmu coupled Gauss-Seidel with a communication step of 1 ms, from \
+         ScaraController.fmu coupled Gauss-Seidel (the jacobi cases: Jacobi) with a \
+         communication step of 1 ms, from \
          rest at θ = 0, the reference stepping at t = 0.1 s to θ1 = 30°, θ2 = 0° (section 4, \
-         NOTES item 17) unless noted. The metrics are those of the controller's step (the \
+         paper notes item 17) unless noted. The metrics are those of the controller's step (the \
          reference is 0 before it); the torques are the controller's (a disturbance is added \
          after them).\n\n## Cases\n\n",
     );
@@ -346,7 +379,46 @@ pub fn report(runs: &[CaseRun]) -> String {
             out.push_str(&format!("- {name}: {}\n", drift(r)));
         }
     }
+    if let Some(gs) = find("imc_tr_auto") {
+        let against = |r: &CaseRun| {
+            format!(
+                "θ1 overshoot {}, rise {}, settling {}, max |θ2| {:.3}°, max |Δθ1| from \
+                 Gauss-Seidel {}",
+                pct(r.metrics[0].overshoot_percent),
+                ms(r.metrics[0].rise_time),
+                ms(r.metrics[0].settling_time),
+                dev2(r).unwrap_or(f64::NAN),
+                match max_theta1_difference(gs, r) * deg {
+                    d if d >= 0.01 => format!("{d:.3}°"),
+                    d => format!("{d:.1e}°"),
+                },
+            )
+        };
+        for (name, what) in [
+            ("jacobi", "Jacobi master"),
+            ("jacobi_compensated", "Jacobi master, master_delay = 1"),
+        ] {
+            if let Some(r) = find(name) {
+                out.push_str(&format!(
+                    "- {name} (not in the paper; {what}): {}; Gauss-Seidel (imc_tr_auto): \
+                     overshoot {}, rise {}.\n",
+                    against(r),
+                    pct(gs.metrics[0].overshoot_percent),
+                    ms(gs.metrics[0].rise_time),
+                ));
+            }
+        }
+    }
     out
+}
+
+/// `max |θ1(a) − θ1(b)|` over the communication points the two runs share (rad).
+pub fn max_theta1_difference(a: &CaseRun, b: &CaseRun) -> f64 {
+    a.run
+        .rows
+        .iter()
+        .zip(&b.run.rows)
+        .fold(0.0_f64, |m, (x, y)| m.max((x.theta[0] - y.theta[0]).abs()))
 }
 
 /// Final θ1 error and the internal model's output at the end and its slope over the last
@@ -435,7 +507,7 @@ mod tests {
     #[test]
     fn case_names_are_unique_file_names() {
         let mut names: Vec<&str> = PAPER_CASES.iter().map(|c| c.name).collect();
-        assert_eq!(names.len(), 10);
+        assert_eq!(names.len(), 12);
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), PAPER_CASES.len());

@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 use integration_tests::{
     Fmu, Scenario,
-    master::{CONTROLLER, PLANT},
+    master::{Algorithm, CONTROLLER, PLANT},
     paper::{PAPER_CASES, PAPER_RECORD},
     run_scenario,
 };
@@ -88,6 +88,7 @@ fn closed_loop_metrics_and_out() {
         params: vec![("controller.structure", 2.0)],
         torque_offset: [0.01, 0.0],
         record: vec![(PLANT, "x"), (CONTROLLER, "model_theta1")],
+        algorithm: Algorithm::GaussSeidel,
     };
     let want = run_scenario(
         &Fmu::plant().unwrap(),
@@ -165,4 +166,92 @@ fn paper_writes_every_case_and_the_report() {
     }
     assert!(report.starts_with("# "));
     assert!(report.contains("under PID (paper: \"vibrating about 1 deg\")"));
+    assert!(report.contains("- jacobi (not in the paper; Jacobi master): θ1 overshoot "));
+    assert!(report.contains("- jacobi_compensated (not in the paper; Jacobi master, "));
+}
+
+/// The CSV of `closed-loop` with `args`, parsed.
+fn closed_loop_rows(args: &[&str]) -> Vec<[f64; 5]> {
+    let out = scara_master(args);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time,theta1,theta2,tau1,tau2"));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3], v[4]]
+        })
+        .collect()
+}
+
+#[test]
+fn closed_loop_algorithm_option() {
+    let base = ["closed-loop", "--stop", "0.3"];
+    let with = |algorithm: &str| {
+        let mut args = base.to_vec();
+        args.extend(["--algorithm", algorithm]);
+        closed_loop_rows(&args)
+    };
+    let (jacobi, gs) = (with("jacobi"), with("gauss-seidel"));
+    // Gauss-Seidel is the default.
+    assert_eq!(closed_loop_rows(&base), gs);
+    // The Jacobi CSV is the library's Jacobi run, bit for bit.
+    let (plant, controller) = (Fmu::plant().unwrap(), Fmu::controller().unwrap());
+    for (rows, algorithm) in [(&jacobi, Algorithm::Jacobi), (&gs, Algorithm::GaussSeidel)] {
+        let scenario = Scenario {
+            algorithm,
+            ..Scenario::default()
+        };
+        let want = run_scenario(&plant, &controller, &scenario, 1e-3, 0.3).unwrap();
+        assert_eq!(rows.len(), 301);
+        assert_eq!(rows.len(), want.rows.len());
+        for (k, (got, w)) in rows.iter().zip(&want.rows).enumerate() {
+            let exp = [w.time, w.theta[0], w.theta[1], w.tau[0], w.tau[1]];
+            assert_eq!(
+                got.map(f64::to_bits),
+                exp.map(f64::to_bits),
+                "{algorithm} row {k}"
+            );
+        }
+    }
+    assert_ne!(jacobi, gs);
+
+    let out = scara_master(&[
+        "closed-loop",
+        "--stop",
+        "0.3",
+        "--algorithm",
+        "jacobi",
+        "--metrics",
+    ]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_table(&stdout, "IMC");
+    assert!(
+        stdout.lines().next().unwrap().contains("algorithm jacobi"),
+        "{stdout}"
+    );
+
+    for (args, needle) in [
+        (
+            &["closed-loop", "--algorithm", "gauss"][..],
+            "--algorithm `gauss`: expected gauss-seidel or jacobi",
+        ),
+        (
+            &["closed-loop", "--algorithm"][..],
+            "--algorithm needs gauss-seidel or jacobi",
+        ),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("[--algorithm gauss-seidel|jacobi]"),
+            "{stderr}"
+        );
+    }
 }

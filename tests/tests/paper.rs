@@ -662,6 +662,7 @@ fn literal_structure_matches_classical_but_its_model_drifts() {
             params: vec![("controller.structure", structure)],
             torque_offset: d,
             record: vec![(CONTROLLER, "model_theta1"), (CONTROLLER, "model_theta2")],
+            ..Scenario::default()
         };
         run_scenario(&fmus.0, &fmus.1, &scenario, h, 3.0).unwrap()
     };

@@ -72,6 +72,7 @@ pub(crate) fn run_bench(args: &[&str]) -> Result<(), DynError> {
         abi: read_tsv(&out.join("abi.tsv"))?,
         wp: read_tsv(&out.join("wp.tsv"))?,
         fmpy: read_tsv(&fmpy).unwrap_or_default(),
+        engines: read_tsv(&out.join("engines.tsv")).unwrap_or_default(),
         quick,
     }
     .render()?;
@@ -132,12 +133,20 @@ fn measure_all(
             .env("SCARA_BENCH_OUT", out))?;
     }
     match python::venv_python()? {
-        Some(py) => run(Command::new(py)
-            .arg("tests/python/bench_fmpy.py")
-            .args(["--runs", if quick { "3" } else { "7" }, "--out"])
-            .arg(fmpy)
-            .current_dir(project_root())
-            .env("SCARA_FMU_DIR", target_dir().join("fmu")))?,
+        Some(py) => {
+            run(Command::new(&py)
+                .arg("tests/python/bench_fmpy.py")
+                .args(["--runs", if quick { "3" } else { "7" }, "--out"])
+                .arg(fmpy)
+                .current_dir(project_root())
+                .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
+            run(Command::new(&py)
+                .arg("tests/python/bench_engines.py")
+                .args(["--runs", if quick { "1" } else { "5" }, "--out"])
+                .arg(out.join("engines.tsv"))
+                .current_dir(project_root())
+                .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
+        }
         None => eprintln!("no tests/python/requirements.txt: FMPy comparison skipped"),
     }
     let split = callgrind::coupled_step()?;
@@ -246,6 +255,8 @@ struct Report<'a> {
     abi: BTreeMap<String, String>,
     wp: BTreeMap<String, String>,
     fmpy: BTreeMap<String, String>,
+    /// `tests/python/bench_engines.py`: ns per coupled step in each co-simulation engine.
+    engines: BTreeMap<String, String>,
     quick: bool,
 }
 
@@ -489,6 +500,60 @@ impl Report<'_> {
                 ns(master),
                 master / coupled
             )?;
+        }
+
+        // The co-simulation engines.
+        if !self.engines.is_empty() {
+            let get = |k: &str| -> Option<f64> { self.engines.get(k)?.parse().ok() };
+            writeln!(
+                r,
+                "## The coupled system in co-simulation engines
+"
+            )?;
+            writeln!(
+                r,
+                "`target/ssp/ScaraRobot.ssp` (IMC, `master_delay` = 1) stepped Jacobi at h = 1 ms \
+                 over 1 s by each engine from Python (`tests/python/bench_engines.py`), median of \
+                 whole runs; the engines' own overheads, not the FMUs', dominate:\n"
+            )?;
+            writeln!(
+                r,
+                "| engine | per coupled step | vs the Rust master over the C ABI |"
+            )?;
+            writeln!(r, "|---|---|---|")?;
+            writeln!(
+                r,
+                "| Rust, raw C ABI (`bench/`), Gauss-Seidel | {} | 1× |",
+                ns(coupled)
+            )?;
+            for (key, label) in [
+                (
+                    "libcosim",
+                    "libcosim (libcosimpy {libcosimpy_version}), time-series observer on",
+                ),
+                ("ecos", "Ecos (ecospy {ecos_version}), no listener"),
+                (
+                    "ecos_recording",
+                    "Ecos, a Python listener reading 4 values per step",
+                ),
+                (
+                    "fmpy_ssp",
+                    "FMPy {fmpy_version} `simulate_ssp`, whole call (extraction included)",
+                ),
+                (
+                    "python_jacobi",
+                    "FMPy `FMU2Slave` Jacobi loop (`engines.run_python_jacobi`)",
+                ),
+            ] {
+                let Some(v) = get(key) else { continue };
+                let mut label = label.to_owned();
+                for version in ["libcosimpy_version", "ecos_version", "fmpy_version"] {
+                    let value = self.engines.get(version).map_or("?", String::as_str);
+                    label = label.replace(&format!("{{{version}}}"), value);
+                }
+                writeln!(r, "| {label} | {} | {:.0}× slower |", ns(v), v / coupled)?;
+            }
+            writeln!(r)?;
         }
 
         // Work-precision.

@@ -5,6 +5,7 @@
 //! the binary), `binaries/<platform>/<modelIdentifier>.<ext>` (the cdylib renamed, no `lib`
 //! prefix), `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
 //! entries, fixed mtime (1980-01-01 00:00) and modes: the same inputs give the same bytes.
+//! Then `target/ssp/ScaraRobot.ssp`, the two archives coupled ([`ssp`]).
 
 use std::{
     fs,
@@ -14,7 +15,7 @@ use std::{
 use model_description::{Causality, ModelInfo, controller, plant, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
-use crate::{DynError, cargo, html, libclang, pretty, run as run_cmd, target_dir};
+use crate::{DynError, cargo, html, libclang, pretty, run as run_cmd, ssp, target_dir};
 
 /// One FMU: the cdylib crate that implements it, its table, its README.
 #[derive(Debug)]
@@ -148,7 +149,8 @@ fn package(report: bool) -> Result<(), DynError> {
             println!("  {name} ({size} bytes)");
         }
     }
-    Ok(())
+    // The coupled system as an SSP archive, around the archives just written.
+    ssp::package(&out_dir, &target, report)
 }
 
 /// Runs `model_description::write::check` on every table; all problems are reported at once.

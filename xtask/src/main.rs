@@ -4,7 +4,7 @@
 //!
 //! - `cargo xtask fmu`: build the FMU crates in release mode and package each one as
 //!   `target/fmu/<modelIdentifier>.fmu` (reproducible zip, XML rendered from
-//!   `model-description`).
+//!   `model-description`), and `target/ssp/ScaraRobot.ssp` (the two coupled, SSP 1.0).
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
 //!   (FMPy) tests in a venv at `tests/python/.venv`.
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
@@ -14,8 +14,8 @@
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
 //!
-//! Dependencies stay minimal (`zip`, `model-description`): no argument parser, child builds go
-//! through `$CARGO`.
+//! Dependencies stay minimal (`zip`, `quick-xml`, `model-description`): no argument parser,
+//! child builds go through `$CARGO`.
 
 mod bench;
 mod callgrind;
@@ -26,6 +26,7 @@ mod libclang;
 mod paper;
 mod python;
 mod simulate;
+mod ssp;
 mod test;
 mod valgrind;
 
@@ -41,15 +42,17 @@ const HELP: &str = "\
 Usage: cargo xtask <command>
 
 Commands:
-  fmu       build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu
+  fmu       build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu,
+            then the coupled system target/ssp/ScaraRobot.ssp
   test      run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
   simulate  [--mode imc|pid] [--step s] [--stop s] [--set plant.name=value ...]
             [--set controller.name=value ...] [--out file.csv]
             [--record plant.name|controller.name ...] [--disturbance tau1=N.m|tau2=N.m ...]
-            build the FMUs, run them in closed loop (defaults: IMC, 1 ms, 0..1 s) and print
-            the metrics table (with --out, also write the CSV)
-  paper     reproduce the paper: target/paper/<case>.csv and report.md, the figures
-            (tests/python/paper_figures.py), docs/paper-report.md
+            [--algorithm gauss-seidel|jacobi]
+            build the FMUs, run them in closed loop (defaults: IMC, 1 ms, 0..1 s,
+            Gauss-Seidel) and print the metrics table (with --out, also write the CSV)
+  paper     reproduce the paper (Gauss-Seidel, plus the jacobi cases): target/paper/<case>.csv
+            and report.md, the figures (tests/python/paper_figures.py), docs/paper-report.md
   bench     [--quick | --report-only]  criterion benchmarks (the packaged FMUs through the C ABI, the same
             physics direct in Rust, integrator work-precision, scale) and the FMPy loop;
             writes target/bench/report.md, docs/performance.md and the README's table

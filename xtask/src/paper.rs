@@ -1,5 +1,7 @@
 //! `cargo xtask paper`: reproduce the paper's section 4. Runs `scara-master paper` into
-//! `<target>/paper` (one CSV per case and `report.md`), copies the report to
+//! `<target>/paper` (one CSV per case of `integration_tests::paper::PAPER_CASES`, the
+//! Gauss-Seidel cases and the Jacobi ones, `jacobi` and `jacobi_compensated`, and
+//! `report.md`), copies the report to
 //! `docs/paper-report.md`, then draws the figures with `tests/python/paper_figures.py` in the
 //! test venv (it writes PNGs into `<target>/paper` and copies the README's into
 //! `docs/figures`). Before that, `tests/python/paper_crosscheck.py` reruns some cases with the

@@ -1,5 +1,7 @@
 //! The Python environment of the tests and the figures: a venv at `tests/python/.venv` with
-//! `tests/python/requirements.txt` installed (pinned), created by `python3 -m venv`.
+//! `tests/python/requirements.txt` installed (pinned), created by `python3 -m venv`, and the
+//! one system library a pinned wheel needs: ecospy's bundled `libecosc.so` links
+//! `libtbb.so.12` (Debian's `libtbb12`).
 
 use std::{
     path::{Path, PathBuf},
@@ -22,6 +24,7 @@ pub(crate) fn venv_python() -> Result<Option<PathBuf>, DynError> {
     } else {
         "bin/python"
     });
+    ensure_libtbb()?;
     if !python.exists() {
         ensure_venv_module()?;
         run_cmd(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
@@ -70,4 +73,50 @@ fn ensure_venv_module() -> Result<(), DynError> {
          (Debian/Ubuntu) or `sudo dnf install python3` (Fedora)"
             .into(),
     )
+}
+
+/// Where the dynamic linker finds libraries on the systems we name in messages.
+const LIB_DIRS: &[&str] = &[
+    "/usr/lib/x86_64-linux-gnu",
+    "/usr/lib/aarch64-linux-gnu",
+    "/lib/x86_64-linux-gnu",
+    "/usr/lib64",
+    "/usr/lib",
+    "/usr/local/lib",
+];
+
+/// True if the dynamic linker can find `soname` (`ldconfig -p`, else the usual directories).
+fn has_shared_library(soname: &str) -> bool {
+    for ldconfig in ["ldconfig", "/sbin/ldconfig", "/usr/sbin/ldconfig"] {
+        match Command::new(ldconfig).arg("-p").output() {
+            Ok(out) if out.status.success() => {
+                return String::from_utf8_lossy(&out.stdout).contains(soname);
+            }
+            _ => {}
+        }
+    }
+    LIB_DIRS.iter().any(|d| Path::new(d).join(soname).exists())
+}
+
+/// ecospy (the Ecos engine of `tests/python/test_engines.py`) loads a `libecosc.so` that needs
+/// `libtbb.so.12`: installed with apt as root on Debian/Ubuntu, otherwise named exactly. Only
+/// on Linux (the wheel's other library is for Windows).
+fn ensure_libtbb() -> Result<(), DynError> {
+    const SONAME: &str = "libtbb.so.12";
+    if !cfg!(target_os = "linux") || has_shared_library(SONAME) {
+        return Ok(());
+    }
+    if root_on_debian() && Path::new("/usr/bin/apt-get").exists() {
+        eprintln!("{SONAME} is missing (ecospy needs it): installing libtbb12");
+        apt_install(&["libtbb12"])?;
+        if has_shared_library(SONAME) {
+            return Ok(());
+        }
+    }
+    Err(format!(
+        "{SONAME} is missing: ecospy (the Ecos engine of tests/python/test_engines.py) needs \
+         it; install it with `sudo apt-get install libtbb12` (Debian/Ubuntu) or \
+         `sudo dnf install tbb` (Fedora)"
+    )
+    .into())
 }

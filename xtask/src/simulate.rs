@@ -3,7 +3,9 @@
 //!
 //! The options are checked here, so that a typo fails before any build, and passed on to
 //! the master; `--metrics` is added unless `--out` is given (the master then writes the CSV
-//! there and still prints the metrics). Defaults are the paper's: IMC, 1 ms, 0 to 1 s.
+//! there and still prints the metrics). Defaults are the paper's: IMC, 1 ms, 0 to 1 s,
+//! Gauss-Seidel (`--algorithm jacobi`: the Jacobi master, one step of delay on the
+//! controller's direct feedthrough).
 
 use std::path::Path;
 
@@ -14,9 +16,12 @@ Usage: cargo xtask simulate [--mode imc|pid] [--step s] [--stop s] [--set plant.
                             [--set controller.name=value ...] [--out file.csv]
                             [--record plant.name|controller.name ...]
                             [--disturbance tau1=N.m|tau2=N.m ...]
+                            [--algorithm gauss-seidel|jacobi]
 
 Runs ScaraPlant.fmu and ScaraController.fmu in closed loop (defaults: IMC, --step 0.001,
---stop 1) and prints the metrics table; with --out, also writes the CSV there.
+--stop 1, --algorithm gauss-seidel) and prints the metrics table; with --out, also writes
+the CSV there. Jacobi: both FMUs step with the inputs set at t_k, then all outputs are read
+before any input is set (the controller's feedthrough acts one step late).
 ";
 
 pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
@@ -104,6 +109,15 @@ fn master_args(args: &[&str], cwd: &Path) -> Result<Vec<String>, String> {
                 };
                 rest.extend([flag.to_owned(), kv.to_owned()]);
             }
+            "--algorithm" => {
+                let a = value(flag, &mut it)?;
+                if !matches!(a, "gauss-seidel" | "jacobi") {
+                    return Err(format!(
+                        "--algorithm `{a}`: expected gauss-seidel or jacobi"
+                    ));
+                }
+                rest.extend([flag.to_owned(), a.to_owned()]);
+            }
             "--out" => out = Some(cwd.join(value(flag, &mut it)?)),
             _ => return Err(format!("unknown argument `{flag}`")),
         }
@@ -152,6 +166,8 @@ mod tests {
             "controller.model_theta1",
             "--disturbance",
             "tau2=-0.01",
+            "--algorithm",
+            "jacobi",
             "--out",
             "run.csv",
         ])
@@ -172,6 +188,8 @@ mod tests {
                 "controller.model_theta1",
                 "--disturbance",
                 "tau2=-0.01",
+                "--algorithm",
+                "jacobi",
                 "--out",
                 "/work/run.csv"
             ]
@@ -191,6 +209,11 @@ mod tests {
             (&["--disturbance", "tau3=1"][..], "tau1=<N.m>"),
             (&["--disturbance", "tau1=inf"][..], "not a finite number"),
             (&["--out"][..], "--out needs a value"),
+            (&["--algorithm"][..], "--algorithm needs a value"),
+            (
+                &["--algorithm", "newton"][..],
+                "expected gauss-seidel or jacobi",
+            ),
             (&["--metrics"][..], "unknown argument `--metrics`"),
         ] {
             let e = parse(args).unwrap_err();

@@ -7,6 +7,7 @@
 //!                          [--set controller.name=value ...] [--mode imc|pid]
 //!                          [--record plant.name|controller.name ...]
 //!                          [--disturbance tau1=N.m|tau2=N.m ...]
+//!                          [--algorithm gauss-seidel|jacobi]
 //!                          [--out file.csv] [--metrics | --summary]
 //!                          [--plant-fmu path/to/ScaraPlant.fmu]
 //!                          [--controller-fmu path/to/ScaraController.fmu]
@@ -20,9 +21,11 @@
 //! before initialization (repeatable). Without `--fmu`, the archive is `target/fmu/` (built
 //! first if missing or stale). Diagnostics go to stderr (`RUST_LOG` for more).
 //!
-//! `closed-loop` runs plant and controller coupled Gauss-Seidel
-//! (`integration_tests::run_scenario`) and prints `time,theta1,theta2,tau1,tau2`, one row per
-//! communication point including t = 0 and the stop time. `--set` names the FMU as a prefix;
+//! `closed-loop` runs plant and controller coupled (`integration_tests::run_scenario`),
+//! Gauss-Seidel or with `--algorithm jacobi` Jacobi (`integration_tests::master::Algorithm`),
+//! and prints `time,theta1,theta2,tau1,tau2`, one row per communication point including t = 0
+//! and the stop time: the angles at t_k and the torques the plant holds over the next step
+//! (Jacobi: read at t_k before the inputs are set). `--set` names the FMU as a prefix;
 //! `--mode imc|pid` is `--set controller.mode=1|2`; step and stop default to the plant's
 //! DefaultExperiment. `--record plant.x` adds a column `plant.x` (repeatable, in order).
 //! `--disturbance tau1=0.01` adds a constant torque to the plant's input (the CSV keeps the
@@ -51,7 +54,7 @@ use std::{
 use fmi::schema::traits::DefaultExperiment;
 use integration_tests::{
     CoupledRow, Fmu, MasterError, Row, Scenario,
-    master::{CONTROLLER, GAUSS_SEIDEL_ORDER, PLANT, simulate_scenario},
+    master::{Algorithm, CONTROLLER, GAUSS_SEIDEL_ORDER, PLANT, simulate_scenario},
     metrics::markdown_table,
     paper, run_open_loop, run_scenario,
 };
@@ -63,6 +66,7 @@ Usage: scara-master open-loop [--tau1 N.m] [--tau2 N.m] [--step s] [--stop s]
                                 [--set controller.name=value ...] [--mode imc|pid]
                                 [--record plant.name|controller.name ...]
                                 [--disturbance tau1=N.m|tau2=N.m ...]
+                                [--algorithm gauss-seidel|jacobi]
                                 [--out file.csv] [--metrics | --summary]
                                 [--plant-fmu path/to/ScaraPlant.fmu]
                                 [--controller-fmu path/to/ScaraController.fmu]
@@ -70,7 +74,8 @@ Usage: scara-master open-loop [--tau1 N.m] [--tau2 N.m] [--step s] [--stop s]
 
 open-loop runs the ScaraPlant FMU with constant torques and prints CSV on stdout:
 time,theta1,theta2,omega1,omega2,x,y
-closed-loop runs ScaraPlant and ScaraController coupled (Gauss-Seidel) and prints:
+closed-loop runs ScaraPlant and ScaraController coupled (--algorithm: gauss-seidel, the
+default, or jacobi) and prints:
 time,theta1,theta2,tau1,tau2[,recorded variables]
 (with --out, the CSV goes to the file and the metrics table to stdout; with --metrics, only
 the metrics table; with --summary, the header, the last row, the row count, an FNV-1a hash of
@@ -152,6 +157,8 @@ struct ClosedLoop {
     record: Vec<(usize, String, String)>,
     /// Constant torques added to the plant's inputs (N·m).
     disturbance: [f64; 2],
+    /// The co-simulation algorithm.
+    algorithm: Algorithm,
     /// Where the CSV goes instead of stdout (the metrics then go to stdout).
     out: Option<PathBuf>,
     /// Only the metrics on stdout, no CSV.
@@ -233,6 +240,12 @@ fn parse_closed_loop(mut args: impl Iterator<Item = String>) -> Result<ClosedLoo
                 let (joint, torque) = disturbance(args.next())?;
                 o.disturbance[joint] = torque;
             }
+            "--algorithm" => {
+                let value = args
+                    .next()
+                    .ok_or("--algorithm needs gauss-seidel or jacobi")?;
+                o.algorithm = value.parse().map_err(|e| format!("--{e}"))?;
+            }
             "--out" => o.out = Some(args.next().ok_or("--out needs a path")?.into()),
             "--metrics" => o.metrics = true,
             "--summary" => o.summary = true,
@@ -276,10 +289,11 @@ fn enum_name(value: f64, names: &[&str]) -> String {
         .map_or_else(|| format!("{value}"), |(n, _)| (*n).to_owned())
 }
 
-/// The one line above the metrics table: mode, structure, step, stop, overrides.
+/// The one line above the metrics table: mode, structure, algorithm, step, stop, overrides.
 fn scenario_line(
     mode: &str,
     structure: &str,
+    algorithm: Algorithm,
     step: f64,
     stop: f64,
     set: &[(String, f64)],
@@ -292,8 +306,8 @@ fn scenario_line(
         parts.join(" ")
     };
     let mut line = format!(
-        "scenario: mode {mode}, structure {structure}, h = {step} s, stop = {stop} s, \
-         overrides: {overrides}"
+        "scenario: mode {mode}, structure {structure}, algorithm {algorithm}, h = {step} s, \
+         stop = {stop} s, overrides: {overrides}"
     );
     for (name, d) in ["tau1", "tau2"].iter().zip(disturbance) {
         if d != 0.0 {
@@ -370,6 +384,7 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         params: params.clone(),
         torque_offset: o.disturbance,
         record: o.record.iter().map(|(i, n, _)| (*i, n.as_str())).collect(),
+        algorithm: o.algorithm,
     };
     if o.summary {
         let summary = closed_loop_summary(o, &plant, &controller, &scenario, step, stop)?;
@@ -392,7 +407,15 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         writeln!(
             out,
             "{}\n",
-            scenario_line(&mode, &structure, step, stop, &o.set, o.disturbance)
+            scenario_line(
+                &mode,
+                &structure,
+                o.algorithm,
+                step,
+                stop,
+                &o.set,
+                o.disturbance
+            )
         )?;
         let steps = paper::controller_steps(&controller, &params)?;
         let metrics = paper::run_metrics(&run, steps);
@@ -542,6 +565,14 @@ mod tests {
             ]
         );
         assert_eq!(o.disturbance, [0.02, 0.0]);
+        assert_eq!(o.algorithm, Algorithm::GaussSeidel);
+        for (name, algorithm) in [
+            ("jacobi", Algorithm::Jacobi),
+            ("gauss-seidel", Algorithm::GaussSeidel),
+        ] {
+            let o = parse_closed_loop(args(&["--algorithm", name])).unwrap();
+            assert_eq!(o.algorithm, algorithm);
+        }
         assert_eq!(o.out.as_deref(), Some(std::path::Path::new("run.csv")));
         assert!(o.prints_metrics() && !o.metrics);
         // Without the new options: CSV on stdout, as before.
@@ -569,6 +600,18 @@ mod tests {
             (&["--disturbance", "tau2=x"][..], "not a number"),
             (&["--disturbance", "tau2=NaN"][..], "not finite"),
             (&["--out"][..], "--out needs a path"),
+            (
+                &["--algorithm"][..],
+                "--algorithm needs gauss-seidel or jacobi",
+            ),
+            (
+                &["--algorithm", "newton"][..],
+                "--algorithm `newton`: expected gauss-seidel or jacobi",
+            ),
+            (
+                &["--algorithm", "Jacobi"][..],
+                "expected gauss-seidel or jacobi",
+            ),
         ] {
             let e = parse_closed_loop(args(a)).unwrap_err();
             assert!(e.contains(needle), "{a:?}: {e}");
@@ -614,10 +657,27 @@ mod tests {
         assert_eq!(enum_name(7.0, &["IMC", "PID"]), "7");
         let set = [("plant.m2".to_owned(), 0.08)];
         assert_eq!(
-            scenario_line("IMC", "literal", 0.001, 3.0, &set, [0.0, -0.01]),
-            "scenario: mode IMC, structure literal, h = 0.001 s, stop = 3 s, overrides: \
-             plant.m2=0.08, disturbance tau2 += -0.01 N.m"
+            scenario_line(
+                "IMC",
+                "literal",
+                Algorithm::Jacobi,
+                0.001,
+                3.0,
+                &set,
+                [0.0, -0.01]
+            ),
+            "scenario: mode IMC, structure literal, algorithm jacobi, h = 0.001 s, stop = 3 s, \
+             overrides: plant.m2=0.08, disturbance tau2 += -0.01 N.m"
         );
-        assert!(scenario_line("PID", "classical", 0.001, 1.0, &[], [0.0; 2]).ends_with("none"));
+        let plain = scenario_line(
+            "PID",
+            "classical",
+            Algorithm::GaussSeidel,
+            0.001,
+            1.0,
+            &[],
+            [0.0; 2],
+        );
+        assert!(plain.contains("algorithm gauss-seidel") && plain.ends_with("none"));
     }
 }

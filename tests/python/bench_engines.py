@@ -1,0 +1,61 @@
+"""Wall time per coupled step of the industrial engines on the SCARA loop (`engines.py`).
+
+The shipped `target/ssp/ScaraRobot.ssp` (default parameter set: IMC, master_delay = 1), Jacobi
+at h = 1 ms over 1 s in each engine, and the FMU2Slave Jacobi loop for comparison:
+
+- ``libcosim``: `CosimExecution.step(1000)` with the time-series observer on;
+- ``ecos``: `EcosSimulation.step(1000)` without a Python listener (``ecos_recording``: with
+  the listener that reads the four values per step);
+- ``fmpy_ssp``: the whole `simulate_ssp` call (extraction and instantiation included);
+- ``python_jacobi``: `engines.run_python_jacobi`'s loop.
+
+Prints and (with ``--out FILE``) appends ``key<TAB>ns per step`` lines, the median over runs,
+like bench_fmpy.py. Wall-clock timings; not a test.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import engines  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5, help="1-s runs per engine (median)")
+    ap.add_argument("--out", type=Path, help="append key<TAB>ns-per-step lines here")
+    args = ap.parse_args()
+    ssp = engines.ssp_archive()
+    params = engines.ssp_parameter_sets(ssp)["default"]
+    import ecospy
+    import fmpy
+    import libcosimpy.__about__ as cosim_about
+
+    runs = {
+        "libcosim": lambda: engines.run_libcosim(ssp),
+        "ecos": lambda: engines.run_ecos(ssp, record=False),
+        "ecos_recording": lambda: engines.run_ecos(ssp),
+        "fmpy_ssp": lambda: engines.run_fmpy_ssp(ssp),
+        "python_jacobi": lambda: engines.run_python_jacobi(params),
+    }
+    lines = [f"libcosimpy_version\t{getattr(cosim_about, '__version__', '?')}",
+             f"ecos_version\t{ecospy.EcosLib().version()}",
+             f"fmpy_version\t{fmpy.__version__}"]
+    for key, run in runs.items():
+        run()  # warm-up (imports, extraction, caches)
+        ns = statistics.median(run().ns_per_step for _ in range(args.runs))
+        lines.append(f"{key}\t{ns:.0f}")
+    for line in lines:
+        print(line)
+    if args.out:
+        with args.out.open("a") as f:
+            f.write("".join(line + "\n" for line in lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

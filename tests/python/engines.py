@@ -1,0 +1,506 @@
+"""The coupled SCARA system in three industrial co-simulation engines, aligned like with like.
+
+Engines (pinned in requirements.txt): libcosim (``libcosimpy``), Ecos (``ecospy``; needs
+Debian's ``libtbb12``) and FMPy's SSP master (``fmpy.ssp.simulation.simulate_ssp``). All three
+step **Jacobi**: every FMU steps from t_k with the inputs set at t_k, then all outputs are read
+and all connected inputs set. ``run_python_jacobi`` is an independent Jacobi master on
+``fmpy.fmi2.FMU2Slave`` to cross-check them.
+
+Every ``run_*`` returns a :class:`Run` whose rows are, for each communication point t_k:
+``theta1, theta2`` = the plant's angles at t_k, and ``tau1, tau2`` = the torques the plant
+holds over [t_k, t_k+1] (its inputs after the exchange at t_k). ``time`` is t_k = k*h
+recomputed from k (the engines' own clocks accumulate round-off; Ecos and FMPy end at
+1.0000000000000007). What each engine records and how it is mapped onto these rows:
+
+- **libcosim** (``CosimExecution``, time-series observer): sample k (step number k, time t_k)
+  is taken right after the step that ends at t_k and *before* the connections are
+  transferred; sample 0 is after initialization, which propagates connected values (the
+  controller's first ``doStep`` sees the plant's initial angles). So the plant's ``tau`` in
+  sample k is what it held over [t_k-1, t_k]; the torque it holds over [t_k, t_k+1] is the
+  controller's output in sample k. Rows: plant ``theta`` and controller ``tau`` of sample k,
+  k = 0..N. (libcosimpy 0.0.6 drops the last sample of any read that includes step 0: it trims
+  by the count of zero step numbers; we read step 0 and steps 1..N separately.)
+- **Ecos** (``EcosSimulation``, a listener): ``step`` = all FMUs step, then the connections
+  are transferred, then every instance sets its inputs and *re-reads its outputs* (so the
+  controller's ``tau`` after a step already reacts to the new angles: it is not what the
+  plant holds). ``init`` also propagates connected values before the first step. Rows: the
+  plant's ``theta`` and its *input* ``tau`` read in the listener's ``pre`` of step k
+  (k = 0..N-1) and ``post`` of the last step (k = N).
+- **FMPy** ``simulate_ssp``: per step, each FMU gets its inputs from the connector values,
+  steps, and its outputs are read; then the connections are applied and a row is appended,
+  stamped with the step's *start* time t_k but holding the values at t_k+1 (after the
+  exchange). There is no row for t_0, and no exchange before the first step: every connected
+  input is 0.0 in the first ``doStep`` (compare with ``run_python_jacobi(init="zero")``; for
+  the default start angles 0 and zero torque at t=0 this is the same as ``"exchange"``). Rows:
+  row j -> k = j+1 (k = 1..N), the plant's ``theta`` and its input ``tau``.
+
+SSP parameter sets (``target/ssp/ScaraRobot.ssp`` binds ``default`` to the controller,
+``resources/default.ssv``; ``resources/pid.ssv`` and ``resources/uncompensated.ssv`` are
+system-level sets, names ``controller.<variable>``, not bound, so that a tool applying every
+binding gets the default):
+
+- libcosim applies the bound set (``default``) by itself; libcosimpy 0.0.6 cannot select
+  another, so ``run_libcosim(ssp, parameter_set=name)`` applies that set's values on top as
+  initial values (``integer_initial_value``/``real_initial_value``), which libcosim applies
+  after the SSP's;
+- Ecos applies only a bound set named in ``init(parameter_set=name)`` (none without a name):
+  ``run_ecos`` names ``default``, and for another set sets its values with
+  ``set_integer``/``set_real`` before ``init`` and names none (every set is complete);
+- FMPy's ``simulate_ssp`` reads and validates the bindings but applies none: it applies only
+  the ``ParameterSet`` passed to it, names prefixed with the component (``controller.mode``);
+  ``run_fmpy_ssp`` builds that from the named set in the archive.
+
+Parameters passed as ``params`` use ``"<component>.<variable>"`` names (``plant``,
+``controller``), e.g. ``{"controller.mode": 2}``; Integers and Reals are told apart by the
+FMU's modelDescription.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import shutil
+import sys
+import time as _time
+import zipfile
+from pathlib import Path
+from typing import Mapping, Optional
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from lxml import etree
+
+PYTHON_DIR = Path(__file__).resolve().parent
+sys.path.insert(0, str(PYTHON_DIR))
+
+from conftest import fmu_dir  # noqa: E402
+
+H = 1e-3
+STOP = 1.0
+ANGLES = ("theta1", "theta2")
+TORQUES = ("tau1", "tau2")
+#: The component names of the SSP (and of every run here) and their archives.
+COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController"}
+#: (output component, variable) -> (input component, variable): the paper's loop.
+CONNECTIONS = [
+    (("plant", "theta1"), ("controller", "theta1")),
+    (("plant", "theta2"), ("controller", "theta2")),
+    (("controller", "tau1"), ("plant", "tau1")),
+    (("controller", "tau2"), ("plant", "tau2")),
+]
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+}
+
+
+@dataclasses.dataclass
+class Run:
+    """One coupled run, rows aligned as the module docstring says."""
+
+    engine: str
+    k: np.ndarray  # communication point indices
+    time: np.ndarray  # k * h
+    theta1: np.ndarray
+    theta2: np.ndarray
+    tau1: np.ndarray
+    tau2: np.ndarray
+    #: Wall time of the stepping loop per coupled step [ns] (FMPy: the whole simulate_ssp call,
+    #: extraction and instantiation included: it cannot be split).
+    ns_per_step: float
+
+    def columns(self) -> np.ndarray:
+        return np.column_stack([self.theta1, self.theta2, self.tau1, self.tau2])
+
+
+def compare(a: Run, b: Run) -> tuple[float, float, int]:
+    """(max |d theta| [rad], max |d tau| [N.m], rows compared) over the common k."""
+    common, ia, ib = np.intersect1d(a.k, b.k, return_indices=True)
+    if len(common) == 0:
+        raise ValueError(f"{a.engine} and {b.engine} share no communication point")
+    d = np.abs(a.columns()[ia] - b.columns()[ib])
+    return float(d[:, :2].max()), float(d[:, 2:].max()), len(common)
+
+
+def _run(engine, k, rows, ns, h):
+    rows = np.asarray(rows, dtype=float)
+    k = np.asarray(k, dtype=int)
+    return Run(engine, k, k * h, *rows.T, ns_per_step=ns)
+
+
+def archives(directory: Optional[Path] = None) -> dict[str, Path]:
+    d = Path(directory) if directory else fmu_dir()
+    return {c: d / f"{m}.fmu" for c, m in COMPONENTS.items()}
+
+
+def ssp_archive() -> Path:
+    """``$SCARA_SSP``, else ``ssp/ScaraRobot.ssp`` next to the ``.fmu`` archives' directory
+    (``target/ssp/ScaraRobot.ssp``, written by ``cargo xtask fmu``)."""
+    env = os.environ.get("SCARA_SSP")
+    if env:
+        return Path(env).resolve()
+    return fmu_dir().parent / "ssp" / "ScaraRobot.ssp"
+
+
+def _split(params: Mapping[str, object]) -> dict[str, dict[str, object]]:
+    out: dict[str, dict[str, object]] = {c: {} for c in COMPONENTS}
+    for key, value in params.items():
+        comp, _, name = key.partition(".")
+        if comp not in out or not name:
+            raise KeyError(f"parameter `{key}`: expected <plant|controller>.<variable>")
+        out[comp][name] = value
+    return out
+
+
+def _types(path: Path) -> dict[str, tuple[int, str]]:
+    md = read_model_description(str(path))
+    return {v.name: (v.valueReference, v.type) for v in md.modelVariables}
+
+
+# --- SSP reading ---------------------------------------------------------------------------
+
+
+def ssp_document(ssp: Path) -> etree._Element:
+    with zipfile.ZipFile(ssp) as z:
+        return etree.fromstring(z.read("SystemStructure.ssd"))
+
+
+def ssp_experiment(ssp: Path) -> tuple[float, float, float]:
+    """(start, stop, fixed step) of the SSD: DefaultExperiment and its OSP annotation."""
+    root = ssp_document(ssp)
+    ex = root.find("ssd:DefaultExperiment", NS)
+    step = ex.find(".//osp:FixedStepAlgorithm", NS)
+    return float(ex.get("startTime")), float(ex.get("stopTime")), float(step.get("baseStepSize"))
+
+
+def _ssv_values(pset, prefix: str) -> dict[str, object]:
+    values: dict[str, object] = {}
+    for p in pset.iterfind("ssv:Parameters/ssv:Parameter", NS):
+        (v,) = list(p)
+        tag = etree.QName(v).localname
+        values[prefix + p.get("name")] = {"Integer": int, "Real": float}[tag](v.get("value"))
+    return values
+
+
+def ssp_parameter_sets(ssp: Path) -> dict[str, dict[str, object]]:
+    """``{set name: {"<component>.<variable>": value}}``: the sets bound to a component in the
+    SSD (inline ``ssd:ParameterValues`` or ``source=`` ``.ssv``; names relative to the
+    component), then every other ``resources/*.ssv`` of the archive (system-level sets, names
+    already ``<component>.<variable>``)."""
+    root = ssp_document(ssp)
+    sets: dict[str, dict[str, object]] = {}
+    bound = set()
+    with zipfile.ZipFile(ssp) as z:
+        for comp in root.iterfind(".//ssd:Component", NS):
+            for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+                if b.get("source"):
+                    bound.add(b.get("source"))
+                    pset = etree.fromstring(z.read(b.get("source")))
+                else:
+                    pset = b.find("ssd:ParameterValues/ssv:ParameterSet", NS)
+                sets.setdefault(pset.get("name"), {}).update(
+                    _ssv_values(pset, comp.get("name") + "."))
+        for name in sorted(z.namelist()):
+            if name.startswith("resources/") and name.endswith(".ssv") and name not in bound:
+                pset = etree.fromstring(z.read(name))
+                sets.setdefault(pset.get("name"), {}).update(_ssv_values(pset, ""))
+    return sets
+
+
+def ssp_bound_sets(ssp: Path) -> set[str]:
+    """The names of the parameter sets the SSD binds to a component."""
+    root = ssp_document(ssp)
+    names = set()
+    with zipfile.ZipFile(ssp) as z:
+        for b in root.iterfind(".//ssd:Component/ssd:ParameterBindings/ssd:ParameterBinding",
+                               NS):
+            pset = (etree.fromstring(z.read(b.get("source"))) if b.get("source")
+                    else b.find("ssd:ParameterValues/ssv:ParameterSet", NS))
+            names.add(pset.get("name"))
+    return names
+
+
+# --- reference: a Jacobi master on FMU2Slave ----------------------------------------------
+
+
+def run_python_jacobi(params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
+                      init: str = "exchange", fmus: Optional[Mapping[str, Path]] = None) -> Run:
+    """Jacobi on ``FMU2Slave``: at t_k read every output, set every connected input, record,
+    then step every FMU from t_k. ``init="exchange"``: in Initialization Mode the connected
+    values are exchanged once per FMU (two Jacobi passes: the controller sees the plant's
+    initial angles and the plant the torque computed from them), then once more at t_0
+    (libcosim, Ecos); ``"zero"``: no exchange before the first step, the connected inputs
+    hold 0.0 over [t_0, t_1] (FMPy's simulate_ssp)."""
+    if init not in ("exchange", "zero"):
+        raise ValueError(init)
+    fmus = fmus or archives()
+    per = _split(params)
+    n = round(stop / h)
+    slaves, dirs, vrs = {}, [], {}
+    try:
+        for comp, path in fmus.items():
+            md = read_model_description(str(path))
+            d = extract(str(path))
+            dirs.append(d)
+            s = FMU2Slave(guid=md.guid, unzipDirectory=d,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=comp)
+            s.instantiate()
+            s.setupExperiment(startTime=0.0)
+            slaves[comp] = s
+            vrs[comp] = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
+            for name, value in per[comp].items():
+                vr, ty = vrs[comp][name]
+                if ty == "Real":
+                    s.setReal([vr], [float(value)])
+                elif ty in ("Integer", "Enumeration"):
+                    s.setInteger([vr], [int(value)])
+                else:
+                    raise TypeError(f"{comp}.{name}: {ty}")
+
+        def exchange():
+            values = [slaves[a].getReal([vrs[a][x][0]])[0] for (a, x), _ in CONNECTIONS]
+            for ((_, _), (b, y)), v in zip(CONNECTIONS, values):
+                slaves[b].setReal([vrs[b][y][0]], [v])
+
+        for s in slaves.values():
+            s.enterInitializationMode()
+        if init == "exchange":
+            # As libcosim and Ecos: one Jacobi exchange per FMU in Initialization Mode, so
+            # the value through the direct feedthrough (theta -> tau) settles.
+            for _ in slaves:
+                exchange()
+        for s in slaves.values():
+            s.exitInitializationMode()
+
+        p = slaves["plant"]
+        th = [vrs["plant"][x][0] for x in ANGLES]
+        tq = [vrs["plant"][x][0] for x in TORQUES]
+        rows = np.empty((n + 1, 4))
+        if init == "exchange":
+            exchange()
+        else:  # the connected inputs hold 0.0 over the first step
+            for (_, _), (b, y) in CONNECTIONS:
+                slaves[b].setReal([vrs[b][y][0]], [0.0])
+        start = _time.perf_counter()
+        for k in range(n + 1):
+            if k > 0:
+                exchange()
+            rows[k, :2] = p.getReal(th)
+            rows[k, 2:] = p.getReal(tq)
+            if k < n:
+                for s in slaves.values():
+                    s.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        ns = (_time.perf_counter() - start) / n * 1e9
+        for s in slaves.values():
+            s.terminate()
+    finally:
+        for s in slaves.values():
+            s.freeInstance()
+        for d in dirs:
+            shutil.rmtree(d, ignore_errors=True)
+    return _run("python_jacobi", range(n + 1), rows, ns, h)
+
+
+# --- libcosim --------------------------------------------------------------------------------
+
+
+def _libcosim():
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.ERROR)
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    return CosimExecution, CosimObserver, CosimLocalSlave, CosimVariableType
+
+
+def _cosim_variables(ex, index):
+    return {v.name.decode(): (v.reference, v.type) for v in ex.slave_variables(index)}
+
+
+def _cosim_set(ex, index, variables, name, value, CosimVariableType):
+    vr, ty = variables[name]
+    if ty == CosimVariableType.INTEGER.value:
+        ok = ex.integer_initial_value(index, vr, int(value))
+    elif ty == CosimVariableType.REAL.value:
+        ok = ex.real_initial_value(index, vr, float(value))
+    else:
+        raise TypeError(f"{name}: libcosim type {ty}")
+    if not ok:
+        raise RuntimeError(f"libcosim: cannot set initial value {name} = {value}")
+
+
+def run_libcosim(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+                 params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
+                 fmus: Optional[Mapping[str, Path]] = None) -> Run:
+    """libcosim: ``ssp`` given -> ``CosimExecution.from_ssp_file`` (step from the SSD's OSP
+    annotation; ``parameter_set`` other than the default applied on top, see the module
+    docstring); else the FMUs of ``fmus`` added as local slaves and connected through the API,
+    fixed step ``h``. ``params`` are set as initial values in both cases."""
+    CosimExecution, CosimObserver, CosimLocalSlave, CosimVariableType = _libcosim()
+    if ssp is not None:
+        _, stop, h = ssp_experiment(ssp)
+        ex = CosimExecution.from_ssp_file(str(ssp))
+        index = {c: ex.slave_index_from_instance_name(c) for c in COMPONENTS}
+        extra = dict(ssp_parameter_sets(ssp)[parameter_set]) if parameter_set else {}
+    else:
+        ex = CosimExecution.from_step_size(round(h * 1e9))
+        fmus = fmus or archives()
+        index = {c: ex.add_local_slave(CosimLocalSlave(fmu_path=str(fmus[c]), instance_name=c))
+                 for c in COMPONENTS}
+        extra = {}
+    variables = {c: _cosim_variables(ex, i) for c, i in index.items()}
+    if ssp is None:
+        for (a, x), (b, y) in CONNECTIONS:
+            rc = ex.connect_real_variables(index[a], variables[a][x][0],
+                                           index[b], variables[b][y][0])
+            if rc != 0:
+                raise RuntimeError(f"libcosim: cannot connect {a}.{x} -> {b}.{y}")
+    extra.update(params)
+    for comp, values in _split(extra).items():
+        for name, value in values.items():
+            _cosim_set(ex, index[comp], variables[comp], name, value, CosimVariableType)
+    obs = CosimObserver.create_time_series()
+    ex.add_observer(obs)
+    wanted = [("plant", x) for x in ANGLES] + [("controller", x) for x in TORQUES]
+    for c, x in wanted:
+        obs.start_time_series(index[c], variables[c][x][0], CosimVariableType.REAL)
+    n = round(stop / h)
+    start = _time.perf_counter()
+    if not ex.step(n):
+        raise RuntimeError("libcosim: step failed")
+    ns = (_time.perf_counter() - start) / n * 1e9
+    cols = []
+    for c, x in wanted:
+        i, vr = index[c], variables[c][x][0]
+        # Two reads: libcosimpy trims a read that contains step 0 by one sample.
+        _, s0, v0 = obs.time_series_real_samples(i, vr, from_step=0, sample_count=2)
+        _, s1, v1 = obs.time_series_real_samples(i, vr, from_step=1, sample_count=n)
+        steps = list(s0[:1]) + list(s1)
+        if steps != list(range(n + 1)):
+            raise RuntimeError(f"libcosim: {c}.{x} samples for steps {steps[:3]}...{steps[-2:]}")
+        cols.append(list(v0[:1]) + list(v1))
+    ex.stop()
+    return _run("libcosim", range(n + 1), np.array(cols).T, ns, h)
+
+
+# --- Ecos ------------------------------------------------------------------------------------
+
+
+def _ecos():
+    try:
+        import ecospy
+    except OSError as e:  # the bundled libecosc.so needs libtbb.so.12
+        raise ImportError(f"ecospy cannot load its library ({e}): install Debian's libtbb12 "
+                          "(`sudo apt-get install libtbb12`)") from e
+    ecospy.EcosLib().set_log_level("warn")
+    return ecospy
+
+
+def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+             params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
+             fmus: Optional[Mapping[str, Path]] = None, record: bool = True) -> Run:
+    """Ecos: ``ssp`` given -> ``EcosSimulation(ssp_path=...)`` with the SSD's step (Ecos takes
+    the step from its caller) and ``init(parameter_set=parameter_set)``; else an
+    ``EcosSimulationStructure`` with the FMUs of ``fmus`` and ``make_real_connection``.
+    ``params`` are set with ``set_integer``/``set_real`` before ``init``. ``record=False``
+    (timing only) adds no listener and returns no rows."""
+    ecospy = _ecos()
+    if ssp is not None:
+        _, stop, h = ssp_experiment(ssp)
+        sim = ecospy.EcosSimulation(ssp_path=str(ssp), step_size=h)
+        fmus = None
+        if parameter_set is not None and parameter_set not in ssp_bound_sets(ssp):
+            # A system-level set of the archive: complete, so applied alone, by value.
+            params = {**ssp_parameter_sets(ssp)[parameter_set], **params}
+            parameter_set = None
+    else:
+        fmus = fmus or archives()
+        ss = ecospy.EcosSimulationStructure()
+        for c in COMPONENTS:
+            ss.add_model(c, str(fmus[c]))
+        for (a, x), (b, y) in CONNECTIONS:
+            ss.make_real_connection(f"{a}::{x}", f"{b}::{y}")
+        sim = ecospy.EcosSimulation(structure=ss, step_size=h)
+        parameter_set = None
+    # The SSP's resources are these archives byte for byte (test_ssp.py).
+    types = {c: _types(p) for c, p in (fmus or archives()).items()}
+    for comp, values in _split(params).items():
+        for name, value in values.items():
+            ty = types[comp][name][1]
+            if ty == "Real":
+                sim.set_real(f"{comp}::{name}", float(value))
+            elif ty in ("Integer", "Enumeration"):
+                sim.set_integer(f"{comp}::{name}", int(value))
+            else:
+                raise TypeError(f"{comp}.{name}: {ty}")
+
+    ids = [f"plant::{x}" for x in ANGLES + TORQUES]
+    rows: list[list[float]] = []
+
+    class Recorder(ecospy.SimulationListener):
+        def pre(self, info):
+            rows.append([sim.get_real(i) for i in ids])
+
+        def post(self, info):
+            pass
+
+    if record:
+        sim.add_listener("scara_rows", Recorder())
+    if not sim.init(parameter_set=parameter_set):
+        raise RuntimeError(f"Ecos: init failed: {ecospy.EcosLib.get_last_error()}")
+    n = round(stop / h)
+    start = _time.perf_counter()
+    sim.step(n)
+    ns = (_time.perf_counter() - start) / n * 1e9
+    if record:
+        rows.append([sim.get_real(i) for i in ids])  # after the last step: k = n
+    sim.terminate()
+    sim.free()
+    if not record:
+        return _run("ecos", [], np.empty((0, 4)), ns, h)
+    return _run("ecos", range(n + 1), rows, ns, h)
+
+
+# --- FMPy simulate_ssp -------------------------------------------------------------------------
+
+
+def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+                 params: Mapping[str, object] = {}, h: float = H, stop: float = STOP) -> Run:
+    """FMPy's ``simulate_ssp`` on ``ssp`` (default: the shipped archive), with a
+    ``ParameterSet`` made of the named set of the archive (FMPy applies none of the SSD's by
+    itself) and ``params`` on top. FMPy has no API to couple FMUs other than an SSD, so the
+    "API" coupling is the shipped archive with ``parameter_set=None`` and ``params`` passed
+    as FMPy's ``parameter_set`` argument. ``h``/``stop`` are the caller's (FMPy reads no step
+    from the SSD); with ``ssp`` given they come from the SSD's experiment."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    if ssp is None:
+        ssp = ssp_archive()
+    else:
+        _, stop, h = ssp_experiment(ssp)
+    values = dict(ssp_parameter_sets(ssp)[parameter_set]) if parameter_set else {}
+    values.update(params)
+    pset = ParameterSet(name=parameter_set or "api", parameters=[
+        Parameter(name=name, value=value) for name, value in values.items()])
+    start = _time.perf_counter()
+    result = simulate_ssp(str(ssp), start_time=0.0, stop_time=stop, step_size=h,
+                          parameter_set=pset)
+    n = len(result)
+    ns = (_time.perf_counter() - start) / n * 1e9
+    if n != round(stop / h):
+        raise RuntimeError(f"FMPy simulate_ssp made {n} steps, not {round(stop / h)}")
+    rows = np.column_stack([result[f"plant.{x}"] for x in ANGLES + TORQUES])
+    return _run("fmpy_ssp", range(1, n + 1), rows, ns, h)
+
+
+ENGINES = {"libcosim": run_libcosim, "ecos": run_ecos, "fmpy_ssp": run_fmpy_ssp}
+#: The ``init`` of ``run_python_jacobi`` that each engine's initialization matches.
+ENGINE_INIT = {"libcosim": "exchange", "ecos": "exchange", "fmpy_ssp": "zero"}
