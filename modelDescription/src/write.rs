@@ -104,21 +104,25 @@ pub fn used_units(info: &ModelInfo) -> Vec<&'static Unit> {
     UNITS.iter().filter(|u| used.contains(u.name)).collect()
 }
 
-type Attrs = Vec<(&'static str, String)>;
-type Xml = Writer<Vec<u8>>;
+/// Attributes of an element, in the order written.
+pub type Attrs = Vec<(&'static str, String)>;
+/// The XML writer of this module (and of the xtask's SSP writer).
+pub type Xml = Writer<Vec<u8>>;
 
 fn bool_str(b: bool) -> String {
     if b { "true" } else { "false" }.to_owned()
 }
 
-fn empty(w: &mut Xml, name: &str, attrs: &Attrs) -> io::Result<()> {
+/// Writes `<name attrs/>`.
+pub fn empty(w: &mut Xml, name: &str, attrs: &Attrs) -> io::Result<()> {
     w.create_element(name)
         .with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str())))
         .write_empty()?;
     Ok(())
 }
 
-fn element(
+/// Writes `<name attrs>`, what `inner` writes, `</name>`.
+pub fn element(
     w: &mut Xml,
     name: &str,
     attrs: &Attrs,

@@ -22,8 +22,8 @@ use integration_tests::{
         Algorithm, CONTROLLER, ControllerPorts, JACOBI_FIRST_POINT, PLANT, PlantPorts,
         communication_steps, split_coupled_params,
     },
-    metrics::{JointMetrics, Signal, Step, joint_metrics},
-    paper::{PAPER_CASES, PAPER_STEP, run_case},
+    metrics::{JointMetrics, Step},
+    paper::{PAPER_CASES, PAPER_STEP, run_case, run_metrics},
     run_scenario,
 };
 
@@ -58,16 +58,7 @@ fn run(fmus: &(Fmu, Fmu), params: &[(&str, f64)], algorithm: Algorithm, stop: f6
 }
 
 fn metrics(run: &CoupledRun) -> [JointMetrics; 2] {
-    let time: Vec<f64> = run.rows.iter().map(|r| r.time).collect();
-    std::array::from_fn(|j| {
-        let theta: Vec<f64> = run.rows.iter().map(|r| r.theta[j]).collect();
-        let tau: Vec<f64> = run.rows.iter().map(|r| r.tau[j]).collect();
-        let signal = Signal {
-            time: &time,
-            value: &theta,
-        };
-        joint_metrics(signal, &tau, STEP[j])
-    })
+    run_metrics(run, STEP)
 }
 
 /// `max_k |a_k − b_k|` of the angles (joint `j`) and of the torques (both joints).

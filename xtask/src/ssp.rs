@@ -35,6 +35,7 @@
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
+use model_description::write::{Attrs, Xml, element, empty};
 use model_description::{
     BaseType, Causality, ModelInfo, UNITS, VarType, Variable, controller, plant, write,
 };
@@ -282,39 +283,6 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
             ty.base_type()
         )),
     }
-}
-
-type Xml = Writer<Vec<u8>>;
-type Attrs = Vec<(&'static str, String)>;
-
-fn start(w: &mut Xml, name: &str, attrs: &Attrs) -> io::Result<()> {
-    let mut e = quick_xml::events::BytesStart::new(name);
-    for (k, v) in attrs {
-        e.push_attribute((*k, v.as_str()));
-    }
-    w.write_event(Event::Start(e))
-}
-
-fn end(w: &mut Xml, name: &str) -> io::Result<()> {
-    w.write_event(Event::End(quick_xml::events::BytesEnd::new(name)))
-}
-
-fn empty(w: &mut Xml, name: &str, attrs: &Attrs) -> io::Result<()> {
-    w.create_element(name)
-        .with_attributes(attrs.iter().map(|(k, v)| (*k, v.as_str())))
-        .write_empty()?;
-    Ok(())
-}
-
-fn element(
-    w: &mut Xml,
-    name: &str,
-    attrs: &Attrs,
-    inner: impl FnOnce(&mut Xml) -> io::Result<()>,
-) -> io::Result<()> {
-    start(w, name, attrs)?;
-    inner(w)?;
-    end(w, name)
 }
 
 fn render(body: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
