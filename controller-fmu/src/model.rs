@@ -20,8 +20,8 @@
 //! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
-use model_description::ModelInfo;
 use model_description::controller::{CONTROLLER, mode, reference, structure, vr};
+use model_description::{BaseType, ModelInfo, VarType, Variable};
 use nalgebra::SVector;
 
 use crate::imc::{self, Filter};
@@ -573,29 +573,33 @@ impl CoSimModel for ScaraController {
         }
         let pred = PredictorState::from_array(pred);
         let initialized = r.bool("initialized")?;
-        for (name, v, items) in [
-            ("mode", mode, [mode::IMC, mode::PID]),
-            (
-                "structure",
-                structure,
-                [structure::CLASSICAL, structure::LITERAL],
-            ),
-            (
-                "reference",
-                reference,
-                [reference::INTERNAL_STEP, reference::EXTERNAL],
-            ),
+        // Every Integer within its `min`/`max` of the variable table, as `fmi2SetInteger`
+        // requires (the switches and the filter orders).
+        for (r, v) in [
+            (vr::MODE, mode),
+            (vr::STRUCTURE, structure),
+            (vr::REFERENCE, reference),
+            (vr::N1, n1),
+            (vr::N2, n2),
+            (vr::MASTER_DELAY, master_delay),
         ] {
-            if !items.contains(&v) {
+            let var = CONTROLLER
+                .variables
+                .iter()
+                .find(|x| x.value_reference == r && x.ty.base_type() == BaseType::Integer);
+            if let Some(&Variable {
+                name,
+                ty: VarType::Integer { min, max, .. },
+                ..
+            }) = var
+                && (min.is_some_and(|m| v < m) || max.is_some_and(|m| v > m))
+            {
                 return Err(StateFormatError(format!(
-                    "{name} = {v} is not a declared item"
+                    "{name} = {v} is outside {}..={}",
+                    min.unwrap_or(i32::MIN),
+                    max.unwrap_or(i32::MAX)
                 )));
             }
-        }
-        if !(0..=model_description::controller::MASTER_DELAY_MAX).contains(&master_delay) {
-            return Err(StateFormatError(format!(
-                "master_delay = {master_delay} is outside 0..=1"
-            )));
         }
         let p = Params {
             mode,
@@ -633,5 +637,34 @@ impl CoSimModel for ScaraController {
             cache_next: 0,
             point: None,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A serialized state's Integers must lie within their variables' `min`/`max`, as
+    /// `fmi2SetInteger` requires: a payload that carries an out-of-range switch or filter
+    /// order (written here by bypassing the FMI layer's checks) is refused, naming it.
+    #[test]
+    fn a_state_with_an_out_of_range_integer_is_refused() {
+        let round_trip = |m: &ScaraController| {
+            let mut w = StateWriter::default();
+            m.write_state(&mut w);
+            let bytes = w.into_bytes();
+            ScaraController::read_state(&mut StateReader::new(&bytes)).map(|_| ())
+        };
+        assert!(round_trip(&ScaraController::default()).is_ok());
+        for (r, v, name) in [
+            (vr::MASTER_DELAY, 2, "master_delay = 2"),
+            (vr::MODE, 3, "mode = 3"),
+            (vr::N1, 7, "n1 = 7"),
+        ] {
+            let mut m = ScaraController::default();
+            m.set_integer(r, v).unwrap();
+            let e = round_trip(&m).unwrap_err();
+            assert!(e.0.contains(name), "{e:?}");
+        }
     }
 }
