@@ -186,7 +186,7 @@ fn metrics(y: &[f64], h: f64, target: f64) -> JointMetrics {
     )
 }
 
-/// Parallel links (NOTES item 6): along θ1 = θ2 the nonlinear plant is exactly the
+/// Parallel links (paper notes item 6): along θ1 = θ2 the nonlinear plant is exactly the
 /// linearised one, so the coupled FMUs must give eq. (43) on both joints up to the sampling
 /// error, and converge to it at first order in `h`.
 #[test]
@@ -630,7 +630,7 @@ fn pid_keeps_a_slow_tail_that_imc_does_not() {
 }
 
 /// The literal IMC structure (Fig. 3, internal model in parallel) and the classical
-/// equivalent `C = Q (I − P~ Q)⁻¹` (NOTES item 13): same input/output behaviour, but under a
+/// equivalent `C = Q (I − P~ Q)⁻¹` (paper notes item 13): same input/output behaviour, but under a
 /// constant torque disturbance the literal one's internal model drifts without bound.
 #[test]
 fn literal_structure_matches_classical_but_its_model_drifts() {
