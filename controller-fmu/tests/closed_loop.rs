@@ -78,7 +78,6 @@ fn simulate(ctrl: &Lti, plant: &NominalParams, tr: f64, joint: usize, h: f64, t_
     // RK4 sub-steps for the plant with the torque held: its poles are 0 and −eig(J⁻¹F0)
     // (about −1.6 s⁻¹), so 4 sub-steps per step are exact to rounding.
     let sub = 4;
-    let dt = h / sub as f64;
     for k in 0..=steps {
         theta.push(th);
         let mut r = [0.0; 2];
@@ -87,15 +86,7 @@ fn simulate(ctrl: &Lti, plant: &NominalParams, tr: f64, joint: usize, h: f64, t_
         let z = blk.output(&x, &w);
         let tau = Vector2::new(z[0], z[1]);
         x = disc.step(&x, &w);
-        let acc = |om: Vector2<f64>| jinv * (tau - f0 * om);
-        for _ in 0..sub {
-            let (k1t, k1o) = (om, acc(om));
-            let (k2t, k2o) = (om + k1o * (dt / 2.0), acc(om + k1o * (dt / 2.0)));
-            let (k3t, k3o) = (om + k2o * (dt / 2.0), acc(om + k2o * (dt / 2.0)));
-            let (k4t, k4o) = (om + k3o * dt, acc(om + k3o * dt));
-            th += (k1t + k2t * 2.0 + k3t * 2.0 + k4t) * (dt / 6.0);
-            om += (k1o + k2o * 2.0 + k3o * 2.0 + k4o) * (dt / 6.0);
-        }
+        (th, om) = common::held_torque_step(&jinv, &f0, tau, (th, om), h, sub);
     }
     Run { h, theta }
 }

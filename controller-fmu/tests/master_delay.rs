@@ -81,7 +81,6 @@ fn run_disturbed(
         Vector2::new(c.get_real(vr::TAU1).unwrap(), c.get_real(vr::TAU2).unwrap())
     };
     let sub = 8;
-    let dt = H / sub as f64;
     for k in 0..steps {
         let t = k as f64 * H;
         let tau = match algorithm {
@@ -97,15 +96,7 @@ fn run_disturbed(
         };
         out.push((th, tau));
         c.do_step(t, H).unwrap();
-        let acc = |om: Vector2<f64>| jinv * (tau + disturbance - f0 * om);
-        for _ in 0..sub {
-            let (k1t, k1o) = (om, acc(om));
-            let (k2t, k2o) = (om + k1o * (dt / 2.0), acc(om + k1o * (dt / 2.0)));
-            let (k3t, k3o) = (om + k2o * (dt / 2.0), acc(om + k2o * (dt / 2.0)));
-            let (k4t, k4o) = (om + k3o * dt, acc(om + k3o * dt));
-            th += (k1t + k2t * 2.0 + k3t * 2.0 + k4t) * (dt / 6.0);
-            om += (k1o + k2o * 2.0 + k3o * 2.0 + k4o) * (dt / 6.0);
-        }
+        (th, om) = common::held_torque_step(&jinv, &f0, tau + disturbance, (th, om), H, sub);
     }
     out
 }

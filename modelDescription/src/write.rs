@@ -33,9 +33,17 @@ const DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant", "fixed", "tunable
 /// If an output's [`Dependencies::On`] names a value reference that no variable has
 /// ([`check`] reports this).
 pub fn model_description_xml(info: &ModelInfo) -> String {
-    let mut writer = Writer::new_with_indent(Vec::new(), b' ', 2);
-    write_document(&mut writer, info).expect("writing XML into a Vec<u8> cannot fail");
-    let mut xml = String::from_utf8(writer.into_inner()).expect("the XML is built from &str");
+    document(|w| write_document(w, info))
+}
+
+/// An XML document: the UTF-8 declaration, what `body` writes (indented by two spaces), and a
+/// final newline. Also used by the xtask for the SSP files.
+pub fn document(body: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+        .and_then(|()| body(&mut w))
+        .expect("writing XML into a Vec<u8> cannot fail");
+    let mut xml = String::from_utf8(w.into_inner()).expect("the XML is built from &str");
     xml.push('\n');
     xml
 }
@@ -135,8 +143,6 @@ pub fn element(
 }
 
 fn write_document(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-
     // §10: no generationDateAndTime (reproducible bytes); flat names; CS needs no event
     // indicators but FMPy and fmi-schema both accept the explicit 0.
     let mut root: Attrs = vec![

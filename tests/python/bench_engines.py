@@ -22,6 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import engines  # noqa: E402
+from bench_fmpy import emit  # noqa: E402
 
 
 def main() -> int:
@@ -49,11 +50,7 @@ def main() -> int:
         run()  # warm-up (imports, extraction, caches)
         ns = statistics.median(run().ns_per_step for _ in range(args.runs))
         lines.append(f"{key}\t{ns:.0f}")
-    for line in lines:
-        print(line)
-    if args.out:
-        with args.out.open("a") as f:
-            f.write("".join(line + "\n" for line in lines))
+    emit(lines, args.out)
     return 0
 
 

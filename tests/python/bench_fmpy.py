@@ -89,12 +89,17 @@ def main() -> int:
         run(plant, controller)  # warm-up (imports, extraction, caches)
         ns = statistics.median(run(plant, controller) for _ in range(args.runs)) / STEPS * 1e9
         lines.append(f"{key}\t{ns:.0f}")
+    emit(lines, args.out)
+    return 0
+
+
+def emit(lines: list[str], out: Path | None) -> None:
+    """Prints the ``key<TAB>value`` lines and appends them to ``out`` if given."""
     for line in lines:
         print(line)
-    if args.out:
-        with args.out.open("a") as f:
+    if out:
+        with out.open("a") as f:
             f.write("".join(line + "\n" for line in lines))
-    return 0
 
 
 if __name__ == "__main__":

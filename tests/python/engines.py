@@ -57,9 +57,9 @@ FMU's modelDescription.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
-import shutil
 import sys
 import time as _time
 import zipfile
@@ -67,14 +67,14 @@ from pathlib import Path
 from typing import Mapping, Optional
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from lxml import etree
 
 PYTHON_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(PYTHON_DIR))
 
 from conftest import fmu_dir  # noqa: E402
+from master import Slave  # noqa: E402
 
 H = 1e-3
 STOP = 1.0
@@ -240,68 +240,46 @@ def run_python_jacobi(params: Mapping[str, object] = {}, h: float = H, stop: flo
     fmus = fmus or archives()
     per = _split(params)
     n = round(stop / h)
-    slaves, dirs, vrs = {}, [], {}
-    try:
-        for comp, path in fmus.items():
-            md = read_model_description(str(path))
-            d = extract(str(path))
-            dirs.append(d)
-            s = FMU2Slave(guid=md.guid, unzipDirectory=d,
-                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=comp)
-            s.instantiate()
-            s.setupExperiment(startTime=0.0)
-            slaves[comp] = s
-            vrs[comp] = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
-            for name, value in per[comp].items():
-                vr, ty = vrs[comp][name]
-                if ty == "Real":
-                    s.setReal([vr], [float(value)])
-                elif ty in ("Integer", "Enumeration"):
-                    s.setInteger([vr], [int(value)])
-                else:
-                    raise TypeError(f"{comp}.{name}: {ty}")
+    with contextlib.ExitStack() as stack:
+        slaves = {comp: stack.enter_context(Slave(path, name=comp))
+                  for comp, path in fmus.items()}
+        for comp, s in slaves.items():
+            s.setup(0.0)
+            s.set(per[comp])
 
         def exchange():
-            values = [slaves[a].getReal([vrs[a][x][0]])[0] for (a, x), _ in CONNECTIONS]
+            values = [slaves[a].get_one(x) for (a, x), _ in CONNECTIONS]
             for ((_, _), (b, y)), v in zip(CONNECTIONS, values):
-                slaves[b].setReal([vrs[b][y][0]], [v])
+                slaves[b].set({y: v})
 
         for s in slaves.values():
-            s.enterInitializationMode()
+            s.fmu.enterInitializationMode()
         if init == "exchange":
             # As libcosim and Ecos: one Jacobi exchange per FMU in Initialization Mode, so
             # the value through the direct feedthrough (theta -> tau) settles.
             for _ in slaves:
                 exchange()
         for s in slaves.values():
-            s.exitInitializationMode()
+            s.fmu.exitInitializationMode()
 
         p = slaves["plant"]
-        th = [vrs["plant"][x][0] for x in ANGLES]
-        tq = [vrs["plant"][x][0] for x in TORQUES]
         rows = np.empty((n + 1, 4))
         if init == "exchange":
             exchange()
         else:  # the connected inputs hold 0.0 over the first step
             for (_, _), (b, y) in CONNECTIONS:
-                slaves[b].setReal([vrs[b][y][0]], [0.0])
+                slaves[b].set({y: 0.0})
         start = _time.perf_counter()
         for k in range(n + 1):
             if k > 0:
                 exchange()
-            rows[k, :2] = p.getReal(th)
-            rows[k, 2:] = p.getReal(tq)
+            rows[k] = p.get(ANGLES + TORQUES)
             if k < n:
                 for s in slaves.values():
-                    s.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+                    s.do_step(k * h, h)
         ns = (_time.perf_counter() - start) / n * 1e9
         for s in slaves.values():
             s.terminate()
-    finally:
-        for s in slaves.values():
-            s.freeInstance()
-        for d in dirs:
-            shutil.rmtree(d, ignore_errors=True)
     return _run("python_jacobi", range(n + 1), rows, ns, h)
 
 

@@ -40,11 +40,6 @@ PLANT_OUTPUTS = ("theta1", "theta2", "omega1", "omega2", "x", "y")
 COUPLED_COLUMNS = ("time", "theta1", "theta2", "tau1", "tau2")
 #: The coupled master's algorithms (`scara-master closed-loop --algorithm`).
 ALGORITHMS = ("gauss-seidel", "jacobi")
-#: The exchange of a Jacobi run at t_0, right after initialization (the Rust master's
-#: ``JACOBI_FIRST_POINT`` in tests/src/master.rs; keep both the same): "jacobi" reads all
-#: outputs (the controller's torques computed with its start inputs) before setting any
-#: input, "gauss-seidel" would feed the angles at t_0 to the controller first.
-JACOBI_FIRST_POINT = "jacobi"
 
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
@@ -280,7 +275,8 @@ def run_coupled(
     each ``t_k = k*h``, Gauss-Seidel: the controller gets the plant's angles, the plant the
     controller's torques (direct feedthrough: computed from those angles); Jacobi: the angles
     and the torques (computed with the controller's inputs of ``t_{k-1}``) are read first,
-    then set (at t_0 as ``JACOBI_FIRST_POINT`` says). A row ``(t_k, theta1, theta2, tau1,
+    then set (at t_0 too, as the Rust master: the torques computed with the controller's start
+    inputs). A row ``(t_k, theta1, theta2, tau1,
     tau2)`` is recorded (the torques the plant holds over the next step), then the controller
     and the plant step. The last row is at ``stop``. Columns: ``COUPLED_COLUMNS``.
     """
@@ -299,9 +295,8 @@ def run_coupled(
         rows = []
         for k in range(n + 1):
             t = k * h
-            point = JACOBI_FIRST_POINT if algorithm == "jacobi" and k == 0 else algorithm
             theta = plant.get(["theta1", "theta2"])
-            if point == "jacobi":
+            if algorithm == "jacobi":
                 tau = controller.get(["tau1", "tau2"])
                 controller.set({"theta1": theta[0], "theta2": theta[1]})
             else:

@@ -55,8 +55,7 @@ def ours(plant_fmu, controller_fmu):
 
 
 def run_engine(engine: str, parameter_set=None, params=None, ssp=True) -> engines.Run:
-    run = {"libcosim": engines.run_libcosim, "ecos": engines.run_ecos,
-           "fmpy_ssp": engines.run_fmpy_ssp}[engine]
+    run = engines.ENGINES[engine]
     if ssp:
         return run(engines.ssp_archive(), parameter_set=parameter_set)
     # The FMUs connected through the engine's API (FMPy: the SSD's connections only).

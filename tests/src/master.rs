@@ -418,14 +418,6 @@ impl std::str::FromStr for Algorithm {
     }
 }
 
-/// The exchange of an [`Algorithm::Jacobi`] run at `t_0`, right after initialization: the one
-/// place to change it. `Jacobi` (as every later point): the master reads all outputs (the
-/// plant's angles at `t_0`, the controller's torques computed with whatever inputs it has,
-/// i.e. its start values or what its initialization set), then sets all inputs.
-/// `GaussSeidel` would instead give the controller the angles at `t_0` before its torques
-/// are read (an engine that iterates its connections once during initialization).
-pub const JACOBI_FIRST_POINT: Algorithm = Algorithm::Jacobi;
-
 /// Moves the values of `links` with `algorithm`: Gauss-Seidel through [`exchange`] in
 /// [`GAUSS_SEIDEL_ORDER`]; Jacobi reads every source first, then sets every destination (no
 /// slave sees another's new inputs).
@@ -567,8 +559,10 @@ impl CoupledLoop {
 /// Instantiated), sets both up with that stop time and initializes them; then at each
 /// communication point `t_k` exchanges the angles and the torques (plus the scenario's
 /// offset), recording a [`CoupledRow`] and the scenario's variables (Gauss-Seidel: after
-/// the exchange, [`GAUSS_SEIDEL_ORDER`]; Jacobi: before it, [`JACOBI_FIRST_POINT`] at
-/// `t_0`), and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values there,
+/// the exchange, [`GAUSS_SEIDEL_ORDER`]; Jacobi: before it, at `t_0` too, where the
+/// controller's torques are computed with its start inputs (no exchange in initialization
+/// mode, as FMPy's `simulate_ssp`; libcosim and Ecos exchange there, which gives the same run
+/// when the plant starts at the controller's start angles), and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values there,
 /// not stepped). Does not terminate.
 pub fn simulate_scenario(
     slaves: &mut [Slave],
@@ -598,18 +592,14 @@ pub fn simulate_scenario(
             steps.len() + 1
         }),
     };
-    let algorithm_at = |k: usize| match scenario.algorithm {
-        Algorithm::Jacobi if k == 0 => JACOBI_FIRST_POINT,
-        a => a,
-    };
-    for (k, &(t, hk)) in steps.iter().enumerate() {
-        coupled.point(slaves, algorithm_at(k), t, &mut run)?;
+    for &(t, hk) in &steps {
+        coupled.point(slaves, scenario.algorithm, t, &mut run)?;
         for i in GAUSS_SEIDEL_ORDER {
             slaves[i].do_step(t, hk)?;
         }
     }
     let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
-    coupled.point(slaves, algorithm_at(steps.len()), end, &mut run)?;
+    coupled.point(slaves, scenario.algorithm, end, &mut run)?;
     Ok(run)
 }
 

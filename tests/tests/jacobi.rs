@@ -19,8 +19,8 @@ use std::f64::consts::{FRAC_PI_6, PI};
 use integration_tests::{
     CoupledRow, CoupledRun, Fmu, Scenario, Slave,
     master::{
-        Algorithm, CONTROLLER, ControllerPorts, JACOBI_FIRST_POINT, PLANT, PlantPorts,
-        communication_steps, split_coupled_params,
+        Algorithm, CONTROLLER, ControllerPorts, PLANT, PlantPorts, communication_steps,
+        split_coupled_params,
     },
     metrics::{JointMetrics, Step},
     paper::{PAPER_CASES, PAPER_STEP, run_case, run_metrics},
@@ -135,8 +135,8 @@ enum Oracle {
 /// A Gauss-Seidel master written on the `Slave` API (not the library's loop): at each `t_k`
 /// the controller gets the angles, its torques go to the plant, both step; `oracle` says
 /// what it does with the angle of the previous point. `θ_-1` is what the controller holds
-/// before the first exchange: its start values, or `θ_0` if the Jacobi master's first point
-/// is Gauss-Seidel ([`JACOBI_FIRST_POINT`]).
+/// before the first exchange: its start values (a Jacobi master reads the torques at `t_0`
+/// before it sets any input).
 fn oracle_run(
     fmus: &(Fmu, Fmu),
     params: &[(&str, f64)],
@@ -155,9 +155,6 @@ fn oracle_run(
         controller.get_real_by_name("theta1").unwrap(),
         controller.get_real_by_name("theta2").unwrap(),
     ];
-    if JACOBI_FIRST_POINT == Algorithm::GaussSeidel {
-        prev = read_theta(&mut plant);
-    }
     let steps = communication_steps(0.0, H, stop).unwrap();
     let mut rows = Vec::with_capacity(steps.len() + 1);
     for k in 0..=steps.len() {

@@ -504,12 +504,8 @@ impl Report<'_> {
 
         // The co-simulation engines.
         if !self.engines.is_empty() {
-            let get = |k: &str| -> Option<f64> { self.engines.get(k)?.parse().ok() };
-            writeln!(
-                r,
-                "## The coupled system in co-simulation engines
-"
-            )?;
+            let version = |k: &str| self.engines.get(k).map_or("?", String::as_str);
+            writeln!(r, "## The coupled system in co-simulation engines\n")?;
             writeln!(
                 r,
                 "`target/ssp/ScaraRobot.ssp` (IMC, `master_delay` = 1) stepped Jacobi at h = 1 ms \
@@ -526,31 +522,38 @@ impl Report<'_> {
                 "| Rust, raw C ABI (`bench/`), Gauss-Seidel | {} | 1× |",
                 ns(coupled)
             )?;
-            for (key, label) in [
+            let rows = [
                 (
                     "libcosim",
-                    "libcosim (libcosimpy {libcosimpy_version}), time-series observer on",
+                    format!(
+                        "libcosim (libcosimpy {}), time-series observer on",
+                        version("libcosimpy_version")
+                    ),
                 ),
-                ("ecos", "Ecos (ecospy {ecos_version}), no listener"),
+                (
+                    "ecos",
+                    format!("Ecos (ecospy {}), no listener", version("ecos_version")),
+                ),
                 (
                     "ecos_recording",
-                    "Ecos, a Python listener reading 4 values per step",
+                    "Ecos, a Python listener reading 4 values per step".to_owned(),
                 ),
                 (
                     "fmpy_ssp",
-                    "FMPy {fmpy_version} `simulate_ssp`, whole call (extraction included)",
+                    format!(
+                        "FMPy {} `simulate_ssp`, whole call (extraction included)",
+                        version("fmpy_version")
+                    ),
                 ),
                 (
                     "python_jacobi",
-                    "FMPy `FMU2Slave` Jacobi loop (`engines.run_python_jacobi`)",
+                    "FMPy `FMU2Slave` Jacobi loop (`engines.run_python_jacobi`)".to_owned(),
                 ),
-            ] {
-                let Some(v) = get(key) else { continue };
-                let mut label = label.to_owned();
-                for version in ["libcosimpy_version", "ecos_version", "fmpy_version"] {
-                    let value = self.engines.get(version).map_or("?", String::as_str);
-                    label = label.replace(&format!("{{{version}}}"), value);
-                }
+            ];
+            for (key, label) in rows {
+                let Some(v) = self.engines.get(key).and_then(|v| v.parse::<f64>().ok()) else {
+                    continue;
+                };
                 writeln!(r, "| {label} | {} | {:.0}× slower |", ns(v), v / coupled)?;
             }
             writeln!(r)?;

@@ -35,12 +35,10 @@
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
-use model_description::write::{Attrs, Xml, element, empty};
+use model_description::write::{Attrs, Xml, document, element, empty};
 use model_description::{
     BaseType, Causality, ModelInfo, UNITS, VarType, Variable, controller, plant, write,
 };
-use quick_xml::Writer;
-use quick_xml::events::{BytesDecl, Event};
 
 use crate::{DynError, fmu, pretty};
 
@@ -285,16 +283,6 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
     }
 }
 
-fn render(body: impl FnOnce(&mut Xml) -> io::Result<()>) -> String {
-    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
-        .and_then(|()| body(&mut w))
-        .expect("writing XML into a Vec<u8> cannot fail");
-    let mut xml = String::from_utf8(w.into_inner()).expect("the XML is built from &str");
-    xml.push('\n');
-    xml
-}
-
 /// The parameters some set binds on `component`, in table order.
 fn bound_parameters(component: &Component) -> Vec<&'static Variable> {
     let names: BTreeSet<&str> = PARAMETER_SETS
@@ -362,7 +350,7 @@ fn used_units() -> Vec<&'static model_description::Unit> {
 fn system_structure_ssd() -> String {
     let info = COMPONENTS[0].info;
     let ex = info.default_experiment;
-    render(|w| {
+    document(|w| {
         let root: Attrs = vec![
             ("xmlns:ssd", NS_SSD.to_owned()),
             ("xmlns:ssc", NS_SSC.to_owned()),
@@ -479,7 +467,7 @@ fn write_component(w: &mut Xml, c: &Component) -> io::Result<()> {
 /// relative to the component for a bound set (SSP 1.0 §5.6, a binding without prefix),
 /// `<component>.<variable>` for a system-level one.
 fn ssv(set: &ParameterSet) -> String {
-    render(|w| {
+    document(|w| {
         let root: Attrs = vec![
             ("xmlns:ssv", NS_SSV.to_owned()),
             ("version", "1.0".to_owned()),

@@ -2,7 +2,7 @@
 //! model, written from eqs (17)-(21) and (28) independently of `controller_fmu::nominal`.
 
 use controller_fmu::nominal::NominalParams;
-use nalgebra::Matrix2;
+use nalgebra::{Matrix2, Vector2};
 
 /// `J` (eq. 28 with eqs 18-21, `I_i = 4/3 m_i l_i²`) and `F0` (eq. 17) of `p`.
 pub(crate) fn j_f0(p: &NominalParams) -> (Matrix2<f64>, Matrix2<f64>) {
@@ -23,4 +23,28 @@ pub(crate) fn heavier_link2() -> NominalParams {
         m2: 1.5 * d.m2,
         ..d
     }
+}
+
+/// The linear plant `J θ̈ + F0 θ̇ = τ` (`jinv = J⁻¹`) over `h` seconds with the torque `tau`
+/// held: `sub` classical RK4 sub-steps of the state `(θ, θ̇)`.
+#[allow(dead_code)] // not every test file uses it
+pub(crate) fn held_torque_step(
+    jinv: &Matrix2<f64>,
+    f0: &Matrix2<f64>,
+    tau: Vector2<f64>,
+    (mut th, mut om): (Vector2<f64>, Vector2<f64>),
+    h: f64,
+    sub: usize,
+) -> (Vector2<f64>, Vector2<f64>) {
+    let dt = h / sub as f64;
+    let acc = |om: Vector2<f64>| jinv * (tau - f0 * om);
+    for _ in 0..sub {
+        let (k1t, k1o) = (om, acc(om));
+        let (k2t, k2o) = (om + k1o * (dt / 2.0), acc(om + k1o * (dt / 2.0)));
+        let (k3t, k3o) = (om + k2o * (dt / 2.0), acc(om + k2o * (dt / 2.0)));
+        let (k4t, k4o) = (om + k3o * dt, acc(om + k3o * dt));
+        th += (k1t + k2t * 2.0 + k3t * 2.0 + k4t) * (dt / 6.0);
+        om += (k1o + k2o * 2.0 + k3o * 2.0 + k4o) * (dt / 6.0);
+    }
+    (th, om)
 }
