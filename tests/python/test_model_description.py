@@ -23,12 +23,13 @@ def test_archive_layout(plant_fmu):
         methods = {i.filename: i.compress_type for i in zf.infolist()}
     assert "modelDescription.xml" in names
     assert "binaries/linux64/ScaraPlant.so" in names
+    assert "binaries/win64/ScaraPlant.dll" in names
     assert names == sorted(names)
     for n in names:
         assert "\\" not in n and not n.startswith(("/", "./", "ScaraPlant/")), n
         assert n.split("/")[0] in {"modelDescription.xml", "binaries", "documentation"}, n
     assert set(methods.values()) == {zipfile.ZIP_DEFLATED}
-    assert "linux64" in supported_platforms(str(plant_fmu))
+    assert {"linux64", "win64"} <= set(supported_platforms(str(plant_fmu)))
 
 
 def test_root_and_capability_flags(plant_md):

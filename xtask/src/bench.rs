@@ -110,7 +110,7 @@ fn measure_all(
     fmpy: &Path,
 ) -> Result<Option<Split>, DynError> {
     libclang::ensure()?;
-    fmu::build_and_package()?;
+    fmu::build_and_package(crate::platform::Selection::Auto)?;
     for dir in [out, criterion] {
         if dir.exists() {
             fs::remove_dir_all(dir)?;

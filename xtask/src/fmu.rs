@@ -2,20 +2,24 @@
 //! as `target/fmu/<modelIdentifier>.fmu` (fmi2-export.md §12, style.md §2 items 14-15).
 //!
 //! The archive: `modelDescription.xml` rendered from `model-description` (never extracted from
-//! the binary), `binaries/<platform>/<modelIdentifier>.<ext>` (the cdylib renamed, no `lib`
-//! prefix), `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
+//! the binary), `binaries/<platform>/<modelIdentifier>.<ext>` for each platform built
+//! (`linux64/*.so`, `win64/*.dll`: the cdylib renamed, no `lib` prefix; [`crate::platform`]),
+//! `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
 //! entries, fixed mtime (1980-01-01 00:00) and modes: the same inputs give the same bytes.
 //! Then `target/ssp/ScaraRobot.ssp`, the two archives coupled ([`ssp`]).
 
 use std::{
     fs,
     io::{Cursor, Write},
+    path::Path,
 };
 
 use model_description::{Causality, ModelInfo, controller, plant, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
-use crate::{DynError, cargo, html, libclang, pretty, run as run_cmd, ssp, target_dir};
+use crate::{
+    DynError, cargo, html, libclang, platform::Selection, pretty, run as run_cmd, ssp, target_dir,
+};
 
 /// One FMU: the cdylib crate that implements it, its table, its README.
 #[derive(Debug)]
@@ -40,70 +44,87 @@ pub(crate) const FMUS: &[Fmu] = &[
     },
 ];
 
-/// The platform folder under `binaries/` and the shared library's prefix and extension on the
-/// host (FMI 2.0 §2.4; aarch64 Linux also uses `linux64`, as FMPy and rust-fmi expect).
-const PLATFORM: (&str, &str, &str) = if cfg!(target_os = "windows") {
-    ("win64", "", "dll")
-} else if cfg!(target_os = "macos") {
-    ("darwin64", "lib", "dylib")
-} else {
-    ("linux64", "lib", "so")
-};
-
-pub(crate) fn run() -> Result<(), DynError> {
+pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
+    let selection = match args {
+        [] => Selection::Auto,
+        ["--platform", p] => Selection::parse(p)?,
+        _ => {
+            return Err(format!(
+                "cargo xtask fmu: unexpected `{}` (usage: cargo xtask fmu [--platform linux64|win64|all])",
+                args.join(" ")
+            )
+            .into());
+        }
+    };
     libclang::ensure()?;
-    build_and_package()
+    package(selection, true)
 }
 
-/// Everything but the libclang check (`cargo xtask test` does that once itself).
-pub(crate) fn build_and_package() -> Result<(), DynError> {
-    package(true)
+/// Everything but the libclang check (`cargo xtask test` does that once itself), for the
+/// platforms of `selection`.
+pub(crate) fn build_and_package(selection: Selection) -> Result<(), DynError> {
+    package(selection, true)
 }
 
-/// [`build_and_package`] for commands whose stdout is something else: a quiet cargo build and
-/// one line per archive on stderr.
+/// [`build_and_package`] of the default platforms for commands whose stdout is something
+/// else: a quiet cargo build and one line per archive on stderr.
 pub(crate) fn build_and_package_quietly() -> Result<(), DynError> {
-    package(false)
+    package(Selection::Auto, false)
 }
 
-fn package(report: bool) -> Result<(), DynError> {
+fn package(selection: Selection, report: bool) -> Result<(), DynError> {
+    package_into(&target_dir(), selection, report)
+}
+
+/// Builds the FMUs for the platforms of `selection` in the target directory `target` and
+/// writes the archives to `target/fmu`, the SSP to `target/ssp`.
+pub(crate) fn package_into(
+    target: &Path,
+    selection: Selection,
+    report: bool,
+) -> Result<(), DynError> {
     check_tables()?;
+    let platforms = selection.resolve()?;
 
-    let mut build = cargo();
-    build.args(["build", "--release"]);
-    if !report {
-        build.arg("--quiet");
+    for platform in &platforms {
+        let mut build = cargo();
+        build.env("CARGO_TARGET_DIR", target);
+        build.args(["build", "--release", "--target", &platform.triple]);
+        build.args(["--config", &platform.rustflags_config(target)]);
+        if !report {
+            build.arg("--quiet");
+        }
+        for fmu in FMUS {
+            build.args(["-p", fmu.crate_name]);
+        }
+        run_cmd(&mut build)?;
     }
-    for fmu in FMUS {
-        build.args(["-p", fmu.crate_name]);
-    }
-    run_cmd(&mut build)?;
 
-    let target = target_dir();
     let out_dir = target.join("fmu");
     fs::create_dir_all(&out_dir)?;
     for fmu in FMUS {
-        let (platform, prefix, ext) = PLATFORM;
         let id = fmu.info.model_identifier;
-        let lib = target.join("release").join(format!(
-            "{prefix}{}.{ext}",
-            fmu.crate_name.replace('-', "_")
-        ));
-        let binary = fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
-
         let readme_path = crate::project_root().join(fmu.readme);
         let readme = fs::read_to_string(&readme_path).ok();
-        let entries = vec![
+        let mut entries = vec![
             (
                 "modelDescription.xml".to_owned(),
                 write::model_description_xml(fmu.info).into_bytes(),
             ),
-            (format!("binaries/{platform}/{id}.{ext}"), binary),
             (
                 "documentation/index.html".to_owned(),
                 html::page(fmu.info, readme.as_deref()).into_bytes(),
             ),
         ];
+        for platform in &platforms {
+            let lib = platform.built_library(target, fmu.crate_name);
+            let binary =
+                fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+            entries.push((
+                format!("binaries/{}/{id}.{}", platform.folder, platform.ext),
+                binary,
+            ));
+        }
         let sizes: Vec<(String, usize)> =
             entries.iter().map(|(n, b)| (n.clone(), b.len())).collect();
         let bytes = archive(entries)?;
@@ -145,12 +166,14 @@ fn package(report: bool) -> Result<(), DynError> {
                 fmu.readme
             );
         }
+        let mut sizes = sizes;
+        sizes.sort();
         for (name, size) in sizes {
             println!("  {name} ({size} bytes)");
         }
     }
     // The coupled system as an SSP archive, around the archives just written.
-    ssp::package(&out_dir, &target, report)
+    ssp::package(&out_dir, target, report)
 }
 
 /// Runs `model_description::write::check` on every table; all problems are reported at once.

@@ -24,11 +24,13 @@ mod fuzz;
 mod html;
 mod libclang;
 mod paper;
+mod platform;
 mod python;
 mod simulate;
 mod ssp;
 mod test;
 mod valgrind;
+mod wine;
 
 use std::{
     env,
@@ -42,8 +44,10 @@ const HELP: &str = "\
 Usage: cargo xtask <command>
 
 Commands:
-  fmu       build the FMU crates (release) and package target/fmu/<modelIdentifier>.fmu,
-            then the coupled system target/ssp/ScaraRobot.ssp
+  fmu       [--platform linux64|win64|all]  build the FMU crates (release) and package
+            target/fmu/<modelIdentifier>.fmu, then the coupled system target/ssp/ScaraRobot.ssp;
+            default: linux64 and win64 (cross-built with MinGW-w64) when the Windows target
+            and linker are there, else linux64 and a note on what to install
   test      run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
   simulate  [--mode imc|pid] [--step s] [--stop s] [--set plant.name=value ...]
             [--set controller.name=value ...] [--out file.csv]
@@ -67,7 +71,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = env::args().skip(1).collect();
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let result = match args.as_slice() {
-        ["fmu"] => fmu::run(),
+        ["fmu", rest @ ..] => fmu::run(rest),
         ["test"] => test::run(),
         ["simulate", rest @ ..] => simulate::run(rest),
         ["paper"] => paper::run(),

@@ -1,21 +1,30 @@
 //! `cargo xtask test`: the one command that runs every test, stage by stage, stopping at the
-//! first failure: libclang, the FMUs, `cargo test --workspace`, then the Python (FMPy) tests.
+//! first failure: libclang, the FMUs for linux64 and win64, `cargo test --workspace`, the
+//! Python (FMPy) tests, the win64 binaries under Wine ([`crate::wine`]), and a second build
+//! of the archives that must give the same bytes.
 
-use std::process::Command;
+use std::{fs, process::Command};
 
-use crate::{DynError, cargo, fmu, libclang, project_root, python, run as run_cmd, target_dir};
+use crate::{
+    DynError, cargo, fmu, libclang, platform::Selection, pretty, project_root, python,
+    run as run_cmd, target_dir, wine,
+};
 
 pub(crate) fn run() -> Result<(), DynError> {
     stage("libclang");
     libclang::ensure()?;
-    stage("cargo xtask fmu");
-    fmu::build_and_package()?;
+    stage("cargo xtask fmu --platform all");
+    fmu::build_and_package(Selection::All)?;
     stage("cargo test --workspace --all-targets");
     run_cmd(cargo().args(["test", "--workspace", "--all-targets"]))?;
     stage("cargo test --workspace --doc");
     run_cmd(cargo().args(["test", "--workspace", "--doc"]))?;
     stage("Python tests (tests/python)");
     python()?;
+    stage("win64 under Wine (tests/wine, abi-master)");
+    wine::run()?;
+    stage("reproducible archives (a second build in target/repro, compared byte for byte)");
+    reproducible()?;
     println!("\nxtask test: all stages passed");
     Ok(())
 }
@@ -36,4 +45,44 @@ fn python() -> Result<(), DynError> {
             .current_dir(project_root())
             .env("SCARA_FMU_DIR", target_dir().join("fmu")),
     )
+}
+
+/// Builds everything again from scratch in another target directory (so that every path
+/// the build sees differs) and compares each archive with the one of the first build.
+fn reproducible() -> Result<(), DynError> {
+    let first = target_dir();
+    let second = first.join("repro");
+    let _ = fs::remove_dir_all(&second);
+    fmu::package_into(&second, Selection::All, false)?;
+    let mut archives = Vec::new();
+    for sub in ["fmu", "ssp"] {
+        for entry in fs::read_dir(second.join(sub))? {
+            let path = entry?.path();
+            if path.extension().is_some_and(|e| e == "fmu" || e == "ssp") {
+                archives.push((
+                    first.join(sub).join(path.file_name().unwrap_or_default()),
+                    path,
+                ));
+            }
+        }
+    }
+    archives.sort();
+    if archives.len() < 3 {
+        return Err(format!("the second build wrote only {} archives", archives.len()).into());
+    }
+    for (a, b) in &archives {
+        let (x, y) = (fs::read(a)?, fs::read(b)?);
+        if x != y {
+            return Err(format!(
+                "{} and {} differ: the build is not reproducible",
+                pretty(a),
+                pretty(b)
+            )
+            .into());
+        }
+        println!("same bytes: {} ({} bytes)", pretty(a), x.len());
+    }
+    // Only the comparison was wanted; the second build's files are 200 MB.
+    fs::remove_dir_all(&second)?;
+    Ok(())
 }
