@@ -1,4 +1,4 @@
-//! The decentralised PID of the paper's Table 3 (reading of `docs/paper-notes.md` item 18):
+//! The decentralised PID of the paper's Table 3 (reading of `docs/design/paper-notes.md` item 18):
 //! per joint, on the angle error `e_i = r_i − y_i` in rad, parallel form with a filtered
 //! derivative,
 //!

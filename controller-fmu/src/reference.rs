@@ -1,7 +1,7 @@
 //! The reference and the reference filter `f_ri(s) = 1/(T_ri s + 1)` (paper eqs 38-40).
 //!
 //! The filter's output is evaluated at the communication points and held over the step like
-//! the measurement (`docs/paper-notes.md` item 20):
+//! the measurement (`docs/design/paper-notes.md` item 20):
 //! - internal step (0 before `t_s`, `r1` from `t_s` on): the filter output is known in closed
 //!   form, `r_f(t) = r1 (1 − e^{−(t − t_s)/T})` for `t ≥ t_s`, 0 before;
 //! - external input `r_in` (held over each step by the master): exact discretisation,

@@ -434,7 +434,7 @@ enum Start {
     Forbidden,
 }
 
-/// The legal combinations of fmi2-export.md §10 (after FMPy `validation.py` and fmi-rs
+/// The legal combinations of docs/design/fmi2-export.md §10 (after FMPy `validation.py` and fmi-rs
 /// `validation.rs`): the `initial` values allowed for a causality and variability, or `None` if
 /// the pair itself is illegal. An empty list means `initial` must not be written.
 fn allowed_initials(c: Causality, v: Variability) -> Option<&'static [Initial]> {
@@ -467,7 +467,7 @@ fn names<T: Copy>(list: &[T], name: impl Fn(T) -> &'static str) -> String {
     list.iter().map(|&x| name(x)).collect::<Vec<_>>().join(", ")
 }
 
-/// Checks `info` against the rules of fmi2-export.md §10 that the XML must satisfy (those FMPy's
+/// Checks `info` against the rules of docs/design/fmi2-export.md §10 that the XML must satisfy (those FMPy's
 /// `validate_fmu` and `fmi-schema` enforce, and some more). Returns every violation found.
 ///
 /// Checked: the causality/variability/initial/start table; `initial` explicit where allowed;

@@ -1,6 +1,6 @@
 //! The committed `modelDescription/xml/*.xml` files are generated from the tables and kept fresh
 //! here (rust-analyzer's `ensure_file_contents`); the tables pass `write::check`, which itself
-//! catches the mistakes of fmi2-export.md §10; the XML parses back to the tables.
+//! catches the mistakes of docs/design/fmi2-export.md §10; the XML parses back to the tables.
 
 use std::{fs, path::Path};
 

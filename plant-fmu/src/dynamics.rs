@@ -15,7 +15,7 @@
 //!
 //! `l_i` is the joint-to-centre-of-gravity distance (half the link length) and `h_i` the motor
 //! inertia (`J_i` of Table 1). Eq. (8) already contains `m_i l_i²`, which eq. (10) adds again;
-//! the paper's equations are used as printed (`docs/paper-notes.md`, item 3).
+//! the paper's equations are used as printed (`docs/design/paper-notes.md`, item 3).
 
 use core::fmt;
 

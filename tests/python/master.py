@@ -1,4 +1,4 @@
-"""A small FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave`` (fmi2-export.md §13).
+"""A small FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave`` (docs/design/fmi2-export.md §13).
 
 It follows the design's master template: the FMU is loaded by name, parameters are set while
 Instantiated, the communication points are non-cumulative (``t_k = start + k*h``, never
@@ -269,7 +269,7 @@ def run_coupled(
     algorithm: str = "gauss-seidel",
 ) -> np.ndarray:
     """Plant and controller in closed loop from 0 to ``stop`` with fixed steps ``h`` (the
-    design's master template, fmi2-export.md §13), ``algorithm`` one of ``ALGORITHMS``.
+    design's master template, docs/design/fmi2-export.md §13), ``algorithm`` one of ``ALGORITHMS``.
 
     ``parameters`` are ``plant.<name>`` / ``controller.<name>``, set while Instantiated. At
     each ``t_k = k*h``, Gauss-Seidel: the controller gets the plant's angles, the plant the

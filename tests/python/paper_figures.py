@@ -14,7 +14,7 @@ built-in default style with fixed sizes and the bundled DejaVu Sans font (no use
 matplotlibrc or style is read), and no ``Software`` entry in the PNG metadata.
 
 The paper's Fig. 4 is read as IMC with and without the *reference* filter (its caption),
-not the IMC filter (its text): docs/paper-notes.md item 15.
+not the IMC filter (its text): docs/design/paper-notes.md item 15.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ CSV_COLUMNS = (
     "theta1_ref_filtered", "theta2_ref_filtered", "model_theta1", "model_theta2",
 )
 
-#: The paper's scenario (section 4.2, docs/paper-notes.md item 17) and design (Table 3).
+#: The paper's scenario (section 4.2, docs/design/paper-notes.md item 17) and design (Table 3).
 STEP_TIME = 0.1  # s
 STEP_THETA1_DEG = 30.0
 LAMBDA = 0.01  # s

@@ -1,4 +1,4 @@
-"""ScaraController.fmu through FMPy (fmi2-export.md §1, §5, §9, §10, §13): validation, the
+"""ScaraController.fmu through FMPy (docs/design/fmi2-export.md §1, §5, §9, §10, §13): validation, the
 model description, simulate_fmu with the internal and an external reference, the FMU2Slave
 master (feedthrough, FMU state, reset reuse), and the closed loop with ScaraPlant.fmu against
 the Rust master `scara-master closed-loop`.

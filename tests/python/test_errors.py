@@ -1,4 +1,4 @@
-"""Error behaviour through FMPy (fmi2-export.md §2, §5, §6, §8).
+"""Error behaviour through FMPy (docs/design/fmi2-export.md §2, §5, §6, §8).
 
 FMPy raises `FMICallException` for any status above Warning: `.status` 2 is Discard,
 3 is Error. The FMU logs the errors through FMPy's default logger (pytest captures it).

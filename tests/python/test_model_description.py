@@ -1,4 +1,4 @@
-"""The archive and modelDescription.xml as FMPy reads them (fmi2-export.md §1, §10, §12, §13).
+"""The archive and modelDescription.xml as FMPy reads them (docs/design/fmi2-export.md §1, §10, §12, §13).
 
 The expected values come from the design and from the paper's Table 2, not from an earlier run.
 """

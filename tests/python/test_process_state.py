@@ -1,5 +1,5 @@
 """An FMU state serialized in one process continues bit-identically in another
-(fmi2-export.md §9: values, never pointers).
+(docs/design/fmi2-export.md §9: values, never pointers).
 
 A child Python process (this file run as a script, with the same interpreter and venv) runs
 plant and controller coupled from 0 to 0.5 s with FMPy, the loop of ``master.run_coupled``,

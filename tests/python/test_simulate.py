@@ -1,4 +1,4 @@
-"""`fmpy.simulate_fmu` on the plant (fmi2-export.md §6, §13).
+"""`fmpy.simulate_fmu` on the plant (docs/design/fmi2-export.md §6, §13).
 
 FMPy computes `t_next = start + (n+1)·Δ` and, because the FMU declares
 canHandleVariableCommunicationStepSize, cuts the last interval to stopTime; `h = t_next - t`

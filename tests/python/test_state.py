@@ -1,4 +1,4 @@
-"""FMU state, reloading and instance reuse through FMPy (fmi2-export.md §7, §9, §13).
+"""FMU state, reloading and instance reuse through FMPy (docs/design/fmi2-export.md §7, §9, §13).
 
 Results are compared by their float bits: a restored or reused instance must continue
 exactly as the original.

@@ -32,7 +32,7 @@ pub const PACKAGED: &[Packaged] = &[
     },
 ];
 
-/// The 34 functions of FMI 2.0 Co-Simulation (fmi2-export.md §1): 25 common, 9 CS.
+/// The 34 functions of FMI 2.0 Co-Simulation (docs/design/fmi2-export.md §1): 25 common, 9 CS.
 pub const FMI2_FUNCTIONS: [&str; 34] = [
     "fmi2GetTypesPlatform",
     "fmi2GetVersion",

@@ -1,8 +1,8 @@
-//! Co-simulation master on the `fmi` crate's importer (fmi2-export.md §14), for the
+//! Co-simulation master on the `fmi` crate's importer (docs/design/fmi2-export.md §14), for the
 //! integration tests and the `scara-master` binary.
 //!
 //! The FMUs are only ever loaded from the packaged archives in `target/fmu/` through
-//! `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu` (style.md §5).
+//! `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu` (both export `fmi2DoStep`: never link two FMUs into one binary).
 //!
 //! - [`archive`]: where the archives are, building them once per process when missing or
 //!   stale ([`archive::ensure_fmus`]), and the symbols their libraries export.

@@ -1,7 +1,7 @@
 //! The `log` backend of the master.
 //!
 //! The importer's FMU logger (`fmi-sys` `callback_log`) turns every FMU message into a
-//! `log::Record` with the instance name as target and module path `logger` (fmi2-export.md
+//! `log::Record` with the instance name as target and module path `logger` (docs/design/fmi2-export.md
 //! §14: OK → Info, Warning → Warn, Discard → Trace, Error/Fatal → Error). [`init`] installs
 //! `env_logger` (filter from `RUST_LOG`, default `warn`, written through `eprint!` so that
 //! libtest captures it) and also keeps every FMU message, whatever the filter, so that tests

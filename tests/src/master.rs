@@ -1,7 +1,7 @@
 //! The co-simulation master: the communication grid, connections between slaves, the
 //! open-loop run of the plant alone and the closed loop of plant and controller.
 //!
-//! A fixed-step master (fmi2-export.md §13) steps every slave from `t_k = start + k h`
+//! A fixed-step master (docs/design/fmi2-export.md §13) steps every slave from `t_k = start + k h`
 //! (computed, never summed) over `h`, the last step cut to the stop time. Slaves are kept in a
 //! `Vec<Slave>`; a [`Connection`] names an output of one and an input of another, resolved
 //! once to value references ([`Link`]). The coupled plant + controller master
@@ -554,7 +554,7 @@ impl CoupledLoop {
 }
 
 /// Runs an instantiated (or reset) plant and controller, `slaves[PLANT]` and
-/// `slaves[CONTROLLER]`, in closed loop from 0 to `stop` with fixed steps `h` (fmi2-export.md
+/// `slaves[CONTROLLER]`, in closed loop from 0 to `stop` with fixed steps `h` (docs/design/fmi2-export.md
 /// §13) and the scenario's [`Algorithm`]: sets the scenario's parameters (while
 /// Instantiated), sets both up with that stop time and initializes them; then at each
 /// communication point `t_k` exchanges the angles and the torques (plus the scenario's

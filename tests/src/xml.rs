@@ -2,7 +2,7 @@
 //! the `fmi` crate's parser.
 //!
 //! `fmi-schema` 0.8 keeps no attributes of `<Enumeration>` (and `<String>`) variables
-//! (fmi2-export.md §11), so what the XML declares for them, `start` above all, is read here.
+//! (docs/design/fmi2-export.md §11), so what the XML declares for them, `start` above all, is read here.
 //! Every attribute is kept as written; nothing is defaulted.
 
 use std::collections::BTreeMap;

@@ -1,5 +1,5 @@
-//! The packaged `ScaraController.fmu` through the `fmi` crate's importer (style.md §2 item
-//! 12b): lifecycle, XML start values against the binary, exported symbols, direct
+//! The packaged `ScaraController.fmu` through the `fmi` crate's importer (one test file per
+//! FMU): lifecycle, XML start values against the binary, exported symbols, direct
 //! feedthrough, the reference and its filter, reset, FMU state, parameter checks, step sizes,
 //! and the closed loop with `ScaraPlant.fmu` in the same process (also through the
 //! `scara-master closed-loop` CLI).

@@ -1,5 +1,5 @@
 //! An FMU state serialized by one process continues bit-identically in another
-//! (fmi2-export.md §9), with the Rust master.
+//! (docs/design/fmi2-export.md §9), with the Rust master.
 //!
 //! This test has its own `main` (`harness = false` in tests/Cargo.toml): the child process is
 //! this binary run again with `SCARA_STATE_DIR` set, [`child_runs_to_half_time_and_saves_the_states`]: it runs plant

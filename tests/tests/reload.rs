@@ -1,4 +1,4 @@
-//! Reloading after `dlclose` (fmi2-export.md §7): the importer loads an FMU's library per
+//! Reloading after `dlclose` (docs/design/fmi2-export.md §7): the importer loads an FMU's library per
 //! instance and unloads it when the last instance of it is dropped, so a run, a drop and a new
 //! run go through `dlclose` and `dlopen` again. Every run must equal the first one bit for bit,
 //! and the library must really be gone in between (a Rust `cdylib` that registered a

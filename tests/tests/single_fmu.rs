@@ -1,5 +1,5 @@
 //! The packaged `ScaraPlant.fmu` alone, loaded through the `fmi` crate's importer
-//! (style.md §2 item 12b): lifecycle, accuracy against the independent reference solution,
+//! (one test file per FMU): lifecycle, accuracy against the independent reference solution,
 //! reset, FMU state, several instances, start values, exported symbols, error paths and the
 //! `scara-master` CLI.
 

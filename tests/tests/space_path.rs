@@ -1,5 +1,5 @@
 //! The archive unzipped below a directory whose name has a space, so the resource URI the
-//! importer sends carries `%20` (fmi2-export.md §3, §14). The importer unzips into
+//! importer sends carries `%20` (docs/design/fmi2-export.md §3, §14). The importer unzips into
 //! `$TMPDIR`: this file changes that process-global variable, so it has its own test binary
 //! with this single test.
 

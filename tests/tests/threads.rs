@@ -1,6 +1,6 @@
 //! Eight threads in one process, each running its own plant + controller closed loop with its
 //! own parameters, give results bit-identical to the same runs done one after the other
-//! (fmi2-export.md §3, §7: no global state, instances independent of each other).
+//! (docs/design/fmi2-export.md §3, §7: no global state, instances independent of each other).
 //!
 //! The master's `Fmu` and `Slave` are not `Send` (an `Rc`, the importer's raw instance
 //! pointer), so the first test creates everything inside each thread: every thread imports the

@@ -1,5 +1,5 @@
 //! `cargo xtask fmu`: check the tables, build the FMU crates in release mode and package each
-//! as `target/fmu/<modelIdentifier>.fmu` (fmi2-export.md §12, style.md §2 items 14-15).
+//! as `target/fmu/<modelIdentifier>.fmu` (docs/design/fmi2-export.md §12).
 //!
 //! The archive: `modelDescription.xml` rendered from `model-description` (never extracted from
 //! the binary), `binaries/<platform>/<modelIdentifier>.<ext>` for each platform built

@@ -1,5 +1,5 @@
 //! Making sure libclang is there: the tests build `fmi-sys` and the `fmi` importer, whose
-//! build scripts run bindgen (the FMUs themselves do not need it, fmi2-export.md §12).
+//! build scripts run bindgen (the FMUs themselves do not need it, docs/design/fmi2-export.md §12).
 
 use std::{env, fs, path::Path, process::Command};
 
