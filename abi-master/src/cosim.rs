@@ -1,6 +1,6 @@
 //! The Gauss-Seidel closed loop of plant and controller through the raw C ABI: the same FMI
 //! calls, in the same order, and the same rows as `simulate_scenario` of
-//! `tests/src/master.rs` with `Algorithm::GaussSeidel` (run by `scara-master closed-loop`).
+//! `scara-master/src/master.rs` with `Algorithm::GaussSeidel` (run by `scara-master closed-loop`).
 
 use model_description::{controller, plant};
 

@@ -20,9 +20,9 @@ pub const STEPS_PER_RUN: usize = 1000;
 /// The shared library of the packaged archive `target/fmu/<model_identifier>.fmu`, unzipped
 /// to `target/bench-fmu/<model_identifier>/` (rebuilding the archives first if they are stale).
 pub fn packaged_library(model_identifier: &str) -> Result<PathBuf, String> {
-    integration_tests::archive::ensure_fmus()?;
-    let archive = integration_tests::archive::fmu_path(model_identifier);
-    let dir = integration_tests::archive::target_dir()
+    scara_master::archive::ensure_fmus()?;
+    let archive = scara_master::archive::fmu_path(model_identifier);
+    let dir = scara_master::archive::target_dir()
         .join("bench-fmu")
         .join(model_identifier);
     let file = std::fs::File::open(&archive).map_err(|e| format!("{}: {e}", archive.display()))?;

@@ -19,7 +19,7 @@
 //!
 //! Model-specific rules ([`Model`]) document what the generic rules cannot know:
 //! - ScaraController: `lambda1`, `lambda2`, `N` must be `> 0` (their descriptions say so);
-//! - ScaraPlant: a step that needs more than 1e6 RK4 sub-steps (`h / max_step > 1e6`) is an
+//! - ScaraPlant: a step that needs more than 1e6 RK6 sub-steps (`h / max_step > 1e6`) is an
 //!   Error;
 //! - both: ExitInitializationMode may reject (Error) extreme but in-range parameters (e.g. a
 //!   mass matrix that is not SPD or overflows): with moderate parameters it must succeed;
@@ -303,7 +303,7 @@ pub enum Model {
     Generic,
 }
 
-/// The largest number of plant RK4 sub-steps the driver lets one DoStep take (a bigger
+/// The largest number of plant RK6 sub-steps the driver lets one DoStep take (a bigger
 /// step that the FMU would accept is skipped, to keep runs fast).
 pub const PLANT_STEP_COST_LIMIT: f64 = 20_000.0;
 

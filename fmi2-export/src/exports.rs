@@ -1,10 +1,13 @@
-//! The generic bodies of the 34 FMI 2.0 functions. The shims that `export_cosim!` emits in
-//! each FMU crate forward here one to one.
+//! The generic bodies of the 34 FMI 2.0 functions, all safe code. The shims that
+//! `export_cosim!` emits in each FMU crate forward here one to one, after turning every raw
+//! argument into a typed value with the constructors of [`ffi`] (the instance as
+//! `Option<&mut Instance<M>>`, arrays as [`Input`]/[`Output`], out-pointers as [`Out`],
+//! strings as [`CStrArg`]/[`CStrs`], the callbacks as [`Callbacks`]).
 //!
-//! Every body that takes an instance runs through `dispatch`: handle check, poison check,
-//! call-sequence check against `state::allowed`, then the body inside `catch_unwind`, then
-//! one mapping of the result to `fmi2Status` with logging at the point of failure.
-#![allow(unsafe_code, clippy::missing_safety_doc)]
+//! Every body that takes an instance runs through `dispatch`: handle check (`None`: not a
+//! live instance of this FMU), poison check, call-sequence check against `state::allowed`,
+//! then the body inside `catch_unwind`, then one mapping of the result to `fmi2Status` with
+//! logging at the point of failure.
 
 use std::ffi::c_char;
 use std::marker::PhantomData;
@@ -13,10 +16,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use model_description::{BaseType, VR_LIMIT, VarIndex, VarType, Variable};
 
 use crate::ffi::{
-    self, fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
-    fmi2Discard, fmi2Error, fmi2FMUstate, fmi2False, fmi2Integer, fmi2LastSuccessfulTime, fmi2OK,
-    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Terminated, fmi2True, fmi2Type,
-    fmi2ValueReference,
+    self, CStrArg, CStrs, Callbacks, Input, Out, Output, fmi2Boolean, fmi2CoSimulation,
+    fmi2Component, fmi2Discard, fmi2Error, fmi2FMUstate, fmi2False, fmi2Integer,
+    fmi2LastSuccessfulTime, fmi2OK, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String,
+    fmi2Terminated, fmi2True, fmi2Type, fmi2ValueReference,
 };
 use crate::fmu_state;
 use crate::instance::{Instance, Sim, base_name, instance_tag};
@@ -61,24 +64,20 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
     }
 }
 
-/// Runs `body` on the instance behind `c` with every check of the boundary.
+/// Runs `body` on the instance the shim found behind the master's handle (`None`: NULL or
+/// not a live instance of this FMU, see [`ffi::instance`]) with every check of the boundary.
 ///
 /// The checks on the way in (handle, poisoning, call sequence) are a few loads and compares;
 /// everything that reports a problem is out of line (`#[cold]`), so the successful call of a
 /// Get/Set/DoStep is a short straight path. `body` and the reports run inside `catch_unwind`.
-///
-/// # Safety
-/// `c` is NULL or a handle returned by `instantiate::<M>` and not yet freed.
 #[inline(always)]
-unsafe fn dispatch<M: CoSimModel>(
-    c: fmi2Component,
+fn dispatch<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     func: Func,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
     let outer = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `c` is NULL or one of our live instance handles (caller's contract).
-        let Some(inst) = (unsafe { ffi::from_handle::<Instance<M>>(c, instance_tag::<M>()) })
-        else {
+        let Some(inst) = inst else {
             // No instance, hence no logger to report through.
             return fmi2Error;
         };
@@ -198,43 +197,32 @@ pub fn get_version() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// `fmi2Instantiate`.
-///
-/// # Safety
-/// String arguments are NULL or NUL-terminated; `functions` is NULL or points to a valid
-/// `fmi2CallbackFunctions` (it is copied; the master may free it afterwards).
-pub unsafe fn instantiate<M: CoSimModel>(
-    instance_name: fmi2String,
+/// `fmi2Instantiate`. `functions` is the master's callback struct, already copied (`None`:
+/// NULL).
+pub fn instantiate<M: CoSimModel>(
+    instance_name: CStrArg<'_>,
     fmu_type: fmi2Type,
-    fmu_guid: fmi2String,
-    fmu_resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
+    fmu_guid: CStrArg<'_>,
+    fmu_resource_location: CStrArg<'_>,
+    functions: Option<Callbacks>,
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: NULL or valid for reads by the caller's contract; copied by value.
-        let Some(functions) = (unsafe { functions.as_ref() }).copied() else {
+        let Some(functions) = functions else {
             return std::ptr::null_mut();
         };
         if functions.logger.is_none() {
             return std::ptr::null_mut();
         }
         let info = M::INFO;
-        // SAFETY: NULL or NUL-terminated by the caller's contract.
-        let name = (!instance_name.is_null())
-            .then(|| unsafe { std::ffi::CStr::from_ptr(instance_name) }.to_string_lossy());
+        let name = instance_name.get().map(std::ffi::CStr::to_string_lossy);
         let placeholder = format!("{} (unnamed instance)", info.model_identifier);
         let shown = name
             .as_deref()
             .filter(|n| !n.is_empty())
             .unwrap_or(&placeholder);
-        let mut logger = Logger::new(
-            functions.logger,
-            functions.componentEnvironment,
-            shown,
-            logging_on != 0,
-        );
+        let mut logger = Logger::new(functions.logger, shown, logging_on != 0);
         let fail = |logger: &Logger, msg: String| {
             logger.log(
                 fmi2Error,
@@ -260,8 +248,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
                 ),
             );
         }
-        // SAFETY: NULL or NUL-terminated by the caller's contract.
-        match unsafe { ffi::c_str(fmu_guid) } {
+        match fmu_guid.get().and_then(|g| g.to_str().ok()) {
             Some(g) if g == info.guid => {}
             Some(g) => {
                 return fail(
@@ -274,8 +261,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
             }
             None => return fail(&logger, "fmuGUID is NULL or not UTF-8".into()),
         }
-        // SAFETY: NULL or NUL-terminated by the caller's contract.
-        let location = unsafe { ffi::c_str(fmu_resource_location) };
+        let location = fmu_resource_location.get().and_then(|l| l.to_str().ok());
         let resource_dir = match location.map(resource::file_uri_to_path) {
             None => None,
             Some(Ok(p)) => Some(p),
@@ -293,12 +279,7 @@ pub unsafe fn instantiate<M: CoSimModel>(
             Ok(s) => s,
             Err(m) => return fail(&logger, m),
         };
-        logger = Logger::new(
-            functions.logger,
-            functions.componentEnvironment,
-            &name,
-            logging_on != 0,
-        );
+        logger = Logger::new(functions.logger, &name, logging_on != 0);
         logger.log(
             fmi2OK,
             Category::Events,
@@ -321,48 +302,34 @@ pub unsafe fn instantiate<M: CoSimModel>(
     r.unwrap_or(std::ptr::null_mut())
 }
 
-/// `fmi2FreeInstance`: frees the instance and every FMU state it handed out. NULL is a no-op.
-///
-/// # Safety
-/// `c` is NULL or a live handle from `instantiate::<M>`; it is invalid afterwards.
-pub unsafe fn free_instance<M: CoSimModel>(c: fmi2Component) {
+/// `fmi2FreeInstance`: frees the instance and every FMU state it handed out. NULL (or
+/// anything that is not a live instance of this FMU: `inst` is `None`) is a no-op.
+pub fn free_instance<M: CoSimModel>(inst: Option<Box<Instance<M>>>) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: NULL or a live handle by the caller's contract.
-        let Some(inst) = (unsafe { ffi::from_handle::<Instance<M>>(c, instance_tag::<M>()) })
-        else {
+        let Some(inst) = inst else {
             return;
         };
         inst.logger
             .log(fmi2OK, Category::Events, "fmi2FreeInstance");
-        for s in inst.fmu_states.drain(..) {
-            // SAFETY: every registered pointer came from `into_handle` and is still live.
-            drop(unsafe { ffi::free_handle::<Sim<M>>(s.cast()) });
-        }
-        inst.tag = 0;
-        // SAFETY: `c` is the live handle checked above; the master must not use it again.
-        drop(unsafe { ffi::free_handle::<Instance<M>>(c) });
+        // The FMU states are owned by the instance and go with it.
+        ffi::release_instance(inst);
     }));
 }
 
 /// `fmi2SetDebugLogging`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `categories` is NULL or points to `n` string pointers.
-pub unsafe fn set_debug_logging<M: CoSimModel>(
-    c: fmi2Component,
+pub fn set_debug_logging<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     logging_on: fmi2Boolean,
-    n: usize,
-    categories: *const fmi2String,
+    categories: CStrs<'_>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or `n` pointers by the caller's contract.
-        let Ok(ptrs) = (unsafe { ffi::slice(categories, n) }) else {
+        let n = categories.len();
+        let Ok(entries) = categories.get() else {
             return error(format!("categories is NULL but nCategories = {n}"));
         };
-        let mut names = Vec::with_capacity(ptrs.len());
-        for (i, &p) in ptrs.iter().enumerate() {
-            // SAFETY: each entry is NULL or NUL-terminated by the caller's contract.
-            match unsafe { ffi::c_str(p) } {
+        let mut names = Vec::with_capacity(n);
+        for (i, entry) in entries.enumerate() {
+            match entry.and_then(|s| s.to_str().ok()) {
                 Some(s) => names.push(s),
                 None => return error(format!("categories[{i}] is NULL or not UTF-8")),
             }
@@ -372,16 +339,12 @@ pub unsafe fn set_debug_logging<M: CoSimModel>(
             .map_err(CallError::Error)?;
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetDebugLogging, body) }
+    dispatch(inst, Func::SetDebugLogging, body)
 }
 
 /// `fmi2SetupExperiment`.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn setup_experiment<M: CoSimModel>(
-    c: fmi2Component,
+pub fn setup_experiment<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     tolerance_defined: fmi2Boolean,
     tolerance: fmi2Real,
     start_time: fmi2Real,
@@ -418,15 +381,11 @@ pub unsafe fn setup_experiment<M: CoSimModel>(
         sim.tolerance = tolerance;
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetupExperiment, body) }
+    dispatch(inst, Func::SetupExperiment, body)
 }
 
 /// `fmi2EnterInitializationMode`.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn enter_initialization_mode<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let sim = &mut inst.sim;
         match sim.model.enter_initialization(sim.start_time) {
@@ -438,16 +397,12 @@ pub unsafe fn enter_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2
             .log(fmi2OK, Category::Events, "fmi2EnterInitializationMode");
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::EnterInitializationMode, body) }
+    dispatch(inst, Func::EnterInitializationMode, body)
 }
 
 /// `fmi2ExitInitializationMode`: validates the parameters (through the model) and computes
 /// the initial state.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn exit_initialization_mode<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         let sim = &mut inst.sim;
         match sim.model.exit_initialization(sim.start_time) {
@@ -462,38 +417,29 @@ pub unsafe fn exit_initialization_mode<M: CoSimModel>(c: fmi2Component) -> fmi2S
             .log(fmi2OK, Category::Events, "fmi2ExitInitializationMode");
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::ExitInitializationMode, body) }
+    dispatch(inst, Func::ExitInitializationMode, body)
 }
 
 /// `fmi2Terminate`.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn terminate<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn terminate<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         inst.sim.state = State::Terminated;
         inst.logger.log(fmi2OK, Category::Events, "fmi2Terminate");
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::Terminate, body) }
+    dispatch(inst, Func::Terminate, body)
 }
 
 /// `fmi2Reset`: back to Instantiated with every start value, as if just instantiated
 /// (name, logger and logging switches are kept).
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn reset<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn reset<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
         inst.sim = Sim::new().map_err(CallError::Error)?;
         inst.poisoned = false;
         inst.logger.log(fmi2OK, Category::Events, "fmi2Reset");
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::Reset, body) }
+    dispatch(inst, Func::Reset, body)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -781,111 +727,89 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     Ok(fmi2OK)
 }
 
-macro_rules! in_slices {
-    ($vr:expr, $nvr:expr, $values:expr, $slice:ident) => {{
-        // SAFETY: `vr` and `value` are NULL or arrays of `nvr` elements (caller's contract).
-        let vrs = unsafe { ffi::slice($vr, $nvr) };
-        // SAFETY: as above.
-        let vals = unsafe { ffi::$slice($values, $nvr) };
-        match (vrs, vals) {
-            (Ok(a), Ok(b)) => (a, b),
-            (Err(_), _) => return error(format!("vr is NULL but nvr = {}", $nvr)),
-            (_, Err(_)) => return error(format!("value is NULL but nvr = {}", $nvr)),
-        }
-    }};
+/// The value references and values of a Get/Set call, or the message for a NULL array with
+/// `nvr > 0` (the value-reference array is checked first).
+#[inline(always)]
+fn arrays<V, W>(
+    vrs: Input<'_, fmi2ValueReference>,
+    values: V,
+    get: impl FnOnce(V) -> Result<W, ffi::NullArgument>,
+) -> Result<(&[fmi2ValueReference], W), CallError> {
+    let nvr = vrs.len();
+    match (vrs.get(), get(values)) {
+        (Ok(a), Ok(b)) => Ok((a, b)),
+        (Err(_), _) => error(format!("vr is NULL but nvr = {nvr}")),
+        (_, Err(_)) => error(format!("value is NULL but nvr = {nvr}")),
+    }
 }
 
 /// `fmi2GetReal`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn get_real<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
+pub fn get_real<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Output<'_, fmi2Real>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        let (vrs, out) = arrays(vr, value, Output::get)?;
         get_values(inst, BaseType::Real, vrs, out, M::get_real, |x| {
             x.is_finite()
         })
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetReal, body) }
+    dispatch(inst, Func::GetReal, body)
 }
 
 /// `fmi2GetInteger` (Integer and Enumeration variables).
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn get_integer<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
+pub fn get_integer<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Output<'_, fmi2Integer>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        let (vrs, out) = arrays(vr, value, Output::get)?;
         get_values(inst, BaseType::Integer, vrs, out, M::get_integer, |_| true)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetInteger, body) }
+    dispatch(inst, Func::GetInteger, body)
 }
 
 /// `fmi2GetBoolean`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn get_boolean<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
+pub fn get_boolean<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Output<'_, fmi2Boolean>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        let (vrs, out) = arrays(vr, value, Output::get)?;
         let get = |m: &mut M, vr| {
             m.get_boolean(vr)
                 .map(|b| if b { fmi2True } else { fmi2False })
         };
         get_values(inst, BaseType::Boolean, vrs, out, get, |_| true)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetBoolean, body) }
+    dispatch(inst, Func::GetBoolean, body)
 }
 
 /// `fmi2GetString`: these FMUs have no String variables, so any `nvr > 0` names an unknown
 /// value reference.
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn get_string<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
+pub fn get_string<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Output<'_, fmi2String>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, out) = in_slices!(vr, nvr, value, slice_mut);
+        let (vrs, out) = arrays(vr, value, Output::get)?;
         get_values(inst, BaseType::String, vrs, out, |_, _| None, |_| true)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetString, body) }
+    dispatch(inst, Func::GetString, body)
 }
 
 /// `fmi2SetReal`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn set_real<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
+pub fn set_real<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Input<'_, fmi2Real>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
             value: |v: &Variable, x| check_real(&v.ty, x),
             model: M::check_real,
@@ -893,22 +817,17 @@ pub unsafe fn set_real<M: CoSimModel>(
         };
         set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetReal, body) }
+    dispatch(inst, Func::SetReal, body)
 }
 
 /// `fmi2SetInteger` (Integer and Enumeration variables).
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn set_integer<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
+pub fn set_integer<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Input<'_, fmi2Integer>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
             value: check_integer::<M>,
             model: M::check_integer,
@@ -916,22 +835,17 @@ pub unsafe fn set_integer<M: CoSimModel>(
         };
         set_values(inst, BaseType::Integer, (vrs, vals), checks, M::set_integer)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetInteger, body) }
+    dispatch(inst, Func::SetInteger, body)
 }
 
 /// `fmi2SetBoolean`: 0 is false, any other value true (C convention).
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn set_boolean<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
+pub fn set_boolean<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Input<'_, fmi2Boolean>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let (vrs, vals) = in_slices!(vr, nvr, value, slice);
+        let (vrs, vals) = arrays(vr, value, Input::get)?;
         let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
         let checks = SetChecks {
             value: |_: &Variable, _| Ok(()),
@@ -940,42 +854,36 @@ pub unsafe fn set_boolean<M: CoSimModel>(
         };
         set_values(inst, BaseType::Boolean, (vrs, vals), checks, set)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetBoolean, body) }
+    dispatch(inst, Func::SetBoolean, body)
 }
 
 /// `fmi2SetString`: no String variables exist, so any `nvr > 0` is an unknown reference.
-///
-/// # Safety
-/// `c` as for `dispatch`; `vr`/`value` NULL or arrays of `nvr` elements.
-pub unsafe fn set_string<M: CoSimModel>(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
+pub fn set_string<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Input<'_, fmi2String>,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
-        let (vrs, _) = in_slices!(vr, nvr, value, slice);
+        let (vrs, _) = arrays(vr, value, Input::get)?;
         for &vr in vrs {
             lookup::<M>(vr, BaseType::String)?;
         }
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetString, body) }
+    dispatch(inst, Func::SetString, body)
 }
 
 // ---------------------------------------------------------------------------------------
 // FMU state
 // ---------------------------------------------------------------------------------------
 
-/// The registered FMU state behind `s`, or an error if `s` is not one of this instance's.
-fn own_state<M>(inst: &Instance<M>, s: fmi2FMUstate) -> Result<*mut Sim<M>, CallError> {
-    let p = s.cast::<Sim<M>>();
-    if inst.fmu_states.contains(&p) {
-        Ok(p)
-    } else {
-        error(format!("{s:p} is not a live FMU state of this instance"))
+/// Where the FMU state `s` is in this instance's registry, or an error if `s` is not one of
+/// this instance's live FMU states. Only its address is compared: `s` is never dereferenced.
+fn own_state<M>(inst: &Instance<M>, s: fmi2FMUstate) -> Result<usize, CallError> {
+    let p = s.cast_const().cast::<Sim<M>>();
+    match inst.fmu_states.iter().position(|b| std::ptr::eq(&**b, p)) {
+        Some(i) => Ok(i),
+        None => error(format!("{s:p} is not a live FMU state of this instance")),
     }
 }
 
@@ -987,116 +895,93 @@ fn store_state<M: CoSimModel>(
     sim: Sim<M>,
 ) -> CallResult {
     if slot.is_null() {
-        let p = ffi::into_handle(Box::new(sim));
-        inst.fmu_states.push(p.cast());
-        *slot = p;
+        let mut b = Box::new(sim);
+        // The master gets the address only; the instance keeps the box.
+        let p: *mut Sim<M> = &mut *b;
+        inst.fmu_states.push(b);
+        *slot = p.cast();
     } else {
-        let p = own_state(inst, *slot)?;
-        // SAFETY: `p` is a live FMU state registered by this instance.
-        unsafe { *p = sim };
+        let i = own_state(inst, *slot)?;
+        *inst.fmu_states[i] = sim;
     }
     Ok(fmi2OK)
 }
 
 /// `fmi2GetFMUstate`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `state` NULL or a valid pointer to an `fmi2FMUstate`.
-pub unsafe fn get_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
-    state: *mut fmi2FMUstate,
+pub fn get_fmu_state<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    state: Out<'_, fmi2FMUstate>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(slot) = (unsafe { ffi::out(state) }) else {
+        let Some(slot) = state.get() else {
             return error("FMUstate is NULL");
         };
         let snapshot = inst.sim.clone();
         store_state(inst, slot, snapshot)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetFMUstate, body) }
+    dispatch(inst, Func::GetFMUstate, body)
 }
 
 /// `fmi2SetFMUstate`: restores everything, the lifecycle state included.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn set_fmu_state<M: CoSimModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+pub fn set_fmu_state<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    state: fmi2FMUstate,
+) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let p = own_state(inst, state)?;
-        // SAFETY: `p` is a live FMU state registered by this instance.
-        inst.sim = unsafe { (*p).clone() };
+        let i = own_state(inst, state)?;
+        inst.sim = (*inst.fmu_states[i]).clone();
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetFMUstate, body) }
+    dispatch(inst, Func::SetFMUstate, body)
 }
 
 /// `fmi2FreeFMUstate`: frees `*state` and sets it to NULL; `*state == NULL` is a no-op.
-///
-/// # Safety
-/// `c` as for `dispatch`; `state` NULL or a valid pointer to an `fmi2FMUstate`.
-pub unsafe fn free_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
-    state: *mut fmi2FMUstate,
+pub fn free_fmu_state<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    state: Out<'_, fmi2FMUstate>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(slot) = (unsafe { ffi::out(state) }) else {
+        let Some(slot) = state.get() else {
             return error("FMUstate is NULL");
         };
         if slot.is_null() {
             return Ok(fmi2OK);
         }
-        let p = own_state(inst, *slot)?;
-        inst.fmu_states.retain(|&q| q != p);
-        // SAFETY: `p` was registered (so live) and is now unregistered: freed once.
-        drop(unsafe { ffi::free_handle::<Sim<M>>(p.cast()) });
+        let i = own_state(inst, *slot)?;
+        drop(inst.fmu_states.remove(i));
         *slot = std::ptr::null_mut();
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::FreeFMUstate, body) }
+    dispatch(inst, Func::FreeFMUstate, body)
 }
 
 /// `fmi2SerializedFMUstateSize`: the exact size `fmi2SerializeFMUstate` writes.
-///
-/// # Safety
-/// `c` as for `dispatch`; `size` NULL or valid.
-pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
-    c: fmi2Component,
+pub fn serialized_fmu_state_size<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     state: fmi2FMUstate,
-    size: *mut usize,
+    size: Out<'_, usize>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let p = own_state(inst, state)?;
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(size) = (unsafe { ffi::out(size) }) else {
+        let i = own_state(inst, state)?;
+        let Some(size) = size.get() else {
             return error("size is NULL");
         };
-        // SAFETY: `p` is a live FMU state registered by this instance.
-        *size = fmu_state::serialize(unsafe { &*p }).len();
+        *size = fmu_state::serialize(&inst.fmu_states[i]).len();
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SerializedFMUstateSize, body) }
+    dispatch(inst, Func::SerializedFMUstateSize, body)
 }
 
 /// `fmi2SerializeFMUstate`: `size` must be exactly `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `c` as for `dispatch`; `bytes` NULL or writable for `size` bytes.
-pub unsafe fn serialize_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
+pub fn serialize_fmu_state<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     state: fmi2FMUstate,
-    bytes: *mut fmi2Byte,
-    size: usize,
+    bytes: Output<'_, u8>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        let p = own_state(inst, state)?;
-        // SAFETY: `p` is a live FMU state registered by this instance.
-        let data = fmu_state::serialize(unsafe { &*p });
+        let i = own_state(inst, state)?;
+        let data = fmu_state::serialize(&inst.fmu_states[i]);
+        let size = bytes.len();
         if size != data.len() {
             return error(format!(
                 "size = {size} but the serialized FMU state has {} bytes \
@@ -1104,43 +989,34 @@ pub unsafe fn serialize_fmu_state<M: CoSimModel>(
                 data.len()
             ));
         }
-        // SAFETY: NULL or writable for `size` bytes by the caller's contract.
-        let Ok(out) = (unsafe { ffi::slice_mut(bytes.cast::<u8>(), size) }) else {
+        let Ok(out) = bytes.get() else {
             return error("serializedState is NULL");
         };
         out.copy_from_slice(&data);
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SerializeFMUstate, body) }
+    dispatch(inst, Func::SerializeFMUstate, body)
 }
 
 /// `fmi2DeSerializeFMUstate`: validates the bytes (magic, version, GUID, length, checksum,
 /// every field) before anything is stored.
-///
-/// # Safety
-/// `c` as for `dispatch`; `bytes` NULL or readable for `size` bytes; `state` NULL or valid.
-pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
-    c: fmi2Component,
-    bytes: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
+pub fn de_serialize_fmu_state<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    bytes: Input<'_, u8>,
+    state: Out<'_, fmi2FMUstate>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or readable for `size` bytes by the caller's contract.
-        let Ok(data) = (unsafe { ffi::slice(bytes.cast::<u8>(), size) }) else {
+        let Ok(data) = bytes.get() else {
             return error("serializedState is NULL");
         };
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(slot) = (unsafe { ffi::out(state) }) else {
+        let Some(slot) = state.get() else {
             return error("FMUstate is NULL");
         };
         let sim = fmu_state::deserialize::<M>(data)
             .map_err(|e| CallError::Error(format!("invalid serialized FMU state: {e}")))?;
         store_state(inst, slot, sim)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::DeSerializeFMUstate, body) }
+    dispatch(inst, Func::DeSerializeFMUstate, body)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1148,47 +1024,31 @@ pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
 // ---------------------------------------------------------------------------------------
 
 /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn get_directional_derivative<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn get_directional_derivative<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body =
         |_: &mut Instance<M>| error("not supported (providesDirectionalDerivative=\"false\")");
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetDirectionalDerivative, body) }
+    dispatch(inst, Func::GetDirectionalDerivative, body)
 }
 
 /// `fmi2SetRealInputDerivatives`: not supported (`canInterpolateInputs="false"`).
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn set_real_input_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn set_real_input_derivatives<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |_: &mut Instance<M>| error("not supported (canInterpolateInputs=\"false\")");
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::SetRealInputDerivatives, body) }
+    dispatch(inst, Func::SetRealInputDerivatives, body)
 }
 
 /// `fmi2GetRealOutputDerivatives`: not supported (`maxOutputDerivativeOrder="0"`).
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn get_real_output_derivatives<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn get_real_output_derivatives<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |_: &mut Instance<M>| error("not supported (maxOutputDerivativeOrder=\"0\")");
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetRealOutputDerivatives, body) }
+    dispatch(inst, Func::GetRealOutputDerivatives, body)
 }
 
 /// `fmi2CancelStep`: legal only while a step is in progress, which never happens here
 /// (steps are synchronous), so the call-sequence check always rejects it.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
+pub fn cancel_step<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         error("no asynchronous step to cancel (canRunAsynchronuously=\"false\")")
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::CancelStep, body) }
+    dispatch(inst, Func::CancelStep, body)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1200,11 +1060,8 @@ pub unsafe fn cancel_step<M: CoSimModel>(c: fmi2Component) -> fmi2Status {
 /// Checks: `t` is the current communication point within [`TIME_TOLERANCE`] (the master's
 /// `t` is then adopted, so time never accumulates round-off), `h > 0` and finite, and
 /// `t + h <= stopTime` (same tolerance) when a stop time was defined.
-///
-/// # Safety
-/// `c` as for `dispatch`.
-pub unsafe fn do_step<M: CoSimModel>(
-    c: fmi2Component,
+pub fn do_step<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     t: fmi2Real,
     h: fmi2Real,
     _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
@@ -1248,19 +1105,15 @@ pub unsafe fn do_step<M: CoSimModel>(
             Err(ModelError::Error(m)) => error(m),
         }
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::DoStep, body) }
+    dispatch(inst, Func::DoStep, body)
 }
 
 /// `fmi2GetStatus`: `fmi2DoStepStatus` and `fmi2PendingStatus` only concern asynchronous
 /// steps, which these FMUs never run: always Discard.
-///
-/// # Safety
-/// `c` as for `dispatch`; `value` NULL or valid.
-pub unsafe fn get_status<M: CoSimModel>(
-    c: fmi2Component,
+pub fn get_status<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     kind: fmi2StatusKind,
-    value: *mut fmi2Status,
+    value: Out<'_, fmi2Status>,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         if value.is_null() {
@@ -1270,22 +1123,17 @@ pub unsafe fn get_status<M: CoSimModel>(
             "status kind {kind} is not available: steps never run asynchronously"
         )))
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetStatus, body) }
+    dispatch(inst, Func::GetStatus, body)
 }
 
 /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` only.
-///
-/// # Safety
-/// `c` as for `dispatch`; `value` NULL or valid.
-pub unsafe fn get_real_status<M: CoSimModel>(
-    c: fmi2Component,
+pub fn get_real_status<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     kind: fmi2StatusKind,
-    value: *mut fmi2Real,
+    value: Out<'_, fmi2Real>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(value) = (unsafe { ffi::out(value) }) else {
+        let Some(value) = value.get() else {
             return error("value is NULL");
         };
         if kind != fmi2LastSuccessfulTime {
@@ -1296,22 +1144,26 @@ pub unsafe fn get_real_status<M: CoSimModel>(
         *value = inst.sim.last_successful_time;
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetRealStatus, body) }
+    dispatch(inst, Func::GetRealStatus, body)
+}
+
+/// `fmi2GetIntegerStatus`: FMI 2.0 defines no such status kind.
+pub fn get_integer_status<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    kind: fmi2StatusKind,
+    value: Out<'_, fmi2Integer>,
+) -> fmi2Status {
+    get_no_status(inst, Func::GetIntegerStatus, kind, value)
 }
 
 /// `fmi2GetBooleanStatus`: `fmi2Terminated` only (true after a discarded step).
-///
-/// # Safety
-/// `c` as for `dispatch`; `value` NULL or valid.
-pub unsafe fn get_boolean_status<M: CoSimModel>(
-    c: fmi2Component,
+pub fn get_boolean_status<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
     kind: fmi2StatusKind,
-    value: *mut fmi2Boolean,
+    value: Out<'_, fmi2Boolean>,
 ) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        // SAFETY: NULL or valid by the caller's contract.
-        let Some(value) = (unsafe { ffi::out(value) }) else {
+        let Some(value) = value.get() else {
             return error("value is NULL");
         };
         if kind != fmi2Terminated {
@@ -1326,19 +1178,24 @@ pub unsafe fn get_boolean_status<M: CoSimModel>(
         };
         Ok(fmi2OK)
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, Func::GetBooleanStatus, body) }
+    dispatch(inst, Func::GetBooleanStatus, body)
 }
 
-/// `fmi2GetIntegerStatus` and `fmi2GetStringStatus`: FMI 2.0 defines no such status kinds.
-///
-/// # Safety
-/// `c` as for `dispatch`; `value` NULL or valid.
-pub unsafe fn get_no_status<M: CoSimModel, T>(
-    c: fmi2Component,
+/// `fmi2GetStringStatus`: FMI 2.0 defines no such status kind.
+pub fn get_string_status<M: CoSimModel>(
+    inst: Option<&mut Instance<M>>,
+    kind: fmi2StatusKind,
+    value: Out<'_, fmi2String>,
+) -> fmi2Status {
+    get_no_status(inst, Func::GetStringStatus, kind, value)
+}
+
+/// `fmi2GetIntegerStatus` and `fmi2GetStringStatus`: no status kinds to report.
+fn get_no_status<M: CoSimModel, T>(
+    inst: Option<&mut Instance<M>>,
     func: Func,
     kind: fmi2StatusKind,
-    value: *mut T,
+    value: Out<'_, T>,
 ) -> fmi2Status {
     let body = |_: &mut Instance<M>| {
         if value.is_null() {
@@ -1348,8 +1205,7 @@ pub unsafe fn get_no_status<M: CoSimModel, T>(
             "status kind {kind} is not available"
         )))
     };
-    // SAFETY: `c` is NULL or a live handle of this FMU (caller's contract).
-    unsafe { dispatch::<M>(c, func, body) }
+    dispatch(inst, func, body)
 }
 
 #[cfg(test)]

@@ -60,10 +60,15 @@ impl<M: CoSimModel> Sim<M> {
     }
 }
 
-/// One instance. `#[repr(C)]` so that the tag is the first field (`ffi::from_handle`).
+/// One instance: what the master's `fmi2Component` points to.
+///
+/// `#[repr(C)]` with the tag as the first field, at offset 0: `ffi::instance` reads it through
+/// a raw pointer to recognise a handle of this FMU before any reference to the instance is
+/// made (the module docs of [`ffi`](crate::ffi)).
 #[repr(C)]
 #[derive(Debug)]
 pub struct Instance<M> {
+    /// `instance_tag::<M>()` while the instance lives; cleared when it is freed.
     pub(crate) tag: u64,
     pub logger: Logger,
     /// The decoded resource directory, if the master gave a usable one (unused: these FMUs
@@ -73,12 +78,24 @@ pub struct Instance<M> {
     /// `fmi2FreeInstance` are accepted until then.
     pub poisoned: bool,
     pub sim: Sim<M>,
-    /// The FMU states handed out by this instance and not yet freed (their addresses), so
-    /// that a foreign or freed pointer is recognised without being dereferenced.
-    pub(crate) fmu_states: Vec<*mut Sim<M>>,
+    /// The FMU states handed out by this instance and not yet freed. The instance owns them;
+    /// the master gets their addresses, which are only ever compared with these boxes'
+    /// (`exports::own_state`), so a foreign or freed pointer is recognised without being
+    /// dereferenced.
+    pub(crate) fmu_states: Vec<Box<Sim<M>>>,
 }
 
-/// 64-bit FNV-1a hash, used for tags and the GUID fingerprint of serialized states.
+/// 64-bit FNV-1a hash (offset basis `0xcbf29ce484222325`, prime `0x100000001b3`) of `bytes`.
+///
+/// The single FNV-1a of the FMUs: the instance tags (`instance_tag`) and the GUID
+/// fingerprint and checksum of serialized FMU states (`fmu_state`) use it. A `const fn`, so
+/// tags can be computed at compile time.
+///
+/// ```
+/// use fmi2_export::instance::fnv1a;
+/// assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+/// assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+/// ```
 pub const fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut i = 0;
@@ -94,12 +111,6 @@ pub const fn fnv1a(bytes: &[u8]) -> u64 {
 /// rejected too.
 pub(crate) fn instance_tag<M: CoSimModel>() -> u64 {
     fnv1a(M::INFO.guid.as_bytes()) ^ 0x494e_5354_414e_4345 // "INSTANCE"
-}
-
-impl<M: CoSimModel> crate::ffi::Tagged for Instance<M> {
-    fn tag(&self) -> u64 {
-        self.tag
-    }
 }
 
 /// Human name of a base type for messages.

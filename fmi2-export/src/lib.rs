@@ -1,8 +1,9 @@
 //! FMI 2.0 Co-Simulation export layer shared by the SCARA FMUs.
 //!
 //! An FMU crate implements [`CoSimModel`] for a plain Rust model and calls
-//! [`export_cosim!`] once; that emits the 34 `fmi2*` C functions, each a one-line forward to
-//! a generic body in [`exports`]. Call flow:
+//! [`export_cosim!`] once; that emits the 34 `fmi2*` C functions from one table, each a
+//! forward to a safe generic body in [`exports`] with its raw arguments turned into typed
+//! values by the constructors of [`ffi`]. Call flow:
 //!
 //! ```text
 //! master ──C ABI──▶ shim (export_cosim!) ──▶ exports::* ──dispatch──▶ CoSimModel ──▶ physics
@@ -10,8 +11,15 @@
 //!                                            panics, logging, status mapping)
 //! ```
 //!
-//! This is the only crate of the workspace with `unsafe` code; it lives in [`ffi`] (pointer
-//! helpers, with their safety contracts) and in the thin bodies of [`exports`].
+//! `unsafe` code is denied in this crate (and in both FMU crates) except in [`ffi`]: the
+//! `unsafe fn` constructors that turn the master's raw arguments into typed values (with the
+//! safety argument: what FMI 2.0 obliges the master to pass, what is checked there, what is
+//! the master's obligation), and the call of the master's logger. Every other module,
+//! [`exports`] included, is safe code. The only other place that needs `unsafe` is what
+//! [`export_cosim!`] emits: each shim is an `unsafe extern "C" fn` under
+//! `#[unsafe(export_name)]` whose one `unsafe` block calls the `ffi` constructors;
+//! `#[allow(unsafe_code)]` is on those generated items only.
+#![deny(unsafe_code)]
 
 pub mod exports;
 pub mod ffi;
@@ -30,510 +38,109 @@ pub use model_description;
 /// Call it once at the root of a cdylib crate. Each shim is a snake_case function exported
 /// under its C name with `#[unsafe(export_name = "fmi2…")]`, so the crate can still be used
 /// as an rlib by its own tests. `tests/abi.rs` checks every signature against `fmi-sys`.
+///
+/// The shims are one table, one line per function: C name, Rust name, the C parameters (types
+/// of [`ffi`], or `usize` for `size_t`), and the generic body of [`exports`] it calls, each
+/// argument either passed as is (plain values: numbers, `fmi2Boolean`, `fmi2FMUstate`
+/// addresses) or through the [`ffi`] constructor named with it (`instance(c)`,
+/// `input(vr, nvr)`, `output(value, nvr)`, `out(value)`, `c_str(s)`, …). The two functions
+/// without arguments are marked `safe`. The expansion is the hidden `__shims!`.
 #[macro_export]
 macro_rules! export_cosim {
     ($model:ty) => {
-        /// `fmi2GetTypesPlatform`.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetTypesPlatform")]
-        pub extern "C" fn fmi2_get_types_platform() -> *const ::std::ffi::c_char {
-            $crate::exports::get_types_platform()
-        }
-
-        /// `fmi2GetVersion`.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetVersion")]
-        pub extern "C" fn fmi2_get_version() -> *const ::std::ffi::c_char {
-            $crate::exports::get_version()
-        }
-
-        /// `fmi2SetDebugLogging`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SetDebugLogging")]
-        pub unsafe extern "C" fn fmi2_set_debug_logging(
-            c: $crate::ffi::fmi2Component,
-            logging_on: $crate::ffi::fmi2Boolean,
-            n_categories: usize,
-            categories: *const $crate::ffi::fmi2String,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::set_debug_logging::<$model>(
-                    c,
-                    logging_on,
-                    n_categories,
-                    categories,
-                )
-            }
-        }
-
-        /// `fmi2Instantiate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2Instantiate")]
-        pub unsafe extern "C" fn fmi2_instantiate(
-            instance_name: $crate::ffi::fmi2String,
-            fmu_type: $crate::ffi::fmi2Type,
-            fmu_guid: $crate::ffi::fmi2String,
-            fmu_resource_location: $crate::ffi::fmi2String,
-            functions: *const $crate::ffi::fmi2CallbackFunctions,
-            visible: $crate::ffi::fmi2Boolean,
-            logging_on: $crate::ffi::fmi2Boolean,
-        ) -> $crate::ffi::fmi2Component {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::instantiate::<$model>(
-                    instance_name,
-                    fmu_type,
-                    fmu_guid,
-                    fmu_resource_location,
-                    functions,
-                    visible,
-                    logging_on,
-                )
-            }
-        }
-
-        /// `fmi2FreeInstance`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2FreeInstance")]
-        pub unsafe extern "C" fn fmi2_free_instance(c: $crate::ffi::fmi2Component) {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::free_instance::<$model>(c) }
-        }
-
-        /// `fmi2SetupExperiment`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SetupExperiment")]
-        pub unsafe extern "C" fn fmi2_setup_experiment(
-            c: $crate::ffi::fmi2Component,
-            tolerance_defined: $crate::ffi::fmi2Boolean,
-            tolerance: $crate::ffi::fmi2Real,
-            start_time: $crate::ffi::fmi2Real,
-            stop_time_defined: $crate::ffi::fmi2Boolean,
-            stop_time: $crate::ffi::fmi2Real,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::setup_experiment::<$model>(
-                    c,
-                    tolerance_defined,
-                    tolerance,
-                    start_time,
-                    stop_time_defined,
-                    stop_time,
-                )
-            }
-        }
-
-        /// `fmi2EnterInitializationMode`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2EnterInitializationMode")]
-        pub unsafe extern "C" fn fmi2_enter_initialization_mode(
-            c: $crate::ffi::fmi2Component,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::enter_initialization_mode::<$model>(c) }
-        }
-
-        /// `fmi2ExitInitializationMode`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2ExitInitializationMode")]
-        pub unsafe extern "C" fn fmi2_exit_initialization_mode(
-            c: $crate::ffi::fmi2Component,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::exit_initialization_mode::<$model>(c) }
-        }
-
-        /// `fmi2Terminate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2Terminate")]
-        pub unsafe extern "C" fn fmi2_terminate(
-            c: $crate::ffi::fmi2Component,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::terminate::<$model>(c) }
-        }
-
-        /// `fmi2Reset`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2Reset")]
-        pub unsafe extern "C" fn fmi2_reset(
-            c: $crate::ffi::fmi2Component,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::reset::<$model>(c) }
-        }
-
-        $crate::__export_get_set!(
-            $model,
-            fmi2_get_real,
-            "fmi2GetReal",
-            get_real,
-            *mut $crate::ffi::fmi2Real
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_get_integer,
-            "fmi2GetInteger",
-            get_integer,
-            *mut $crate::ffi::fmi2Integer
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_get_boolean,
-            "fmi2GetBoolean",
-            get_boolean,
-            *mut $crate::ffi::fmi2Boolean
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_get_string,
-            "fmi2GetString",
-            get_string,
-            *mut $crate::ffi::fmi2String
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_set_real,
-            "fmi2SetReal",
-            set_real,
-            *const $crate::ffi::fmi2Real
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_set_integer,
-            "fmi2SetInteger",
-            set_integer,
-            *const $crate::ffi::fmi2Integer
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_set_boolean,
-            "fmi2SetBoolean",
-            set_boolean,
-            *const $crate::ffi::fmi2Boolean
-        );
-        $crate::__export_get_set!(
-            $model,
-            fmi2_set_string,
-            "fmi2SetString",
-            set_string,
-            *const $crate::ffi::fmi2String
-        );
-
-        /// `fmi2GetFMUstate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetFMUstate")]
-        pub unsafe extern "C" fn fmi2_get_fmu_state(
-            c: $crate::ffi::fmi2Component,
-            state: *mut $crate::ffi::fmi2FMUstate,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_fmu_state::<$model>(c, state) }
-        }
-
-        /// `fmi2SetFMUstate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SetFMUstate")]
-        pub unsafe extern "C" fn fmi2_set_fmu_state(
-            c: $crate::ffi::fmi2Component,
-            state: $crate::ffi::fmi2FMUstate,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::set_fmu_state::<$model>(c, state) }
-        }
-
-        /// `fmi2FreeFMUstate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2FreeFMUstate")]
-        pub unsafe extern "C" fn fmi2_free_fmu_state(
-            c: $crate::ffi::fmi2Component,
-            state: *mut $crate::ffi::fmi2FMUstate,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::free_fmu_state::<$model>(c, state) }
-        }
-
-        /// `fmi2SerializedFMUstateSize`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SerializedFMUstateSize")]
-        pub unsafe extern "C" fn fmi2_serialized_fmu_state_size(
-            c: $crate::ffi::fmi2Component,
-            state: $crate::ffi::fmi2FMUstate,
-            size: *mut usize,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::serialized_fmu_state_size::<$model>(c, state, size) }
-        }
-
-        /// `fmi2SerializeFMUstate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SerializeFMUstate")]
-        pub unsafe extern "C" fn fmi2_serialize_fmu_state(
-            c: $crate::ffi::fmi2Component,
-            state: $crate::ffi::fmi2FMUstate,
-            bytes: *mut $crate::ffi::fmi2Byte,
-            size: usize,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::serialize_fmu_state::<$model>(c, state, bytes, size) }
-        }
-
-        /// `fmi2DeSerializeFMUstate`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2DeSerializeFMUstate")]
-        pub unsafe extern "C" fn fmi2_de_serialize_fmu_state(
-            c: $crate::ffi::fmi2Component,
-            bytes: *const $crate::ffi::fmi2Byte,
-            size: usize,
-            state: *mut $crate::ffi::fmi2FMUstate,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::de_serialize_fmu_state::<$model>(c, bytes, size, state) }
-        }
-
-        /// `fmi2GetDirectionalDerivative` (not provided: returns fmi2Error).
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetDirectionalDerivative")]
-        pub unsafe extern "C" fn fmi2_get_directional_derivative(
-            c: $crate::ffi::fmi2Component,
-            _v_unknown_ref: *const $crate::ffi::fmi2ValueReference,
-            _n_unknown: usize,
-            _v_known_ref: *const $crate::ffi::fmi2ValueReference,
-            _n_known: usize,
-            _dv_known: *const $crate::ffi::fmi2Real,
-            _dv_unknown: *mut $crate::ffi::fmi2Real,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_directional_derivative::<$model>(c) }
-        }
-
-        /// `fmi2SetRealInputDerivatives` (not supported: returns fmi2Error).
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2SetRealInputDerivatives")]
-        pub unsafe extern "C" fn fmi2_set_real_input_derivatives(
-            c: $crate::ffi::fmi2Component,
-            _vr: *const $crate::ffi::fmi2ValueReference,
-            _nvr: usize,
-            _order: *const $crate::ffi::fmi2Integer,
-            _value: *const $crate::ffi::fmi2Real,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::set_real_input_derivatives::<$model>(c) }
-        }
-
-        /// `fmi2GetRealOutputDerivatives` (not supported: returns fmi2Error).
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetRealOutputDerivatives")]
-        pub unsafe extern "C" fn fmi2_get_real_output_derivatives(
-            c: $crate::ffi::fmi2Component,
-            _vr: *const $crate::ffi::fmi2ValueReference,
-            _nvr: usize,
-            _order: *const $crate::ffi::fmi2Integer,
-            _value: *mut $crate::ffi::fmi2Real,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_real_output_derivatives::<$model>(c) }
-        }
-
-        /// `fmi2DoStep`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2DoStep")]
-        pub unsafe extern "C" fn fmi2_do_step(
-            c: $crate::ffi::fmi2Component,
-            current_communication_point: $crate::ffi::fmi2Real,
-            communication_step_size: $crate::ffi::fmi2Real,
-            no_set_fmu_state_prior_to_current_point: $crate::ffi::fmi2Boolean,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::do_step::<$model>(
-                    c,
-                    current_communication_point,
-                    communication_step_size,
-                    no_set_fmu_state_prior_to_current_point,
-                )
-            }
-        }
-
-        /// `fmi2CancelStep` (never legal: steps are synchronous).
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2CancelStep")]
-        pub unsafe extern "C" fn fmi2_cancel_step(
-            c: $crate::ffi::fmi2Component,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::cancel_step::<$model>(c) }
-        }
-
-        /// `fmi2GetStatus`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetStatus")]
-        pub unsafe extern "C" fn fmi2_get_status(
-            c: $crate::ffi::fmi2Component,
-            kind: $crate::ffi::fmi2StatusKind,
-            value: *mut $crate::ffi::fmi2Status,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_status::<$model>(c, kind, value) }
-        }
-
-        /// `fmi2GetRealStatus`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetRealStatus")]
-        pub unsafe extern "C" fn fmi2_get_real_status(
-            c: $crate::ffi::fmi2Component,
-            kind: $crate::ffi::fmi2StatusKind,
-            value: *mut $crate::ffi::fmi2Real,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_real_status::<$model>(c, kind, value) }
-        }
-
-        /// `fmi2GetIntegerStatus`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetIntegerStatus")]
-        pub unsafe extern "C" fn fmi2_get_integer_status(
-            c: $crate::ffi::fmi2Component,
-            kind: $crate::ffi::fmi2StatusKind,
-            value: *mut $crate::ffi::fmi2Integer,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::get_no_status::<$model, _>(
-                    c,
-                    $crate::state::Func::GetIntegerStatus,
-                    kind,
-                    value,
-                )
-            }
-        }
-
-        /// `fmi2GetBooleanStatus`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetBooleanStatus")]
-        pub unsafe extern "C" fn fmi2_get_boolean_status(
-            c: $crate::ffi::fmi2Component,
-            kind: $crate::ffi::fmi2StatusKind,
-            value: *mut $crate::ffi::fmi2Boolean,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::get_boolean_status::<$model>(c, kind, value) }
-        }
-
-        /// `fmi2GetStringStatus`.
-        ///
-        /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
-        #[unsafe(export_name = "fmi2GetStringStatus")]
-        pub unsafe extern "C" fn fmi2_get_string_status(
-            c: $crate::ffi::fmi2Component,
-            kind: $crate::ffi::fmi2StatusKind,
-            value: *mut $crate::ffi::fmi2String,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                $crate::exports::get_no_status::<$model, _>(
-                    c,
-                    $crate::state::Func::GetStringStatus,
-                    kind,
-                    value,
-                )
-            }
+        $crate::__shims! { $model;
+            safe "fmi2GetTypesPlatform" fmi2_get_types_platform() -> fmi2String = get_types_platform();
+            safe "fmi2GetVersion" fmi2_get_version() -> fmi2String = get_version();
+            "fmi2SetDebugLogging" fmi2_set_debug_logging(c: fmi2Component, logging_on: fmi2Boolean, n_categories: usize, categories: *const fmi2String) -> fmi2Status = set_debug_logging(instance(c), logging_on, c_strs(categories, n_categories));
+            "fmi2Instantiate" fmi2_instantiate(instance_name: fmi2String, fmu_type: fmi2Type, fmu_guid: fmi2String, fmu_resource_location: fmi2String, functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component = instantiate(c_str(instance_name), fmu_type, c_str(fmu_guid), c_str(fmu_resource_location), callbacks(functions), visible, logging_on);
+            "fmi2FreeInstance" fmi2_free_instance(c: fmi2Component) = free_instance(take_instance(c));
+            "fmi2SetupExperiment" fmi2_setup_experiment(c: fmi2Component, tolerance_defined: fmi2Boolean, tolerance: fmi2Real, start_time: fmi2Real, stop_time_defined: fmi2Boolean, stop_time: fmi2Real) -> fmi2Status = setup_experiment(instance(c), tolerance_defined, tolerance, start_time, stop_time_defined, stop_time);
+            "fmi2EnterInitializationMode" fmi2_enter_initialization_mode(c: fmi2Component) -> fmi2Status = enter_initialization_mode(instance(c));
+            "fmi2ExitInitializationMode" fmi2_exit_initialization_mode(c: fmi2Component) -> fmi2Status = exit_initialization_mode(instance(c));
+            "fmi2Terminate" fmi2_terminate(c: fmi2Component) -> fmi2Status = terminate(instance(c));
+            "fmi2Reset" fmi2_reset(c: fmi2Component) -> fmi2Status = reset(instance(c));
+            "fmi2GetReal" fmi2_get_real(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status = get_real(instance(c), input(vr, nvr), output(value, nvr));
+            "fmi2GetInteger" fmi2_get_integer(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status = get_integer(instance(c), input(vr, nvr), output(value, nvr));
+            "fmi2GetBoolean" fmi2_get_boolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status = get_boolean(instance(c), input(vr, nvr), output(value, nvr));
+            "fmi2GetString" fmi2_get_string(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status = get_string(instance(c), input(vr, nvr), output(value, nvr));
+            "fmi2SetReal" fmi2_set_real(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status = set_real(instance(c), input(vr, nvr), input(value, nvr));
+            "fmi2SetInteger" fmi2_set_integer(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status = set_integer(instance(c), input(vr, nvr), input(value, nvr));
+            "fmi2SetBoolean" fmi2_set_boolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status = set_boolean(instance(c), input(vr, nvr), input(value, nvr));
+            "fmi2SetString" fmi2_set_string(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status = set_string(instance(c), input(vr, nvr), input(value, nvr));
+            "fmi2GetFMUstate" fmi2_get_fmu_state(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status = get_fmu_state(instance(c), out(state));
+            "fmi2SetFMUstate" fmi2_set_fmu_state(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status = set_fmu_state(instance(c), state);
+            "fmi2FreeFMUstate" fmi2_free_fmu_state(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status = free_fmu_state(instance(c), out(state));
+            "fmi2SerializedFMUstateSize" fmi2_serialized_fmu_state_size(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status = serialized_fmu_state_size(instance(c), state, out(size));
+            "fmi2SerializeFMUstate" fmi2_serialize_fmu_state(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status = serialize_fmu_state(instance(c), state, bytes_out(bytes, size));
+            "fmi2DeSerializeFMUstate" fmi2_de_serialize_fmu_state(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status = de_serialize_fmu_state(instance(c), bytes_in(bytes, size), out(state));
+            "fmi2GetDirectionalDerivative" fmi2_get_directional_derivative(c: fmi2Component, _v_unknown_ref: *const fmi2ValueReference, _n_unknown: usize, _v_known_ref: *const fmi2ValueReference, _n_known: usize, _dv_known: *const fmi2Real, _dv_unknown: *mut fmi2Real) -> fmi2Status = get_directional_derivative(instance(c));
+            "fmi2SetRealInputDerivatives" fmi2_set_real_input_derivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _nvr: usize, _order: *const fmi2Integer, _value: *const fmi2Real) -> fmi2Status = set_real_input_derivatives(instance(c));
+            "fmi2GetRealOutputDerivatives" fmi2_get_real_output_derivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _nvr: usize, _order: *const fmi2Integer, _value: *mut fmi2Real) -> fmi2Status = get_real_output_derivatives(instance(c));
+            "fmi2DoStep" fmi2_do_step(c: fmi2Component, current_communication_point: fmi2Real, communication_step_size: fmi2Real, no_set_fmu_state_prior_to_current_point: fmi2Boolean) -> fmi2Status = do_step(instance(c), current_communication_point, communication_step_size, no_set_fmu_state_prior_to_current_point);
+            "fmi2CancelStep" fmi2_cancel_step(c: fmi2Component) -> fmi2Status = cancel_step(instance(c));
+            "fmi2GetStatus" fmi2_get_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status = get_status(instance(c), kind, out(value));
+            "fmi2GetRealStatus" fmi2_get_real_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status = get_real_status(instance(c), kind, out(value));
+            "fmi2GetIntegerStatus" fmi2_get_integer_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status = get_integer_status(instance(c), kind, out(value));
+            "fmi2GetBooleanStatus" fmi2_get_boolean_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status = get_boolean_status(instance(c), kind, out(value));
+            "fmi2GetStringStatus" fmi2_get_string_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status = get_string_status(instance(c), kind, out(value));
         }
     };
 }
 
-/// One Get/Set shim (used by [`export_cosim!`]).
+/// The expansion of [`export_cosim!`]'s table: one shim per line (see there).
+///
+/// A `safe` line becomes a safe `extern "C" fn` calling its body; any other line an
+/// `unsafe extern "C" fn` with the C parameters whose single `unsafe` block calls the body
+/// with each argument as written in the table, an `ffi::` constructor where one is named.
 #[doc(hidden)]
 #[macro_export]
-macro_rules! __export_get_set {
-    ($model:ty, $fn_name:ident, $c_name:literal, $body:ident, $value_ty:ty) => {
+macro_rules! __shims {
+    ($model:ty;) => {};
+    ($model:ty; safe $c_name:literal $name:ident () -> $ret:ident = $body:ident (); $($rest:tt)*) => {
         #[doc = concat!("`", $c_name, "`.")]
+        #[allow(unsafe_code)] // `#[unsafe(export_name)]`
+        #[unsafe(export_name = $c_name)]
+        pub extern "C" fn $name() -> $crate::ffi::$ret {
+            $crate::exports::$body()
+        }
+
+        $crate::__shims! { $model; $($rest)* }
+    };
+    ($model:ty; $c_name:literal $name:ident ($($arg:ident : $(* $mutability:ident)? $ty:ident),*) $(-> $ret:ident)? = $body:ident ($($conv:ident $(($($raw:ident),*))?),*); $($rest:tt)*) => {
+        #[doc = concat!("`", $c_name, "`: the generic body `fmi2_export::exports::", stringify!($body), "` with the arguments converted by `fmi2_export::ffi`.")]
         ///
         /// # Safety
-        /// FMI 2.0 argument contract.
-        #[allow(unsafe_code)]
+        /// The arguments FMI 2.0 obliges the master to pass (the safety argument of
+        /// `fmi2_export::ffi`): a live instance handle of this FMU, arrays of the stated
+        /// count, NUL-terminated strings.
+        #[allow(unsafe_code)] // `unsafe extern "C" fn`, `#[unsafe(export_name)]`, the `ffi` calls
         #[unsafe(export_name = $c_name)]
-        pub unsafe extern "C" fn $fn_name(
-            c: $crate::ffi::fmi2Component,
-            vr: *const $crate::ffi::fmi2ValueReference,
-            nvr: usize,
-            value: $value_ty,
-        ) -> $crate::ffi::fmi2Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe { $crate::exports::$body::<$model>(c, vr, nvr, value) }
+        pub unsafe extern "C" fn $name($($arg: $crate::__shim_ty!($(* $mutability)? $ty)),*) $(-> $crate::ffi::$ret)? {
+            // SAFETY: every raw argument is passed on unchanged from the master, which FMI 2.0
+            // obliges to pass exactly what the `ffi` constructors require (their `# Safety`
+            // sections); they check what can be checked (NULL, alignment, the handle's tag).
+            unsafe { $crate::exports::$body::<$model>($($crate::__shim_arg!($conv $(($($raw),*))?)),*) }
         }
+
+        $crate::__shims! { $model; $($rest)* }
     };
+}
+
+/// A parameter type of [`export_cosim!`]'s table: `usize` as is, anything else from [`ffi`].
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __shim_ty {
+    (usize) => { usize };
+    (* $mutability:ident usize) => { *$mutability usize };
+    (* $mutability:ident $ty:ident) => { *$mutability $crate::ffi::$ty };
+    ($ty:ident) => { $crate::ffi::$ty };
+}
+
+/// An argument of a body in [`export_cosim!`]'s table: a plain value as is, `f(raw, …)` the
+/// [`ffi`] constructor `f`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __shim_arg {
+    ($value:ident) => { $value };
+    ($constructor:ident ($($raw:ident),*)) => { $crate::ffi::$constructor($($raw),*) };
 }

@@ -10,7 +10,7 @@ use std::ffi::{CStr, CString};
 
 use model_description::LOG_CATEGORIES;
 
-use crate::ffi::{self, fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::ffi::{LogMessage, MasterLogger, fmi2Status};
 
 /// A log category, by its index in [`LOG_CATEGORIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,8 +39,8 @@ const CATEGORY_C_NAMES: [&CStr; N_CATEGORIES] = [
 /// The master's logger with the instance's logging switches.
 #[derive(Debug, Clone)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
-    environment: fmi2ComponentEnvironment,
+    /// The master's logger (`None`: nothing is logged).
+    master: Option<MasterLogger>,
     instance_name: CString,
     /// Which categories are switched on; logging is "on" while any is.
     enabled: [bool; N_CATEGORIES],
@@ -49,15 +49,9 @@ pub struct Logger {
 impl Logger {
     /// A logger for `instance_name` (NUL bytes removed). `logging_on` switches all categories
     /// on or off (as `fmi2SetDebugLogging(c, logging_on, 0, NULL)` would).
-    pub fn new(
-        callback: fmi2CallbackLogger,
-        environment: fmi2ComponentEnvironment,
-        instance_name: &str,
-        logging_on: bool,
-    ) -> Logger {
+    pub fn new(master: Option<MasterLogger>, instance_name: &str, logging_on: bool) -> Logger {
         Logger {
-            callback,
-            environment,
+            master,
             instance_name: to_c_string(instance_name),
             enabled: [logging_on; N_CATEGORIES],
         }
@@ -98,21 +92,15 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        let Some(callback) = self.callback else {
+        let Some(master) = &self.master else {
             return;
         };
-        let message = to_c_string(&message.replace('%', "%%"));
-        // SAFETY: `callback` and `environment` are what the master passed to fmi2Instantiate.
-        unsafe {
-            ffi::call_logger(
-                callback,
-                self.environment,
-                &self.instance_name,
-                status,
-                CATEGORY_C_NAMES[category as usize],
-                &message,
-            );
-        }
+        master.log(
+            &self.instance_name,
+            status,
+            CATEGORY_C_NAMES[category as usize],
+            &LogMessage::new(message),
+        );
     }
 
     /// The instance name as given to `fmi2Instantiate`.

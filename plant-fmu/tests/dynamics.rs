@@ -302,7 +302,7 @@ fn parallel_state_follows_the_linear_model_pointwise() {
 #[test]
 fn parallel_motion_reproduces_the_linear_model_in_closed_form() {
     // f1 = 0 makes F0 [ω, ω] = 0, so the torque J [α, α] keeps the links parallel with constant
-    // acceleration α: θ = θ0 + ω0 t + α t²/2 (RK4 integrates a quadratic exactly).
+    // acceleration α: θ = θ0 + ω0 t + α t²/2 (RK6 integrates a quadratic exactly).
     let p = ScaraParams {
         f1: 0.0,
         ..ScaraParams::default()

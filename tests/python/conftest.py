@@ -60,7 +60,7 @@ def scara_master(archives: list[Path], args: list[str], columns) -> np.ndarray:
     the test while the binary does not exist, fails it if the binary would load other
     archives than ``archives`` or exits with an error."""
     if not master.has_master_binary():
-        pytest.skip("the Rust master `scara-master` (integration-tests bin) does not exist yet")
+        pytest.skip("the Rust master `scara-master` (scara-master bin) does not exist yet")
     try:
         master.master_env(archives)
         return master.scara_master(args, columns, archives)

@@ -12,7 +12,7 @@ controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both ste
 all outputs read, then all inputs set, both step) on the same ``Slave`` primitives, row for
 row what the Rust master's ``run_scenario`` computes for the same algorithm.
 
-``scara_master`` runs that Rust master (the ``scara-master`` binary of tests/src/bin) and
+``scara_master`` runs that Rust master (the ``scara-master`` binary of scara-master/) and
 parses its CSV, to compare the two.
 """
 
@@ -327,7 +327,7 @@ BUILD_TIMEOUT = 1800
 
 @functools.lru_cache(maxsize=None)
 def has_master_binary() -> bool:
-    """Whether the integration-tests package has the `scara-master` binary."""
+    """Whether the scara-master package has the `scara-master` binary."""
     try:
         out = subprocess.run(
             [CARGO, "metadata", "--no-deps", "--format-version", "1"],
@@ -336,7 +336,7 @@ def has_master_binary() -> bool:
     except (OSError, subprocess.SubprocessError):
         return False
     for package in json.loads(out)["packages"]:
-        if package["name"] == "integration-tests":
+        if package["name"] == "scara-master":
             return any(t["name"] == "scara-master" and "bin" in t["kind"]
                        for t in package["targets"])
     return False
@@ -368,7 +368,7 @@ def scara_master(args: Sequence[str], columns: Sequence[str],
     ``archives`` under test and parses its CSV, whose header must be ``columns``, into a
     structured array. Raises ``RuntimeError`` if it fails."""
     env = master_env(archives)
-    cmd = [CARGO, "run", "-q", "--profile", PROFILE, "-p", "integration-tests",
+    cmd = [CARGO, "run", "-q", "--profile", PROFILE, "-p", "scara-master",
            "--bin", "scara-master", "--", *args]
     proc = subprocess.run(cmd, cwd=PROJECT_ROOT, env=env, capture_output=True, text=True,
                           timeout=BUILD_TIMEOUT)

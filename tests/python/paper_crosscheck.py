@@ -18,7 +18,7 @@ import numpy as np
 
 from master import run_coupled
 
-#: Cases rerun with FMPy: name -> parameters (as in tests/src/paper.rs).
+#: Cases rerun with FMPy: name -> parameters (as in scara-master/src/paper.rs).
 CASES = {
     "imc_tr_auto": {},
     "pid": {"controller.mode": 2},
@@ -28,7 +28,7 @@ CASES = {
     "jacobi": {},
     "jacobi_compensated": {"controller.master_delay": 1},
 }
-#: The cases not run Gauss-Seidel: name -> algorithm (as in tests/src/paper.rs).
+#: The cases not run Gauss-Seidel: name -> algorithm (as in scara-master/src/paper.rs).
 ALGORITHM = {"jacobi": "jacobi", "jacobi_compensated": "jacobi"}
 TOLERANCE = 1e-12
 

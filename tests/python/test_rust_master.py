@@ -1,5 +1,5 @@
 """The same FMU under three masters: this package's FMU2Slave master, FMPy's simulate_fmu and
-the Rust master `scara-master` (the `fmi` crate's importer, tests/src/bin).
+the Rust master `scara-master` (the `fmi` crate's importer, scara-master/).
 
 The fixed-step masters both step at t = k*h with the same h, so they must agree to
 round-off (1e-12 rad); simulate_fmu's h = t_next - t carries noise, hence 1e-10.

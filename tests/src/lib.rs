@@ -1,37 +1,22 @@
-//! Co-simulation master on the `fmi` crate's importer (docs/design/fmi2-export.md §14), for the
-//! integration tests and the `scara-master` binary.
+//! Test support for the integration tests of the packaged FMUs: the independent oracles the
+//! FMUs and the master are checked against, and what the tests need beyond the master.
 //!
-//! The FMUs are only ever loaded from the packaged archives in `target/fmu/` through
-//! `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu` (both export `fmi2DoStep`: never link two FMUs into one binary).
+//! The master itself (the `fmi`-importer slaves, the co-simulation master, the metrics, the
+//! paper reproduction and the `scara-master` binary) is the crate `scara-master/`, a
+//! dev-dependency of this one: this library links neither the master nor an FMU crate, so the
+//! FMU crates' own tests use the oracles without the importer.
 //!
-//! - [`archive`]: where the archives are, building them once per process when missing or
-//!   stale ([`archive::ensure_fmus`]), and the symbols their libraries export.
-//! - [`slave`]: [`Fmu`] (an imported archive) and [`Slave`] (one instance), name-based
-//!   access through the archive's `modelDescription.xml`, errors carrying the FMI status.
-//! - [`master`]: the communication grid, connections between slaves, the open-loop plant
-//!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
-//!   ([`master::run_coupled`]).
-//! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
-//! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
-//!   the metrics, the CSV of a run with recorded variables.
-//! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
-//!   messages per instance for tests.
 //! - [`reference`](mod@reference): the independent reference solution of the plant ODE.
 //! - [`imc_theory`]: closed forms of the paper's IMC loop (eqs 42-43) and the first-order
 //!   theory of the sampled loop's error, for the tests against the paper.
-//! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
-//!   `fmi` crate's parser drops.
+//! - [`archive`]: the 34 FMI 2.0 functions and the symbols a packaged library exports, and
+//!   the workspace root.
+//! - [`master_bin`]: the `scara-master` executable, built on demand, for the tests that run
+//!   the master as a process.
 
 pub mod archive;
 pub mod imc_theory;
-pub mod logging;
-pub mod master;
-pub mod metrics;
-pub mod paper;
+pub mod master_bin;
 pub mod reference;
-pub mod slave;
-pub mod xml;
 
-pub use archive::{ensure_fmus, fmu_dir};
-pub use master::{CoupledRow, CoupledRun, Row, Scenario, run_coupled, run_open_loop, run_scenario};
-pub use slave::{Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};
+pub use master_bin::scara_master_bin;

@@ -3,8 +3,9 @@
 //! Written directly from the paper's equations (16)-(21) with plain `f64` (explicit 2×2
 //! inverse, no nalgebra, no `plant-fmu` code) and integrated by Gragg-Bulirsch-Stoer
 //! extrapolation (modified midpoint rule, Aitken-Neville extrapolation in `h²`) with
-//! adaptive bisection of the interval. That is a different algorithm from the plant's fixed
-//! RK4 and reaches ~1e-14 relative accuracy per communication step.
+//! adaptive bisection of the interval. That is a different algorithm from the plant's
+//! fixed-step sixth-order Runge-Kutta method (Butcher's RK6, `plant-fmu/src/integrator.rs`)
+//! and reaches ~1e-14 relative accuracy per communication step.
 //!
 //! The test motions are the paper's (§4.2): from rest at `θ = 0`, at `t = 0.1 s` the angles
 //! move to a target along the step response of `1/(λ s + 1)³` (the closed loop of eq. 43),
@@ -368,7 +369,8 @@ mod tests {
 
     #[test]
     fn extrapolation_reaches_high_order() {
-        // Far beyond RK4: one unsplit interval of y' = cos(t) y, y = exp(sin t), over 0.5.
+        // Far beyond a fixed-order method such as the plant's RK6: one unsplit interval of
+        // y' = cos(t) y, y = exp(sin t), over 0.5.
         let y = integrate_extrapolated(|y| [y[1].cos() * y[0], 1.0], [1.0, 0.0], 0.5, 1e-14, 1e-15);
         let exact = 0.5f64.sin().exp();
         assert!((y[0] - exact).abs() < 1e-14 * exact, "{} vs {exact}", y[0]);

@@ -22,9 +22,9 @@ use std::ptr::{null, null_mut};
 
 use fmi_sys::fmi2::{self as sys, Fmi2Binding};
 use integration_tests::archive::workspace_root;
-use integration_tests::logging::{FmuMessage, take_messages};
-use integration_tests::{Fmu, VarKind};
 use log::Level;
+use scara_master::logging::{FmuMessage, take_messages};
+use scara_master::{Fmu, VarKind};
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
 const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;

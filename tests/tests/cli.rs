@@ -4,17 +4,18 @@
 
 use std::process::{Command, Output};
 
-use integration_tests::{
+use integration_tests::scara_master_bin;
+use scara_master::{
     Fmu, Scenario,
     master::{Algorithm, CONTROLLER, PLANT},
     paper::{PAPER_CASES, PAPER_RECORD},
     run_scenario,
 };
 
-fn scara_master(args: &[&str]) -> Output {
+fn run_master(args: &[&str]) -> Output {
     // Build the archives here first, so that the child does not race other tests' builds.
-    integration_tests::ensure_fmus().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    scara_master::ensure_fmus().unwrap();
+    let out = Command::new(scara_master_bin())
         .args(args)
         .output()
         .unwrap();
@@ -46,7 +47,7 @@ fn assert_table(stdout: &str, case: &str) {
 
 #[test]
 fn closed_loop_metrics_and_out() {
-    let out = scara_master(&["closed-loop", "--mode", "pid", "--stop", "0.5", "--metrics"]);
+    let out = run_master(&["closed-loop", "--mode", "pid", "--stop", "0.5", "--metrics"]);
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert_table(&stdout, "PID");
     assert!(stdout.lines().next().unwrap().contains("controller.mode=2"));
@@ -54,7 +55,7 @@ fn closed_loop_metrics_and_out() {
 
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("run.csv");
-    let out = scara_master(&[
+    let out = run_master(&[
         "closed-loop",
         "--stop",
         "0.2",
@@ -122,15 +123,15 @@ fn closed_loop_metrics_and_out() {
 
 #[test]
 fn closed_loop_rejects_an_unknown_recorded_variable() {
-    integration_tests::ensure_fmus().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    scara_master::ensure_fmus().unwrap();
+    let out = Command::new(scara_master_bin())
         .args(["closed-loop", "--stop", "0.01", "--record", "plant.nope"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(out.stdout.is_empty());
     assert!(String::from_utf8_lossy(&out.stderr).contains("nope"));
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    let out = Command::new(scara_master_bin())
         .args(["closed-loop", "--mode", "lqr"])
         .output()
         .unwrap();
@@ -140,7 +141,7 @@ fn closed_loop_rejects_an_unknown_recorded_variable() {
 #[test]
 fn paper_writes_every_case_and_the_report() {
     let dir = tempfile::tempdir().unwrap();
-    let out = scara_master(&["paper", "--out-dir", dir.path().to_str().unwrap()]);
+    let out = run_master(&["paper", "--out-dir", dir.path().to_str().unwrap()]);
     let stdout = String::from_utf8(out.stdout).unwrap();
     let header = format!(
         "time,theta1,theta2,tau1,tau2,{}",
@@ -172,7 +173,7 @@ fn paper_writes_every_case_and_the_report() {
 
 /// The CSV of `closed-loop` with `args`, parsed.
 fn closed_loop_rows(args: &[&str]) -> Vec<[f64; 5]> {
-    let out = scara_master(args);
+    let out = run_master(args);
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("time,theta1,theta2,tau1,tau2"));
@@ -216,7 +217,7 @@ fn closed_loop_algorithm_option() {
     }
     assert_ne!(jacobi, gs);
 
-    let out = scara_master(&[
+    let out = run_master(&[
         "closed-loop",
         "--stop",
         "0.3",
@@ -231,17 +232,19 @@ fn closed_loop_algorithm_option() {
         "{stdout}"
     );
 
+    // Bad values: exit code 2, nothing on stdout; the message names the option, the value
+    // given (if any) and both algorithms, and the usage follows.
     for (args, needle) in [
         (
             &["closed-loop", "--algorithm", "gauss"][..],
-            "--algorithm `gauss`: expected gauss-seidel or jacobi",
+            "invalid value 'gauss' for '--algorithm <gauss-seidel|jacobi>'",
         ),
         (
             &["closed-loop", "--algorithm"][..],
-            "--algorithm needs gauss-seidel or jacobi",
+            "a value is required for '--algorithm <gauss-seidel|jacobi>'",
         ),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+        let out = Command::new(scara_master_bin())
             .args(args)
             .output()
             .unwrap();
@@ -249,6 +252,10 @@ fn closed_loop_algorithm_option() {
         assert!(out.stdout.is_empty());
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("[possible values: gauss-seidel, jacobi]"),
+            "{args:?}: {stderr}"
+        );
         assert!(
             stderr.contains("[--algorithm gauss-seidel|jacobi]"),
             "{stderr}"

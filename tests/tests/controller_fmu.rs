@@ -10,8 +10,11 @@
 use std::process::Command;
 
 use integration_tests::{
-    CoupledRow, Fmu, Slave, Status, VarKind,
     archive::{self, FMI2_FUNCTIONS},
+    scara_master_bin,
+};
+use scara_master::{
+    CoupledRow, Fmu, Slave, Status, VarKind,
     logging::take_messages,
     master::{ControllerPorts, run_coupled},
     xml::XmlVariable,
@@ -857,7 +860,7 @@ fn cli_prints_the_closed_loop_run() {
         &[("controller.structure", 2.0), ("controller.lambda1", 0.02)][..],
     ] {
         let want = run_coupled(&p, &c, H, 0.5, params).unwrap();
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_scara-master"));
+        let mut cmd = Command::new(scara_master_bin());
         cmd.args(["closed-loop", "--step", "0.001", "--stop", "0.5"]);
         for (n, v) in params {
             cmd.args(["--set", &format!("{n}={v}")]);
@@ -880,7 +883,7 @@ fn cli_prints_the_closed_loop_run() {
             1,
         ),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+        let out = Command::new(scara_master_bin())
             .args(args)
             .output()
             .unwrap();

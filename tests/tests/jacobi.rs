@@ -1,4 +1,4 @@
-//! The Jacobi master (`integration_tests::master::Algorithm::Jacobi`) through the packaged
+//! The Jacobi master (`scara_master::master::Algorithm::Jacobi`) through the packaged
 //! archives, checked against an oracle master written here on the `Slave` API and against
 //! the numbers four independent engines measured for the paper's IMC under Jacobi (issue 10;
 //! libcosim, Ecos and FMPy's `simulate_ssp` exchange that way): overshoot 5.98 % against 0.21 %
@@ -16,7 +16,7 @@
 
 use std::f64::consts::{FRAC_PI_6, PI};
 
-use integration_tests::{
+use scara_master::{
     CoupledRow, CoupledRun, Fmu, Scenario, Slave,
     master::{
         Algorithm, CONTROLLER, ControllerPorts, PLANT, PlantPorts, communication_steps,

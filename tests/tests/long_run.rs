@@ -13,6 +13,8 @@
 
 use std::process::{Command, Stdio};
 
+use integration_tests::scara_master_bin;
+
 const STOP: f64 = 3600.0;
 const H: f64 = 1e-3;
 const STEPS: u64 = 3_600_000;
@@ -55,10 +57,10 @@ fn relative_error(a: f64, b: f64) -> f64 {
 #[test]
 fn one_hour_at_one_ms_is_drift_free_and_identical_in_two_processes() {
     // Build the archives here, so that the two children do not race to build them.
-    integration_tests::ensure_fmus().unwrap();
+    scara_master::ensure_fmus().unwrap();
     let children: Vec<_> = (0..2)
         .map(|_| {
-            Command::new(env!("CARGO_BIN_EXE_scara-master"))
+            Command::new(scara_master_bin())
                 .args(args())
                 .stdout(Stdio::piped())
                 .stderr(Stdio::piped())

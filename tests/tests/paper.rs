@@ -20,9 +20,11 @@
 
 use std::f64::consts::{FRAC_PI_6, PI};
 
-use integration_tests::{
+use integration_tests::imc_theory::{
+    ImcLoop, TABLE_2, inverse2, linear_model, linear_plant_response, mul2, mul2v,
+};
+use scara_master::{
     CoupledRun, Fmu, Scenario,
-    imc_theory::{ImcLoop, TABLE_2, inverse2, linear_model, linear_plant_response, mul2, mul2v},
     master::CONTROLLER,
     metrics::{JointMetrics, Signal, Step, joint_metrics},
     run_scenario,
@@ -640,7 +642,7 @@ fn literal_structure_matches_classical_but_its_model_drifts() {
     // The paper's scenario: the same trajectories to rounding.
     let (a, b) = (run(&fmus, &[], H, 1.0), run(&fmus, &literal, H, 1.0));
     let diff = |a: &CoupledRun, b: &CoupledRun, k_end: usize| {
-        let d = |f: &dyn Fn(&integration_tests::CoupledRow) -> [f64; 2]| {
+        let d = |f: &dyn Fn(&scara_master::CoupledRow) -> [f64; 2]| {
             max_abs((0..=k_end).flat_map(|k| {
                 let (x, y) = (f(&a.rows[k]), f(&b.rows[k]));
                 [x[0] - y[0], x[1] - y[1]]

@@ -11,7 +11,7 @@
 
 use std::{env, fs, path::Path, process::Command};
 
-use integration_tests::{
+use scara_master::{
     CoupledRow, Fmu, Slave, ensure_fmus,
     master::{
         CONTROLLER, ControllerPorts, GAUSS_SEIDEL_ORDER, Link, PLANT, PlantPorts,

@@ -4,7 +4,7 @@
 //! and the library must really be gone in between (a Rust `cdylib` that registered a
 //! thread-local destructor would be pinned in memory by glibc and never unloaded).
 
-use integration_tests::{CoupledRow, Fmu, ensure_fmus, run_coupled};
+use scara_master::{CoupledRow, Fmu, ensure_fmus, run_coupled};
 
 const H: f64 = 1e-3;
 const STOP: f64 = 0.3;

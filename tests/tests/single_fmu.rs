@@ -7,14 +7,17 @@ use std::process::Command;
 
 use fmi::fmi2::schema::ScalarVariableElement;
 use integration_tests::{
-    Fmu, Row, Slave, Status,
     archive::{self, FMI2_FUNCTIONS},
+    reference::{self, MOTIONS, Params},
+    scara_master_bin,
+};
+use scara_master::{
+    Fmu, Row, Slave, Status,
     logging::take_messages,
     master::{
         Connection, Link, PLANT_OUTPUTS, PlantPorts, communication_steps, run_open_loop,
         simulate_open_loop,
     },
-    reference::{self, MOTIONS, Params},
 };
 
 const H: f64 = 1e-3;
@@ -557,7 +560,7 @@ fn cli_prints_the_open_loop_run() {
     let fmu = plant();
     let params = [("m1", 0.09), ("theta2_start", 0.1)];
     let want = run_open_loop(&fmu, &params, |_| [0.01, -0.005], H, STOP).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    let out = Command::new(scara_master_bin())
         .args([
             "open-loop",
             "--tau1",
@@ -596,14 +599,14 @@ fn cli_prints_the_open_loop_run() {
     assert_bit_identical(&want, &rows, "CLI output");
 
     // Bad arguments: exit code 2 and a message, nothing on stdout.
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    let out = Command::new(scara_master_bin())
         .args(["open-loop", "--tau1"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
     // A variable the FMU rejects: failure, the reason on stderr.
-    let out = Command::new(env!("CARGO_BIN_EXE_scara-master"))
+    let out = Command::new(scara_master_bin())
         .args(["open-loop", "--stop", "0.01", "--set", "m1=-1"])
         .output()
         .unwrap();

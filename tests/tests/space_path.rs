@@ -3,7 +3,7 @@
 //! `$TMPDIR`: this file changes that process-global variable, so it has its own test binary
 //! with this single test.
 
-use integration_tests::{Fmu, archive, logging::take_messages, master::run_open_loop};
+use scara_master::{Fmu, archive, logging::take_messages, master::run_open_loop};
 
 #[test]
 fn archive_unzipped_below_a_path_with_a_space_works() {
@@ -43,7 +43,6 @@ fn archive_unzipped_below_a_path_with_a_space_works() {
     let a = run_open_loop(&plain, &[], tau, 1e-3, 0.2).unwrap();
     let b = run_open_loop(&spaced, &[], tau, 1e-3, 0.2).unwrap();
     assert_eq!(a.len(), 201);
-    let bits =
-        |rows: &[integration_tests::Row]| rows.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+    let bits = |rows: &[scara_master::Row]| rows.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));
 }

@@ -23,7 +23,7 @@ use fmi::{
     },
     traits::FmiImport,
 };
-use integration_tests::{
+use scara_master::{
     CoupledRow, Fmu, ensure_fmus, fmu_dir, master::communication_steps, run_coupled,
 };
 
@@ -109,7 +109,7 @@ fn vr(import: &Fmi2Import, name: &str) -> u32 {
 }
 
 /// Case `i` with raw `fmi` calls on instances of the shared imports, in the master's order
-/// (`integration_tests::master::simulate_scenario`): parameters while Instantiated, setup and
+/// (`scara_master::master::simulate_scenario`): parameters while Instantiated, setup and
 /// initialization of the controller then the plant, then at each `t_k = k h` the plant's
 /// angles into the controller, its torques into the plant, a row, and the steps (controller
 /// first).

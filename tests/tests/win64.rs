@@ -6,8 +6,9 @@
 
 use std::{env, io::Read, path::PathBuf};
 
-use integration_tests::archive::{self, FMI2_FUNCTIONS, PACKAGED};
+use integration_tests::archive::FMI2_FUNCTIONS;
 use object::{LittleEndian as LE, Object, read::pe::PeFile64};
+use scara_master::archive::{self, PACKAGED};
 
 /// The bytes of `entry` in the archive of `model_identifier`.
 fn entry(model_identifier: &str, entry: &str) -> Vec<u8> {

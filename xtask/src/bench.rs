@@ -22,6 +22,8 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
+use serde::Deserialize;
+
 use crate::callgrind::{self, Split};
 use crate::{
     DynError, cargo, fmu, libclang, pretty, project_root, python, replace_between_markers, run,
@@ -46,17 +48,9 @@ struct Estimate {
     high: f64,
 }
 
-pub(crate) fn run_bench(args: &[&str]) -> Result<(), DynError> {
-    let (quick, measure) = match args {
-        [] => (false, true),
-        ["--quick"] => (true, true),
-        ["--report-only"] => (false, false),
-        _ => {
-            return Err(
-                format!("unknown arguments {args:?} (expected [--quick | --report-only])").into(),
-            );
-        }
-    };
+/// `cargo xtask bench`: measures everything unless `measure` is false (`--report-only`), with
+/// shorter timings when `quick`, then renders the report.
+pub(crate) fn run_bench(quick: bool, measure: bool) -> Result<(), DynError> {
     let out = target_dir().join("bench");
     let criterion = target_dir().join("criterion");
     let fmpy = out.join("fmpy.tsv");
@@ -162,12 +156,43 @@ fn measure_all(
     Ok(split)
 }
 
+/// Criterion's `new/benchmark.json`: the part we read.
+#[derive(Debug, Deserialize)]
+struct BenchmarkJson {
+    full_id: String,
+}
+
+/// Criterion's `new/estimates.json`: the part we read.
+#[derive(Debug, Deserialize)]
+struct EstimatesJson {
+    median: EstimateJson,
+}
+
+#[derive(Debug, Deserialize)]
+struct EstimateJson {
+    point_estimate: f64,
+    confidence_interval: IntervalJson,
+}
+
+#[derive(Debug, Deserialize)]
+struct IntervalJson {
+    lower_bound: f64,
+    upper_bound: f64,
+}
+
+/// The JSON file at `path`, deserialized.
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, DynError> {
+    let text = fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()).into())
+}
+
 /// Every `new/benchmark.json` + `new/estimates.json` pair under `dir`, by full id.
 fn read_estimates(dir: &Path) -> Result<BTreeMap<String, Estimate>, DynError> {
     let mut found = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        for entry in fs::read_dir(&d)? {
+        let entries = fs::read_dir(&d).map_err(|e| format!("{}: {e}", pretty(&d)))?;
+        for entry in entries {
             let path = entry?.path();
             if path.is_dir() {
                 stack.push(path);
@@ -177,66 +202,20 @@ fn read_estimates(dir: &Path) -> Result<BTreeMap<String, Estimate>, DynError> {
                     .and_then(|p| p.file_name())
                     .is_some_and(|n| n == "new")
             {
-                let meta = fs::read_to_string(&path)?;
-                let est = fs::read_to_string(path.with_file_name("estimates.json"))?;
-                let id = json_string(&meta, "full_id")
-                    .ok_or_else(|| format!("{}: no full_id", path.display()))?;
-                let median = json_object(&est, "median")
-                    .ok_or_else(|| format!("{}: no median", path.display()))?;
-                let num = |key| {
-                    json_number(median, key)
-                        .ok_or_else(|| format!("{}: no median {key}", path.display()))
-                };
+                let meta: BenchmarkJson = read_json(&path)?;
+                let est: EstimatesJson = read_json(&path.with_file_name("estimates.json"))?;
                 found.insert(
-                    id,
+                    meta.full_id,
                     Estimate {
-                        median: num("point_estimate")?,
-                        low: num("lower_bound")?,
-                        high: num("upper_bound")?,
+                        median: est.median.point_estimate,
+                        low: est.median.confidence_interval.lower_bound,
+                        high: est.median.confidence_interval.upper_bound,
                     },
                 );
             }
         }
     }
     Ok(found)
-}
-
-/// The string value of `"key":"…"` (criterion writes no escapes in ids).
-fn json_string(text: &str, key: &str) -> Option<String> {
-    let rest = &text[text.find(&format!("\"{key}\""))? + key.len() + 2..];
-    let rest = &rest[rest.find('"')? + 1..];
-    Some(rest[..rest.find('"')?].to_owned())
-}
-
-/// The text of the object value of `"key":{…}` (no nested braces beyond one level needed).
-fn json_object<'a>(text: &'a str, key: &str) -> Option<&'a str> {
-    let start = text.find(&format!("\"{key}\""))?;
-    let rest = &text[start..];
-    let open = rest.find('{')?;
-    let mut depth = 0;
-    for (i, ch) in rest[open..].char_indices() {
-        match ch {
-            '{' => depth += 1,
-            '}' => {
-                depth -= 1;
-                if depth == 0 {
-                    return Some(&rest[open..open + i + 1]);
-                }
-            }
-            _ => {}
-        }
-    }
-    None
-}
-
-/// The number value of `"key":<number>`.
-fn json_number(text: &str, key: &str) -> Option<f64> {
-    let rest = &text[text.find(&format!("\"{key}\""))? + key.len() + 2..];
-    let rest = rest.trim_start_matches([':', ' ']);
-    let end = rest
-        .find(|c: char| !(c.is_ascii_digit() || "+-.eE".contains(c)))
-        .unwrap_or(rest.len());
-    rest[..end].parse().ok()
 }
 
 /// `key<TAB>value` lines (later lines win).
@@ -712,4 +691,56 @@ fn update_readme(readme: &Path, report: &str) -> Result<(), DynError> {
         })
         .collect();
     replace_between_markers(readme, BEGIN, END, body.trim_start())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_criterion_results() {
+        let dir = std::env::temp_dir().join(format!("xtask-bench-{}", std::process::id()));
+        let interval = |x: f64| {
+            format!(
+                r#"{{"confidence_interval":{{"confidence_level":0.95,"lower_bound":{},"upper_bound":{}}},"point_estimate":{x},"standard_error":0.5}}"#,
+                x - 1.0,
+                x + 2.0
+            )
+        };
+        for (folder, id, median) in [
+            ("abi/coupled_step", "abi/coupled/step", 612.25),
+            ("wp/rk6_h", "wp/rk6/h", 1.5e3),
+        ] {
+            for (sub, scale) in [("new", 1.0), ("base", 3.0)] {
+                let d = dir.join(folder).join(sub);
+                fs::create_dir_all(&d).unwrap();
+                fs::write(
+                    d.join("benchmark.json"),
+                    format!(r#"{{"group_id":"g","function_id":"f","value_str":null,"throughput":null,"full_id":"{id}","directory_name":"{folder}","title":"{id}"}}"#),
+                )
+                .unwrap();
+                fs::write(
+                    d.join("estimates.json"),
+                    format!(
+                        r#"{{"mean":{},"median":{},"median_abs_dev":{},"slope":null,"std_dev":{}}}"#,
+                        interval(2.0 * median),
+                        interval(scale * median),
+                        interval(7.0),
+                        interval(9.0)
+                    ),
+                )
+                .unwrap();
+            }
+        }
+        let found = read_estimates(&dir);
+        fs::remove_dir_all(&dir).unwrap();
+        let found = found.unwrap();
+        assert_eq!(
+            found.keys().collect::<Vec<_>>(),
+            ["abi/coupled/step", "wp/rk6/h"]
+        );
+        let e = found["abi/coupled/step"];
+        assert_eq!((e.median, e.low, e.high), (612.25, 611.25, 614.25));
+        assert_eq!(found["wp/rk6/h"].median, 1.5e3);
+    }
 }

@@ -10,6 +10,7 @@
 
 use std::{
     fs,
+    hash::Hasher as _,
     io::{Cursor, Write},
     path::Path,
 };
@@ -44,18 +45,8 @@ pub(crate) const FMUS: &[Fmu] = &[
     },
 ];
 
-pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
-    let selection = match args {
-        [] => Selection::Auto,
-        ["--platform", p] => Selection::parse(p)?,
-        _ => {
-            return Err(format!(
-                "cargo xtask fmu: unexpected `{}` (usage: cargo xtask fmu [--platform linux64|win64|all])",
-                args.join(" ")
-            )
-            .into());
-        }
-    };
+/// `cargo xtask fmu [--platform linux64|win64|all]`, for the platforms of `selection`.
+pub(crate) fn run(selection: Selection) -> Result<(), DynError> {
     libclang::ensure()?;
     package(selection, true)
 }
@@ -217,11 +208,11 @@ pub(crate) fn archive(mut entries: Vec<(String, Vec<u8>)>) -> Result<Vec<u8>, Dy
     Ok(zip.finish()?.into_inner())
 }
 
-/// 64-bit FNV-1a, printed so that two builds can be compared at a glance (no hashing crate).
+/// 64-bit FNV-1a (`fnv::FnvHasher`), printed so that two builds can be compared at a glance.
 fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    let mut hasher = fnv::FnvHasher::default();
+    hasher.write(bytes);
+    hasher.finish()
 }
 
 #[cfg(test)]

@@ -14,36 +14,20 @@ use std::process::{Command, Stdio};
 
 use crate::{DynError, display, libclang, project_root, target_dir};
 
-const TARGETS: [&str; 2] = ["plant_calls", "controller_calls"];
-const DEFAULT_SECONDS: u64 = 60;
+/// The fuzz targets, in the order they run by default.
+pub(crate) const TARGETS: [&str; 2] = ["plant_calls", "controller_calls"];
+/// Seconds per target unless `--seconds` says otherwise.
+pub(crate) const DEFAULT_SECONDS: u64 = 60;
 /// A single input running longer than this is reported as a hang.
 const TIMEOUT_SECONDS: u64 = 10;
 
-pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
-    let mut seconds = DEFAULT_SECONDS;
-    let mut targets: Vec<&str> = Vec::new();
-    let mut it = args.iter();
-    while let Some(&a) = it.next() {
-        match a {
-            "--seconds" => {
-                let v = it.next().ok_or("--seconds needs a value")?;
-                seconds = v
-                    .parse()
-                    .map_err(|_| format!("--seconds: `{v}` is not a whole number"))?;
-            }
-            t if TARGETS.contains(&t) => targets.push(t),
-            other => {
-                return Err(format!(
-                    "unknown fuzz argument `{other}` (targets: {})",
-                    TARGETS.join(", ")
-                )
-                .into());
-            }
-        }
-    }
-    if targets.is_empty() {
-        targets = TARGETS.to_vec();
-    }
+/// Fuzzes each of `targets` (names from [`TARGETS`]; none: all of them) for `seconds`.
+pub(crate) fn run(seconds: u64, targets: &[&str]) -> Result<(), DynError> {
+    let targets: Vec<&str> = if targets.is_empty() {
+        TARGETS.to_vec()
+    } else {
+        targets.to_vec()
+    };
     libclang::ensure()?; // fmi-sys (the test logger) runs bindgen
     ensure_nightly()?;
     ensure_cargo_fuzz()?;

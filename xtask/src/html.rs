@@ -1,5 +1,8 @@
-//! `documentation/index.html` of an FMU: the crate README (a small Markdown subset) and a table
-//! of the variables, in one self-contained page with no date in it (reproducible bytes).
+//! `documentation/index.html` of an FMU: the crate README (CommonMark with GFM tables, rendered
+//! by pulldown-cmark) and a table of the variables, in one self-contained page with no date in
+//! it (reproducible bytes).
+
+use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
 
 use model_description::{
     Causality, ModelInfo, VarType,
@@ -167,157 +170,31 @@ pub(crate) fn page(info: &ModelInfo, readme: Option<&str>) -> String {
     h
 }
 
-/// Renders the Markdown a README needs: ATX headings, paragraphs, `-`/`*`/`1.` lists, fenced
-/// code blocks, pipe tables, and inline `code` and **bold**. Anything else stays literal text;
-/// everything is escaped.
+/// Renders a README's CommonMark with GFM tables (pulldown-cmark) so that the page stays
+/// self-contained and inert: raw HTML is shown as text (escaped), images as their alt text, and
+/// links only when they are absolute (`http:`, `https:`, `mailto:`): a relative link (another
+/// file of the repository, not in the archive) or an anchor becomes its plain text.
 pub(crate) fn markdown(md: &str) -> String {
-    #[derive(PartialEq)]
-    enum Block {
-        None,
-        Paragraph,
-        List(&'static str),
-        Table,
-    }
-    fn close(out: &mut String, block: &mut Block) {
-        match block {
-            Block::None => {}
-            Block::Paragraph => out.push_str("</p>\n"),
-            Block::List(tag) => out.push_str(&format!("</li>\n</{tag}>\n")),
-            Block::Table => out.push_str("</table>\n"),
-        }
-        *block = Block::None;
-    }
-
-    let mut out = String::new();
-    let mut block = Block::None;
-    let mut lines = md.lines();
-    while let Some(line) = lines.next() {
-        let trimmed = line.trim();
-        if trimmed.starts_with("```") {
-            close(&mut out, &mut block);
-            out.push_str("<pre><code>");
-            for code in lines.by_ref() {
-                if code.trim_start().starts_with("```") {
-                    break;
-                }
-                out.push_str(&escape(code));
-                out.push('\n');
-            }
-            out.push_str("</code></pre>\n");
-            continue;
-        }
-        if trimmed.is_empty() {
-            close(&mut out, &mut block);
-            continue;
-        }
-        let hashes = trimmed.bytes().take_while(|&b| b == b'#').count();
-        if (1..=6).contains(&hashes) && trimmed[hashes..].starts_with(' ') {
-            close(&mut out, &mut block);
-            let text = inline(trimmed[hashes..].trim());
-            out.push_str(&format!("<h{hashes}>{text}</h{hashes}>\n"));
-            continue;
-        }
-        if trimmed.starts_with('|') {
-            let cells: Vec<&str> = trimmed
-                .trim_matches('|')
-                .split('|')
-                .map(str::trim)
-                .collect();
-            if cells
+    // For each open link or image: whether its start tag was kept (so is its end tag).
+    let mut kept = Vec::new();
+    let events = Parser::new_ext(md, Options::ENABLE_TABLES).filter_map(|event| match event {
+        Event::Html(raw) | Event::InlineHtml(raw) => Some(Event::Text(raw)),
+        Event::Start(Tag::Link { ref dest_url, .. }) => {
+            let absolute = ["http://", "https://", "mailto:"]
                 .iter()
-                .all(|c| !c.is_empty() && c.chars().all(|ch| "-: ".contains(ch)))
-            {
-                continue; // the header separator row
-            }
-            let header = block != Block::Table;
-            if header {
-                close(&mut out, &mut block);
-                out.push_str("<table>\n");
-                block = Block::Table;
-            }
-            let tag = if header { "th" } else { "td" };
-            out.push_str("<tr>");
-            for cell in cells {
-                out.push_str(&format!("<{tag}>{}</{tag}>", inline(cell)));
-            }
-            out.push_str("</tr>\n");
-            continue;
+                .any(|scheme| dest_url.starts_with(scheme));
+            kept.push(absolute);
+            absolute.then_some(event)
         }
-        let item = list_item(trimmed);
-        let indented = line.starts_with([' ', '\t']);
-        match (item, &block) {
-            (Some((tag, text)), Block::List(open)) if *open == tag => {
-                out.push_str(&format!("</li>\n<li>{}", inline(text)));
-            }
-            (Some((tag, text)), _) => {
-                close(&mut out, &mut block);
-                out.push_str(&format!("<{tag}>\n<li>{}", inline(text)));
-                block = Block::List(tag);
-            }
-            (None, Block::List(_) | Block::Paragraph) if indented || block == Block::Paragraph => {
-                out.push('\n');
-                out.push_str(&inline(trimmed));
-            }
-            (None, _) => {
-                close(&mut out, &mut block);
-                out.push_str(&format!("<p>{}", inline(trimmed)));
-                block = Block::Paragraph;
-            }
+        Event::Start(Tag::Image { .. }) => {
+            kept.push(false);
+            None
         }
-    }
-    close(&mut out, &mut block);
-    out
-}
-
-/// `Some((list tag, text))` for a list item line.
-fn list_item(line: &str) -> Option<(&'static str, &str)> {
-    if let Some(text) = line.strip_prefix("- ").or_else(|| line.strip_prefix("* ")) {
-        return Some(("ul", text));
-    }
-    let digits = line.bytes().take_while(u8::is_ascii_digit).count();
-    let text = line[digits..].strip_prefix(". ")?;
-    (digits > 0).then_some(("ol", text))
-}
-
-/// Inline markup: `code` spans (taken literally) and **bold**; the rest escaped.
-fn inline(text: &str) -> String {
+        Event::End(TagEnd::Link | TagEnd::Image) => kept.pop().unwrap_or(false).then_some(event),
+        event => Some(event),
+    });
     let mut out = String::new();
-    for (i, part) in text.split('`').enumerate() {
-        if i % 2 == 1 {
-            out.push_str(&format!("<code>{}</code>", escape(part)));
-        } else {
-            for (j, piece) in part.split("**").enumerate() {
-                if j % 2 == 1 {
-                    out.push_str(&format!("<strong>{}</strong>", emphasis(piece)));
-                } else {
-                    out.push_str(&emphasis(piece));
-                }
-            }
-        }
-    }
-    out
-}
-
-/// `*emphasis*` (a `*` before a non-space, closed by a `*` after one; `a * b` stays); the rest
-/// escaped.
-fn emphasis(text: &str) -> String {
-    let mut out = String::new();
-    let mut rest = text;
-    while let Some(open) = rest.find('*') {
-        let after = &rest[open + 1..];
-        let close = after
-            .find('*')
-            .filter(|&c| c > 0 && !after.starts_with(' ') && !after[..c].ends_with(' '));
-        let Some(close) = close else {
-            out.push_str(&escape(&rest[..=open]));
-            rest = after;
-            continue;
-        };
-        out.push_str(&escape(&rest[..open]));
-        out.push_str(&format!("<em>{}</em>", escape(&after[..close])));
-        rest = &after[close + 1..];
-    }
-    out.push_str(&escape(rest));
+    pulldown_cmark::html::push_html(&mut out, events);
     out
 }
 
@@ -335,18 +212,56 @@ mod tests {
     }
 
     #[test]
-    fn markdown_subset_is_escaped() {
+    fn markdown_is_rendered_and_escaped() {
         let md = "# Plant <FMU>\n\nTorque `tau < 1` and **x & y**\n*continued* a * b.\n\n- one\n- two\n\n\
-                  | a | b |\n|---|---|\n| <1> | 2 |\n\n```\nM(q) <- q\n```\n";
+                  | a | b |\n|---|---|\n| <1> | `2` |\n\n```\nM(q) <- q\n```\n";
         let html = markdown(md);
         assert_eq!(
             html,
             "<h1>Plant &lt;FMU&gt;</h1>\n\
              <p>Torque <code>tau &lt; 1</code> and <strong>x &amp; y</strong>\n<em>continued</em> a * b.</p>\n\
              <ul>\n<li>one</li>\n<li>two</li>\n</ul>\n\
-             <table>\n<tr><th>a</th><th>b</th></tr>\n<tr><td>&lt;1&gt;</td><td>2</td></tr>\n\
-             </table>\n<pre><code>M(q) &lt;- q\n</code></pre>\n"
+             <table><thead><tr><th>a</th><th>b</th></tr></thead><tbody>\n\
+             <tr><td>&lt;1&gt;</td><td><code>2</code></td></tr>\n</tbody></table>\n\
+             <pre><code>M(q) &lt;- q\n</code></pre>\n"
         );
+    }
+
+    #[test]
+    fn markdown_stays_self_contained_and_inert() {
+        let md = "See [the notes](../docs/notes.md), [a section](#x) and \
+                  [the spec](https://fmi-standard.org/).\n\n![plot](https://example.org/p.png)\n\n\
+                  <script>alert(1)</script>\n\nA <b>bold</b> tag.\n";
+        let html = markdown(md);
+        assert_eq!(
+            html,
+            "<p>See the notes, a section and \
+             <a href=\"https://fmi-standard.org/\">the spec</a>.</p>\n\
+             <p>plot</p>\n\
+             &lt;script&gt;alert(1)&lt;/script&gt;\n\
+             <p>A &lt;b&gt;bold&lt;/b&gt; tag.</p>\n"
+        );
+    }
+
+    #[test]
+    fn readmes_render_with_their_tables() {
+        for fmu in crate::fmu::FMUS {
+            let md = std::fs::read_to_string(crate::project_root().join(fmu.readme)).unwrap();
+            let page = page(fmu.info, Some(&md));
+            let tables = md.lines().filter(|l| l.starts_with("|---")).count();
+            assert!(tables > 0, "{}", fmu.readme);
+            // The README's tables, then the FMU, the variable and the enumeration tables.
+            let ours = 2 + fmu.info.enum_types.len();
+            assert_eq!(
+                page.matches("<table>").count(),
+                tables + ours,
+                "{}",
+                fmu.readme
+            );
+            assert_eq!(page.matches("<h1>").count(), 1, "{}", fmu.readme);
+            assert!(!page.contains("<script") && !page.contains("href=\"../"));
+            assert!(page.contains(&format!("<title>{}</title>", escape(fmu.info.model_name))));
+        }
     }
 
     #[test]

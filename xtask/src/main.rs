@@ -14,8 +14,11 @@
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
 //!
-//! Dependencies stay minimal (`zip`, `quick-xml`, `model-description`): no argument parser,
-//! child builds go through `$CARGO`.
+//! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences.
+//! - `cargo xtask valgrind`: memcheck over the integration tests and an FMPy run.
+//!
+//! The command line is one `clap` definition (`Cli`, `cargo xtask help`); child builds go
+//! through `$CARGO`.
 
 mod bench;
 mod callgrind;
@@ -38,58 +41,113 @@ use std::{
     process::{Command, ExitCode},
 };
 
+use clap::{Parser, Subcommand, builder::PossibleValuesParser};
+
 type DynError = Box<dyn std::error::Error>;
 
-const HELP: &str = "\
-Usage: cargo xtask <command>
+/// The project's automation: build and package the FMUs, run the tests, a simulation, the
+/// paper reproduction, the benchmarks, the fuzzers and valgrind.
+#[derive(Debug, Parser)]
+#[command(
+    name = "cargo xtask",
+    bin_name = "cargo xtask",
+    arg_required_else_help = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
 
-Commands:
-  fmu       [--platform linux64|win64|all]  build the FMU crates (release) and package
-            target/fmu/<modelIdentifier>.fmu, then the coupled system target/ssp/ScaraRobot.ssp;
-            default: linux64 and win64 (cross-built with MinGW-w64) when the Windows target
-            and linker are there, else linux64 and a note on what to install
-  test      run every test: cargo xtask fmu, cargo test --workspace, Python (FMPy) tests
-  simulate  [--mode imc|pid] [--step s] [--stop s] [--set plant.name=value ...]
-            [--set controller.name=value ...] [--out file.csv]
-            [--record plant.name|controller.name ...] [--disturbance tau1=N.m|tau2=N.m ...]
-            [--algorithm gauss-seidel|jacobi]
-            build the FMUs, run them in closed loop (defaults: IMC, 1 ms, 0..1 s,
-            Gauss-Seidel) and print the metrics table (with --out, also write the CSV)
-  paper     reproduce the paper (Gauss-Seidel, plus the jacobi cases): target/paper/<case>.csv
-            and report.md, the figures (tests/python/paper_figures.py), docs/paper-report.md
-  bench     [--quick | --report-only]  criterion benchmarks (the packaged FMUs through the C ABI, the same
-            physics direct in Rust, integrator work-precision, scale) and the FMPy loop;
-            writes target/bench/report.md, docs/performance.md and the README's table
-            (--report-only: only re-render them from the last run's results)
-  valgrind  memcheck over the Rust integration tests and an FMPy run of both FMUs, summary
-  fuzz      [--seconds N] [plant_calls|controller_calls]  libFuzzer (nightly, ASan) on random
-            FMI call sequences, N s per target (default 60); installs cargo-fuzz if missing
-  help      print this message
-";
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Build and package the FMUs: target/fmu/*.fmu, target/ssp/ScaraRobot.ssp
+    ///
+    /// Builds the FMU crates (release) and packages each as target/fmu/*.fmu (named by its
+    /// modelIdentifier), then the coupled system target/ssp/ScaraRobot.ssp. Default: linux64
+    /// and win64 (cross-built with MinGW-w64) when the Windows target and linker are there,
+    /// else linux64 and a note on what to install.
+    Fmu {
+        /// Only these binaries (`all`: both, an error naming what to install if win64 cannot
+        /// be built)
+        #[arg(
+            long,
+            value_name = "PLATFORM",
+            value_parser = PossibleValuesParser::new(["linux64", "win64", "all"])
+        )]
+        platform: Option<String>,
+    },
+    /// Run every test: the FMUs, cargo test --workspace, FMPy, win64 under Wine, a rebuild
+    ///
+    /// Stage by stage, stopping at the first failure: libclang, cargo xtask fmu --platform all,
+    /// cargo test --workspace, the Python (FMPy) tests, the win64 binaries under Wine, and a
+    /// second build of the archives in target/repro that must give the same bytes.
+    Test,
+    /// Build the FMUs, run them in closed loop, print the metrics (options: simulate --help)
+    ///
+    /// Every argument is passed on unchanged; `cargo xtask simulate --help` lists them.
+    /// Defaults: IMC, 1 ms, 0..1 s, Gauss-Seidel; with --out, also writes the CSV.
+    #[command(disable_help_flag = true)]
+    Simulate {
+        /// The simulation's options, passed on verbatim
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
+        args: Vec<String>,
+    },
+    /// Reproduce the paper: target/paper, the figures and docs/paper-report.md
+    ///
+    /// The Gauss-Seidel cases plus the Jacobi ones: target/paper/*.csv (one per case) and
+    /// report.md, the figures (tests/python/paper_figures.py), docs/paper-report.md and the
+    /// README's metrics table.
+    Paper,
+    /// Benchmarks and their report: docs/performance.md and the README's table
+    ///
+    /// Criterion benchmarks (the packaged FMUs through the C ABI, the same physics direct in
+    /// Rust, integrator work-precision, scale) and the same coupled loop driven by FMPy; writes
+    /// target/bench/report.md, docs/performance.md and the README's Performance table.
+    Bench {
+        /// Shorter warm-up and measurement (1 s / 2 s per benchmark): a smoke run
+        #[arg(long, conflicts_with = "report_only")]
+        quick: bool,
+        /// Only re-render the report from the last run's results
+        #[arg(long)]
+        report_only: bool,
+    },
+    /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
+    #[command(long_about = valgrind::HELP)]
+    Valgrind,
+    /// libFuzzer (nightly, ASan) on random FMI call sequences, N s per target
+    ///
+    /// Runs each target (default: both) for --seconds; installs cargo-fuzz if missing. A
+    /// crash, oracle mismatch, sanitizer report or hang fails it; the input is saved under
+    /// fuzz/artifacts/TARGET/.
+    Fuzz {
+        /// Seconds per target
+        #[arg(long, value_name = "N", default_value_t = fuzz::DEFAULT_SECONDS)]
+        seconds: u64,
+        /// The targets to run (default: all)
+        #[arg(value_name = "TARGET", value_parser = PossibleValuesParser::new(fuzz::TARGETS))]
+        targets: Vec<String>,
+    },
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = env::args().skip(1).collect();
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let result = match args.as_slice() {
-        ["fmu", rest @ ..] => fmu::run(rest),
-        ["test"] => test::run(),
-        ["simulate", rest @ ..] => simulate::run(rest),
-        ["paper"] => paper::run(),
-        ["bench", rest @ ..] => bench::run_bench(rest),
-        ["fuzz", rest @ ..] => fuzz::run(rest),
-        ["valgrind", rest @ ..] => valgrind::run(rest),
-        ["help" | "-h" | "--help"] => {
-            eprint!("{HELP}");
-            Ok(())
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Cmd::Fmu { platform } => platform
+            .as_deref()
+            .map_or(Ok(platform::Selection::Auto), platform::Selection::parse)
+            .and_then(fmu::run),
+        Cmd::Test => test::run(),
+        Cmd::Simulate { args } => {
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            simulate::run(&args)
         }
-        [] => {
-            eprint!("{HELP}");
-            return ExitCode::FAILURE;
+        Cmd::Paper => paper::run(),
+        Cmd::Bench { quick, report_only } => bench::run_bench(quick, !report_only),
+        Cmd::Fuzz { seconds, targets } => {
+            let targets: Vec<&str> = targets.iter().map(String::as_str).collect();
+            fuzz::run(seconds, &targets)
         }
-        _ => {
-            eprint!("unknown command `{}`\n\n{HELP}", args.join(" "));
-            return ExitCode::FAILURE;
-        }
+        Cmd::Valgrind => valgrind::run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -136,7 +194,7 @@ fn cargo() -> Command {
     cmd
 }
 
-/// `$CARGO run --release -q -p integration-tests --bin scara-master --`: the Rust master
+/// `$CARGO run --release -q -p scara-master --bin scara-master --`: the Rust master
 /// (callers build the FMUs and check libclang first).
 fn scara_master() -> Command {
     let mut cmd = cargo();
@@ -145,7 +203,7 @@ fn scara_master() -> Command {
         "--release",
         "-q",
         "-p",
-        "integration-tests",
+        "scara-master",
         "--bin",
         "scara-master",
         "--",

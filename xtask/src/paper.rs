@@ -1,5 +1,5 @@
 //! `cargo xtask paper`: reproduce the paper's section 4. Runs `scara-master paper` into
-//! `<target>/paper` (one CSV per case of `integration_tests::paper::PAPER_CASES`, the
+//! `<target>/paper` (one CSV per case of `scara_master::paper::PAPER_CASES`, the
 //! Gauss-Seidel cases and the Jacobi ones, `jacobi` and `jacobi_compensated`, and
 //! `report.md`), copies the report to
 //! `docs/paper-report.md`, then draws the figures with `tests/python/paper_figures.py` in the

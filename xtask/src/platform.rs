@@ -21,7 +21,7 @@ use std::{
 
 use crate::{DynError, apt_install, project_root, root_on_debian};
 
-/// One platform folder of `binaries/` (FMI 2.0 §2.4) and how to build for it.
+/// One platform folder of `binaries/` (FMI 2.0 §2.3) and how to build for it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct Platform {
     /// `linux64`, `win64`, `darwin64`.

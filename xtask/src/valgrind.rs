@@ -16,23 +16,23 @@
 //! Debian.
 
 use std::{
-    collections::VecDeque,
     fs,
     path::{Path, PathBuf},
     process::{Command, Stdio},
-    sync::Mutex,
     thread,
     time::{Duration, Instant},
 };
+
+use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
+use serde::Deserialize;
 
 use crate::{
     DynError, apt_install, cargo, display, fmu, libclang, pretty, project_root, python,
     root_on_debian, target_dir,
 };
 
+/// The long help of `cargo xtask valgrind --help`.
 pub(crate) const HELP: &str = "\
-Usage: cargo xtask valgrind
-
 Builds the FMUs, the integration tests single_fmu, controller_fmu, reload and threads, and the
 Python venv, then runs under valgrind (memcheck) each test binary and
 tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
@@ -61,15 +61,7 @@ const MEMCHECK: &[&str] = &[
     "--num-callers=40",
 ];
 
-pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
-    match args {
-        [] => {}
-        ["-h" | "--help" | "help"] => {
-            eprint!("{HELP}");
-            return Ok(());
-        }
-        _ => return Err(format!("unknown arguments `{}`\n\n{HELP}", args.join(" ")).into()),
-    }
+pub(crate) fn run() -> Result<(), DynError> {
     let started = Instant::now();
     let version = ensure_valgrind()?;
     libclang::ensure()?;
@@ -97,7 +89,7 @@ pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
         jobs.len(),
         pretty(&out_dir)
     );
-    let outcomes = run_jobs(jobs, workers);
+    let outcomes = run_jobs(jobs, workers)?;
 
     println!(
         "\nvalgrind (memcheck) summary, logs in {}:",
@@ -183,33 +175,31 @@ fn test_binaries() -> Result<Vec<(String, PathBuf)>, DynError> {
     Ok(stdout.lines().filter_map(test_executable).collect())
 }
 
-/// `(target name, executable)` of a cargo `compiler-artifact` message for a test target.
-fn test_executable(line: &str) -> Option<(String, PathBuf)> {
-    if !line.contains(r#""reason":"compiler-artifact""#) {
-        return None;
-    }
-    let target = &line[line.find(r#""target":{"#)?..];
-    if !target.starts_with(r#""target":{"kind":["test"]"#) {
-        return None;
-    }
-    let name = json_string(target, "name")?;
-    let executable = json_string(line, "executable")?;
-    Some((name, PathBuf::from(executable)))
+/// A line of cargo's `--message-format=json` output: the part we read.
+#[derive(Debug, Deserialize)]
+struct CargoMessage {
+    reason: String,
+    target: Option<CargoTarget>,
+    executable: Option<PathBuf>,
 }
 
-/// The first string value of `"key":"…"` in `json`, unescaped (`\"`, `\\`, `\/`).
-fn json_string(json: &str, key: &str) -> Option<String> {
-    let start = json.find(&format!(r#""{key}":""#))? + key.len() + 4;
-    let mut value = String::new();
-    let mut chars = json[start..].chars();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' => return Some(value),
-            '\\' => value.push(chars.next()?),
-            c => value.push(c),
-        }
+#[derive(Debug, Deserialize)]
+struct CargoTarget {
+    kind: Vec<String>,
+    name: String,
+}
+
+/// `(target name, executable)` of a cargo `compiler-artifact` message for a test target.
+fn test_executable(line: &str) -> Option<(String, PathBuf)> {
+    let message: CargoMessage = serde_json::from_str(line).ok()?;
+    if message.reason != "compiler-artifact" {
+        return None;
     }
-    None
+    let target = message.target?;
+    if target.kind != ["test"] {
+        return None;
+    }
+    Some((target.name, message.executable?))
 }
 
 /// One program under valgrind.
@@ -307,32 +297,30 @@ impl Outcome {
     }
 }
 
-/// Runs the jobs on `workers` threads, longest first; the outcomes in the jobs' order.
-fn run_jobs(jobs: Vec<Job>, workers: usize) -> Vec<Outcome> {
-    let queue = Mutex::new(jobs.into_iter().enumerate().collect::<VecDeque<_>>());
-    let done = Mutex::new(Vec::new());
-    thread::scope(|s| {
-        for _ in 0..workers {
-            s.spawn(|| {
-                loop {
-                    let Some((i, job)) = queue.lock().unwrap().pop_front() else {
-                        break;
-                    };
-                    let outcome = run_job(job);
-                    eprintln!(
-                        "valgrind: {} {} ({:.1} s)",
-                        outcome.job.title,
-                        if outcome.passed() { "ok" } else { "FAILED" },
-                        outcome.elapsed.as_secs_f64()
-                    );
-                    done.lock().unwrap().push((i, outcome));
-                }
-            });
-        }
+/// Runs the jobs on a pool of `workers` threads, each taking the next job in order (longest
+/// first) when it is free; the outcomes in the jobs' order.
+fn run_jobs(jobs: Vec<Job>, workers: usize) -> Result<Vec<Outcome>, DynError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()?;
+    let mut done: Vec<(usize, Outcome)> = pool.install(|| {
+        jobs.into_iter()
+            .enumerate()
+            .par_bridge()
+            .map(|(i, job)| {
+                let outcome = run_job(job);
+                eprintln!(
+                    "valgrind: {} {} ({:.1} s)",
+                    outcome.job.title,
+                    if outcome.passed() { "ok" } else { "FAILED" },
+                    outcome.elapsed.as_secs_f64()
+                );
+                (i, outcome)
+            })
+            .collect()
     });
-    let mut done = done.into_inner().unwrap();
     done.sort_by_key(|(i, _)| *i);
-    done.into_iter().map(|(_, o)| o).collect()
+    Ok(done.into_iter().map(|(_, o)| o).collect())
 }
 
 fn run_job(mut job: Job) -> Outcome {
@@ -437,9 +425,12 @@ mod tests {
         let lib = line.replace(r#""kind":["test"]"#, r#""kind":["lib"]"#);
         assert_eq!(test_executable(&lib), None);
         assert_eq!(test_executable(r#"{"reason":"build-finished"}"#), None);
+        assert_eq!(test_executable("not json"), None);
+        // Escapes in the path are decoded.
+        let quoted = line.replace("/w/target", r#"/w\"q\\/target"#);
         assert_eq!(
-            json_string(r#"{"a":"x\"y\\z"}"#, "a").as_deref(),
-            Some(r#"x"y\z"#)
+            test_executable(&quoted).map(|(_, exe)| exe),
+            Some(PathBuf::from(r#"/w"q\/target/debug/deps/single_fmu-0a"#))
         );
     }
 

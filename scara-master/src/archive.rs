@@ -1,0 +1,152 @@
+//! Where the packaged FMUs are, and building them when they are missing or stale.
+//!
+//! `cargo xtask fmu` (which `cargo xtask test`, `simulate` and `paper` run first) writes the
+//! archives; [`ensure_fmus`] is the fallback that makes a plain `cargo test` or `cargo run -p
+//! scara-master` work on a fresh clone or after an edit of the FMU sources.
+
+use std::{
+    env, fs, io,
+    path::{Path, PathBuf},
+    process::{Command, Stdio},
+    sync::OnceLock,
+    time::SystemTime,
+};
+
+/// One packaged FMU: its model identifier (the archive is `<id>.fmu`) and the directories,
+/// relative to the workspace root, whose files go into it.
+#[derive(Debug, Clone, Copy)]
+pub struct Packaged {
+    pub model_identifier: &'static str,
+    pub sources: &'static [&'static str],
+}
+
+/// Every archive `cargo xtask fmu` writes.
+pub const PACKAGED: &[Packaged] = &[
+    Packaged {
+        model_identifier: model_description::plant::PLANT.model_identifier,
+        sources: &["plant-fmu", "fmi2-export", "modelDescription", "xtask"],
+    },
+    Packaged {
+        model_identifier: model_description::controller::CONTROLLER.model_identifier,
+        sources: &["controller-fmu", "fmi2-export", "modelDescription", "xtask"],
+    },
+];
+
+/// The workspace root (the parent of this crate's directory).
+pub fn workspace_root() -> PathBuf {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    here.parent().unwrap_or(here).to_path_buf()
+}
+
+/// Cargo's target directory: `$CARGO_TARGET_DIR` (a relative one is taken relative to the
+/// workspace root) or `<workspace>/target`.
+pub fn target_dir() -> PathBuf {
+    match env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) if !dir.is_empty() => {
+            let dir = PathBuf::from(dir);
+            if dir.is_absolute() {
+                dir
+            } else {
+                workspace_root().join(dir)
+            }
+        }
+        _ => workspace_root().join("target"),
+    }
+}
+
+/// The directory `cargo xtask fmu` writes the archives to: `<target>/fmu`.
+pub fn fmu_dir() -> PathBuf {
+    target_dir().join("fmu")
+}
+
+/// The archive of the FMU with this model identifier (which need not exist).
+pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    fmu_dir().join(format!("{model_identifier}.fmu"))
+}
+
+/// Builds the archives with `$CARGO xtask fmu` unless each exists and is newer than every
+/// source file that goes into it. Runs at most once per process; later calls return the first
+/// outcome. The build's output goes to stderr (stdout may carry CSV).
+pub fn ensure_fmus() -> Result<(), String> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        let stale: Vec<&str> = PACKAGED
+            .iter()
+            .filter(|p| is_stale(p))
+            .map(|p| p.model_identifier)
+            .collect();
+        if stale.is_empty() {
+            return Ok(());
+        }
+        build(&stale)
+    })
+    .clone()
+}
+
+fn build(stale: &[&str]) -> Result<(), String> {
+    let cargo = env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(&cargo);
+    cmd.args(["xtask", "fmu"])
+        .current_dir(workspace_root())
+        .env("CARGO_TARGET_DIR", target_dir())
+        .stdout(Stdio::from(io::stderr()));
+    eprintln!(
+        "scara-master: {} missing or older than its sources: running `{} xtask fmu`",
+        stale.join(", "),
+        Path::new(&cargo).display()
+    );
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run `cargo xtask fmu`: {e}"))?;
+    if !status.success() {
+        return Err(format!("`cargo xtask fmu` failed ({status})"));
+    }
+    match PACKAGED
+        .iter()
+        .find(|p| !fmu_path(p.model_identifier).is_file())
+    {
+        Some(p) => Err(format!(
+            "`cargo xtask fmu` succeeded but {} does not exist",
+            fmu_path(p.model_identifier).display()
+        )),
+        None => Ok(()),
+    }
+}
+
+fn is_stale(p: &Packaged) -> bool {
+    let Ok(built) = fs::metadata(fmu_path(p.model_identifier)).and_then(|m| m.modified()) else {
+        return true;
+    };
+    let root = workspace_root();
+    p.sources
+        .iter()
+        .filter_map(|dir| newest_mtime(&root.join(dir)))
+        .any(|source| source > built)
+}
+
+/// The newest modification time of the files below `dir`, skipping `target` and hidden
+/// directories.
+fn newest_mtime(dir: &Path) -> Option<SystemTime> {
+    let mut newest = None;
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let name = entry.file_name();
+            if name.to_string_lossy().starts_with('.') || name == "target" {
+                continue;
+            }
+            let Ok(meta) = entry.metadata() else {
+                continue;
+            };
+            if meta.is_dir() {
+                stack.push(entry.path());
+            } else if let Ok(m) = meta.modified() {
+                newest = newest.max(Some(m));
+            }
+        }
+    }
+    newest
+}

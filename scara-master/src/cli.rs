@@ -1,0 +1,988 @@
+//! The command line of `scara-master`: one `clap` definition ([`Cli`]) of its three
+//! commands, and what each one does.
+//!
+//! ```text
+//! scara-master open-loop [--tau1 N.m] [--tau2 N.m] [--step s] [--stop s]
+//!                        [--set name=value ...] [--fmu path/to/ScaraPlant.fmu]
+//! scara-master closed-loop [--step s] [--stop s] [--set plant.name=value ...]
+//!                          [--set controller.name=value ...] [--mode imc|pid]
+//!                          [--record plant.name|controller.name ...]
+//!                          [--disturbance tau1=N.m|tau2=N.m ...]
+//!                          [--algorithm gauss-seidel|jacobi]
+//!                          [--out file.csv] [--metrics | --summary]
+//!                          [--plant-fmu path/to/ScaraPlant.fmu]
+//!                          [--controller-fmu path/to/ScaraController.fmu]
+//! scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]
+//! ```
+//!
+//! `open-loop` runs the plant from 0 to `--stop` with constant torques and prints
+//! `time,theta1,theta2,omega1,omega2,x,y`, one row per communication point (the first at
+//! t = 0), each float in the shortest form that reads back to the same `f64`. Defaults: torques
+//! 0, step and stop from the model description's DefaultExperiment. `--set` sets a parameter
+//! before initialization (repeatable). Without `--fmu`, the archive is `target/fmu/` (built
+//! first if missing or stale). Diagnostics go to stderr (`RUST_LOG` for more).
+//!
+//! `closed-loop` runs plant and controller coupled ([`run_scenario`]), Gauss-Seidel or with
+//! `--algorithm jacobi` Jacobi ([`Algorithm`]), and prints `time,theta1,theta2,tau1,tau2`, one
+//! row per communication point including t = 0 and the stop time: the angles at t_k and the
+//! torques the plant holds over the next step (Jacobi: read at t_k before the inputs are set).
+//! `--set` names the FMU as a prefix; `--mode imc|pid` is `--set controller.mode=1|2` (at its
+//! place among the `--set`s: the last value of a variable wins); step and stop default to the
+//! plant's DefaultExperiment. `--record plant.x` adds a column `plant.x` (repeatable, in
+//! order). `--disturbance tau1=0.01` adds a constant torque to the plant's input (the CSV keeps
+//! the controller's torques; repeatable, the last value per joint wins). `--out FILE` writes the
+//! CSV there and prints the metrics instead; `--metrics` prints only the metrics: one line with
+//! the scenario, then the table of [`markdown_table`] for the controller's step (`step_time`,
+//! `step_theta1/2` from the overrides or the start values; the reference is 0 before the step,
+//! see [`paper`]). `--summary` prints, instead of the CSV, its header and last row (recorded
+//! columns read once, at the end), then `rows: N`, `fnv1a64: <16 hex digits>` (FNV-1a 64 of
+//! every row's time, angles and torques as little-endian `f64` bits, row by row) and each
+//! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
+//! `controller.last_successful_time: …`): the check of a long run without its CSV.
+//!
+//! `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
+//! --metrics [options]`: the metrics table by default, the CSV too with `--out`.
+//!
+//! `paper` runs every case of [`paper::PAPER_CASES`] and writes `DIR/<case>.csv`
+//! (`time,theta1,theta2,tau1,tau2,x,y,theta1_ref_filtered,theta2_ref_filtered,model_theta1,
+//! model_theta2`) and `DIR/report.md`, naming each file on stdout.
+//!
+//! Exit codes: 0 on success (and for `--help`), 2 for bad arguments (clap's message and the
+//! usage on stderr, nothing on stdout), 1 for a run that fails (`error: …` on stderr).
+
+use std::{
+    ffi::OsString,
+    io::{self, BufWriter, Write},
+    path::PathBuf,
+    process::ExitCode,
+};
+
+use clap::{
+    ArgAction, ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum,
+    builder::PossibleValue,
+};
+use fmi::schema::traits::DefaultExperiment;
+
+use crate::{
+    CoupledRow, Fmu, MasterError, Row, Scenario,
+    master::{Algorithm, CONTROLLER, GAUSS_SEIDEL_ORDER, PLANT, simulate_scenario},
+    metrics::markdown_table,
+    paper, run_open_loop, run_scenario,
+};
+
+/// The usage of `open-loop`, continued under `Usage: scara-master open-loop `.
+macro_rules! open_loop_usage {
+    () => {
+        "scara-master open-loop [--tau1 N.m] [--tau2 N.m] [--step s] [--stop s]
+                              [--set name=value ...] [--fmu path/to/ScaraPlant.fmu]"
+    };
+}
+
+/// The usage of `closed-loop`, continued under `Usage: scara-master closed-loop `.
+macro_rules! closed_loop_usage {
+    () => {
+        "scara-master closed-loop [--step s] [--stop s] [--set plant.name=value ...]
+                                [--set controller.name=value ...] [--mode imc|pid]
+                                [--record plant.name|controller.name ...]
+                                [--disturbance tau1=N.m|tau2=N.m ...]
+                                [--algorithm gauss-seidel|jacobi]
+                                [--out file.csv] [--metrics | --summary]
+                                [--plant-fmu path/to/ScaraPlant.fmu]
+                                [--controller-fmu path/to/ScaraController.fmu]"
+    };
+}
+
+/// The usage of `paper`.
+macro_rules! paper_usage {
+    () => {
+        "scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]"
+    };
+}
+
+/// Runs the SCARA FMUs (ScaraPlant, ScaraController) through the `fmi` crate's importer and
+/// prints CSV
+///
+/// The archives are target/fmu/*.fmu (built first if missing or stale) unless paths are
+/// given. Diagnostics go to stderr (RUST_LOG for more). Exit code 2 for bad arguments, 1 for a
+/// failed run.
+#[derive(Debug, Clone, Parser)]
+#[command(
+    name = "scara-master",
+    bin_name = "scara-master",
+    override_usage = concat!(
+        open_loop_usage!(),
+        "\n       ",
+        closed_loop_usage!(),
+        "\n       ",
+        paper_usage!()
+    ),
+    arg_required_else_help = true
+)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Cmd,
+}
+
+/// The commands of `scara-master`.
+#[derive(Debug, Clone, Subcommand)]
+pub enum Cmd {
+    /// Run the ScaraPlant FMU with constant torques and print CSV on stdout:
+    /// time,theta1,theta2,omega1,omega2,x,y
+    ///
+    /// One row per communication point (the first at t = 0), each float in the shortest form
+    /// that reads back to the same f64.
+    OpenLoop(OpenLoop),
+    /// Run ScaraPlant and ScaraController coupled and print CSV on stdout:
+    /// time,theta1,theta2,tau1,tau2[,recorded variables]
+    ///
+    /// One row per communication point including t = 0 and the stop time: the angles at t_k
+    /// and the torques the plant holds over the next step (Jacobi: read at t_k before the
+    /// inputs are set). With --out, the CSV goes to the file and the metrics table to stdout;
+    /// with --metrics, only the metrics table (a line naming the scenario, then rise time,
+    /// settling time, overshoot, max deviation, peak torque and final error per joint); with
+    /// --summary, the header, the last row, the row count, an FNV-1a hash of all rows and both
+    /// FMUs' last successful time.
+    ///
+    /// `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
+    /// --metrics [options]`.
+    ClosedLoop(ClosedLoop),
+    /// Run the paper-reproduction cases and write `DIR/<case>.csv` and `DIR/report.md`
+    ///
+    /// Each file written is named on stdout.
+    Paper(Paper),
+}
+
+/// `scara-master open-loop`.
+#[derive(Debug, Clone, Default, Args)]
+#[command(
+    override_usage = open_loop_usage!(),
+    allow_negative_numbers = true,
+    args_override_self = true
+)]
+pub struct OpenLoop {
+    /// Constant torque on joint 1 (N.m)
+    #[arg(long, value_name = "N.m", value_parser = number, default_value_t = 0.0)]
+    pub tau1: f64,
+    /// Constant torque on joint 2 (N.m)
+    #[arg(long, value_name = "N.m", value_parser = number, default_value_t = 0.0)]
+    pub tau2: f64,
+    /// Communication step size (s) (default: the model description's DefaultExperiment)
+    #[arg(long, value_name = "s", value_parser = number)]
+    pub step: Option<f64>,
+    /// Stop time (s) (default: the model description's DefaultExperiment)
+    #[arg(long, value_name = "s", value_parser = number)]
+    pub stop: Option<f64>,
+    /// Set a parameter before initialization (repeatable)
+    #[arg(long, value_name = "name=value", value_parser = assignment)]
+    pub set: Vec<(String, f64)>,
+    /// The plant archive (default: target/fmu/ScaraPlant.fmu)
+    #[arg(long, value_name = "path/to/ScaraPlant.fmu")]
+    pub fmu: Option<PathBuf>,
+}
+
+/// `--mode`: the controller's control law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Mode {
+    /// Internal Model Control (`controller.mode=1`, the default)
+    Imc,
+    /// PID (`controller.mode=2`)
+    Pid,
+}
+
+impl Mode {
+    /// The value of `controller.mode`.
+    pub fn value(self) -> f64 {
+        match self {
+            Mode::Imc => 1.0,
+            Mode::Pid => 2.0,
+        }
+    }
+}
+
+impl ValueEnum for Algorithm {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Algorithm::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.name()))
+    }
+}
+
+/// `scara-master closed-loop`.
+#[derive(Debug, Clone, Default, Args)]
+#[command(
+    override_usage = closed_loop_usage!(),
+    allow_negative_numbers = true,
+    args_override_self = true
+)]
+pub struct ClosedLoop {
+    /// Communication step size (s) (default: the plant's DefaultExperiment, 0.001)
+    #[arg(long, value_name = "s", value_parser = number)]
+    pub step: Option<f64>,
+    /// Stop time (s) (default: the plant's DefaultExperiment, 1)
+    #[arg(long, value_name = "s", value_parser = number)]
+    pub stop: Option<f64>,
+    /// Set a parameter of either FMU, named with its prefix: plant.m2=0.08,
+    /// controller.lambda1=0.02 (repeatable; the last value of a variable wins)
+    #[arg(
+        long = "set",
+        id = "set",
+        value_name = "plant.name=value|controller.name=value",
+        value_parser = prefixed_assignment,
+        action = ArgAction::Append
+    )]
+    set_args: Vec<(String, f64)>,
+    /// The control law: --set controller.mode=1 (imc) or 2 (pid), at its place among the --sets
+    #[arg(
+        long = "mode",
+        id = "mode",
+        value_name = "imc|pid",
+        value_enum,
+        action = ArgAction::Append
+    )]
+    mode_args: Vec<Mode>,
+    /// The parameter overrides in command-line order: every `--set`, and `controller.mode`
+    /// for each `--mode` (filled in by [`Cli::from_command_line`]).
+    #[arg(skip)]
+    pub set: Vec<(String, f64)>,
+    /// Add the variable as a CSV column named as given (repeatable, in order)
+    #[arg(long, value_name = "plant.name|controller.name", value_parser = record)]
+    pub record: Vec<(usize, String, String)>,
+    /// Add a constant torque to what the plant receives (N.m) (the CSV keeps the
+    /// controller's torques; repeatable, the last value per joint wins)
+    #[arg(
+        long = "disturbance",
+        id = "disturbance",
+        value_name = "tau1=N.m|tau2=N.m",
+        value_parser = disturbance
+    )]
+    disturbance_args: Vec<(usize, f64)>,
+    /// The constant torques added to the plant's inputs (N.m) (filled in by
+    /// [`Cli::from_command_line`]).
+    #[arg(skip)]
+    pub disturbance: [f64; 2],
+    /// The master's algorithm: gauss-seidel (the controller sees the angles of t_k) or jacobi
+    /// (all outputs read before any input is set: one step of delay)
+    #[arg(
+        long,
+        value_name = "gauss-seidel|jacobi",
+        value_enum,
+        default_value_t = Algorithm::GaussSeidel
+    )]
+    pub algorithm: Algorithm,
+    /// Write the CSV to this file and print the metrics table on stdout
+    #[arg(long, value_name = "file.csv")]
+    pub out: Option<PathBuf>,
+    /// Print only the metrics table, no CSV
+    #[arg(long)]
+    pub metrics: bool,
+    /// Print the header, the last row, the row count, the FNV-1a 64 hash of all rows and both
+    /// FMUs' last successful time instead of the CSV
+    #[arg(long, conflicts_with_all = ["out", "metrics"])]
+    pub summary: bool,
+    /// The plant archive (default: target/fmu/ScaraPlant.fmu)
+    #[arg(long, value_name = "path/to/ScaraPlant.fmu")]
+    pub plant_fmu: Option<PathBuf>,
+    /// The controller archive (default: target/fmu/ScaraController.fmu)
+    #[arg(long, value_name = "path/to/ScaraController.fmu")]
+    pub controller_fmu: Option<PathBuf>,
+}
+
+impl ClosedLoop {
+    /// Whether stdout gets the scenario line and the metrics table instead of the CSV.
+    pub fn prints_metrics(&self) -> bool {
+        self.metrics || self.out.is_some()
+    }
+
+    /// Fills [`ClosedLoop::set`] and [`ClosedLoop::disturbance`] from the repeated options,
+    /// in the order in which `matches` has them.
+    fn collect(&mut self, matches: &ArgMatches) {
+        let indices = |id: &str| -> Vec<usize> {
+            matches
+                .indices_of(id)
+                .map(Iterator::collect)
+                .unwrap_or_default()
+        };
+        let sets = indices("set")
+            .into_iter()
+            .zip(self.set_args.iter().cloned());
+        let modes = indices("mode").into_iter().zip(
+            self.mode_args
+                .iter()
+                .map(|m| ("controller.mode".to_owned(), m.value())),
+        );
+        let mut set: Vec<(usize, (String, f64))> = sets.chain(modes).collect();
+        set.sort_by_key(|(i, _)| *i);
+        self.set = set.into_iter().map(|(_, s)| s).collect();
+        for &(joint, torque) in &self.disturbance_args {
+            self.disturbance[joint] = torque;
+        }
+    }
+}
+
+/// `scara-master paper`.
+#[derive(Debug, Clone, Default, Args)]
+#[command(override_usage = paper_usage!(), args_override_self = true)]
+pub struct Paper {
+    /// The directory for `<case>.csv` and `report.md` (created if missing)
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: PathBuf,
+    /// The plant archive (default: target/fmu/ScaraPlant.fmu)
+    #[arg(long, value_name = "path/to/ScaraPlant.fmu")]
+    pub plant_fmu: Option<PathBuf>,
+    /// The controller archive (default: target/fmu/ScaraController.fmu)
+    #[arg(long, value_name = "path/to/ScaraController.fmu")]
+    pub controller_fmu: Option<PathBuf>,
+}
+
+/// A number, as `f64` reads it (non-finite values are left to the FMU to reject).
+fn number(text: &str) -> Result<f64, String> {
+    text.parse()
+        .map_err(|_| format!("`{text}` is not a number"))
+}
+
+/// `name=value`.
+fn assignment(kv: &str) -> Result<(String, f64), String> {
+    let (name, value) = kv.split_once('=').ok_or("expected name=value")?;
+    Ok((name.to_owned(), number(value)?))
+}
+
+/// `plant.<name>=value` or `controller.<name>=value`.
+fn prefixed_assignment(kv: &str) -> Result<(String, f64), String> {
+    let (name, value) = assignment(kv)?;
+    if !(name.starts_with("plant.") || name.starts_with("controller.")) {
+        return Err(format!(
+            "`{name}`: expected plant.<name> or controller.<name>"
+        ));
+    }
+    Ok((name, value))
+}
+
+/// `plant.<name>` / `controller.<name>`: the slave, the variable, the column name.
+fn record(value: &str) -> Result<(usize, String, String), String> {
+    match value.split_once('.') {
+        Some(("plant", n)) if !n.is_empty() => Ok((PLANT, n.to_owned(), value.to_owned())),
+        Some(("controller", n)) if !n.is_empty() => {
+            Ok((CONTROLLER, n.to_owned(), value.to_owned()))
+        }
+        _ => Err("expected plant.<name> or controller.<name>".to_owned()),
+    }
+}
+
+/// `tau1=<N.m>` / `tau2=<N.m>`: the joint index and the torque, which must be finite.
+fn disturbance(value: &str) -> Result<(usize, f64), String> {
+    let (name, torque) = value
+        .split_once('=')
+        .ok_or("expected tau1=<N.m> or tau2=<N.m>")?;
+    let joint = match name {
+        "tau1" => 0,
+        "tau2" => 1,
+        _ => return Err("expected tau1 or tau2".to_owned()),
+    };
+    let torque = number(torque)?;
+    if !torque.is_finite() {
+        return Err(format!("`{torque}` is not finite"));
+    }
+    Ok((joint, torque))
+}
+
+impl Cli {
+    /// Parses a command line (`args[0]` is the program name): clap's error for bad arguments
+    /// (its exit code is 2, 0 for `--help`). Use this rather than clap's `Parser` methods,
+    /// which leave [`ClosedLoop::set`] and [`ClosedLoop::disturbance`] empty.
+    pub fn from_command_line<I, T>(args: I) -> Result<Cli, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<OsString> + Clone,
+    {
+        let matches = Cli::command().try_get_matches_from(args)?;
+        let mut cli = Cli::from_arg_matches(&matches).map_err(|e| e.format(&mut Cli::command()))?;
+        if let (Cmd::ClosedLoop(o), Some((_, m))) = (&mut cli.command, matches.subcommand()) {
+            o.collect(m);
+        }
+        Ok(cli)
+    }
+
+    /// Runs the command: exit code 0, or 1 with `error: …` on stderr.
+    pub fn run(&self) -> ExitCode {
+        let result = match &self.command {
+            Cmd::OpenLoop(o) => open_loop(o),
+            Cmd::ClosedLoop(o) => closed_loop(o),
+            Cmd::Paper(o) => run_paper(o),
+        };
+        match result {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+/// The `scara-master` binary: parse the process's arguments and run the command.
+pub fn main() -> ExitCode {
+    let args: Vec<OsString> = std::env::args_os().collect();
+    match Cli::from_command_line(&args) {
+        Ok(cli) => cli.run(),
+        Err(e) if e.use_stderr() => {
+            eprint!("{}", error_text(&e, &args));
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            // --help: on stdout, exit code 0.
+            let _ = e.print();
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+/// clap's message for a bad command line `args`, always with the usage of the command (clap
+/// leaves it out of some messages, such as an invalid value).
+pub fn error_text(e: &clap::Error, args: &[OsString]) -> String {
+    let text = e.render().to_string();
+    if text.contains("\nUsage: ") {
+        return text;
+    }
+    let mut cli = Cli::command();
+    let sub = args.get(1).and_then(|a| a.to_str());
+    let usage = match sub.and_then(|name| cli.find_subcommand_mut(name)) {
+        Some(cmd) => cmd.render_usage(),
+        None => cli.render_usage(),
+    };
+    match text.find("\nFor more information") {
+        Some(i) => format!("{}\n{usage}\n{}", &text[..i], &text[i..]),
+        None => format!("{text}\n{usage}\n"),
+    }
+}
+
+fn open_loop(o: &OpenLoop) -> Result<(), Box<dyn std::error::Error>> {
+    let fmu = match &o.fmu {
+        Some(path) => Fmu::load(path)?,
+        None => Fmu::plant()?,
+    };
+    let md = fmu.model_description();
+    let step = o.step.or(md.step_size()).unwrap_or(1e-3);
+    let stop = o.stop.or(md.stop_time()).unwrap_or(1.0);
+    let params: Vec<(&str, f64)> = o.set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let tau = [o.tau1, o.tau2];
+    let rows = run_open_loop(&fmu, &params, |_| tau, step, stop)?;
+
+    let mut out = BufWriter::new(io::stdout().lock());
+    writeln!(out, "{}", Row::CSV_HEADER)?;
+    for row in &rows {
+        writeln!(out, "{}", row.csv_line())?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// The plant and controller archives: the given paths or the packaged ones.
+fn load_pair(
+    plant: Option<&PathBuf>,
+    controller: Option<&PathBuf>,
+) -> Result<(Fmu, Fmu), MasterError> {
+    let plant = match plant {
+        Some(path) => Fmu::load(path)?,
+        None => Fmu::plant()?,
+    };
+    let controller = match controller {
+        Some(path) => Fmu::load(path)?,
+        None => Fmu::controller()?,
+    };
+    Ok((plant, controller))
+}
+
+/// The name of an enumeration value of the controller, or the number.
+fn enum_name(value: f64, names: &[&str]) -> String {
+    names
+        .iter()
+        .zip(1..)
+        .find(|&(_, v)| f64::from(v) == value)
+        .map_or_else(|| format!("{value}"), |(n, _)| (*n).to_owned())
+}
+
+/// The one line above the metrics table: mode, structure, algorithm, step, stop, overrides.
+fn scenario_line(
+    mode: &str,
+    structure: &str,
+    algorithm: Algorithm,
+    step: f64,
+    stop: f64,
+    set: &[(String, f64)],
+    disturbance: [f64; 2],
+) -> String {
+    let overrides = if set.is_empty() {
+        "none".to_owned()
+    } else {
+        let parts: Vec<String> = set.iter().map(|(n, v)| format!("{n}={v}")).collect();
+        parts.join(" ")
+    };
+    let mut line = format!(
+        "scenario: mode {mode}, structure {structure}, algorithm {algorithm}, h = {step} s, \
+         stop = {stop} s, overrides: {overrides}"
+    );
+    for (name, d) in ["tau1", "tau2"].iter().zip(disturbance) {
+        if d != 0.0 {
+            line.push_str(&format!(", disturbance {name} += {d} N.m"));
+        }
+    }
+    line
+}
+
+/// 64-bit FNV-1a of the rows' bits: per row, time, angles and torques as little-endian `f64`.
+fn rows_fnv1a64(rows: &[CoupledRow]) -> u64 {
+    rows.iter()
+        .flat_map(|r| r.to_bits())
+        .flat_map(u64::to_le_bytes)
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+/// `--summary`: the run of `run_scenario` on instances of its own (named `plant` and
+/// `controller` too) so that their status can be read before they are terminated; the
+/// recorded variables are read once, after the last exchange.
+fn closed_loop_summary(
+    o: &ClosedLoop,
+    plant: &Fmu,
+    controller: &Fmu,
+    scenario: &Scenario<'_>,
+    step: f64,
+    stop: f64,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let mut slaves = vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+    ];
+    let plain = Scenario {
+        record: Vec::new(),
+        ..scenario.clone()
+    };
+    let run = simulate_scenario(&mut slaves, &plain, step, stop)?;
+    let last = run.rows.last().ok_or("the run has no rows")?;
+    let mut out = String::from(CoupledRow::CSV_HEADER);
+    for (_, _, column) in &o.record {
+        out.push(',');
+        out.push_str(column);
+    }
+    out.push('\n');
+    out.push_str(&last.csv_line());
+    for &(i, name) in &scenario.record {
+        let value = slaves[i].get_real_by_name(name)?;
+        out.push_str(&format!(",{value:e}"));
+    }
+    out.push_str(&format!(
+        "\nrows: {}\nfnv1a64: {:016x}\n",
+        run.rows.len(),
+        rows_fnv1a64(&run.rows)
+    ));
+    for (i, name) in [(PLANT, "plant"), (CONTROLLER, "controller")] {
+        let t = slaves[i].last_successful_time()?;
+        out.push_str(&format!("{name}.last_successful_time: {t:e}\n"));
+    }
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
+    Ok(out)
+}
+
+fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
+    let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
+    let md = plant.model_description();
+    let step = o.step.or(md.step_size()).unwrap_or(1e-3);
+    let stop = o.stop.or(md.stop_time()).unwrap_or(1.0);
+    let params: Vec<(&str, f64)> = o.set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let scenario = Scenario {
+        params: params.clone(),
+        torque_offset: o.disturbance,
+        record: o.record.iter().map(|(i, n, _)| (*i, n.as_str())).collect(),
+        algorithm: o.algorithm,
+    };
+    if o.summary {
+        let summary = closed_loop_summary(o, &plant, &controller, &scenario, step, stop)?;
+        let mut out = io::stdout().lock();
+        out.write_all(summary.as_bytes())?;
+        out.flush()?;
+        return Ok(());
+    }
+    let run = run_scenario(&plant, &controller, &scenario, step, stop)?;
+    let columns: Vec<&str> = o.record.iter().map(|(_, _, c)| c.as_str()).collect();
+    let csv = paper::run_csv(&run, &columns);
+    if let Some(path) = &o.out {
+        std::fs::write(path, &csv).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    let mut out = BufWriter::new(io::stdout().lock());
+    if o.prints_metrics() {
+        let value = |name| paper::controller_value(&controller, &params, name);
+        let mode = enum_name(value("mode")?, &["IMC", "PID"]);
+        let structure = enum_name(value("structure")?, &["classical", "literal"]);
+        writeln!(
+            out,
+            "{}\n",
+            scenario_line(
+                &mode,
+                &structure,
+                o.algorithm,
+                step,
+                stop,
+                &o.set,
+                o.disturbance
+            )
+        )?;
+        let steps = paper::controller_steps(&controller, &params)?;
+        let metrics = paper::run_metrics(&run, steps);
+        write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
+    } else {
+        out.write_all(csv.as_bytes())?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
+    let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
+    std::fs::create_dir_all(&o.out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", o.out_dir.display()))?;
+    let write = |name: &str, text: &str| -> Result<(), String> {
+        let path = o.out_dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+        Ok(())
+    };
+    let mut runs = Vec::with_capacity(paper::PAPER_CASES.len());
+    for case in paper::PAPER_CASES {
+        let r = paper::run_case(&plant, &controller, case)
+            .map_err(|e| format!("case {}: {e}", case.name))?;
+        write(&format!("{}.csv", case.name), &r.csv())?;
+        runs.push(r);
+    }
+    write("report.md", &paper::report(&runs))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::error::ErrorKind;
+
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::from_command_line(std::iter::once("scara-master").chain(args.iter().copied()))
+    }
+
+    /// What `scara-master args` prints for bad arguments.
+    fn printed(args: &[&str]) -> String {
+        let os: Vec<OsString> = std::iter::once("scara-master")
+            .chain(args.iter().copied())
+            .map(OsString::from)
+            .collect();
+        error_text(&parse(args).unwrap_err(), &os)
+    }
+
+    /// The parsed `closed-loop args`, or the text `scara-master` prints for them.
+    fn closed(args: &[&str]) -> Result<ClosedLoop, String> {
+        let mut all = vec!["closed-loop"];
+        all.extend(args);
+        match parse(&all).map_err(|_| printed(&all))?.command {
+            Cmd::ClosedLoop(o) => Ok(o),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn closed_loop_options() {
+        let o = closed(&[
+            "--mode",
+            "pid",
+            "--set",
+            "plant.m2=0.08",
+            "--record",
+            "plant.x",
+            "--record",
+            "controller.model_theta1",
+            "--disturbance",
+            "tau1=0.01",
+            "--disturbance",
+            "tau1=0.02",
+            "--out",
+            "run.csv",
+        ])
+        .unwrap();
+        assert_eq!(
+            o.set,
+            [
+                ("controller.mode".to_owned(), 2.0),
+                ("plant.m2".to_owned(), 0.08)
+            ]
+        );
+        assert_eq!(
+            o.record,
+            [
+                (PLANT, "x".to_owned(), "plant.x".to_owned()),
+                (
+                    CONTROLLER,
+                    "model_theta1".to_owned(),
+                    "controller.model_theta1".to_owned()
+                ),
+            ]
+        );
+        assert_eq!(o.disturbance, [0.02, 0.0]);
+        assert_eq!(o.algorithm, Algorithm::GaussSeidel);
+        for (name, algorithm) in [
+            ("jacobi", Algorithm::Jacobi),
+            ("gauss-seidel", Algorithm::GaussSeidel),
+        ] {
+            let o = closed(&["--algorithm", name]).unwrap();
+            assert_eq!(o.algorithm, algorithm);
+        }
+        assert_eq!(o.out.as_deref(), Some(std::path::Path::new("run.csv")));
+        assert!(o.prints_metrics() && !o.metrics);
+        // Without the new options: CSV on stdout, as before.
+        assert!(!closed(&["--stop", "0.1"]).unwrap().prints_metrics());
+        assert!(closed(&["--metrics"]).unwrap().prints_metrics());
+        // Negative numbers are values; a repeated option's last value wins.
+        let o = closed(&["--step", "-1", "--step", "0.002", "--stop", "-3"]).unwrap();
+        assert_eq!((o.step, o.stop), (Some(0.002), Some(-3.0)));
+        assert_eq!(
+            closed(&["--disturbance", "tau2=-0.01"])
+                .unwrap()
+                .disturbance,
+            [0.0, -0.01]
+        );
+    }
+
+    #[test]
+    fn mode_and_set_keep_their_order() {
+        let o = closed(&[
+            "--set",
+            "plant.m2=0.08",
+            "--mode",
+            "pid",
+            "--set",
+            "controller.mode=1",
+            "--mode",
+            "imc",
+        ])
+        .unwrap();
+        assert_eq!(
+            o.set,
+            [
+                ("plant.m2".to_owned(), 0.08),
+                ("controller.mode".to_owned(), 2.0),
+                ("controller.mode".to_owned(), 1.0),
+                ("controller.mode".to_owned(), 1.0),
+            ]
+        );
+        assert!(closed(&[]).unwrap().set.is_empty());
+    }
+
+    #[test]
+    fn closed_loop_rejects_bad_options() {
+        for (a, needles) in [
+            (
+                &["--mode", "lqr"][..],
+                &[
+                    "invalid value 'lqr' for '--mode <imc|pid>'",
+                    "[possible values: imc, pid]",
+                ][..],
+            ),
+            (
+                &["--mode"][..],
+                &[
+                    "a value is required for '--mode <imc|pid>'",
+                    "[possible values: imc, pid]",
+                ],
+            ),
+            (
+                &["--set", "m2=0.08"][..],
+                &[
+                    "'--set <plant.name=value|controller.name=value>'",
+                    "expected plant.<name>",
+                ],
+            ),
+            (&["--set", "plant.m2"][..], &["expected name=value"]),
+            (
+                &["--set", "plant.m2=heavy"][..],
+                &["`heavy` is not a number"],
+            ),
+            (
+                &["--record", "x"][..],
+                &["'x' for '--record", "plant.<name>"],
+            ),
+            (&["--record", "plant."][..], &["plant.<name>"]),
+            (&["--disturbance", "tau3=1"][..], &["tau1 or tau2"]),
+            (&["--disturbance", "tau1"][..], &["tau1=<N.m>"]),
+            (&["--disturbance", "tau2=x"][..], &["not a number"]),
+            (&["--disturbance", "tau2=NaN"][..], &["not finite"]),
+            (
+                &["--stop", "abc"][..],
+                &["'abc' for '--stop <s>'", "not a number"],
+            ),
+            (
+                &["--out"][..],
+                &["a value is required for '--out <file.csv>'"],
+            ),
+            (
+                &["--algorithm"][..],
+                &[
+                    "a value is required for '--algorithm <gauss-seidel|jacobi>'",
+                    "[possible values: gauss-seidel, jacobi]",
+                ],
+            ),
+            (
+                &["--algorithm", "newton"][..],
+                &[
+                    "invalid value 'newton' for '--algorithm <gauss-seidel|jacobi>'",
+                    "[possible values: gauss-seidel, jacobi]",
+                ],
+            ),
+            (
+                &["--algorithm", "Jacobi"][..],
+                &[
+                    "invalid value 'Jacobi'",
+                    "[possible values: gauss-seidel, jacobi]",
+                ],
+            ),
+            (&["--bogus"][..], &["unexpected argument '--bogus'"]),
+        ] {
+            let e = closed(a).unwrap_err();
+            for needle in needles {
+                assert!(e.contains(needle), "{a:?}: {e}");
+            }
+            // Every error shows the command's usage.
+            assert!(
+                e.contains("[--algorithm gauss-seidel|jacobi]"),
+                "{a:?}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn errors_exit_with_2_and_help_with_0() {
+        for a in [
+            &["closed-loop", "--mode", "lqr"][..],
+            &["open-loop", "--tau1"],
+            &["paper"],
+            &["bogus"],
+            &[],
+        ] {
+            let e = parse(a).unwrap_err();
+            assert_eq!(e.exit_code(), 2, "{a:?}: {e}");
+            assert!(e.use_stderr(), "{a:?}");
+        }
+        for a in [
+            &["--help"][..],
+            &["-h"],
+            &["help"],
+            &["closed-loop", "--help"],
+        ] {
+            let e = parse(a).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::DisplayHelp, "{a:?}");
+            assert_eq!(e.exit_code(), 0);
+        }
+    }
+
+    #[test]
+    fn summary_option() {
+        let o = closed(&["--summary", "--stop", "3600"]).unwrap();
+        assert!(o.summary && !o.prints_metrics());
+        for (a, other) in [
+            (&["--summary", "--metrics"][..], "--metrics"),
+            (&["--out", "x.csv", "--summary"][..], "--out"),
+        ] {
+            let e = closed(a).unwrap_err();
+            assert!(
+                e.contains("cannot be used with") && e.contains("'--summary'") && e.contains(other),
+                "{a:?}: {e}"
+            );
+        }
+        // FNV-1a 64 of no bytes is the offset basis; one row hashes its 40 bytes in order.
+        assert_eq!(rows_fnv1a64(&[]), 0xcbf2_9ce4_8422_2325);
+        let row = CoupledRow {
+            time: 1.0,
+            theta: [0.5, -0.0],
+            tau: [f64::MIN_POSITIVE, 2.0],
+        };
+        let bytes: Vec<u8> = row.to_bits().iter().flat_map(|b| b.to_le_bytes()).collect();
+        let expected = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+        assert_eq!(rows_fnv1a64(&[row]), expected);
+        assert_ne!(rows_fnv1a64(&[row, row]), expected);
+    }
+
+    #[test]
+    fn open_loop_options() {
+        let Cmd::OpenLoop(o) = parse(&[
+            "open-loop",
+            "--tau1",
+            "0.01",
+            "--tau2",
+            "-0.005",
+            "--set",
+            "m1=0.09",
+            "--fmu",
+            "p.fmu",
+        ])
+        .unwrap()
+        .command
+        else {
+            panic!()
+        };
+        assert_eq!([o.tau1, o.tau2], [0.01, -0.005]);
+        assert_eq!(o.set, [("m1".to_owned(), 0.09)]);
+        assert_eq!(o.fmu, Some(PathBuf::from("p.fmu")));
+        let e = printed(&["open-loop", "--set", "m2"]);
+        assert!(e.contains("expected name=value"), "{e}");
+        assert!(e.contains("[--set name=value ...]"), "{e}");
+    }
+
+    #[test]
+    fn paper_needs_an_out_dir() {
+        let e = printed(&["paper"]);
+        assert!(e.contains("--out-dir <DIR>"), "{e}");
+        assert!(e.contains("Usage: scara-master paper --out-dir DIR"), "{e}");
+        let Cmd::Paper(o) = parse(&["paper", "--out-dir", "d"]).unwrap().command else {
+            panic!()
+        };
+        assert_eq!(o.out_dir, PathBuf::from("d"));
+    }
+
+    #[test]
+    fn scenario_line_names_everything() {
+        assert_eq!(enum_name(2.0, &["IMC", "PID"]), "PID");
+        assert_eq!(enum_name(7.0, &["IMC", "PID"]), "7");
+        let set = [("plant.m2".to_owned(), 0.08)];
+        assert_eq!(
+            scenario_line(
+                "IMC",
+                "literal",
+                Algorithm::Jacobi,
+                0.001,
+                3.0,
+                &set,
+                [0.0, -0.01]
+            ),
+            "scenario: mode IMC, structure literal, algorithm jacobi, h = 0.001 s, stop = 3 s, \
+             overrides: plant.m2=0.08, disturbance tau2 += -0.01 N.m"
+        );
+        let plain = scenario_line(
+            "PID",
+            "classical",
+            Algorithm::GaussSeidel,
+            0.001,
+            1.0,
+            &[],
+            [0.0; 2],
+        );
+        assert!(plain.contains("algorithm gauss-seidel") && plain.ends_with("none"));
+    }
+}

@@ -1,0 +1,36 @@
+//! The co-simulation master of the SCARA FMUs on the `fmi` crate's importer
+//! (docs/design/fmi2-export.md §14), and the `scara-master` binary's command line.
+//!
+//! The FMUs are only ever loaded from the packaged archives in `target/fmu/` (or from paths
+//! given) through `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu`
+//! (both export `fmi2DoStep`: never link two FMUs into one binary).
+//!
+//! - [`archive`]: where the archives are, building them once per process when missing or
+//!   stale ([`archive::ensure_fmus`]).
+//! - [`slave`]: [`Fmu`] (an imported archive) and [`Slave`] (one instance), name-based
+//!   access through the archive's `modelDescription.xml`, errors carrying the FMI status.
+//! - [`master`]: the communication grid, connections between slaves, the open-loop plant
+//!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
+//!   ([`master::run_coupled`]), Gauss-Seidel or Jacobi ([`master::Algorithm`]).
+//! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
+//! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
+//!   the metrics, the CSV of a run with recorded variables.
+//! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
+//!   messages per instance for tests.
+//! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
+//!   `fmi` crate's parser drops.
+//! - [`cli`]: the command line of `scara-master` (`open-loop`, `closed-loop`, `paper`), one
+//!   `clap` definition, which `cargo xtask simulate` runs too.
+
+pub mod archive;
+pub mod cli;
+pub mod logging;
+pub mod master;
+pub mod metrics;
+pub mod paper;
+pub mod slave;
+pub mod xml;
+
+pub use archive::{ensure_fmus, fmu_dir};
+pub use master::{CoupledRow, CoupledRun, Row, Scenario, run_coupled, run_open_loop, run_scenario};
+pub use slave::{Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};
