@@ -2,8 +2,8 @@
 //! `scara-bench`'s ABI benchmarks and writes the report.
 //!
 //! Timings, per communication step of h = 1 ms with the measured angles of the paper's motion
-//! (`tests/src/reference.rs`; 1 s, then initialized again, not timed), for the default IMC
-//! (classical realisation), the literal IMC structure and PID:
+//! (`integration-tests/src/reference.rs`; 1 s, then initialized again, not timed), for the default
+//! IMC (classical realisation), the literal IMC structure and PID:
 //! - `direct/controller/<mode>/set_real_2+do_step`: the model behind the FMU (`CoSimModel`)
 //!   doing what `fmi2SetReal([theta1, theta2])` and `fmi2DoStep` ask of it;
 //! - `direct/controller/imc/get_real_2`, `…/set_real_2`: what `fmi2GetReal([tau1, tau2])` and

@@ -19,9 +19,10 @@
 //! at `t_{k−1}`. So the order in which a master reads and sets values at a communication point
 //! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
+use fmi2_export::fmu_state;
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+use model_description::ModelInfo;
 use model_description::controller::{CONTROLLER, mode, reference, structure, vr};
-use model_description::{BaseType, ModelInfo, VarType, Variable};
 use nalgebra::SVector;
 
 use crate::imc::{self, Filter};
@@ -88,29 +89,21 @@ impl Params {
         }
     }
 
+    /// Every parameter value against the rules `fmi2SetReal`/`fmi2SetInteger` apply to it,
+    /// by the same functions (`fmi2_export::exports::check_settable_values`: finite, the
+    /// variable table's `min`/`max`, and [`check_own_rule`]): `lambda_i`, `N > 0`,
+    /// `n_i` in 3..=6, the switches in range, … `Err` names the variable and the rule.
+    pub fn check_values(&self) -> Result<(), String> {
+        let mut c = ScaraController {
+            p: *self,
+            ..ScaraController::default()
+        };
+        fmi2_export::exports::check_settable_values(&mut c)
+    }
+
     /// The continuous controller block for these parameters, or why they are invalid.
     pub fn block(&self) -> Result<Lti, String> {
-        for i in 0..2 {
-            let k = i + 1;
-            if !(self.lambda[i] > 0.0 && self.lambda[i].is_finite()) {
-                return Err(format!("lambda{k} = {:?} must be > 0", self.lambda[i]));
-            }
-            let n = self.n[i];
-            if !(model_description::controller::N_MIN..=model_description::controller::N_MAX)
-                .contains(&n)
-            {
-                return Err(format!("n{k} = {n} is outside the supported range 3..=6"));
-            }
-        }
-        if !(0..=model_description::controller::MASTER_DELAY_MAX).contains(&self.master_delay) {
-            return Err(format!(
-                "master_delay = {} is outside the supported range 0..=1",
-                self.master_delay
-            ));
-        }
-        if !(self.big_n > 0.0 && self.big_n.is_finite()) {
-            return Err(format!("N = {:?} must be > 0", self.big_n));
-        }
+        self.check_values()?;
         let nominal = self.nominal.nominal()?;
         let filters = [0, 1].map(|i| Filter {
             lambda: self.lambda[i],
@@ -131,6 +124,17 @@ impl Params {
             ));
         }
         Ok(lti)
+    }
+}
+
+/// The controller's own rule on a Real value beyond the generic ones of its variable
+/// (finite, `min`/`max`): `lambda1`, `lambda2` and `N` must be `> 0` (their `min` is 0).
+/// The one copy of the rule: [`CoSimModel::check_real`] (hence `fmi2SetReal` and a restored
+/// FMU state) and [`Params::block`] (through [`Params::check_values`]) use it.
+pub fn check_own_rule(r: u32, value: f64) -> Result<(), String> {
+    match r {
+        vr::LAMBDA1 | vr::LAMBDA2 | vr::N if value <= 0.0 => Err("must be > 0".into()),
+        _ => Ok(()),
     }
 }
 
@@ -372,10 +376,7 @@ impl CoSimModel for ScaraController {
     }
 
     fn check_real(&self, r: u32, value: f64) -> Result<(), String> {
-        match r {
-            vr::LAMBDA1 | vr::LAMBDA2 | vr::N if value <= 0.0 => Err("must be > 0".into()),
-            _ => Ok(()),
-        }
+        check_own_rule(r, value)
     }
 
     fn get_integer(&mut self, r: u32) -> Option<i32> {
@@ -573,34 +574,6 @@ impl CoSimModel for ScaraController {
         }
         let pred = PredictorState::from_array(pred);
         let initialized = r.bool("initialized")?;
-        // Every Integer within its `min`/`max` of the variable table, as `fmi2SetInteger`
-        // requires (the switches and the filter orders).
-        for (r, v) in [
-            (vr::MODE, mode),
-            (vr::STRUCTURE, structure),
-            (vr::REFERENCE, reference),
-            (vr::N1, n1),
-            (vr::N2, n2),
-            (vr::MASTER_DELAY, master_delay),
-        ] {
-            let var = CONTROLLER
-                .variables
-                .iter()
-                .find(|x| x.value_reference == r && x.ty.base_type() == BaseType::Integer);
-            if let Some(&Variable {
-                name,
-                ty: VarType::Integer { min, max, .. },
-                ..
-            }) = var
-                && (min.is_some_and(|m| v < m) || max.is_some_and(|m| v > m))
-            {
-                return Err(StateFormatError(format!(
-                    "{name} = {v} is outside {}..={}",
-                    min.unwrap_or(i32::MIN),
-                    max.unwrap_or(i32::MAX)
-                )));
-            }
-        }
         let p = Params {
             mode,
             structure,
@@ -615,15 +588,7 @@ impl CoSimModel for ScaraController {
             step_theta,
             master_delay,
         };
-        let block = if initialized {
-            let lti = p
-                .block()
-                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
-            Some(Block::from_lti(&lti).map_err(StateFormatError)?)
-        } else {
-            None
-        };
-        Ok(ScaraController {
+        let mut c = ScaraController {
             p,
             y,
             r_in,
@@ -632,11 +597,22 @@ impl CoSimModel for ScaraController {
             pred,
             r_held,
             t,
-            block,
+            block: None,
             cache: [None, None],
             cache_next: 0,
             point: None,
-        })
+        };
+        // Every parameter and input through the checks of `fmi2SetReal`/`fmi2SetInteger`
+        // (finite, min/max of the variable table, `lambda_i`, `N > 0`); the controller's own
+        // states (x, filter, predictor, held reference, time) only need to be finite (above).
+        fmu_state::check_restored(&mut c)?;
+        if initialized {
+            let lti =
+                c.p.block()
+                    .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            c.block = Some(Block::from_lti(&lti).map_err(StateFormatError)?);
+        }
+        Ok(c)
     }
 }
 

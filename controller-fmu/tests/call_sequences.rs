@@ -7,6 +7,8 @@
 //! More cases: `PROPTEST_CASES=100000 cargo test -p controller-fmu --test call_sequences`.
 //! Seeds: `UPDATE_FUZZ_SEEDS=1 cargo test -p controller-fmu --test call_sequences` rewrites
 //! `fuzz/corpus/controller_calls/`.
+//! Replay a fuzz artifact: `cargo xtask fuzz --replay <file>`; the generator's coverage:
+//! `cargo xtask fuzz --coverage`.
 
 use std::path::PathBuf;
 
@@ -151,38 +153,19 @@ fn fuzz_seeds_are_current() {
     harness::check_fuzz_seeds(&dir, &all_sequences(), "controller-fmu");
 }
 
-/// Replays a fuzz artifact: `FMI2_REPLAY=fuzz/artifacts/<target>/<file> cargo test -p
-/// controller-fmu --test call_sequences replay -- --ignored --nocapture` prints the decoded calls
-/// and the outcome (with the same options as the tests). A developer tool, not a test.
+/// The committed seeds, decoded as the fuzz target decodes its input, pass the oracle; with
+/// `FMI2_REPLAY=<file>` also that fuzz artifact, its decoded calls and trace printed:
+/// `cargo xtask fuzz --replay fuzz/artifacts/controller_calls/<file>`.
 #[test]
-#[ignore]
 fn replay() {
-    harness::replay_from_env(&fmu(), &CONTROLLER, &options());
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/controller_calls");
+    harness::replay(&fmu(), &CONTROLLER, &options(), &dir);
 }
 
-/// `cargo test -p controller-fmu --test call_sequences coverage -- --ignored --nocapture`: how
-/// often each function answered what, over 300 pseudo-random sequences. A developer tool.
+/// Over 300 pseudo-random sequences every function is called and answers (other than with
+/// an error, where it can) and the oracle agrees; `cargo xtask fuzz --coverage` prints the
+/// histogram of the answers.
 #[test]
-#[ignore]
 fn coverage() {
-    harness::print_coverage(&fmu(), &CONTROLLER, &options());
-}
-
-/// Found by the fuzzer (fixed): after a normal initialization without stop time,
-/// `fmi2DoStep(0, 1e38)` used to never return (nalgebra's `Matrix::exp` of a huge `A·h`
-/// loops forever). The controller now refuses steps with `‖A‖·h > 1e14` with `fmi2Error`
-/// at once; the test fails if the call does not return within 20 s.
-#[test]
-fn huge_step_is_refused_quickly() {
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let calls = vec![init(A, false), step(A, 1e38), check(A)];
-        let r = fmi2_conformance::run(&fmu(), &CONTROLLER, &calls).map_err(|f| f.to_string());
-        let _ = tx.send(r);
-    });
-    match rx.recv_timeout(std::time::Duration::from_secs(20)) {
-        Ok(Ok(())) => {}
-        Ok(Err(f)) => panic!("{f}"),
-        Err(_) => panic!("fmi2DoStep(t = 0, h = 1e38) did not return within 20 s"),
-    }
+    harness::check_coverage(&fmu(), &CONTROLLER, &options());
 }

@@ -1,6 +1,7 @@
 //! The parts of an FMU crate's `tests/call_sequences.rs` that do not depend on the FMU:
-//! running the regression sequences, keeping the fuzz seed corpus in sync with them, and the
-//! two developer tools (replaying a fuzz artifact, a status histogram).
+//! running the regression sequences, keeping the fuzz seed corpus in sync with them,
+//! replaying fuzz inputs (the committed seeds, and a fuzz artifact named by `FMI2_REPLAY`:
+//! `cargo xtask fuzz --replay`) and the generator's coverage (`cargo xtask fuzz --coverage`).
 
 use std::path::Path;
 
@@ -77,25 +78,135 @@ pub fn check_fuzz_seeds(dir: &Path, sequences: &[Sequence], crate_name: &str) {
     );
 }
 
-/// Replays the fuzz artifact named by `FMI2_REPLAY`: prints the decoded calls, the trace,
-/// and panics with the failure if there is one.
-pub fn replay_from_env(api: &Fmi2Api, info: &'static ModelInfo, options: &Options) {
-    let path = std::env::var("FMI2_REPLAY").expect("set FMI2_REPLAY to an input file");
-    let data = std::fs::read(&path).expect("readable input");
+/// The variable naming a fuzz input for [`replay`] to replay verbosely.
+const REPLAY_VAR: &str = "FMI2_REPLAY";
+
+/// Replays fuzz inputs, decoded and checked by the oracle as the fuzz target does
+/// ([`crate::run_bytes`]): every file of `seed_dir` (the target's committed seed corpus, which must
+/// not be empty), then, if `FMI2_REPLAY` names a file (a fuzz artifact), that one, printing its
+/// decoded calls and the trace (`cargo test ... -- --nocapture`). Panics with the first failure,
+/// naming the input.
+pub fn replay(api: &Fmi2Api, info: &'static ModelInfo, options: &Options, seed_dir: &Path) {
+    let mut seeds: Vec<_> = std::fs::read_dir(seed_dir)
+        .unwrap_or_else(|e| panic!("cannot read the seed corpus {}: {e}", seed_dir.display()))
+        .map(|entry| entry.expect("readable directory entry").path())
+        .collect();
+    seeds.sort();
+    assert!(!seeds.is_empty(), "no seeds in {}", seed_dir.display());
+    for path in &seeds {
+        let calls = decode(&std::fs::read(path).expect("readable seed"));
+        if let (Err(f), trace) = run_traced(api, info, &calls, options) {
+            panic!("seed {}:\n{f}\n{}", path.display(), trace.join("\n"));
+        }
+    }
+    println!("{} seeds of {} pass", seeds.len(), seed_dir.display());
+    let Some(path) = std::env::var_os(REPLAY_VAR) else {
+        return;
+    };
+    let path = Path::new(&path);
+    let data =
+        std::fs::read(path).unwrap_or_else(|e| panic!("{REPLAY_VAR}={}: {e}", path.display()));
     let calls = decode(&data);
+    println!(
+        "{}: {} bytes, {} calls",
+        path.display(),
+        data.len(),
+        calls.len()
+    );
     for (i, c) in calls.iter().enumerate() {
         println!("#{i} {c:?}");
     }
     let (result, trace) = run_traced(api, info, &calls, options);
     println!("{}", trace.join("\n"));
     if let Err(f) = result {
-        panic!("{f}");
+        panic!("{}:\n{f}", path.display());
     }
+    println!("{}: passes", path.display());
 }
 
-/// Prints how often each function answered what over 300 pseudo-random sequences.
-pub fn print_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options) {
-    for (k, v) in status_histogram(api, info, options, 300, 600, 7) {
-        println!("{v:7} {k}");
+/// The functions the generator calls and [`crate::status_histogram`] counts: the 34 exported
+/// ones but `fmi2FreeInstance` (which also ends every sequence).
+const COUNTED_FUNCTIONS: [&str; 33] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// The functions no call may get past the error answer: unsupported or never legal.
+const ALWAYS_REFUSED: [&str; 4] = [
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2CancelStep",
+];
+
+/// The generator's coverage over 300 pseudo-random sequences (fixed seed): prints how often
+/// each function answered what (`cargo test ... -- --nocapture`), and checks that every
+/// sequence passes the oracle, that every exported function but `fmi2FreeInstance` was
+/// called, and that every one but the four that are never legal or not supported
+/// (`fmi2CancelStep` and the three derivative functions) also got past the error answer at
+/// least once (for `fmi2Instantiate`: returned an instance). Panics with the histogram
+/// otherwise.
+pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options) {
+    let hist = status_histogram(api, info, options, 300, 600, 7);
+    let table: Vec<String> = hist.iter().map(|(k, v)| format!("{v:7} {k}")).collect();
+    let table = table.join("\n");
+    println!("{table}");
+    let answers = |func: &str| {
+        hist.keys()
+            .filter_map(move |k| k.strip_prefix(func)?.strip_prefix(' '))
+            .collect::<Vec<_>>()
+    };
+    let mut problems = Vec::new();
+    if let Some(n) = hist.get("FAILURE") {
+        problems.push(format!("{n} sequence(s) failed the oracle"));
     }
+    for func in COUNTED_FUNCTIONS {
+        let got = answers(func);
+        if got.is_empty() {
+            problems.push(format!("{func} was never called"));
+        } else if !ALWAYS_REFUSED.contains(&func)
+            && got
+                .iter()
+                .all(|a| *a == "Error" || *a == "NULL" || *a == "skipped")
+        {
+            problems.push(format!("{func} never got past an error ({got:?})"));
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "generator coverage of {}:\n  {}\nhistogram:\n{table}",
+        info.model_name,
+        problems.join("\n  ")
+    );
 }

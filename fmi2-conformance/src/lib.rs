@@ -36,6 +36,22 @@ pub use driver::{
 };
 pub use input::{Call, decode, encode};
 
+/// The C variadic logger of `fmi-sys` (it `vsnprintf`s the message, as importers do), for
+/// tests that call an FMU's C functions themselves; read what it received with
+/// [`take_log_messages`].
+pub fn c_logger() -> fmi2_export::ffi::fmi2CallbackLogger {
+    assert!(
+        logcap::install(),
+        "another logger is installed in this process"
+    );
+    raw::c_logger()
+}
+
+/// The messages [`c_logger`] received on this thread since the last call, oldest first.
+pub fn take_log_messages() -> Vec<String> {
+    logcap::take().into_iter().map(|r| r.message).collect()
+}
+
 use std::ffi::c_char;
 
 use fmi2_export::ffi::{
@@ -46,7 +62,6 @@ use fmi2_export::ffi::{
 /// The 34 FMI 2.0 common and Co-Simulation entry points of one FMU, as typed function
 /// pointers (the crate's `#[export_name = "fmi2…"]` shims). Build it with [`api!`].
 #[derive(Debug, Clone, Copy)]
-#[allow(missing_docs)]
 pub struct Fmi2Api {
     pub get_types_platform: extern "C" fn() -> *const c_char,
     pub get_version: extern "C" fn() -> *const c_char,

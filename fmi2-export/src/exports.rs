@@ -681,12 +681,69 @@ fn check_integer<M: CoSimModel>(v: &Variable, x: i32) -> Result<(), String> {
     }
 }
 
-/// How a Set function validates its values: `value` against the variable's type, `model`
-/// by the model's own hook, and `all` the fast test of the whole call that, when it says
-/// yes, stands for both (`real_values_ok`; `|_, _, _, _| false` where there is none).
-struct SetChecks<V, MV, A> {
+/// The value rules of `fmi2SetReal` for the Real variable `v` of `M`: finite, within `v`'s
+/// `min`/`max`, then the model's own rule ([`CoSimModel::check_real`]). `Err` says which rule
+/// `x` breaks (e.g. `below min = 0.0`, `must be > 0`).
+///
+/// The one implementation of these rules: `fmi2SetReal` (its general path; the fast path
+/// `real_values_ok` is a precomputed form of the same test, checked equal by a unit test) and
+/// the restore of a serialized FMU state ([`check_settable_values`]) both call it.
+pub fn check_real_value<M: CoSimModel>(model: &M, v: &Variable, x: f64) -> Result<(), String> {
+    check_real(&v.ty, x).and_then(|()| model.check_real(v.value_reference, x))
+}
+
+/// The value rules of `fmi2SetInteger` for the Integer or Enumeration variable `v` of `M`:
+/// within `v`'s `min`/`max` (or a declared item), then the model's own rule
+/// ([`CoSimModel::check_integer`]). Called by `fmi2SetInteger` and [`check_settable_values`].
+pub fn check_integer_value<M: CoSimModel>(model: &M, v: &Variable, x: i32) -> Result<(), String> {
+    check_integer::<M>(v, x).and_then(|()| model.check_integer(v.value_reference, x))
+}
+
+/// Checks the current value of every variable of `M` that `fmi2Set*` can write (inputs and
+/// non-calculated parameters: those settable in some state) with the very functions the Set
+/// path uses ([`check_real_value`], [`check_integer_value`]; Booleans take any value).
+/// Values are read with the model's getters. `Err` names the variable, its value reference,
+/// the value and the rule, e.g. `m1 = -1.0 (vr 20) rejected: below min = 0.0` (the part
+/// from `rejected:` on is what `fmi2SetReal` reports for that value).
+///
+/// Every [`CoSimModel::read_state`] calls this on the model it has read, so a deserialized
+/// FMU state never holds a value that `fmi2SetReal`/`fmi2SetInteger` would refuse.
+pub fn check_settable_values<M: CoSimModel>(model: &mut M) -> Result<(), String> {
+    for v in M::INFO.variables {
+        if settable_states(v) == 0 {
+            continue;
+        }
+        let vr = v.value_reference;
+        let missing = || {
+            format!(
+                "internal error: the model does not implement '{}' (vr {vr})",
+                v.name
+            )
+        };
+        let checked = match v.ty.base_type() {
+            BaseType::Real => {
+                let x = model.get_real(vr).ok_or_else(missing)?;
+                check_real_value(model, v, x).map_err(|why| (format!("{x:?}"), why))
+            }
+            BaseType::Integer => {
+                let x = model.get_integer(vr).ok_or_else(missing)?;
+                check_integer_value(model, v, x).map_err(|why| (format!("{x:?}"), why))
+            }
+            BaseType::Boolean | BaseType::String => Ok(()),
+        };
+        if let Err((value, why)) = checked {
+            return Err(format!("{} = {value} (vr {vr}) rejected: {why}", v.name));
+        }
+    }
+    Ok(())
+}
+
+/// How a Set function validates its values: `value` checks one value of a variable (the
+/// generic rules of its type and the model's own, [`check_real_value`] /
+/// [`check_integer_value`]), and `all` is the fast test of the whole call that, when it says
+/// yes, stands for it (`real_values_ok`; `|_, _, _, _| false` where there is none).
+struct SetChecks<V, A> {
     value: V,
-    model: MV,
     all: A,
 }
 
@@ -697,24 +754,20 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     base: BaseType,
     (vrs, values): (&[fmi2ValueReference], &[T]),
     checks: SetChecks<
-        impl Fn(&Variable, T) -> Result<(), String>,
-        impl Fn(&M, u32, T) -> Result<(), String>,
+        impl Fn(&M, &Variable, T) -> Result<(), String>,
         impl Fn(&M, State, &[fmi2ValueReference], &[T]) -> bool,
     >,
     set: impl Fn(&mut M, u32, T) -> Option<()>,
 ) -> CallResult {
     let SetChecks {
         value: valid,
-        model: model_valid,
         all: all_ok,
     } = checks;
     let state = inst.sim.state;
     if !all_ok(&inst.sim.model, state, vrs, values) {
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = lookup::<M>(vr, base)?;
-            check_set(v, state, x, |v| {
-                valid(v, x).and_then(|()| model_valid(&inst.sim.model, vr, x))
-            })?;
+            check_set(v, state, x, |v| valid(&inst.sim.model, v, x))?;
         }
     }
     for (&vr, &x) in vrs.iter().zip(values) {
@@ -811,8 +864,7 @@ pub fn set_real<M: CoSimModel>(
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
-            value: |v: &Variable, x| check_real(&v.ty, x),
-            model: M::check_real,
+            value: check_real_value::<M>,
             all: real_values_ok::<M>,
         };
         set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
@@ -829,8 +881,7 @@ pub fn set_integer<M: CoSimModel>(
     let body = |inst: &mut Instance<M>| {
         let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
-            value: check_integer::<M>,
-            model: M::check_integer,
+            value: check_integer_value::<M>,
             all: |_: &M, _, _: &[u32], _: &[i32]| false,
         };
         set_values(inst, BaseType::Integer, (vrs, vals), checks, M::set_integer)
@@ -848,8 +899,7 @@ pub fn set_boolean<M: CoSimModel>(
         let (vrs, vals) = arrays(vr, value, Input::get)?;
         let set = |m: &mut M, vr, b: fmi2Boolean| m.set_boolean(vr, b != 0);
         let checks = SetChecks {
-            value: |_: &Variable, _| Ok(()),
-            model: |_: &M, _, _| Ok(()),
+            value: |_: &M, _: &Variable, _| Ok(()),
             all: |_: &M, _, _: &[u32], _: &[fmi2Boolean]| false,
         };
         set_values(inst, BaseType::Boolean, (vrs, vals), checks, set)

@@ -38,16 +38,31 @@ pub fn serialize<M: CoSimModel>(sim: &Sim<M>) -> Vec<u8> {
     w.f64(sim.last_successful_time);
     w.bool(sim.terminated);
     sim.model.write_state(&mut w);
-    let payload = w.into_bytes();
+    frame::<M>(&w.into_bytes())
+}
 
+/// The serialized bytes of a state of `M` with this payload: header (magic, version, GUID
+/// hash, length), `payload`, checksum. [`serialize`] frames with it; tests use it to build a
+/// well-formed state around a changed payload.
+pub fn frame<M: CoSimModel>(payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len() + TRAILER_LEN);
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.extend_from_slice(&fnv1a(M::INFO.guid.as_bytes()).to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&payload);
-    out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out.extend_from_slice(&fnv1a(payload).to_le_bytes());
     out
+}
+
+/// Checks a model just read by [`CoSimModel::read_state`] as `fmi2SetReal`/`fmi2SetInteger`
+/// would check each of its inputs and parameters: the same functions
+/// ([`crate::exports::check_settable_values`]). Every `read_state` calls it before its
+/// whole-model checks, so a well-formed state (valid header and checksum) carrying a value
+/// that Set refuses, e.g. `m1 = -1`, is refused too, with a message naming the variable and
+/// the rule.
+pub fn check_restored<M: CoSimModel>(model: &mut M) -> Result<(), StateFormatError> {
+    crate::exports::check_settable_values(model).map_err(StateFormatError)
 }
 
 /// Parses and validates bytes made by [`serialize`] for the same FMU.

@@ -102,11 +102,6 @@ impl Logger {
             &LogMessage::new(message),
         );
     }
-
-    /// The instance name as given to `fmi2Instantiate`.
-    pub fn instance_name(&self) -> &CStr {
-        &self.instance_name
-    }
 }
 
 /// A `CString` of `s` with any NUL bytes removed.

@@ -86,7 +86,11 @@ pub trait CoSimModel: Clone + Default + 'static {
     /// results) to `w`, for `fmi2SerializeFMUstate`.
     fn write_state(&self, w: &mut StateWriter);
 
-    /// Reads back what [`CoSimModel::write_state`] wrote, validating every value.
+    /// Reads back what [`CoSimModel::write_state`] wrote, validating every value: numbers the
+    /// model computes itself (states, internal filters) must be finite, and every input and
+    /// parameter must pass the checks of `fmi2SetReal`/`fmi2SetInteger`: call
+    /// [`crate::fmu_state::check_restored`] on the model read, before any check of the
+    /// parameters as a whole (so the message is the per-variable one of the Set path).
     fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError>;
 }
 

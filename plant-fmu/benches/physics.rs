@@ -3,7 +3,8 @@
 //! writes the report.
 //!
 //! Timings (one communication step of h = 1 ms along the paper's motion: torques of
-//! `tests/src/reference.rs` sampled every 1 ms and held; 1 s of motion, then from rest again):
+//! `integration-tests/src/reference.rs` sampled every 1 ms and held; 1 s of motion, then from
+//! rest again):
 //! - `direct/plant/integrate`: [`integrate`] at the default `max_step`;
 //! - `direct/plant/set_real_2+do_step`, `…/get_real_2`, `…/set_real_2`: the model behind the FMU
 //!   (`CoSimModel`) doing what `fmi2SetReal`/`fmi2DoStep`/`fmi2GetReal` ask of it, without the C
@@ -24,10 +25,15 @@ use integration_tests::reference::{self as reference, MOTIONS, Motion, PAPER_MOT
 use model_description::plant::{DEFAULT_MAX_STEP, vr};
 use nalgebra::Vector2;
 use plant_fmu::dynamics::ScaraParams;
-use plant_fmu::integrator::{DOP853, RK4, RK6, State, Tableau, integrate, integrate_with};
+use plant_fmu::integrator::{RK6, State, Tableau, integrate, integrate_with};
 use plant_fmu::model::ScaraPlant;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
+use tableaus::{DOP853, RK4};
+
+/// The comparison methods, shared with `tests/dynamics.rs` (not shipped in the FMU).
+#[path = "../tests/tableaus/mod.rs"]
+mod tableaus;
 
 fn torques(motion: &Motion) -> Vec<Vector2<f64>> {
     let p = reference::Params::default();

@@ -1,6 +1,7 @@
 //! The FMI side of the plant: value references ↔ fields, initialization, one
 //! communication step. No FMI state, pointers or statuses: `fmi2-export` handles those.
 
+use fmi2_export::fmu_state;
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
 use model_description::plant::{DEFAULT_MAX_STEP, PLANT, vr};
@@ -172,23 +173,24 @@ impl CoSimModel for ScaraPlant {
         let tau = Vector2::new(f("tau1")?, f("tau2")?);
         let x = State::new(f("theta1")?, f("theta2")?, f("omega1")?, f("omega2")?);
         let initialized = r.bool("initialized")?;
-        if max_step.is_nan() || max_step <= 0.0 {
-            return Err(StateFormatError(format!(
-                "max_step = {max_step} must be > 0"
-            )));
-        }
-        if initialized {
-            params
-                .validate()
-                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
-        }
-        Ok(ScaraPlant {
+        let mut plant = ScaraPlant {
             params,
             start,
             max_step,
             tau,
             x,
             initialized,
-        })
+        };
+        // Every parameter and input through the checks of `fmi2SetReal` (finite, min/max of
+        // the variable table: `m1 >= 0`, `1e-9 <= max_step <= 1`, …); the state `x` is the
+        // plant's own and only needs to be finite (checked above).
+        fmu_state::check_restored(&mut plant)?;
+        if initialized {
+            plant
+                .params
+                .validate()
+                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+        }
+        Ok(plant)
     }
 }

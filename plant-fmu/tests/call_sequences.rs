@@ -7,6 +7,8 @@
 //! More cases: `PROPTEST_CASES=100000 cargo test -p plant-fmu --test call_sequences`.
 //! Seeds: `UPDATE_FUZZ_SEEDS=1 cargo test -p plant-fmu --test call_sequences` rewrites
 //! `fuzz/corpus/plant_calls/`.
+//! Replay a fuzz artifact: `cargo xtask fuzz --replay <file>`; the generator's coverage:
+//! `cargo xtask fuzz --coverage`.
 
 use std::path::PathBuf;
 
@@ -167,19 +169,19 @@ fn fuzz_seeds_are_current() {
     harness::check_fuzz_seeds(&dir, &all_sequences(), "plant-fmu");
 }
 
-/// Replays a fuzz artifact: `FMI2_REPLAY=fuzz/artifacts/<target>/<file> cargo test -p
-/// plant-fmu --test call_sequences replay -- --ignored --nocapture` prints the decoded calls
-/// and the outcome (with the same options as the tests). A developer tool, not a test.
+/// The committed seeds, decoded as the fuzz target decodes its input, pass the oracle; with
+/// `FMI2_REPLAY=<file>` also that fuzz artifact, its decoded calls and trace printed:
+/// `cargo xtask fuzz --replay fuzz/artifacts/plant_calls/<file>`.
 #[test]
-#[ignore]
 fn replay() {
-    harness::replay_from_env(&fmu(), &PLANT, &options());
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/plant_calls");
+    harness::replay(&fmu(), &PLANT, &options(), &dir);
 }
 
-/// `cargo test -p plant-fmu --test call_sequences coverage -- --ignored --nocapture`: how
-/// often each function answered what, over 300 pseudo-random sequences. A developer tool.
+/// Over 300 pseudo-random sequences every function is called and answers (other than with
+/// an error, where it can) and the oracle agrees; `cargo xtask fuzz --coverage` prints the
+/// histogram of the answers.
 #[test]
-#[ignore]
 fn coverage() {
-    harness::print_coverage(&fmu(), &PLANT, &options());
+    harness::check_coverage(&fmu(), &PLANT, &options());
 }

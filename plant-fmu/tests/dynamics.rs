@@ -10,6 +10,9 @@ use plant_fmu::dynamics::{
 };
 use plant_fmu::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
 
+/// RK4 and DOP853, the comparison methods (shared with `benches/physics.rs`).
+mod tableaus;
+
 const DEG: f64 = core::f64::consts::PI / 180.0;
 
 /// Table 2 with each parameter scaled, to test away from the defaults.
@@ -436,9 +439,9 @@ fn each_method_converges_with_its_order() {
     // plant's method (RK6) is checked with the two others, whose tableaus are only used for
     // comparisons, so that a mistyped coefficient shows in any of them.
     for (method, ns) in [
-        (&integrator::RK4, [8, 16, 32]),
+        (&tableaus::RK4, [8, 16, 32]),
         (&integrator::RK6, [2, 4, 8]),
-        (&integrator::DOP853, [1, 2, 4]),
+        (&tableaus::DOP853, [1, 2, 4]),
     ] {
         let errors: Vec<f64> = ns
             .into_iter()
@@ -473,7 +476,7 @@ fn each_method_converges_with_its_order() {
 fn tableaus_meet_the_quadrature_order_conditions() {
     // Row sums are the nodes, the methods are explicit, and the weights integrate t^k exactly
     // for k < order: Σ b_i c_i^k = 1/(k + 1) (the order conditions of the bushy trees).
-    for t in [integrator::RK4, integrator::RK6, integrator::DOP853] {
+    for t in [tableaus::RK4, integrator::RK6, tableaus::DOP853] {
         assert_eq!(t.c.len(), t.stages(), "{}", t.name);
         for (s, row) in t.a.iter().enumerate() {
             let sum: f64 = row.iter().map(|&(_, v)| v).sum();

@@ -24,11 +24,16 @@ pub struct Packaged {
 pub const PACKAGED: &[Packaged] = &[
     Packaged {
         model_identifier: model_description::plant::PLANT.model_identifier,
-        sources: &["plant-fmu", "fmi2-export", "modelDescription", "xtask"],
+        sources: &["plant-fmu", "fmi2-export", "model-description", "xtask"],
     },
     Packaged {
         model_identifier: model_description::controller::CONTROLLER.model_identifier,
-        sources: &["controller-fmu", "fmi2-export", "modelDescription", "xtask"],
+        sources: &[
+            "controller-fmu",
+            "fmi2-export",
+            "model-description",
+            "xtask",
+        ],
     },
 ];
 

@@ -603,20 +603,6 @@ pub fn simulate_scenario(
     Ok(run)
 }
 
-/// [`simulate_scenario`] with parameters only.
-pub fn simulate_coupled(
-    slaves: &mut [Slave],
-    params: &[(&str, f64)],
-    h: f64,
-    stop: f64,
-) -> Result<Vec<CoupledRow>> {
-    let scenario = Scenario {
-        params: params.to_vec(),
-        ..Scenario::default()
-    };
-    Ok(simulate_scenario(slaves, &scenario, h, stop)?.rows)
-}
-
 /// A scenario run on new instances named `plant` and `controller` of the two archives
 /// (loaded in one process: the importer `dlopen`s them `RTLD_LOCAL`), terminated and freed.
 pub fn run_scenario(
@@ -637,9 +623,10 @@ pub fn run_scenario(
     Ok(run)
 }
 
-/// The plant and controller in closed loop ([`simulate_coupled`]): new instances named
-/// `plant` and `controller` of the two archives (loaded in one process: the importer
-/// `dlopen`s them `RTLD_LOCAL`), run, terminated and freed.
+/// The plant and controller in closed loop with parameters only ([`run_scenario`] of a
+/// default [`Scenario`]): new instances named `plant` and `controller` of the two archives
+/// (loaded in one process: the importer `dlopen`s them `RTLD_LOCAL`), run, terminated and
+/// freed.
 pub fn run_coupled(
     plant: &Fmu,
     controller: &Fmu,

@@ -5,7 +5,7 @@
 //!    (`physics`: the controller, direct in Rust) and `scara-bench` (`abi`: the packaged
 //!    `.so` through its C ABI, instances per second, memory per instance, the batch of 1 000
 //!    coupled runs on all cores);
-//! 2. the same coupled loop driven by FMPy (`tests/python/bench_fmpy.py`);
+//! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the report: `target/bench/report.md`, copied to `docs/performance.md`, and its summary
 //!    table between the `performance` markers of the README.
 //!
@@ -129,19 +129,19 @@ fn measure_all(
     match python::venv_python()? {
         Some(py) => {
             run(Command::new(&py)
-                .arg("tests/python/bench_fmpy.py")
+                .arg("integration-tests/python/bench_fmpy.py")
                 .args(["--runs", if quick { "3" } else { "7" }, "--out"])
                 .arg(fmpy)
                 .current_dir(project_root())
                 .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
             run(Command::new(&py)
-                .arg("tests/python/bench_engines.py")
+                .arg("integration-tests/python/bench_engines.py")
                 .args(["--runs", if quick { "1" } else { "5" }, "--out"])
                 .arg(out.join("engines.tsv"))
                 .current_dir(project_root())
                 .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
         }
-        None => eprintln!("no tests/python/requirements.txt: FMPy comparison skipped"),
+        None => eprintln!("no integration-tests/python/requirements.txt: FMPy comparison skipped"),
     }
     let split = callgrind::coupled_step()?;
     if let Some(sp) = split {
@@ -234,7 +234,8 @@ struct Report<'a> {
     abi: BTreeMap<String, String>,
     wp: BTreeMap<String, String>,
     fmpy: BTreeMap<String, String>,
-    /// `tests/python/bench_engines.py`: ns per coupled step in each co-simulation engine.
+    /// `integration-tests/python/bench_engines.py`: ns per coupled step in each co-simulation
+    /// engine.
     engines: BTreeMap<String, String>,
     quick: bool,
 }
@@ -396,7 +397,7 @@ impl Report<'_> {
             writeln!(
                 r,
                 "Instructions per coupled step (`valgrind --tool=callgrind` on \
-                 `bench/examples/coupled_loop.rs`, deterministic): {:.0} in all, {:.0} in the two \
+                 `scara-bench/examples/coupled_loop.rs`, deterministic): {:.0} in all, {:.0} in the two \
                  FMUs, of which {:.0} in the exported `fmi2*` functions' own code (the FMI layer, \
                  with the models' value accessors inlined into it) and {:.0} in the physics: the \
                  layer is {:.0} % of the physics by instructions.\n",
@@ -456,7 +457,7 @@ impl Report<'_> {
             writeln!(r, "## The same coupled loop driven by FMPy\n")?;
             writeln!(
                 r,
-                "FMPy {} on Python {}, the same archives, the same loop (`tests/python/bench_fmpy.py`), \
+                "FMPy {} on Python {}, the same archives, the same loop (`integration-tests/python/bench_fmpy.py`), \
                  median of whole 1-s runs:\n",
                 self.fmpy.get("fmpy_version").map_or("?", String::as_str),
                 self.fmpy.get("python_version").map_or("?", String::as_str)
@@ -466,7 +467,11 @@ impl Report<'_> {
                 "| master | per coupled step | vs the Rust master over the C ABI |"
             )?;
             writeln!(r, "|---|---|---|")?;
-            writeln!(r, "| Rust, raw C ABI (`bench/`) | {} | 1× |", ns(coupled))?;
+            writeln!(
+                r,
+                "| Rust, raw C ABI (`scara-bench/`) | {} | 1× |",
+                ns(coupled)
+            )?;
             writeln!(
                 r,
                 "| FMPy `FMU2Slave`, value-reference lists | {} | {:.0}× slower |",
@@ -475,7 +480,7 @@ impl Report<'_> {
             )?;
             writeln!(
                 r,
-                "| FMPy, this project's master (`tests/python/master.py`, by name) | {} | {:.0}× slower |\n",
+                "| FMPy, this project's master (`integration-tests/python/master.py`, by name) | {} | {:.0}× slower |\n",
                 ns(master),
                 master / coupled
             )?;
@@ -488,7 +493,7 @@ impl Report<'_> {
             writeln!(
                 r,
                 "`target/ssp/ScaraRobot.ssp` (IMC, `master_delay` = 1) stepped Jacobi at h = 1 ms \
-                 over 1 s by each engine from Python (`tests/python/bench_engines.py`), median of \
+                 over 1 s by each engine from Python (`integration-tests/python/bench_engines.py`), median of \
                  whole runs; the engines' own overheads, not the FMUs', dominate:\n"
             )?;
             writeln!(
@@ -498,7 +503,7 @@ impl Report<'_> {
             writeln!(r, "|---|---|---|")?;
             writeln!(
                 r,
-                "| Rust, raw C ABI (`bench/`), Gauss-Seidel | {} | 1× |",
+                "| Rust, raw C ABI (`scara-bench/`), Gauss-Seidel | {} | 1× |",
                 ns(coupled)
             )?;
             let rows = [
@@ -544,7 +549,7 @@ impl Report<'_> {
             r,
             "Time per 1 ms communication step on the paper motion (direct in Rust) against the \
              largest joint-angle error over 1 s versus the Gragg-Bulirsch-Stoer reference \
-             (`tests/src/reference.rs`, rtol 1e-14), on the three test motions. The plant's \
+             (`integration-tests/src/reference.rs`, rtol 1e-14), on the three test motions. The plant's \
              method is Butcher's RK6 (order 6, 7 stages) with `max_step`; classic RK4 and \
              DOP853 (order 8) on the same right-hand side and stepping code are shown for \
              comparison (`max_step = h/n`: n sub-steps). *Front*: no other setting is both \

@@ -21,7 +21,7 @@ pub(crate) struct Split {
     pub layer: f64,
 }
 
-/// Runs `bench/examples/coupled_loop.rs` for 20 and for 40 independent 1-s runs and returns
+/// Runs `scara-bench/examples/coupled_loop.rs` for 20 and for 40 independent 1-s runs and returns
 /// the difference per step, so that loading and unpacking cancel. `None` without valgrind.
 pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
     if Command::new("valgrind").arg("--version").output().is_err() {

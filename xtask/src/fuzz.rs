@@ -8,14 +8,101 @@
 //! A crash, oracle mismatch (a panic), sanitizer report or hang (`-timeout`) makes the
 //! command fail; libFuzzer saves the input under `fuzz/artifacts/<target>/`. Installs
 //! cargo-fuzz with `cargo install cargo-fuzz --locked` if it is missing.
+//!
+//! The two tools on the same generator and oracle run a test of the target's FMU crate
+//! (`tests/call_sequences.rs`, stable toolchain, no sanitizer), whose output they show:
+//!
+//! - `cargo xtask fuzz --replay <file> [target]`: the test `replay` with `FMI2_REPLAY=<file>`
+//!   (the committed seeds, then that input with its decoded calls and trace). The target is
+//!   the one named, else the artifact's directory name (`fuzz/artifacts/<target>/…`).
+//! - `cargo xtask fuzz --coverage [target ...]`: the test `coverage` (how often each function
+//!   answered what over 300 pseudo-random sequences; fails if one is never reached).
 
 use std::io::{BufRead, BufReader};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
-use crate::{DynError, display, libclang, project_root, target_dir};
+use crate::{DynError, cargo, display, libclang, project_root, target_dir};
 
 /// The fuzz targets, in the order they run by default.
 pub(crate) const TARGETS: [&str; 2] = ["plant_calls", "controller_calls"];
+
+/// The FMU crate a target fuzzes, whose `tests/call_sequences.rs` shares its generator.
+fn crate_of(target: &str) -> Result<&'static str, DynError> {
+    match target {
+        "plant_calls" => Ok("plant-fmu"),
+        "controller_calls" => Ok("controller-fmu"),
+        _ => Err(format!(
+            "unknown fuzz target `{target}` (one of {})",
+            TARGETS.join(", ")
+        )
+        .into()),
+    }
+}
+
+/// Runs the test `name` of `target`'s `tests/call_sequences.rs`, its output shown.
+fn call_sequences_test(
+    target: &str,
+    name: &str,
+    env: Option<(&str, &Path)>,
+) -> Result<(), DynError> {
+    let mut cmd = cargo();
+    cmd.args([
+        "test",
+        "-p",
+        crate_of(target)?,
+        "--test",
+        "call_sequences",
+        "--",
+        "--exact",
+        name,
+        "--nocapture",
+    ]);
+    if let Some((key, value)) = env {
+        cmd.env(key, value);
+    }
+    crate::run(&mut cmd)
+}
+
+/// `--replay`: replays `file` against the oracle of `targets` (one target, or none: the name
+/// of the file's directory).
+pub(crate) fn replay(file: &Path, targets: &[&str]) -> Result<(), DynError> {
+    let file = file
+        .canonicalize()
+        .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+    let target = match targets {
+        [one] => *one,
+        [] => file
+            .parent()
+            .and_then(Path::file_name)
+            .and_then(|d| d.to_str())
+            .and_then(|d| TARGETS.iter().copied().find(|t| *t == d))
+            .ok_or_else(|| {
+                format!(
+                    "{} is not under fuzz/artifacts/<target>/: name the target ({})",
+                    file.display(),
+                    TARGETS.join(" or ")
+                )
+            })?,
+        _ => return Err("--replay takes one target".into()),
+    };
+    libclang::ensure()?; // fmi-sys (the test logger) runs bindgen
+    call_sequences_test(target, "replay", Some(("FMI2_REPLAY", &file)))
+}
+
+/// `--coverage`: the generator's coverage of each of `targets` (none: all).
+pub(crate) fn coverage(targets: &[&str]) -> Result<(), DynError> {
+    libclang::ensure()?;
+    let targets = if targets.is_empty() {
+        &TARGETS[..]
+    } else {
+        targets
+    };
+    for target in targets {
+        call_sequences_test(target, "coverage", None)?;
+    }
+    Ok(())
+}
 /// Seconds per target unless `--seconds` says otherwise.
 pub(crate) const DEFAULT_SECONDS: u64 = 60;
 /// A single input running longer than this is reported as a hang.
@@ -50,7 +137,7 @@ pub(crate) fn run(seconds: u64, targets: &[&str]) -> Result<(), DynError> {
     } else {
         Err(format!(
             "fuzzing found a failure in {} (inputs under fuzz/artifacts/<target>/; replay \
-             with `cargo +nightly fuzz run <target> <file>`)",
+             with `cargo xtask fuzz --replay <file>`)",
             failed.join(", ")
         )
         .into())

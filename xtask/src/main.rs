@@ -6,15 +6,16 @@
 //!   `target/fmu/<modelIdentifier>.fmu` (reproducible zip, XML rendered from
 //!   `model-description`), and `target/ssp/ScaraRobot.ssp` (the two coupled, SSP 1.0).
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
-//!   (FMPy) tests in a venv at `tests/python/.venv`.
+//!   (FMPy) tests in a venv at `integration-tests/python/.venv`.
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
 //!   (`scara-master closed-loop`), printing the step-response metrics.
 //! - `cargo xtask bench [--quick | --report-only]`: the benchmarks and the performance report
 //!   (`docs/performance.md`, README "Performance").
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
-//!   `docs/paper-report.md`, and the figures (`tests/python/paper_figures.py`).
+//!   `docs/paper-report.md`, and the figures (`integration-tests/python/paper_figures.py`).
 //!
-//! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences.
+//! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences;
+//!   `--replay <file>` replays a fuzz artifact, `--coverage` prints the generator's coverage.
 //! - `cargo xtask valgrind`: memcheck over the integration tests and an FMPy run.
 //!
 //! The command line is one `clap` definition (`Cli`, `cargo xtask help`); child builds go
@@ -95,8 +96,8 @@ enum Cmd {
     /// Reproduce the paper: target/paper, the figures and docs/paper-report.md
     ///
     /// The Gauss-Seidel cases plus the Jacobi ones: target/paper/*.csv (one per case) and
-    /// report.md, the figures (tests/python/paper_figures.py), docs/paper-report.md and the
-    /// README's metrics table.
+    /// report.md, the figures (integration-tests/python/paper_figures.py), docs/paper-report.md
+    /// and the README's metrics table.
     Paper,
     /// Benchmarks and their report: docs/performance.md and the README's table
     ///
@@ -118,12 +119,22 @@ enum Cmd {
     ///
     /// Runs each target (default: both) for --seconds; installs cargo-fuzz if missing. A
     /// crash, oracle mismatch, sanitizer report or hang fails it; the input is saved under
-    /// fuzz/artifacts/TARGET/.
+    /// fuzz/artifacts/TARGET/. With --replay or --coverage it does not fuzz (and needs no
+    /// nightly): it runs that test of the FMU crate's tests/call_sequences.rs.
     Fuzz {
         /// Seconds per target
         #[arg(long, value_name = "N", default_value_t = fuzz::DEFAULT_SECONDS)]
         seconds: u64,
-        /// The targets to run (default: all)
+        /// Replay one input (a fuzz artifact) against the oracle, printing its decoded calls
+        /// and the trace; the target is the one named, else the artifact's directory
+        /// (fuzz/artifacts/TARGET/)
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["coverage", "seconds"])]
+        replay: Option<PathBuf>,
+        /// Print how often each function answered what over 300 pseudo-random sequences of
+        /// each target, and check that every function is reached
+        #[arg(long, conflicts_with = "seconds")]
+        coverage: bool,
+        /// The targets (default: all)
         #[arg(value_name = "TARGET", value_parser = PossibleValuesParser::new(fuzz::TARGETS))]
         targets: Vec<String>,
     },
@@ -143,9 +154,18 @@ fn main() -> ExitCode {
         }
         Cmd::Paper => paper::run(),
         Cmd::Bench { quick, report_only } => bench::run_bench(quick, !report_only),
-        Cmd::Fuzz { seconds, targets } => {
+        Cmd::Fuzz {
+            seconds,
+            replay,
+            coverage,
+            targets,
+        } => {
             let targets: Vec<&str> = targets.iter().map(String::as_str).collect();
-            fuzz::run(seconds, &targets)
+            match replay {
+                Some(file) => fuzz::replay(&file, &targets),
+                None if coverage => fuzz::coverage(&targets),
+                None => fuzz::run(seconds, &targets),
+            }
         }
         Cmd::Valgrind => valgrind::run(),
     };

@@ -1,7 +1,7 @@
-//! The Python environment of the tests and the figures: a venv at `tests/python/.venv` with
-//! `tests/python/requirements.txt` installed (pinned), created by `python3 -m venv`, and the
-//! one system library a pinned wheel needs: ecospy's bundled `libecosc.so` links
-//! `libtbb.so.12` (Debian's `libtbb12`).
+//! The Python environment of the tests and the figures: a venv at
+//! `integration-tests/python/.venv` with `integration-tests/python/requirements.txt` installed
+//! (pinned), created by `python3 -m venv`, and the one system library a pinned wheel needs:
+//! ecospy's bundled `libecosc.so` links `libtbb.so.12` (Debian's `libtbb12`).
 
 use std::{
     path::{Path, PathBuf},
@@ -11,9 +11,9 @@ use std::{
 use crate::{DynError, apt_install, project_root, root_on_debian, run as run_cmd};
 
 /// The venv's interpreter, the venv created if missing and the requirements (re)installed;
-/// `None` when `tests/python/requirements.txt` does not exist.
+/// `None` when `integration-tests/python/requirements.txt` does not exist.
 pub(crate) fn venv_python() -> Result<Option<PathBuf>, DynError> {
-    let dir = project_root().join("tests/python");
+    let dir = project_root().join("integration-tests/python");
     let requirements = dir.join("requirements.txt");
     if !requirements.exists() {
         return Ok(None);
@@ -98,9 +98,9 @@ fn has_shared_library(soname: &str) -> bool {
     LIB_DIRS.iter().any(|d| Path::new(d).join(soname).exists())
 }
 
-/// ecospy (the Ecos engine of `tests/python/test_engines.py`) loads a `libecosc.so` that needs
-/// `libtbb.so.12`: installed with apt as root on Debian/Ubuntu, otherwise named exactly. Only
-/// on Linux (the wheel's other library is for Windows).
+/// ecospy (the Ecos engine of `integration-tests/python/test_engines.py`) loads a `libecosc.so`
+/// that needs `libtbb.so.12`: installed with apt as root on Debian/Ubuntu, otherwise named exactly.
+/// Only on Linux (the wheel's other library is for Windows).
 fn ensure_libtbb() -> Result<(), DynError> {
     const SONAME: &str = "libtbb.so.12";
     if !cfg!(target_os = "linux") || has_shared_library(SONAME) {
@@ -114,7 +114,7 @@ fn ensure_libtbb() -> Result<(), DynError> {
         }
     }
     Err(format!(
-        "{SONAME} is missing: ecospy (the Ecos engine of tests/python/test_engines.py) needs \
+        "{SONAME} is missing: ecospy (the Ecos engine of integration-tests/python/test_engines.py) needs \
          it; install it with `sudo apt-get install libtbb12` (Debian/Ubuntu) or \
          `sudo dnf install tbb` (Fedora)"
     )

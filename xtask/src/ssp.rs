@@ -30,8 +30,8 @@
 //! `simulate_ssp` and a binding on `ssd:System` expect), unbound: each engine applies one set,
 //! and every set is complete (it names every value it needs). libcosim applies the bound set
 //! by itself, Ecos only the one named in `init(parameter_set=...)`, FMPy's `simulate_ssp` none
-//! of the `.ssd`'s, only the `ParameterSet` its caller passes (`tests/python/engines.py` shows
-//! how each engine takes the other sets).
+//! of the `.ssd`'s, only the `ParameterSet` its caller passes
+//! (`integration-tests/python/engines.py` shows how each engine takes the other sets).
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
@@ -70,12 +70,11 @@ const CONNECTIONS: &[(&str, &str, &str, &str)] = &[
     ("controller", "tau2", "plant", "tau2"),
 ];
 
-/// A value in a parameter set.
+/// A value in a parameter set (every parameter set binds Integers; a Real one would be an
+/// `ssv:Real` checked against the variable's `min`/`max`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Value {
     Integer(i32),
-    #[allow(dead_code)] // no Real is bound today; the writer and the checks handle it
-    Real(f64),
 }
 
 /// One `.ssv` file: `resources/<name>.ssv`, for one component.
@@ -270,11 +269,6 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
             let low = min.is_some_and(|m| x < m);
             let high = max.is_some_and(|m| x > m);
             (low || high).then(|| format!("{x} outside [{min:?}, {max:?}]"))
-        }
-        (VarType::Real { min, max, .. }, Value::Real(x)) => {
-            let low = min.is_some_and(|m| x < m);
-            let high = max.is_some_and(|m| x > m);
-            (low || high || !x.is_finite()).then(|| format!("{x} outside [{min:?}, {max:?}]"))
         }
         (ty, value) => Some(format!(
             "a {value:?} cannot be bound to a {:?} variable",
@@ -487,9 +481,6 @@ fn ssv(set: &ParameterSet) -> String {
                         Value::Integer(x) => {
                             empty(w, "ssv:Integer", &vec![("value", x.to_string())])
                         }
-                        Value::Real(x) => {
-                            empty(w, "ssv:Real", &vec![("value", write::format_f64(x))])
-                        }
                     })?;
                 }
                 Ok(())
@@ -539,6 +530,13 @@ mod tests {
         };
         assert!(out_of_range(&ty, Value::Integer(1)).is_none());
         assert!(out_of_range(&ty, Value::Integer(2)).is_some());
-        assert!(out_of_range(&ty, Value::Real(1.0)).is_some());
+        let real = VarType::Real {
+            start: Some(0.0),
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+        };
+        assert!(out_of_range(&real, Value::Integer(1)).is_some());
     }
 }

@@ -19,9 +19,9 @@ pub(crate) fn run() -> Result<(), DynError> {
     run_cmd(cargo().args(["test", "--workspace", "--all-targets"]))?;
     stage("cargo test --workspace --doc");
     run_cmd(cargo().args(["test", "--workspace", "--doc"]))?;
-    stage("Python tests (tests/python)");
+    stage("Python tests (integration-tests/python)");
     python()?;
-    stage("win64 under Wine (tests/wine, abi-master)");
+    stage("win64 under Wine (integration-tests/wine, scara-abi-master)");
     wine::run()?;
     stage("reproducible archives (a second build in target/repro, compared byte for byte)");
     reproducible()?;
@@ -35,13 +35,13 @@ fn stage(name: &str) {
 
 fn python() -> Result<(), DynError> {
     let Some(python) = python::venv_python()? else {
-        println!("skipped: tests/python/requirements.txt does not exist yet");
+        println!("skipped: integration-tests/python/requirements.txt does not exist yet");
         return Ok(());
     };
     // The tests find the archives in target/fmu, or where SCARA_FMU_DIR says.
     run_cmd(
         Command::new(&python)
-            .args(["-m", "pytest", "tests/python", "-q"])
+            .args(["-m", "pytest", "integration-tests/python", "-q"])
             .current_dir(project_root())
             .env("SCARA_FMU_DIR", target_dir().join("fmu")),
     )

@@ -1,11 +1,13 @@
 //! `cargo xtask valgrind`: memcheck over the Rust master's integration tests and over an FMPy
 //! run of both FMUs, with a summary.
 //!
-//! - Rust: the test binaries of `tests/tests/{single_fmu,controller_fmu,reload,threads}.rs`
-//!   (built in the test profile; the FMUs are the release libraries of the archives), each
-//!   under valgrind with no suppressions.
-//! - FMPy: `tests/python/valgrind_fmpy.py` in the test venv with `PYTHONMALLOC=malloc` and
-//!   `tests/valgrind/python.supp` (reports entirely inside the interpreter, numpy and ld.so).
+//! - Rust: the test binaries of
+//!   `integration-tests/tests/{single_fmu,controller_fmu,reload,threads}.rs` (built in the
+//!   test profile; the FMUs are the release libraries of the archives), each under valgrind
+//!   with no suppressions.
+//! - FMPy: `integration-tests/python/valgrind_fmpy.py` in the test venv with
+//!   `PYTHONMALLOC=malloc` and `integration-tests/valgrind/python.supp` (reports entirely
+//!   inside the interpreter, numpy and ld.so).
 //!
 //! Every run uses `--leak-check=full --errors-for-leak-kinds=definite,indirect
 //! --error-exitcode=1`: an error, or a definitely or indirectly lost block, fails it.
@@ -35,7 +37,7 @@ use crate::{
 pub(crate) const HELP: &str = "\
 Builds the FMUs, the integration tests single_fmu, controller_fmu, reload and threads, and the
 Python venv, then runs under valgrind (memcheck) each test binary and
-tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
+integration-tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
 dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each),
 and prints the errors and definitely/indirectly lost bytes of every run. Fails if any run
 has an error or a lost block. Logs: <target>/valgrind/.
@@ -77,7 +79,9 @@ pub(crate) fn run() -> Result<(), DynError> {
         .collect::<Result<_, _>>()?;
     match &python {
         Some(python) => jobs.push(fmpy_job(python, &out_dir)),
-        None => eprintln!("valgrind: tests/python/requirements.txt is missing: no FMPy run"),
+        None => {
+            eprintln!("valgrind: integration-tests/python/requirements.txt is missing: no FMPy run")
+        }
     }
     jobs.sort_by_key(|j| std::cmp::Reverse(j.cost));
 
@@ -243,10 +247,12 @@ fn rust_job(
     let log = out_dir.join(format!("{name}.valgrind.log"));
     let mut command = valgrind(&log);
     // As `cargo test` runs it: in the package's directory.
-    command.arg(exe).current_dir(project_root().join("tests"));
+    command
+        .arg(exe)
+        .current_dir(project_root().join("integration-tests"));
     pin_target_dir(&mut command);
     Ok(Job {
-        title: format!("rust: tests/{name}.rs"),
+        title: format!("rust: integration-tests/tests/{name}.rs"),
         cost,
         command,
         out: out_dir.join(format!("{name}.out")),
@@ -262,10 +268,11 @@ fn fmpy_job(python: &Path, out_dir: &Path) -> Job {
     command
         .arg(format!(
             "--suppressions={}",
-            root.join("tests/valgrind/python.supp").display()
+            root.join("integration-tests/valgrind/python.supp")
+                .display()
         ))
         .arg(python)
-        .arg(root.join("tests/python/valgrind_fmpy.py"))
+        .arg(root.join("integration-tests/python/valgrind_fmpy.py"))
         .arg("--fmu-dir")
         .arg(target_dir().join("fmu"))
         .env("PYTHONMALLOC", "malloc")
@@ -414,7 +421,7 @@ mod tests {
 
     #[test]
     fn finds_test_executables_in_cargo_messages() {
-        let line = r#"{"reason":"compiler-artifact","package_id":"x","target":{"kind":["test"],"crate_types":["bin"],"name":"single_fmu","src_path":"/w/tests/tests/single_fmu.rs","test":true},"profile":{},"filenames":["/w/target/debug/deps/single_fmu-0a"],"executable":"/w/target/debug/deps/single_fmu-0a","fresh":true}"#;
+        let line = r#"{"reason":"compiler-artifact","package_id":"x","target":{"kind":["test"],"crate_types":["bin"],"name":"single_fmu","src_path":"/w/integration-tests/tests/single_fmu.rs","test":true},"profile":{},"filenames":["/w/target/debug/deps/single_fmu-0a"],"executable":"/w/target/debug/deps/single_fmu-0a","fresh":true}"#;
         assert_eq!(
             test_executable(line),
             Some((

@@ -2,10 +2,10 @@
 //!
 //! 1. Wine (Debian's `wine64`, installed when missing and we are root on Debian) in a fresh
 //!    prefix `target/wine/prefix`, with the `bcryptprimitives.dll` stand-in of
-//!    `tests/wine/bcryptprimitives.c` compiled into its `system32` (Wine 8 lacks that DLL,
-//!    which Rust's standard library imports and every Windows 10+ ships).
-//! 2. The raw C-ABI master `scara-abi-master` (crate `abi-master/`) built twice from the same
-//!    source: natively, and cross-compiled for `x86_64-pc-windows-gnu`. Each loads the
+//!    `integration-tests/wine/bcryptprimitives.c` compiled into its `system32` (Wine 8 lacks
+//!    that DLL, which Rust's standard library imports and every Windows 10+ ships).
+//! 2. The raw C-ABI master `scara-abi-master` (crate `scara-abi-master/`) built twice from the
+//!    same source: natively, and cross-compiled for `x86_64-pc-windows-gnu`. Each loads the
 //!    binaries of its own platform from the packaged archives in `target/fmu`, runs the FMI
 //!    call-sequence and bad-input checks, and the paper's IMC and PID steps coupled
 //!    Gauss-Seidel at 1 ms (`imc.csv`, `pid.csv`).
@@ -176,7 +176,7 @@ fn fresh_prefix(wine: &Path, prefix: &Path) -> Result<PathBuf, DynError> {
         Command::new("x86_64-w64-mingw32-gcc")
             .args(["-O2", "-shared", "-Wl,--no-insert-timestamp", "-o"])
             .arg(system32.join("bcryptprimitives.dll"))
-            .arg(project_root().join("tests/wine/bcryptprimitives.c"))
+            .arg(project_root().join("integration-tests/wine/bcryptprimitives.c"))
             .arg("-lbcrypt"),
     )?;
     Ok(prefix.to_path_buf())

@@ -1,6 +1,6 @@
 //! Closed forms for the IMC loop of the paper (eqs 35-43) and the first-order theory of the
 //! sampled loop's error, for the integration tests that check the packaged FMUs against the
-//! paper (`tests/tests/paper.rs`).
+//! paper (`integration-tests/tests/paper.rs`).
 //!
 //! Written from the paper and from the sampling-error theory of `controller-fmu/README.md`
 //! ("How well it works"; derived in `controller-fmu/tests/closed_loop.rs`), independently of

@@ -2,7 +2,7 @@
 //! archive carries both platforms; each DLL exports exactly the 34 `fmi2*` functions, imports
 //! only DLLs that every Windows 10+ system has (no MinGW runtime DLL), and carries neither a
 //! build time nor a path of the machine that built it (so the archive is reproducible).
-//! Running the DLLs is the Wine stage of `cargo xtask test` (`abi-master/`).
+//! Running the DLLs is the Wine stage of `cargo xtask test` (`scara-abi-master/`).
 
 use std::{env, io::Read, path::PathBuf};
 

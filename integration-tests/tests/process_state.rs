@@ -1,13 +1,13 @@
 //! An FMU state serialized by one process continues bit-identically in another
 //! (docs/design/fmi2-export.md §9), with the Rust master.
 //!
-//! This test has its own `main` (`harness = false` in tests/Cargo.toml): the child process is
-//! this binary run again with `SCARA_STATE_DIR` set, [`child_runs_to_half_time_and_saves_the_states`]: it runs plant
-//! and controller coupled from 0 to 0.5 s (the experiment set up to 1 s), writes both FMUs'
-//! serialized states and its rows and exits. The parent deserializes the states into fresh
-//! imports (other unzip directories, other library copies), sets them with no setup or
-//! initialization, continues to 1 s, and compares every row with an uninterrupted
-//! `run_coupled` bit for bit.
+//! This test has its own `main` (`harness = false` in integration-tests/Cargo.toml): the child
+//! process is this binary run again with `SCARA_STATE_DIR` set,
+//! [`child_runs_to_half_time_and_saves_the_states`]: it runs plant and controller coupled from 0 to
+//! 0.5 s (the experiment set up to 1 s), writes both FMUs' serialized states and its rows and
+//! exits. The parent deserializes the states into fresh imports (other unzip directories, other
+//! library copies), sets them with no setup or initialization, continues to 1 s, and compares every
+//! row with an uninterrupted `run_coupled` bit for bit.
 
 use std::{env, fs, path::Path, process::Command};
 

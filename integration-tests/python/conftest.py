@@ -3,7 +3,7 @@
 The archives are built by `cargo xtask fmu` (which `cargo xtask test` runs first). They are
 looked up in, by priority: `$SCARA_FMU_DIR`, `$CARGO_TARGET_DIR/fmu` (relative to the
 working directory, as cargo reads it), `<project root>/target/fmu`, where the project root
-is the directory that holds `tests/python`.
+is the directory that holds `integration-tests/python`.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The coupled loop of the benchmarks, driven by FMPy, timed (`cargo xtask bench` runs it).
 
-The same closed loop as `bench/src/lib.rs` (`Coupled::step`): default parameters (IMC,
+The same closed loop as `scara-bench/src/lib.rs` (`Coupled::step`): default parameters (IMC,
 internal 30 deg step at 0.1 s), Gauss-Seidel at h = 1 ms over 1 s; per step the plant's
 angles go to the controller, the controller's torques to the plant, then both step.
 

@@ -12,8 +12,9 @@
 //!   `http(s):`, `mailto:` and `#anchor` links are not paths.
 //!
 //! Not checked: tokens with a placeholder (`<`, `*`, `{`, `…`, `$`), anything under `target/`
-//! and any path that `.gitignore` covers (generated outputs such as `tests/python/.venv`).
-//! Skipped as input: binary files, `Cargo.lock` files and `fuzz/corpus`.
+//! and any path that `.gitignore` covers (generated outputs such as
+//! `integration-tests/python/.venv`). Skipped as input: binary files, `Cargo.lock` files and
+//! `fuzz/corpus`.
 //!
 //! No tracked file may point at the private notes the design documents were written from:
 //! their paths are not part of the repository.

@@ -5,8 +5,9 @@
 //! Timings:
 //! - `abi/plant/set_real_2`, `abi/plant/get_real_2`: `fmi2SetReal([tau1, tau2])`,
 //!   `fmi2GetReal([theta1, theta2])`.
-//! - `abi/plant/set_real_2+do_step`: the paper motion's torque (`tests/src/reference.rs`,
-//!   sampled every 1 ms) set, then `fmi2DoStep(h = 1 ms)`; 1 s of motion, then reset.
+//! - `abi/plant/set_real_2+do_step`: the paper motion's torque
+//!   (`integration-tests/src/reference.rs`, sampled every 1 ms) set, then
+//!   `fmi2DoStep(h = 1 ms)`; 1 s of motion, then reset.
 //! - `abi/controller/…`: the same for the controller, its inputs the paper motion's angles.
 //! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop (get θ, set θ, get τ, set τ,
 //!   two DoSteps), the paper's 1 s experiment, repeated.

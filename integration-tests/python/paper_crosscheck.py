@@ -43,7 +43,7 @@ def main(argv: list[str]) -> int:
         "",
         "## Cross-check with the FMPy master",
         "",
-        "The same cases run by the FMPy master (`tests/python/master.py`, `FMU2Slave`, "
+        "The same cases run by the FMPy master (`integration-tests/python/master.py`, `FMU2Slave`, "
         "Gauss-Seidel or, for the jacobi cases, Jacobi, t_k = k·h) on the same archives; "
         "largest differences from the Rust master's CSVs:",
         "",

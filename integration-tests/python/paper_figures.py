@@ -6,7 +6,7 @@ Reads ``IN_DIR/<case>.csv`` (columns ``CSV_COLUMNS``: angles in rad, torques in 
 ``y`` in m, one row per communication point ``t_k = k h``), writes the PNGs of ``FIGURES``
 into ``IN_DIR`` and copies those the README shows (``README_FIGURES``) into ``FIG_DIR``
 (created if needed). ``cargo xtask paper`` runs it as
-``python tests/python/paper_figures.py target/paper docs/figures``.
+``python integration-tests/python/paper_figures.py target/paper docs/figures``.
 
 Plots show angles in degrees and time in s. The figures are reproducible byte for byte with
 the same matplotlib and Pillow (pinned in requirements.txt): the Agg renderer, matplotlib's

@@ -2000,7 +2000,7 @@ fn readme_table_is_rendered_from_the_cases() {
         return;
     }
     panic!(
-        "the bad-input table in README.md is not the one rendered from tests/tests/bad_inputs.rs; \
+        "the bad-input table in README.md is not the one rendered from integration-tests/tests/bad_inputs.rs; \
          regenerate it with\n    UPDATE_README=1 cargo test -p integration-tests --test bad_inputs"
     );
 }

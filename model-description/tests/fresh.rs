@@ -1,4 +1,4 @@
-//! The committed `modelDescription/xml/*.xml` files are generated from the tables and kept fresh
+//! The committed `model-description/xml/*.xml` files are generated from the tables and kept fresh
 //! here (rust-analyzer's `ensure_file_contents`); the tables pass `write::check`, which itself
 //! catches the mistakes of docs/design/fmi2-export.md §10; the XML parses back to the tables.
 
@@ -24,7 +24,7 @@ fn committed_xml_is_fresh() {
         .filter(|(info, file)| {
             !ensure_file_contents(&dir.join(file), &write::model_description_xml(info))
         })
-        .map(|(_, file)| format!("modelDescription/xml/{file}"))
+        .map(|(_, file)| format!("model-description/xml/{file}"))
         .collect();
     assert!(
         stale.is_empty(),

@@ -314,7 +314,7 @@ def run_coupled(
 
 # -- the Rust master ------------------------------------------------------------------------
 
-#: The workspace root (the directory that holds tests/python).
+#: The workspace root (the directory that holds integration-tests/python).
 PROJECT_ROOT = Path(__file__).resolve().parents[2]
 CARGO = os.environ.get("CARGO", "cargo")
 # The master's build profile does not change a number (the FMUs are the same release .so and

@@ -5,8 +5,8 @@ valgrind`` runs it under valgrind; by hand, from the project root::
 
     PYTHONMALLOC=malloc valgrind --leak-check=full --show-leak-kinds=definite,indirect \\
         --errors-for-leak-kinds=definite,indirect --error-exitcode=1 --keep-debuginfo=yes \\
-        --suppressions=tests/valgrind/python.supp \\
-        tests/python/.venv/bin/python tests/python/valgrind_fmpy.py
+        --suppressions=integration-tests/valgrind/python.supp \\
+        integration-tests/python/.venv/bin/python integration-tests/python/valgrind_fmpy.py
 
 For each of ScaraPlant and ScaraController (each extracted once):
 
@@ -27,7 +27,7 @@ For each of ScaraPlant and ScaraController (each extracted once):
 The logger is FMPy's C proxy (it ``vsnprintf``s each message, as FMPy does) in front of a C
 no-op (libc ``free`` of the NULL componentEnvironment): no Python code runs while an FMU
 function is on the stack, so any report whose top frames are in Python, numpy or ld.so has
-no FMU frame below them (what keeps tests/valgrind/python.supp from hiding an FMU report).
+no FMU frame below them (what keeps integration-tests/valgrind/python.supp from hiding an FMU report).
 The outputs, status values and serialized states the FMUs return are compared with libc's
 ``memcmp``, so an uninitialised byte among them is reported there, not inside libpython.
 
@@ -93,7 +93,7 @@ def callbacks() -> fmi2CallbackFunctions:
 
 
 def fmu_dir() -> Path:
-    """As tests/python/conftest.py: $SCARA_FMU_DIR, $CARGO_TARGET_DIR/fmu, target/fmu."""
+    """As integration-tests/python/conftest.py: $SCARA_FMU_DIR, $CARGO_TARGET_DIR/fmu, target/fmu."""
     env = os.environ.get("SCARA_FMU_DIR")
     if env:
         return Path(env).resolve()
