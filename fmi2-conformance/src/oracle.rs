@@ -457,15 +457,13 @@ pub fn int_valid(info: &ModelInfo, v: &Variable, x: i32) -> bool {
     }
 }
 
-/// A 64-bit FNV-1a hash (the GUID fingerprint the serialized-state header carries, used to
-/// forge "a state of the other FMU").
+/// A 64-bit FNV-1a hash (the `fnv` crate; the GUID fingerprint the serialized-state header
+/// carries, used to forge "a state of the other FMU").
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    use std::hash::Hasher;
+    let mut h = fnv::FnvHasher::default();
+    h.write(bytes);
+    h.finish()
 }
 
 /// The next float below `x` (for "just below min").

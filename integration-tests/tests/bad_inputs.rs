@@ -593,11 +593,12 @@ fn huge_torque(x: &mut Ctx<'_>) {
     must(x.set_real(&["tau1"], &[1e300]));
 }
 
-/// FNV-1a, as the FMU state's checksum.
+/// FNV-1a 64 (the `fnv` crate), as the FMU state's checksum.
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    use std::hash::Hasher;
+    let mut h = fnv::FnvHasher::default();
+    h.write(bytes);
+    h.finish()
 }
 
 /// Header of a serialized state: magic 8, version 4, GUID hash 8, payload length 8.

@@ -1,6 +1,6 @@
 //! The `scara-master` CLI's metrics, recording and paper options, run as a process on the
 //! packaged archives (the plain CSV of `open-loop` and `closed-loop` is checked bit for bit in
-//! `single_fmu.rs` and `controller_fmu.rs`).
+//! `plant_fmu.rs` and `controller_fmu.rs`).
 
 use std::process::{Command, Output};
 

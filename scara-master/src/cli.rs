@@ -534,12 +534,12 @@ fn scenario_line(
 
 /// 64-bit FNV-1a of the rows' bits: per row, time, angles and torques as little-endian `f64`.
 fn rows_fnv1a64(rows: &[CoupledRow]) -> u64 {
-    rows.iter()
-        .flat_map(|r| r.to_bits())
-        .flat_map(u64::to_le_bytes)
-        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
+    use std::hash::Hasher;
+    let mut h = fnv::FnvHasher::default();
+    for bits in rows.iter().flat_map(|r| r.to_bits()) {
+        h.write(&bits.to_le_bytes());
+    }
+    h.finish()
 }
 
 /// `--summary`: the run of `run_scenario` on instances of its own (named `plant` and

@@ -2,7 +2,7 @@
 //! run of both FMUs, with a summary.
 //!
 //! - Rust: the test binaries of
-//!   `integration-tests/tests/{single_fmu,controller_fmu,reload,threads}.rs` (built in the
+//!   `integration-tests/tests/{plant_fmu,controller_fmu,reload,threads}.rs` (built in the
 //!   test profile; the FMUs are the release libraries of the archives), each under valgrind
 //!   with no suppressions.
 //! - FMPy: `integration-tests/python/valgrind_fmpy.py` in the test venv with
@@ -35,7 +35,7 @@ use crate::{
 
 /// The long help of `cargo xtask valgrind --help`.
 pub(crate) const HELP: &str = "\
-Builds the FMUs, the integration tests single_fmu, controller_fmu, reload and threads, and the
+Builds the FMUs, the integration tests plant_fmu, controller_fmu, reload and threads, and the
 Python venv, then runs under valgrind (memcheck) each test binary and
 integration-tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
 dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each),
@@ -48,7 +48,7 @@ const RUST_TESTS: &[(&str, u32)] = &[
     ("threads", 45),
     ("controller_fmu", 25),
     ("reload", 20),
-    ("single_fmu", 15),
+    ("plant_fmu", 15),
 ];
 const FMPY_COST: u32 = 60;
 
@@ -421,12 +421,12 @@ mod tests {
 
     #[test]
     fn finds_test_executables_in_cargo_messages() {
-        let line = r#"{"reason":"compiler-artifact","package_id":"x","target":{"kind":["test"],"crate_types":["bin"],"name":"single_fmu","src_path":"/w/integration-tests/tests/single_fmu.rs","test":true},"profile":{},"filenames":["/w/target/debug/deps/single_fmu-0a"],"executable":"/w/target/debug/deps/single_fmu-0a","fresh":true}"#;
+        let line = r#"{"reason":"compiler-artifact","package_id":"x","target":{"kind":["test"],"crate_types":["bin"],"name":"plant_fmu","src_path":"/w/integration-tests/tests/plant_fmu.rs","test":true},"profile":{},"filenames":["/w/target/debug/deps/plant_fmu-0a"],"executable":"/w/target/debug/deps/plant_fmu-0a","fresh":true}"#;
         assert_eq!(
             test_executable(line),
             Some((
-                "single_fmu".to_owned(),
-                PathBuf::from("/w/target/debug/deps/single_fmu-0a")
+                "plant_fmu".to_owned(),
+                PathBuf::from("/w/target/debug/deps/plant_fmu-0a")
             ))
         );
         let lib = line.replace(r#""kind":["test"]"#, r#""kind":["lib"]"#);
@@ -437,7 +437,7 @@ mod tests {
         let quoted = line.replace("/w/target", r#"/w\"q\\/target"#);
         assert_eq!(
             test_executable(&quoted).map(|(_, exe)| exe),
-            Some(PathBuf::from(r#"/w"q\/target/debug/deps/single_fmu-0a"#))
+            Some(PathBuf::from(r#"/w"q\/target/debug/deps/plant_fmu-0a"#))
         );
     }
 
