@@ -124,44 +124,6 @@ pub fn replay(api: &Fmi2Api, info: &'static ModelInfo, options: &Options, seed_d
     println!("{}: passes", path.display());
 }
 
-/// The functions the generator calls and [`crate::status_histogram`] counts: the 34 exported
-/// ones but `fmi2FreeInstance` (which also ends every sequence).
-const COUNTED_FUNCTIONS: [&str; 33] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
-
 /// The functions no call may get past the error answer: unsupported or never legal.
 const ALWAYS_REFUSED: [&str; 4] = [
     "fmi2GetDirectionalDerivative",
@@ -191,7 +153,12 @@ pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options
     if let Some(n) = hist.get("FAILURE") {
         problems.push(format!("{n} sequence(s) failed the oracle"));
     }
-    for func in COUNTED_FUNCTIONS {
+    // Every exported function but `fmi2FreeInstance` (which also ends every sequence), as the
+    // generator calls them and [`crate::status_histogram`] counts them.
+    for func in crate::FMI2_FUNCTIONS
+        .into_iter()
+        .filter(|f| *f != "fmi2FreeInstance")
+    {
         let got = answers(func);
         if got.is_empty() {
             problems.push(format!("{func} was never called"));
