@@ -11,184 +11,39 @@
 //! not from the code under test; only the framing (header and checksum) is re-done with
 //! `fmi2_export::fmu_state::frame`, itself checked to reproduce the FMU's own bytes.
 
-use std::ffi::c_char;
-use std::ptr;
-
 use controller_fmu::model::ScaraController;
-use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2Error, fmi2FMUstate, fmi2OK,
-    fmi2Status,
-};
+use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
+use fmi2_conformance::{Fmi2Api, api};
+use fmi2_export::ffi::{fmi2Error, fmi2OK};
 use fmi2_export::fmu_state::frame;
 use model_description::controller::{CONTROLLER, vr};
 
-/// The last message the FMU logged on this thread since the previous call (through
-/// `fmi-sys`'s C variadic logger, as an importer receives it).
-fn last_message() -> String {
-    fmi2_conformance::take_log_messages()
-        .pop()
-        .unwrap_or_default()
+/// The crate's exported C functions.
+static API: Fmi2Api = api!(controller_fmu);
+
+/// A new instance (logging on).
+fn fmu() -> Direct<'static> {
+    Direct::new(&API, "state_checks", CONTROLLER.guid)
 }
 
-/// One instance of ScaraController, through its C functions.
-struct Fmu {
-    c: fmi2Component,
-    /// Kept alive for the instance (the FMU copies it, but keep it anyway).
-    _callbacks: Box<fmi2CallbackFunctions>,
-}
-
-impl Fmu {
-    fn new() -> Fmu {
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: fmi2_conformance::c_logger(),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: ptr::null_mut(),
-        });
-        let guid = std::ffi::CString::new(CONTROLLER.guid).expect("GUID");
-        // SAFETY: valid NUL-terminated strings and a callback struct that outlives the call.
-        let c = unsafe {
-            controller_fmu::fmi2_instantiate(
-                c"state_checks".as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &*callbacks,
-                0,
-                1,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate: {}", last_message());
-        Fmu {
-            c,
-            _callbacks: callbacks,
-        }
-    }
-
-    fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
-        // SAFETY: a live instance, arrays of `vrs.len()` elements.
-        unsafe { controller_fmu::fmi2_set_real(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-
-    fn set_integer(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
-        // SAFETY: a live instance, arrays of `vrs.len()` elements.
-        unsafe {
-            controller_fmu::fmi2_set_integer(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        }
-    }
-
-    fn get_integer(&self, r: u32) -> i32 {
-        let mut v = -1;
-        // SAFETY: a live instance, one value reference, one output.
-        let s = unsafe { controller_fmu::fmi2_get_integer(self.c, &r, 1, &mut v) };
-        assert_eq!(s, fmi2OK, "fmi2GetInteger: {}", last_message());
-        v
-    }
-
-    fn get_real(&self, r: u32) -> f64 {
-        let mut v = f64::NAN;
-        // SAFETY: a live instance, one value reference, one output.
-        let s = unsafe { controller_fmu::fmi2_get_real(self.c, &r, 1, &mut v) };
-        assert_eq!(s, fmi2OK, "fmi2GetReal: {}", last_message());
-        v
-    }
-
-    fn ok(&self, what: &str, s: fmi2Status) {
-        assert_eq!(s, fmi2OK, "{what}: {}", last_message());
-    }
-
-    /// Set up, initialized, a few steps with torques applied: a state with every part set.
-    fn running(&self) {
-        // SAFETY: a live instance.
-        unsafe {
-            self.ok(
-                "setup",
-                controller_fmu::fmi2_setup_experiment(self.c, 0, 0.0, 0.0, 0, 0.0),
-            );
-            self.ok(
-                "enter",
-                controller_fmu::fmi2_enter_initialization_mode(self.c),
-            );
-            self.ok("set", self.set_real(&[vr::LAMBDA1, vr::M1], &[0.02, 0.09]));
-            self.ok("set", self.set_integer(&[vr::N2], &[4]));
-            self.ok(
-                "exit",
-                controller_fmu::fmi2_exit_initialization_mode(self.c),
-            );
-            for k in 0..5 {
-                let t = f64::from(k) * 1e-3;
-                let th = 1e-3 * f64::from(k);
-                self.ok("set", self.set_real(&[vr::THETA1, vr::THETA2], &[th, -th]));
-                self.ok("step", controller_fmu::fmi2_do_step(self.c, t, 1e-3, 1));
-            }
-        }
-    }
-
-    /// The serialized bytes of the instance's current state.
-    fn serialize(&self) -> Vec<u8> {
-        let mut s: fmi2FMUstate = ptr::null_mut();
-        let mut size = 0usize;
-        // SAFETY: a live instance; `s` is its own state; the buffer has `size` bytes.
-        unsafe {
-            self.ok(
-                "get state",
-                controller_fmu::fmi2_get_fmu_state(self.c, &mut s),
-            );
-            self.ok(
-                "size",
-                controller_fmu::fmi2_serialized_fmu_state_size(self.c, s, &mut size),
-            );
-            let mut bytes = vec![0u8; size];
-            self.ok(
-                "serialize",
-                controller_fmu::fmi2_serialize_fmu_state(
-                    self.c,
-                    s,
-                    bytes.as_mut_ptr().cast::<c_char>(),
-                    size,
-                ),
-            );
-            self.ok("free", controller_fmu::fmi2_free_fmu_state(self.c, &mut s));
-            bytes
-        }
-    }
-
-    /// `fmi2DeSerializeFMUstate` into a new FMU state, then, on success, `fmi2SetFMUstate`
-    /// and free. Returns the status and whether `*FMUstate` was written.
-    fn restore(&self, bytes: &[u8]) -> (fmi2Status, bool) {
-        let mut s: fmi2FMUstate = ptr::null_mut();
-        // SAFETY: a live instance, `bytes.len()` readable bytes, a NULL state to allocate.
-        unsafe {
-            let status = controller_fmu::fmi2_de_serialize_fmu_state(
-                self.c,
-                bytes.as_ptr().cast::<c_char>(),
-                bytes.len(),
-                &mut s,
-            );
-            let written = !s.is_null();
-            if status == fmi2OK {
-                self.ok("set state", controller_fmu::fmi2_set_fmu_state(self.c, s));
-                self.ok("free", controller_fmu::fmi2_free_fmu_state(self.c, &mut s));
-            }
-            (status, written)
-        }
+/// Set up, initialized, a few steps with angles applied: a state with every part set.
+fn running(f: &Direct<'_>) {
+    f.enter_initialization();
+    f.ok(
+        "fmi2SetReal",
+        f.set_real(&[vr::LAMBDA1, vr::M1], &[0.02, 0.09]),
+    );
+    f.ok("fmi2SetInteger", f.set_integer(&[vr::N2], &[4]));
+    f.exit_initialization();
+    for k in 0..5 {
+        let th = 1e-3 * f64::from(k);
+        f.ok(
+            "fmi2SetReal",
+            f.set_real(&[vr::THETA1, vr::THETA2], &[th, -th]),
+        );
+        f.step(f64::from(k) * 1e-3, 1e-3);
     }
 }
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        // SAFETY: a live instance, freed once.
-        unsafe { controller_fmu::fmi2_free_instance(self.c) };
-    }
-}
-
-/// Header of the serialized bytes: magic 8, version 4, GUID hash 8, payload length 8.
-const HEADER: usize = 28;
-/// Start of the model's part in the payload: lifecycle state (1), start time (8), stop time
-/// defined (1) and value (8), tolerance defined (1) and value (8), time (8), last successful
-/// time (8), terminated (1).
-const SIM: usize = 44;
 
 /// Offset in the payload of the controller's `k`-th `i32` (mode structure reference n1 n2
 /// master_delay).
@@ -203,10 +58,6 @@ fn controller_f64(k: usize) -> usize {
     SIM + 4 * 6 + 8 * k
 }
 
-fn payload(bytes: &[u8]) -> Vec<u8> {
-    bytes[HEADER..bytes.len() - 8].to_vec()
-}
-
 fn with_bytes(bytes: &[u8], at: usize, x: &[u8]) -> Vec<u8> {
     let mut p = payload(bytes);
     p[at..at + x.len()].copy_from_slice(x);
@@ -215,8 +66,8 @@ fn with_bytes(bytes: &[u8], at: usize, x: &[u8]) -> Vec<u8> {
 
 #[test]
 fn untampered_state_round_trips_bit_identically() {
-    let a = Fmu::new();
-    a.running();
+    let a = fmu();
+    running(&a);
     let bytes = a.serialize();
     // The framing helper reproduces the FMU's own bytes, so a re-framed payload is
     // well-formed exactly when the FMU's would be.
@@ -230,7 +81,7 @@ fn untampered_state_round_trips_bit_identically() {
     let at = HEADER + controller_i32(4);
     assert_eq!(i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()), 4);
 
-    let b = Fmu::new();
+    let b = fmu();
     assert_eq!(b.restore(&bytes), (fmi2OK, true), "{}", last_message());
     assert_eq!(
         b.serialize(),
@@ -266,8 +117,8 @@ enum Value {
 #[test]
 fn a_state_with_a_value_set_refuses_is_refused_by_the_same_rule() {
     use Value::{Integer, Real};
-    let a = Fmu::new();
-    a.running();
+    let a = fmu();
+    running(&a);
     let bytes = a.serialize();
     // (payload offset, variable, value reference, a value Set refuses, the rule as the
     // Set functions state it: the start of the text after "rejected: ").
@@ -339,8 +190,8 @@ fn a_state_with_a_value_set_refuses_is_refused_by_the_same_rule() {
     ];
     for (at, name, r, x, why) in cases {
         // The restore path, on an instance in StepComplete.
-        let b = Fmu::new();
-        b.running();
+        let b = fmu();
+        running(&b);
         let before = b.serialize();
         let (raw, shown) = match x {
             Real(v) => (v.to_le_bytes().to_vec(), format!("{v:?}")),
@@ -364,7 +215,7 @@ fn a_state_with_a_value_set_refuses_is_refused_by_the_same_rule() {
         assert_eq!(payload(&b.serialize())[1..], payload(&before)[1..]);
 
         // The Set path refuses the same value by the same rule.
-        let c = Fmu::new();
+        let c = fmu();
         let (status, func) = match x {
             Real(v) => (c.set_real(&[r], &[v]), "fmi2SetReal"),
             Integer(v) => (c.set_integer(&[r], &[v]), "fmi2SetInteger"),
@@ -381,14 +232,14 @@ fn a_state_with_a_value_set_refuses_is_refused_by_the_same_rule() {
 /// applies no rule of its own beyond the Set functions').
 #[test]
 fn values_at_the_bounds_are_accepted_by_both_paths() {
-    let a = Fmu::new();
-    a.running();
+    let a = fmu();
+    running(&a);
     let bytes = a.serialize();
-    let b = Fmu::new();
+    let b = fmu();
     let ok = with_bytes(&bytes, controller_i32(3), &6i32.to_le_bytes());
     assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
     assert_eq!(b.get_integer(vr::N1), 6);
-    let c = Fmu::new();
+    let c = fmu();
     assert_eq!(c.set_integer(&[vr::N1], &[6]), fmi2OK);
     // Not initialized: no block is built, so only the per-value rules apply.
     let fresh = c.serialize();

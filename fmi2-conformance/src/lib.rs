@@ -23,6 +23,7 @@
 //! (the counting allocator and the instance of the zero-allocation tests).
 
 pub mod alloc_count;
+pub mod direct;
 mod driver;
 pub mod harness;
 pub mod input;

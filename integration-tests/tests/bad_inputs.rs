@@ -601,8 +601,8 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h.finish()
 }
 
-/// Header of a serialized state: magic 8, version 4, GUID hash 8, payload length 8.
-const HEADER: usize = 28;
+// Header of a serialized state: magic 8, version 4, GUID hash 8, payload length 8.
+use fmi2_conformance::direct::HEADER;
 
 /// `bytes` with its trailing checksum recomputed (so only the content is wrong).
 fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {

@@ -1,0 +1,177 @@
+//! One FMU instance driven call by call through an [`Fmi2Api`], with plain Rust arguments,
+//! for tests that exercise single C functions of an FMU crate (`plant-fmu/tests/
+//! state_checks.rs`, `controller-fmu/tests/state_checks.rs`). Built on the wrappers of the
+//! crate's one unsafe module; the FMU logs through fmi-sys's C variadic logger
+//! ([`last_message`]). Also the documented layout of a serialized FMU state
+//! (`docs/design/fmi2-export.md` §9), read independently of the code under test.
+
+use std::ffi::CString;
+
+use fmi2_export::ffi::{fmi2CallbackFunctions, fmi2CoSimulation, fmi2FMUstate, fmi2OK, fmi2Status};
+
+use crate::Fmi2Api;
+use crate::raw::{self, Callbacks, Instance};
+
+/// Bytes of a serialized state before the payload: magic 8, version 4, GUID hash 8, payload
+/// length 8. The payload ends 8 bytes (the checksum) before the end.
+pub const HEADER: usize = 28;
+/// Start of the model's part in the payload: lifecycle state (1), start time (8), stop time
+/// defined (1) and value (8), tolerance defined (1) and value (8), time (8), last successful
+/// time (8), terminated (1).
+pub const SIM: usize = 44;
+
+/// The payload of serialized bytes (between the header and the checksum).
+pub fn payload(bytes: &[u8]) -> Vec<u8> {
+    bytes[HEADER..bytes.len() - 8].to_vec()
+}
+
+/// The last message the FMU logged on this thread since the previous call ("" if none).
+pub fn last_message() -> String {
+    crate::take_log_messages().pop().unwrap_or_default()
+}
+
+/// A live Co-Simulation instance (logging on), freed on drop. Every helper that returns a
+/// value asserts `fmi2OK` and panics with the logged message otherwise.
+#[derive(Debug)]
+pub struct Direct<'a> {
+    api: &'a Fmi2Api,
+    instance: Option<Instance>,
+}
+
+impl<'a> Direct<'a> {
+    /// `fmi2Instantiate(name, fmi2CoSimulation, guid, NULL, …, visible = false, logging on)`.
+    pub fn new(api: &'a Fmi2Api, name: &str, guid: &str) -> Direct<'a> {
+        let name = CString::new(name).expect("instance name");
+        let guid = CString::new(guid).expect("GUID");
+        let callbacks = Callbacks::Struct(fmi2CallbackFunctions {
+            logger: crate::c_logger(),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        });
+        let instance = raw::instantiate(
+            api,
+            Some(&name),
+            fmi2CoSimulation,
+            Some(&guid),
+            None,
+            callbacks,
+            false,
+            true,
+        );
+        assert!(instance.is_some(), "fmi2Instantiate: {}", last_message());
+        Direct { api, instance }
+    }
+
+    fn i(&self) -> Option<&Instance> {
+        self.instance.as_ref()
+    }
+
+    /// Asserts that the call `what` answered `fmi2OK`.
+    pub fn ok(&self, what: &str, s: fmi2Status) {
+        assert_eq!(s, fmi2OK, "{what}: {}", last_message());
+    }
+
+    pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        assert_eq!(vrs.len(), values.len());
+        raw::set(
+            self.api.set_real,
+            self.i(),
+            Some(vrs),
+            vrs.len(),
+            Some(values),
+        )
+    }
+
+    pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
+        assert_eq!(vrs.len(), values.len());
+        raw::set(
+            self.api.set_integer,
+            self.i(),
+            Some(vrs),
+            vrs.len(),
+            Some(values),
+        )
+    }
+
+    pub fn get_real(&self, vr: u32) -> f64 {
+        let mut v = [f64::NAN];
+        let s = raw::get(self.api.get_real, self.i(), Some(&[vr]), 1, Some(&mut v));
+        self.ok("fmi2GetReal", s);
+        v[0]
+    }
+
+    pub fn get_integer(&self, vr: u32) -> i32 {
+        let mut v = [-1];
+        let s = raw::get(self.api.get_integer, self.i(), Some(&[vr]), 1, Some(&mut v));
+        self.ok("fmi2GetInteger", s);
+        v[0]
+    }
+
+    /// `fmi2SetupExperiment` (no tolerance, start 0, no stop time), then
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization(&self) {
+        let s = raw::setup_experiment(self.api, self.i(), None, 0.0, 0.0, None, 0.0);
+        self.ok("fmi2SetupExperiment", s);
+        let s = raw::simple(self.api.enter_initialization_mode, self.i());
+        self.ok("fmi2EnterInitializationMode", s);
+    }
+
+    pub fn exit_initialization(&self) {
+        let s = raw::simple(self.api.exit_initialization_mode, self.i());
+        self.ok("fmi2ExitInitializationMode", s);
+    }
+
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`, asserted `fmi2OK`.
+    pub fn step(&self, t: f64, h: f64) {
+        let s = raw::do_step(self.api, self.i(), t, h, true);
+        self.ok("fmi2DoStep", s);
+    }
+
+    /// The serialized bytes of the instance's current state (get, size, serialize, free).
+    pub fn serialize(&self) -> Vec<u8> {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        self.ok(
+            "fmi2GetFMUstate",
+            raw::state_slot(self.api.get_fmu_state, self.i(), Some(&mut s)),
+        );
+        let mut size = 0usize;
+        self.ok(
+            "fmi2SerializedFMUstateSize",
+            raw::serialized_size(self.api, self.i(), s, Some(&mut size)),
+        );
+        let mut bytes = vec![0u8; size];
+        self.ok(
+            "fmi2SerializeFMUstate",
+            raw::serialize(self.api, self.i(), s, Some(&mut bytes), size),
+        );
+        self.ok(
+            "fmi2FreeFMUstate",
+            raw::state_slot(self.api.free_fmu_state, self.i(), Some(&mut s)),
+        );
+        bytes
+    }
+
+    /// `fmi2DeSerializeFMUstate` into a new FMU state, then, on success, `fmi2SetFMUstate`
+    /// and free. Returns the status and whether `*FMUstate` was written.
+    pub fn restore(&self, bytes: &[u8]) -> (fmi2Status, bool) {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        let status = raw::deserialize(self.api, self.i(), Some(bytes), bytes.len(), Some(&mut s));
+        let written = !s.is_null();
+        if status == fmi2OK {
+            self.ok("fmi2SetFMUstate", raw::set_fmu_state(self.api, self.i(), s));
+            self.ok(
+                "fmi2FreeFMUstate",
+                raw::state_slot(self.api.free_fmu_state, self.i(), Some(&mut s)),
+            );
+        }
+        (status, written)
+    }
+}
+
+impl Drop for Direct<'_> {
+    fn drop(&mut self) {
+        raw::free_instance(self.api, self.instance.take());
+    }
+}
