@@ -3,7 +3,7 @@
 
 use std::{env, fs, path::Path, process::Command};
 
-use crate::{DynError, apt_install, root_on_debian};
+use crate::{DynError, find_or_install};
 
 const MISSING: &str = "libclang is required to build the tests: install it with `sudo apt-get \
                        install libclang-dev` (Debian/Ubuntu), `sudo dnf install clang-devel` \
@@ -12,18 +12,15 @@ const MISSING: &str = "libclang is required to build the tests: install it with 
 /// Finds libclang, installs it when we are root on Debian/Ubuntu, or fails saying how to.
 pub(crate) fn ensure() -> Result<(), DynError> {
     // Only Linux is probed; elsewhere bindgen reports a missing libclang itself.
-    if !cfg!(target_os = "linux") || found() {
+    if !cfg!(target_os = "linux") {
         return Ok(());
     }
-    if root_on_debian() {
-        eprintln!("libclang not found: installing libclang-dev");
-        apt_install(&["libclang-dev"])?;
-        if found() {
-            return Ok(());
-        }
-    }
-    eprintln!("{MISSING}");
-    Err("libclang not found".into())
+    find_or_install(
+        || found().then_some(()),
+        "libclang",
+        "libclang-dev",
+        MISSING,
+    )
 }
 
 fn found() -> bool {

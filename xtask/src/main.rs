@@ -287,6 +287,27 @@ fn root_on_debian() -> bool {
     root && Path::new("/etc/debian_version").exists()
 }
 
+/// `find()`; when it finds nothing and we are root on Debian, `apt-get install <package>`
+/// and `find()` again; else the error `missing`, which says how to install it.
+fn find_or_install<T>(
+    find: impl Fn() -> Option<T>,
+    what: &str,
+    package: &str,
+    missing: &str,
+) -> Result<T, DynError> {
+    if let Some(found) = find() {
+        return Ok(found);
+    }
+    if root_on_debian() {
+        eprintln!("{what} not found: installing {package}");
+        apt_install(&[package])?;
+        if let Some(found) = find() {
+            return Ok(found);
+        }
+    }
+    Err(missing.into())
+}
+
 /// `apt-get update` then `apt-get install -y <packages>`, non-interactively.
 fn apt_install(packages: &[&str]) -> Result<(), DynError> {
     let apt = || {

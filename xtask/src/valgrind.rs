@@ -29,8 +29,8 @@ use rayon::iter::{ParallelBridge as _, ParallelIterator as _};
 use serde::Deserialize;
 
 use crate::{
-    DynError, apt_install, cargo, display, fmu, libclang, pretty, project_root, python,
-    root_on_debian, target_dir,
+    DynError, cargo, display, find_or_install, fmu, libclang, pretty, project_root, python,
+    target_dir,
 };
 
 /// The long help of `cargo xtask valgrind --help`.
@@ -143,17 +143,12 @@ fn ensure_valgrind() -> Result<String, DynError> {
             .filter(|o| o.status.success())
             .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
     };
-    if let Some(v) = version() {
-        return Ok(v);
-    }
-    if root_on_debian() {
-        eprintln!("valgrind is missing: installing it");
-        apt_install(&["valgrind"])?;
-        if let Some(v) = version() {
-            return Ok(v);
-        }
-    }
-    Err("valgrind is required: install it (e.g. `sudo apt-get install valgrind`)".into())
+    find_or_install(
+        version,
+        "valgrind",
+        "valgrind",
+        "valgrind is required: install it (e.g. `sudo apt-get install valgrind`)",
+    )
 }
 
 /// Builds the integration tests of [`RUST_TESTS`] (`cargo test --no-run`) and returns each

@@ -20,9 +20,9 @@ use std::{
 };
 
 use crate::{
-    DynError, apt_install, cargo,
+    DynError, cargo, find_or_install,
     platform::{WIN64_TRIPLE, on_path, win64_toolchain},
-    pretty, project_root, root_on_debian, run as run_cmd, scara_master, target_dir,
+    pretty, project_root, run as run_cmd, scara_master, target_dir,
 };
 
 /// Debian's 64-bit Wine loader (the package `wine64` puts it here, not on `$PATH`).
@@ -128,20 +128,12 @@ fn wine() -> Result<PathBuf, DynError> {
             .find(|p| on_path(p))
             .map(PathBuf::from)
     };
-    if let Some(w) = find() {
-        return Ok(w);
-    }
-    if root_on_debian() {
-        eprintln!("Wine not found: installing wine64");
-        apt_install(&["wine64"])?;
-        if let Some(w) = find() {
-            return Ok(w);
-        }
-    }
-    Err(
+    find_or_install(
+        find,
+        "Wine",
+        "wine64",
         "the win64 tests need Wine: install it with `sudo apt-get install wine64` \
-         (Debian/Ubuntu)"
-            .into(),
+         (Debian/Ubuntu)",
     )
 }
 
