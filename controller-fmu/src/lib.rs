@@ -1,24 +1,9 @@
-//! The `ScaraController` FMU: the IMC position controller of the paper (section 3) with IMC
-//! filter and reference filter, and the PID of Table 3, as an FMI 2.0 Co-Simulation FMU.
-//!
-//! - [`nominal`]: the controller's own linear model `J θ̈ + F0 θ̇ = τ` (eqs 23-29).
-//! - [`imc`]: `Q~ = P~⁻¹`, the IMC filter, and the two realisations (classical equivalent,
-//!   literal IMC with internal model) with their closed forms.
-//! - [`pid`]: the decentralised PID.
-//! - [`reference`](mod@reference): the internal step and the reference filter.
-//! - [`lti`]: state-space blocks and their exact zero-order-hold discretisation.
-//! - [`predictor`]: the one-step prediction of the angles for Jacobi masters (`master_delay`).
-//! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
-//!
-//! The 34 `fmi2*` C functions are emitted by `fmi2_export::export_cosim!`.
+//! The `ScaraController` FMU's shared library: the 34 FMI 2.0 Co-Simulation functions (`fmi2*`,
+//! emitted by `fmi2_export::export_cosim!`) over [`scara_controller::ScaraController`]. The model, its variables
+//! and its physics are the library crate `scara-controller`; this crate only exports them, so it can be
+//! linked into no other FMU.
 #![deny(unsafe_code)]
 
-pub mod imc;
-pub mod lti;
-pub mod model;
-pub mod nominal;
-pub mod pid;
-pub mod predictor;
-pub mod reference;
+pub use scara_controller::ScaraController;
 
-fmi2_export::export_cosim!(model::ScaraController);
+fmi2_export::export_cosim!(scara_controller::ScaraController);

@@ -11,12 +11,12 @@
 //! not from the code under test; only the framing (header and checksum) is re-done with
 //! `fmi2_export::fmu_state::frame`, itself checked to reproduce the FMU's own bytes.
 
-use controller_fmu::model::ScaraController;
 use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
 use fmi2_conformance::{Fmi2Api, api};
 use fmi2_export::ffi::{fmi2Error, fmi2OK};
 use fmi2_export::fmu_state::frame;
-use model_description::controller::{CONTROLLER, vr};
+use scara_controller::model::ScaraController;
+use scara_controller::variables::{CONTROLLER, vr};
 
 /// The crate's exported C functions.
 static API: Fmi2Api = api!(controller_fmu);

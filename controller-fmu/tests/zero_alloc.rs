@@ -25,8 +25,8 @@ use std::ffi::CStr;
 use fmi2_conformance::alloc_count::{Counting, Fmu, NONE, assert_counter_counts, counted};
 use fmi2_conformance::api;
 use fmi2_export::ffi::{fmi2Integer, fmi2OK, fmi2Status};
-use integration_tests::reference::PAPER_MOTION;
-use model_description::controller::{CONTROLLER, mode, structure, vr};
+use scara_controller::variables::{CONTROLLER, mode, structure, vr};
+use scara_reference::reference::PAPER_MOTION;
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;

@@ -422,15 +422,13 @@ impl Model {
         }
     }
 
-    /// The GUID of "the other FMU", for wrong-GUID and foreign-state inputs.
+    /// The GUID of another FMU of the registry, for wrong-GUID and foreign-state inputs.
     pub fn other_guid(info: &ModelInfo) -> &'static str {
-        let plant = model_description::plant::PLANT.guid;
-        let controller = model_description::controller::CONTROLLER.guid;
-        if info.guid == plant {
-            controller
-        } else {
-            plant
-        }
+        fmu_registry::FMUS
+            .iter()
+            .map(|f| f.info.guid)
+            .find(|g| *g != info.guid)
+            .unwrap_or("{00000000-0000-0000-0000-000000000000}")
     }
 }
 

@@ -1291,8 +1291,8 @@ mod tests {
             }
         };
     }
-    table_model!(Plant, &model_description::plant::PLANT);
-    table_model!(Controller, &model_description::controller::CONTROLLER);
+    table_model!(Plant, &fmu_registry::plant::PLANT);
+    table_model!(Controller, &fmu_registry::controller::CONTROLLER);
 
     fn general_path_accepts<M: CoSimModel>(m: &M, state: State, vr: u32, x: f64) -> bool {
         lookup::<M>(vr, BaseType::Real).is_ok_and(|v| {

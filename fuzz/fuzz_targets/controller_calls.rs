@@ -8,7 +8,7 @@
 
 use fmi2_conformance::{Options, api, run_bytes};
 use libfuzzer_sys::fuzz_target;
-use model_description::controller::CONTROLLER;
+use scara_controller::variables::CONTROLLER;
 
 fuzz_target!(|data: &[u8]| {
     if let Err(f) = run_bytes(&api!(controller_fmu), &CONTROLLER, data, &Options::default()) {

@@ -7,7 +7,7 @@
 
 use fmi2_conformance::{Options, api, run_bytes};
 use libfuzzer_sys::fuzz_target;
-use model_description::plant::PLANT;
+use scara_plant::variables::PLANT;
 
 fuzz_target!(|data: &[u8]| {
     // No known issue of ScaraPlant is open: strict.

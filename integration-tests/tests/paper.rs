@@ -1,6 +1,6 @@
 //! The paper's claims (sections 3-4, Figs 4-7) through the packaged `ScaraPlant.fmu` and
 //! `ScaraController.fmu` in closed loop, each checked against a closed form or a first-order
-//! theory written in `integration_tests::imc_theory`, never against numbers of an earlier run.
+//! theory written in `scara_reference::imc_theory`, never against numbers of an earlier run.
 //!
 //! How a sampled IMC response is predicted (`imc_theory` module documentation):
 //!
@@ -20,14 +20,14 @@
 
 use std::f64::consts::{FRAC_PI_6, PI};
 
-use integration_tests::imc_theory::{
-    ImcLoop, TABLE_2, inverse2, linear_model, linear_plant_response, mul2, mul2v,
-};
 use scara_master::{
     CoupledRun, Fmu, Scenario,
     master::CONTROLLER,
     metrics::{JointMetrics, Signal, Step, joint_metrics},
     run_scenario,
+};
+use scara_reference::imc_theory::{
+    ImcLoop, TABLE_2, inverse2, linear_model, linear_plant_response, mul2, mul2v,
 };
 
 /// The default communication step (s).

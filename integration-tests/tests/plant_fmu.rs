@@ -8,7 +8,6 @@ use std::process::Command;
 use fmi::fmi2::schema::ScalarVariableElement;
 use integration_tests::{
     archive::{self, FMI2_FUNCTIONS},
-    reference::{self, MOTIONS, Params},
     scara_master_bin,
 };
 use scara_master::{
@@ -19,6 +18,7 @@ use scara_master::{
         simulate_open_loop,
     },
 };
+use scara_reference::reference::{self, MOTIONS, Params};
 
 const H: f64 = 1e-3;
 const STOP: f64 = 1.0;

@@ -8,7 +8,7 @@ use std::{env, io::Read, path::PathBuf};
 
 use integration_tests::archive::FMI2_FUNCTIONS;
 use object::{LittleEndian as LE, Object, read::pe::PeFile64};
-use scara_master::archive::{self, PACKAGED};
+use scara_master::archive::{self, FMUS};
 
 /// The bytes of `entry` in the archive of `model_identifier`.
 fn entry(model_identifier: &str, entry: &str) -> Vec<u8> {
@@ -36,8 +36,8 @@ fn dll(model_identifier: &str) -> Vec<u8> {
 
 #[test]
 fn every_archive_carries_linux64_and_win64() {
-    for p in PACKAGED {
-        let id = p.model_identifier;
+    for p in FMUS {
+        let id = p.id();
         assert!(!entry(id, &format!("binaries/linux64/{id}.so")).is_empty());
         let bytes = dll(id);
         // An x86-64 PE image ("MZ", then "PE\0\0" with machine AMD64).
@@ -57,8 +57,8 @@ fn every_archive_carries_linux64_and_win64() {
 fn dlls_export_exactly_the_34_functions() {
     let mut want: Vec<&str> = FMI2_FUNCTIONS.to_vec();
     want.sort_unstable();
-    for p in PACKAGED {
-        let bytes = dll(p.model_identifier);
+    for p in FMUS {
+        let bytes = dll(p.id());
         let pe = PeFile64::parse(&*bytes).unwrap();
         let mut exported: Vec<String> = pe
             .exports()
@@ -67,7 +67,7 @@ fn dlls_export_exactly_the_34_functions() {
             .map(|e| String::from_utf8_lossy(e.name()).into_owned())
             .collect();
         exported.sort_unstable();
-        assert_eq!(exported, want, "{}", p.model_identifier);
+        assert_eq!(exported, want, "{}", p.id());
     }
 }
 
@@ -88,8 +88,8 @@ const SYSTEM_DLLS: &[&str] = &[
 
 #[test]
 fn dlls_import_only_windows_system_dlls() {
-    for p in PACKAGED {
-        let bytes = dll(p.model_identifier);
+    for p in FMUS {
+        let bytes = dll(p.id());
         let pe = PeFile64::parse(&*bytes).unwrap();
         let mut libraries: Vec<String> = pe
             .imports()
@@ -112,16 +112,12 @@ fn dlls_import_only_windows_system_dlls() {
                 "libssp",
                 "libatomic",
             ] {
-                assert!(
-                    !lib.starts_with(runtime),
-                    "{} imports {lib}",
-                    p.model_identifier
-                );
+                assert!(!lib.starts_with(runtime), "{} imports {lib}", p.id());
             }
             assert!(
                 SYSTEM_DLLS.contains(&lib.as_str()) || lib.starts_with("api-ms-win-core-"),
                 "{} imports {lib}, which is not a Windows system DLL (all: {libraries:?})",
-                p.model_identifier
+                p.id()
             );
         }
     }
@@ -129,21 +125,21 @@ fn dlls_import_only_windows_system_dlls() {
 
 #[test]
 fn dlls_carry_no_build_time() {
-    for p in PACKAGED {
-        let bytes = dll(p.model_identifier);
+    for p in FMUS {
+        let bytes = dll(p.id());
         let pe = PeFile64::parse(&*bytes).unwrap();
         assert_eq!(
             pe.nt_headers().file_header.time_date_stamp.get(LE),
             0,
             "{}: COFF TimeDateStamp",
-            p.model_identifier
+            p.id()
         );
         let exports = pe.export_table().unwrap().expect("an export table");
         assert_eq!(
             exports.directory().time_date_stamp.get(LE),
             0,
             "{}: export directory TimeDateStamp",
-            p.model_identifier
+            p.id()
         );
     }
 }
@@ -164,8 +160,8 @@ fn build_paths() -> Vec<String> {
 
 #[test]
 fn binaries_name_no_path_of_the_build_machine() {
-    for p in PACKAGED {
-        let id = p.model_identifier;
+    for p in FMUS {
+        let id = p.id();
         for name in [
             format!("binaries/linux64/{id}.so"),
             format!("binaries/win64/{id}.dll"),

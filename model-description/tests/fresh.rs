@@ -4,9 +4,10 @@
 
 use std::{fs, path::Path};
 
+use fmu_registry::{controller, plant};
 use model_description::{
     Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
-    Variability, Variable, controller, plant, write,
+    Variability, Variable, write,
 };
 use quick_xml::{Reader, XmlVersion, events::Event};
 

@@ -4,8 +4,8 @@
 
 use std::panic::catch_unwind;
 
-use model_description::controller::CONTROLLER;
-use model_description::plant::PLANT;
+use fmu_registry::controller::CONTROLLER;
+use fmu_registry::plant::PLANT;
 use model_description::{BaseType, ModelInfo, VR_LIMIT, VarIndex, Variable};
 
 const BASES: [BaseType; 4] = [

@@ -1,15 +1,9 @@
-//! The `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper as an FMI 2.0
-//! Co-Simulation FMU.
-//!
-//! - [`dynamics`]: the equations of motion (paper eqs 16-21), pure nalgebra, no FMI.
-//! - [`integrator`]: sixth-order Runge-Kutta over one communication step, torques held.
-//! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
-//!
-//! The 34 `fmi2*` C functions are emitted by `fmi2_export::export_cosim!`.
+//! The `ScaraPlant` FMU's shared library: the 34 FMI 2.0 Co-Simulation functions (`fmi2*`,
+//! emitted by `fmi2_export::export_cosim!`) over [`scara_plant::ScaraPlant`]. The model, its variables
+//! and its physics are the library crate `scara-plant`; this crate only exports them, so it can be
+//! linked into no other FMU.
 #![deny(unsafe_code)]
 
-pub mod dynamics;
-pub mod integrator;
-pub mod model;
+pub use scara_plant::ScaraPlant;
 
-fmi2_export::export_cosim!(model::ScaraPlant);
+fmi2_export::export_cosim!(scara_plant::ScaraPlant);

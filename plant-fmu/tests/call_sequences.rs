@@ -16,9 +16,9 @@ use fmi2_conformance::harness::{self, Sequence};
 use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
 use fmi2_conformance::sequences::{check, get, init, reset, set_real, step};
 use fmi2_conformance::{Fmi2Api, Options, api, run_bytes};
-use model_description::plant::{PLANT, vr};
 use proptest::collection::vec;
 use proptest::prelude::*;
+use scara_plant::variables::{PLANT, vr};
 
 const A: Inst = Inst::A;
 

@@ -13,8 +13,8 @@ use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
 use fmi2_conformance::{Fmi2Api, api};
 use fmi2_export::ffi::{fmi2Error, fmi2OK};
 use fmi2_export::fmu_state::frame;
-use model_description::plant::{PLANT, vr};
-use plant_fmu::model::ScaraPlant;
+use scara_plant::model::ScaraPlant;
+use scara_plant::variables::{PLANT, vr};
 
 /// The crate's exported C functions.
 static API: Fmi2Api = api!(plant_fmu);

@@ -20,8 +20,8 @@
 use fmi2_conformance::alloc_count::{Counting, Fmu, NONE, assert_counter_counts, counted};
 use fmi2_conformance::api;
 use fmi2_export::ffi::{fmi2OK, fmi2Status};
-use integration_tests::reference::{self, PAPER_MOTION};
-use model_description::plant::{PLANT, vr};
+use scara_plant::variables::{PLANT, vr};
+use scara_reference::reference::{self, PAPER_MOTION};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;

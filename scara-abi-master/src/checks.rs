@@ -5,7 +5,8 @@
 
 use std::sync::Arc;
 
-use model_description::{LOG_CATEGORIES, ModelInfo, controller, plant};
+use fmu_registry::{controller, plant};
+use model_description::{LOG_CATEGORIES, ModelInfo};
 
 use crate::abi::{Instance, InstantiateArgs, Library};
 use crate::archive::Unpacked;

@@ -2,7 +2,7 @@
 //! calls, in the same order, and the same rows as `simulate_scenario` of
 //! `scara-master/src/master.rs` with `Algorithm::GaussSeidel` (run by `scara-master closed-loop`).
 
-use model_description::{controller, plant};
+use fmu_registry::{controller, plant};
 
 use crate::abi::{Instance, InstantiateArgs, Library};
 use crate::log::{Log, Status};

@@ -38,7 +38,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use model_description::{ModelInfo, controller::CONTROLLER, plant::PLANT};
+use fmu_registry::{controller::CONTROLLER, plant::PLANT};
+use model_description::ModelInfo;
 
 use crate::checks::{Fmus, Loaded};
 use crate::cosim::Mode;

@@ -6,7 +6,7 @@
 //! - `abi/plant/set_real_2`, `abi/plant/get_real_2`: `fmi2SetReal([tau1, tau2])`,
 //!   `fmi2GetReal([theta1, theta2])`.
 //! - `abi/plant/set_real_2+do_step`: the paper motion's torque
-//!   (`integration-tests/src/reference.rs`, sampled every 1 ms) set, then
+//!   (`scara-reference/src/reference.rs`, sampled every 1 ms) set, then
 //!   `fmi2DoStep(h = 1 ms)`; 1 s of motion, then reset.
 //! - `abi/controller/…`: the same for the controller, its inputs the paper motion's angles.
 //! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop (get θ, set θ, get τ, set τ,
@@ -21,10 +21,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
-use integration_tests::reference::{PAPER_MOTION, Params};
-use model_description::{controller, plant};
+use fmu_registry::{controller, plant};
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
+use scara_reference::reference::{PAPER_MOTION, Params};
 
 const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
 const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];

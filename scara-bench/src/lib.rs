@@ -10,7 +10,7 @@ pub mod report;
 use std::path::PathBuf;
 
 pub use ffi::{Instance, Library};
-use model_description::{controller, plant};
+use fmu_registry::{controller, plant};
 
 /// The communication step of every benchmark (s).
 pub const H: f64 = 1e-3;

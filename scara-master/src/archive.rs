@@ -12,30 +12,8 @@ use std::{
     time::SystemTime,
 };
 
-/// One packaged FMU: its model identifier (the archive is `<id>.fmu`) and the directories,
-/// relative to the workspace root, whose files go into it.
-#[derive(Debug, Clone, Copy)]
-pub struct Packaged {
-    pub model_identifier: &'static str,
-    pub sources: &'static [&'static str],
-}
-
-/// Every archive `cargo xtask fmu` writes.
-pub const PACKAGED: &[Packaged] = &[
-    Packaged {
-        model_identifier: model_description::plant::PLANT.model_identifier,
-        sources: &["plant-fmu", "fmi2-export", "model-description", "xtask"],
-    },
-    Packaged {
-        model_identifier: model_description::controller::CONTROLLER.model_identifier,
-        sources: &[
-            "controller-fmu",
-            "fmi2-export",
-            "model-description",
-            "xtask",
-        ],
-    },
-];
+/// Every archive `cargo xtask fmu` writes: the FMUs of the one registry.
+pub use fmu_registry::{FMUS, Fmu};
 
 /// The workspace root (the parent of this crate's directory).
 pub fn workspace_root() -> PathBuf {
@@ -75,10 +53,10 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
 pub fn ensure_fmus() -> Result<(), String> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
-        let stale: Vec<&str> = PACKAGED
+        let stale: Vec<&str> = FMUS
             .iter()
-            .filter(|p| is_stale(p))
-            .map(|p| p.model_identifier)
+            .filter(|f| is_stale(f))
+            .map(|f| f.id())
             .collect();
         if stale.is_empty() {
             return Ok(());
@@ -106,25 +84,24 @@ fn build(stale: &[&str]) -> Result<(), String> {
     if !status.success() {
         return Err(format!("`cargo xtask fmu` failed ({status})"));
     }
-    match PACKAGED
-        .iter()
-        .find(|p| !fmu_path(p.model_identifier).is_file())
-    {
-        Some(p) => Err(format!(
+    match FMUS.iter().find(|f| !fmu_path(f.id()).is_file()) {
+        Some(f) => Err(format!(
             "`cargo xtask fmu` succeeded but {} does not exist",
-            fmu_path(p.model_identifier).display()
+            fmu_path(f.id()).display()
         )),
         None => Ok(()),
     }
 }
 
-fn is_stale(p: &Packaged) -> bool {
-    let Ok(built) = fs::metadata(fmu_path(p.model_identifier)).and_then(|m| m.modified()) else {
+/// True unless the archive exists and is newer than every file of the FMU's folder and of
+/// the shared crates that go into it.
+fn is_stale(f: &Fmu) -> bool {
+    let Ok(built) = fs::metadata(fmu_path(f.id())).and_then(|m| m.modified()) else {
         return true;
     };
     let root = workspace_root();
-    p.sources
-        .iter()
+    std::iter::once(&f.folder)
+        .chain(fmu_registry::SHARED_SOURCES)
         .filter_map(|dir| newest_mtime(&root.join(dir)))
         .any(|source| source > built)
 }

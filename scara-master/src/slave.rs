@@ -196,12 +196,12 @@ impl Fmu {
 
     /// The packaged `ScaraPlant` FMU.
     pub fn plant() -> Result<Fmu> {
-        Fmu::packaged(model_description::plant::PLANT.model_identifier)
+        Fmu::packaged(fmu_registry::plant::PLANT.model_identifier)
     }
 
     /// The packaged `ScaraController` FMU.
     pub fn controller() -> Result<Fmu> {
-        Fmu::packaged(model_description::controller::CONTROLLER.model_identifier)
+        Fmu::packaged(fmu_registry::controller::CONTROLLER.model_identifier)
     }
 
     /// The archive's `modelDescription.xml`, as parsed by the `fmi` crate.

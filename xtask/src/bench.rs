@@ -1,8 +1,8 @@
 //! `cargo xtask bench [--quick | --report-only]`: the benchmark suite and its report.
 //!
-//! 1. the FMUs (`cargo xtask fmu`), then criterion benchmarks: `plant-fmu` (`physics`: the
-//!    plant's physics and integrator work-precision, direct in Rust), `controller-fmu`
-//!    (`physics`: the controller, direct in Rust) and `scara-bench` (`abi`: the packaged
+//! 1. the FMUs (`cargo xtask fmu`), then the criterion benchmarks of `scara-bench`:
+//!    `plant_physics` (the plant's physics and integrator work-precision, direct in Rust),
+//!    `controller_physics` (the controller, direct in Rust) and `abi` (the packaged
 //!    `.so` through its C ABI, instances per second, memory per instance, the batch of 1 000
 //!    coupled runs on all cores);
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
@@ -117,8 +117,8 @@ fn measure_all(
         &[]
     };
     for (package, bench) in [
-        ("plant-fmu", "physics"),
-        ("controller-fmu", "physics"),
+        ("scara-bench", "plant_physics"),
+        ("scara-bench", "controller_physics"),
         ("scara-bench", "abi"),
     ] {
         run(cargo()
@@ -549,7 +549,7 @@ impl Report<'_> {
             r,
             "Time per 1 ms communication step on the paper motion (direct in Rust) against the \
              largest joint-angle error over 1 s versus the Gragg-Bulirsch-Stoer reference \
-             (`integration-tests/src/reference.rs`, rtol 1e-14), on the three test motions. The plant's \
+             (`scara-reference/src/reference.rs`, rtol 1e-14), on the three test motions. The plant's \
              method is Butcher's RK6 (order 6, 7 stages) with `max_step`; classic RK4 and \
              DOP853 (order 8) on the same right-hand side and stepping code are shown for \
              comparison (`max_step = h/n`: n sub-steps). *Front*: no other setting is both \

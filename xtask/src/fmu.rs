@@ -15,35 +15,15 @@ use std::{
     path::Path,
 };
 
-use model_description::{Causality, ModelInfo, controller, plant, write};
+use model_description::{Causality, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
 use crate::{
     DynError, cargo, html, libclang, platform::Selection, pretty, run as run_cmd, ssp, target_dir,
 };
 
-/// One FMU: the cdylib crate that implements it, its table, its README.
-#[derive(Debug)]
-pub(crate) struct Fmu {
-    pub(crate) crate_name: &'static str,
-    pub(crate) info: &'static ModelInfo,
-    /// Relative to the project root; rendered into `documentation/index.html` if it exists.
-    pub(crate) readme: &'static str,
-}
-
-/// Every FMU the project ships.
-pub(crate) const FMUS: &[Fmu] = &[
-    Fmu {
-        crate_name: "plant-fmu",
-        info: &plant::PLANT,
-        readme: "plant-fmu/README.md",
-    },
-    Fmu {
-        crate_name: "controller-fmu",
-        info: &controller::CONTROLLER,
-        readme: "controller-fmu/README.md",
-    },
-];
+/// Every FMU the project ships: the one registry.
+pub(crate) use fmu_registry::FMUS;
 
 /// `cargo xtask fmu [--platform linux64|win64|all]`, for the platforms of `selection`.
 pub(crate) fn run(selection: Selection) -> Result<(), DynError> {
@@ -86,7 +66,7 @@ pub(crate) fn package_into(
             build.arg("--quiet");
         }
         for fmu in FMUS {
-            build.args(["-p", fmu.crate_name]);
+            build.args(["-p", fmu.package]);
         }
         run_cmd(&mut build)?;
     }
@@ -95,7 +75,7 @@ pub(crate) fn package_into(
     fs::create_dir_all(&out_dir)?;
     for fmu in FMUS {
         let id = fmu.info.model_identifier;
-        let readme_path = crate::project_root().join(fmu.readme);
+        let readme_path = crate::project_root().join(fmu.readme());
         let readme = fs::read_to_string(&readme_path).ok();
         let mut entries = vec![
             (
@@ -108,7 +88,7 @@ pub(crate) fn package_into(
             ),
         ];
         for platform in &platforms {
-            let lib = platform.built_library(target, fmu.crate_name);
+            let lib = platform.built_library(target, fmu.package);
             let binary =
                 fs::read(&lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
             entries.push((
@@ -154,7 +134,7 @@ pub(crate) fn package_into(
         if readme.is_none() {
             println!(
                 "  ({} not found: documentation from the model description)",
-                fmu.readme
+                fmu.readme()
             );
         }
         let mut sizes = sizes;

@@ -246,19 +246,19 @@ mod tests {
     #[test]
     fn readmes_render_with_their_tables() {
         for fmu in crate::fmu::FMUS {
-            let md = std::fs::read_to_string(crate::project_root().join(fmu.readme)).unwrap();
+            let md = std::fs::read_to_string(crate::project_root().join(fmu.readme())).unwrap();
             let page = page(fmu.info, Some(&md));
             let tables = md.lines().filter(|l| l.starts_with("|---")).count();
-            assert!(tables > 0, "{}", fmu.readme);
+            assert!(tables > 0, "{}", fmu.readme());
             // The README's tables, then the FMU, the variable and the enumeration tables.
             let ours = 2 + fmu.info.enum_types.len();
             assert_eq!(
                 page.matches("<table>").count(),
                 tables + ours,
                 "{}",
-                fmu.readme
+                fmu.readme()
             );
-            assert_eq!(page.matches("<h1>").count(), 1, "{}", fmu.readme);
+            assert_eq!(page.matches("<h1>").count(), 1, "{}", fmu.readme());
             assert!(!page.contains("<script") && !page.contains("href=\"../"));
             assert!(page.contains(&format!("<title>{}</title>", escape(fmu.info.model_name))));
         }
@@ -266,7 +266,7 @@ mod tests {
 
     #[test]
     fn page_lists_every_variable() {
-        let info = &model_description::plant::PLANT;
+        let info = &fmu_registry::plant::PLANT;
         let page = page(info, None);
         for v in info.variables {
             assert!(page.contains(&format!("<td><code>{}</code></td>", escape(v.name))));

@@ -35,10 +35,9 @@
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
+use fmu_registry::{controller, plant};
 use model_description::write::{Attrs, Xml, document, element, empty};
-use model_description::{
-    BaseType, Causality, ModelInfo, UNITS, VarType, Variable, controller, plant, write,
-};
+use model_description::{BaseType, Causality, ModelInfo, UNITS, VarType, Variable, write};
 
 use crate::{DynError, fmu, pretty};
 

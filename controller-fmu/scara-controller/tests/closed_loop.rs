@@ -28,14 +28,14 @@
 
 mod common;
 
-use controller_fmu::imc::{Filter, classical, literal};
-use controller_fmu::lti::{Block, Lti, NW, NX};
-use controller_fmu::nominal::NominalParams;
-use controller_fmu::reference::filtered_step;
-use integration_tests::imc_theory::{
+use nalgebra::{SVector, Vector2};
+use scara_controller::imc::{Filter, classical, literal};
+use scara_controller::lti::{Block, Lti, NW, NX};
+use scara_controller::nominal::{ScaraParams, nominal};
+use scara_controller::reference::filtered_step;
+use scara_reference::imc_theory::{
     binomial as binom, factorial, g_delta, impulse, poly_add as padd, poly_mul as pmul,
 };
-use nalgebra::{SVector, Vector2};
 
 /// The IMC filter time constant of these tests [s] (Table 3).
 const LAMBDA: f64 = 0.01;
@@ -66,7 +66,7 @@ impl Run {
 
 /// The controller `ctrl` (IMC, filtered reference `Tr`, step on `joint`) on the linear plant
 /// with parameters `plant`, from rest.
-fn simulate(ctrl: &Lti, plant: &NominalParams, tr: f64, joint: usize, h: f64, t_end: f64) -> Run {
+fn simulate(ctrl: &Lti, plant: &ScaraParams, tr: f64, joint: usize, h: f64, t_end: f64) -> Run {
     let blk = Block::from_lti(ctrl).unwrap();
     let disc = blk.discretize(h).unwrap();
     let (j, f0) = common::j_f0(plant);
@@ -92,7 +92,7 @@ fn simulate(ctrl: &Lti, plant: &NominalParams, tr: f64, joint: usize, h: f64, t_
 }
 
 fn imc(n: usize) -> Lti {
-    let nom = NominalParams::default().nominal().unwrap();
+    let nom = nominal(&ScaraParams::default()).unwrap();
     classical(&nom, [Filter { lambda: LAMBDA, n }; 2])
 }
 
@@ -163,7 +163,7 @@ fn max_abs(v: impl IntoIterator<Item = f64>) -> f64 {
 
 /// `K = J⁻¹ F0` of the test's linear model: the only coupling left in the sampled loop.
 fn coupling() -> nalgebra::Matrix2<f64> {
-    let (j, f0) = common::j_f0(&NominalParams::default());
+    let (j, f0) = common::j_f0(&ScaraParams::default());
     j.try_inverse().unwrap() * f0
 }
 
@@ -195,7 +195,7 @@ struct Check {
 fn check(n: usize, joint: usize, h: f64) -> Check {
     let run = simulate(
         &imc(n),
-        &NominalParams::default(),
+        &ScaraParams::default(),
         n as f64 * LAMBDA,
         joint,
         h,
@@ -277,12 +277,12 @@ fn step_response_is_eq_43_up_to_the_sampling_error() {
 
 #[test]
 fn literal_and_classical_loops_agree() {
-    let nom = NominalParams::default().nominal().unwrap();
+    let nom = nominal(&ScaraParams::default()).unwrap();
     for n in [3, 4] {
         let filters = [Filter { lambda: LAMBDA, n }; 2];
         for joint in [0, 1] {
             let tr = n as f64 * LAMBDA;
-            let plant = NominalParams::default();
+            let plant = ScaraParams::default();
             let a = simulate(&classical(&nom, filters), &plant, tr, joint, H, T_END);
             let b = simulate(&literal(&nom, filters), &plant, tr, joint, H, T_END);
             let d = max_abs(a.theta.iter().zip(&b.theta).map(|(x, y)| (x - y).amax()));
@@ -308,7 +308,7 @@ fn without_reference_filter_the_response_overshoots() {
     assert!((fine / R - 1.0 - os_c).abs() <= 1e-9, "{fine} vs {os_c}");
 
     let one = |h: f64| {
-        let run = simulate(&imc(n), &NominalParams::default(), 0.0, 0, h, T_END);
+        let run = simulate(&imc(n), &ScaraParams::default(), 0.0, 0, h, T_END);
         let pred = predicted_error(n, h, 0.0, run.theta.len());
         let err: Vec<f64> = (0..run.theta.len())
             .map(|k| run.theta[k][0] - eq42(run.t(k), n))
@@ -350,7 +350,7 @@ fn a_slower_reference_filter_rises_later() {
     let n = 3;
     let (mut rises, mut rises_cont) = (vec![], vec![]);
     for tr in [n as f64 * LAMBDA, 0.06] {
-        let run = simulate(&imc(n), &NominalParams::default(), tr, 0, H, T_END);
+        let run = simulate(&imc(n), &ScaraParams::default(), tr, 0, H, T_END);
         let len = run.theta.len();
         let cont = continuous_response(n, H, tr, len);
         let pred = predicted_error(n, H, tr, len);

@@ -3,7 +3,7 @@
 //! writes the report.
 //!
 //! Timings (one communication step of h = 1 ms along the paper's motion: torques of
-//! `integration-tests/src/reference.rs` sampled every 1 ms and held; 1 s of motion, then from
+//! `scara-reference/src/reference.rs` sampled every 1 ms and held; 1 s of motion, then from
 //! rest again):
 //! - `direct/plant/integrate`: [`integrate`] at the default `max_step`;
 //! - `direct/plant/set_real_2+do_step`, `…/get_real_2`, `…/set_real_2`: the model behind the FMU
@@ -21,18 +21,19 @@ use std::time::Duration;
 
 use criterion::Criterion;
 use fmi2_export::CoSimModel;
-use integration_tests::reference::{self as reference, MOTIONS, Motion, PAPER_MOTION};
-use model_description::plant::{DEFAULT_MAX_STEP, vr};
 use nalgebra::Vector2;
-use plant_fmu::dynamics::ScaraParams;
-use plant_fmu::integrator::{RK6, State, Tableau, integrate, integrate_with};
-use plant_fmu::model::ScaraPlant;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
+use scara_plant::dynamics::ScaraParams;
+use scara_plant::integrator::{RK6, State, Tableau, integrate, integrate_with};
+use scara_plant::model::ScaraPlant;
+use scara_plant::variables::{DEFAULT_MAX_STEP, vr};
+use scara_reference::reference::{self as reference, MOTIONS, Motion, PAPER_MOTION};
 use tableaus::{DOP853, RK4};
 
-/// The comparison methods, shared with `tests/dynamics.rs` (not shipped in the FMU).
-#[path = "../tests/tableaus/mod.rs"]
+/// The comparison methods, shared with `scara-plant`'s `tests/dynamics.rs` (not shipped in
+/// the FMU).
+#[path = "../../plant-fmu/scara-plant/tests/tableaus/mod.rs"]
 mod tableaus;
 
 fn torques(motion: &Motion) -> Vec<Vector2<f64>> {
@@ -152,7 +153,7 @@ fn work_precision(c: &mut Criterion) {
         let step = |x: &State, tau: &Vector2<f64>| {
             integrate_with(method, &p, x, tau, H, black_box(max_step)).expect("finite")
         };
-        let substeps = plant_fmu::integrator::substeps(H, max_step);
+        let substeps = scara_plant::integrator::substeps(H, max_step);
         let id = format!("{}/max_step={max_step:.3e}", method.name);
         g.bench_function(&id, |b| {
             b.iter_custom(|iters| time_steps(iters, &taus, step))

@@ -1,7 +1,7 @@
 //! The interface of the `ScaraController` FMU: the IMC position controller of the paper
 //! (section 3) with IMC filter and reference filter, and the PID of Table 3, selectable.
 
-use crate::{
+use model_description::{
     Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
     Variable,
 };

@@ -1,14 +1,14 @@
 //! Physics invariants of the SCARA equations and accuracy of the integrator, checked against
 //! structural facts and against the independent reference solution of `integration-tests`.
 
-use integration_tests::reference;
-use model_description::plant::DEFAULT_MAX_STEP;
 use nalgebra::{Matrix2, Vector2};
-use plant_fmu::dynamics::{
+use scara_plant::dynamics::{
     DynamicsError, ScaraParams, forward_dynamics, friction_torque, kinetic_energy, mass_matrix,
     tip_position, velocity_terms,
 };
-use plant_fmu::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
+use scara_plant::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
+use scara_plant::variables::DEFAULT_MAX_STEP;
+use scara_reference::reference;
 
 /// RK4 and DOP853, the comparison methods (shared with `benches/physics.rs`).
 mod tableaus;

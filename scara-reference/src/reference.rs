@@ -4,7 +4,7 @@
 //! inverse, no nalgebra, no `plant-fmu` code) and integrated by Gragg-Bulirsch-Stoer
 //! extrapolation (modified midpoint rule, Aitken-Neville extrapolation in `h²`) with
 //! adaptive bisection of the interval. That is a different algorithm from the plant's
-//! fixed-step sixth-order Runge-Kutta method (Butcher's RK6, `plant-fmu/src/integrator.rs`)
+//! fixed-step sixth-order Runge-Kutta method (Butcher's RK6, `plant-fmu/scara-plant/src/integrator.rs`)
 //! and reaches ~1e-14 relative accuracy per communication step.
 //!
 //! The test motions are the paper's (§4.2): from rest at `θ = 0`, at `t = 0.1 s` the angles

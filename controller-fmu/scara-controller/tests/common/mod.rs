@@ -1,11 +1,11 @@
 //! Helpers shared by the controller tests: the test's own copy of the paper's linearised
-//! model, written from eqs (17)-(21) and (28) independently of `controller_fmu::nominal`.
+//! model, written from eqs (17)-(21) and (28) independently of `scara_controller::nominal`.
 
-use controller_fmu::nominal::NominalParams;
 use nalgebra::{Matrix2, Vector2};
+use scara_controller::nominal::ScaraParams;
 
 /// `J` (eq. 28 with eqs 18-21, `I_i = 4/3 m_i l_i²`) and `F0` (eq. 17) of `p`.
-pub(crate) fn j_f0(p: &NominalParams) -> (Matrix2<f64>, Matrix2<f64>) {
+pub(crate) fn j_f0(p: &ScaraParams) -> (Matrix2<f64>, Matrix2<f64>) {
     let i1 = 4.0 / 3.0 * p.m1 * p.l1.powi(2);
     let i2 = 4.0 / 3.0 * p.m2 * p.l2.powi(2);
     let j11 = (p.m1 + 4.0 * p.m2) * p.l1.powi(2) + i1 + p.h1;
@@ -17,9 +17,9 @@ pub(crate) fn j_f0(p: &NominalParams) -> (Matrix2<f64>, Matrix2<f64>) {
 
 /// Table 2 with link 2 half as heavy again (`m2` +50 %): the model-mismatch case.
 #[allow(dead_code)] // not every test file uses it
-pub(crate) fn heavier_link2() -> NominalParams {
-    let d = NominalParams::default();
-    NominalParams {
+pub(crate) fn heavier_link2() -> ScaraParams {
+    let d = ScaraParams::default();
+    ScaraParams {
         m2: 1.5 * d.m2,
         ..d
     }

@@ -2,7 +2,7 @@
 //! `scara-bench`'s ABI benchmarks and writes the report.
 //!
 //! Timings, per communication step of h = 1 ms with the measured angles of the paper's motion
-//! (`integration-tests/src/reference.rs`; 1 s, then initialized again, not timed), for the default
+//! (`scara-reference/src/reference.rs`; 1 s, then initialized again, not timed), for the default
 //! IMC (classical realisation), the literal IMC structure and PID:
 //! - `direct/controller/<mode>/set_real_2+do_step`: the model behind the FMU (`CoSimModel`)
 //!   doing what `fmi2SetReal([theta1, theta2])` and `fmi2DoStep` ask of it;
@@ -13,12 +13,12 @@
 
 use std::hint::black_box;
 
-use controller_fmu::model::ScaraController;
 use criterion::Criterion;
 use fmi2_export::CoSimModel;
-use integration_tests::reference::PAPER_MOTION;
-use model_description::controller::{mode, structure, vr};
 use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
+use scara_controller::model::ScaraController;
+use scara_controller::variables::{mode, structure, vr};
+use scara_reference::reference::PAPER_MOTION;
 
 /// The measured angles of the paper motion at the communication points.
 fn angles() -> Vec<[f64; 2]> {

@@ -13,10 +13,10 @@
 
 mod common;
 
-use controller_fmu::model::ScaraController;
 use fmi2_export::CoSimModel;
-use model_description::controller::vr;
 use nalgebra::Vector2;
+use scara_controller::model::ScaraController;
+use scara_controller::variables::vr;
 
 const H: f64 = 1e-3;
 const T_END: f64 = 0.6;
@@ -171,7 +171,7 @@ fn uncompensated_jacobi_is_another_loop() {
         diff > 1e-3,
         "Jacobi without compensation differs by only {diff:e} rad"
     );
-    let step = model_description::controller::STEP_THETA1_DEFAULT;
+    let step = scara_controller::variables::STEP_THETA1_DEFAULT;
     let overshoot = |run: &[(Vector2<f64>, Vector2<f64>)]| {
         run.iter().map(|r| r.0[0]).fold(f64::MIN, f64::max) / step - 1.0
     };

@@ -1,5 +1,6 @@
 //! Equations of motion of the two-link SCARA robot, implemented as printed in the paper
-//! (eqs 16-21, Table 2), on nalgebra fixed-size types. No FMI code.
+//! (eqs 16-21, Table 2), on nalgebra fixed-size types. No FMI code. The parameters, `J11`,
+//! `J12`, `J22` and the kinematics are the shared ones of `scara-robot`.
 //!
 //! State: absolute angles `θ = [θ1, θ2]` measured from the y axis (rad) and their rates
 //! `θ̇ = [ω1, ω2]` [rad/s]. The generalized torques `τ = [τ1, τ2]` [N·m] act on the absolute
@@ -17,122 +18,8 @@
 //! inertia (`J_i` of Table 1). Eq. (8) already contains `m_i l_i²`, which eq. (10) adds again;
 //! the paper's equations are used as printed (`docs/design/paper-notes.md`, item 3).
 
-use core::fmt;
-
 use nalgebra::{Matrix2, Vector2};
-
-/// Physical parameters of the robot (Table 1), in SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ScaraParams {
-    /// Mass of link 1 (kg).
-    pub m1: f64,
-    /// Mass of link 2 (kg).
-    pub m2: f64,
-    /// Joint-to-centre-of-gravity distance of link 1, half its length (m).
-    pub l1: f64,
-    /// Joint-to-centre-of-gravity distance of link 2, half its length (m).
-    pub l2: f64,
-    /// Viscous friction of motor shaft 1, on `ω1` [kg·m²/s].
-    pub f1: f64,
-    /// Viscous friction of motor shaft 2, on the relative rate `ω2 - ω1` [kg·m²/s].
-    pub f2: f64,
-    /// Moment of inertia of motor 1 [kg·m²].
-    pub h1: f64,
-    /// Moment of inertia of motor 2 [kg·m²].
-    pub h2: f64,
-}
-
-impl Default for ScaraParams {
-    /// The values of Table 2.
-    fn default() -> Self {
-        Self {
-            m1: 0.080,
-            m2: 0.064,
-            l1: 0.070,
-            l2: 0.056,
-            f1: 0.002,
-            f2: 0.002,
-            h1: 0.0025,
-            h2: 0.0025,
-        }
-    }
-}
-
-impl ScaraParams {
-    /// `J11 = (m1 + 4 m2) l1² + I1 + h1` with `I1 = 4/3 m1 l1²` (eqs 8, 18) [kg·m²].
-    pub fn j11(&self) -> f64 {
-        let l1_sq = self.l1 * self.l1;
-        (self.m1 + 4.0 * self.m2) * l1_sq + 4.0 / 3.0 * self.m1 * l1_sq + self.h1
-    }
-
-    /// `J12 = J21 = 2 m2 l1 l2` (eqs 19, 20) [kg·m²].
-    pub fn j12(&self) -> f64 {
-        2.0 * self.m2 * self.l1 * self.l2
-    }
-
-    /// `J22 = m2 l2² + I2 + h2` with `I2 = 4/3 m2 l2²` (eqs 9, 21) [kg·m²].
-    pub fn j22(&self) -> f64 {
-        let l2_sq = self.l2 * self.l2;
-        self.m2 * l2_sq + 4.0 / 3.0 * self.m2 * l2_sq + self.h2
-    }
-
-    /// Checks that every parameter is finite and non-negative and that `J0(θ)` is symmetric
-    /// positive definite for every angle. Since `det J0 = J11 J22 - J12² cos²(θ2 - θ1)`, the worst
-    /// case is `|cos| = 1`: the condition is `J11 > 0` and `J11 J22 - J12² > 0`.
-    pub fn validate(&self) -> Result<(), DynamicsError> {
-        let named = [
-            (self.m1, "m1 must be finite and >= 0"),
-            (self.m2, "m2 must be finite and >= 0"),
-            (self.l1, "l1 must be finite and >= 0"),
-            (self.l2, "l2 must be finite and >= 0"),
-            (self.f1, "f1 must be finite and >= 0"),
-            (self.f2, "f2 must be finite and >= 0"),
-            (self.h1, "h1 must be finite and >= 0"),
-            (self.h2, "h2 must be finite and >= 0"),
-        ];
-        for (value, problem) in named {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(DynamicsError::InvalidParameter(problem));
-            }
-        }
-        let (j11, j12, j22) = (self.j11(), self.j12(), self.j22());
-        // Products of finite parameters can still overflow.
-        if !(j11.is_finite() && j12.is_finite() && j22.is_finite()) {
-            return Err(DynamicsError::NonFinite);
-        }
-        let det = j11 * j22 - j12 * j12;
-        if !(j11 > 0.0 && det.is_finite() && det > 0.0) {
-            return Err(DynamicsError::NotPositiveDefinite);
-        }
-        Ok(())
-    }
-}
-
-/// Why a dynamics evaluation or a parameter set was rejected.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum DynamicsError {
-    /// An input, parameter or intermediate result is NaN or infinite.
-    NonFinite,
-    /// The mass matrix `J0(θ)` is not symmetric positive definite.
-    NotPositiveDefinite,
-    /// A parameter is out of range; the text names it and its constraint.
-    InvalidParameter(&'static str),
-}
-
-impl fmt::Display for DynamicsError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NonFinite => f.write_str("non-finite value in the SCARA dynamics"),
-            Self::NotPositiveDefinite => {
-                f.write_str("mass matrix J0(theta) is not symmetric positive definite")
-            }
-            Self::InvalidParameter(problem) => write!(f, "invalid parameter: {problem}"),
-        }
-    }
-}
-
-impl std::error::Error for DynamicsError {}
+pub use scara_robot::{DynamicsError, ScaraParams, tip_position};
 
 /// `(sin, cos)` of the relative angle `θ2 - θ1`, the only angle the dynamics depend on.
 fn relative_sin_cos(q: &Vector2<f64>) -> (f64, f64) {
@@ -180,20 +67,18 @@ pub struct Coefficients {
     pub f2: f64,
 }
 
-impl ScaraParams {
-    /// The coefficients of eq. (16) for these parameters.
-    pub fn coefficients(&self) -> Coefficients {
+impl Coefficients {
+    /// The coefficients of eq. (16) for the parameters `p`.
+    pub fn of(p: &ScaraParams) -> Coefficients {
         Coefficients {
-            j11: self.j11(),
-            j12: self.j12(),
-            j22: self.j22(),
-            f1: self.f1,
-            f2: self.f2,
+            j11: p.j11(),
+            j12: p.j12(),
+            j22: p.j22(),
+            f1: p.f1,
+            f2: p.f2,
         }
     }
-}
 
-impl Coefficients {
     /// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].
     ///
     /// With `c = cos(θ2 - θ1)`, `det J0 = J11 J22 - (J12 c)²` and the 2×2 inverse is
@@ -242,21 +127,10 @@ pub fn forward_dynamics(
     qd: &Vector2<f64>,
     tau: &Vector2<f64>,
 ) -> Result<Vector2<f64>, DynamicsError> {
-    p.coefficients().acceleration(q, qd, tau)
+    Coefficients::of(p).acceleration(q, qd, tau)
 }
 
 /// The kinetic energy `E = ½ θ̇ᵀ J0(θ) θ̇` (J); eq. (10) with `J_i = h_i` is the same quantity.
 pub fn kinetic_energy(p: &ScaraParams, q: &Vector2<f64>, qd: &Vector2<f64>) -> f64 {
     0.5 * qd.dot(&(mass_matrix(p, q) * qd))
-}
-
-/// The arm-tip position `[x, y]` of eqs (5), (6): `x = 2 l1 sin θ1 + 2 l2 sin θ2`,
-/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` (m).
-pub fn tip_position(p: &ScaraParams, q: &Vector2<f64>) -> Vector2<f64> {
-    let (s1, c1) = q[0].sin_cos();
-    let (s2, c2) = q[1].sin_cos();
-    Vector2::new(
-        2.0 * p.l1 * s1 + 2.0 * p.l2 * s2,
-        2.0 * p.l1 * c1 + 2.0 * p.l2 * c2,
-    )
 }

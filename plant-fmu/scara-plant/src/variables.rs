@@ -1,7 +1,7 @@
 //! The interface of the `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper
 //! (eqs 16-21), parameters of Table 2.
 
-use crate::{
+use model_description::{
     Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
     Variable,
 };

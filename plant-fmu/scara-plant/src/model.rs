@@ -1,10 +1,10 @@
 //! The FMI side of the plant: value references ↔ fields, initialization, one
 //! communication step. No FMI state, pointers or statuses: `fmi2-export` handles those.
 
+use crate::variables::{DEFAULT_MAX_STEP, PLANT, vr};
 use fmi2_export::fmu_state;
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
-use model_description::plant::{DEFAULT_MAX_STEP, PLANT, vr};
 use nalgebra::Vector2;
 
 use crate::dynamics::{ScaraParams, tip_position};

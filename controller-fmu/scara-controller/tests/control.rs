@@ -4,13 +4,13 @@
 
 mod common;
 
-use controller_fmu::imc::{Filter, classical, literal, model_block, q_block};
-use controller_fmu::lti::{Block, Lti, NW, NX};
-use controller_fmu::nominal::NominalParams;
-use controller_fmu::pid::{Gains, pid};
-use controller_fmu::reference::{filter_step, filtered_step, step};
 use nalgebra::{DMatrix, Matrix2, SMatrix};
 use num_complex::Complex64;
+use scara_controller::imc::{Filter, classical, literal, model_block, q_block};
+use scara_controller::lti::{Block, Lti, NW, NX};
+use scara_controller::nominal::{ScaraParams, nominal};
+use scara_controller::pid::{Gains, pid};
+use scara_controller::reference::{filter_step, filtered_step, step};
 
 /// Frequencies [rad/s] of the frequency-response checks.
 const OMEGAS: [f64; 6] = [0.1, 1.0, 10.0, 100.0, 1e3, 1e4];
@@ -56,8 +56,8 @@ fn f_imc(s: Complex64, lambda: f64, n: usize) -> Complex64 {
 }
 
 /// Nominal parameters away from Table 2 (heavier link 2, other friction and motor inertia).
-fn odd_nominal() -> NominalParams {
-    NominalParams {
+fn odd_nominal() -> ScaraParams {
+    ScaraParams {
         f1: 0.003,
         h2: 0.004,
         ..common::heavier_link2()
@@ -88,7 +88,7 @@ fn f_diag(s: Complex64, filters: [Filter; 2]) -> DMatrix<Complex64> {
 /// `C = Q (I − P~ Q)⁻¹ = (J s² + F0 s) F (I − F)⁻¹`. `1 − f_i` is formed by subtraction; at
 /// the lowest test frequency `|1 − f| ≥ 3 (λω)² = 3e-6`, so the cancellation costs at most
 /// ~1e-10.
-fn c_closed_form(s: Complex64, p: &NominalParams, filters: [Filter; 2]) -> DMatrix<Complex64> {
+fn c_closed_form(s: Complex64, p: &ScaraParams, filters: [Filter; 2]) -> DMatrix<Complex64> {
     let (j, f0) = common::j_f0(p);
     let mut c = DMatrix::zeros(2, 2);
     for (i, f) in filters.iter().enumerate() {
@@ -99,7 +99,7 @@ fn c_closed_form(s: Complex64, p: &NominalParams, filters: [Filter; 2]) -> DMatr
 }
 
 /// `Q(s) = (J s² + F0 s) F(s)` (eqs 32-36, with NOTES item 9: no minus sign).
-fn q_closed_form(s: Complex64, p: &NominalParams, filters: [Filter; 2]) -> DMatrix<Complex64> {
+fn q_closed_form(s: Complex64, p: &ScaraParams, filters: [Filter; 2]) -> DMatrix<Complex64> {
     let (j, f0) = common::j_f0(p);
     (c2(&j) * s * s + c2(&f0) * s) * f_diag(s, filters)
 }
@@ -114,8 +114,8 @@ fn torque_parts(g: &DMatrix<Complex64>) -> (DMatrix<Complex64>, DMatrix<Complex6
 
 #[test]
 fn nominal_model_is_the_papers_linearisation() {
-    for p in [NominalParams::default(), odd_nominal()] {
-        let nom = p.nominal().unwrap();
+    for p in [ScaraParams::default(), odd_nominal()] {
+        let nom = nominal(&p).unwrap();
         let (j, f0) = common::j_f0(&p);
         assert!((nom.j - j).abs().max() <= 1e-15 * j.abs().max());
         assert_eq!(nom.f0, f0);
@@ -125,7 +125,7 @@ fn nominal_model_is_the_papers_linearisation() {
 #[test]
 fn classical_controller_is_the_closed_form() {
     let p = odd_nominal();
-    let nom = p.nominal().unwrap();
+    let nom = nominal(&p).unwrap();
     for filters in filter_pairs() {
         let sys = classical(&nom, filters);
         // Integrator plus the n − 2 states of c_i per joint.
@@ -148,7 +148,7 @@ fn classical_controller_is_the_closed_form() {
 #[test]
 fn model_times_q_is_the_imc_filter_and_c_is_q_over_one_minus_pq() {
     let p = odd_nominal();
-    let nom = p.nominal().unwrap();
+    let nom = nominal(&p).unwrap();
     let pm = model_block(&nom);
     for filters in filter_pairs() {
         let q = q_block(&nom, filters);
@@ -183,7 +183,7 @@ fn model_times_q_is_the_imc_filter_and_c_is_q_over_one_minus_pq() {
 #[test]
 fn q_block_and_literal_structure() {
     let p = odd_nominal();
-    let nom = p.nominal().unwrap();
+    let nom = nominal(&p).unwrap();
     for filters in filter_pairs() {
         let q = q_block(&nom, filters);
         let lit = literal(&nom, filters);
@@ -275,7 +275,7 @@ fn rk4_phi_gamma(sys: &Lti, h: f64, steps: usize) -> (DMatrix<f64>, DMatrix<f64>
 
 /// The blocks the FMU can build: classical and literal IMC, PID.
 fn blocks() -> Vec<(&'static str, Lti)> {
-    let nom = odd_nominal().nominal().unwrap();
+    let nom = nominal(&odd_nominal()).unwrap();
     let f = |lambda, n| Filter { lambda, n };
     let g = |k| Gains {
         kp: k,

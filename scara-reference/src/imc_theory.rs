@@ -3,7 +3,7 @@
 //! paper (`integration-tests/tests/paper.rs`).
 //!
 //! Written from the paper and from the sampling-error theory of `controller-fmu/README.md`
-//! ("How well it works"; derived in `controller-fmu/tests/closed_loop.rs`), independently of
+//! ("How well it works"; derived in `controller-fmu/scara-controller/tests/closed_loop.rs`), independently of
 //! the FMU crates (this crate links none of them):
 //!
 //! A sample-and-hold acts on smooth signals like a delay of `h/2` (to first order in `h`).

@@ -1,9 +1,9 @@
 //! The comparison methods of the plant's integrator, classic RK4 and DOP853, as
-//! [`Tableau`]s for [`plant_fmu::integrator::integrate_with`]. Not part of the FMU (it ships
+//! [`Tableau`]s for [`scara_plant::integrator::integrate_with`]. Not part of the FMU (it ships
 //! only RK6): shared by `tests/dynamics.rs` (`mod tableaus;`) and `benches/physics.rs`
 //! (`#[path = "../tests/tableaus/mod.rs"]`).
 
-use plant_fmu::integrator::Tableau;
+use scara_plant::integrator::Tableau;
 
 /// The classic fourth-order method (4 stages), for comparison.
 pub(crate) const RK4: Tableau = Tableau {

@@ -13,7 +13,7 @@
 //! evaluations) is more accurate than any co-simulation needs at 1.7× the cost
 //! (`plant-fmu/README.md`, "Accuracy"; `cargo xtask bench` measures the work-precision of all
 //! three on the same right-hand side through [`integrate_with`]; the RK4 and DOP853 tableaus
-//! are not shipped: they are in `plant-fmu/tests/tableaus/mod.rs`, shared by the tests and
+//! are not shipped: they are in `plant-fmu/scara-plant/tests/tableaus/mod.rs`, shared by the tests and
 //! the benchmarks). The integrator calls only [`Coefficients::acceleration`].
 
 use nalgebra::{SVector, Vector2};
@@ -199,7 +199,7 @@ pub fn integrate_with(
     }
     let n = substeps(h, max_step);
     let dt = h / f64::from(n);
-    let k = p.coefficients();
+    let k = Coefficients::of(p);
     let mut y = *x;
     for _ in 0..n {
         y = rk_step(method, &k, &y, tau, dt)?;

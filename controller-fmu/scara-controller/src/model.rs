@@ -19,15 +19,15 @@
 //! at `t_{k−1}`. So the order in which a master reads and sets values at a communication point
 //! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
+use crate::variables::{CONTROLLER, mode, reference, structure, vr};
 use fmi2_export::fmu_state;
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
-use model_description::controller::{CONTROLLER, mode, reference, structure, vr};
 use nalgebra::SVector;
 
 use crate::imc::{self, Filter};
 use crate::lti::{Block, Discrete, Lti, NW, NX, NZ};
-use crate::nominal::NominalParams;
+use crate::nominal::{ScaraParams, nominal};
 use crate::pid::{self, Gains};
 use crate::predictor::{PredictorState, PredictorStep};
 use crate::reference::{FilterStep, filtered_step, step};
@@ -45,7 +45,7 @@ pub struct Params {
     pub gains: [Gains; 2],
     /// PID derivative filter bandwidth `N` [1/s].
     pub big_n: f64,
-    pub nominal: NominalParams,
+    pub nominal: ScaraParams,
     pub step_time: f64,
     pub step_theta: [f64; 2],
     /// Communication steps by which the master delays the measured angles (0 or 1).
@@ -70,9 +70,9 @@ impl Default for Params {
             tr: [-1.0; 2],
             gains: [g(0.5), g(1.0)],
             big_n: 100.0,
-            nominal: NominalParams::default(),
+            nominal: ScaraParams::default(),
             step_time: 0.1,
-            step_theta: [model_description::controller::STEP_THETA1_DEFAULT, 0.0],
+            step_theta: [crate::variables::STEP_THETA1_DEFAULT, 0.0],
             master_delay: 0,
         }
     }
@@ -104,7 +104,7 @@ impl Params {
     /// The continuous controller block for these parameters, or why they are invalid.
     pub fn block(&self) -> Result<Lti, String> {
         self.check_values()?;
-        let nominal = self.nominal.nominal()?;
+        let nominal = nominal(&self.nominal)?;
         let filters = [0, 1].map(|i| Filter {
             lambda: self.lambda[i],
             n: self.n[i] as usize,
@@ -336,7 +336,7 @@ fn step_data<'a>(
             let i = *next;
             let predictor = match p.master_delay {
                 0 => None,
-                _ => Some(PredictorStep::new(&p.nominal.nominal()?, h)?),
+                _ => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
             };
             cache[i] = Some(StepData {
                 disc: block.discretize(h)?,
@@ -547,7 +547,7 @@ impl CoSimModel for ScaraController {
             kd: f("Kd2")?,
         };
         let big_n = f("N")?;
-        let nominal = NominalParams {
+        let nominal = ScaraParams {
             m1: f("m1")?,
             m2: f("m2")?,
             l1: f("l1")?,

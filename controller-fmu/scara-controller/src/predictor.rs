@@ -183,13 +183,13 @@ impl PredictorStep {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::nominal::NominalParams;
+    use crate::nominal::{ScaraParams, nominal};
 
     /// Against an independent integration of `J v̇ + F0 v = τ` (RK4, 10 000 sub-steps) for a
     /// held torque from a moving start.
     #[test]
     fn matches_fine_integration_of_the_nominal_model() {
-        let nominal = NominalParams::default().nominal().unwrap();
+        let nominal = nominal(&ScaraParams::default()).unwrap();
         let h = 1e-3;
         let step = PredictorStep::new(&nominal, h).unwrap();
         let (p0, v0, tau) = (
@@ -223,7 +223,7 @@ mod tests {
     /// start and with variable step sizes, the prediction is exact from the second step on.
     #[test]
     fn anchored_prediction_is_exact_on_the_nominal_model() {
-        let nominal = NominalParams::default().nominal().unwrap();
+        let nominal = nominal(&ScaraParams::default()).unwrap();
         let (mut p, mut v) = (Vector2::new(0.1, 0.2), Vector2::new(-2.0, 3.0));
         let mut state = PredictorState::at_rest(p);
         for k in 0..50 {

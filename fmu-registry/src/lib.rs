@@ -1,0 +1,115 @@
+//! The one registry of the FMUs this project ships.
+//!
+//! Every tool that handles "each FMU" reads [`FMUS`]: `cargo xtask fmu` (what to build and
+//! package, `target/fmu/<modelIdentifier>.fmu`, and `target/fmu/fmus.json` for the Python
+//! tests), `cargo xtask fuzz` and `valgrind`, the master's archive lookup, the conformance
+//! and zero-allocation tests, the benchmarks. Adding an FMU is one new folder (a library
+//! crate with its model and variable table, a thin cdylib crate exporting it) plus one entry
+//! here; `docs/design/adding-an-fmu.md` lists the files it takes.
+//!
+//! The entries name the library crates' tables, so this crate links the FMUs' *library*
+//! crates (physics and tables), never their cdylib crates (which all export the same
+//! `fmi2*` symbols).
+#![deny(unsafe_code)]
+
+use model_description::ModelInfo;
+
+pub use scara_controller::variables as controller;
+pub use scara_plant::variables as plant;
+
+/// One shipped FMU.
+#[derive(Debug, Clone, Copy)]
+pub struct Fmu {
+    /// Its variable table, GUID and identifiers; the archive is
+    /// `target/fmu/<info.model_identifier>.fmu`.
+    pub info: &'static ModelInfo,
+    /// The cdylib package whose shared library is the FMU's binary.
+    pub package: &'static str,
+    /// The FMU's folder, relative to the workspace root (the cdylib crate, with the library
+    /// crate inside it); its `README.md` is the FMU's documentation.
+    pub folder: &'static str,
+    /// The cargo-fuzz target of its call-sequence fuzzer (`fuzz/fuzz_targets/<name>.rs`).
+    pub fuzz_target: &'static str,
+}
+
+impl Fmu {
+    /// The model identifier (archive and library base name).
+    pub fn id(&self) -> &'static str {
+        self.info.model_identifier
+    }
+
+    /// `<folder>/README.md`: rendered into the archive's `documentation/index.html`.
+    pub fn readme(&self) -> String {
+        format!("{}/README.md", self.folder)
+    }
+
+    /// The package name as a Rust crate name (`-` → `_`), e.g. the base name of the built
+    /// library `lib<crate>.so` / `<crate>.dll`.
+    pub fn crate_name(&self) -> String {
+        self.package.replace('-', "_")
+    }
+}
+
+/// Every FMU the project ships, in the order tools report them.
+pub const FMUS: &[Fmu] = &[
+    Fmu {
+        info: &plant::PLANT,
+        package: "plant-fmu",
+        folder: "plant-fmu",
+        fuzz_target: "plant_calls",
+    },
+    Fmu {
+        info: &controller::CONTROLLER,
+        package: "controller-fmu",
+        folder: "controller-fmu",
+        fuzz_target: "controller_calls",
+    },
+];
+
+/// The folders, besides an FMU's own, whose sources go into every archive (and whose changes
+/// make a packaged archive stale).
+pub const SHARED_SOURCES: &[&str] = &["fmi2-export", "model-description", "scara-robot", "xtask"];
+
+/// The FMU with this model identifier.
+pub fn by_id(model_identifier: &str) -> Option<&'static Fmu> {
+    FMUS.iter().find(|f| f.id() == model_identifier)
+}
+
+/// The FMU whose cdylib package is `package`.
+pub fn by_package(package: &str) -> Option<&'static Fmu> {
+    FMUS.iter().find(|f| f.package == package)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Identifiers, GUIDs, packages, folders and fuzz targets are unique, and every folder
+    /// and fuzz target exists in the repository.
+    #[test]
+    fn entries_are_unique_and_exist() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for (i, a) in FMUS.iter().enumerate() {
+            for b in &FMUS[i + 1..] {
+                assert_ne!(a.id(), b.id());
+                assert_ne!(a.info.guid, b.info.guid);
+                assert_ne!(a.package, b.package);
+                assert_ne!(a.folder, b.folder);
+                assert_ne!(a.fuzz_target, b.fuzz_target);
+            }
+            assert!(
+                root.join(a.folder).join("Cargo.toml").is_file(),
+                "{}",
+                a.folder
+            );
+            assert!(root.join(a.readme()).is_file(), "{}", a.readme());
+            let target = root.join(format!("fuzz/fuzz_targets/{}.rs", a.fuzz_target));
+            assert!(target.is_file(), "{}", target.display());
+            assert_eq!(by_id(a.id()).map(|f| f.package), Some(a.package));
+            assert_eq!(by_package(a.package).map(|f| f.id()), Some(a.id()));
+        }
+        for s in SHARED_SOURCES {
+            assert!(root.join(s).join("Cargo.toml").is_file(), "{s}");
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! The two-link SCARA robot of "Position Control of 2-Link SCARA Robot by using Internal
+//! Model Control", once, for every crate that needs it: the plant FMU's equations of motion,
+//! the controller FMU's nominal model, the benchmarks.
+//!
+//! - [`ScaraParams`]: the physical parameters (Table 1) with the values of Table 2
+//!   ([`ScaraParams::TABLE2`]), and the inertia coefficients of eqs (8), (9), (18)-(21):
+//!
+//!   ```text
+//!   J11 = (m1 + 4 m2) l1² + I1 + h1,  J12 = J21 = 2 m2 l1 l2,  J22 = m2 l2² + I2 + h2
+//!   I_i = 4/3 m_i l_i²
+//!   ```
+//!
+//!   (`l_i` is the joint-to-centre-of-gravity distance, half the link length; eq. (8) already
+//!   contains `m_i l_i²`, which eq. (10) adds again: the equations are used as printed,
+//!   `docs/design/paper-notes.md`, item 3.)
+//! - [`Linearised`]: the model along parallel links `θ1 = θ2`, where `J0(θ) = J` is constant
+//!   and `D0 = 0` (eqs 23-28): `J θ̈ + F0 θ̇ = τ`, `F0 = [[f1 + f2, −f2], [−f2, f2]]`.
+//! - [`tip_position`]: the forward kinematics of eqs (5), (6).
+//!
+//! Angles are absolute, measured from the y axis (rad); torques act on the absolute angles
+//! (N·m). Pure nalgebra, no FMI.
+#![deny(unsafe_code)]
+
+use core::fmt;
+
+use nalgebra::{Matrix2, Vector2};
+
+/// Physical parameters of the robot (Table 1), in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScaraParams {
+    /// Mass of link 1 (kg).
+    pub m1: f64,
+    /// Mass of link 2 (kg).
+    pub m2: f64,
+    /// Joint-to-centre-of-gravity distance of link 1, half its length (m).
+    pub l1: f64,
+    /// Joint-to-centre-of-gravity distance of link 2, half its length (m).
+    pub l2: f64,
+    /// Viscous friction of motor shaft 1, on `ω1` (kg·m²/s).
+    pub f1: f64,
+    /// Viscous friction of motor shaft 2, on the relative rate `ω2 - ω1` (kg·m²/s).
+    pub f2: f64,
+    /// Moment of inertia of motor 1 (kg·m²).
+    pub h1: f64,
+    /// Moment of inertia of motor 2 (kg·m²).
+    pub h2: f64,
+}
+
+impl ScaraParams {
+    /// The values of Table 2 of the paper: the one copy, which the FMUs' variable tables use
+    /// as start values.
+    pub const TABLE2: ScaraParams = ScaraParams {
+        m1: 0.080,
+        m2: 0.064,
+        l1: 0.070,
+        l2: 0.056,
+        f1: 0.002,
+        f2: 0.002,
+        h1: 0.0025,
+        h2: 0.0025,
+    };
+
+    /// `(name, value)` of every parameter, in declaration order (the names of the FMUs'
+    /// variables).
+    pub fn named(&self) -> [(&'static str, f64); 8] {
+        [
+            ("m1", self.m1),
+            ("m2", self.m2),
+            ("l1", self.l1),
+            ("l2", self.l2),
+            ("f1", self.f1),
+            ("f2", self.f2),
+            ("h1", self.h1),
+            ("h2", self.h2),
+        ]
+    }
+
+    /// `J11 = (m1 + 4 m2) l1² + I1 + h1` with `I1 = 4/3 m1 l1²` (eqs 8, 18) (kg·m²).
+    pub fn j11(&self) -> f64 {
+        let l1_sq = self.l1 * self.l1;
+        (self.m1 + 4.0 * self.m2) * l1_sq + 4.0 / 3.0 * self.m1 * l1_sq + self.h1
+    }
+
+    /// `J12 = J21 = 2 m2 l1 l2` (eqs 19, 20) (kg·m²).
+    pub fn j12(&self) -> f64 {
+        2.0 * self.m2 * self.l1 * self.l2
+    }
+
+    /// `J22 = m2 l2² + I2 + h2` with `I2 = 4/3 m2 l2²` (eqs 9, 21) (kg·m²).
+    pub fn j22(&self) -> f64 {
+        let l2_sq = self.l2 * self.l2;
+        self.m2 * l2_sq + 4.0 / 3.0 * self.m2 * l2_sq + self.h2
+    }
+
+    /// The friction matrix `F0 = [[f1 + f2, −f2], [−f2, f2]]` of eq. (17) (kg·m²/s).
+    pub fn friction_matrix(&self) -> Matrix2<f64> {
+        Matrix2::new(self.f1 + self.f2, -self.f2, -self.f2, self.f2)
+    }
+
+    /// The linearised model along parallel links (eqs 23-28), without any check of the
+    /// parameters (see [`ScaraParams::validate`]).
+    pub fn linearised(&self) -> Linearised {
+        let j12 = self.j12();
+        Linearised {
+            j: Matrix2::new(self.j11(), j12, j12, self.j22()),
+            f0: self.friction_matrix(),
+        }
+    }
+
+    /// Checks that every parameter is finite and non-negative and that `J0(θ)` is symmetric
+    /// positive definite for every angle. Since `det J0 = J11 J22 - J12² cos²(θ2 - θ1)`, the
+    /// worst case is `|cos| = 1`: the condition is `J11 > 0` and `J11 J22 - J12² > 0`.
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        const PROBLEMS: [&str; 8] = [
+            "m1 must be finite and >= 0",
+            "m2 must be finite and >= 0",
+            "l1 must be finite and >= 0",
+            "l2 must be finite and >= 0",
+            "f1 must be finite and >= 0",
+            "f2 must be finite and >= 0",
+            "h1 must be finite and >= 0",
+            "h2 must be finite and >= 0",
+        ];
+        for ((_, value), problem) in self.named().into_iter().zip(PROBLEMS) {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(DynamicsError::InvalidParameter(problem));
+            }
+        }
+        let (j11, j12, j22) = (self.j11(), self.j12(), self.j22());
+        // Products of finite parameters can still overflow.
+        if !(j11.is_finite() && j12.is_finite() && j22.is_finite()) {
+            return Err(DynamicsError::NonFinite);
+        }
+        let det = j11 * j22 - j12 * j12;
+        if !(j11 > 0.0 && det.is_finite() && det > 0.0) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        Ok(())
+    }
+}
+
+impl Default for ScaraParams {
+    /// [`ScaraParams::TABLE2`].
+    fn default() -> Self {
+        Self::TABLE2
+    }
+}
+
+/// The linear model `J θ̈ + F0 θ̇ = τ` of the robot along parallel links (eq. 29:
+/// `P(s) = (J s² + F0 s)⁻¹`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linearised {
+    /// Inertia matrix `J = [[J11, J12], [J12, J22]]` of eq. (28) (kg·m²).
+    pub j: Matrix2<f64>,
+    /// Friction matrix `F0` of eq. (17) (kg·m²/s).
+    pub f0: Matrix2<f64>,
+}
+
+/// Why a dynamics evaluation or a parameter set was rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum DynamicsError {
+    /// An input, parameter or intermediate result is NaN or infinite.
+    NonFinite,
+    /// The mass matrix `J0(θ)` is not symmetric positive definite.
+    NotPositiveDefinite,
+    /// A parameter is out of range; the text names it and its constraint.
+    InvalidParameter(&'static str),
+}
+
+impl fmt::Display for DynamicsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("non-finite value in the SCARA dynamics"),
+            Self::NotPositiveDefinite => {
+                f.write_str("mass matrix J0(theta) is not symmetric positive definite")
+            }
+            Self::InvalidParameter(problem) => write!(f, "invalid parameter: {problem}"),
+        }
+    }
+}
+
+impl std::error::Error for DynamicsError {}
+
+/// The arm-tip position `[x, y]` of eqs (5), (6): `x = 2 l1 sin θ1 + 2 l2 sin θ2`,
+/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` (m).
+pub fn tip_position(p: &ScaraParams, q: &Vector2<f64>) -> Vector2<f64> {
+    let (s1, c1) = q[0].sin_cos();
+    let (s2, c2) = q[1].sin_cos();
+    Vector2::new(
+        2.0 * p.l1 * s1 + 2.0 * p.l2 * s2,
+        2.0 * p.l1 * c1 + 2.0 * p.l2 * c2,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Table 2 by hand: J11 = (0.08 + 4·0.064)·0.07² + 4/3·0.08·0.07² + 0.0025.
+    #[test]
+    fn table2_inertias_by_hand() {
+        let p = ScaraParams::TABLE2;
+        let l1 = 0.07_f64 * 0.07;
+        let l2 = 0.056_f64 * 0.056;
+        assert!((p.j11() - (0.336 * l1 + 0.08 * 4.0 / 3.0 * l1 + 0.0025)).abs() < 1e-15);
+        assert!((p.j12() - 2.0 * 0.064 * 0.07 * 0.056).abs() < 1e-15);
+        assert!((p.j22() - (0.064 * l2 * 7.0 / 3.0 + 0.0025)).abs() < 1e-15);
+        let lin = p.linearised();
+        assert_eq!(lin.j[(0, 1)], lin.j[(1, 0)]);
+        assert_eq!(lin.f0, Matrix2::new(0.004, -0.002, -0.002, 0.002));
+        assert!(p.validate().is_ok());
+    }
+
+    /// Every parameter's constraint is reported by name; a degenerate inertia is refused.
+    #[test]
+    fn invalid_parameters_are_named() {
+        let mut p = ScaraParams::TABLE2;
+        p.h2 = -1.0;
+        assert_eq!(
+            p.validate(),
+            Err(DynamicsError::InvalidParameter(
+                "h2 must be finite and >= 0"
+            ))
+        );
+        assert!(
+            p.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("h2 must be finite and >= 0")
+        );
+        let zero = ScaraParams {
+            m1: 0.0,
+            m2: 0.0,
+            l1: 0.0,
+            l2: 0.0,
+            f1: 0.0,
+            f2: 0.0,
+            h1: 0.0,
+            h2: 0.0,
+        };
+        assert_eq!(zero.validate(), Err(DynamicsError::NotPositiveDefinite));
+    }
+
+    /// Stretched along the y axis the tip is at y = 2 l1 + 2 l2.
+    #[test]
+    fn tip_of_the_stretched_arm() {
+        let p = ScaraParams::TABLE2;
+        let tip = tip_position(&p, &Vector2::zeros());
+        assert_eq!(tip, Vector2::new(0.0, 2.0 * 0.070 + 2.0 * 0.056));
+    }
+}
