@@ -45,17 +45,59 @@ fn running(f: &Direct<'_>) {
     }
 }
 
-/// Offset in the payload of the controller's `k`-th `i32` (mode structure reference n1 n2
-/// master_delay).
-fn controller_i32(k: usize) -> usize {
-    SIM + 4 * k
+/// Offset in the payload of the variable `name`: the export layer stores every settable
+/// variable in table order after the simulation fields
+/// (`fmi2_export::fmu_state::variable_offset`).
+fn offset(name: &str) -> usize {
+    fmi2_export::fmu_state::variable_offset::<ScaraController>(name).unwrap()
 }
 
-/// Offset in the payload of the controller's `k`-th `f64` (lambda1 lambda2 Tr1 Tr2 Kp1 Ki1
-/// Kd1 Kp2 Ki2 Kd2 N m1 m2 l1 l2 f1 f2 h1 h2 step_time step_theta1 step_theta2 theta1
-/// theta2 theta1_ref theta2_ref, then the controller's own states).
+/// Offset of the `k`-th of these Integer variables.
+fn controller_i32(k: usize) -> usize {
+    offset(["mode", "structure", "reference", "n1", "n2", "master_delay"][k])
+}
+
+/// Offset of the `k`-th of these Real variables.
 fn controller_f64(k: usize) -> usize {
-    SIM + 4 * 6 + 8 * k
+    const NAMES: [&str; 26] = [
+        "lambda1",
+        "lambda2",
+        "Tr1",
+        "Tr2",
+        "Kp1",
+        "Ki1",
+        "Kd1",
+        "Kp2",
+        "Ki2",
+        "Kd2",
+        "N",
+        "m1",
+        "m2",
+        "l1",
+        "l2",
+        "f1",
+        "f2",
+        "h1",
+        "h2",
+        "step_time",
+        "step_theta1",
+        "step_theta2",
+        "theta1",
+        "theta2",
+        "theta1_ref",
+        "theta2_ref",
+    ];
+    offset(NAMES[k])
+}
+
+#[test]
+fn the_variables_follow_the_simulation_fields() {
+    // theta1 (an input) is the first settable variable of the table.
+    assert_eq!(offset("theta1"), SIM);
+    assert_eq!(
+        fmi2_export::fmu_state::variable_offset::<ScaraController>("tau1"),
+        None
+    );
 }
 
 fn with_bytes(bytes: &[u8], at: usize, x: &[u8]) -> Vec<u8> {

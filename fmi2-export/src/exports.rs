@@ -1270,14 +1270,29 @@ mod tests {
         ($name:ident, $info:expr) => {
             #[derive(Debug, Default, Clone)]
             struct $name;
-            impl CoSimModel for $name {
-                const INFO: &'static ModelInfo = $info;
+            impl crate::VariableAccess for $name {
+                const VARIABLES: &'static [Variable] = $info.variables;
                 fn get_real(&mut self, _: u32) -> Option<f64> {
                     Some(0.0)
                 }
                 fn set_real(&mut self, _: u32, _: f64) -> Option<()> {
                     Some(())
                 }
+                fn get_integer(&mut self, _: u32) -> Option<i32> {
+                    None
+                }
+                fn set_integer(&mut self, _: u32, _: i32) -> Option<()> {
+                    None
+                }
+                fn get_boolean(&mut self, _: u32) -> Option<bool> {
+                    None
+                }
+                fn set_boolean(&mut self, _: u32, _: bool) -> Option<()> {
+                    None
+                }
+            }
+            impl CoSimModel for $name {
+                const INFO: &'static ModelInfo = $info;
                 fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
                     Ok(())
                 }
@@ -1285,8 +1300,8 @@ mod tests {
                     Ok(())
                 }
                 fn write_state(&self, _: &mut StateWriter) {}
-                fn read_state(_: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
-                    Ok($name)
+                fn read_state(&mut self, _: &mut StateReader<'_>) -> Result<(), StateFormatError> {
+                    Ok(())
                 }
             }
         };

@@ -8,20 +8,30 @@
 //! | 4 | format version ([`FORMAT_VERSION`]) |
 //! | 8 | FNV-1a hash of the FMU's GUID (a state of another FMU is rejected) |
 //! | 8 | payload length n |
-//! | n | payload: lifecycle state, experiment, time, flags, then the model's own state |
+//! | n | payload: lifecycle state, experiment, time, flags; every settable variable (inputs and parameters, in table order: Real as 8 bytes, Integer 4, Boolean 1); then the model's own state |
 //! | 8 | FNV-1a hash of the payload (detects corruption) |
 //!
 //! Every `f64` is stored as its IEEE-754 bits, so a restored state continues bit-identically
 //! in this process or another.
+//!
+//! The inputs and parameters are written and read here, from the variable table, not by the
+//! model: restoring one goes through exactly the checks of `fmi2SetReal`/`fmi2SetInteger`
+//! (finite, `min`/`max`, declared enumeration items, the model's own rule), so a
+//! well-formed state (valid header and checksum) can never carry a value Set refuses. The
+//! model then reads its own state ([`CoSimModel::read_state`]) and checks it as a whole.
 
+use model_description::{BaseType, Variable};
+
+use crate::exports::{check_integer_value, check_real_value};
 use crate::instance::{Sim, fnv1a};
 use crate::model::{CoSimModel, StateFormatError, StateReader, StateWriter};
-use crate::state::State;
+use crate::state::{State, settable_states};
 
 /// The magic at the start of every serialized state.
 pub const MAGIC: [u8; 8] = *b"FMI2SCRA";
-/// Bumped whenever the layout changes; other versions are rejected.
-pub const FORMAT_VERSION: u32 = 1;
+/// Bumped whenever the layout changes; other versions are rejected (2: the inputs and
+/// parameters are serialized by the export layer from the variable table).
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 const TRAILER_LEN: usize = 8;
 
@@ -37,8 +47,96 @@ pub fn serialize<M: CoSimModel>(sim: &Sim<M>) -> Vec<u8> {
     w.f64(sim.time);
     w.f64(sim.last_successful_time);
     w.bool(sim.terminated);
+    write_variables(&sim.model, &mut w);
     sim.model.write_state(&mut w);
     frame::<M>(&w.into_bytes())
+}
+
+/// The variables of `M` the payload carries: every one `fmi2Set*` can write in some state
+/// (inputs and non-calculated parameters), in table order.
+pub fn stored_variables<M: CoSimModel>() -> impl Iterator<Item = &'static Variable> {
+    M::INFO.variables.iter().filter(|v| settable_states(v) != 0)
+}
+
+/// The offset, in the payload, of the value of the stored variable `name` of `M` (for tests
+/// that build a tampered state).
+pub fn variable_offset<M: CoSimModel>(name: &str) -> Option<usize> {
+    let mut at = SIM_LEN;
+    for v in stored_variables::<M>() {
+        if v.name == name {
+            return Some(at);
+        }
+        at += value_len(v);
+    }
+    None
+}
+
+/// Bytes of the payload before the variables: lifecycle state 1, start time 8, stop time
+/// defined 1 + value 8, tolerance defined 1 + value 8, time 8, last successful time 8,
+/// terminated 1.
+pub const SIM_LEN: usize = 1 + 8 + 1 + 8 + 1 + 8 + 8 + 8 + 1;
+
+fn value_len(v: &Variable) -> usize {
+    match v.ty.base_type() {
+        BaseType::Real => 8,
+        BaseType::Integer => 4,
+        BaseType::Boolean => 1,
+        BaseType::String => 0,
+    }
+}
+
+/// Writes every stored variable of `model` (read through its getters, on a clone: a getter
+/// may update a cache).
+fn write_variables<M: CoSimModel>(model: &M, w: &mut StateWriter) {
+    let mut m = model.clone();
+    for v in stored_variables::<M>() {
+        let vr = v.value_reference;
+        match v.ty.base_type() {
+            // A getter that misses its own variable is a bug that the conformance tests catch;
+            // NaN (or an out-of-range integer) then makes the restore fail loudly.
+            BaseType::Real => w.f64(m.get_real(vr).unwrap_or(f64::NAN)),
+            BaseType::Integer => w.i32(m.get_integer(vr).unwrap_or(i32::MIN)),
+            BaseType::Boolean => w.bool(m.get_boolean(vr).unwrap_or(false)),
+            BaseType::String => {}
+        }
+    }
+}
+
+/// Restores every stored variable into `model`, each value checked as `fmi2Set*` checks it.
+fn read_variables<M: CoSimModel>(
+    model: &mut M,
+    r: &mut StateReader<'_>,
+) -> Result<(), StateFormatError> {
+    for v in stored_variables::<M>() {
+        let vr = v.value_reference;
+        let rejected = |value: String, why: String| {
+            StateFormatError(format!("{} = {value} (vr {vr}) rejected: {why}", v.name))
+        };
+        let stored = match v.ty.base_type() {
+            BaseType::Real => {
+                let x = r.f64(v.name)?;
+                check_real_value(model, v, x).map_err(|why| rejected(format!("{x:?}"), why))?;
+                model.set_real(vr, x)
+            }
+            BaseType::Integer => {
+                let x = r.i32(v.name)?;
+                check_integer_value(model, v, x).map_err(|why| rejected(format!("{x:?}"), why))?;
+                model.set_integer(vr, x)
+            }
+            BaseType::Boolean => {
+                let x = r.bool(v.name)?;
+                model.set_boolean(vr, x)
+            }
+            BaseType::String => Some(()),
+        };
+        if stored.is_none() {
+            return Err(StateFormatError(format!(
+                "internal error: the model does not implement '{}' (vr {vr})",
+                v.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The serialized bytes of a state of `M` with this payload: header (magic, version, GUID
@@ -53,16 +151,6 @@ pub fn frame<M: CoSimModel>(payload: &[u8]) -> Vec<u8> {
     out.extend_from_slice(payload);
     out.extend_from_slice(&fnv1a(payload).to_le_bytes());
     out
-}
-
-/// Checks a model just read by [`CoSimModel::read_state`] as `fmi2SetReal`/`fmi2SetInteger`
-/// would check each of its inputs and parameters: the same functions
-/// ([`crate::exports::check_settable_values`]). Every `read_state` calls it before its
-/// whole-model checks, so a well-formed state (valid header and checksum) carrying a value
-/// that Set refuses, e.g. `m1 = -1`, is refused too, with a message naming the variable and
-/// the rule.
-pub fn check_restored<M: CoSimModel>(model: &mut M) -> Result<(), StateFormatError> {
-    crate::exports::check_settable_values(model).map_err(StateFormatError)
 }
 
 /// Parses and validates bytes made by [`serialize`] for the same FMU.
@@ -124,7 +212,9 @@ pub fn deserialize<M: CoSimModel>(bytes: &[u8]) -> Result<Sim<M>, StateFormatErr
     let time = r.finite_f64("time")?;
     let last_successful_time = r.finite_f64("last successful time")?;
     let terminated = r.bool("terminated")?;
-    let model = M::read_state(&mut r)?;
+    let mut model = M::default();
+    read_variables(&mut model, &mut r)?;
+    model.read_state(&mut r)?;
     r.finish()?;
     Ok(Sim {
         state,

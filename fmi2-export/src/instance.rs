@@ -24,29 +24,38 @@ pub struct Sim<M> {
     pub model: M,
 }
 
+/// `M::default()` with every start value of its variable table applied: the model as
+/// `fmi2Instantiate` makes it (the start values live in the table only). Fails (with a
+/// message) only if the model does not accept a variable of its own table, a bug the tests
+/// catch.
+pub fn at_start<M: CoSimModel>() -> Result<M, String> {
+    let mut model = M::default();
+    for v in M::INFO.variables {
+        let vr = v.value_reference;
+        let ok = match v.ty {
+            VarType::Real { start: Some(s), .. } => model.set_real(vr, s),
+            VarType::Integer { start: Some(s), .. }
+            | VarType::Enumeration { start: Some(s), .. } => model.set_integer(vr, s),
+            VarType::Boolean { start: Some(s) } => model.set_boolean(vr, s),
+            _ => Some(()),
+        };
+        if ok.is_none() {
+            return Err(format!(
+                "internal error: the model does not accept the start value of '{}' (vr {vr}, {:?})",
+                v.name,
+                v.ty.base_type()
+            ));
+        }
+    }
+    Ok(model)
+}
+
 impl<M: CoSimModel> Sim<M> {
     /// A freshly instantiated simulation: `M::default()` with every start value of the
     /// variable table applied. Fails (with a message) only if the model does not accept
     /// a variable of its own table, which is a bug the tests catch.
     pub fn new() -> Result<Sim<M>, String> {
-        let mut model = M::default();
-        for v in M::INFO.variables {
-            let vr = v.value_reference;
-            let ok = match v.ty {
-                VarType::Real { start: Some(s), .. } => model.set_real(vr, s),
-                VarType::Integer { start: Some(s), .. }
-                | VarType::Enumeration { start: Some(s), .. } => model.set_integer(vr, s),
-                VarType::Boolean { start: Some(s) } => model.set_boolean(vr, s),
-                _ => Some(()),
-            };
-            if ok.is_none() {
-                return Err(format!(
-                    "internal error: the model does not accept the start value of '{}' (vr {vr}, {:?})",
-                    v.name,
-                    v.ty.base_type()
-                ));
-            }
-        }
+        let model = at_start::<M>()?;
         Ok(Sim {
             state: State::Instantiated,
             start_time: 0.0,

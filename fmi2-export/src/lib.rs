@@ -29,9 +29,12 @@ pub mod logger;
 pub mod model;
 pub mod resource;
 pub mod state;
+pub mod variables;
 
+pub use instance::at_start;
 pub use model::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 pub use model_description;
+pub use variables::VariableAccess;
 
 /// Emits the 34 FMI 2.0 common and Co-Simulation functions for the model type `$model`.
 ///

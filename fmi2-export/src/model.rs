@@ -7,6 +7,8 @@
 
 use model_description::ModelInfo;
 
+pub use crate::variables::VariableAccess;
+
 /// An error a model reports from `exit_initialization` or `do_step`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelError {
@@ -19,55 +21,33 @@ pub enum ModelError {
 
 /// A Co-Simulation model exported through the FMI 2.0 layer.
 ///
-/// `Default` gives a model whose every variable is then set to its start value from
-/// [`CoSimModel::INFO`] by the export layer (at `fmi2Instantiate` and `fmi2Reset`), so the
-/// start values live in one place only. `Clone` makes the FMU state (`fmi2GetFMUstate`);
-/// a clone must continue bit-identically.
-pub trait CoSimModel: Clone + Default + 'static {
+/// Its variables are declared once with [`crate::declare_variables!`], which implements the
+/// get/set dispatch ([`VariableAccess`]) and gives the table [`CoSimModel::INFO`] points to.
+/// `Default` gives a model whose every variable is then set to its start value from that
+/// table by the export layer (at `fmi2Instantiate` and `fmi2Reset`), so the start values
+/// live in one place only. `Clone` makes the FMU state (`fmi2GetFMUstate`); a clone must
+/// continue bit-identically.
+pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     /// The variable table, GUID and identifiers of this FMU.
     const INFO: &'static ModelInfo;
 
-    /// Value of the Real variable `vr` (known to be a Real variable of `INFO`). Called in
-    /// initialization mode too, where calculated values must follow the current parameters.
-    /// Returns `None` only if the model does not implement `vr` (a bug).
-    fn get_real(&mut self, vr: u32) -> Option<f64>;
-
-    /// Sets the Real variable `vr` (already checked: settable now, finite, within min/max).
-    /// Returns `None` only if the model does not implement `vr` (a bug).
-    fn set_real(&mut self, vr: u32, value: f64) -> Option<()>;
-
-    /// Model-specific check of a Real value before `set_real` (after the generic checks of
+    /// Model-specific check of a Real value before it is set (after the generic checks of
     /// finiteness and `min`/`max`), e.g. a strict bound `lambda > 0`. `Err` says why; the
-    /// whole Set call is then rejected and nothing is stored.
+    /// whole Set call is then rejected and nothing is stored. Restoring an FMU state applies
+    /// it too.
     fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
         Ok(())
     }
 
-    /// Model-specific check of an Integer/Enumeration value before `set_integer`.
+    /// Model-specific check of an Integer/Enumeration value before it is set.
     fn check_integer(&self, _vr: u32, _value: i32) -> Result<(), String> {
         Ok(())
     }
 
-    /// Value of the Integer or Enumeration variable `vr`.
-    fn get_integer(&mut self, _vr: u32) -> Option<i32> {
-        None
-    }
-
-    /// Sets the Integer or Enumeration variable `vr` (already checked, enumeration values
-    /// are declared items).
-    fn set_integer(&mut self, _vr: u32, _value: i32) -> Option<()> {
-        None
-    }
-
-    /// Value of the Boolean variable `vr`.
-    fn get_boolean(&mut self, _vr: u32) -> Option<bool> {
-        None
-    }
-
-    /// Sets the Boolean variable `vr`.
-    fn set_boolean(&mut self, _vr: u32, _value: bool) -> Option<()> {
-        None
-    }
+    /// Called by every generated setter before it stores a value: a model drops what it
+    /// cached from the old values here.
+    #[inline]
+    fn on_set(&mut self) {}
 
     /// `fmi2EnterInitializationMode`: the experiment's start time is known from here on.
     fn enter_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
@@ -82,16 +62,18 @@ pub trait CoSimModel: Clone + Default + 'static {
     /// Must not allocate on success. On `Err` the model keeps the state it had at `t`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
-    /// Appends the complete model state (parameters, inputs, states, caches that affect
-    /// results) to `w`, for `fmi2SerializeFMUstate`.
+    /// Appends the model's own state to `w`, for `fmi2SerializeFMUstate`: what is not a
+    /// settable variable (integrated states, internal filters, caches that affect results,
+    /// flags). The inputs and parameters are written by the export layer from the variable
+    /// table ([`crate::fmu_state`]).
     fn write_state(&self, w: &mut StateWriter);
 
-    /// Reads back what [`CoSimModel::write_state`] wrote, validating every value: numbers the
-    /// model computes itself (states, internal filters) must be finite, and every input and
-    /// parameter must pass the checks of `fmi2SetReal`/`fmi2SetInteger`: call
-    /// [`crate::fmu_state::check_restored`] on the model read, before any check of the
-    /// parameters as a whole (so the message is the per-variable one of the Set path).
-    fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError>;
+    /// Reads back what [`CoSimModel::write_state`] wrote into `self`, a model whose inputs and
+    /// parameters the export layer has already restored, each checked exactly as
+    /// `fmi2SetReal`/`fmi2SetInteger` would check it. Numbers the model computes itself must
+    /// be checked here (finite, …), and then the parameters as a whole if the state says
+    /// the model was initialized.
+    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError>;
 }
 
 /// A serialized FMU state is malformed.

@@ -22,13 +22,73 @@ use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWr
 // The test model: x' = u - k x (explicit Euler per step), y = x.
 // ---------------------------------------------------------------------------------------
 
-const U: u32 = 1;
-const Y: u32 = 2;
-const K: u32 = 3;
-const G: u32 = 4;
-const N: u32 = 5;
-const MODE: u32 = 6;
-const FLAG: u32 = 7;
+fmi2_export::declare_variables! {
+    model TestModel;
+    U = 1: var(
+        "u",
+        0,
+        Causality::Input,
+        Variability::Continuous,
+        None,
+        real(Some(0.0), None, None),
+    ) => real |m| m.u;
+    Y = 2: var(
+        "y",
+        0,
+        Causality::Output,
+        Variability::Continuous,
+        Some(Initial::Calculated),
+        real(None, None, None),
+    ) => real_get |m| m.g * m.x;
+    K = 3: var(
+        "k",
+        0,
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        real(Some(2.0), Some(0.0), Some(100.0)),
+    ) => real |m| m.k;
+    G = 4: var(
+        "g",
+        0,
+        Causality::Parameter,
+        Variability::Tunable,
+        Some(Initial::Exact),
+        real(Some(1.0), None, None),
+    ) => real |m| m.g;
+    N = 5: var(
+        "n",
+        0,
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        VarType::Integer {
+            start: Some(3),
+            min: Some(1),
+            max: Some(5),
+        },
+    ) => integer |m| m.n;
+    MODE = 6: var(
+        "mode",
+        0,
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        VarType::Enumeration {
+            declared_type: "Mode",
+            start: Some(1),
+        },
+    ) => integer |m| m.mode;
+    FLAG = 7: var(
+        "flag",
+        0,
+        Causality::Parameter,
+        Variability::Fixed,
+        Some(Initial::Exact),
+        VarType::Boolean { start: Some(false) },
+    ) => boolean |m| m.flag;
+}
+use vr::{FLAG, G, K, MODE, N, U, Y};
 
 /// Input value that makes `do_step` panic (a stand-in for an internal bug).
 const PANIC_INPUT: f64 = 13.0;
@@ -96,71 +156,7 @@ static INFO: ModelInfo = ModelInfo {
             },
         ],
     }],
-    variables: &[
-        var(
-            "u",
-            U,
-            Causality::Input,
-            Variability::Continuous,
-            None,
-            real(Some(0.0), None, None),
-        ),
-        var(
-            "y",
-            Y,
-            Causality::Output,
-            Variability::Continuous,
-            Some(Initial::Calculated),
-            real(None, None, None),
-        ),
-        var(
-            "k",
-            K,
-            Causality::Parameter,
-            Variability::Fixed,
-            Some(Initial::Exact),
-            real(Some(2.0), Some(0.0), Some(100.0)),
-        ),
-        var(
-            "g",
-            G,
-            Causality::Parameter,
-            Variability::Tunable,
-            Some(Initial::Exact),
-            real(Some(1.0), None, None),
-        ),
-        var(
-            "n",
-            N,
-            Causality::Parameter,
-            Variability::Fixed,
-            Some(Initial::Exact),
-            VarType::Integer {
-                start: Some(3),
-                min: Some(1),
-                max: Some(5),
-            },
-        ),
-        var(
-            "mode",
-            MODE,
-            Causality::Parameter,
-            Variability::Fixed,
-            Some(Initial::Exact),
-            VarType::Enumeration {
-                declared_type: "Mode",
-                start: Some(1),
-            },
-        ),
-        var(
-            "flag",
-            FLAG,
-            Causality::Parameter,
-            Variability::Fixed,
-            Some(Initial::Exact),
-            VarType::Boolean { start: Some(false) },
-        ),
-    ],
+    variables: VARIABLES,
 };
 
 #[derive(Debug, Clone, Default)]
@@ -177,51 +173,12 @@ struct TestModel {
 impl CoSimModel for TestModel {
     const INFO: &'static ModelInfo = &INFO;
 
-    fn get_real(&mut self, vr: u32) -> Option<f64> {
-        Some(match vr {
-            U => self.u,
-            Y => self.g * self.x,
-            K => self.k,
-            G => self.g,
-            _ => return None,
-        })
-    }
-    fn set_real(&mut self, vr: u32, v: f64) -> Option<()> {
-        match vr {
-            U => self.u = v,
-            K => self.k = v,
-            G => self.g = v,
-            _ => return None,
-        }
-        Some(())
-    }
     fn check_real(&self, vr: u32, v: f64) -> Result<(), String> {
         if vr == G && v == 7.0 {
             Err("g must not be 7".into())
         } else {
             Ok(())
         }
-    }
-    fn get_integer(&mut self, vr: u32) -> Option<i32> {
-        match vr {
-            N => Some(self.n),
-            MODE => Some(self.mode),
-            _ => None,
-        }
-    }
-    fn set_integer(&mut self, vr: u32, v: i32) -> Option<()> {
-        match vr {
-            N => self.n = v,
-            MODE => self.mode = v,
-            _ => return None,
-        }
-        Some(())
-    }
-    fn get_boolean(&mut self, vr: u32) -> Option<bool> {
-        (vr == FLAG).then_some(self.flag)
-    }
-    fn set_boolean(&mut self, vr: u32, v: bool) -> Option<()> {
-        (vr == FLAG).then(|| self.flag = v)
     }
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         if self.k == 0.0 {
@@ -241,23 +198,12 @@ impl CoSimModel for TestModel {
         Ok(())
     }
     fn write_state(&self, w: &mut StateWriter) {
-        for v in [self.u, self.x, self.k, self.g] {
-            w.f64(v);
-        }
-        w.i32(self.n);
-        w.i32(self.mode);
-        w.bool(self.flag);
+        // u, k, g, n, mode and flag are variables the export layer serializes.
+        w.f64(self.x);
     }
-    fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
-        Ok(TestModel {
-            u: r.finite_f64("u")?,
-            x: r.finite_f64("x")?,
-            k: r.finite_f64("k")?,
-            g: r.finite_f64("g")?,
-            n: r.i32("n")?,
-            mode: r.i32("mode")?,
-            flag: r.bool("flag")?,
-        })
+    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
+        self.x = r.finite_f64("x")?;
+        Ok(())
     }
 }
 

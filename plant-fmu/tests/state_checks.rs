@@ -41,10 +41,39 @@ fn running(f: &Direct<'_>) {
     }
 }
 
-/// Offset in the payload of the plant's `k`-th `f64` (m1 m2 l1 l2 f1 f2 h1 h2 max_step
-/// theta1_start … omega2_start tau1 tau2 theta1 … omega2).
+/// Offset in the payload of the `k`-th of these `f64` variables. The export layer stores
+/// every settable variable in table order after the simulation fields
+/// (`fmi2_export::fmu_state::variable_offset`); the first fields must sit right after them.
 fn plant_f64(k: usize) -> usize {
-    SIM + 8 * k
+    const NAMES: [&str; 13] = [
+        "m1",
+        "m2",
+        "l1",
+        "l2",
+        "f1",
+        "f2",
+        "h1",
+        "h2",
+        "max_step",
+        "theta1_start",
+        "theta2_start",
+        "omega1_start",
+        "omega2_start",
+    ];
+    fmi2_export::fmu_state::variable_offset::<ScaraPlant>(NAMES[k]).unwrap()
+}
+
+#[test]
+fn the_variables_follow_the_simulation_fields() {
+    // tau1 is the first settable variable of the table.
+    assert_eq!(
+        fmi2_export::fmu_state::variable_offset::<ScaraPlant>("tau1"),
+        Some(SIM)
+    );
+    assert_eq!(
+        fmi2_export::fmu_state::variable_offset::<ScaraPlant>("x"),
+        None
+    );
 }
 
 fn with_f64(bytes: &[u8], at: usize, x: f64) -> Vec<u8> {

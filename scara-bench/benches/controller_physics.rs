@@ -14,7 +14,7 @@
 use std::hint::black_box;
 
 use criterion::Criterion;
-use fmi2_export::CoSimModel;
+use fmi2_export::{CoSimModel, VariableAccess, at_start};
 use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
 use scara_controller::model::ScaraController;
 use scara_controller::variables::{mode, structure, vr};
@@ -32,7 +32,7 @@ fn angles() -> Vec<[f64; 2]> {
 
 /// An initialized controller with `mode` and `structure`, default parameters otherwise.
 fn fresh(mode: i32, structure: i32) -> ScaraController {
-    let mut m = ScaraController::default();
+    let mut m = at_start::<ScaraController>().unwrap();
     m.set_integer(vr::MODE, mode).expect("vr");
     m.set_integer(vr::STRUCTURE, structure).expect("vr");
     m.enter_initialization(0.0).expect("init");

@@ -20,7 +20,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::Criterion;
-use fmi2_export::CoSimModel;
+use fmi2_export::{CoSimModel, VariableAccess, at_start};
 use nalgebra::Vector2;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{H, STEPS_PER_RUN as STEPS, time_runs};
@@ -90,7 +90,7 @@ fn direct(c: &mut Criterion) {
     });
 
     let fresh = || {
-        let mut m = ScaraPlant::default();
+        let mut m = at_start::<ScaraPlant>().unwrap();
         m.exit_initialization(0.0).expect("init");
         m
     };

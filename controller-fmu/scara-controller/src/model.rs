@@ -20,7 +20,6 @@
 //! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
 use crate::variables::{CONTROLLER, mode, reference, structure, vr};
-use fmi2_export::fmu_state;
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
 use nalgebra::SVector;
@@ -53,26 +52,26 @@ pub struct Params {
 }
 
 impl Default for Params {
-    /// The paper's values (Tables 2 and 3, section 4.2); the FMU applies the start values of
-    /// its variable table over these.
+    /// Neutral values (zeros, switches 0): the FMU applies the start values of its variable
+    /// table over them, the one place of the paper's values (Tables 2 and 3, section 4.2).
     fn default() -> Self {
-        let g = |k| Gains {
-            kp: k,
-            ki: k,
-            kd: k,
+        let g = Gains {
+            kp: 0.0,
+            ki: 0.0,
+            kd: 0.0,
         };
         Params {
-            mode: mode::IMC,
-            structure: structure::CLASSICAL,
-            reference: reference::INTERNAL_STEP,
-            lambda: [0.01; 2],
-            n: [3; 2],
-            tr: [-1.0; 2],
-            gains: [g(0.5), g(1.0)],
-            big_n: 100.0,
-            nominal: ScaraParams::default(),
-            step_time: 0.1,
-            step_theta: [crate::variables::STEP_THETA1_DEFAULT, 0.0],
+            mode: 0,
+            structure: 0,
+            reference: 0,
+            lambda: [0.0; 2],
+            n: [0; 2],
+            tr: [0.0; 2],
+            gains: [g; 2],
+            big_n: 0.0,
+            nominal: ScaraParams::TABLE2,
+            step_time: 0.0,
+            step_theta: [0.0; 2],
             master_delay: 0,
         }
     }
@@ -141,11 +140,11 @@ pub fn check_own_rule(r: u32, value: f64) -> Result<(), String> {
 /// The `ScaraController` FMU model.
 #[derive(Debug, Clone)]
 pub struct ScaraController {
-    p: Params,
-    /// Measured angles `[θ1, θ2]` [rad] (inputs).
-    y: [f64; 2],
-    /// External reference inputs `[θ1_ref, θ2_ref]` [rad].
-    r_in: [f64; 2],
+    pub(crate) p: Params,
+    /// Measured angles `[θ1, θ2]` (rad) (inputs).
+    pub(crate) y: [f64; 2],
+    /// External reference inputs `[θ1_ref, θ2_ref]` (rad).
+    pub(crate) r_in: [f64; 2],
     /// Controller state.
     x: SVector<f64, NX>,
     /// Reference filter outputs for the external reference, at the current point.
@@ -182,11 +181,11 @@ struct StepData {
 /// The block at the current communication point: a pure function of the parameters, the
 /// inputs, the time, the state and the reference filter state.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Point {
-    /// Block input `w = [r1, r2, y1, y2]` [rad].
-    w: SVector<f64, NW>,
-    /// Block output `z = [τ1, τ2, ŷ1, ŷ2]` [N·m, rad].
-    z: SVector<f64, NZ>,
+pub(crate) struct Point {
+    /// Block input `w = [r1, r2, y1, y2]` (rad).
+    pub(crate) w: SVector<f64, NW>,
+    /// Block output `z = [τ1, τ2, ŷ1, ŷ2]` (N·m, rad).
+    pub(crate) z: SVector<f64, NZ>,
 }
 
 impl Default for ScaraController {
@@ -258,7 +257,7 @@ impl ScaraController {
     /// reused until the next: every setter, `enter/exit_initialization` and `do_step` reset
     /// [`ScaraController::point`], and a deserialized or fresh model starts without it, so
     /// this always equals the recomputation (bit for bit).
-    fn point(&mut self) -> Point {
+    pub(crate) fn point(&mut self) -> Point {
         if let Some(point) = self.point {
             return point;
         }
@@ -269,52 +268,6 @@ impl ScaraController {
         };
         self.point = Some(point);
         point
-    }
-
-    fn real_mut(&mut self, r: u32) -> Option<&mut f64> {
-        let p = &mut self.p;
-        Some(match r {
-            vr::THETA1 => &mut self.y[0],
-            vr::THETA2 => &mut self.y[1],
-            vr::THETA1_REF => &mut self.r_in[0],
-            vr::THETA2_REF => &mut self.r_in[1],
-            vr::LAMBDA1 => &mut p.lambda[0],
-            vr::LAMBDA2 => &mut p.lambda[1],
-            vr::TR1 => &mut p.tr[0],
-            vr::TR2 => &mut p.tr[1],
-            vr::KP1 => &mut p.gains[0].kp,
-            vr::KI1 => &mut p.gains[0].ki,
-            vr::KD1 => &mut p.gains[0].kd,
-            vr::KP2 => &mut p.gains[1].kp,
-            vr::KI2 => &mut p.gains[1].ki,
-            vr::KD2 => &mut p.gains[1].kd,
-            vr::N => &mut p.big_n,
-            vr::M1 => &mut p.nominal.m1,
-            vr::M2 => &mut p.nominal.m2,
-            vr::L1 => &mut p.nominal.l1,
-            vr::L2 => &mut p.nominal.l2,
-            vr::F1 => &mut p.nominal.f1,
-            vr::F2 => &mut p.nominal.f2,
-            vr::H1 => &mut p.nominal.h1,
-            vr::H2 => &mut p.nominal.h2,
-            vr::STEP_TIME => &mut p.step_time,
-            vr::STEP_THETA1 => &mut p.step_theta[0],
-            vr::STEP_THETA2 => &mut p.step_theta[1],
-            _ => return None,
-        })
-    }
-
-    fn integer_mut(&mut self, r: u32) -> Option<&mut i32> {
-        let p = &mut self.p;
-        Some(match r {
-            vr::MODE => &mut p.mode,
-            vr::STRUCTURE => &mut p.structure,
-            vr::REFERENCE => &mut p.reference,
-            vr::N1 => &mut p.n[0],
-            vr::N2 => &mut p.n[1],
-            vr::MASTER_DELAY => &mut p.master_delay,
-            _ => return None,
-        })
     }
 }
 
@@ -355,38 +308,12 @@ fn step_data<'a>(
 impl CoSimModel for ScaraController {
     const INFO: &'static ModelInfo = &CONTROLLER;
 
-    fn get_real(&mut self, r: u32) -> Option<f64> {
-        Some(match r {
-            vr::TAU1 => self.point().z[0],
-            vr::TAU2 => self.point().z[1],
-            vr::MODEL_THETA1 => self.point().z[2],
-            vr::MODEL_THETA2 => self.point().z[3],
-            vr::THETA1_REF_FILTERED => self.point().w[0],
-            vr::THETA2_REF_FILTERED => self.point().w[1],
-            vr::TR1_EFFECTIVE => self.p.tr_effective(0),
-            vr::TR2_EFFECTIVE => self.p.tr_effective(1),
-            _ => *self.real_mut(r)?,
-        })
-    }
-
-    fn set_real(&mut self, r: u32, value: f64) -> Option<()> {
-        self.point = None;
-        *self.real_mut(r)? = value;
-        Some(())
-    }
-
     fn check_real(&self, r: u32, value: f64) -> Result<(), String> {
         check_own_rule(r, value)
     }
 
-    fn get_integer(&mut self, r: u32) -> Option<i32> {
-        self.integer_mut(r).map(|v| *v)
-    }
-
-    fn set_integer(&mut self, r: u32, value: i32) -> Option<()> {
+    fn on_set(&mut self) {
         self.point = None;
-        *self.integer_mut(r)? = value;
-        Some(())
     }
 
     fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
@@ -469,46 +396,9 @@ impl CoSimModel for ScaraController {
     }
 
     fn write_state(&self, w: &mut StateWriter) {
-        let p = &self.p;
+        // The inputs and parameters are serialized by the export layer (from the variable
+        // table); this is the controller's own state.
         for v in [
-            p.mode,
-            p.structure,
-            p.reference,
-            p.n[0],
-            p.n[1],
-            p.master_delay,
-        ] {
-            w.i32(v);
-        }
-        let q = &p.nominal;
-        let g = &p.gains;
-        for v in [
-            p.lambda[0],
-            p.lambda[1],
-            p.tr[0],
-            p.tr[1],
-            g[0].kp,
-            g[0].ki,
-            g[0].kd,
-            g[1].kp,
-            g[1].ki,
-            g[1].kd,
-            p.big_n,
-            q.m1,
-            q.m2,
-            q.l1,
-            q.l2,
-            q.f1,
-            q.f2,
-            q.h1,
-            q.h2,
-            p.step_time,
-            p.step_theta[0],
-            p.step_theta[1],
-            self.y[0],
-            self.y[1],
-            self.r_in[0],
-            self.r_in[1],
             self.r_f[0],
             self.r_f[1],
             self.r_held[0],
@@ -523,102 +413,42 @@ impl CoSimModel for ScaraController {
         w.bool(self.block.is_some());
     }
 
-    fn read_state(r: &mut StateReader<'_>) -> Result<Self, StateFormatError> {
-        let mut i = |what: &str| r.i32(what);
-        let (mode, structure, reference, n1, n2, master_delay) = (
-            i("mode")?,
-            i("structure")?,
-            i("reference")?,
-            i("n1")?,
-            i("n2")?,
-            i("master_delay")?,
-        );
+    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
+        // Every input and parameter has been restored by the export layer through the checks
+        // of `fmi2SetReal`/`fmi2SetInteger` (finite, min/max of the variable table,
+        // `lambda_i`, `N > 0`); the controller's own states (filter, held reference, time, x,
+        // predictor) only need to be finite.
         let mut f = |what: &str| r.finite_f64(what);
-        let lambda = [f("lambda1")?, f("lambda2")?];
-        let tr = [f("Tr1")?, f("Tr2")?];
-        let g1 = Gains {
-            kp: f("Kp1")?,
-            ki: f("Ki1")?,
-            kd: f("Kd1")?,
-        };
-        let g2 = Gains {
-            kp: f("Kp2")?,
-            ki: f("Ki2")?,
-            kd: f("Kd2")?,
-        };
-        let big_n = f("N")?;
-        let nominal = ScaraParams {
-            m1: f("m1")?,
-            m2: f("m2")?,
-            l1: f("l1")?,
-            l2: f("l2")?,
-            f1: f("f1")?,
-            f2: f("f2")?,
-            h1: f("h1")?,
-            h2: f("h2")?,
-        };
-        let step_time = f("step_time")?;
-        let step_theta = [f("step_theta1")?, f("step_theta2")?];
-        let y = [f("theta1")?, f("theta2")?];
-        let r_in = [f("theta1_ref")?, f("theta2_ref")?];
-        let r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
-        let r_held = [f("held theta1_ref")?, f("held theta2_ref")?];
-        let t = f("time")?;
-        let mut x = SVector::<f64, NX>::zeros();
-        for (k, v) in x.iter_mut().enumerate() {
+        self.r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
+        self.r_held = [f("held theta1_ref")?, f("held theta2_ref")?];
+        self.t = f("time")?;
+        for (k, v) in self.x.iter_mut().enumerate() {
             *v = r.finite_f64(&format!("controller state {k}"))?;
         }
         let mut pred = [0.0; 10];
         for (k, v) in pred.iter_mut().enumerate() {
             *v = r.finite_f64(&format!("delay predictor state {k}"))?;
         }
-        let pred = PredictorState::from_array(pred);
-        let initialized = r.bool("initialized")?;
-        let p = Params {
-            mode,
-            structure,
-            reference,
-            lambda,
-            n: [n1, n2],
-            tr,
-            gains: [g1, g2],
-            big_n,
-            nominal,
-            step_time,
-            step_theta,
-            master_delay,
-        };
-        let mut c = ScaraController {
-            p,
-            y,
-            r_in,
-            x,
-            r_f,
-            pred,
-            r_held,
-            t,
-            block: None,
-            cache: [None, None],
-            cache_next: 0,
-            point: None,
-        };
-        // Every parameter and input through the checks of `fmi2SetReal`/`fmi2SetInteger`
-        // (finite, min/max of the variable table, `lambda_i`, `N > 0`); the controller's own
-        // states (x, filter, predictor, held reference, time) only need to be finite (above).
-        fmu_state::check_restored(&mut c)?;
-        if initialized {
-            let lti =
-                c.p.block()
-                    .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
-            c.block = Some(Block::from_lti(&lti).map_err(StateFormatError)?);
+        self.pred = PredictorState::from_array(pred);
+        self.point = None;
+        if r.bool("initialized")? {
+            let lti = self
+                .p
+                .block()
+                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            self.block = Some(Block::from_lti(&lti).map_err(StateFormatError)?);
         }
-        Ok(c)
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use fmi2_export::instance::Sim;
+    use fmi2_export::{VariableAccess, at_start, fmu_state};
+
     use super::*;
+    use crate::variables::vr;
 
     /// A serialized state's Integers must lie within their variables' `min`/`max`, as
     /// `fmi2SetInteger` requires: a payload that carries an out-of-range switch or filter
@@ -626,18 +456,18 @@ mod tests {
     #[test]
     fn a_state_with_an_out_of_range_integer_is_refused() {
         let round_trip = |m: &ScaraController| {
-            let mut w = StateWriter::default();
-            m.write_state(&mut w);
-            let bytes = w.into_bytes();
-            ScaraController::read_state(&mut StateReader::new(&bytes)).map(|_| ())
+            let mut sim = Sim::<ScaraController>::new().unwrap();
+            sim.model = m.clone();
+            fmu_state::deserialize::<ScaraController>(&fmu_state::serialize(&sim)).map(|_| ())
         };
-        assert!(round_trip(&ScaraController::default()).is_ok());
+        let start = at_start::<ScaraController>().unwrap();
+        assert!(round_trip(&start).is_ok());
         for (r, v, name) in [
             (vr::MASTER_DELAY, 2, "master_delay = 2"),
             (vr::MODE, 3, "mode = 3"),
             (vr::N1, 7, "n1 = 7"),
         ] {
-            let mut m = ScaraController::default();
+            let mut m = start.clone();
             m.set_integer(r, v).unwrap();
             let e = round_trip(&m).unwrap_err();
             assert!(e.0.contains(name), "{e:?}");

@@ -5,50 +5,12 @@ use model_description::{
     Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
     Variable,
 };
+use scara_robot::ScaraParams;
 
-/// Value references of the controller's variables.
-pub mod vr {
-    pub const THETA1: u32 = 1;
-    pub const THETA2: u32 = 2;
-    pub const THETA1_REF: u32 = 3;
-    pub const THETA2_REF: u32 = 4;
-    pub const TAU1: u32 = 10;
-    pub const TAU2: u32 = 11;
-    pub const THETA1_REF_FILTERED: u32 = 20;
-    pub const THETA2_REF_FILTERED: u32 = 21;
-    pub const MODEL_THETA1: u32 = 22;
-    pub const MODEL_THETA2: u32 = 23;
-    pub const MODE: u32 = 30;
-    pub const STRUCTURE: u32 = 31;
-    pub const REFERENCE: u32 = 32;
-    pub const MASTER_DELAY: u32 = 33;
-    pub const LAMBDA1: u32 = 40;
-    pub const LAMBDA2: u32 = 41;
-    pub const N1: u32 = 42;
-    pub const N2: u32 = 43;
-    pub const TR1: u32 = 44;
-    pub const TR2: u32 = 45;
-    pub const TR1_EFFECTIVE: u32 = 46;
-    pub const TR2_EFFECTIVE: u32 = 47;
-    pub const KP1: u32 = 50;
-    pub const KI1: u32 = 51;
-    pub const KD1: u32 = 52;
-    pub const KP2: u32 = 53;
-    pub const KI2: u32 = 54;
-    pub const KD2: u32 = 55;
-    pub const N: u32 = 56;
-    pub const M1: u32 = 60;
-    pub const M2: u32 = 61;
-    pub const L1: u32 = 62;
-    pub const L2: u32 = 63;
-    pub const F1: u32 = 64;
-    pub const F2: u32 = 65;
-    pub const H1: u32 = 66;
-    pub const H2: u32 = 67;
-    pub const STEP_TIME: u32 = 70;
-    pub const STEP_THETA1: u32 = 71;
-    pub const STEP_THETA2: u32 = 72;
-}
+use crate::model::ScaraController;
+
+/// Table 2 of the paper: the start values of the nominal model.
+const T2: ScaraParams = ScaraParams::TABLE2;
 
 /// `mode`: which control law.
 pub mod mode {
@@ -99,7 +61,6 @@ const fn real(
 
 const fn var(
     name: &'static str,
-    vr: u32,
     description: &'static str,
     causality: Causality,
     variability: Variability,
@@ -108,7 +69,7 @@ const fn var(
 ) -> Variable {
     Variable {
         name,
-        value_reference: vr,
+        value_reference: 0,
         description,
         causality,
         variability,
@@ -118,10 +79,9 @@ const fn var(
     }
 }
 
-const fn input(name: &'static str, vr: u32, description: &'static str) -> Variable {
+const fn input(name: &'static str, description: &'static str) -> Variable {
     var(
         name,
-        vr,
         description,
         Causality::Input,
         Variability::Continuous,
@@ -136,16 +96,10 @@ const fn input(name: &'static str, vr: u32, description: &'static str) -> Variab
     )
 }
 
-const fn parameter(
-    name: &'static str,
-    vr: u32,
-    description: &'static str,
-    ty: VarType,
-) -> Variable {
+const fn parameter(name: &'static str, description: &'static str, ty: VarType) -> Variable {
     let variability = Variability::Fixed;
     var(
         name,
-        vr,
         description,
         Causality::Parameter,
         variability,
@@ -157,16 +111,9 @@ const fn parameter(
 /// An Integer switch: a fixed parameter whose values `min..=max` name alternatives (listed in
 /// its description). Plain `<Integer>`, not `<Enumeration>`: several co-simulation engines
 /// (libcosim, Ecos) ignore or cannot set FMI 2.0 enumerations.
-const fn switch(
-    name: &'static str,
-    vr: u32,
-    description: &'static str,
-    start: i32,
-    max: i32,
-) -> Variable {
+const fn switch(name: &'static str, description: &'static str, start: i32, max: i32) -> Variable {
     parameter(
         name,
-        vr,
         description,
         VarType::Integer {
             start: Some(start),
@@ -176,10 +123,9 @@ const fn switch(
     )
 }
 
-const fn local(name: &'static str, vr: u32, description: &'static str) -> Variable {
+const fn local(name: &'static str, description: &'static str) -> Variable {
     var(
         name,
-        vr,
         description,
         Causality::Local,
         Variability::Continuous,
@@ -191,10 +137,10 @@ const fn local(name: &'static str, vr: u32, description: &'static str) -> Variab
 /// The inputs every torque depends on (direct feedthrough).
 const TAU_DEPENDS_ON: &[u32] = &[vr::THETA1, vr::THETA2, vr::THETA1_REF, vr::THETA2_REF];
 
-const fn output(name: &'static str, vr: u32, description: &'static str) -> Variable {
+const fn output(name: &'static str, description: &'static str) -> Variable {
     Variable {
         name,
-        value_reference: vr,
+        value_reference: 0,
         description,
         causality: Causality::Output,
         variability: Variability::Continuous,
@@ -210,10 +156,9 @@ const fn output(name: &'static str, vr: u32, description: &'static str) -> Varia
     }
 }
 
-const fn tr_effective(name: &'static str, vr: u32, description: &'static str) -> Variable {
+const fn tr_effective(name: &'static str, description: &'static str) -> Variable {
     var(
         name,
-        vr,
         description,
         Causality::CalculatedParameter,
         Variability::Fixed,
@@ -222,252 +167,212 @@ const fn tr_effective(name: &'static str, vr: u32, description: &'static str) ->
     )
 }
 
-/// The controller's variables in `<ModelVariables>` order.
-pub const VARIABLES: &[Variable] = &[
-    input(
+fmi2_export::declare_variables! {
+    model ScaraController;
+    THETA1 = 1: input(
         "theta1",
-        vr::THETA1,
         "Measured absolute angle of link 1 (from the plant)",
-    ),
-    input(
+    ) => real |m| m.y[0];
+    THETA2 = 2: input(
         "theta2",
-        vr::THETA2,
         "Measured absolute angle of link 2 (from the plant)",
-    ),
-    input(
+    ) => real |m| m.y[1];
+    THETA1_REF = 3: input(
         "theta1_ref",
-        vr::THETA1_REF,
         "Reference for theta1 (used when reference = external)",
-    ),
-    input(
+    ) => real |m| m.r_in[0];
+    THETA2_REF = 4: input(
         "theta2_ref",
-        vr::THETA2_REF,
         "Reference for theta2 (used when reference = external)",
-    ),
-    output(
+    ) => real |m| m.r_in[1];
+    TAU1 = 10: output(
         "tau1",
-        vr::TAU1,
         "Torque command for joint 1 (to the plant's tau1)",
-    ),
-    output(
+    ) => real_get |m| m.point().z[0];
+    TAU2 = 11: output(
         "tau2",
-        vr::TAU2,
         "Torque command for joint 2 (to the plant's tau2)",
-    ),
-    local(
+    ) => real_get |m| m.point().z[1];
+    THETA1_REF_FILTERED = 20: local(
         "theta1_ref_filtered",
-        vr::THETA1_REF_FILTERED,
         "Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)",
-    ),
-    local(
+    ) => real_get |m| m.point().w[0];
+    THETA2_REF_FILTERED = 21: local(
         "theta2_ref_filtered",
-        vr::THETA2_REF_FILTERED,
         "Reference after the reference filter 1/(Tr2 s + 1), at the communication point (IMC); the raw reference (PID)",
-    ),
-    local(
+    ) => real_get |m| m.point().w[1];
+    MODEL_THETA1 = 22: local(
         "model_theta1",
-        vr::MODEL_THETA1,
         "Output theta1 of the internal model P~ (literal IMC structure; 0 otherwise)",
-    ),
-    local(
+    ) => real_get |m| m.point().z[2];
+    MODEL_THETA2 = 23: local(
         "model_theta2",
-        vr::MODEL_THETA2,
         "Output theta2 of the internal model P~ (literal IMC structure; 0 otherwise)",
-    ),
-    switch(
+    ) => real_get |m| m.point().z[3];
+    MODE = 30: switch(
         "mode",
-        vr::MODE,
         "Control law: 1 = IMC (Internal Model Control, paper section 3), 2 = PID (paper Table 3)",
         mode::IMC,
         mode::PID,
-    ),
-    switch(
+    ) => integer |m| m.p.mode;
+    STRUCTURE = 31: switch(
         "structure",
-        vr::STRUCTURE,
         "IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1 (internally stable), 2 = literal IMC with the internal model P~ in parallel (marginally stable)",
         structure::CLASSICAL,
         structure::LITERAL,
-    ),
-    switch(
+    ) => integer |m| m.p.structure;
+    REFERENCE = 32: switch(
         "reference",
-        vr::REFERENCE,
         "Reference source: 1 = internal step at step_time to (step_theta1, step_theta2), 2 = external inputs theta1_ref, theta2_ref",
         reference::INTERNAL_STEP,
         reference::EXTERNAL,
-    ),
-    parameter(
+    ) => integer |m| m.p.reference;
+    MASTER_DELAY = 33: parameter(
         "master_delay",
-        vr::MASTER_DELAY,
         "Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)",
         VarType::Integer {
             start: Some(0),
             min: Some(0),
             max: Some(MASTER_DELAY_MAX),
         },
-    ),
-    parameter(
+    ) => integer |m| m.p.master_delay;
+    LAMBDA1 = 40: parameter(
         "lambda1",
-        vr::LAMBDA1,
         "IMC filter time constant of joint 1 (> 0)",
         real(Some(0.01), "s", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.lambda[0];
+    LAMBDA2 = 41: parameter(
         "lambda2",
-        vr::LAMBDA2,
         "IMC filter time constant of joint 2 (> 0)",
         real(Some(0.01), "s", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.lambda[1];
+    N1 = 42: parameter(
         "n1",
-        vr::N1,
         "IMC filter order of joint 1: f1 = (n1 lambda1 s + 1)/(lambda1 s + 1)^n1",
         VarType::Integer {
             start: Some(3),
             min: Some(N_MIN),
             max: Some(N_MAX),
         },
-    ),
-    parameter(
+    ) => integer |m| m.p.n[0];
+    N2 = 43: parameter(
         "n2",
-        vr::N2,
         "IMC filter order of joint 2: f2 = (n2 lambda2 s + 1)/(lambda2 s + 1)^n2",
         VarType::Integer {
             start: Some(3),
             min: Some(N_MIN),
             max: Some(N_MAX),
         },
-    ),
-    parameter(
+    ) => integer |m| m.p.n[1];
+    TR1 = 44: parameter(
         "Tr1",
-        vr::TR1,
         "Reference filter time constant of joint 1; negative (default) = automatic n1*lambda1, 0 = no reference filter",
         real(Some(-1.0), "s", None, None),
-    ),
-    parameter(
+    ) => real |m| m.p.tr[0];
+    TR2 = 45: parameter(
         "Tr2",
-        vr::TR2,
         "Reference filter time constant of joint 2; negative (default) = automatic n2*lambda2, 0 = no reference filter",
         real(Some(-1.0), "s", None, None),
-    ),
-    tr_effective(
+    ) => real |m| m.p.tr[1];
+    TR1_EFFECTIVE = 46: tr_effective(
         "Tr1_effective",
-        vr::TR1_EFFECTIVE,
         "Reference filter time constant used for joint 1",
-    ),
-    tr_effective(
+    ) => real_get |m| m.p.tr_effective(0);
+    TR2_EFFECTIVE = 47: tr_effective(
         "Tr2_effective",
-        vr::TR2_EFFECTIVE,
         "Reference filter time constant used for joint 2",
-    ),
-    parameter(
+    ) => real_get |m| m.p.tr_effective(1);
+    KP1 = 50: parameter(
         "Kp1",
-        vr::KP1,
         "PID proportional gain, joint 1",
         real(Some(0.5), "N.m/rad", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[0].kp;
+    KI1 = 51: parameter(
         "Ki1",
-        vr::KI1,
         "PID integral gain, joint 1",
         real(Some(0.5), "N.m/(rad.s)", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[0].ki;
+    KD1 = 52: parameter(
         "Kd1",
-        vr::KD1,
         "PID derivative gain, joint 1",
         real(Some(0.5), "N.m.s/rad", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[0].kd;
+    KP2 = 53: parameter(
         "Kp2",
-        vr::KP2,
         "PID proportional gain, joint 2",
         real(Some(1.0), "N.m/rad", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[1].kp;
+    KI2 = 54: parameter(
         "Ki2",
-        vr::KI2,
         "PID integral gain, joint 2",
         real(Some(1.0), "N.m/(rad.s)", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[1].ki;
+    KD2 = 55: parameter(
         "Kd2",
-        vr::KD2,
         "PID derivative gain, joint 2",
         real(Some(1.0), "N.m.s/rad", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.gains[1].kd;
+    N = 56: parameter(
         "N",
-        vr::N,
         "PID derivative filter bandwidth: D term Kd N s/(s + N) (> 0)",
         real(Some(100.0), "1/s", None, Some(0.0)),
-    ),
-    parameter(
+    ) => real |m| m.p.big_n;
+    M1 = 60: parameter(
         "m1",
-        vr::M1,
         "Nominal model: mass of link 1",
-        real(Some(0.080), "kg", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.m1), "kg", None, Some(0.0)),
+    ) => real |m| m.p.nominal.m1;
+    M2 = 61: parameter(
         "m2",
-        vr::M2,
         "Nominal model: mass of link 2",
-        real(Some(0.064), "kg", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.m2), "kg", None, Some(0.0)),
+    ) => real |m| m.p.nominal.m2;
+    L1 = 62: parameter(
         "l1",
-        vr::L1,
         "Nominal model: joint-to-centre-of-gravity distance of link 1",
-        real(Some(0.070), "m", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.l1), "m", None, Some(0.0)),
+    ) => real |m| m.p.nominal.l1;
+    L2 = 63: parameter(
         "l2",
-        vr::L2,
         "Nominal model: joint-to-centre-of-gravity distance of link 2",
-        real(Some(0.056), "m", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.l2), "m", None, Some(0.0)),
+    ) => real |m| m.p.nominal.l2;
+    F1 = 64: parameter(
         "f1",
-        vr::F1,
         "Nominal model: viscous friction of motor shaft 1",
-        real(Some(0.002), "kg.m2/s", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.f1), "kg.m2/s", None, Some(0.0)),
+    ) => real |m| m.p.nominal.f1;
+    F2 = 65: parameter(
         "f2",
-        vr::F2,
         "Nominal model: viscous friction of motor shaft 2",
-        real(Some(0.002), "kg.m2/s", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.f2), "kg.m2/s", None, Some(0.0)),
+    ) => real |m| m.p.nominal.f2;
+    H1 = 66: parameter(
         "h1",
-        vr::H1,
         "Nominal model: moment of inertia of motor 1",
-        real(Some(0.0025), "kg.m2", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.h1), "kg.m2", None, Some(0.0)),
+    ) => real |m| m.p.nominal.h1;
+    H2 = 67: parameter(
         "h2",
-        vr::H2,
         "Nominal model: moment of inertia of motor 2",
-        real(Some(0.0025), "kg.m2", None, Some(0.0)),
-    ),
-    parameter(
+        real(Some(T2.h2), "kg.m2", None, Some(0.0)),
+    ) => real |m| m.p.nominal.h2;
+    STEP_TIME = 70: parameter(
         "step_time",
-        vr::STEP_TIME,
         "Time of the internal reference step",
         real(Some(0.1), "s", None, None),
-    ),
-    parameter(
+    ) => real |m| m.p.step_time;
+    STEP_THETA1 = 71: parameter(
         "step_theta1",
-        vr::STEP_THETA1,
         "Internal step reference for theta1 after step_time (0 before)",
         real(Some(STEP_THETA1_DEFAULT), "rad", Some("deg"), None),
-    ),
-    parameter(
+    ) => real |m| m.p.step_theta[0];
+    STEP_THETA2 = 72: parameter(
         "step_theta2",
-        vr::STEP_THETA2,
         "Internal step reference for theta2 after step_time (0 before)",
         real(Some(0.0), "rad", Some("deg"), None),
-    ),
-];
+    ) => real |m| m.p.step_theta[1];
+}
 
 // Compile-time check that the table can be indexed by `VarIndex` (value references below
 // `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.

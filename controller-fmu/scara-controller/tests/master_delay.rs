@@ -13,7 +13,7 @@
 
 mod common;
 
-use fmi2_export::CoSimModel;
+use fmi2_export::{CoSimModel, VariableAccess, at_start};
 use nalgebra::Vector2;
 use scara_controller::model::ScaraController;
 use scara_controller::variables::vr;
@@ -29,7 +29,7 @@ enum Algorithm {
 
 /// A controller with `ints` and `reals` set by value reference, initialized at t = 0.
 fn controller(ints: &[(u32, i32)], reals: &[(u32, f64)]) -> ScaraController {
-    let mut c = ScaraController::default();
+    let mut c = at_start::<ScaraController>().unwrap();
     for &(r, v) in ints {
         c.set_integer(r, v).unwrap();
     }

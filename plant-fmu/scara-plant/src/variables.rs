@@ -1,35 +1,19 @@
 //! The interface of the `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper
 //! (eqs 16-21), parameters of Table 2.
+//!
+//! Each variable is declared once, in the [`fmi2_export::declare_variables!`] block below:
+//! its value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
 use model_description::{
     Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
     Variable,
 };
+use scara_robot::ScaraParams;
 
-/// Value references of the plant's variables (all Real).
-pub mod vr {
-    pub const TAU1: u32 = 1;
-    pub const TAU2: u32 = 2;
-    pub const THETA1: u32 = 10;
-    pub const THETA2: u32 = 11;
-    pub const OMEGA1: u32 = 12;
-    pub const OMEGA2: u32 = 13;
-    pub const X: u32 = 14;
-    pub const Y: u32 = 15;
-    pub const M1: u32 = 20;
-    pub const M2: u32 = 21;
-    pub const L1: u32 = 22;
-    pub const L2: u32 = 23;
-    pub const F1: u32 = 24;
-    pub const F2: u32 = 25;
-    pub const H1: u32 = 26;
-    pub const H2: u32 = 27;
-    pub const THETA1_START: u32 = 30;
-    pub const THETA2_START: u32 = 31;
-    pub const OMEGA1_START: u32 = 32;
-    pub const OMEGA2_START: u32 = 33;
-    pub const MAX_STEP: u32 = 40;
-}
+use crate::model::ScaraPlant;
+
+/// Table 2 of the paper: the start values of the physical parameters.
+const T2: ScaraParams = ScaraParams::TABLE2;
 
 /// Default of `max_step`: the largest internal integrator step (s). With Butcher's
 /// sixth-order Runge-Kutta method, 1e-3 s (one step per 1 ms communication step) keeps the
@@ -53,10 +37,10 @@ const fn real(
     }
 }
 
-const fn input(name: &'static str, vr: u32, description: &'static str) -> Variable {
+const fn input(name: &'static str, description: &'static str) -> Variable {
     Variable {
         name,
-        value_reference: vr,
+        value_reference: 0,
         description,
         causality: Causality::Input,
         variability: Variability::Continuous,
@@ -68,14 +52,13 @@ const fn input(name: &'static str, vr: u32, description: &'static str) -> Variab
 
 const fn output(
     name: &'static str,
-    vr: u32,
     description: &'static str,
     unit: &'static str,
     display_unit: Option<&'static str>,
 ) -> Variable {
     Variable {
         name,
-        value_reference: vr,
+        value_reference: 0,
         description,
         causality: Causality::Output,
         variability: Variability::Continuous,
@@ -87,7 +70,6 @@ const fn output(
 
 const fn parameter(
     name: &'static str,
-    vr: u32,
     description: &'static str,
     start: f64,
     unit: &'static str,
@@ -96,7 +78,7 @@ const fn parameter(
 ) -> Variable {
     Variable {
         name,
-        value_reference: vr,
+        value_reference: 0,
         description,
         causality: Causality::Parameter,
         variability: Variability::Fixed,
@@ -106,155 +88,69 @@ const fn parameter(
     }
 }
 
-/// The plant's variables in `<ModelVariables>` order.
-pub const VARIABLES: &[Variable] = &[
-    input(
-        "tau1",
-        vr::TAU1,
-        "Generalized torque on the absolute angle theta1 (motor 1)",
-    ),
-    input(
-        "tau2",
-        vr::TAU2,
-        "Generalized torque on the absolute angle theta2 (motor 2)",
-    ),
-    output(
-        "theta1",
-        vr::THETA1,
-        "Absolute angle of link 1 from the y axis",
-        "rad",
-        Some("deg"),
-    ),
-    output(
-        "theta2",
-        vr::THETA2,
-        "Absolute angle of link 2 from the y axis",
-        "rad",
-        Some("deg"),
-    ),
-    output(
-        "omega1",
-        vr::OMEGA1,
-        "Angular rate der(theta1)",
-        "rad/s",
-        Some("deg/s"),
-    ),
-    output(
-        "omega2",
-        vr::OMEGA2,
-        "Angular rate der(theta2)",
-        "rad/s",
-        Some("deg/s"),
-    ),
-    output(
-        "x",
-        vr::X,
-        "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)",
-        "m",
-        None,
-    ),
-    output(
-        "y",
-        vr::Y,
-        "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)",
-        "m",
-        None,
-    ),
-    parameter("m1", vr::M1, "Mass of link 1", 0.080, "kg", None, Some(0.0)),
-    parameter("m2", vr::M2, "Mass of link 2", 0.064, "kg", None, Some(0.0)),
-    parameter(
+fmi2_export::declare_variables! {
+    model ScaraPlant;
+    TAU1 = 1: input("tau1", "Generalized torque on the absolute angle theta1 (motor 1)")
+        => real |m| m.tau[0];
+    TAU2 = 2: input("tau2", "Generalized torque on the absolute angle theta2 (motor 2)")
+        => real |m| m.tau[1];
+    THETA1 = 10: output("theta1", "Absolute angle of link 1 from the y axis", "rad", Some("deg"))
+        => real_get |m| m.current()[0];
+    THETA2 = 11: output("theta2", "Absolute angle of link 2 from the y axis", "rad", Some("deg"))
+        => real_get |m| m.current()[1];
+    OMEGA1 = 12: output("omega1", "Angular rate der(theta1)", "rad/s", Some("deg/s"))
+        => real_get |m| m.current()[2];
+    OMEGA2 = 13: output("omega2", "Angular rate der(theta2)", "rad/s", Some("deg/s"))
+        => real_get |m| m.current()[3];
+    X = 14: output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", None)
+        => real_get |m| m.tip()[0];
+    Y = 15: output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", None)
+        => real_get |m| m.tip()[1];
+    M1 = 20: parameter("m1", "Mass of link 1", T2.m1, "kg", None, Some(0.0))
+        => real |m| m.params.m1;
+    M2 = 21: parameter("m2", "Mass of link 2", T2.m2, "kg", None, Some(0.0))
+        => real |m| m.params.m2;
+    L1 = 22: parameter(
         "l1",
-        vr::L1,
         "Joint-to-centre-of-gravity distance of link 1 (half its length)",
-        0.070,
+        T2.l1,
         "m",
         None,
         Some(0.0),
-    ),
-    parameter(
+    ) => real |m| m.params.l1;
+    L2 = 23: parameter(
         "l2",
-        vr::L2,
         "Joint-to-centre-of-gravity distance of link 2 (half its length)",
-        0.056,
+        T2.l2,
         "m",
         None,
         Some(0.0),
-    ),
-    parameter(
-        "f1",
-        vr::F1,
-        "Viscous friction of motor shaft 1",
-        0.002,
-        "kg.m2/s",
-        None,
-        Some(0.0),
-    ),
-    parameter(
+    ) => real |m| m.params.l2;
+    F1 = 24: parameter("f1", "Viscous friction of motor shaft 1", T2.f1, "kg.m2/s", None, Some(0.0))
+        => real |m| m.params.f1;
+    F2 = 25: parameter(
         "f2",
-        vr::F2,
         "Viscous friction of motor shaft 2 (acts on der(theta2) - der(theta1))",
-        0.002,
+        T2.f2,
         "kg.m2/s",
         None,
         Some(0.0),
-    ),
-    parameter(
-        "h1",
-        vr::H1,
-        "Moment of inertia of motor 1",
-        0.0025,
-        "kg.m2",
-        None,
-        Some(0.0),
-    ),
-    parameter(
-        "h2",
-        vr::H2,
-        "Moment of inertia of motor 2",
-        0.0025,
-        "kg.m2",
-        None,
-        Some(0.0),
-    ),
-    parameter(
-        "theta1_start",
-        vr::THETA1_START,
-        "Initial theta1",
-        0.0,
-        "rad",
-        Some("deg"),
-        None,
-    ),
-    parameter(
-        "theta2_start",
-        vr::THETA2_START,
-        "Initial theta2",
-        0.0,
-        "rad",
-        Some("deg"),
-        None,
-    ),
-    parameter(
-        "omega1_start",
-        vr::OMEGA1_START,
-        "Initial omega1",
-        0.0,
-        "rad/s",
-        Some("deg/s"),
-        None,
-    ),
-    parameter(
-        "omega2_start",
-        vr::OMEGA2_START,
-        "Initial omega2",
-        0.0,
-        "rad/s",
-        Some("deg/s"),
-        None,
-    ),
-    Variable {
+    ) => real |m| m.params.f2;
+    H1 = 26: parameter("h1", "Moment of inertia of motor 1", T2.h1, "kg.m2", None, Some(0.0))
+        => real |m| m.params.h1;
+    H2 = 27: parameter("h2", "Moment of inertia of motor 2", T2.h2, "kg.m2", None, Some(0.0))
+        => real |m| m.params.h2;
+    THETA1_START = 30: parameter("theta1_start", "Initial theta1", 0.0, "rad", Some("deg"), None)
+        => real |m| m.start[0];
+    THETA2_START = 31: parameter("theta2_start", "Initial theta2", 0.0, "rad", Some("deg"), None)
+        => real |m| m.start[1];
+    OMEGA1_START = 32: parameter("omega1_start", "Initial omega1", 0.0, "rad/s", Some("deg/s"), None)
+        => real |m| m.start[2];
+    OMEGA2_START = 33: parameter("omega2_start", "Initial omega2", 0.0, "rad/s", Some("deg/s"), None)
+        => real |m| m.start[3];
+    MAX_STEP = 40: Variable {
         name: "max_step",
-        value_reference: vr::MAX_STEP,
+        value_reference: 0,
         description: "Largest internal integrator step (Runge-Kutta, order 6): each communication \
                       step h is split into ceil(h/max_step) equal sub-steps",
         causality: Causality::Parameter,
@@ -268,8 +164,8 @@ pub const VARIABLES: &[Variable] = &[
             max: Some(1.0),
         },
         dependencies: Dependencies::NotListed,
-    },
-];
+    } => real |m| m.max_step;
+}
 
 // Compile-time check that the table can be indexed by `VarIndex` (value references below
 // `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
