@@ -498,7 +498,15 @@ pub fn generic(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
                 reset(A),
                 Call::DeSerializeFmuState {
                     inst: A,
-                    bytes: BytesArg::Random(b"FMI2SCRA\x01\x00\x00\x00 not a state".to_vec()),
+                    // The right magic and format version, then garbage.
+                    bytes: BytesArg::Random(
+                        [
+                            &fmi2_export::fmu_state::MAGIC[..],
+                            &fmi2_export::fmu_state::FORMAT_VERSION.to_le_bytes(),
+                            b" not a state",
+                        ]
+                        .concat(),
+                    ),
                     slot: SlotArg::Holding(StateRef::Null),
                 },
                 reset(A),

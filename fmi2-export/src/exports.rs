@@ -703,7 +703,7 @@ pub fn check_integer_value<M: CoSimModel>(model: &M, v: &Variable, x: i32) -> Re
 /// non-calculated parameters: those settable in some state) with the very functions the Set
 /// path uses ([`check_real_value`], [`check_integer_value`]; Booleans take any value).
 /// Values are read with the model's getters. `Err` names the variable, its value reference,
-/// the value and the rule, e.g. `m1 = -1.0 (vr 20) rejected: below min = 0.0` (the part
+/// the value and the rule, e.g. `k = -1.0 (vr 3) rejected: below min = 0.0` (the part
 /// from `rejected:` on is what `fmi2SetReal` reports for that value).
 ///
 /// Every [`CoSimModel::read_state`] calls this on the model it has read, so a deserialized
@@ -1260,54 +1260,224 @@ fn get_no_status<M: CoSimModel, T>(
 
 #[cfg(test)]
 mod tests {
-    //! The `fmi2SetReal` fast path accepts exactly what the general path accepts.
+    //! The `fmi2SetReal` fast path accepts exactly what the general path accepts, on a test
+    //! table with every kind of Real variable the path distinguishes (inputs with and without
+    //! bounds, fixed and tunable parameters, a calculated parameter, an output, a local), a
+    //! model-specific rule, value references shared with other base types and one at
+    //! `VR_LIMIT - 1`.
     use super::*;
     use crate::model::{StateFormatError, StateReader, StateWriter};
-    use model_description::ModelInfo;
+    use model_description::{
+        Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo,
+        Variability,
+    };
 
-    /// A model with a given variable table that accepts everything of its own.
-    macro_rules! table_model {
-        ($name:ident, $info:expr) => {
-            #[derive(Debug, Default, Clone)]
-            struct $name;
-            impl crate::VariableAccess for $name {
-                const VARIABLES: &'static [Variable] = $info.variables;
-                fn get_real(&mut self, _: u32) -> Option<f64> {
-                    Some(0.0)
-                }
-                fn set_real(&mut self, _: u32, _: f64) -> Option<()> {
-                    Some(())
-                }
-                fn get_integer(&mut self, _: u32) -> Option<i32> {
-                    None
-                }
-                fn set_integer(&mut self, _: u32, _: i32) -> Option<()> {
-                    None
-                }
-                fn get_boolean(&mut self, _: u32) -> Option<bool> {
-                    None
-                }
-                fn set_boolean(&mut self, _: u32, _: bool) -> Option<()> {
-                    None
-                }
-            }
-            impl CoSimModel for $name {
-                const INFO: &'static ModelInfo = $info;
-                fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
-                    Ok(())
-                }
-                fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
-                    Ok(())
-                }
-                fn write_state(&self, _: &mut StateWriter) {}
-                fn read_state(&mut self, _: &mut StateReader<'_>) -> Result<(), StateFormatError> {
-                    Ok(())
-                }
-            }
-        };
+    const fn var(
+        name: &'static str,
+        value_reference: u32,
+        causality: Causality,
+        variability: Variability,
+        initial: Option<Initial>,
+        ty: VarType,
+    ) -> Variable {
+        Variable {
+            name,
+            value_reference,
+            description: "",
+            causality,
+            variability,
+            initial,
+            ty,
+            dependencies: match causality {
+                Causality::Output => Dependencies::None,
+                _ => Dependencies::NotListed,
+            },
+        }
     }
-    table_model!(Plant, &fmu_registry::plant::PLANT);
-    table_model!(Controller, &fmu_registry::controller::CONTROLLER);
+
+    const fn real(start: Option<f64>, min: Option<f64>, max: Option<f64>) -> VarType {
+        VarType::Real {
+            start,
+            unit: None,
+            display_unit: None,
+            min,
+            max,
+        }
+    }
+
+    /// The value `G` rejects by the model's own rule ([`CoSimModel::check_real`]).
+    const G_FORBIDDEN: f64 = 7.0;
+    const G: u32 = 4;
+
+    const TABLE: ModelInfo = ModelInfo {
+        model_name: "Table",
+        model_identifier: "Table",
+        guid: "{table}",
+        description: "",
+        version: "0",
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.1,
+        },
+        enum_types: &[EnumType {
+            name: "Mode",
+            description: "",
+            items: &[EnumItem {
+                name: "a",
+                value: 1,
+                description: "",
+            }],
+        }],
+        units: &[],
+        variables: &[
+            var(
+                "u",
+                1,
+                Causality::Input,
+                Variability::Continuous,
+                None,
+                real(Some(0.0), None, None),
+            ),
+            var(
+                "y",
+                2,
+                Causality::Output,
+                Variability::Continuous,
+                Some(Initial::Calculated),
+                real(None, None, None),
+            ),
+            var(
+                "k",
+                3,
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                real(Some(2.0), Some(0.0), Some(100.0)),
+            ),
+            var(
+                "g",
+                G,
+                Causality::Parameter,
+                Variability::Tunable,
+                Some(Initial::Exact),
+                real(Some(1.0), Some(-1.0), None),
+            ),
+            var(
+                "c",
+                5,
+                Causality::CalculatedParameter,
+                Variability::Fixed,
+                Some(Initial::Calculated),
+                real(None, None, None),
+            ),
+            var(
+                "x",
+                6,
+                Causality::Local,
+                Variability::Continuous,
+                Some(Initial::Calculated),
+                real(None, None, None),
+            ),
+            var(
+                "step",
+                7,
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                real(Some(1e-3), Some(1e-9), Some(1.0)),
+            ),
+            // Integer, Enumeration and Boolean variables sharing value references with
+            // Reals (unique per base type only) and one without.
+            var(
+                "n",
+                3,
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                VarType::Integer {
+                    start: Some(3),
+                    min: Some(1),
+                    max: Some(5),
+                },
+            ),
+            var(
+                "mode",
+                1,
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                VarType::Enumeration {
+                    declared_type: "Mode",
+                    start: Some(1),
+                },
+            ),
+            var(
+                "flag",
+                8,
+                Causality::Parameter,
+                Variability::Fixed,
+                Some(Initial::Exact),
+                VarType::Boolean { start: Some(false) },
+            ),
+            // The largest value reference the index holds, an input with both bounds.
+            var(
+                "v",
+                VR_LIMIT as u32 - 1,
+                Causality::Input,
+                Variability::Continuous,
+                None,
+                real(Some(0.0), Some(-10.0), Some(10.0)),
+            ),
+        ],
+    };
+
+    /// A model of [`TABLE`] that accepts everything of its own but `g = G_FORBIDDEN`.
+    #[derive(Debug, Default, Clone)]
+    struct Table;
+
+    impl crate::VariableAccess for Table {
+        const VARIABLES: &'static [Variable] = TABLE.variables;
+        fn get_real(&mut self, _: u32) -> Option<f64> {
+            Some(0.0)
+        }
+        fn set_real(&mut self, _: u32, _: f64) -> Option<()> {
+            Some(())
+        }
+        fn get_integer(&mut self, _: u32) -> Option<i32> {
+            None
+        }
+        fn set_integer(&mut self, _: u32, _: i32) -> Option<()> {
+            None
+        }
+        fn get_boolean(&mut self, _: u32) -> Option<bool> {
+            None
+        }
+        fn set_boolean(&mut self, _: u32, _: bool) -> Option<()> {
+            None
+        }
+    }
+
+    impl CoSimModel for Table {
+        const INFO: &'static ModelInfo = &TABLE;
+        fn check_real(&self, vr: u32, x: f64) -> Result<(), String> {
+            if vr == G && x == G_FORBIDDEN {
+                Err("g must not be 7".into())
+            } else {
+                Ok(())
+            }
+        }
+        fn exit_initialization(&mut self, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn write_state(&self, _: &mut StateWriter) {}
+        fn read_state(&mut self, _: &mut StateReader<'_>) -> Result<(), StateFormatError> {
+            Ok(())
+        }
+    }
 
     fn general_path_accepts<M: CoSimModel>(m: &M, state: State, vr: u32, x: f64) -> bool {
         lookup::<M>(vr, BaseType::Real).is_ok_and(|v| {
@@ -1321,6 +1491,7 @@ mod tests {
     fn same_answers<M: CoSimModel + Default>() {
         let m = M::default();
         let mut checked = 0;
+        let (mut accepted, mut refused) = (0, 0);
         for vr in 0..(VR_LIMIT as u32 + 3) {
             let bounds = M::INFO
                 .variable(vr, BaseType::Real)
@@ -1334,6 +1505,7 @@ mod tests {
                 -0.0,
                 1.0,
                 -1.0,
+                G_FORBIDDEN,
                 1e300,
                 -1e300,
                 f64::INFINITY,
@@ -1347,27 +1519,32 @@ mod tests {
             }
             for state in State::ALL {
                 for &x in &values {
+                    let fast = real_values_ok::<M>(&m, state, &[vr], &[x]);
                     assert_eq!(
-                        real_values_ok::<M>(&m, state, &[vr], &[x]),
+                        fast,
                         general_path_accepts(&m, state, vr, x),
                         "{}: vr {vr}, state {state}, x {x:?}",
                         M::INFO.model_identifier
                     );
+                    if fast {
+                        accepted += 1;
+                    } else {
+                        refused += 1;
+                    }
                     checked += 1;
                 }
             }
         }
         assert!(checked > 1000);
+        assert!(accepted > 100 && refused > 100, "{accepted} {refused}");
         // Several values at once: all must pass.
         let inputs: Vec<u32> = M::INFO
             .variables
             .iter()
-            .filter(|v| {
-                v.causality == model_description::Causality::Input
-                    && v.ty.base_type() == BaseType::Real
-            })
+            .filter(|v| v.causality == Causality::Input && v.ty.base_type() == BaseType::Real)
             .map(|v| v.value_reference)
             .collect();
+        assert!(inputs.len() >= 2);
         let ok = vec![0.0; inputs.len()];
         assert!(real_values_ok::<M>(&m, State::StepComplete, &inputs, &ok));
         let mut bad = ok.clone();
@@ -1377,7 +1554,56 @@ mod tests {
 
     #[test]
     fn fast_set_real_path_agrees_with_the_general_one() {
-        same_answers::<Plant>();
-        same_answers::<Controller>();
+        same_answers::<Table>();
+    }
+
+    #[test]
+    fn the_table_is_valid_and_the_model_rule_applies() {
+        assert_eq!(model_description::write::check(&TABLE), Ok(()));
+        let m = Table;
+        // `g` is tunable: settable after initialization, except the model's forbidden value.
+        assert!(real_values_ok::<Table>(
+            &m,
+            State::StepComplete,
+            &[G],
+            &[6.5]
+        ));
+        assert!(!real_values_ok::<Table>(
+            &m,
+            State::StepComplete,
+            &[G],
+            &[G_FORBIDDEN]
+        ));
+        assert!(!general_path_accepts(
+            &m,
+            State::StepComplete,
+            G,
+            G_FORBIDDEN
+        ));
+        // `k` (vr 3, shared with the Integer `n`) is a fixed Real parameter: not after
+        // initialization, and within [0, 100] before.
+        assert!(real_values_ok::<Table>(
+            &m,
+            State::Instantiated,
+            &[3],
+            &[100.0]
+        ));
+        assert!(!real_values_ok::<Table>(
+            &m,
+            State::Instantiated,
+            &[3],
+            &[100.5]
+        ));
+        assert!(!real_values_ok::<Table>(
+            &m,
+            State::StepComplete,
+            &[3],
+            &[1.0]
+        ));
+        // vr 8 is only a Boolean, vr 5 a calculated parameter: never a settable Real.
+        for state in State::ALL {
+            assert!(!real_values_ok::<Table>(&m, state, &[8], &[0.0]));
+            assert!(!real_values_ok::<Table>(&m, state, &[5], &[0.0]));
+        }
     }
 }

@@ -4,7 +4,7 @@
 //!
 //! | bytes | content |
 //! |---|---|
-//! | 8 | magic `b"FMI2SCRA"` |
+//! | 8 | magic [`MAGIC`], `b"FMI2STAT"` ("FMI 2 state"; the same for every FMU of this layer) |
 //! | 4 | format version ([`FORMAT_VERSION`]) |
 //! | 8 | FNV-1a hash of the FMU's GUID (a state of another FMU is rejected) |
 //! | 8 | payload length n |
@@ -27,8 +27,9 @@ use crate::instance::{Sim, fnv1a};
 use crate::model::{CoSimModel, StateFormatError, StateReader, StateWriter};
 use crate::state::{State, settable_states};
 
-/// The magic at the start of every serialized state.
-pub const MAGIC: [u8; 8] = *b"FMI2SCRA";
+/// The magic at the start of every serialized state: `FMI2STAT`, "FMI 2 state", written by
+/// every FMU exported with this crate (the GUID hash that follows tells the FMUs apart).
+pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Bumped whenever the layout changes; other versions are rejected (2: the inputs and
 /// parameters are serialized by the export layer from the variable table).
 pub const FORMAT_VERSION: u32 = 2;

@@ -1,4 +1,5 @@
-//! FMI 2.0 Co-Simulation export layer shared by the SCARA FMUs.
+//! FMI 2.0 Co-Simulation export layer, generic over the model: it knows no FMU, only the
+//! [`CoSimModel`] an FMU crate implements and its [`model_description::ModelInfo`] table.
 //!
 //! An FMU crate implements [`CoSimModel`] for a plain Rust model and calls
 //! [`export_cosim!`] once; that emits the 34 `fmi2*` C functions from one table, each a
@@ -11,11 +12,11 @@
 //!                                            panics, logging, status mapping)
 //! ```
 //!
-//! `unsafe` code is denied in this crate (and in both FMU crates) except in [`ffi`]: the
-//! `unsafe fn` constructors that turn the master's raw arguments into typed values (with the
-//! safety argument: what FMI 2.0 obliges the master to pass, what is checked there, what is
-//! the master's obligation), and the call of the master's logger. Every other module,
-//! [`exports`] included, is safe code. The only other place that needs `unsafe` is what
+//! `unsafe` code is denied in this crate (and in the FMU crates built on it) except in
+//! [`ffi`]: the `unsafe fn` constructors that turn the master's raw arguments into typed
+//! values (with the safety argument: what FMI 2.0 obliges the master to pass, what is checked
+//! there, what is the master's obligation), and the call of the master's logger. Every other
+//! module, [`exports`] included, is safe code. The only other place that needs `unsafe` is what
 //! [`export_cosim!`] emits: each shim is an `unsafe extern "C" fn` under
 //! `#[unsafe(export_name)]` whose one `unsafe` block calls the `ffi` constructors;
 //! `#[allow(unsafe_code)]` is on those generated items only.

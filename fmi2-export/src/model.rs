@@ -32,9 +32,9 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     const INFO: &'static ModelInfo;
 
     /// Model-specific check of a Real value before it is set (after the generic checks of
-    /// finiteness and `min`/`max`), e.g. a strict bound `lambda > 0`. `Err` says why; the
-    /// whole Set call is then rejected and nothing is stored. Restoring an FMU state applies
-    /// it too.
+    /// finiteness and `min`/`max`), e.g. a strict bound `x > 0` that `min` cannot express.
+    /// `Err` says why; the whole Set call is then rejected and nothing is stored. Restoring
+    /// an FMU state applies it too.
     fn check_real(&self, _vr: u32, _value: f64) -> Result<(), String> {
         Ok(())
     }

@@ -200,16 +200,16 @@ mod tests {
     #[test]
     fn windows_accepted_forms() {
         for uri in [
-            "file:///C:/Program%20Files/scara%20%C3%A9/resources",
-            "file:///C:/Program%20Files/scara%20%C3%A9/resources/",
-            "file:/C:/Program%20Files/scara%20%C3%A9/resources",
-            "file://localhost/C:/Program%20Files/scara%20%C3%A9/resources",
-            "file:///C:/Program Files/scara é/resources",
-            "file:///C:\\Program%20Files\\scara%20%C3%A9\\resources",
+            "file:///C:/Program%20Files/my%20fmu%20%C3%A9/resources",
+            "file:///C:/Program%20Files/my%20fmu%20%C3%A9/resources/",
+            "file:/C:/Program%20Files/my%20fmu%20%C3%A9/resources",
+            "file://localhost/C:/Program%20Files/my%20fmu%20%C3%A9/resources",
+            "file:///C:/Program Files/my fmu é/resources",
+            "file:///C:\\Program%20Files\\my%20fmu%20%C3%A9\\resources",
         ] {
             assert_eq!(
                 windows(uri).as_deref(),
-                Ok("C:\\Program Files\\scara é\\resources"),
+                Ok("C:\\Program Files\\my fmu é\\resources"),
                 "{uri}"
             );
         }

@@ -156,6 +156,7 @@ static INFO: ModelInfo = ModelInfo {
             },
         ],
     }],
+    units: &[],
     variables: VARIABLES,
 };
 
@@ -916,6 +917,13 @@ fn foreign_truncated_or_corrupted_state_bytes_are_rejected() {
     let s = inst.get_state();
     let good = inst.serialize(s);
     assert!(inst.deserialize(&good).is_ok());
+    // The header starts with the layer's magic (no model's name) and the format version.
+    assert_eq!(good[..8], fmi2_export::fmu_state::MAGIC);
+    assert_eq!(&good[..8], b"FMI2STAT");
+    assert_eq!(
+        good[8..12],
+        fmi2_export::fmu_state::FORMAT_VERSION.to_le_bytes()
+    );
     let mut cases: Vec<(Vec<u8>, &str)> = vec![
         (vec![], "too short"),
         (good[..good.len() - 1].to_vec(), "header announces"),

@@ -15,7 +15,7 @@ pub enum VarType {
     Real {
         /// Start value (`None` for calculated variables).
         start: Option<f64>,
-        /// Name of a `<Unit>` in [`UNITS`], if any.
+        /// Name of a `<Unit>` in [`ModelInfo::units`], if any.
         unit: Option<&'static str>,
         /// Name of a `<DisplayUnit>` of that unit, if any.
         display_unit: Option<&'static str>,
@@ -139,125 +139,231 @@ impl EnumType {
     }
 }
 
-/// A `<Unit>` with its SI base-unit exponents and display units.
+/// The `<BaseUnit>` of a [`Unit`] (FMI 2.0 §2.2.2): the exponents of the seven SI base
+/// units and of `rad`, and the conversion to them: a value `v` in the unit is
+/// `factor * v + offset` in the base units `kg^kg · m^m · s^s · A^a · K^k · mol^mol · cd^cd ·
+/// rad^rad`.
+///
+/// Start from [`BaseUnit::NONE`] (dimensionless, factor 1, offset 0) and set what differs with
+/// the `const fn` builders, or build the whole [`Unit`] with its own builders.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaseUnit {
+    /// Exponent of kilogram (`kg`).
+    pub kg: i32,
+    /// Exponent of metre (`m`).
+    pub m: i32,
+    /// Exponent of second (`s`).
+    pub s: i32,
+    /// Exponent of ampere (`A`).
+    pub a: i32,
+    /// Exponent of kelvin (`K`).
+    pub k: i32,
+    /// Exponent of mole (`mol`).
+    pub mol: i32,
+    /// Exponent of candela (`cd`).
+    pub cd: i32,
+    /// Exponent of radian (`rad`).
+    pub rad: i32,
+    /// `factor` (default 1).
+    pub factor: f64,
+    /// `offset` (default 0).
+    pub offset: f64,
+}
+
+impl BaseUnit {
+    /// Dimensionless, factor 1, offset 0: every attribute at its FMI default.
+    pub const NONE: BaseUnit = BaseUnit {
+        kg: 0,
+        m: 0,
+        s: 0,
+        a: 0,
+        k: 0,
+        mol: 0,
+        cd: 0,
+        rad: 0,
+        factor: 1.0,
+        offset: 0.0,
+    };
+
+    /// With exponent `e` of kilogram.
+    pub const fn kg(self, e: i32) -> BaseUnit {
+        BaseUnit { kg: e, ..self }
+    }
+    /// With exponent `e` of metre.
+    pub const fn m(self, e: i32) -> BaseUnit {
+        BaseUnit { m: e, ..self }
+    }
+    /// With exponent `e` of second.
+    pub const fn s(self, e: i32) -> BaseUnit {
+        BaseUnit { s: e, ..self }
+    }
+    /// With exponent `e` of ampere.
+    pub const fn a(self, e: i32) -> BaseUnit {
+        BaseUnit { a: e, ..self }
+    }
+    /// With exponent `e` of kelvin.
+    pub const fn k(self, e: i32) -> BaseUnit {
+        BaseUnit { k: e, ..self }
+    }
+    /// With exponent `e` of mole.
+    pub const fn mol(self, e: i32) -> BaseUnit {
+        BaseUnit { mol: e, ..self }
+    }
+    /// With exponent `e` of candela.
+    pub const fn cd(self, e: i32) -> BaseUnit {
+        BaseUnit { cd: e, ..self }
+    }
+    /// With exponent `e` of radian.
+    pub const fn rad(self, e: i32) -> BaseUnit {
+        BaseUnit { rad: e, ..self }
+    }
+    /// With `factor` (value in base units = factor * value + offset).
+    pub const fn factor(self, factor: f64) -> BaseUnit {
+        BaseUnit { factor, ..self }
+    }
+    /// With `offset` (value in base units = factor * value + offset).
+    pub const fn offset(self, offset: f64) -> BaseUnit {
+        BaseUnit { offset, ..self }
+    }
+
+    /// The exponents with their XML attribute names, in XSD order (`kg m s A K mol cd rad`).
+    pub const fn exponents(&self) -> [(&'static str, i32); 8] {
+        [
+            ("kg", self.kg),
+            ("m", self.m),
+            ("s", self.s),
+            ("A", self.a),
+            ("K", self.k),
+            ("mol", self.mol),
+            ("cd", self.cd),
+            ("rad", self.rad),
+        ]
+    }
+}
+
+/// A `<DisplayUnit>` of a [`Unit`]: shown value = `factor * value + offset` (FMI 2.0 §2.2.2),
+/// `value` in the unit it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    /// `factor` (written always).
+    pub factor: f64,
+    /// `offset` (default 0; written only when non-zero).
+    pub offset: f64,
+}
+
+impl DisplayUnit {
+    /// `name` with `factor` and offset 0.
+    pub const fn new(name: &'static str, factor: f64) -> DisplayUnit {
+        DisplayUnit {
+            name,
+            factor,
+            offset: 0.0,
+        }
+    }
+    /// With `offset`.
+    pub const fn offset(self, offset: f64) -> DisplayUnit {
+        DisplayUnit { offset, ..self }
+    }
+}
+
+/// A `<Unit>` of `<UnitDefinitions>`: name, [`BaseUnit`] and display units.
+///
+/// Each FMU lists the units it uses in [`ModelInfo::units`]; the builders keep those tables
+/// short:
+///
+/// ```
+/// use model_description::{DEG_PER_RAD, DisplayUnit, Unit};
+///
+/// const RAD_PER_S: Unit = Unit::new("rad/s")
+///     .s(-1)
+///     .rad(1)
+///     .display_units(&[DisplayUnit::new("deg/s", DEG_PER_RAD)]);
+/// const DEG_C: Unit = Unit::new("degC").k(1).offset(273.15);
+/// assert_eq!(RAD_PER_S.base.s, -1);
+/// assert_eq!(DEG_C.base.factor, 1.0);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Unit {
     pub name: &'static str,
-    /// Exponents of (kg, m, s, rad).
-    pub kg: i32,
-    pub m: i32,
-    pub s: i32,
-    pub rad: i32,
-    /// `(name, factor)` pairs: display value = factor * value.
-    pub display_units: &'static [(&'static str, f64)],
+    /// The SI exponents, factor and offset.
+    pub base: BaseUnit,
+    /// The display units, in the order written.
+    pub display_units: &'static [DisplayUnit],
 }
 
-/// Degrees per radian, the factor of the `deg` display unit.
+impl Unit {
+    /// A dimensionless unit called `name` ([`BaseUnit::NONE`]) without display units.
+    pub const fn new(name: &'static str) -> Unit {
+        Unit {
+            name,
+            base: BaseUnit::NONE,
+            display_units: &[],
+        }
+    }
+    /// With the whole base unit `base`.
+    pub const fn base(self, base: BaseUnit) -> Unit {
+        Unit { base, ..self }
+    }
+    /// With exponent `e` of kilogram.
+    pub const fn kg(self, e: i32) -> Unit {
+        self.base(self.base.kg(e))
+    }
+    /// With exponent `e` of metre.
+    pub const fn m(self, e: i32) -> Unit {
+        self.base(self.base.m(e))
+    }
+    /// With exponent `e` of second.
+    pub const fn s(self, e: i32) -> Unit {
+        self.base(self.base.s(e))
+    }
+    /// With exponent `e` of ampere.
+    pub const fn a(self, e: i32) -> Unit {
+        self.base(self.base.a(e))
+    }
+    /// With exponent `e` of kelvin.
+    pub const fn k(self, e: i32) -> Unit {
+        self.base(self.base.k(e))
+    }
+    /// With exponent `e` of mole.
+    pub const fn mol(self, e: i32) -> Unit {
+        self.base(self.base.mol(e))
+    }
+    /// With exponent `e` of candela.
+    pub const fn cd(self, e: i32) -> Unit {
+        self.base(self.base.cd(e))
+    }
+    /// With exponent `e` of radian.
+    pub const fn rad(self, e: i32) -> Unit {
+        self.base(self.base.rad(e))
+    }
+    /// With the base unit's `factor`.
+    pub const fn factor(self, factor: f64) -> Unit {
+        self.base(self.base.factor(factor))
+    }
+    /// With the base unit's `offset`.
+    pub const fn offset(self, offset: f64) -> Unit {
+        self.base(self.base.offset(offset))
+    }
+    /// With `display_units`.
+    pub const fn display_units(self, display_units: &'static [DisplayUnit]) -> Unit {
+        Unit {
+            display_units,
+            ..self
+        }
+    }
+
+    /// The display unit called `name`, if any.
+    pub fn display_unit(&self, name: &str) -> Option<&'static DisplayUnit> {
+        self.display_units.iter().find(|d| d.name == name)
+    }
+}
+
+/// Degrees per radian, the factor of a `deg` display unit of `rad`.
 pub const DEG_PER_RAD: f64 = 57.295_779_513_082_32;
 
-/// Every unit the two FMUs use.
-pub const UNITS: &[Unit] = &[
-    Unit {
-        name: "s",
-        kg: 0,
-        m: 0,
-        s: 1,
-        rad: 0,
-        display_units: &[],
-    },
-    Unit {
-        name: "rad",
-        kg: 0,
-        m: 0,
-        s: 0,
-        rad: 1,
-        display_units: &[("deg", DEG_PER_RAD)],
-    },
-    Unit {
-        name: "rad/s",
-        kg: 0,
-        m: 0,
-        s: -1,
-        rad: 1,
-        display_units: &[("deg/s", DEG_PER_RAD)],
-    },
-    Unit {
-        name: "m",
-        kg: 0,
-        m: 1,
-        s: 0,
-        rad: 0,
-        display_units: &[("mm", 1000.0)],
-    },
-    Unit {
-        name: "kg",
-        kg: 1,
-        m: 0,
-        s: 0,
-        rad: 0,
-        display_units: &[],
-    },
-    Unit {
-        name: "N.m",
-        kg: 1,
-        m: 2,
-        s: -2,
-        rad: 0,
-        display_units: &[],
-    },
-    Unit {
-        name: "kg.m2",
-        kg: 1,
-        m: 2,
-        s: 0,
-        rad: 0,
-        display_units: &[],
-    },
-    // Viscous friction coefficient: torque per angular rate, N.m.s/rad = kg.m2/s (Table 1).
-    Unit {
-        name: "kg.m2/s",
-        kg: 1,
-        m: 2,
-        s: -1,
-        rad: 0,
-        display_units: &[],
-    },
-    Unit {
-        name: "1/s",
-        kg: 0,
-        m: 0,
-        s: -1,
-        rad: 0,
-        display_units: &[],
-    },
-    // PID gains on the joint-angle error in rad (controller): Kp, Ki, Kd.
-    Unit {
-        name: "N.m/rad",
-        kg: 1,
-        m: 2,
-        s: -2,
-        rad: -1,
-        display_units: &[],
-    },
-    Unit {
-        name: "N.m/(rad.s)",
-        kg: 1,
-        m: 2,
-        s: -3,
-        rad: -1,
-        display_units: &[],
-    },
-    Unit {
-        name: "N.m.s/rad",
-        kg: 1,
-        m: 2,
-        s: -1,
-        rad: -1,
-        display_units: &[],
-    },
-];
-
-/// The log categories both FMUs declare in `<LogCategories>` (name, description).
+/// The log categories every FMU of the export layer (`fmi2-export`) declares in
+/// `<LogCategories>` (name, description).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     (
         "logEvents",
@@ -296,6 +402,9 @@ pub struct ModelInfo {
     pub version: &'static str,
     pub default_experiment: DefaultExperiment,
     pub enum_types: &'static [EnumType],
+    /// The units the variables name, in the order of `<UnitDefinitions>` (only those some
+    /// variable uses are written).
+    pub units: &'static [Unit],
     /// All variables, in the order of `<ModelVariables>` (1-based index = position + 1).
     pub variables: &'static [Variable],
 }
@@ -315,6 +424,11 @@ impl ModelInfo {
     /// The variable called `name`, if any.
     pub fn variable_by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The unit called `name`, if any.
+    pub fn unit(&self, name: &str) -> Option<&'static Unit> {
+        self.units.iter().find(|u| u.name == name)
     }
 
     /// The enumeration type called `name`, if any.
@@ -411,7 +525,8 @@ impl VarIndex {
     }
 }
 
-/// The capability flags of `<CoSimulation>` shared by both FMUs (FMI 2.0 §4.3.1).
+/// The capability flags of `<CoSimulation>`, the same for every FMU of the export layer
+/// (`fmi2-export`; FMI 2.0 §4.3.1).
 pub mod capabilities {
     pub const CAN_HANDLE_VARIABLE_COMMUNICATION_STEP_SIZE: bool = true;
     pub const CAN_INTERPOLATE_INPUTS: bool = false;

@@ -14,8 +14,8 @@ use quick_xml::Writer;
 use quick_xml::events::{BytesDecl, Event};
 
 use crate::{
-    BaseType, Causality, Dependencies, EnumType, Initial, LOG_CATEGORIES, ModelInfo, UNITS, Unit,
-    VarType, Variability, Variable, capabilities,
+    BaseType, BaseUnit, Causality, Dependencies, DisplayUnit, EnumType, Initial, LOG_CATEGORIES,
+    ModelInfo, Unit, VarType, Variability, Variable, capabilities,
 };
 
 /// The `generationTool` attribute of the root element.
@@ -99,7 +99,7 @@ pub const fn initial_name(i: Initial) -> &'static str {
     }
 }
 
-/// The units of [`UNITS`] that some variable of `info` uses, in [`UNITS`] order.
+/// The units of [`ModelInfo::units`] that some variable of `info` uses, in that order.
 pub fn used_units(info: &ModelInfo) -> Vec<&'static Unit> {
     let used: HashSet<&str> = info
         .variables
@@ -109,7 +109,41 @@ pub fn used_units(info: &ModelInfo) -> Vec<&'static Unit> {
             _ => None,
         })
         .collect();
-    UNITS.iter().filter(|u| used.contains(u.name)).collect()
+    info.units
+        .iter()
+        .filter(|u| used.contains(u.name))
+        .collect()
+}
+
+/// The attributes of `<BaseUnit>` in XSD order (`kg m s A K mol cd rad factor offset`):
+/// the non-zero exponents, `factor` unless 1 and `offset` unless 0 (the FMI defaults). The
+/// xtask's SSP writer uses it for `ssc:BaseUnit`, which has the same attributes.
+pub fn base_unit_attrs(base: &BaseUnit) -> Attrs {
+    let mut attrs: Attrs = base
+        .exponents()
+        .into_iter()
+        .filter(|&(_, exp)| exp != 0)
+        .map(|(k, exp)| (k, exp.to_string()))
+        .collect();
+    if base.factor != 1.0 {
+        attrs.push(("factor", format_f64(base.factor)));
+    }
+    if base.offset != 0.0 {
+        attrs.push(("offset", format_f64(base.offset)));
+    }
+    attrs
+}
+
+/// The attributes of `<DisplayUnit>`: `name`, `factor` (always) and `offset` unless 0.
+pub fn display_unit_attrs(d: &DisplayUnit) -> Attrs {
+    let mut attrs = vec![
+        ("name", d.name.to_owned()),
+        ("factor", format_f64(d.factor)),
+    ];
+    if d.offset != 0.0 {
+        attrs.push(("offset", format_f64(d.offset)));
+    }
+    attrs
 }
 
 /// Attributes of an element, in the order written.
@@ -216,20 +250,9 @@ fn write_unit_definitions(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     element(w, "UnitDefinitions", &vec![], |w| {
         for unit in units {
             element(w, "Unit", &vec![("name", unit.name.to_owned())], |w| {
-                let base: Attrs = [
-                    ("kg", unit.kg),
-                    ("m", unit.m),
-                    ("s", unit.s),
-                    ("rad", unit.rad),
-                ]
-                .into_iter()
-                .filter(|&(_, exp)| exp != 0)
-                .map(|(k, exp)| (k, exp.to_string()))
-                .collect();
-                empty(w, "BaseUnit", &base)?;
-                for &(name, factor) in unit.display_units {
-                    let attrs = vec![("name", name.to_owned()), ("factor", format_f64(factor))];
-                    empty(w, "DisplayUnit", &attrs)?;
+                empty(w, "BaseUnit", &base_unit_attrs(&unit.base))?;
+                for d in unit.display_units {
+                    empty(w, "DisplayUnit", &display_unit_attrs(d))?;
                 }
                 Ok(())
             })?;
@@ -472,7 +495,9 @@ fn names<T: Copy>(list: &[T], name: impl Fn(T) -> &'static str) -> String {
 ///
 /// Checked: the causality/variability/initial/start table; `initial` explicit where allowed;
 /// unique, non-empty names without CR/LF/TAB; unique value references per base type;
-/// Real-only `continuous`; units defined in [`UNITS`], display units belonging to the unit;
+/// Real-only `continuous`; units defined in [`ModelInfo::units`], display units belonging to
+/// the unit; unit definitions consistent (unique names, display-unit names unique within
+/// their unit, every factor finite and non-zero, every offset finite);
 /// finite reals, `min <= max`, start within bounds; enumeration types declared, with unique
 /// items, starts among the items; output dependencies on existing inputs, with a valid kind;
 /// a C-identifier `modelIdentifier`; a sane default experiment.
@@ -541,6 +566,7 @@ fn check_model(info: &ModelInfo, errors: &mut Vec<String>) {
             e.start_time, e.stop_time, e.step_size
         ));
     }
+    check_units(info, &mut err);
     let mut type_names = HashSet::new();
     for ty in info.enum_types {
         if !type_names.insert(ty.name) {
@@ -556,6 +582,54 @@ fn check_model(info: &ModelInfo, errors: &mut Vec<String>) {
         > 1
     {
         err("more than one independent variable".to_owned());
+    }
+}
+
+/// The unit definitions of `info` are consistent: non-empty, unique names; display-unit
+/// names unique within their unit; every factor finite and non-zero, every offset finite.
+fn check_units(info: &ModelInfo, err: &mut impl FnMut(String)) {
+    let mut unit_names = HashSet::new();
+    for unit in info.units {
+        let u = unit.name;
+        if u.is_empty() {
+            err("a unit has an empty name".to_owned());
+        }
+        if !unit_names.insert(u) {
+            err(format!("duplicate unit `{u}`"));
+        }
+        let BaseUnit { factor, offset, .. } = unit.base;
+        if !(factor.is_finite() && factor != 0.0) {
+            err(format!(
+                "unit `{u}`: BaseUnit factor {factor} must be finite and non-zero"
+            ));
+        }
+        if !offset.is_finite() {
+            err(format!(
+                "unit `{u}`: BaseUnit offset {offset} must be finite"
+            ));
+        }
+        let mut display_names = HashSet::new();
+        for d in unit.display_units {
+            let name = d.name;
+            if name.is_empty() {
+                err(format!("unit `{u}`: a display unit has an empty name"));
+            }
+            if !display_names.insert(name) {
+                err(format!("unit `{u}`: duplicate display unit `{name}`"));
+            }
+            if !(d.factor.is_finite() && d.factor != 0.0) {
+                err(format!(
+                    "unit `{u}`: display unit `{name}`: factor {} must be finite and non-zero",
+                    d.factor
+                ));
+            }
+            if !d.offset.is_finite() {
+                err(format!(
+                    "unit `{u}`: display unit `{name}`: offset {} must be finite",
+                    d.offset
+                ));
+            }
+        }
     }
 }
 
@@ -660,11 +734,13 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
             check_bounds(start, min, max, &mut errors);
             match (unit, display_unit) {
                 (None, Some(d)) => errors.push(format!("displayUnit `{d}` without a unit")),
-                (Some(u), d) => match UNITS.iter().find(|x| x.name == u) {
-                    None => errors.push(format!("unit `{u}` is not defined in UNITS")),
+                (Some(u), d) => match info.unit(u) {
+                    None => errors.push(format!(
+                        "unit `{u}` is not defined in the model's units (ModelInfo::units)"
+                    )),
                     Some(unit) => {
                         if let Some(d) = d
-                            && !unit.display_units.iter().any(|&(name, _)| name == d)
+                            && unit.display_unit(d).is_none()
                         {
                             errors
                                 .push(format!("displayUnit `{d}` is not a display unit of `{u}`"));

@@ -6,8 +6,8 @@ use std::{fs, path::Path};
 
 use fmu_registry::{controller, plant};
 use model_description::{
-    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
-    Variability, Variable, write,
+    BaseUnit, Causality, DEG_PER_RAD, DefaultExperiment, Dependencies, DisplayUnit, EnumItem,
+    EnumType, Initial, ModelInfo, Unit, VarType, Variability, Variable, write,
 };
 use quick_xml::{Reader, XmlVersion, events::Event};
 
@@ -205,8 +205,22 @@ const TOY: ModelInfo = ModelInfo {
         step_size: 0.01,
     },
     enum_types: &[MODE],
+    units: TOY_UNITS,
     variables: TOY_VARIABLES,
 };
+
+// `rad` is used; `degC` (an offset, a display unit with an offset) and `mA` (ampere, factor)
+// are defined but unused, so not written.
+const TOY_UNITS: &[Unit] = &[
+    Unit::new("degC")
+        .k(1)
+        .offset(273.15)
+        .display_units(&[DisplayUnit::new("degF", 1.8).offset(32.0)]),
+    Unit::new("rad")
+        .rad(1)
+        .display_units(&[DisplayUnit::new("deg", DEG_PER_RAD)]),
+    Unit::new("mA").a(1).factor(1e-3),
+];
 
 #[test]
 fn toy_xml_has_type_definitions_and_dependencies() {
@@ -233,6 +247,10 @@ fn toy_xml_has_type_definitions_and_dependencies() {
     assert!(units < types && types < logs);
     // Only the one unit the toy uses is defined.
     assert_eq!(xml.matches("<Unit ").count(), 1);
+    assert!(xml.contains(
+        "<Unit name=\"rad\">\n      <BaseUnit rad=\"1\"/>\n      \
+         <DisplayUnit name=\"deg\" factor=\"57.29577951308232\"/>\n    </Unit>"
+    ));
     assert!(!xml.contains("canHandleMultipleSetPerTimeInstant"));
     assert!(!xml.contains("generationDateAndTime"));
     assert_parses_back(&TOY, &xml);
@@ -485,4 +503,116 @@ fn check_rejects_bad_values() {
     assert_rejected(&info, "dependency on unknown value reference 99");
     let info = with_variable(&TOY, "u", |v| v.dependencies = Dependencies::None);
     assert_rejected(&info, "only outputs can have dependencies");
+}
+
+#[test]
+fn units_with_every_base_unit_factor_and_offset() {
+    // Once all the toy's units are used, each is written with every non-default attribute in
+    // XSD order (kg m s A K mol cd rad factor offset), defaults omitted.
+    let info = with_variable(&TOY, "memory", |v| {
+        if let VarType::Real {
+            unit, display_unit, ..
+        } = &mut v.ty
+        {
+            *unit = Some("degC");
+            *display_unit = Some("degF");
+        }
+    });
+    let info = with_variable(&info, "z", |v| {
+        if let VarType::Real { unit, .. } = &mut v.ty {
+            *unit = Some("mA");
+        }
+    });
+    let all = Unit::new("all")
+        .kg(1)
+        .m(2)
+        .s(-3)
+        .a(-1)
+        .k(4)
+        .mol(-5)
+        .cd(6)
+        .rad(-7)
+        .factor(0.5)
+        .offset(-2.0);
+    let info = with_variable(&info, "gain", |v| {
+        if let VarType::Real {
+            unit, display_unit, ..
+        } = &mut v.ty
+        {
+            *unit = Some("all");
+            *display_unit = None;
+        }
+    });
+    let info = ModelInfo {
+        units: Vec::leak([TOY_UNITS, &[all]].concat()),
+        ..info
+    };
+    assert_eq!(write::check(&info), Ok(()));
+    let xml = write::model_description_xml(&info);
+    for expected in [
+        "<Unit name=\"degC\">\n      <BaseUnit K=\"1\" offset=\"273.15\"/>\n      \
+         <DisplayUnit name=\"degF\" factor=\"1.8\" offset=\"32\"/>\n    </Unit>",
+        "<Unit name=\"mA\">\n      <BaseUnit A=\"1\" factor=\"0.001\"/>\n    </Unit>",
+        r#"<BaseUnit kg="1" m="2" s="-3" A="-1" K="4" mol="-5" cd="6" rad="-7" factor="0.5" offset="-2"/>"#,
+    ] {
+        assert!(xml.contains(expected), "missing {expected:?} in\n{xml}");
+    }
+    // In the order of ModelInfo::units, and only the used ones (`gain` no longer uses `rad`).
+    assert!(!xml.contains("<Unit name=\"rad\">"));
+    let order: Vec<usize> = ["degC", "mA", "all"]
+        .iter()
+        .map(|u| xml.find(&format!("<Unit name=\"{u}\">")).unwrap())
+        .collect();
+    assert!(order.is_sorted(), "{order:?}");
+    assert_eq!(BaseUnit::NONE.factor, 1.0);
+    assert_eq!(Unit::new("x").base, BaseUnit::NONE);
+}
+
+#[test]
+fn check_rejects_inconsistent_units() {
+    let units = |units: &'static [Unit]| ModelInfo { units, ..TOY };
+    assert_rejected(
+        &units(const { &[Unit::new("rad").rad(1), Unit::new("rad").rad(1)] }),
+        "Toy: duplicate unit `rad`",
+    );
+    const TWO_DEG: &[DisplayUnit] = &[
+        DisplayUnit::new("deg", DEG_PER_RAD),
+        DisplayUnit::new("deg", 1.0),
+    ];
+    assert_rejected(
+        &units(const { &[Unit::new("rad").rad(1).display_units(TWO_DEG)] }),
+        "unit `rad`: duplicate display unit `deg`",
+    );
+    assert_rejected(
+        &units(const { &[Unit::new("rad").rad(1).factor(0.0)] }),
+        "unit `rad`: BaseUnit factor 0 must be finite and non-zero",
+    );
+    assert_rejected(
+        &units(const { &[Unit::new("rad").rad(1).factor(f64::NAN)] }),
+        "unit `rad`: BaseUnit factor NaN must be finite and non-zero",
+    );
+    assert_rejected(
+        &units(const { &[Unit::new("rad").offset(f64::INFINITY)] }),
+        "unit `rad`: BaseUnit offset inf must be finite",
+    );
+    const ZERO: &[DisplayUnit] = &[DisplayUnit::new("deg", 0.0)];
+    assert_rejected(
+        &units(const { &[Unit::new("rad").display_units(ZERO)] }),
+        "unit `rad`: display unit `deg`: factor 0 must be finite and non-zero",
+    );
+    const INF: &[DisplayUnit] = &[DisplayUnit::new("deg", f64::INFINITY)];
+    assert_rejected(
+        &units(const { &[Unit::new("rad").display_units(INF)] }),
+        "unit `rad`: display unit `deg`: factor inf must be finite and non-zero",
+    );
+    const NAN_OFFSET: &[DisplayUnit] = &[DisplayUnit::new("deg", DEG_PER_RAD).offset(f64::NAN)];
+    assert_rejected(
+        &units(const { &[Unit::new("rad").display_units(NAN_OFFSET)] }),
+        "unit `rad`: display unit `deg`: offset NaN must be finite",
+    );
+    // A unit a variable names must be among the model's own units.
+    assert_rejected(
+        &units(&[]),
+        "unit `rad` is not defined in the model's units",
+    );
 }

@@ -15,7 +15,8 @@
 //! Everything in the `.ssd` comes from the `model-description` tables: a connector per input
 //! and output of each FMU (name, kind, `ssc:Real`/`ssc:Integer`/`ssc:Boolean`, unit) plus a
 //! `kind="parameter"` connector per bound parameter, the `ssd:Units` of those connectors (SI
-//! exponents of [`model_description::UNITS`]), and `ssd:DefaultExperiment` from the FMUs'
+//! exponents, factor and offset from the FMUs' [`ModelInfo::units`], which must agree on every
+//! unit they share), and `ssd:DefaultExperiment` from the FMUs'
 //! default experiment (which must agree), with the fixed step both as the OSP annotation
 //! `osp:Algorithm/osp:FixedStepAlgorithm baseStepSize` (libcosim reads it) and implied for
 //! the others (Ecos and FMPy take the step from their caller). A connection, connector or
@@ -37,7 +38,7 @@ use std::{collections::BTreeSet, fs, io, path::Path};
 
 use fmu_registry::{controller, plant};
 use model_description::write::{Attrs, Xml, document, element, empty};
-use model_description::{BaseType, Causality, ModelInfo, UNITS, VarType, Variable, write};
+use model_description::{BaseType, Causality, ModelInfo, Unit, VarType, Variable, write};
 
 use crate::{DynError, fmu, pretty};
 
@@ -243,6 +244,9 @@ fn check() -> Result<(), DynError> {
         .iter()
         .map(|c| c.info.default_experiment)
         .collect();
+    if let Err(e) = system_units() {
+        errors.push(e);
+    }
     if experiments.windows(2).any(|w| w[0] != w[1]) {
         errors.push(format!(
             "{SYSTEM}.ssd: the FMUs' default experiments differ ({experiments:?})"
@@ -326,8 +330,30 @@ fn write_type(w: &mut Xml, ty: &VarType) -> io::Result<()> {
     }
 }
 
-/// The units of every connector, in [`UNITS`] order.
-fn used_units() -> Vec<&'static model_description::Unit> {
+/// The union of the components' [`ModelInfo::units`], each name once, in component order; a
+/// unit that two FMUs define differently is an error (the `.ssd` has one definition per name).
+fn system_units() -> Result<Vec<&'static Unit>, String> {
+    let mut units: Vec<&'static Unit> = Vec::new();
+    for c in COMPONENTS {
+        for u in c.info.units {
+            match units.iter().find(|x| x.name == u.name) {
+                None => units.push(u),
+                Some(x) if *x == u => {}
+                Some(x) => {
+                    return Err(format!(
+                        "{SYSTEM}.ssd: the FMUs define unit `{}` differently ({x:?} and, in \
+                         {}, {u:?})",
+                        u.name, c.info.model_name
+                    ));
+                }
+            }
+        }
+    }
+    Ok(units)
+}
+
+/// The units of every connector, in [`system_units`] order. Call [`check`] first.
+fn used_units() -> Vec<&'static Unit> {
     let used: BTreeSet<&str> = COMPONENTS
         .iter()
         .flat_map(connector_variables)
@@ -336,7 +362,11 @@ fn used_units() -> Vec<&'static model_description::Unit> {
             _ => None,
         })
         .collect();
-    UNITS.iter().filter(|u| used.contains(u.name)).collect()
+    system_units()
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|u| used.contains(u.name))
+        .collect()
 }
 
 /// `SystemStructure.ssd`. Call [`check`] first.
@@ -385,13 +415,9 @@ fn system_structure_ssd() -> String {
             element(w, "ssd:Units", &Vec::new(), |w| {
                 for u in used_units() {
                     element(w, "ssc:Unit", &vec![("name", u.name.to_owned())], |w| {
-                        let exps = [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)];
-                        let attrs: Attrs = exps
-                            .iter()
-                            .filter(|(_, e)| *e != 0)
-                            .map(|(k, e)| (*k, e.to_string()))
-                            .collect();
-                        empty(w, "ssc:BaseUnit", &attrs)
+                        // SSC's BaseUnit has FMI's attributes (kg m s A K mol cd rad factor
+                        // offset) with the same defaults.
+                        empty(w, "ssc:BaseUnit", &write::base_unit_attrs(&u.base))
                     })?;
                 }
                 Ok(())
@@ -511,6 +537,22 @@ mod tests {
             assert_eq!(ssd.contains(&binding), set.bound, "{}", set.name);
         }
         assert!(ssd.contains("<osp:FixedStepAlgorithm baseStepSize=\"0.001\"/>"));
+    }
+
+    #[test]
+    fn units_are_the_union_of_the_fmus_units() {
+        let units = system_units().unwrap();
+        for c in COMPONENTS {
+            for u in c.info.units {
+                assert_eq!(units.iter().filter(|x| x.name == u.name).count(), 1);
+            }
+        }
+        assert_eq!(units[0].name, plant::PLANT.units[0].name);
+        let ssd = system_structure_ssd();
+        assert!(ssd.contains(r#"<ssc:BaseUnit s="-1" rad="1"/>"#));
+        for u in used_units() {
+            assert!(ssd.contains(&format!("<ssc:Unit name=\"{}\">", u.name)));
+        }
     }
 
     #[test]

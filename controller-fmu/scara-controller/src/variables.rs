@@ -378,6 +378,29 @@ fmi2_export::declare_variables! {
 // `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
 const _: VarIndex = VarIndex::new(VARIABLES);
 
+use model_description::{DEG_PER_RAD, DisplayUnit, Unit};
+
+/// The units the controller's variables use, in `<UnitDefinitions>` order.
+pub const UNITS: &[Unit] = &[
+    Unit::new("s").s(1),
+    Unit::new("rad")
+        .rad(1)
+        .display_units(&[DisplayUnit::new("deg", DEG_PER_RAD)]),
+    Unit::new("m")
+        .m(1)
+        .display_units(&[DisplayUnit::new("mm", 1000.0)]),
+    Unit::new("kg").kg(1),
+    Unit::new("N.m").kg(1).m(2).s(-2),
+    Unit::new("kg.m2").kg(1).m(2),
+    // Viscous friction coefficient: torque per angular rate, N.m.s/rad = kg.m2/s (Table 1).
+    Unit::new("kg.m2/s").kg(1).m(2).s(-1),
+    Unit::new("1/s").s(-1),
+    // PID gains on the joint-angle error in rad: Kp, Ki, Kd.
+    Unit::new("N.m/rad").kg(1).m(2).s(-2).rad(-1),
+    Unit::new("N.m/(rad.s)").kg(1).m(2).s(-3).rad(-1),
+    Unit::new("N.m.s/rad").kg(1).m(2).s(-1).rad(-1),
+];
+
 /// The `ScaraController` FMU.
 pub const CONTROLLER: ModelInfo = ModelInfo {
     model_name: "ScaraController",
@@ -393,5 +416,6 @@ pub const CONTROLLER: ModelInfo = ModelInfo {
         step_size: 0.001,
     },
     enum_types: &[],
+    units: UNITS,
     variables: VARIABLES,
 };
