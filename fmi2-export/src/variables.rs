@@ -10,7 +10,7 @@
 //! variable is serialized and re-checked on restore by the export layer from the same
 //! table, [`crate::fmu_state`]).
 //!
-//! ```ignore
+//! ```text
 //! fmi2_export::declare_variables! {
 //!     model ScaraPlant;
 //!     /// Generalized torque on theta1 (N·m).

@@ -1,4 +1,4 @@
-//! The committed `model-description/xml/*.xml` files are generated from the tables and kept fresh
+//! The committed `fmu-registry/xml/*.xml` files are generated from the tables and kept fresh
 //! here (rust-analyzer's `ensure_file_contents`); the tables pass `write::check`, which itself
 //! catches the mistakes of docs/design/fmi2-export.md §10; the XML parses back to the tables.
 
@@ -25,12 +25,12 @@ fn committed_xml_is_fresh() {
         .filter(|(info, file)| {
             !ensure_file_contents(&dir.join(file), &write::model_description_xml(info))
         })
-        .map(|(_, file)| format!("model-description/xml/{file}"))
+        .map(|(_, file)| format!("fmu-registry/xml/{file}"))
         .collect();
     assert!(
         stale.is_empty(),
         "{} not up to date with the tables in model-description; regenerate with\n    \
-         UPDATE_XML=1 cargo test -p model-description --test fresh",
+         UPDATE_XML=1 cargo test -p fmu-registry --test fresh",
         stale.join(", ")
     );
 }
