@@ -1315,7 +1315,7 @@ impl<'a> Driver<'a> {
                     return false;
                 }
                 match (ty, vals[k]) {
-                    (Ty::Real, Value::Real(x)) => oracle::real_valid(self.model, v, x),
+                    (Ty::Real, Value::Real(x)) => oracle::real_valid(v, x),
                     (Ty::Integer, Value::Int(x)) => oracle::int_valid(self.info, v, x),
                     (Ty::Boolean, _) => true,
                     _ => false,

@@ -316,14 +316,6 @@ impl Model {
         }
     }
 
-    /// May `v` hold `x` (after the generic finiteness and range checks)?
-    pub fn real_ok(self, v: &Variable, x: f64) -> bool {
-        match (self, v.name) {
-            (Model::Controller, "lambda1" | "lambda2" | "N") => x > 0.0,
-            _ => true,
-        }
-    }
-
     /// The acceptable answers of ExitInitializationMode for these parameters.
     pub fn exit_init(self, info: &ModelInfo, a: &Abstract) -> Expect {
         let within = |name: &str, lo: f64, hi: f64| {
@@ -432,12 +424,20 @@ impl Model {
     }
 }
 
-/// Is `x` a valid value for Real variable `v` (finite, within `[min, max]`, model rules)?
-pub fn real_valid(model: Model, v: &Variable, x: f64) -> bool {
-    let VarType::Real { min, max, .. } = v.ty else {
+/// Is `x` a valid value for Real variable `v` (finite, within `[min, max]`, or `(min, max]`
+/// where the table declares the lower bound strict)?
+pub fn real_valid(v: &Variable, x: f64) -> bool {
+    let VarType::Real {
+        min,
+        max,
+        min_exclusive,
+        ..
+    } = v.ty
+    else {
         return false;
     };
-    x.is_finite() && min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m) && model.real_ok(v, x)
+    let above_min = |m: f64| if min_exclusive { x > m } else { x >= m };
+    x.is_finite() && min.is_none_or(above_min) && max.is_none_or(|m| x <= m)
 }
 
 /// Is `x` a valid value for Integer/Enumeration variable `v`?

@@ -468,6 +468,19 @@ struct RealSlot {
     max: f64,
 }
 
+/// The smallest `f64` greater than the finite `x` (`f64::next_up`, written out for a `const`
+/// context on older compilers).
+const fn next_up(x: f64) -> f64 {
+    let bits = x.to_bits();
+    if x == 0.0 {
+        f64::from_bits(1)
+    } else if bits >> 63 == 0 {
+        f64::from_bits(bits + 1)
+    } else {
+        f64::from_bits(bits - 1)
+    }
+}
+
 const fn real_slots(variables: &'static [Variable]) -> [RealSlot; VR_LIMIT] {
     let mut slots = [RealSlot {
         states: 0,
@@ -477,12 +490,20 @@ const fn real_slots(variables: &'static [Variable]) -> [RealSlot; VR_LIMIT] {
     let mut i = 0;
     while i < variables.len() {
         let v = &variables[i];
-        if let VarType::Real { min, max, .. } = v.ty {
+        if let VarType::Real {
+            min,
+            max,
+            min_exclusive,
+            ..
+        } = v.ty
+        {
             // In range: `VarIndex::new` rejects value references >= VR_LIMIT at compile time
             // (and an out-of-range index here is a compile error too).
             slots[v.value_reference as usize] = RealSlot {
                 states: settable_states(v),
+                // A strict bound `x > m` is `x >= next_up(m)`.
                 min: match min {
+                    Some(m) if min_exclusive => next_up(m),
                     Some(m) => m,
                     None => f64::NEG_INFINITY,
                 },
@@ -620,23 +641,32 @@ fn rejected<T: std::fmt::Debug>(v: &Variable, value: T, why: String) -> CallErro
 /// `x` is finite and within `ty`'s `min`/`max`; the reason otherwise.
 #[inline(always)]
 fn check_real(ty: &VarType, x: f64) -> Result<(), String> {
-    let (min, max) = match *ty {
-        VarType::Real { min, max, .. } => (min, max),
-        _ => (None, None),
+    let (min, max, exclusive) = match *ty {
+        VarType::Real {
+            min,
+            max,
+            min_exclusive,
+            ..
+        } => (min, max, min_exclusive),
+        _ => (None, None, false),
     };
-    let in_range = x.is_finite() && min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m);
+    let above_min = |m: f64| if exclusive { x > m } else { x >= m };
+    let in_range = x.is_finite() && min.is_none_or(above_min) && max.is_none_or(|m| x <= m);
     if in_range {
         Ok(())
     } else {
-        Err(real_out_of_range(x, min, max))
+        Err(real_out_of_range(x, min, max, exclusive))
     }
 }
 
 #[cold]
 #[inline(never)]
-fn real_out_of_range(x: f64, min: Option<f64>, max: Option<f64>) -> String {
+fn real_out_of_range(x: f64, min: Option<f64>, max: Option<f64>, exclusive: bool) -> String {
     if !x.is_finite() {
         return "not a finite number".into();
+    }
+    if exclusive && let Some(min) = min.filter(|&m| x <= m) {
+        return format!("must be > {min}");
     }
     if let Some(min) = min.filter(|&m| x < m) {
         return format!("below min = {min:?}");
@@ -1302,6 +1332,7 @@ mod tests {
             display_unit: None,
             min,
             max,
+            min_exclusive: false,
         }
     }
 

@@ -126,6 +126,7 @@ const fn real(start: Option<f64>, min: Option<f64>, max: Option<f64>) -> VarType
         display_unit: None,
         min,
         max,
+        min_exclusive: false,
     }
 }
 

@@ -104,6 +104,7 @@ const fn real(start: Option<f64>) -> VarType {
         display_unit: None,
         min: None,
         max: None,
+        min_exclusive: false,
     }
 }
 
@@ -170,6 +171,7 @@ const TOY_VARIABLES: &[Variable] = &[
             display_unit: Some("deg"),
             min: None,
             max: None,
+            min_exclusive: false,
         },
     ),
     var(

@@ -19,10 +19,14 @@ pub enum VarType {
         unit: Option<&'static str>,
         /// Name of a `<DisplayUnit>` of that unit, if any.
         display_unit: Option<&'static str>,
-        /// Inclusive lower bound enforced by `fmi2SetReal`.
+        /// Lower bound enforced by `fmi2SetReal` (and written as `min`).
         min: Option<f64>,
         /// Inclusive upper bound enforced by `fmi2SetReal`.
         max: Option<f64>,
+        /// The lower bound is strict: `x > min` (e.g. a time constant that must be positive).
+        /// FMI 2.0 has no exclusive bound, so the XML still says `min`; the description should
+        /// say "(> min)". Requires `min`.
+        min_exclusive: bool,
     },
     /// `<Integer>`: accessed with `fmi2GetInteger`/`fmi2SetInteger`.
     Integer {

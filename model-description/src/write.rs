@@ -344,12 +344,14 @@ fn write_scalar_variable(w: &mut Xml, v: &Variable) -> io::Result<()> {
         // Attributes in XSD declaration order.
         let mut a: Attrs = Vec::new();
         let tag = match v.ty {
+            // An exclusive `min` is still written as `min` (FMI 2.0 has no strict bound).
             VarType::Real {
                 start,
                 unit,
                 display_unit,
                 min,
                 max,
+                ..
             } => {
                 a.extend(unit.map(|u| ("unit", u.to_owned())));
                 a.extend(display_unit.map(|u| ("displayUnit", u.to_owned())));
@@ -725,6 +727,7 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
             display_unit,
             min,
             max,
+            min_exclusive,
         } => {
             for (what, x) in [("start", start), ("min", min), ("max", max)] {
                 if x.is_some_and(|x| !x.is_finite()) {
@@ -732,6 +735,15 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
                 }
             }
             check_bounds(start, min, max, &mut errors);
+            if min_exclusive {
+                match min {
+                    None => errors.push("min_exclusive without a min".into()),
+                    Some(m) if start.is_some_and(|s| s <= m) => {
+                        errors.push(format!("start must be > min = {m:?} (min_exclusive)"));
+                    }
+                    Some(_) => {}
+                }
+            }
             match (unit, display_unit) {
                 (None, Some(d)) => errors.push(format!("displayUnit `{d}` without a unit")),
                 (Some(u), d) => match info.unit(u) {

@@ -81,6 +81,7 @@ pub(crate) fn page(info: &ModelInfo, readme: Option<&str>) -> String {
                 display_unit,
                 min,
                 max,
+                min_exclusive,
             } => (
                 match (unit, display_unit) {
                     (Some(u), Some(d)) => format!("{u} (shown in {d})"),
@@ -88,7 +89,11 @@ pub(crate) fn page(info: &ModelInfo, readme: Option<&str>) -> String {
                     (None, _) => String::new(),
                 },
                 start.map(format_f64),
-                min.map(format_f64),
+                // A strict bound is shown as "> min".
+                min.map(|m| match min_exclusive {
+                    true => format!("> {}", format_f64(m)),
+                    false => format_f64(m),
+                }),
                 max.map(format_f64),
             ),
             VarType::Integer { start, min, max } => (

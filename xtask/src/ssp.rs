@@ -577,6 +577,7 @@ mod tests {
             display_unit: None,
             min: None,
             max: None,
+            min_exclusive: false,
         };
         assert!(out_of_range(&real, Value::Integer(1)).is_some());
     }

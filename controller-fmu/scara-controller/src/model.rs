@@ -19,7 +19,7 @@
 //! at `t_{k−1}`. So the order in which a master reads and sets values at a communication point
 //! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
 
-use crate::variables::{CONTROLLER, mode, reference, structure, vr};
+use crate::variables::{CONTROLLER, mode, reference, structure};
 use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
 use nalgebra::SVector;
@@ -90,7 +90,7 @@ impl Params {
 
     /// Every parameter value against the rules `fmi2SetReal`/`fmi2SetInteger` apply to it,
     /// by the same functions (`fmi2_export::exports::check_settable_values`: finite, the
-    /// variable table's `min`/`max`, and [`check_own_rule`]): `lambda_i`, `N > 0`,
+    /// variable table's `min`/`max`, strict where declared): `lambda_i`, `N > 0`,
     /// `n_i` in 3..=6, the switches in range, … `Err` names the variable and the rule.
     pub fn check_values(&self) -> Result<(), String> {
         let mut c = ScaraController {
@@ -123,17 +123,6 @@ impl Params {
             ));
         }
         Ok(lti)
-    }
-}
-
-/// The controller's own rule on a Real value beyond the generic ones of its variable
-/// (finite, `min`/`max`): `lambda1`, `lambda2` and `N` must be `> 0` (their `min` is 0).
-/// The one copy of the rule: [`CoSimModel::check_real`] (hence `fmi2SetReal` and a restored
-/// FMU state) and [`Params::block`] (through [`Params::check_values`]) use it.
-pub fn check_own_rule(r: u32, value: f64) -> Result<(), String> {
-    match r {
-        vr::LAMBDA1 | vr::LAMBDA2 | vr::N if value <= 0.0 => Err("must be > 0".into()),
-        _ => Ok(()),
     }
 }
 
@@ -307,10 +296,6 @@ fn step_data<'a>(
 
 impl CoSimModel for ScaraController {
     const INFO: &'static ModelInfo = &CONTROLLER;
-
-    fn check_real(&self, r: u32, value: f64) -> Result<(), String> {
-        check_own_rule(r, value)
-    }
 
     fn on_set(&mut self) {
         self.point = None;

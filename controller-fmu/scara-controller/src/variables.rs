@@ -56,6 +56,19 @@ const fn real(
         display_unit,
         min,
         max: None,
+        min_exclusive: false,
+    }
+}
+
+/// A Real that must be `> 0` (a time constant, a bandwidth): `min = 0`, exclusive.
+const fn positive(start: f64, unit: &'static str) -> VarType {
+    VarType::Real {
+        start: Some(start),
+        unit: Some(unit),
+        display_unit: None,
+        min: Some(0.0),
+        max: None,
+        min_exclusive: true,
     }
 }
 
@@ -92,6 +105,7 @@ const fn input(name: &'static str, description: &'static str) -> Variable {
             display_unit: Some("deg"),
             min: Some(-INPUT_ANGLE_LIMIT),
             max: Some(INPUT_ANGLE_LIMIT),
+            min_exclusive: false,
         },
     )
 }
@@ -151,6 +165,7 @@ const fn output(name: &'static str, description: &'static str) -> Variable {
             display_unit: None,
             min: None,
             max: None,
+            min_exclusive: false,
         },
         dependencies: Dependencies::On(TAU_DEPENDS_ON, "dependent"),
     }
@@ -239,12 +254,12 @@ fmi2_export::declare_variables! {
     LAMBDA1 = 40: parameter(
         "lambda1",
         "IMC filter time constant of joint 1 (> 0)",
-        real(Some(0.01), "s", None, Some(0.0)),
+        positive(0.01, "s"),
     ) => real |m| m.p.lambda[0];
     LAMBDA2 = 41: parameter(
         "lambda2",
         "IMC filter time constant of joint 2 (> 0)",
-        real(Some(0.01), "s", None, Some(0.0)),
+        positive(0.01, "s"),
     ) => real |m| m.p.lambda[1];
     N1 = 42: parameter(
         "n1",
@@ -315,7 +330,7 @@ fmi2_export::declare_variables! {
     N = 56: parameter(
         "N",
         "PID derivative filter bandwidth: D term Kd N s/(s + N) (> 0)",
-        real(Some(100.0), "1/s", None, Some(0.0)),
+        positive(100.0, "1/s"),
     ) => real |m| m.p.big_n;
     M1 = 60: parameter(
         "m1",

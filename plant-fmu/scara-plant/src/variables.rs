@@ -34,6 +34,7 @@ const fn real(
         display_unit,
         min,
         max: None,
+        min_exclusive: false,
     }
 }
 
@@ -162,6 +163,7 @@ fmi2_export::declare_variables! {
             display_unit: None,
             min: Some(1e-9),
             max: Some(1.0),
+            min_exclusive: false,
         },
         dependencies: Dependencies::NotListed,
     } => real |m| m.max_step;
