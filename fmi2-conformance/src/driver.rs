@@ -15,8 +15,8 @@ use crate::input::{
 };
 use crate::logcap::{self, Record};
 use crate::oracle::{
-    self, Abstract, DISCARD, ERROR, Expect, F, LState, Model, OK, Value, legal, lookup, settable,
-    status_name,
+    self, Abstract, DISCARD, ERROR, Expect, F, LState, ModelRules, OK, Value, legal, lookup,
+    settable, status_name,
 };
 use crate::raw;
 
@@ -42,6 +42,9 @@ pub struct Options {
     pub fmu_states_checked_by_registry: bool,
     /// Known FMU bugs to accept (see [`KnownIssue`]).
     pub tolerate: Vec<KnownIssue>,
+    /// What the FMU's documentation adds to the generic rules (default:
+    /// [`oracle::GenericRules`], which accepts every numerics-dependent answer).
+    pub rules: &'static dyn ModelRules,
 }
 
 impl Default for Options {
@@ -50,6 +53,7 @@ impl Default for Options {
         Options {
             fmu_states_checked_by_registry: true,
             tolerate: Vec::new(),
+            rules: &oracle::GenericRules,
         }
     }
 }
@@ -219,7 +223,7 @@ enum Owned {
 struct Driver<'a> {
     api: &'a Fmi2Api,
     info: &'static ModelInfo,
-    model: Model,
+    rules: &'static dyn ModelRules,
     opts: &'a Options,
     slots: [Slot; 2],
     live: Vec<LiveState>,
@@ -258,7 +262,7 @@ impl<'a> Driver<'a> {
         Driver {
             api,
             info,
-            model: Model::of(info),
+            rules: opts.rules,
             opts,
             slots: [
                 Slot {
@@ -572,7 +576,7 @@ impl<'a> Driver<'a> {
         let guid: Option<String> = match a.guid {
             GuidArg::Correct => Some(self.info.guid.into()),
             GuidArg::Null => None,
-            GuidArg::OtherFmu => Some(Model::other_guid(self.info).into()),
+            GuidArg::OtherFmu => Some(oracle::other_guid(self.info).into()),
             GuidArg::Empty => Some(String::new()),
             GuidArg::Garbage => Some("{not-a-guid}".into()),
             GuidArg::Braceless => Some(self.info.guid.trim_matches(['{', '}']).into()),
@@ -992,7 +996,7 @@ impl<'a> Driver<'a> {
             _ => (self.api.reset, "fmi2Reset"),
         };
         let legal_expect = match (f, s.and_then(|s| self.abs(s))) {
-            (F::ExitInitializationMode, Some(a)) => self.model.exit_init(self.info, a),
+            (F::ExitInitializationMode, Some(a)) => self.rules.exit_init(self.info, a),
             _ => Expect::OK,
         };
         let status = raw::simple(func, self.handle(s));
@@ -1150,7 +1154,7 @@ impl<'a> Driver<'a> {
             .any(|&i| !oracle::tracked(&self.info.variables[i]));
         let calm = s
             .and_then(|s| self.abs(s))
-            .is_some_and(|a| self.model.values_calm(self.info, a));
+            .is_some_and(|a| self.rules.values_calm(self.info, a));
         let expect = if legal_expect == Expect::OK && calculated && !calm {
             Expect::OK.or(Expect::ERROR)
         } else {
@@ -1671,7 +1675,7 @@ impl<'a> Driver<'a> {
                 let (mut b, _) = pick(*k);
                 // Header: magic (8), version (4), GUID fingerprint (8), … (design §9).
                 if b.len() >= 20 {
-                    let fp = oracle::fnv1a(Model::other_guid(self.info).as_bytes());
+                    let fp = oracle::fnv1a(oracle::other_guid(self.info).as_bytes());
                     b[12..20].copy_from_slice(&fp.to_le_bytes());
                 }
                 (Some(b), Some(false), None)
@@ -1822,7 +1826,7 @@ impl<'a> Driver<'a> {
                             .push(format!("{} {desc} skipped (known issue)", self.index));
                         return Ok(());
                     }
-                    match self.model.step(self.info, a, h) {
+                    match self.rules.step(self.info, a, h) {
                         Some((e, c)) => {
                             calm = c;
                             e
@@ -1878,18 +1882,13 @@ impl<'a> Driver<'a> {
     /// True if the step would run into a tolerated known hang (the controller's matrix
     /// exponential of a huge `A·h`): the driver then skips it.
     fn may_hang(&self, a: &Abstract, h: f64) -> bool {
-        self.model == Model::Controller
-            && self.tolerates(KnownIssue::ControllerHugeStepHangs)
-            && (h > 1e6 || self.model.exit_init(self.info, a) != Expect::OK)
+        self.tolerates(KnownIssue::ControllerHugeStepHangs)
+            && (h > 1e6 || self.rules.exit_init(self.info, a) != Expect::OK)
     }
 
     /// Whether a DoStep on an instance of unknown content is safe to run (bounded time).
     fn safe_unknown_step(&self, h: f64) -> bool {
-        match self.model {
-            Model::Plant => h <= 1e-2,
-            Model::Controller => !self.tolerates(KnownIssue::ControllerHugeStepHangs),
-            Model::Generic => true,
-        }
+        self.rules.safe_unknown_step(h) && !self.tolerates(KnownIssue::ControllerHugeStepHangs)
     }
 
     fn get_status(

@@ -17,14 +17,12 @@
 //!   wrong base type → Error; Set: settable in the state (footnotes ¹²³ of §2), value finite
 //!   and within `[min, max]`, enumeration items only.
 //!
-//! Model-specific rules ([`Model`]) document what the generic rules cannot know:
-//! - ScaraController: `lambda1`, `lambda2`, `N` must be `> 0` (their descriptions say so);
-//! - ScaraPlant: a step that needs more than 1e6 RK6 sub-steps (`h / max_step > 1e6`) is an
-//!   Error;
-//! - both: ExitInitializationMode may reject (Error) extreme but in-range parameters (e.g. a
-//!   mass matrix that is not SPD or overflows): with moderate parameters it must succeed;
-//!   DoStep may Discard (divergence) unless the run is "calm" (start parameters, small
-//!   inputs, short horizon), where it must succeed.
+//! - strict lower bounds (`x > min`) where the table declares them (`min_exclusive`).
+//!
+//! What only an FMU's documentation can say comes from its [`ModelRules`], passed in by its
+//! tests: which parameter sets ExitInitializationMode must accept, when a DoStep must
+//! succeed ("calm" runs: start parameters, small inputs, short horizon) and when it may
+//! Discard or must be an Error (e.g. ScaraPlant: more than 1e6 RK6 sub-steps).
 //!
 //! Where the answer depends on numerics the oracle accepts the documented alternatives and
 //! then follows the FMU's answer.
@@ -230,7 +228,7 @@ pub struct Abstract {
     pub values: Vec<Option<Value>>,
     /// The communication point at ExitInitializationMode.
     pub init_time: f64,
-    /// True while every step since initialization was calm ([`Model::step`]).
+    /// True while every step since initialization was calm ([`ModelRules::step`]).
     pub calm: bool,
 }
 
@@ -260,7 +258,8 @@ impl Abstract {
         self.values[i]
     }
 
-    fn real(&self, info: &ModelInfo, name: &str) -> Option<f64> {
+    /// The tracked value of the Real variable named `name`.
+    pub fn real(&self, info: &ModelInfo, name: &str) -> Option<f64> {
         match self.value(info, name)? {
             Value::Real(x) => Some(x),
             _ => None,
@@ -274,7 +273,7 @@ impl Abstract {
     }
 
     /// True if every tracked parameter is at its start value.
-    fn parameters_at_start(&self, info: &ModelInfo) -> bool {
+    pub fn parameters_at_start(&self, info: &ModelInfo) -> bool {
         info.variables
             .iter()
             .zip(&self.values)
@@ -294,134 +293,61 @@ pub fn lookup(info: &ModelInfo, vr: u32, base: BaseType) -> Option<usize> {
         .position(|v| v.value_reference == vr && v.ty.base_type() == base)
 }
 
-/// Which model-specific rules apply.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Model {
-    Plant,
-    Controller,
-    /// Any other FMU: only the generic rules; numerics-dependent answers are all accepted.
-    Generic,
-}
-
-/// The largest number of plant RK6 sub-steps the driver lets one DoStep take (a bigger
-/// step that the FMU would accept is skipped, to keep runs fast).
-pub const PLANT_STEP_COST_LIMIT: f64 = 20_000.0;
-
-impl Model {
-    pub fn of(info: &ModelInfo) -> Model {
-        match info.model_identifier {
-            "ScaraPlant" => Model::Plant,
-            "ScaraController" => Model::Controller,
-            _ => Model::Generic,
-        }
-    }
-
-    /// The acceptable answers of ExitInitializationMode for these parameters.
-    pub fn exit_init(self, info: &ModelInfo, a: &Abstract) -> Expect {
-        let within = |name: &str, lo: f64, hi: f64| {
-            a.real(info, name).is_some_and(|x| (lo..=hi).contains(&x))
-        };
-        let all = |names: &[&str], lo: f64, hi: f64| names.iter().all(|n| within(n, lo, hi));
-        let moderate = match self {
-            Model::Plant => {
-                all(&["m1", "m2", "l1", "l2", "h1", "h2"], 1e-3, 1e3)
-                    && all(&["f1", "f2"], 0.0, 1e3)
-            }
-            Model::Controller => {
-                all(&["m1", "m2", "l1", "l2", "h1", "h2"], 1e-3, 1e3)
-                    && all(&["f1", "f2"], 0.0, 1e3)
-                    && all(&["lambda1", "lambda2"], 1e-3, 1e3)
-                    && within("N", 1e-3, 1e4)
-                    && all(&["Kp1", "Ki1", "Kd1", "Kp2", "Ki2", "Kd2"], 0.0, 1e3)
-            }
-            Model::Generic => false,
-        };
-        if moderate {
-            Expect::OK
-        } else {
-            Expect::OK.or(Expect::ERROR)
-        }
+/// What an FMU's documentation adds to the generic FMI 2.0 rules: the answers that depend
+/// on its numerics. The oracle knows no model; each FMU's tests pass theirs in
+/// [`crate::Options::rules`] (the SCARA FMUs: `plant-fmu/tests/rules/mod.rs`,
+/// `controller-fmu/tests/rules/mod.rs`). The defaults are those of [`GenericRules`]: accept
+/// every documented alternative.
+pub trait ModelRules: Sync + std::fmt::Debug {
+    /// The acceptable answers of ExitInitializationMode for these parameters (default: OK or
+    /// Error: an FMU may reject a parameter set as a whole).
+    fn exit_init(&self, _info: &ModelInfo, _a: &Abstract) -> Expect {
+        Expect::OK.or(Expect::ERROR)
     }
 
     /// The acceptable answers of a DoStep of size `h` whose generic checks passed, and
     /// whether the step is calm. `None`: the driver skips the call (too expensive to run).
-    pub fn step(self, info: &ModelInfo, a: &Abstract, h: f64) -> Option<(Expect, bool)> {
-        let small = |names: &[&str], bound: f64| {
-            names
-                .iter()
-                .all(|n| a.real(info, n).is_some_and(|x| x.abs() <= bound))
-        };
-        match self {
-            Model::Plant => {
-                let max_step = a.real(info, "max_step").unwrap_or(f64::NAN);
-                let ratio = h / max_step;
-                if ratio > 1e6 {
-                    return Some((Expect::ERROR, false));
-                }
-                if ratio > PLANT_STEP_COST_LIMIT {
-                    return None;
-                }
-                let calm = a.calm
-                    && a.parameters_at_start(info)
-                    && small(&["tau1", "tau2"], 0.1)
-                    && h <= 0.25
-                    && a.time + h - a.init_time <= 2.0;
-                Some((Self::discard_unless(calm), calm))
-            }
-            Model::Controller => {
-                let calm = a.calm
-                    && a.parameters_at_start(info)
-                    && small(&["theta1", "theta2", "theta1_ref", "theta2_ref"], 10.0)
-                    && h <= 1.0;
-                // A step so long that ‖A‖·h > 1e14 cannot be discretised: Error (documented
-                // in controller-fmu/README.md). With the start parameters ‖A‖ < 1e5, so any
-                // h ≤ 1e9 s is fine there; otherwise the answer depends on the parameters.
-                let expect = if calm {
-                    Expect::OK
-                } else if a.parameters_at_start(info) && h <= 1e9 {
-                    Expect::OK.or(Expect::DISCARD)
-                } else {
-                    Expect::OK.or(Expect::DISCARD).or(Expect::ERROR)
-                };
-                Some((expect, calm))
-            }
-            Model::Generic => Some((Expect::ANY, false)),
-        }
+    /// Default: any answer, not calm.
+    fn step(&self, _info: &ModelInfo, _a: &Abstract, _h: f64) -> Option<(Expect, bool)> {
+        Some((Expect::ANY, false))
     }
 
-    /// True if the instance's values are "calm": parameters at their start values, small
-    /// inputs, and every step so far calm. Calculated values are then finite for sure.
-    pub fn values_calm(self, info: &ModelInfo, a: &Abstract) -> bool {
-        let small = |names: &[&str], bound: f64| {
-            names
-                .iter()
-                .all(|n| a.real(info, n).is_some_and(|x| x.abs() <= bound))
-        };
-        a.calm
-            && a.parameters_at_start(info)
-            && match self {
-                Model::Plant => small(&["tau1", "tau2"], 0.1),
-                Model::Controller => small(&["theta1", "theta2", "theta1_ref", "theta2_ref"], 10.0),
-                Model::Generic => false,
-            }
+    /// True if the instance's values are "calm" (parameters at their start values, small
+    /// inputs, every step so far calm): calculated values are then finite for sure.
+    /// Default: never.
+    fn values_calm(&self, _info: &ModelInfo, _a: &Abstract) -> bool {
+        false
     }
 
-    fn discard_unless(calm: bool) -> Expect {
-        if calm {
-            Expect::OK
-        } else {
-            Expect::OK.or(Expect::DISCARD)
-        }
+    /// Whether a DoStep of size `h` on an instance of unknown content (after a restored or
+    /// foreign state) runs in bounded time. Default: yes.
+    fn safe_unknown_step(&self, _h: f64) -> bool {
+        true
     }
+}
 
-    /// The GUID of another FMU of the registry, for wrong-GUID and foreign-state inputs.
-    pub fn other_guid(info: &ModelInfo) -> &'static str {
-        fmu_registry::FMUS
-            .iter()
-            .map(|f| f.info.guid)
-            .find(|g| *g != info.guid)
-            .unwrap_or("{00000000-0000-0000-0000-000000000000}")
+/// The generic rules only: numerics-dependent answers are all accepted.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GenericRules;
+
+impl ModelRules for GenericRules {}
+
+/// OK, or also Discard unless the run is calm.
+pub fn discard_unless(calm: bool) -> Expect {
+    if calm {
+        Expect::OK
+    } else {
+        Expect::OK.or(Expect::DISCARD)
     }
+}
+
+/// The GUID of another FMU of the registry, for wrong-GUID and foreign-state inputs.
+pub fn other_guid(info: &ModelInfo) -> &'static str {
+    fmu_registry::FMUS
+        .iter()
+        .map(|f| f.info.guid)
+        .find(|g| *g != info.guid)
+        .unwrap_or("{00000000-0000-0000-0000-000000000000}")
 }
 
 /// Is `x` a valid value for Real variable `v` (finite, within `[min, max]`, or `(min, max]`
