@@ -1,8 +1,10 @@
 //! FMI 2.0 Co-Simulation export layer, generic over the model: it knows no FMU, only the
 //! [`CoSimModel`] an FMU crate implements and its [`model_description::ModelInfo`] table.
 //!
-//! An FMU crate implements [`CoSimModel`] for a plain Rust model and calls
-//! [`export_cosim!`] once; that emits the 34 `fmi2*` C functions from one table, each a
+//! An FMU's library crate declares its variables once with [`declare_variables!`](macro@crate::declare_variables) (the
+//! value references, the table rows and where each value lives in the model: the get/set
+//! dispatch of [`VariableAccess`] follows), implements [`CoSimModel`] for a plain Rust model,
+//! and its cdylib crate calls [`export_cosim!`] once; that emits the 34 `fmi2*` C functions from one table, each a
 //! forward to a safe generic body in [`exports`] with its raw arguments turned into typed
 //! values by the constructors of [`ffi`]. Call flow:
 //!

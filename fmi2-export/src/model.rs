@@ -21,7 +21,7 @@ pub enum ModelError {
 
 /// A Co-Simulation model exported through the FMI 2.0 layer.
 ///
-/// Its variables are declared once with [`crate::declare_variables!`], which implements the
+/// Its variables are declared once with [`declare_variables!`](macro@crate::declare_variables), which implements the
 /// get/set dispatch ([`VariableAccess`]) and gives the table [`CoSimModel::INFO`] points to.
 /// `Default` gives a model whose every variable is then set to its start value from that
 /// table by the export layer (at `fmi2Instantiate` and `fmi2Reset`), so the start values

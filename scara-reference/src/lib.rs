@@ -1,6 +1,6 @@
 //! Independent oracles of the test suite, written apart from the FMU crates on purpose:
 //!
-//! - [`reference`]: the SCARA equations of motion integrated by its own adaptive solver to a
+//! - [`reference`](mod@reference): the SCARA equations of motion integrated by its own adaptive solver to a
 //!   tight tolerance (the plant FMU is compared against it);
 //! - [`imc_theory`]: the analytic closed loop of the IMC design (paper eq. 43) the controller
 //!   is compared against.

@@ -1,7 +1,7 @@
 //! The interface of the `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper
 //! (eqs 16-21), parameters of Table 2.
 //!
-//! Each variable is declared once, in the [`fmi2_export::declare_variables!`] block below:
+//! Each variable is declared once, in the [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below:
 //! its value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
 use model_description::{
