@@ -8,6 +8,14 @@
 //! live instance of this FMU), poison check, call-sequence check against `state::allowed`,
 //! then the body inside `catch_unwind`, then one mapping of the result to `fmi2Status` with
 //! logging at the point of failure.
+//!
+//! The calls of every communication step (`fmi2GetReal`, `fmi2SetReal`, `fmi2DoStep`) run
+//! through `dispatch_fast` instead: the same handle, poison and call-sequence checks, then a
+//! straight path (inside `catch_unwind`) that accepts exactly the calls the general body
+//! accepts without a report, with every per-value check (value reference, base type,
+//! permission in the state, finiteness, min/max, the model's own rule) done in one pass
+//! over precomputed tables; anything else, and every error, goes through `dispatch` and the
+//! general body, which repeats all checks and reports as before.
 
 use std::ffi::c_char;
 use std::marker::PhantomData;
@@ -99,6 +107,77 @@ fn dispatch<M: CoSimModel>(
         }
     }));
     outer.unwrap_or(fmi2Error)
+}
+
+/// What the straight path of a hot call ([`dispatch_fast`]) found: `None` to take the
+/// general path ([`dispatch`], which repeats every check and names the problem), or the
+/// call's result.
+type FastResult = Option<CallResult>;
+
+/// [`dispatch`] with a straight path in front for the calls of every communication step
+/// (Get/Set Real, DoStep): on a live, unpoisoned instance in a state that allows `func`,
+/// `fast` runs inside `catch_unwind` on the already converted arguments `args`; when it says
+/// `None` (a value reference, a value or a step size it does not simply accept, or a NULL
+/// array), nothing has been changed and the call goes the general way, [`dispatch`] with
+/// `body`, which repeats every check from the handle on and reports what it finds exactly
+/// as before (a Get may have written some values already; the general path writes the same
+/// ones again, the models' getters being repeatable). The reports after the straight path (a model error, a panic) are out of line
+/// and run in a `catch_unwind` of their own, so the successful call carries no frame for
+/// them.
+#[inline(always)]
+fn dispatch_fast<M: CoSimModel, A>(
+    inst: Option<&mut Instance<M>>,
+    func: Func,
+    mut args: A,
+    fast: impl FnOnce(&mut Instance<M>, &mut A) -> FastResult,
+    body: impl FnOnce(&mut Instance<M>, A) -> CallResult,
+) -> fmi2Status {
+    let Some(inst) = inst else {
+        // No instance, hence no logger to report through.
+        return fmi2Error;
+    };
+    if !inst.poisoned && allowed(func, inst.sim.state) {
+        match catch_unwind(AssertUnwindSafe(|| fast(&mut *inst, &mut args))) {
+            Ok(None) => {}
+            Ok(Some(Ok(status))) => return status,
+            Ok(Some(Err(e))) => return report_guarded(inst, func, e),
+            Err(payload) => return report_panic_guarded(inst, func, payload),
+        }
+    }
+    general(inst, func, args, body)
+}
+
+/// The general path of [`dispatch_fast`]: [`dispatch`] with every check.
+#[cold]
+#[inline(never)]
+fn general<M: CoSimModel, A>(
+    inst: &mut Instance<M>,
+    func: Func,
+    args: A,
+    body: impl FnOnce(&mut Instance<M>, A) -> CallResult,
+) -> fmi2Status {
+    dispatch(Some(inst), func, move |inst| body(inst, args))
+}
+
+/// [`report`] for [`dispatch_fast`], under its own `catch_unwind` (as in [`dispatch`]).
+#[cold]
+#[inline(never)]
+fn report_guarded<M: CoSimModel>(inst: &mut Instance<M>, func: Func, e: CallError) -> fmi2Status {
+    catch_unwind(AssertUnwindSafe(|| report(inst, func, e))).unwrap_or(fmi2Error)
+}
+
+/// [`report_panic`] for [`dispatch_fast`], under its own `catch_unwind` (as in [`dispatch`]).
+#[cold]
+#[inline(never)]
+fn report_panic_guarded<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    func: Func,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    catch_unwind(AssertUnwindSafe(move || {
+        report_panic(inst, func, payload.as_ref())
+    }))
+    .unwrap_or(fmi2Error)
 }
 
 #[cold]
@@ -454,13 +533,27 @@ struct Index<M>(PhantomData<M>);
 impl<M: CoSimModel> Index<M> {
     const VARIABLES: &'static VarIndex = &VarIndex::new(M::INFO.variables);
     const REAL_SLOTS: &'static [RealSlot; VR_LIMIT] = &real_slots(M::INFO.variables);
+    /// `REAL_KNOWN[vr]`: `vr` names a Real variable (as `VARIABLES.get(vr, Real)`).
+    const REAL_KNOWN: &'static [bool; VR_LIMIT] = &real_known(Self::VARIABLES);
+}
+
+const fn real_known(index: &VarIndex) -> [bool; VR_LIMIT] {
+    let mut known = [false; VR_LIMIT];
+    let mut vr = 0;
+    while vr < VR_LIMIT {
+        known[vr] = index.get(vr as u32, BaseType::Real).is_some();
+        vr += 1;
+    }
+    known
 }
 
 /// What accepting one value of `fmi2SetReal` needs to know of its variable, precomputed at
 /// compile time: the states in which it may be set (a mask of `State::bit`s, from
 /// `settable`; 0 for a value reference that is no Real variable) and its range (`min`/`max`,
-/// infinite when absent). A value passes exactly when `check_set` with `check_real` would
-/// accept it; anything else goes the way that names the problem.
+/// clamped to the finite numbers, `f64::MIN..=f64::MAX` when absent, so that the two
+/// comparisons `min <= x <= max` also refuse NaN and ±∞: the finiteness check costs nothing
+/// extra). A value passes exactly when `check_set` with `check_real` would accept it;
+/// anything else goes the way that names the problem.
 #[derive(Debug, Clone, Copy)]
 struct RealSlot {
     states: u16,
@@ -504,12 +597,13 @@ const fn real_slots(variables: &'static [Variable]) -> [RealSlot; VR_LIMIT] {
                 // A strict bound `x > m` is `x >= next_up(m)`.
                 min: match min {
                     Some(m) if min_exclusive => next_up(m),
-                    Some(m) => m,
-                    None => f64::NEG_INFINITY,
+                    // (a NaN bound stays NaN and refuses every value, as in `check_real`)
+                    Some(m) if m.is_nan() || m > f64::MIN => m,
+                    _ => f64::MIN,
                 },
                 max: match max {
-                    Some(m) => m,
-                    None => f64::INFINITY,
+                    Some(m) if m.is_nan() || m < f64::MAX => m,
+                    _ => f64::MAX,
                 },
             };
         }
@@ -532,8 +626,8 @@ fn real_values_ok<M: CoSimModel>(
     let slots = Index::<M>::REAL_SLOTS;
     vrs.iter().zip(values).all(|(&vr, &x)| {
         slots.get(vr as usize).is_some_and(|slot| {
+            // `min`/`max` are finite (or NaN): together they also refuse NaN and ±∞.
             slot.states & bit != 0
-                && x.is_finite()
                 && x >= slot.min
                 && x <= slot.max
                 && model.check_real(vr, x).is_ok()
@@ -802,9 +896,7 @@ fn set_values<M: CoSimModel, T: Copy + std::fmt::Debug>(
     }
     for (&vr, &x) in vrs.iter().zip(values) {
         if set(&mut inst.sim.model, vr, x).is_none() {
-            return error(format!(
-                "internal error: the model does not implement vr {vr}"
-            ));
+            return not_implemented(vr);
         }
     }
     Ok(fmi2OK)
@@ -818,11 +910,41 @@ fn arrays<V, W>(
     values: V,
     get: impl FnOnce(V) -> Result<W, ffi::NullArgument>,
 ) -> Result<(&[fmi2ValueReference], W), CallError> {
+    checked_arrays(vrs, values, get).map_err(NullArray::into_error)
+}
+
+/// Which array of a Get/Set call is NULL (with `nvr > 0`), and `nvr`: what
+/// [`checked_arrays`] reports without formatting, so that the straight path carries no
+/// message.
+#[derive(Debug, Clone, Copy)]
+enum NullArray {
+    Vr(usize),
+    Value(usize),
+}
+
+impl NullArray {
+    #[cold]
+    #[inline(never)]
+    fn into_error(self) -> CallError {
+        CallError::Error(match self {
+            NullArray::Vr(nvr) => format!("vr is NULL but nvr = {nvr}"),
+            NullArray::Value(nvr) => format!("value is NULL but nvr = {nvr}"),
+        })
+    }
+}
+
+/// [`arrays`] with the problem as a [`NullArray`].
+#[inline(always)]
+fn checked_arrays<V, W>(
+    vrs: Input<'_, fmi2ValueReference>,
+    values: V,
+    get: impl FnOnce(V) -> Result<W, ffi::NullArgument>,
+) -> Result<(&[fmi2ValueReference], W), NullArray> {
     let nvr = vrs.len();
     match (vrs.get(), get(values)) {
         (Ok(a), Ok(b)) => Ok((a, b)),
-        (Err(_), _) => error(format!("vr is NULL but nvr = {nvr}")),
-        (_, Err(_)) => error(format!("value is NULL but nvr = {nvr}")),
+        (Err(_), _) => Err(NullArray::Vr(nvr)),
+        (_, Err(_)) => Err(NullArray::Value(nvr)),
     }
 }
 
@@ -832,13 +954,46 @@ pub fn get_real<M: CoSimModel>(
     vr: Input<'_, fmi2ValueReference>,
     value: Output<'_, fmi2Real>,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance<M>| {
-        let (vrs, out) = arrays(vr, value, Output::get)?;
+    let fast = |inst: &mut Instance<M>, a: &mut Result<(&[u32], &mut [f64]), NullArray>| {
+        let Ok((vrs, out)) = a else {
+            return None;
+        };
+        get_reals_fast(&mut inst.sim.model, vrs, out).then_some(Ok(fmi2OK))
+    };
+    let body = |inst: &mut Instance<M>, a: Result<_, NullArray>| {
+        let (vrs, out) = a.map_err(NullArray::into_error)?;
         get_values(inst, BaseType::Real, vrs, out, M::get_real, |x| {
             x.is_finite()
         })
     };
-    dispatch(inst, Func::GetReal, body)
+    let args = checked_arrays(vr, value, Output::get);
+    dispatch_fast(inst, Func::GetReal, args, fast, body)
+}
+
+/// The successful `fmi2GetReal` of [`get_values`] without its reports: true if every value
+/// reference names a Real variable and every value is finite (then all are in `out`); false
+/// leaves the rest to the general path, which repeats the lookups and the Get (the models'
+/// getters give the same value again) and reports the first problem.
+#[inline(always)]
+fn get_reals_fast<M: CoSimModel>(
+    model: &mut M,
+    vrs: &[fmi2ValueReference],
+    out: &mut [f64],
+) -> bool {
+    let known = Index::<M>::REAL_KNOWN;
+    if !vrs
+        .iter()
+        .all(|&vr| known.get(vr as usize).is_some_and(|&k| k))
+    {
+        return false;
+    }
+    for (o, &vr) in out.iter_mut().zip(vrs) {
+        match model.get_real(vr) {
+            Some(v) if v.is_finite() => *o = v,
+            _ => return false,
+        }
+    }
+    true
 }
 
 /// `fmi2GetInteger` (Integer and Enumeration variables).
@@ -891,15 +1046,40 @@ pub fn set_real<M: CoSimModel>(
     vr: Input<'_, fmi2ValueReference>,
     value: Input<'_, fmi2Real>,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance<M>| {
-        let (vrs, vals) = arrays(vr, value, Input::get)?;
+    let fast = |inst: &mut Instance<M>, a: &mut Result<(&[u32], &[f64]), NullArray>| {
+        let Ok((vrs, vals)) = *a else {
+            return None;
+        };
+        let sim = &mut inst.sim;
+        if !real_values_ok(&sim.model, sim.state, vrs, vals) {
+            return None;
+        }
+        for (&vr, &x) in vrs.iter().zip(vals) {
+            if sim.model.set_real(vr, x).is_none() {
+                return Some(not_implemented(vr));
+            }
+        }
+        Some(Ok(fmi2OK))
+    };
+    let body = |inst: &mut Instance<M>, a: Result<_, NullArray>| {
+        let (vrs, vals) = a.map_err(NullArray::into_error)?;
         let checks = SetChecks {
             value: check_real_value::<M>,
             all: real_values_ok::<M>,
         };
         set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
     };
-    dispatch(inst, Func::SetReal, body)
+    let args = checked_arrays(vr, value, Input::get);
+    dispatch_fast(inst, Func::SetReal, args, fast, body)
+}
+
+/// The error of a Set whose model does not store a variable of its own table (a bug).
+#[cold]
+#[inline(never)]
+fn not_implemented(vr: u32) -> CallResult {
+    error(format!(
+        "internal error: the model does not implement vr {vr}"
+    ))
 }
 
 /// `fmi2SetInteger` (Integer and Enumeration variables).
@@ -1146,7 +1326,19 @@ pub fn do_step<M: CoSimModel>(
     h: fmi2Real,
     _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
 ) -> fmi2Status {
-    let body = |inst: &mut Instance<M>| {
+    // The straight path: the three checks of `body` as plain comparisons (each false for
+    // NaN, so anything they do not accept goes to `body`, which names it), then the step.
+    let fast = |inst: &mut Instance<M>, (): &mut ()| {
+        let sim = &mut inst.sim;
+        let on_time = t.abs() < f64::INFINITY && (t - sim.time).abs() <= time_tolerance(t);
+        let step_ok = h > 0.0 && h < f64::INFINITY;
+        let before_stop = match sim.stop_time {
+            None => true,
+            Some(s) => t + h <= s + time_tolerance(s),
+        };
+        (on_time && step_ok && before_stop).then(|| step(sim, t, h))
+    };
+    let body = |inst: &mut Instance<M>, (): ()| {
         let sim = &mut inst.sim;
         if !t.is_finite() || (t - sim.time).abs() > time_tolerance(t) {
             return error(format!(
@@ -1166,26 +1358,43 @@ pub fn do_step<M: CoSimModel>(
                 t + h
             ));
         }
-        match sim.model.do_step(t, h) {
-            Ok(()) => {
-                sim.time = t + h;
-                sim.last_successful_time = sim.time;
-                Ok(fmi2OK)
-            }
-            Err(ModelError::Discard(m)) => {
-                sim.time = t;
-                sim.last_successful_time = t;
-                sim.terminated = true;
-                sim.state = State::StepFailed;
-                Err(CallError::StepDiscarded(format!(
-                    "step from t = {t:?} with h = {h:?} failed: {m}; the FMU keeps the state \
-                     at t = {t:?} and cannot continue (fmi2Terminated = true)"
-                )))
-            }
-            Err(ModelError::Error(m)) => error(m),
-        }
+        step(sim, t, h)
     };
-    dispatch(inst, Func::DoStep, body)
+    dispatch_fast(inst, Func::DoStep, (), fast, body)
+}
+
+/// The step of `fmi2DoStep` once its arguments are checked: the model's step and the new
+/// time, or the failure (out of line).
+#[inline(always)]
+fn step<M: CoSimModel>(sim: &mut Sim<M>, t: f64, h: f64) -> CallResult {
+    match sim.model.do_step(t, h) {
+        Ok(()) => {
+            sim.time = t + h;
+            sim.last_successful_time = sim.time;
+            Ok(fmi2OK)
+        }
+        Err(e) => step_failed(sim, t, h, e),
+    }
+}
+
+/// A step the model could not complete: Discard leaves the FMU in StepFailed (terminated),
+/// Error is an error.
+#[cold]
+#[inline(never)]
+fn step_failed<M: CoSimModel>(sim: &mut Sim<M>, t: f64, h: f64, e: ModelError) -> CallResult {
+    match e {
+        ModelError::Discard(m) => {
+            sim.time = t;
+            sim.last_successful_time = t;
+            sim.terminated = true;
+            sim.state = State::StepFailed;
+            Err(CallError::StepDiscarded(format!(
+                "step from t = {t:?} with h = {h:?} failed: {m}; the FMU keeps the state \
+                 at t = {t:?} and cannot continue (fmi2Terminated = true)"
+            )))
+        }
+        ModelError::Error(m) => error(m),
+    }
 }
 
 /// `fmi2GetStatus`: `fmi2DoStepStatus` and `fmi2PendingStatus` only concern asynchronous

@@ -246,10 +246,27 @@ impl ScaraController {
     /// reused until the next: every setter, `enter/exit_initialization` and `do_step` reset
     /// [`ScaraController::point`], and a deserialized or fresh model starts without it, so
     /// this always equals the recomputation (bit for bit).
+    #[inline]
     pub(crate) fn point(&mut self) -> Point {
-        if let Some(point) = self.point {
-            return point;
+        match self.point {
+            Some(point) => point,
+            None => self.new_point(),
         }
+    }
+
+    /// `point().z[i]`, without copying the cached point.
+    #[inline]
+    pub(crate) fn z(&mut self, i: usize) -> f64 {
+        match &self.point {
+            Some(point) => point.z[i],
+            None => self.new_point().z[i],
+        }
+    }
+
+    /// [`ScaraController::point`] when it is not cached (out of line, so that the cached
+    /// case inlines into `fmi2GetReal`).
+    #[inline(never)]
+    fn new_point(&mut self) -> Point {
         let w = self.inputs();
         let point = Point {
             w,

@@ -203,11 +203,11 @@ fmi2_export::declare_variables! {
     TAU1 = 10: output(
         "tau1",
         "Torque command for joint 1 (to the plant's tau1)",
-    ) => real_get |m| m.point().z[0];
+    ) => real_get |m| m.z(0);
     TAU2 = 11: output(
         "tau2",
         "Torque command for joint 2 (to the plant's tau2)",
-    ) => real_get |m| m.point().z[1];
+    ) => real_get |m| m.z(1);
     THETA1_REF_FILTERED = 20: local(
         "theta1_ref_filtered",
         "Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)",
