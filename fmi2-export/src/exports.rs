@@ -954,20 +954,20 @@ pub fn get_real<M: CoSimModel>(
     vr: Input<'_, fmi2ValueReference>,
     value: Output<'_, fmi2Real>,
 ) -> fmi2Status {
-    let fast = |inst: &mut Instance<M>, a: &mut Result<(&[u32], &mut [f64]), NullArray>| {
-        let Ok((vrs, out)) = a else {
+    type Args<'a> = (Input<'a, fmi2ValueReference>, Output<'a, fmi2Real>);
+    let fast = |inst: &mut Instance<M>, (vr, value): &mut Args<'_>| {
+        let (Ok(vrs), Ok(out)) = (vr.get(), value.get_mut()) else {
             return None;
         };
         get_reals_fast(&mut inst.sim.model, vrs, out).then_some(Ok(fmi2OK))
     };
-    let body = |inst: &mut Instance<M>, a: Result<_, NullArray>| {
-        let (vrs, out) = a.map_err(NullArray::into_error)?;
+    let body = |inst: &mut Instance<M>, (vr, value): Args<'_>| {
+        let (vrs, out) = arrays(vr, value, Output::get)?;
         get_values(inst, BaseType::Real, vrs, out, M::get_real, |x| {
             x.is_finite()
         })
     };
-    let args = checked_arrays(vr, value, Output::get);
-    dispatch_fast(inst, Func::GetReal, args, fast, body)
+    dispatch_fast(inst, Func::GetReal, (vr, value), fast, body)
 }
 
 /// The successful `fmi2GetReal` of [`get_values`] without its reports: true if every value
@@ -1046,8 +1046,8 @@ pub fn set_real<M: CoSimModel>(
     vr: Input<'_, fmi2ValueReference>,
     value: Input<'_, fmi2Real>,
 ) -> fmi2Status {
-    let fast = |inst: &mut Instance<M>, a: &mut Result<(&[u32], &[f64]), NullArray>| {
-        let Ok((vrs, vals)) = *a else {
+    let fast = |inst: &mut Instance<M>, &mut (vr, value): &mut (Input<'_, u32>, Input<'_, f64>)| {
+        let (Ok(vrs), Ok(vals)) = (vr.get(), value.get()) else {
             return None;
         };
         let sim = &mut inst.sim;
@@ -1061,16 +1061,15 @@ pub fn set_real<M: CoSimModel>(
         }
         Some(Ok(fmi2OK))
     };
-    let body = |inst: &mut Instance<M>, a: Result<_, NullArray>| {
-        let (vrs, vals) = a.map_err(NullArray::into_error)?;
+    let body = |inst: &mut Instance<M>, (vr, value): (Input<'_, u32>, Input<'_, f64>)| {
+        let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
             value: check_real_value::<M>,
             all: real_values_ok::<M>,
         };
         set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
     };
-    let args = checked_arrays(vr, value, Input::get);
-    dispatch_fast(inst, Func::SetReal, args, fast, body)
+    dispatch_fast(inst, Func::SetReal, (vr, value), fast, body)
 }
 
 /// The error of a Set whose model does not store a variable of its own table (a bug).

@@ -341,6 +341,20 @@ impl<'a, T> Output<'a, T> {
         // only slice made from it.
         Ok(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
     }
+    /// [`Output::get`] for the duration of a borrow of `self` (the straight path of a Get
+    /// call tries it before the general path takes the array).
+    #[inline(always)]
+    pub fn get_mut(&mut self) -> Result<&mut [T], NullArgument> {
+        if self.n == 0 {
+            return Ok(&mut []);
+        }
+        if self.p.is_null() || !self.p.is_aligned() {
+            return Err(NullArgument);
+        }
+        // SAFETY: as in `get`; the slice borrows `self` mutably, so no other slice made from
+        // it can exist at the same time.
+        Ok(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
+    }
 }
 
 /// A pointer to one output value of the master (see [`out`]). Not `Copy`.
