@@ -759,11 +759,12 @@ fn real_out_of_range(x: f64, min: Option<f64>, max: Option<f64>, exclusive: bool
     if !x.is_finite() {
         return "not a finite number".into();
     }
-    if exclusive && let Some(min) = min.filter(|&m| x <= m) {
-        return format!("must be > {min}");
-    }
     if let Some(min) = min.filter(|&m| x < m) {
         return format!("below min = {min:?}");
+    }
+    // At a strict bound itself.
+    if exclusive && let Some(min) = min.filter(|&m| x <= m) {
+        return format!("must be > {min}");
     }
     match max.filter(|&m| x > m) {
         Some(max) => format!("above max = {max:?}"),
