@@ -1,7 +1,9 @@
 //! The co-simulation hot path of ScaraController allocates nothing, in each control law.
 //!
-//! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`)
-//! counts, per thread and only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
+//! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`,
+//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts` and
+//! `generic_loop_allocates_nothing`, fmi2-conformance/src/scaffold.rs) counts, per thread and
+//! only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
 //! through its real exported C functions (the `fmi2*` shims of `export_cosim!`, as an
 //! `Fmi2Api` table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the measured angles
 //! (the paper's closed-loop motion to 30 deg, so every signal moves), `fmi2GetReal` of the
@@ -22,14 +24,15 @@
 
 use std::ffi::CStr;
 
-use fmi2_conformance::alloc_count::{Counting, Fmu, NONE, assert_counter_counts, counted};
-use fmi2_conformance::api;
+use fmi2_conformance::alloc_count::{Fmu, NONE, counted};
+use fmi2_conformance::scaffold::assert_rejected_call_allocates;
 use fmi2_export::ffi::{fmi2Integer, fmi2OK, fmi2Status};
 use scara_controller::variables::{CONTROLLER, mode, structure, vr};
 use scara_reference::reference::PAPER_MOTION;
 
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+// The counting allocator, `instantiate` and the tests `the_counter_counts` and
+// `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
+fmi2_conformance::zero_alloc_tests!(controller_fmu);
 
 // ---------------------------------------------------------------------------------------
 // The tests
@@ -99,7 +102,7 @@ fn run(
     let theta: Vec<[f64; 2]> = (0..=STEPS)
         .map(|k| PAPER_MOTION.kinematics(k as f64 * H).0)
         .collect();
-    let fmu = Fmu::instantiate(api!(controller_fmu), CONTROLLER.guid, name);
+    let fmu = instantiate(name);
     assert_eq!(
         fmu.set_integer(
             &[vr::MODE, vr::STRUCTURE, vr::MASTER_DELAY],
@@ -160,15 +163,8 @@ fn run(
 
     // Not vacuous: the counter sees the FMU's own allocations behind the C ABI (a rejected
     // call formats its error message). This puts the instance into the Error state.
-    let (status, counts) = counted(|| fmu.set_real(&[999], &[0.0]));
-    assert_ne!(status, fmi2OK);
-    assert!(counts.allocs > 0, "{counts:?}");
+    assert_rejected_call_allocates(&fmu, &CONTROLLER);
     seen
-}
-
-#[test]
-fn the_counter_counts() {
-    assert_counter_counts();
 }
 
 #[test]

@@ -30,6 +30,7 @@ pub mod input;
 mod logcap;
 pub mod oracle;
 mod raw;
+pub mod scaffold;
 pub mod sequences;
 
 pub use driver::{

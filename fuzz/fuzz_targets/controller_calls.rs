@@ -1,17 +1,18 @@
-//! libFuzzer target: random FMI 2.0 call sequences on ScaraController (links only
-//! `controller-fmu`).
-//!
-//! The input is decoded by `fmi2_conformance::decode` (the same generator as the proptest
-//! test `controller-fmu/tests/call_sequences.rs`); any mismatch with the oracle panics, which
-//! libFuzzer reports as a crash with the input saved under `fuzz/artifacts/controller_calls/`.
+//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `controller-fmu`
+//! (ScaraController; the only FMU crate this target links), its variable table from
+//! `fmu_registry::FMUS`, its numerics rules from `controller-fmu/tests/rules/mod.rs`: the
+//! generator, oracle and options of `controller-fmu/tests/call_sequences.rs`
+//! (`fmi2_conformance::fuzz_calls!`, fmi2-conformance/src/scaffold.rs). A mismatch panics, the
+//! input saved under `fuzz/artifacts/controller_calls/`.
 #![no_main]
 
-use fmi2_conformance::{Options, api, run_bytes};
-use libfuzzer_sys::fuzz_target;
-use scara_controller::variables::CONTROLLER;
+#[path = "../../controller-fmu/tests/rules/mod.rs"]
+mod rules;
 
-fuzz_target!(|data: &[u8]| {
-    if let Err(f) = run_bytes(&api!(controller_fmu), &CONTROLLER, data, &Options::default()) {
-        panic!("{f}");
+fmi2_conformance::fuzz_calls!(
+    controller_fmu,
+    options = fmi2_conformance::Options {
+        rules: &rules::ControllerRules,
+        ..Default::default()
     }
-});
+);

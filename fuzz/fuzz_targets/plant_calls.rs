@@ -1,17 +1,18 @@
-//! libFuzzer target: random FMI 2.0 call sequences on ScaraPlant (links only `plant-fmu`).
-//!
-//! The input is decoded by `fmi2_conformance::decode` (the same generator as the proptest
-//! test `plant-fmu/tests/call_sequences.rs`); any mismatch with the oracle panics, which
-//! libFuzzer reports as a crash with the input saved under `fuzz/artifacts/plant_calls/`.
+//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `plant-fmu` (ScaraPlant; the only
+//! FMU crate this target links), its variable table from `fmu_registry::FMUS`, its numerics
+//! rules from `plant-fmu/tests/rules/mod.rs`: the generator, oracle and options of
+//! `plant-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
+//! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
+//! `fuzz/artifacts/plant_calls/`.
 #![no_main]
 
-use fmi2_conformance::{Options, api, run_bytes};
-use libfuzzer_sys::fuzz_target;
-use scara_plant::variables::PLANT;
+#[path = "../../plant-fmu/tests/rules/mod.rs"]
+mod rules;
 
-fuzz_target!(|data: &[u8]| {
-    // No known issue of ScaraPlant is open: strict.
-    if let Err(f) = run_bytes(&api!(plant_fmu), &PLANT, data, &Options::default()) {
-        panic!("{f}");
+fmi2_conformance::fuzz_calls!(
+    plant_fmu,
+    options = fmi2_conformance::Options {
+        rules: &rules::PlantRules,
+        ..Default::default()
     }
-});
+);

@@ -4,10 +4,16 @@ The archives are built by `cargo xtask fmu` (which `cargo xtask test` runs first
 looked up in, by priority: `$SCARA_FMU_DIR`, `$CARGO_TARGET_DIR/fmu` (relative to the
 working directory, as cargo reads it), `<project root>/target/fmu`, where the project root
 is the directory that holds `integration-tests/python`.
+
+Which FMUs there are is not written here: `cargo xtask fmu` writes the registry
+(`fmu_registry::FMUS`, fmu-registry/src/lib.rs) next to the archives as `fmus.json`, which
+``registry()`` reads; a test function with the argument ``registry_fmu`` runs once per FMU.
+Without that file the session stops with "run `cargo xtask fmu` first".
 """
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from pathlib import Path
@@ -44,8 +50,51 @@ def fmu_dir() -> Path:
     return PROJECT_ROOT / "target" / "fmu"
 
 
+def registry() -> list[dict]:
+    """The FMUs of `fmus.json` in ``fmu_dir()``, in the registry's order: per FMU its
+    ``modelIdentifier``, ``guid``, ``archive`` (file name in ``fmu_dir()``), ``package`` (the
+    cdylib crate), ``folder`` and ``fuzzTarget``."""
+    path = fmu_dir() / "fmus.json"
+    if not path.is_file():
+        pytest.exit(
+            f"{path} does not exist: run `cargo xtask fmu` first (it writes the archives and "
+            "the FMU list fmus.json; or point SCARA_FMU_DIR / CARGO_TARGET_DIR at the "
+            "directory that holds them)",
+            returncode=1,
+        )
+    fmus = json.loads(path.read_text())["fmus"]
+    if not fmus:
+        pytest.exit(f"{path} lists no FMU", returncode=1)
+    return fmus
+
+
+def registry_entry(model_identifier: str) -> dict:
+    """The ``registry()`` entry of ``model_identifier`` (the session stops if there is none)."""
+    for entry in registry():
+        if entry["modelIdentifier"] == model_identifier:
+            return entry
+    pytest.exit(
+        f"{model_identifier} is not in {fmu_dir() / 'fmus.json'} (fmu_registry::FMUS): run "
+        "`cargo xtask fmu` again",
+        returncode=1,
+    )
+
+
+def pytest_sessionstart(session):
+    """Every test here runs the packaged FMUs: without `fmus.json` the session stops at once,
+    with the message of ``registry()``, instead of failing test by test."""
+    registry()
+
+
+def pytest_generate_tests(metafunc):
+    """``registry_fmu``: one case per FMU of ``registry()``, named by its model identifier."""
+    if "registry_fmu" in metafunc.fixturenames:
+        fmus = registry()
+        metafunc.parametrize("registry_fmu", fmus, ids=[f["modelIdentifier"] for f in fmus])
+
+
 def fmu_archive(model_identifier: str) -> Path:
-    path = fmu_dir() / f"{model_identifier}.fmu"
+    path = fmu_dir() / registry_entry(model_identifier)["archive"]
     if not path.is_file():
         pytest.exit(
             f"{path} does not exist: build the FMUs first with `cargo xtask fmu` "

@@ -8,7 +8,8 @@ valgrind`` runs it under valgrind; by hand, from the project root::
         --suppressions=integration-tests/valgrind/python.supp \\
         integration-tests/python/.venv/bin/python integration-tests/python/valgrind_fmpy.py
 
-For each of ScaraPlant and ScaraController (each extracted once):
+For each FMU of ``fmus.json`` in the archives' directory (the registry ``fmu_registry::FMUS``,
+written by ``cargo xtask fmu``; each extracted once):
 
 - ``--cycles`` (1000) instantiate/free cycles on one loaded library: ``fmi2Instantiate``, then
   one of: free at once (after ``fmi2SetDebugLogging``); setup, initialize, steps, terminate;
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import ctypes
+import json
 import os
 import shutil
 import struct
@@ -63,7 +65,7 @@ H = 1e-3
 FMI2_ERROR = 3
 
 #: Per FMU: Real parameters set while Instantiated, the Real inputs driven at each step, the
-#: Real outputs read back.
+#: Real outputs read back. An FMU not listed: no parameters, all its Real inputs and outputs.
 CASES = {
     "ScaraPlant": {
         "parameters": {"m2": 0.07, "theta1_start": 0.2},
@@ -133,6 +135,20 @@ def reals(values, what: str) -> list[float]:
     return values
 
 
+def reals_of(root, causality: str) -> tuple[str, ...]:
+    """The names of the Real variables of ``causality`` of a modelDescription."""
+    return tuple(v.get("name") for v in root.find("ModelVariables")
+                 if v.get("causality") == causality and v.find("Real") is not None)
+
+
+def registry(directory: Path) -> list[dict] | None:
+    """The FMUs of ``directory/fmus.json`` (``cargo xtask fmu``), None if it is missing."""
+    path = directory / "fmus.json"
+    if not path.is_file():
+        return None
+    return json.loads(path.read_text())["fmus"]
+
+
 class Model:
     """One extracted archive: what a new FMU2Slave needs, and how to drive it."""
 
@@ -145,7 +161,11 @@ class Model:
         self.guid = root.get("guid")
         vr = {v.get("name"): int(v.get("valueReference"))
               for v in root.find("ModelVariables")}
-        case = CASES[self.name]
+        case = CASES.get(self.name) or {
+            "parameters": {},
+            "inputs": reals_of(root, "input"),
+            "outputs": reals_of(root, "output"),
+        }
         self.parameters = ([vr[n] for n in case["parameters"]],
                            [float(v) for v in case["parameters"].values()])
         self.inputs = [vr[n] for n in case["inputs"]]
@@ -170,7 +190,7 @@ class Model:
     def step(self, fmu: FMU2Slave, k: int):
         """Inputs as a function of k, then a step from t_k = k*h."""
         u = 0.01 * ((k % 7) - 3)
-        fmu.setReal(self.inputs, [u, -0.5 * u])
+        fmu.setReal(self.inputs, [u * (-0.5) ** i for i in range(len(self.inputs))])
         fmu.doStep(k * H, H, noSetFMUStatePriorToCurrentPoint=False)
 
 
@@ -267,7 +287,7 @@ def states(m: Model, n: int):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--fmu-dir", type=Path, default=None,
-                   help="directory with ScaraPlant.fmu and ScaraController.fmu "
+                   help="directory with the archives and fmus.json of `cargo xtask fmu` "
                         "(default: $SCARA_FMU_DIR, else $CARGO_TARGET_DIR/fmu, else target/fmu)")
     p.add_argument("--cycles", type=int, default=1000,
                    help="instantiate/free cycles per FMU (default 1000)")
@@ -279,8 +299,14 @@ def main(argv=None) -> int:
     directory = args.fmu_dir or fmu_dir()
     work = Path(tempfile.mkdtemp(prefix="scara-valgrind-"))
     try:
-        for name in CASES:
-            archive = directory / f"{name}.fmu"
+        fmus = registry(directory)
+        if fmus is None:
+            print(f"valgrind_fmpy: {directory / 'fmus.json'} does not exist: run "
+                  "`cargo xtask fmu` first", file=sys.stderr)
+            return 2
+        for entry in fmus:
+            name = entry["modelIdentifier"]
+            archive = directory / entry["archive"]
             if not archive.is_file():
                 print(f"valgrind_fmpy: {archive} does not exist (cargo xtask fmu)",
                       file=sys.stderr)

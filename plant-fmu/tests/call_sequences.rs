@@ -7,45 +7,34 @@
 //! More cases: `PROPTEST_CASES=100000 cargo test -p plant-fmu --test call_sequences`.
 //! Seeds: `UPDATE_FUZZ_SEEDS=1 cargo test -p plant-fmu --test call_sequences` rewrites
 //! `fuzz/corpus/plant_calls/`.
+//! The tests `random_call_sequences`, `regression_sequences`, `fuzz_seeds_are_current`,
+//! `replay` and `coverage` are `fmi2_conformance::call_sequence_tests!`
+//! (`fmi2-conformance/src/scaffold.rs`); this file holds the FMU's own regression sequences and
+//! passes its numerics rules (`tests/rules/mod.rs`).
 //! Replay a fuzz artifact: `cargo xtask fuzz --replay <file>`; the generator's coverage:
 //! `cargo xtask fuzz --coverage`.
 
-use std::path::PathBuf;
-
-use fmi2_conformance::harness::{self, Sequence};
+use fmi2_conformance::Options;
+use fmi2_conformance::harness::Sequence;
 use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
 use fmi2_conformance::sequences::{check, get, init, reset, set_real, step};
-use fmi2_conformance::{Fmi2Api, Options, api, run_bytes};
-use proptest::collection::vec;
-use proptest::prelude::*;
-use scara_plant::variables::{PLANT, vr};
+use scara_plant::variables::vr;
 
 const A: Inst = Inst::A;
 
-fn fmu() -> Fmi2Api {
-    api!(plant_fmu)
-}
+// `pub`: the rules are also the fuzz target's (`#[path]`), so their items are `pub`.
+pub mod rules;
 
-/// Strict: no known issue of ScaraPlant is open.
-fn options() -> Options {
-    Options::default()
-}
-
-proptest! {
-    // 256 cases by default (PROPTEST_CASES overrides); failures are not persisted: the
-    // regression sequences below are the committed record.
-    #![proptest_config(ProptestConfig {
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    })]
-
-    #[test]
-    fn random_call_sequences(data in vec(any::<u8>(), 0..1024)) {
-        if let Err(f) = run_bytes(&fmu(), &PLANT, &data, &options()) {
-            prop_assert!(false, "{}", f);
-        }
-    }
-}
+// Strict: no known issue of ScaraPlant is open. The numerics rules are those its README documents
+// (`tests/rules/mod.rs`, shared with the fuzz target).
+fmi2_conformance::call_sequence_tests!(
+    plant_fmu,
+    options = Options {
+        rules: &rules::PlantRules,
+        ..Options::default()
+    },
+    sequences = plant_sequences(),
+);
 
 fn status(which: StatusFn, kind: u32) -> Call {
     Call::GetStatus {
@@ -151,37 +140,4 @@ fn plant_sequences() -> Vec<Sequence> {
             ],
         ),
     ]
-}
-
-fn all_sequences() -> Vec<Sequence> {
-    harness::with_generic(&PLANT, plant_sequences())
-}
-
-#[test]
-fn regression_sequences() {
-    harness::check_regressions(&fmu(), &PLANT, &options(), &all_sequences());
-}
-
-/// The committed seed corpus of the fuzz target is exactly the regression sequences.
-#[test]
-fn fuzz_seeds_are_current() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/plant_calls");
-    harness::check_fuzz_seeds(&dir, &all_sequences(), "plant-fmu");
-}
-
-/// The committed seeds, decoded as the fuzz target decodes its input, pass the oracle; with
-/// `FMI2_REPLAY=<file>` also that fuzz artifact, its decoded calls and trace printed:
-/// `cargo xtask fuzz --replay fuzz/artifacts/plant_calls/<file>`.
-#[test]
-fn replay() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/plant_calls");
-    harness::replay(&fmu(), &PLANT, &options(), &dir);
-}
-
-/// Over 300 pseudo-random sequences every function is called and answers (other than with
-/// an error, where it can) and the oracle agrees; `cargo xtask fuzz --coverage` prints the
-/// histogram of the answers.
-#[test]
-fn coverage() {
-    harness::check_coverage(&fmu(), &PLANT, &options());
 }

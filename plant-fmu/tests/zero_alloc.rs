@@ -1,7 +1,9 @@
 //! The co-simulation hot path of ScaraPlant allocates nothing.
 //!
-//! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`)
-//! counts, per thread and only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
+//! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`,
+//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts` and
+//! `generic_loop_allocates_nothing`, fmi2-conformance/src/scaffold.rs) counts, per thread and
+//! only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
 //! through its real exported C functions (the `fmi2*` shims of `export_cosim!`, as an
 //! `Fmi2Api` table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the two torques (the
 //! paper's motion, so the robot really moves), `fmi2GetReal` of all six outputs, `fmi2DoStep`.
@@ -17,14 +19,15 @@
 //! Counting is per thread, so the test harness's own threads and any other test running in
 //! parallel cannot disturb the counts.
 
-use fmi2_conformance::alloc_count::{Counting, Fmu, NONE, assert_counter_counts, counted};
-use fmi2_conformance::api;
+use fmi2_conformance::alloc_count::{Fmu, NONE, counted};
+use fmi2_conformance::scaffold::assert_rejected_call_allocates;
 use fmi2_export::ffi::{fmi2OK, fmi2Status};
 use scara_plant::variables::{PLANT, vr};
 use scara_reference::reference::{self, PAPER_MOTION};
 
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+// The counting allocator, `instantiate` and the tests `the_counter_counts` and
+// `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
+fmi2_conformance::zero_alloc_tests!(plant_fmu);
 
 // ---------------------------------------------------------------------------------------
 // The test
@@ -56,17 +59,12 @@ fn master_step(fmu: &Fmu, k: usize, t: f64, h: f64, tau: [f64; 2], out: &mut [f6
 }
 
 #[test]
-fn the_counter_counts() {
-    assert_counter_counts();
-}
-
-#[test]
 fn coupled_loop_allocates_nothing() {
     let p = reference::Params::default();
     let tau: Vec<[f64; 2]> = (0..=STEPS)
         .map(|k| PAPER_MOTION.torque(&p, k as f64 * H))
         .collect();
-    let fmu = Fmu::instantiate(api!(plant_fmu), PLANT.guid, c"zero_alloc_plant");
+    let fmu = instantiate(c"zero_alloc_plant");
     fmu.initialize(0.0);
     let mut out = [0.0; 6];
 
@@ -129,7 +127,5 @@ fn coupled_loop_allocates_nothing() {
 
     // Not vacuous: the counter sees the FMU's own allocations behind the C ABI (a rejected
     // call formats its error message). This puts the instance into the Error state.
-    let (status, counts) = counted(|| fmu.set_real(&[999], &[0.0]));
-    assert_ne!(status, fmi2OK);
-    assert!(counts.allocs > 0, "{counts:?}");
+    assert_rejected_call_allocates(&fmu, &PLANT);
 }

@@ -7,6 +7,8 @@ use std::fs;
 use std::path::Path;
 use std::process::Command;
 
+use fmu_registry::FMUS;
+
 use crate::{DynError, cargo, run, target_dir};
 
 /// Instructions per coupled step.
@@ -14,9 +16,10 @@ use crate::{DynError, cargo, run, target_dir};
 pub(crate) struct Split {
     /// Everything (master, FMUs, libc/libm).
     pub total: f64,
-    /// In the two FMU libraries and libm (which only they call in the loop).
+    /// In the FMU libraries (`<modelIdentifier>.so` of each FMU of `fmu_registry::FMUS`) and
+    /// libm (which only they call in the loop).
     pub fmus: f64,
-    /// The own code of the exported `fmi2*` functions of both FMUs: the FMI layer (with the
+    /// The own code of the exported `fmi2*` functions of the FMUs: the FMI layer (with the
     /// models' small value accessors inlined into it, so an upper bound).
     pub layer: f64,
 }
@@ -61,18 +64,14 @@ pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
         };
         (sum(&totals[1]) - sum(&totals[0])) / steps
     };
-    let in_fmu = |ob: &str| {
-        ob.ends_with("ScaraPlant.so")
-            || ob.ends_with("ScaraController.so")
-            || ob.contains("libm.so")
-    };
+    // The FMU libraries as the master unpacks them: `<modelIdentifier>.so` of each registry FMU.
+    let libraries: Vec<String> = FMUS.iter().map(|f| format!("{}.so", f.id())).collect();
+    let is_fmu = |ob: &str| libraries.iter().any(|l| ob.ends_with(l.as_str()));
+    let in_fmu = |ob: &str| is_fmu(ob) || ob.contains("libm.so");
     Ok(Some(Split {
         total: per_step(&|_, _| true),
         fmus: per_step(&|ob, _| in_fmu(ob)),
-        layer: per_step(&|ob, func| {
-            (ob.ends_with("ScaraPlant.so") || ob.ends_with("ScaraController.so"))
-                && func.starts_with("fmi2")
-        }),
+        layer: per_step(&|ob, func| is_fmu(ob) && func.starts_with("fmi2")),
     }))
 }
 

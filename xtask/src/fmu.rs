@@ -6,7 +6,8 @@
 //! (`linux64/*.so`, `win64/*.dll`: the cdylib renamed, no `lib` prefix; [`crate::platform`]),
 //! `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
 //! entries, fixed mtime (1980-01-01 00:00) and modes: the same inputs give the same bytes.
-//! Then `target/ssp/ScaraRobot.ssp`, the two archives coupled ([`ssp`]).
+//! Then `target/fmu/fmus.json`, the registry for the Python tests ([`fmus_json`]), and
+//! `target/ssp/ScaraRobot.ssp`, the two archives coupled ([`ssp`]).
 
 use std::{
     fs,
@@ -143,8 +144,45 @@ pub(crate) fn package_into(
             println!("  {name} ({size} bytes)");
         }
     }
+    let list = write_fmus_json(&out_dir)?;
+    if report {
+        println!("wrote {} ({} FMUs)", pretty(&list), FMUS.len());
+    }
     // The coupled system as an SSP archive, around the archives just written.
     ssp::package(&out_dir, target, report)
+}
+
+/// The registry as JSON, for the tools that cannot link it (the Python tests,
+/// `integration-tests/python/conftest.py`): each FMU's `modelIdentifier`, `guid`, `archive`
+/// (the file name in the same directory), `package` (the cdylib), `folder` and `fuzzTarget`.
+fn fmus_json() -> String {
+    let fmus: Vec<serde_json::Value> = FMUS
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "modelIdentifier": f.id(),
+                "guid": f.info.guid,
+                "archive": format!("{}.fmu", f.id()),
+                "package": f.package,
+                "folder": f.folder,
+                "fuzzTarget": f.fuzz_target,
+            })
+        })
+        .collect();
+    let mut text = serde_json::to_string_pretty(&serde_json::json!({ "fmus": fmus }))
+        .expect("JSON of strings");
+    text.push('\n');
+    text
+}
+
+/// Writes [`fmus_json`] to `out_dir/fmus.json` (next to the archives; written and renamed);
+/// returns its path.
+fn write_fmus_json(out_dir: &Path) -> Result<std::path::PathBuf, DynError> {
+    let path = out_dir.join("fmus.json");
+    let tmp = out_dir.join(".fmus.json.tmp");
+    fs::write(&tmp, fmus_json())?;
+    fs::rename(&tmp, &path)?;
+    Ok(path)
 }
 
 /// Runs `model_description::write::check` on every table; all problems are reported at once.
@@ -252,6 +290,22 @@ mod tests {
                 archive(vec![(bad.to_owned(), Vec::new())]).is_err(),
                 "{bad}"
             );
+        }
+    }
+
+    /// `fmus.json` lists every registry FMU, in order, with the fields the Python tests read.
+    #[test]
+    fn fmus_json_lists_the_registry() {
+        let v: serde_json::Value = serde_json::from_str(&fmus_json()).unwrap();
+        let list = v["fmus"].as_array().unwrap();
+        assert_eq!(list.len(), FMUS.len());
+        for (entry, fmu) in list.iter().zip(FMUS) {
+            assert_eq!(entry["modelIdentifier"], fmu.id());
+            assert_eq!(entry["guid"], fmu.info.guid);
+            assert_eq!(entry["archive"], format!("{}.fmu", fmu.id()));
+            assert_eq!(entry["package"], fmu.package);
+            assert_eq!(entry["folder"], fmu.folder);
+            assert_eq!(entry["fuzzTarget"], fmu.fuzz_target);
         }
     }
 

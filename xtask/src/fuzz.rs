@@ -1,7 +1,9 @@
 //! `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer (cargo-fuzz, nightly, ASan) on
-//! random FMI 2.0 call sequences against each FMU, checked by the `fmi2-conformance` oracle.
+//! random FMI 2.0 call sequences against each FMU of the registry, checked by the
+//! `fmi2-conformance` oracle.
 //!
-//! For each target (`plant_calls`, `controller_calls`; default both) it runs
+//! For each target (the `fuzz_target` of each FMU of `fmu_registry::FMUS`: `plant_calls`,
+//! `controller_calls`; default all) it runs
 //! `cargo +nightly fuzz run <target> <work corpus> fuzz/corpus/<target> -- -max_total_time=N`.
 //! New inputs go to the work corpus `target/fuzz-corpus/<target>` (the first directory, the
 //! only one libFuzzer writes), so the committed seeds in `fuzz/corpus/<target>` stay small.
@@ -22,22 +24,35 @@ use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Command, Stdio};
 
+use fmu_registry::FMUS;
+
 use crate::{DynError, cargo, display, libclang, project_root, target_dir};
 
-/// The fuzz targets, in the order they run by default.
-pub(crate) const TARGETS: [&str; 2] = ["plant_calls", "controller_calls"];
-
-/// The FMU crate a target fuzzes, whose `tests/call_sequences.rs` shares its generator.
-fn crate_of(target: &str) -> Result<&'static str, DynError> {
-    match target {
-        "plant_calls" => Ok("plant-fmu"),
-        "controller_calls" => Ok("controller-fmu"),
-        _ => Err(format!(
-            "unknown fuzz target `{target}` (one of {})",
-            TARGETS.join(", ")
-        )
-        .into()),
+/// The fuzz targets, one per FMU of the registry (its `fuzz_target`), in the registry's
+/// order, which is the order they run by default.
+pub(crate) const TARGETS: [&str; FMUS.len()] = {
+    let mut targets = [""; FMUS.len()];
+    let mut i = 0;
+    while i < FMUS.len() {
+        targets[i] = FMUS[i].fuzz_target;
+        i += 1;
     }
+    targets
+};
+
+/// The FMU cdylib package a target fuzzes (the registry's `package` of the FMU whose
+/// `fuzz_target` it is), whose `tests/call_sequences.rs` shares its generator.
+fn crate_of(target: &str) -> Result<&'static str, DynError> {
+    FMUS.iter()
+        .find(|f| f.fuzz_target == target)
+        .map(|f| f.package)
+        .ok_or_else(|| {
+            format!(
+                "unknown fuzz target `{target}` (one of {})",
+                TARGETS.join(", ")
+            )
+            .into()
+        })
 }
 
 /// Runs the test `name` of `target`'s `tests/call_sequences.rs`, its output shown.

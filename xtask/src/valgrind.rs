@@ -1,10 +1,11 @@
 //! `cargo xtask valgrind`: memcheck over the Rust master's integration tests and over an FMPy
-//! run of both FMUs, with a summary.
+//! run of every FMU, with a summary.
 //!
-//! - Rust: the test binaries of
-//!   `integration-tests/tests/{plant_fmu,controller_fmu,reload,threads}.rs` (built in the
-//!   test profile; the FMUs are the release libraries of the archives), each under valgrind
-//!   with no suppressions.
+//! - Rust: the test binaries of `integration-tests/tests/{reload,threads}.rs` and of each FMU's
+//!   own `integration-tests/tests/<crate>.rs` where it has one (`<crate>` the crate name of
+//!   its cdylib package in `fmu_registry::FMUS`: `plant_fmu.rs`, `controller_fmu.rs`), built
+//!   in the test profile (the FMUs are the release libraries of the archives), each under
+//!   valgrind with no suppressions.
 //! - FMPy: `integration-tests/python/valgrind_fmpy.py` in the test venv with
 //!   `PYTHONMALLOC=malloc` and `integration-tests/valgrind/python.supp` (reports entirely
 //!   inside the interpreter, numpy and ld.so).
@@ -35,22 +36,57 @@ use crate::{
 
 /// The long help of `cargo xtask valgrind --help`.
 pub(crate) const HELP: &str = "\
-Builds the FMUs, the integration tests plant_fmu, controller_fmu, reload and threads, and the
-Python venv, then runs under valgrind (memcheck) each test binary and
-integration-tests/python/valgrind_fmpy.py (both FMUs through FMPy: 1000 instantiate/free cycles, 100
+Builds the FMUs, the integration tests reload, threads and each FMU's own (integration-tests/
+tests/<crate>.rs of the registry's cdylib crates: plant_fmu, controller_fmu), and the Python venv,
+then runs under valgrind (memcheck) each test binary and integration-tests/python/valgrind_fmpy.py
+(every FMU of target/fmu/fmus.json through FMPy: 1000 instantiate/free cycles, 100
 dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each),
 and prints the errors and definitely/indirectly lost bytes of every run. Fails if any run
 has an error or a lost block. Logs: <target>/valgrind/.
 ";
 
-/// The integration tests run under valgrind, with a rough cost (s) to start the longest first.
-const RUST_TESTS: &[(&str, u32)] = &[
+/// The integration tests of all FMUs run under valgrind (besides each FMU's own).
+const SHARED_TESTS: &[&str] = &["threads", "reload"];
+/// A rough cost (s) of the tests under valgrind, to start the longest first; a test not listed
+/// (a new FMU's) costs [`DEFAULT_COST`].
+const COSTS: &[(&str, u32)] = &[
     ("threads", 45),
     ("controller_fmu", 25),
     ("reload", 20),
     ("plant_fmu", 15),
 ];
+const DEFAULT_COST: u32 = 20;
 const FMPY_COST: u32 = 60;
+
+/// The integration tests run under valgrind with their cost: [`SHARED_TESTS`], then, for each
+/// FMU of the registry, `integration-tests/tests/<crate>.rs` if it exists; in the order of
+/// [`COSTS`] (the order they are reported in when costs tie).
+fn rust_tests() -> Vec<(String, u32)> {
+    let own = fmu::FMUS.iter().map(|f| f.crate_name()).filter(|name| {
+        project_root()
+            .join(format!("integration-tests/tests/{name}.rs"))
+            .is_file()
+    });
+    let mut tests: Vec<String> = SHARED_TESTS.iter().map(|s| s.to_string()).collect();
+    tests.extend(own);
+    let rank = |name: &str| {
+        COSTS
+            .iter()
+            .position(|(n, _)| *n == name)
+            .unwrap_or(COSTS.len())
+    };
+    tests.sort_by_key(|name| rank(name));
+    tests
+        .into_iter()
+        .map(|name| {
+            let cost = COSTS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(DEFAULT_COST, |(_, c)| *c);
+            (name, cost)
+        })
+        .collect()
+}
 
 /// The memcheck options of every run.
 const MEMCHECK: &[&str] = &[
@@ -68,14 +104,15 @@ pub(crate) fn run() -> Result<(), DynError> {
     let version = ensure_valgrind()?;
     libclang::ensure()?;
     fmu::build_and_package_quietly()?;
-    let tests = test_binaries()?;
+    let rust_tests = rust_tests();
+    let tests = test_binaries(&rust_tests)?;
     let python = python::venv_python()?;
 
     let out_dir = target_dir().join("valgrind");
     fs::create_dir_all(&out_dir)?;
-    let mut jobs: Vec<Job> = RUST_TESTS
+    let mut jobs: Vec<Job> = rust_tests
         .iter()
-        .map(|&(name, cost)| rust_job(name, cost, &tests, &out_dir))
+        .map(|(name, cost)| rust_job(name, *cost, &tests, &out_dir))
         .collect::<Result<_, _>>()?;
     match &python {
         Some(python) => jobs.push(fmpy_job(python, &out_dir)),
@@ -151,9 +188,9 @@ fn ensure_valgrind() -> Result<String, DynError> {
     )
 }
 
-/// Builds the integration tests of [`RUST_TESTS`] (`cargo test --no-run`) and returns each
-/// one's executable, from cargo's JSON messages.
-fn test_binaries() -> Result<Vec<(String, PathBuf)>, DynError> {
+/// Builds the integration tests `rust_tests` ([`rust_tests`]; `cargo test --no-run`) and
+/// returns each one's executable, from cargo's JSON messages.
+fn test_binaries(rust_tests: &[(String, u32)]) -> Result<Vec<(String, PathBuf)>, DynError> {
     let mut cmd = cargo();
     cmd.args([
         "test",
@@ -162,7 +199,7 @@ fn test_binaries() -> Result<Vec<(String, PathBuf)>, DynError> {
         "--no-run",
         "--message-format=json",
     ]);
-    for (name, _) in RUST_TESTS {
+    for (name, _) in rust_tests {
         cmd.args(["--test", name]);
     }
     eprintln!("$ {}", display(&cmd));
@@ -413,6 +450,18 @@ fn parse_log(log: &str) -> (Vec<String>, bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every FMU with an integration test of its own is run, in the order of the costs.
+    #[test]
+    fn rust_tests_from_the_registry() {
+        let tests = rust_tests();
+        let names: Vec<&str> = tests.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["threads", "controller_fmu", "reload", "plant_fmu"]);
+        assert_eq!(
+            tests.iter().map(|t| t.1).collect::<Vec<_>>(),
+            [45, 25, 20, 15]
+        );
+    }
 
     #[test]
     fn finds_test_executables_in_cargo_messages() {

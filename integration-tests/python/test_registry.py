@@ -1,0 +1,38 @@
+"""Every FMU of the registry (`fmu_registry::FMUS`, as `cargo xtask fmu` writes it to
+`target/fmu/fmus.json`) was packaged: its archive exists and says what the registry says.
+
+The tests of one FMU's physics (test_physics.py, test_controller.py, ...) name their FMU; these
+run once per FMU, so a new registry entry is covered without editing this file.
+"""
+
+from __future__ import annotations
+
+import zipfile
+
+from fmpy import read_model_description
+
+from conftest import fmu_archive, fmu_dir, registry
+
+
+def test_registry_is_unique():
+    fmus = registry()
+    for key in ("modelIdentifier", "guid", "archive", "package", "folder", "fuzzTarget"):
+        values = [f[key] for f in fmus]
+        assert len(set(values)) == len(values), key
+    for f in fmus:
+        assert f["archive"] == f"{f['modelIdentifier']}.fmu", f
+
+
+def test_archive_matches_the_registry(registry_fmu):
+    path = fmu_archive(registry_fmu["modelIdentifier"])
+    assert path == fmu_dir() / registry_fmu["archive"]
+    md = read_model_description(str(path))
+    assert md.fmiVersion == "2.0"
+    assert md.guid == registry_fmu["guid"]
+    assert md.coSimulation is not None
+    assert md.coSimulation.modelIdentifier == registry_fmu["modelIdentifier"]
+    with zipfile.ZipFile(path) as z:
+        names = set(z.namelist())
+    assert "modelDescription.xml" in names
+    assert "documentation/index.html" in names
+    assert f"binaries/linux64/{registry_fmu['modelIdentifier']}.so" in names
