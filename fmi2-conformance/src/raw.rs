@@ -108,8 +108,10 @@ pub(crate) fn allocators() -> (
 }
 
 /// `fmi2GetTypesPlatform` / `fmi2GetVersion`: the returned string, if non-NULL.
-pub(crate) fn static_string(f: extern "C" fn() -> *const c_char) -> Option<String> {
-    let p = f();
+pub(crate) fn static_string(f: unsafe extern "C" fn() -> *const c_char) -> Option<String> {
+    // SAFETY: no arguments; a pointer of an `Fmi2Api` is a live FMI 2.0 function (the
+    // table's contract: `api!` fills it with in-process shims).
+    let p = unsafe { f() };
     if p.is_null() {
         return None;
     }

@@ -1,7 +1,7 @@
 //! Bad input answers (README "Reliability"): one table of bad inputs, each row run through the
-//! shared library of the packaged archive with raw C calls (so NULL callbacks, a wrong GUID or
-//! Model Exchange can be passed), the logger being `fmi-sys`'s C variadic
-//! `callback_logger_handler`, which `vsnprintf`s the message as an importer does.
+//! shared library of the packaged archive (loaded with `fmi2-loader`) with raw C calls (so NULL
+//! callbacks, a wrong GUID or Model Exchange can be passed), the logger being `fmi-sys`'s C
+//! variadic `callback_logger_handler`, which `vsnprintf`s the message as an importer does.
 //!
 //! For every row and FMU: the answer (status, or NULL / an instance from `fmi2Instantiate`),
 //! the logged message (a substring, at the level of the status), nothing stored by a rejected
@@ -20,17 +20,25 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 
-use fmi_sys::fmi2::{self as sys, Fmi2Binding};
+use fmi2_export::ffi::{
+    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2Discard, fmi2DoStepStatus,
+    fmi2Error, fmi2FMUstate, fmi2Fatal, fmi2LastSuccessfulTime, fmi2ModelExchange, fmi2OK,
+    fmi2Pending, fmi2PendingStatus, fmi2Status, fmi2StatusKind, fmi2String, fmi2Terminated,
+    fmi2Type, fmi2Warning,
+};
+use fmi2_loader::Fmi2Api;
 use integration_tests::archive::workspace_root;
 use log::Level;
 use scara_master::logging::{FmuMessage, take_messages};
 use scara_master::{Fmu, VarKind};
 
-const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
-const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
-const DISCARD: sys::fmi2Status = sys::fmi2Status_fmi2Discard;
-const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
-const CO_SIMULATION: sys::fmi2Type = sys::fmi2Type_fmi2CoSimulation;
+const OK: fmi2Status = fmi2OK;
+const WARNING: fmi2Status = fmi2Warning;
+const DISCARD: fmi2Status = fmi2Discard;
+const ERROR: fmi2Status = fmi2Error;
+const FATAL: fmi2Status = fmi2Fatal;
+const PENDING: fmi2Status = fmi2Pending;
+const CO_SIMULATION: fmi2Type = fmi2CoSimulation;
 
 const H: f64 = 1e-3;
 const STOP: f64 = 1.0;
@@ -75,7 +83,7 @@ impl Which {
 /// One packaged FMU's shared library, loaded from the unzipped archive.
 struct Lib {
     // Dropped (dlclose) before the import that owns the unzip directory.
-    sys: Fmi2Binding,
+    lib: fmi2_loader::Library,
     fmu: Fmu,
     id: String,
     guid: CString,
@@ -87,15 +95,16 @@ struct Lib {
 impl Lib {
     fn load(fmu: Fmu, input: &'static str) -> Lib {
         let path = fmu.shared_library().expect("shared library path");
-        // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std.
-        let sys = unsafe { Fmi2Binding::new(&path) }
-            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std, and it
+        // exports the FMI 2.0 functions with their signatures. Its table is only used through
+        // a `&Lib`, so never after the library is dropped.
+        let lib = unsafe { fmi2_loader::Library::load(&path) }.unwrap_or_else(|e| panic!("{e}"));
         let md = fmu.model_description();
         Lib {
             id: fmu.model_identifier().to_owned(),
             guid: CString::new(md.guid.as_str()).unwrap(),
             uri: CString::new(fmu.resource_uri()).unwrap(),
-            sys,
+            lib,
             fmu,
             input,
         }
@@ -145,9 +154,9 @@ impl Libs {
     }
 }
 
-fn callbacks() -> sys::fmi2CallbackFunctions {
-    sys::fmi2CallbackFunctions {
-        logger: Some(sys::logger::callback_logger_handler),
+fn callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
@@ -164,7 +173,7 @@ fn callbacks() -> sys::fmi2CallbackFunctions {
 enum Answer {
     Null,
     Instance,
-    Status(sys::fmi2Status),
+    Status(fmi2Status),
 }
 
 impl Answer {
@@ -187,14 +196,14 @@ impl Answer {
     }
 }
 
-fn status_name(s: sys::fmi2Status) -> &'static str {
+fn status_name(s: fmi2Status) -> &'static str {
     match s {
         OK => "fmi2OK",
         WARNING => "fmi2Warning",
         DISCARD => "fmi2Discard",
         ERROR => "fmi2Error",
-        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
-        sys::fmi2Status_fmi2Pending => "fmi2Pending",
+        FATAL => "fmi2Fatal",
+        PENDING => "fmi2Pending",
         _ => "(not an fmi2Status)",
     }
 }
@@ -202,14 +211,14 @@ fn status_name(s: sys::fmi2Status) -> &'static str {
 /// An instance of one library (possibly NULL), freed on drop.
 struct Inst<'a> {
     lib: &'a Lib,
-    c: sys::fmi2Component,
+    c: fmi2Component,
 }
 
 impl Drop for Inst<'_> {
     fn drop(&mut self) {
         if !self.c.is_null() {
             // SAFETY: `c` came from this library's fmi2Instantiate and is freed once.
-            unsafe { self.lib.sys.fmi2FreeInstance(self.c) };
+            unsafe { (self.lib.lib.api().free_instance)(self.c) };
         }
     }
 }
@@ -217,15 +226,15 @@ impl Drop for Inst<'_> {
 /// The arguments of `fmi2Instantiate`, the good ones unless a row changes them.
 struct Args {
     name: Option<CString>,
-    fmu_type: sys::fmi2Type,
+    fmu_type: fmi2Type,
     guid: Option<CString>,
     other_guid: CString,
     uri: Option<CString>,
-    functions: Option<sys::fmi2CallbackFunctions>,
+    functions: Option<fmi2CallbackFunctions>,
     logging_on: bool,
 }
 
-fn st(s: sys::fmi2Status) -> Answer {
+fn st(s: fmi2Status) -> Answer {
     Answer::Status(s)
 }
 
@@ -251,7 +260,7 @@ impl<'a> Inst<'a> {
         // SAFETY: NULL or NUL-terminated strings and a valid callback struct, all alive for
         // the call (the FMU copies what it keeps).
         self.c = unsafe {
-            self.lib.sys.fmi2Instantiate(
+            (self.lib.lib.api().instantiate)(
                 ptr(&a.name),
                 a.fmu_type,
                 ptr(&a.guid),
@@ -268,8 +277,8 @@ impl<'a> Inst<'a> {
         }
     }
 
-    fn sys(&self) -> &'a Fmi2Binding {
-        &self.lib.sys
+    fn api(&self) -> &'a Fmi2Api {
+        self.lib.lib.api()
     }
 
     fn vrs(&self, names: &[&str]) -> Vec<u32> {
@@ -283,10 +292,7 @@ impl<'a> Inst<'a> {
     fn set_real_vr(&mut self, vr: &[u32], values: &[f64]) -> Answer {
         assert_eq!(vr.len(), values.len());
         // SAFETY: arrays of vr.len() elements.
-        st(unsafe {
-            self.sys()
-                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
-        })
+        st(unsafe { (self.api().set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) })
     }
 
     fn set_integer(&mut self, names: &[&str], values: &[i32]) -> Answer {
@@ -296,28 +302,19 @@ impl<'a> Inst<'a> {
     fn set_integer_vr(&mut self, vr: &[u32], values: &[i32]) -> Answer {
         assert_eq!(vr.len(), values.len());
         // SAFETY: arrays of vr.len() elements.
-        st(unsafe {
-            self.sys()
-                .fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
-        })
+        st(unsafe { (self.api().set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) })
     }
 
     fn get_real_vr(&mut self, vr: &[u32], out: &mut [f64]) -> Answer {
         assert_eq!(vr.len(), out.len());
         // SAFETY: arrays of vr.len() elements.
-        st(unsafe {
-            self.sys()
-                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
-        })
+        st(unsafe { (self.api().get_real)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) })
     }
 
     fn get_integer_vr(&mut self, vr: &[u32], out: &mut [i32]) -> Answer {
         assert_eq!(vr.len(), out.len());
         // SAFETY: arrays of vr.len() elements.
-        st(unsafe {
-            self.sys()
-                .fmi2GetInteger(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
-        })
+        st(unsafe { (self.api().get_integer)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) })
     }
 
     /// The values of `names` as text (Reals with `{:?}`, exact), read with GetReal or
@@ -347,7 +344,7 @@ impl<'a> Inst<'a> {
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Answer {
         // SAFETY: live instance.
         st(unsafe {
-            self.sys().fmi2SetupExperiment(
+            (self.api().setup_experiment)(
                 self.c,
                 0,
                 0.0,
@@ -360,76 +357,74 @@ impl<'a> Inst<'a> {
 
     fn enter(&mut self) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2EnterInitializationMode(self.c) })
+        st(unsafe { (self.api().enter_initialization_mode)(self.c) })
     }
 
     fn exit(&mut self) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2ExitInitializationMode(self.c) })
+        st(unsafe { (self.api().exit_initialization_mode)(self.c) })
     }
 
     fn step(&mut self, t: f64, h: f64) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2DoStep(self.c, t, h, 1) })
+        st(unsafe { (self.api().do_step)(self.c, t, h, 1) })
     }
 
     fn terminate(&mut self) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2Terminate(self.c) })
+        st(unsafe { (self.api().terminate)(self.c) })
     }
 
     fn reset(&mut self) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2Reset(self.c) })
+        st(unsafe { (self.api().reset)(self.c) })
     }
 
     fn cancel_step(&mut self) -> Answer {
         // SAFETY: live instance.
-        st(unsafe { self.sys().fmi2CancelStep(self.c) })
+        st(unsafe { (self.api().cancel_step)(self.c) })
     }
 
-    fn real_status(&mut self, kind: sys::fmi2StatusKind) -> (Answer, f64) {
+    fn real_status(&mut self, kind: fmi2StatusKind) -> (Answer, f64) {
         let mut v = f64::NAN;
         // SAFETY: valid out pointer.
-        let s = unsafe { self.sys().fmi2GetRealStatus(self.c, kind, &mut v) };
+        let s = unsafe { (self.api().get_real_status)(self.c, kind, &mut v) };
         (st(s), v)
     }
 
-    fn boolean_status(&mut self, kind: sys::fmi2StatusKind) -> (Answer, i32) {
+    fn boolean_status(&mut self, kind: fmi2StatusKind) -> (Answer, i32) {
         let mut v = -1;
         // SAFETY: valid out pointer.
-        let s = unsafe { self.sys().fmi2GetBooleanStatus(self.c, kind, &mut v) };
+        let s = unsafe { (self.api().get_boolean_status)(self.c, kind, &mut v) };
         (st(s), v)
     }
 
-    fn get_state(&mut self) -> sys::fmi2FMUstate {
-        let mut s: sys::fmi2FMUstate = null_mut();
+    fn get_state(&mut self) -> fmi2FMUstate {
+        let mut s: fmi2FMUstate = null_mut();
         // SAFETY: valid out pointer.
-        must(st(unsafe { self.sys().fmi2GetFMUstate(self.c, &mut s) }));
+        must(st(unsafe { (self.api().get_fmu_state)(self.c, &mut s) }));
         s
     }
 
-    fn serialize(&mut self, s: sys::fmi2FMUstate) -> Vec<u8> {
+    fn serialize(&mut self, s: fmi2FMUstate) -> Vec<u8> {
         let mut size = 0usize;
         // SAFETY: valid out pointer.
         must(st(unsafe {
-            self.sys().fmi2SerializedFMUstateSize(self.c, s, &mut size)
+            (self.api().serialized_fmu_state_size)(self.c, s, &mut size)
         }));
         let mut bytes = vec![0u8; size];
         // SAFETY: a buffer of `size` bytes.
         must(st(unsafe {
-            self.sys()
-                .fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr().cast(), size)
+            (self.api().serialize_fmu_state)(self.c, s, bytes.as_mut_ptr().cast(), size)
         }));
         bytes
     }
 
     /// Deserializes `bytes` into `*slot` (which must stay NULL if the bytes are rejected).
-    fn deserialize(&mut self, bytes: &[u8], slot: &mut sys::fmi2FMUstate) -> Answer {
+    fn deserialize(&mut self, bytes: &[u8], slot: &mut fmi2FMUstate) -> Answer {
         // SAFETY: a buffer of bytes.len() bytes and a valid out pointer.
         st(unsafe {
-            self.sys()
-                .fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), slot)
+            (self.api().de_serialize_fmu_state)(self.c, bytes.as_ptr().cast(), bytes.len(), slot)
         })
     }
 
@@ -463,11 +458,11 @@ struct Ctx<'a> {
     helpers: Vec<Inst<'a>>,
     bytes: Vec<u8>,
     /// An FMU state of this instance (made by the setup).
-    state: sys::fmi2FMUstate,
+    state: fmi2FMUstate,
     /// An FMU state of another instance.
-    foreign: sys::fmi2FMUstate,
+    foreign: fmi2FMUstate,
     /// The out slot of a rejected call: must stay NULL.
-    slot: sys::fmi2FMUstate,
+    slot: fmi2FMUstate,
 }
 
 impl<'a> std::ops::Deref for Ctx<'a> {
@@ -619,11 +614,11 @@ fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
 /// After a Discard: `fmi2Terminated` is true and `fmi2LastSuccessfulTime` the step's start.
 fn terminated_at_step_start(x: &mut Ctx<'_>) {
     assert_eq!(
-        x.boolean_status(sys::fmi2StatusKind_fmi2Terminated),
+        x.boolean_status(fmi2Terminated),
         (st(OK), 1),
         "fmi2Terminated"
     );
-    let (s, t) = x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime);
+    let (s, t) = x.real_status(fmi2LastSuccessfulTime);
     assert_eq!(s, st(OK));
     assert_eq!(
         t.to_bits(),
@@ -651,7 +646,7 @@ fn slot_stays_null(x: &mut Ctx<'_>) {
 fn foreign_state_intact(x: &mut Ctx<'_>) {
     let (h, s) = (&mut x.helpers[0], x.foreign);
     // SAFETY: `s` is a live state of the helper instance.
-    assert_eq!(st(unsafe { h.sys().fmi2SetFMUstate(h.c, s) }), st(OK));
+    assert_eq!(st(unsafe { (h.api().set_fmu_state)(h.c, s) }), st(OK));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -753,7 +748,7 @@ fn cases() -> Vec<Case> {
         null_answer(
             Both,
             "`fmi2Instantiate` with fmuType = fmi2ModelExchange",
-            |x| x.try_instantiate(|a| a.fmu_type = sys::fmi2Type_fmi2ModelExchange),
+            |x| x.try_instantiate(|a| a.fmu_type = fmi2ModelExchange),
             "fmi2Instantiate: <FMU> supports Co-Simulation only, not fmi2ModelExchange",
         ),
         null_answer(
@@ -773,7 +768,7 @@ fn cases() -> Vec<Case> {
             "`fmi2Instantiate` with functions->logger = NULL",
             |x| {
                 x.try_instantiate(|a| {
-                    a.functions = Some(sys::fmi2CallbackFunctions {
+                    a.functions = Some(fmi2CallbackFunctions {
                         logger: None,
                         ..callbacks()
                     })
@@ -925,7 +920,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetBoolean` of vr 999",
             instantiated,
             // SAFETY: arrays of one element.
-            |x| st(unsafe { x.sys().fmi2SetBoolean(x.c, [999].as_ptr(), 1, [1].as_ptr()) }),
+            |x| st(unsafe { (x.api().set_boolean)(x.c, [999].as_ptr(), 1, [1].as_ptr()) }),
             "fmi2SetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
         error(
@@ -935,10 +930,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let mut v = [0];
                 // SAFETY: arrays of one element.
-                st(unsafe {
-                    x.sys()
-                        .fmi2GetBoolean(x.c, [999].as_ptr(), 1, v.as_mut_ptr())
-                })
+                st(unsafe { (x.api().get_boolean)(x.c, [999].as_ptr(), 1, v.as_mut_ptr()) })
             },
             "fmi2GetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
@@ -949,8 +941,7 @@ fn cases() -> Vec<Case> {
             // SAFETY: arrays of one element, the string NUL-terminated.
             |x| {
                 st(unsafe {
-                    x.sys()
-                        .fmi2SetString(x.c, [999].as_ptr(), 1, [c"a".as_ptr()].as_ptr())
+                    (x.api().set_string)(x.c, [999].as_ptr(), 1, [c"a".as_ptr()].as_ptr())
                 })
             },
             "fmi2SetString: unknown value reference 999: <FMU> has no String variable with it",
@@ -960,12 +951,9 @@ fn cases() -> Vec<Case> {
             "`fmi2GetString` of vr 999",
             initialized,
             |x| {
-                let mut v: [sys::fmi2String; 1] = [null()];
+                let mut v: [fmi2String; 1] = [null()];
                 // SAFETY: arrays of one element.
-                st(unsafe {
-                    x.sys()
-                        .fmi2GetString(x.c, [999].as_ptr(), 1, v.as_mut_ptr())
-                })
+                st(unsafe { (x.api().get_string)(x.c, [999].as_ptr(), 1, v.as_mut_ptr()) })
             },
             "fmi2GetString: unknown value reference 999: <FMU> has no String variable with it",
         ),
@@ -989,7 +977,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetReal` with value = NULL, nvr = 1",
             instantiated,
             // SAFETY: vr has one element; value is NULL (rejected, never read).
-            |x| st(unsafe { x.sys().fmi2SetReal(x.c, [1].as_ptr(), 1, null()) }),
+            |x| st(unsafe { (x.api().set_real)(x.c, [1].as_ptr(), 1, null()) }),
             "fmi2SetReal: value is NULL but nvr = 1",
         )
         .stores_nothing(&["theta1"]),
@@ -998,7 +986,7 @@ fn cases() -> Vec<Case> {
             "`fmi2GetReal` with vr = NULL, nvr = 2",
             initialized,
             // SAFETY: vr is NULL (rejected, never read); value has two elements.
-            |x| st(unsafe { x.sys().fmi2GetReal(x.c, null(), 2, [0.0; 2].as_mut_ptr()) }),
+            |x| st(unsafe { (x.api().get_real)(x.c, null(), 2, [0.0; 2].as_mut_ptr()) }),
             "fmi2GetReal: vr is NULL but nvr = 2",
         ),
         answer(
@@ -1006,7 +994,7 @@ fn cases() -> Vec<Case> {
             "`fmi2GetReal` with NULL arrays and nvr = 0 (accepted)",
             initialized,
             // SAFETY: nvr = 0: the arrays are not read.
-            |x| st(unsafe { x.sys().fmi2GetReal(x.c, null(), 0, null_mut()) }),
+            |x| st(unsafe { (x.api().get_real)(x.c, null(), 0, null_mut()) }),
             st(OK),
             "",
             "StepComplete",
@@ -1222,7 +1210,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetupExperiment` with tolerance = 0 (defined)",
             instantiated,
             // SAFETY: live instance.
-            |x| st(unsafe { x.sys().fmi2SetupExperiment(x.c, 1, 0.0, 0.0, 0, 0.0) }),
+            |x| st(unsafe { (x.api().setup_experiment)(x.c, 1, 0.0, 0.0, 0, 0.0) }),
             "fmi2SetupExperiment: tolerance = 0.0 must be finite and > 0",
         ),
         // fmi2DoStep
@@ -1328,7 +1316,7 @@ fn cases() -> Vec<Case> {
             Both,
             "`fmi2GetRealStatus(fmi2Terminated)`",
             stepped,
-            |x| x.real_status(sys::fmi2StatusKind_fmi2Terminated).0,
+            |x| x.real_status(fmi2Terminated).0,
             st(DISCARD),
             "fmi2GetRealStatus: status kind 3 is not a Real status (only \
              fmi2LastSuccessfulTime = 2)",
@@ -1338,10 +1326,7 @@ fn cases() -> Vec<Case> {
             Both,
             "`fmi2GetBooleanStatus(fmi2LastSuccessfulTime)`",
             stepped,
-            |x| {
-                x.boolean_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime)
-                    .0
-            },
+            |x| x.boolean_status(fmi2LastSuccessfulTime).0,
             st(DISCARD),
             "fmi2GetBooleanStatus: status kind 2 is not a Boolean status (only fmi2Terminated \
              = 3)",
@@ -1354,10 +1339,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let mut v = OK;
                 // SAFETY: valid out pointer.
-                st(unsafe {
-                    x.sys()
-                        .fmi2GetStatus(x.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut v)
-                })
+                st(unsafe { (x.api().get_status)(x.c, fmi2DoStepStatus, &mut v) })
             },
             st(DISCARD),
             "fmi2GetStatus: status kind 0 is not available: steps never run asynchronously",
@@ -1370,13 +1352,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let mut v = 0;
                 // SAFETY: valid out pointer.
-                st(unsafe {
-                    x.sys().fmi2GetIntegerStatus(
-                        x.c,
-                        sys::fmi2StatusKind_fmi2LastSuccessfulTime,
-                        &mut v,
-                    )
-                })
+                st(unsafe { (x.api().get_integer_status)(x.c, fmi2LastSuccessfulTime, &mut v) })
             },
             st(DISCARD),
             "fmi2GetIntegerStatus: status kind 2 is not available",
@@ -1387,12 +1363,9 @@ fn cases() -> Vec<Case> {
             "`fmi2GetStringStatus(fmi2PendingStatus)`",
             stepped,
             |x| {
-                let mut v: sys::fmi2String = null();
+                let mut v: fmi2String = null();
                 // SAFETY: valid out pointer.
-                st(unsafe {
-                    x.sys()
-                        .fmi2GetStringStatus(x.c, sys::fmi2StatusKind_fmi2PendingStatus, &mut v)
-                })
+                st(unsafe { (x.api().get_string_status)(x.c, fmi2PendingStatus, &mut v) })
             },
             st(DISCARD),
             "fmi2GetStringStatus: status kind 1 is not available",
@@ -1403,22 +1376,14 @@ fn cases() -> Vec<Case> {
             "`fmi2GetRealStatus` with value = NULL",
             stepped,
             // SAFETY: the NULL out pointer is rejected, never written.
-            |x| {
-                st(unsafe {
-                    x.sys().fmi2GetRealStatus(
-                        x.c,
-                        sys::fmi2StatusKind_fmi2LastSuccessfulTime,
-                        null_mut(),
-                    )
-                })
-            },
+            |x| st(unsafe { (x.api().get_real_status)(x.c, fmi2LastSuccessfulTime, null_mut()) }),
             "fmi2GetRealStatus: value is NULL",
         ),
         error(
             Both,
             "`fmi2GetRealStatus` before initialization",
             instantiated,
-            |x| x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime).0,
+            |x| x.real_status(fmi2LastSuccessfulTime).0,
             "fmi2GetRealStatus: illegal call sequence (state Instantiated)",
         ),
         // FMU state
@@ -1545,7 +1510,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let mut slot = null_mut();
                 // SAFETY: the NULL buffer is rejected, never read.
-                let s = unsafe { x.sys().fmi2DeSerializeFMUstate(x.c, null(), 64, &mut slot) };
+                let s = unsafe { (x.api().de_serialize_fmu_state)(x.c, null(), 64, &mut slot) };
                 x.slot = slot;
                 st(s)
             },
@@ -1557,7 +1522,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetFMUstate` with a state of another instance",
             with_foreign_state,
             // SAFETY: the pointer is a live state, of another instance (only compared).
-            |x| st(unsafe { x.sys().fmi2SetFMUstate(x.c, x.foreign) }),
+            |x| st(unsafe { (x.api().set_fmu_state)(x.c, x.foreign) }),
             "fmi2SetFMUstate: 0x… is not a live FMU state of this instance",
         )
         .stores_nothing(&["theta1"])
@@ -1567,7 +1532,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetFMUstate(NULL)`",
             stepped,
             // SAFETY: NULL is rejected, never dereferenced.
-            |x| st(unsafe { x.sys().fmi2SetFMUstate(x.c, null_mut()) }),
+            |x| st(unsafe { (x.api().set_fmu_state)(x.c, null_mut()) }),
             "fmi2SetFMUstate: 0x0 is not a live FMU state of this instance",
         )
         .stores_nothing(&["theta1"]),
@@ -1578,7 +1543,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let mut s = x.foreign;
                 // SAFETY: a valid pointer to a state pointer of another instance.
-                let r = unsafe { x.sys().fmi2FreeFMUstate(x.c, &mut s) };
+                let r = unsafe { (x.api().free_fmu_state)(x.c, &mut s) };
                 assert_eq!(s, x.foreign, "the slot was changed");
                 st(r)
             },
@@ -1593,8 +1558,7 @@ fn cases() -> Vec<Case> {
                 let mut buf = [0u8; 4];
                 // SAFETY: a buffer of 4 bytes, announced as 4.
                 st(unsafe {
-                    x.sys()
-                        .fmi2SerializeFMUstate(x.c, x.state, buf.as_mut_ptr().cast(), 4)
+                    (x.api().serialize_fmu_state)(x.c, x.state, buf.as_mut_ptr().cast(), 4)
                 })
             },
             "fmi2SerializeFMUstate: size = 4 but the serialized FMU state has … bytes \
@@ -1605,7 +1569,7 @@ fn cases() -> Vec<Case> {
             "`fmi2GetFMUstate` with FMUstate = NULL",
             stepped,
             // SAFETY: the NULL out pointer is rejected, never written.
-            |x| st(unsafe { x.sys().fmi2GetFMUstate(x.c, null_mut()) }),
+            |x| st(unsafe { (x.api().get_fmu_state)(x.c, null_mut()) }),
             "fmi2GetFMUstate: FMUstate is NULL",
         ),
         // Logging
@@ -1621,7 +1585,7 @@ fn cases() -> Vec<Case> {
             |x| {
                 let cats = [c"logEvents".as_ptr(), c"logNope".as_ptr()];
                 // SAFETY: an array of two NUL-terminated strings.
-                st(unsafe { x.sys().fmi2SetDebugLogging(x.c, 1, 2, cats.as_ptr()) })
+                st(unsafe { (x.api().set_debug_logging)(x.c, 1, 2, cats.as_ptr()) })
             },
             "fmi2SetDebugLogging: unknown log category \"logNope\"; valid categories are: \
              logEvents, logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, \
@@ -1633,7 +1597,7 @@ fn cases() -> Vec<Case> {
             "`fmi2SetDebugLogging` with categories = NULL, nCategories = 1",
             instantiated,
             // SAFETY: the NULL array is rejected, never read.
-            |x| st(unsafe { x.sys().fmi2SetDebugLogging(x.c, 1, 1, null()) }),
+            |x| st(unsafe { (x.api().set_debug_logging)(x.c, 1, 1, null()) }),
             "fmi2SetDebugLogging: categories is NULL but nCategories = 1",
         ),
         // Unsupported functions
@@ -1644,7 +1608,7 @@ fn cases() -> Vec<Case> {
             // SAFETY: zero-length arrays, not read.
             |x| {
                 st(unsafe {
-                    x.sys().fmi2GetDirectionalDerivative(
+                    (x.api().get_directional_derivative)(
                         x.c,
                         null(),
                         0,
@@ -1664,7 +1628,7 @@ fn cases() -> Vec<Case> {
             // SAFETY: arrays of one element.
             |x| {
                 st(unsafe {
-                    x.sys().fmi2SetRealInputDerivatives(
+                    (x.api().set_real_input_derivatives)(
                         x.c,
                         [1].as_ptr(),
                         1,
@@ -1682,7 +1646,7 @@ fn cases() -> Vec<Case> {
             // SAFETY: arrays of one element.
             |x| {
                 st(unsafe {
-                    x.sys().fmi2GetRealOutputDerivatives(
+                    (x.api().get_real_output_derivatives)(
                         x.c,
                         [10].as_ptr(),
                         1,
@@ -1786,33 +1750,33 @@ fn assert_logged(x: &Ctx<'_>, case: &Case, got: &[FmuMessage]) {
 /// In Error: Get*, the FMU-state functions and SetDebugLogging work, the rest is refused.
 fn assert_error_state_rules(x: &mut Ctx<'_>) {
     let c = x.c;
-    let sys = x.sys();
+    let api = x.api();
     // SAFETY: live instance; nvr = 0 with NULL arrays, valid out pointers.
     unsafe {
-        assert_eq!(sys.fmi2GetReal(c, null(), 0, null_mut()), OK, "GetReal");
+        assert_eq!((api.get_real)(c, null(), 0, null_mut()), OK, "GetReal");
         assert_eq!(
-            sys.fmi2GetInteger(c, null(), 0, null_mut()),
+            (api.get_integer)(c, null(), 0, null_mut()),
             OK,
             "GetInteger"
         );
         assert_eq!(
-            sys.fmi2GetBoolean(c, null(), 0, null_mut()),
+            (api.get_boolean)(c, null(), 0, null_mut()),
             OK,
             "GetBoolean"
         );
-        assert_eq!(sys.fmi2GetString(c, null(), 0, null_mut()), OK, "GetString");
-        let mut s: sys::fmi2FMUstate = null_mut();
-        assert_eq!(sys.fmi2GetFMUstate(c, &mut s), OK, "GetFMUstate");
+        assert_eq!((api.get_string)(c, null(), 0, null_mut()), OK, "GetString");
+        let mut s: fmi2FMUstate = null_mut();
+        assert_eq!((api.get_fmu_state)(c, &mut s), OK, "GetFMUstate");
         let mut size = 0;
         assert_eq!(
-            sys.fmi2SerializedFMUstateSize(c, s, &mut size),
+            (api.serialized_fmu_state_size)(c, s, &mut size),
             OK,
             "SerializedFMUstateSize"
         );
-        assert_eq!(sys.fmi2SetFMUstate(c, s), OK, "SetFMUstate");
-        assert_eq!(sys.fmi2FreeFMUstate(c, &mut s), OK, "FreeFMUstate");
+        assert_eq!((api.set_fmu_state)(c, s), OK, "SetFMUstate");
+        assert_eq!((api.free_fmu_state)(c, &mut s), OK, "FreeFMUstate");
         assert_eq!(
-            sys.fmi2SetDebugLogging(c, 1, 0, null()),
+            (api.set_debug_logging)(c, 1, 0, null()),
             OK,
             "SetDebugLogging"
         );
@@ -1821,7 +1785,7 @@ fn assert_error_state_rules(x: &mut Ctx<'_>) {
     let refused: [(&str, Call); 7] = [
         ("fmi2SetReal", |x| {
             // SAFETY: nvr = 0.
-            st(unsafe { x.sys().fmi2SetReal(x.c, null(), 0, null()) })
+            st(unsafe { (x.api().set_real)(x.c, null(), 0, null()) })
         }),
         ("fmi2SetupExperiment", |x| x.setup_experiment(0.0, None)),
         ("fmi2EnterInitializationMode", |x| x.enter()),
@@ -1829,7 +1793,7 @@ fn assert_error_state_rules(x: &mut Ctx<'_>) {
         ("fmi2DoStep", |x| x.step(0.0, H)),
         ("fmi2Terminate", |x| x.terminate()),
         ("fmi2GetRealStatus", |x| {
-            x.real_status(sys::fmi2StatusKind_fmi2LastSuccessfulTime).0
+            x.real_status(fmi2LastSuccessfulTime).0
         }),
     ];
     for (name, call) in refused {

@@ -1,12 +1,14 @@
-//! The only `unsafe` code of the master: loading an FMU's shared library with `libloading`,
-//! resolving its 34 FMI 2.0 functions, calling them, and the Rust end of the C logger.
+//! The only `unsafe` code of the master: loading an FMU's shared library (with `fmi2-loader`,
+//! which resolves its 34 FMI 2.0 functions into an `Fmi2Api` table), calling the functions,
+//! and the Rust end of the C logger.
 //!
 //! Safety argument of the wrappers, relied on by every `unsafe` block below:
-//! - a [`Library`] keeps the `libloading::Library` loaded as long as any [`Instance`] of it
-//!   exists (an instance borrows the library), so the function pointers stay valid;
-//! - the function pointer types are the FMI 2.0 signatures of `fmi2FunctionTypes.h`, written
-//!   with the `#[repr(C)]` types of `fmi2_export::ffi` (the FMU side checks those against
-//!   `fmi-sys` at compile time);
+//! - a [`Library`] keeps its `fmi2_loader::Library` (the loaded binary and its table) alive as
+//!   long as any [`Instance`] of it exists (an instance borrows the library), and the table is
+//!   never copied out of it, so the function pointers stay valid;
+//! - the function pointer types are those of `fmi2_loader::Fmi2Api`: the FMI 2.0 signatures
+//!   of `fmi2FunctionTypes.h`, written with the `#[repr(C)]` types of `fmi2_export::ffi` (the
+//!   FMU side checks those against `fmi-sys` at compile time);
 //! - an [`Instance`] holds the non-NULL component `fmi2Instantiate` returned, frees it exactly
 //!   once (on drop), and never hands it out;
 //! - the callback struct and the log record (`componentEnvironment`) are heap objects owned
@@ -17,15 +19,16 @@
 #![allow(unsafe_code)]
 
 use std::ffi::{CStr, CString, c_char, c_void};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use fmi2_export::ffi::{
-    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component,
-    fmi2ComponentEnvironment, fmi2FMUstate, fmi2False, fmi2Integer, fmi2Real, fmi2Status,
-    fmi2StatusKind, fmi2String, fmi2True, fmi2Type, fmi2ValueReference,
+    fmi2Boolean, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2ComponentEnvironment,
+    fmi2FMUstate, fmi2False, fmi2Status, fmi2String, fmi2True,
 };
+
+use fmi2_loader::Fmi2Api;
 
 use crate::log::{Log, LogRecord, Status};
 
@@ -76,102 +79,16 @@ extern "C" fn scara_abi_log_sink(
     unsafe { &*log }.push(record);
 }
 
-macro_rules! fmi2_functions {
-    ($( $field:ident = $symbol:literal : fn($($arg:ty),* $(,)?) $(-> $ret:ty)? ;)*) => {
-        /// The FMI 2.0 Co-Simulation functions (FMI 2.0.4 §2.1 and §4.2), resolved by name.
-        /// All 34 are resolved so that a missing export is reported at load time, although
-        /// not all are called.
-        #[allow(dead_code)]
-        #[derive(Clone, Copy)]
-        struct Functions {
-            $( $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?, )*
-        }
-
-        /// The names of every function in [`Functions`].
-        pub(crate) const FMI2_FUNCTIONS: &[&str] = &[$($symbol),*];
-
-        impl Functions {
-            /// Resolves every function; the names of those missing otherwise.
-            fn resolve(lib: &libloading::Library) -> Result<Functions, Vec<&'static str>> {
-                let mut missing = Vec::new();
-                $(
-                    // SAFETY: the symbol is an FMI 2.0 function and the pointer type is its
-                    // signature from fmi2FunctionTypes.h; it is only called while `lib` is
-                    // loaded (it lives in the same `Library`).
-                    let $field = match unsafe {
-                        lib.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>($symbol)
-                    } {
-                        Ok(symbol) => Some(*symbol),
-                        Err(_) => {
-                            missing.push($symbol);
-                            None
-                        }
-                    };
-                )*
-                match ($($field,)*) {
-                    ($(Some($field),)*) => Ok(Functions { $($field,)* }),
-                    _ => Err(missing),
-                }
-            }
-        }
-    };
-}
-
-type C = fmi2Component;
-type Vr = *const fmi2ValueReference;
-
-fmi2_functions! {
-    get_types_platform = "fmi2GetTypesPlatform": fn() -> *const c_char;
-    get_version = "fmi2GetVersion": fn() -> *const c_char;
-    set_debug_logging = "fmi2SetDebugLogging": fn(C, fmi2Boolean, usize, *const fmi2String) -> fmi2Status;
-    instantiate = "fmi2Instantiate": fn(fmi2String, fmi2Type, fmi2String, fmi2String,
-        *const fmi2CallbackFunctions, fmi2Boolean, fmi2Boolean) -> fmi2Component;
-    free_instance = "fmi2FreeInstance": fn(C);
-    setup_experiment = "fmi2SetupExperiment": fn(C, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real) -> fmi2Status;
-    enter_initialization_mode = "fmi2EnterInitializationMode": fn(C) -> fmi2Status;
-    exit_initialization_mode = "fmi2ExitInitializationMode": fn(C) -> fmi2Status;
-    terminate = "fmi2Terminate": fn(C) -> fmi2Status;
-    reset = "fmi2Reset": fn(C) -> fmi2Status;
-    get_real = "fmi2GetReal": fn(C, Vr, usize, *mut fmi2Real) -> fmi2Status;
-    get_integer = "fmi2GetInteger": fn(C, Vr, usize, *mut fmi2Integer) -> fmi2Status;
-    get_boolean = "fmi2GetBoolean": fn(C, Vr, usize, *mut fmi2Boolean) -> fmi2Status;
-    get_string = "fmi2GetString": fn(C, Vr, usize, *mut fmi2String) -> fmi2Status;
-    set_real = "fmi2SetReal": fn(C, Vr, usize, *const fmi2Real) -> fmi2Status;
-    set_integer = "fmi2SetInteger": fn(C, Vr, usize, *const fmi2Integer) -> fmi2Status;
-    set_boolean = "fmi2SetBoolean": fn(C, Vr, usize, *const fmi2Boolean) -> fmi2Status;
-    set_string = "fmi2SetString": fn(C, Vr, usize, *const fmi2String) -> fmi2Status;
-    get_fmu_state = "fmi2GetFMUstate": fn(C, *mut fmi2FMUstate) -> fmi2Status;
-    set_fmu_state = "fmi2SetFMUstate": fn(C, fmi2FMUstate) -> fmi2Status;
-    free_fmu_state = "fmi2FreeFMUstate": fn(C, *mut fmi2FMUstate) -> fmi2Status;
-    serialized_fmu_state_size = "fmi2SerializedFMUstateSize": fn(C, fmi2FMUstate, *mut usize) -> fmi2Status;
-    serialize_fmu_state = "fmi2SerializeFMUstate": fn(C, fmi2FMUstate, *mut fmi2Byte, usize) -> fmi2Status;
-    de_serialize_fmu_state = "fmi2DeSerializeFMUstate": fn(C, *const fmi2Byte, usize, *mut fmi2FMUstate) -> fmi2Status;
-    get_directional_derivative = "fmi2GetDirectionalDerivative": fn(C, Vr, usize, Vr, usize,
-        *const fmi2Real, *mut fmi2Real) -> fmi2Status;
-    set_real_input_derivatives = "fmi2SetRealInputDerivatives": fn(C, Vr, usize,
-        *const fmi2Integer, *const fmi2Real) -> fmi2Status;
-    get_real_output_derivatives = "fmi2GetRealOutputDerivatives": fn(C, Vr, usize,
-        *const fmi2Integer, *mut fmi2Real) -> fmi2Status;
-    do_step = "fmi2DoStep": fn(C, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
-    cancel_step = "fmi2CancelStep": fn(C) -> fmi2Status;
-    get_status = "fmi2GetStatus": fn(C, fmi2StatusKind, *mut fmi2Status) -> fmi2Status;
-    get_real_status = "fmi2GetRealStatus": fn(C, fmi2StatusKind, *mut fmi2Real) -> fmi2Status;
-    get_integer_status = "fmi2GetIntegerStatus": fn(C, fmi2StatusKind, *mut fmi2Integer) -> fmi2Status;
-    get_boolean_status = "fmi2GetBooleanStatus": fn(C, fmi2StatusKind, *mut fmi2Boolean) -> fmi2Status;
-    get_string_status = "fmi2GetStringStatus": fn(C, fmi2StatusKind, *mut fmi2String) -> fmi2Status;
-}
+pub(crate) use fmi2_loader::FMI2_FUNCTIONS;
 
 /// A loaded FMU shared library with its FMI 2.0 functions.
-pub(crate) struct Library {
-    functions: Functions,
-    path: PathBuf,
-    // Declared last: unloaded after everything else of the struct is gone.
-    _lib: libloading::Library,
-}
+pub(crate) struct Library(fmi2_loader::Library);
 
 impl std::fmt::Debug for Library {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Library").field("path", &self.path).finish()
+        f.debug_struct("Library")
+            .field("path", &self.0.path())
+            .finish()
     }
 }
 
@@ -204,39 +121,31 @@ pub(crate) struct InstantiateArgs<'a> {
 }
 
 impl Library {
-    /// Loads the shared library at `path` and resolves every function of [`FMI2_FUNCTIONS`].
+    /// Loads the shared library at `path` and resolves every function of [`FMI2_FUNCTIONS`]
+    /// (`fmi2-loader`).
     pub(crate) fn load(path: &Path) -> Result<Library, String> {
-        // SAFETY: loading runs the library's initialisers; an FMU binary is meant to be loaded
-        // into an importer this way (FMI 2.0.4 §2.1.1, §2.3), and these FMUs run no code of
-        // their own at load time.
-        let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        let functions = Functions::resolve(&lib).map_err(|missing| {
-            format!(
-                "{} does not export {} of the {} FMI 2.0 functions: {}",
-                path.display(),
-                missing.len(),
-                FMI2_FUNCTIONS.len(),
-                missing.join(", ")
-            )
-        })?;
-        Ok(Library {
-            functions,
-            path: path.to_path_buf(),
-            _lib: lib,
-        })
+        // SAFETY: `path` is the binary of an FMU's archive, meant to be loaded into an
+        // importer this way (FMI 2.0.4 §2.1.1, §2.3): these FMUs run no code of their own at
+        // load time and export the FMI 2.0 functions with their signatures. The table is only
+        // used through `self` (an `Instance` borrows it), so never after the library is gone.
+        let lib = unsafe { fmi2_loader::Library::load(path) }.map_err(|e| e.to_string())?;
+        Ok(Library(lib))
+    }
+
+    fn api(&self) -> &Fmi2Api {
+        self.0.api()
     }
 
     /// `fmi2GetVersion`.
     pub(crate) fn version(&self) -> String {
         // SAFETY: no arguments; see the module's safety argument.
-        returned_string(unsafe { (self.functions.get_version)() })
+        returned_string(unsafe { (self.api().get_version)() })
     }
 
     /// `fmi2GetTypesPlatform`.
     pub(crate) fn types_platform(&self) -> String {
         // SAFETY: no arguments; see the module's safety argument.
-        returned_string(unsafe { (self.functions.get_types_platform)() })
+        returned_string(unsafe { (self.api().get_types_platform)() })
     }
 
     /// `fmi2Instantiate` of a Co-Simulation slave with the C logger, `allocateMemory` and
@@ -265,7 +174,7 @@ impl Library {
         // callbacks are a live box kept by the instance, and `componentEnvironment` is the
         // `Log` the instance keeps alive (see the module's safety argument).
         let c = unsafe {
-            (self.functions.instantiate)(
+            (self.api().instantiate)(
                 name.as_ptr(),
                 fmi2CoSimulation,
                 guid.as_ptr(),
@@ -312,7 +221,7 @@ impl std::fmt::Debug for Instance<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Instance")
             .field("name", &self.name)
-            .field("library", &self.lib.path)
+            .field("library", &self.lib.0.path())
             .finish()
     }
 }
@@ -320,13 +229,13 @@ impl std::fmt::Debug for Instance<'_> {
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
         // SAFETY: `c` is the live component of this instance, freed only here.
-        unsafe { (self.lib.functions.free_instance)(self.c) };
+        unsafe { (self.lib.api().free_instance)(self.c) };
     }
 }
 
 impl Instance<'_> {
-    fn f(&self) -> &Functions {
-        &self.lib.functions
+    fn f(&self) -> &Fmi2Api {
+        self.lib.api()
     }
 
     /// The instance name passed to `fmi2Instantiate`.

@@ -10,8 +10,8 @@
 //! `modelDescription.xml` against the GUID of `model_description`, extracts the platform's
 //! binary (`binaries/win64/<id>.dll` or `binaries/linux64/<id>.so`; with `--binary-dir`, cargo's
 //! `plant_fmu`/`controller_fmu` library from that directory instead) into a temporary
-//! directory named `scara abi é …`, loads it with `libloading` and resolves the 34 `fmi2*`
-//! functions. It then runs the conformance checks of [`checks`] (`ok   <name>` or
+//! directory named `scara abi é …`, loads it with `fmi2-loader` (on `libloading`), which resolves
+//! the 34 `fmi2*` functions. It then runs the conformance checks of [`checks`] (`ok   <name>` or
 //! `FAIL <name>: <reason>`, all of them), and the Gauss-Seidel closed loop of [`cosim`] twice,
 //! IMC (`mode = 1`) and PID (`mode = 2`), h = 1 ms, 0..1 s, writing `OUTDIR/imc.csv` and
 //! `OUTDIR/pid.csv` (byte-identical to `scara-master closed-loop --mode imc|pid --step 0.001

@@ -1,0 +1,131 @@
+//! All `unsafe` code of the crate: loading an FMU's shared library and resolving its 34
+//! functions. Nothing here calls a function of the FMU.
+//!
+//! Safety argument:
+//! - **Loading** (`libloading::Library::new`: `dlopen`, `LoadLibraryExW`) runs the library's
+//!   initialisers, and unloading (on drop) its terminators. So [`Library::load`] is an
+//!   `unsafe fn`: its caller promises that the file is an FMI 2.0 binary, which is meant to be
+//!   loaded into an importer this way (FMI 2.0.4 §2.1.1, §2.3) and whose initialisers and
+//!   terminators are sound to run (the FMUs of this workspace run none of their own, only
+//!   Rust std's).
+//! - **Signatures.** Each symbol is read as the function pointer type of its row in the one
+//!   table (`fmi2_functions!` at the crate root): the FMI 2.0 signature of
+//!   `fmi2FunctionTypes.h`, written with the `#[repr(C)]` types of `fmi2_export::ffi`. That is
+//!   the type the symbol has, because the caller of `load` promises an FMI 2.0 binary, which
+//!   exports these names with these signatures (FMI 2.0.4 §2.1.2); for the FMUs of this
+//!   workspace the compiler checks every signature against the official headers
+//!   (`fmi2-export/tests/abi.rs`, bindgen types of `fmi-sys`), and the in-process table
+//!   (`fmi2_conformance::api!`) fails to compile on any mismatch.
+//! - **Lifetime.** A pointer copied out of a `libloading::Symbol` no longer borrows the
+//!   library, so the `libloading::Library` is kept in the same [`Library`] as the table and
+//!   not unloaded before the `Library` is dropped (its field is declared last); the table is
+//!   only lent out (`Library::api`). As [`Fmi2Api`] is `Copy`, the caller of `load` also
+//!   promises that no copy of it is called after the library is dropped; with that, every
+//!   pointer of every table is a live function, which is the contract of [`Fmi2Api`].
+
+use std::ffi::c_char;
+use std::path::Path;
+
+use fmi2_export::ffi::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
+    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+
+use crate::{Fmi2Api, Library, LoadError};
+
+macro_rules! define_resolve {
+    ($($field:ident = $symbol:literal : $ty:ty;)*) => {
+        /// Resolves every function of [`crate::FMI2_FUNCTIONS`] in `lib`; else the names of
+        /// those missing, in that order.
+        fn resolve(lib: &libloading::Library) -> Result<Fmi2Api, Vec<&'static str>> {
+            let mut missing = Vec::new();
+            $(
+                // SAFETY: the symbol is this FMI 2.0 function and `$ty` its signature (see
+                // the module's safety argument); the copied pointer is kept with `lib`.
+                let $field = match unsafe { lib.get::<$ty>($symbol) } {
+                    Ok(symbol) => Some(*symbol),
+                    Err(_) => {
+                        missing.push($symbol);
+                        None
+                    }
+                };
+            )*
+            match ($($field,)*) {
+                ($(Some($field),)*) => Ok(Fmi2Api { $($field,)* }),
+                _ => Err(missing),
+            }
+        }
+    };
+}
+
+fmi2_functions!(define_resolve);
+
+impl Library {
+    /// Loads the shared library at `path` and resolves every function of
+    /// [`crate::FMI2_FUNCTIONS`]; the error names the file and what is missing.
+    ///
+    /// # Safety
+    ///
+    /// `path` must be an FMI 2.0 binary (`binaries/<platform>/<modelIdentifier>.<so|dll>` of
+    /// an FMU): loading and unloading it runs its initialisers and terminators, which must be
+    /// sound to run, and the `fmi2*` functions it exports must have the FMI 2.0 signatures
+    /// (`fmi2FunctionTypes.h`), as the table's types say. No copy of the table
+    /// (`*library.api()`) may be called after the returned library is dropped. See the
+    /// module's safety argument.
+    pub unsafe fn load(path: impl AsRef<Path>) -> Result<Library, LoadError> {
+        let path = path.as_ref();
+        // SAFETY: the caller's promise above (an FMI 2.0 binary, sound to load and unload).
+        let lib = unsafe { libloading::Library::new(path) }.map_err(|source| LoadError::Open {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let api = resolve(&lib).map_err(|missing| LoadError::Missing {
+            path: path.to_path_buf(),
+            missing,
+        })?;
+        Ok(Library {
+            api,
+            path: path.to_path_buf(),
+            _lib: lib,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_file_is_an_open_error_naming_it() {
+        let path = Path::new("/nonexistent/NoSuchFmu.so");
+        // SAFETY: there is no such file, so nothing is loaded.
+        let err = unsafe { Library::load(path) }.unwrap_err();
+        assert!(matches!(err, LoadError::Open { .. }), "{err:?}");
+        assert!(
+            err.to_string()
+                .starts_with("cannot load /nonexistent/NoSuchFmu.so: "),
+            "{err}"
+        );
+    }
+
+    /// A library without the functions: every one is named, in the order of the list.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_library_without_the_functions_names_them_all() {
+        // SAFETY: glibc is already loaded into this process (loading it again runs nothing);
+        // no symbol of it is resolved, as it exports no fmi2* name.
+        let err = unsafe { Library::load("libc.so.6") }.unwrap_err();
+        let LoadError::Missing { path, missing } = &err else {
+            panic!("{err:?}");
+        };
+        assert_eq!(path, Path::new("libc.so.6"));
+        assert_eq!(missing[..], crate::FMI2_FUNCTIONS[..]);
+        assert!(
+            err.to_string().starts_with(
+                "libc.so.6 does not export 34 of the 34 FMI 2.0 functions: \
+                 fmi2GetTypesPlatform, fmi2GetVersion, "
+            ),
+            "{err}"
+        );
+    }
+}
