@@ -1472,7 +1472,7 @@ fn cases() -> Vec<Case> {
             },
             deserialize_bytes,
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: serialized FMU state format \
-             version 9 is not supported (expected 1)",
+             version 9 is not supported (expected 2)",
         )
         .check(slot_stays_null),
         error(
