@@ -4,7 +4,7 @@
 
 use std::{fs, path::Path};
 
-use fmu_registry::{controller, plant};
+use fmu_registry::plant;
 use model_description::{
     BaseUnit, Causality, DEG_PER_RAD, DefaultExperiment, Dependencies, DisplayUnit, EnumItem,
     EnumType, Initial, ModelInfo, Unit, VarType, Variability, Variable, write,
@@ -12,15 +12,17 @@ use model_description::{
 use quick_xml::{Reader, XmlVersion, events::Event};
 
 /// Every committed XML file and the table it is rendered from.
-const XML_FILES: &[(&ModelInfo, &str)] = &[
-    (&plant::PLANT, "ScaraPlant.xml"),
-    (&controller::CONTROLLER, "ScaraController.xml"),
-];
+fn xml_files() -> Vec<(&'static ModelInfo, String)> {
+    fmu_registry::FMUS
+        .iter()
+        .map(|f| (f.info, format!("{}.xml", f.id())))
+        .collect()
+}
 
 #[test]
 fn committed_xml_is_fresh() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("xml");
-    let stale: Vec<String> = XML_FILES
+    let stale: Vec<String> = xml_files()
         .iter()
         .filter(|(info, file)| {
             !ensure_file_contents(&dir.join(file), &write::model_description_xml(info))
@@ -29,7 +31,7 @@ fn committed_xml_is_fresh() {
         .collect();
     assert!(
         stale.is_empty(),
-        "{} not up to date with the tables in model-description; regenerate with\n    \
+        "{} not up to date with the FMUs' variable tables; regenerate with\n    \
          UPDATE_XML=1 cargo test -p fmu-registry --test fresh",
         stale.join(", ")
     );
@@ -52,7 +54,7 @@ fn ensure_file_contents(path: &Path, contents: &str) -> bool {
 
 #[test]
 fn tables_pass_check() {
-    for (info, _) in XML_FILES {
+    for (info, _) in xml_files() {
         assert_eq!(write::check(info), Ok(()));
     }
     assert_eq!(write::check(&TOY), Ok(()));
@@ -260,7 +262,7 @@ fn toy_xml_has_type_definitions_and_dependencies() {
 
 #[test]
 fn plant_xml_parses_back_to_the_table() {
-    for (info, _) in XML_FILES {
+    for (info, _) in xml_files() {
         assert_parses_back(info, &write::model_description_xml(info));
     }
 }

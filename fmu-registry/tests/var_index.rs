@@ -4,7 +4,6 @@
 
 use std::panic::catch_unwind;
 
-use fmu_registry::controller::CONTROLLER;
 use fmu_registry::plant::PLANT;
 use model_description::{BaseType, ModelInfo, VR_LIMIT, VarIndex, Variable};
 
@@ -44,14 +43,15 @@ fn check_agrees(info: &ModelInfo) {
 }
 
 #[test]
-fn index_agrees_with_the_search_on_both_fmus() {
-    check_agrees(&PLANT);
-    check_agrees(&CONTROLLER);
+fn index_agrees_with_the_search_on_every_fmu() {
+    for fmu in fmu_registry::FMUS {
+        check_agrees(fmu.info);
+    }
 }
 
 #[test]
 fn value_references_fit_the_index() {
-    for info in [&PLANT, &CONTROLLER] {
+    for info in fmu_registry::FMUS.iter().map(|f| f.info) {
         for v in info.variables {
             assert!((v.value_reference as usize) < VR_LIMIT, "{}", v.name);
         }
