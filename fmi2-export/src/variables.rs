@@ -74,6 +74,11 @@ macro_rules! declare_variables {
             $( $crate::model_description::Variable { value_reference: $vr, ..$var }, )*
         ];
 
+        // Compile-time check that the table can be indexed by `VarIndex` (value references
+        // below `VR_LIMIT`, unique per base type): the export layer's lookups use it.
+        const _: $crate::model_description::VarIndex =
+            $crate::model_description::VarIndex::new(VARIABLES);
+
         impl $crate::VariableAccess for $model {
             const VARIABLES: &'static [$crate::model_description::Variable] = VARIABLES;
 

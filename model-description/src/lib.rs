@@ -6,6 +6,7 @@
 //! the same tables at run time (start values, permissions, bounds) and `xtask` renders the XML
 //! from them with [`write::model_description_xml`], so binary and XML cannot drift apart.
 
+pub mod units;
 pub mod write;
 
 /// The FMI 2.0 base type of a scalar variable.

@@ -1,9 +1,13 @@
 //! The interface of the `ScaraController` FMU: the IMC position controller of the paper
 //! (section 3) with IMC filter and reference filter, and the PID of Table 3, selectable.
+//!
+//! Each variable is declared once, in the
+//! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
+//! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraController`].
 
 use model_description::{
-    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
-    Variable,
+    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, Unit, VarType, Variability,
+    Variable, units,
 };
 use scara_robot::ScaraParams;
 
@@ -389,31 +393,19 @@ fmi2_export::declare_variables! {
     ) => real |m| m.p.step_theta[1];
 }
 
-// Compile-time check that the table can be indexed by `VarIndex` (value references below
-// `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
-const _: VarIndex = VarIndex::new(VARIABLES);
-
-use model_description::{DEG_PER_RAD, DisplayUnit, Unit};
-
 /// The units the controller's variables use, in `<UnitDefinitions>` order.
 pub const UNITS: &[Unit] = &[
-    Unit::new("s").s(1),
-    Unit::new("rad")
-        .rad(1)
-        .display_units(&[DisplayUnit::new("deg", DEG_PER_RAD)]),
-    Unit::new("m")
-        .m(1)
-        .display_units(&[DisplayUnit::new("mm", 1000.0)]),
-    Unit::new("kg").kg(1),
-    Unit::new("N.m").kg(1).m(2).s(-2),
-    Unit::new("kg.m2").kg(1).m(2),
-    // Viscous friction coefficient: torque per angular rate, N.m.s/rad = kg.m2/s (Table 1).
-    Unit::new("kg.m2/s").kg(1).m(2).s(-1),
-    Unit::new("1/s").s(-1),
-    // PID gains on the joint-angle error in rad: Kp, Ki, Kd.
-    Unit::new("N.m/rad").kg(1).m(2).s(-2).rad(-1),
-    Unit::new("N.m/(rad.s)").kg(1).m(2).s(-3).rad(-1),
-    Unit::new("N.m.s/rad").kg(1).m(2).s(-1).rad(-1),
+    units::S,
+    units::RAD,
+    units::M,
+    units::KG,
+    units::N_M,
+    units::KG_M2,
+    units::KG_M2_PER_S,
+    units::PER_S,
+    units::N_M_PER_RAD,
+    units::N_M_PER_RAD_S,
+    units::N_M_S_PER_RAD,
 ];
 
 /// The `ScaraController` FMU.

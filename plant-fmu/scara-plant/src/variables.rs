@@ -1,12 +1,13 @@
 //! The interface of the `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper
 //! (eqs 16-21), parameters of Table 2.
 //!
-//! Each variable is declared once, in the [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below:
-//! its value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
+//! Each variable is declared once, in the
+//! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
+//! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
 use model_description::{
-    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, VarIndex, VarType, Variability,
-    Variable,
+    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, Unit, VarType, Variability,
+    Variable, units,
 };
 use scara_robot::ScaraParams;
 
@@ -169,30 +170,16 @@ fmi2_export::declare_variables! {
     } => real |m| m.max_step;
 }
 
-// Compile-time check that the table can be indexed by `VarIndex` (value references below
-// `VR_LIMIT`, unique per base type); `fmi2-export` builds the same index for its lookups.
-const _: VarIndex = VarIndex::new(VARIABLES);
-
-use model_description::{DEG_PER_RAD, DisplayUnit, Unit};
-
 /// The units the plant's variables use, in `<UnitDefinitions>` order.
 pub const UNITS: &[Unit] = &[
-    Unit::new("s").s(1),
-    Unit::new("rad")
-        .rad(1)
-        .display_units(&[DisplayUnit::new("deg", DEG_PER_RAD)]),
-    Unit::new("rad/s")
-        .s(-1)
-        .rad(1)
-        .display_units(&[DisplayUnit::new("deg/s", DEG_PER_RAD)]),
-    Unit::new("m")
-        .m(1)
-        .display_units(&[DisplayUnit::new("mm", 1000.0)]),
-    Unit::new("kg").kg(1),
-    Unit::new("N.m").kg(1).m(2).s(-2),
-    Unit::new("kg.m2").kg(1).m(2),
-    // Viscous friction coefficient: torque per angular rate, N.m.s/rad = kg.m2/s (Table 1).
-    Unit::new("kg.m2/s").kg(1).m(2).s(-1),
+    units::S,
+    units::RAD,
+    units::RAD_PER_S,
+    units::M,
+    units::KG,
+    units::N_M,
+    units::KG_M2,
+    units::KG_M2_PER_S,
 ];
 
 /// The `ScaraPlant` FMU.
