@@ -825,19 +825,17 @@ pub fn check_integer_value<M: CoSimModel>(model: &M, v: &Variable, x: i32) -> Re
 }
 
 /// Checks the current value of every variable of `M` that `fmi2Set*` can write (inputs and
-/// non-calculated parameters: those settable in some state) with the very functions the Set
-/// path uses ([`check_real_value`], [`check_integer_value`]; Booleans take any value).
-/// Values are read with the model's getters. `Err` names the variable, its value reference,
-/// the value and the rule, e.g. `k = -1.0 (vr 3) rejected: below min = 0.0` (the part
-/// from `rejected:` on is what `fmi2SetReal` reports for that value).
+/// non-calculated parameters: those settable in some state,
+/// [`fmu_state::stored_variables`]) with the very functions the Set path uses
+/// ([`check_real_value`], [`check_integer_value`]; Booleans take any value). Values are read
+/// with the model's getters. `Err` is the refusal message naming the variable, its
+/// value reference, the value and the rule.
 ///
-/// Every [`CoSimModel::read_state`] calls this on the model it has read, so a deserialized
-/// FMU state never holds a value that `fmi2SetReal`/`fmi2SetInteger` would refuse.
+/// A model can check a parameter set of its own with it (the controller's
+/// `Params::check_values`); restoring an FMU state applies the same checks to each value it
+/// reads (`fmu_state::deserialize`).
 pub fn check_settable_values<M: CoSimModel>(model: &mut M) -> Result<(), String> {
-    for v in M::INFO.variables {
-        if settable_states(v) == 0 {
-            continue;
-        }
+    for v in fmu_state::stored_variables::<M>() {
         let vr = v.value_reference;
         let missing = || {
             format!(
@@ -845,22 +843,29 @@ pub fn check_settable_values<M: CoSimModel>(model: &mut M) -> Result<(), String>
                 v.name
             )
         };
-        let checked = match v.ty.base_type() {
+        match v.ty.base_type() {
             BaseType::Real => {
                 let x = model.get_real(vr).ok_or_else(missing)?;
-                check_real_value(model, v, x).map_err(|why| (format!("{x:?}"), why))
+                check_real_value(model, v, x).map_err(|why| rejection(v, x, &why))?;
             }
             BaseType::Integer => {
                 let x = model.get_integer(vr).ok_or_else(missing)?;
-                check_integer_value(model, v, x).map_err(|why| (format!("{x:?}"), why))
+                check_integer_value(model, v, x).map_err(|why| rejection(v, x, &why))?;
             }
-            BaseType::Boolean | BaseType::String => Ok(()),
-        };
-        if let Err((value, why)) = checked {
-            return Err(format!("{} = {value} (vr {vr}) rejected: {why}", v.name));
+            BaseType::Boolean | BaseType::String => {}
         }
     }
     Ok(())
+}
+
+/// The message for a value `x` of the settable variable `v` that the Set functions refuse
+/// for the reason `why`, e.g. `k = -1.0 (vr 3) rejected: below min = 0.0` (the part from
+/// `rejected:` on is what `fmi2SetReal` reports for that value).
+pub(crate) fn rejection(v: &Variable, x: impl std::fmt::Debug, why: &str) -> String {
+    format!(
+        "{} = {x:?} (vr {}) rejected: {why}",
+        v.name, v.value_reference
+    )
 }
 
 /// How a Set function validates its values: `value` checks one value of a variable (the

@@ -22,7 +22,7 @@
 
 use model_description::{BaseType, Variable};
 
-use crate::exports::{check_integer_value, check_real_value};
+use crate::exports::{check_integer_value, check_real_value, rejection};
 use crate::instance::{Sim, fnv1a};
 use crate::model::{CoSimModel, StateFormatError, StateReader, StateWriter};
 use crate::state::{State, settable_states};
@@ -110,18 +110,17 @@ fn read_variables<M: CoSimModel>(
 ) -> Result<(), StateFormatError> {
     for v in stored_variables::<M>() {
         let vr = v.value_reference;
-        let rejected = |value: String, why: String| {
-            StateFormatError(format!("{} = {value} (vr {vr}) rejected: {why}", v.name))
-        };
+        let rejected =
+            |x: &dyn std::fmt::Debug, why: String| StateFormatError(rejection(v, x, &why));
         let stored = match v.ty.base_type() {
             BaseType::Real => {
                 let x = r.f64(v.name)?;
-                check_real_value(model, v, x).map_err(|why| rejected(format!("{x:?}"), why))?;
+                check_real_value(model, v, x).map_err(|why| rejected(&x, why))?;
                 model.set_real(vr, x)
             }
             BaseType::Integer => {
                 let x = r.i32(v.name)?;
-                check_integer_value(model, v, x).map_err(|why| rejected(format!("{x:?}"), why))?;
+                check_integer_value(model, v, x).map_err(|why| rejected(&x, why))?;
                 model.set_integer(vr, x)
             }
             BaseType::Boolean => {
