@@ -118,19 +118,21 @@ type FastResult = Option<CallResult>;
 /// (Get/Set Real, DoStep): on a live, unpoisoned instance in a state that allows `func`,
 /// `fast` runs inside `catch_unwind` on the already converted arguments `args`; when it says
 /// `None` (a value reference, a value or a step size it does not simply accept, or a NULL
-/// array), nothing has been changed and the call goes the general way, [`dispatch`] with
-/// `body`, which repeats every check from the handle on and reports what it finds exactly
-/// as before (a Get may have written some values already; the general path writes the same
-/// ones again, the models' getters being repeatable). The reports after the straight path (a model error, a panic) are out of line
-/// and run in a `catch_unwind` of their own, so the successful call carries no frame for
-/// them.
+/// or misaligned array), nothing has been changed and the call goes the general way,
+/// `general`: a call of the function's out-of-line general path (`#[cold]`, through
+/// [`dispatch`], which repeats every check from the handle on and reports what it finds; a
+/// Get may have written some values already, the general path writes the same ones again,
+/// the models' getters being repeatable). `general` takes the arguments as scalars in
+/// registers, so that the straight path needs no stack frame for it (a tail call). The
+/// reports after the straight path (a model error, a panic) are out of line and run in a
+/// `catch_unwind` of their own, so the successful call carries no frame for them.
 #[inline(always)]
 fn dispatch_fast<M: CoSimModel, A>(
     inst: Option<&mut Instance<M>>,
     func: Func,
     mut args: A,
     fast: impl FnOnce(&mut Instance<M>, &mut A) -> FastResult,
-    body: impl FnOnce(&mut Instance<M>, A) -> CallResult,
+    general: impl FnOnce(&mut Instance<M>, A) -> fmi2Status,
 ) -> fmi2Status {
     let Some(inst) = inst else {
         // No instance, hence no logger to report through.
@@ -144,19 +146,7 @@ fn dispatch_fast<M: CoSimModel, A>(
             Err(payload) => return report_panic_guarded(inst, func, payload),
         }
     }
-    general(inst, func, args, body)
-}
-
-/// The general path of [`dispatch_fast`]: [`dispatch`] with every check.
-#[cold]
-#[inline(never)]
-fn general<M: CoSimModel, A>(
-    inst: &mut Instance<M>,
-    func: Func,
-    args: A,
-    body: impl FnOnce(&mut Instance<M>, A) -> CallResult,
-) -> fmi2Status {
-    dispatch(Some(inst), func, move |inst| body(inst, args))
+    general(inst, args)
 }
 
 /// [`report`] for [`dispatch_fast`], under its own `catch_unwind` (as in [`dispatch`]).
@@ -533,18 +523,6 @@ struct Index<M>(PhantomData<M>);
 impl<M: CoSimModel> Index<M> {
     const VARIABLES: &'static VarIndex = &VarIndex::new(M::INFO.variables);
     const REAL_SLOTS: &'static [RealSlot; VR_LIMIT] = &real_slots(M::INFO.variables);
-    /// `REAL_KNOWN[vr]`: `vr` names a Real variable (as `VARIABLES.get(vr, Real)`).
-    const REAL_KNOWN: &'static [bool; VR_LIMIT] = &real_known(Self::VARIABLES);
-}
-
-const fn real_known(index: &VarIndex) -> [bool; VR_LIMIT] {
-    let mut known = [false; VR_LIMIT];
-    let mut vr = 0;
-    while vr < VR_LIMIT {
-        known[vr] = index.get(vr as u32, BaseType::Real).is_some();
-        vr += 1;
-    }
-    known
 }
 
 /// What accepting one value of `fmi2SetReal` needs to know of its variable, precomputed at
@@ -962,37 +940,45 @@ pub fn get_real<M: CoSimModel>(
 ) -> fmi2Status {
     type Args<'a> = (Input<'a, fmi2ValueReference>, Output<'a, fmi2Real>);
     let fast = |inst: &mut Instance<M>, (vr, value): &mut Args<'_>| {
-        let (Ok(vrs), Ok(out)) = (vr.get(), value.get_mut()) else {
+        let (Some(vrs), Some(out)) = (vr.get_aligned(), value.get_aligned_mut()) else {
             return None;
         };
         get_reals_fast(&mut inst.sim.model, vrs, out).then_some(Ok(fmi2OK))
     };
-    let body = |inst: &mut Instance<M>, (vr, value): Args<'_>| {
+    let general = |inst: &mut Instance<M>, (vr, value): Args<'_>| get_real_general(inst, vr, value);
+    dispatch_fast(inst, Func::GetReal, (vr, value), fast, general)
+}
+
+/// The general path of `fmi2GetReal` (see [`dispatch_fast`]).
+#[cold]
+#[inline(never)]
+fn get_real_general<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Output<'_, fmi2Real>,
+) -> fmi2Status {
+    dispatch(Some(inst), Func::GetReal, |inst| {
         let (vrs, out) = arrays(vr, value, Output::get)?;
         get_values(inst, BaseType::Real, vrs, out, M::get_real, |x| {
             x.is_finite()
         })
-    };
-    dispatch_fast(inst, Func::GetReal, (vr, value), fast, body)
+    })
 }
 
-/// The successful `fmi2GetReal` of [`get_values`] without its reports: true if every value
-/// reference names a Real variable and every value is finite (then all are in `out`); false
-/// leaves the rest to the general path, which repeats the lookups and the Get (the models'
-/// getters give the same value again) and reports the first problem.
+/// The successful `fmi2GetReal` of [`get_values`] without its reports, in one pass: true if
+/// every value reference names a Real variable (the model's getter answers `Some` exactly for
+/// those: `VariableAccess` requires it and `declare_variables!` generates the getter from the
+/// Real rows of the table; the conformance oracle's wrong-type and unknown value references
+/// check it through the ABI) and every value is finite (then all are in `out`); false leaves the rest to the
+/// general path, which looks every value reference up, repeats the Get (the models' getters
+/// give the same value again; values written here before the problem are overwritten or,
+/// on an error, unspecified as FMI 2.0 allows) and reports the first problem.
 #[inline(always)]
 fn get_reals_fast<M: CoSimModel>(
     model: &mut M,
     vrs: &[fmi2ValueReference],
     out: &mut [f64],
 ) -> bool {
-    let known = Index::<M>::REAL_KNOWN;
-    if !vrs
-        .iter()
-        .all(|&vr| known.get(vr as usize).is_some_and(|&k| k))
-    {
-        return false;
-    }
     for (o, &vr) in out.iter_mut().zip(vrs) {
         match model.get_real(vr) {
             Some(v) if v.is_finite() => *o = v,
@@ -1052,8 +1038,9 @@ pub fn set_real<M: CoSimModel>(
     vr: Input<'_, fmi2ValueReference>,
     value: Input<'_, fmi2Real>,
 ) -> fmi2Status {
-    let fast = |inst: &mut Instance<M>, &mut (vr, value): &mut (Input<'_, u32>, Input<'_, f64>)| {
-        let (Ok(vrs), Ok(vals)) = (vr.get(), value.get()) else {
+    type Args<'a> = (Input<'a, fmi2ValueReference>, Input<'a, fmi2Real>);
+    let fast = |inst: &mut Instance<M>, &mut (vr, value): &mut Args<'_>| {
+        let (Some(vrs), Some(vals)) = (vr.get_aligned(), value.get_aligned()) else {
             return None;
         };
         let sim = &mut inst.sim;
@@ -1061,21 +1048,32 @@ pub fn set_real<M: CoSimModel>(
             return None;
         }
         for (&vr, &x) in vrs.iter().zip(vals) {
-            if sim.model.set_real(vr, x).is_none() {
-                return Some(not_implemented(vr));
-            }
+            // `None` (the model does not store a variable of its table, a bug) is reported by
+            // the general path; the values before it are stored, as there.
+            sim.model.set_real(vr, x)?;
         }
         Some(Ok(fmi2OK))
     };
-    let body = |inst: &mut Instance<M>, (vr, value): (Input<'_, u32>, Input<'_, f64>)| {
+    let general = |inst: &mut Instance<M>, (vr, value): Args<'_>| set_real_general(inst, vr, value);
+    dispatch_fast(inst, Func::SetReal, (vr, value), fast, general)
+}
+
+/// The general path of `fmi2SetReal` (see [`dispatch_fast`]).
+#[cold]
+#[inline(never)]
+fn set_real_general<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    vr: Input<'_, fmi2ValueReference>,
+    value: Input<'_, fmi2Real>,
+) -> fmi2Status {
+    dispatch(Some(inst), Func::SetReal, |inst| {
         let (vrs, vals) = arrays(vr, value, Input::get)?;
         let checks = SetChecks {
             value: check_real_value::<M>,
             all: real_values_ok::<M>,
         };
         set_values(inst, BaseType::Real, (vrs, vals), checks, M::set_real)
-    };
-    dispatch_fast(inst, Func::SetReal, (vr, value), fast, body)
+    })
 }
 
 /// The error of a Set whose model does not store a variable of its own table (a bug).
@@ -1343,7 +1341,15 @@ pub fn do_step<M: CoSimModel>(
         };
         (on_time && step_ok && before_stop).then(|| step(sim, t, h))
     };
-    let body = |inst: &mut Instance<M>, (): ()| {
+    let general = |inst: &mut Instance<M>, (): ()| do_step_general(inst, t, h);
+    dispatch_fast(inst, Func::DoStep, (), fast, general)
+}
+
+/// The general path of `fmi2DoStep` (see [`dispatch_fast`]): every check, named.
+#[cold]
+#[inline(never)]
+fn do_step_general<M: CoSimModel>(inst: &mut Instance<M>, t: f64, h: f64) -> fmi2Status {
+    let body = |inst: &mut Instance<M>| {
         let sim = &mut inst.sim;
         if !t.is_finite() || (t - sim.time).abs() > time_tolerance(t) {
             return error(format!(
@@ -1365,7 +1371,7 @@ pub fn do_step<M: CoSimModel>(
         }
         step(sim, t, h)
     };
-    dispatch_fast(inst, Func::DoStep, (), fast, body)
+    dispatch(Some(inst), Func::DoStep, body)
 }
 
 /// The step of `fmi2DoStep` once its arguments are checked: the model's step and the new

@@ -276,6 +276,20 @@ impl<'a, T> Input<'a, T> {
         // `'a` (the contract of `input`).
         Ok(unsafe { std::slice::from_raw_parts(self.p, self.n) })
     }
+
+    /// The elements if the pointer is non-NULL and aligned, whatever the count; `None`
+    /// otherwise (also for `n == 0` with a NULL pointer, which [`Input::get`] accepts): the
+    /// one test of the straight path of a hot call, which leaves every other case to the
+    /// general path.
+    #[inline(always)]
+    pub fn get_aligned(self) -> Option<&'a [T]> {
+        if self.p.is_null() || !self.p.is_aligned() {
+            return None;
+        }
+        // SAFETY: as in `get`: non-NULL and aligned (checked), valid and unwritten for `n`
+        // elements during `'a` (the contract of `input`).
+        Some(unsafe { std::slice::from_raw_parts(self.p, self.n) })
+    }
 }
 
 /// An output array of the master: `n` writable elements at `p` (see [`output`]). Not `Copy`,
@@ -354,6 +368,18 @@ impl<'a, T> Output<'a, T> {
         // SAFETY: as in `get`; the slice borrows `self` mutably, so no other slice made from
         // it can exist at the same time.
         Ok(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
+    }
+
+    /// [`Output::get_mut`] if the pointer is non-NULL and aligned, whatever the count;
+    /// `None` otherwise (see [`Input::get_aligned`]).
+    #[inline(always)]
+    pub fn get_aligned_mut(&mut self) -> Option<&mut [T]> {
+        if self.p.is_null() || !self.p.is_aligned() {
+            return None;
+        }
+        // SAFETY: as in `get_mut`: non-NULL and aligned (checked), valid, writable and
+        // exclusive for `n` elements during `'a`; the slice borrows `self` mutably.
+        Some(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
     }
 }
 

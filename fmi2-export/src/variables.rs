@@ -82,7 +82,7 @@ macro_rules! declare_variables {
         impl $crate::VariableAccess for $model {
             const VARIABLES: &'static [$crate::model_description::Variable] = VARIABLES;
 
-            #[inline]
+            #[inline(always)]
             fn get_real(&mut self, vr: u32) -> Option<f64> {
                 match vr {
                     $( $vr if $crate::__access!(is real $kind) => {
@@ -92,7 +92,7 @@ macro_rules! declare_variables {
                 }
             }
 
-            #[inline]
+            #[inline(always)]
             fn set_real(&mut self, vr: u32, value: f64) -> Option<()> {
                 match vr {
                     $( $vr if $crate::__access!(is_set real $kind) => {
