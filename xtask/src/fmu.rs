@@ -20,20 +20,14 @@ use model_description::{Causality, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
 use crate::{
-    DynError, cargo, html, libclang, platform::Selection, pretty, run as run_cmd, ssp, target_dir,
+    DynError, cargo, html, platform::Selection, pretty, run as run_cmd, ssp, target_dir,
 };
 
 /// Every FMU the project ships: the one registry.
 pub(crate) use fmu_registry::FMUS;
 
-/// `cargo xtask fmu [--platform linux64|win64|all]`, for the platforms of `selection`.
-pub(crate) fn run(selection: Selection) -> Result<(), DynError> {
-    libclang::ensure()?;
-    package(selection, true)
-}
-
-/// Everything but the libclang check (`cargo xtask test` does that once itself), for the
-/// platforms of `selection`.
+/// `cargo xtask fmu [--platform linux64|win64|all]`, for the platforms of `selection`. Needs
+/// nothing but Rust (and, for win64, the cross toolchain): no FMU crate builds `fmi-sys`.
 pub(crate) fn build_and_package(selection: Selection) -> Result<(), DynError> {
     package(selection, true)
 }

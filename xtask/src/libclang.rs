@@ -1,5 +1,8 @@
-//! Making sure libclang is there: the tests build `fmi-sys` and the `fmi` importer, whose
-//! build scripts run bindgen (the FMUs themselves do not need it, docs/design/fmi2-export.md §12).
+//! Making sure libclang is there for what needs it: the tests and the master (`cargo xtask
+//! test`, `simulate`, `paper`, …) build `fmi-sys` and the `fmi` importer, whose build scripts
+//! run bindgen. Building the archives (`cargo xtask fmu`) does not: the FMU crates do not
+//! depend on `fmi-sys` (docs/design/fmi2-export.md §12; `integration-tests/tests/build_graph.rs`
+//! checks it).
 
 use std::{env, fs, path::Path, process::Command};
 
@@ -9,25 +12,25 @@ const MISSING: &str = "libclang is required to build the tests: install it with 
                        install libclang-dev` (Debian/Ubuntu), `sudo dnf install clang-devel` \
                        (Fedora), or set LIBCLANG_PATH";
 
-/// Finds libclang, installs it when we are root on Debian/Ubuntu, or fails saying how to.
+/// Finds libclang, installs it when we are root on Debian/Ubuntu, or fails saying how to;
+/// prints where it was found.
 pub(crate) fn ensure() -> Result<(), DynError> {
     // Only Linux is probed; elsewhere bindgen reports a missing libclang itself.
     if !cfg!(target_os = "linux") {
+        println!("libclang: not probed on this OS (bindgen reports it if missing)");
         return Ok(());
     }
-    find_or_install(
-        || found().then_some(()),
-        "libclang",
-        "libclang-dev",
-        MISSING,
-    )
+    let place = find_or_install(found, "libclang", "libclang-dev", MISSING)?;
+    println!("libclang: {place}");
+    Ok(())
 }
 
-fn found() -> bool {
+/// Where libclang is: `LIBCLANG_PATH`, the linker cache or a library directory.
+fn found() -> Option<String> {
     if let Some(path) = env::var_os("LIBCLANG_PATH") {
         let path = Path::new(&path);
         if path.is_file() || dir_has_libclang(path) {
-            return true;
+            return Some(format!("{} (LIBCLANG_PATH)", path.display()));
         }
     }
     let ldconfig = ["ldconfig", "/sbin/ldconfig", "/usr/sbin/ldconfig"]
@@ -41,8 +44,11 @@ fn found() -> bool {
         });
     if let Some(out) = ldconfig {
         let listing = String::from_utf8_lossy(&out.stdout);
-        if listing.split_whitespace().any(is_libclang) {
-            return true;
+        if let Some(lib) = listing
+            .split_whitespace()
+            .find(|w| w.starts_with('/') && is_libclang(w))
+        {
+            return Some(lib.to_owned());
         }
     }
     let mut dirs = vec![
@@ -60,8 +66,9 @@ fn found() -> bool {
             }
         }
     }
-    dirs.iter()
-        .any(|d: &std::path::PathBuf| dir_has_libclang(d))
+    dirs.into_iter()
+        .find(|d| dir_has_libclang(d))
+        .map(|d| d.display().to_string())
 }
 
 fn dir_has_libclang(dir: &Path) -> bool {

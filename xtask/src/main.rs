@@ -146,7 +146,7 @@ fn main() -> ExitCode {
         Cmd::Fmu { platform } => platform
             .as_deref()
             .map_or(Ok(platform::Selection::Auto), platform::Selection::parse)
-            .and_then(fmu::run),
+            .and_then(fmu::build_and_package),
         Cmd::Test => test::run(),
         Cmd::Simulate { args } => {
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
