@@ -59,10 +59,10 @@
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="x" valueReference="14" description="Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="y" valueReference="15" description="Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
     <ScalarVariable name="m1" valueReference="20" description="Mass of link 1" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="0.08"/>

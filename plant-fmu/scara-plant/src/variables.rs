@@ -104,9 +104,9 @@ fmi2_export::declare_variables! {
         => real_get |m| m.current()[2];
     OMEGA2 = 13: output("omega2", "Angular rate der(theta2)", "rad/s", Some("deg/s"))
         => real_get |m| m.current()[3];
-    X = 14: output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", None)
+    X = 14: output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", Some("mm"))
         => real_get |m| m.tip()[0];
-    Y = 15: output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", None)
+    Y = 15: output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", Some("mm"))
         => real_get |m| m.tip()[1];
     M1 = 20: parameter("m1", "Mass of link 1", T2.m1, "kg", None, Some(0.0))
         => real |m| m.params.m1;
