@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use model_description::{Variable, VarType};
+use model_description::{VarType, Variable};
 
 /// `(unit, display unit)` of a Real variable; `None` for other base types.
 fn units(v: &Variable) -> Option<(Option<&str>, Option<&str>)> {
@@ -58,7 +58,10 @@ fn readme_units_match_the_model_description() {
             let Some(cell) = cells.get(col) else {
                 panic!("{}/README.md: row without a unit cell: {line}", fmu.folder);
             };
-            let names: Vec<&str> = names.split(',').map(|n| n.trim().trim_matches('`')).collect();
+            let names: Vec<&str> = names
+                .split(',')
+                .map(|n| n.trim().trim_matches('`'))
+                .collect();
             // One unit for all names, or one per name (`N.m/rad, N.m/(rad.s), N.m.s/rad`).
             let cell_units: Vec<&str> = cell.split(", ").collect();
             for (k, &name) in names.iter().enumerate() {

@@ -19,9 +19,7 @@ use std::{
 use model_description::{Causality, write};
 use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
-use crate::{
-    DynError, cargo, html, platform::Selection, pretty, run as run_cmd, ssp, target_dir,
-};
+use crate::{DynError, cargo, html, platform::Selection, pretty, run as run_cmd, ssp, target_dir};
 
 /// Every FMU the project ships: the one registry.
 pub(crate) use fmu_registry::FMUS;

@@ -258,3 +258,20 @@ fn fuzz_one(target: &str, seconds: u64) -> Result<(bool, String), DynError> {
     );
     Ok((status.success(), stats))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `cargo xtask fuzz --replay` of a file that is not there names it (before building
+    /// anything).
+    #[test]
+    fn replay_of_a_missing_file_names_it() {
+        let missing = Path::new("fuzz/artifacts/plant/no-such-artifact");
+        let e = replay(missing, &[]).unwrap_err().to_string();
+        assert!(
+            e.starts_with("cannot read fuzz/artifacts/plant/no-such-artifact: "),
+            "{e}"
+        );
+    }
+}

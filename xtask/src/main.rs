@@ -318,3 +318,51 @@ fn apt_install(packages: &[&str]) -> Result<(), DynError> {
     run(apt().arg("update"))?;
     run(apt().args(["install", "-y"]).args(packages))
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::{CommandFactory, Parser, error::ErrorKind};
+
+    use super::{Cli, Cmd};
+
+    /// Every command answers `--help` with its own help (its options and their defaults), not
+    /// an error; `simulate` passes it on to the master, whose help lists the options.
+    #[test]
+    fn every_command_has_help() {
+        for sub in Cli::command().get_subcommands() {
+            let name = sub.get_name().to_owned();
+            if name == "simulate" {
+                let cli = Cli::try_parse_from(["cargo xtask", "simulate", "--help"]).unwrap();
+                assert!(matches!(cli.command, Cmd::Simulate { args } if args == ["--help"]));
+                continue;
+            }
+            let e = Cli::try_parse_from(["cargo xtask", name.as_str(), "--help"]).unwrap_err();
+            assert_eq!(e.kind(), ErrorKind::DisplayHelp, "{name}: {e}");
+            let help = e.to_string();
+            assert!(
+                help.contains(&format!("Usage: cargo xtask {name}")),
+                "{help}"
+            );
+            for arg in sub.get_arguments().filter(|a| a.get_long().is_some()) {
+                let long = format!("--{}", arg.get_long().unwrap());
+                assert!(help.contains(&long), "{name} --help lacks {long}: {help}");
+            }
+        }
+    }
+
+    /// `--opt=value` is the same as `--opt value`.
+    #[test]
+    fn options_take_the_equals_spelling() {
+        for args in [
+            ["cargo xtask", "fmu", "--platform=linux64"].as_slice(),
+            ["cargo xtask", "fmu", "--platform", "linux64"].as_slice(),
+        ] {
+            let cli = Cli::try_parse_from(args).unwrap();
+            assert!(matches!(cli.command, Cmd::Fmu { platform: Some(p) } if p == "linux64"));
+        }
+        let cli = Cli::try_parse_from(["cargo xtask", "fuzz", "--seconds=7"]).unwrap();
+        assert!(matches!(cli.command, Cmd::Fuzz { seconds: 7, .. }));
+        let e = Cli::try_parse_from(["cargo xtask", "fmu", "--platform=mac"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidValue, "{e}");
+    }
+}
