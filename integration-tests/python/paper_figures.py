@@ -58,8 +58,9 @@ FIGURES = {
 #: The figures the README's "Reproducing the paper" section links (copied into FIG_DIR).
 README_FIGURES = tuple(FIGURES)
 
-# Fixed geometry: 7.0 x 4.2 in at 100 dpi (700 x 420 px); two-panel figures 7.0 x 6.0 in.
-DPI = 100
+# Fixed geometry: 7.0 x 4.2 in at 200 dpi (1400 x 840 px, sharp on high-resolution screens;
+# the README shows them at 700 px wide); two-panel figures 7.0 x 6.0 in (1400 x 1200 px).
+DPI = 200
 SIZE_ONE = (7.0, 4.2)
 SIZE_TWO = (7.0, 6.0)
 #: The time window of torques.png (all the torque activity is right after the step).
