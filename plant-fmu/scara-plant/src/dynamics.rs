@@ -23,7 +23,14 @@ pub use scara_robot::{DynamicsError, ScaraParams, tip_position};
 
 /// `(sin, cos)` of the relative angle `θ2 - θ1`, the only angle the dynamics depend on.
 fn relative_sin_cos(q: &Vector2<f64>) -> (f64, f64) {
-    (q[1] - q[0]).sin_cos()
+    sin_cos(q[1] - q[0])
+}
+
+/// `(sin x, cos x)` of an angle `x` [rad], the one trigonometric evaluation of the dynamics
+/// (every function of this module and the integrator's stages use it).
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 /// `J0(θ)` from `J11, J12, J22` and `c = cos(θ2 - θ1)`.
@@ -68,7 +75,8 @@ pub struct Coefficients {
 }
 
 impl Coefficients {
-    /// The coefficients of eq. (16) for the parameters `p`.
+    /// The coefficients of eq. (16) for the parameters `p`, unchecked (see
+    /// [`Coefficients::checked`]).
     pub fn of(p: &ScaraParams) -> Coefficients {
         Coefficients {
             j11: p.j11(),
@@ -77,6 +85,30 @@ impl Coefficients {
             f1: p.f1,
             f2: p.f2,
         }
+    }
+
+    /// [`Coefficients::of`], provided `J0(θ)` is symmetric positive definite at every angle.
+    ///
+    /// `det J0(θ) = J11 J22 - (J12 c)²` with `c = cos(θ2 - θ1)` and `c² ≤ 1`, so the worst
+    /// angle is `|c| = 1` and the condition is `J11 > 0` and `J11 J22 - J12² > 0`, a property
+    /// of the parameters alone. It also holds in floating point at every stage of the
+    /// integrator: `|fl(J12 c)| ≤ |J12|` (rounding is monotonic), so `fl((J12 c)²) ≤
+    /// fl(J12²)` and `fl(J11 J22 - (J12 c)²) ≥ fl(J11 J22 - J12²) > 0`.
+    ///
+    /// Errors: [`DynamicsError::NonFinite`] if `J11`, `J12` or `J22` is not finite,
+    /// [`DynamicsError::NotPositiveDefinite`] if the condition fails (or `J11 J22 - J12²`
+    /// overflows). Unlike [`ScaraParams::validate`] it does not require non-negative
+    /// parameters.
+    pub fn checked(p: &ScaraParams) -> Result<Coefficients, DynamicsError> {
+        let k = Coefficients::of(p);
+        if !(k.j11.is_finite() && k.j12.is_finite() && k.j22.is_finite()) {
+            return Err(DynamicsError::NonFinite);
+        }
+        let worst_det = k.j11 * k.j22 - k.j12 * k.j12;
+        if !(k.j11 > 0.0 && worst_det.is_finite() && worst_det > 0.0) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        Ok(k)
     }
 
     /// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].
@@ -103,19 +135,42 @@ impl Coefficients {
                 DynamicsError::NonFinite
             });
         }
+        let [a1, a2] = self.acceleration_unchecked(s, c, [qd[0], qd[1]], [tau[0], tau[1]]);
+        if a1.is_finite() && a2.is_finite() {
+            Ok(Vector2::new(a1, a2))
+        } else {
+            Err(DynamicsError::NonFinite)
+        }
+    }
+
+    /// [`Coefficients::acceleration`] `[θ̈1, θ̈2]` [rad/s²] from `s = sin(θ2 - θ1)`,
+    /// `c = cos(θ2 - θ1)`, the rates `qd = [ω1, ω2]` [rad/s] and the torques `tau` [N·m],
+    /// without any check: for the integrator's stages, with coefficients from
+    /// [`Coefficients::checked`] (then `det > 0` at every angle). A NaN or infinite input
+    /// gives a NaN or infinite result, which the integrator finds in the state at the end of
+    /// the sub-step. The same operations in the same order as the checked version, so the
+    /// results are bit-identical.
+    #[inline(always)]
+    pub(crate) fn acceleration_unchecked(
+        &self,
+        s: f64,
+        c: f64,
+        qd: [f64; 2],
+        tau: [f64; 2],
+    ) -> [f64; 2] {
+        let (j11, j22) = (self.j11, self.j22);
+        // J0 = [[J11, off], [off, J22]] with off = J12 c; det J0 = J11 J22 - off².
+        let off = self.j12 * c;
+        let det = j11 * j22 - off * off;
         // b = τ - D0 θ̇² - F0 θ̇, with D0 θ̇² = [-J12 s ω2², J12 s ω1²] and
-        // F0 θ̇ = [f1 ω1 - f2 (ω2 - ω1), f2 (ω2 - ω1)].
+        // F0 θ̇ = [f1 ω1 - f2 (ω2 - ω1), f2 (ω2 - ω1)] [N·m].
         let j12s = self.j12 * s;
         let relative = self.f2 * (qd[1] - qd[0]);
         let b0 = tau[0] + j12s * qd[1] * qd[1] - (self.f1 * qd[0] - relative);
         let b1 = tau[1] - j12s * qd[0] * qd[0] - relative;
+        // θ̈ = J0⁻¹ b = [[J22, -off], [-off, J11]] b / det.
         let inv = 1.0 / det;
-        let qdd = Vector2::new((j22 * b0 - off * b1) * inv, (j11 * b1 - off * b0) * inv);
-        if qdd[0].is_finite() && qdd[1].is_finite() {
-            Ok(qdd)
-        } else {
-            Err(DynamicsError::NonFinite)
-        }
+        [(j22 * b0 - off * b1) * inv, (j11 * b1 - off * b0) * inv]
     }
 }
 

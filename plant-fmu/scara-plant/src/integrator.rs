@@ -14,11 +14,19 @@
 //! (`plant-fmu/README.md`, "Accuracy"; `cargo xtask bench` measures the work-precision of all
 //! three on the same right-hand side through [`integrate_with`]; the RK4 and DOP853 tableaus
 //! are not shipped: they are in `plant-fmu/scara-plant/tests/tableaus/mod.rs`, shared by the tests and
-//! the benchmarks). The integrator calls only [`Coefficients::acceleration`].
+//! the benchmarks).
+//!
+//! The shipped path, [`integrate`], has the 7 stages of [`RK6`] written out (the coefficients
+//! taken from the tableau at compile time, the floating-point operations in the order of the
+//! generic loop of [`integrate_with`], so both give the same bits). Checks happen once per call
+//! and once per sub-step, not in the stages: the parameters are checked when the coefficients
+//! are built ([`Coefficients::checked`]: `J0(θ)` positive definite at every angle), and the
+//! state at the end of each sub-step must be finite (a NaN or infinity in any stage reaches
+//! it through the arithmetic).
 
 use nalgebra::{SVector, Vector2};
 
-use crate::dynamics::{Coefficients, DynamicsError, ScaraParams};
+use crate::dynamics::{Coefficients, DynamicsError, ScaraParams, sin_cos};
 
 /// The state `[θ1, θ2, ω1, ω2]` [rad, rad, rad/s, rad/s].
 pub type State = SVector<f64, 4>;
@@ -51,14 +59,15 @@ pub fn substeps(h: f64, max_step: f64) -> u32 {
     n as u32
 }
 
-/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` of the state `x` under the torques `tau`, with
-/// the coefficients `k` of eq. (16) computed once per step.
+/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` [rad/s, rad/s, rad/s², rad/s²] of the state `x`
+/// under the torques `tau` [N·m] (eq. 16 solved for `θ̈`), with the coefficients `k` of
+/// eq. (16) computed once per call. Unchecked: `k` comes from [`Coefficients::checked`], and a
+/// non-finite value propagates to the result.
 #[inline(always)]
-fn rhs(k: &Coefficients, x: &State, tau: &Vector2<f64>) -> Result<State, DynamicsError> {
-    let q = Vector2::new(x[0], x[1]);
-    let qd = Vector2::new(x[2], x[3]);
-    let qdd = k.acceleration(&q, &qd, tau)?;
-    Ok(State::new(qd[0], qd[1], qdd[0], qdd[1]))
+fn rhs(k: &Coefficients, x: &State, tau: &[f64; 2]) -> State {
+    let (s, c) = sin_cos(x[1] - x[0]);
+    let [a1, a2] = k.acceleration_unchecked(s, c, [x[2], x[3]], *tau);
+    State::new(x[2], x[3], a1, a2)
 }
 
 /// An explicit Runge-Kutta method as its Butcher tableau: the stage rows `2..=s` of `A` with
@@ -132,37 +141,176 @@ pub const RK6: Tableau = Tableau {
     ],
 };
 
-/// One step of length `dt` from `y` with `method`.
+/// The entry `a_ij` (1-based `i`, `j`, as in the literature) of [`RK6`]'s `A`, for the
+/// written-out stages of [`rk6_step`]; a compile-time error if it is not listed in the tableau.
+const fn rk6_a(i: usize, j: usize) -> f64 {
+    let row = RK6.a[i - 2];
+    let mut n = 0;
+    while n < row.len() {
+        if row[n].0 == j - 1 {
+            return row[n].1;
+        }
+        n += 1;
+    }
+    panic!("a_ij is zero in RK6")
+}
+
+/// The weight `b_i` (1-based `i`) of [`RK6`]; a compile-time error if it is not listed.
+const fn rk6_b(i: usize) -> f64 {
+    let mut n = 0;
+    while n < RK6.b.len() {
+        if RK6.b[n].0 == i - 1 {
+            return RK6.b[n].1;
+        }
+        n += 1;
+    }
+    panic!("b_i is zero in RK6")
+}
+
+// [`rk6_step`] writes out exactly the non-zero entries of each row of `A` and of `b`, in the
+// tableau's order; the row lengths and the weights' count pin that down (a tableau edited
+// without the written-out stages fails to compile here, and
+// `tests/dynamics.rs::integrate_is_integrate_with_rk6` compares the bits of both paths).
+const _: () = {
+    let lens = [1, 1, 3, 4, 4, 5];
+    assert!(RK6.a.len() == lens.len());
+    let mut i = 0;
+    while i < lens.len() {
+        assert!(RK6.a[i].len() == lens[i]);
+        i += 1;
+    }
+    assert!(RK6.b.len() == 6);
+};
+
+const A21: f64 = rk6_a(2, 1);
+const A32: f64 = rk6_a(3, 2);
+const A41: f64 = rk6_a(4, 1);
+const A42: f64 = rk6_a(4, 2);
+const A43: f64 = rk6_a(4, 3);
+const A51: f64 = rk6_a(5, 1);
+const A52: f64 = rk6_a(5, 2);
+const A53: f64 = rk6_a(5, 3);
+const A54: f64 = rk6_a(5, 4);
+const A62: f64 = rk6_a(6, 2);
+const A63: f64 = rk6_a(6, 3);
+const A64: f64 = rk6_a(6, 4);
+const A65: f64 = rk6_a(6, 5);
+const A71: f64 = rk6_a(7, 1);
+const A72: f64 = rk6_a(7, 2);
+const A73: f64 = rk6_a(7, 3);
+const A74: f64 = rk6_a(7, 4);
+const A76: f64 = rk6_a(7, 6);
+const B1: f64 = rk6_b(1);
+const B3: f64 = rk6_b(3);
+const B4: f64 = rk6_b(4);
+const B5: f64 = rk6_b(5);
+const B6: f64 = rk6_b(6);
+const B7: f64 = rk6_b(7);
+
+/// One [`RK6`] step of length `dt` [s] from `y`, the stages written out:
+///
+/// ```text
+/// k_i = f(y + dt Σ_j a_ij k_j),  i = 1..7,   y_next = y + dt Σ_i b_i k_i
+/// ```
+///
+/// with the same operations in the same order as [`rk_step`] (`y + k_j (a_ij dt)` summed
+/// left to right over `j`; the increment summed from `+0.0`, then `y + increment dt`), so the
+/// result has the same bits.
 #[inline(always)]
-fn rk_step(
-    method: &Tableau,
-    k: &Coefficients,
-    y: &State,
-    tau: &Vector2<f64>,
-    dt: f64,
-) -> Result<State, DynamicsError> {
+fn rk6_step(k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
+    let k1 = rhs(k, y, tau);
+    let k2 = rhs(k, &(y + k1 * (A21 * dt)), tau);
+    let k3 = rhs(k, &(y + k2 * (A32 * dt)), tau);
+    let k4 = rhs(
+        k,
+        &(y + k1 * (A41 * dt) + k2 * (A42 * dt) + k3 * (A43 * dt)),
+        tau,
+    );
+    let k5 = rhs(
+        k,
+        &(y + k1 * (A51 * dt) + k2 * (A52 * dt) + k3 * (A53 * dt) + k4 * (A54 * dt)),
+        tau,
+    );
+    let k6 = rhs(
+        k,
+        &(y + k2 * (A62 * dt) + k3 * (A63 * dt) + k4 * (A64 * dt) + k5 * (A65 * dt)),
+        tau,
+    );
+    let k7 = rhs(
+        k,
+        &(y + k1 * (A71 * dt)
+            + k2 * (A72 * dt)
+            + k3 * (A73 * dt)
+            + k4 * (A74 * dt)
+            + k6 * (A76 * dt)),
+        tau,
+    );
+    // From +0.0 as in `rk_step` (`0.0 + v` differs from `v` only for `v = -0.0`).
+    let increment = State::zeros() + k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6 + k7 * B7;
+    y + increment * dt
+}
+
+/// One step of length `dt` [s] from `y` with `method`, the tableau read at run time.
+#[inline(always)]
+fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
     let mut stages = [State::zeros(); MAX_STAGES];
-    stages[0] = rhs(k, y, tau)?;
+    stages[0] = rhs(k, y, tau);
     for (s, row) in method.a.iter().enumerate() {
         let mut ys = *y;
         for &(j, a) in row.iter() {
             ys += stages[j] * (a * dt);
         }
-        stages[s + 1] = rhs(k, &ys, tau)?;
+        stages[s + 1] = rhs(k, &ys, tau);
     }
     let mut increment = State::zeros();
     for &(i, b) in method.b.iter() {
         increment += stages[i] * b;
     }
-    Ok(y + increment * dt)
+    y + increment * dt
+}
+
+/// What a call does after its checks: the checked coefficients, the number of sub-steps and
+/// their length [s]; `None` for `h = 0`, which returns the state unchanged.
+fn plan(
+    p: &ScaraParams,
+    x: &State,
+    tau: &Vector2<f64>,
+    h: f64,
+    max_step: f64,
+) -> Result<Option<(Coefficients, u32, f64)>, DynamicsError> {
+    if !(h.is_finite() && h >= 0.0) {
+        return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
+    }
+    if !(max_step.is_finite() && max_step > 0.0) {
+        return Err(DynamicsError::InvalidParameter(
+            "max_step must be finite and > 0",
+        ));
+    }
+    if !(is_finite(x) && tau.iter().all(|v| v.is_finite())) {
+        return Err(DynamicsError::NonFinite);
+    }
+    if h == 0.0 {
+        return Ok(None);
+    }
+    let n = substeps(h, max_step);
+    Ok(Some((Coefficients::checked(p)?, n, h / f64::from(n))))
+}
+
+/// Whether every component of `x` is finite.
+#[inline(always)]
+fn is_finite(x: &State) -> bool {
+    x.iter().all(|v| v.is_finite())
 }
 
 /// The state at `t + h` from `x` at `t`, the torques `tau` held over `[t, t + h]`.
 ///
 /// Takes [`substeps`]`(h, max_step)` [`RK6`] steps of exactly `h / n`. `h = 0` returns `x`.
 /// Errors: [`DynamicsError::InvalidParameter`] if `h` is negative or not finite or `max_step`
-/// is not positive and finite; [`DynamicsError::NonFinite`] if any stage or the result is not
-/// finite; [`DynamicsError::NotPositiveDefinite`] if `J0` is not positive definite at a stage.
+/// is not positive and finite; [`DynamicsError::NonFinite`] if `x` or `tau` is not finite, if
+/// `J11`, `J12` or `J22` is not finite, or if the state after a sub-step is not finite (a
+/// non-finite stage propagates to it); [`DynamicsError::NotPositiveDefinite`] if `J0(θ)` is not
+/// positive definite at some angle ([`Coefficients::checked`]: a property of the parameters,
+/// whatever the angles the step passes through).
 pub fn integrate(
     p: &ScaraParams,
     x: &State,
@@ -170,10 +318,23 @@ pub fn integrate(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
-    integrate_with(&RK6, p, x, tau, h, max_step)
+    let Some((k, n, dt)) = plan(p, x, tau, h, max_step)? else {
+        return Ok(*x);
+    };
+    let tau = [tau[0], tau[1]];
+    let mut y = *x;
+    for _ in 0..n {
+        y = rk6_step(&k, &y, &tau, dt);
+        if !is_finite(&y) {
+            return Err(DynamicsError::NonFinite);
+        }
+    }
+    Ok(y)
 }
 
-/// [`integrate`] with another method (for the comparisons of the tests and benchmarks).
+/// [`integrate`] with another method (for the comparisons of the tests and benchmarks): the
+/// same checks and right-hand side, the stages from the tableau at run time. With [`RK6`] it
+/// gives the same bits as [`integrate`].
 #[inline(always)]
 pub fn integrate_with(
     method: &Tableau,
@@ -183,27 +344,14 @@ pub fn integrate_with(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
-    if !(h.is_finite() && h >= 0.0) {
-        return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
-    }
-    if !(max_step.is_finite() && max_step > 0.0) {
-        return Err(DynamicsError::InvalidParameter(
-            "max_step must be finite and > 0",
-        ));
-    }
-    if !(x.iter().all(|v| v.is_finite()) && tau.iter().all(|v| v.is_finite())) {
-        return Err(DynamicsError::NonFinite);
-    }
-    if h == 0.0 {
+    let Some((k, n, dt)) = plan(p, x, tau, h, max_step)? else {
         return Ok(*x);
-    }
-    let n = substeps(h, max_step);
-    let dt = h / f64::from(n);
-    let k = Coefficients::of(p);
+    };
+    let tau = [tau[0], tau[1]];
     let mut y = *x;
     for _ in 0..n {
-        y = rk_step(method, &k, &y, tau, dt)?;
-        if !y.iter().all(|v| v.is_finite()) {
+        y = rk_step(method, &k, &y, &tau, dt);
+        if !is_finite(&y) {
             return Err(DynamicsError::NonFinite);
         }
     }

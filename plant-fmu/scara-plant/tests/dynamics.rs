@@ -3,8 +3,8 @@
 
 use nalgebra::{Matrix2, Vector2};
 use scara_plant::dynamics::{
-    DynamicsError, ScaraParams, forward_dynamics, friction_torque, kinetic_energy, mass_matrix,
-    tip_position, velocity_terms,
+    Coefficients, DynamicsError, ScaraParams, forward_dynamics, friction_torque, kinetic_energy,
+    mass_matrix, tip_position, velocity_terms,
 };
 use scara_plant::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
 use scara_plant::variables::DEFAULT_MAX_STEP;
@@ -540,6 +540,79 @@ fn default_max_step_meets_1e_9_rad_on_the_paper_motions() {
     }
 }
 
+/// `integrate` or `integrate_with(&RK6, …)` as comparable bits (or the error).
+fn bits(r: Result<State, DynamicsError>) -> Result<[u64; 4], DynamicsError> {
+    r.map(|x| [0, 1, 2, 3].map(|i| x[i].to_bits()))
+}
+
+#[test]
+fn integrate_is_integrate_with_rk6_to_the_bit() {
+    // `integrate` has RK6's stages written out with the operations in the order of the
+    // tableau loop of `integrate_with`: the same bits, for every parameter set, angle, rate,
+    // torque and number of sub-steps here (1, 4, 20 and 1 per call), and the same errors.
+    let steps = [
+        (1e-3, DEFAULT_MAX_STEP),
+        (1e-3, 2.5e-4),
+        (0.02, 1e-3),
+        (0.1, 0.1),
+    ];
+    let mut compared = 0;
+    for p in perturbed() {
+        for (n, q) in angles().into_iter().enumerate() {
+            let qd = Vector2::new(3.0 - 2.0 * q[0], 1.5 * q[1] - 1.0);
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+            let tau = Vector2::new(0.01 * sign, -0.003 * q[0]);
+            let x = state(q, qd);
+            for (h, max_step) in steps {
+                let fast = integrate(&p, &x, &tau, h, max_step);
+                let generic =
+                    integrator::integrate_with(&integrator::RK6, &p, &x, &tau, h, max_step);
+                assert!(fast.is_ok(), "{p:?} {x:?}");
+                assert_eq!(
+                    bits(fast),
+                    bits(generic),
+                    "{p:?} {x:?} h {h} max_step {max_step}"
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 6 * 169 * 4);
+    // A trajectory: 1000 coupled steps of a paper motion, each state from the previous one.
+    let p = ScaraParams::default();
+    let rp = to_reference(&p);
+    let (_, motion) = reference::MOTIONS[0];
+    let (mut fast, mut generic) = (State::zeros(), State::zeros());
+    for k in 0..1000 {
+        let tau = Vector2::from(motion.torque(&rp, k as f64 * 1e-3));
+        fast = integrate(&p, &fast, &tau, 1e-3, DEFAULT_MAX_STEP).expect("finite");
+        generic = integrator::integrate_with(
+            &integrator::RK6,
+            &p,
+            &generic,
+            &tau,
+            1e-3,
+            DEFAULT_MAX_STEP,
+        )
+        .expect("finite");
+        assert_eq!(bits(Ok(fast)), bits(Ok(generic)), "step {k}");
+    }
+    // The same errors.
+    let x = State::new(0.1, 0.2, 0.3, 0.4);
+    let huge = Vector2::new(1e300, -1e300);
+    assert_eq!(
+        bits(integrate(&p, &x, &huge, 1.0, 0.1)),
+        bits(integrator::integrate_with(
+            &integrator::RK6,
+            &p,
+            &x,
+            &huge,
+            1.0,
+            0.1
+        ))
+    );
+}
+
 #[test]
 fn sub_steps_are_equal_divisions() {
     // n sub-steps of h/n are exactly n calls with h/n each (no accumulated step sizes).
@@ -694,11 +767,42 @@ fn invalid_parameters_are_named_and_non_spd_is_rejected() {
         integrate(&p, &x, &zero_v, 1e-3, DEFAULT_MAX_STEP),
         Err(DynamicsError::NotPositiveDefinite)
     );
+    // The integrator checks the parameters once (`Coefficients::checked`), not the angles a
+    // step passes through: refused at 90° as well, where this J0 happens to be SPD.
+    assert_eq!(
+        Coefficients::checked(&p),
+        Err(DynamicsError::NotPositiveDefinite)
+    );
+    let x = State::new(0.0, 90.0 * DEG, 0.0, 0.0);
+    assert_eq!(
+        integrate(&p, &x, &zero_v, 1e-3, DEFAULT_MAX_STEP),
+        Err(DynamicsError::NotPositiveDefinite)
+    );
     let negative_j11 = ScaraParams { h1: -1.0, ..d };
     assert_eq!(
         forward_dynamics(&negative_j11, &zero_v, &zero_v, &zero_v),
         Err(DynamicsError::NotPositiveDefinite)
     );
+    assert_eq!(
+        Coefficients::checked(&negative_j11),
+        Err(DynamicsError::NotPositiveDefinite)
+    );
+    // Finite parameters whose products overflow, and a NaN one.
+    assert_eq!(
+        Coefficients::checked(&ScaraParams {
+            m1: 1e300,
+            l1: 1e10,
+            ..d
+        }),
+        Err(DynamicsError::NonFinite)
+    );
+    assert_eq!(
+        Coefficients::checked(&ScaraParams { m2: f64::NAN, ..d }),
+        Err(DynamicsError::NonFinite)
+    );
+    for p in perturbed() {
+        assert_eq!(Coefficients::checked(&p), Ok(Coefficients::of(&p)));
+    }
     for e in [DynamicsError::NonFinite, DynamicsError::NotPositiveDefinite] {
         let boxed: Box<dyn std::error::Error> = Box::new(e);
         assert!(!boxed.to_string().is_empty());
