@@ -26,11 +26,13 @@ fn relative_sin_cos(q: &Vector2<f64>) -> (f64, f64) {
     sin_cos(q[1] - q[0])
 }
 
-/// `(sin x, cos x)` of an angle `x` [rad], the one trigonometric evaluation of the dynamics
-/// (every function of this module and the integrator's stages use it).
+/// `(sin x, cos x)` of an angle `x` (rad), the one trigonometric evaluation of the dynamics
+/// (every function of this module and the integrator's stages use it): `libm::sincos`, both
+/// from one argument reduction, within 1 ulp of the correctly rounded values
+/// (`tests/sin_cos.rs` compares it with std's `sin` and `cos`). NaN or infinite `x` gives NaN.
 #[inline(always)]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    x.sin_cos()
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
 }
 
 /// `J0(θ)` from `J11, J12, J22` and `c = cos(θ2 - θ1)`.

@@ -207,7 +207,7 @@ const B5: f64 = rk6_b(5);
 const B6: f64 = rk6_b(6);
 const B7: f64 = rk6_b(7);
 
-/// One [`RK6`] step of length `dt` [s] from `y`, the stages written out:
+/// One [`RK6`] step of length `dt` (s) from `y`, the stages written out:
 ///
 /// ```text
 /// k_i = f(y + dt Σ_j a_ij k_j),  i = 1..7,   y_next = y + dt Σ_i b_i k_i
@@ -250,7 +250,7 @@ fn rk6_step(k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
     y + increment * dt
 }
 
-/// One step of length `dt` [s] from `y` with `method`, the tableau read at run time.
+/// One step of length `dt` (s) from `y` with `method`, the tableau read at run time.
 #[inline(always)]
 fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
     let mut stages = [State::zeros(); MAX_STAGES];
@@ -270,7 +270,7 @@ fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f6
 }
 
 /// What a call does after its checks: the checked coefficients, the number of sub-steps and
-/// their length [s]; `None` for `h = 0`, which returns the state unchanged.
+/// their length (s); `None` for `h = 0`, which returns the state unchanged.
 fn plan(
     p: &ScaraParams,
     x: &State,
