@@ -271,6 +271,7 @@ fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f6
 
 /// What a call does after its checks: the checked coefficients, the number of sub-steps and
 /// their length (s); `None` for `h = 0`, which returns the state unchanged.
+#[inline(always)]
 fn plan(
     p: &ScaraParams,
     x: &State,
