@@ -11,17 +11,23 @@
 //! - `abi/controller/…`: the same for the controller, its inputs the paper motion's angles.
 //! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop (get θ, set θ, get τ, set τ,
 //!   two DoSteps), the paper's 1 s experiment, repeated.
+//! - `plain/step`: the same step as a plain loop of the same arithmetic
+//!   (`scara_bench::plain`), timed right after `abi/coupled/step` by the same harness: the
+//!   baseline of the `coupled / plain` ratio.
 //! - `scale/*/instantiate+init+free`: one instance's whole life without steps.
 //! - `scale/batch_1000_runs`: 1 000 independent coupled 1-s runs on all cores.
 //!
 //! Not timings (to `$SCARA_BENCH_OUT/abi.tsv`): heap bytes per live instance (glibc
-//! `mallinfo2` before and after 200 initialized instances that took one step).
+//! `mallinfo2` before and after 200 initialized instances that took one step); and the two
+//! loops interleaved, `interleaved/coupled` and `interleaved/plain` (ns per step): the median
+//! over rounds of one 1-s run of each, back to back, so both see the same machine state.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
 use fmu_registry::{controller, plant};
+use scara_bench::plain::{self, Plain};
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
 use scara_reference::reference::{PAPER_MOTION, Params};
@@ -103,6 +109,57 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
         })
     });
     g.finish();
+
+    // The baseline, by the same harness right after the coupled step.
+    let mut plain = Plain::new().expect("plain loop");
+    let mut g = c.benchmark_group("plain");
+    g.bench_function("step", |b| {
+        b.iter_custom(|iters| {
+            time_runs(
+                iters,
+                &mut plain,
+                |p| p.restart(),
+                // Opaque to the optimizer between steps, as the coupled loop's state is.
+                |p, _| black_box(p).step(),
+            )
+        })
+    });
+    g.finish();
+}
+
+/// The coupled loop and the plain loop in alternating 1-s runs (`rounds` of each), so that
+/// both see the same frequency, cache and load: the median ns per step of each to `abi.tsv`.
+fn interleaved(fmus: &Fmus, rounds: usize) {
+    use std::time::Instant;
+    let mut coupled = Coupled::new(fmus).expect("coupled");
+    let mut plain = Plain::new().expect("plain loop");
+    let (mut tc, mut tp) = (Vec::new(), Vec::new());
+    let mut sum = 0.0;
+    for _ in 0..rounds {
+        coupled.restart().expect("restart");
+        let start = Instant::now();
+        for _ in 0..STEPS_PER_RUN {
+            coupled.step().expect("step");
+        }
+        tc.push(start.elapsed().as_secs_f64());
+        sum += coupled.theta().expect("theta")[0];
+        let start = Instant::now();
+        sum += plain::one_run(black_box(&mut plain));
+        tp.push(start.elapsed().as_secs_f64());
+    }
+    black_box(sum);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2] / STEPS_PER_RUN as f64 * 1e9
+    };
+    let (c, p) = (median(&mut tc), median(&mut tp));
+    record("abi.tsv", "interleaved/coupled", format!("{c:.2}"));
+    record("abi.tsv", "interleaved/plain", format!("{p:.2}"));
+    record("abi.tsv", "interleaved/rounds", rounds);
+    println!(
+        "interleaved, {rounds} rounds: coupled {c:.1} ns, plain {p:.1} ns per step ({:.2}x)",
+        c / p
+    );
 }
 
 fn scale(c: &mut Criterion, fmus: &Fmus) {
@@ -163,6 +220,7 @@ fn memory(fmus: &Fmus) {
 fn main() {
     let fmus = Fmus::load().expect("packaged FMUs (cargo xtask fmu)");
     memory(&fmus);
+    interleaved(&fmus, if bench_mode() { 500 } else { 2 });
     let mut c = Criterion::default().configure_from_args();
     per_call(&mut c, &fmus);
     scale(&mut c, &fmus);

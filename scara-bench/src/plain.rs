@@ -114,7 +114,9 @@ impl Plain {
         ];
         let max_step = preal(pv::vr::MAX_STEP)?;
         if substeps(H, max_step) != 1 {
-            return Err(format!("max_step = {max_step} s: more than one sub-step per H"));
+            return Err(format!(
+                "max_step = {max_step} s: more than one sub-step per H"
+            ));
         }
 
         let mut cm = at_start::<ScaraController>()?;
@@ -126,8 +128,7 @@ impl Plain {
             int(cv::vr::MASTER_DELAY)?,
         );
         let n = [int(cv::vr::N1)?, int(cv::vr::N2)?];
-        if (md, st, rf, delay) != (mode::IMC, structure::CLASSICAL, reference::INTERNAL_STEP, 0)
-        {
+        if (md, st, rf, delay) != (mode::IMC, structure::CLASSICAL, reference::INTERNAL_STEP, 0) {
             return Err(format!(
                 "controller defaults mode {md}, structure {st}, reference {rf}, master_delay \
                  {delay}: not the IMC classical loop with the internal step"
@@ -187,7 +188,13 @@ impl Plain {
             [1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0],
             [-1.0 / 16.0, 9.0 / 8.0, -3.0 / 16.0, -3.0 / 8.0, 0.0],
             [9.0 / 8.0, -3.0 / 8.0, -3.0 / 4.0, 1.0 / 2.0, 0.0],
-            [9.0 / 44.0, -9.0 / 11.0, 63.0 / 44.0, 18.0 / 11.0, -16.0 / 11.0],
+            [
+                9.0 / 44.0,
+                -9.0 / 11.0,
+                63.0 / 44.0,
+                18.0 / 11.0,
+                -16.0 / 11.0,
+            ],
         ];
         const B: [f64; 6] = [
             11.0 / 120.0,
@@ -293,14 +300,24 @@ impl Plain {
         let k5 = self.rhs(
             &combine(
                 y,
-                [(&k1, a[3][0]), (&k2, a[3][1]), (&k3, a[3][2]), (&k4, a[3][3])],
+                [
+                    (&k1, a[3][0]),
+                    (&k2, a[3][1]),
+                    (&k3, a[3][2]),
+                    (&k4, a[3][3]),
+                ],
             ),
             &tau,
         );
         let k6 = self.rhs(
             &combine(
                 y,
-                [(&k2, a[4][0]), (&k3, a[4][1]), (&k4, a[4][2]), (&k5, a[4][3])],
+                [
+                    (&k2, a[4][0]),
+                    (&k3, a[4][1]),
+                    (&k4, a[4][2]),
+                    (&k5, a[4][3]),
+                ],
             ),
             &tau,
         );
