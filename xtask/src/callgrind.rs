@@ -1,36 +1,51 @@
-//! Instruction counts of the coupled loop under `valgrind --tool=callgrind` (deterministic,
-//! unlike timings): how many instructions one coupled step takes in the FMUs, and how many
-//! of those are the FMI layer's own (the exported `fmi2*` functions).
+//! Instruction counts under `valgrind --tool=callgrind` (deterministic, unlike timings): of
+//! one coupled step, split into the plant's physics, the controller's, the FMI layer (the
+//! exported `fmi2*` functions) and the master; and of one step of the plain loop
+//! (`scara-bench/src/plain.rs`), the same arithmetic without FMI.
+//!
+//! libm is shared by both FMUs (and the plain loop), so its cost is given to its callers: the
+//! inclusive cost of each call from a function of an FMU library into libm (callgrind's
+//! `calls=` lines). `callgrind_annotate` merges identically named functions of different
+//! objects; this parser keys every cost by (object, function).
 
 use std::collections::HashMap;
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fmu_registry::FMUS;
+use fmu_registry::{FMUS, controller, plant};
 
 use crate::{DynError, cargo, run, target_dir};
 
-/// Instructions per coupled step.
+/// Instructions per step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Split {
-    /// Everything (master, FMUs, libc/libm).
+    /// Everything of one coupled step (master, FMUs, libc/libm).
     pub total: f64,
-    /// In the FMU libraries (`<modelIdentifier>.so` of each FMU of `fmu_registry::FMUS`) and
-    /// libm (which only they call in the loop).
-    pub fmus: f64,
-    /// The own code of the exported `fmi2*` functions of the FMUs: the FMI layer (with the
-    /// models' small value accessors inlined into it, so an upper bound).
+    /// The plant's physics: the own code of `ScaraPlant.so` outside the `fmi2*` functions,
+    /// plus the libm it calls and the other system libraries its non-`fmi2*` code calls.
+    pub plant: f64,
+    /// The same for `ScaraController.so`.
+    pub controller: f64,
+    /// The own code of the exported `fmi2*` functions of both FMUs, plus the system
+    /// libraries other than libm they call: the FMI layer (with the models' small value
+    /// accessors inlined into it, so an upper bound).
     pub layer: f64,
+    /// One step of the plain loop, everything.
+    pub plain: f64,
 }
 
-/// Runs `scara-bench/examples/coupled_loop.rs` for 20 and for 40 independent 1-s runs and returns
-/// the difference per step, so that loading and unpacking cancel. `None` without valgrind.
-pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
-    if Command::new("valgrind").arg("--version").output().is_err() {
-        eprintln!("valgrind not found: instruction counts skipped");
-        return Ok(None);
+impl Split {
+    /// The master and the rest (the loop, its calls through the ABI, libc).
+    pub(crate) fn master(&self) -> f64 {
+        self.total - self.plant - self.controller - self.layer
     }
+}
+
+/// Builds `example` of `scara-bench` in release mode, runs it once outside valgrind (which
+/// unpacks the archives and rebuilds them if stale), then under callgrind for 20 and for 40
+/// runs: the two output files.
+fn profile(example: &str) -> Result<[PathBuf; 2], DynError> {
     run(cargo().args([
         "build",
         "--release",
@@ -38,88 +53,222 @@ pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
         "-p",
         "scara-bench",
         "--example",
-        "coupled_loop",
+        example,
     ]))?;
-    let exe = target_dir().join("release/examples/coupled_loop");
-    // The first run unpacks the archives (and rebuilds them if stale) outside valgrind.
+    let exe = target_dir().join("release/examples").join(example);
     run(Command::new(&exe).arg("1"))?;
     let dir = target_dir().join("bench");
-    let mut totals = Vec::new();
-    for runs in [20, 40] {
-        let out = dir.join(format!("callgrind.{runs}.out"));
+    let outs = [20, 40].map(|runs| dir.join(format!("callgrind.{example}.{runs}.out")));
+    for (out, runs) in outs.iter().zip([20, 40]) {
         run(Command::new("valgrind")
             .arg("--tool=callgrind")
             .arg(format!("--callgrind-out-file={}", out.display()))
             .arg(&exe)
             .arg(runs.to_string()))?;
-        totals.push(self_costs(&out)?);
     }
-    let steps = 20.0 * 1000.0;
-    let per_step = |f: &dyn Fn(&str, &str) -> bool| {
-        let sum = |m: &HashMap<(String, String), u64>| {
-            m.iter()
-                .filter(|((ob, func), _)| f(ob, func))
-                .map(|(_, c)| *c as f64)
-                .sum::<f64>()
-        };
-        (sum(&totals[1]) - sum(&totals[0])) / steps
+    Ok(outs)
+}
+
+/// Steps in the difference of 40 and 20 runs of 1 s at 1 ms.
+const STEPS: f64 = 20.0 * 1000.0;
+
+/// Runs `scara-bench/examples/coupled_loop.rs` and `plain_loop.rs` for 20 and for 40
+/// independent 1-s runs each and returns the differences per step, so that loading and
+/// unpacking cancel. `None` without valgrind.
+pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
+    if Command::new("valgrind").arg("--version").output().is_err() {
+        eprintln!("valgrind not found: instruction counts skipped");
+        return Ok(None);
+    }
+    let [c20, c40] = profile("coupled_loop")?;
+    let [p20, p40] = profile("plain_loop")?;
+    let (c20, c40) = (Costs::read(&c20)?, Costs::read(&c40)?);
+    let (p20, p40) = (Costs::read(&p20)?, Costs::read(&p40)?);
+
+    // The FMU libraries as the master unpacks them: `<modelIdentifier>.so`.
+    let fmu_of = |ob: &str| FMUS.iter().map(|f| f.id()).find(|id| is_library(ob, id));
+    let system = |ob: &str| fmu_of(ob).is_none() && ob.contains(".so");
+    let libm = |ob: &str| ob.contains("/libm.so");
+    let layer_fn = |func: &str| func.starts_with("fmi2");
+    // Per step: the cost in the second file minus the first.
+    let per_step =
+        |a: &Costs, b: &Costs, f: &dyn Fn(&Costs) -> u64| (f(b) as f64 - f(a) as f64) / STEPS;
+    let physics = |c: &Costs, id: &str| {
+        let own = c.own(|ob, func| fmu_of(ob) == Some(id) && !layer_fn(func));
+        let called = c.called(|ob, func, cob| {
+            fmu_of(ob) == Some(id) && system(cob) && (libm(cob) || !layer_fn(func))
+        });
+        own + called
     };
-    // The FMU libraries as the master unpacks them: `<modelIdentifier>.so` of each registry FMU.
-    let libraries: Vec<String> = FMUS.iter().map(|f| format!("{}.so", f.id())).collect();
-    let is_fmu = |ob: &str| libraries.iter().any(|l| ob.ends_with(l.as_str()));
-    let in_fmu = |ob: &str| is_fmu(ob) || ob.contains("libm.so");
+    let layer = |c: &Costs| {
+        c.own(|ob, func| fmu_of(ob).is_some() && layer_fn(func))
+            + c.called(|ob, func, cob| {
+                fmu_of(ob).is_some() && layer_fn(func) && system(cob) && !libm(cob)
+            })
+    };
+    let everything = |c: &Costs| c.own(|_, _| true);
     Ok(Some(Split {
-        total: per_step(&|_, _| true),
-        fmus: per_step(&|ob, _| in_fmu(ob)),
-        layer: per_step(&|ob, func| is_fmu(ob) && func.starts_with("fmi2")),
+        total: per_step(&c20, &c40, &everything),
+        plant: per_step(&c20, &c40, &|c| physics(c, plant::PLANT.model_identifier)),
+        controller: per_step(&c20, &c40, &|c| {
+            physics(c, controller::CONTROLLER.model_identifier)
+        }),
+        layer: per_step(&c20, &c40, &layer),
+        plain: per_step(&p20, &p40, &everything),
     }))
 }
 
-/// Self cost (`Ir`) per (object, function) of a callgrind output file.
-fn self_costs(path: &Path) -> Result<HashMap<(String, String), u64>, DynError> {
-    let text = fs::read_to_string(path)?;
-    let mut names: HashMap<(char, String), String> = HashMap::new();
-    // "(id) name" defines id; "(id)" refers to it.
-    let mut resolve = |kind: char, rest: &str| -> String {
-        let (id, name) = match rest.split_once(' ') {
-            Some((id, name)) => (id.to_owned(), Some(name.to_owned())),
-            None => (rest.to_owned(), None),
-        };
-        match name {
-            Some(n) => {
-                names.insert((kind, id), n.clone());
-                n
-            }
-            None => names.get(&(kind, id)).cloned().unwrap_or_default(),
-        }
-    };
-    let mut costs = HashMap::new();
-    let (mut ob, mut func) = (String::new(), String::new());
-    let mut skip_next = false;
-    for line in text.lines() {
-        if let Some(rest) = line.strip_prefix("ob=") {
-            ob = resolve('o', rest);
-        } else if let Some(rest) = line.strip_prefix("cob=") {
-            resolve('o', rest);
-        } else if let Some(rest) = line.strip_prefix("fn=") {
-            func = resolve('f', rest);
-        } else if let Some(rest) = line.strip_prefix("cfn=") {
-            resolve('f', rest);
-        } else if line.starts_with("calls=") {
-            // The next cost line is the call's inclusive cost, not self cost.
-            skip_next = true;
-        } else if line.starts_with(|c: char| c.is_ascii_digit() || "+-*".contains(c)) {
-            if std::mem::take(&mut skip_next) {
-                continue;
-            }
-            if let Some(cost) = line
-                .split_whitespace()
-                .nth(1)
-                .and_then(|c| c.parse::<u64>().ok())
-            {
-                *costs.entry((ob.clone(), func.clone())).or_insert(0) += cost;
-            }
-        }
+/// True when the object file `ob` is the library `<id>.so`.
+fn is_library(ob: &str, id: &str) -> bool {
+    ob.rsplit('/').next() == Some(&format!("{id}.so"))
+}
+
+/// The `Ir` costs of a callgrind output file: self cost per (object, function), and the
+/// inclusive cost of the calls per (object, function, callee object).
+#[derive(Debug, Default)]
+struct Costs {
+    own: HashMap<(String, String), u64>,
+    calls: HashMap<(String, String, String), u64>,
+}
+
+impl Costs {
+    /// The self cost of the functions for which `keep(object, function)`.
+    fn own(&self, keep: impl Fn(&str, &str) -> bool) -> u64 {
+        self.own
+            .iter()
+            .filter(|((ob, func), _)| keep(ob, func))
+            .map(|(_, c)| c)
+            .sum()
     }
-    Ok(costs)
+
+    /// The inclusive cost of the calls for which `keep(object, function, callee object)`.
+    fn called(&self, keep: impl Fn(&str, &str, &str) -> bool) -> u64 {
+        self.calls
+            .iter()
+            .filter(|((ob, func, cob), _)| keep(ob, func, cob))
+            .map(|(_, c)| c)
+            .sum()
+    }
+
+    fn read(path: &Path) -> Result<Costs, DynError> {
+        let text = fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Costs::parse(&text))
+    }
+
+    /// Parses the callgrind format: `ob=`/`fn=` name the current function, `cob=`/`cfn=`
+    /// the callee of the next `calls=` line (the callee's object is the caller's unless
+    /// `cob=` says otherwise), whose following cost line is the call's inclusive cost; other
+    /// cost lines are self cost. Names are compressed: `(id) name` defines `id` (objects
+    /// and functions separately), `(id)` refers to it.
+    fn parse(text: &str) -> Costs {
+        let mut names: HashMap<(char, String), String> = HashMap::new();
+        let mut resolve = |kind: char, rest: &str| -> String {
+            match rest.split_once(' ') {
+                Some((id, name)) if id.starts_with('(') => {
+                    names.insert((kind, id.to_owned()), name.to_owned());
+                    name.to_owned()
+                }
+                _ if rest.starts_with('(') => names
+                    .get(&(kind, rest.to_owned()))
+                    .cloned()
+                    .unwrap_or_default(),
+                _ => rest.to_owned(),
+            }
+        };
+        let mut costs = Costs::default();
+        // The cost column: after the position columns (`positions: line` by default).
+        let mut column = 1;
+        let (mut ob, mut func) = (String::new(), String::new());
+        let mut cob: Option<String> = None;
+        let mut in_call = false;
+        for line in text.lines() {
+            if let Some(rest) = line.strip_prefix("positions:") {
+                column = rest.split_whitespace().count().max(1);
+            } else if let Some(rest) = line.strip_prefix("ob=") {
+                ob = resolve('o', rest);
+            } else if let Some(rest) = line.strip_prefix("cob=") {
+                cob = Some(resolve('o', rest));
+            } else if let Some(rest) = line.strip_prefix("fn=") {
+                func = resolve('f', rest);
+            } else if let Some(rest) = line.strip_prefix("cfn=") {
+                resolve('f', rest);
+            } else if line.starts_with("calls=") {
+                in_call = true;
+            } else if line.starts_with(|c: char| c.is_ascii_digit() || "+-*".contains(c)) {
+                let Some(cost) = line
+                    .split_whitespace()
+                    .nth(column)
+                    .and_then(|c| c.parse::<u64>().ok())
+                else {
+                    continue;
+                };
+                if std::mem::take(&mut in_call) {
+                    let callee = cob.take().unwrap_or_else(|| ob.clone());
+                    *costs
+                        .calls
+                        .entry((ob.clone(), func.clone(), callee))
+                        .or_insert(0) += cost;
+                } else {
+                    *costs.own.entry((ob.clone(), func.clone())).or_insert(0) += cost;
+                }
+            }
+        }
+        costs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Same-named functions of two objects stay apart, a call's object defaults to the
+    /// caller's, `cob=` holds for one call only, and call lines are not self cost.
+    #[test]
+    fn keys_costs_by_object_and_function() {
+        let text = "\
+positions: line
+events: Ir
+ob=(1) /x/A.so
+fn=(1) step
+0 10
+cob=(2) /lib/libm.so.6
+cfn=(2) sin
+calls=1 0
+0 100
+0 3
+cfn=(3) helper
+calls=1 0
+0 7
+ob=(3) /x/B.so
+fn=(1)
+0 20
+cob=(2)
+cfn=(2)
+calls=2 0
+0 50
+fn=(3)
++1 4
+";
+        let c = Costs::parse(text);
+        assert_eq!(c.own(|ob, f| ob == "/x/A.so" && f == "step"), 13);
+        assert_eq!(c.own(|ob, f| ob == "/x/B.so" && f == "step"), 20);
+        assert_eq!(c.own(|ob, _| ob == "/x/B.so"), 24);
+        assert_eq!(
+            c.called(|ob, _, cob| ob == "/x/A.so" && cob.contains("libm")),
+            100
+        );
+        assert_eq!(
+            c.called(|ob, _, cob| ob == "/x/A.so" && cob == "/x/A.so"),
+            7
+        );
+        assert_eq!(
+            c.called(|ob, _, cob| ob == "/x/B.so" && cob.contains("libm")),
+            50
+        );
+        assert!(is_library(
+            "/t/bench-fmu/ScaraPlant/ScaraPlant.so",
+            "ScaraPlant"
+        ));
+        assert!(!is_library("/t/libScaraPlant.so", "ScaraPlant"));
+    }
 }
