@@ -373,25 +373,28 @@ impl Report<'_> {
         writeln!(
             r,
             "`valgrind --tool=callgrind` on `scara-bench/examples/coupled_loop.rs` and \
-             `plain_loop.rs`, 40 minus 20 runs of 1 s (deterministic). Each FMU's physics is its \
-             library's own code outside the exported `fmi2*` functions plus the libm it calls \
-             (attributed by caller object and function from callgrind's call records); the FMI \
-             layer is the `fmi2*` functions' own code of both (with the models' value accessors \
-             inlined into it, so an upper bound); the master is the rest (the loop and its calls \
-             through the ABI).\n"
+             `plain_loop.rs`, 40 minus 20 runs of 1 s (deterministic; the coupled runs use fresh \
+             instances, so their instantiation and the controller's discretisation are in the \
+             counts, spread over the 1 000 steps of each run, as the discretisation is in the \
+             timing, in the first step after each reset). The FMI layer is the own code of both FMUs' exported `fmi2*` functions, of \
+             `fmi2_export`'s functions and of the generated variable accessors (models' code \
+             inlined into them counts here: an upper bound); each FMU's physics is the rest of \
+             its library plus the libm it calls (attributed by caller object and function from \
+             callgrind's call records); the master is the rest (the loop and its calls through \
+             the ABI).\n"
         )?;
         writeln!(r, "| part | instructions per coupled step | share |")?;
         writeln!(r, "|---|---|---|")?;
         for (part, n) in [
             (
-                "plant physics (`ScaraPlant.so` outside `fmi2*`, with its libm)",
+                "plant physics (`ScaraPlant.so` outside the layer, with its libm)",
                 sp.plant,
             ),
             (
-                "controller (`ScaraController.so` outside `fmi2*`, with its libm)",
+                "controller (`ScaraController.so` outside the layer, with its libm)",
                 sp.controller,
             ),
-            ("FMI layer (`fmi2*` of both FMUs)", sp.layer),
+            ("FMI layer (both FMUs)", sp.layer),
             ("master (loop, calls through the ABI)", sp.master()),
         ] {
             writeln!(r, "| {part} | {n:.0} | {:.1} % |", 100.0 * n / sp.total)?;

@@ -1,6 +1,6 @@
 //! Instruction counts under `valgrind --tool=callgrind` (deterministic, unlike timings): of
 //! one coupled step, split into the plant's physics, the controller's, the FMI layer (the
-//! exported `fmi2*` functions) and the master; and of one step of the plain loop
+//! exported `fmi2*` functions, `fmi2_export`'s and the variable accessors) and the master; and of one step of the plain loop
 //! (`scara-bench/src/plain.rs`), the same arithmetic without FMI.
 //!
 //! libm is shared by both FMUs (and the plain loop), so its cost is given to its callers: the
@@ -22,14 +22,14 @@ use crate::{DynError, cargo, run, target_dir};
 pub(crate) struct Split {
     /// Everything of one coupled step (master, FMUs, libc/libm).
     pub total: f64,
-    /// The plant's physics: the own code of `ScaraPlant.so` outside the `fmi2*` functions,
-    /// plus the libm it calls and the other system libraries its non-`fmi2*` code calls.
+    /// The plant's physics: the own code of `ScaraPlant.so` outside the FMI layer's functions,
+    /// plus the libm it calls and the other system libraries its other code calls.
     pub plant: f64,
     /// The same for `ScaraController.so`.
     pub controller: f64,
-    /// The own code of the exported `fmi2*` functions of both FMUs, plus the system
-    /// libraries other than libm they call: the FMI layer (with the models' small value
-    /// accessors inlined into it, so an upper bound).
+    /// The FMI layer of both FMUs: the own code of the exported `fmi2*` functions, of the
+    /// `fmi2_export` crate's functions and of the generated variable accessors, plus the
+    /// system libraries other than libm they call.
     pub layer: f64,
     /// One step of the plain loop, everything.
     pub plain: f64,
@@ -89,7 +89,9 @@ pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
     let fmu_of = |ob: &str| FMUS.iter().map(|f| f.id()).find(|id| is_library(ob, id));
     let system = |ob: &str| fmu_of(ob).is_none() && ob.contains(".so");
     let libm = |ob: &str| ob.contains("/libm.so");
-    let layer_fn = |func: &str| func.starts_with("fmi2");
+    // The FMI layer: the exported `fmi2*` functions, the `fmi2_export` crate's own functions
+    // and the variable accessors `declare_variables!` generates (`impl VariableAccess for`).
+    let layer_fn = |func: &str| func.starts_with("fmi2") || func.contains("VariableAccess for");
     // Per step: the cost in the second file minus the first.
     let per_step =
         |a: &Costs, b: &Costs, f: &dyn Fn(&Costs) -> u64| (f(b) as f64 - f(a) as f64) / STEPS;
