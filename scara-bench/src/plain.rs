@@ -32,14 +32,13 @@ use crate::H;
 /// Active controller states of the IMC classical structure.
 const NX: usize = 4;
 
-/// `(sin x, cos x)`, the only trigonometry of the loop (the plant's `sin_cos` of `θ2 − θ1`).
-///
-/// std's `f64::sin_cos` as the plant uses it today; if the plant switches to the `libm`
-/// crate's `sincos`, this must follow (same function, or the trajectory test fails and the
-/// comparison is no longer of the same arithmetic).
+/// `(sin x, cos x)`, the only trigonometry of the loop (the plant's `sin_cos` of `θ2 − θ1`):
+/// the `libm` crate's `sincos`, as the plant (`scara_plant::dynamics`) calls it. If the plant
+/// changes its function, this must follow (or the trajectory test fails and the comparison is
+/// no longer of the same arithmetic).
 #[inline(always)]
 fn sin_cos(x: f64) -> (f64, f64) {
-    x.sin_cos()
+    libm::sincos(x)
 }
 
 /// `y + Σ k_j c_j`, summed in the order given (the order of the plant's stage sums).
