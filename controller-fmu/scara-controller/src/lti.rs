@@ -18,6 +18,12 @@
 //! which needs no inverse of `A` and so covers the integrators (singular `A`) of the IMC
 //! controller and of the internal model. The block is discretised as a whole: discretising
 //! its parts one by one would break the exact inverse relation between `Q` and the model.
+//!
+//! [`Block`] and [`Discrete`] are padded to the largest size [`NX`]. Per communication step the
+//! model uses their specialisations to the active state dimension, [`ActiveOutput`] and
+//! [`ActiveStep`]: plain arrays of the active size `N` (a const generic, one variant per size
+//! a controller block has), built once per block and per step size, whose products have the
+//! bits of the padded ones.
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
@@ -223,3 +229,227 @@ impl Discrete {
         next
     }
 }
+
+/// `y_i = Σ_{j < C} a_ij x_j` for `a` given by its columns (`cols[j][i] = a_ij`), summed over
+/// `j` in increasing order from `−0` like [`mat_vec`] (the order of nalgebra's `a * x`). `x`
+/// may be longer than `C` (a padded state): its first `C` entries are used. All sizes are
+/// compile-time constants, so the loops unroll without bounds checks.
+#[inline(always)]
+fn mat_vec_fixed<const R: usize, const C: usize, const L: usize>(
+    cols: &[[f64; R]; C],
+    x: &[f64; L],
+) -> [f64; R] {
+    let mut y = [-0.0; R];
+    for (col, &xj) in cols.iter().zip(x) {
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi += aij * xj;
+        }
+    }
+    y
+}
+
+/// The columns `0..C` of the leading `R` rows of `a`, as arrays (`out[j][i] = a_ij`).
+fn columns<const R: usize, const C: usize, const R0: usize, const C0: usize>(
+    a: &SMatrix<f64, R0, C0>,
+) -> [[f64; R]; C] {
+    std::array::from_fn(|j| std::array::from_fn(|i| a[(i, j)]))
+}
+
+/// The outputs `z = C x + D w` of a [`Block`] with `N` active states: `C` (`NZ×N`) and `D`
+/// (`NZ×NW`) as arrays of columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputN<const N: usize> {
+    /// The columns of `C` (N·m or rad per unit of state).
+    c: [[f64; NZ]; N],
+    /// The columns of `D` (N·m or rad per rad of input).
+    d: [[f64; NZ]; NW],
+    /// [`Block`]'s signed zeros of the padded columns of `C` (see [`padding_zeros`]).
+    c_pad: [f64; NZ],
+}
+
+impl<const N: usize> OutputN<N> {
+    /// `N` fits the padded block (checked at compile time for every `N` used).
+    const FITS: () = assert!(N <= NX);
+
+    fn new(b: &Block) -> OutputN<N> {
+        let () = Self::FITS;
+        debug_assert_eq!(b.nx, N);
+        OutputN {
+            c: columns(&b.c),
+            d: columns(&b.d),
+            c_pad: b.c_pad.into(),
+        }
+    }
+
+    /// [`Block::output`]: `z_i = ((Σ_j C_ij x_j) + c_pad_i) + Σ_k D_ik w_k`, each sum in
+    /// increasing index order from `−0`, with the same bits.
+    #[inline(always)]
+    fn output(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
+        let cx = mat_vec_fixed(&self.c, &x.data.0[0]);
+        let dw = mat_vec_fixed(&self.d, &w.data.0[0]);
+        let mut z = [0.0; NZ];
+        for i in 0..NZ {
+            z[i] = if N < NX {
+                (cx[i] + self.c_pad[i]) + dw[i]
+            } else {
+                // No padded columns: `c_pad_i = −0`, and `v + (−0) = v` for every `v`.
+                cx[i] + dw[i]
+            };
+        }
+        z.into()
+    }
+}
+
+/// The step `x⁺ = Φ x + Γ w` of a [`Discrete`] with `N` active states: `Φ` (`N×N`) and `Γ`
+/// (`N×NW`) as arrays of columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepN<const N: usize> {
+    /// The columns of `Φ = e^{A h}` (1).
+    phi: [[f64; N]; N],
+    /// The columns of `Γ = ∫₀ʰ e^{A s} ds B`.
+    gamma: [[f64; N]; NW],
+    /// [`Discrete`]'s signed zeros of the padded columns of `Φ` (see [`padding_zeros`]).
+    phi_pad: [f64; N],
+}
+
+impl<const N: usize> StepN<N> {
+    /// `N` fits the padded block (checked at compile time for every `N` used).
+    const FITS: () = assert!(N <= NX);
+
+    fn new(d: &Discrete) -> StepN<N> {
+        let () = Self::FITS;
+        debug_assert_eq!(d.nx, N);
+        StepN {
+            phi: columns(&d.phi),
+            gamma: columns(&d.gamma),
+            phi_pad: std::array::from_fn(|i| d.phi_pad[i]),
+        }
+    }
+
+    /// [`Discrete::step`]: `x⁺_i = ((Σ_j Φ_ij x_j) + phi_pad_i) + Σ_k Γ_ik w_k` for the `N`
+    /// active states, each sum in increasing index order from `−0`, with the same bits; the
+    /// padded states are copied. `None` if an active state is not finite.
+    #[inline(always)]
+    fn step(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> Option<SVector<f64, NX>> {
+        let phi_x = mat_vec_fixed(&self.phi, &x.data.0[0]);
+        let gamma_w = mat_vec_fixed(&self.gamma, &w.data.0[0]);
+        let mut next = *x;
+        for i in 0..N {
+            next[i] = if N < NX {
+                (phi_x[i] + self.phi_pad[i]) + gamma_w[i]
+            } else {
+                // No padded columns: `phi_pad_i = −0`, and `v + (−0) = v` for every `v`.
+                phi_x[i] + gamma_w[i]
+            };
+        }
+        next.data.0[0][..N]
+            .iter()
+            .all(|v| v.is_finite())
+            .then_some(next)
+    }
+}
+
+/// Defines [`ActiveOutput`] and [`ActiveStep`] with one variant per listed state dimension.
+macro_rules! active_sizes {
+    ($($variant:ident = $n:literal),* $(,)?) => {
+        /// [`Block::output`] specialised to the block's active state dimension (see
+        /// [`Block::active`]): one variant per dimension a controller block has, the others
+        /// (only built by hand, never by the controller) through the padded block.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum ActiveOutput {
+            $(
+                #[doc = concat!("`", stringify!($n), "` active states.")]
+                $variant(OutputN<$n>),
+            )*
+            /// Any other dimension: the padded block.
+            Padded(Box<Block>),
+        }
+
+        /// [`Discrete::step`] specialised to the block's active state dimension (see
+        /// [`Discrete::active`]): one variant per dimension a controller block has, the
+        /// others (only built by hand, never by the controller) through the padded matrices.
+        // The variants' sizes grow with the dimension; boxing them would add an indirection
+        // per step, and the model holds only one per cached step size.
+        #[allow(clippy::large_enum_variant)]
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum ActiveStep {
+            $(
+                #[doc = concat!("`", stringify!($n), "` active states.")]
+                $variant(StepN<$n>),
+            )*
+            /// Any other dimension: the padded matrices.
+            Padded(Box<Discrete>),
+        }
+
+        impl Block {
+            /// This block's outputs specialised to its active state dimension (built once).
+            pub fn active(&self) -> ActiveOutput {
+                match self.nx {
+                    $($n => ActiveOutput::$variant(OutputN::new(self)),)*
+                    _ => ActiveOutput::Padded(Box::new(self.clone())),
+                }
+            }
+        }
+
+        impl Discrete {
+            /// This discretisation's step specialised to the block's active state dimension
+            /// (built once per step size).
+            pub fn active(&self) -> ActiveStep {
+                match self.nx {
+                    $($n => ActiveStep::$variant(StepN::new(self)),)*
+                    _ => ActiveStep::Padded(Box::new(self.clone())),
+                }
+            }
+        }
+
+        impl ActiveOutput {
+            /// The outputs `z = C x + D w` (`x` with its padded states at 0), bit for bit
+            /// those of [`Block::output`]: `4 N + 16` multiply-adds.
+            #[inline]
+            pub fn output(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
+                match self {
+                    $(ActiveOutput::$variant(o) => o.output(x, w),)*
+                    ActiveOutput::Padded(b) => b.output(x, w),
+                }
+            }
+        }
+
+        impl ActiveStep {
+            /// The state one step later, `Φ x + Γ w` (`x` with its padded states at 0, which
+            /// stay so), bit for bit that of [`Discrete::step`]: `N² + 4 N` multiply-adds.
+            /// `None` if it is not finite.
+            #[inline]
+            pub fn step(
+                &self,
+                x: &SVector<f64, NX>,
+                w: &SVector<f64, NW>,
+            ) -> Option<SVector<f64, NX>> {
+                match self {
+                    $(ActiveStep::$variant(s) => s.step(x, w),)*
+                    ActiveStep::Padded(d) => {
+                        let next = d.step(x, w);
+                        next.iter().all(|v| v.is_finite()).then_some(next)
+                    }
+                }
+            }
+        }
+    };
+}
+
+// The state dimensions of the controller's blocks (`n_i` in 3..=6): classical IMC
+// `(n1 − 1) + (n2 − 1)` = 4..=10, literal IMC `n1 + n2 + 4` = 10..=16, PID 4.
+active_sizes!(
+    N4 = 4,
+    N5 = 5,
+    N6 = 6,
+    N7 = 7,
+    N8 = 8,
+    N9 = 9,
+    N10 = 10,
+    N11 = 11,
+    N12 = 12,
+    N13 = 13,
+    N14 = 14,
+    N15 = 15,
+    N16 = 16,
+);
