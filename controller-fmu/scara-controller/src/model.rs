@@ -11,7 +11,10 @@
 //! computed once, at the first read, and reused by the other reads and by the step, until an
 //! input, a parameter, the time or the state changes; what a step of size `h` needs (`Φ`,
 //! `Γ`, the reference filter's `e^{−h/Tr}`) is computed once per step size. Both caches are
-//! pure functions of the model's state, so they never change a result.
+//! pure functions of the model's state, so they never change a result. What depends only on
+//! the parameters (fixed after initialization), the block specialised to its active state
+//! dimension ([`crate::lti::ActiveOutput`], [`crate::lti::ActiveStep`]) and where each
+//! reference comes from, is decided once, at initialization.
 //!
 //! With `master_delay = 1` (Jacobi masters, see [`crate::predictor`]) the torque at `t_k`
 //! depends on nothing set at `t_k`: the measured angles are replaced by their prediction
@@ -25,7 +28,7 @@ use model_description::ModelInfo;
 use nalgebra::SVector;
 
 use crate::imc::{self, Filter};
-use crate::lti::{Block, Discrete, Lti, NW, NX, NZ};
+use crate::lti::{ActiveOutput, ActiveStep, Block, Lti, NW, NX, NZ};
 use crate::nominal::{ScaraParams, nominal};
 use crate::pid::{self, Gains};
 use crate::predictor::{PredictorState, PredictorStep};
@@ -145,8 +148,9 @@ pub struct ScaraController {
     r_held: [f64; 2],
     /// The current communication point [s].
     t: f64,
-    /// The block, built at `fmi2ExitInitializationMode` (None before).
-    block: Option<Block>,
+    /// The block and the decisions the parameters fix, built at `fmi2ExitInitializationMode`
+    /// (None before).
+    ready: Option<Ready>,
     /// What a step needs, for the last two step sizes used. Each is a pure function of the
     /// parameters and the exact step size, so the cache never changes a result.
     cache: [Option<StepData>; 2],
@@ -156,11 +160,75 @@ pub struct ScaraController {
     point: Option<Point>,
 }
 
+/// What the parameters fix, from initialization on (they cannot change afterwards): a pure
+/// function of them.
+#[derive(Debug, Clone, PartialEq)]
+struct Ready {
+    /// The block (padded), to discretise for new step sizes.
+    block: Block,
+    /// Its outputs `z = C x + D w`, specialised to the active state dimension.
+    output: ActiveOutput,
+    /// Where the reference of each joint comes from.
+    reference: [Source; 2],
+    /// `master_delay = 1`: the feedback law uses the predicted angles and the held reference.
+    delayed: bool,
+}
+
+/// Where the reference `r_i` the feedback law sees at a communication point comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    /// The external reference filter's output `r_f` (IMC, `Tr_i > 0`).
+    Filtered,
+    /// The external reference set at the previous point (`master_delay = 1`).
+    Held,
+    /// The external reference input `r_in`.
+    Input,
+    /// The internal step through the reference filter, in closed form, with the effective
+    /// time constant `Tr_i` (s, ≥ 0) (IMC).
+    FilteredStep(f64),
+    /// The internal step, unfiltered (PID).
+    Step,
+}
+
+impl Source {
+    /// The source of joint `i`'s reference for parameters `p`, before (`initialized` false)
+    /// or after initialization: before, the filter state is not set yet (it starts at `r_in`)
+    /// and nothing is delayed.
+    fn of(p: &Params, i: usize, initialized: bool) -> Source {
+        let filtered = p.mode == mode::IMC;
+        let delayed = p.master_delay == 1 && initialized;
+        match (p.reference, filtered) {
+            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && initialized => {
+                Source::Filtered
+            }
+            (reference::EXTERNAL, _) if delayed => Source::Held,
+            (reference::EXTERNAL, _) => Source::Input,
+            (_, true) => Source::FilteredStep(p.tr_effective(i)),
+            (_, false) => Source::Step,
+        }
+    }
+}
+
+impl Ready {
+    /// The block for the parameters `p`, with what they decide.
+    fn new(p: &Params) -> Result<Ready, String> {
+        let block = Block::from_lti(&p.block()?)?;
+        Ok(Ready {
+            output: block.active(),
+            block,
+            reference: [0, 1].map(|i| Source::of(p, i, true)),
+            delayed: p.master_delay == 1,
+        })
+    }
+}
+
 /// What a step of size `h` needs besides the state and inputs.
 #[derive(Debug, Clone, PartialEq)]
 struct StepData {
-    /// `Φ(h)`, `Γ(h)` of the block.
-    disc: Discrete,
+    /// The step size (s).
+    h: f64,
+    /// `x⁺ = Φ(h) x + Γ(h) w` of the block, specialised to its active state dimension.
+    step: ActiveStep,
     /// The delay predictor's step (`master_delay = 1` only).
     predictor: Option<PredictorStep>,
     /// The external reference filters' step (per joint, with `e^{−h/Tr_i}` computed once).
@@ -188,7 +256,7 @@ impl Default for ScaraController {
             pred: PredictorState::at_rest(nalgebra::Vector2::zeros()),
             r_held: [0.0; 2],
             t: 0.0,
-            block: None,
+            ready: None,
             cache: [None, None],
             cache_next: 0,
             point: None,
@@ -197,31 +265,38 @@ impl Default for ScaraController {
 }
 
 impl ScaraController {
-    /// The reference the feedback law sees at the current point: the reference filter's
-    /// output for IMC, the raw reference for PID.
-    fn reference_now(&self) -> [f64; 2] {
+    /// The reference `r_i` of `source` at the current point (rad).
+    #[inline(always)]
+    fn reference(&self, source: Source, i: usize) -> f64 {
         let p = &self.p;
-        let filtered = p.mode == mode::IMC;
-        let initialized = self.block.is_some();
-        [0, 1].map(|i| match (p.reference, filtered) {
-            // Before initialization the filter state is not set yet; it starts at `r_in`.
-            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && initialized => self.r_f[i],
-            (reference::EXTERNAL, _) if self.delayed() => self.r_held[i],
-            (reference::EXTERNAL, _) => self.r_in[i],
-            (_, true) => filtered_step(self.t, p.step_time, p.step_theta[i], p.tr_effective(i)),
-            (_, false) => step(self.t, p.step_time, p.step_theta[i]),
-        })
+        match source {
+            Source::Filtered => self.r_f[i],
+            Source::Held => self.r_held[i],
+            Source::Input => self.r_in[i],
+            // r_f(t) = r1 (1 − e^{−(t − t_s)/Tr}) for t > t_s, 0 before.
+            Source::FilteredStep(tr) => filtered_step(self.t, p.step_time, p.step_theta[i], tr),
+            Source::Step => step(self.t, p.step_time, p.step_theta[i]),
+        }
     }
 
-    /// True once initialized with `master_delay = 1`: the feedback law then uses the
-    /// predicted angles and the held reference.
-    fn delayed(&self) -> bool {
-        self.p.master_delay == 1 && self.block.is_some()
-    }
-
+    /// The block input `w = [r1, r2, y1, y2]` (rad) at the current point: the reference the
+    /// feedback law sees (the reference filter's output for IMC, the raw reference for PID),
+    /// and the measured angles, or once initialized with `master_delay = 1` their prediction.
     fn inputs(&self) -> SVector<f64, NW> {
-        let r = self.reference_now();
-        let y = if self.delayed() {
+        let (r, delayed) = match &self.ready {
+            Some(ready) => (
+                [
+                    self.reference(ready.reference[0], 0),
+                    self.reference(ready.reference[1], 1),
+                ],
+                ready.delayed,
+            ),
+            None => (
+                [0, 1].map(|i| self.reference(Source::of(&self.p, i, false), i)),
+                false,
+            ),
+        };
+        let y = if delayed {
             [self.pred.predicted[0], self.pred.predicted[1]]
         } else {
             self.y
@@ -233,12 +308,20 @@ impl ScaraController {
     /// initialization the block is built on the fly from the current parameters (zero if
     /// they are invalid).
     fn outputs(&self, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
-        match &self.block {
-            Some(b) => b.output(&self.x, w),
-            None => match self.p.block().and_then(|l| Block::from_lti(&l)) {
-                Ok(b) => b.output(&self.x, w),
-                Err(_) => SVector::zeros(),
-            },
+        match &self.ready {
+            Some(ready) => ready.output.output(&self.x, w),
+            None => self.outputs_before_initialization(w),
+        }
+    }
+
+    /// [`ScaraController::outputs`] before initialization (out of line: the block is built
+    /// on the fly, which only the per-step path must not pay for).
+    #[cold]
+    #[inline(never)]
+    fn outputs_before_initialization(&self, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
+        match self.p.block().and_then(|l| Block::from_lti(&l)) {
+            Ok(b) => b.output(&self.x, w),
+            Err(_) => SVector::zeros(),
         }
     }
 
@@ -250,7 +333,7 @@ impl ScaraController {
     pub(crate) fn point(&mut self) -> Point {
         match self.point {
             Some(point) => point,
-            None => self.new_point(),
+            None => *self.new_point(),
         }
     }
 
@@ -266,14 +349,10 @@ impl ScaraController {
     /// [`ScaraController::point`] when it is not cached (out of line, so that the cached
     /// case inlines into `fmi2GetReal`).
     #[inline(never)]
-    fn new_point(&mut self) -> Point {
+    fn new_point(&mut self) -> &Point {
         let w = self.inputs();
-        let point = Point {
-            w,
-            z: self.outputs(&w),
-        };
-        self.point = Some(point);
-        point
+        let z = self.outputs(&w);
+        self.point.insert(Point { w, z })
     }
 }
 
@@ -286,29 +365,38 @@ fn step_data<'a>(
     p: &Params,
     h: f64,
 ) -> Result<&'a StepData, String> {
-    let i = match cache.iter().position(|d| {
-        d.as_ref()
-            .is_some_and(|d| d.disc.h.to_bits() == h.to_bits())
-    }) {
-        Some(i) => i,
-        None => {
+    let is_for_h = |d: &Option<StepData>| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits());
+    let i = match () {
+        () if is_for_h(&cache[0]) => 0,
+        () if is_for_h(&cache[1]) => 1,
+        () => {
             let i = *next;
-            let predictor = match p.master_delay {
-                0 => None,
-                _ => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
-            };
-            cache[i] = Some(StepData {
-                disc: block.discretize(h)?,
-                predictor,
-                filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
-            });
+            cache[i] = Some(new_step_data(block, p, h)?);
             *next = 1 - i;
             i
         }
     };
-    cache[i]
-        .as_ref()
-        .ok_or_else(|| "internal error: empty discretisation cache".to_owned())
+    match &cache[i] {
+        Some(data) => Ok(data),
+        None => Err("internal error: empty discretisation cache".to_owned()),
+    }
+}
+
+/// What a step of size `h` of `block` with parameters `p` needs (out of line: once per step
+/// size).
+#[cold]
+#[inline(never)]
+fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> {
+    let predictor = match p.master_delay {
+        0 => None,
+        _ => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
+    };
+    Ok(StepData {
+        h,
+        step: block.discretize(h)?.active(),
+        predictor,
+        filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
+    })
 }
 
 impl CoSimModel for ScaraController {
@@ -325,11 +413,10 @@ impl CoSimModel for ScaraController {
     }
 
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        let lti = self
-            .p
-            .block()
-            .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?;
-        self.block = Some(Block::from_lti(&lti).map_err(ModelError::Error)?);
+        self.ready = Some(
+            Ready::new(&self.p)
+                .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?,
+        );
         self.x = SVector::zeros();
         self.t = start_time;
         // The external reference filter starts in steady state at the initial reference.
@@ -354,15 +441,22 @@ impl CoSimModel for ScaraController {
         // change below.
         let point = self.point();
         self.point = None;
-        let Some(block) = self.block.as_ref() else {
+        let Some(ready) = self.ready.as_ref() else {
             return Err(ModelError::Error(
                 "internal error: controller not initialized".into(),
             ));
         };
-        let data = step_data(&mut self.cache, &mut self.cache_next, block, &self.p, h)
-            .map_err(ModelError::Error)?;
+        let data = step_data(
+            &mut self.cache,
+            &mut self.cache_next,
+            &ready.block,
+            &self.p,
+            h,
+        )
+        .map_err(ModelError::Error)?;
         let w = point.w;
-        let next = data.disc.step(&self.x, &w);
+        // x_{k+1} = Φ x_k + Γ w_k (None if not finite).
+        let next = data.step.step(&self.x, &w);
         let filter = data.filter;
         // The prediction for t + h, from the angles measured at t and the torque held over
         // the step (`master_delay = 1`).
@@ -370,13 +464,13 @@ impl CoSimModel for ScaraController {
             let tau = nalgebra::Vector2::new(point.z[0], point.z[1]);
             self.pred.advance(&step, self.y.into(), tau)
         });
-        if !next.iter().all(|v| v.is_finite()) {
+        let Some(next) = next else {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
                  reference = {:?}, {:?})",
                 w[2], w[3], w[0], w[1]
             )));
-        }
+        };
         if let Some(pred) = predicted {
             if !pred.is_finite() {
                 return Err(ModelError::Discard(format!(
@@ -412,7 +506,7 @@ impl CoSimModel for ScaraController {
         for v in self.x.iter().chain(&self.pred.to_array()) {
             w.f64(*v);
         }
-        w.bool(self.block.is_some());
+        w.bool(self.ready.is_some());
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
@@ -434,11 +528,9 @@ impl CoSimModel for ScaraController {
         self.pred = PredictorState::from_array(pred);
         self.point = None;
         if r.bool("initialized")? {
-            let lti = self
-                .p
-                .block()
-                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
-            self.block = Some(Block::from_lti(&lti).map_err(StateFormatError)?);
+            self.ready = Some(
+                Ready::new(&self.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?,
+            );
         }
         Ok(())
     }
