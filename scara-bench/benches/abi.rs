@@ -27,7 +27,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
 use fmu_registry::{controller, plant};
-use scara_bench::plain::{self, Plain};
+use scara_bench::plain::Plain;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
 use scara_reference::reference::{PAPER_MOTION, Params};
@@ -103,7 +103,12 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
             time_runs(
                 iters,
                 &mut loop_,
-                |l| l.restart().expect("restart"),
+                // The first step of a run (the controller's discretisation for h) is setup,
+                // as in the plain loop's `Plain::new`: not timed.
+                |l| {
+                    l.restart().expect("restart");
+                    l.step().expect("first step");
+                },
                 |l, _| l.step().expect("step"),
             )
         })
@@ -118,7 +123,10 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
             time_runs(
                 iters,
                 &mut plain,
-                |p| p.restart(),
+                |p| {
+                    p.restart();
+                    p.step();
+                },
                 // Opaque to the optimizer between steps, as the coupled loop's state is.
                 |p, _| black_box(p).step(),
             )
@@ -136,16 +144,25 @@ fn interleaved(fmus: &Fmus, rounds: usize) {
     let (mut tc, mut tp) = (Vec::new(), Vec::new());
     let mut sum = 0.0;
     for _ in 0..rounds {
+        // Both from their second step on (the first step of a coupled run discretises the
+        // controller: setup, as the plain loop's is).
         coupled.restart().expect("restart");
+        coupled.step().expect("first step");
         let start = Instant::now();
         for _ in 0..STEPS_PER_RUN {
             coupled.step().expect("step");
         }
         tc.push(start.elapsed().as_secs_f64());
         sum += coupled.theta().expect("theta")[0];
+        let plain = black_box(&mut plain);
+        plain.restart();
+        plain.step();
         let start = Instant::now();
-        sum += plain::one_run(black_box(&mut plain));
+        for _ in 0..STEPS_PER_RUN {
+            plain.step();
+        }
         tp.push(start.elapsed().as_secs_f64());
+        sum += plain.theta()[0];
     }
     black_box(sum);
     let median = |v: &mut Vec<f64>| {

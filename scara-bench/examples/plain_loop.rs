@@ -6,27 +6,32 @@
 //! valgrind --tool=callgrind target/release/examples/plain_loop 20
 //! ```
 //!
-//! Runs `N` (argument, default 100) independent 1-s runs at 1 ms on one thread and prints the
-//! final `theta1` sum and the wall time per step.
+//! Runs `N` (first argument, default 100) independent runs of `STEPS` (second argument, default
+//! 1000: 1 s) steps of 1 ms on one thread and prints the final `theta1` sum and the wall time
+//! per step.
 
 use std::hint::black_box;
 
-use scara_bench::plain::{Plain, one_run};
+use scara_bench::plain::{Plain, run_of};
 
 fn main() {
-    let runs: usize = std::env::args()
-        .nth(1)
+    let mut args = std::env::args().skip(1);
+    let runs: usize = args
+        .next()
         .map_or(100, |a| a.parse().expect("N: a number of runs"));
+    let steps: usize = args.next().map_or(scara_bench::STEPS_PER_RUN, |a| {
+        a.parse().expect("STEPS: a number of steps per run")
+    });
     let mut plain = Plain::new().expect("plain loop");
     let start = std::time::Instant::now();
     let mut sum = 0.0;
     for _ in 0..runs {
         // Opaque: each run is computed, none is hoisted out of the loop.
-        sum += one_run(black_box(&mut plain));
+        sum += run_of(black_box(&mut plain), steps);
     }
-    let per_step = start.elapsed().as_secs_f64() / (runs * scara_bench::STEPS_PER_RUN) as f64;
+    let per_step = start.elapsed().as_secs_f64() / (runs * steps) as f64;
     println!(
-        "{runs} runs, sum of final theta1 {sum:.6} rad, {:.1} ns per plain step",
+        "{runs} runs of {steps} steps, sum of final theta1 {sum:.6} rad, {:.1} ns per plain step",
         per_step * 1e9
     );
 }

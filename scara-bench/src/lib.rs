@@ -157,8 +157,16 @@ impl Coupled {
 /// One independent 1-second run (fresh instances, [`STEPS_PER_RUN`] steps, freed), returning
 /// the final `theta1` (rad).
 pub fn one_run(fmus: &Fmus) -> Result<f64, String> {
+    run_of(fmus, STEPS_PER_RUN)
+}
+
+/// One independent run of `steps` steps (fresh instances, freed), returning the final `theta1`
+/// (rad). Runs of two lengths differ by the steps alone: their difference is the cost of a step
+/// without the run's setup (instantiation, initialization, the controller's discretisation at
+/// its first step), see `xtask/src/callgrind.rs`.
+pub fn run_of(fmus: &Fmus, steps: usize) -> Result<f64, String> {
     let mut c = Coupled::new(fmus)?;
-    for _ in 0..STEPS_PER_RUN {
+    for _ in 0..steps {
         c.step()?;
     }
     Ok(c.theta()?[0])

@@ -362,8 +362,14 @@ impl Plain {
 /// One 1-second run from `t = 0` ([`crate::STEPS_PER_RUN`] steps), returning the final `θ1`
 /// (rad).
 pub fn one_run(plain: &mut Plain) -> f64 {
+    run_of(plain, crate::STEPS_PER_RUN)
+}
+
+/// One run of `steps` steps from `t = 0`, returning the final `θ1` (rad) (see
+/// [`crate::run_of`]).
+pub fn run_of(plain: &mut Plain, steps: usize) -> f64 {
     plain.restart();
-    for _ in 0..crate::STEPS_PER_RUN {
+    for _ in 0..steps {
         plain.step();
     }
     plain.theta()[0]

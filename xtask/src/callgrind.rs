@@ -43,8 +43,8 @@ impl Split {
 }
 
 /// Builds `example` of `scara-bench` in release mode, runs it once outside valgrind (which
-/// unpacks the archives and rebuilds them if stale), then under callgrind for 20 and for 40
-/// runs: the two output files.
+/// unpacks the archives and rebuilds them if stale), then under callgrind for [`RUNS`] runs of
+/// 1000 and of 2000 steps: the two output files.
 fn profile(example: &str) -> Result<[PathBuf; 2], DynError> {
     run(cargo().args([
         "build",
@@ -58,32 +58,40 @@ fn profile(example: &str) -> Result<[PathBuf; 2], DynError> {
     let exe = target_dir().join("release/examples").join(example);
     run(Command::new(&exe).arg("1"))?;
     let dir = target_dir().join("bench");
-    let outs = [20, 40].map(|runs| dir.join(format!("callgrind.{example}.{runs}.out")));
-    for (out, runs) in outs.iter().zip([20, 40]) {
+    let outs = RUN_STEPS.map(|steps| dir.join(format!("callgrind.{example}.{steps}.out")));
+    for (out, steps) in outs.iter().zip(RUN_STEPS) {
         run(Command::new("valgrind")
             .arg("--tool=callgrind")
             .arg(format!("--callgrind-out-file={}", out.display()))
             .arg(&exe)
-            .arg(runs.to_string()))?;
+            .arg(RUNS.to_string())
+            .arg(steps.to_string()))?;
     }
     Ok(outs)
 }
 
-/// Steps in the difference of 40 and 20 runs of 1 s at 1 ms.
-const STEPS: f64 = 20.0 * 1000.0;
+/// Runs per profile.
+const RUNS: usize = 20;
+/// Steps per run of the two profiles (1 s and 2 s at 1 ms): both have the same loading,
+/// instantiations, initializations and per-run setup (the controller's discretisation at its
+/// first step), so their difference is [`STEPS`] steps of steady operation and nothing else.
+const RUN_STEPS: [usize; 2] = [1000, 2000];
+/// Steps in the difference of the two profiles.
+const STEPS: f64 = (RUNS * (RUN_STEPS[1] - RUN_STEPS[0])) as f64;
 
-/// Runs `scara-bench/examples/coupled_loop.rs` and `plain_loop.rs` for 20 and for 40
-/// independent 1-s runs each and returns the differences per step, so that loading and
-/// unpacking cancel. `None` without valgrind.
+/// Runs `scara-bench/examples/coupled_loop.rs` and `plain_loop.rs` for 20 independent runs of
+/// 1000 and of 2000 steps each and returns the differences per step, so that loading,
+/// unpacking and each run's setup cancel: the cost of a step in steady operation, the same
+/// for both loops. `None` without valgrind.
 pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
     if Command::new("valgrind").arg("--version").output().is_err() {
         eprintln!("valgrind not found: instruction counts skipped");
         return Ok(None);
     }
-    let [c20, c40] = profile("coupled_loop")?;
-    let [p20, p40] = profile("plain_loop")?;
-    let (c20, c40) = (Costs::read(&c20)?, Costs::read(&c40)?);
-    let (p20, p40) = (Costs::read(&p20)?, Costs::read(&p40)?);
+    let [c1, c2] = profile("coupled_loop")?;
+    let [p1, p2] = profile("plain_loop")?;
+    let (c1, c2) = (Costs::read(&c1)?, Costs::read(&c2)?);
+    let (p1, p2) = (Costs::read(&p1)?, Costs::read(&p2)?);
 
     // The FMU libraries as the master unpacks them: `<modelIdentifier>.so`.
     let fmu_of = |ob: &str| FMUS.iter().map(|f| f.id()).find(|id| is_library(ob, id));
@@ -110,13 +118,13 @@ pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
     };
     let everything = |c: &Costs| c.own(|_, _| true);
     Ok(Some(Split {
-        total: per_step(&c20, &c40, &everything),
-        plant: per_step(&c20, &c40, &|c| physics(c, plant::PLANT.model_identifier)),
-        controller: per_step(&c20, &c40, &|c| {
+        total: per_step(&c1, &c2, &everything),
+        plant: per_step(&c1, &c2, &|c| physics(c, plant::PLANT.model_identifier)),
+        controller: per_step(&c1, &c2, &|c| {
             physics(c, controller::CONTROLLER.model_identifier)
         }),
-        layer: per_step(&c20, &c40, &layer),
-        plain: per_step(&p20, &p40, &everything),
+        layer: per_step(&c1, &c2, &layer),
+        plain: per_step(&p1, &p2, &everything),
     }))
 }
 
