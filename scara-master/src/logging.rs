@@ -3,9 +3,17 @@
 //! The importer's FMU logger (`fmi-sys` `callback_log`) turns every FMU message into a
 //! `log::Record` with the instance name as target and module path `logger` (docs/design/fmi2-export.md
 //! §14: OK → Info, Warning → Warn, Discard → Trace, Error/Fatal → Error). [`init`] installs
-//! `env_logger` (filter from `RUST_LOG`, default `warn`, written through `eprint!` so that
-//! libtest captures it) and also keeps every FMU message, whatever the filter, so that tests
-//! can check what an instance logged with [`take_messages`].
+//! a logger that
+//!
+//! - prints every FMU message of status Warning, Discard, Error or Fatal to stderr, whatever
+//!   `RUST_LOG` says: `<instance> [<status>]: <message>` ([`fmu_line`]), e.g. `plant
+//!   [Discard]: fmi2DoStep: step from t = 0.2 with h = 0.02 failed: …`;
+//! - hands everything else (the FMUs' OK messages, the `fmi` crate's own records) to
+//!   `env_logger` (filter from `RUST_LOG`, default `warn`);
+//! - keeps every FMU message, whatever the filter, so that tests can check what an instance
+//!   logged with [`take_messages`], and the command line can quote it ([`last_failure`]).
+//!
+//! Both write through `eprint!`, so that libtest captures them.
 
 use std::sync::{Mutex, MutexGuard, Once};
 
@@ -42,11 +50,17 @@ impl Log for MasterLogger {
 
     fn log(&self, record: &Record<'_>) {
         if record.module_path() == Some(FMU_MODULE_PATH) {
-            messages().push(FmuMessage {
+            let message = FmuMessage {
                 instance: record.target().to_owned(),
                 level: record.level(),
                 text: record.args().to_string(),
-            });
+            };
+            let line = fmu_line(&message);
+            messages().push(message);
+            if let Some(line) = line {
+                eprintln!("{line}");
+                return;
+            }
         }
         if self.inner.matches(record) {
             self.inner.log(record);
@@ -75,6 +89,40 @@ pub fn init() {
             log::set_max_level(filter);
         }
     });
+}
+
+/// The FMI status the importer mapped to `level` (OK → Info, Warning → Warn, Discard →
+/// Trace, Error and Fatal → Error).
+fn status_name(level: Level) -> &'static str {
+    match level {
+        Level::Info | Level::Debug => "OK",
+        Level::Warn => "Warning",
+        Level::Trace => "Discard",
+        Level::Error => "Error",
+    }
+}
+
+/// Whether the message is a warning or a failure (status Warning, Discard, Error, Fatal).
+pub fn is_failure_or_warning(m: &FmuMessage) -> bool {
+    matches!(m.level, Level::Warn | Level::Trace | Level::Error)
+}
+
+/// The line stderr gets for an FMU message of status Warning, Discard, Error or Fatal:
+/// `<instance> [<status>]: <message>` (Fatal shows as Error: the importer maps both to one
+/// level); `None` for the others (status OK, printed only as `RUST_LOG` asks).
+pub fn fmu_line(m: &FmuMessage) -> Option<String> {
+    is_failure_or_warning(m)
+        .then(|| format!("{} [{}]: {}", m.instance, status_name(m.level), m.text))
+}
+
+/// The text of the last message of status Warning, Discard, Error or Fatal that `instance`
+/// has logged so far (the messages stay kept).
+pub fn last_failure(instance: &str) -> Option<String> {
+    messages()
+        .iter()
+        .rev()
+        .find(|m| m.instance == instance && is_failure_or_warning(m))
+        .map(|m| m.text.clone())
 }
 
 /// Removes and returns the messages the instance `instance` has logged so far.
