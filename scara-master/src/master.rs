@@ -570,6 +570,46 @@ pub fn simulate_scenario(
     h: f64,
     stop: f64,
 ) -> Result<CoupledRun> {
+    match simulate_scenario_keeping_rows(slaves, scenario, h, stop)? {
+        (run, None) => Ok(run),
+        (_, Some(failure)) => Err(failure.error),
+    }
+}
+
+/// Where a coupled run stopped early ([`simulate_scenario_keeping_rows`]): the
+/// communication point `t_k` whose exchange or step to `t_k + h_k` failed, and the error.
+#[derive(Debug)]
+pub struct LoopFailure {
+    /// `t_k` (s): the rows of the run end at or just before it.
+    pub time: f64,
+    /// What failed (for a step: the slave's `fmi2DoStep` and its status).
+    pub error: MasterError,
+}
+
+impl LoopFailure {
+    /// Whether a slave refused to go on from `t_k` (`fmi2DoStep` returned Discard: for these
+    /// FMUs, a state or an output that became non-finite).
+    pub fn diverged(&self) -> bool {
+        matches!(
+            self.error,
+            MasterError::Call {
+                call: "fmi2DoStep",
+                status: crate::Status::Discard,
+                ..
+            }
+        )
+    }
+}
+
+/// [`simulate_scenario`], keeping what a failure in the loop leaves: the rows (and recorded
+/// values) of every communication point up to the failure, with the failure itself. Errors
+/// before the first step (parameters, initialization, unknown variables) are `Err`.
+pub fn simulate_scenario_keeping_rows(
+    slaves: &mut [Slave],
+    scenario: &Scenario<'_>,
+    h: f64,
+    stop: f64,
+) -> Result<(CoupledRun, Option<LoopFailure>)> {
     if slaves.len() != 2 {
         return Err(MasterError::Usage(format!(
             "the coupled master needs a plant and a controller, not {} slaves",
@@ -592,15 +632,30 @@ pub fn simulate_scenario(
             steps.len() + 1
         }),
     };
-    for &(t, hk) in &steps {
-        coupled.point(slaves, scenario.algorithm, t, &mut run)?;
-        for i in GAUSS_SEIDEL_ORDER {
-            slaves[i].do_step(t, hk)?;
+    let mut loop_step = |t: f64, hk: Option<f64>, run: &mut CoupledRun| -> Result<()> {
+        coupled.point(slaves, scenario.algorithm, t, run)?;
+        if let Some(hk) = hk {
+            for i in GAUSS_SEIDEL_ORDER {
+                slaves[i].do_step(t, hk)?;
+            }
+        }
+        Ok(())
+    };
+    let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
+    let points = steps
+        .iter()
+        .map(|&(t, hk)| (t, Some(hk)))
+        .chain([(end, None)]);
+    for (t, hk) in points {
+        if let Err(error) = loop_step(t, hk, &mut run) {
+            // A row whose recorded values could not all be read is left out.
+            if !coupled.recorded.is_empty() {
+                run.rows.truncate(run.recorded.len());
+            }
+            return Ok((run, Some(LoopFailure { time: t, error })));
         }
     }
-    let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
-    coupled.point(slaves, scenario.algorithm, end, &mut run)?;
-    Ok(run)
+    Ok((run, None))
 }
 
 /// A scenario run on new instances named `plant` and `controller` of the two archives
