@@ -15,8 +15,11 @@
 //! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
 //! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
 //!   the metrics, the CSV of a run with recorded variables.
-//! - [`logging`]: the `log` backend the importer's logger feeds; it also keeps the FMUs'
-//!   messages per instance for tests.
+//! - [`logging`]: the `log` backend the importer's logger feeds: the FMUs' warnings and
+//!   failures on stderr, the rest behind `RUST_LOG`; it also keeps the FMUs' messages per
+//!   instance for tests.
+//! - [`params`]: what the command line may set and record, with units, from the shipped
+//!   FMUs' variable tables.
 //! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
 //!   `fmi` crate's parser drops.
 //! - [`cli`]: the command line of `scara-master` (`open-loop`, `closed-loop`, `paper`), one
@@ -28,6 +31,7 @@ pub mod logging;
 pub mod master;
 pub mod metrics;
 pub mod paper;
+pub mod params;
 pub mod slave;
 pub mod xml;
 
