@@ -19,24 +19,40 @@
 //! `time,theta1,theta2,omega1,omega2,x,y`, one row per communication point (the first at
 //! t = 0), each float in the shortest form that reads back to the same `f64`. Defaults: torques
 //! 0, step and stop from the model description's DefaultExperiment. `--set` sets a parameter
-//! before initialization (repeatable). Without `--fmu`, the archive is `target/fmu/` (built
-//! first if missing or stale). Diagnostics go to stderr (`RUST_LOG` for more).
+//! before initialization (repeatable, each parameter once). Without `--fmu`, the archive is
+//! `target/fmu/` (built first if missing or stale). Diagnostics go to stderr: every message
+//! an FMU logs with status Warning, Discard, Error or Fatal (`<instance> [<status>]: …`,
+//! [`logging`]); `RUST_LOG=info` adds the FMUs' other messages.
 //!
-//! `closed-loop` runs plant and controller coupled ([`run_scenario`]), Gauss-Seidel or with
-//! `--algorithm jacobi` Jacobi ([`Algorithm`]), and prints `time,theta1,theta2,tau1,tau2`, one
-//! row per communication point including t = 0 and the stop time: the angles at t_k and the
-//! torques the plant holds over the next step (Jacobi: read at t_k before the inputs are set).
-//! `--set` names the FMU as a prefix; `--mode imc|pid` is `--set controller.mode=1|2` (at its
-//! place among the `--set`s: the last value of a variable wins); step and stop default to the
-//! plant's DefaultExperiment. `--record plant.x` adds a column `plant.x` (repeatable, in
-//! order). `--disturbance tau1=0.01` adds a constant torque to the plant's input (the CSV keeps
-//! the controller's torques; repeatable, the last value per joint wins). `--out FILE` writes the
-//! CSV there and prints the metrics instead; `--metrics` prints only the metrics: one line with
-//! the scenario, then the table of [`markdown_table`] for the controller's step (`step_time`,
-//! `step_theta1/2` from the overrides or the start values; the reference is 0 before the step,
-//! see [`paper`]). `--summary` prints, instead of the CSV, its header and last row (recorded
-//! columns read once, at the end), then `rows: N`, `fnv1a64: <16 hex digits>` (FNV-1a 64 of
-//! every row's time, angles and torques as little-endian `f64` bits, row by row) and each
+//! `--set` values ([`params`]) are in the variable's unit (SI) unless a unit follows the
+//! number: the unit or one of its display units (`controller.step_theta1=45deg`,
+//! `plant.l1=70mm`); another unit, an unknown name (the message lists the parameters, closest
+//! first), an output, and an input the master drives are refused as bad arguments. `--help`
+//! lists every parameter with its units and start value.
+//!
+//! `closed-loop` runs plant and controller coupled ([`simulate_scenario_keeping_rows`]),
+//! Gauss-Seidel or with `--algorithm jacobi` Jacobi ([`Algorithm`]), and prints
+//! `time,theta1,theta2,tau1,tau2`, one row per communication point including t = 0 and the stop
+//! time: the angles at t_k and the torques the plant holds over the next step (Jacobi: read at t_k
+//! before the inputs are set). `--set` names the FMU as a prefix; `--mode imc|pid` is `--set
+//! controller.mode=1|2`; step and stop default to the plant's DefaultExperiment. Every option is
+//! given at most once, and every variable, joint or column once among the repeatable ones (`--mode
+//! pid --set controller.mode=1` is an error, not "last wins"). The inputs the loop connects
+//! (`plant.tau1/2`, `controller.theta1/2`), the reference inputs nothing drives
+//! (`controller.theta1_ref/2_ref`) and `controller.reference=2` are refused. `--record plant.x`
+//! adds a column `plant.x` (repeatable, in order). `--disturbance tau1=0.01` adds a constant torque
+//! to the plant's input (the CSV keeps the controller's torques; repeatable, each joint once).
+//! `--out FILE` writes the CSV there and prints the metrics instead; `--metrics` prints only the
+//! metrics: one line with the scenario, then the table of [`markdown_table`] for the controller's
+//! step (`step_time`, `step_theta1/2` from the overrides or the start values; the reference is 0
+//! before the step, see [`paper`]), or `no step in the window: …` when the step comes at or after
+//! the stop time; with `--record`, a table of each recorded variable's final value, minimum and
+//! maximum (in its display unit) follows. A run whose loop fails (an FMU discards a step: the
+//! closed loop diverged) still writes the rows up to the failure (to `--out`, or as the CSV on
+//! stdout), then fails with one line: `error: closed loop diverged at t = 0.2 s: plant: <the FMU's
+//! message>` ([`failure_line`]). `--summary` prints, instead of the CSV, its header and last row
+//! (recorded columns read once, at the end), then `rows: N`, `fnv1a64: <16 hex digits>` (FNV-1a 64
+//! of every row's time, angles and torques as little-endian `f64` bits, row by row) and each
 //! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
 //! `controller.last_successful_time: …`): the check of a long run without its CSV.
 //!
@@ -64,10 +80,15 @@ use clap::{
 use fmi::schema::traits::DefaultExperiment;
 
 use crate::{
-    CoupledRow, Fmu, MasterError, Row, Scenario,
-    master::{Algorithm, CONTROLLER, GAUSS_SEIDEL_ORDER, PLANT, simulate_scenario},
+    CoupledRow, CoupledRun, Fmu, MasterError, Row, Scenario, logging,
+    master::{
+        Algorithm, CONTROLLER, GAUSS_SEIDEL_ORDER, LoopFailure, PLANT, PLANT_INPUTS,
+        simulate_scenario_keeping_rows,
+    },
     metrics::markdown_table,
-    paper, run_open_loop, run_scenario,
+    paper,
+    params::{self, closed_loop_setting, open_loop_setting},
+    run_open_loop,
 };
 
 /// The usage of `open-loop`, continued under `Usage: scara-master open-loop `.
@@ -155,11 +176,7 @@ pub enum Cmd {
 
 /// `scara-master open-loop`.
 #[derive(Debug, Clone, Default, Args)]
-#[command(
-    override_usage = open_loop_usage!(),
-    allow_negative_numbers = true,
-    args_override_self = true
-)]
+#[command(override_usage = open_loop_usage!(), allow_negative_numbers = true)]
 pub struct OpenLoop {
     /// Constant torque on joint 1 (N.m)
     #[arg(long, value_name = "N.m", value_parser = number, default_value_t = 0.0)]
@@ -173,8 +190,14 @@ pub struct OpenLoop {
     /// Stop time (s) (default: the model description's DefaultExperiment)
     #[arg(long, value_name = "s", value_parser = number)]
     pub stop: Option<f64>,
-    /// Set a parameter before initialization (repeatable)
-    #[arg(long, value_name = "name=value", value_parser = assignment)]
+    /// Set a parameter before initialization: m2=0.08, theta1_start=30deg (repeatable, each
+    /// parameter once; SI unless a unit is given)
+    #[arg(
+        long,
+        value_name = "name=value",
+        value_parser = open_loop_setting,
+        long_help = open_loop_set_help()
+    )]
     pub set: Vec<(String, f64)>,
     /// The plant archive (default: target/fmu/ScaraPlant.fmu)
     #[arg(long, value_name = "path/to/ScaraPlant.fmu")]
@@ -212,11 +235,7 @@ impl ValueEnum for Algorithm {
 
 /// `scara-master closed-loop`.
 #[derive(Debug, Clone, Default, Args)]
-#[command(
-    override_usage = closed_loop_usage!(),
-    allow_negative_numbers = true,
-    args_override_self = true
-)]
+#[command(override_usage = closed_loop_usage!(), allow_negative_numbers = true)]
 pub struct ClosedLoop {
     /// Communication step size (s) (default: the plant's DefaultExperiment, 0.001)
     #[arg(long, value_name = "s", value_parser = number)]
@@ -225,16 +244,17 @@ pub struct ClosedLoop {
     #[arg(long, value_name = "s", value_parser = number)]
     pub stop: Option<f64>,
     /// Set a parameter of either FMU, named with its prefix: plant.m2=0.08,
-    /// controller.lambda1=0.02 (repeatable; the last value of a variable wins)
+    /// controller.step_theta1=45deg (repeatable, each variable once; SI unless a unit is given)
     #[arg(
         long = "set",
         id = "set",
         value_name = "plant.name=value|controller.name=value",
-        value_parser = prefixed_assignment,
-        action = ArgAction::Append
+        value_parser = closed_loop_set_arg,
+        action = ArgAction::Append,
+        long_help = closed_loop_set_help()
     )]
-    set_args: Vec<(String, f64)>,
-    /// The control law: --set controller.mode=1 (imc) or 2 (pid), at its place among the --sets
+    set_args: Vec<(String, f64, String)>,
+    /// The control law: --set controller.mode=1 (imc) or 2 (pid)
     #[arg(
         long = "mode",
         id = "mode",
@@ -243,15 +263,18 @@ pub struct ClosedLoop {
         action = ArgAction::Append
     )]
     mode_args: Vec<Mode>,
-    /// The parameter overrides in command-line order: every `--set`, and `controller.mode`
-    /// for each `--mode` (filled in by [`Cli::from_command_line`]).
+    /// The parameter overrides in command-line order: every `--set` (values in the
+    /// variable's unit), and `controller.mode` for `--mode` (filled in by
+    /// [`Cli::from_command_line`], which refuses a variable given twice).
     #[arg(skip)]
     pub set: Vec<(String, f64)>,
-    /// Add the variable as a CSV column named as given (repeatable, in order)
+    /// Add the variable as a CSV column named as given (repeatable, in order, each once);
+    /// with --metrics or --out, a table of its final value, minimum and maximum follows the
+    /// metrics
     #[arg(long, value_name = "plant.name|controller.name", value_parser = record)]
     pub record: Vec<(usize, String, String)>,
     /// Add a constant torque to what the plant receives (N.m) (the CSV keeps the
-    /// controller's torques; repeatable, the last value per joint wins)
+    /// controller's torques; repeatable, each joint once)
     #[arg(
         long = "disturbance",
         id = "disturbance",
@@ -297,34 +320,77 @@ impl ClosedLoop {
     }
 
     /// Fills [`ClosedLoop::set`] and [`ClosedLoop::disturbance`] from the repeated options,
-    /// in the order in which `matches` has them.
-    fn collect(&mut self, matches: &ArgMatches) {
+    /// in the order in which `matches` has them; a variable set twice (by `--set` or
+    /// `--mode`), a joint disturbed twice or a variable recorded twice is an error.
+    fn collect(&mut self, matches: &ArgMatches) -> Result<(), String> {
         let indices = |id: &str| -> Vec<usize> {
             matches
                 .indices_of(id)
                 .map(Iterator::collect)
                 .unwrap_or_default()
         };
-        let sets = indices("set")
-            .into_iter()
-            .zip(self.set_args.iter().cloned());
-        let modes = indices("mode").into_iter().zip(
-            self.mode_args
+        let sets = indices("set").into_iter().zip(
+            self.set_args
                 .iter()
-                .map(|m| ("controller.mode".to_owned(), m.value())),
+                .map(|(n, v, given)| (n.clone(), *v, format!("--set {given}"))),
         );
-        let mut set: Vec<(usize, (String, f64))> = sets.chain(modes).collect();
+        let modes = indices("mode")
+            .into_iter()
+            .zip(self.mode_args.iter().map(|m| {
+                let name = match m {
+                    Mode::Imc => "imc",
+                    Mode::Pid => "pid",
+                };
+                let given = format!("--mode {name}");
+                ("controller.mode".to_owned(), m.value(), given)
+            }));
+        let mut set: Vec<(usize, (String, f64, String))> = sets.chain(modes).collect();
         set.sort_by_key(|(i, _)| *i);
-        self.set = set.into_iter().map(|(_, s)| s).collect();
+        let set: Vec<(String, f64, String)> = set.into_iter().map(|(_, s)| s).collect();
+        for (k, (name, _, given)) in set.iter().enumerate() {
+            if let Some((_, _, first)) = set[..k].iter().find(|(n, _, _)| n == name) {
+                return Err(format!(
+                    "{name} is given twice: `{first}` and `{given}`; give it once"
+                ));
+            }
+        }
+        self.set = set.into_iter().map(|(n, v, _)| (n, v)).collect();
+        let mut disturbed = [None; 2];
         for &(joint, torque) in &self.disturbance_args {
+            if let Some(first) = disturbed[joint] {
+                let name = PLANT_INPUTS[joint];
+                return Err(format!(
+                    "--disturbance {name} is given twice: `{name}={first}` and \
+                     `{name}={torque}`; give it once"
+                ));
+            }
+            disturbed[joint] = Some(torque);
             self.disturbance[joint] = torque;
         }
+        for (k, (_, _, column)) in self.record.iter().enumerate() {
+            if self.record[..k].iter().any(|(_, _, c)| c == column) {
+                return Err(format!("--record {column} is given twice; give it once"));
+            }
+        }
+        Ok(())
     }
+}
+
+/// An error naming the first parameter that `--set` gives twice.
+fn once_each<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), String> {
+    let mut seen = Vec::new();
+    for name in names {
+        if seen.contains(&name) {
+            return Err(format!("--set {name} is given twice; give it once"));
+        }
+        seen.push(name);
+    }
+    Ok(())
 }
 
 /// `scara-master paper`.
 #[derive(Debug, Clone, Default, Args)]
-#[command(override_usage = paper_usage!(), args_override_self = true)]
+#[command(override_usage = paper_usage!())]
 pub struct Paper {
     /// The directory for `<case>.csv` and `report.md` (created if missing)
     #[arg(long, value_name = "DIR")]
@@ -339,26 +405,46 @@ pub struct Paper {
 
 /// A number, as `f64` reads it (non-finite values are left to the FMU to reject).
 fn number(text: &str) -> Result<f64, String> {
-    text.parse()
-        .map_err(|_| format!("`{text}` is not a number"))
+    params::number(text)
 }
 
-/// `name=value`.
-fn assignment(kv: &str) -> Result<(String, f64), String> {
-    let (name, value) = kv.split_once('=').ok_or("expected name=value")?;
-    Ok((name.to_owned(), number(value)?))
+/// `plant.<name>=value` or `controller.<name>=value` ([`params::closed_loop_setting`]), and
+/// the text as given.
+fn closed_loop_set_arg(kv: &str) -> Result<(String, f64, String), String> {
+    let (name, value) = closed_loop_setting(kv)?;
+    Ok((name, value, kv.to_owned()))
 }
 
-/// `plant.<name>=value` or `controller.<name>=value`.
-fn prefixed_assignment(kv: &str) -> Result<(String, f64), String> {
-    let (name, value) = assignment(kv)?;
-    if !(name.starts_with("plant.") || name.starts_with("controller.")) {
-        return Err(format!(
-            "`{name}`: expected plant.<name> or controller.<name>"
-        ));
-    }
-    Ok((name, value))
+/// The long help of `closed-loop --set`: the sentence of the short help, the units rule and
+/// every parameter of both FMUs with its unit and start value.
+fn closed_loop_set_help() -> String {
+    format!(
+        "Set a parameter of either FMU before initialization, named with its prefix: \
+         plant.m2=0.08, controller.step_theta1=45deg (repeatable, each variable once)\n\n{}{}",
+        UNITS_RULE,
+        params::set_help(&[
+            (Some("plant"), &fmu_registry::plant::PLANT),
+            (Some("controller"), &fmu_registry::controller::CONTROLLER),
+        ])
+    )
 }
+
+/// The long help of `open-loop --set`.
+fn open_loop_set_help() -> String {
+    format!(
+        "Set a parameter of the plant before initialization: m2=0.08, theta1_start=30deg \
+         (repeatable, each parameter once)\n\n{}{}",
+        UNITS_RULE,
+        params::set_help(&[(None, &fmu_registry::plant::PLANT)])
+    )
+}
+
+/// How `--set` reads a value's unit.
+const UNITS_RULE: &str = "A value is in the variable's unit (SI: rad, s, kg, m, N.m) unless a \
+                          unit follows the number: the unit itself or a display unit of it \
+                          (45deg = 0.785398 rad, 70mm = 0.07 m); a unit that does not fit the \
+                          variable is refused. Inputs the master drives are refused too (the \
+                          torques: --disturbance / --tau1, --tau2).\n";
 
 /// `plant.<name>` / `controller.<name>`: the slave, the variable, the column name.
 fn record(value: &str) -> Result<(usize, String, String), String> {
@@ -399,9 +485,18 @@ impl Cli {
     {
         let matches = Cli::command().try_get_matches_from(args)?;
         let mut cli = Cli::from_arg_matches(&matches).map_err(|e| e.format(&mut Cli::command()))?;
-        if let (Cmd::ClosedLoop(o), Some((_, m))) = (&mut cli.command, matches.subcommand()) {
-            o.collect(m);
-        }
+        let checked = match (&mut cli.command, matches.subcommand()) {
+            (Cmd::ClosedLoop(o), Some((_, m))) => o.collect(m),
+            (Cmd::OpenLoop(o), _) => once_each(o.set.iter().map(|(n, _)| n.as_str())),
+            _ => Ok(()),
+        };
+        // Unformatted: `error_text` adds the usage of the command.
+        checked.map_err(|message| {
+            clap::Error::raw(
+                clap::error::ErrorKind::ArgumentConflict,
+                format!("{message}\n"),
+            )
+        })?;
         Ok(cli)
     }
 
@@ -542,9 +637,48 @@ fn rows_fnv1a64(rows: &[CoupledRow]) -> u64 {
     h.finish()
 }
 
-/// `--summary`: the run of `run_scenario` on instances of its own (named `plant` and
-/// `controller` too) so that their status can be read before they are terminated; the
-/// recorded variables are read once, after the last exchange.
+/// The slaves of a closed-loop run: new instances named `plant` and `controller`.
+fn instantiate_pair(plant: &Fmu, controller: &Fmu) -> Result<Vec<crate::Slave>, MasterError> {
+    Ok(vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+    ])
+}
+
+/// The one line of a closed loop that failed at a communication point: `closed loop
+/// diverged at t = … s: <instance>: <the FMU's message>` when a step was discarded, else
+/// `closed loop failed at t = … s: <the error>[: <the FMU's message>]`. The FMU's message
+/// is the last warning or failure the failing instance logged.
+pub fn failure_line(failure: &LoopFailure, fmu_message: Option<&str>) -> String {
+    let t = params::short(failure.time);
+    let instance = match &failure.error {
+        MasterError::Call { instance, .. } => Some(instance.as_str()),
+        _ => None,
+    };
+    match (instance, fmu_message) {
+        (Some(instance), Some(m)) if failure.diverged() => {
+            format!("closed loop diverged at t = {t} s: {instance}: {m}")
+        }
+        (_, _) if failure.diverged() => {
+            format!("closed loop diverged at t = {t} s: {}", failure.error)
+        }
+        (Some(_), Some(m)) => format!("closed loop failed at t = {t} s: {}: {m}", failure.error),
+        _ => format!("closed loop failed at t = {t} s: {}", failure.error),
+    }
+}
+
+/// The error of a run that failed in its loop ([`failure_line`], quoting what the failing
+/// instance logged).
+fn loop_error(failure: &LoopFailure) -> Box<dyn std::error::Error> {
+    let message = match &failure.error {
+        MasterError::Call { instance, .. } => logging::last_failure(instance),
+        _ => None,
+    };
+    failure_line(failure, message.as_deref()).into()
+}
+
+/// `--summary`: the run on instances of its own so that their status can be read before they
+/// are terminated; the recorded variables are read once, after the last exchange.
 fn closed_loop_summary(
     o: &ClosedLoop,
     plant: &Fmu,
@@ -553,15 +687,15 @@ fn closed_loop_summary(
     step: f64,
     stop: f64,
 ) -> Result<String, Box<dyn std::error::Error>> {
-    let mut slaves = vec![
-        plant.instantiate("plant")?,
-        controller.instantiate("controller")?,
-    ];
+    let mut slaves = instantiate_pair(plant, controller)?;
     let plain = Scenario {
         record: Vec::new(),
         ..scenario.clone()
     };
-    let run = simulate_scenario(&mut slaves, &plain, step, stop)?;
+    let run = match simulate_scenario_keeping_rows(&mut slaves, &plain, step, stop)? {
+        (run, None) => run,
+        (_, Some(failure)) => return Err(loop_error(&failure)),
+    };
     let last = run.rows.last().ok_or("the run has no rows")?;
     let mut out = String::from(CoupledRow::CSV_HEADER);
     for (_, _, column) in &o.record {
@@ -589,6 +723,49 @@ fn closed_loop_summary(
     Ok(out)
 }
 
+/// The table of the recorded variables after the metrics: final value, minimum and maximum
+/// of each, in its display unit (deg for rad) or its unit.
+fn recorded_table(o: &ClosedLoop, run: &CoupledRun) -> String {
+    let mut out = String::from("| recorded | unit | final | min | max |\n|---|---|---|---|---|\n");
+    for (k, (slave, name, column)) in o.record.iter().enumerate() {
+        let info = params::MODELS
+            .iter()
+            .find(|(_, i, _)| i == slave)
+            .map(|(_, _, info)| *info);
+        let shown = info.and_then(|info| {
+            let v = info.variable_by_name(name)?;
+            params::display(info, v)
+        });
+        let (unit, factor, offset) = shown.unwrap_or(("", 1.0, 0.0));
+        let series: Vec<f64> = run.series(k).iter().map(|v| v * factor + offset).collect();
+        let last = series.last().copied().unwrap_or(f64::NAN);
+        let min = series.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = series.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        out.push_str(&format!(
+            "| {column} | {unit} | {} | {} | {} |\n",
+            params::short(last),
+            params::short(min),
+            params::short(max)
+        ));
+    }
+    out
+}
+
+/// The line that replaces the metrics table when the reference steps at or after the stop
+/// time (`None` if it steps inside the run).
+fn no_step_line(steps: &[crate::metrics::Step; 2], stop: f64) -> Option<String> {
+    let t_step = steps[0].t_step;
+    (t_step >= stop && steps.iter().any(|s| s.target != s.initial)).then(|| {
+        format!(
+            "no step in the window: the reference steps at t = {} s (controller.step_time), \
+             not before the stop time {} s; give a later --stop or an earlier \
+             --set controller.step_time",
+            params::short(t_step),
+            params::short(stop)
+        )
+    })
+}
+
 fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
     let md = plant.model_description();
@@ -608,13 +785,32 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         out.flush()?;
         return Ok(());
     }
-    let run = run_scenario(&plant, &controller, &scenario, step, stop)?;
+    let mut slaves = instantiate_pair(&plant, &controller)?;
+    let (run, failure) = simulate_scenario_keeping_rows(&mut slaves, &scenario, step, stop)?;
     let columns: Vec<&str> = o.record.iter().map(|(_, _, c)| c.as_str()).collect();
     let csv = paper::run_csv(&run, &columns);
     if let Some(path) = &o.out {
         std::fs::write(path, &csv).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     let mut out = BufWriter::new(io::stdout().lock());
+    if let Some(failure) = failure {
+        if let Some(path) = &o.out {
+            let end = run.rows.last().map_or(0.0, |r| r.time);
+            eprintln!(
+                "{}: the {} rows from t = 0 to {} s",
+                path.display(),
+                run.rows.len(),
+                params::short(end)
+            );
+        } else if !o.prints_metrics() {
+            out.write_all(csv.as_bytes())?;
+            out.flush()?;
+        }
+        return Err(loop_error(&failure));
+    }
+    for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
     if o.prints_metrics() {
         let value = |name| paper::controller_value(&controller, &params, name);
         let mode = enum_name(value("mode")?, &["IMC", "PID"]);
@@ -633,8 +829,16 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
             )
         )?;
         let steps = paper::controller_steps(&controller, &params)?;
-        let metrics = paper::run_metrics(&run, steps);
-        write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
+        match no_step_line(&steps, stop) {
+            Some(line) => writeln!(out, "{line}")?,
+            None => {
+                let metrics = paper::run_metrics(&run, steps);
+                write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
+            }
+        }
+        if !o.record.is_empty() {
+            write!(out, "\n{}", recorded_table(o, &run))?;
+        }
     } else {
         out.write_all(csv.as_bytes())?;
     }
@@ -666,6 +870,7 @@ fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
 #[cfg(test)]
 mod tests {
     use clap::error::ErrorKind;
+    use model_description::DEG_PER_RAD;
 
     use super::*;
 
@@ -709,8 +914,6 @@ mod tests {
             "--record",
             "controller.model_theta1",
             "--disturbance",
-            "tau1=0.01",
-            "--disturbance",
             "tau1=0.02",
             "--out",
             "run.csv",
@@ -748,9 +951,9 @@ mod tests {
         // Without the new options: CSV on stdout, as before.
         assert!(!closed(&["--stop", "0.1"]).unwrap().prints_metrics());
         assert!(closed(&["--metrics"]).unwrap().prints_metrics());
-        // Negative numbers are values; a repeated option's last value wins.
-        let o = closed(&["--step", "-1", "--step", "0.002", "--stop", "-3"]).unwrap();
-        assert_eq!((o.step, o.stop), (Some(0.002), Some(-3.0)));
+        // Negative numbers are values.
+        let o = closed(&["--step", "-1", "--stop", "-3"]).unwrap();
+        assert_eq!((o.step, o.stop), (Some(-1.0), Some(-3.0)));
         assert_eq!(
             closed(&["--disturbance", "tau2=-0.01"])
                 .unwrap()
@@ -767,9 +970,7 @@ mod tests {
             "--mode",
             "pid",
             "--set",
-            "controller.mode=1",
-            "--mode",
-            "imc",
+            "controller.step_theta1=45deg",
         ])
         .unwrap();
         assert_eq!(
@@ -777,11 +978,67 @@ mod tests {
             [
                 ("plant.m2".to_owned(), 0.08),
                 ("controller.mode".to_owned(), 2.0),
-                ("controller.mode".to_owned(), 1.0),
-                ("controller.mode".to_owned(), 1.0),
+                ("controller.step_theta1".to_owned(), 45.0 / DEG_PER_RAD),
             ]
         );
         assert!(closed(&[]).unwrap().set.is_empty());
+    }
+
+    /// Item 5 of the first-hour issue: an option or a variable given twice, or two that
+    /// contradict each other, is a bad command line (not "last wins").
+    #[test]
+    fn nothing_is_given_twice() {
+        for (a, needle) in [
+            (
+                &["--mode", "pid", "--set", "controller.mode=1"][..],
+                "controller.mode is given twice: `--mode pid` and `--set controller.mode=1`; \
+                 give it once",
+            ),
+            (
+                &["--mode", "pid", "--mode", "imc"][..],
+                "controller.mode is given twice: `--mode pid` and `--mode imc`",
+            ),
+            (
+                &["--set", "plant.m2=0.08", "--set", "plant.m2=0.09"][..],
+                "plant.m2 is given twice: `--set plant.m2=0.08` and `--set plant.m2=0.09`",
+            ),
+            (
+                &["--disturbance", "tau1=0.01", "--disturbance", "tau1=0.02"][..],
+                "--disturbance tau1 is given twice: `tau1=0.01` and `tau1=0.02`",
+            ),
+            (
+                &["--record", "plant.x", "--record", "plant.x"][..],
+                "--record plant.x is given twice",
+            ),
+            (
+                &["--step", "0.001", "--step", "0.002"][..],
+                "the argument '--step <s>' cannot be used multiple times",
+            ),
+            (
+                &["--out", "a.csv", "--out", "b.csv"][..],
+                "the argument '--out <file.csv>' cannot be used multiple times",
+            ),
+            (
+                &["--algorithm", "jacobi", "--algorithm", "gauss-seidel"][..],
+                "cannot be used multiple times",
+            ),
+        ] {
+            let e = closed(a).unwrap_err();
+            assert!(e.contains(needle), "{a:?}: {e}");
+            assert!(
+                e.contains("[--algorithm gauss-seidel|jacobi]"),
+                "{a:?}: {e}"
+            );
+        }
+        let mut all = vec!["closed-loop", "--mode", "pid", "--set", "controller.mode=2"];
+        assert_eq!(parse(&all).unwrap_err().exit_code(), 2);
+        all = vec!["open-loop", "--set", "m1=1", "--set", "m1=2"];
+        let e = printed(&all);
+        assert!(e.contains("--set m1 is given twice"), "{e}");
+        assert!(e.contains("[--set name=value ...]"), "{e}");
+        // Both joints once each are fine.
+        let o = closed(&["--disturbance", "tau1=0.01", "--disturbance", "tau2=-0.01"]).unwrap();
+        assert_eq!(o.disturbance, [0.01, -0.01]);
     }
 
     #[test]
