@@ -7,23 +7,40 @@
 //! DefaultExperiment; Gauss-Seidel, `--algorithm jacobi`: the Jacobi master, one step of delay
 //! on the controller's direct feedthrough). `--metrics` prints the metrics table only; with
 //! `--out` the master also writes the CSV there. The master runs in the caller's working
-//! directory, so a relative `--out` is relative to it. Bad arguments are the master's to
-//! report (clap's message and the usage); this command then fails.
+//! directory, so a relative `--out` is relative to it. Bad arguments and failed runs are the
+//! master's to report (clap's message and the usage; `error: closed loop diverged at t = …`):
+//! this command then exits with the master's exit code (2 for bad arguments, 1 for a failed
+//! run) and adds nothing after its message.
 
 use std::path::Path;
 
 use crate::{DynError, fmu, libclang, project_root, scara_master};
 
-/// The master's command line for `cargo xtask simulate args`: `closed-loop --metrics args`;
-/// a lone `help` asks for the options (`--help`).
+/// The master's command line for `cargo xtask simulate args`: `closed-loop --metrics args`
+/// (`--metrics` only once: the master refuses an option given twice); a lone `help` asks for
+/// the options (`--help`).
 fn master_args<'a>(args: &[&'a str]) -> Vec<&'a str> {
     let args = match args {
         ["help"] => &["--help"][..],
         args => args,
     };
-    let mut master = vec!["closed-loop", "--metrics"];
+    let mut master = vec!["closed-loop"];
+    if !args.contains(&"--metrics") {
+        master.push("--metrics");
+    }
     master.extend(args);
     master
+}
+
+/// What the master's exit code means for this command: `Ok(None)` for success,
+/// `Ok(Some(code))` to exit with the master's code (it has said what went wrong), `Err` for a
+/// master that did not exit (a signal), without the internal command line.
+fn child_exit(code: Option<i32>) -> Result<Option<i32>, String> {
+    match code {
+        Some(0) => Ok(None),
+        Some(code) => Ok(Some(code)),
+        None => Err("scara-master was killed by a signal".to_owned()),
+    }
 }
 
 /// Whether `args` only ask for the options (no FMU needs to be built).
@@ -52,15 +69,11 @@ pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
     let status = cmd
         .status()
         .map_err(|e| format!("cannot run `{line}`: {e}"))?;
-    match status.code() {
-        Some(0) => Ok(()),
-        // clap's exit code for a bad command line: its message and the usage are above.
-        Some(2) => Err(
-            "bad arguments (the message above; `cargo xtask simulate --help` \
-                        lists the options)"
-                .into(),
-        ),
-        _ => Err(format!("`{line}` failed ({status})").into()),
+    match child_exit(status.code())? {
+        None => Ok(()),
+        // The master's message (clap's and the usage, or `error: …`) is the last thing on
+        // stderr; its exit code is ours.
+        Some(code) => std::process::exit(code),
     }
 }
 
@@ -91,6 +104,26 @@ mod tests {
         let mut want = vec!["closed-loop", "--metrics"];
         want.extend(args);
         assert_eq!(master_args(&args), want);
+    }
+
+    #[test]
+    fn metrics_is_passed_once() {
+        assert_eq!(
+            master_args(&["--metrics", "--stop", "0.5"]),
+            ["closed-loop", "--metrics", "--stop", "0.5"]
+        );
+    }
+
+    /// A failed run or bad arguments: the master's exit code is passed on and nothing is
+    /// printed after the master's message (no `cargo run …` line); a signal is one line
+    /// without the command line either.
+    #[test]
+    fn the_masters_exit_code_is_passed_on() {
+        assert_eq!(child_exit(Some(0)), Ok(None));
+        assert_eq!(child_exit(Some(1)), Ok(Some(1)));
+        assert_eq!(child_exit(Some(2)), Ok(Some(2)));
+        let e = child_exit(None).unwrap_err();
+        assert!(!e.contains("cargo") && !e.contains('`'), "{e}");
     }
 
     #[test]
