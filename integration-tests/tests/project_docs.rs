@@ -36,7 +36,11 @@ fn the_declared_licences_are_there() {
 /// and everything under `docs/`).
 fn documents() -> Vec<String> {
     let mut docs = vec!["README.md".to_owned()];
-    docs.extend(fmu_registry::FMUS.iter().map(|f| format!("{}/README.md", f.folder)));
+    docs.extend(
+        fmu_registry::FMUS
+            .iter()
+            .map(|f| format!("{}/README.md", f.folder)),
+    );
     let mut dirs = vec![root().join("docs")];
     while let Some(dir) = dirs.pop() {
         for entry in fs::read_dir(&dir).unwrap().flatten() {
@@ -62,7 +66,10 @@ fn documents_that_rely_on_the_paper_cite_its_title() {
         // Joined lines, so that a title broken over two lines counts.
         let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
         if flat.contains("the paper") || flat.contains("paper's") {
-            assert!(flat.contains(TITLE), "{doc} relies on the paper without citing its title");
+            assert!(
+                flat.contains(TITLE),
+                "{doc} relies on the paper without citing its title"
+            );
         }
     }
 }

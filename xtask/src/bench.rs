@@ -9,8 +9,9 @@
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the instruction counts of the coupled step, split into plant physics, controller, FMI
 //!    layer and master, and of the plain step (`callgrind.rs`);
-//! 4. the report: `target/bench/report.md`, copied to `docs/performance.md`, and its summary
-//!    table between the `performance` markers of the README. Its headline is `coupled / plain`
+//! 4. the report: `target/bench/report.md`; with `--write-docs` (a full run only) also copied
+//!    to `docs/performance.md`, and its summary table between the `performance` markers of the
+//!    README. Its headline is `coupled / plain`
 //!    (time and instructions), a ratio of two numbers of the same run on the same machine, so
 //!    it compares across machines where the absolute numbers do not.
 //!
@@ -54,9 +55,30 @@ struct Estimate {
     high: f64,
 }
 
+/// Where a run writes its report: always `target/bench/report.md`; the committed copies
+/// (`docs/performance.md`, the README's Performance table) only with `--write-docs`, which
+/// the command line allows only for a full run (not with `--quick`), so that noisy smoke
+/// numbers never reach tracked files.
+pub(crate) fn report_paths(
+    write_docs: bool,
+) -> (
+    std::path::PathBuf,
+    Option<(std::path::PathBuf, std::path::PathBuf)>,
+) {
+    let report = target_dir().join("bench").join("report.md");
+    let docs = write_docs.then(|| {
+        (
+            project_root().join("docs/performance.md"),
+            project_root().join("README.md"),
+        )
+    });
+    (report, docs)
+}
+
 /// `cargo xtask bench`: measures everything unless `measure` is false (`--report-only`), with
-/// shorter timings when `quick`, then renders the report.
-pub(crate) fn run_bench(quick: bool, measure: bool) -> Result<(), DynError> {
+/// shorter timings when `quick`, then renders the report to `target/bench/report.md` and,
+/// with `write_docs`, to the committed `docs/performance.md` and README table.
+pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<(), DynError> {
     let out = target_dir().join("bench");
     let criterion = target_dir().join("criterion");
     let fmpy = out.join("fmpy.tsv");
@@ -76,17 +98,25 @@ pub(crate) fn run_bench(quick: bool, measure: bool) -> Result<(), DynError> {
         quick,
     }
     .render()?;
-    let report_path = out.join("report.md");
+    let (report_path, docs) = report_paths(write_docs);
     fs::write(&report_path, &report)?;
-    let docs = project_root().join("docs/performance.md");
-    fs::write(&docs, &report)?;
-    update_readme(&project_root().join("README.md"), &report)?;
     println!("\n{report}");
-    println!(
-        "xtask bench: wrote {}, {} and the README's Performance table",
-        pretty(&report_path),
-        pretty(&docs)
-    );
+    match docs {
+        Some((docs, readme)) => {
+            fs::write(&docs, &report)?;
+            update_readme(&readme, &report)?;
+            println!(
+                "xtask bench: wrote {}, {} and the README's Performance table",
+                pretty(&report_path),
+                pretty(&docs)
+            );
+        }
+        None => println!(
+            "xtask bench: wrote {} (the committed docs/performance.md and README table are \
+             rewritten only by a full run with --write-docs)",
+            pretty(&report_path)
+        ),
+    }
     Ok(())
 }
 

@@ -105,12 +105,17 @@ enum Cmd {
     /// Rust, integrator work-precision, scale) and the same coupled loop driven by FMPy; writes
     /// target/bench/report.md, docs/performance.md and the README's Performance table.
     Bench {
-        /// Shorter warm-up and measurement (1 s / 2 s per benchmark): a smoke run
-        #[arg(long, conflicts_with = "report_only")]
+        /// Shorter warm-up and measurement (1 s / 2 s per benchmark): a smoke run, whose report
+        /// goes to target/bench/report.md only
+        #[arg(long, conflicts_with_all = ["report_only", "write_docs"])]
         quick: bool,
         /// Only re-render the report from the last run's results
         #[arg(long)]
         report_only: bool,
+        /// Also write the committed report: docs/performance.md and the README's Performance
+        /// table (not with --quick)
+        #[arg(long)]
+        write_docs: bool,
     },
     /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
     #[command(long_about = valgrind::HELP)]
@@ -153,7 +158,11 @@ fn main() -> ExitCode {
             simulate::run(&args)
         }
         Cmd::Paper => paper::run(),
-        Cmd::Bench { quick, report_only } => bench::run_bench(quick, !report_only),
+        Cmd::Bench {
+            quick,
+            report_only,
+            write_docs,
+        } => bench::run_bench(quick, !report_only, write_docs),
         Cmd::Fuzz {
             seconds,
             replay,
@@ -348,6 +357,34 @@ mod tests {
                 assert!(help.contains(&long), "{name} --help lacks {long}: {help}");
             }
         }
+    }
+
+    /// A quick (smoke) bench never rewrites the committed report: `--quick --write-docs` is
+    /// refused, and without `--write-docs` only target/bench/report.md is written.
+    #[test]
+    fn a_quick_bench_writes_no_tracked_file() {
+        let e =
+            Cli::try_parse_from(["cargo xtask", "bench", "--quick", "--write-docs"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::ArgumentConflict, "{e}");
+        let cli = Cli::try_parse_from(["cargo xtask", "bench", "--quick"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Cmd::Bench {
+                quick: true,
+                write_docs: false,
+                ..
+            }
+        ));
+        let (report, docs) = crate::bench::report_paths(false);
+        assert!(
+            report.starts_with(crate::target_dir()),
+            "{}",
+            report.display()
+        );
+        assert!(docs.is_none());
+        let (_, docs) = crate::bench::report_paths(true);
+        let (perf, readme) = docs.unwrap();
+        assert!(perf.ends_with("docs/performance.md") && readme.ends_with("README.md"));
     }
 
     /// `--opt=value` is the same as `--opt value`.
