@@ -29,8 +29,13 @@ pub(crate) fn ensure() -> Result<(), DynError> {
 fn found() -> Option<String> {
     if let Some(path) = env::var_os("LIBCLANG_PATH") {
         let path = Path::new(&path);
-        if path.is_file() || dir_has_libclang(path) {
-            return Some(format!("{} (LIBCLANG_PATH)", path.display()));
+        let lib = if path.is_file() {
+            Some(path.to_path_buf())
+        } else {
+            libclang_in(path)
+        };
+        if let Some(lib) = lib {
+            return Some(format!("{} (LIBCLANG_PATH)", lib.display()));
         }
     }
     let ldconfig = ["ldconfig", "/sbin/ldconfig", "/usr/sbin/ldconfig"]
@@ -66,17 +71,19 @@ fn found() -> Option<String> {
             }
         }
     }
-    dirs.into_iter()
-        .find(|d| dir_has_libclang(d))
-        .map(|d| d.display().to_string())
+    dirs.iter()
+        .find_map(|d| libclang_in(d))
+        .map(|lib| lib.display().to_string())
 }
 
-fn dir_has_libclang(dir: &Path) -> bool {
+/// The libclang library in `dir`, if there is one.
+fn libclang_in(dir: &Path) -> Option<std::path::PathBuf> {
     fs::read_dir(dir)
         .into_iter()
         .flatten()
         .flatten()
-        .any(|e| is_libclang(&e.file_name().to_string_lossy()))
+        .find(|e| is_libclang(&e.file_name().to_string_lossy()))
+        .map(|e| e.path())
 }
 
 /// The names clang-sys loads: `libclang.so`, `libclang.so.N`, `libclang-N.so`, `libclang-N.so.M`
@@ -94,7 +101,20 @@ fn is_libclang(path: &str) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::is_libclang;
+    use super::{found, is_libclang};
+
+    /// The `==> libclang` stage of `cargo xtask test` names where libclang is (the tests run
+    /// after it, so it is there): an existing file or directory that holds it.
+    #[test]
+    fn the_libclang_found_is_named() {
+        if !cfg!(target_os = "linux") {
+            return;
+        }
+        let place = found().expect("libclang (the tests themselves need it)");
+        let path = place.trim_end_matches(" (LIBCLANG_PATH)");
+        assert!(std::path::Path::new(path).exists(), "{place}");
+        assert!(path.contains("clang"), "{place}");
+    }
 
     #[test]
     fn recognises_libclang_names() {
