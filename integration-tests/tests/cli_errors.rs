@@ -200,7 +200,8 @@ fn recorded_variables_are_shown_with_the_metrics() {
             "deg",
             180.0 / std::f64::consts::PI,
         ),
-        ("plant.x", 6, "m", 1.0),
+        // x is shown in its display unit, mm (the CSV keeps m).
+        ("plant.x", 6, "mm", 1000.0),
     ] {
         let c = cells(name);
         assert_eq!(c[2], unit, "{name}: {c:?}");
