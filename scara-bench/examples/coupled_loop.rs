@@ -10,13 +10,7 @@
 //! wall time per step.
 
 fn main() {
-    let mut args = std::env::args().skip(1);
-    let runs: usize = args
-        .next()
-        .map_or(100, |a| a.parse().expect("N: a number of runs"));
-    let steps: usize = args.next().map_or(scara_bench::STEPS_PER_RUN, |a| {
-        a.parse().expect("STEPS: a number of steps per run")
-    });
+    let (runs, steps) = scara_bench::runs_and_steps();
     let fmus = scara_bench::Fmus::load().expect("packaged FMUs (cargo xtask fmu)");
     let start = std::time::Instant::now();
     let mut sum = 0.0;

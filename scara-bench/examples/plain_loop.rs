@@ -15,13 +15,7 @@ use std::hint::black_box;
 use scara_bench::plain::{Plain, run_of};
 
 fn main() {
-    let mut args = std::env::args().skip(1);
-    let runs: usize = args
-        .next()
-        .map_or(100, |a| a.parse().expect("N: a number of runs"));
-    let steps: usize = args.next().map_or(scara_bench::STEPS_PER_RUN, |a| {
-        a.parse().expect("STEPS: a number of steps per run")
-    });
+    let (runs, steps) = scara_bench::runs_and_steps();
     let mut plain = Plain::new().expect("plain loop");
     let start = std::time::Instant::now();
     let mut sum = 0.0;

@@ -154,6 +154,20 @@ impl Coupled {
     }
 }
 
+/// The command line of the profiling examples (`coupled_loop`, `plain_loop`): `[RUNS
+/// [STEPS]]`, the number of runs (default 100) and of steps per run (default
+/// [`STEPS_PER_RUN`]). Panics with a usage message on anything else.
+pub fn runs_and_steps() -> (usize, usize) {
+    let mut args = std::env::args().skip(1);
+    let runs = args
+        .next()
+        .map_or(100, |a| a.parse().expect("RUNS: a number of runs"));
+    let steps = args.next().map_or(STEPS_PER_RUN, |a| {
+        a.parse().expect("STEPS: a number of steps per run")
+    });
+    (runs, steps)
+}
+
 /// One independent 1-second run (fresh instances, [`STEPS_PER_RUN`] steps, freed), returning
 /// the final `theta1` (rad).
 pub fn one_run(fmus: &Fmus) -> Result<f64, String> {
