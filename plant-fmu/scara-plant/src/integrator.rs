@@ -207,6 +207,27 @@ const B5: f64 = rk6_b(5);
 const B6: f64 = rk6_b(6);
 const B7: f64 = rk6_b(7);
 
+/// [`rhs`] on plain arrays, for the written-out stages of [`rk6_step`]: the same operations.
+#[inline(always)]
+fn rhs4(k: &Coefficients, x: &[f64; 4], tau: &[f64; 2]) -> [f64; 4] {
+    let (s, c) = sin_cos(x[1] - x[0]);
+    let [a1, a2] = k.acceleration_unchecked(s, c, [x[2], x[3]], *tau);
+    [x[2], x[3], a1, a2]
+}
+
+/// `y + k_1 a_1 + k_2 a_2 + …` component by component, summed left to right (the order of
+/// nalgebra's `y + k1 * a1 + k2 * a2` and of the `+=` loop of [`rk_step`]).
+#[inline(always)]
+fn combine<const N: usize>(y: &[f64; 4], terms: [(&[f64; 4], f64); N]) -> [f64; 4] {
+    let mut out = *y;
+    for (k, a) in terms {
+        for (o, v) in out.iter_mut().zip(k) {
+            *o += v * a;
+        }
+    }
+    out
+}
+
 /// One [`RK6`] step of length `dt` (s) from `y`, the stages written out:
 ///
 /// ```text
@@ -215,39 +236,70 @@ const B7: f64 = rk6_b(7);
 ///
 /// with the same operations in the same order as [`rk_step`] (`y + k_j (a_ij dt)` summed
 /// left to right over `j`; the increment summed from `+0.0`, then `y + increment dt`), so the
-/// result has the same bits.
+/// result has the same bits. Plain `[f64; 4]` arithmetic, no temporaries beyond the stages.
 #[inline(always)]
-fn rk6_step(k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
-    let k1 = rhs(k, y, tau);
-    let k2 = rhs(k, &(y + k1 * (A21 * dt)), tau);
-    let k3 = rhs(k, &(y + k2 * (A32 * dt)), tau);
-    let k4 = rhs(
+fn rk6_step(k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4] {
+    let k1 = rhs4(k, y, tau);
+    let k2 = rhs4(k, &combine(y, [(&k1, A21 * dt)]), tau);
+    let k3 = rhs4(k, &combine(y, [(&k2, A32 * dt)]), tau);
+    let k4 = rhs4(
         k,
-        &(y + k1 * (A41 * dt) + k2 * (A42 * dt) + k3 * (A43 * dt)),
+        &combine(y, [(&k1, A41 * dt), (&k2, A42 * dt), (&k3, A43 * dt)]),
         tau,
     );
-    let k5 = rhs(
+    let k5 = rhs4(
         k,
-        &(y + k1 * (A51 * dt) + k2 * (A52 * dt) + k3 * (A53 * dt) + k4 * (A54 * dt)),
+        &combine(
+            y,
+            [
+                (&k1, A51 * dt),
+                (&k2, A52 * dt),
+                (&k3, A53 * dt),
+                (&k4, A54 * dt),
+            ],
+        ),
         tau,
     );
-    let k6 = rhs(
+    let k6 = rhs4(
         k,
-        &(y + k2 * (A62 * dt) + k3 * (A63 * dt) + k4 * (A64 * dt) + k5 * (A65 * dt)),
+        &combine(
+            y,
+            [
+                (&k2, A62 * dt),
+                (&k3, A63 * dt),
+                (&k4, A64 * dt),
+                (&k5, A65 * dt),
+            ],
+        ),
         tau,
     );
-    let k7 = rhs(
+    let k7 = rhs4(
         k,
-        &(y + k1 * (A71 * dt)
-            + k2 * (A72 * dt)
-            + k3 * (A73 * dt)
-            + k4 * (A74 * dt)
-            + k6 * (A76 * dt)),
+        &combine(
+            y,
+            [
+                (&k1, A71 * dt),
+                (&k2, A72 * dt),
+                (&k3, A73 * dt),
+                (&k4, A74 * dt),
+                (&k6, A76 * dt),
+            ],
+        ),
         tau,
     );
     // From +0.0 as in `rk_step` (`0.0 + v` differs from `v` only for `v = -0.0`).
-    let increment = State::zeros() + k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6 + k7 * B7;
-    y + increment * dt
+    let increment = combine(
+        &[0.0; 4],
+        [
+            (&k1, B1),
+            (&k3, B3),
+            (&k4, B4),
+            (&k5, B5),
+            (&k6, B6),
+            (&k7, B7),
+        ],
+    );
+    combine(y, [(&increment, dt)])
 }
 
 /// One step of length `dt` (s) from `y` with `method`, the tableau read at run time.
@@ -269,16 +321,17 @@ fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f6
     y + increment * dt
 }
 
-/// What a call does after its checks: the checked coefficients, the number of sub-steps and
-/// their length (s); `None` for `h = 0`, which returns the state unchanged.
+/// What a call does after its checks: the number of sub-steps and their length (s); `None`
+/// for `h = 0`, which returns the state unchanged. The coefficients are checked by the caller
+/// after these checks (the order of the errors: `h`, `max_step`, `x` and `tau`, then the
+/// parameters).
 #[inline(always)]
 fn plan(
-    p: &ScaraParams,
-    x: &State,
-    tau: &Vector2<f64>,
+    x: &[f64; 4],
+    tau: &[f64; 2],
     h: f64,
     max_step: f64,
-) -> Result<Option<(Coefficients, u32, f64)>, DynamicsError> {
+) -> Result<Option<(u32, f64)>, DynamicsError> {
     if !(h.is_finite() && h >= 0.0) {
         return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
     }
@@ -287,19 +340,19 @@ fn plan(
             "max_step must be finite and > 0",
         ));
     }
-    if !(is_finite(x) && tau.iter().all(|v| v.is_finite())) {
+    if !(all_finite(x) && all_finite(tau)) {
         return Err(DynamicsError::NonFinite);
     }
     if h == 0.0 {
         return Ok(None);
     }
     let n = substeps(h, max_step);
-    Ok(Some((Coefficients::checked(p)?, n, h / f64::from(n))))
+    Ok(Some((n, h / f64::from(n))))
 }
 
 /// Whether every component of `x` is finite.
 #[inline(always)]
-fn is_finite(x: &State) -> bool {
+fn all_finite<const N: usize>(x: &[f64; N]) -> bool {
     x.iter().all(|v| v.is_finite())
 }
 
@@ -319,18 +372,36 @@ pub fn integrate(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
-    let Some((k, n, dt)) = plan(p, x, tau, h, max_step)? else {
+    integrate_with_coefficients(Coefficients::checked(p), x, tau, h, max_step)
+}
+
+/// [`integrate`] with the coefficients already built: `k` is what
+/// [`Coefficients::checked`]`(p)` returned for the parameters `p` (an `Err` is returned as
+/// [`integrate`] returns it, after the checks of `h`, `max_step`, `x` and `tau` and not for
+/// `h = 0`). The same bits and the same errors as `integrate(p, x, tau, h, max_step)`; a model
+/// builds `k` once per parameter change instead of once per step.
+#[inline]
+pub fn integrate_with_coefficients(
+    k: Result<Coefficients, DynamicsError>,
+    x: &State,
+    tau: &Vector2<f64>,
+    h: f64,
+    max_step: f64,
+) -> Result<State, DynamicsError> {
+    let y0 = [x[0], x[1], x[2], x[3]];
+    let tau = [tau[0], tau[1]];
+    let Some((n, dt)) = plan(&y0, &tau, h, max_step)? else {
         return Ok(*x);
     };
-    let tau = [tau[0], tau[1]];
-    let mut y = *x;
+    let k = k?;
+    let mut y = y0;
     for _ in 0..n {
         y = rk6_step(&k, &y, &tau, dt);
-        if !is_finite(&y) {
+        if !all_finite(&y) {
             return Err(DynamicsError::NonFinite);
         }
     }
-    Ok(y)
+    Ok(State::from(y))
 }
 
 /// [`integrate`] with another method (for the comparisons of the tests and benchmarks): the
@@ -345,14 +416,15 @@ pub fn integrate_with(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
-    let Some((k, n, dt)) = plan(p, x, tau, h, max_step)? else {
+    let tau = [tau[0], tau[1]];
+    let Some((n, dt)) = plan(&[x[0], x[1], x[2], x[3]], &tau, h, max_step)? else {
         return Ok(*x);
     };
-    let tau = [tau[0], tau[1]];
+    let k = Coefficients::checked(p)?;
     let mut y = *x;
     for _ in 0..n {
         y = rk_step(method, &k, &y, &tau, dt);
-        if !is_finite(&y) {
+        if !y.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite);
         }
     }

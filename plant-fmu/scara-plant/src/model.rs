@@ -7,8 +7,8 @@ use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWr
 use model_description::ModelInfo;
 use nalgebra::Vector2;
 
-use crate::dynamics::{ScaraParams, tip_position};
-use crate::integrator::{MAX_SUBSTEPS, State, integrate};
+use crate::dynamics::{Coefficients, DynamicsError, ScaraParams, tip_position};
+use crate::integrator::{MAX_SUBSTEPS, State, integrate_with_coefficients};
 
 /// The `ScaraPlant` FMU model.
 #[derive(Debug, Clone)]
@@ -23,6 +23,10 @@ pub struct ScaraPlant {
     /// The current state `[θ1, θ2, ω1, ω2]`; meaningful once initialized.
     x: State,
     initialized: bool,
+    /// [`Coefficients::checked`] of `params`, built when the parameters become fixed
+    /// (`exit_initialization`, `read_state`): the parameters are `variability="fixed"`, so
+    /// they cannot change while the plant steps, and `do_step` does not rebuild them.
+    coefficients: Result<Coefficients, DynamicsError>,
 }
 
 impl Default for ScaraPlant {
@@ -46,6 +50,7 @@ impl Default for ScaraPlant {
             tau: Vector2::zeros(),
             x: State::zeros(),
             initialized: false,
+            coefficients: Err(DynamicsError::NotPositiveDefinite),
         }
     }
 }
@@ -75,6 +80,7 @@ impl CoSimModel for ScaraPlant {
         self.params
             .validate()
             .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?;
+        self.coefficients = Coefficients::checked(&self.params);
         self.x = self.start;
         self.initialized = true;
         Ok(())
@@ -88,7 +94,7 @@ impl CoSimModel for ScaraPlant {
                 self.max_step
             )));
         }
-        match integrate(&self.params, &self.x, &self.tau, h, self.max_step) {
+        match integrate_with_coefficients(self.coefficients, &self.x, &self.tau, h, self.max_step) {
             Ok(next) => {
                 self.x = next;
                 Ok(())
@@ -115,6 +121,7 @@ impl CoSimModel for ScaraPlant {
         let mut f = |what: &str| r.finite_f64(what);
         self.x = State::new(f("theta1")?, f("theta2")?, f("omega1")?, f("omega2")?);
         self.initialized = r.bool("initialized")?;
+        self.coefficients = Coefficients::checked(&self.params);
         if self.initialized {
             self.params
                 .validate()
