@@ -332,10 +332,11 @@ fn plan(
     h: f64,
     max_step: f64,
 ) -> Result<Option<(u32, f64)>, DynamicsError> {
-    if !(h.is_finite() && h >= 0.0) {
+    // `0 <= h < ∞` is `h` finite and `>= 0` (NaN fails both), in two comparisons.
+    if !(h >= 0.0 && h < f64::INFINITY) {
         return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
     }
-    if !(max_step.is_finite() && max_step > 0.0) {
+    if !(max_step > 0.0 && max_step < f64::INFINITY) {
         return Err(DynamicsError::InvalidParameter(
             "max_step must be finite and > 0",
         ));
@@ -350,10 +351,12 @@ fn plan(
     Ok(Some((n, h / f64::from(n))))
 }
 
-/// Whether every component of `x` is finite.
+/// Whether every component of `x` is finite: `v - v` is `+0.0` for a finite `v` and NaN for
+/// an infinite or NaN one, so the sum of the differences is `0.0` exactly when all are finite
+/// (two floating-point operations a component, no branch).
 #[inline(always)]
 fn all_finite<const N: usize>(x: &[f64; N]) -> bool {
-    x.iter().all(|v| v.is_finite())
+    x.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
 }
 
 /// The state at `t + h` from `x` at `t`, the torques `tau` held over `[t, t + h]`.
