@@ -333,7 +333,7 @@ fn plan(
     max_step: f64,
 ) -> Result<Option<(u32, f64)>, DynamicsError> {
     // `0 <= h < ∞` is `h` finite and `>= 0` (NaN fails both), in two comparisons.
-    if !(h >= 0.0 && h < f64::INFINITY) {
+    if !(0.0..f64::INFINITY).contains(&h) {
         return Err(DynamicsError::InvalidParameter("h must be finite and >= 0"));
     }
     if !(max_step > 0.0 && max_step < f64::INFINITY) {
@@ -355,6 +355,7 @@ fn plan(
 /// an infinite or NaN one, so the sum of the differences is `0.0` exactly when all are finite
 /// (two floating-point operations a component, no branch).
 #[inline(always)]
+#[allow(clippy::eq_op, reason = "v - v is the finiteness test")]
 fn all_finite<const N: usize>(x: &[f64; N]) -> bool {
     x.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
 }
