@@ -298,6 +298,31 @@ impl<const N: usize> OutputN<N> {
         }
         z.into()
     }
+
+    /// The rows `O..O + 2` of [`OutputN::output`] (`O = 0`: the torques `τ`, `O = 2`: the
+    /// model output `ŷ`), each with the same sums in the same order, so the same bits.
+    #[inline(always)]
+    fn rows<const O: usize>(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+        let mut cx = [-0.0; 2];
+        for (col, &xj) in self.c.iter().zip(&x.data.0[0]) {
+            for (r, yr) in cx.iter_mut().enumerate() {
+                *yr += col[O + r] * xj;
+            }
+        }
+        let mut dw = [-0.0; 2];
+        for (col, &wk) in self.d.iter().zip(&w.data.0[0]) {
+            for (r, yr) in dw.iter_mut().enumerate() {
+                *yr += col[O + r] * wk;
+            }
+        }
+        std::array::from_fn(|r| {
+            if N < NX {
+                (cx[r] + self.c_pad[O + r]) + dw[r]
+            } else {
+                cx[r] + dw[r]
+            }
+        })
+    }
 }
 
 /// The step `x⁺ = Φ x + Γ w` of a [`Discrete`] with `N` active states: `Φ` (`N×N`) and `Γ`
@@ -331,21 +356,29 @@ impl<const N: usize> StepN<N> {
     /// padded states are copied. `None` if an active state is not finite.
     #[inline(always)]
     fn step(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> Option<SVector<f64, NX>> {
+        let mut next = *x;
+        self.step_in_place(&mut next, w, true).then_some(next)
+    }
+
+    /// [`StepN::step`] in place: whether `x⁺` is finite; if it is and `write`, `x⁺` replaces
+    /// the `N` active states of `x` (the padded ones are left as they are, `+0`).
+    #[inline(always)]
+    fn step_in_place(&self, x: &mut SVector<f64, NX>, w: &SVector<f64, NW>, write: bool) -> bool {
         let phi_x = mat_vec_fixed(&self.phi, &x.data.0[0]);
         let gamma_w = mat_vec_fixed(&self.gamma, &w.data.0[0]);
-        let mut next = *x;
-        for i in 0..N {
-            next[i] = if N < NX {
+        let next: [f64; N] = std::array::from_fn(|i| {
+            if N < NX {
                 (phi_x[i] + self.phi_pad[i]) + gamma_w[i]
             } else {
                 // No padded columns: `phi_pad_i = −0`, and `v + (−0) = v` for every `v`.
                 phi_x[i] + gamma_w[i]
-            };
+            }
+        });
+        let finite = next.iter().all(|v| v.is_finite());
+        if finite && write {
+            x.data.0[0][..N].copy_from_slice(&next);
         }
-        next.data.0[0][..N]
-            .iter()
-            .all(|v| v.is_finite())
-            .then_some(next)
+        finite
     }
 }
 
@@ -414,7 +447,57 @@ macro_rules! active_sizes {
             }
         }
 
+        impl ActiveOutput {
+            /// The torques `[τ1, τ2]`, rows 0 and 1 of [`ActiveOutput::output`], bit for bit.
+            #[inline]
+            pub fn tau(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+                match self {
+                    $(ActiveOutput::$variant(o) => o.rows::<0>(x, w),)*
+                    ActiveOutput::Padded(b) => {
+                        let z = b.output(x, w);
+                        [z[0], z[1]]
+                    }
+                }
+            }
+
+            /// The model output `[ŷ1, ŷ2]`, rows 2 and 3 of [`ActiveOutput::output`], bit for
+            /// bit.
+            #[inline]
+            pub fn model_output(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+                match self {
+                    $(ActiveOutput::$variant(o) => o.rows::<2>(x, w),)*
+                    ActiveOutput::Padded(b) => {
+                        let z = b.output(x, w);
+                        [z[2], z[3]]
+                    }
+                }
+            }
+        }
+
         impl ActiveStep {
+            /// [`ActiveStep::step`] in place, without copying the padded states: whether
+            /// `x⁺` is finite; if it is and `write`, `x` becomes `x⁺` (bit for bit that of
+            /// [`ActiveStep::step`]). Otherwise `x` is left unchanged.
+            #[inline]
+            pub fn step_in_place(
+                &self,
+                x: &mut SVector<f64, NX>,
+                w: &SVector<f64, NW>,
+                write: bool,
+            ) -> bool {
+                match self {
+                    $(ActiveStep::$variant(s) => s.step_in_place(x, w, write),)*
+                    ActiveStep::Padded(d) => {
+                        let next = d.step(x, w);
+                        let finite = next.iter().all(|v| v.is_finite());
+                        if finite && write {
+                            *x = next;
+                        }
+                        finite
+                    }
+                }
+            }
+
             /// The state one step later, `Φ x + Γ w` (`x` with its padded states at 0, which
             /// stay so), bit for bit that of [`Discrete::step`]: `N² + 4 N` multiply-adds.
             /// `None` if it is not finite.
