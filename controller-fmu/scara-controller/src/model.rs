@@ -7,8 +7,9 @@
 //! Gauss-Seidel master has no artificial delay); `fmi2DoStep(t_k, h)` then advances
 //! `x_{k+1} = Φ(h) x_k + Γ(h) w_k`, the exact discretisation for `w_k` held over the step.
 //!
-//! Per communication step a master sets the inputs, reads `τ` and steps. `w_k` and `z_k` are
-//! computed once, at the first read, and reused by the other reads and by the step, until an
+//! Per communication step a master sets the inputs, reads `τ` and steps. `w_k` and `τ_k` are
+//! computed once, at the first read (the model output `ŷ_k`, which a step does not need, at
+//! its first read), and reused by the other reads and by the step, until an
 //! input, a parameter, the time or the state changes; what a step of size `h` needs (`Φ`,
 //! `Γ`, the reference filter's `e^{−h/Tr}`) is computed once per step size. Both caches are
 //! pure functions of the model's state, so they never change a result. What depends only on
@@ -32,7 +33,7 @@ use crate::lti::{ActiveOutput, ActiveStep, Block, Lti, NW, NX, NZ};
 use crate::nominal::{ScaraParams, nominal};
 use crate::pid::{self, Gains};
 use crate::predictor::{PredictorState, PredictorStep};
-use crate::reference::{FilterStep, filtered_step, step};
+use crate::reference::{FilterStep, filtered_step, filtered_step_positive, step};
 
 /// All parameters of the controller (the FMU's fixed parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -155,8 +156,9 @@ pub struct ScaraController {
     /// parameters and the exact step size, so the cache never changes a result.
     cache: [Option<StepData>; 2],
     cache_next: usize,
-    /// The block input and output at the current point, once computed (see
-    /// [`ScaraController::point`]); `None` whenever anything they depend on has changed.
+    /// The block input and torques (and the model output once read) at the current point,
+    /// once computed (see [`ScaraController::tau`]); `None` whenever anything they depend on
+    /// has changed.
     point: Option<Point>,
 }
 
@@ -184,8 +186,11 @@ enum Source {
     /// The external reference input `r_in`.
     Input,
     /// The internal step through the reference filter, in closed form, with the effective
-    /// time constant `Tr_i` (s, ≥ 0) (IMC).
+    /// time constant `Tr_i` (s, > 0) (IMC).
     FilteredStep(f64),
+    /// [`Source::FilteredStep`] for an effective time constant that is not `> 0` (`0`: no
+    /// filter, the internal step itself).
+    FilteredStepAny(f64),
     /// The internal step, unfiltered (PID).
     Step,
 }
@@ -203,7 +208,10 @@ impl Source {
             }
             (reference::EXTERNAL, _) if delayed => Source::Held,
             (reference::EXTERNAL, _) => Source::Input,
-            (_, true) => Source::FilteredStep(p.tr_effective(i)),
+            (_, true) => match p.tr_effective(i) {
+                tr if tr > 0.0 => Source::FilteredStep(tr),
+                tr => Source::FilteredStepAny(tr),
+            },
             (_, false) => Source::Step,
         }
     }
@@ -240,9 +248,12 @@ struct StepData {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Point {
     /// Block input `w = [r1, r2, y1, y2]` (rad).
-    pub(crate) w: SVector<f64, NW>,
-    /// Block output `z = [τ1, τ2, ŷ1, ŷ2]` (N·m, rad).
-    pub(crate) z: SVector<f64, NZ>,
+    w: SVector<f64, NW>,
+    /// The torques `[τ1, τ2]`, rows 0 and 1 of the block output `z` (N·m).
+    tau: [f64; 2],
+    /// The model output `[ŷ1, ŷ2]`, rows 2 and 3 of `z` (rad), once read: a step does not
+    /// need it, so it is computed only when a master asks for it.
+    model_output: Option<[f64; 2]>,
 }
 
 impl Default for ScaraController {
@@ -274,7 +285,10 @@ impl ScaraController {
             Source::Held => self.r_held[i],
             Source::Input => self.r_in[i],
             // r_f(t) = r1 (1 − e^{−(t − t_s)/Tr}) for t > t_s, 0 before.
-            Source::FilteredStep(tr) => filtered_step(self.t, p.step_time, p.step_theta[i], tr),
+            Source::FilteredStep(tr) => {
+                filtered_step_positive(self.t, p.step_time, p.step_theta[i], tr)
+            }
+            Source::FilteredStepAny(tr) => filtered_step(self.t, p.step_time, p.step_theta[i], tr),
             Source::Step => step(self.t, p.step_time, p.step_theta[i]),
         }
     }
@@ -304,18 +318,9 @@ impl ScaraController {
         SVector::<f64, NW>::new(r[0], r[1], y[0], y[1])
     }
 
-    /// The outputs `[τ1, τ2, ŷ1, ŷ2]` for block input `w` and the current state. Before
-    /// initialization the block is built on the fly from the current parameters (zero if
-    /// they are invalid).
-    fn outputs(&self, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
-        match &self.ready {
-            Some(ready) => ready.output.output(&self.x, w),
-            None => self.outputs_before_initialization(w),
-        }
-    }
-
-    /// [`ScaraController::outputs`] before initialization (out of line: the block is built
-    /// on the fly, which only the per-step path must not pay for).
+    /// The outputs `[τ1, τ2, ŷ1, ŷ2]` for block input `w` and the current state, before
+    /// initialization: the block is built on the fly from the current parameters (zero if
+    /// they are invalid). Out of line: only the per-step path must not pay for it.
     #[cold]
     #[inline(never)]
     fn outputs_before_initialization(&self, w: &SVector<f64, NW>) -> SVector<f64, NZ> {
@@ -325,34 +330,71 @@ impl ScaraController {
         }
     }
 
-    /// `w` and `z` at the current point, computed on the first call after a change and
-    /// reused until the next: every setter, `enter/exit_initialization` and `do_step` reset
-    /// [`ScaraController::point`], and a deserialized or fresh model starts without it, so
-    /// this always equals the recomputation (bit for bit).
+    /// The block input `w[i]` at the current point (see [`ScaraController::tau`]).
     #[inline]
-    pub(crate) fn point(&mut self) -> Point {
-        match self.point {
-            Some(point) => point,
-            None => *self.new_point(),
-        }
-    }
-
-    /// `point().z[i]`, without copying the cached point.
-    #[inline]
-    pub(crate) fn z(&mut self, i: usize) -> f64 {
+    pub(crate) fn w(&mut self, i: usize) -> f64 {
         match &self.point {
-            Some(point) => point.z[i],
-            None => self.new_point().z[i],
+            Some(point) => point.w[i],
+            None => self.new_point().w[i],
         }
     }
 
-    /// [`ScaraController::point`] when it is not cached (out of line, so that the cached
-    /// case inlines into `fmi2GetReal`).
+    /// The torque `τ_i` (`z[i]`, `i < 2`) at the current point. `w` and `τ` are computed on
+    /// the first call after a change and reused until the next: every setter,
+    /// `enter/exit_initialization` and `do_step` reset [`ScaraController::point`], and a
+    /// deserialized or fresh model starts without it, so this always equals the
+    /// recomputation (bit for bit).
+    #[inline]
+    pub(crate) fn tau(&mut self, i: usize) -> f64 {
+        match &self.point {
+            Some(point) => point.tau[i],
+            None => self.new_point().tau[i],
+        }
+    }
+
+    /// The model output `ŷ_i` (`z[2 + i]`) at the current point, computed on the first read
+    /// and cached with the point: the rows 2 and 3 of `z = C x + D w` with the same sums in
+    /// the same order as the full output, so the same bits.
+    #[inline(never)]
+    pub(crate) fn model_output(&mut self, i: usize) -> f64 {
+        let w = match &self.point {
+            Some(Point {
+                model_output: Some(y),
+                ..
+            }) => return y[i],
+            Some(point) => point.w,
+            None => self.new_point().w,
+        };
+        let y = match &self.ready {
+            Some(ready) => ready.output.model_output(&self.x, &w),
+            None => {
+                let z = self.outputs_before_initialization(&w);
+                [z[2], z[3]]
+            }
+        };
+        if let Some(point) = &mut self.point {
+            point.model_output = Some(y);
+        }
+        y[i]
+    }
+
+    /// `w` and `τ` at the current point, when they are not cached (out of line, so that the
+    /// cached case inlines into `fmi2GetReal`).
     #[inline(never)]
     fn new_point(&mut self) -> &Point {
         let w = self.inputs();
-        let z = self.outputs(&w);
-        self.point.insert(Point { w, z })
+        let tau = match &self.ready {
+            Some(ready) => ready.output.tau(&self.x, &w),
+            None => {
+                let z = self.outputs_before_initialization(&w);
+                [z[0], z[1]]
+            }
+        };
+        self.point.insert(Point {
+            w,
+            tau,
+            model_output: None,
+        })
     }
 }
 
@@ -439,7 +481,13 @@ impl CoSimModel for ScaraController {
         }
         // w_k (and the torque) as the master saw them through `tau`; the state and time
         // change below.
-        let point = self.point();
+        let (w, tau) = match &self.point {
+            Some(point) => (point.w, point.tau),
+            None => {
+                let point = self.new_point();
+                (point.w, point.tau)
+            }
+        };
         self.point = None;
         let Some(ready) = self.ready.as_ref() else {
             return Err(ModelError::Error(
@@ -454,25 +502,24 @@ impl CoSimModel for ScaraController {
             h,
         )
         .map_err(ModelError::Error)?;
-        let w = point.w;
-        // x_{k+1} = Φ x_k + Γ w_k (None if not finite).
-        let next = data.step.step(&self.x, &w);
-        let filter = data.filter;
         // The prediction for t + h, from the angles measured at t and the torque held over
         // the step (`master_delay = 1`).
-        let predicted = data.predictor.map(|step| {
-            let tau = nalgebra::Vector2::new(point.z[0], point.z[1]);
-            self.pred.advance(&step, self.y.into(), tau)
+        let predicted = data.predictor.as_ref().map(|step| {
+            let tau = nalgebra::Vector2::new(tau[0], tau[1]);
+            self.pred.advance(step, self.y.into(), tau)
         });
-        let Some(next) = next else {
+        let predicted_finite = predicted.as_ref().is_none_or(PredictorState::is_finite);
+        // x_{k+1} = Φ x_k + Γ w_k, in place, only if it and the prediction are finite (the
+        // state is left unchanged on either error).
+        if !data.step.step_in_place(&mut self.x, &w, predicted_finite) {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
                  reference = {:?}, {:?})",
                 w[2], w[3], w[0], w[1]
             )));
-        };
+        }
         if let Some(pred) = predicted {
-            if !pred.is_finite() {
+            if !predicted_finite {
                 return Err(ModelError::Discard(format!(
                     "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 = {:?})",
                     self.y[0], self.y[1]
@@ -481,10 +528,9 @@ impl CoSimModel for ScaraController {
             self.pred = pred;
             self.r_held = self.r_in;
         }
-        self.x = next;
         // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r_in`
         // (stepped whatever the reference source: it is part of the FMU state).
-        for (i, f) in filter.iter().enumerate() {
+        for (i, f) in data.filter.iter().enumerate() {
             self.r_f[i] = f.apply(self.r_f[i], self.r_in[i]);
         }
         self.t = t + h;

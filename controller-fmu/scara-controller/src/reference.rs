@@ -27,10 +27,25 @@ pub fn filtered_step(t: f64, t_s: f64, r1: f64, tr: f64) -> f64 {
     if tr == 0.0 {
         return step(t, t_s, r1);
     }
+    if tr > 0.0 {
+        return filtered_step_positive(t, t_s, r1, tr);
+    }
     let s = t - t_s;
     if s <= 0.0 {
         0.0
-    } else if r1 == 0.0 && tr > 0.0 {
+    } else {
+        r1 * -(-s / tr).exp_m1()
+    }
+}
+
+/// [`filtered_step`] for a time constant `tr > 0` (the caller's guarantee), with the same
+/// bits: `tr == 0` and the sign of `tr` are not tested again.
+#[inline(always)]
+pub fn filtered_step_positive(t: f64, t_s: f64, r1: f64, tr: f64) -> f64 {
+    let s = t - t_s;
+    if s <= 0.0 {
+        0.0
+    } else if r1 == 0.0 {
         // A joint that does not step: skip the exponential. Same bits as the product below,
         // whose factor `1 − e^{−s/T}` is in [0, 1] for T > 0.
         r1
@@ -62,6 +77,7 @@ impl FilterStep {
 
     /// The filter output one step later, for the output `r_f` now and the input `r_in`
     /// held over the step: `r_f + (1 − e^{−h/T}) (r_in − r_f)`.
+    #[inline]
     pub fn apply(&self, r_f: f64, r_in: f64) -> f64 {
         match self.decay_m1 {
             Some(decay_m1) => r_f - decay_m1 * (r_in - r_f),

@@ -207,27 +207,27 @@ fmi2_export::declare_variables! {
     TAU1 = 10: output(
         "tau1",
         "Torque command for joint 1 (to the plant's tau1)",
-    ) => real_get |m| m.z(0);
+    ) => real_get |m| m.tau(0);
     TAU2 = 11: output(
         "tau2",
         "Torque command for joint 2 (to the plant's tau2)",
-    ) => real_get |m| m.z(1);
+    ) => real_get |m| m.tau(1);
     THETA1_REF_FILTERED = 20: local(
         "theta1_ref_filtered",
         "Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)",
-    ) => real_get |m| m.point().w[0];
+    ) => real_get |m| m.w(0);
     THETA2_REF_FILTERED = 21: local(
         "theta2_ref_filtered",
         "Reference after the reference filter 1/(Tr2 s + 1), at the communication point (IMC); the raw reference (PID)",
-    ) => real_get |m| m.point().w[1];
+    ) => real_get |m| m.w(1);
     MODEL_THETA1 = 22: local(
         "model_theta1",
         "Output theta1 of the internal model P~ (literal IMC structure; 0 otherwise)",
-    ) => real_get |m| m.point().z[2];
+    ) => real_get |m| m.model_output(0);
     MODEL_THETA2 = 23: local(
         "model_theta2",
         "Output theta2 of the internal model P~ (literal IMC structure; 0 otherwise)",
-    ) => real_get |m| m.point().z[3];
+    ) => real_get |m| m.model_output(1);
     MODE = 30: switch(
         "mode",
         "Control law: 1 = IMC (Internal Model Control, paper section 3), 2 = PID (paper Table 3)",
