@@ -413,7 +413,7 @@ fn step_data<'a>(
         () if is_for_h(&cache[1]) => 1,
         () => {
             let i = *next;
-            cache[i] = Some(new_step_data(block, p, h)?);
+            fill_step_data(&mut cache[i], block, p, h)?;
             *next = 1 - i;
             i
         }
@@ -422,6 +422,20 @@ fn step_data<'a>(
         Some(data) => Ok(data),
         None => Err("internal error: empty discretisation cache".to_owned()),
     }
+}
+
+/// Stores [`new_step_data`] in `slot` (out of line, so that the large temporary it builds
+/// stays out of the per-step frame).
+#[cold]
+#[inline(never)]
+fn fill_step_data(
+    slot: &mut Option<StepData>,
+    block: &Block,
+    p: &Params,
+    h: f64,
+) -> Result<(), String> {
+    *slot = Some(new_step_data(block, p, h)?);
+    Ok(())
 }
 
 /// What a step of size `h` of `block` with parameters `p` needs (out of line: once per step
