@@ -437,6 +437,13 @@ impl Report<'_> {
             sp.plain,
             100.0 * sp.plain / sp.total
         )?;
+        writeln!(
+            r,
+            "\nBoth loops call the same `libm::sincos` (7 per step), but each binary compiles \
+             its own copy (the plain loop's inlines the argument reduction), so the cost per \
+             call differs between them: compare `libm::math::sincos::sincos` in \
+             `target/bench/callgrind.*.out` (`callgrind_annotate`)."
+        )?;
         let by_instr = sp.layer / physics;
         let direct_coupled = m("direct/plant/set_real_2+do_step")?
             + m("direct/plant/get_real_2")?
