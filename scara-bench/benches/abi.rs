@@ -103,12 +103,7 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
             time_runs(
                 iters,
                 &mut loop_,
-                // The first step of a run (the controller's discretisation for h) is setup,
-                // as in the plain loop's `Plain::new`: not timed.
-                |l| {
-                    l.restart().expect("restart");
-                    l.step().expect("first step");
-                },
+                |l| l.restart().expect("restart"),
                 |l, _| l.step().expect("step"),
             )
         })
@@ -123,10 +118,7 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
             time_runs(
                 iters,
                 &mut plain,
-                |p| {
-                    p.restart();
-                    p.step();
-                },
+                |p| p.restart(),
                 // Opaque to the optimizer between steps, as the coupled loop's state is.
                 |p, _| black_box(p).step(),
             )

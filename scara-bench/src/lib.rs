@@ -41,8 +41,10 @@ pub fn packaged_library(model_identifier: &str) -> Result<PathBuf, String> {
 }
 
 /// Times `iters` calls of `step(state, k)` for criterion's `iter_custom`, in runs of
-/// [`STEPS_PER_RUN`] steps (`k` the step within the run): `restart(state)` before each run is
-/// not timed.
+/// [`STEPS_PER_RUN`] steps (`k` the step within the run). `restart(state)` before each run and
+/// the run's first step (`k = 0`) are not timed: the first step is setup (the controller
+/// discretises for `h` there), so every benchmark of this harness, through the ABI or direct,
+/// and the plain loop, measures a step in steady operation, as the instruction counts do.
 pub fn time_runs<S>(
     iters: u64,
     state: &mut S,
@@ -51,14 +53,15 @@ pub fn time_runs<S>(
 ) -> std::time::Duration {
     use std::time::{Duration, Instant};
     let mut spent = Duration::ZERO;
-    restart(state);
-    let mut k = 0;
+    // A new run before the first timed step.
+    let mut k = STEPS_PER_RUN;
     let mut start = Instant::now();
     for _ in 0..iters {
         if k == STEPS_PER_RUN {
             spent += start.elapsed();
             restart(state);
-            k = 0;
+            step(state, 0);
+            k = 1;
             start = Instant::now();
         }
         step(state, k);

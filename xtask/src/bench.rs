@@ -406,8 +406,8 @@ impl Report<'_> {
              `plain_loop.rs`, 20 runs of 2 s minus 20 runs of 1 s at 1 ms (deterministic): the \
              cost of a step in steady operation, for both loops without their runs' setup \
              (instantiation, initialization, the controller's discretisation at the first \
-             step; the timings leave the first step of each run out likewise, and the Scale \
-             section measures the setup). The FMI layer is the own code of both FMUs' exported `fmi2*` functions, of \
+             step; every timing of `scara-bench`'s harness, through the ABI and direct, leaves \
+             the first step of each run out likewise, and the Scale section measures the setup). The FMI layer is the own code of both FMUs' exported `fmi2*` functions, of \
              `fmi2_export`'s functions and of the generated variable accessors (models' code \
              inlined into them counts here: an upper bound); each FMU's physics is the rest of \
              its library plus the libm it calls (attributed by caller object and function from \
