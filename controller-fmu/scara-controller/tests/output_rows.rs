@@ -5,63 +5,21 @@
 //! it is not finite or not to be written. Also the reference closed form for `Tr > 0`
 //! ([`filtered_step_positive`]) against [`filtered_step`].
 
-use nalgebra::{DMatrix, SVector};
-use scara_controller::imc::{Filter, classical, literal};
-use scara_controller::lti::{ActiveOutput, Block, Lti, NW, NX, NZ};
-use scara_controller::nominal::{ScaraParams, nominal};
-use scara_controller::pid::{Gains, pid};
+use nalgebra::SVector;
+use scara_controller::lti::{ActiveOutput, Block, Lti, NW, NX};
 use scara_controller::reference::{filtered_step, filtered_step_positive};
 
+mod blocks;
+
 /// Every block the FMU can build, and three of other sizes (the padded fallback).
-fn blocks() -> Vec<(String, Lti)> {
-    let nom = nominal(&ScaraParams::default()).unwrap();
-    let mut out = Vec::new();
-    for n1 in 3..=6 {
-        for n2 in 3..=6 {
-            let f = [
-                Filter {
-                    lambda: 0.01,
-                    n: n1,
-                },
-                Filter {
-                    lambda: 0.013,
-                    n: n2,
-                },
-            ];
-            out.push((format!("classical {n1}/{n2}"), classical(&nom, f)));
-            out.push((format!("literal {n1}/{n2}"), literal(&nom, f)));
-        }
-    }
-    let g = |k| Gains {
-        kp: k,
-        ki: 0.7 * k,
-        kd: 0.3 * k,
-    };
-    out.push(("pid".into(), pid([g(0.5), g(1.0)], 100.0)));
-    for nx in [1, 2, 3] {
-        let mut sys = Lti::zeros(nx, NW, NZ);
-        for i in 0..nx {
-            sys.a[(i, i)] = -3.0 - i as f64;
-            for k in 0..NW {
-                sys.b[(i, k)] = if (i + k) % 2 == 0 { 1.0 } else { -0.5 };
-            }
-        }
-        sys.c = DMatrix::from_fn(NZ, nx, |i, j| (i as f64 - j as f64) * 0.25 - 0.1);
-        sys.d = DMatrix::from_fn(NZ, NW, |i, k| if i == k { -2.0 } else { 0.0 });
-        out.push((format!("{nx} states"), sys));
-    }
-    out
+fn all_blocks() -> Vec<(String, Lti)> {
+    blocks::blocks()
+        .into_iter()
+        .chain(blocks::other_blocks())
+        .collect()
 }
 
-/// The input at step `k`: first every sign pattern of zeros, then sinusoids (rad).
-fn input(k: usize) -> SVector<f64, NW> {
-    if k < 16 {
-        SVector::from_fn(|i, _| if k >> i & 1 == 1 { -0.0 } else { 0.0 })
-    } else {
-        let t = k as f64 * 1e-3;
-        SVector::from_fn(|i, _| 0.3 * (4.0 * t + i as f64).sin() - 0.05 * i as f64)
-    }
-}
+use blocks::input;
 
 fn bits<const R: usize>(v: &[f64; R]) -> [u64; R] {
     v.map(f64::to_bits)
@@ -69,7 +27,7 @@ fn bits<const R: usize>(v: &[f64; R]) -> [u64; R] {
 
 #[test]
 fn torques_and_model_output_are_the_rows_of_the_full_output_bit_for_bit() {
-    for (name, sys) in blocks() {
+    for (name, sys) in all_blocks() {
         let blk = Block::from_lti(&sys).unwrap();
         let output: ActiveOutput = blk.active();
         let step = blk.discretize(1e-3).unwrap().active();
