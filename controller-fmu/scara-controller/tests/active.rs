@@ -9,7 +9,7 @@ use nalgebra::SVector;
 use scara_controller::lti::{ActiveOutput, ActiveStep, Block, Lti, NW, NX};
 
 mod blocks;
-use blocks::{blocks, input, other_blocks};
+use blocks::{blocks, input, other_blocks, zero_state};
 
 /// The bits of a vector, for exact comparison (`−0 ≠ +0`).
 fn bits<const R: usize>(v: &SVector<f64, R>) -> [u64; R] {
@@ -35,13 +35,7 @@ fn check(name: &str, sys: &Lti, specialised: bool) {
         // Signed zeros: every sign pattern of zero states (period 4 in the state index) with
         // every sign pattern of zero inputs, where the padding's signed zeros decide a sign.
         for px in 0..16 {
-            let x = SVector::<f64, NX>::from_fn(|j, _| {
-                if j < sys.nx() && px >> (j % 4) & 1 == 1 {
-                    -0.0
-                } else {
-                    0.0
-                }
-            });
+            let x = zero_state(px, sys.nx());
             for k in 0..16 {
                 let w = input(k);
                 let z = output.output(&x, &w);

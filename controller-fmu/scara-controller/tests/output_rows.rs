@@ -19,7 +19,7 @@ fn all_blocks() -> Vec<(String, Lti)> {
         .collect()
 }
 
-use blocks::input;
+use blocks::{input, zero_state};
 
 fn bits<const R: usize>(v: &[f64; R]) -> [u64; R] {
     v.map(f64::to_bits)
@@ -46,13 +46,7 @@ fn torques_and_model_output_are_the_rows_of_the_full_output_bit_for_bit() {
         };
         // Signed zeros of the states (period 4) with every sign pattern of zero inputs.
         for px in 0..16 {
-            let x = SVector::<f64, NX>::from_fn(|j, _| {
-                if j < sys.nx() && px >> (j % 4) & 1 == 1 {
-                    -0.0
-                } else {
-                    0.0
-                }
-            });
+            let x = zero_state(px, sys.nx());
             for k in 0..16 {
                 check(&x, &input(k), &format!("zeros {px}/{k}"));
             }

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, SVector};
 use scara_controller::imc::{Filter, classical, literal};
-use scara_controller::lti::{Lti, NW, NZ};
+use scara_controller::lti::{Lti, NW, NX, NZ};
 use scara_controller::nominal::{ScaraParams, nominal};
 use scara_controller::pid::{Gains, pid};
 
@@ -68,4 +68,16 @@ pub(crate) fn input(k: usize) -> SVector<f64, NW> {
         let t = k as f64 * 1e-3;
         SVector::from_fn(|i, _| 0.3 * (4.0 * t + i as f64).sin() - 0.05 * i as f64)
     }
+}
+
+/// A state of signed zeros: state `j < nx` is `−0` where bit `j % 4` of `px` is set, `+0`
+/// otherwise (the padded states `+0`): with `px` in `0..16` every sign pattern, period 4.
+pub(crate) fn zero_state(px: usize, nx: usize) -> SVector<f64, NX> {
+    SVector::from_fn(|j, _| {
+        if j < nx && px >> (j % 4) & 1 == 1 {
+            -0.0
+        } else {
+            0.0
+        }
+    })
 }
