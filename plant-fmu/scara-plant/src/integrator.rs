@@ -59,17 +59,6 @@ pub fn substeps(h: f64, max_step: f64) -> u32 {
     n as u32
 }
 
-/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` [rad/s, rad/s, rad/s², rad/s²] of the state `x`
-/// under the torques `tau` [N·m] (eq. 16 solved for `θ̈`), with the coefficients `k` of
-/// eq. (16) computed once per call. Unchecked: `k` comes from [`Coefficients::checked`], and a
-/// non-finite value propagates to the result.
-#[inline(always)]
-fn rhs(k: &Coefficients, x: &State, tau: &[f64; 2]) -> State {
-    let (s, c) = sin_cos(x[1] - x[0]);
-    let [a1, a2] = k.acceleration_unchecked(s, c, [x[2], x[3]], *tau);
-    State::new(x[2], x[3], a1, a2)
-}
-
 /// An explicit Runge-Kutta method as its Butcher tableau: the stage rows `2..=s` of `A` with
 /// their non-zero entries `(j, a_ij)` (0-based `j`), the non-zero weights `(i, b_i)` and the
 /// nodes `c_i = Σ_j a_ij` (for the record: the right-hand side is autonomous).
@@ -207,16 +196,19 @@ const B5: f64 = rk6_b(5);
 const B6: f64 = rk6_b(6);
 const B7: f64 = rk6_b(7);
 
-/// [`rhs`] on plain arrays, for the written-out stages of [`rk6_step`]: the same operations.
+/// The time derivative `[ω1, ω2, θ̈1, θ̈2]` [rad/s, rad/s, rad/s², rad/s²] of the state `x`
+/// under the torques `tau` [N·m] (eq. 16 solved for `θ̈`), with the coefficients `k` of
+/// eq. (16) computed once per parameter set. Unchecked: `k` comes from
+/// [`Coefficients::checked`], and a non-finite value propagates to the result.
 #[inline(always)]
-fn rhs4(k: &Coefficients, x: &[f64; 4], tau: &[f64; 2]) -> [f64; 4] {
+fn rhs(k: &Coefficients, x: &[f64; 4], tau: &[f64; 2]) -> [f64; 4] {
     let (s, c) = sin_cos(x[1] - x[0]);
     let [a1, a2] = k.acceleration_unchecked(s, c, [x[2], x[3]], *tau);
     [x[2], x[3], a1, a2]
 }
 
-/// `y + k_1 a_1 + k_2 a_2 + …` component by component, summed left to right (the order of
-/// nalgebra's `y + k1 * a1 + k2 * a2` and of the `+=` loop of [`rk_step`]).
+/// `y + k_1 a_1 + k_2 a_2 + …` component by component, summed left to right (the order of the
+/// `+=` loop of [`rk_step`]).
 #[inline(always)]
 fn combine<const N: usize>(y: &[f64; 4], terms: [(&[f64; 4], f64); N]) -> [f64; 4] {
     let mut out = *y;
@@ -239,15 +231,15 @@ fn combine<const N: usize>(y: &[f64; 4], terms: [(&[f64; 4], f64); N]) -> [f64; 
 /// result has the same bits. Plain `[f64; 4]` arithmetic, no temporaries beyond the stages.
 #[inline(always)]
 fn rk6_step(k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4] {
-    let k1 = rhs4(k, y, tau);
-    let k2 = rhs4(k, &combine(y, [(&k1, A21 * dt)]), tau);
-    let k3 = rhs4(k, &combine(y, [(&k2, A32 * dt)]), tau);
-    let k4 = rhs4(
+    let k1 = rhs(k, y, tau);
+    let k2 = rhs(k, &combine(y, [(&k1, A21 * dt)]), tau);
+    let k3 = rhs(k, &combine(y, [(&k2, A32 * dt)]), tau);
+    let k4 = rhs(
         k,
         &combine(y, [(&k1, A41 * dt), (&k2, A42 * dt), (&k3, A43 * dt)]),
         tau,
     );
-    let k5 = rhs4(
+    let k5 = rhs(
         k,
         &combine(
             y,
@@ -260,7 +252,7 @@ fn rk6_step(k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4]
         ),
         tau,
     );
-    let k6 = rhs4(
+    let k6 = rhs(
         k,
         &combine(
             y,
@@ -273,7 +265,7 @@ fn rk6_step(k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4]
         ),
         tau,
     );
-    let k7 = rhs4(
+    let k7 = rhs(
         k,
         &combine(
             y,
@@ -304,21 +296,44 @@ fn rk6_step(k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4]
 
 /// One step of length `dt` (s) from `y` with `method`, the tableau read at run time.
 #[inline(always)]
-fn rk_step(method: &Tableau, k: &Coefficients, y: &State, tau: &[f64; 2], dt: f64) -> State {
-    let mut stages = [State::zeros(); MAX_STAGES];
+fn rk_step(method: &Tableau, k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt: f64) -> [f64; 4] {
+    // `ys += k_j (a dt)` component by component: the operations of `combine`.
+    let add = |ys: &mut [f64; 4], kj: &[f64; 4], a: f64| {
+        for (o, v) in ys.iter_mut().zip(kj) {
+            *o += v * a;
+        }
+    };
+    let mut stages = [[0.0; 4]; MAX_STAGES];
     stages[0] = rhs(k, y, tau);
     for (s, row) in method.a.iter().enumerate() {
         let mut ys = *y;
         for &(j, a) in row.iter() {
-            ys += stages[j] * (a * dt);
+            add(&mut ys, &stages[j], a * dt);
         }
         stages[s + 1] = rhs(k, &ys, tau);
     }
-    let mut increment = State::zeros();
+    let mut increment = [0.0; 4];
     for &(i, b) in method.b.iter() {
-        increment += stages[i] * b;
+        add(&mut increment, &stages[i], b);
     }
-    y + increment * dt
+    combine(y, [(&increment, dt)])
+}
+
+/// `n` steps of `step` from `y`, each result checked finite: the loop of [`integrate`] and
+/// [`integrate_with`].
+#[inline(always)]
+fn take_steps(
+    mut y: [f64; 4],
+    n: u32,
+    step: impl Fn(&[f64; 4]) -> [f64; 4],
+) -> Result<State, DynamicsError> {
+    for _ in 0..n {
+        y = step(&y);
+        if !all_finite(&y) {
+            return Err(DynamicsError::NonFinite);
+        }
+    }
+    Ok(State::from(y))
 }
 
 /// What a call does after its checks: the number of sub-steps and their length (s); `None`
@@ -398,14 +413,7 @@ pub fn integrate_with_coefficients(
         return Ok(*x);
     };
     let k = k?;
-    let mut y = y0;
-    for _ in 0..n {
-        y = rk6_step(&k, &y, &tau, dt);
-        if !all_finite(&y) {
-            return Err(DynamicsError::NonFinite);
-        }
-    }
-    Ok(State::from(y))
+    take_steps(y0, n, |y| rk6_step(&k, y, &tau, dt))
 }
 
 /// [`integrate`] with another method (for the comparisons of the tests and benchmarks): the
@@ -420,17 +428,11 @@ pub fn integrate_with(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
+    let y0 = [x[0], x[1], x[2], x[3]];
     let tau = [tau[0], tau[1]];
-    let Some((n, dt)) = plan(&[x[0], x[1], x[2], x[3]], &tau, h, max_step)? else {
+    let Some((n, dt)) = plan(&y0, &tau, h, max_step)? else {
         return Ok(*x);
     };
     let k = Coefficients::checked(p)?;
-    let mut y = *x;
-    for _ in 0..n {
-        y = rk_step(method, &k, &y, &tau, dt);
-        if !y.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFinite);
-        }
-    }
-    Ok(y)
+    take_steps(y0, n, |y| rk_step(method, &k, y, &tau, dt))
 }
