@@ -347,45 +347,39 @@ impl ClosedLoop {
         let mut set: Vec<(usize, (String, f64, String))> = sets.chain(modes).collect();
         set.sort_by_key(|(i, _)| *i);
         let set: Vec<(String, f64, String)> = set.into_iter().map(|(_, s)| s).collect();
-        for (k, (name, _, given)) in set.iter().enumerate() {
-            if let Some((_, _, first)) = set[..k].iter().find(|(n, _, _)| n == name) {
-                return Err(format!(
-                    "{name} is given twice: `{first}` and `{given}`; give it once"
-                ));
-            }
+        if let Some((first, again)) = first_repeat(&set, |a, b| a.0 == b.0) {
+            let ((name, _, first), (_, _, given)) = (&set[first], &set[again]);
+            return Err(format!(
+                "{name} is given twice: `{first}` and `{given}`; give it once"
+            ));
         }
         self.set = set.into_iter().map(|(n, v, _)| (n, v)).collect();
-        let mut disturbed = [None; 2];
-        for &(joint, torque) in &self.disturbance_args {
-            if let Some(first) = disturbed[joint] {
-                let name = PLANT_INPUTS[joint];
-                return Err(format!(
-                    "--disturbance {name} is given twice: `{name}={first}` and \
-                     `{name}={torque}`; give it once"
-                ));
-            }
-            disturbed[joint] = Some(torque);
+        let d = &self.disturbance_args;
+        if let Some((first, again)) = first_repeat(d, |a, b| a.0 == b.0) {
+            let name = PLANT_INPUTS[d[first].0];
+            return Err(format!(
+                "--disturbance {name} is given twice: `{name}={}` and `{name}={}`; give it once",
+                d[first].1, d[again].1
+            ));
+        }
+        for &(joint, torque) in d {
             self.disturbance[joint] = torque;
         }
-        for (k, (_, _, column)) in self.record.iter().enumerate() {
-            if self.record[..k].iter().any(|(_, _, c)| c == column) {
-                return Err(format!("--record {column} is given twice; give it once"));
-            }
+        if let Some((_, again)) = first_repeat(&self.record, |a, b| a.2 == b.2) {
+            let column = &self.record[again].2;
+            return Err(format!("--record {column} is given twice; give it once"));
         }
         Ok(())
     }
 }
 
-/// An error naming the first parameter that `--set` gives twice.
-fn once_each<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), String> {
-    let mut seen = Vec::new();
-    for name in names {
-        if seen.contains(&name) {
-            return Err(format!("--set {name} is given twice; give it once"));
-        }
-        seen.push(name);
-    }
-    Ok(())
+/// The first item equal (by `same`) to an earlier one: `(earlier, later)` indices.
+fn first_repeat<T>(items: &[T], same: impl Fn(&T, &T) -> bool) -> Option<(usize, usize)> {
+    (0..items.len()).find_map(|later| {
+        (0..later)
+            .find(|&earlier| same(&items[earlier], &items[later]))
+            .map(|earlier| (earlier, later))
+    })
 }
 
 /// `scara-master paper`.
@@ -487,7 +481,13 @@ impl Cli {
         let mut cli = Cli::from_arg_matches(&matches).map_err(|e| e.format(&mut Cli::command()))?;
         let checked = match (&mut cli.command, matches.subcommand()) {
             (Cmd::ClosedLoop(o), Some((_, m))) => o.collect(m),
-            (Cmd::OpenLoop(o), _) => once_each(o.set.iter().map(|(n, _)| n.as_str())),
+            (Cmd::OpenLoop(o), _) => match first_repeat(&o.set, |a, b| a.0 == b.0) {
+                Some((_, again)) => Err(format!(
+                    "--set {} is given twice; give it once",
+                    o.set[again].0
+                )),
+                None => Ok(()),
+            },
             _ => Ok(()),
         };
         // Unformatted: `error_text` adds the usage of the command.

@@ -176,12 +176,14 @@ fn lookup(info: &'static ModelInfo, full: &str, name: &str) -> Result<&'static V
 /// (scara-master drives no reference input).
 pub fn closed_loop_setting(kv: &str) -> Result<(String, f64), String> {
     let (full, text) = kv.split_once('=').ok_or("expected name=value")?;
-    let Some((prefix, name)) = full.split_once('.').filter(|(_, n)| !n.is_empty()) else {
-        return Err(format!(
-            "`{full}`: expected plant.<name> or controller.<name>"
-        ));
-    };
-    let Some(&(_, slave, info)) = MODELS.iter().find(|(p, _, _)| *p == prefix) else {
+    let model = full
+        .split_once('.')
+        .filter(|(_, n)| !n.is_empty())
+        .and_then(|(prefix, name)| {
+            let &(_, slave, info) = MODELS.iter().find(|(p, _, _)| *p == prefix)?;
+            Some((name, slave, info))
+        });
+    let Some((name, slave, info)) = model else {
         return Err(format!(
             "`{full}`: expected plant.<name> or controller.<name>"
         ));
