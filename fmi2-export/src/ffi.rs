@@ -269,12 +269,7 @@ impl<'a, T> Input<'a, T> {
         if self.n == 0 {
             return Ok(&[]);
         }
-        if self.p.is_null() || !self.p.is_aligned() {
-            return Err(NullArgument);
-        }
-        // SAFETY: non-NULL and aligned (checked), valid and unwritten for `n` elements during
-        // `'a` (the contract of `input`).
-        Ok(unsafe { std::slice::from_raw_parts(self.p, self.n) })
+        self.get_aligned().ok_or(NullArgument)
     }
 
     /// The elements if the pointer is non-NULL and aligned, whatever the count; `None`
@@ -286,8 +281,8 @@ impl<'a, T> Input<'a, T> {
         if self.p.is_null() || !self.p.is_aligned() {
             return None;
         }
-        // SAFETY: as in `get`: non-NULL and aligned (checked), valid and unwritten for `n`
-        // elements during `'a` (the contract of `input`).
+        // SAFETY: non-NULL and aligned (checked), valid and unwritten for `n` elements during
+        // `'a` (the contract of `input`).
         Some(unsafe { std::slice::from_raw_parts(self.p, self.n) })
     }
 }
@@ -355,30 +350,18 @@ impl<'a, T> Output<'a, T> {
         // only slice made from it.
         Ok(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
     }
-    /// [`Output::get`] for the duration of a borrow of `self` (the straight path of a Get
-    /// call tries it before the general path takes the array).
-    #[inline(always)]
-    pub fn get_mut(&mut self) -> Result<&mut [T], NullArgument> {
-        if self.n == 0 {
-            return Ok(&mut []);
-        }
-        if self.p.is_null() || !self.p.is_aligned() {
-            return Err(NullArgument);
-        }
-        // SAFETY: as in `get`; the slice borrows `self` mutably, so no other slice made from
-        // it can exist at the same time.
-        Ok(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
-    }
 
-    /// [`Output::get_mut`] if the pointer is non-NULL and aligned, whatever the count;
-    /// `None` otherwise (see [`Input::get_aligned`]).
+    /// [`Output::get`] for the duration of a borrow of `self`, if the pointer is non-NULL and
+    /// aligned, whatever the count; `None` otherwise (see [`Input::get_aligned`]): the
+    /// straight path of a Get call tries it before the general path takes the array.
     #[inline(always)]
     pub fn get_aligned_mut(&mut self) -> Option<&mut [T]> {
         if self.p.is_null() || !self.p.is_aligned() {
             return None;
         }
-        // SAFETY: as in `get_mut`: non-NULL and aligned (checked), valid, writable and
-        // exclusive for `n` elements during `'a`; the slice borrows `self` mutably.
+        // SAFETY: as in `get`: non-NULL and aligned (checked), valid, writable and exclusive
+        // for `n` elements during `'a`; the slice borrows `self` mutably, so no other slice
+        // made from it can exist at the same time.
         Some(unsafe { std::slice::from_raw_parts_mut(self.p, self.n) })
     }
 }
