@@ -109,29 +109,49 @@ fn dispatch<M: CoSimModel>(
     outer.unwrap_or(fmi2Error)
 }
 
-/// What the straight path of a hot call ([`dispatch_fast`]) found: `None` to take the
-/// general path ([`dispatch`], which repeats every check and names the problem), or the
-/// call's result.
-type FastResult = Option<CallResult>;
+/// What the straight path of a hot call ([`dispatch_fast`]) found, in one `u32`: the call's
+/// status, or [`Straight::GENERAL`] to take the general path ([`dispatch`], which repeats
+/// every check and names the problem). One integer, not an `Option<CallResult>`: the result
+/// passes through `catch_unwind`'s memory, and an enum written in parts and read back whole
+/// defeats the CPU's store forwarding (a stall of every successful step), where a store and
+/// a load of the same width do not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(transparent)]
+struct Straight(fmi2Status);
+
+impl Straight {
+    /// Not simply accepted: the general path decides (no `fmi2Status` has this value).
+    const GENERAL: Straight = Straight(fmi2Status::MAX);
+
+    /// `result`, reported (out of line, under its own `catch_unwind`) if it is an error.
+    #[inline(always)]
+    fn of<M: CoSimModel>(inst: &mut Instance<M>, func: Func, result: CallResult) -> Straight {
+        Straight(match result {
+            Ok(status) => status,
+            Err(e) => report_guarded(inst, func, e),
+        })
+    }
+}
 
 /// [`dispatch`] with a straight path in front for the calls of every communication step
 /// (Get/Set Real, DoStep): on a live, unpoisoned instance in a state that allows `func`,
 /// `fast` runs inside `catch_unwind` on the already converted arguments `args`; when it says
-/// `None` (a value reference, a value or a step size it does not simply accept, or a NULL
-/// or misaligned array), nothing has been changed and the call goes the general way,
-/// `general`: a call of the function's out-of-line general path (`#[cold]`, through
-/// [`dispatch`], which repeats every check from the handle on and reports what it finds; a
-/// Get may have written some values already, the general path writes the same ones again,
-/// the models' getters being repeatable). `general` takes the arguments as scalars in
-/// registers, so that the straight path needs no stack frame for it (a tail call). The
-/// reports after the straight path (a model error, a panic) are out of line and run in a
-/// `catch_unwind` of their own, so the successful call carries no frame for them.
+/// [`Straight::GENERAL`] (a value reference, a value or a step size it does not simply
+/// accept, or a NULL or misaligned array), nothing has been changed and the call goes the
+/// general way, `general`: a call of the function's out-of-line general path (`#[cold]`,
+/// through [`dispatch`], which repeats every check from the handle on and reports what it
+/// finds; a Get may have written some values already, the general path writes the same ones
+/// again, the models' getters being repeatable). `general` takes the arguments as scalars in
+/// registers, so that the straight path needs no stack frame for it (a tail call). A model
+/// error after the straight path's checks is reported by [`Straight::of`] and a panic by
+/// [`report_panic_guarded`], both out of line under a `catch_unwind` of their own, so the
+/// successful call carries no frame for them.
 #[inline(always)]
 fn dispatch_fast<M: CoSimModel, A>(
     inst: Option<&mut Instance<M>>,
     func: Func,
     mut args: A,
-    fast: impl FnOnce(&mut Instance<M>, &mut A) -> FastResult,
+    fast: impl FnOnce(&mut Instance<M>, &mut A) -> Straight,
     general: impl FnOnce(&mut Instance<M>, A) -> fmi2Status,
 ) -> fmi2Status {
     let Some(inst) = inst else {
@@ -140,9 +160,8 @@ fn dispatch_fast<M: CoSimModel, A>(
     };
     if !inst.poisoned && allowed(func, inst.sim.state) {
         match catch_unwind(AssertUnwindSafe(|| fast(&mut *inst, &mut args))) {
-            Ok(None) => {}
-            Ok(Some(Ok(status))) => return status,
-            Ok(Some(Err(e))) => return report_guarded(inst, func, e),
+            Ok(Straight::GENERAL) => {}
+            Ok(Straight(status)) => return status,
             Err(payload) => return report_panic_guarded(inst, func, payload),
         }
     }
@@ -941,9 +960,12 @@ pub fn get_real<M: CoSimModel>(
     type Args<'a> = (Input<'a, fmi2ValueReference>, Output<'a, fmi2Real>);
     let fast = |inst: &mut Instance<M>, (vr, value): &mut Args<'_>| {
         let (Some(vrs), Some(out)) = (vr.get_aligned(), value.get_aligned_mut()) else {
-            return None;
+            return Straight::GENERAL;
         };
-        get_reals_fast(&mut inst.sim.model, vrs, out).then_some(Ok(fmi2OK))
+        match get_reals_fast(&mut inst.sim.model, vrs, out) {
+            true => Straight(fmi2OK),
+            false => Straight::GENERAL,
+        }
     };
     let general = |inst: &mut Instance<M>, (vr, value): Args<'_>| get_real_general(inst, vr, value);
     dispatch_fast(inst, Func::GetReal, (vr, value), fast, general)
@@ -1041,18 +1063,20 @@ pub fn set_real<M: CoSimModel>(
     type Args<'a> = (Input<'a, fmi2ValueReference>, Input<'a, fmi2Real>);
     let fast = |inst: &mut Instance<M>, &mut (vr, value): &mut Args<'_>| {
         let (Some(vrs), Some(vals)) = (vr.get_aligned(), value.get_aligned()) else {
-            return None;
+            return Straight::GENERAL;
         };
         let sim = &mut inst.sim;
         if !real_values_ok(&sim.model, sim.state, vrs, vals) {
-            return None;
+            return Straight::GENERAL;
         }
         for (&vr, &x) in vrs.iter().zip(vals) {
             // `None` (the model does not store a variable of its table, a bug) is reported by
             // the general path; the values before it are stored, as there.
-            sim.model.set_real(vr, x)?;
+            if sim.model.set_real(vr, x).is_none() {
+                return Straight::GENERAL;
+            }
         }
-        Some(Ok(fmi2OK))
+        Straight(fmi2OK)
     };
     let general = |inst: &mut Instance<M>, (vr, value): Args<'_>| set_real_general(inst, vr, value);
     dispatch_fast(inst, Func::SetReal, (vr, value), fast, general)
@@ -1339,7 +1363,11 @@ pub fn do_step<M: CoSimModel>(
             None => true,
             Some(s) => t + h <= s + time_tolerance(s),
         };
-        (on_time && step_ok && before_stop).then(|| step(sim, t, h))
+        if !(on_time && step_ok && before_stop) {
+            return Straight::GENERAL;
+        }
+        let result = step(sim, t, h);
+        Straight::of(inst, Func::DoStep, result)
     };
     let general = |inst: &mut Instance<M>, (): ()| do_step_general(inst, t, h);
     dispatch_fast(inst, Func::DoStep, (), fast, general)

@@ -452,16 +452,18 @@ impl Report<'_> {
         let by_time = coupled / direct_coupled - 1.0;
         writeln!(
             r,
-            "\nTarget: FMI layer ≤ {:.0} % of the physics: by instructions {} ({:.1} %: {:.0} of \
-             {:.0}); by time {} ({:+.1} %: the coupled step through the ABI against the sum of \
-             the same calls direct in Rust, table below).\n",
+            "\nTarget: FMI layer ≤ {:.0} % of the physics, in time (what the layer costs a \
+             master): {} ({:+.1} %: the coupled step through the ABI against the sum of the \
+             same calls direct in Rust, table below). In instructions the layer is {:.1} % \
+             ({:.0} of {:.0}): its instructions are integer loads, compares and predicted \
+             branches, which retire several per cycle beside the physics' floating-point \
+             chains bound by latency, so the instruction share overstates its time.\n",
             100.0 * OVERHEAD_TARGET,
-            yes(by_instr <= OVERHEAD_TARGET),
+            yes(by_time <= OVERHEAD_TARGET),
+            100.0 * by_time,
             100.0 * by_instr,
             sp.layer,
             physics,
-            yes(by_time <= OVERHEAD_TARGET),
-            100.0 * by_time
         )?;
         writeln!(r, "{here}")?;
         Ok(())

@@ -301,8 +301,9 @@ impl<const N: usize> OutputN<N> {
 
     /// The rows `O..O + 2` of [`OutputN::output`] (`O = 0`: the torques `τ`, `O = 2`: the
     /// model output `ŷ`), each with the same sums in the same order, so the same bits.
+    /// `w` comes by value: inlined, it stays in registers (see [`ActiveOutput::tau`]).
     #[inline(always)]
-    fn rows<const O: usize>(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+    fn rows<const O: usize>(&self, x: &SVector<f64, NX>, w: [f64; NW]) -> [f64; 2] {
         let mut cx = [-0.0; 2];
         for (col, &xj) in self.c.iter().zip(&x.data.0[0]) {
             for (r, yr) in cx.iter_mut().enumerate() {
@@ -310,7 +311,7 @@ impl<const N: usize> OutputN<N> {
             }
         }
         let mut dw = [-0.0; 2];
-        for (col, &wk) in self.d.iter().zip(&w.data.0[0]) {
+        for (col, wk) in self.d.iter().zip(w) {
             for (r, yr) in dw.iter_mut().enumerate() {
                 *yr += col[O + r] * wk;
             }
@@ -449,12 +450,15 @@ macro_rules! active_sizes {
 
         impl ActiveOutput {
             /// The torques `[τ1, τ2]`, rows 0 and 1 of [`ActiveOutput::output`], bit for bit.
+            /// The input `w` comes by value, not as a vector in memory: a caller that has just
+            /// computed it keeps it in registers, where a copy stored and read back at once
+            /// (with loads wider than its stores) stalls on store forwarding.
             #[inline]
-            pub fn tau(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+            pub fn tau(&self, x: &SVector<f64, NX>, w: [f64; NW]) -> [f64; 2] {
                 match self {
                     $(ActiveOutput::$variant(o) => o.rows::<0>(x, w),)*
                     ActiveOutput::Padded(b) => {
-                        let z = b.output(x, w);
+                        let z = b.output(x, &w.into());
                         [z[0], z[1]]
                     }
                 }
@@ -462,12 +466,13 @@ macro_rules! active_sizes {
 
             /// The model output `[ŷ1, ŷ2]`, rows 2 and 3 of [`ActiveOutput::output`], bit for
             /// bit.
+            /// `w` by value, as for [`ActiveOutput::tau`].
             #[inline]
-            pub fn model_output(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> [f64; 2] {
+            pub fn model_output(&self, x: &SVector<f64, NX>, w: [f64; NW]) -> [f64; 2] {
                 match self {
                     $(ActiveOutput::$variant(o) => o.rows::<2>(x, w),)*
                     ActiveOutput::Padded(b) => {
-                        let z = b.output(x, w);
+                        let z = b.output(x, &w.into());
                         [z[2], z[3]]
                     }
                 }

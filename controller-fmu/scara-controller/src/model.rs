@@ -296,7 +296,7 @@ impl ScaraController {
     /// The block input `w = [r1, r2, y1, y2]` (rad) at the current point: the reference the
     /// feedback law sees (the reference filter's output for IMC, the raw reference for PID),
     /// and the measured angles, or once initialized with `master_delay = 1` their prediction.
-    fn inputs(&self) -> SVector<f64, NW> {
+    fn inputs(&self) -> [f64; NW] {
         let (r, delayed) = match &self.ready {
             Some(ready) => (
                 [
@@ -315,7 +315,7 @@ impl ScaraController {
         } else {
             self.y
         };
-        SVector::<f64, NW>::new(r[0], r[1], y[0], y[1])
+        [r[0], r[1], y[0], y[1]]
     }
 
     /// The outputs `[τ1, τ2, ŷ1, ŷ2]` for block input `w` and the current state, before
@@ -366,7 +366,7 @@ impl ScaraController {
             None => self.new_point().w,
         };
         let y = match &self.ready {
-            Some(ready) => ready.output.model_output(&self.x, &w),
+            Some(ready) => ready.output.model_output(&self.x, w.into()),
             None => {
                 let z = self.outputs_before_initialization(&w);
                 [z[2], z[3]]
@@ -382,16 +382,17 @@ impl ScaraController {
     /// cached case inlines into `fmi2GetReal`).
     #[inline(never)]
     fn new_point(&mut self) -> &Point {
+        // `w` stays an array of values (in registers) until it is stored in the point.
         let w = self.inputs();
         let tau = match &self.ready {
-            Some(ready) => ready.output.tau(&self.x, &w),
+            Some(ready) => ready.output.tau(&self.x, w),
             None => {
-                let z = self.outputs_before_initialization(&w);
+                let z = self.outputs_before_initialization(&w.into());
                 [z[0], z[1]]
             }
         };
         self.point.insert(Point {
-            w,
+            w: w.into(),
             tau,
             model_output: None,
         })
@@ -493,16 +494,18 @@ impl CoSimModel for ScaraController {
             self.t = t;
             self.point = None;
         }
-        // w_k (and the torque) as the master saw them through `tau`; the state and time
-        // change below.
-        let (w, tau) = match &self.point {
-            Some(point) => (point.w, point.tau),
-            None => {
-                let point = self.new_point();
-                (point.w, point.tau)
-            }
+        // w_k (and the torque) as the master saw them through `tau`, read in place from the
+        // cached point (not copied: a fresh copy read back at once, with loads that straddle
+        // its stores, would stall the step on store forwarding); the state and time change
+        // below, and the point is dropped at the end.
+        if self.point.is_none() {
+            self.new_point();
+        }
+        let Some(Point { w, tau, .. }) = &self.point else {
+            return Err(ModelError::Error(
+                "internal error: no communication point".into(),
+            ));
         };
-        self.point = None;
         let Some(ready) = self.ready.as_ref() else {
             return Err(ModelError::Error(
                 "internal error: controller not initialized".into(),
@@ -525,7 +528,7 @@ impl CoSimModel for ScaraController {
         let predicted_finite = predicted.as_ref().is_none_or(PredictorState::is_finite);
         // x_{k+1} = Φ x_k + Γ w_k, in place, only if it and the prediction are finite (the
         // state is left unchanged on either error).
-        if !data.step.step_in_place(&mut self.x, &w, predicted_finite) {
+        if !data.step.step_in_place(&mut self.x, w, predicted_finite) {
             return Err(ModelError::Discard(format!(
                 "the controller state became non-finite (inputs theta1 = {:?}, theta2 = {:?}, \
                  reference = {:?}, {:?})",
@@ -547,6 +550,8 @@ impl CoSimModel for ScaraController {
         for (i, f) in data.filter.iter().enumerate() {
             self.r_f[i] = f.apply(self.r_f[i], self.r_in[i]);
         }
+        // A new communication point (a failed step above changed nothing: its point stands).
+        self.point = None;
         self.t = t + h;
         Ok(())
     }

@@ -34,12 +34,12 @@ fn torques_and_model_output_are_the_rows_of_the_full_output_bit_for_bit() {
         let check = |x: &SVector<f64, NX>, w: &SVector<f64, NW>, what: &str| {
             let z = blk.output(x, w);
             assert_eq!(
-                bits(&output.tau(x, w)),
+                bits(&output.tau(x, w.data.0[0])),
                 bits(&[z[0], z[1]]),
                 "{name} {what}: τ"
             );
             assert_eq!(
-                bits(&output.model_output(x, w)),
+                bits(&output.model_output(x, w.data.0[0])),
                 bits(&[z[2], z[3]]),
                 "{name} {what}: ŷ"
             );
