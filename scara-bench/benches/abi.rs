@@ -20,13 +20,21 @@
 //! Not timings (to `$SCARA_BENCH_OUT/abi.tsv`): heap bytes per live instance (glibc
 //! `mallinfo2` before and after 200 initialized instances that took one step); and the two
 //! loops interleaved, `interleaved/coupled` and `interleaved/plain` (ns per step): the median
-//! over rounds of one 1-s run of each, back to back, so both see the same machine state.
+//! over rounds of one 1-s run of each, back to back, so both see the same machine state, and
+//! `interleaved/ratio`, the median over the rounds of each round's coupled / plain; likewise
+//! `interleaved/direct`, the same loop on the models in Rust (`scara_bench::direct`), and
+//! `interleaved/layer`, the median of each round's coupled / direct; and the fastest round of
+//! each loop, `interleaved/*_min` (ns per step), whose ratios are the report's verdicts: the
+//! load of a shared machine only adds time, and more to the coupled step's boundary code than
+//! to the plain loop's latency-bound arithmetic, so the fastest of many alternating rounds
+//! measures each loop on an undisturbed core.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
 use fmu_registry::{controller, plant};
+use scara_bench::direct::DirectCoupled;
 use scara_bench::plain::Plain;
 use scara_bench::report::{bench_mode, record};
 use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
@@ -133,9 +141,19 @@ fn interleaved(fmus: &Fmus, rounds: usize) {
     use std::time::Instant;
     let mut coupled = Coupled::new(fmus).expect("coupled");
     let mut plain = Plain::new().expect("plain loop");
-    let (mut tc, mut tp) = (Vec::new(), Vec::new());
+    let (mut tc, mut tp, mut td) = (Vec::new(), Vec::new(), Vec::new());
     let mut sum = 0.0;
     for _ in 0..rounds {
+        // The models in Rust, fresh each round (as `restart` resets the instances), from
+        // their second step on.
+        let mut direct = DirectCoupled::new().expect("direct");
+        direct.step().expect("first step");
+        let start = Instant::now();
+        for _ in 0..STEPS_PER_RUN {
+            direct.step().expect("step");
+        }
+        td.push(start.elapsed().as_secs_f64());
+        sum += direct.theta().expect("theta")[0];
         // Both from their second step on (the first step of a coupled run discretises the
         // controller: setup, as the plain loop's is).
         coupled.restart().expect("restart");
@@ -157,17 +175,35 @@ fn interleaved(fmus: &Fmus, rounds: usize) {
         sum += plain.theta()[0];
     }
     black_box(sum);
-    let median = |v: &mut Vec<f64>| {
+    let median = |mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
-        v[v.len() / 2] / STEPS_PER_RUN as f64 * 1e9
+        v[v.len() / 2]
     };
-    let (c, p) = (median(&mut tc), median(&mut tp));
-    record("abi.tsv", "interleaved/coupled", format!("{c:.2}"));
-    record("abi.tsv", "interleaved/plain", format!("{p:.2}"));
+    let ratio = median(tc.iter().zip(&tp).map(|(c, p)| c / p).collect());
+    let layer = median(tc.iter().zip(&td).map(|(c, d)| c / d).collect());
+    let ns = |t: f64| t / STEPS_PER_RUN as f64 * 1e9;
+    let fastest = |v: &[f64]| ns(v.iter().copied().fold(f64::INFINITY, f64::min));
+    let (c_min, p_min, d_min) = (fastest(&tc), fastest(&tp), fastest(&td));
+    let (c, p, d) = (ns(median(tc)), ns(median(tp)), ns(median(td)));
+    for (key, v) in [
+        ("coupled", c),
+        ("plain", p),
+        ("direct", d),
+        ("coupled_min", c_min),
+        ("plain_min", p_min),
+        ("direct_min", d_min),
+    ] {
+        record("abi.tsv", &format!("interleaved/{key}"), format!("{v:.2}"));
+    }
+    record("abi.tsv", "interleaved/ratio", format!("{ratio:.4}"));
+    record("abi.tsv", "interleaved/layer", format!("{layer:.4}"));
     record("abi.tsv", "interleaved/rounds", rounds);
     println!(
-        "interleaved, {rounds} rounds: coupled {c:.1} ns, plain {p:.1} ns per step ({:.2}x)",
-        c / p
+        "interleaved, {rounds} rounds: medians coupled {c:.1} ns, plain {p:.1} ns, direct \
+         {d:.1} ns per step (ratios {ratio:.3}, {layer:.3}); fastest rounds {c_min:.1} ns, \
+         {p_min:.1} ns, {d_min:.1} ns ({:.3}, {:.3})",
+        c_min / p_min,
+        c_min / d_min
     );
 }
 
@@ -229,7 +265,7 @@ fn memory(fmus: &Fmus) {
 fn main() {
     let fmus = Fmus::load().expect("packaged FMUs (cargo xtask fmu)");
     memory(&fmus);
-    interleaved(&fmus, if bench_mode() { 500 } else { 2 });
+    interleaved(&fmus, if bench_mode() { 2000 } else { 2 });
     let mut c = Criterion::default().configure_from_args();
     per_call(&mut c, &fmus);
     scale(&mut c, &fmus);

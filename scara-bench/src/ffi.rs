@@ -45,12 +45,21 @@ impl Api {
 #[derive(Debug, Clone)]
 pub struct Library(Arc<Api>);
 
-fn check(status: fmi2Status, what: &str) -> Result<(), String> {
+/// `Ok` for `fmi2OK`, else the error naming `what` (out of line: the loop of a benchmark pays
+/// a compare and a branch per call, as a C master's `if (status != fmi2OK)`).
+#[inline(always)]
+fn check(status: fmi2Status, what: &'static str) -> Result<(), String> {
     if status == fmi2OK {
         Ok(())
     } else {
-        Err(format!("{what} returned status {status}"))
+        Err(failed(status, what))
     }
+}
+
+#[cold]
+#[inline(never)]
+fn failed(status: fmi2Status, what: &'static str) -> String {
+    format!("{what} returned status {status}")
 }
 
 impl Library {

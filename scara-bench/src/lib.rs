@@ -1,10 +1,12 @@
 //! Benchmark support: the packaged FMUs loaded with `dlopen` and called through their raw
 //! FMI 2.0 C functions, exactly as an importer written in C calls them (no wrapper between
 //! the benchmark and the ABI), plus the closed loop both benchmarks and the batch run use,
-//! and [`plain`]: the same closed loop as plain arithmetic, the baseline of the coupled step.
+//! and [`plain`]: the same closed loop as plain arithmetic, the baseline of the coupled step;
+//! [`direct`]: the same closed loop on the models in Rust, the baseline of the FMI layer.
 //!
 //! `unsafe` is confined to [`ffi`]; everything else is safe code on [`Instance`].
 
+pub mod direct;
 pub mod ffi;
 pub mod plain;
 pub mod report;

@@ -358,15 +358,17 @@ impl<const N: usize> StepN<N> {
     #[inline(always)]
     fn step(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> Option<SVector<f64, NX>> {
         let mut next = *x;
-        self.step_in_place(&mut next, w, true).then_some(next)
+        self.step_in_place(&mut next, w.data.0[0], true)
+            .then_some(next)
     }
 
     /// [`StepN::step`] in place: whether `x⁺` is finite; if it is and `write`, `x⁺` replaces
     /// the `N` active states of `x` (the padded ones are left as they are, `+0`).
+    /// `w` by value (see [`ActiveStep::step_in_place`]).
     #[inline(always)]
-    fn step_in_place(&self, x: &mut SVector<f64, NX>, w: &SVector<f64, NW>, write: bool) -> bool {
+    fn step_in_place(&self, x: &mut SVector<f64, NX>, w: [f64; NW], write: bool) -> bool {
         let phi_x = mat_vec_fixed(&self.phi, &x.data.0[0]);
-        let gamma_w = mat_vec_fixed(&self.gamma, &w.data.0[0]);
+        let gamma_w = mat_vec_fixed(&self.gamma, &w);
         let next: [f64; N] = std::array::from_fn(|i| {
             if N < NX {
                 (phi_x[i] + self.phi_pad[i]) + gamma_w[i]
@@ -381,6 +383,23 @@ impl<const N: usize> StepN<N> {
         }
         finite
     }
+}
+
+/// [`Block::output`] of the padded block for [`ActiveOutput::tau`] and
+/// [`ActiveOutput::model_output`], out of line with the inputs as scalars in registers: the
+/// vector it needs in memory is then built here, not by every caller on the straight path
+/// of the specialised variants (stores that only this rare case would read).
+#[cold]
+#[inline(never)]
+fn padded_output(
+    b: &Block,
+    x: &SVector<f64, NX>,
+    w0: f64,
+    w1: f64,
+    w2: f64,
+    w3: f64,
+) -> SVector<f64, NZ> {
+    b.output(x, &SVector::from([w0, w1, w2, w3]))
 }
 
 /// Defines [`ActiveOutput`] and [`ActiveStep`] with one variant per listed state dimension.
@@ -458,7 +477,7 @@ macro_rules! active_sizes {
                 match self {
                     $(ActiveOutput::$variant(o) => o.rows::<0>(x, w),)*
                     ActiveOutput::Padded(b) => {
-                        let z = b.output(x, &w.into());
+                        let z = padded_output(b, x, w[0], w[1], w[2], w[3]);
                         [z[0], z[1]]
                     }
                 }
@@ -472,7 +491,7 @@ macro_rules! active_sizes {
                 match self {
                     $(ActiveOutput::$variant(o) => o.rows::<2>(x, w),)*
                     ActiveOutput::Padded(b) => {
-                        let z = b.output(x, &w.into());
+                        let z = padded_output(b, x, w[0], w[1], w[2], w[3]);
                         [z[2], z[3]]
                     }
                 }
@@ -483,6 +502,12 @@ macro_rules! active_sizes {
             /// [`ActiveStep::step`] in place, without copying the padded states: whether
             /// `x⁺` is finite; if it is and `write`, `x` becomes `x⁺` (bit for bit that of
             /// [`ActiveStep::step`]). Otherwise `x` is left unchanged.
+            ///
+            /// The inputs reach the arithmetic as four scalars, loaded one by one at the call
+            /// (8-byte loads) and passed in registers: `w` is typically stored in parts just
+            /// before (the cached communication point), and the column-by-column product
+            /// would otherwise read it back with 16-byte loads that straddle those stores,
+            /// which the CPU cannot forward from its store buffer (a stall of every step).
             #[inline]
             pub fn step_in_place(
                 &self,
@@ -490,10 +515,28 @@ macro_rules! active_sizes {
                 w: &SVector<f64, NW>,
                 write: bool,
             ) -> bool {
+                self.step_in_place_values(x, w[0], w[1], w[2], w[3], write)
+            }
+
+            /// [`ActiveStep::step_in_place`] on the inputs as four scalars (out of line: they
+            /// come in registers; an array would be passed through memory).
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments, reason = "the inputs one by one, in registers")]
+            fn step_in_place_values(
+                &self,
+                x: &mut SVector<f64, NX>,
+                w0: f64,
+                w1: f64,
+                w2: f64,
+                w3: f64,
+                write: bool,
+            ) -> bool {
+                let w = [w0, w1, w2, w3];
                 match self {
                     $(ActiveStep::$variant(s) => s.step_in_place(x, w, write),)*
                     ActiveStep::Padded(d) => {
-                        let next = d.step(x, w);
+                        let w = SVector::from(w);
+                        let next = d.step(x, &w);
                         let finite = next.iter().all(|v| v.is_finite());
                         if finite && write {
                             *x = next;

@@ -391,7 +391,7 @@ pub fn integrate(
     h: f64,
     max_step: f64,
 ) -> Result<State, DynamicsError> {
-    integrate_with_coefficients(Coefficients::checked(p), x, tau, h, max_step)
+    integrate_with_coefficients(&Coefficients::checked(p), x, tau, h, max_step)
 }
 
 /// [`integrate`] with the coefficients already built: `k` is what
@@ -401,7 +401,7 @@ pub fn integrate(
 /// builds `k` once per parameter change instead of once per step.
 #[inline]
 pub fn integrate_with_coefficients(
-    k: Result<Coefficients, DynamicsError>,
+    k: &Result<Coefficients, DynamicsError>,
     x: &State,
     tau: &Vector2<f64>,
     h: f64,
@@ -412,8 +412,8 @@ pub fn integrate_with_coefficients(
     let Some((n, dt)) = plan(&y0, &tau, h, max_step)? else {
         return Ok(*x);
     };
-    let k = k?;
-    take_steps(y0, n, |y| rk6_step(&k, y, &tau, dt))
+    let k = k.as_ref().map_err(|e| *e)?;
+    take_steps(y0, n, |y| rk6_step(k, y, &tau, dt))
 }
 
 /// [`integrate`] with another method (for the comparisons of the tests and benchmarks): the

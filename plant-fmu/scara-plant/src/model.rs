@@ -94,7 +94,8 @@ impl CoSimModel for ScaraPlant {
                 self.max_step
             )));
         }
-        match integrate_with_coefficients(self.coefficients, &self.x, &self.tau, h, self.max_step) {
+        match integrate_with_coefficients(&self.coefficients, &self.x, &self.tau, h, self.max_step)
+        {
             Ok(next) => {
                 self.x = next;
                 Ok(())

@@ -1,0 +1,78 @@
+//! The coupled loop of [`crate::Coupled`] on the models themselves, without the C ABI: the
+//! same Get/Set/DoStep sequence called in Rust on `ScaraPlant` and `ScaraController` (their
+//! `CoSimModel` and `VariableAccess`), behind `black_box` as the models are behind the ABI.
+//! Timed in alternation with the coupled loop, the difference is the cost of the FMI layer
+//! (`scara-bench/benches/abi.rs`, `interleaved`).
+
+use std::hint::black_box;
+
+use fmi2_export::{CoSimModel, VariableAccess, at_start};
+use scara_controller::model::ScaraController;
+use scara_controller::variables::vr as cvr;
+use scara_plant::model::ScaraPlant;
+use scara_plant::variables::vr as pvr;
+
+use crate::H;
+
+/// The two models at their defaults, initialized at `t = 0`, and the time of the next step.
+#[derive(Debug, Clone)]
+pub struct DirectCoupled {
+    plant: ScaraPlant,
+    controller: ScaraController,
+    t: f64,
+}
+
+/// `Some` value of a getter of a Real variable, or the error naming it.
+fn real(v: Option<f64>, what: &str) -> Result<f64, String> {
+    v.ok_or_else(|| format!("{what}: not a Real variable"))
+}
+
+/// `Some(())` of a setter of a Real variable, or the error naming it.
+fn set(v: Option<()>, what: &str) -> Result<(), String> {
+    v.ok_or_else(|| format!("{what}: not a Real input"))
+}
+
+impl DirectCoupled {
+    /// Both models at their defaults, initialized at `t = 0`.
+    pub fn new() -> Result<DirectCoupled, String> {
+        let mut plant = at_start::<ScaraPlant>()?;
+        let mut controller = at_start::<ScaraController>()?;
+        let e = |e: fmi2_export::ModelError| format!("{e:?}");
+        plant.enter_initialization(0.0).map_err(e)?;
+        controller.enter_initialization(0.0).map_err(e)?;
+        plant.exit_initialization(0.0).map_err(e)?;
+        controller.exit_initialization(0.0).map_err(e)?;
+        Ok(DirectCoupled {
+            plant,
+            controller,
+            t: 0.0,
+        })
+    }
+
+    /// One communication step: θ from the plant to the controller, τ back, both steps (the
+    /// order of [`crate::Coupled::step`]).
+    #[inline]
+    pub fn step(&mut self) -> Result<(), String> {
+        let (p, c) = (black_box(&mut self.plant), black_box(&mut self.controller));
+        let theta1 = real(p.get_real(pvr::THETA1), "theta1")?;
+        let theta2 = real(p.get_real(pvr::THETA2), "theta2")?;
+        set(c.set_real(cvr::THETA1, theta1), "theta1")?;
+        set(c.set_real(cvr::THETA2, theta2), "theta2")?;
+        let tau1 = real(c.get_real(cvr::TAU1), "tau1")?;
+        let tau2 = real(c.get_real(cvr::TAU2), "tau2")?;
+        set(p.set_real(pvr::TAU1, tau1), "tau1")?;
+        set(p.set_real(pvr::TAU2, tau2), "tau2")?;
+        c.do_step(self.t, H).map_err(|e| format!("{e:?}"))?;
+        p.do_step(self.t, H).map_err(|e| format!("{e:?}"))?;
+        self.t += H;
+        Ok(())
+    }
+
+    /// The plant's `[theta1, theta2]` now (rad).
+    pub fn theta(&mut self) -> Result<[f64; 2], String> {
+        Ok([
+            real(self.plant.get_real(pvr::THETA1), "theta1")?,
+            real(self.plant.get_real(pvr::THETA2), "theta2")?,
+        ])
+    }
+}
