@@ -16,6 +16,7 @@ use model_description::ModelInfo;
 
 pub use scara_controller::variables as controller;
 pub use scara_plant::variables as plant;
+pub use scara_trajectory::variables as trajectory;
 
 /// One shipped FMU.
 #[derive(Debug, Clone, Copy)]
@@ -63,6 +64,12 @@ pub const FMUS: &[Fmu] = &[
         package: "controller-fmu",
         folder: "controller-fmu",
         fuzz_target: "controller_calls",
+    },
+    Fmu {
+        info: &trajectory::TRAJECTORY,
+        package: "trajectory-fmu",
+        folder: "trajectory-fmu",
+        fuzz_target: "trajectory_calls",
     },
 ];
 
