@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import zipfile
 
-from fmpy import read_model_description
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
 
 from conftest import fmu_archive, fmu_dir, registry
 
@@ -36,3 +37,22 @@ def test_archive_matches_the_registry(registry_fmu):
     assert "modelDescription.xml" in names
     assert "documentation/index.html" in names
     assert f"binaries/linux64/{registry_fmu['modelIdentifier']}.so" in names
+
+
+def test_validate_fmu_reports_no_problem(registry_fmu):
+    assert validate_fmu(str(fmu_archive(registry_fmu["modelIdentifier"]))) == []
+
+
+def test_simulates_with_its_defaults(registry_fmu):
+    """FMPy's own master runs each FMU alone over 1 s at its defaults (Co-Simulation, 1 ms
+    steps): every output stays finite."""
+    result = simulate_fmu(
+        str(fmu_archive(registry_fmu["modelIdentifier"])),
+        fmi_type="CoSimulation",
+        stop_time=1.0,
+        output_interval=1e-3,
+    )
+    assert len(result) >= 1000
+    for name in result.dtype.names:
+        column = result[name]
+        assert all(abs(v) < float("inf") for v in column), name
