@@ -419,3 +419,36 @@ fn the_readme_examples_run() {
         }
     }
 }
+
+/// `--trajectory` refused as a process: exit code 2, nothing on stdout, clap's message or
+/// ours, then the usage of `closed-loop` (which lists the option).
+#[test]
+fn trajectory_usage_errors() {
+    for (args, needle) in [
+        (
+            &["--trajectory", "spiral"][..],
+            "error: invalid value 'spiral' for '--trajectory <line|circle>'",
+        ),
+        (
+            &["--trajectory", "line", "--trajectory", "circle"][..],
+            "error: the argument '--trajectory <line|circle>' cannot be used multiple times",
+        ),
+        (
+            &[
+                "--trajectory",
+                "circle",
+                "--set",
+                "plant.theta1_start=30deg",
+            ][..],
+            "error: `--set plant.theta1_start=30deg` conflicts with trajectory.theta1_start=0 \
+             (the start value of ScaraTrajectory)",
+        ),
+    ] {
+        let mut all = vec!["closed-loop", "--metrics"];
+        all.extend(args);
+        let e = refused(&all, 2);
+        assert!(e.starts_with(needle), "{args:?}: {e}");
+        assert!(e.contains("Usage: scara-master closed-loop"), "{e}");
+        assert!(e.contains("[--trajectory line|circle]"), "{e}");
+    }
+}

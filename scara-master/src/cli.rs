@@ -9,9 +9,11 @@
 //!                          [--record plant.name|controller.name ...]
 //!                          [--disturbance tau1=N.m|tau2=N.m ...]
 //!                          [--algorithm gauss-seidel|jacobi]
+//!                          [--trajectory line|circle]
 //!                          [--out file.csv] [--metrics | --summary]
 //!                          [--plant-fmu path/to/ScaraPlant.fmu]
 //!                          [--controller-fmu path/to/ScaraController.fmu]
+//!                          [--trajectory-fmu path/to/ScaraTrajectory.fmu]
 //! scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]
 //! ```
 //!
@@ -56,6 +58,17 @@
 //! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
 //! `controller.last_successful_time: …`): the check of a long run without its CSV.
 //!
+//! `--trajectory line|circle` adds the ScaraTrajectory FMU as a third slave
+//! ([`crate::master::TRAJECTORY`]): `trajectory.path=2|3`, `controller.reference=2` (the
+//! external reference inputs, connected to the trajectory's `theta1_ref`, `theta2_ref`), and
+//! the plant's `theta1_start`/`theta2_start` set to the trajectory's (its start value or
+//! `--set trajectory.theta1_start=…`; a different `--set plant.theta1_start` is refused), so
+//! that the robot starts at rest on the path's start point. `--set trajectory.<name>=v` sets
+//! its other parameters (only with `--trajectory`); Gauss-Seidel order trajectory, controller,
+//! plant (Jacobi too). The CSV gets the columns [`TRAJECTORY_COLUMNS`] after the torques,
+//! then the `--record`ed ones (a column of both only once); the metrics are then the tracking
+//! errors (tip and joints, maximum and final: [`tracking_table`]) instead of the step's.
+//!
 //! `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
 //! --metrics [options]`: the metrics table by default, the CSV too with `--out`.
 //!
@@ -82,12 +95,12 @@ use fmi::schema::traits::DefaultExperiment;
 use crate::{
     CoupledRow, CoupledRun, Fmu, MasterError, Row, Scenario, logging,
     master::{
-        Algorithm, CONTROLLER, GAUSS_SEIDEL_ORDER, LoopFailure, PLANT, PLANT_INPUTS,
+        Algorithm, CONTROLLER, LoopFailure, PLANT, PLANT_INPUTS, TRAJECTORY, gauss_seidel_order,
         simulate_scenario_keeping_rows,
     },
     metrics::markdown_table,
     paper,
-    params::{self, closed_loop_setting, open_loop_setting},
+    params::{self, MODELS, closed_loop_setting, open_loop_setting},
     run_open_loop,
 };
 
@@ -107,9 +120,11 @@ macro_rules! closed_loop_usage {
                                 [--record plant.name|controller.name ...]
                                 [--disturbance tau1=N.m|tau2=N.m ...]
                                 [--algorithm gauss-seidel|jacobi]
+                                [--trajectory line|circle]
                                 [--out file.csv] [--metrics | --summary]
                                 [--plant-fmu path/to/ScaraPlant.fmu]
-                                [--controller-fmu path/to/ScaraController.fmu]"
+                                [--controller-fmu path/to/ScaraController.fmu]
+                                [--trajectory-fmu path/to/ScaraTrajectory.fmu]"
     };
 }
 
@@ -164,6 +179,11 @@ pub enum Cmd {
     /// settling time, overshoot, max deviation, peak torque and final error per joint); with
     /// --summary, the header, the last row, the row count, an FNV-1a hash of all rows and both
     /// FMUs' last successful time.
+    ///
+    /// With --trajectory line|circle, the ScaraTrajectory FMU is the third slave and drives
+    /// the controller's reference (columns trajectory.x_ref, trajectory.y_ref,
+    /// trajectory.theta1_ref, trajectory.theta2_ref, plant.x, plant.y are added; the metrics
+    /// are the tracking errors).
     ///
     /// `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
     /// --metrics [options]`.
@@ -233,6 +253,44 @@ impl ValueEnum for Algorithm {
     }
 }
 
+/// `--trajectory`: the path of the ScaraTrajectory FMU (its `path` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TrajectoryPath {
+    /// A straight line of the tip (`trajectory.path=2`)
+    Line,
+    /// A circle of the tip (`trajectory.path=3`)
+    Circle,
+}
+
+impl TrajectoryPath {
+    /// The value of `trajectory.path`.
+    pub fn value(self) -> f64 {
+        match self {
+            TrajectoryPath::Line => 2.0,
+            TrajectoryPath::Circle => 3.0,
+        }
+    }
+
+    /// The command-line name: `line` or `circle`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrajectoryPath::Line => "line",
+            TrajectoryPath::Circle => "circle",
+        }
+    }
+}
+
+/// The columns `--trajectory` adds to the CSV, in this order after the torques: the
+/// reference tip and angles, the plant's tip.
+pub const TRAJECTORY_COLUMNS: [(usize, &str); 6] = [
+    (TRAJECTORY, "x_ref"),
+    (TRAJECTORY, "y_ref"),
+    (TRAJECTORY, "theta1_ref"),
+    (TRAJECTORY, "theta2_ref"),
+    (PLANT, "x"),
+    (PLANT, "y"),
+];
+
 /// `scara-master closed-loop`.
 #[derive(Debug, Clone, Default, Args)]
 #[command(override_usage = closed_loop_usage!(), allow_negative_numbers = true)]
@@ -295,6 +353,27 @@ pub struct ClosedLoop {
         default_value_t = Algorithm::GaussSeidel
     )]
     pub algorithm: Algorithm,
+    /// Run the ScaraTrajectory FMU as a third slave driving the controller's reference: a
+    /// line or a circle of the tip
+    #[arg(
+        long,
+        value_name = "line|circle",
+        value_enum,
+        long_help = "Run the ScaraTrajectory FMU (target/fmu/ScaraTrajectory.fmu) as a third \
+                     slave driving the controller's reference: line sets trajectory.path=2 \
+                     (default: 5 cm in +x over 0.5 s from t = 0.1 s), circle trajectory.path=3 \
+                     (default: radius 2 cm, 1 s per turn, from t = 0.1 s). Also sets \
+                     controller.reference=2 (external: trajectory.theta1_ref/theta2_ref -> \
+                     controller.theta1_ref/theta2_ref) and plant.theta1_start/theta2_start to \
+                     trajectory.theta1_start/theta2_start (a different --set \
+                     plant.theta1_start is refused), so the robot starts at rest on the \
+                     path. --set trajectory.<name>=value sets its other parameters. The CSV \
+                     gets trajectory.x_ref, trajectory.y_ref, trajectory.theta1_ref, \
+                     trajectory.theta2_ref, plant.x, plant.y after the torques; the metrics \
+                     are the tracking errors. Give --stop to cover the path (a line ends at \
+                     t_start + duration, a circle at t_start + turns * period)."
+    )]
+    pub trajectory: Option<TrajectoryPath>,
     /// Write the CSV to this file and print the metrics table on stdout
     #[arg(long, value_name = "file.csv")]
     pub out: Option<PathBuf>,
@@ -311,6 +390,13 @@ pub struct ClosedLoop {
     /// The controller archive (default: target/fmu/ScaraController.fmu)
     #[arg(long, value_name = "path/to/ScaraController.fmu")]
     pub controller_fmu: Option<PathBuf>,
+    /// The trajectory archive (default: target/fmu/ScaraTrajectory.fmu; with --trajectory)
+    #[arg(
+        long,
+        value_name = "path/to/ScaraTrajectory.fmu",
+        requires = "trajectory"
+    )]
+    pub trajectory_fmu: Option<PathBuf>,
 }
 
 impl ClosedLoop {
@@ -345,12 +431,29 @@ impl ClosedLoop {
                 ("controller.mode".to_owned(), m.value(), given)
             }));
         let mut set: Vec<(usize, (String, f64, String))> = sets.chain(modes).collect();
+        if let Some(path) = self.trajectory {
+            let at = indices("trajectory").first().copied().unwrap_or(usize::MAX);
+            let given = format!("--trajectory {}", path.name());
+            for (name, value) in [
+                ("trajectory.path", path.value()),
+                ("controller.reference", EXTERNAL_REFERENCE),
+            ] {
+                set.push((at, (name.to_owned(), value, given.clone())));
+            }
+        }
         set.sort_by_key(|(i, _)| *i);
-        let set: Vec<(String, f64, String)> = set.into_iter().map(|(_, s)| s).collect();
+        let mut set: Vec<(String, f64, String)> = set.into_iter().map(|(_, s)| s).collect();
         if let Some((first, again)) = first_repeat(&set, |a, b| a.0 == b.0) {
             let ((name, _, first), (_, _, given)) = (&set[first], &set[again]);
             return Err(format!(
                 "{name} is given twice: `{first}` and `{given}`; give it once"
+            ));
+        }
+        if self.trajectory.is_some() {
+            start_on_the_path(&mut set)?;
+        } else if let Some((_, _, given)) = set.iter().find(|s| s.0.starts_with("trajectory.")) {
+            return Err(format!(
+                "`{given}` needs --trajectory line|circle (the trajectory FMU runs only then)"
             ));
         }
         self.set = set.into_iter().map(|(n, v, _)| (n, v)).collect();
@@ -369,8 +472,64 @@ impl ClosedLoop {
             let column = &self.record[again].2;
             return Err(format!("--record {column} is given twice; give it once"));
         }
+        if self.trajectory.is_some() {
+            let mut record: Vec<(usize, String, String)> = TRAJECTORY_COLUMNS
+                .iter()
+                .map(|&(i, name)| (i, name.to_owned(), format!("{}.{name}", MODELS[i].0)))
+                .collect();
+            for r in self.record.drain(..) {
+                if !record.iter().any(|k| k.2 == r.2) {
+                    record.push(r);
+                }
+            }
+            self.record = record;
+        } else if let Some((_, _, column)) = self.record.iter().find(|r| r.0 == TRAJECTORY) {
+            return Err(format!(
+                "`--record {column}` needs --trajectory line|circle (the trajectory FMU runs \
+                 only then)"
+            ));
+        }
         Ok(())
     }
+
+    /// The slaves of the run: 3 with `--trajectory`, else 2.
+    fn slaves(&self) -> usize {
+        if self.trajectory.is_some() { 3 } else { 2 }
+    }
+}
+
+/// The controller's `reference` value of the external inputs.
+const EXTERNAL_REFERENCE: f64 = 2.0;
+
+/// With `--trajectory`: sets `plant.theta1_start`, `plant.theta2_start` to the
+/// trajectory's start angles (given with `--set trajectory.theta1_start=…`, else the start
+/// value of its table), so the plant starts at rest on the path; an explicit plant start
+/// angle that differs is refused, naming both.
+fn start_on_the_path(set: &mut Vec<(String, f64, String)>) -> Result<(), String> {
+    for angle in ["theta1_start", "theta2_start"] {
+        let traj_name = format!("trajectory.{angle}");
+        let plant_name = format!("plant.{angle}");
+        let (traj, traj_given) = match set.iter().find(|s| s.0 == traj_name) {
+            Some((_, v, given)) => (*v, format!("`{given}`")),
+            None => {
+                let v = params::real_start(&fmu_registry::trajectory::TRAJECTORY, angle)
+                    .ok_or_else(|| format!("{traj_name} has no start value"))?;
+                (v, "the start value of ScaraTrajectory".to_owned())
+            }
+        };
+        match set.iter().find(|s| s.0 == plant_name) {
+            Some((_, v, given)) if v.to_bits() != traj.to_bits() => {
+                return Err(format!(
+                    "`{given}` conflicts with {traj_name}={} ({traj_given}): with --trajectory \
+                     the plant starts at the path's start pose; set {traj_name} instead",
+                    params::short(traj)
+                ));
+            }
+            Some(_) => {}
+            None => set.push((plant_name, traj, format!("{traj_name} (--trajectory)"))),
+        }
+    }
+    Ok(())
 }
 
 /// The first item equal (by `same`) to an earlier one: `(earlier, later)` indices.
@@ -414,11 +573,13 @@ fn closed_loop_set_arg(kv: &str) -> Result<(String, f64, String), String> {
 fn closed_loop_set_help() -> String {
     format!(
         "Set a parameter of either FMU before initialization, named with its prefix: \
-         plant.m2=0.08, controller.step_theta1=45deg (repeatable, each variable once)\n\n{}{}",
+         plant.m2=0.08, controller.step_theta1=45deg (repeatable, each variable once; \
+         trajectory.<name> with --trajectory)\n\n{}{}",
         UNITS_RULE,
         params::set_help(&[
             (Some("plant"), &fmu_registry::plant::PLANT),
             (Some("controller"), &fmu_registry::controller::CONTROLLER),
+            (Some("trajectory"), &fmu_registry::trajectory::TRAJECTORY),
         ])
     )
 }
@@ -440,14 +601,22 @@ const UNITS_RULE: &str = "A value is in the variable's unit (SI: rad, s, kg, m, 
                           variable is refused. Inputs the master drives are refused too (the \
                           torques: --disturbance / --tau1, --tau2).\n";
 
-/// `plant.<name>` / `controller.<name>`: the slave, the variable, the column name.
+/// `plant.<name>` / `controller.<name>` (with `--trajectory`, `trajectory.<name>`): the
+/// slave, the variable, the column name.
 fn record(value: &str) -> Result<(usize, String, String), String> {
     match value.split_once('.') {
         Some(("plant", n)) if !n.is_empty() => Ok((PLANT, n.to_owned(), value.to_owned())),
         Some(("controller", n)) if !n.is_empty() => {
             Ok((CONTROLLER, n.to_owned(), value.to_owned()))
         }
-        _ => Err("expected plant.<name> or controller.<name>".to_owned()),
+        Some(("trajectory", n)) if !n.is_empty() => {
+            Ok((TRAJECTORY, n.to_owned(), value.to_owned()))
+        }
+        _ => Err(
+            "expected plant.<name> or controller.<name> (with --trajectory also \
+             trajectory.<name>)"
+                .to_owned(),
+        ),
     }
 }
 
@@ -637,12 +806,67 @@ fn rows_fnv1a64(rows: &[CoupledRow]) -> u64 {
     h.finish()
 }
 
-/// The slaves of a closed-loop run: new instances named `plant` and `controller`.
-fn instantiate_pair(plant: &Fmu, controller: &Fmu) -> Result<Vec<crate::Slave>, MasterError> {
-    Ok(vec![
+/// The slaves of a closed-loop run: new instances named `plant` and `controller`, and
+/// `trajectory` if given.
+fn instantiate_all(
+    plant: &Fmu,
+    controller: &Fmu,
+    trajectory: Option<&Fmu>,
+) -> Result<Vec<crate::Slave>, MasterError> {
+    let mut slaves = vec![
         plant.instantiate("plant")?,
         controller.instantiate("controller")?,
-    ])
+    ];
+    if let Some(trajectory) = trajectory {
+        slaves.push(trajectory.instantiate("trajectory")?);
+    }
+    Ok(slaves)
+}
+
+/// The trajectory archive of `--trajectory`: `--trajectory-fmu` or the packaged one.
+fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, MasterError> {
+    if o.trajectory.is_none() {
+        return Ok(None);
+    }
+    Ok(Some(match &o.trajectory_fmu {
+        Some(path) => Fmu::load(path)?,
+        None => Fmu::packaged(fmu_registry::trajectory::TRAJECTORY.model_identifier)?,
+    }))
+}
+
+/// The tracking table of a `--trajectory` run, whose first recorded columns are
+/// [`TRAJECTORY_COLUMNS`], in the shape of the step metrics' (`mode`, `joint`): per joint the
+/// error `theta_i - theta_i_ref` (deg), then the tip error `|(x, y) - (x_ref, y_ref)|` (mm),
+/// each as its maximum magnitude over the run and its final value.
+pub fn tracking_table(mode: &str, run: &CoupledRun) -> String {
+    let [x_ref, y_ref, th1_ref, th2_ref, x, y] = [0, 1, 2, 3, 4, 5].map(|k| run.series(k));
+    let tip: Vec<f64> = (0..x.len())
+        .map(|k| (x[k] - x_ref[k]).hypot(y[k] - y_ref[k]) * 1e3)
+        .collect();
+    let joint = |j: usize, r: &[f64]| -> Vec<f64> {
+        run.rows
+            .iter()
+            .zip(r)
+            .map(|(row, r)| (row.theta[j] - r) * model_description::DEG_PER_RAD)
+            .collect()
+    };
+    let mut out = String::from(
+        "| mode | joint | max abs tracking error | final tracking error |\n|---|---|---|---|\n",
+    );
+    for (name, unit, series) in [
+        ("1", "deg", joint(0, &th1_ref)),
+        ("2", "deg", joint(1, &th2_ref)),
+        ("tip", "mm", tip),
+    ] {
+        let max = series.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let last = series.last().copied().unwrap_or(f64::NAN);
+        out.push_str(&format!(
+            "| {mode} | {name} | {} {unit} | {} {unit} |\n",
+            params::short(max),
+            params::short(last)
+        ));
+    }
+    out
 }
 
 /// The one line of a closed loop that failed at a communication point: `closed loop
@@ -683,11 +907,12 @@ fn closed_loop_summary(
     o: &ClosedLoop,
     plant: &Fmu,
     controller: &Fmu,
+    trajectory: Option<&Fmu>,
     scenario: &Scenario<'_>,
     step: f64,
     stop: f64,
 ) -> Result<String, Box<dyn std::error::Error>> {
-    let mut slaves = instantiate_pair(plant, controller)?;
+    let mut slaves = instantiate_all(plant, controller, trajectory)?;
     let plain = Scenario {
         record: Vec::new(),
         ..scenario.clone()
@@ -713,11 +938,11 @@ fn closed_loop_summary(
         run.rows.len(),
         rows_fnv1a64(&run.rows)
     ));
-    for (i, name) in [(PLANT, "plant"), (CONTROLLER, "controller")] {
+    for (i, name) in MODELS.iter().take(slaves.len()).map(|&(n, i, _)| (i, n)) {
         let t = slaves[i].last_successful_time()?;
         out.push_str(&format!("{name}.last_successful_time: {t:e}\n"));
     }
-    for i in GAUSS_SEIDEL_ORDER {
+    for &i in gauss_seidel_order(slaves.len()) {
         slaves[i].terminate()?;
     }
     Ok(out)
@@ -768,6 +993,7 @@ fn no_step_line(steps: &[crate::metrics::Step; 2], stop: f64) -> Option<String> 
 
 fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
+    let trajectory = load_trajectory(o)?;
     let md = plant.model_description();
     let step = o.step.or(md.step_size()).unwrap_or(1e-3);
     let stop = o.stop.or(md.stop_time()).unwrap_or(1.0);
@@ -779,13 +1005,22 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         algorithm: o.algorithm,
     };
     if o.summary {
-        let summary = closed_loop_summary(o, &plant, &controller, &scenario, step, stop)?;
+        let summary = closed_loop_summary(
+            o,
+            &plant,
+            &controller,
+            trajectory.as_ref(),
+            &scenario,
+            step,
+            stop,
+        )?;
         let mut out = io::stdout().lock();
         out.write_all(summary.as_bytes())?;
         out.flush()?;
         return Ok(());
     }
-    let mut slaves = instantiate_pair(&plant, &controller)?;
+    let mut slaves = instantiate_all(&plant, &controller, trajectory.as_ref())?;
+    debug_assert_eq!(slaves.len(), o.slaves());
     let (run, failure) = simulate_scenario_keeping_rows(&mut slaves, &scenario, step, stop)?;
     let columns: Vec<&str> = o.record.iter().map(|(_, _, c)| c.as_str()).collect();
     let csv = paper::run_csv(&run, &columns);
@@ -808,32 +1043,36 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         }
         return Err(loop_error(&failure));
     }
-    for i in GAUSS_SEIDEL_ORDER {
+    for &i in gauss_seidel_order(slaves.len()) {
         slaves[i].terminate()?;
     }
     if o.prints_metrics() {
         let value = |name| paper::controller_value(&controller, &params, name);
         let mode = enum_name(value("mode")?, &["IMC", "PID"]);
         let structure = enum_name(value("structure")?, &["classical", "literal"]);
-        writeln!(
-            out,
-            "{}\n",
-            scenario_line(
-                &mode,
-                &structure,
-                o.algorithm,
-                step,
-                stop,
-                &o.set,
-                o.disturbance
-            )
-        )?;
-        let steps = paper::controller_steps(&controller, &params)?;
-        match no_step_line(&steps, stop) {
-            Some(line) => writeln!(out, "{line}")?,
-            None => {
-                let metrics = paper::run_metrics(&run, steps);
-                write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
+        let mut line = scenario_line(
+            &mode,
+            &structure,
+            o.algorithm,
+            step,
+            stop,
+            &o.set,
+            o.disturbance,
+        );
+        if let Some(path) = o.trajectory {
+            line.push_str(&format!(", trajectory {}", path.name()));
+        }
+        writeln!(out, "{line}\n")?;
+        if o.trajectory.is_some() {
+            write!(out, "{}", tracking_table(&mode, &run))?;
+        } else {
+            let steps = paper::controller_steps(&controller, &params)?;
+            match no_step_line(&steps, stop) {
+                Some(line) => writeln!(out, "{line}")?,
+                None => {
+                    let metrics = paper::run_metrics(&run, steps);
+                    write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
+                }
             }
         }
         if !o.record.is_empty() {
@@ -1119,6 +1358,163 @@ mod tests {
                 e.contains("[--algorithm gauss-seidel|jacobi]"),
                 "{a:?}: {e}"
             );
+        }
+    }
+
+    /// `--trajectory line|circle`: the parameters it implies, in command-line order, the
+    /// plant's start angles from the trajectory's, the columns it adds.
+    #[test]
+    fn trajectory_option() {
+        let o = closed(&["--set", "plant.m2=0.08", "--trajectory", "line"]).unwrap();
+        assert_eq!(o.trajectory, Some(TrajectoryPath::Line));
+        assert_eq!(o.slaves(), 3);
+        // The trajectory table's start angles (trajectory-fmu/README.md: 0 and π/2).
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        assert_eq!(
+            o.set,
+            [
+                ("plant.m2".to_owned(), 0.08),
+                ("trajectory.path".to_owned(), 2.0),
+                ("controller.reference".to_owned(), 2.0),
+                ("plant.theta1_start".to_owned(), 0.0),
+                ("plant.theta2_start".to_owned(), half_pi),
+            ]
+        );
+        let columns: Vec<&str> = o.record.iter().map(|r| r.2.as_str()).collect();
+        assert_eq!(
+            columns,
+            [
+                "trajectory.x_ref",
+                "trajectory.y_ref",
+                "trajectory.theta1_ref",
+                "trajectory.theta2_ref",
+                "plant.x",
+                "plant.y"
+            ]
+        );
+        // Given trajectory start angles go to the plant; an equal plant start is fine; a
+        // recorded column of both is there once; Jacobi is accepted.
+        let o = closed(&[
+            "--trajectory",
+            "circle",
+            "--set",
+            "trajectory.theta1_start=-10deg",
+            "--set",
+            "plant.theta2_start=90deg",
+            "--record",
+            "plant.x",
+            "--record",
+            "trajectory.omega1_ref",
+            "--algorithm",
+            "jacobi",
+        ])
+        .unwrap();
+        let theta1 = -10.0 / DEG_PER_RAD;
+        assert_eq!(
+            o.set,
+            [
+                ("trajectory.path".to_owned(), 3.0),
+                ("controller.reference".to_owned(), 2.0),
+                ("trajectory.theta1_start".to_owned(), theta1),
+                ("plant.theta2_start".to_owned(), 90.0 / DEG_PER_RAD),
+                ("plant.theta1_start".to_owned(), theta1),
+            ]
+        );
+        assert_eq!(o.record.len(), 7);
+        assert_eq!(o.record[6].2, "trajectory.omega1_ref");
+        // Without --trajectory: nothing changes.
+        let o = closed(&["--record", "plant.x"]).unwrap();
+        assert_eq!((o.trajectory, o.slaves(), o.record.len()), (None, 2, 1));
+        assert!(o.set.is_empty());
+    }
+
+    /// Item (d): usage errors of `--trajectory`, with the command's usage, exit code 2.
+    #[test]
+    fn trajectory_usage_errors() {
+        for (a, needles) in [
+            (
+                &["--trajectory", "spiral"][..],
+                &[
+                    "invalid value 'spiral' for '--trajectory <line|circle>'",
+                    "[possible values: line, circle]",
+                ][..],
+            ),
+            (
+                &["--trajectory", "line", "--trajectory", "circle"][..],
+                &["the argument '--trajectory <line|circle>' cannot be used multiple times"],
+            ),
+            (
+                &["--trajectory", "line", "--trajectory", "line"][..],
+                &["cannot be used multiple times"],
+            ),
+            (
+                &["--trajectory", "line", "--set", "plant.theta1_start=0.3"][..],
+                &[
+                    "`--set plant.theta1_start=0.3` conflicts with trajectory.theta1_start=0 \
+                     (the start value of ScaraTrajectory)",
+                    "set trajectory.theta1_start instead",
+                ],
+            ),
+            (
+                &[
+                    "--set",
+                    "trajectory.theta2_start=80deg",
+                    "--set",
+                    "plant.theta2_start=90deg",
+                    "--trajectory",
+                    "circle",
+                ][..],
+                &[
+                    "`--set plant.theta2_start=90deg` conflicts with trajectory.theta2_start=\
+                   1.396263 (`--set trajectory.theta2_start=80deg`)",
+                ],
+            ),
+            (
+                &["--trajectory", "line", "--set", "controller.reference=1"][..],
+                &[
+                    "controller.reference is given twice: `--trajectory line` and `--set \
+                   controller.reference=1`; give it once",
+                ],
+            ),
+            (
+                &["--set", "trajectory.path=3", "--trajectory", "line"][..],
+                &[
+                    "trajectory.path is given twice: `--set trajectory.path=3` and \
+                   `--trajectory line`",
+                ],
+            ),
+            (
+                &["--set", "trajectory.duration=1"][..],
+                &["`--set trajectory.duration=1` needs --trajectory line|circle"],
+            ),
+            (
+                &["--record", "trajectory.x_ref"][..],
+                &["`--record trajectory.x_ref` needs --trajectory line|circle"],
+            ),
+            (
+                &["--trajectory-fmu", "t.fmu"][..],
+                &["--trajectory <line|circle>"],
+            ),
+            (
+                &["--trajectory", "line", "--set", "trajectory.periode=1"][..],
+                &[
+                    "ScaraTrajectory has no variable `periode`; its parameters, closest first: \
+                   period",
+                ],
+            ),
+            (
+                &["--trajectory", "line", "--set", "trajectory.x_ref=1"][..],
+                &["trajectory.x_ref is an output of ScaraTrajectory"],
+            ),
+        ] {
+            let mut all = vec!["closed-loop"];
+            all.extend(a);
+            assert_eq!(parse(&all).unwrap_err().exit_code(), 2, "{a:?}");
+            let e = closed(a).unwrap_err();
+            for needle in needles {
+                assert!(e.contains(needle), "{a:?}: {e}");
+            }
+            assert!(e.contains("[--trajectory line|circle]"), "{a:?}: {e}");
         }
     }
 

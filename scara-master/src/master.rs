@@ -8,7 +8,9 @@
 //! ([`run_coupled`], [`simulate_scenario`]) moves the links into each slave in Gauss-Seidel
 //! order before the steps ([`exchange`]) or, with [`Algorithm::Jacobi`], reads every output
 //! before it sets any input ([`exchange_with`]); the plant alone ([`run_open_loop`]) gets
-//! its torques from a function of time instead.
+//! its torques from a function of time instead. An optional third slave, the reference
+//! trajectory ([`TRAJECTORY`]), feeds the controller's external reference inputs
+//! ([`trajectory_connections`]); it goes first in the Gauss-Seidel order.
 
 use crate::slave::{Fmu, MasterError, Result, Slave};
 
@@ -291,6 +293,41 @@ pub const CONTROLLER: usize = 1;
 /// controller first (its torques follow the angles just measured), then the plant.
 pub const GAUSS_SEIDEL_ORDER: [usize; 2] = [CONTROLLER, PLANT];
 
+/// Index of the trajectory (the optional third slave) in the coupled master's slaves.
+pub const TRAJECTORY: usize = 2;
+/// The Gauss-Seidel order with the trajectory: the trajectory first (it has no inputs; its
+/// references at `t_k` go into the controller), then the controller, then the plant.
+pub const GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY: [usize; 3] = [TRAJECTORY, CONTROLLER, PLANT];
+
+/// The Gauss-Seidel order of a coupled master with `slaves` slaves: [`GAUSS_SEIDEL_ORDER`]
+/// for plant and controller, [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`] with the trajectory.
+pub fn gauss_seidel_order(slaves: usize) -> &'static [usize] {
+    if slaves == 3 {
+        &GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY
+    } else {
+        &GAUSS_SEIDEL_ORDER
+    }
+}
+
+/// The trajectory's reference angles into the controller's external reference inputs
+/// (the controller needs `reference = 2`).
+pub fn trajectory_connections() -> Vec<Connection> {
+    vec![
+        Connection::new((TRAJECTORY, "theta1_ref"), (CONTROLLER, "theta1_ref")),
+        Connection::new((TRAJECTORY, "theta2_ref"), (CONTROLLER, "theta2_ref")),
+    ]
+}
+
+/// The connections of a coupled master with `slaves` slaves: [`scara_loop`], and with the
+/// trajectory (3 slaves) [`trajectory_connections`] after it.
+pub fn coupled_connections(slaves: usize) -> Vec<Connection> {
+    let mut all = scara_loop();
+    if slaves == 3 {
+        all.extend(trajectory_connections());
+    }
+    all
+}
+
 /// The closed loop: the plant's angles into the controller's measurements, the controller's
 /// torques into the plant.
 pub fn scara_loop() -> Vec<Connection> {
@@ -333,6 +370,29 @@ pub fn split_coupled_params<'a>(params: &[(&'a str, f64)]) -> Result<(Params<'a>
         }
     }
     Ok((plant, controller))
+}
+
+/// Splits `plant.name=value` / `controller.name=value` / `trajectory.name=value` parameters
+/// into the plant's, the controller's and the trajectory's (indexed by [`PLANT`],
+/// [`CONTROLLER`], [`TRAJECTORY`]).
+pub fn split_params_with_trajectory<'a>(params: &[(&'a str, f64)]) -> Result<[Params<'a>; 3]> {
+    let mut split: [Params<'a>; 3] = Default::default();
+    for &(name, value) in params {
+        let slave = match name.split_once('.') {
+            Some(("plant", n)) if !n.is_empty() => Some((PLANT, n)),
+            Some(("controller", n)) if !n.is_empty() => Some((CONTROLLER, n)),
+            Some(("trajectory", n)) if !n.is_empty() => Some((TRAJECTORY, n)),
+            _ => None,
+        };
+        let Some((i, n)) = slave else {
+            return Err(MasterError::Usage(format!(
+                "parameter `{name}`: expected plant.<name>, controller.<name> or \
+                 trajectory.<name>"
+            )));
+        };
+        split[i].push((n, value));
+    }
+    Ok(split)
 }
 
 /// The closed loop at one communication point `t_k`: the plant's angles and the torques the
@@ -419,11 +479,11 @@ impl std::str::FromStr for Algorithm {
 }
 
 /// Moves the values of `links` with `algorithm`: Gauss-Seidel through [`exchange`] in
-/// [`GAUSS_SEIDEL_ORDER`]; Jacobi reads every source first, then sets every destination (no
+/// [`GAUSS_SEIDEL_ORDER`] (with the trajectory, [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`]); Jacobi reads every source first, then sets every destination (no
 /// slave sees another's new inputs).
 pub fn exchange_with(slaves: &mut [Slave], links: &[Link], algorithm: Algorithm) -> Result<()> {
     match algorithm {
-        Algorithm::GaussSeidel => exchange(slaves, links, &GAUSS_SEIDEL_ORDER),
+        Algorithm::GaussSeidel => exchange(slaves, links, gauss_seidel_order(slaves.len())),
         Algorithm::Jacobi => {
             let mut values = Vec::with_capacity(links.len());
             for link in links {
@@ -442,7 +502,8 @@ pub fn exchange_with(slaves: &mut [Slave], links: &[Link], algorithm: Algorithm)
 /// What a coupled run does beyond the plain loop.
 #[derive(Debug, Clone, Default)]
 pub struct Scenario<'a> {
-    /// `plant.<name>` / `controller.<name>` parameters, set while Instantiated.
+    /// `plant.<name>` / `controller.<name>` (with the trajectory also `trajectory.<name>`)
+    /// parameters, set while Instantiated.
     pub params: Vec<(&'a str, f64)>,
     /// A constant torque disturbance the master adds to the controller's torques before
     /// passing them to the plant (N·m). The recorded torques are the controller's.
@@ -480,7 +541,7 @@ struct CoupledLoop {
 
 impl CoupledLoop {
     fn resolve(slaves: &[Slave], scenario: &Scenario<'_>) -> Result<CoupledLoop> {
-        let links = scara_loop()
+        let links = coupled_connections(slaves.len())
             .iter()
             .map(|c| Link::resolve(slaves, c))
             .collect::<Result<Vec<_>>>()?;
@@ -564,6 +625,13 @@ impl CoupledLoop {
 /// mode, as FMPy's `simulate_ssp`; libcosim and Ecos exchange there, which gives the same run
 /// when the plant starts at the controller's start angles), and steps both over `[t_k, t_k + h_k]`. The last row is at `stop` (values there,
 /// not stepped). Does not terminate.
+///
+/// With three slaves, `slaves[TRAJECTORY]` is the reference trajectory: its
+/// `theta1_ref`, `theta2_ref` go into the controller's inputs of the same names
+/// ([`coupled_connections`]), the parameters may also be `trajectory.<name>`
+/// ([`split_params_with_trajectory`]), the Gauss-Seidel order is
+/// [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`], and the controller's inputs are set in
+/// initialization mode (all three slaves are in it at once) before any slave leaves it.
 pub fn simulate_scenario(
     slaves: &mut [Slave],
     scenario: &Scenario<'_>,
@@ -610,20 +678,45 @@ pub fn simulate_scenario_keeping_rows(
     h: f64,
     stop: f64,
 ) -> Result<(CoupledRun, Option<LoopFailure>)> {
-    if slaves.len() != 2 {
+    if slaves.len() != 2 && slaves.len() != 3 {
         return Err(MasterError::Usage(format!(
             "the coupled master needs a plant and a controller, not {} slaves",
             slaves.len()
         )));
     }
     let steps = communication_steps(0.0, h, stop)?;
-    let (plant_params, controller_params) = split_coupled_params(&scenario.params)?;
-    let coupled = CoupledLoop::resolve(slaves, scenario)?;
-    slaves[PLANT].set_all(&plant_params)?;
-    slaves[CONTROLLER].set_all(&controller_params)?;
-    for i in GAUSS_SEIDEL_ORDER {
-        slaves[i].initialize(0.0, Some(stop))?;
-    }
+    let order = gauss_seidel_order(slaves.len());
+    let coupled = if slaves.len() == 2 {
+        let (plant_params, controller_params) = split_coupled_params(&scenario.params)?;
+        let coupled = CoupledLoop::resolve(slaves, scenario)?;
+        slaves[PLANT].set_all(&plant_params)?;
+        slaves[CONTROLLER].set_all(&controller_params)?;
+        for &i in order {
+            slaves[i].initialize(0.0, Some(stop))?;
+        }
+        coupled
+    } else {
+        let params = split_params_with_trajectory(&scenario.params)?;
+        let coupled = CoupledLoop::resolve(slaves, scenario)?;
+        for (slave, params) in slaves.iter_mut().zip(&params) {
+            slave.set_all(params)?;
+        }
+        // All three in initialization mode, then the controller's inputs (the trajectory's
+        // start references, the plant's start angles) set there, so that its reference
+        // filter and predictor start at rest at them (as they would at a reference that
+        // stays put); then out of initialization in Gauss-Seidel order.
+        for &i in order {
+            slaves[i].setup_experiment(None, 0.0, Some(stop))?;
+            slaves[i].enter_initialization_mode()?;
+        }
+        for link in coupled.links.iter().filter(|l| l.to == CONTROLLER) {
+            link.transfer(slaves)?;
+        }
+        for &i in order {
+            slaves[i].exit_initialization_mode()?;
+        }
+        coupled
+    };
     let mut run = CoupledRun {
         rows: Vec::with_capacity(steps.len() + 1),
         recorded: Vec::with_capacity(if coupled.recorded.is_empty() {
@@ -635,7 +728,7 @@ pub fn simulate_scenario_keeping_rows(
     let mut loop_step = |t: f64, hk: Option<f64>, run: &mut CoupledRun| -> Result<()> {
         coupled.point(slaves, scenario.algorithm, t, run)?;
         if let Some(hk) = hk {
-            for i in GAUSS_SEIDEL_ORDER {
+            for &i in order {
                 slaves[i].do_step(t, hk)?;
             }
         }
@@ -673,6 +766,30 @@ pub fn run_scenario(
     ];
     let run = simulate_scenario(&mut slaves, scenario, h, stop)?;
     for i in GAUSS_SEIDEL_ORDER {
+        slaves[i].terminate()?;
+    }
+    Ok(run)
+}
+
+/// [`run_scenario`] with the trajectory as the third slave: new instances named `plant`,
+/// `controller` and `trajectory`, run in [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`] (or Jacobi),
+/// terminated and freed. The scenario's parameters should select an external reference
+/// (`controller.reference = 2`) and start the plant at the trajectory's start pose.
+pub fn run_scenario_with_trajectory(
+    plant: &Fmu,
+    controller: &Fmu,
+    trajectory: &Fmu,
+    scenario: &Scenario<'_>,
+    h: f64,
+    stop: f64,
+) -> Result<CoupledRun> {
+    let mut slaves = vec![
+        plant.instantiate("plant")?,
+        controller.instantiate("controller")?,
+        trajectory.instantiate("trajectory")?,
+    ];
+    let run = simulate_scenario(&mut slaves, scenario, h, stop)?;
+    for &i in &GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY {
         slaves[i].terminate()?;
     }
     Ok(run)

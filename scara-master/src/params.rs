@@ -14,18 +14,32 @@
 
 use model_description::{Causality, ModelInfo, Unit, VarType, Variability, Variable};
 
-use crate::master::{self, CONTROLLER, PLANT};
+use crate::master::{self, CONTROLLER, PLANT, TRAJECTORY};
 
 /// The FMUs of the closed loop as the command line names them: the prefix, the slave index
-/// and the variable table.
-pub const MODELS: [(&str, usize, &ModelInfo); 2] = [
+/// and the variable table (the trajectory only with `--trajectory`).
+pub const MODELS: [(&str, usize, &ModelInfo); 3] = [
     ("plant", PLANT, &fmu_registry::plant::PLANT),
     (
         "controller",
         CONTROLLER,
         &fmu_registry::controller::CONTROLLER,
     ),
+    (
+        "trajectory",
+        TRAJECTORY,
+        &fmu_registry::trajectory::TRAJECTORY,
+    ),
 ];
+
+/// The start value of the Real variable `name` of `info` in its table (the value the
+/// archive's `modelDescription.xml` gives), if it has one.
+pub fn real_start(info: &ModelInfo, name: &str) -> Option<f64> {
+    match info.variable_by_name(name)?.ty {
+        VarType::Real { start, .. } => start,
+        _ => None,
+    }
+}
 
 /// The controller's `reference` switch value that reads the external inputs.
 const EXTERNAL_REFERENCE: f64 = 2.0;
@@ -170,7 +184,8 @@ fn lookup(info: &'static ModelInfo, full: &str, name: &str) -> Result<&'static V
 }
 
 /// A `--set` of `scara-master closed-loop`: `plant.<name>=<value>` or
-/// `controller.<name>=<value>`, the value converted to the variable's unit ([`quantity`]).
+/// `controller.<name>=<value>` (or `trajectory.<name>=<value>`, which the command line
+/// accepts with `--trajectory` only), the value converted to the variable's unit ([`quantity`]).
 /// Refused (see the module documentation): unknown or unsettable names, the inputs the
 /// closed loop connects, the controller's reference inputs and `controller.reference = 2`
 /// (scara-master drives no reference input).
@@ -185,7 +200,8 @@ pub fn closed_loop_setting(kv: &str) -> Result<(String, f64), String> {
         });
     let Some((name, slave, info)) = model else {
         return Err(format!(
-            "`{full}`: expected plant.<name> or controller.<name>"
+            "`{full}`: expected plant.<name> or controller.<name> (with --trajectory also \
+             trajectory.<name>)"
         ));
     };
     let v = lookup(info, full, name)?;
