@@ -7,7 +7,8 @@
 //! `documentation/index.html`. Deflate, '/' separators, no top folder, sorted
 //! entries, fixed mtime (1980-01-01 00:00) and modes: the same inputs give the same bytes.
 //! Then `target/fmu/fmus.json`, the registry for the Python tests ([`fmus_json`]), and
-//! `target/ssp/ScaraRobot.ssp`, the two archives coupled ([`ssp`]).
+//! `target/ssp/ScaraRobot.ssp` (plant and controller coupled) and
+//! `target/ssp/ScaraTrajectory.ssp` (the three FMUs coupled) ([`ssp`]).
 
 use std::{
     fs,

@@ -4,7 +4,8 @@
 //!
 //! - `cargo xtask fmu`: build the FMU crates in release mode and package each one as
 //!   `target/fmu/<modelIdentifier>.fmu` (reproducible zip, XML rendered from
-//!   `model-description`), and `target/ssp/ScaraRobot.ssp` (the two coupled, SSP 1.0).
+//!   `model-description`), and `target/ssp/ScaraRobot.ssp` (plant and controller coupled,
+//!   SSP 1.0) and `target/ssp/ScaraTrajectory.ssp` (the three FMUs coupled).
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
 //!   (FMPy) tests in a venv at `integration-tests/python/.venv`.
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
@@ -61,10 +62,11 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Cmd {
-    /// Build and package the FMUs: target/fmu/*.fmu, target/ssp/ScaraRobot.ssp
+    /// Build and package the FMUs: target/fmu/*.fmu, target/ssp/*.ssp
     ///
     /// Builds the FMU crates (release) and packages each as target/fmu/*.fmu (named by its
-    /// modelIdentifier), then the coupled system target/ssp/ScaraRobot.ssp. Default: linux64
+    /// modelIdentifier), then the coupled systems target/ssp/ScaraRobot.ssp and
+    /// target/ssp/ScaraTrajectory.ssp. Default: linux64
     /// and win64 (cross-built with MinGW-w64) when the Windows target and linker are there,
     /// else linux64 and a note on what to install.
     Fmu {

@@ -1,5 +1,6 @@
-//! `target/ssp/ScaraRobot.ssp`: the coupled system as an SSP 1.0 archive, written by
-//! `cargo xtask fmu` after the two `.fmu` archives.
+//! `target/ssp/ScaraRobot.ssp` and `target/ssp/ScaraTrajectory.ssp`: the coupled systems as
+//! SSP 1.0 archives, written by `cargo xtask fmu` after the `.fmu` archives. Each is one
+//! [`System`] table ([`ROBOT`], [`TRAJECTORY`]): components, connections, parameter sets.
 //!
 //! ```text
 //! ScaraRobot.ssp                       zip (deflate), reproducible: sorted entries, fixed times
@@ -10,6 +11,15 @@
 //!     ├── default.ssv                  controller: master_delay = 1 (Jacobi engines)
 //!     ├── pid.ssv                      controller: mode = 2 (PID), master_delay = 1
 //!     └── uncompensated.ssv            controller: master_delay = 0
+//!
+//! ScaraTrajectory.ssp                  the same loop, plus trajectory.theta1_ref/theta2_ref
+//! ├── SystemStructure.ssd              -> controller.theta1_ref/theta2_ref
+//! └── resources/
+//!     ├── ScaraController.fmu, ScaraPlant.fmu, ScaraTrajectory.fmu
+//!     ├── default_controller.ssv       reference = 2 (external), master_delay = 1
+//!     ├── default_plant.ssv            theta1_start = 0, theta2_start = pi/2 (the path's start)
+//!     ├── default_trajectory.ssv       path = 2 (line), theta1_start = 0, theta2_start = pi/2
+//!     └── circle.ssv                   (not bound) all of default's values, but path = 3
 //! ```
 //!
 //! Everything in the `.ssd` comes from the `model-description` tables: a connector per input
@@ -20,30 +30,57 @@
 //! default experiment (which must agree), with the fixed step both as the OSP annotation
 //! `osp:Algorithm/osp:FixedStepAlgorithm baseStepSize` (libcosim reads it) and implied for
 //! the others (Ecos and FMPy take the step from their caller). A connection, connector or
-//! parameter binding that names a variable the tables do not have is an error, not a silent
-//! omission.
+//! parameter binding that names a variable the tables do not have, or a value out of the
+//! variable's range, is an error, not a silent omission.
 //!
 //! Parameter sets: the `.ssd` binds only `default` (`ssd:ParameterBinding
-//! source="resources/default.ssv"` on the controller, names relative to the component), so a
-//! tool that applies every binding of a component in order, as SSP does, gets the paper's
-//! response. The alternatives `pid` and `uncompensated` are shipped beside it as system-level
-//! parameter sets (names prefixed with the component, `controller.mode`, as FMPy's
-//! `simulate_ssp` and a binding on `ssd:System` expect), unbound: each engine applies one set,
-//! and every set is complete (it names every value it needs). libcosim applies the bound set
-//! by itself, Ecos only the one named in `init(parameter_set=...)`, FMPy's `simulate_ssp` none
-//! of the `.ssd`'s, only the `ParameterSet` its caller passes
+//! source="resources/default.ssv"` on the controller, names relative to the component; a
+//! bound set that sets several components is one `resources/default_<component>.ssv` bound to
+//! each, all named `default`), so a tool that applies every binding of a component in order,
+//! as SSP does, gets the default response. The alternatives (`pid`, `uncompensated`;
+//! `circle`) are shipped beside it as system-level parameter sets (names prefixed with the
+//! component, `controller.mode`, as FMPy's `simulate_ssp` and a binding on `ssd:System`
+//! expect), unbound: each engine applies one set, and every set is complete (it names every
+//! value it needs). libcosim applies the bound set by itself, Ecos only the one named in
+//! `init(parameter_set=...)`, FMPy's `simulate_ssp` none of the `.ssd`'s, only the
+//! `ParameterSet` its caller passes
 //! (`integration-tests/python/engines.py` shows how each engine takes the other sets).
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
-use fmu_registry::{controller, plant};
+#[cfg(test)]
+use std::f64::consts::FRAC_PI_2;
+
+use fmu_registry::{controller, plant, trajectory};
 use model_description::write::{Attrs, Xml, document, element, empty};
 use model_description::{BaseType, Causality, ModelInfo, Unit, VarType, Variable, write};
 
 use crate::{DynError, fmu, pretty};
 
-/// The archive's file name (without `.ssp`) and the system's name.
-pub(crate) const SYSTEM: &str = "ScaraRobot";
+/// One SSP archive: `target/ssp/<name>.ssp`, its `ssd:System` and everything in it.
+pub(crate) struct System {
+    /// The archive's file name (without `.ssp`) and the system's name.
+    pub(crate) name: &'static str,
+    description: &'static str,
+    components: &'static [Component],
+    /// `(start element, start connector, end element, end connector)`.
+    connections: &'static [(&'static str, &'static str, &'static str, &'static str)],
+    /// The default first (libcosim applies the first binding by default).
+    parameter_sets: &'static [ParameterSet],
+}
+
+/// Every system `cargo xtask fmu` writes, in this order.
+pub(crate) const SYSTEMS: &[&System] = &[&ROBOT, &TRAJECTORY];
+
+/// `ScaraRobot.ssp`: the paper's loop, plant and controller.
+pub(crate) const ROBOT: System = System {
+    name: "ScaraRobot",
+    description: "Two-link SCARA robot (ScaraPlant) in closed loop with its IMC/PID position \
+                  controller (ScaraController)",
+    components: COMPONENTS,
+    connections: CONNECTIONS,
+    parameter_sets: PARAMETER_SETS,
+};
 
 /// One FMU of the system: the component name in the `.ssd` and its table.
 struct Component {
@@ -70,51 +107,119 @@ const CONNECTIONS: &[(&str, &str, &str, &str)] = &[
     ("controller", "tau2", "plant", "tau2"),
 ];
 
-/// A value in a parameter set (every parameter set binds Integers; a Real one would be an
-/// `ssv:Real` checked against the variable's `min`/`max`).
+/// A value in a parameter set: an `ssv:Integer` checked against the variable's `min`/`max`,
+/// or an `ssv:Real` checked against `min`/`max` (and `min_exclusive`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Value {
     Integer(i32),
+    Real(f64),
 }
 
-/// One `.ssv` file: `resources/<name>.ssv`, for one component.
+/// One parameter set: for a bound set, one `.ssv` per component it sets
+/// ([`ssv_resource`]); for a system-level set, one `resources/<name>.ssv`.
 struct ParameterSet {
     name: &'static str,
-    /// Bound to the component in the `.ssd` (names relative to it); otherwise shipped as a
+    /// Bound to its components in the `.ssd` (names relative to each); otherwise shipped as a
     /// system-level set (names `<component>.<variable>`).
     bound: bool,
     description: &'static str,
-    component: &'static str,
-    values: &'static [(&'static str, Value)],
+    /// `(component, variable, value)`.
+    values: &'static [(&'static str, &'static str, Value)],
 }
 
-/// The parameter sets, the default first (libcosim applies the first binding by default).
+/// The parameter sets of [`ROBOT`], the default first.
 const PARAMETER_SETS: &[ParameterSet] = &[
     ParameterSet {
         name: "default",
         bound: true,
         description: "IMC, compensated for the one-step delay of a Jacobi (parallel) master",
-        component: "controller",
-        values: &[("master_delay", Value::Integer(1))],
+        values: &[("controller", "master_delay", Value::Integer(1))],
     },
     ParameterSet {
         name: "pid",
         bound: false,
         description: "PID (paper Table 3) under a Jacobi master",
-        component: "controller",
         values: &[
-            ("mode", Value::Integer(2)),
-            ("master_delay", Value::Integer(1)),
+            ("controller", "mode", Value::Integer(2)),
+            ("controller", "master_delay", Value::Integer(1)),
         ],
     },
     ParameterSet {
         name: "uncompensated",
         bound: false,
         description: "IMC tuned for Gauss-Seidel: the Jacobi delay not compensated",
-        component: "controller",
-        values: &[("master_delay", Value::Integer(0))],
+        values: &[("controller", "master_delay", Value::Integer(0))],
     },
 ];
+
+/// `ScaraTrajectory.ssp`: the loop of [`ROBOT`] with ScaraTrajectory driving the controller's
+/// external reference (as `scara-master closed-loop --trajectory line|circle`).
+pub(crate) const TRAJECTORY: System = System {
+    name: "ScaraTrajectory",
+    description: "Two-link SCARA robot (ScaraPlant) in closed loop with its IMC position \
+                  controller (ScaraController), whose reference angles come from the \
+                  trajectory generator (ScaraTrajectory)",
+    components: &[
+        Component {
+            name: "plant",
+            info: &plant::PLANT,
+        },
+        Component {
+            name: "controller",
+            info: &controller::CONTROLLER,
+        },
+        Component {
+            name: "trajectory",
+            info: &trajectory::TRAJECTORY,
+        },
+    ],
+    connections: &[
+        ("plant", "theta1", "controller", "theta1"),
+        ("plant", "theta2", "controller", "theta2"),
+        ("controller", "tau1", "plant", "tau1"),
+        ("controller", "tau2", "plant", "tau2"),
+        ("trajectory", "theta1_ref", "controller", "theta1_ref"),
+        ("trajectory", "theta2_ref", "controller", "theta2_ref"),
+    ],
+    parameter_sets: &[
+        ParameterSet {
+            name: "default",
+            bound: true,
+            description: "Line of the tip (trajectory path = 2) as the controller's external \
+                          reference; the plant starts at rest at the trajectory's start pose; \
+                          IMC compensated for a Jacobi master",
+            values: TRAJECTORY_LINE,
+        },
+        ParameterSet {
+            name: "circle",
+            bound: false,
+            description: "Circle of the tip (trajectory path = 3) as the controller's external \
+                          reference; otherwise as default",
+            values: TRAJECTORY_CIRCLE,
+        },
+    ],
+};
+
+/// The trajectory's default start pose (rad): the plant starts there, at rest.
+const START: (f64, f64) = (0.0, trajectory::THETA2_START_DEFAULT);
+
+/// The values every set of [`TRAJECTORY`] shares (every set is complete), then `path`.
+macro_rules! trajectory_set {
+    ($path:expr) => {
+        &[
+            ("plant", "theta1_start", Value::Real(START.0)),
+            ("plant", "theta2_start", Value::Real(START.1)),
+            ("controller", "reference", Value::Integer(2)),
+            ("controller", "master_delay", Value::Integer(1)),
+            ("trajectory", "path", Value::Integer($path)),
+            ("trajectory", "theta1_start", Value::Real(START.0)),
+            ("trajectory", "theta2_start", Value::Real(START.1)),
+        ]
+    };
+}
+
+const TRAJECTORY_LINE: &[(&str, &str, Value)] = trajectory_set!(trajectory::path_kind::LINE);
+const TRAJECTORY_CIRCLE: &[(&str, &str, Value)] = trajectory_set!(trajectory::path_kind::CIRCLE);
 
 const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
@@ -123,21 +228,36 @@ const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValue
 const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 
-/// Writes `<target>/ssp/ScaraRobot.ssp` from the `.fmu` archives in `fmu_dir` (one line per
-/// entry on stdout with `report`, else one line on stderr).
+/// Writes `<target>/ssp/<system>.ssp` for every system of [`SYSTEMS`] from the `.fmu`
+/// archives in `fmu_dir` (one line per entry on stdout with `report`, else one line on stderr).
 pub(crate) fn package(fmu_dir: &Path, target: &Path, report: bool) -> Result<(), DynError> {
-    check()?;
+    for system in SYSTEMS {
+        package_system(system, fmu_dir, target, report)?;
+    }
+    Ok(())
+}
+
+fn package_system(
+    system: &System,
+    fmu_dir: &Path,
+    target: &Path,
+    report: bool,
+) -> Result<(), DynError> {
+    let name = system.name;
+    check(system)?;
     let mut entries = vec![(
         "SystemStructure.ssd".to_owned(),
-        system_structure_ssd().into_bytes(),
+        system_structure_ssd(system).into_bytes(),
     )];
-    for c in COMPONENTS {
+    for c in system.components {
         let path = fmu_dir.join(format!("{}.fmu", c.info.model_identifier));
         let bytes = fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         entries.push((fmu_resource(c.info), bytes));
     }
-    for set in PARAMETER_SETS {
-        entries.push((ssv_resource(set), ssv(set).into_bytes()));
+    for set in system.parameter_sets {
+        for (resource, component) in ssv_files(set) {
+            entries.push((resource, ssv(set, component).into_bytes()));
+        }
     }
     let mut names: Vec<String> = entries.iter().map(|(n, _)| n.clone()).collect();
     names.sort();
@@ -145,8 +265,8 @@ pub(crate) fn package(fmu_dir: &Path, target: &Path, report: bool) -> Result<(),
 
     let out_dir = target.join("ssp");
     fs::create_dir_all(&out_dir)?;
-    let path = out_dir.join(format!("{SYSTEM}.ssp"));
-    let tmp = out_dir.join(format!(".{SYSTEM}.ssp.tmp"));
+    let path = out_dir.join(format!("{name}.ssp"));
+    let tmp = out_dir.join(format!(".{name}.ssp.tmp"));
     fs::write(&tmp, &bytes)?;
     fs::rename(&tmp, &path)?;
     if report {
@@ -164,62 +284,105 @@ fn fmu_resource(info: &ModelInfo) -> String {
     format!("resources/{}.fmu", info.model_identifier)
 }
 
-fn ssv_resource(set: &ParameterSet) -> String {
-    format!("resources/{}.ssv", set.name)
+/// The components a set gives values to, in order of first use.
+fn set_components(set: &ParameterSet) -> Vec<&'static str> {
+    let mut list: Vec<&'static str> = Vec::new();
+    for &(c, _, _) in set.values {
+        if !list.contains(&c) {
+            list.push(c);
+        }
+    }
+    list
 }
 
-fn component(name: &str) -> Result<&'static Component, String> {
-    COMPONENTS
+/// The `.ssv` files of a set: `(resource, Some(component))` per component of a bound set
+/// (names relative to it; `resources/<set>.ssv` if it sets one component, else
+/// `resources/<set>_<component>.ssv`), `(resources/<set>.ssv, None)` for a system-level one.
+fn ssv_files(set: &ParameterSet) -> Vec<(String, Option<&'static str>)> {
+    let components = set_components(set);
+    if !set.bound {
+        return vec![(format!("resources/{}.ssv", set.name), None)];
+    }
+    if components.len() == 1 {
+        return vec![(format!("resources/{}.ssv", set.name), Some(components[0]))];
+    }
+    components
+        .into_iter()
+        .map(|c| (format!("resources/{}_{c}.ssv", set.name), Some(c)))
+        .collect()
+}
+
+/// The resource of the bound `.ssv` of `set` for `component`, if the set sets it.
+fn ssv_resource(set: &ParameterSet, component: &str) -> Option<String> {
+    ssv_files(set)
+        .into_iter()
+        .find(|(_, c)| *c == Some(component))
+        .map(|(r, _)| r)
+}
+
+fn component<'a>(system: &'a System, name: &str) -> Result<&'a Component, String> {
+    system
+        .components
         .iter()
         .find(|c| c.name == name)
-        .ok_or_else(|| format!("{SYSTEM}.ssd: no component named `{name}`"))
+        .ok_or_else(|| format!("{}.ssd: no component named `{name}`", system.name))
 }
 
-fn variable(component: &Component, name: &str) -> Result<&'static Variable, String> {
+fn variable(
+    system: &System,
+    component: &Component,
+    name: &str,
+) -> Result<&'static Variable, String> {
     component.info.variable_by_name(name).ok_or_else(|| {
         format!(
-            "{SYSTEM}.ssd: {} ({}) has no variable `{name}` (the model-description table {} \
+            "{}.ssd: {} ({}) has no variable `{name}` (the model-description table {} \
              lacks it)",
-            component.name, component.info.model_identifier, component.info.model_name
+            system.name, component.name, component.info.model_identifier, component.info.model_name
         )
     })
 }
 
 /// Every name the `.ssd` uses exists in the tables with the right causality, type and range;
-/// the FMUs agree on the default experiment. All problems at once.
-fn check() -> Result<(), DynError> {
+/// the FMUs agree on the default experiment and on their units. All problems at once.
+fn check(system: &System) -> Result<(), DynError> {
+    let sys = system.name;
     let mut errors = Vec::new();
-    for &(se, sc, ee, ec) in CONNECTIONS {
-        let ends = component(se)
-            .and_then(|c| variable(c, sc))
-            .and_then(|s| Ok((s, component(ee).and_then(|c| variable(c, ec))?)));
+    for &(se, sc, ee, ec) in system.connections {
+        let ends = component(system, se)
+            .and_then(|c| variable(system, c, sc))
+            .and_then(|s| {
+                Ok((
+                    s,
+                    component(system, ee).and_then(|c| variable(system, c, ec))?,
+                ))
+            });
         match ends {
             Err(e) => errors.push(e),
             Ok((s, e)) => {
                 if s.causality != Causality::Output || e.causality != Causality::Input {
                     errors.push(format!(
-                        "{SYSTEM}.ssd: connection {se}.{sc} -> {ee}.{ec} must go from an output \
+                        "{sys}.ssd: connection {se}.{sc} -> {ee}.{ec} must go from an output \
                          to an input"
                     ));
                 }
                 if s.ty.base_type() != e.ty.base_type() {
                     errors.push(format!(
-                        "{SYSTEM}.ssd: connection {se}.{sc} -> {ee}.{ec} joins different types"
+                        "{sys}.ssd: connection {se}.{sc} -> {ee}.{ec} joins different types"
                     ));
                 }
             }
         }
     }
-    for set in PARAMETER_SETS {
-        let c = match component(set.component) {
-            Ok(c) => c,
-            Err(e) => {
-                errors.push(e);
-                continue;
-            }
-        };
-        for &(name, value) in set.values {
-            let v = match variable(c, name) {
+    for set in system.parameter_sets {
+        for &(comp, name, value) in set.values {
+            let c = match component(system, comp) {
+                Ok(c) => c,
+                Err(e) => {
+                    errors.push(format!("parameter set `{}`: {e}", set.name));
+                    continue;
+                }
+            };
+            let v = match variable(system, c, name) {
                 Ok(v) => v,
                 Err(e) => {
                     errors.push(format!("parameter set `{}`: {e}", set.name));
@@ -240,16 +403,17 @@ fn check() -> Result<(), DynError> {
             }
         }
     }
-    let experiments: Vec<_> = COMPONENTS
+    let experiments: Vec<_> = system
+        .components
         .iter()
         .map(|c| c.info.default_experiment)
         .collect();
-    if let Err(e) = system_units() {
+    if let Err(e) = system_units(system) {
         errors.push(e);
     }
     if experiments.windows(2).any(|w| w[0] != w[1]) {
         errors.push(format!(
-            "{SYSTEM}.ssd: the FMUs' default experiments differ ({experiments:?})"
+            "{sys}.ssd: the FMUs' default experiments differ ({experiments:?})"
         ));
     }
     if errors.is_empty() {
@@ -259,7 +423,7 @@ fn check() -> Result<(), DynError> {
         eprintln!("  {e}");
     }
     Err(format!(
-        "{} problem(s) in the SSP description of {SYSTEM}",
+        "{} problem(s) in the SSP description of {sys}",
         errors.len()
     )
     .into())
@@ -273,6 +437,24 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
             let high = max.is_some_and(|m| x > m);
             (low || high).then(|| format!("{x} outside [{min:?}, {max:?}]"))
         }
+        (
+            VarType::Real {
+                min,
+                max,
+                min_exclusive,
+                ..
+            },
+            Value::Real(x),
+        ) => {
+            let low = min.is_some_and(|m| if min_exclusive { x <= m } else { x < m });
+            let high = max.is_some_and(|m| x > m);
+            (!x.is_finite() || low || high).then(|| {
+                format!(
+                    "{x} outside {}{min:?}, {max:?}]",
+                    if min_exclusive { "(" } else { "[" }
+                )
+            })
+        }
         (ty, value) => Some(format!(
             "a {value:?} cannot be bound to a {:?} variable",
             ty.base_type()
@@ -280,12 +462,14 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
     }
 }
 
-/// The parameters some set binds on `component`, in table order.
-fn bound_parameters(component: &Component) -> Vec<&'static Variable> {
-    let names: BTreeSet<&str> = PARAMETER_SETS
+/// The parameters some set of `system` binds on `component`, in table order.
+fn bound_parameters(system: &System, component: &Component) -> Vec<&'static Variable> {
+    let names: BTreeSet<&str> = system
+        .parameter_sets
         .iter()
-        .filter(|s| s.component == component.name)
-        .flat_map(|s| s.values.iter().map(|(n, _)| *n))
+        .flat_map(|s| s.values.iter())
+        .filter(|(c, _, _)| *c == component.name)
+        .map(|(_, n, _)| *n)
         .collect();
     component
         .info
@@ -296,14 +480,14 @@ fn bound_parameters(component: &Component) -> Vec<&'static Variable> {
 }
 
 /// The variables that get a connector: inputs and outputs, then the bound parameters.
-fn connector_variables(component: &Component) -> Vec<&'static Variable> {
+fn connector_variables(system: &System, component: &Component) -> Vec<&'static Variable> {
     let mut list: Vec<&Variable> = component
         .info
         .variables
         .iter()
         .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
         .collect();
-    list.extend(bound_parameters(component));
+    list.extend(bound_parameters(system, component));
     list
 }
 
@@ -332,18 +516,18 @@ fn write_type(w: &mut Xml, ty: &VarType) -> io::Result<()> {
 
 /// The union of the components' [`ModelInfo::units`], each name once, in component order; a
 /// unit that two FMUs define differently is an error (the `.ssd` has one definition per name).
-fn system_units() -> Result<Vec<&'static Unit>, String> {
+fn system_units(system: &System) -> Result<Vec<&'static Unit>, String> {
     let mut units: Vec<&'static Unit> = Vec::new();
-    for c in COMPONENTS {
+    for c in system.components {
         for u in c.info.units {
             match units.iter().find(|x| x.name == u.name) {
                 None => units.push(u),
                 Some(x) if *x == u => {}
                 Some(x) => {
                     return Err(format!(
-                        "{SYSTEM}.ssd: the FMUs define unit `{}` differently ({x:?} and, in \
+                        "{}.ssd: the FMUs define unit `{}` differently ({x:?} and, in \
                          {}, {u:?})",
-                        u.name, c.info.model_name
+                        system.name, u.name, c.info.model_name
                     ));
                 }
             }
@@ -353,16 +537,17 @@ fn system_units() -> Result<Vec<&'static Unit>, String> {
 }
 
 /// The units of every connector, in [`system_units`] order. Call [`check`] first.
-fn used_units() -> Vec<&'static Unit> {
-    let used: BTreeSet<&str> = COMPONENTS
+fn used_units(system: &System) -> Vec<&'static Unit> {
+    let used: BTreeSet<&str> = system
+        .components
         .iter()
-        .flat_map(connector_variables)
+        .flat_map(|c| connector_variables(system, c))
         .filter_map(|v| match v.ty {
             VarType::Real { unit, .. } => unit,
             _ => None,
         })
         .collect();
-    system_units()
+    system_units(system)
         .unwrap_or_default()
         .into_iter()
         .filter(|u| used.contains(u.name))
@@ -370,37 +555,32 @@ fn used_units() -> Vec<&'static Unit> {
 }
 
 /// `SystemStructure.ssd`. Call [`check`] first.
-fn system_structure_ssd() -> String {
-    let info = COMPONENTS[0].info;
+fn system_structure_ssd(system: &System) -> String {
+    let info = system.components[0].info;
     let ex = info.default_experiment;
     document(|w| {
         let root: Attrs = vec![
             ("xmlns:ssd", NS_SSD.to_owned()),
             ("xmlns:ssc", NS_SSC.to_owned()),
             ("xmlns:osp", NS_OSP.to_owned()),
-            ("name", SYSTEM.to_owned()),
+            ("name", system.name.to_owned()),
             ("version", "1.0".to_owned()),
             ("generationTool", write::GENERATION_TOOL.to_owned()),
         ];
         element(w, "ssd:SystemStructureDescription", &root, |w| {
-            let system: Attrs = vec![
-                ("name", SYSTEM.to_owned()),
-                (
-                    "description",
-                    "Two-link SCARA robot (ScaraPlant) in closed loop with its IMC/PID \
-                     position controller (ScaraController)"
-                        .to_owned(),
-                ),
+            let attrs: Attrs = vec![
+                ("name", system.name.to_owned()),
+                ("description", system.description.to_owned()),
             ];
-            element(w, "ssd:System", &system, |w| {
+            element(w, "ssd:System", &attrs, |w| {
                 element(w, "ssd:Elements", &Vec::new(), |w| {
-                    for c in COMPONENTS {
-                        write_component(w, c)?;
+                    for c in system.components {
+                        write_component(w, system, c)?;
                     }
                     Ok(())
                 })?;
                 element(w, "ssd:Connections", &Vec::new(), |w| {
-                    for &(se, sc, ee, ec) in CONNECTIONS {
+                    for &(se, sc, ee, ec) in system.connections {
                         let attrs: Attrs = vec![
                             ("startElement", se.to_owned()),
                             ("startConnector", sc.to_owned()),
@@ -413,7 +593,7 @@ fn system_structure_ssd() -> String {
                 })
             })?;
             element(w, "ssd:Units", &Vec::new(), |w| {
-                for u in used_units() {
+                for u in used_units(system) {
                     element(w, "ssc:Unit", &vec![("name", u.name.to_owned())], |w| {
                         // SSC's BaseUnit has FMI's attributes (kg m s A K mol cd rad factor
                         // offset) with the same defaults.
@@ -442,7 +622,7 @@ fn system_structure_ssd() -> String {
     })
 }
 
-fn write_component(w: &mut Xml, c: &Component) -> io::Result<()> {
+fn write_component(w: &mut Xml, system: &System, c: &Component) -> io::Result<()> {
     let attrs: Attrs = vec![
         ("name", c.name.to_owned()),
         ("type", FMU_TYPE.to_owned()),
@@ -450,7 +630,7 @@ fn write_component(w: &mut Xml, c: &Component) -> io::Result<()> {
     ];
     element(w, "ssd:Component", &attrs, |w| {
         element(w, "ssd:Connectors", &Vec::new(), |w| {
-            for v in connector_variables(c) {
+            for v in connector_variables(system, c) {
                 let mut attrs: Attrs = vec![
                     ("name", v.name.to_owned()),
                     ("kind", connector_kind(v.causality).to_owned()),
@@ -462,18 +642,20 @@ fn write_component(w: &mut Xml, c: &Component) -> io::Result<()> {
             }
             Ok(())
         })?;
-        let sets: Vec<&ParameterSet> = PARAMETER_SETS
+        let bindings: Vec<(&ParameterSet, String)> = system
+            .parameter_sets
             .iter()
-            .filter(|s| s.bound && s.component == c.name)
+            .filter(|s| s.bound)
+            .filter_map(|s| Some((s, ssv_resource(s, c.name)?)))
             .collect();
-        if sets.is_empty() {
+        if bindings.is_empty() {
             return Ok(());
         }
         element(w, "ssd:ParameterBindings", &Vec::new(), |w| {
-            for set in sets {
+            for (set, source) in bindings {
                 let attrs: Attrs = vec![
                     ("description", set.description.to_owned()),
-                    ("source", ssv_resource(set)),
+                    ("source", source),
                 ];
                 empty(w, "ssd:ParameterBinding", &attrs)?;
             }
@@ -483,9 +665,10 @@ fn write_component(w: &mut Xml, c: &Component) -> io::Result<()> {
 }
 
 /// One `.ssv`: `ssv:ParameterSet name=<set>` with the values under their variable names:
-/// relative to the component for a bound set (SSP 1.0 §5.6, a binding without prefix),
-/// `<component>.<variable>` for a system-level one.
-fn ssv(set: &ParameterSet) -> String {
+/// for `Some(component)` (a bound set) its values, relative to the component (SSP 1.0 §5.6, a
+/// binding without prefix); for `None` (a system-level set) all values, named
+/// `<component>.<variable>`.
+fn ssv(set: &ParameterSet, component: Option<&str>) -> String {
     document(|w| {
         let root: Attrs = vec![
             ("xmlns:ssv", NS_SSV.to_owned()),
@@ -496,15 +679,18 @@ fn ssv(set: &ParameterSet) -> String {
         ];
         element(w, "ssv:ParameterSet", &root, |w| {
             element(w, "ssv:Parameters", &Vec::new(), |w| {
-                for &(name, value) in set.values {
-                    let name = if set.bound {
-                        name.to_owned()
-                    } else {
-                        format!("{}.{name}", set.component)
+                for &(comp, name, value) in set.values {
+                    let name = match component {
+                        Some(c) if c == comp => name.to_owned(),
+                        Some(_) => continue,
+                        None => format!("{comp}.{name}"),
                     };
                     element(w, "ssv:Parameter", &vec![("name", name)], |w| match value {
                         Value::Integer(x) => {
                             empty(w, "ssv:Integer", &vec![("value", x.to_string())])
+                        }
+                        Value::Real(x) => {
+                            empty(w, "ssv:Real", &vec![("value", write::format_f64(x))])
                         }
                     })?;
                 }
@@ -520,46 +706,64 @@ mod tests {
 
     #[test]
     fn tables_satisfy_the_description() {
-        check().unwrap();
+        for system in SYSTEMS {
+            check(system).unwrap();
+        }
     }
 
-    #[test]
-    fn ssd_names_every_connection_and_set() {
-        let ssd = system_structure_ssd();
-        for &(se, sc, ee, ec) in CONNECTIONS {
+    /// Every connection, and every bound set's `.ssv` on each of its components, is in the
+    /// `.ssd`; a system-level set is not bound.
+    fn assert_ssd_names_connections_and_sets(system: &System) {
+        let ssd = system_structure_ssd(system);
+        for &(se, sc, ee, ec) in system.connections {
             assert!(ssd.contains(&format!(
                 "startElement=\"{se}\" startConnector=\"{sc}\" endElement=\"{ee}\" \
                  endConnector=\"{ec}\""
             )));
         }
-        for set in PARAMETER_SETS {
-            let binding = format!("source=\"resources/{}.ssv\"", set.name);
-            assert_eq!(ssd.contains(&binding), set.bound, "{}", set.name);
+        for set in system.parameter_sets {
+            for (resource, _) in ssv_files(set) {
+                let binding = format!("source=\"{resource}\"");
+                assert_eq!(ssd.contains(&binding), set.bound, "{}", set.name);
+            }
         }
         assert!(ssd.contains("<osp:FixedStepAlgorithm baseStepSize=\"0.001\"/>"));
     }
 
     #[test]
+    fn ssd_names_every_connection_and_set() {
+        assert_ssd_names_connections_and_sets(&ROBOT);
+        let ssd = system_structure_ssd(&ROBOT);
+        assert!(ssd.contains("source=\"resources/default.ssv\""));
+    }
+
+    #[test]
     fn units_are_the_union_of_the_fmus_units() {
-        let units = system_units().unwrap();
-        for c in COMPONENTS {
-            for u in c.info.units {
-                assert_eq!(units.iter().filter(|x| x.name == u.name).count(), 1);
+        for system in SYSTEMS {
+            let units = system_units(system).unwrap();
+            for c in system.components {
+                for u in c.info.units {
+                    assert_eq!(units.iter().filter(|x| x.name == u.name).count(), 1);
+                }
             }
-        }
-        assert_eq!(units[0].name, plant::PLANT.units[0].name);
-        let ssd = system_structure_ssd();
-        assert!(ssd.contains(r#"<ssc:BaseUnit s="-1" rad="1"/>"#));
-        for u in used_units() {
-            assert!(ssd.contains(&format!("<ssc:Unit name=\"{}\">", u.name)));
+            assert_eq!(units[0].name, plant::PLANT.units[0].name);
+            let ssd = system_structure_ssd(system);
+            assert!(ssd.contains(r#"<ssc:BaseUnit s="-1" rad="1"/>"#));
+            for u in used_units(system) {
+                assert!(ssd.contains(&format!("<ssc:Unit name=\"{}\">", u.name)));
+            }
         }
     }
 
     #[test]
     fn missing_variable_is_named() {
-        let c = component("controller").unwrap();
-        let e = variable(c, "no_such_parameter").unwrap_err();
+        let c = component(&ROBOT, "controller").unwrap();
+        let e = variable(&ROBOT, c, "no_such_parameter").unwrap_err();
         assert!(e.contains("`no_such_parameter`"), "{e}");
+        let e = component(&TRAJECTORY, "no_such_component")
+            .map(|c| c.name)
+            .unwrap_err();
+        assert!(e.contains("ScaraTrajectory.ssd"), "{e}");
     }
 
     #[test]
@@ -580,5 +784,133 @@ mod tests {
             min_exclusive: false,
         };
         assert!(out_of_range(&real, Value::Integer(1)).is_some());
+        assert!(out_of_range(&real, Value::Real(1.0)).is_none());
+        assert!(out_of_range(&real, Value::Real(f64::NAN)).is_some());
+        let positive = VarType::Real {
+            start: Some(1.0),
+            unit: None,
+            display_unit: None,
+            min: Some(0.0),
+            max: Some(2.0),
+            min_exclusive: true,
+        };
+        assert!(out_of_range(&positive, Value::Real(1.0)).is_none());
+        assert!(out_of_range(&positive, Value::Real(0.0)).is_some());
+        assert!(out_of_range(&positive, Value::Real(2.5)).is_some());
+        assert!(out_of_range(&ty, Value::Real(0.0)).is_some());
+    }
+
+    #[test]
+    fn trajectory_ssd_names_every_connection_and_set() {
+        assert_ssd_names_connections_and_sets(&TRAJECTORY);
+        let ssd = system_structure_ssd(&TRAJECTORY);
+        for c in ["plant", "controller", "trajectory"] {
+            assert!(
+                ssd.contains(&format!("source=\"resources/default_{c}.ssv\"")),
+                "{c}"
+            );
+        }
+        assert!(!ssd.contains("circle.ssv"));
+        for m in ["ScaraPlant", "ScaraController", "ScaraTrajectory"] {
+            assert!(
+                ssd.contains(&format!("source=\"resources/{m}.fmu\"")),
+                "{m}"
+            );
+        }
+        // The loop of ScaraRobot, then the reference.
+        assert_eq!(TRAJECTORY.connections[..4], *ROBOT.connections);
+        assert_eq!(
+            TRAJECTORY.connections[4..],
+            [
+                ("trajectory", "theta1_ref", "controller", "theta1_ref"),
+                ("trajectory", "theta2_ref", "controller", "theta2_ref"),
+            ]
+        );
+    }
+
+    fn value(set: &ParameterSet, component: &str, name: &str) -> Value {
+        let found: Vec<Value> = set
+            .values
+            .iter()
+            .filter(|(c, n, _)| *c == component && *n == name)
+            .map(|(_, _, v)| *v)
+            .collect();
+        assert_eq!(found.len(), 1, "{}: {component}.{name}", set.name);
+        found[0]
+    }
+
+    /// As `scara-master closed-loop --trajectory line|circle`: external reference, the plant
+    /// at the trajectory's start pose (which is the trajectory FMU's default), the path.
+    #[test]
+    fn trajectory_sets_start_the_plant_on_the_path() {
+        let sets: Vec<&str> = TRAJECTORY.parameter_sets.iter().map(|s| s.name).collect();
+        assert_eq!(sets, ["default", "circle"]);
+        assert!(TRAJECTORY.parameter_sets[0].bound && !TRAJECTORY.parameter_sets[1].bound);
+        let traj = &trajectory::TRAJECTORY;
+        for (set, path) in TRAJECTORY.parameter_sets.iter().zip([2, 3]) {
+            assert_eq!(value(set, "trajectory", "path"), Value::Integer(path));
+            assert_eq!(value(set, "controller", "reference"), Value::Integer(2));
+            assert_eq!(value(set, "controller", "master_delay"), Value::Integer(1));
+            for (th, pose) in [("theta1_start", 0.0), ("theta2_start", FRAC_PI_2)] {
+                assert_eq!(value(set, "plant", th), Value::Real(pose));
+                assert_eq!(value(set, "trajectory", th), Value::Real(pose));
+                let start = match traj.variable_by_name(th).unwrap().ty {
+                    VarType::Real { start, .. } => start,
+                    _ => None,
+                };
+                assert_eq!(start, Some(pose), "{th}");
+            }
+        }
+        let ssv = ssv(&TRAJECTORY.parameter_sets[0], Some("plant"));
+        assert!(ssv.contains("name=\"theta2_start\""), "{ssv}");
+        assert!(
+            ssv.contains("<ssv:Real value=\"1.5707963267948966\"/>"),
+            "{ssv}"
+        );
+        assert!(!ssv.contains("name=\"reference\""), "{ssv}");
+    }
+
+    #[test]
+    fn trajectory_ssv_files() {
+        let files: Vec<String> = TRAJECTORY
+            .parameter_sets
+            .iter()
+            .flat_map(ssv_files)
+            .map(|(r, _)| r)
+            .collect();
+        assert_eq!(
+            files,
+            [
+                "resources/default_plant.ssv",
+                "resources/default_controller.ssv",
+                "resources/default_trajectory.ssv",
+                "resources/circle.ssv",
+            ]
+        );
+        let circle = ssv(&TRAJECTORY.parameter_sets[1], None);
+        assert!(circle.contains("name=\"trajectory.path\""), "{circle}");
+        assert!(circle.contains("name=\"plant.theta1_start\""), "{circle}");
+    }
+
+    #[test]
+    fn out_of_range_parameter_is_an_error() {
+        let bad = System {
+            name: "Bad",
+            description: "",
+            components: TRAJECTORY.components,
+            connections: &[("controller", "theta1_ref", "trajectory", "theta1_ref")],
+            parameter_sets: &[ParameterSet {
+                name: "bad",
+                bound: false,
+                description: "",
+                values: &[
+                    ("trajectory", "path", Value::Integer(4)),
+                    ("trajectory", "duration", Value::Real(0.0)),
+                    ("plant", "no_such", Value::Real(0.0)),
+                ],
+            }],
+        };
+        let e = check(&bad).unwrap_err().to_string();
+        assert!(e.starts_with("4 problem(s)"), "{e}");
     }
 }
