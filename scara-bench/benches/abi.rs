@@ -135,10 +135,20 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
     g.finish();
 }
 
-/// The coupled loop and the plain loop in alternating 1-s runs (`rounds` of each), so that
-/// both see the same frequency, cache and load: the median ns per step of each to `abi.tsv`.
+/// The seconds of [`STEPS_PER_RUN`] calls of `step`.
+fn timed_run(mut step: impl FnMut()) -> f64 {
+    let start = std::time::Instant::now();
+    for _ in 0..STEPS_PER_RUN {
+        step();
+    }
+    start.elapsed().as_secs_f64()
+}
+
+/// The coupled loop through the ABI, the same loop on the models in Rust and the plain loop
+/// in alternating 1-s runs (`rounds` of each), so that all see the same frequency, cache and
+/// load: the medians and the fastest rounds (ns per step) and the median per-round ratios to
+/// `abi.tsv` (see the module documentation).
 fn interleaved(fmus: &Fmus, rounds: usize) {
-    use std::time::Instant;
     let mut coupled = Coupled::new(fmus).expect("coupled");
     let mut plain = Plain::new().expect("plain loop");
     let (mut tc, mut tp, mut td) = (Vec::new(), Vec::new(), Vec::new());
@@ -148,30 +158,18 @@ fn interleaved(fmus: &Fmus, rounds: usize) {
         // their second step on.
         let mut direct = DirectCoupled::new().expect("direct");
         direct.step().expect("first step");
-        let start = Instant::now();
-        for _ in 0..STEPS_PER_RUN {
-            direct.step().expect("step");
-        }
-        td.push(start.elapsed().as_secs_f64());
+        td.push(timed_run(|| direct.step().expect("step")));
         sum += direct.theta().expect("theta")[0];
         // Both from their second step on (the first step of a coupled run discretises the
         // controller: setup, as the plain loop's is).
         coupled.restart().expect("restart");
         coupled.step().expect("first step");
-        let start = Instant::now();
-        for _ in 0..STEPS_PER_RUN {
-            coupled.step().expect("step");
-        }
-        tc.push(start.elapsed().as_secs_f64());
+        tc.push(timed_run(|| coupled.step().expect("step")));
         sum += coupled.theta().expect("theta")[0];
         let plain = black_box(&mut plain);
         plain.restart();
         plain.step();
-        let start = Instant::now();
-        for _ in 0..STEPS_PER_RUN {
-            plain.step();
-        }
-        tp.push(start.elapsed().as_secs_f64());
+        tp.push(timed_run(|| plain.step()));
         sum += plain.theta()[0];
     }
     black_box(sum);

@@ -760,12 +760,23 @@ pub fn run_scenario(
     h: f64,
     stop: f64,
 ) -> Result<CoupledRun> {
-    let mut slaves = vec![
+    let slaves = vec![
         plant.instantiate("plant")?,
         controller.instantiate("controller")?,
     ];
+    run_and_terminate(slaves, scenario, h, stop)
+}
+
+/// [`simulate_scenario`] on `slaves`, then each terminated in the Gauss-Seidel order of their
+/// number ([`gauss_seidel_order`]); they are freed when dropped.
+fn run_and_terminate(
+    mut slaves: Vec<Slave>,
+    scenario: &Scenario<'_>,
+    h: f64,
+    stop: f64,
+) -> Result<CoupledRun> {
     let run = simulate_scenario(&mut slaves, scenario, h, stop)?;
-    for i in GAUSS_SEIDEL_ORDER {
+    for &i in gauss_seidel_order(slaves.len()) {
         slaves[i].terminate()?;
     }
     Ok(run)
@@ -783,16 +794,12 @@ pub fn run_scenario_with_trajectory(
     h: f64,
     stop: f64,
 ) -> Result<CoupledRun> {
-    let mut slaves = vec![
+    let slaves = vec![
         plant.instantiate("plant")?,
         controller.instantiate("controller")?,
         trajectory.instantiate("trajectory")?,
     ];
-    let run = simulate_scenario(&mut slaves, scenario, h, stop)?;
-    for &i in &GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY {
-        slaves[i].terminate()?;
-    }
-    Ok(run)
+    run_and_terminate(slaves, scenario, h, stop)
 }
 
 /// The plant and controller in closed loop with parameters only ([`run_scenario`] of a

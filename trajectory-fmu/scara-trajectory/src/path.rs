@@ -153,29 +153,20 @@ enum Shape {
 
 impl Shape {
     fn point(&self, p0: [f64; 2], u: f64) -> [f64; 2] {
-        match *self {
-            Shape::Hold => p0,
-            Shape::Line { p0, pe } => {
-                let v = 1.0 - u;
-                [v * p0[0] + u * pe[0], v * p0[1] + u * pe[1]]
-            }
-            Shape::Circle {
-                c,
-                radius,
-                alpha0,
-                sweep,
-            } => {
-                let (s, co) = (alpha0 + sweep * u).sin_cos();
-                [c[0] + radius * co, c[1] + radius * s]
-            }
-        }
+        self.point_and_tangent(p0, u).0
     }
 
     /// The point and `dp/du`.
     fn point_and_tangent(&self, p0: [f64; 2], u: f64) -> ([f64; 2], [f64; 2]) {
         match *self {
             Shape::Hold => (p0, [0.0, 0.0]),
-            Shape::Line { pe, .. } => (self.point(p0, u), [pe[0] - p0[0], pe[1] - p0[1]]),
+            Shape::Line { p0, pe } => {
+                let v = 1.0 - u;
+                (
+                    [v * p0[0] + u * pe[0], v * p0[1] + u * pe[1]],
+                    [pe[0] - p0[0], pe[1] - p0[1]],
+                )
+            }
             Shape::Circle {
                 c,
                 radius,
