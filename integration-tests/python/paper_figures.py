@@ -36,6 +36,22 @@ CSV_COLUMNS = (
     "theta1_ref_filtered", "theta2_ref_filtered", "model_theta1", "model_theta2",
 )
 
+#: The CSV header of every case of the tracking study (``track_<path>_<controller>.csv``).
+TRACK_COLUMNS = (
+    "time", "theta1", "theta2", "tau1", "tau2", "x_ref", "y_ref", "theta1_ref",
+    "theta2_ref", "omega1_ref", "omega2_ref", "x", "y",
+)
+#: The tracking study's controllers: CSV stem suffix -> legend label and colour role.
+TRACK_CONTROLLERS = (
+    ("imc_tr_auto", "IMC, Tr = nλ"),
+    ("imc_tr_0", "IMC, Tr = 0"),
+    ("pid", "PID"),
+)
+TRACK_PATHS = ("line", "circle")
+#: The tracking figures' marks: every ``TRACK_MARK_EVERY`` s of the motion, the reference
+#: point and each controller's tip at the same time (the lag shows as their distance).
+TRACK_MARK_EVERY = 0.05  # s
+
 #: The paper's scenario (section 4.2, docs/design/paper-notes.md item 17) and design (Table 3).
 STEP_TIME = 0.1  # s
 STEP_THETA1_DEG = 30.0
@@ -54,6 +70,9 @@ FIGURES = {
     "parallel_links.png": ("parallel_30",),
     "disturbance.png": ("disturbance_classical", "disturbance_literal"),
     "jacobi.png": ("imc_tr_auto", "jacobi", "jacobi_compensated"),
+    "tracking_xy.png": tuple(f"track_{p}_{c}" for p in TRACK_PATHS for c, _ in TRACK_CONTROLLERS),
+    "tracking_error.png": tuple(
+        f"track_{p}_{c}" for p in TRACK_PATHS for c, _ in TRACK_CONTROLLERS),
 }
 #: The figures the README's "Reproducing the paper" section links (copied into FIG_DIR).
 README_FIGURES = tuple(FIGURES)
@@ -95,22 +114,24 @@ class CaseError(Exception):
 
 
 def load_case(in_dir: Path, case: str) -> dict[str, np.ndarray]:
-    """``IN_DIR/<case>.csv`` as ``{column: float array}``, checked against ``CSV_COLUMNS``."""
+    """``IN_DIR/<case>.csv`` as ``{column: float array}``, checked against ``CSV_COLUMNS``
+    (``TRACK_COLUMNS`` for the tracking study's ``track_*`` cases)."""
+    columns = TRACK_COLUMNS if case.startswith("track_") else CSV_COLUMNS
     path = in_dir / f"{case}.csv"
     if not path.is_file():
         raise CaseError(f"{path} does not exist (run `cargo xtask paper`)")
     with path.open() as f:
         header = [c.strip() for c in f.readline().split(",")]
-    if header != list(CSV_COLUMNS):
-        raise CaseError(f"{path}: header {header}, expected {list(CSV_COLUMNS)}")
+    if header != list(columns):
+        raise CaseError(f"{path}: header {header}, expected {list(columns)}")
     data = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)
-    if data.shape[0] < 2 or data.shape[1] != len(CSV_COLUMNS):
+    if data.shape[0] < 2 or data.shape[1] != len(columns):
         raise CaseError(f"{path}: {data.shape[0]} rows of {data.shape[1]} columns")
     if not np.all(np.isfinite(data)):
         raise CaseError(f"{path}: non-finite values")
     if not np.all(np.diff(data[:, 0]) > 0):
         raise CaseError(f"{path}: time is not strictly increasing")
-    return {c: data[:, i] for i, c in enumerate(CSV_COLUMNS)}
+    return {c: data[:, i] for i, c in enumerate(columns)}
 
 
 def deg(v: np.ndarray) -> np.ndarray:
@@ -315,6 +336,80 @@ def jacobi(cases, path: Path) -> None:
     save(fig, path)
 
 
+TRACK_COLOURS = {"imc_tr_auto": C_IMC, "imc_tr_0": C_ALT, "pid": C_PID}
+
+
+def tip_error_mm(c: dict[str, np.ndarray]) -> np.ndarray:
+    """``|p − p_ref|`` in mm."""
+    return np.hypot(c["x"] - c["x_ref"], c["y"] - c["y_ref"]) * 1e3
+
+
+def motion_marks(t: np.ndarray, ref: dict[str, np.ndarray]) -> np.ndarray:
+    """Row indices every ``TRACK_MARK_EVERY`` s while the reference tip moves."""
+    moving = np.hypot(np.gradient(ref["x_ref"], t), np.gradient(ref["y_ref"], t)) > 1e-6
+    k = np.flatnonzero(moving)
+    if k.size == 0:
+        return k
+    step = max(1, int(round(TRACK_MARK_EVERY / (t[1] - t[0]))))
+    return np.arange(k[0], k[-1] + 1, step)
+
+
+def tracking_xy(cases, path: Path) -> None:
+    """The x-y path of the tip: the reference and the tip under each controller, with marks
+    at the same instants (every ``TRACK_MARK_EVERY`` s) so that the lag is visible."""
+    fig = Figure(figsize=SIZE_ONE, dpi=DPI, layout="constrained")
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    for ax, name in zip(axes, TRACK_PATHS):
+        ref = cases[f"track_{name}_imc_tr_auto"]
+        t = ref["time"]
+        marks = motion_marks(t, ref)
+        ax.plot(ref["x_ref"] * 1e3, ref["y_ref"] * 1e3, color=C_REF, lw=1.0, ls=":",
+                label="reference")
+        ax.plot(ref["x_ref"][marks] * 1e3, ref["y_ref"][marks] * 1e3, "o", color=C_REF,
+                ms=3.0, mfc="none")
+        for stem, label in TRACK_CONTROLLERS:
+            c = cases[f"track_{name}_{stem}"]
+            colour = TRACK_COLOURS[stem]
+            ax.plot(c["x"] * 1e3, c["y"] * 1e3, color=colour, lw=1.1,
+                    label=f"{label}: max error {np.max(tip_error_mm(c)):.2f} mm")
+            ax.plot(c["x"][marks] * 1e3, c["y"][marks] * 1e3, ".", color=colour, ms=4.0)
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        if name == "line":
+            # The errors are along the line: y is stretched to show what is left across it.
+            ax.set_title("line (y stretched)")
+            ax.legend(loc="upper left", fontsize=7.0)
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title("circle")
+            ax.legend(loc="lower left", fontsize=7.0)
+    fig.suptitle(f"Tip and reference; marks every {TRACK_MARK_EVERY * 1e3:.0f} ms of the motion "
+                 "at the same instants", fontsize=10.5)
+    save(fig, path)
+
+
+def tracking_error(cases, path: Path) -> None:
+    """The tip error ``|p − p_ref|`` over time, each path under each controller, with the IMC
+    theory's first-order lag error ``T_r |ṗ_ref|`` (``T_r = 3λ``) for comparison."""
+    fig = Figure(figsize=SIZE_TWO, dpi=DPI, layout="constrained")
+    axes = fig.subplots(2, 1, squeeze=False)[:, 0]  # own time axes: the runs differ in length
+    for ax, name in zip(axes, TRACK_PATHS):
+        for stem, label in TRACK_CONTROLLERS:
+            c = cases[f"track_{name}_{stem}"]
+            ax.plot(c["time"], tip_error_mm(c), color=TRACK_COLOURS[stem], label=label)
+        ref = cases[f"track_{name}_imc_tr_auto"]
+        t = ref["time"]
+        speed = np.hypot(np.gradient(ref["x_ref"], t), np.gradient(ref["y_ref"], t))
+        ax.plot(t, 3 * LAMBDA * speed * 1e3, color=C_REF, lw=1.0, ls=":",
+                label="3λ |ṗ_ref| (IMC theory, Tr = nλ, first order)")
+        ax.set_ylabel("|p − p_ref| [mm]")
+        ax.set_title(f"{name}: tip error")
+        ax.set_xlim(0.0, float(t[-1]))
+        ax.legend(loc="upper right", fontsize=8.0)
+        ax.set_xlabel("time [s]")
+    save(fig, path)
+
+
 def metres(v: np.ndarray) -> np.ndarray:
     return v
 
@@ -367,6 +462,8 @@ def write_figures(in_dir: Path) -> list[Path]:
         "parallel_links.png": parallel_links,
         "disturbance.png": disturbance,
         "jacobi.png": jacobi,
+        "tracking_xy.png": tracking_xy,
+        "tracking_error.png": tracking_error,
     }
     written = []
     with matplotlib.rc_context():

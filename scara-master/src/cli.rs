@@ -74,7 +74,11 @@
 //!
 //! `paper` runs every case of [`paper::PAPER_CASES`] and writes `DIR/<case>.csv`
 //! (`time,theta1,theta2,tau1,tau2,x,y,theta1_ref_filtered,theta2_ref_filtered,model_theta1,
-//! model_theta2`) and `DIR/report.md`, naming each file on stdout.
+//! model_theta2`), then every case of the tracking study ([`tracking`]: ScaraTrajectory's
+//! line and circle under IMC with and without the reference filter and PID) as
+//! `DIR/track_<path>_<controller>.csv` (`time,theta1,theta2,tau1,tau2,x_ref,y_ref,theta1_ref,
+//! theta2_ref,omega1_ref,omega2_ref,x,y`), and `DIR/report.md` with both, naming each file on
+//! stdout.
 //!
 //! Exit codes: 0 on success (and for `--help`), 2 for bad arguments (clap's message and the
 //! usage on stderr, nothing on stdout), 1 for a run that fails (`error: …` on stderr).
@@ -102,6 +106,7 @@ use crate::{
     paper,
     params::{self, MODELS, closed_loop_setting, open_loop_setting},
     run_open_loop,
+    tracking::{self, TrackingCase},
 };
 
 /// The usage of `open-loop`, continued under `Usage: scara-master open-loop `.
@@ -131,7 +136,8 @@ macro_rules! closed_loop_usage {
 /// The usage of `paper`.
 macro_rules! paper_usage {
     () => {
-        "scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]"
+        "scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...] \
+         [--trajectory-fmu ...]"
     };
 }
 
@@ -554,6 +560,9 @@ pub struct Paper {
     /// The controller archive (default: target/fmu/ScaraController.fmu)
     #[arg(long, value_name = "path/to/ScaraController.fmu")]
     pub controller_fmu: Option<PathBuf>,
+    /// The trajectory archive of the tracking study (default: target/fmu/ScaraTrajectory.fmu)
+    #[arg(long, value_name = "path/to/ScaraTrajectory.fmu")]
+    pub trajectory_fmu: Option<PathBuf>,
 }
 
 /// A number, as `f64` reads it (non-finite values are left to the FMU to reject).
@@ -1102,7 +1111,20 @@ fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
         write(&format!("{}.csv", case.name), &r.csv())?;
         runs.push(r);
     }
-    write("report.md", &paper::report(&runs))?;
+    let trajectory = match &o.trajectory_fmu {
+        Some(path) => Fmu::load(path)?,
+        None => Fmu::packaged(fmu_registry::trajectory::TRAJECTORY.model_identifier)?,
+    };
+    let mut tracking = Vec::new();
+    for case in TrackingCase::all() {
+        let r = tracking::run_tracking_case(&plant, &controller, &trajectory, &case)
+            .map_err(|e| format!("case {}: {e}", case.file_name()))?;
+        write(&format!("{}.csv", case.file_name()), &r.csv())?;
+        tracking.push(r);
+    }
+    let mut report = paper::report(&runs);
+    report.push_str(&tracking::tracking_report(&tracking));
+    write("report.md", &report)?;
     Ok(())
 }
 

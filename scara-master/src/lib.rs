@@ -15,6 +15,8 @@
 //! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
 //! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
 //!   the metrics, the CSV of a run with recorded variables.
+//! - [`tracking`]: the tracking study of the paper report: ScaraTrajectory's line and
+//!   circle under IMC and PID, its metrics and what the IMC theory predicts.
 //! - [`logging`]: the `log` backend the importer's logger feeds: the FMUs' warnings and
 //!   failures on stderr, the rest behind `RUST_LOG`; it also keeps the FMUs' messages per
 //!   instance for tests.
@@ -33,6 +35,7 @@ pub mod metrics;
 pub mod paper;
 pub mod params;
 pub mod slave;
+pub mod tracking;
 pub mod xml;
 
 pub use archive::{ensure_fmus, fmu_dir};

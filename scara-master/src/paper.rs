@@ -22,18 +22,25 @@ use crate::{
 const INTERNAL_STEP: f64 = 1.0;
 
 /// The value of the controller's variable `name` in a run with `params`: the last
-/// `controller.<name>` given, else the archive's start value.
+/// `controller.<name>` given, else the archive's start value ([`fmu_value`]).
 pub fn controller_value(controller: &Fmu, params: &[(&str, f64)], name: &str) -> Result<f64> {
-    let key = format!("controller.{name}");
+    fmu_value(controller, "controller", params, name)
+}
+
+/// The value of variable `name` of the slave `prefix` (`plant`, `controller`, `trajectory`)
+/// in a run with `params`: the last `<prefix>.<name>` given, else the start value in the
+/// archive `fmu`'s model description.
+pub fn fmu_value(fmu: &Fmu, prefix: &str, params: &[(&str, f64)], name: &str) -> Result<f64> {
+    let key = format!("{prefix}.{name}");
     if let Some(&(_, v)) = params.iter().rev().find(|(n, _)| *n == key) {
         return Ok(v);
     }
-    let vars = controller.xml_variables()?;
+    let vars = fmu.xml_variables()?;
     let var = vars
         .iter()
         .find(|v| v.name == name)
         .ok_or_else(|| MasterError::UnknownVariable {
-            model: controller.model_identifier().to_owned(),
+            model: fmu.model_identifier().to_owned(),
             name: name.to_owned(),
         })?;
     let start = var.start().ok_or_else(|| MasterError::Access {
