@@ -166,5 +166,11 @@ def controller_unzipdir(controller_fmu, tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="session")
+def trajectory_fmu() -> Path:
+    """Path of ScaraTrajectory.fmu."""
+    return fmu_archive("ScaraTrajectory")
+
+
+@pytest.fixture(scope="session")
 def table2() -> dict[str, float]:
     return dict(TABLE2)

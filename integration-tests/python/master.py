@@ -11,6 +11,9 @@ column, then the outputs in ``<ModelVariables>`` order). ``run_coupled`` is the 
 controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both step; or Jacobi:
 all outputs read, then all inputs set, both step) on the same ``Slave`` primitives, row for
 row what the Rust master's ``run_scenario`` computes for the same algorithm.
+``run_with_trajectory`` adds ScaraTrajectory as a third slave driving the controller's external
+reference (``scara-master closed-loop --trajectory line|circle``): the same calls in the same
+order as the Rust master's three-slave run, so the two agree bit for bit.
 
 ``scara_master`` runs that Rust master (the ``scara-master`` binary of scara-master/) and
 parses its CSV, to compare the two.
@@ -38,6 +41,16 @@ from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
 PLANT_OUTPUTS = ("theta1", "theta2", "omega1", "omega2", "x", "y")
 #: The columns of a coupled run (`scara-master closed-loop`): angles and torques at t_k.
 COUPLED_COLUMNS = ("time", "theta1", "theta2", "tau1", "tau2")
+#: The columns `--trajectory` adds after the torques (`TRAJECTORY_COLUMNS` of
+#: scara-master/src/cli.rs): the reference tip and angles, then the plant's tip.
+TRAJECTORY_EXTRA_COLUMNS = ("trajectory.x_ref", "trajectory.y_ref", "trajectory.theta1_ref",
+                            "trajectory.theta2_ref", "plant.x", "plant.y")
+#: The columns of a three-FMU run (`scara-master closed-loop --trajectory line|circle`).
+TRAJECTORY_COLUMNS = COUPLED_COLUMNS + TRAJECTORY_EXTRA_COLUMNS
+#: ScaraTrajectory's `path` per `--trajectory` name.
+TRAJECTORY_PATHS = {"line": 2, "circle": 3}
+#: The controller's `reference` value that selects its external inputs theta1_ref, theta2_ref.
+EXTERNAL_REFERENCE = 2
 #: The coupled master's algorithms (`scara-master closed-loop --algorithm`).
 ALGORITHMS = ("gauss-seidel", "jacobi")
 
@@ -94,6 +107,14 @@ class Slave:
         if parameters:
             self.set(parameters)
         self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def enter_initialization(self):
+        """``fmi2EnterInitializationMode`` alone, for masters that set inputs there."""
+        self.fmu.enterInitializationMode()
+
+    def exit_initialization(self):
+        """``fmi2ExitInitializationMode``."""
         self.fmu.exitInitializationMode()
 
     def do_step(self, t: float, h: float, no_set_prior=True):
@@ -260,6 +281,56 @@ def split_coupled_parameters(parameters: Mapping[str, float] | None):
     return plant, controller
 
 
+def split_trajectory_parameters(
+    parameters: Mapping[str, float] | None,
+) -> tuple[dict[str, float], dict[str, float], dict[str, float]]:
+    """``plant.<name>`` / ``controller.<name>`` / ``trajectory.<name>`` -> (plant's,
+    controller's, trajectory's) parameters, each in the order given (the Rust master's
+    ``split_params_with_trajectory``)."""
+    split: dict[str, dict[str, float]] = {"plant": {}, "controller": {}, "trajectory": {}}
+    for name, value in (parameters or {}).items():
+        prefix, _, rest = name.partition(".")
+        if prefix not in split or not rest:
+            raise ValueError(f"parameter {name!r}: expected plant.<name>, controller.<name> "
+                             "or trajectory.<name>")
+        split[prefix][rest] = value
+    return split["plant"], split["controller"], split["trajectory"]
+
+
+def trajectory_run_parameters(
+    trajectory_path, path: str, parameters: Mapping[str, float] | None = None,
+) -> dict[str, float]:
+    """The parameters of a three-FMU run, as `scara-master closed-loop --trajectory path`
+    derives them (``ClosedLoop::collect`` and ``start_on_the_path`` in scara-master/src/cli.rs):
+    ``trajectory.path`` (``TRAJECTORY_PATHS``) and ``controller.reference = 2`` (the external
+    inputs), then ``parameters``, then the plant's ``theta1_start``/``theta2_start`` set to the
+    trajectory's (``trajectory.theta*_start`` if given, else its start values in the
+    trajectory's modelDescription.xml), so that the robot starts at rest on the path.
+
+    Raises ``ValueError`` for an unknown ``path``, for ``trajectory.path`` or
+    ``controller.reference`` in ``parameters`` (the run sets them), and for a plant start angle
+    that differs from the trajectory's (the Rust master refuses those too)."""
+    if path not in TRAJECTORY_PATHS:
+        raise ValueError(f"trajectory {path!r}: expected one of {sorted(TRAJECTORY_PATHS)}")
+    given = dict(parameters or {})
+    for name in ("trajectory.path", "controller.reference"):
+        if name in given:
+            raise ValueError(f"{name} is set by the trajectory run (path {path!r}); "
+                             "do not give it")
+    run = {"trajectory.path": TRAJECTORY_PATHS[path],
+           "controller.reference": EXTERNAL_REFERENCE, **given}
+    starts = {v.name: v.start for v in read_model_description(str(trajectory_path)).modelVariables}
+    for angle in ("theta1_start", "theta2_start"):
+        traj = float(given.get(f"trajectory.{angle}", starts[angle]))
+        plant = given.get(f"plant.{angle}")
+        if plant is None:
+            run[f"plant.{angle}"] = traj
+        elif float(plant) != traj:
+            raise ValueError(f"plant.{angle} = {plant!r} conflicts with trajectory.{angle} = "
+                             f"{traj!r}: the plant starts at the path's start pose")
+    return run
+
+
 def run_coupled(
     plant_path,
     controller_path,
@@ -310,6 +381,79 @@ def run_coupled(
         for s in (controller, plant):
             s.terminate()
     return np.array(rows, dtype=[(c, np.float64) for c in COUPLED_COLUMNS])
+
+
+def run_with_trajectory(
+    plant_path,
+    controller_path,
+    trajectory_path,
+    path: str = "line",
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+) -> np.ndarray:
+    """Trajectory, controller and plant from 0 to ``stop`` with fixed steps ``h``: the
+    trajectory's ``theta1_ref``/``theta2_ref`` drive the controller's external reference,
+    which closes the loop with the plant (Gauss-Seidel), as `scara-master closed-loop
+    --trajectory path` (``simulate_scenario_keeping_rows`` with three slaves,
+    scara-master/src/master.rs) does it, call for call, so that the results agree bit for bit.
+
+    ``path`` is ``"line"`` or ``"circle"``; ``parameters`` are ``plant.<name>`` /
+    ``controller.<name>`` / ``trajectory.<name>`` (see ``trajectory_run_parameters`` for what
+    the run adds). The parameters are set while Instantiated; all three slaves are set up and
+    enter initialization mode; the controller's inputs (the plant's start angles, the
+    trajectory's start references) are set there, so that its reference filter starts at
+    rest; then trajectory, controller and plant exit initialization mode, in that order. At
+    each ``t_k = k*h`` the controller gets the plant's angles and the trajectory's reference
+    angles, the plant the controller's torques; a row of ``TRAJECTORY_COLUMNS`` is recorded
+    and the trajectory, the controller and the plant step. The last row, at the end of the
+    last step (``t_{n-1} + h``, as the Rust master labels it), is not stepped.
+    """
+    n = steps(0.0, stop, h)
+    plant_parameters, controller_parameters, trajectory_parameters = \
+        split_trajectory_parameters(trajectory_run_parameters(trajectory_path, path, parameters))
+    with Slave(plant_path, name="plant") as plant, \
+            Slave(controller_path, name="controller") as controller, \
+            Slave(trajectory_path, name="trajectory") as trajectory:
+        order = (trajectory, controller, plant)
+        for s, p in ((plant, plant_parameters), (controller, controller_parameters),
+                     (trajectory, trajectory_parameters)):
+            if p:
+                s.set(p)
+        for s in order:
+            s.setup(0.0, stop)
+            s.enter_initialization()
+
+        def feed_controller() -> None:
+            # The Rust master's links into the controller, one value each, in the order of
+            # coupled_connections: the plant's angles, then the trajectory's references.
+            for source, output, inp in ((plant, "theta1", "theta1"),
+                                        (plant, "theta2", "theta2"),
+                                        (trajectory, "theta1_ref", "theta1_ref"),
+                                        (trajectory, "theta2_ref", "theta2_ref")):
+                controller.set({inp: source.get_one(output)})
+
+        feed_controller()
+        for s in order:
+            s.exit_initialization()
+        rows = []
+        for k in range(n + 1):
+            t = k * h if k < n else (n - 1) * h + h
+            # Gauss-Seidel exchange: into the trajectory (nothing), the controller, the plant.
+            feed_controller()
+            for output in ("tau1", "tau2"):
+                plant.set({output: controller.get_one(output)})
+            theta = plant.get(["theta1", "theta2"])
+            tau = controller.get(["tau1", "tau2"])
+            ref = trajectory.get(["x_ref", "y_ref", "theta1_ref", "theta2_ref"])
+            tip = plant.get(["x", "y"])
+            rows.append((t, *theta, *tau, *ref, *tip))
+            if k < n:
+                for s in order:
+                    s.do_step(t, h)
+        for s in order:
+            s.terminate()
+    return np.array(rows, dtype=[(c, np.float64) for c in TRAJECTORY_COLUMNS])
 
 
 # -- the Rust master ------------------------------------------------------------------------

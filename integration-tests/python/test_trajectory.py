@@ -1,7 +1,9 @@
 """ScaraTrajectory through FMPy's own master: the reference angles it outputs put the arm's tip
 on the path it outputs (forward kinematics, paper eqs 5-6, written here independently of the
 FMU's code), the line ends where its parameters say, the circle closes, and a path out of
-reach is refused at initialization."""
+reach is refused at initialization. The trajectory driving the controller's reference in closed
+loop with the plant (``master.run_with_trajectory`` against `scara-master closed-loop
+--trajectory`) is test_master_trajectory.py."""
 
 from __future__ import annotations
 
