@@ -50,16 +50,17 @@ const BEGIN: &str = "<!-- bad-inputs:begin -->";
 const END: &str = "<!-- bad-inputs:end -->";
 
 // ---------------------------------------------------------------------------------------
-// The two libraries
+// The three libraries
 // ---------------------------------------------------------------------------------------
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Which {
     Plant,
     Controller,
-    /// A row for each FMU, with the same expected answer (`<FMU>` in the message is the model
-    /// identifier).
-    Both,
+    Trajectory,
+    /// A row for each of the three FMUs, with the same expected answer (`<FMU>` in the message
+    /// is the model identifier).
+    All,
 }
 
 impl Which {
@@ -67,7 +68,8 @@ impl Which {
         match self {
             Which::Plant => &[Which::Plant],
             Which::Controller => &[Which::Controller],
-            Which::Both => &[Which::Plant, Which::Controller],
+            Which::Trajectory => &[Which::Trajectory],
+            Which::All => &[Which::Plant, Which::Controller, Which::Trajectory],
         }
     }
 
@@ -75,10 +77,14 @@ impl Which {
         match self {
             Which::Plant => "ScaraPlant",
             Which::Controller => "ScaraController",
-            Which::Both => "both",
+            Which::Trajectory => "ScaraTrajectory",
+            Which::All => "all",
         }
     }
 }
+
+/// In a row's `stores_nothing` list: the FMU's [`Lib::watched`] variables.
+const WATCHED: &str = "<watched>";
 
 /// One packaged FMU's shared library, loaded from the unzipped archive.
 struct Lib {
@@ -88,12 +94,16 @@ struct Lib {
     id: String,
     guid: CString,
     uri: CString,
-    /// The first input: `tau1` of the plant, `theta1` of the controller.
-    input: &'static str,
+    /// The first input: `tau1` of the plant, `theta1` of the controller; the trajectory has
+    /// none.
+    input: Option<&'static str>,
+    /// What [`WATCHED`] stands for: variables a rejected call of an `All` row must leave as
+    /// they were (`theta1` of the plant and controller, the trajectory's six outputs).
+    watched: &'static [&'static str],
 }
 
 impl Lib {
-    fn load(fmu: Fmu, input: &'static str) -> Lib {
+    fn load(fmu: Fmu, input: Option<&'static str>, watched: &'static [&'static str]) -> Lib {
         let path = fmu.shared_library().expect("shared library path");
         // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std, and it
         // exports the FMI 2.0 functions with their signatures. Its table is only used through
@@ -107,7 +117,26 @@ impl Lib {
             lib,
             fmu,
             input,
+            watched,
         }
+    }
+
+    fn is_trajectory(&self) -> bool {
+        self.input.is_none()
+    }
+
+    /// `names` with [`WATCHED`] replaced by this FMU's watched variables.
+    fn resolve(&self, names: &[&'static str]) -> Vec<&'static str> {
+        names
+            .iter()
+            .flat_map(|&n| {
+                if n == WATCHED {
+                    self.watched.to_vec()
+                } else {
+                    vec![n]
+                }
+            })
+            .collect()
     }
 
     fn vr(&self, name: &str) -> u32 {
@@ -125,16 +154,30 @@ impl Lib {
 struct Libs {
     plant: Lib,
     controller: Lib,
+    trajectory: Lib,
 }
+
+/// The trajectory's outputs (it has no inputs).
+const TRAJECTORY_OUTPUTS: &[&str] = &[
+    "theta1_ref",
+    "theta2_ref",
+    "omega1_ref",
+    "omega2_ref",
+    "x_ref",
+    "y_ref",
+];
 
 impl Libs {
     fn load() -> Libs {
         let plant = Fmu::plant().unwrap_or_else(|e| panic!("cannot load the plant: {e}"));
         let controller =
             Fmu::controller().unwrap_or_else(|e| panic!("cannot load the controller: {e}"));
+        let trajectory = Fmu::packaged("ScaraTrajectory")
+            .unwrap_or_else(|e| panic!("cannot load the trajectory: {e}"));
         Libs {
-            plant: Lib::load(plant, "tau1"),
-            controller: Lib::load(controller, "theta1"),
+            plant: Lib::load(plant, Some("tau1"), &["theta1"]),
+            controller: Lib::load(controller, Some("theta1"), &["theta1"]),
+            trajectory: Lib::load(trajectory, None, TRAJECTORY_OUTPUTS),
         }
     }
 
@@ -142,10 +185,13 @@ impl Libs {
         match which {
             Which::Plant => &self.plant,
             Which::Controller => &self.controller,
-            Which::Both => unreachable!("a row is run per FMU"),
+            Which::Trajectory => &self.trajectory,
+            Which::All => unreachable!("a row is run per FMU"),
         }
     }
 
+    /// The other FMU of the GUID and FMU-state rows: the controller for the plant, the plant
+    /// for the controller and the trajectory.
     fn other(&self, which: Which) -> &Lib {
         match which {
             Which::Plant => &self.controller,
@@ -428,14 +474,26 @@ impl<'a> Inst<'a> {
         })
     }
 
+    /// The trajectory (which has no input) moves from t = 0 on, so that its outputs change
+    /// at every step: a line (`path` = 2, `t_start` = 0) to (`x_end`, 0.14 + `u`) m, `u`
+    /// standing for the other FMUs' first input. Nothing for the plant and controller.
+    fn configure(&mut self, u: f64) {
+        if self.lib.is_trajectory() {
+            must(self.set_integer(&["path"], &[2]));
+            must(self.set_real(&["t_start", "y_end"], &[0.0, 0.14 + u]));
+        }
+    }
+
     /// A run from an instantiated instance: initialization, `STEPS` steps with the first
-    /// input at `u`.
+    /// input at `u` (the trajectory: [`Inst::configure`] with `u`).
     fn run(&mut self, u: f64) {
+        self.configure(u);
         must(self.setup_experiment(0.0, Some(STOP)));
         must(self.enter());
         must(self.exit());
-        let input = self.lib.input;
-        must(self.set_real(&[input], &[u]));
+        if let Some(input) = self.lib.input {
+            must(self.set_real(&[input], &[u]));
+        }
         for k in 0..STEPS {
             must(self.step(f64::from(k) * H, H));
         }
@@ -547,6 +605,7 @@ fn instantiated(x: &mut Ctx<'_>) {
 
 fn in_init(x: &mut Ctx<'_>) {
     instantiated(x);
+    x.configure(0.01);
     must(x.setup_experiment(0.0, Some(STOP)));
     must(x.enter());
 }
@@ -582,6 +641,30 @@ fn with_foreign_state(x: &mut Ctx<'_>) {
     x.foreign = x.helper(lib, -0.02).get_state();
 }
 
+/// The trajectory in initialization mode with `path` = `path` and the Real parameters
+/// `reals` set before `fmi2EnterInitializationMode`.
+fn trajectory_in_init(x: &mut Ctx<'_>, path: i32, reals: &[(&str, f64)]) {
+    instantiated(x);
+    must(x.set_integer(&["path"], &[path]));
+    for &(name, v) in reals {
+        must(x.set_real(&[name], &[v]));
+    }
+    must(x.setup_experiment(0.0, Some(STOP)));
+    must(x.enter());
+}
+
+/// The trajectory in initialization mode, a circle centred on its start point (radius 0): the
+/// center is set to the `x_ref`, `y_ref` it shows there (the start point).
+fn zero_radius_circle(x: &mut Ctx<'_>) {
+    trajectory_in_init(x, 3, &[]);
+    let p = ["x_ref", "y_ref"].map(|n| {
+        let (vr, mut v) = ([x.lib().vr(n)], [f64::NAN]);
+        must(x.get_real_vr(&vr, &mut v));
+        v[0]
+    });
+    must(x.set_real(&["x_center", "y_center"], &p));
+}
+
 /// Stepped, then the plant's torque set to 1e300: the next step overflows.
 fn huge_torque(x: &mut Ctx<'_>) {
     stepped(x);
@@ -598,6 +681,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 // Header of a serialized state: magic 8, version 4, GUID hash 8, payload length 8.
 use fmi2_conformance::direct::HEADER;
+use fmi2_export::fmu_state::SIM_LEN;
 
 /// `bytes` with its trailing checksum recomputed (so only the content is wrong).
 fn with_checksum(mut bytes: Vec<u8>) -> Vec<u8> {
@@ -728,43 +812,43 @@ fn answer(
     }
 }
 
-use Which::{Both, Controller, Plant};
+use Which::{All, Controller, Plant, Trajectory};
 
 fn cases() -> Vec<Case> {
     vec![
         // fmi2Instantiate
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with the other FMU's GUID",
             |x| x.try_instantiate(|a| a.guid = Some(a.other_guid.clone())),
             "fmi2Instantiate: GUID \"{…}\" does not match <FMU> (expected \"{…}\")",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuGUID = NULL",
             |x| x.try_instantiate(|a| a.guid = None),
             "fmi2Instantiate: fmuGUID is NULL or not UTF-8",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuType = fmi2ModelExchange",
             |x| x.try_instantiate(|a| a.fmu_type = fmi2ModelExchange),
             "fmi2Instantiate: <FMU> supports Co-Simulation only, not fmi2ModelExchange",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuType = 7",
             |x| x.try_instantiate(|a| a.fmu_type = 7),
             "fmi2Instantiate: <FMU> supports Co-Simulation only, not unknown fmuType 7",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with functions = NULL",
             |x| x.try_instantiate(|a| a.functions = None),
             "",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with functions->logger = NULL",
             |x| {
                 x.try_instantiate(|a| {
@@ -777,19 +861,19 @@ fn cases() -> Vec<Case> {
             "",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with instanceName = NULL (logged as `<FMU> (unnamed instance)`)",
             |x| x.try_instantiate(|a| a.name = None),
             "fmi2Instantiate: instanceName must be a non-empty string",
         ),
         null_answer(
-            Both,
+            All,
             "`fmi2Instantiate` with instanceName = \"\"",
             |x| x.try_instantiate(|a| a.name = Some(CString::default())),
             "fmi2Instantiate: instanceName must be a non-empty string",
         ),
         answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", loggingOn",
             nothing,
             |x| x.try_instantiate(|a| a.uri = Some(c"http://x".into())),
@@ -798,7 +882,7 @@ fn cases() -> Vec<Case> {
             "Instantiated",
         ),
         answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuResourceLocation = \"file://otherhost/x\", loggingOn",
             nothing,
             |x| x.try_instantiate(|a| a.uri = Some(c"file://otherhost/x".into())),
@@ -808,7 +892,7 @@ fn cases() -> Vec<Case> {
             "Instantiated",
         ),
         answer(
-            Both,
+            All,
             "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", logging off",
             nothing,
             |x| {
@@ -885,38 +969,65 @@ fn cases() -> Vec<Case> {
              cannot be set after initialization",
         )
         .stores_nothing(&["n1"]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` of the output theta1_ref (Instantiated)",
+            instantiated,
+            |x| x.set_real(&["theta1_ref"], &[0.1]),
+            "fmi2SetReal: cannot set 'theta1_ref' (vr 10) in state Instantiated: an output \
+             cannot be set",
+        )
+        .stores_nothing(&[WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` of the fixed parameter duration = 1 after initialization",
+            stepped,
+            |x| x.set_real(&["duration"], &[1.0]),
+            "fmi2SetReal: cannot set 'duration' (vr 42) in state StepComplete: a fixed \
+             parameter cannot be set after initialization",
+        )
+        .stores_nothing(&["duration", WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2SetInteger` of the fixed parameter path = 3 after initialization",
+            stepped,
+            |x| x.set_integer(&["path"], &[3]),
+            "fmi2SetInteger: cannot set 'path' (vr 20) in state StepComplete: a fixed \
+             parameter cannot be set after initialization",
+        )
+        .stores_nothing(&["path", WATCHED]),
         // Unknown value references, wrong types, NULL arrays
         error(
-            Both,
+            All,
             "`fmi2SetReal` of vr 999",
             instantiated,
             |x| x.set_real_vr(&[999], &[1.0]),
             "fmi2SetReal: unknown value reference 999: <FMU> has no Real variable with it",
         )
-        .stores_nothing(&["theta1"]),
+        .stores_nothing(&[WATCHED]),
         error(
-            Both,
+            All,
             "`fmi2GetReal` of vr 999",
             initialized,
             |x| x.get_real_vr(&[999], &mut [0.0]),
             "fmi2GetReal: unknown value reference 999: <FMU> has no Real variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetInteger` of vr 999",
             instantiated,
             |x| x.set_integer_vr(&[999], &[1]),
             "fmi2SetInteger: unknown value reference 999: <FMU> has no Integer variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetInteger` of vr 999",
             initialized,
             |x| x.get_integer_vr(&[999], &mut [0]),
             "fmi2GetInteger: unknown value reference 999: <FMU> has no Integer variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetBoolean` of vr 999",
             instantiated,
             // SAFETY: arrays of one element.
@@ -924,7 +1035,7 @@ fn cases() -> Vec<Case> {
             "fmi2SetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetBoolean` of vr 999",
             initialized,
             |x| {
@@ -935,7 +1046,7 @@ fn cases() -> Vec<Case> {
             "fmi2GetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetString` of vr 999",
             instantiated,
             // SAFETY: arrays of one element, the string NUL-terminated.
@@ -947,7 +1058,7 @@ fn cases() -> Vec<Case> {
             "fmi2SetString: unknown value reference 999: <FMU> has no String variable with it",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetString` of vr 999",
             initialized,
             |x| {
@@ -973,16 +1084,16 @@ fn cases() -> Vec<Case> {
         )
         .stores_nothing(&["mode"]),
         error(
-            Both,
+            All,
             "`fmi2SetReal` with value = NULL, nvr = 1",
             instantiated,
             // SAFETY: vr has one element; value is NULL (rejected, never read).
             |x| st(unsafe { (x.api().set_real)(x.c, [1].as_ptr(), 1, null()) }),
             "fmi2SetReal: value is NULL but nvr = 1",
         )
-        .stores_nothing(&["theta1"]),
+        .stores_nothing(&[WATCHED]),
         error(
-            Both,
+            All,
             "`fmi2GetReal` with vr = NULL, nvr = 2",
             initialized,
             // SAFETY: vr is NULL (rejected, never read); value has two elements.
@@ -990,7 +1101,7 @@ fn cases() -> Vec<Case> {
             "fmi2GetReal: vr is NULL but nvr = 2",
         ),
         answer(
-            Both,
+            All,
             "`fmi2GetReal` with NULL arrays and nvr = 0 (accepted)",
             initialized,
             // SAFETY: nvr = 0: the arrays are not read.
@@ -1040,6 +1151,22 @@ fn cases() -> Vec<Case> {
             "fmi2SetReal: 'theta1_start' (vr 30) = -inf rejected: not a finite number",
         )
         .stores_nothing(&["theta1_start", "theta1"]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` duration = NaN",
+            instantiated,
+            |x| x.set_real(&["duration"], &[f64::NAN]),
+            "fmi2SetReal: 'duration' (vr 42) = NaN rejected: not a finite number",
+        )
+        .stores_nothing(&["duration"]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` x_center = -inf (InitializationMode)",
+            in_init,
+            |x| x.set_real(&["x_center"], &[f64::NEG_INFINITY]),
+            "fmi2SetReal: 'x_center' (vr 50) = -inf rejected: not a finite number",
+        )
+        .stores_nothing(&["x_center", WATCHED]),
         // Physical ranges
         error(
             Plant,
@@ -1190,23 +1317,125 @@ fn cases() -> Vec<Case> {
             "fmi2ExitInitializationMode: parameters rejected: nominal inertia matrix J = … is \
              not positive definite",
         ),
+        error(
+            Trajectory,
+            "`fmi2SetReal` l1 = 0",
+            instantiated,
+            |x| x.set_real(&["l1"], &[0.0]),
+            "fmi2SetReal: 'l1' (vr 22) = 0.0 rejected: must be > 0",
+        )
+        .stores_nothing(&["l1", WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` margin = -0.001",
+            instantiated,
+            |x| x.set_real(&["margin"], &[-0.001]),
+            "fmi2SetReal: 'margin' (vr 60) = -0.001 rejected: below min = 0.0",
+        )
+        .stores_nothing(&["margin"]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` theta2_start = 2e6",
+            instantiated,
+            |x| x.set_real(&["theta2_start"], &[2e6]),
+            "fmi2SetReal: 'theta2_start' (vr 31) = 2000000.0 rejected: above max = 1000000.0",
+        )
+        .stores_nothing(&["theta2_start", WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2SetReal` x_end = 0.2 and l2 = 0 in one call",
+            instantiated,
+            |x| x.set_real(&["x_end", "l2"], &[0.2, 0.0]),
+            "fmi2SetReal: 'l2' (vr 23) = 0.0 rejected: must be > 0",
+        )
+        .stores_nothing(&["x_end", "l2", WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2SetInteger` path = 4",
+            instantiated,
+            |x| x.set_integer(&["path"], &[4]),
+            "fmi2SetInteger: 'path' (vr 20) = 4 rejected: above max = 3 (Path of the tip: 1 = \
+             hold",
+        )
+        .stores_nothing(&["path"]),
+        error(
+            Trajectory,
+            "`fmi2SetInteger` elbow = 3",
+            instantiated,
+            |x| x.set_integer(&["elbow"], &[3]),
+            "fmi2SetInteger: 'elbow' (vr 21) = 3 rejected: above max = 2 (Inverse-kinematics \
+             branch",
+        )
+        .stores_nothing(&["elbow"]),
+        error(
+            Trajectory,
+            "`fmi2SetInteger` elbow = -1",
+            instantiated,
+            |x| x.set_integer(&["elbow"], &[-1]),
+            "fmi2SetInteger: 'elbow' (vr 21) = -1 rejected: below min = 0",
+        )
+        .stores_nothing(&["elbow"]),
+        error(
+            Trajectory,
+            "`fmi2ExitInitializationMode`: a line to x_end = 0.3 m (leaves the workspace)",
+            |x| trajectory_in_init(x, 2, &[("x_end", 0.3)]),
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: the path leaves the workspace at \
+             t = 0.353304 s, point (0.208329, 0.140000) m, and is farthest out at t = 0.600000 \
+             s, point (0.300000, 0.140000) m: r = 0.331059 m > L1 + L2 - margin = 0.251000 m",
+        )
+        .stores_nothing(&[WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2ExitInitializationMode` with elbow = 2, start pose on the branch 1",
+            |x| {
+                instantiated(x);
+                must(x.set_integer(&["elbow"], &[2]));
+                must(x.setup_experiment(0.0, Some(STOP)));
+                must(x.enter());
+            },
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: elbow = 2 asks for theta2 - \
+             theta1 in (-pi, 0), but the start pose has theta2_start - theta1_start = \
+             1.5707963267948966 rad (sin = …): the branch does not contain the start pose",
+        )
+        .stores_nothing(&[WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2ExitInitializationMode`: a circle centred on the start point (radius 0)",
+            zero_radius_circle,
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: the circle's radius (distance \
+             from the center (0.112, 0.14) m to the start point (0.112, 0.14) m) is 0 m, not > 0",
+        )
+        .stores_nothing(&[WATCHED]),
+        error(
+            Trajectory,
+            "`fmi2ExitInitializationMode` with theta2_start = 0 (stretched start pose)",
+            |x| trajectory_in_init(x, 1, &[("theta2_start", 0.0)]),
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: the start pose (theta1_start, \
+             theta2_start) puts the tip at (0.000000, 0.252000) m, outside the workspace: r = \
+             0.252000 m > L1 + L2 - margin = 0.251000 m",
+        )
+        .stores_nothing(&[WATCHED]),
         // fmi2SetupExperiment
         error(
-            Both,
+            All,
             "`fmi2SetupExperiment` with stopTime < startTime",
             instantiated,
             |x| x.setup_experiment(0.0, Some(-1.0)),
             "fmi2SetupExperiment: stopTime = -1.0 must be finite and >= startTime = 0.0",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetupExperiment` with startTime = NaN",
             instantiated,
             |x| x.setup_experiment(f64::NAN, None),
             "fmi2SetupExperiment: startTime = NaN is not finite",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetupExperiment` with tolerance = 0 (defined)",
             instantiated,
             // SAFETY: live instance.
@@ -1215,71 +1444,71 @@ fn cases() -> Vec<Case> {
         ),
         // fmi2DoStep
         error(
-            Both,
+            All,
             "`fmi2DoStep` before initialization",
             instantiated,
             |x| x.step(0.0, H),
             "fmi2DoStep: illegal call sequence (state Instantiated)",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` in initialization mode",
             in_init,
             |x| x.step(0.0, H),
             "fmi2DoStep: illegal call sequence (state InitializationMode)",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` after `fmi2Terminate`",
             terminated,
             |x| x.step(T_STEPPED, H),
             "fmi2DoStep: illegal call sequence (state Terminated)",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` at t = 0.5 instead of 0",
             initialized,
             |x| x.step(0.5, H),
             "fmi2DoStep: currentCommunicationPoint = 0.5 but expected 0.0",
         )
-        .stores_nothing(&["theta1"]),
+        .stores_nothing(&[WATCHED]),
         error(
-            Both,
+            All,
             "`fmi2DoStep` at t = NaN",
             initialized,
             |x| x.step(f64::NAN, H),
             "fmi2DoStep: currentCommunicationPoint = NaN but expected 0.0",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` with h = 0",
             initialized,
             |x| x.step(0.0, 0.0),
             "fmi2DoStep: communicationStepSize = 0.0 must be finite and > 0",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` with h = -0.001",
             initialized,
             |x| x.step(0.0, -H),
             "fmi2DoStep: communicationStepSize = -0.001 must be finite and > 0",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep` with h = NaN",
             initialized,
             |x| x.step(0.0, f64::NAN),
             "fmi2DoStep: communicationStepSize = NaN must be finite and > 0",
         ),
         error(
-            Both,
+            All,
             "`fmi2DoStep(0, 1.5)` past stopTime = 1",
             initialized,
             |x| x.step(0.0, 1.5),
             "fmi2DoStep: currentCommunicationPoint + communicationStepSize = 1.5 is past \
              stopTime = 1.0",
         )
-        .stores_nothing(&["theta1"]),
+        .stores_nothing(&[WATCHED]),
         answer(
             Plant,
             "`fmi2DoStep` with tau1 = 1e300 (the step overflows)",
@@ -1313,7 +1542,7 @@ fn cases() -> Vec<Case> {
         .stores_nothing(&["theta1", "tau1"]),
         // Status queries
         answer(
-            Both,
+            All,
             "`fmi2GetRealStatus(fmi2Terminated)`",
             stepped,
             |x| x.real_status(fmi2Terminated).0,
@@ -1323,7 +1552,7 @@ fn cases() -> Vec<Case> {
             "StepComplete",
         ),
         answer(
-            Both,
+            All,
             "`fmi2GetBooleanStatus(fmi2LastSuccessfulTime)`",
             stepped,
             |x| x.boolean_status(fmi2LastSuccessfulTime).0,
@@ -1333,7 +1562,7 @@ fn cases() -> Vec<Case> {
             "StepComplete",
         ),
         answer(
-            Both,
+            All,
             "`fmi2GetStatus(fmi2DoStepStatus)`",
             stepped,
             |x| {
@@ -1346,7 +1575,7 @@ fn cases() -> Vec<Case> {
             "StepComplete",
         ),
         answer(
-            Both,
+            All,
             "`fmi2GetIntegerStatus(fmi2LastSuccessfulTime)`",
             stepped,
             |x| {
@@ -1359,7 +1588,7 @@ fn cases() -> Vec<Case> {
             "StepComplete",
         ),
         answer(
-            Both,
+            All,
             "`fmi2GetStringStatus(fmi2PendingStatus)`",
             stepped,
             |x| {
@@ -1372,7 +1601,7 @@ fn cases() -> Vec<Case> {
             "StepComplete",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetRealStatus` with value = NULL",
             stepped,
             // SAFETY: the NULL out pointer is rejected, never written.
@@ -1380,7 +1609,7 @@ fn cases() -> Vec<Case> {
             "fmi2GetRealStatus: value is NULL",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetRealStatus` before initialization",
             instantiated,
             |x| x.real_status(fmi2LastSuccessfulTime).0,
@@ -1388,7 +1617,7 @@ fn cases() -> Vec<Case> {
         ),
         // FMU state
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of 64 random bytes",
             |x| {
                 stepped(x);
@@ -1406,10 +1635,10 @@ fn cases() -> Vec<Case> {
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: not a serialized FMU state \
              of this FMU (wrong magic)",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of the first 20 bytes of a valid state",
             |x| {
                 serialized(x);
@@ -1421,7 +1650,7 @@ fn cases() -> Vec<Case> {
         )
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of a valid state without its last byte",
             |x| {
                 serialized(x);
@@ -1431,10 +1660,10 @@ fn cases() -> Vec<Case> {
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: size is … bytes but the \
              header announces …",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of the other FMU's state",
             |x| {
                 stepped(x);
@@ -1447,10 +1676,10 @@ fn cases() -> Vec<Case> {
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: the serialized FMU state \
              belongs to another FMU (not <FMU> {…})",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of a valid state with one bit flipped",
             |x| {
                 serialized(x);
@@ -1461,10 +1690,10 @@ fn cases() -> Vec<Case> {
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: checksum mismatch: the \
              serialized FMU state is corrupted",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate` of a valid state with format version 9",
             |x| {
                 serialized(x);
@@ -1476,7 +1705,7 @@ fn cases() -> Vec<Case> {
         )
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate`: lifecycle state 9, checksum recomputed",
             |x| {
                 serialized(x);
@@ -1488,7 +1717,7 @@ fn cases() -> Vec<Case> {
         )
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2DeSerializeFMUstate`: time = NaN, checksum recomputed",
             |x| {
                 serialized(x);
@@ -1501,10 +1730,51 @@ fn cases() -> Vec<Case> {
             deserialize_bytes,
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: time = NaN is not finite",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
-            Both,
+            Trajectory,
+            "`fmi2DeSerializeFMUstate`: path = 4, checksum recomputed",
+            |x| {
+                serialized(x);
+                // The stored variables follow the lifecycle data, `path` first.
+                let at = HEADER + SIM_LEN;
+                assert_eq!(
+                    x.bytes[at..at + 4],
+                    2i32.to_le_bytes(),
+                    "path is not at {at}"
+                );
+                x.bytes[at..at + 4].copy_from_slice(&4i32.to_le_bytes());
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: path = 4 (vr 20) rejected: \
+             above max = 3",
+        )
+        .stores_nothing(&["path", WATCHED])
+        .check(slot_stays_null),
+        error(
+            Trajectory,
+            "`fmi2DeSerializeFMUstate`: x_end = 0.3 m (the line leaves the workspace), \
+             checksum recomputed",
+            |x| {
+                serialized(x);
+                let old = 0.162f64.to_le_bytes();
+                let at: Vec<usize> = (HEADER..x.bytes.len() - 8)
+                    .filter(|&i| x.bytes[i..].starts_with(&old))
+                    .collect();
+                assert_eq!(at.len(), 1, "x_end = 0.162 is not stored exactly once");
+                x.bytes[at[0]..at[0] + 8].copy_from_slice(&0.3f64.to_le_bytes());
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: the path leaves the \
+             workspace at t = … s, point (…) m",
+        )
+        .stores_nothing(&["x_end", WATCHED])
+        .check(slot_stays_null),
+        error(
+            All,
             "`fmi2DeSerializeFMUstate` with serializedState = NULL, size = 64",
             stepped,
             |x| {
@@ -1518,26 +1788,26 @@ fn cases() -> Vec<Case> {
         )
         .check(slot_stays_null),
         error(
-            Both,
+            All,
             "`fmi2SetFMUstate` with a state of another instance",
             with_foreign_state,
             // SAFETY: the pointer is a live state, of another instance (only compared).
             |x| st(unsafe { (x.api().set_fmu_state)(x.c, x.foreign) }),
             "fmi2SetFMUstate: 0x… is not a live FMU state of this instance",
         )
-        .stores_nothing(&["theta1"])
+        .stores_nothing(&[WATCHED])
         .check(foreign_state_intact),
         error(
-            Both,
+            All,
             "`fmi2SetFMUstate(NULL)`",
             stepped,
             // SAFETY: NULL is rejected, never dereferenced.
             |x| st(unsafe { (x.api().set_fmu_state)(x.c, null_mut()) }),
             "fmi2SetFMUstate: 0x0 is not a live FMU state of this instance",
         )
-        .stores_nothing(&["theta1"]),
+        .stores_nothing(&[WATCHED]),
         error(
-            Both,
+            All,
             "`fmi2FreeFMUstate` of a state of another instance",
             with_foreign_state,
             |x| {
@@ -1551,7 +1821,7 @@ fn cases() -> Vec<Case> {
         )
         .check(foreign_state_intact),
         error(
-            Both,
+            All,
             "`fmi2SerializeFMUstate` with size = 4",
             serialized,
             |x| {
@@ -1565,7 +1835,7 @@ fn cases() -> Vec<Case> {
              (fmi2SerializedFMUstateSize)",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetFMUstate` with FMUstate = NULL",
             stepped,
             // SAFETY: the NULL out pointer is rejected, never written.
@@ -1574,7 +1844,7 @@ fn cases() -> Vec<Case> {
         ),
         // Logging
         error(
-            Both,
+            All,
             "`fmi2SetDebugLogging(on, [logEvents, logNope])`, logging off",
             |x| {
                 assert_eq!(
@@ -1593,7 +1863,7 @@ fn cases() -> Vec<Case> {
         )
         .check(events_still_off),
         error(
-            Both,
+            All,
             "`fmi2SetDebugLogging` with categories = NULL, nCategories = 1",
             instantiated,
             // SAFETY: the NULL array is rejected, never read.
@@ -1602,7 +1872,7 @@ fn cases() -> Vec<Case> {
         ),
         // Unsupported functions
         error(
-            Both,
+            All,
             "`fmi2GetDirectionalDerivative`",
             initialized,
             // SAFETY: zero-length arrays, not read.
@@ -1622,7 +1892,7 @@ fn cases() -> Vec<Case> {
             "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative=\"false\")",
         ),
         error(
-            Both,
+            All,
             "`fmi2SetRealInputDerivatives`",
             initialized,
             // SAFETY: arrays of one element.
@@ -1640,7 +1910,7 @@ fn cases() -> Vec<Case> {
             "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=\"false\")",
         ),
         error(
-            Both,
+            All,
             "`fmi2GetRealOutputDerivatives`",
             stepped,
             // SAFETY: arrays of one element.
@@ -1658,7 +1928,7 @@ fn cases() -> Vec<Case> {
             "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=\"0\")",
         ),
         error(
-            Both,
+            All,
             "`fmi2CancelStep` (no asynchronous steps)",
             stepped,
             |x| x.cancel_step(),
@@ -1666,7 +1936,7 @@ fn cases() -> Vec<Case> {
         ),
         // No instance
         answer(
-            Both,
+            All,
             "`fmi2DoStep` on a NULL instance",
             nothing,
             |x| x.step(0.0, H),
@@ -1826,7 +2096,8 @@ fn assert_state(x: &mut Ctx<'_>, state: &str) {
 fn assert_recovers(x: &mut Ctx<'_>) {
     assert_eq!(x.reset(), st(OK), "Reset");
     x.run(0.01);
-    assert_eq!(x.read(&["theta1"]).len(), 1);
+    let watched = x.lib().watched;
+    assert_eq!(x.read(watched).len(), watched.len());
 }
 
 fn run_case(libs: &Libs, which: Which, name: &str, case: &Case) {
@@ -1845,9 +2116,10 @@ fn run_case(libs: &Libs, which: Which, name: &str, case: &Case) {
         (case.setup)(&mut twin);
         // Put the twin in the Error state without storing anything, as reading requires.
         assert_eq!(twin.cancel_step(), st(ERROR));
+        let names = x.lib().resolve(names);
         assert_eq!(
-            x.read(names),
-            twin.read(names),
+            x.read(&names),
+            twin.read(&names),
             "the rejected call stored something"
         );
     }
