@@ -2,7 +2,8 @@
 
 ``python paper_crosscheck.py IN_DIR FMU_DIR`` reruns cases of ``scara-master paper`` (the Rust
 master on the ``fmi`` crate importer, whose CSVs are in IN_DIR) with the FMPy master of
-``master.py`` (``fmpy.fmi2.FMU2Slave``) on the same archives, and appends to
+``master.py`` (``fmpy.fmi2.FMU2Slave``; cases of the tracking study with its three-FMU run
+``run_with_trajectory``) on the same archives, and appends to
 ``IN_DIR/report.md`` the largest difference of the angles and torques between the two masters.
 It fails (exit 1) if any angle differs by more than 1e-12 rad: the two masters drive the same
 binaries through the same call sequence, so they must agree to rounding.
@@ -16,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from master import run_coupled
+from master import run_coupled, run_with_trajectory
 
 #: Cases rerun with FMPy: name -> parameters (as in scara-master/src/paper.rs).
 CASES = {
@@ -30,6 +31,20 @@ CASES = {
 }
 #: The cases not run Gauss-Seidel: name -> algorithm (as in scara-master/src/paper.rs).
 ALGORITHM = {"jacobi": "jacobi", "jacobi_compensated": "jacobi"}
+#: Cases of the tracking study rerun with FMPy's three-FMU run: name -> the path and the
+#: parameters besides those the run derives (trajectory.path, controller.reference, the
+#: plant's start pose), as in scara-master/src/tracking.rs.
+START = {"trajectory.theta1_start": 0.0, "trajectory.theta2_start": math.pi / 2}
+LINE = {"trajectory.x_end": 0.162, "trajectory.y_end": 0.140, "trajectory.duration": 0.5,
+        "trajectory.t_start": 0.1}
+CIRCLE = {"trajectory.x_center": 0.092, "trajectory.y_center": 0.140, "trajectory.period": 1.0,
+          "trajectory.turns": 1.0, "trajectory.t_start": 0.1}
+TRACKING_CASES = {
+    "track_line_imc_tr_auto": ("line", {**START, **LINE}),
+    "track_line_pid": ("line", {**START, **LINE, "controller.mode": 2}),
+    "track_circle_imc_tr_0": ("circle", {**START, **CIRCLE, "controller.Tr1": 0.0,
+                                         "controller.Tr2": 0.0}),
+}
 TOLERANCE = 1e-12
 
 
@@ -44,18 +59,25 @@ def main(argv: list[str]) -> int:
         "## Cross-check with the FMPy master",
         "",
         "The same cases run by the FMPy master (`integration-tests/python/master.py`, `FMU2Slave`, "
-        "Gauss-Seidel or, for the jacobi cases, Jacobi, t_k = k·h) on the same archives; "
+        "Gauss-Seidel or, for the jacobi cases, Jacobi, t_k = k·h; the track_ cases with "
+        "ScaraTrajectory as the third FMU, `run_with_trajectory`) on the same archives; "
         "largest differences from the Rust master's CSVs:",
         "",
         "| case | max abs Δθ (rad) | max abs Δτ (N.m) |",
         "|---|---|---|",
     ]
     worst = 0.0
-    for case, parameters in CASES.items():
+    trajectory = fmu_dir / "ScaraTrajectory.fmu"
+    runs = [(case, lambda stop, p=parameters, c=case: run_coupled(
+                plant, controller, h=1e-3, stop=stop, parameters=p,
+                algorithm=ALGORITHM.get(c, "gauss-seidel")))
+            for case, parameters in CASES.items()]
+    runs += [(case, lambda stop, path=path, p=parameters: run_with_trajectory(
+                 plant, controller, trajectory, path=path, h=1e-3, stop=stop, parameters=p))
+             for case, (path, parameters) in TRACKING_CASES.items()]
+    for case, run in runs:
         rust = np.genfromtxt(in_dir / f"{case}.csv", delimiter=",", names=True)
-        fmpy = run_coupled(plant, controller, h=1e-3, stop=float(rust["time"][-1]),
-                           parameters=parameters,
-                           algorithm=ALGORITHM.get(case, "gauss-seidel"))
+        fmpy = run(float(rust["time"][-1]))
         if len(fmpy) != len(rust):
             print(f"{case}: {len(fmpy)} FMPy rows, {len(rust)} Rust rows", file=sys.stderr)
             return 1

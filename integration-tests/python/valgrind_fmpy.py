@@ -1,4 +1,4 @@
-"""Memcheck driver: both FMUs through FMPy, many lifecycles and many FMU states.
+"""Memcheck driver: every FMU through FMPy, many lifecycles and many FMU states.
 
 A plain script, not a pytest module (no ``test_`` prefix, nothing collected). ``cargo xtask
 valgrind`` runs it under valgrind; by hand, from the project root::
@@ -64,8 +64,9 @@ PROJECT_ROOT = Path(__file__).resolve().parents[2]
 H = 1e-3
 FMI2_ERROR = 3
 
-#: Per FMU: Real parameters set while Instantiated, the Real inputs driven at each step, the
-#: Real outputs read back. An FMU not listed: no parameters, all its Real inputs and outputs.
+#: Per FMU: Real (and Integer) parameters set while Instantiated, the Real inputs driven at
+#: each step, the Real outputs read back. An FMU not listed: no parameters, all its Real inputs
+#: and outputs.
 CASES = {
     "ScaraPlant": {
         "parameters": {"m2": 0.07, "theta1_start": 0.2},
@@ -76,6 +77,13 @@ CASES = {
         "parameters": {"step_theta1": 0.3, "step_time": 0.0},
         "inputs": ("theta1", "theta2"),
         "outputs": ("tau1", "tau2", "theta1_ref_filtered"),
+    },
+    "ScaraTrajectory": {
+        # The line from t = 0: the outputs move at every step (the default path holds).
+        "parameters": {"t_start": 0.0, "duration": 0.05},
+        "integers": {"path": 2},
+        "inputs": (),
+        "outputs": ("theta1_ref", "theta2_ref", "omega1_ref", "omega2_ref", "x_ref", "y_ref"),
     },
 }
 
@@ -168,6 +176,8 @@ class Model:
         }
         self.parameters = ([vr[n] for n in case["parameters"]],
                            [float(v) for v in case["parameters"].values()])
+        integers = case.get("integers", {})
+        self.integers = ([vr[n] for n in integers], [int(v) for v in integers.values()])
         self.inputs = [vr[n] for n in case["inputs"]]
         self.outputs = [vr[n] for n in case["outputs"]]
         self.callbacks = callbacks()
@@ -184,6 +194,7 @@ class Model:
         """Setup, the parameters (while Instantiated), enter and exit initialization."""
         fmu.setupExperiment(tolerance=None, startTime=0.0, stopTime=stop)
         fmu.setReal(*self.parameters)
+        fmu.setInteger(*self.integers)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
 

@@ -267,3 +267,44 @@ fn the_imc_line_run_tracks() {
         );
     }
 }
+
+/// The start value of the trajectory's parameter `name` in the packaged archive.
+fn trajectory_start(name: &str) -> f64 {
+    let fmu = Fmu::packaged("ScaraTrajectory").unwrap();
+    let vars = fmu.xml_variables().unwrap();
+    let v = vars.iter().find(|v| v.name == name).unwrap();
+    v.start().unwrap().parse().unwrap()
+}
+
+/// Without `--stop` a `--trajectory` run covers the whole motion and 0.3 s of settling
+/// (never less than the plant's default 1 s): the circle's end is `t_start + period · turns`
+/// (1.1 s by default), so it runs to 1.4 s; the line (ending at 0.6 s) to the default 1 s;
+/// a slower line given by `--set` to its end plus 0.3 s. The last row is at that time and the
+/// reference there is back at rest on the path's end point.
+#[test]
+fn without_stop_the_run_covers_the_motion() {
+    let t_start = trajectory_start("t_start");
+    let circle_end = t_start + trajectory_start("period") * trajectory_start("turns");
+    let line_end = t_start + trajectory_start("duration");
+    for (args, end) in [
+        (&["--trajectory", "circle"][..], circle_end),
+        (&["--trajectory", "line"][..], line_end),
+        (
+            &["--trajectory", "line", "--set", "trajectory.duration=1.2"][..],
+            t_start + 1.2,
+        ),
+    ] {
+        let csv = closed_loop_csv(args);
+        let time = csv.column("time");
+        let want = (end + 0.3).max(1.0);
+        let last = *time.last().unwrap();
+        assert!(
+            (last - want).abs() < 1e-9,
+            "{args:?}: stops at {last}, want {want}"
+        );
+        // The reference's rates are 0 once the motion is over: it has ended within the run.
+        let x_ref = csv.column("trajectory.x_ref");
+        let n = x_ref.len();
+        assert_eq!(x_ref[n - 1], x_ref[n - 2], "{args:?}");
+    }
+}

@@ -304,7 +304,8 @@ pub struct ClosedLoop {
     /// Communication step size (s) (default: the plant's DefaultExperiment, 0.001)
     #[arg(long, value_name = "s", value_parser = number)]
     pub step: Option<f64>,
-    /// Stop time (s) (default: the plant's DefaultExperiment, 1)
+    /// Stop time (s) (default: the plant's DefaultExperiment, 1; with --trajectory, later if
+    /// the motion ends after 0.7 s: its end plus 0.3 s)
     #[arg(long, value_name = "s", value_parser = number)]
     pub stop: Option<f64>,
     /// Set a parameter of either FMU, named with its prefix: plant.m2=0.08,
@@ -843,6 +844,22 @@ fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, MasterError> {
     }))
 }
 
+/// How long a `--trajectory` run without `--stop` goes on after the motion (s): 30 λ of the
+/// paper's IMC, long enough for every controller's tracking error to settle.
+const SETTLE: f64 = 0.3;
+
+/// When the motion of the trajectory in a run with `params` ends (s): `t_start` plus the
+/// line's `duration` or the circle's `period · turns`; `t_start` for the hold.
+fn motion_end(trajectory: &Fmu, params: &[(&str, f64)]) -> Result<f64, MasterError> {
+    let value = |name: &str| paper::fmu_value(trajectory, "trajectory", params, name);
+    let t_start = value("t_start")?;
+    Ok(match value("path")? {
+        2.0 => t_start + value("duration")?,
+        3.0 => t_start + value("period")? * value("turns")?,
+        _ => t_start,
+    })
+}
+
 /// The tracking table of a `--trajectory` run, whose first recorded columns are
 /// [`TRAJECTORY_COLUMNS`], in the shape of the step metrics' (`mode`, `joint`): per joint the
 /// error `theta_i - theta_i_ref` (deg), then the tip error `|(x, y) - (x_ref, y_ref)|` (mm),
@@ -1005,8 +1022,13 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let trajectory = load_trajectory(o)?;
     let md = plant.model_description();
     let step = o.step.or(md.step_size()).unwrap_or(1e-3);
-    let stop = o.stop.or(md.stop_time()).unwrap_or(1.0);
     let params: Vec<(&str, f64)> = o.set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let default_stop = md.stop_time().unwrap_or(1.0);
+    let stop = match (o.stop, &trajectory) {
+        (Some(stop), _) => stop,
+        (None, Some(trajectory)) => default_stop.max(motion_end(trajectory, &params)? + SETTLE),
+        (None, None) => default_stop,
+    };
     let scenario = Scenario {
         params: params.clone(),
         torque_offset: o.disturbance,

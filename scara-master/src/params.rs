@@ -44,7 +44,8 @@ pub fn real_start(info: &ModelInfo, name: &str) -> Option<f64> {
 /// The controller's `reference` switch value that reads the external inputs.
 const EXTERNAL_REFERENCE: f64 = 2.0;
 
-/// The controller's reference inputs, which `scara-master` never drives.
+/// The controller's reference inputs, which `scara-master` drives only from the trajectory
+/// FMU (`--trajectory`), never from `--set`.
 const REFERENCE_INPUTS: [&str; 2] = ["theta1_ref", "theta2_ref"];
 
 /// The `<Unit>` of a Real variable, if it names one.
@@ -221,17 +222,20 @@ pub fn closed_loop_setting(kv: &str) -> Result<(String, f64), String> {
     }
     if slave == CONTROLLER && REFERENCE_INPUTS.contains(&name) {
         return Err(format!(
-            "{full}: scara-master connects nothing to the controller's reference inputs; the \
-             reference is the internal step (controller.step_time, controller.step_theta1, \
+            "{full}: the controller's reference inputs are driven only by ScaraTrajectory \
+             (--trajectory line|circle connects trajectory.theta1_ref, theta2_ref to them; \
+             its parameters are --set trajectory.<name>=value); without it the reference is \
+             the internal step (controller.step_time, controller.step_theta1, \
              controller.step_theta2)"
         ));
     }
     let value = quantity(info, v, full, text)?;
     if slave == CONTROLLER && name == "reference" && value == EXTERNAL_REFERENCE {
         return Err(format!(
-            "{full}=2 selects the external reference inputs theta1_ref, theta2_ref, which \
-             scara-master does not drive; keep the internal step (controller.step_time, \
-             controller.step_theta1, controller.step_theta2)"
+            "{full}=2 selects the external reference inputs theta1_ref, theta2_ref: \
+             --trajectory line|circle sets it and drives them from ScaraTrajectory (leave \
+             this --set out); without --trajectory keep the internal step \
+             (controller.step_time, controller.step_theta1, controller.step_theta2)"
         ));
     }
     Ok((full.to_owned(), value))
