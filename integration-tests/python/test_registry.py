@@ -56,3 +56,41 @@ def test_simulates_with_its_defaults(registry_fmu):
     for name in result.dtype.names:
         column = result[name]
         assert all(abs(v) < float("inf") for v in column), name
+
+
+def test_start_values_read_back_in_initialization_mode(registry_fmu, tmp_path):
+    """Through FMPy's ``FMU2Slave`` (an importer independent of ours): in Initialization Mode
+    of a fresh instance every ``start`` of the modelDescription.xml reads back exactly, Reals
+    by ``fmi2GetReal`` (bit for bit: the XML writes the shortest round-tripping decimal),
+    Integers and Enumerations by ``fmi2GetInteger``, Booleans by ``fmi2GetBoolean``."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    path = fmu_archive(registry_fmu["modelIdentifier"])
+    md = read_model_description(str(path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=str(tmp_path)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="starts")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        checked = 0
+        for v in md.modelVariables:
+            if v.start is None:
+                continue
+            vr = [v.valueReference]
+            if v.type == "Real":
+                assert fmu.getReal(vr)[0] == float(v.start), v.name
+            elif v.type in ("Integer", "Enumeration"):
+                assert fmu.getInteger(vr)[0] == int(v.start), v.name
+            elif v.type == "Boolean":
+                assert bool(fmu.getBoolean(vr)[0]) == (v.start in (True, "true", "1")), v.name
+            else:
+                raise AssertionError(f"{v.name}: unexpected type {v.type}")
+            checked += 1
+        # Every FMU has parameters with start values.
+        assert checked > 0
+        fmu.exitInitializationMode()
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()

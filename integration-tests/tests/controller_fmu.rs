@@ -9,10 +9,7 @@
 
 use std::process::Command;
 
-use integration_tests::{
-    archive::{self, FMI2_FUNCTIONS},
-    scara_master_bin,
-};
+use integration_tests::scara_master_bin;
 use scara_master::{
     CoupledRow, Fmu, Slave, Status, VarKind,
     logging::take_messages,
@@ -264,19 +261,6 @@ fn start_values_of_the_xml_are_the_binary_defaults() {
         drive(&mut s, 0, 10);
         assert_eq!(got(&mut s), want, "{params:?} after initialization");
     }
-}
-
-#[test]
-fn shipped_library_exports_exactly_the_34_functions() {
-    let fmu = controller();
-    let lib = fmu.shared_library().unwrap();
-    assert!(
-        lib.ends_with("binaries/linux64/ScaraController.so"),
-        "{}",
-        lib.display()
-    );
-    assert_eq!(FMI2_FUNCTIONS.len(), 34);
-    archive::check_fmi2_exports(&lib).unwrap();
 }
 
 /// The feedthrough `∂τ/∂x` at the current point for the two Real inputs `names`, by

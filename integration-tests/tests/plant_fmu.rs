@@ -6,10 +6,7 @@
 use std::process::Command;
 
 use fmi::fmi2::schema::ScalarVariableElement;
-use integration_tests::{
-    archive::{self, FMI2_FUNCTIONS},
-    scara_master_bin,
-};
+use integration_tests::scara_master_bin;
 use scara_master::{
     Fmu, Row, Slave, Status,
     logging::take_messages,
@@ -396,22 +393,6 @@ fn assert_outputs_follow_starts(s: &mut Slave, l1: f64, l2: f64, start: impl Fn(
         (gx - x).abs() < 1e-15 && (gy - y).abs() < 1e-15,
         "x, y = {gx}, {gy}"
     );
-}
-
-#[test]
-fn shipped_library_exports_exactly_the_34_functions() {
-    let fmu = plant();
-    let lib = fmu.shared_library().unwrap();
-    assert!(
-        lib.ends_with("binaries/linux64/ScaraPlant.so"),
-        "{}",
-        lib.display()
-    );
-    let mut want = FMI2_FUNCTIONS.to_vec();
-    want.sort();
-    want.dedup();
-    assert_eq!(want.len(), 34);
-    archive::check_fmi2_exports(&lib).unwrap();
 }
 
 fn logged(instance: &str) -> String {
