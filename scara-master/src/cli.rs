@@ -11,6 +11,7 @@
 //!                          [--algorithm gauss-seidel|jacobi]
 //!                          [--trajectory line|circle]
 //!                          [--out file.csv] [--metrics | --summary]
+//!                          [--metrics-json file.json]
 //!                          [--plant-fmu path/to/ScaraPlant.fmu]
 //!                          [--controller-fmu path/to/ScaraController.fmu]
 //!                          [--trajectory-fmu path/to/ScaraTrajectory.fmu]
@@ -58,6 +59,18 @@
 //! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
 //! `controller.last_successful_time: …`): the check of a long run without its CSV.
 //!
+//! `--metrics-json FILE` also writes the step metrics of both joints to FILE as JSON
+//! ([`metrics_json`]): `{"scenario": "<the scenario line --metrics prints>", "joints":
+//! [{"joint": 1, "rise_time": …, "settling_time": …, "overshoot_percent": …, "max_deviation":
+//! …, "peak_torque": …, "final_error": …}, {"joint": 2, …}], "rows": N}`, the numbers the
+//! `f64`s of [`crate::metrics::JointMetrics`] in SI (s, %, rad, N·m) in the shortest form that
+//! reads back to the same `f64`, `null` for a metric that does not apply (and for a non-finite
+//! value), `rows` the number of communication points including t = 0. It works with or
+//! without `--metrics`/`--out` (stdout is what it would be without it); when the step comes
+//! at or after the stop time the metrics are still written, as computed (rise and settling
+//! time `null`). A run that fails writes no JSON. It is refused with `--summary` and with
+//! `--trajectory` (whose metrics are the tracking errors, not a step's).
+//!
 //! `--trajectory line|circle` adds the ScaraTrajectory FMU as a third slave
 //! ([`crate::master::TRAJECTORY`]): `trajectory.path=2|3`, `controller.reference=2` (the
 //! external reference inputs, connected to the trajectory's `theta1_ref`, `theta2_ref`), and
@@ -95,6 +108,7 @@ use clap::{
     builder::PossibleValue,
 };
 use fmi::schema::traits::DefaultExperiment;
+use serde::Serialize;
 
 use crate::{
     CoupledRow, CoupledRun, Fmu, MasterError, Row, Scenario, logging,
@@ -102,7 +116,7 @@ use crate::{
         Algorithm, CONTROLLER, LoopFailure, PLANT, PLANT_INPUTS, TRAJECTORY, gauss_seidel_order,
         simulate_scenario_keeping_rows,
     },
-    metrics::markdown_table,
+    metrics::{JointMetrics, markdown_table},
     paper,
     params::{self, MODELS, closed_loop_setting, open_loop_setting},
     run_open_loop,
@@ -127,6 +141,7 @@ macro_rules! closed_loop_usage {
                                 [--algorithm gauss-seidel|jacobi]
                                 [--trajectory line|circle]
                                 [--out file.csv] [--metrics | --summary]
+                                [--metrics-json file.json]
                                 [--plant-fmu path/to/ScaraPlant.fmu]
                                 [--controller-fmu path/to/ScaraController.fmu]
                                 [--trajectory-fmu path/to/ScaraTrajectory.fmu]"
@@ -184,7 +199,8 @@ pub enum Cmd {
     /// with --metrics, only the metrics table (a line naming the scenario, then rise time,
     /// settling time, overshoot, max deviation, peak torque and final error per joint); with
     /// --summary, the header, the last row, the row count, an FNV-1a hash of all rows and both
-    /// FMUs' last successful time.
+    /// FMUs' last successful time. --metrics-json FILE also writes the step metrics to FILE
+    /// as JSON, full precision.
     ///
     /// With --trajectory line|circle, the ScaraTrajectory FMU is the third slave and drives
     /// the controller's reference (columns trajectory.x_ref, trajectory.y_ref,
@@ -387,6 +403,23 @@ pub struct ClosedLoop {
     /// Print only the metrics table, no CSV
     #[arg(long)]
     pub metrics: bool,
+    /// Also write the step metrics of both joints to this file as JSON, full precision (SI
+    /// units; null for a metric that does not apply); not with --trajectory or --summary
+    #[arg(
+        long,
+        value_name = "file.json",
+        conflicts_with_all = ["trajectory", "summary"],
+        long_help = "Also write the step metrics of both joints to this file as JSON: \
+                     {\"scenario\": \"<the scenario line --metrics prints>\", \"joints\": \
+                     [{\"joint\": 1, \"rise_time\": s, \"settling_time\": s, \
+                     \"overshoot_percent\": %, \"max_deviation\": rad, \"peak_torque\": N.m, \
+                     \"final_error\": rad}, {\"joint\": 2, ...}], \"rows\": N}, each number the \
+                     shortest form that reads back to the same f64, null for a metric that does \
+                     not apply. Stdout is unchanged (the CSV, or the table with --metrics or \
+                     --out). Not written when the run fails. Not with --trajectory (its metrics \
+                     are the tracking errors) or --summary."
+    )]
+    pub metrics_json: Option<PathBuf>,
     /// Print the header, the last row, the row count, the FNV-1a 64 hash of all rows and both
     /// FMUs' last successful time instead of the CSV
     #[arg(long, conflicts_with_all = ["out", "metrics"])]
@@ -410,6 +443,12 @@ impl ClosedLoop {
     /// Whether stdout gets the scenario line and the metrics table instead of the CSV.
     pub fn prints_metrics(&self) -> bool {
         self.metrics || self.out.is_some()
+    }
+
+    /// Whether the run computes the step metrics and the scenario line: for stdout or for
+    /// `--metrics-json`.
+    fn needs_metrics(&self) -> bool {
+        self.prints_metrics() || self.metrics_json.is_some()
     }
 
     /// Fills [`ClosedLoop::set`] and [`ClosedLoop::disturbance`] from the repeated options,
@@ -1017,6 +1056,53 @@ fn no_step_line(steps: &[crate::metrics::Step; 2], stop: f64) -> Option<String> 
     })
 }
 
+/// One joint of [`MetricsJson`]: its number (1 or 2) and its [`JointMetrics`].
+#[derive(Debug, Serialize)]
+struct JointJson {
+    joint: usize,
+    rise_time: Option<f64>,
+    settling_time: Option<f64>,
+    overshoot_percent: Option<f64>,
+    max_deviation: Option<f64>,
+    peak_torque: f64,
+    final_error: f64,
+}
+
+/// What `--metrics-json` writes.
+#[derive(Debug, Serialize)]
+struct MetricsJson<'a> {
+    scenario: &'a str,
+    joints: [JointJson; 2],
+    rows: usize,
+}
+
+/// The `--metrics-json` document of a run (pretty-printed, a newline at the end):
+/// `scenario` the line above the metrics table, `joints` the metrics of joint 1 and 2 as
+/// their `f64`s (serde_json writes the shortest form that reads back to the same `f64`;
+/// `None` and a non-finite value are `null`), `rows` the number of communication points.
+pub fn metrics_json(scenario: &str, metrics: &[JointMetrics; 2], rows: usize) -> String {
+    let joint = |j: usize| {
+        let m = metrics[j];
+        JointJson {
+            joint: j + 1,
+            rise_time: m.rise_time,
+            settling_time: m.settling_time,
+            overshoot_percent: m.overshoot_percent,
+            max_deviation: m.max_deviation,
+            peak_torque: m.peak_torque,
+            final_error: m.final_error,
+        }
+    };
+    let doc = MetricsJson {
+        scenario,
+        joints: [joint(0), joint(1)],
+        rows,
+    };
+    let mut text = serde_json::to_string_pretty(&doc).expect("the metrics serialize");
+    text.push('\n');
+    text
+}
+
 fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
     let trajectory = load_trajectory(o)?;
@@ -1077,40 +1163,54 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     for &i in gauss_seidel_order(slaves.len()) {
         slaves[i].terminate()?;
     }
-    if o.prints_metrics() {
-        let value = |name| paper::controller_value(&controller, &params, name);
-        let mode = enum_name(value("mode")?, &["IMC", "PID"]);
-        let structure = enum_name(value("structure")?, &["classical", "literal"]);
-        let mut line = scenario_line(
-            &mode,
-            &structure,
-            o.algorithm,
-            step,
-            stop,
-            &o.set,
-            o.disturbance,
-        );
-        if let Some(path) = o.trajectory {
-            line.push_str(&format!(", trajectory {}", path.name()));
-        }
-        writeln!(out, "{line}\n")?;
-        if o.trajectory.is_some() {
-            write!(out, "{}", tracking_table(&mode, &run))?;
-        } else {
-            let steps = paper::controller_steps(&controller, &params)?;
-            match no_step_line(&steps, stop) {
-                Some(line) => writeln!(out, "{line}")?,
-                None => {
-                    let metrics = paper::run_metrics(&run, steps);
-                    write!(out, "{}", markdown_table(&[(mode, metrics)]))?;
-                }
-            }
-        }
-        if !o.record.is_empty() {
-            write!(out, "\n{}", recorded_table(o, &run))?;
-        }
-    } else {
+    if !o.needs_metrics() {
         out.write_all(csv.as_bytes())?;
+        out.flush()?;
+        return Ok(());
+    }
+    let value = |name| paper::controller_value(&controller, &params, name);
+    let mode = enum_name(value("mode")?, &["IMC", "PID"]);
+    let structure = enum_name(value("structure")?, &["classical", "literal"]);
+    let mut line = scenario_line(
+        &mode,
+        &structure,
+        o.algorithm,
+        step,
+        stop,
+        &o.set,
+        o.disturbance,
+    );
+    if let Some(path) = o.trajectory {
+        line.push_str(&format!(", trajectory {}", path.name()));
+    }
+    // The step metrics (not for --trajectory, whose table is the tracking errors' and which
+    // --metrics-json refuses).
+    let step_metrics = match o.trajectory {
+        Some(_) => None,
+        None => {
+            let steps = paper::controller_steps(&controller, &params)?;
+            Some((steps, paper::run_metrics(&run, steps)))
+        }
+    };
+    if let (Some(path), Some((_, metrics))) = (&o.metrics_json, &step_metrics) {
+        std::fs::write(path, metrics_json(&line, metrics, run.rows.len()))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    if !o.prints_metrics() {
+        out.write_all(csv.as_bytes())?;
+        out.flush()?;
+        return Ok(());
+    }
+    writeln!(out, "{line}\n")?;
+    match &step_metrics {
+        None => write!(out, "{}", tracking_table(&mode, &run))?,
+        Some((steps, metrics)) => match no_step_line(steps, stop) {
+            Some(line) => writeln!(out, "{line}")?,
+            None => write!(out, "{}", markdown_table(&[(mode, *metrics)]))?,
+        },
+    }
+    if !o.record.is_empty() {
+        write!(out, "\n{}", recorded_table(o, &run))?;
     }
     out.flush()?;
     Ok(())
@@ -1614,6 +1714,134 @@ mod tests {
         });
         assert_eq!(rows_fnv1a64(&[row]), expected);
         assert_ne!(rows_fnv1a64(&[row, row]), expected);
+    }
+
+    /// `--metrics-json FILE`: with or without `--metrics`/`--out` (stdout unchanged), not
+    /// with `--trajectory` (tracking errors, not step metrics) or `--summary`.
+    #[test]
+    fn metrics_json_option() {
+        let o = closed(&["--metrics-json", "m.json", "--stop", "0.5"]).unwrap();
+        assert_eq!(
+            o.metrics_json.as_deref(),
+            Some(std::path::Path::new("m.json"))
+        );
+        assert!(
+            o.needs_metrics() && !o.prints_metrics(),
+            "stdout keeps the CSV"
+        );
+        let o = closed(&["--metrics", "--metrics-json=m.json", "--out", "r.csv"]).unwrap();
+        assert!(o.needs_metrics() && o.prints_metrics());
+        assert!(!closed(&[]).unwrap().needs_metrics());
+        for (args, other) in [
+            (
+                &["--metrics-json", "m.json", "--trajectory", "line"][..],
+                "--trajectory",
+            ),
+            (&["--summary", "--metrics-json", "m.json"][..], "--summary"),
+        ] {
+            let e = closed(args).unwrap_err();
+            assert!(
+                e.contains("cannot be used with")
+                    && e.contains("'--metrics-json <file.json>'")
+                    && e.contains(other)
+                    && e.contains("Usage: scara-master closed-loop"),
+                "{args:?}: {e}"
+            );
+        }
+        let e = closed(&["--metrics-json"]).unwrap_err();
+        assert!(
+            e.contains("a value is required for '--metrics-json <file.json>'"),
+            "{e}"
+        );
+        let help = Cli::command()
+            .find_subcommand_mut("closed-loop")
+            .unwrap()
+            .render_long_help()
+            .to_string();
+        assert!(help.contains("--metrics-json <file.json>"), "{help}");
+    }
+
+    /// The JSON of `--metrics-json`: every field, the `f64`s bit for bit (shortest round-trip
+    /// form), `null` for what does not apply and for a non-finite value.
+    #[test]
+    fn metrics_json_keeps_every_bit() {
+        let awkward = [
+            0.1 + 0.2,
+            std::f64::consts::PI / 3.0,
+            -6.201582464782085e-6,
+            f64::MIN_POSITIVE,
+            5e-324,
+            1e300,
+            -0.0,
+        ];
+        let joints = [
+            JointMetrics {
+                rise_time: Some(awkward[0]),
+                settling_time: Some(awkward[1]),
+                overshoot_percent: Some(awkward[6]),
+                max_deviation: None,
+                peak_torque: awkward[5],
+                final_error: awkward[2],
+            },
+            JointMetrics {
+                rise_time: None,
+                settling_time: None,
+                overshoot_percent: None,
+                max_deviation: Some(awkward[3]),
+                peak_torque: awkward[4],
+                final_error: f64::NAN,
+            },
+        ];
+        let line = scenario_line(
+            "IMC",
+            "classical",
+            Algorithm::GaussSeidel,
+            0.001,
+            1.0,
+            &[("plant.m2".to_owned(), 0.08)],
+            [0.0; 2],
+        );
+        let text = metrics_json(&line, &joints, 1001);
+        assert!(text.ends_with("}\n"), "{text}");
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(keys, ["joints", "rows", "scenario"]);
+        assert_eq!(v["scenario"], line.as_str());
+        assert!(line.starts_with("scenario: mode IMC"), "{line}");
+        assert_eq!(v["rows"], 1001);
+        let js = v["joints"].as_array().unwrap();
+        assert_eq!(js.len(), 2);
+        let f = |j: usize, k: &str| js[j][k].as_f64();
+        let bits = |x: Option<f64>| x.map(f64::to_bits);
+        for (j, m) in joints.iter().enumerate() {
+            assert_eq!(js[j]["joint"], j + 1);
+            assert_eq!(js[j].as_object().unwrap().len(), 7, "{text}");
+            assert_eq!(bits(f(j, "rise_time")), bits(m.rise_time));
+            assert_eq!(bits(f(j, "settling_time")), bits(m.settling_time));
+            assert_eq!(bits(f(j, "overshoot_percent")), bits(m.overshoot_percent));
+            assert_eq!(bits(f(j, "max_deviation")), bits(m.max_deviation));
+            assert_eq!(bits(f(j, "peak_torque")), Some(m.peak_torque.to_bits()));
+        }
+        assert_eq!(bits(f(0, "final_error")), Some(awkward[2].to_bits()));
+        // Absent metrics and a NaN are null, not left out.
+        for key in [
+            "rise_time",
+            "settling_time",
+            "overshoot_percent",
+            "final_error",
+        ] {
+            assert!(js[1][key].is_null(), "{key}: {text}");
+        }
+        assert!(js[0]["max_deviation"].is_null());
+        // The shortest round-trip form: 0.1 + 0.2 is 0.30000000000000004, not 0.3.
+        assert!(
+            text.contains("\"rise_time\": 0.30000000000000004,"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\"final_error\": -6.201582464782085e-6"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -7,9 +7,12 @@
 //!   `model-description`), and `target/ssp/ScaraRobot.ssp` (plant and controller coupled,
 //!   SSP 1.0) and `target/ssp/ScaraTrajectory.ssp` (the three FMUs coupled).
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
-//!   (FMPy) tests in a venv at `integration-tests/python/.venv`.
+//!   (FMPy) tests in a venv at `integration-tests/python/.venv` and the sweep package's tests
+//!   (`python/tests`).
 //! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
 //!   (`scara-master closed-loop`), printing the step-response metrics.
+//! - `cargo xtask sweep [options]`: the FMUs, then parameter sweeps of the closed loop on Dask
+//!   (`python -m scara_sweep`, the package in `python/`, in the venv of the Python tests).
 //! - `cargo xtask bench [--quick | --report-only]`: the benchmarks and the performance report
 //!   (`docs/performance.md`, README "Performance").
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
@@ -33,6 +36,7 @@ mod platform;
 mod python;
 mod simulate;
 mod ssp;
+mod sweep;
 mod test;
 mod valgrind;
 mod wine;
@@ -92,6 +96,19 @@ enum Cmd {
     #[command(disable_help_flag = true)]
     Simulate {
         /// The simulation's options, passed on verbatim
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
+        args: Vec<String>,
+    },
+    /// Build the FMUs, run parameter sweeps on Dask (python -m scara_sweep; options: sweep
+    /// --help)
+    ///
+    /// Builds the FMUs, installs the sweep package (python/) and its pins into the venv of
+    /// the Python tests (integration-tests/python/.venv), then runs `python -m scara_sweep
+    /// --fmu-dir target/fmu ARGS` in the project root. Every argument is passed on unchanged;
+    /// `cargo xtask sweep --help` prints the package's options. Results: target/sweep.
+    #[command(disable_help_flag = true)]
+    Sweep {
+        /// The sweep's options, passed on verbatim
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, num_args = 0..)]
         args: Vec<String>,
     },
@@ -159,6 +176,7 @@ fn main() -> ExitCode {
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
             simulate::run(&args)
         }
+        Cmd::Sweep { args } => sweep::run(&args),
         Cmd::Paper => paper::run(),
         Cmd::Bench {
             quick,
@@ -347,6 +365,11 @@ mod tests {
                 assert!(matches!(cli.command, Cmd::Simulate { args } if args == ["--help"]));
                 continue;
             }
+            if name == "sweep" {
+                let cli = Cli::try_parse_from(["cargo xtask", "sweep", "--help"]).unwrap();
+                assert!(matches!(cli.command, Cmd::Sweep { args } if args == ["--help"]));
+                continue;
+            }
             let e = Cli::try_parse_from(["cargo xtask", name.as_str(), "--help"]).unwrap_err();
             assert_eq!(e.kind(), ErrorKind::DisplayHelp, "{name}: {e}");
             let help = e.to_string();
@@ -387,6 +410,30 @@ mod tests {
         let (_, docs) = crate::bench::report_paths(true);
         let (perf, readme) = docs.unwrap();
         assert!(perf.ends_with("docs/performance.md") && readme.ends_with("README.md"));
+    }
+
+    /// `cargo xtask sweep` takes every argument as the package's, options and values alike.
+    #[test]
+    fn sweep_passes_everything_on() {
+        let args = [
+            "--grid",
+            "plant.m2=0.032:0.128:10",
+            "--samples",
+            "100",
+            "--normal",
+            "plant.m2=0.08:0.01",
+            "--mode",
+            "both",
+            "--step",
+            "0.001",
+            "--set",
+            "controller.lambda1=-1",
+            "-h",
+        ];
+        let cli = Cli::try_parse_from(["cargo xtask", "sweep"].into_iter().chain(args)).unwrap();
+        assert!(matches!(cli.command, Cmd::Sweep { args: got } if got == args));
+        let cli = Cli::try_parse_from(["cargo xtask", "sweep"]).unwrap();
+        assert!(matches!(cli.command, Cmd::Sweep { args } if args.is_empty()));
     }
 
     /// `--opt=value` is the same as `--opt value`.

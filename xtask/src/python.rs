@@ -1,7 +1,13 @@
-//! The Python environment of the tests and the figures: a venv at
+//! The Python environment of the tests, the figures and the sweeps: a venv at
 //! `integration-tests/python/.venv` with `integration-tests/python/requirements.txt` installed
 //! (pinned), created by `python3 -m venv`, and the one system library a pinned wheel needs:
 //! ecospy's bundled `libecosc.so` links `libtbb.so.12` (Debian's `libtbb12`).
+//!
+//! When the sweep package is there (`python/`: `python/requirements.txt`,
+//! `python/pyproject.toml`, `python/scara_sweep/`), the same venv gets its pins too (one
+//! `pip install -r … -r …`, so that pip's resolver refuses pins of the two files that
+//! disagree instead of the second file silently replacing the first's), and the package
+//! itself, editable and without dependencies ([`install_sweep_package`]).
 
 use std::{
     path::{Path, PathBuf},
@@ -10,8 +16,9 @@ use std::{
 
 use crate::{DynError, apt_install, project_root, root_on_debian, run as run_cmd};
 
-/// The venv's interpreter, the venv created if missing and the requirements (re)installed;
-/// `None` when `integration-tests/python/requirements.txt` does not exist.
+/// The venv's interpreter, the venv created if missing and the requirements (re)installed
+/// (those of `python/requirements.txt` too, and the sweep package, when they exist); `None`
+/// when `integration-tests/python/requirements.txt` does not exist.
 pub(crate) fn venv_python() -> Result<Option<PathBuf>, DynError> {
     let dir = project_root().join("integration-tests/python");
     let requirements = dir.join("requirements.txt");
@@ -29,19 +36,72 @@ pub(crate) fn venv_python() -> Result<Option<PathBuf>, DynError> {
         ensure_venv_module()?;
         run_cmd(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
     }
+    let sweep = project_root().join(SWEEP_DIR);
+    let sweep_requirements = sweep.join("requirements.txt");
+    let mut pip = Command::new(&python);
+    pip.args([
+        "-m",
+        "pip",
+        "install",
+        "--quiet",
+        "--disable-pip-version-check",
+        "-r",
+    ])
+    .arg(&requirements);
+    if sweep_requirements.exists() {
+        pip.arg("-r").arg(&sweep_requirements);
+    }
+    run_cmd(&mut pip)?;
+    if sweep.join("pyproject.toml").exists() {
+        install_sweep_package(&python, &venv, &sweep)?;
+    }
+    Ok(Some(python))
+}
+
+/// The sweep package's folder, relative to the project root (`python -m scara_sweep`).
+pub(crate) const SWEEP_DIR: &str = "python";
+
+/// `pip install --no-deps -e python/`: the sweep package into the venv, its dependencies being
+/// the pins of `python/requirements.txt` (installed before).
+///
+/// Editable, so that the venv never runs a stale copy: an edit of `python/scara_sweep/*.py`
+/// is what the next `cargo xtask sweep` or test runs, with nothing to reinstall (a plain
+/// install would copy the sources and need a reinstall after every edit, each one a fresh
+/// isolated build). What an editable install does fix at install time is the metadata
+/// (`pyproject.toml`: name, entry points, the package list), so the install is redone only
+/// when that file changes or the folder moved: a stamp in the venv holds the folder's path
+/// and the FNV-1a of `pyproject.toml`. pip's isolated build fetches the build backend
+/// (setuptools) from PyPI, so only those installs need the network.
+fn install_sweep_package(python: &Path, venv: &Path, sweep: &Path) -> Result<(), DynError> {
+    let stamp_path = venv.join(".scara_sweep-install");
+    let stamp = install_stamp(sweep, &std::fs::read(sweep.join("pyproject.toml"))?);
+    if std::fs::read_to_string(&stamp_path).is_ok_and(|s| s == stamp) {
+        return Ok(());
+    }
     run_cmd(
-        Command::new(&python)
+        Command::new(python)
             .args([
                 "-m",
                 "pip",
                 "install",
                 "--quiet",
                 "--disable-pip-version-check",
-                "-r",
+                "--no-deps",
+                "-e",
             ])
-            .arg(&requirements),
+            .arg(sweep),
     )?;
-    Ok(Some(python))
+    std::fs::write(&stamp_path, stamp)?;
+    Ok(())
+}
+
+/// What [`install_sweep_package`] keeps in the venv: the package folder and the FNV-1a 64 of
+/// its `pyproject.toml`.
+fn install_stamp(sweep: &Path, pyproject: &[u8]) -> String {
+    use std::hash::Hasher as _;
+    let mut h = fnv::FnvHasher::default();
+    h.write(pyproject);
+    format!("{}\n{:016x}\n", sweep.display(), h.finish())
 }
 
 /// `python3 -m venv` needs the venv and ensurepip modules (Debian ships them as python3-venv).
@@ -119,4 +179,27 @@ fn ensure_libtbb() -> Result<(), DynError> {
          `sudo dnf install tbb` (Fedora)"
     )
     .into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The editable install is redone when `pyproject.toml` changes or the folder moves, not
+    /// otherwise.
+    #[test]
+    fn the_install_stamp_follows_pyproject_and_the_folder() {
+        let (a, b) = (Path::new("/x/python"), Path::new("/y/python"));
+        let stamp = install_stamp(a, b"[project]\nname = \"scara-sweep\"\n");
+        assert_eq!(
+            stamp,
+            install_stamp(a, b"[project]\nname = \"scara-sweep\"\n")
+        );
+        assert!(stamp.starts_with("/x/python\n"), "{stamp}");
+        assert_ne!(stamp, install_stamp(a, b"[project]\nname = \"other\"\n"));
+        assert_ne!(
+            stamp,
+            install_stamp(b, b"[project]\nname = \"scara-sweep\"\n")
+        );
+    }
 }

@@ -1,9 +1,13 @@
 //! `cargo xtask test`: the one command that runs every test, stage by stage, stopping at the
 //! first failure: libclang, the FMUs for linux64 and win64, `cargo test --workspace`, the
-//! Python (FMPy) tests, the win64 binaries under Wine ([`crate::wine`]), and a second build
+//! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]), and a second build
 //! of the archives that must give the same bytes.
 
-use std::{fs, process::Command};
+use std::{
+    fs,
+    path::{Path, PathBuf},
+    process::Command,
+};
 
 use crate::{
     DynError, cargo, fmu, libclang, platform::Selection, pretty, project_root, python,
@@ -20,7 +24,9 @@ pub(crate) fn run() -> Result<(), DynError> {
     stage("cargo test --workspace --doc");
     run_cmd(cargo().args(["test", "--workspace", "--doc"]))?;
     stage("Python tests (integration-tests/python)");
-    python()?;
+    let python = python()?;
+    stage("sweep package tests (python/tests)");
+    sweep_tests(python.as_deref())?;
     stage("win64 under Wine (integration-tests/wine, scara-abi-master)");
     wine::run()?;
     stage("reproducible archives (a second build in target/repro, compared byte for byte)");
@@ -33,15 +39,37 @@ fn stage(name: &str) {
     println!("\n==> {name}");
 }
 
-fn python() -> Result<(), DynError> {
+/// The FMPy tests; the venv's interpreter for the next stage (`None`: no venv).
+fn python() -> Result<Option<PathBuf>, DynError> {
     let Some(python) = python::venv_python()? else {
         println!("skipped: integration-tests/python/requirements.txt does not exist yet");
-        return Ok(());
+        return Ok(None);
     };
     // The tests find the archives in target/fmu, or where SCARA_FMU_DIR says.
     run_cmd(
         Command::new(&python)
             .args(["-m", "pytest", "integration-tests/python", "-q"])
+            .current_dir(project_root())
+            .env("SCARA_FMU_DIR", target_dir().join("fmu")),
+    )?;
+    Ok(Some(python))
+}
+
+/// The sweep package's tests, in the same venv (which [`python::venv_python`] gave the
+/// package and its pins), on the archives of the first stage; skipped without `python/tests`.
+fn sweep_tests(python: Option<&Path>) -> Result<(), DynError> {
+    let tests = format!("{}/tests", python::SWEEP_DIR);
+    if !project_root().join(&tests).is_dir() {
+        println!("skipped: {tests} does not exist");
+        return Ok(());
+    }
+    let Some(python) = python else {
+        println!("skipped: integration-tests/python/requirements.txt does not exist (no venv)");
+        return Ok(());
+    };
+    run_cmd(
+        Command::new(python)
+            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", &tests])
             .current_dir(project_root())
             .env("SCARA_FMU_DIR", target_dir().join("fmu")),
     )

@@ -1,0 +1,166 @@
+//! `cargo xtask sweep [args...]`: parameter sweeps of the closed loop on Dask, by the Python
+//! package `python/scara_sweep`: builds the FMUs (as `cargo xtask simulate` does), makes sure
+//! the venv of the Python tests has the package and its pins ([`python::venv_python`]), then
+//! runs `<venv>/bin/python -m scara_sweep --fmu-dir <target>/fmu args...` in the project root.
+//!
+//! The arguments are passed on verbatim (the package's options: `cargo xtask sweep --help`
+//! prints its help, building no FMU); a `--fmu-dir` among them comes after ours and wins
+//! (argparse keeps the last). Relative paths (`--out`, `--config`) are relative to the
+//! project root, where the default `--out target/sweep` lands. `SCARA_FMU_DIR` is set to the
+//! same directory for whatever the package starts (Dask workers). Bad arguments and failed
+//! sweeps are the package's to report: this command exits with its exit code and adds nothing
+//! after its message.
+
+use std::{path::Path, process::Command};
+
+use crate::{DynError, fmu, project_root, python, target_dir};
+
+/// The error when the checkout has no sweep package.
+fn missing_package(root: &Path) -> Option<String> {
+    let dir = root.join(python::SWEEP_DIR);
+    let needed = [
+        "scara_sweep/__main__.py",
+        "pyproject.toml",
+        "requirements.txt",
+    ];
+    let missing: Vec<&str> = needed
+        .iter()
+        .copied()
+        .filter(|f| !dir.join(f).is_file())
+        .collect();
+    (!missing.is_empty()).then(|| {
+        format!(
+            "`cargo xtask sweep` runs the Python package {0}/scara_sweep (`python -m \
+             scara_sweep`), but {0}/ lacks {1}: this checkout has no sweep package",
+            python::SWEEP_DIR,
+            missing.join(", ")
+        )
+    })
+}
+
+/// Whether `args` only ask for the options (no FMU needs to be built).
+fn asks_for_help(args: &[String]) -> bool {
+    matches!(args, [a] if a == "-h" || a == "--help" || a == "help")
+}
+
+/// The arguments of `python`: `-m scara_sweep --fmu-dir <fmu_dir> args...` (a lone `help` is
+/// `--help`).
+fn python_args(fmu_dir: &Path, args: &[String]) -> Vec<std::ffi::OsString> {
+    let mut all: Vec<std::ffi::OsString> =
+        vec!["-m".into(), "scara_sweep".into(), "--fmu-dir".into()];
+    all.push(fmu_dir.into());
+    match args {
+        [a] if a == "help" => all.push("--help".into()),
+        args => all.extend(args.iter().map(Into::into)),
+    }
+    all
+}
+
+pub(crate) fn run(args: &[String]) -> Result<(), DynError> {
+    let root = project_root();
+    if let Some(message) = missing_package(&root) {
+        return Err(message.into());
+    }
+    if !asks_for_help(args) {
+        fmu::build_and_package_quietly()?;
+    }
+    let python = python::venv_python()?.ok_or(
+        "integration-tests/python/requirements.txt is missing: no venv for the sweep package",
+    )?;
+    let fmu_dir = target_dir().join("fmu");
+    let mut cmd = Command::new(&python);
+    cmd.args(python_args(&fmu_dir, args))
+        .current_dir(&root)
+        .env("SCARA_FMU_DIR", &fmu_dir);
+    let line = crate::display(&cmd);
+    eprintln!("$ {line}");
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run `{line}`: {e}"))?;
+    match status.code() {
+        Some(0) => Ok(()),
+        // The package has said what went wrong (argparse's usage, or its error); its exit
+        // code is ours.
+        Some(code) => std::process::exit(code),
+        None => Err("python -m scara_sweep was killed by a signal".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strings(args: &[&str]) -> Vec<String> {
+        args.iter().map(|&a| a.to_owned()).collect()
+    }
+
+    #[test]
+    fn arguments_are_passed_on_verbatim() {
+        let args = strings(&[
+            "--grid",
+            "controller.lambda1=0.005:0.05:10",
+            "--mode",
+            "both",
+            "--set",
+            "plant.m2=0.08",
+            "--disturbance",
+            "tau1=-0.01",
+            "--typo",
+        ]);
+        let got = python_args(Path::new("/t/fmu"), &args);
+        let mut want = strings(&["-m", "scara_sweep", "--fmu-dir", "/t/fmu"]);
+        want.extend(args);
+        assert_eq!(
+            got,
+            want.iter()
+                .map(Into::into)
+                .collect::<Vec<std::ffi::OsString>>()
+        );
+        assert_eq!(
+            python_args(Path::new("/t/fmu"), &[]),
+            strings(&["-m", "scara_sweep", "--fmu-dir", "/t/fmu"])
+                .iter()
+                .map(Into::into)
+                .collect::<Vec<std::ffi::OsString>>()
+        );
+    }
+
+    #[test]
+    fn help_is_the_packages_and_builds_nothing() {
+        for help in ["--help", "-h", "help"] {
+            let args = strings(&[help]);
+            assert!(asks_for_help(&args));
+            let got = python_args(Path::new("f"), &args);
+            let want = if help == "-h" { "-h" } else { "--help" };
+            assert_eq!(got.last().unwrap(), want);
+        }
+        assert!(!asks_for_help(&strings(&["--help", "--mode", "pid"])));
+        assert!(!asks_for_help(&[]));
+    }
+
+    /// A checkout without `python/`, or with only part of the package, gets one clear error
+    /// naming what is missing (before anything is built).
+    #[test]
+    fn a_missing_package_is_a_clear_error() {
+        let root = std::env::temp_dir().join(format!("xtask-sweep-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).unwrap();
+        let e = missing_package(&root).unwrap();
+        assert!(
+            e.contains("python/scara_sweep")
+                && e.contains("scara_sweep/__main__.py, pyproject.toml, requirements.txt")
+                && e.contains("no sweep package"),
+            "{e}"
+        );
+        let dir = root.join("python");
+        std::fs::create_dir_all(dir.join("scara_sweep")).unwrap();
+        for f in ["scara_sweep/__main__.py", "pyproject.toml"] {
+            std::fs::write(dir.join(f), "").unwrap();
+        }
+        let e = missing_package(&root).unwrap();
+        assert!(e.contains("lacks requirements.txt:"), "{e}");
+        std::fs::write(dir.join("requirements.txt"), "").unwrap();
+        assert_eq!(missing_package(&root), None);
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}
