@@ -121,6 +121,72 @@ fn closed_loop_metrics_and_out() {
     assert!(rows.iter().any(|r| r[6] != 0.0));
 }
 
+/// `--metrics-json`: the metrics of the same run in-process, bit for bit, the scenario line
+/// of `--metrics`, the row count of the CSV, which stays on stdout.
+#[test]
+fn closed_loop_metrics_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("m.json");
+    let args = [
+        "closed-loop",
+        "--mode",
+        "pid",
+        "--stop",
+        "0.4",
+        "--set",
+        "plant.m2=0.08",
+        "--metrics-json",
+        json.to_str().unwrap(),
+    ];
+    let out = run_master(&args);
+    let csv = String::from_utf8(out.stdout).unwrap();
+    assert!(csv.starts_with("time,theta1,theta2,tau1,tau2\n"), "{csv}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["rows"], csv.lines().count() - 1);
+    assert_eq!(v["rows"], 401);
+    let with_table = run_master(&[&args[..], &["--metrics"]].concat());
+    let table = String::from_utf8(with_table.stdout).unwrap();
+    assert_eq!(v["scenario"], table.lines().next().unwrap());
+
+    let (plant, controller) = (Fmu::plant().unwrap(), Fmu::controller().unwrap());
+    let params = [("controller.mode", 2.0), ("plant.m2", 0.08)];
+    let scenario = Scenario {
+        params: params.to_vec(),
+        torque_offset: [0.0; 2],
+        record: vec![],
+        algorithm: Algorithm::GaussSeidel,
+    };
+    let run = run_scenario(&plant, &controller, &scenario, 1e-3, 0.4).unwrap();
+    let steps = scara_master::paper::controller_steps(&controller, &params).unwrap();
+    let want = scara_master::paper::run_metrics(&run, steps);
+    let joints = v["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 2);
+    for (j, (got, m)) in joints.iter().zip(&want).enumerate() {
+        assert_eq!(got["joint"], j + 1);
+        let bits = |key: &str| got[key].as_f64().map(f64::to_bits);
+        let expected = [
+            ("rise_time", m.rise_time),
+            ("settling_time", m.settling_time),
+            ("overshoot_percent", m.overshoot_percent),
+            ("max_deviation", m.max_deviation),
+            ("peak_torque", Some(m.peak_torque)),
+            ("final_error", Some(m.final_error)),
+        ];
+        for (key, value) in expected {
+            assert_eq!(bits(key), value.map(f64::to_bits), "joint {}: {key}", j + 1);
+            assert_eq!(
+                got[key].is_null(),
+                value.is_none(),
+                "joint {}: {key}",
+                j + 1
+            );
+        }
+    }
+    // Joint 1 steps, joint 2 holds.
+    assert!(want[0].rise_time.is_some() && want[1].max_deviation.is_some());
+}
+
 #[test]
 fn closed_loop_rejects_an_unknown_recorded_variable() {
     scara_master::ensure_fmus().unwrap();
