@@ -86,7 +86,8 @@ enum Cmd {
     /// Run every test: the FMUs, cargo test --workspace, FMPy, win64 under Wine, a rebuild
     ///
     /// Stage by stage, stopping at the first failure: libclang, cargo xtask fmu --platform all,
-    /// cargo test --workspace, the Python (FMPy) tests, the win64 binaries under Wine, and a
+    /// cargo test --workspace, the Python (FMPy) tests, the sweep package's tests (python/tests,
+    /// when there), the win64 binaries under Wine, and a
     /// second build of the archives in target/repro that must give the same bytes.
     Test,
     /// Build the FMUs, run them in closed loop, print the metrics (options: simulate --help)
