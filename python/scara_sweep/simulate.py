@@ -1,0 +1,403 @@
+"""The worker side: one coupled plant + controller run per point, through FMPy.
+
+The call sequence is that of ``run_coupled`` (Gauss-Seidel) in
+integration-tests/python/master.py, which equals the Rust master's bit for bit:
+
+1. both instances instantiated (or reset with ``fmi2Reset``, which returns them to
+   Instantiated), plant then controller: ``fmi2SetupExperiment(0, stop)`` and the
+   parameters (while Instantiated);
+2. controller, then plant: enter and exit initialization mode;
+3. at each communication point ``t_k = k*h``, ``k = 0..n`` (``n = stop/h``): the plant's
+   theta1, theta2 -> the controller's inputs; the controller's tau1, tau2 (+ the
+   disturbance) -> the plant's inputs; a row ``(t_k, theta, tau)`` is recorded with the
+   controller's torques; then, except at the last point, the controller and the plant step
+   over ``[t_k, t_k + h]``;
+4. both terminate.
+
+A ``Rig`` holds one plant and one controller instance and reuses them point after point
+(reset between points); a point that fails frees both and the next point instantiates new
+ones. Value references are resolved once per rig. The FMUs' log messages are captured
+through FMPy's logger proxy (which formats the C varargs), so that a failed point reports
+the FMU's own words.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import math
+import shutil
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Optional, Sequence
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy import fmi1
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+from .metrics import Step, joint_metrics, metric_columns, metric_values
+from .spec import MODES, Scenario, communication_steps
+
+#: fmi2Status values from which a logged message explains a failure (Discard and worse).
+_DISCARD = 2
+_LABELS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
+#: The controller's ``reference`` value of its internal step (scara-master/src/paper.rs).
+INTERNAL_STEP = 1.0
+
+
+class PointFailed(Exception):
+    """A run that an FMU refused: ``message`` is what the FMU logged (or the error)."""
+
+
+@dataclass(frozen=True)
+class Series:
+    """A coupled run: ``time`` [s] shape (n+1,), ``theta`` [rad] and ``tau`` [N·m] shape
+    (n+1, 2) (joint 1, joint 2); the torques are the controller's (without disturbance)."""
+
+    time: np.ndarray
+    theta: np.ndarray
+    tau: np.ndarray
+
+
+# -- archives on the worker -------------------------------------------------------------------
+
+#: content hash -> directory the archive was extracted into (once per worker process).
+_UNPACKED: dict[str, Path] = {}
+_UNPACK_LOCK = threading.Lock()
+
+
+def digest(data: bytes) -> str:
+    """The SHA-256 of an archive's bytes (the cache key of ``unpack``)."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def unpack(data: bytes, key: Optional[str] = None) -> Path:
+    """Extracts an FMU archive given as bytes into a temporary directory, once per process
+    and content; returns that directory. Workers get the bytes, never a client path."""
+    key = key or digest(data)
+    with _UNPACK_LOCK:
+        d = _UNPACKED.get(key)
+        if d is not None and d.is_dir():
+            return d
+        tmp = Path(tempfile.mkdtemp(prefix=f"scara-sweep-{key[:12]}-"))
+        archive = tmp / "archive.fmu"
+        archive.write_bytes(data)
+        unzipped = tmp / "fmu"
+        extract(str(archive), unzipdir=str(unzipped))
+        archive.unlink()
+        _UNPACKED[key] = unzipped
+        return unzipped
+
+
+# -- one instance ------------------------------------------------------------------------------
+
+def _route(env, _instance, status, _category, message) -> None:
+    """The one Python logger of the process: FMPy's native proxy keeps a single Python
+    callback (the last one registered), so every instance registers this same function and
+    its messages are routed by ``componentEnvironment`` to that instance's ``_Logger``."""
+    target = _LOGGERS.get(env or 0)
+    if target is not None and status >= _DISCARD:
+        target.messages.append(message.decode("utf-8", "replace") if message else "")
+
+
+_ROUTE = fmi2CallbackLoggerTYPE(_route)
+#: componentEnvironment id -> the logger of that instance.
+_LOGGERS: dict[int, "_Logger"] = {}
+_NEXT_ID = iter(range(1, 1 << 62))
+
+
+class _Logger:
+    """The FMPy callbacks of one instance: messages of status Discard and worse are kept in
+    ``messages`` (formatted by FMPy's C proxy, which expands the C varargs)."""
+
+    def __init__(self) -> None:
+        self.messages: list[str] = []
+        self.id = next(_NEXT_ID)
+        _LOGGERS[self.id] = self
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = _ROUTE
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmi1.calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmi1.free)
+        self.callbacks.componentEnvironment = self.id
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(self.callbacks))
+        except Exception:  # pragma: no cover - FMPy without its native helper
+            pass
+
+    def take(self) -> list[str]:
+        out, self.messages = self.messages, []
+        return out
+
+    def close(self) -> None:
+        _LOGGERS.pop(self.id, None)
+
+
+class _Instance:
+    """One FMU2Slave with its value references, types and start values."""
+
+    def __init__(self, unzipdir: Path, name: str):
+        self.unzipdir = Path(unzipdir)
+        self.name = name
+        md = read_model_description(str(self.unzipdir / "modelDescription.xml"))
+        self.guid = md.guid
+        self.model_identifier = md.coSimulation.modelIdentifier
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.types = {v.name: v.type for v in md.modelVariables}
+        self.starts = {v.name: v.start for v in md.modelVariables}
+        self.logger = _Logger()
+        self.fmu: Optional[FMU2Slave] = None
+        self.fresh = False
+
+    def ensure(self) -> FMU2Slave:
+        """An instance in Instantiated state: a new one, or the old one reset."""
+        if self.fmu is None:
+            self.fmu = FMU2Slave(guid=self.guid, unzipDirectory=str(self.unzipdir),
+                                 modelIdentifier=self.model_identifier,
+                                 instanceName=self.name)
+            try:
+                self.fmu.instantiate(visible=False, callbacks=self.logger.callbacks,
+                                     loggingOn=False)
+            except BaseException:
+                self.fmu.freeLibrary()
+                self.fmu = None
+                raise
+        elif not self.fresh:
+            self.fmu.reset()
+        self.fresh = False
+        return self.fmu
+
+    def set(self, values: Sequence[tuple[str, float]]) -> None:
+        """Sets parameters by name, one call per type in the order of first appearance
+        (master.py's ``Slave.set``): Real with setReal, Integer/Enumeration with
+        setInteger, Boolean with setBoolean. Later duplicates win."""
+        latest = dict(values)
+        by_type: dict[str, list[str]] = {}
+        for n in latest:
+            by_type.setdefault(self.types[n], []).append(n)
+        fmu = self.fmu
+        assert fmu is not None
+        for ty, names in by_type.items():
+            vrs = [self.vr[n] for n in names]
+            if ty == "Real":
+                fmu.setReal(vrs, [float(latest[n]) for n in names])
+            elif ty in ("Integer", "Enumeration"):
+                fmu.setInteger(vrs, [int(latest[n]) for n in names])
+            elif ty == "Boolean":
+                fmu.setBoolean(vrs, [bool(latest[n]) for n in names])
+            else:
+                raise PointFailed(f"{self.name}: {ty} parameters are not supported")
+
+    def free(self) -> None:
+        """Frees the instance (and unloads its library); the logger stays for a new one."""
+        if self.fmu is not None:
+            try:
+                self.fmu.freeInstance()
+            except Exception:
+                pass
+            self.fmu = None
+
+
+class Rig:
+    """A plant and a controller instance, reused across runs (``fmi2Reset`` in between).
+
+    ``plant`` and ``controller`` are extracted archive directories or ``.fmu`` files (then
+    extracted into a temporary directory the rig removes on ``close``). ``reuse=False``
+    frees the instances after every run (a fresh instance per run, for comparison).
+    """
+
+    def __init__(self, plant: str | Path, controller: str | Path, reuse: bool = True):
+        self._own: list[Path] = []
+        self.plant = _Instance(self._dir(plant), "plant")
+        self.controller = _Instance(self._dir(controller), "controller")
+        self.reuse = reuse
+        p, c = self.plant.vr, self.controller.vr
+        # Value references resolved once, as ctypes arrays for the raw calls of the loop.
+        vr2 = ctypes.c_uint * 2
+        self._plant_theta = vr2(p["theta1"], p["theta2"])
+        self._plant_tau = vr2(p["tau1"], p["tau2"])
+        self._ctrl_theta = vr2(c["theta1"], c["theta2"])
+        self._ctrl_tau = vr2(c["tau1"], c["tau2"])
+
+    def _dir(self, path: str | Path) -> Path:
+        path = Path(path)
+        if path.is_dir():
+            return path
+        d = Path(tempfile.mkdtemp(prefix="scara-sweep-"))
+        self._own.append(d)
+        return Path(extract(str(path), unzipdir=str(d)))
+
+    def close(self) -> None:
+        for inst in (self.plant, self.controller):
+            inst.free()
+            inst.logger.close()
+        for d in self._own:
+            shutil.rmtree(d, ignore_errors=True)
+        self._own = []
+
+    def __enter__(self) -> "Rig":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def controller_value(self, params: Sequence[tuple[str, float]], name: str) -> float:
+        """``controller.<name>``: the last value in ``params``, else the XML start value."""
+        key = f"controller.{name}"
+        for n, v in reversed(list(params)):
+            if n == key:
+                return float(v)
+        start = self.controller.starts.get(name)
+        if start is None:
+            raise PointFailed(f"controller.{name} has no start value")
+        return float(start)
+
+    def steps(self, params: Sequence[tuple[str, float]]) -> tuple[Step, Step]:
+        """The reference step of each joint (``controller_steps`` of scara-master/src/paper.rs):
+        the internal step (``reference`` = 1) from 0 to ``step_theta<j>`` at ``step_time``,
+        else the constant ``theta<j>_ref`` from t = 0."""
+        value = lambda n: self.controller_value(params, n)  # noqa: E731
+        if value("reference") == INTERNAL_STEP:
+            t_step = value("step_time")
+            return (Step(t_step, 0.0, value("step_theta1")),
+                    Step(t_step, 0.0, value("step_theta2")))
+        return tuple(Step(0.0, r, r) for r in (value("theta1_ref"), value("theta2_ref")))
+
+    def series(self, params: Sequence[tuple[str, float]], step: float, stop: float,
+               disturbance: Sequence[float] = (0.0, 0.0)) -> Series:
+        """One coupled run (module docstring) with ``params`` (``plant.<var>`` /
+        ``controller.<var>``, in order, the last of a name wins), communication step ``step``
+        [s] up to ``stop`` [s] and the constant torque ``disturbance`` [N·m] added to the
+        plant's inputs. Raises ``PointFailed`` with the FMUs' messages."""
+        n = communication_steps(step, stop)
+        plant_p: list[tuple[str, float]] = []
+        ctrl_p: list[tuple[str, float]] = []
+        for name, value in params:
+            prefix, _, rest = name.partition(".")
+            if prefix == "plant" and rest in self.plant.vr:
+                plant_p.append((rest, value))
+            elif prefix == "controller" and rest in self.controller.vr:
+                ctrl_p.append((rest, value))
+            else:
+                raise PointFailed(f"unknown parameter {name!r}")
+        d1, d2 = (float(disturbance[0]), float(disturbance[1]))
+        disturbed = (d1, d2) != (0.0, 0.0)
+        ok = False
+        stage = "instantiate"
+        t = 0.0
+        try:
+            plant = self.plant.ensure()
+            controller = self.controller.ensure()
+            self.plant.logger.take()
+            self.controller.logger.take()
+            stage = "set up"
+            for inst, p in ((self.plant, plant_p), (self.controller, ctrl_p)):
+                inst.fmu.setupExperiment(startTime=0.0, stopTime=stop)
+                if p:
+                    inst.set(p)
+            stage = "initialize"
+            for fmu in (controller, plant):
+                fmu.enterInitializationMode()
+                fmu.exitInitializationMode()
+            stage = "loop"
+            time = np.empty(n + 1)
+            theta = np.empty((n + 1, 2))
+            tau = np.empty((n + 1, 2))
+            two = ctypes.c_double * 2
+            th, tq, tq_in = two(), two(), two()
+            pc, cc = plant.component, controller.component
+            p_get, p_set, p_step = plant.fmi2GetReal, plant.fmi2SetReal, plant.fmi2DoStep
+            c_get, c_set, c_step = (controller.fmi2GetReal, controller.fmi2SetReal,
+                                    controller.fmi2DoStep)
+            pv_theta, pv_tau, cv_theta, cv_tau = (self._plant_theta, self._plant_tau,
+                                                  self._ctrl_theta, self._ctrl_tau)
+            for k in range(n + 1):
+                t = k * step
+                p_get(pc, pv_theta, 2, th)
+                c_set(cc, cv_theta, 2, th)
+                c_get(cc, cv_tau, 2, tq)
+                if disturbed:
+                    tq_in[0] = tq[0] + d1
+                    tq_in[1] = tq[1] + d2
+                    p_set(pc, pv_tau, 2, tq_in)
+                else:
+                    p_set(pc, pv_tau, 2, tq)
+                time[k] = t
+                theta[k, 0] = th[0]
+                theta[k, 1] = th[1]
+                tau[k, 0] = tq[0]
+                tau[k, 1] = tq[1]
+                if k < n:
+                    c_step(cc, t, step, 1)
+                    p_step(pc, t, step, 1)
+            stage = "terminate"
+            controller.terminate()
+            plant.terminate()
+            ok = True
+            return Series(time, theta, tau)
+        except FMICallException as e:
+            raise PointFailed(self._failure(stage, t, str(e))) from None
+        except PointFailed:
+            raise
+        except Exception as e:  # noqa: BLE001 - any error of a point fails that point only
+            raise PointFailed(self._failure(stage, t, f"{type(e).__name__}: {e}")) from None
+        finally:
+            if not ok or not self.reuse:
+                # A failed instance is not reused: the next run instantiates new ones.
+                self.plant.free()
+                self.controller.free()
+
+    def _failure(self, stage: str, t: float, error: str) -> str:
+        """The message of a failed run: what the FMUs logged (``<instance>: <message>``,
+        joined by ``; ``), else the error; with the time for a failure in the loop."""
+        logged = [f"{inst.name}: {m}" for inst in (self.plant, self.controller)
+                  for m in inst.logger.take()]
+        text = "; ".join(logged) if logged else f"{error} ({stage})"
+        return f"{text} [at t = {t!r} s]" if stage == "loop" else text
+
+
+def row_for(point: int, mode: str, values: Sequence[tuple[str, float]], status: str,
+            message: str, metrics: Mapping[str, float]) -> dict:
+    """A sweep row in column order: point, mode, the swept values, status, message, metrics."""
+    row: dict = {"point": int(point), "mode": mode}
+    for name, v in values:
+        row[name] = float(v)
+    row["status"] = status
+    row["message"] = message
+    for col in metric_columns():
+        row[col] = float(metrics.get(col, math.nan))
+    return row
+
+
+def run_point(rig: Rig, point: int, mode: str, values: Sequence[tuple[str, float]],
+              scenario: Scenario) -> dict:
+    """Runs one point under ``mode`` (``imc``/``pid``) on ``rig`` and returns its row
+    (``row_for``): status ``ok`` with the metrics of both joints, or ``failed`` with the
+    FMU's message and NaN metrics. Parameters: ``scenario.fixed``, then ``values``, then
+    ``controller.mode``."""
+    params = [*scenario.fixed, *values, ("controller.mode", float(MODES[mode]))]
+    try:
+        s = rig.series(params, scenario.step, scenario.stop, scenario.disturbance)
+        steps = rig.steps(params)
+        ms = [joint_metrics(s.time, s.theta[:, j], s.tau[:, j], steps[j]) for j in (0, 1)]
+    except PointFailed as e:
+        return row_for(point, mode, values, "failed", str(e), {})
+    return row_for(point, mode, values, "ok", "", metric_values(ms))
+
+
+def run_series(plant_fmu: str | Path, controller_fmu: str | Path,
+               parameters: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
+               step: float = 1e-3, stop: float = 1.0,
+               disturbance: Sequence[float] = (0.0, 0.0)) -> Series:
+    """One coupled run on fresh instances of the archives (or extracted directories)
+    ``plant_fmu`` and ``controller_fmu``: time, angles and the controller's torques."""
+    params = list(parameters.items()) if isinstance(parameters, Mapping) else \
+        list(parameters or [])
+    with Rig(plant_fmu, controller_fmu) as rig:
+        return rig.series(params, step, stop, disturbance)
