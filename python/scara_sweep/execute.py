@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import math
 import os
 import sys
@@ -249,7 +250,8 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
                 else:
                     own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                                threads_per_worker=1, processes=True,
-                                               dashboard_address=None)
+                                               dashboard_address=None,
+                                               silence_logs=logging.WARNING)
                     client = own_client = Client(own_cluster)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = batch_size or default_batch_size(len(pending), n_workers)
@@ -300,7 +302,9 @@ def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path]
         raise
     written = report_module.write_report(df, spec, out)
     paths["report"] = out / "summary.md"
-    return f"report written ({written})" if written else "report written"
+    if not written:
+        return "report written"
+    return "report: " + ", ".join(str(p) for p in written)
 
 
 def summary_lines(result: SweepResult) -> list[str]:

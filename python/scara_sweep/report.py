@@ -289,7 +289,7 @@ def _best_worst(df: pd.DataFrame, params: Sequence[str]) -> list[str]:
 def _summary(df: pd.DataFrame, sweep: Any, params: list[str], grid: bool) -> str:
     """Markdown text of summary.md."""
     lines = ["# Sweep report", ""]
-    describe = getattr(sweep, "describe", None)
+    describe = getattr(sweep, "markdown", None)
     if callable(describe):
         lines += ["## What was swept", "", str(describe()).strip()]
         lines += ["", f"Swept parameters: {', '.join(f'`{p}`' for p in params)}"]
@@ -488,7 +488,7 @@ def write_report(df: pd.DataFrame, sweep: Any, out_dir: Path) -> list[Path]:
     """Write summary.md and the figures of a sweep into ``out_dir``; return the paths written.
 
     ``sweep`` is duck-typed: ``parameters`` (list of names), ``samples``
-    (> 0 for Monte-Carlo) and ``describe()`` (Markdown) are used when present;
+    (> 0 for Monte-Carlo) and ``markdown()`` (Markdown) are used when present;
     ``None`` is accepted and everything is derived from ``df``.
     Two-parameter grids get heat maps ``heatmap_<metric>.png``; every other
     sweep (Monte-Carlo, one or three+ parameters) gets histograms ``hist_<metric>.png``.

@@ -214,6 +214,30 @@ class SweepSpec:
             "disturbance": list(self.scenario.disturbance),
         }
 
+    def markdown(self) -> str:
+        """What the sweep runs, as Markdown bullets (for summary.md)."""
+        g = lambda v: f"{v:.6g}"  # noqa: E731
+        lines = []
+        for name, values in self.grid.items():
+            lines.append(f"- `{name}`: grid of {len(values)} values from {g(min(values))} to "
+                         f"{g(max(values))}")
+        for name, (lo, hi) in self.uniform.items():
+            lines.append(f"- `{name}`: uniform on [{g(lo)}, {g(hi)}]")
+        for name, (mu, sigma) in self.normal.items():
+            lines.append(f"- `{name}`: normal, mean {g(mu)}, standard deviation {g(sigma)}")
+        if self.samples:
+            lines.append(f"- Monte-Carlo: {self.samples} samples, seed {self.seed}")
+        lines.append(f"- modes: {', '.join(m.upper() for m in self.modes)}")
+        sc = self.scenario
+        lines.append(f"- scenario: h = {g(sc.step)} s, stop = {g(sc.stop)} s"
+                     + "".join(f", `{k}` = {g(v)}" for k, v in sc.fixed)
+                     + (f", disturbance τ1 = {g(sc.disturbance[0])} N·m, τ2 = "
+                        f"{g(sc.disturbance[1])} N·m" if any(sc.disturbance) else "")
+                     + "; every other parameter at its start value")
+        lines.append(f"- {self.n_tasks} runs ({self.n_points} points × {len(self.modes)} "
+                     f"mode{'s' if len(self.modes) > 1 else ''})")
+        return "\n".join(lines)
+
     # -- validation ---------------------------------------------------------------------------
 
     def validate(self, table: ParameterTable) -> None:
@@ -299,7 +323,8 @@ def split_assignment(text: str, what: str) -> tuple[str, str]:
 
 
 def parse_grid_values(text: Any, what: str) -> list[float]:
-    """``"LO:HI:N"`` -> N values ``linspace(LO, HI, N)``; a list of numbers -> those values."""
+    """``"LO:HI:N"`` -> N values ``linspace(LO, HI, N)`` (to 15 significant digits); a list of
+    numbers -> those values."""
     if isinstance(text, (list, tuple)):
         try:
             return [float(v) for v in text]
@@ -317,7 +342,10 @@ def parse_grid_values(text: Any, what: str) -> list[float]:
         raise SpecError(f"{what}: N = {n}: need N >= 1")
     if not (math.isfinite(lo) and math.isfinite(hi)):
         raise SpecError(f"{what}: LO and HI must be finite")
-    return [float(v) for v in np.linspace(lo, hi, n)]
+    # linspace, each value rounded to 15 significant digits: a grid point that is a short
+    # decimal (0.01, the paper's λ) is that decimal, not 0.010000000000000002 (the rounding
+    # moves a value by at most 5e-16 of itself).
+    return [float(f"{v:.15g}") for v in np.linspace(lo, hi, n)]
 
 
 def parse_pair(text: Any, sep: str, what: str) -> tuple[float, float]:

@@ -166,9 +166,9 @@ def test_report_is_reproducible(tmp_path: Path) -> None:
         assert pa.read_bytes() == pb.read_bytes(), pa.name
 
 
-def test_describe_is_used(tmp_path: Path) -> None:
+def test_markdown_is_used(tmp_path: Path) -> None:
     sweep = SimpleNamespace(parameters=[X, Y], samples=0,
-                            describe=lambda: "Grid of `controller.lambda1` x `plant.m2`, step 0.5 rad, stop 2 s")
+                            markdown=lambda: "Grid of `controller.lambda1` x `plant.m2`, step 0.5 rad, stop 2 s")
     report.write_report(grid_df(), sweep, tmp_path)
     text = (tmp_path / "summary.md").read_text(encoding="utf-8")
     assert "step 0.5 rad, stop 2 s" in text

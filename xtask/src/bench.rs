@@ -95,6 +95,7 @@ pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<
         wp: read_tsv(&out.join("wp.tsv"))?,
         fmpy: read_tsv(&fmpy).unwrap_or_default(),
         engines: read_tsv(&out.join("engines.tsv")).unwrap_or_default(),
+        sweep: read_tsv(&out.join("sweep.tsv")).unwrap_or_default(),
         quick,
     }
     .render()?;
@@ -178,6 +179,15 @@ fn measure_all(
                 .arg(out.join("engines.tsv"))
                 .current_dir(project_root())
                 .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
+            if project_root().join("python/scara_sweep/bench.py").exists() {
+                run(Command::new(&py)
+                    .args(["-m", "scara_sweep.bench", "--out"])
+                    .arg(out.join("sweep.tsv"))
+                    .args(["--points", if quick { "40" } else { "200" }])
+                    .args(["--rounds", if quick { "1" } else { "5" }])
+                    .current_dir(project_root())
+                    .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
+            }
         }
         None => eprintln!("no integration-tests/python/requirements.txt: FMPy comparison skipped"),
     }
@@ -275,6 +285,9 @@ struct Report<'a> {
     /// `integration-tests/python/bench_engines.py`: ns per coupled step in each co-simulation
     /// engine.
     engines: BTreeMap<String, String>,
+    /// `python -m scara_sweep.bench`: points per second of the Dask sweep on 1 and 2
+    /// workers and of the plain single-process loop.
+    sweep: BTreeMap<String, String>,
     quick: bool,
 }
 
@@ -512,6 +525,55 @@ impl Report<'_> {
             100.0 * by_instr,
             sp.layer,
             physics,
+        )?;
+        writeln!(r, "{here}")?;
+        Ok(())
+    }
+
+    /// The section on `cargo xtask sweep`'s throughput (`sweep.tsv`), if it was measured.
+    fn sweep_section(&self, r: &mut String, here: &str) -> Result<(), DynError> {
+        let get = |k: &str| self.sweep.get(k).and_then(|v| v.parse::<f64>().ok());
+        let (Some(points), Some(plain), Some(w1), Some(w2)) = (
+            get("points"),
+            get("plain_pps"),
+            get("workers_1_pps"),
+            get("workers_2_pps"),
+        ) else {
+            return Ok(());
+        };
+        writeln!(r, "## Parameter sweeps on Dask\n")?;
+        writeln!(
+            r,
+            "`cargo xtask sweep` (`python/scara_sweep/`): {points:.0} points of a λ1 × m2 grid \
+             (IMC, the paper's scenario, each a whole 1-s coupled run at h = 1 ms through FMPy's \
+             `FMU2Slave`), timed from the sweep's start to its last row, the fastest of \
+             alternating rounds of each (`python -m scara_sweep.bench`): the plain loop in one \
+             process without Dask (the same `run_point` on one reset-reused pair of instances), \
+             and `run_sweep` on a `LocalCluster` of 1 and 2 single-threaded worker processes \
+             started beforehand (the archives shipped to the workers, the tasks, the journal \
+             and the Parquet file included).\n"
+        )?;
+        writeln!(r, "| run | points per second | per point |")?;
+        writeln!(r, "|---|---|---|")?;
+        for (label, pps) in [
+            ("plain single-process FMPy loop", plain),
+            ("Dask, 1 worker", w1),
+            ("Dask, 2 workers", w2),
+        ] {
+            writeln!(r, "| {label} | {pps:.1} | {:.2} ms |", 1e3 / pps)?;
+        }
+        let (speedup, overhead) = (w2 / w1, 1.0 - w1 / plain);
+        writeln!(
+            r,
+            "\nTargets: ≥ 1.8× from 1 to 2 workers: {} ({speedup:.2}×); Dask's overhead ≤ 10 % of \
+             the plain loop per worker: {} ({:.1} %).\n",
+            if speedup >= 1.8 { "met" } else { "**missed**" },
+            if overhead <= 0.10 {
+                "met"
+            } else {
+                "**missed**"
+            },
+            overhead * 100.0
         )?;
         writeln!(r, "{here}")?;
         Ok(())
@@ -785,6 +847,9 @@ impl Report<'_> {
             writeln!(r)?;
             writeln!(r, "{here}")?;
         }
+
+        // The Dask sweep.
+        self.sweep_section(&mut r, &here)?;
 
         // Work-precision.
         writeln!(r, "## Work-precision of the plant's integrator\n")?;

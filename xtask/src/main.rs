@@ -107,6 +107,8 @@ enum Cmd {
     /// the Python tests (integration-tests/python/.venv), then runs `python -m scara_sweep
     /// --fmu-dir target/fmu ARGS` in the project root. Every argument is passed on unchanged;
     /// `cargo xtask sweep --help` prints the package's options. Results: target/sweep.
+    /// `cargo xtask sweep --study` (alone) runs the README's robustness study (IMC and PID
+    /// over lambda1 x m2) and copies its summary and heat maps into docs/.
     #[command(disable_help_flag = true)]
     Sweep {
         /// The sweep's options, passed on verbatim

@@ -10,6 +10,9 @@
 //! same directory for whatever the package starts (Dask workers). Bad arguments and failed
 //! sweeps are the package's to report: this command exits with its exit code and adds nothing
 //! after its message.
+//!
+//! `cargo xtask sweep --study` (alone) runs the README's robustness study ([`STUDY_ARGS`]) and
+//! copies its summary and heat maps into `docs/`.
 
 use std::{path::Path, process::Command};
 
@@ -56,7 +59,63 @@ fn python_args(fmu_dir: &Path, args: &[String]) -> Vec<std::ffi::OsString> {
     all
 }
 
+/// `cargo xtask sweep --study`: the README's robustness study, the command: the
+/// paper's IMC and PID over λ1 = 0.005..0.05 s × m2 = 0.032..0.128 kg (−50 % to +100 % of
+/// the nominal 0.064 kg, plant only), 10 × 10 points, into [`STUDY_DIR`].
+pub(crate) const STUDY_ARGS: [&str; 8] = [
+    "--grid",
+    "controller.lambda1=0.005:0.05:10",
+    "--grid",
+    "plant.m2=0.032:0.128:10",
+    "--mode",
+    "both",
+    "--no-resume",
+    "--no-progress",
+];
+/// Where `--study` writes the sweep (under the target directory).
+const STUDY_DIR: &str = "sweep/study";
+/// The study's heat maps, copied to `docs/figures/sweep_<name>`.
+const STUDY_FIGURES: [&str; 4] = [
+    "heatmap_overshoot_1.png",
+    "heatmap_settling_time_1.png",
+    "heatmap_max_deviation_2.png",
+    "heatmap_peak_torque_1.png",
+];
+
+/// `--study`: runs [`STUDY_ARGS`] into `<target>/sweep/study`, then copies its summary to
+/// `docs/sweep-study.md` and its heat maps to `docs/figures/sweep_*.png` (what the README
+/// shows).
+fn study() -> Result<(), DynError> {
+    let out = target_dir().join(STUDY_DIR);
+    let mut args: Vec<String> = STUDY_ARGS.iter().map(|&a| a.to_owned()).collect();
+    args.push("--out".to_owned());
+    args.push(out.display().to_string());
+    run_package(&args)?;
+    let root = project_root();
+    std::fs::copy(out.join("summary.md"), root.join("docs/sweep-study.md"))?;
+    for f in STUDY_FIGURES {
+        std::fs::copy(
+            out.join(f),
+            root.join("docs/figures").join(format!("sweep_{f}")),
+        )?;
+    }
+    println!(
+        "xtask sweep --study wrote docs/sweep-study.md and docs/figures/sweep_{{{}}}",
+        STUDY_FIGURES.join(",")
+    );
+    Ok(())
+}
+
 pub(crate) fn run(args: &[String]) -> Result<(), DynError> {
+    if matches!(args, [a] if a == "--study") {
+        return study();
+    }
+    run_package(args)
+}
+
+/// `python -m scara_sweep --fmu-dir <target>/fmu args...`, the FMUs built first (unless only
+/// the help is asked for).
+fn run_package(args: &[String]) -> Result<(), DynError> {
     let root = project_root();
     if let Some(message) = missing_package(&root) {
         return Err(message.into());

@@ -1,0 +1,124 @@
+"""Throughput of the sweep: points per second on 1 and 2 Dask workers against a plain
+single-process FMPy loop over the same points (``cargo xtask bench`` runs it and puts the
+numbers in docs/performance.md).
+
+``python -m scara_sweep.bench --fmu-dir DIR --out FILE.tsv [--points N] [--rounds R]``
+
+The points: a grid of ``controller.lambda1`` × ``plant.m2`` (IMC, the paper's scenario, 1 s
+at h = 1 ms, every point a whole coupled run). Three ways, each timed from its start to its
+last row, ``--rounds`` times in alternation, the fastest round of each kept (a shared machine
+only ever adds time):
+
+- ``plain``: this process, one ``simulate.Rig`` (the archives extracted once, the instances
+  reset between points), ``run_point`` for every point: the sweep's own work without Dask;
+- ``workers_1``, ``workers_2``: ``execute.run_sweep`` on a ``LocalCluster`` of that many
+  single-threaded worker processes, started before the clock starts (a cluster is started
+  once per sweep, not per point): shipping the archives, the tasks, the journal and the
+  Parquet file included, the report not.
+
+The TSV (``key<TAB>value``): ``points``, ``cpus``, ``plain_pps``, ``workers_1_pps``,
+``workers_2_pps`` (points per second), ``speedup`` (workers_2 / workers_1) and ``overhead``
+(1 − workers_1 / plain: what Dask costs one worker).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from .execute import run_sweep
+from .simulate import Rig, run_point
+from .spec import FMU_FILES, Scenario, SweepSpec
+
+
+def grid(points: int) -> SweepSpec:
+    """About ``points`` points: λ1 from 0.005 to 0.05 s × m2 from 0.032 to 0.128 kg."""
+    n_lambda = max(1, round((points / 2) ** 0.5 * 1.4142))
+    n_m2 = max(1, round(points / n_lambda))
+
+    def linspace(lo: float, hi: float, n: int) -> list[float]:
+        return [lo + (hi - lo) * i / max(n - 1, 1) for i in range(n)]
+
+    return SweepSpec(grid={"controller.lambda1": linspace(0.005, 0.05, n_lambda),
+                           "plant.m2": linspace(0.032, 0.128, n_m2)},
+                     modes=("imc",), scenario=Scenario())
+
+
+def plain(spec: SweepSpec, fmu_dir: Path) -> float:
+    """Seconds for every point in this process, without Dask."""
+    t0 = time.perf_counter()
+    with Rig(fmu_dir / FMU_FILES["plant"], fmu_dir / FMU_FILES["controller"]) as rig:
+        for task in spec.tasks():
+            row = run_point(rig, task.point, task.mode, task.values,
+                            spec.scenario)
+            if row["status"] != "ok":
+                raise RuntimeError(f"point {task.point}: {row['message']}")
+    return time.perf_counter() - t0
+
+
+def on_dask(spec: SweepSpec, fmu_dir: Path, client) -> float:
+    """Seconds for the sweep on ``client``'s cluster (a new output directory each time)."""
+    with tempfile.TemporaryDirectory() as out:
+        result = run_sweep(spec, fmu_dir, out, client=client, resume=False, progress=False,
+                           report=False)
+    if result.failed or result.done != spec.n_tasks:
+        raise RuntimeError(f"{result.done} rows, {result.failed} failed")
+    return result.wall_time
+
+
+def main(argv: list[str] | None = None) -> int:
+    from distributed import Client, LocalCluster
+
+    ap = argparse.ArgumentParser(prog="python -m scara_sweep.bench", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fmu-dir", type=Path,
+                    default=Path(os.environ.get("SCARA_FMU_DIR", "target/fmu")))
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--points", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args(argv)
+    spec = grid(args.points)
+    n = spec.n_tasks
+    best = {"plain": float("inf"), "workers_1": float("inf"), "workers_2": float("inf")}
+    clusters = {}
+    try:
+        for workers in (1, 2):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.WARNING)
+            clusters[workers] = (cluster, Client(cluster))
+            clusters[workers][1].wait_for_workers(workers)
+            on_dask(spec, args.fmu_dir, clusters[workers][1])  # warm-up: imports, extraction
+        plain(spec, args.fmu_dir)
+        for r in range(args.rounds):
+            best["plain"] = min(best["plain"], plain(spec, args.fmu_dir))
+            for workers in (1, 2):
+                key = f"workers_{workers}"
+                best[key] = min(best[key], on_dask(spec, args.fmu_dir, clusters[workers][1]))
+            print(f"round {r + 1}/{args.rounds}: "
+                  + ", ".join(f"{k} {n / v:.1f} points/s" for k, v in best.items()))
+    finally:
+        for cluster, client in clusters.values():
+            client.close()
+            cluster.close()
+    pps = {k: n / v for k, v in best.items()}
+    values = {
+        "points": n,
+        "cpus": os.cpu_count(),
+        "plain_pps": pps["plain"],
+        "workers_1_pps": pps["workers_1"],
+        "workers_2_pps": pps["workers_2"],
+        "speedup": pps["workers_2"] / pps["workers_1"],
+        "overhead": 1.0 - pps["workers_1"] / pps["plain"],
+    }
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("".join(f"{k}\t{v}\n" for k, v in values.items()))
+    print(f"wrote {args.out}: " + ", ".join(f"{k} {v:.4g}" for k, v in values.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
