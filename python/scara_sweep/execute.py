@@ -68,18 +68,30 @@ def columns(spec: SweepSpec) -> list[str]:
 
 # -- worker ------------------------------------------------------------------------------------
 
+#: The worker process's ``simulate.Rig`` per pair of archives (content hashes): made by the
+#: first batch, reused by every later one (its instances are reset between points), so a
+#: batch pays neither the extraction, nor the modelDescription parsing, nor the
+#: instantiation again; at most a few archive pairs per process, for its lifetime.
+_RIGS: dict[tuple[str, str], object] = {}
+
+
 def run_batch(bundle: FmuBundle, tasks: Sequence[Task], scenario: Scenario) -> list[dict]:
-    """Runs ``tasks`` on this worker, reusing one plant + controller pair across them
-    (reset between points, new instances after a failed point); one row per task."""
+    """Runs ``tasks`` on this worker, reusing one plant + controller pair across them and
+    across the batches this process runs (reset between points, new instances after a failed
+    point); one row per task. A batch that raises drops the pair (the next one starts anew)."""
     from .simulate import Rig, run_point, unpack
 
-    plant_dir = unpack(bundle.plant, bundle.plant_key)
-    controller_dir = unpack(bundle.controller, bundle.controller_key)
-    rows = []
-    with Rig(plant_dir, controller_dir) as rig:
-        for t in tasks:
-            rows.append(run_point(rig, t.point, t.mode, t.values, scenario))
-    return rows
+    key = (bundle.plant_key, bundle.controller_key)
+    rig = _RIGS.get(key)
+    if rig is None:
+        rig = _RIGS[key] = Rig(unpack(bundle.plant, bundle.plant_key),
+                               unpack(bundle.controller, bundle.controller_key))
+    try:
+        return [run_point(rig, t.point, t.mode, t.values, scenario) for t in tasks]
+    except BaseException:
+        _RIGS.pop(key, None)
+        rig.close()
+        raise
 
 
 # -- journal -----------------------------------------------------------------------------------

@@ -70,7 +70,7 @@ def test_sweep_on_a_separately_started_cluster(cluster, fmu_dir: Path):
     address, tmp = cluster
     out = tmp / "out"
     proc = subprocess.run(
-        [sys.executable, "-m", "scara_sweep", "--fmu-dir", str(fmu_dir), "--out", str(out),
+        [sys.executable, "-m", "scara_sweep", "--fmu-dir", str(fmu_dir.resolve()), "--out", str(out),
          "--scheduler", address, "--grid", "controller.lambda1=0.01:0.03:3",
          "--grid", "plant.m2=0.048:0.096:2", "--mode", "both", "--no-progress"],
         capture_output=True, text=True, timeout=600, cwd=tmp)
