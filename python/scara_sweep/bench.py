@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for workers in (1, 2):
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.WARNING)
+                                   dashboard_address=":0", silence_logs=logging.WARNING)
             clusters[workers] = (cluster, Client(cluster))
             clusters[workers][1].wait_for_workers(workers)
             on_dask(spec, args.fmu_dir, clusters[workers][1])  # warm-up: imports, extraction

@@ -262,7 +262,10 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
                 else:
                     own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                                threads_per_worker=1, processes=True,
-                                               dashboard_address=None,
+                                               # A free port: with None the scheduler's
+                                               # HTTP server still takes 8787, which a
+                                               # second sweep on the machine finds in use.
+                                               dashboard_address=":0",
                                                silence_logs=logging.WARNING)
                     client = own_client = Client(own_cluster)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
