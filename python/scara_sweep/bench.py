@@ -9,10 +9,13 @@ at h = 1 ms, every point a whole coupled run). Three ways, each timed from its s
 last row, ``--rounds`` times in alternation, the fastest round of each kept (a shared machine
 only ever adds time):
 
-- ``plain``: this process, one ``simulate.Rig`` (the archives extracted once, the instances
-  reset between points), ``run_point`` for every point: the sweep's own work without Dask;
+- ``plain``: one process without Dask (a spawned subprocess: no cluster's threads in it),
+  one ``simulate.Rig`` (the archives extracted once, the instances reset between points),
+  ``run_point`` for every point: the sweep's own work without Dask;
 - ``workers_1``, ``workers_2``: ``execute.run_sweep`` on a ``LocalCluster`` of that many
-  single-threaded worker processes, started before the clock starts (a cluster is started
+  single-threaded worker processes (``execute.local_cluster``, as a sweep starts its own),
+  new in every round, started and warmed up by one untimed sweep before the clock starts,
+  closed after (one cluster at a time) (a cluster is started
   once per sweep, not per point): shipping the archives, the tasks, the journal and the
   Parquet file included, the report not.
 
@@ -24,13 +27,12 @@ The TSV (``key<TAB>value``): ``points``, ``cpus``, ``plain_pps``, ``workers_1_pp
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import tempfile
 import time
 from pathlib import Path
 
-from .execute import run_sweep
+from .execute import local_cluster, run_sweep
 from .simulate import Rig, run_point
 from .spec import FMU_FILES, Scenario, SweepSpec
 
@@ -70,8 +72,25 @@ def on_dask(spec: SweepSpec, fmu_dir: Path, client) -> float:
     return result.wall_time
 
 
+def plain_in_subprocess(pool, spec: SweepSpec, fmu_dir: Path) -> float:
+    """``plain`` in the worker process of ``pool`` (no Dask there, nothing else running)."""
+    return pool.apply(plain, (spec, fmu_dir))
+
+
+def on_new_cluster(spec: SweepSpec, fmu_dir: Path, workers: int) -> float:
+    """``on_dask`` on a new ``execute.local_cluster(workers)``, after one untimed warm-up
+    sweep (imports, extraction, instances), closed afterwards: one cluster at a time, none
+    idling beside the one measured or the plain loop."""
+    from distributed import Client
+
+    with local_cluster(workers) as cluster, Client(cluster) as client:
+        client.wait_for_workers(workers)
+        on_dask(spec, fmu_dir, client)
+        return on_dask(spec, fmu_dir, client)
+
+
 def main(argv: list[str] | None = None) -> int:
-    from distributed import Client, LocalCluster
+    import multiprocessing
 
     ap = argparse.ArgumentParser(prog="python -m scara_sweep.bench", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -81,29 +100,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
+    fmu_dir = args.fmu_dir.resolve()
     spec = grid(args.points)
     n = spec.n_tasks
     best = {"plain": float("inf"), "workers_1": float("inf"), "workers_2": float("inf")}
-    clusters = {}
-    try:
-        for workers in (1, 2):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", silence_logs=logging.WARNING)
-            clusters[workers] = (cluster, Client(cluster))
-            clusters[workers][1].wait_for_workers(workers)
-            on_dask(spec, args.fmu_dir, clusters[workers][1])  # warm-up: imports, extraction
-        plain(spec, args.fmu_dir)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        plain_in_subprocess(pool, spec, fmu_dir)  # warm-up
         for r in range(args.rounds):
-            best["plain"] = min(best["plain"], plain(spec, args.fmu_dir))
+            best["plain"] = min(best["plain"], plain_in_subprocess(pool, spec, fmu_dir))
             for workers in (1, 2):
                 key = f"workers_{workers}"
-                best[key] = min(best[key], on_dask(spec, args.fmu_dir, clusters[workers][1]))
+                best[key] = min(best[key], on_new_cluster(spec, fmu_dir, workers))
             print(f"round {r + 1}/{args.rounds}: "
                   + ", ".join(f"{k} {n / v:.1f} points/s" for k, v in best.items()))
-    finally:
-        for cluster, client in clusters.values():
-            client.close()
-            cluster.close()
     pps = {k: n / v for k, v in best.items()}
     values = {
         "points": n,

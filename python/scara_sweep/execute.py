@@ -68,6 +68,31 @@ def columns(spec: SweepSpec) -> list[str]:
 
 # -- worker ------------------------------------------------------------------------------------
 
+#: Worker settings of the sweep's own ``LocalCluster``: no statistical profiler (it samples
+#: the computing thread every 10 ms, for a dashboard the sweep does not show) and the memory
+#: and system monitors at 1 s and 5 s instead of 100 ms and 500 ms. Idle, a default worker
+#: costs about 5 % of a core; on a machine with as many workers as cores that is taken from
+#: the runs.
+QUIET_WORKERS = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+}
+
+
+def local_cluster(n_workers: int):
+    """A ``LocalCluster`` of ``n_workers`` single-threaded worker processes with
+    ``QUIET_WORKERS``, its logs at WARNING and its dashboard on a free port (with None the
+    scheduler's HTTP server still takes 8787, which a second cluster on the machine finds in
+    use)."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(QUIET_WORKERS):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=":0", silence_logs=logging.WARNING)
+
+
 #: The worker process's ``simulate.Rig`` per pair of archives (content hashes): made by the
 #: first batch, reused by every later one (its instances are reset between points), so a
 #: batch pays neither the extraction, nor the modelDescription parsing, nor the
@@ -260,13 +285,7 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
                 if scheduler:
                     client = own_client = Client(scheduler)
                 else:
-                    own_cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                                               threads_per_worker=1, processes=True,
-                                               # A free port: with None the scheduler's
-                                               # HTTP server still takes 8787, which a
-                                               # second sweep on the machine finds in use.
-                                               dashboard_address=":0",
-                                               silence_logs=logging.WARNING)
+                    own_cluster = local_cluster(workers or os.cpu_count() or 1)
                     client = own_client = Client(own_cluster)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = batch_size or default_batch_size(len(pending), n_workers)
