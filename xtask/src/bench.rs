@@ -547,11 +547,13 @@ impl Report<'_> {
             "`cargo xtask sweep` (`python/scara_sweep/`): {points:.0} points of a λ1 × m2 grid \
              (IMC, the paper's scenario, each a whole 1-s coupled run at h = 1 ms through FMPy's \
              `FMU2Slave`), timed from the sweep's start to its last row, the fastest of \
-             alternating rounds of each (`python -m scara_sweep.bench`): the plain loop in one \
-             process without Dask (the same `run_point` on one reset-reused pair of instances), \
-             and `run_sweep` on a `LocalCluster` of 1 and 2 single-threaded worker processes \
-             started beforehand (the archives shipped to the workers, the tasks, the journal \
-             and the Parquet file included).\n"
+             alternating rounds of each (`python -m scara_sweep.bench`): the plain loop in a \
+             process of its own without Dask (the same `run_point` on one reset-reused pair of \
+             instances), and `run_sweep` on a new `LocalCluster` of 1 and 2 single-threaded \
+             worker processes in each round, started and warmed up before the clock starts \
+             (the archives shipped to the workers, the tasks, the journal and the Parquet file \
+             included; the scheduler and the client share the machine's cores with the \
+             workers).\n"
         )?;
         writeln!(r, "| run | points per second | per point |")?;
         writeln!(r, "|---|---|---|")?;
