@@ -14,7 +14,7 @@ only ever adds time):
   ``run_point`` for every point: the sweep's own work without Dask;
 - ``workers_1``, ``workers_2``: ``execute.run_sweep`` on a ``LocalCluster`` of that many
   single-threaded worker processes (``execute.local_cluster``, as a sweep starts its own),
-  new in every round, started and warmed up by one untimed sweep before the clock starts,
+  new in every round, started and warmed up by a small untimed sweep before the clock starts,
   closed after (one cluster at a time) (a cluster is started
   once per sweep, not per point): shipping the archives, the tasks, the journal and the
   Parquet file included, the report not.
@@ -78,14 +78,14 @@ def plain_in_subprocess(pool, spec: SweepSpec, fmu_dir: Path) -> float:
 
 
 def on_new_cluster(spec: SweepSpec, fmu_dir: Path, workers: int) -> float:
-    """``on_dask`` on a new ``execute.local_cluster(workers)``, after one untimed warm-up
-    sweep (imports, extraction, instances), closed afterwards: one cluster at a time, none
+    """``on_dask`` on a new ``execute.local_cluster(workers)``, after a small untimed warm-up
+    sweep (imports, extraction, instances on every worker), closed afterwards: one cluster at a time, none
     idling beside the one measured or the plain loop."""
     from distributed import Client
 
     with local_cluster(workers) as cluster, Client(cluster) as client:
         client.wait_for_workers(workers)
-        on_dask(spec, fmu_dir, client)
+        on_dask(grid(4 * workers), fmu_dir, client)  # warm-up: every worker gets a task
         return on_dask(spec, fmu_dir, client)
 
 
@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fmu-dir", type=Path,
                     default=Path(os.environ.get("SCARA_FMU_DIR", "target/fmu")))
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--points", type=int, default=200)
+    ap.add_argument("--points", type=int, default=500)
     ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
     fmu_dir = args.fmu_dir.resolve()

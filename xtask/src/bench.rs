@@ -183,7 +183,7 @@ fn measure_all(
                 run(Command::new(&py)
                     .args(["-m", "scara_sweep.bench", "--out"])
                     .arg(out.join("sweep.tsv"))
-                    .args(["--points", if quick { "40" } else { "200" }])
+                    .args(["--points", if quick { "60" } else { "500" }])
                     .args(["--rounds", if quick { "1" } else { "5" }])
                     .current_dir(project_root())
                     .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
