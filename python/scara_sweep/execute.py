@@ -336,9 +336,8 @@ def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path]
         raise
     written = report_module.write_report(df, spec, out)
     paths["report"] = out / "summary.md"
-    if not written:
-        return "report written"
-    return "report: " + ", ".join(str(p) for p in written)
+    figures = [p for p in (written or []) if Path(p).suffix == ".png"]
+    return "figures: " + ", ".join(str(p) for p in figures) if figures else ""
 
 
 def summary_lines(result: SweepResult) -> list[str]:
