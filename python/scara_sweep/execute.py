@@ -1,7 +1,7 @@
 """The client side: the sweep on a Dask cluster, with a resumable journal.
 
-``run_sweep`` ships the archives' bytes to every worker once (``client.scatter(...,
-broadcast=True)``), submits one task per batch of (point, mode) pairs
+``run_sweep`` ships the archives' bytes to the cluster once (as the result of a task,
+``bundle_on``, which the scheduler can recompute; each worker fetches it once), submits one task per batch of (point, mode) pairs
 (``pure=False, retries=2``: the scheduler reruns the tasks of a worker that dies), collects
 them with ``distributed.as_completed`` and appends every finished batch to the journal
 ``OUT/sweep.csv``. At the end the rows (deduplicated by (point, mode), sorted by point and
@@ -78,6 +78,23 @@ QUIET_WORKERS = {
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
 }
+
+
+#: How often a batch the scheduler cancelled is submitted again before the sweep gives up.
+MAX_RESUBMITS = 3
+
+
+def _same(bundle: "FmuBundle") -> "FmuBundle":
+    return bundle
+
+
+def bundle_on(client, bundle: "FmuBundle"):
+    """The archives on the cluster, as the result of a task (not ``scatter``ed data): the
+    scheduler keeps the task, so when every worker holding the result dies it runs it again,
+    where lost scattered data would cancel every task that needs it. Its key is the archives'
+    content hashes: a later sweep with the same archives finds it there."""
+    key = f"scara-sweep-fmus-{bundle.plant_key[:16]}-{bundle.controller_key[:16]}"
+    return client.submit(_same, bundle, key=key, pure=False)
 
 
 def local_cluster(n_workers: int):
@@ -248,7 +265,8 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
     single-threaded processes, started and closed here. ``on_batch(rows_done)`` is called
     after each finished batch is journaled (tests use it to kill a worker mid-sweep).
     """
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
+    from distributed.client import FutureCancelledError as CancelledError
     from tqdm import tqdm
 
     t0 = time.perf_counter()
@@ -289,15 +307,36 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
                     client = own_client = Client(own_cluster)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             size = batch_size or default_batch_size(len(pending), n_workers)
-            bundle = client.scatter(FmuBundle.from_dir(fmu_dir), broadcast=True)
+            bundle = bundle_on(client, FmuBundle.from_dir(fmu_dir))
             batches = [pending[i:i + size] for i in range(0, len(pending), size)]
-            futures = [client.submit(run_batch, bundle, b, spec.scenario, pure=False,
-                                     retries=2) for b in batches]
+
+            def submit(b: int):
+                return client.submit(run_batch, bundle, batches[b], spec.scenario, pure=False,
+                                     retries=2)
+
+            batch_of = {}
+            for b in range(len(batches)):
+                batch_of[submit(b)] = b
+            resubmitted = [0] * len(batches)
             seen = set(done_keys)
+            ac = as_completed(list(batch_of))
             with tqdm(total=len(pending), file=sys.stderr, disable=not progress,
                       unit="pt", desc="sweep") as bar:
-                for fut in as_completed(futures):
-                    rows = [r for r in fut.result() if (r["point"], r["mode"]) not in seen]
+                for fut in ac:
+                    b = batch_of.pop(fut)
+                    try:
+                        result = fut.result()
+                    except CancelledError:
+                        # The scheduler gave the task up (e.g. its input was on workers
+                        # that died); no row of it was journaled: run it again.
+                        if resubmitted[b] >= MAX_RESUBMITS:
+                            raise
+                        resubmitted[b] += 1
+                        new = submit(b)
+                        batch_of[new] = b
+                        ac.add(new)
+                        continue
+                    rows = [r for r in result if (r["point"], r["mode"]) not in seen]
                     seen.update((r["point"], r["mode"]) for r in rows)
                     append_rows(journal, cols, rows)
                     new_rows.extend(rows)
