@@ -27,6 +27,7 @@ The TSV (``key<TAB>value``): ``points``, ``cpus``, ``plain_pps``, ``workers_1_pp
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
 import time
@@ -34,20 +35,18 @@ from pathlib import Path
 
 from .execute import local_cluster, run_sweep
 from .simulate import Rig, run_point
-from .spec import FMU_FILES, Scenario, SweepSpec
+from .spec import FMU_FILES, Scenario, SweepSpec, parse_grid_values
 
 
 def grid(points: int) -> SweepSpec:
-    """About ``points`` points: λ1 from 0.005 to 0.05 s × m2 from 0.032 to 0.128 kg."""
-    n_lambda = max(1, round((points / 2) ** 0.5 * 1.4142))
+    """About ``points`` points: λ1 from 0.005 to 0.05 s × m2 from 0.032 to 0.128 kg, about
+    √points values each (``--grid`` ranges, as a sweep's command line gives them)."""
+    n_lambda = max(1, round(math.sqrt(points)))
     n_m2 = max(1, round(points / n_lambda))
-
-    def linspace(lo: float, hi: float, n: int) -> list[float]:
-        return [lo + (hi - lo) * i / max(n - 1, 1) for i in range(n)]
-
-    return SweepSpec(grid={"controller.lambda1": linspace(0.005, 0.05, n_lambda),
-                           "plant.m2": linspace(0.032, 0.128, n_m2)},
-                     modes=("imc",), scenario=Scenario())
+    return SweepSpec(
+        grid={"controller.lambda1": parse_grid_values(f"0.005:0.05:{n_lambda}", "bench"),
+              "plant.m2": parse_grid_values(f"0.032:0.128:{n_m2}", "bench")},
+        modes=("imc",), scenario=Scenario())
 
 
 def plain(spec: SweepSpec, fmu_dir: Path) -> float:

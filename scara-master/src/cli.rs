@@ -887,18 +887,6 @@ fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, MasterError> {
 /// paper's IMC, long enough for every controller's tracking error to settle.
 const SETTLE: f64 = 0.3;
 
-/// When the motion of the trajectory in a run with `params` ends (s): `t_start` plus the
-/// line's `duration` or the circle's `period · turns`; `t_start` for the hold.
-fn motion_end(trajectory: &Fmu, params: &[(&str, f64)]) -> Result<f64, MasterError> {
-    let value = |name: &str| paper::fmu_value(trajectory, "trajectory", params, name);
-    let t_start = value("t_start")?;
-    Ok(match value("path")? {
-        2.0 => t_start + value("duration")?,
-        3.0 => t_start + value("period")? * value("turns")?,
-        _ => t_start,
-    })
-}
-
 /// The tracking table of a `--trajectory` run, whose first recorded columns are
 /// [`TRAJECTORY_COLUMNS`], in the shape of the step metrics' (`mode`, `joint`): per joint the
 /// error `theta_i - theta_i_ref` (deg), then the tip error `|(x, y) - (x_ref, y_ref)|` (mm),
@@ -1112,7 +1100,9 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     let default_stop = md.stop_time().unwrap_or(1.0);
     let stop = match (o.stop, &trajectory) {
         (Some(stop), _) => stop,
-        (None, Some(trajectory)) => default_stop.max(motion_end(trajectory, &params)? + SETTLE),
+        (None, Some(trajectory)) => {
+            default_stop.max(tracking::motion(trajectory, &params)?.1 + SETTLE)
+        }
         (None, None) => default_stop,
     };
     let scenario = Scenario {

@@ -84,8 +84,6 @@ pub struct PathCase {
     pub description: &'static str,
     /// `trajectory.<name>` parameters (the start pose and `path` are added).
     pub params: &'static [(&'static str, f64)],
-    /// Duration of the motion (s).
-    pub duration: f64,
     /// Stop time of the runs (s).
     pub stop: f64,
 }
@@ -103,7 +101,6 @@ pub const PATHS: [PathCase; 2] = [
             ("trajectory.duration", 0.5),
             ("trajectory.t_start", T_START),
         ],
-        duration: 0.5,
         stop: 0.9,
     },
     PathCase {
@@ -119,7 +116,6 @@ pub const PATHS: [PathCase; 2] = [
             ("trajectory.turns", 1.0),
             ("trajectory.t_start", T_START),
         ],
-        duration: 1.0,
         stop: 1.4,
     },
 ];
@@ -183,7 +179,7 @@ impl TrackingCase {
 }
 
 /// The metrics of a tracking run. Tip error `|p − p_ref|` (m), joint error `θ_i − θ_i_ref`
-/// (rad); maxima over the whole run, RMS over the motion `[t_start, t_start + duration]`.
+/// (rad); maxima over the whole run, RMS over the motion ([`motion`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackingMetrics {
     pub tip_max: f64,
@@ -217,6 +213,20 @@ impl TrackingRun {
     pub fn csv(&self) -> String {
         run_csv(&self.run, &TRACKING_RECORD.map(|(_, name)| name))
     }
+}
+
+/// When the motion of the trajectory in a run with `params` starts and ends (s): from
+/// `t_start` for the line's `duration` or the circle's `period · turns` (the hold does not
+/// move: it ends where it starts).
+pub fn motion(trajectory: &Fmu, params: &[(&str, f64)]) -> Result<(f64, f64)> {
+    let value = |name: &str| fmu_value(trajectory, "trajectory", params, name);
+    let t_start = value("t_start")?;
+    let end = match value("path")? {
+        LINE => t_start + value("duration")?,
+        CIRCLE => t_start + value("period")? * value("turns")?,
+        _ => t_start,
+    };
+    Ok((t_start, end))
 }
 
 /// The link lengths `L_i = 2 l_i` of the plant (m).
@@ -261,12 +271,12 @@ fn rms(v: impl Iterator<Item = f64>) -> f64 {
 
 /// The metrics of `run` of `case` (see [`TrackingMetrics`]).
 fn tracking_metrics(
-    plant: &Fmu,
-    controller: &Fmu,
+    [plant, controller, trajectory]: [&Fmu; 3],
     case: &TrackingCase,
     run: &CoupledRun,
 ) -> Result<TrackingMetrics> {
     let params = case.params();
+    let (t_start, t_end) = motion(trajectory, &params)?;
     let l = link_lengths(plant, &params)?;
     let col = |k: usize| run.series(k);
     let (x_ref, y_ref, th1_ref, th2_ref) = (col(0), col(1), col(2), col(3));
@@ -279,9 +289,8 @@ fn tracking_metrics(
     let refs = [&th1_ref, &th2_ref];
     let joint_err: [Vec<f64>; 2] =
         std::array::from_fn(|j| (0..n).map(|k| run.rows[k].theta[j] - refs[j][k]).collect());
-    let t_end = T_START + case.path.duration;
     let moving: Vec<usize> = (0..n)
-        .filter(|&k| time[k] >= T_START && time[k] <= t_end + 1e-9)
+        .filter(|&k| time[k] >= t_start && time[k] <= t_end + 1e-9)
         .collect();
     let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     let velocity: Vec<[f64; 2]> = (0..n)
@@ -358,7 +367,7 @@ pub fn run_tracking_case(
         PAPER_STEP,
         case.path.stop,
     )?;
-    let metrics = tracking_metrics(plant, controller, case, &run)?;
+    let metrics = tracking_metrics([plant, controller, trajectory], case, &run)?;
     Ok(TrackingRun {
         case: *case,
         run,
