@@ -28,6 +28,9 @@
 //! load of a shared machine only adds time, and more to the coupled step's boundary code than
 //! to the plain loop's latency-bound arithmetic, so the fastest of many alternating rounds
 //! measures each loop on an undisturbed core.
+//!
+//! With `SCARA_BENCH_ONLY=interleaved` only the interleaved loops run (`cargo xtask bench
+//! --layer-checks`, which points `CARGO_TARGET_DIR` at other builds of the archives).
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -262,6 +265,12 @@ fn memory(fmus: &Fmus) {
 
 fn main() {
     let fmus = Fmus::load().expect("packaged FMUs (cargo xtask fmu)");
+    // `cargo xtask bench --layer-checks` times only the interleaved loops, once per build of
+    // the FMUs it compares.
+    if std::env::var_os("SCARA_BENCH_ONLY").is_some_and(|v| v == "interleaved") {
+        interleaved(&fmus, if bench_mode() { 2000 } else { 2 });
+        return;
+    }
     memory(&fmus);
     interleaved(&fmus, if bench_mode() { 2000 } else { 2 });
     let mut c = Criterion::default().configure_from_args();

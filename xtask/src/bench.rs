@@ -267,7 +267,7 @@ fn read_estimates(dir: &Path) -> Result<BTreeMap<String, Estimate>, DynError> {
 }
 
 /// `key<TAB>value` lines (later lines win).
-fn read_tsv(path: &Path) -> Result<BTreeMap<String, String>, DynError> {
+pub(crate) fn read_tsv(path: &Path) -> Result<BTreeMap<String, String>, DynError> {
     let text = fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(text
         .lines()
@@ -518,13 +518,19 @@ impl Report<'_> {
              master): {} ({:+.1} %: {how}). In instructions the layer is {:.1} % \
              ({:.0} of {:.0}): its instructions are integer loads, compares and predicted \
              branches, which retire several per cycle beside the physics' floating-point \
-             chains bound by latency, so the instruction share overstates its time.\n",
+             chains bound by latency, so the instruction share overstates its time.{}\n",
             100.0 * OVERHEAD_TARGET,
             yes(by_time <= OVERHEAD_TARGET),
             100.0 * by_time,
             100.0 * by_instr,
             sp.layer,
             physics,
+            if by_time <= OVERHEAD_TARGET {
+                ""
+            } else {
+                " What each group of the layer's checks costs, and what the boundary costs \
+                 without any: `docs/fmi-layer-cost.md` (`cargo xtask bench --layer-checks`)."
+            }
         )?;
         writeln!(r, "{here}")?;
         Ok(())
@@ -740,7 +746,10 @@ impl Report<'_> {
                  costs {} per step (the plant's 7 right-hand-side evaluations, each bound by the \
                  latency of `sin`/`cos` and one division, and the controller's 4-state update). \
                  Removing any of these checks would break the contract the FMUs are tested \
-                 against (README, \"Reliability\"), so the ratio is reported, not forced.\n",
+                 against (README, \"Reliability\"), and the target is out of reach without \
+                 removing them (`docs/fmi-layer-cost.md`: the layer without any value check, \
+                 and without any check at all, measured the same way), so the ratio is \
+                 reported, not forced.\n",
                 ns(call_overheads.iter().copied().fold(f64::INFINITY, f64::min)),
                 ns(call_overheads.iter().copied().fold(0.0, f64::max)),
                 ns(coupled - direct_coupled),
@@ -989,6 +998,11 @@ impl Machine {
             self.cpu, self.cores, self.kernel, self.rustc, self.date
         )
     }
+}
+
+/// This machine, as the report names it: `CPU, N cores, Linux kernel, rustc version, date`.
+pub(crate) fn machine_line() -> String {
+    Machine::this().line()
 }
 
 /// The CPU model of `/proc/cpuinfo`.

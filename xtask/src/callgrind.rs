@@ -44,8 +44,9 @@ impl Split {
 
 /// Builds `example` of `scara-bench` in release mode, runs it once outside valgrind (which
 /// unpacks the archives and rebuilds them if stale), then under callgrind for [`RUNS`] runs of
-/// 1000 and of 2000 steps: the two output files.
-fn profile(example: &str) -> Result<[PathBuf; 2], DynError> {
+/// 1000 and of 2000 steps: the two output files, in `out`. The example loads the archives of
+/// `fmus`, a target directory (its `fmu/`), through `CARGO_TARGET_DIR`.
+fn profile(example: &str, fmus: &Path, out: &Path) -> Result<[PathBuf; 2], DynError> {
     run(cargo().args([
         "build",
         "--release",
@@ -56,16 +57,16 @@ fn profile(example: &str) -> Result<[PathBuf; 2], DynError> {
         example,
     ]))?;
     let exe = target_dir().join("release/examples").join(example);
-    run(Command::new(&exe).arg("1"))?;
-    let dir = target_dir().join("bench");
-    let outs = RUN_STEPS.map(|steps| dir.join(format!("callgrind.{example}.{steps}.out")));
-    for (out, steps) in outs.iter().zip(RUN_STEPS) {
+    run(Command::new(&exe).arg("1").env("CARGO_TARGET_DIR", fmus))?;
+    let outs = RUN_STEPS.map(|steps| out.join(format!("callgrind.{example}.{steps}.out")));
+    for (file, steps) in outs.iter().zip(RUN_STEPS) {
         run(Command::new("valgrind")
             .arg("--tool=callgrind")
-            .arg(format!("--callgrind-out-file={}", out.display()))
+            .arg(format!("--callgrind-out-file={}", file.display()))
             .arg(&exe)
             .arg(RUNS.to_string())
-            .arg(steps.to_string()))?;
+            .arg(steps.to_string())
+            .env("CARGO_TARGET_DIR", fmus))?;
     }
     Ok(outs)
 }
@@ -84,12 +85,19 @@ const STEPS: f64 = (RUNS * (RUN_STEPS[1] - RUN_STEPS[0])) as f64;
 /// unpacking and each run's setup cancel: the cost of a step in steady operation, the same
 /// for both loops. `None` without valgrind.
 pub(crate) fn coupled_step() -> Result<Option<Split>, DynError> {
+    coupled_step_of(&target_dir(), &target_dir().join("bench"))
+}
+
+/// [`coupled_step`] with the archives of the target directory `fmus` (its `fmu/`), the
+/// profiles written to `out`.
+pub(crate) fn coupled_step_of(fmus: &Path, out: &Path) -> Result<Option<Split>, DynError> {
     if Command::new("valgrind").arg("--version").output().is_err() {
         eprintln!("valgrind not found: instruction counts skipped");
         return Ok(None);
     }
-    let [c1, c2] = profile("coupled_loop")?;
-    let [p1, p2] = profile("plain_loop")?;
+    fs::create_dir_all(out)?;
+    let [c1, c2] = profile("coupled_loop", fmus, out)?;
+    let [p1, p2] = profile("plain_loop", fmus, out)?;
     let (c1, c2) = (Costs::read(&c1)?, Costs::read(&c2)?);
     let (p1, p2) = (Costs::read(&p1)?, Costs::read(&p2)?);
 

@@ -14,7 +14,8 @@
 //! - `cargo xtask sweep [options]`: the FMUs, then parameter sweeps of the closed loop on Dask
 //!   (`python -m scara_sweep`, the package in `python/`, in the venv of the Python tests).
 //! - `cargo xtask bench [--quick | --report-only]`: the benchmarks and the performance report
-//!   (`docs/performance.md`, README "Performance").
+//!   (`docs/performance.md`, README "Performance"); `cargo xtask bench --layer-checks`: what
+//!   the FMI layer's checks cost (`docs/fmi-layer-cost.md`).
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`integration-tests/python/paper_figures.py`).
 //!
@@ -30,6 +31,7 @@ mod callgrind;
 mod fmu;
 mod fuzz;
 mod html;
+mod layer_checks;
 mod libclang;
 mod paper;
 mod platform;
@@ -135,9 +137,16 @@ enum Cmd {
         #[arg(long)]
         report_only: bool,
         /// Also write the committed report: docs/performance.md and the README's Performance
-        /// table (not with --quick)
+        /// table (not with --quick); with --layer-checks: the table of
+        /// docs/fmi-layer-cost.md
         #[arg(long)]
         write_docs: bool,
+        /// Instead of the benchmarks: what the FMI layer's checks cost. Builds the FMUs from
+        /// a copy of the sources under target/layer-checks with the checks of the Get, Set
+        /// and DoStep straight paths taken out step by step (never packaged), and times each
+        /// build against the direct loop: target/layer-checks/report.md
+        #[arg(long, conflicts_with_all = ["quick", "report_only"])]
+        layer_checks: bool,
     },
     /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
     #[command(long_about = valgrind::HELP)]
@@ -182,9 +191,15 @@ fn main() -> ExitCode {
         Cmd::Sweep { args } => sweep::run(&args),
         Cmd::Paper => paper::run(),
         Cmd::Bench {
+            layer_checks: true,
+            write_docs,
+            ..
+        } => layer_checks::run_experiment(write_docs),
+        Cmd::Bench {
             quick,
             report_only,
             write_docs,
+            layer_checks: false,
         } => bench::run_bench(quick, !report_only, write_docs),
         Cmd::Fuzz {
             seconds,
