@@ -53,21 +53,23 @@ def schema(name: str) -> etree.XMLSchema:
     return etree.XMLSchema(file=str(path))
 
 
-def test_ssd_validates_against_ssp10_xsd(ssp):
+def assert_valid_ssp10(ssp: Path) -> None:
+    """The archive's SystemStructure.ssd and every .ssv in it (there is at least one) validate
+    against the SSP 1.0 schemas."""
+    ssd_xsd = schema("SystemStructureDescription.xsd")
+    ssv_xsd = schema("SystemStructureParameterValues.xsd")
     with zipfile.ZipFile(ssp) as z:
         doc = etree.fromstring(z.read("SystemStructure.ssd"))
-    xsd = schema("SystemStructureDescription.xsd")
-    assert xsd.validate(doc), "\n".join(str(e) for e in xsd.error_log)
-
-
-def test_ssv_files_validate_against_ssp10_xsd(ssp):
-    xsd = schema("SystemStructureParameterValues.xsd")
-    with zipfile.ZipFile(ssp) as z:
+        assert ssd_xsd.validate(doc), "\n".join(str(e) for e in ssd_xsd.error_log)
         ssvs = [n for n in z.namelist() if n.endswith(".ssv")]
         assert ssvs
         for name in ssvs:
-            assert xsd.validate(etree.fromstring(z.read(name))), \
-                f"{name}: " + "\n".join(str(e) for e in xsd.error_log)
+            assert ssv_xsd.validate(etree.fromstring(z.read(name))), \
+                f"{name}: " + "\n".join(str(e) for e in ssv_xsd.error_log)
+
+
+def test_ssd_and_ssv_validate_against_ssp10_xsd(ssp):
+    assert_valid_ssp10(ssp)
 
 
 def test_fmpy_reads_and_validates_the_ssp(ssp):

@@ -36,7 +36,7 @@ from lxml import etree
 
 import engines
 from conftest import fmu_archive
-from test_ssp import SSC_TYPE, schema
+from test_ssp import SSC_TYPE, assert_valid_ssp10
 
 NS = engines.NS
 COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController",
@@ -72,16 +72,7 @@ def tip(theta1: float, theta2: float) -> tuple[float, float]:
 
 
 def test_ssd_and_ssv_validate_against_ssp10_xsd(ssp):
-    ssd_xsd = schema("SystemStructureDescription.xsd")
-    ssv_xsd = schema("SystemStructureParameterValues.xsd")
-    with zipfile.ZipFile(ssp) as z:
-        doc = etree.fromstring(z.read("SystemStructure.ssd"))
-        assert ssd_xsd.validate(doc), "\n".join(str(e) for e in ssd_xsd.error_log)
-        ssvs = [n for n in z.namelist() if n.endswith(".ssv")]
-        assert ssvs
-        for name in ssvs:
-            assert ssv_xsd.validate(etree.fromstring(z.read(name))), \
-                f"{name}: " + "\n".join(str(e) for e in ssv_xsd.error_log)
+    assert_valid_ssp10(ssp)
 
 
 def test_fmpy_reads_and_validates_the_ssp(ssp):

@@ -98,12 +98,12 @@ struct Lib {
     /// none.
     input: Option<&'static str>,
     /// What [`WATCHED`] stands for: variables a rejected call of an `All` row must leave as
-    /// they were (`theta1` of the plant and controller, the trajectory's six outputs).
-    watched: &'static [&'static str],
+    /// they were (`theta1` of the plant and controller, every output of the trajectory).
+    watched: Vec<&'static str>,
 }
 
 impl Lib {
-    fn load(fmu: Fmu, input: Option<&'static str>, watched: &'static [&'static str]) -> Lib {
+    fn load(fmu: Fmu, input: Option<&'static str>, watched: Vec<&'static str>) -> Lib {
         let path = fmu.shared_library().expect("shared library path");
         // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std, and it
         // exports the FMI 2.0 functions with their signatures. Its table is only used through
@@ -157,15 +157,14 @@ struct Libs {
     trajectory: Lib,
 }
 
-/// The trajectory's outputs (it has no inputs).
-const TRAJECTORY_OUTPUTS: &[&str] = &[
-    "theta1_ref",
-    "theta2_ref",
-    "omega1_ref",
-    "omega2_ref",
-    "x_ref",
-    "y_ref",
-];
+/// The trajectory's outputs (it has no inputs), from its variable table.
+fn trajectory_outputs() -> Vec<&'static str> {
+    fmu_registry::trajectory::VARIABLES
+        .iter()
+        .filter(|v| v.causality == fmi2_export::model_description::Causality::Output)
+        .map(|v| v.name)
+        .collect()
+}
 
 impl Libs {
     fn load() -> Libs {
@@ -175,9 +174,9 @@ impl Libs {
         let trajectory = Fmu::packaged("ScaraTrajectory")
             .unwrap_or_else(|e| panic!("cannot load the trajectory: {e}"));
         Libs {
-            plant: Lib::load(plant, Some("tau1"), &["theta1"]),
-            controller: Lib::load(controller, Some("theta1"), &["theta1"]),
-            trajectory: Lib::load(trajectory, None, TRAJECTORY_OUTPUTS),
+            plant: Lib::load(plant, Some("tau1"), vec!["theta1"]),
+            controller: Lib::load(controller, Some("theta1"), vec!["theta1"]),
+            trajectory: Lib::load(trajectory, None, trajectory_outputs()),
         }
     }
 
@@ -2096,8 +2095,8 @@ fn assert_state(x: &mut Ctx<'_>, state: &str) {
 fn assert_recovers(x: &mut Ctx<'_>) {
     assert_eq!(x.reset(), st(OK), "Reset");
     x.run(0.01);
-    let watched = x.lib().watched;
-    assert_eq!(x.read(watched).len(), watched.len());
+    let watched = x.lib().watched.clone();
+    assert_eq!(x.read(&watched).len(), watched.len());
 }
 
 fn run_case(libs: &Libs, which: Which, name: &str, case: &Case) {

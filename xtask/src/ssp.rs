@@ -88,24 +88,31 @@ struct Component {
     info: &'static ModelInfo,
 }
 
-const COMPONENTS: &[Component] = &[
-    Component {
-        name: "plant",
-        info: &plant::PLANT,
-    },
-    Component {
-        name: "controller",
-        info: &controller::CONTROLLER,
-    },
-];
+/// The plant and the controller, the components of both systems.
+const PLANT: Component = Component {
+    name: "plant",
+    info: &plant::PLANT,
+};
+const CONTROLLER: Component = Component {
+    name: "controller",
+    info: &controller::CONTROLLER,
+};
 
-/// `(start element, start connector, end element, end connector)`: the paper's loop.
-const CONNECTIONS: &[(&str, &str, &str, &str)] = &[
+const COMPONENTS: &[Component] = &[PLANT, CONTROLLER];
+
+/// `(start element, start connector, end element, end connector)`: the paper's loop, then the
+/// trajectory's references into the controller ([`TRAJECTORY`]'s connections).
+const LOOP_AND_REFERENCES: &[(&str, &str, &str, &str)] = &[
     ("plant", "theta1", "controller", "theta1"),
     ("plant", "theta2", "controller", "theta2"),
     ("controller", "tau1", "plant", "tau1"),
     ("controller", "tau2", "plant", "tau2"),
+    ("trajectory", "theta1_ref", "controller", "theta1_ref"),
+    ("trajectory", "theta2_ref", "controller", "theta2_ref"),
 ];
+
+/// The paper's loop: [`ROBOT`]'s connections.
+const CONNECTIONS: &[(&str, &str, &str, &str)] = LOOP_AND_REFERENCES.split_at(4).0;
 
 /// A value in a parameter set: an `ssv:Integer` checked against the variable's `min`/`max`,
 /// or an `ssv:Real` checked against `min`/`max` (and `min_exclusive`).
@@ -160,27 +167,14 @@ pub(crate) const TRAJECTORY: System = System {
                   controller (ScaraController), whose reference angles come from the \
                   trajectory generator (ScaraTrajectory)",
     components: &[
-        Component {
-            name: "plant",
-            info: &plant::PLANT,
-        },
-        Component {
-            name: "controller",
-            info: &controller::CONTROLLER,
-        },
+        PLANT,
+        CONTROLLER,
         Component {
             name: "trajectory",
             info: &trajectory::TRAJECTORY,
         },
     ],
-    connections: &[
-        ("plant", "theta1", "controller", "theta1"),
-        ("plant", "theta2", "controller", "theta2"),
-        ("controller", "tau1", "plant", "tau1"),
-        ("controller", "tau2", "plant", "tau2"),
-        ("trajectory", "theta1_ref", "controller", "theta1_ref"),
-        ("trajectory", "theta2_ref", "controller", "theta2_ref"),
-    ],
+    connections: LOOP_AND_REFERENCES,
     parameter_sets: &[
         ParameterSet {
             name: "default",
@@ -817,15 +811,20 @@ mod tests {
                 "{m}"
             );
         }
-        // The loop of ScaraRobot, then the reference.
-        assert_eq!(TRAJECTORY.connections[..4], *ROBOT.connections);
-        assert_eq!(
-            TRAJECTORY.connections[4..],
-            [
-                ("trajectory", "theta1_ref", "controller", "theta1_ref"),
-                ("trajectory", "theta2_ref", "controller", "theta2_ref"),
-            ]
-        );
+        // Every input of every component is driven, by exactly one connection: the loop of
+        // ScaraRobot and the trajectory's references.
+        for c in TRAJECTORY.components {
+            for v in c.info.variables {
+                if v.causality == Causality::Input {
+                    let drivers = TRAJECTORY
+                        .connections
+                        .iter()
+                        .filter(|&&(_, _, e, ec)| e == c.name && ec == v.name)
+                        .count();
+                    assert_eq!(drivers, 1, "{}.{}", c.name, v.name);
+                }
+            }
+        }
     }
 
     fn value(set: &ParameterSet, component: &str, name: &str) -> Value {
