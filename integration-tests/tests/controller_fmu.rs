@@ -184,7 +184,7 @@ fn start_values_of_the_xml_are_the_binary_defaults() {
     // 4 inputs and 28 parameters, of them 6 Integers (the switches mode, structure,
     // reference, master_delay and the orders n1, n2) and no Enumeration (several
     // co-simulation engines ignore FMI 2.0 enumerations).
-    assert_eq!(assert_starts_match_xml(&mut s, &vars), 32);
+    assert_eq!(assert_starts_match_xml(&mut s, vars), 32);
     let count = |k: VarKind| {
         vars.iter()
             .filter(|v| v.kind == k && v.start().is_some())
@@ -545,7 +545,7 @@ fn reset_restores_start_values_and_reruns_bit_identically() {
         s.reset().unwrap();
         s.setup_experiment(None, 0.0, None).unwrap();
         s.enter_initialization_mode().unwrap();
-        assert_eq!(assert_starts_match_xml(&mut s, &vars), 32, "{name}");
+        assert_eq!(assert_starts_match_xml(&mut s, vars), 32, "{name}");
         s.exit_initialization_mode().unwrap();
         let defaults = drive(&mut s, 0, 300);
         assert_bit_identical(

@@ -132,6 +132,8 @@ struct Imported {
     import: Fmi2Import,
     path: PathBuf,
     variables: HashMap<String, Variable>,
+    /// [`Fmu::xml_variables`], parsed on the first call.
+    xml_variables: std::cell::OnceCell<Vec<xml::XmlVariable>>,
 }
 
 /// An imported FMU archive. Cheap to clone; each [`Slave`] keeps the import alive.
@@ -183,6 +185,7 @@ impl Fmu {
                 import,
                 path,
                 variables,
+                xml_variables: std::cell::OnceCell::new(),
             }),
         })
     }
@@ -219,14 +222,19 @@ impl Fmu {
     }
 
     /// The archive's `<ScalarVariable>`s read with quick-xml ([`xml::scalar_variables`]),
-    /// with the attributes the `fmi` crate's parser drops (those of `<Enumeration>`).
-    pub fn xml_variables(&self) -> Result<Vec<xml::XmlVariable>> {
-        xml::scalar_variables(&self.model_description_xml()?).map_err(|reason| {
+    /// with the attributes the `fmi` crate's parser drops (those of `<Enumeration>`). Read and
+    /// parsed once per import.
+    pub fn xml_variables(&self) -> Result<&[xml::XmlVariable]> {
+        if let Some(vars) = self.inner.xml_variables.get() {
+            return Ok(vars);
+        }
+        let vars = xml::scalar_variables(&self.model_description_xml()?).map_err(|reason| {
             MasterError::Access {
                 name: format!("{}/modelDescription.xml", self.path().display()),
                 reason,
             }
-        })
+        })?;
+        Ok(self.inner.xml_variables.get_or_init(|| vars))
     }
 
     /// The archive this was imported from.
