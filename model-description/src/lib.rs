@@ -64,6 +64,60 @@ impl VarType {
             VarType::Boolean { .. } => BaseType::Boolean,
         }
     }
+
+    /// A `<Real>` with the given `start`, `unit`, `displayUnit` and inclusive lower bound
+    /// `min` (`x >= min`), and no upper bound (`max: None`, `min_exclusive: false`).
+    pub const fn real(
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        display_unit: Option<&'static str>,
+        min: Option<f64>,
+    ) -> VarType {
+        VarType::Real {
+            start,
+            unit,
+            display_unit,
+            min,
+            max: None,
+            min_exclusive: false,
+        }
+    }
+
+    /// A `<Real>` that must be `> 0` (a time constant, a bandwidth, a length): `start`,
+    /// `unit`, no `displayUnit`, `min = 0` exclusive ([`VarType::Real::min_exclusive`]), no
+    /// upper bound. The description should say "(> 0)".
+    pub const fn positive(start: f64, unit: Option<&'static str>) -> VarType {
+        VarType::Real {
+            start: Some(start),
+            unit,
+            display_unit: None,
+            min: Some(0.0),
+            max: None,
+            min_exclusive: true,
+        }
+    }
+
+    /// A `<Real>` angle: `unit = "rad"`, `displayUnit = "deg"`, the given `start`, and
+    /// `|x| <= limit` (`min = -limit`, `max = limit`, both inclusive).
+    pub const fn angle(start: f64, limit: f64) -> VarType {
+        VarType::Real {
+            start: Some(start),
+            unit: Some("rad"),
+            display_unit: Some("deg"),
+            min: Some(-limit),
+            max: Some(limit),
+            min_exclusive: false,
+        }
+    }
+
+    /// An `<Integer>` with the given `start` and the inclusive bounds `min..=max`.
+    pub const fn integer(start: i32, min: i32, max: i32) -> VarType {
+        VarType::Integer {
+            start: Some(start),
+            min: Some(min),
+            max: Some(max),
+        }
+    }
 }
 
 /// FMI 2.0 causality.
@@ -119,6 +173,88 @@ pub struct Variable {
     pub ty: VarType,
     /// For outputs: their input dependencies.
     pub dependencies: Dependencies,
+}
+
+/// Row constructors for the FMUs' variable tables. Each sets `value_reference: 0` (the
+/// `declare_variables!` macro of `fmi2-export` fills in the real one) and, unless it says
+/// otherwise, `dependencies: NotListed` (no `<Unknown>` entry in `<ModelStructure>`).
+impl Variable {
+    /// A variable with FMI 2.0's default attributes: `causality = "local"`,
+    /// `variability = "continuous"`, no `initial`. The other constructors start from it and
+    /// set what differs (struct update syntax: `Variable { initial: …, ..Variable::new(…) }`).
+    pub const fn new(name: &'static str, description: &'static str, ty: VarType) -> Variable {
+        Variable {
+            name,
+            value_reference: 0,
+            description,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            ty,
+            dependencies: Dependencies::NotListed,
+        }
+    }
+
+    /// An input: `causality = "input"`, `variability = "continuous"`, no `initial` (FMI 2.0
+    /// forbids it for inputs, which need a start value in `ty`).
+    pub const fn input(name: &'static str, description: &'static str, ty: VarType) -> Variable {
+        Variable {
+            causality: Causality::Input,
+            ..Variable::new(name, description, ty)
+        }
+    }
+
+    /// A continuous Real output the model calculates: `causality = "output"`,
+    /// `variability = "continuous"`, `initial = "calculated"`, no start value, the given
+    /// `unit` and `displayUnit`, no bounds; `dependencies = ""` (no direct feedthrough from
+    /// any input; set others with [`Variable::with_dependencies`]).
+    pub const fn output(
+        name: &'static str,
+        description: &'static str,
+        unit: &'static str,
+        display_unit: Option<&'static str>,
+    ) -> Variable {
+        let ty = VarType::real(None, Some(unit), display_unit, None);
+        Variable {
+            causality: Causality::Output,
+            initial: Some(Initial::Calculated),
+            dependencies: Dependencies::None,
+            ..Variable::new(name, description, ty)
+        }
+    }
+
+    /// A parameter fixed at instantiation: `causality = "parameter"`, `variability = "fixed"`,
+    /// `initial = "exact"` (the start value in `ty` is the default).
+    pub const fn parameter(name: &'static str, description: &'static str, ty: VarType) -> Variable {
+        Variable {
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            ..Variable::new(name, description, ty)
+        }
+    }
+
+    /// An Integer switch: a [`Variable::parameter`] (fixed, exact) of type
+    /// [`VarType::integer`] whose values `min..=max` name alternatives (listed in its
+    /// description). Plain `<Integer>`, not `<Enumeration>`: several co-simulation engines
+    /// (libcosim, Ecos) ignore or cannot set FMI 2.0 enumerations.
+    pub const fn switch(
+        name: &'static str,
+        description: &'static str,
+        start: i32,
+        min: i32,
+        max: i32,
+    ) -> Variable {
+        Variable::parameter(name, description, VarType::integer(start, min, max))
+    }
+
+    /// The same variable with the given `<ModelStructure><Outputs>` dependencies.
+    pub const fn with_dependencies(self, dependencies: Dependencies) -> Variable {
+        Variable {
+            dependencies,
+            ..self
+        }
+    }
 }
 
 /// One item of an enumeration type.

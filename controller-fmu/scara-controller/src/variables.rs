@@ -48,142 +48,47 @@ pub const INPUT_ANGLE_LIMIT: f64 = 1e6;
 /// 30 degrees in radians: the paper's step of theta1 (section 4.2).
 pub const STEP_THETA1_DEFAULT: f64 = std::f64::consts::PI / 6.0;
 
-const fn real(
-    start: Option<f64>,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-    min: Option<f64>,
-) -> VarType {
-    VarType::Real {
-        start,
-        unit: Some(unit),
-        display_unit,
-        min,
-        max: None,
-        min_exclusive: false,
-    }
-}
-
-/// A Real that must be `> 0` (a time constant, a bandwidth): `min = 0`, exclusive.
-const fn positive(start: f64, unit: &'static str) -> VarType {
-    VarType::Real {
-        start: Some(start),
-        unit: Some(unit),
-        display_unit: None,
-        min: Some(0.0),
-        max: None,
-        min_exclusive: true,
-    }
-}
-
-const fn var(
-    name: &'static str,
-    description: &'static str,
-    causality: Causality,
-    variability: Variability,
-    initial: Option<Initial>,
-    ty: VarType,
-) -> Variable {
-    Variable {
-        name,
-        value_reference: 0,
-        description,
-        causality,
-        variability,
-        initial,
-        ty,
-        dependencies: Dependencies::NotListed,
-    }
-}
-
+/// An angle input (start 0): [`Variable::input`] (continuous, no `initial`) of type
+/// [`VarType::angle`] with `|x| <= INPUT_ANGLE_LIMIT`.
 const fn input(name: &'static str, description: &'static str) -> Variable {
-    var(
-        name,
-        description,
-        Causality::Input,
-        Variability::Continuous,
-        None,
-        VarType::Real {
-            start: Some(0.0),
-            unit: Some("rad"),
-            display_unit: Some("deg"),
-            min: Some(-INPUT_ANGLE_LIMIT),
-            max: Some(INPUT_ANGLE_LIMIT),
-            min_exclusive: false,
-        },
-    )
+    Variable::input(name, description, VarType::angle(0.0, INPUT_ANGLE_LIMIT))
 }
 
-const fn parameter(name: &'static str, description: &'static str, ty: VarType) -> Variable {
-    let variability = Variability::Fixed;
-    var(
-        name,
-        description,
-        Causality::Parameter,
-        variability,
-        Some(Initial::Exact),
-        ty,
-    )
-}
-
-/// An Integer switch: a fixed parameter whose values `min..=max` name alternatives (listed in
-/// its description). Plain `<Integer>`, not `<Enumeration>`: several co-simulation engines
-/// (libcosim, Ecos) ignore or cannot set FMI 2.0 enumerations.
+/// An Integer switch with the alternatives `1..=max`: [`Variable::switch`].
 const fn switch(name: &'static str, description: &'static str, start: i32, max: i32) -> Variable {
-    parameter(
-        name,
-        description,
-        VarType::Integer {
-            start: Some(start),
-            min: Some(1),
-            max: Some(max),
-        },
-    )
+    Variable::switch(name, description, start, 1, max)
 }
 
+/// An internal angle: [`Variable::new`] (`causality = "local"`, `variability = "continuous"`)
+/// with `initial = "calculated"`, Real in rad shown in deg, no start value, no bounds.
 const fn local(name: &'static str, description: &'static str) -> Variable {
-    var(
-        name,
-        description,
-        Causality::Local,
-        Variability::Continuous,
-        Some(Initial::Calculated),
-        real(None, "rad", Some("deg"), None),
-    )
+    let ty = VarType::real(None, Some("rad"), Some("deg"), None);
+    Variable {
+        initial: Some(Initial::Calculated),
+        ..Variable::new(name, description, ty)
+    }
 }
 
 /// The inputs every torque depends on (direct feedthrough).
 const TAU_DEPENDS_ON: &[u32] = &[vr::THETA1, vr::THETA2, vr::THETA1_REF, vr::THETA2_REF];
 
+/// A torque output: [`Variable::output`] (continuous, calculated, N.m, no bounds) that
+/// depends on [`TAU_DEPENDS_ON`] (`dependenciesKind = "dependent"`).
 const fn output(name: &'static str, description: &'static str) -> Variable {
-    Variable {
-        name,
-        value_reference: 0,
-        description,
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        initial: Some(Initial::Calculated),
-        ty: VarType::Real {
-            start: None,
-            unit: Some("N.m"),
-            display_unit: None,
-            min: None,
-            max: None,
-            min_exclusive: false,
-        },
-        dependencies: Dependencies::On(TAU_DEPENDS_ON, "dependent"),
-    }
+    Variable::output(name, description, "N.m", None)
+        .with_dependencies(Dependencies::On(TAU_DEPENDS_ON, "dependent"))
 }
 
+/// The reference filter time constant in use: `causality = "calculatedParameter"`,
+/// `variability = "fixed"`, `initial = "calculated"`, Real in s, no start value, no bounds.
 const fn tr_effective(name: &'static str, description: &'static str) -> Variable {
-    var(
-        name,
-        description,
-        Causality::CalculatedParameter,
-        Variability::Fixed,
-        Some(Initial::Calculated),
-        real(None, "s", None, None),
-    )
+    let ty = VarType::real(None, Some("s"), None, None);
+    Variable {
+        causality: Causality::CalculatedParameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Calculated),
+        ..Variable::new(name, description, ty)
+    }
 }
 
 fmi2_export::declare_variables! {
@@ -246,52 +151,40 @@ fmi2_export::declare_variables! {
         reference::INTERNAL_STEP,
         reference::EXTERNAL,
     ) => integer |m| m.p.reference;
-    MASTER_DELAY = 33: parameter(
+    MASTER_DELAY = 33: Variable::parameter(
         "master_delay",
         "Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)",
-        VarType::Integer {
-            start: Some(0),
-            min: Some(0),
-            max: Some(MASTER_DELAY_MAX),
-        },
+        VarType::integer(0, 0, MASTER_DELAY_MAX),
     ) => integer |m| m.p.master_delay;
-    LAMBDA1 = 40: parameter(
+    LAMBDA1 = 40: Variable::parameter(
         "lambda1",
         "IMC filter time constant of joint 1 (> 0)",
-        positive(0.01, "s"),
+        VarType::positive(0.01, Some("s")),
     ) => real |m| m.p.lambda[0];
-    LAMBDA2 = 41: parameter(
+    LAMBDA2 = 41: Variable::parameter(
         "lambda2",
         "IMC filter time constant of joint 2 (> 0)",
-        positive(0.01, "s"),
+        VarType::positive(0.01, Some("s")),
     ) => real |m| m.p.lambda[1];
-    N1 = 42: parameter(
+    N1 = 42: Variable::parameter(
         "n1",
         "IMC filter order of joint 1: f1 = (n1 lambda1 s + 1)/(lambda1 s + 1)^n1",
-        VarType::Integer {
-            start: Some(3),
-            min: Some(N_MIN),
-            max: Some(N_MAX),
-        },
+        VarType::integer(3, N_MIN, N_MAX),
     ) => integer |m| m.p.n[0];
-    N2 = 43: parameter(
+    N2 = 43: Variable::parameter(
         "n2",
         "IMC filter order of joint 2: f2 = (n2 lambda2 s + 1)/(lambda2 s + 1)^n2",
-        VarType::Integer {
-            start: Some(3),
-            min: Some(N_MIN),
-            max: Some(N_MAX),
-        },
+        VarType::integer(3, N_MIN, N_MAX),
     ) => integer |m| m.p.n[1];
-    TR1 = 44: parameter(
+    TR1 = 44: Variable::parameter(
         "Tr1",
         "Reference filter time constant of joint 1; negative (default) = automatic n1*lambda1, 0 = no reference filter",
-        real(Some(-1.0), "s", None, None),
+        VarType::real(Some(-1.0), Some("s"), None, None),
     ) => real |m| m.p.tr[0];
-    TR2 = 45: parameter(
+    TR2 = 45: Variable::parameter(
         "Tr2",
         "Reference filter time constant of joint 2; negative (default) = automatic n2*lambda2, 0 = no reference filter",
-        real(Some(-1.0), "s", None, None),
+        VarType::real(Some(-1.0), Some("s"), None, None),
     ) => real |m| m.p.tr[1];
     TR1_EFFECTIVE = 46: tr_effective(
         "Tr1_effective",
@@ -301,95 +194,95 @@ fmi2_export::declare_variables! {
         "Tr2_effective",
         "Reference filter time constant used for joint 2",
     ) => real_get |m| m.p.tr_effective(1);
-    KP1 = 50: parameter(
+    KP1 = 50: Variable::parameter(
         "Kp1",
         "PID proportional gain, joint 1",
-        real(Some(0.5), "N.m/rad", None, Some(0.0)),
+        VarType::real(Some(0.5), Some("N.m/rad"), None, Some(0.0)),
     ) => real |m| m.p.gains[0].kp;
-    KI1 = 51: parameter(
+    KI1 = 51: Variable::parameter(
         "Ki1",
         "PID integral gain, joint 1",
-        real(Some(0.5), "N.m/(rad.s)", None, Some(0.0)),
+        VarType::real(Some(0.5), Some("N.m/(rad.s)"), None, Some(0.0)),
     ) => real |m| m.p.gains[0].ki;
-    KD1 = 52: parameter(
+    KD1 = 52: Variable::parameter(
         "Kd1",
         "PID derivative gain, joint 1",
-        real(Some(0.5), "N.m.s/rad", None, Some(0.0)),
+        VarType::real(Some(0.5), Some("N.m.s/rad"), None, Some(0.0)),
     ) => real |m| m.p.gains[0].kd;
-    KP2 = 53: parameter(
+    KP2 = 53: Variable::parameter(
         "Kp2",
         "PID proportional gain, joint 2",
-        real(Some(1.0), "N.m/rad", None, Some(0.0)),
+        VarType::real(Some(1.0), Some("N.m/rad"), None, Some(0.0)),
     ) => real |m| m.p.gains[1].kp;
-    KI2 = 54: parameter(
+    KI2 = 54: Variable::parameter(
         "Ki2",
         "PID integral gain, joint 2",
-        real(Some(1.0), "N.m/(rad.s)", None, Some(0.0)),
+        VarType::real(Some(1.0), Some("N.m/(rad.s)"), None, Some(0.0)),
     ) => real |m| m.p.gains[1].ki;
-    KD2 = 55: parameter(
+    KD2 = 55: Variable::parameter(
         "Kd2",
         "PID derivative gain, joint 2",
-        real(Some(1.0), "N.m.s/rad", None, Some(0.0)),
+        VarType::real(Some(1.0), Some("N.m.s/rad"), None, Some(0.0)),
     ) => real |m| m.p.gains[1].kd;
-    N = 56: parameter(
+    N = 56: Variable::parameter(
         "N",
         "PID derivative filter bandwidth: D term Kd N s/(s + N) (> 0)",
-        positive(100.0, "1/s"),
+        VarType::positive(100.0, Some("1/s")),
     ) => real |m| m.p.big_n;
-    M1 = 60: parameter(
+    M1 = 60: Variable::parameter(
         "m1",
         "Nominal model: mass of link 1",
-        real(Some(T2.m1), "kg", None, Some(0.0)),
+        VarType::real(Some(T2.m1), Some("kg"), None, Some(0.0)),
     ) => real |m| m.p.nominal.m1;
-    M2 = 61: parameter(
+    M2 = 61: Variable::parameter(
         "m2",
         "Nominal model: mass of link 2",
-        real(Some(T2.m2), "kg", None, Some(0.0)),
+        VarType::real(Some(T2.m2), Some("kg"), None, Some(0.0)),
     ) => real |m| m.p.nominal.m2;
-    L1 = 62: parameter(
+    L1 = 62: Variable::parameter(
         "l1",
         "Nominal model: joint-to-centre-of-gravity distance of link 1",
-        real(Some(T2.l1), "m", None, Some(0.0)),
+        VarType::real(Some(T2.l1), Some("m"), None, Some(0.0)),
     ) => real |m| m.p.nominal.l1;
-    L2 = 63: parameter(
+    L2 = 63: Variable::parameter(
         "l2",
         "Nominal model: joint-to-centre-of-gravity distance of link 2",
-        real(Some(T2.l2), "m", None, Some(0.0)),
+        VarType::real(Some(T2.l2), Some("m"), None, Some(0.0)),
     ) => real |m| m.p.nominal.l2;
-    F1 = 64: parameter(
+    F1 = 64: Variable::parameter(
         "f1",
         "Nominal model: viscous friction of motor shaft 1",
-        real(Some(T2.f1), "kg.m2/s", None, Some(0.0)),
+        VarType::real(Some(T2.f1), Some("kg.m2/s"), None, Some(0.0)),
     ) => real |m| m.p.nominal.f1;
-    F2 = 65: parameter(
+    F2 = 65: Variable::parameter(
         "f2",
         "Nominal model: viscous friction of motor shaft 2",
-        real(Some(T2.f2), "kg.m2/s", None, Some(0.0)),
+        VarType::real(Some(T2.f2), Some("kg.m2/s"), None, Some(0.0)),
     ) => real |m| m.p.nominal.f2;
-    H1 = 66: parameter(
+    H1 = 66: Variable::parameter(
         "h1",
         "Nominal model: moment of inertia of motor 1",
-        real(Some(T2.h1), "kg.m2", None, Some(0.0)),
+        VarType::real(Some(T2.h1), Some("kg.m2"), None, Some(0.0)),
     ) => real |m| m.p.nominal.h1;
-    H2 = 67: parameter(
+    H2 = 67: Variable::parameter(
         "h2",
         "Nominal model: moment of inertia of motor 2",
-        real(Some(T2.h2), "kg.m2", None, Some(0.0)),
+        VarType::real(Some(T2.h2), Some("kg.m2"), None, Some(0.0)),
     ) => real |m| m.p.nominal.h2;
-    STEP_TIME = 70: parameter(
+    STEP_TIME = 70: Variable::parameter(
         "step_time",
         "Time of the internal reference step",
-        real(Some(0.1), "s", None, None),
+        VarType::real(Some(0.1), Some("s"), None, None),
     ) => real |m| m.p.step_time;
-    STEP_THETA1 = 71: parameter(
+    STEP_THETA1 = 71: Variable::parameter(
         "step_theta1",
         "Internal step reference for theta1 after step_time (0 before)",
-        real(Some(STEP_THETA1_DEFAULT), "rad", Some("deg"), None),
+        VarType::real(Some(STEP_THETA1_DEFAULT), Some("rad"), Some("deg"), None),
     ) => real |m| m.p.step_theta[0];
-    STEP_THETA2 = 72: parameter(
+    STEP_THETA2 = 72: Variable::parameter(
         "step_theta2",
         "Internal step reference for theta2 after step_time (0 before)",
-        real(Some(0.0), "rad", Some("deg"), None),
+        VarType::real(Some(0.0), Some("rad"), Some("deg"), None),
     ) => real |m| m.p.step_theta[1];
 }
 

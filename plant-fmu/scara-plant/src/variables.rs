@@ -5,10 +5,7 @@
 //! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
-use model_description::{
-    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, Unit, VarType, Variability,
-    Variable, units,
-};
+use model_description::{DefaultExperiment, ModelInfo, Unit, VarType, Variable, units};
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraPlant;
@@ -23,53 +20,17 @@ const T2: ScaraParams = ScaraParams::TABLE2;
 /// (`plant-fmu/README.md`, "Accuracy").
 pub const DEFAULT_MAX_STEP: f64 = 1e-3;
 
-const fn real(
-    start: Option<f64>,
-    unit: Option<&'static str>,
-    display_unit: Option<&'static str>,
-    min: Option<f64>,
-) -> VarType {
-    VarType::Real {
-        start,
-        unit,
-        display_unit,
-        min,
-        max: None,
-        min_exclusive: false,
-    }
-}
-
+/// A torque input (N.m, start 0): [`Variable::input`] (continuous, no `initial`).
 const fn input(name: &'static str, description: &'static str) -> Variable {
-    Variable {
+    Variable::input(
         name,
-        value_reference: 0,
         description,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        ty: real(Some(0.0), Some("N.m"), None, None),
-        dependencies: Dependencies::NotListed,
-    }
+        VarType::real(Some(0.0), Some("N.m"), None, None),
+    )
 }
 
-const fn output(
-    name: &'static str,
-    description: &'static str,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-) -> Variable {
-    Variable {
-        name,
-        value_reference: 0,
-        description,
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        initial: Some(Initial::Calculated),
-        ty: real(None, Some(unit), display_unit, None),
-        dependencies: Dependencies::None,
-    }
-}
-
+/// A physical parameter or start value: [`Variable::parameter`] (fixed, exact) of type
+/// [`VarType::real`] (inclusive `min`, no `max`).
 const fn parameter(
     name: &'static str,
     description: &'static str,
@@ -78,16 +39,11 @@ const fn parameter(
     display_unit: Option<&'static str>,
     min: Option<f64>,
 ) -> Variable {
-    Variable {
+    Variable::parameter(
         name,
-        value_reference: 0,
         description,
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        ty: real(Some(start), Some(unit), display_unit, min),
-        dependencies: Dependencies::NotListed,
-    }
+        VarType::real(Some(start), Some(unit), display_unit, min),
+    )
 }
 
 fmi2_export::declare_variables! {
@@ -96,17 +52,17 @@ fmi2_export::declare_variables! {
         => real |m| m.tau[0];
     TAU2 = 2: input("tau2", "Generalized torque on the absolute angle theta2 (motor 2)")
         => real |m| m.tau[1];
-    THETA1 = 10: output("theta1", "Absolute angle of link 1 from the y axis", "rad", Some("deg"))
+    THETA1 = 10: Variable::output("theta1", "Absolute angle of link 1 from the y axis", "rad", Some("deg"))
         => real_get |m| m.current()[0];
-    THETA2 = 11: output("theta2", "Absolute angle of link 2 from the y axis", "rad", Some("deg"))
+    THETA2 = 11: Variable::output("theta2", "Absolute angle of link 2 from the y axis", "rad", Some("deg"))
         => real_get |m| m.current()[1];
-    OMEGA1 = 12: output("omega1", "Angular rate der(theta1)", "rad/s", Some("deg/s"))
+    OMEGA1 = 12: Variable::output("omega1", "Angular rate der(theta1)", "rad/s", Some("deg/s"))
         => real_get |m| m.current()[2];
-    OMEGA2 = 13: output("omega2", "Angular rate der(theta2)", "rad/s", Some("deg/s"))
+    OMEGA2 = 13: Variable::output("omega2", "Angular rate der(theta2)", "rad/s", Some("deg/s"))
         => real_get |m| m.current()[3];
-    X = 14: output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", Some("mm"))
+    X = 14: Variable::output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", Some("mm"))
         => real_get |m| m.tip()[0];
-    Y = 15: output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", Some("mm"))
+    Y = 15: Variable::output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", Some("mm"))
         => real_get |m| m.tip()[1];
     M1 = 20: parameter("m1", "Mass of link 1", T2.m1, "kg", None, Some(0.0))
         => real |m| m.params.m1;
@@ -150,15 +106,11 @@ fmi2_export::declare_variables! {
         => real |m| m.start[2];
     OMEGA2_START = 33: parameter("omega2_start", "Initial omega2", 0.0, "rad/s", Some("deg/s"), None)
         => real |m| m.start[3];
-    MAX_STEP = 40: Variable {
-        name: "max_step",
-        value_reference: 0,
-        description: "Largest internal integrator step (Runge-Kutta, order 6): each communication \
-                      step h is split into ceil(h/max_step) equal sub-steps",
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        initial: Some(Initial::Exact),
-        ty: VarType::Real {
+    MAX_STEP = 40: Variable::parameter(
+        "max_step",
+        "Largest internal integrator step (Runge-Kutta, order 6): each communication \
+         step h is split into ceil(h/max_step) equal sub-steps",
+        VarType::Real {
             start: Some(DEFAULT_MAX_STEP),
             unit: Some("s"),
             display_unit: None,
@@ -166,8 +118,7 @@ fmi2_export::declare_variables! {
             max: Some(1.0),
             min_exclusive: false,
         },
-        dependencies: Dependencies::NotListed,
-    } => real |m| m.max_step;
+    ) => real |m| m.max_step;
 }
 
 /// The units the plant's variables use, in `<UnitDefinitions>` order.
