@@ -2,17 +2,15 @@
 //! packaged archive, so that a new registry entry is covered without editing this file (the
 //! Python side of the same: `integration-tests/python/test_registry.py`).
 
-use integration_tests::archive::{self, FMI2_FUNCTIONS};
+use integration_tests::archive;
 use scara_master::{Fmu, archive::FMUS};
 
 /// The linux64 library of each archive defines exactly the 34 FMI 2.0 functions as dynamic
 /// symbols, nothing else (`nm -D --defined-only`; the win64 DLLs: `win64.rs`).
 #[test]
 fn every_shipped_library_exports_exactly_the_34_functions() {
-    let mut want = FMI2_FUNCTIONS.to_vec();
-    want.sort_unstable();
-    want.dedup();
-    assert_eq!(want.len(), 34);
+    // The list (34 distinct names: `fmi2-loader`'s own test) is what `check_fmi2_exports`
+    // compares each library's dynamic symbols with.
     for p in FMUS {
         let fmu = Fmu::packaged(p.id()).unwrap();
         let lib = fmu.shared_library().unwrap();

@@ -134,12 +134,10 @@ pub(crate) fn run_experiment(write_docs: bool) -> Result<(), DynError> {
             })?;
         }
         fs::write(src.join(EXPORTS), &text)?;
-        run(
-            Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-                .args(["xtask", "fmu"])
-                .current_dir(&src)
-                .env("CARGO_TARGET_DIR", &build_dir),
-        )?;
+        run(cargo()
+            .args(["xtask", "fmu"])
+            .current_dir(&src)
+            .env("CARGO_TARGET_DIR", &build_dir))?;
         let fmu = root.join(v.name).join("fmu");
         fs::create_dir_all(&fmu)?;
         for entry in fs::read_dir(build_dir.join("fmu"))? {
