@@ -32,7 +32,7 @@ use crate::ffi::{
 use crate::fmu_state;
 use crate::instance::{Instance, Sim, base_name, instance_tag};
 use crate::logger::{Category, Logger};
-use crate::model::{CoSimModel, ModelError};
+use crate::model::{CoSimModel, ModelError, Severity};
 use crate::resource;
 use crate::state::{Func, State, allowed, settable, settable_states};
 
@@ -1367,7 +1367,11 @@ pub fn do_step<M: CoSimModel>(
             return Straight::GENERAL;
         }
         let result = step(sim, t, h);
-        Straight::of(inst, Func::DoStep, result)
+        let status = Straight::of(inst, Func::DoStep, result);
+        if inst.sim.model.has_messages() {
+            return Straight(deliver_messages(inst, status.0));
+        }
+        status
     };
     let general = |inst: &mut Instance<M>, (): ()| do_step_general(inst, t, h);
     dispatch_fast(inst, Func::DoStep, (), fast, general)
@@ -1397,9 +1401,43 @@ fn do_step_general<M: CoSimModel>(inst: &mut Instance<M>, t: f64, h: f64) -> fmi
                 t + h
             ));
         }
-        step(sim, t, h)
+        let status = step(sim, t, h)?;
+        Ok(deliver_messages(inst, status))
     };
     dispatch(Some(inst), Func::DoStep, body)
+}
+
+/// Logs the model's pending messages ([`CoSimModel::take_messages`]) after a successful call
+/// that returned `status`: an Info under `logEvents` when enabled, a Warning always (status
+/// `fmi2Warning`, category `logStatusWarning`), which also turns an `fmi2OK` into
+/// `fmi2Warning`. Out of line: the messages are rare (a model reports what it detected once).
+#[cold]
+#[inline(never)]
+fn deliver_messages<M: CoSimModel>(inst: &mut Instance<M>, status: fmi2Status) -> fmi2Status {
+    let mut warned = false;
+    let logger = &inst.logger;
+    inst.sim
+        .model
+        .take_messages(&mut |severity, message| match severity {
+            Severity::Info => {
+                if logger.enabled(Category::Events) {
+                    logger.log(fmi2OK, Category::Events, &message.to_string());
+                }
+            }
+            Severity::Warning => {
+                warned = true;
+                logger.log(
+                    ffi::fmi2Warning,
+                    Category::StatusWarning,
+                    &message.to_string(),
+                );
+            }
+        });
+    if warned && status == fmi2OK {
+        ffi::fmi2Warning
+    } else {
+        status
+    }
 }
 
 /// The step of `fmi2DoStep` once its arguments are checked: the model's step and the new

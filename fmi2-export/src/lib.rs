@@ -35,7 +35,7 @@ pub mod state;
 pub mod variables;
 
 pub use instance::at_start;
-pub use model::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+pub use model::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
 pub use model_description;
 pub use variables::VariableAccess;
 

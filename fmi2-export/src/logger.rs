@@ -1,7 +1,7 @@
 //! Logging through the master's `fmi2CallbackLogger`, gated by the declared log categories.
 //!
 //! Rules (FMI 2.0.4 §2.1.5, §2.1.7): messages go only to the master's logger (never stderr);
-//! errors are always logged, everything else only when logging is on and the message's
+//! warnings and errors are always logged, everything else only when logging is on and the message's
 //! category (or `logAll`) is enabled by `fmi2SetDebugLogging`. The message is formatted in
 //! Rust and passed as the format string with every `%` doubled and no variadic arguments;
 //! NUL bytes are removed. Category and instance name are never NULL.
@@ -80,10 +80,14 @@ impl Logger {
         Ok(())
     }
 
-    /// True if a message of `category` would reach the master.
+    /// True if a message of `category` would reach the master: warnings, errors and fatal
+    /// errors always (they come with the status the call returns, and `loggingOn` switches
+    /// *debug* logging, FMI 2.0.4 §2.1.5), everything else when enabled.
     pub fn enabled(&self, category: Category) -> bool {
-        matches!(category, Category::StatusError | Category::StatusFatal)
-            || self.enabled[category as usize]
+        matches!(
+            category,
+            Category::StatusWarning | Category::StatusError | Category::StatusFatal
+        ) || self.enabled[category as usize]
             || self.enabled[Category::All as usize]
     }
 

@@ -44,10 +44,12 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
         Ok(())
     }
 
-    /// Called by every generated setter before it stores a value: a model drops what it
-    /// cached from the old values here.
+    /// Called by every generated setter before it stores the value of the variable `vr`: a
+    /// model drops what it cached from the old values here (and may note which of its inputs
+    /// the master set, and when). Restoring an FMU state and applying the start values call
+    /// it too.
     #[inline]
-    fn on_set(&mut self) {}
+    fn on_set(&mut self, _vr: u32) {}
 
     /// `fmi2EnterInitializationMode`: the experiment's start time is known from here on.
     fn enter_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
@@ -62,6 +64,21 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     /// Must not allocate on success. On `Err` the model keeps the state it had at `t`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
+    /// Whether the model has messages for the master's logger ([`CoSimModel::take_messages`]).
+    /// The export layer asks after every successful `fmi2DoStep`; keep it a flag test.
+    #[inline]
+    fn has_messages(&self) -> bool {
+        false
+    }
+
+    /// Hands the pending messages to `log`, in order, and forgets them. `log` formats a
+    /// message only when it will be shown, so a model keeps its messages as plain data and
+    /// writes them with `format_args!` here: nothing is allocated for a message nobody reads.
+    /// A [`Severity::Info`] message is logged under `logEvents` (when enabled); a
+    /// [`Severity::Warning`] is always logged, with status `fmi2Warning`, and the
+    /// `fmi2DoStep` that reported it returns `fmi2Warning` (the step itself succeeded).
+    fn take_messages(&mut self, _log: &mut dyn FnMut(Severity, std::fmt::Arguments<'_>)) {}
+
     /// Appends the model's own state to `w`, for `fmi2SerializeFMUstate`: what is not a
     /// settable variable (integrated states, internal filters, caches that affect results,
     /// flags). The inputs and parameters are written by the export layer from the variable
@@ -74,6 +91,17 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     /// be checked here (finite, …), and then the parameters as a whole if the state says
     /// the model was initialized.
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError>;
+}
+
+/// How a model's message ([`CoSimModel::take_messages`]) reaches the master.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Severity {
+    /// What the model detected or decided: `fmi2OK`, category `logEvents`, shown when the
+    /// master enables it.
+    Info,
+    /// Something the user should know because a result may not be what they expect:
+    /// `fmi2Warning`, category `logStatusWarning`, always logged.
+    Warning,
 }
 
 /// A serialized FMU state is malformed.

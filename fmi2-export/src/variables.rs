@@ -54,7 +54,8 @@ pub trait VariableAccess {
 ///
 /// Expands to `pub mod vr { pub const NAME: u32 = …; }`, `pub const VARIABLES: &[Variable]`
 /// and `impl fmi2_export::VariableAccess for Model`. Every setter first calls
-/// [`crate::CoSimModel::on_set`] (a model drops caches there).
+/// [`crate::CoSimModel::on_set`] with the variable's value reference (a model drops caches
+/// there, and may note which input the master set).
 #[macro_export]
 macro_rules! declare_variables {
     (
@@ -96,7 +97,7 @@ macro_rules! declare_variables {
             fn set_real(&mut self, vr: u32, value: f64) -> Option<()> {
                 match vr {
                     $( $vr if $crate::__access!(is_set real $kind) => {
-                        <$model as $crate::CoSimModel>::on_set(self);
+                        <$model as $crate::CoSimModel>::on_set(self, $vr);
                         $crate::__access!(set real $kind self, $m, $access, value)
                     } )*
                     _ => None,
@@ -117,7 +118,7 @@ macro_rules! declare_variables {
             fn set_integer(&mut self, vr: u32, value: i32) -> Option<()> {
                 match vr {
                     $( $vr if $crate::__access!(is_set integer $kind) => {
-                        <$model as $crate::CoSimModel>::on_set(self);
+                        <$model as $crate::CoSimModel>::on_set(self, $vr);
                         $crate::__access!(set integer $kind self, $m, $access, value)
                     } )*
                     _ => None,
@@ -138,7 +139,7 @@ macro_rules! declare_variables {
             fn set_boolean(&mut self, vr: u32, value: bool) -> Option<()> {
                 match vr {
                     $( $vr if $crate::__access!(is_set boolean $kind) => {
-                        <$model as $crate::CoSimModel>::on_set(self);
+                        <$model as $crate::CoSimModel>::on_set(self, $vr);
                         $crate::__access!(set boolean $kind self, $m, $access, value)
                     } )*
                     _ => None,

@@ -66,6 +66,9 @@
     <ScalarVariable name="tau2" valueReference="11" description="Torque command for joint 2 (to the plant&apos;s tau2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
+    <ScalarVariable name="tau_time" valueReference="12" description="Time stamp of tau1, tau2: the communication point they belong to, the start of the step over which they are to be held (to the plant&apos;s tau_time: lets it hold them over the right step in a master that steps the controller first)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
     <ScalarVariable name="theta1_ref_filtered" valueReference="20" description="Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
@@ -87,8 +90,11 @@
     <ScalarVariable name="reference" valueReference="32" description="Reference source: 1 = internal step at step_time to (step_theta1, step_theta2), 2 = external inputs theta1_ref, theta2_ref" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="2" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="master_delay" valueReference="33" description="Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="1" start="0"/>
+    <ScalarVariable name="master_delay" valueReference="33" description="The older form of master_algorithm, for parameter sets that pin it: -1 (default) = as master_algorithm; 0 = Gauss-Seidel (the torques use the angles set at the same point); 1 = Jacobi (every torque uses the angles predicted one step ahead with the internal model)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="-1" max="1" start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="master_algorithm" valueReference="34" description="The co-simulation master&apos;s algorithm: 0 (default) = automatic, detected from the order of the master&apos;s calls and the angles&apos; response; 1 = Gauss-Seidel (angles set before the torques are read); 2 = Jacobi (torques read before the angles are set, predicted one step ahead); 3 = staggered, plant stepped first; 4 = staggered, controller stepped first (outputs read after each FMU&apos;s step)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="4" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="lambda1" valueReference="40" description="IMC filter time constant of joint 1 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0" start="0.01"/>
@@ -173,12 +179,14 @@
     <Outputs>
       <Unknown index="5" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="6" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="5"/>
       <Unknown index="6"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
+      <Unknown index="7"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

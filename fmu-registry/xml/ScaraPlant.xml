@@ -46,6 +46,9 @@
     <ScalarVariable name="tau2" valueReference="2" description="Generalized torque on the absolute angle theta2 (motor 2)" causality="input" variability="continuous">
       <Real unit="N.m" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="tau_time" valueReference="3" description="Time stamp of tau1, tau2: the communication point they belong to (connect ScaraController.tau_time). Torques stamped with the end of the step (t + h), which a master that steps the controller before the plant hands over, are held over the next step instead; unconnected, the torques just set are held" causality="input" variability="continuous">
+      <Real unit="s" start="0"/>
+    </ScalarVariable>
     <ScalarVariable name="theta1" valueReference="10" description="Absolute angle of link 1 from the y axis" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
@@ -106,20 +109,20 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3"/>
       <Unknown index="4"/>
       <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
+      <Unknown index="9"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

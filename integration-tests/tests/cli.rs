@@ -90,6 +90,7 @@ fn closed_loop_metrics_and_out() {
         torque_offset: [0.01, 0.0],
         record: vec![(PLANT, "x"), (CONTROLLER, "model_theta1")],
         algorithm: Algorithm::GaussSeidel,
+        order: None,
     };
     let want = run_scenario(
         &Fmu::plant().unwrap(),
@@ -156,6 +157,7 @@ fn closed_loop_metrics_json() {
         torque_offset: [0.0; 2],
         record: vec![],
         algorithm: Algorithm::GaussSeidel,
+        order: None,
     };
     let run = run_scenario(&plant, &controller, &scenario, 1e-3, 0.4).unwrap();
     let steps = scara_master::paper::controller_steps(&controller, &params).unwrap();

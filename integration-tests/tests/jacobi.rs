@@ -265,6 +265,7 @@ fn jacobi_records_with_the_outputs() {
         torque_offset: [0.01, 0.0],
         record: vec![(CONTROLLER, "tau1"), (PLANT, "tau1"), (PLANT, "theta1")],
         algorithm: Algorithm::Jacobi,
+        order: None,
     };
     let r = run_scenario(&fmus.0, &fmus.1, &scenario, H, 0.3).unwrap();
     for (k, row) in r.rows.iter().enumerate() {

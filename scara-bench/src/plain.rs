@@ -120,17 +120,29 @@ impl Plain {
 
         let mut cm = at_start::<ScaraController>()?;
         let mut int = |vr| cm.get_integer(vr).ok_or(format!("controller vr {vr}"));
-        let (md, st, rf, delay) = (
+        let (md, st, rf, delay, algorithm) = (
             int(cv::vr::MODE)?,
             int(cv::vr::STRUCTURE)?,
             int(cv::vr::REFERENCE)?,
             int(cv::vr::MASTER_DELAY)?,
+            int(cv::vr::MASTER_ALGORITHM)?,
         );
         let n = [int(cv::vr::N1)?, int(cv::vr::N2)?];
-        if (md, st, rf, delay) != (mode::IMC, structure::CLASSICAL, reference::INTERNAL_STEP, 0) {
+        // The automatic master detection: under this Gauss-Seidel loop (angles set, then the
+        // torques read) the torques and the step use the angles set, as pinned Gauss-Seidel.
+        if (md, st, rf, delay, algorithm)
+            != (
+                mode::IMC,
+                structure::CLASSICAL,
+                reference::INTERNAL_STEP,
+                -1,
+                0,
+            )
+        {
             return Err(format!(
                 "controller defaults mode {md}, structure {st}, reference {rf}, master_delay \
-                 {delay}: not the IMC classical loop with the internal step"
+                 {delay}, master_algorithm {algorithm}: not the IMC classical loop with the \
+                 internal step and the automatic master detection"
             ));
         }
         let mut real = |vr| cm.get_real(vr).ok_or(format!("controller vr {vr}"));
@@ -168,6 +180,7 @@ impl Plain {
             step_time: real(cv::vr::STEP_TIME)?,
             step_theta: [real(cv::vr::STEP_THETA1)?, real(cv::vr::STEP_THETA2)?],
             master_delay: delay,
+            master_algorithm: algorithm,
         };
         let block = Block::from_lti(&params.block()?)?;
         if block.nx != NX {

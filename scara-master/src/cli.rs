@@ -8,7 +8,8 @@
 //!                          [--set controller.name=value ...] [--mode imc|pid]
 //!                          [--record plant.name|controller.name ...]
 //!                          [--disturbance tau1=N.m|tau2=N.m ...]
-//!                          [--algorithm gauss-seidel|jacobi]
+//!                          [--algorithm gauss-seidel|jacobi|staggered]
+//!                          [--order controller,plant]
 //!                          [--trajectory line|circle]
 //!                          [--out file.csv] [--metrics | --summary]
 //!                          [--metrics-json file.json]
@@ -34,10 +35,13 @@
 //! lists every parameter with its units and start value.
 //!
 //! `closed-loop` runs plant and controller coupled ([`simulate_scenario_keeping_rows`]),
-//! Gauss-Seidel or with `--algorithm jacobi` Jacobi ([`Algorithm`]), and prints
-//! `time,theta1,theta2,tau1,tau2`, one row per communication point including t = 0 and the stop
-//! time: the angles at t_k and the torques the plant holds over the next step (Jacobi: read at t_k
-//! before the inputs are set). `--set` names the FMU as a prefix; `--mode imc|pid` is `--set
+//! Gauss-Seidel, with `--algorithm jacobi` Jacobi, or with `--algorithm staggered` one slave
+//! after the other in `--order` (default `controller,plant`; with `--trajectory`
+//! `trajectory,controller,plant`), each set from the others' outputs after their last step
+//! ([`Algorithm`]), and prints `time,theta1,theta2,tau1,tau2`, one row per communication point
+//! including t = 0 and the stop time: the angles at t_k and the torques the plant is given for
+//! the next step (Jacobi: read at t_k before the inputs are set; staggered: set just before
+//! the plant's step). `--set` names the FMU as a prefix; `--mode imc|pid` is `--set
 //! controller.mode=1|2`; step and stop default to the plant's DefaultExperiment. Every option is
 //! given at most once, and every variable, joint or column once among the repeatable ones (`--mode
 //! pid --set controller.mode=1` is an error, not "last wins"). The inputs the loop connects
@@ -138,7 +142,8 @@ macro_rules! closed_loop_usage {
                                 [--set controller.name=value ...] [--mode imc|pid]
                                 [--record plant.name|controller.name ...]
                                 [--disturbance tau1=N.m|tau2=N.m ...]
-                                [--algorithm gauss-seidel|jacobi]
+                                [--algorithm gauss-seidel|jacobi|staggered]
+                                [--order controller,plant]
                                 [--trajectory line|circle]
                                 [--out file.csv] [--metrics | --summary]
                                 [--metrics-json file.json]
@@ -367,15 +372,26 @@ pub struct ClosedLoop {
     /// [`Cli::from_command_line`]).
     #[arg(skip)]
     pub disturbance: [f64; 2],
-    /// The master's algorithm: gauss-seidel (the controller sees the angles of t_k) or jacobi
-    /// (all outputs read before any input is set: one step of delay)
+    /// The master's algorithm: gauss-seidel (the controller sees the angles of t_k), jacobi
+    /// (all outputs read before any input is set) or staggered (one slave after the other in
+    /// --order, each set from the others' outputs after their last step)
     #[arg(
         long,
-        value_name = "gauss-seidel|jacobi",
+        value_name = "gauss-seidel|jacobi|staggered",
         value_enum,
         default_value_t = Algorithm::GaussSeidel
     )]
     pub algorithm: Algorithm,
+    /// The staggered master's order of the slaves, comma-separated: controller,plant (the
+    /// default) or plant,controller; with --trajectory all three (default
+    /// trajectory,controller,plant)
+    #[arg(
+        long,
+        value_name = "controller,plant",
+        value_parser = slave_order,
+        requires = "algorithm"
+    )]
+    pub order: Option<SlaveOrder>,
     /// Run the ScaraTrajectory FMU as a third slave driving the controller's reference: a
     /// line or a circle of the tip
     #[arg(
@@ -542,6 +558,29 @@ impl ClosedLoop {
     fn slaves(&self) -> usize {
         if self.trajectory.is_some() { 3 } else { 2 }
     }
+}
+
+/// `--order`: the staggered master's order of the slaves, as indices into its slaves
+/// ([`PLANT`], [`CONTROLLER`], [`TRAJECTORY`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SlaveOrder(pub Vec<usize>);
+
+/// `--order`: the slaves' names (`plant`, `controller`, `trajectory`), comma-separated, each
+/// once.
+fn slave_order(text: &str) -> Result<SlaveOrder, String> {
+    let mut order = Vec::new();
+    for name in text.split(',') {
+        let Some(&(_, i, _)) = MODELS.iter().find(|(n, _, _)| *n == name.trim()) else {
+            return Err(format!(
+                "`{name}` is not a slave: expected plant, controller or trajectory"
+            ));
+        };
+        if order.contains(&i) {
+            return Err(format!("`{name}` is given twice"));
+        }
+        order.push(i);
+    }
+    Ok(SlaveOrder(order))
 }
 
 /// The controller's `reference` value of the external inputs.
@@ -1110,6 +1149,7 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         torque_offset: o.disturbance,
         record: o.record.iter().map(|(i, n, _)| (*i, n.as_str())).collect(),
         algorithm: o.algorithm,
+        order: o.order.as_ref().map(|o| o.0.clone()),
     };
     if o.summary {
         let summary = closed_loop_summary(
@@ -1170,6 +1210,10 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         &o.set,
         o.disturbance,
     );
+    if let Some(order) = &o.order {
+        let names: Vec<&str> = order.0.iter().map(|&i| MODELS[i].0).collect();
+        line.push_str(&format!(", order {}", names.join(",")));
+    }
     if let Some(path) = o.trajectory {
         line.push_str(&format!(", trajectory {}", path.name()));
     }

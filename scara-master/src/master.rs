@@ -329,13 +329,15 @@ pub fn coupled_connections(slaves: usize) -> Vec<Connection> {
 }
 
 /// The closed loop: the plant's angles into the controller's measurements, the controller's
-/// torques into the plant.
+/// torques and their time stamp into the plant (`tau_time`: the plant then holds each torque
+/// over the step it belongs to, whatever the master's order; `plant-fmu/README.md`).
 pub fn scara_loop() -> Vec<Connection> {
     vec![
         Connection::new((PLANT, "theta1"), (CONTROLLER, "theta1")),
         Connection::new((PLANT, "theta2"), (CONTROLLER, "theta2")),
         Connection::new((CONTROLLER, "tau1"), (PLANT, "tau1")),
         Connection::new((CONTROLLER, "tau2"), (PLANT, "tau2")),
+        Connection::new((CONTROLLER, "tau_time"), (PLANT, "tau_time")),
     ]
 }
 
@@ -445,17 +447,28 @@ pub enum Algorithm {
     /// torques still computed with its inputs from `t_k`), then all inputs are set. The
     /// controller's feedthrough thus acts on the previous point's angles: one step of delay.
     Jacobi,
+    /// As the sequential schemes of many Python frameworks and FMU Manipulation Toolbox's
+    /// `fmucontainer -sequential`: the slaves one after the other in [`Scenario::order`], each
+    /// set from the outputs the others had *after their last step*, then stepped, then read.
+    /// The slave after another thus holds over `[t_k, t_k+1]` what that one output at
+    /// `t_k+1`.
+    Staggered,
 }
 
 impl Algorithm {
     /// Every algorithm, in the order of their names on the command line.
-    pub const ALL: [Algorithm; 2] = [Algorithm::GaussSeidel, Algorithm::Jacobi];
+    pub const ALL: [Algorithm; 3] = [
+        Algorithm::GaussSeidel,
+        Algorithm::Jacobi,
+        Algorithm::Staggered,
+    ];
 
-    /// The command-line name: `gauss-seidel` or `jacobi`.
+    /// The command-line name: `gauss-seidel`, `jacobi` or `staggered`.
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::GaussSeidel => "gauss-seidel",
             Algorithm::Jacobi => "jacobi",
+            Algorithm::Staggered => "staggered",
         }
     }
 }
@@ -469,22 +482,24 @@ impl std::fmt::Display for Algorithm {
 impl std::str::FromStr for Algorithm {
     type Err = String;
 
-    /// `gauss-seidel` or `jacobi`; anything else is an error naming both.
+    /// `gauss-seidel`, `jacobi` or `staggered`; anything else is an error naming them.
     fn from_str(s: &str) -> std::result::Result<Algorithm, String> {
         Algorithm::ALL
             .into_iter()
             .find(|a| a.name() == s)
-            .ok_or_else(|| format!("algorithm `{s}`: expected gauss-seidel or jacobi"))
+            .ok_or_else(|| format!("algorithm `{s}`: expected gauss-seidel, jacobi or staggered"))
     }
 }
 
 /// Moves the values of `links` with `algorithm`: Gauss-Seidel through [`exchange`] in
-/// [`GAUSS_SEIDEL_ORDER`] (with the trajectory, [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`]); Jacobi reads every source first, then sets every destination (no
-/// slave sees another's new inputs).
+/// [`GAUSS_SEIDEL_ORDER`] (with the trajectory, [`GAUSS_SEIDEL_ORDER_WITH_TRAJECTORY`]);
+/// Jacobi reads every source first, then sets every destination (no slave sees another's new
+/// inputs). A staggered master has no exchange of its own at a point (it sets each slave just
+/// before its step, [`simulate_scenario_keeping_rows`]): here it reads and sets as Jacobi.
 pub fn exchange_with(slaves: &mut [Slave], links: &[Link], algorithm: Algorithm) -> Result<()> {
     match algorithm {
         Algorithm::GaussSeidel => exchange(slaves, links, gauss_seidel_order(slaves.len())),
-        Algorithm::Jacobi => {
+        Algorithm::Jacobi | Algorithm::Staggered => {
             let mut values = Vec::with_capacity(links.len());
             for link in links {
                 let mut v = [0.0];
@@ -512,6 +527,10 @@ pub struct Scenario<'a> {
     pub record: Vec<(usize, &'a str)>,
     /// The co-simulation algorithm (default Gauss-Seidel).
     pub algorithm: Algorithm,
+    /// The order in which a staggered master sets, steps and reads its slaves (indices
+    /// [`PLANT`], [`CONTROLLER`], [`TRAJECTORY`], each once); `None`: the Gauss-Seidel order
+    /// ([`gauss_seidel_order`]). Only for [`Algorithm::Staggered`].
+    pub order: Option<Vec<usize>>,
 }
 
 /// A coupled run: one [`CoupledRow`] per communication point and, per row, the values of
@@ -597,6 +616,79 @@ impl CoupledLoop {
             disturb(slaves)?;
         }
         run.rows.push(CoupledRow { time, theta, tau });
+        self.record(slaves, run)?;
+        if read_first {
+            exchange_with(slaves, &self.links, algorithm)?;
+            disturb(slaves)?;
+        }
+        Ok(())
+    }
+}
+
+impl CoupledLoop {
+    /// The staggered master's communication point `time` ([`Algorithm::Staggered`]): each
+    /// slave of `order` in turn gets its inputs from `outputs` (per link, the source's value
+    /// as read after its last step; the disturbance added to the plant's torques), is stepped
+    /// over `[time, time + hk]` and read into `outputs`. The row is taken when the plant has
+    /// its inputs, before its step: its angles at `time` and the torques it was just given
+    /// (the controller's). `hk = None`: only the row at the end of the run, with the torques
+    /// the plant would be given next.
+    fn staggered_point(
+        &self,
+        slaves: &mut [Slave],
+        order: &[usize],
+        outputs: &mut [f64],
+        (time, hk): (f64, Option<f64>),
+        run: &mut CoupledRun,
+    ) -> Result<()> {
+        for &i in order {
+            for (link, &v) in self.links.iter().zip(outputs.iter()) {
+                if link.to == i {
+                    slaves[i].set_real(&[link.to_vr], &[v])?;
+                }
+            }
+            if i == PLANT {
+                let tau = self.torques_in(outputs);
+                let d = self.torque_offset;
+                if d != [0.0; 2] {
+                    self.plant
+                        .set_tau(&mut slaves[PLANT], [tau[0] + d[0], tau[1] + d[1]])?;
+                }
+                let mut theta = [0.0; 2];
+                slaves[PLANT].get_real(&self.plant.outputs[..2], &mut theta)?;
+                run.rows.push(CoupledRow { time, theta, tau });
+                self.record(slaves, run)?;
+            }
+            let Some(hk) = hk else {
+                continue;
+            };
+            slaves[i].do_step(time, hk)?;
+            for (link, v) in self.links.iter().zip(outputs.iter_mut()) {
+                if link.from == i {
+                    let mut x = [0.0];
+                    slaves[i].get_real(&[link.from_vr], &mut x)?;
+                    *v = x[0];
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The controller's torques among `outputs` (one value per link).
+    fn torques_in(&self, outputs: &[f64]) -> [f64; 2] {
+        let mut tau = [0.0; 2];
+        for (link, &v) in self.links.iter().zip(outputs) {
+            if link.to == PLANT
+                && let Some(j) = self.plant.tau.iter().position(|&vr| vr == link.to_vr)
+            {
+                tau[j] = v;
+            }
+        }
+        tau
+    }
+
+    /// Reads the recorded variables into `run` (nothing if none are recorded).
+    fn record(&self, slaves: &mut [Slave], run: &mut CoupledRun) -> Result<()> {
         if !self.recorded.is_empty() {
             let mut values = Vec::with_capacity(self.recorded.len());
             for &(i, vr) in &self.recorded {
@@ -606,12 +698,36 @@ impl CoupledLoop {
             }
             run.recorded.push(values);
         }
-        if read_first {
-            exchange_with(slaves, &self.links, algorithm)?;
-            disturb(slaves)?;
-        }
         Ok(())
     }
+
+    /// Every link's source value, read now (the staggered master's outputs after
+    /// initialization).
+    fn read_sources(&self, slaves: &mut [Slave]) -> Result<Vec<f64>> {
+        let mut outputs = Vec::with_capacity(self.links.len());
+        for link in &self.links {
+            let mut v = [0.0];
+            slaves[link.from].get_real(&[link.from_vr], &mut v)?;
+            outputs.push(v[0]);
+        }
+        Ok(outputs)
+    }
+}
+
+/// The staggered order of `scenario` for `slaves` slaves: its [`Scenario::order`] (checked:
+/// every slave once), else the Gauss-Seidel order.
+pub fn staggered_order(scenario: &Scenario<'_>, slaves: usize) -> Result<Vec<usize>> {
+    let Some(order) = &scenario.order else {
+        return Ok(gauss_seidel_order(slaves).to_vec());
+    };
+    let mut sorted = order.clone();
+    sorted.sort_unstable();
+    if sorted != (0..slaves).collect::<Vec<_>>() {
+        return Err(MasterError::Usage(format!(
+            "the staggered order {order:?} must name each of the {slaves} slaves once"
+        )));
+    }
+    Ok(order.clone())
 }
 
 /// Runs an instantiated (or reset) plant and controller, `slaves[PLANT]` and
@@ -686,6 +802,16 @@ pub fn simulate_scenario_keeping_rows(
     }
     let steps = communication_steps(0.0, h, stop)?;
     let order = gauss_seidel_order(slaves.len());
+    if scenario.order.is_some() && scenario.algorithm != Algorithm::Staggered {
+        return Err(MasterError::Usage(format!(
+            "an order of the slaves is for the staggered algorithm, not {}",
+            scenario.algorithm
+        )));
+    }
+    let staggered = match scenario.algorithm {
+        Algorithm::Staggered => Some(staggered_order(scenario, slaves.len())?),
+        _ => None,
+    };
     let coupled = if slaves.len() == 2 {
         let (plant_params, controller_params) = split_coupled_params(&scenario.params)?;
         let coupled = CoupledLoop::resolve(slaves, scenario)?;
@@ -725,7 +851,16 @@ pub fn simulate_scenario_keeping_rows(
             steps.len() + 1
         }),
     };
+    // The staggered master's outputs as read after each slave's last step: after
+    // initialization, all of them.
+    let mut outputs = match staggered {
+        Some(_) => coupled.read_sources(slaves)?,
+        None => Vec::new(),
+    };
     let mut loop_step = |t: f64, hk: Option<f64>, run: &mut CoupledRun| -> Result<()> {
+        if let Some(order) = &staggered {
+            return coupled.staggered_point(slaves, order, &mut outputs, (t, hk), run);
+        }
         coupled.point(slaves, scenario.algorithm, t, run)?;
         if let Some(hk) = hk {
             for &i in order {

@@ -226,9 +226,10 @@ pub const PAPER_CASES: &[PaperCase] = &[
     PaperCase {
         name: "jacobi",
         description: "The paper's IMC as imc_tr_auto, coupled Jacobi as libcosim, Ecos and \
-                      FMPy's simulate_ssp do it: the controller's direct feedthrough acts on \
+                      FMPy's simulate_ssp do it, with controller.master_delay = 0 (Gauss-Seidel \
+                      pinned, no compensation): the controller's direct feedthrough acts on \
                       the angles of the previous communication point (one step of delay).",
-        params: &[],
+        params: &[("controller.master_delay", 0.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
         algorithm: Algorithm::Jacobi,
@@ -283,6 +284,7 @@ pub fn run_case(plant: &Fmu, controller: &Fmu, case: &PaperCase) -> Result<CaseR
         torque_offset: case.torque_offset,
         record: PAPER_RECORD.to_vec(),
         algorithm: case.algorithm,
+        order: None,
     };
     let run = run_scenario(plant, controller, &scenario, PAPER_STEP, case.stop)?;
     let steps = controller_steps(controller, case.params)?;
@@ -405,7 +407,7 @@ pub fn report(runs: &[CaseRun]) -> String {
             )
         };
         for (name, what) in [
-            ("jacobi", "Jacobi master"),
+            ("jacobi", "Jacobi master, master_delay = 0"),
             ("jacobi_compensated", "Jacobi master, master_delay = 1"),
         ] {
             if let Some(r) = find(name) {

@@ -211,7 +211,9 @@ pub fn closed_loop_setting(kv: &str) -> Result<(String, f64), String> {
         .find(|c| c.to == (slave, name.to_owned()))
     {
         let from = format!("{}.{}", MODELS[c.from.0].0, c.from.1);
-        let instead = if slave == PLANT {
+        let instead = if name == "tau_time" {
+            "it is the time stamp of the controller's torques".to_owned()
+        } else if slave == PLANT {
             format!("use --disturbance {name}={text} to add a torque")
         } else {
             format!("the plant's start angle is plant.{name}_start")

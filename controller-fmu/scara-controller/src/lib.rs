@@ -7,7 +7,9 @@
 //! - [`pid`]: the decentralised PID.
 //! - [`reference`](mod@reference): the internal step and the reference filter.
 //! - [`lti`]: state-space blocks and their exact zero-order-hold discretisation.
-//! - [`predictor`]: the one-step prediction of the angles for Jacobi masters (`master_delay`).
+//! - [`predictor`]: the one-step prediction of the angles for Jacobi masters.
+//! - [`schedule`]: which co-simulation master drives the controller (`master_algorithm`,
+//!   `master_delay`): pinned, or detected from its calls and the angles' response.
 //! - [`model`]: value references ↔ fields, behind `fmi2_export::CoSimModel`.
 //! - [`variables`]: the FMU's variables, value references and `ModelInfo`.
 //!
@@ -23,6 +25,7 @@ pub mod nominal;
 pub mod pid;
 pub mod predictor;
 pub mod reference;
+pub mod schedule;
 pub mod variables;
 
 pub use model::ScaraController;

@@ -7,26 +7,30 @@
 //! Gauss-Seidel master has no artificial delay); `fmi2DoStep(t_k, h)` then advances
 //! `x_{k+1} = Φ(h) x_k + Γ(h) w_k`, the exact discretisation for `w_k` held over the step.
 //!
+//! Which angles `y_k` stands for depends on the master ([`crate::schedule`]): with the
+//! default `master_algorithm = 0` a torque read before the angles of the point are set uses
+//! their one-step prediction `θ̂_k` ([`crate::predictor`]: the torque a Jacobi master hands to
+//! the plant), a torque read after uses the angles set; a staggered master, recognised by the
+//! angles' response, has each step use the angles set at the point before, which are the
+//! plant's at the step's start. `master_delay = 1` (pinned Jacobi) uses the prediction for
+//! every read and for the step, and an unfiltered external reference set at `t_{k−1}`, so the
+//! order of reads and sets does not matter then.
+//!
 //! Per communication step a master sets the inputs, reads `τ` and steps. `w_k` and `τ_k` are
 //! computed once, at the first read (the model output `ŷ_k`, which a step does not need, at
 //! its first read), and reused by the other reads and by the step, until an
-//! input, a parameter, the time or the state changes; what a step of size `h` needs (`Φ`,
-//! `Γ`, the reference filter's `e^{−h/Tr}`) is computed once per step size. Both caches are
-//! pure functions of the model's state, so they never change a result. What depends only on
-//! the parameters (fixed after initialization), the block specialised to its active state
-//! dimension ([`crate::lti::ActiveOutput`], [`crate::lti::ActiveStep`]) and where each
-//! reference comes from, is decided once, at initialization.
-//!
-//! With `master_delay = 1` (Jacobi masters, see [`crate::predictor`]) the torque at `t_k`
-//! depends on nothing set at `t_k`: the measured angles are replaced by their prediction
-//! `θ̂_k` from the angles set at `t_{k−1}`, and an unfiltered external reference is the one set
-//! at `t_{k−1}`. So the order in which a master reads and sets values at a communication point
-//! no longer matters: Gauss-Seidel and Jacobi masters give the same run.
+//! input, a parameter, the time or the state changes, or the angles they stand for do; what
+//! a step of size `h` needs (`Φ`, `Γ`, the predictor's matrices, the reference filter's
+//! `e^{−h/Tr}`) is computed once per step size. Both caches are pure functions of the model's
+//! state, so they never change a result. What depends only on the parameters (fixed after
+//! initialization), the block specialised to its active state dimension
+//! ([`crate::lti::ActiveOutput`], [`crate::lti::ActiveStep`]), where each reference comes from
+//! and the master's algorithm, is decided once, at initialization.
 
-use crate::variables::{CONTROLLER, mode, reference, structure};
-use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+use crate::variables::{CONTROLLER, mode, reference, structure, vr};
+use fmi2_export::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector2};
 
 use crate::imc::{self, Filter};
 use crate::lti::{ActiveOutput, ActiveStep, Block, Lti, NW, NX, NZ};
@@ -34,6 +38,7 @@ use crate::nominal::{ScaraParams, nominal};
 use crate::pid::{self, Gains};
 use crate::predictor::{PredictorState, PredictorStep};
 use crate::reference::{FilterStep, filtered_step, filtered_step_positive, step};
+use crate::schedule::{Algorithm, Calls, Detection, EarlyRead, Lag, Note, Notes};
 
 /// All parameters of the controller (the FMU's fixed parameters).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,8 +56,11 @@ pub struct Params {
     pub nominal: ScaraParams,
     pub step_time: f64,
     pub step_theta: [f64; 2],
-    /// Communication steps by which the master delays the measured angles (0 or 1).
+    /// The older form of `master_algorithm`: −1 = unset, 0 = Gauss-Seidel, 1 = Jacobi.
     pub master_delay: i32,
+    /// The co-simulation master ([`crate::schedule::value`]): 0 = automatic, 1 = Gauss-Seidel,
+    /// 2 = Jacobi, 3 = staggered with the plant first, 4 = with the controller first.
+    pub master_algorithm: i32,
 }
 
 impl Default for Params {
@@ -77,6 +85,7 @@ impl Default for Params {
             step_time: 0.0,
             step_theta: [0.0; 2],
             master_delay: 0,
+            master_algorithm: 0,
         }
     }
 }
@@ -90,6 +99,12 @@ impl Params {
         } else {
             self.tr[i]
         }
+    }
+
+    /// The master's algorithm `master_delay` and `master_algorithm` select, or why they
+    /// contradict each other ([`Algorithm::from_params`]).
+    pub fn algorithm(&self) -> Result<Algorithm, String> {
+        Algorithm::from_params(self.master_delay, self.master_algorithm)
     }
 
     /// Every parameter value against the rules `fmi2SetReal`/`fmi2SetInteger` apply to it,
@@ -107,6 +122,7 @@ impl Params {
     /// The continuous controller block for these parameters, or why they are invalid.
     pub fn block(&self) -> Result<Lti, String> {
         self.check_values()?;
+        self.algorithm()?;
         let nominal = nominal(&self.nominal)?;
         let filters = [0, 1].map(|i| Filter {
             lambda: self.lambda[i],
@@ -142,13 +158,29 @@ pub struct ScaraController {
     x: SVector<f64, NX>,
     /// Reference filter outputs for the external reference, at the current point.
     r_f: [f64; 2],
-    /// `master_delay = 1`: the delay predictor (the angles `θ̂` predicted for the current
-    /// point, see [`crate::predictor`]) and the external reference set at the previous point
-    /// (rad). Unused (kept at their initial values) otherwise.
+    /// The one-step predictor of the angles (Jacobi masters, and the lag-1 hypothesis of
+    /// the automatic detection): the angles `θ̂` predicted for the current point, see
+    /// [`crate::predictor`]. Kept at its initial value when no prediction is needed.
     pred: PredictorState,
+    /// The lag-0 hypothesis of the automatic detection (a staggered master): the same
+    /// predictor anchored to the angles of the point before and the torques read at this one.
+    pred_lag0: PredictorState,
+    /// The angles and the external reference as they were at the last step (rad): what a
+    /// staggered master's step uses, and the held reference of `master_delay = 1`.
+    held_y: [f64; 2],
     r_held: [f64; 2],
     /// The current communication point [s].
     t: f64,
+    /// The master's calls at the current point.
+    calls: Calls,
+    /// What the automatic detection knows (and the flags of the other messages).
+    detection: Detection,
+    /// Messages for the logger, taken by the export layer after each step.
+    notes: Notes,
+    /// `master_algorithm = 4` (staggered, controller first): the torques of the last step's
+    /// start and that start (s), which the reads after the step return. `None` before the
+    /// first step (and for the other algorithms).
+    last_step: Option<([f64; 2], f64)>,
     /// The block and the decisions the parameters fix, built at `fmi2ExitInitializationMode`
     /// (None before).
     ready: Option<Ready>,
@@ -172,8 +204,8 @@ struct Ready {
     output: ActiveOutput,
     /// Where the reference of each joint comes from.
     reference: [Source; 2],
-    /// `master_delay = 1`: the feedback law uses the predicted angles and the held reference.
-    delayed: bool,
+    /// The master's algorithm (`master_algorithm`, `master_delay`).
+    algorithm: Algorithm,
 }
 
 /// Where the reference `r_i` the feedback law sees at a communication point comes from.
@@ -183,7 +215,8 @@ enum Source {
     Filtered,
     /// The external reference set at the previous point (`master_delay = 1`).
     Held,
-    /// The external reference input `r_in`.
+    /// The external reference input `r_in` (in a staggered master, the one set at the
+    /// previous point, which belongs to the current one).
     Input,
     /// The internal step through the reference filter, in closed form, with the effective
     /// time constant `Tr_i` (s, > 0) (IMC).
@@ -201,7 +234,7 @@ impl Source {
     /// and nothing is delayed.
     fn of(p: &Params, i: usize, initialized: bool) -> Source {
         let filtered = p.mode == mode::IMC;
-        let delayed = p.master_delay == 1 && initialized;
+        let delayed = p.algorithm() == Ok(Algorithm::Jacobi) && initialized;
         match (p.reference, filtered) {
             (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && initialized => {
                 Source::Filtered
@@ -225,7 +258,7 @@ impl Ready {
             output: block.active(),
             block,
             reference: [0, 1].map(|i| Source::of(p, i, true)),
-            delayed: p.master_delay == 1,
+            algorithm: p.algorithm()?,
         })
     }
 }
@@ -237,16 +270,29 @@ struct StepData {
     h: f64,
     /// `x⁺ = Φ(h) x + Γ(h) w` of the block, specialised to its active state dimension.
     step: ActiveStep,
-    /// The delay predictor's step (`master_delay = 1` only).
+    /// The one-step predictor's step (automatic detection and Jacobi only).
     predictor: Option<PredictorStep>,
     /// The external reference filters' step (per joint, with `e^{−h/Tr_i}` computed once).
     filter: [FilterStep; 2],
 }
 
+/// Which angles the feedback law sees at a read or a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Angles {
+    /// The angles set by the master (`y`).
+    Measured,
+    /// Their one-step prediction (`pred.predicted`).
+    Predicted,
+    /// The angles set at the previous point (`held_y`): a staggered master.
+    Held,
+}
+
 /// The block at the current communication point: a pure function of the parameters, the
-/// inputs, the time, the state and the reference filter state.
+/// inputs, the time, the state, the reference filter state and the angles it uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Point {
+    /// Which angles `w` holds.
+    angles: Angles,
     /// Block input `w = [r1, r2, y1, y2]` (rad).
     w: SVector<f64, NW>,
     /// The torques `[τ1, τ2]`, rows 0 and 1 of the block output `z` (N·m).
@@ -264,9 +310,15 @@ impl Default for ScaraController {
             r_in: [0.0; 2],
             x: SVector::zeros(),
             r_f: [0.0; 2],
-            pred: PredictorState::at_rest(nalgebra::Vector2::zeros()),
+            pred: PredictorState::at_rest(Vector2::zeros()),
+            pred_lag0: PredictorState::at_rest(Vector2::zeros()),
+            held_y: [0.0; 2],
             r_held: [0.0; 2],
             t: 0.0,
+            calls: Calls::default(),
+            detection: Detection::default(),
+            notes: Notes::default(),
+            last_step: None,
             ready: None,
             cache: [None, None],
             cache_next: 0,
@@ -276,6 +328,48 @@ impl Default for ScaraController {
 }
 
 impl ScaraController {
+    /// Whether the angles and the external reference set at a point belong to the next one
+    /// (a staggered master: detected, or pinned as plant-first).
+    #[inline(always)]
+    fn staggered(&self) -> bool {
+        match &self.ready {
+            Some(r) => match r.algorithm {
+                Algorithm::StaggeredPlantFirst => true,
+                Algorithm::Auto => self.detection.lag == Lag::Zero,
+                _ => false,
+            },
+            None => false,
+        }
+    }
+
+    /// The angles a read of the outputs uses now.
+    #[inline(always)]
+    fn read_angles(&self) -> Angles {
+        match &self.ready {
+            None => Angles::Measured,
+            Some(r) => match r.algorithm {
+                Algorithm::GaussSeidel | Algorithm::StaggeredControllerFirst => Angles::Measured,
+                Algorithm::Jacobi => Angles::Predicted,
+                Algorithm::StaggeredPlantFirst => Angles::Held,
+                Algorithm::Auto => match (self.detection.lag, self.calls.angles_set) {
+                    (Lag::Zero, _) => Angles::Held,
+                    (Lag::One, true) => Angles::Measured,
+                    (Lag::One, false) => Angles::Predicted,
+                },
+            },
+        }
+    }
+
+    /// The angles the step from the current point uses.
+    #[inline(always)]
+    fn step_angles(&self) -> Angles {
+        match &self.ready {
+            Some(r) if r.algorithm == Algorithm::Jacobi => Angles::Predicted,
+            _ if self.staggered() => Angles::Held,
+            _ => Angles::Measured,
+        }
+    }
+
     /// The reference `r_i` of `source` at the current point (rad).
     #[inline(always)]
     fn reference(&self, source: Source, i: usize) -> f64 {
@@ -283,6 +377,7 @@ impl ScaraController {
         match source {
             Source::Filtered => self.r_f[i],
             Source::Held => self.r_held[i],
+            Source::Input if self.staggered() => self.r_held[i],
             Source::Input => self.r_in[i],
             // r_f(t) = r1 (1 − e^{−(t − t_s)/Tr}) for t > t_s, 0 before.
             Source::FilteredStep(tr) => {
@@ -293,27 +388,21 @@ impl ScaraController {
         }
     }
 
-    /// The block input `w = [r1, r2, y1, y2]` (rad) at the current point: the reference the
-    /// feedback law sees (the reference filter's output for IMC, the raw reference for PID),
-    /// and the measured angles, or once initialized with `master_delay = 1` their prediction.
-    fn inputs(&self) -> [f64; NW] {
-        let (r, delayed) = match &self.ready {
-            Some(ready) => (
-                [
-                    self.reference(ready.reference[0], 0),
-                    self.reference(ready.reference[1], 1),
-                ],
-                ready.delayed,
-            ),
-            None => (
-                [0, 1].map(|i| self.reference(Source::of(&self.p, i, false), i)),
-                false,
-            ),
+    /// The block input `w = [r1, r2, y1, y2]` (rad) at the current point with the angles
+    /// `angles`: the reference the feedback law sees (the reference filter's output for IMC,
+    /// the raw reference for PID), and the measured, predicted or held angles.
+    fn inputs(&self, angles: Angles) -> [f64; NW] {
+        let r = match &self.ready {
+            Some(ready) => [
+                self.reference(ready.reference[0], 0),
+                self.reference(ready.reference[1], 1),
+            ],
+            None => [0, 1].map(|i| self.reference(Source::of(&self.p, i, false), i)),
         };
-        let y = if delayed {
-            [self.pred.predicted[0], self.pred.predicted[1]]
-        } else {
-            self.y
+        let y = match angles {
+            Angles::Measured => self.y,
+            Angles::Predicted => [self.pred.predicted[0], self.pred.predicted[1]],
+            Angles::Held => self.held_y,
         };
         [r[0], r[1], y[0], y[1]]
     }
@@ -330,25 +419,68 @@ impl ScaraController {
         }
     }
 
-    /// The block input `w[i]` at the current point (see [`ScaraController::tau`]).
-    #[inline]
-    pub(crate) fn w(&mut self, i: usize) -> f64 {
+    /// The point for `angles`: the cached one if it is for them, else computed and cached.
+    #[inline(always)]
+    fn point_for(&mut self, angles: Angles) -> &Point {
+        match self.point {
+            Some(ref point) if point.angles == angles => {}
+            _ => {
+                self.new_point(angles);
+            }
+        }
         match &self.point {
-            Some(point) => point.w[i],
-            None => self.new_point().w[i],
+            Some(point) => point,
+            None => unreachable!("the point was just stored"),
         }
     }
 
-    /// The torque `τ_i` (`z[i]`, `i < 2`) at the current point. `w` and `τ` are computed on
-    /// the first call after a change and reused until the next: every setter,
-    /// `enter/exit_initialization` and `do_step` reset [`ScaraController::point`], and a
-    /// deserialized or fresh model starts without it, so this always equals the
-    /// recomputation (bit for bit).
+    /// The block input `w[i]` at the current point, as a read sees it.
+    #[inline]
+    pub(crate) fn w(&mut self, i: usize) -> f64 {
+        let angles = self.read_angles();
+        self.point_for(angles).w[i]
+    }
+
+    /// The torque `τ_i` (`z[i]`, `i < 2`) at the current point, as the master reads it. `w`
+    /// and `τ` are computed on the first call after a change and reused until the next:
+    /// every setter, `enter/exit_initialization` and `do_step` reset
+    /// [`ScaraController::point`], and a deserialized or fresh model starts without it, so
+    /// this always equals the recomputation (bit for bit). The read is noted
+    /// ([`Calls`]): whether it came before or after the angles were set is what tells the
+    /// master's kind. With `master_algorithm = 4` a read after the first step returns the
+    /// torques of that step's start.
     #[inline]
     pub(crate) fn tau(&mut self, i: usize) -> f64 {
-        match &self.point {
-            Some(point) => point.tau[i],
-            None => self.new_point().tau[i],
+        if let Some((tau, _)) = self.last_step {
+            self.note_read(tau, [0.0; NW]);
+            return tau[i];
+        }
+        let angles = self.read_angles();
+        let point = self.point_for(angles);
+        let (tau, w) = (point.tau, point.w.into());
+        self.note_read(tau, w);
+        tau[i]
+    }
+
+    /// Notes a read of the torques `tau` (from the block input `w`) at the current point.
+    #[inline(always)]
+    fn note_read(&mut self, tau: [f64; 2], w: [f64; NW]) {
+        if self.calls.angles_set {
+            self.calls.read_after_set = true;
+        } else if self.calls.read_before_set.is_none() {
+            self.calls.read_before_set = Some(EarlyRead { tau, w });
+        }
+    }
+
+    /// `tau_time`: the communication point the torques a read returns belong to (s): the
+    /// current one, or with `master_algorithm = 4` after the first step the start of the last
+    /// step. Reading it is noted: the plant then likely sees the stamps.
+    #[inline]
+    pub(crate) fn tau_time(&mut self) -> f64 {
+        self.detection.stamp_read = true;
+        match self.last_step {
+            Some((_, t)) => t,
+            None => self.t,
         }
     }
 
@@ -357,14 +489,12 @@ impl ScaraController {
     /// the same order as the full output, so the same bits.
     #[inline(never)]
     pub(crate) fn model_output(&mut self, i: usize) -> f64 {
-        let w = match &self.point {
-            Some(Point {
-                model_output: Some(y),
-                ..
-            }) => return y[i],
-            Some(point) => point.w,
-            None => self.new_point().w,
-        };
+        let angles = self.read_angles();
+        let point = self.point_for(angles);
+        if let Some(y) = point.model_output {
+            return y[i];
+        }
+        let w = point.w;
         let y = match &self.ready {
             Some(ready) => ready.output.model_output(&self.x, w.into()),
             None => {
@@ -378,12 +508,12 @@ impl ScaraController {
         y[i]
     }
 
-    /// `w` and `τ` at the current point, when they are not cached (out of line, so that the
-    /// cached case inlines into `fmi2GetReal`).
+    /// `w` and `τ` at the current point with `angles`, computed and cached (out of line, so
+    /// that the cached case inlines into `fmi2GetReal`).
     #[inline(never)]
-    fn new_point(&mut self) -> &Point {
+    fn new_point(&mut self, angles: Angles) {
         // `w` stays an array of values (in registers) until it is stored in the point.
-        let w = self.inputs();
+        let w = self.inputs(angles);
         let tau = match &self.ready {
             Some(ready) => ready.output.tau(&self.x, w),
             None => {
@@ -391,25 +521,26 @@ impl ScaraController {
                 [z[0], z[1]]
             }
         };
-        self.point.insert(Point {
+        self.point = Some(Point {
+            angles,
             w: w.into(),
             tau,
             model_output: None,
-        })
+        });
     }
 }
 
-/// What a step of size `h` of `block` with parameters `p` needs, from `cache` or computed
-/// into it (no allocation).
-fn step_data<'a>(
-    cache: &'a mut [Option<StepData>; 2],
+/// The slot of `cache` that holds what a step of size `h` of `block` with parameters `p`
+/// needs, computed into it if no slot does (no allocation).
+fn step_data(
+    cache: &mut [Option<StepData>; 2],
     next: &mut usize,
     block: &Block,
     p: &Params,
     h: f64,
-) -> Result<&'a StepData, String> {
+) -> Result<usize, String> {
     let is_for_h = |d: &Option<StepData>| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits());
-    let i = match () {
+    Ok(match () {
         () if is_for_h(&cache[0]) => 0,
         () if is_for_h(&cache[1]) => 1,
         () => {
@@ -418,11 +549,7 @@ fn step_data<'a>(
             *next = 1 - i;
             i
         }
-    };
-    match &cache[i] {
-        Some(data) => Ok(data),
-        None => Err("internal error: empty discretisation cache".to_owned()),
-    }
+    })
 }
 
 /// Stores [`new_step_data`] in `slot` (out of line, so that the large temporary it builds
@@ -444,9 +571,9 @@ fn fill_step_data(
 #[cold]
 #[inline(never)]
 fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> {
-    let predictor = match p.master_delay {
-        0 => None,
-        _ => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
+    let predictor = match p.algorithm()? {
+        Algorithm::Auto | Algorithm::Jacobi => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
+        _ => None,
     };
     Ok(StepData {
         h,
@@ -459,8 +586,12 @@ fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> 
 impl CoSimModel for ScaraController {
     const INFO: &'static ModelInfo = &CONTROLLER;
 
-    fn on_set(&mut self) {
+    #[inline(always)]
+    fn on_set(&mut self, vr: u32) {
         self.point = None;
+        if vr == vr::THETA1 || vr == vr::THETA2 {
+            self.calls.angles_set = true;
+        }
     }
 
     fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
@@ -478,10 +609,16 @@ impl CoSimModel for ScaraController {
         self.t = start_time;
         // The external reference filter starts in steady state at the initial reference.
         self.r_f = self.r_in;
-        // The delay predictor starts from the angles and reference set so far (in
-        // initialization mode, or the start values), with the model at rest.
+        // The predictors start from the angles and reference set so far (in initialization
+        // mode, or the start values), with the model at rest; so do the held values.
         self.pred = PredictorState::at_rest(self.y.into());
+        self.pred_lag0 = self.pred;
+        self.held_y = self.y;
         self.r_held = self.r_in;
+        self.calls = Calls::default();
+        self.detection = Detection::default();
+        self.notes = Notes::default();
+        self.last_step = None;
         self.cache = [None, None];
         self.point = None;
         Ok(())
@@ -494,24 +631,13 @@ impl CoSimModel for ScaraController {
             self.t = t;
             self.point = None;
         }
-        // w_k (and the torque) as the master saw them through `tau`, read in place from the
-        // cached point (not copied: a fresh copy read back at once, with loads that straddle
-        // its stores, would stall the step on store forwarding); the state and time change
-        // below, and the point is dropped at the end.
-        if self.point.is_none() {
-            self.new_point();
-        }
-        let Some(Point { w, tau, .. }) = &self.point else {
-            return Err(ModelError::Error(
-                "internal error: no communication point".into(),
-            ));
-        };
         let Some(ready) = self.ready.as_ref() else {
             return Err(ModelError::Error(
                 "internal error: controller not initialized".into(),
             ));
         };
-        let data = step_data(
+        let algorithm = ready.algorithm;
+        let slot = step_data(
             &mut self.cache,
             &mut self.cache_next,
             &ready.block,
@@ -519,14 +645,72 @@ impl CoSimModel for ScaraController {
             h,
         )
         .map_err(ModelError::Error)?;
-        // The prediction for t + h, from the angles measured at t and the torque held over
-        // the step (`master_delay = 1`).
+        let Some(data) = &self.cache[slot] else {
+            return Err(ModelError::Error(
+                "internal error: empty discretisation cache".into(),
+            ));
+        };
+        let calls = self.calls;
+        let y = Vector2::from(self.y);
+        let held = Vector2::from(self.held_y);
+        // The automatic detection: the angles set at this point after a read of the torques
+        // vote for the hypothesis whose prediction they follow (lag 1: predicted at the last
+        // step from the point before; lag 0: from the angles of the point before, which a
+        // staggered master sets one step early, and the torques just read).
+        let lag0 = match (&data.predictor, calls.read_before_set) {
+            (Some(step), Some(early)) if algorithm == Algorithm::Auto => {
+                let lag0 = self.pred_lag0.advance(step, held, early.tau.into());
+                if calls.angles_set {
+                    let one = self.pred.predicted;
+                    self.detection
+                        .vote(y, one, lag0.predicted, t, &mut self.notes);
+                }
+                Some(lag0)
+            }
+            _ => None,
+        };
+        self.detection
+            .observe_calls(algorithm, &calls, t, &mut self.notes);
+        // w_k and the torque of the step: with the angles the step uses, or, for a Jacobi
+        // master (detected), the input and torques of the master's read before it set the
+        // angles, which the plant holds over the step (as with `master_delay = 1`, the
+        // cached point, read in place).
+        let early = match calls.read_before_set {
+            Some(e) if algorithm == Algorithm::Auto && self.detection.lag == Lag::One => Some(e),
+            _ => None,
+        };
+        if early.is_none() {
+            let angles = self.step_angles();
+            if self.point.is_none_or(|p| p.angles != angles) {
+                self.new_point(angles);
+            }
+        }
+        let early_w = early.map(|e| SVector::<f64, NW>::from(e.w));
+        let (w, tau, data) = match (&early_w, early, &self.point, &self.cache[slot]) {
+            (Some(w), Some(e), _, Some(data)) => (w, e.tau, data),
+            (None, _, Some(Point { w, tau, .. }), Some(data)) => (w, *tau, data),
+            _ => {
+                return Err(ModelError::Error(
+                    "internal error: no communication point".into(),
+                ));
+            }
+        };
+        // The predictors for t + h, from the angles set at t and the torques held over the
+        // step: for a Jacobi master the ones it read before setting the angles (with
+        // `master_delay = 1`, those of the step).
         let predicted = data.predictor.as_ref().map(|step| {
-            let tau = nalgebra::Vector2::new(tau[0], tau[1]);
-            self.pred.advance(step, self.y.into(), tau)
+            let applied = match algorithm {
+                Algorithm::Jacobi => tau,
+                _ => calls.read_before_set.map_or(tau, |e| e.tau),
+            };
+            let one = self.pred.advance(step, y, applied.into());
+            let zero = lag0.unwrap_or_else(|| self.pred_lag0.advance(step, held, tau.into()));
+            (one, zero)
         });
-        let predicted_finite = predicted.as_ref().is_none_or(PredictorState::is_finite);
-        // x_{k+1} = Φ x_k + Γ w_k, in place, only if it and the prediction are finite (the
+        let predicted_finite = predicted
+            .as_ref()
+            .is_none_or(|(one, zero)| one.is_finite() && zero.is_finite());
+        // x_{k+1} = Φ x_k + Γ w_k, in place, only if it and the predictions are finite (the
         // state is left unchanged on either error).
         if !data.step.step_in_place(&mut self.x, w, predicted_finite) {
             return Err(ModelError::Discard(format!(
@@ -535,41 +719,108 @@ impl CoSimModel for ScaraController {
                 w[2], w[3], w[0], w[1]
             )));
         }
-        if let Some(pred) = predicted {
+        if let Some((one, zero)) = predicted {
             if !predicted_finite {
                 return Err(ModelError::Discard(format!(
                     "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 = {:?})",
                     self.y[0], self.y[1]
                 )));
             }
-            self.pred = pred;
-            self.r_held = self.r_in;
+            self.pred = one;
+            self.pred_lag0 = zero;
         }
-        // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r_in`
-        // (stepped whatever the reference source: it is part of the FMU state).
+        // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r`
+        // with the reference of this point (stepped whatever the reference source: it is part
+        // of the FMU state).
+        let r = if self.staggered() {
+            self.r_held
+        } else {
+            self.r_in
+        };
+        let Some(data) = &self.cache[slot] else {
+            return Err(ModelError::Error(
+                "internal error: empty discretisation cache".into(),
+            ));
+        };
         for (i, f) in data.filter.iter().enumerate() {
-            self.r_f[i] = f.apply(self.r_f[i], self.r_in[i]);
+            self.r_f[i] = f.apply(self.r_f[i], r[i]);
+        }
+        if algorithm == Algorithm::StaggeredControllerFirst {
+            self.last_step = Some((tau, t));
+        }
+        if self.p.reference == reference::INTERNAL_STEP
+            && self.r_in != [0.0; 2]
+            && !self.detection.reference_warned
+        {
+            self.detection.reference_warned = true;
+            self.notes.push(Note::ReferenceIgnored { r: self.r_in, t });
         }
         // A new communication point (a failed step above changed nothing: its point stands).
+        self.detection.stepped();
+        self.held_y = self.y;
+        self.r_held = self.r_in;
+        self.calls = Calls::default();
         self.point = None;
         self.t = t + h;
         Ok(())
     }
 
+    #[inline(always)]
+    fn has_messages(&self) -> bool {
+        !self.notes.is_empty()
+    }
+
+    fn take_messages(&mut self, log: &mut dyn FnMut(Severity, std::fmt::Arguments<'_>)) {
+        for note in self.notes.take() {
+            let severity = if note.is_warning() {
+                Severity::Warning
+            } else {
+                Severity::Info
+            };
+            note.write(&mut |message| log(severity, message));
+        }
+    }
+
     fn write_state(&self, w: &mut StateWriter) {
         // The inputs and parameters are serialized by the export layer (from the variable
         // table); this is the controller's own state.
+        let (last_tau, last_t) = self.last_step.unwrap_or(([0.0; 2], 0.0));
         for v in [
             self.r_f[0],
             self.r_f[1],
             self.r_held[0],
             self.r_held[1],
+            self.held_y[0],
+            self.held_y[1],
             self.t,
+            last_tau[0],
+            last_tau[1],
+            last_t,
         ] {
             w.f64(v);
         }
-        for v in self.x.iter().chain(&self.pred.to_array()) {
+        let early = self.calls.read_before_set.unwrap_or(EarlyRead {
+            tau: [0.0; 2],
+            w: [0.0; NW],
+        });
+        for v in early.tau.iter().chain(&early.w) {
             w.f64(*v);
+        }
+        w.f64(self.detection.evidence.noise);
+        for v in self
+            .x
+            .iter()
+            .chain(&self.pred.to_array())
+            .chain(&self.pred_lag0.to_array())
+        {
+            w.f64(*v);
+        }
+        w.bool(self.last_step.is_some());
+        w.bool(self.calls.angles_set);
+        w.bool(self.calls.read_before_set.is_some());
+        w.bool(self.calls.read_after_set);
+        for b in self.detection.to_bytes() {
+            w.u8(b);
         }
         w.bool(self.ready.is_some());
     }
@@ -577,25 +828,68 @@ impl CoSimModel for ScaraController {
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
         // Every input and parameter has been restored by the export layer through the checks
         // of `fmi2SetReal`/`fmi2SetInteger` (finite, min/max of the variable table,
-        // `lambda_i`, `N > 0`); the controller's own states (filter, held reference, time, x,
-        // predictor) only need to be finite.
+        // `lambda_i`, `N > 0`); the controller's own states (filter, held values, time, x,
+        // predictors, the calls of the point) only need to be finite and well-formed.
         let mut f = |what: &str| r.finite_f64(what);
         self.r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
         self.r_held = [f("held theta1_ref")?, f("held theta2_ref")?];
+        self.held_y = [f("held theta1")?, f("held theta2")?];
         self.t = f("time")?;
+        let last = (
+            [f("last step tau1")?, f("last step tau2")?],
+            f("last step time")?,
+        );
+        let early = EarlyRead {
+            tau: [f("early torque 1")?, f("early torque 2")?],
+            w: [
+                f("early input r1")?,
+                f("early input r2")?,
+                f("early input y1")?,
+                f("early input y2")?,
+            ],
+        };
+        let noise = f("prediction miss")?;
         for (k, v) in self.x.iter_mut().enumerate() {
             *v = r.finite_f64(&format!("controller state {k}"))?;
         }
-        let mut pred = [0.0; 10];
-        for (k, v) in pred.iter_mut().enumerate() {
-            *v = r.finite_f64(&format!("delay predictor state {k}"))?;
+        let mut predictor = |which: &str| -> Result<PredictorState, StateFormatError> {
+            let mut a = [0.0; 10];
+            for (k, v) in a.iter_mut().enumerate() {
+                *v = r.finite_f64(&format!("{which} predictor state {k}"))?;
+            }
+            Ok(PredictorState::from_array(a))
+        };
+        self.pred = predictor("delay")?;
+        self.pred_lag0 = predictor("lag-0")?;
+        self.last_step = r.bool("last step kept")?.then_some(last);
+        self.calls = Calls {
+            angles_set: r.bool("angles set at this point")?,
+            read_before_set: r.bool("torques read before the angles")?.then_some(early),
+            read_after_set: r.bool("torques read after the angles")?,
+        };
+        let mut bytes = [0u8; 10];
+        for (k, b) in bytes.iter_mut().enumerate() {
+            *b = r.u8(&format!("detection byte {k}"))?;
         }
-        self.pred = PredictorState::from_array(pred);
+        if noise < 0.0 {
+            return Err(StateFormatError(format!("prediction miss {noise} < 0")));
+        }
+        self.detection = Detection::from_bytes(bytes, noise).map_err(StateFormatError)?;
+        self.notes = Notes::default();
         self.point = None;
         if r.bool("initialized")? {
-            self.ready = Some(
-                Ready::new(&self.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?,
-            );
+            let ready =
+                Ready::new(&self.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            if self.last_step.is_some() && ready.algorithm != Algorithm::StaggeredControllerFirst {
+                return Err(StateFormatError(
+                    "a kept last step belongs to master_algorithm = 4 only".into(),
+                ));
+            }
+            self.ready = Some(ready);
+        } else if self.last_step.is_some() {
+            return Err(StateFormatError(
+                "a kept last step before initialization".into(),
+            ));
         }
         Ok(())
     }

@@ -12,6 +12,7 @@ use model_description::{
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraController;
+use crate::schedule;
 
 /// Table 2 of the paper: the start values of the nominal model.
 const T2: ScaraParams = ScaraParams::TABLE2;
@@ -36,6 +37,9 @@ pub mod reference {
 
 /// The largest supported `master_delay` (communication steps).
 pub const MASTER_DELAY_MAX: i32 = 1;
+
+/// The largest `master_algorithm` ([`crate::schedule::value`]).
+pub const MASTER_ALGORITHM_MAX: i32 = crate::schedule::value::STAGGERED_CONTROLLER_FIRST;
 
 /// The smallest and largest supported IMC filter order `n`.
 pub const N_MIN: i32 = 3;
@@ -117,6 +121,12 @@ fmi2_export::declare_variables! {
         "tau2",
         "Torque command for joint 2 (to the plant's tau2)",
     ) => real_get |m| m.tau(1);
+    TAU_TIME = 12: Variable::output(
+        "tau_time",
+        "Time stamp of tau1, tau2: the communication point they belong to, the start of the step over which they are to be held (to the plant's tau_time: lets it hold them over the right step in a master that steps the controller first)",
+        "s",
+        None,
+    ) => real_get |m| m.tau_time();
     THETA1_REF_FILTERED = 20: local(
         "theta1_ref_filtered",
         "Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)",
@@ -153,9 +163,14 @@ fmi2_export::declare_variables! {
     ) => integer |m| m.p.reference;
     MASTER_DELAY = 33: Variable::parameter(
         "master_delay",
-        "Communication steps by which the master delays the measured angles: 0 for Gauss-Seidel with direct feedthrough, 1 for Jacobi (parallel) masters (the controller then predicts the angles one step ahead with its internal model)",
-        VarType::integer(0, 0, MASTER_DELAY_MAX),
+        "The older form of master_algorithm, for parameter sets that pin it: -1 (default) = as master_algorithm; 0 = Gauss-Seidel (the torques use the angles set at the same point); 1 = Jacobi (every torque uses the angles predicted one step ahead with the internal model)",
+        VarType::integer(schedule::value::DELAY_UNSET, schedule::value::DELAY_UNSET, MASTER_DELAY_MAX),
     ) => integer |m| m.p.master_delay;
+    MASTER_ALGORITHM = 34: Variable::parameter(
+        "master_algorithm",
+        "The co-simulation master's algorithm: 0 (default) = automatic, detected from the order of the master's calls and the angles' response; 1 = Gauss-Seidel (angles set before the torques are read); 2 = Jacobi (torques read before the angles are set, predicted one step ahead); 3 = staggered, plant stepped first; 4 = staggered, controller stepped first (outputs read after each FMU's step)",
+        VarType::integer(schedule::value::AUTO, schedule::value::AUTO, MASTER_ALGORITHM_MAX),
+    ) => integer |m| m.p.master_algorithm;
     LAMBDA1 = 40: Variable::parameter(
         "lambda1",
         "IMC filter time constant of joint 1 (> 0)",

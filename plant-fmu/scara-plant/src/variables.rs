@@ -49,9 +49,14 @@ const fn parameter(
 fmi2_export::declare_variables! {
     model ScaraPlant;
     TAU1 = 1: input("tau1", "Generalized torque on the absolute angle theta1 (motor 1)")
-        => real |m| m.tau[0];
+        => real |m| m.given.tau[0];
     TAU2 = 2: input("tau2", "Generalized torque on the absolute angle theta2 (motor 2)")
-        => real |m| m.tau[1];
+        => real |m| m.given.tau[1];
+    TAU_TIME = 3: Variable::input(
+        "tau_time",
+        "Time stamp of tau1, tau2: the communication point they belong to (connect ScaraController.tau_time). Torques stamped with the end of the step (t + h), which a master that steps the controller before the plant hands over, are held over the next step instead; unconnected, the torques just set are held",
+        VarType::real(Some(0.0), Some("s"), None, None),
+    ) => real |m| m.given.time;
     THETA1 = 10: Variable::output("theta1", "Absolute angle of link 1 from the y axis", "rad", Some("deg"))
         => real_get |m| m.current()[0];
     THETA2 = 11: Variable::output("theta2", "Absolute angle of link 2 from the y axis", "rad", Some("deg"))
