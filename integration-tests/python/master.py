@@ -8,9 +8,12 @@ Instantiated, the communication points are non-cumulative (``t_k = start + k*h``
 ``Slave`` wraps one instance; ``run_open_loop`` drives one plant with a torque function and
 records its outputs in the same structured-array layout as ``fmpy.simulate_fmu`` (a ``time``
 column, then the outputs in ``<ModelVariables>`` order). ``run_coupled`` is the plant +
-controller loop (Gauss-Seidel: controller reads theta, plant reads tau, both step; or Jacobi:
-all outputs read, then all inputs set, both step) on the same ``Slave`` primitives, row for
-row what the Rust master's ``run_scenario`` computes for the same algorithm.
+controller loop on the same ``Slave`` primitives, row for row what the Rust master's
+``run_scenario`` computes for the same algorithm: Gauss-Seidel (controller reads theta, plant
+reads tau, both step), Jacobi (all outputs read, then all inputs set, both step) or staggered
+(one FMU after the other in ``order``, each set from the others' outputs after their last
+step, then stepped and read). The loop connects ``LOOP``: the angles, the torques and the
+torques' time stamp ``tau_time``.
 ``run_with_trajectory`` adds ScaraTrajectory as a third slave driving the controller's external
 reference (``scara-master closed-loop --trajectory line|circle``): the same calls in the same
 order as the Rust master's three-slave run, so the two agree bit for bit.
@@ -52,7 +55,18 @@ TRAJECTORY_PATHS = {"line": 2, "circle": 3}
 #: The controller's `reference` value that selects its external inputs theta1_ref, theta2_ref.
 EXTERNAL_REFERENCE = 2
 #: The coupled master's algorithms (`scara-master closed-loop --algorithm`).
-ALGORITHMS = ("gauss-seidel", "jacobi")
+ALGORITHMS = ("gauss-seidel", "jacobi", "staggered")
+#: The staggered orders (`scara-master closed-loop --order`); the first is the default.
+ORDERS = (("controller", "plant"), ("plant", "controller"))
+#: The closed loop's connections, as `scara_loop` in scara-master/src/master.rs (in its order):
+#: (source FMU, output) -> (destination FMU, input).
+LOOP = (
+    (("plant", "theta1"), ("controller", "theta1")),
+    (("plant", "theta2"), ("controller", "theta2")),
+    (("controller", "tau1"), ("plant", "tau1")),
+    (("controller", "tau2"), ("plant", "tau2")),
+    (("controller", "tau_time"), ("plant", "tau_time")),
+)
 
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
@@ -338,46 +352,91 @@ def run_coupled(
     stop: float = 1.0,
     parameters: Mapping[str, float] | None = None,
     algorithm: str = "gauss-seidel",
+    order: Sequence[str] | None = None,
 ) -> np.ndarray:
     """Plant and controller in closed loop from 0 to ``stop`` with fixed steps ``h`` (the
-    design's master template, docs/design/fmi2-export.md §13), ``algorithm`` one of ``ALGORITHMS``.
+    design's master template, docs/design/fmi2-export.md §13), ``algorithm`` one of
+    ``ALGORITHMS``, ``order`` (staggered only) one of ``ORDERS`` (default the first).
 
-    ``parameters`` are ``plant.<name>`` / ``controller.<name>``, set while Instantiated. At
-    each ``t_k = k*h``, Gauss-Seidel: the controller gets the plant's angles, the plant the
-    controller's torques (direct feedthrough: computed from those angles); Jacobi: the angles
-    and the torques (computed with the controller's inputs of ``t_{k-1}``) are read first,
-    then set (at t_0 too, as the Rust master: the torques computed with the controller's start
-    inputs). A row ``(t_k, theta1, theta2, tau1,
-    tau2)`` is recorded (the torques the plant holds over the next step), then the controller
-    and the plant step. The last row is at ``stop``. Columns: ``COUPLED_COLUMNS``.
+    ``parameters`` are ``plant.<name>`` / ``controller.<name>``, set while Instantiated. The
+    connections are ``LOOP``, each value moved by one get and one set. At each ``t_k = k*h``,
+    Gauss-Seidel: the controller gets the plant's angles, the plant the controller's torques
+    (direct feedthrough: computed from those angles) and their stamp; Jacobi: every source
+    is read first (the torques computed with the controller's inputs of ``t_{k-1}``), then
+    every input set (at t_0 too, as the Rust master: the torques computed with the
+    controller's start inputs); staggered: each FMU of ``order`` in turn gets the values its
+    sources had after their last step (after initialization: their initial outputs), is
+    stepped over ``[t_k, t_k + h]`` and read. A row ``(t_k, theta1, theta2, tau1, tau2)`` is
+    recorded: the angles at t_k and the torques the plant is given for the next step
+    (staggered: when the plant has its inputs, before its step). The last row is at ``stop``.
+    Columns: ``COUPLED_COLUMNS``.
     """
     if algorithm not in ALGORITHMS:
-        raise ValueError(f"algorithm {algorithm!r}: expected gauss-seidel or jacobi")
+        raise ValueError(f"algorithm {algorithm!r}: expected one of {ALGORITHMS}")
+    if order is not None and algorithm != "staggered":
+        raise ValueError("an order is for the staggered algorithm only")
+    order = tuple(order) if order is not None else ORDERS[0]
+    if order not in ORDERS:
+        raise ValueError(f"order {order!r}: expected one of {ORDERS}")
     n = steps(0.0, stop, h)
     plant_parameters, controller_parameters = split_coupled_parameters(parameters)
     with Slave(plant_path, name="plant") as plant, \
             Slave(controller_path, name="controller") as controller:
+        slaves = {"plant": plant, "controller": controller}
         for s, p in ((plant, plant_parameters), (controller, controller_parameters)):
             s.setup(0.0, stop)
             if p:
                 s.set(p)
         for s in (controller, plant):
             s.initialize()
+
+        def read(link) -> float:
+            (source, output), _ = link
+            return slaves[source].get_one(output)
+
+        def write(link, value: float) -> None:
+            _, (destination, inp) = link
+            slaves[destination].set({inp: value})
+
         rows = []
-        for k in range(n + 1):
-            t = k * h
-            theta = plant.get(["theta1", "theta2"])
-            if algorithm == "jacobi":
-                tau = controller.get(["tau1", "tau2"])
-                controller.set({"theta1": theta[0], "theta2": theta[1]})
-            else:
-                controller.set({"theta1": theta[0], "theta2": theta[1]})
-                tau = controller.get(["tau1", "tau2"])
-            plant.set({"tau1": tau[0], "tau2": tau[1]})
-            rows.append((t, *theta, *tau))
-            if k < n:
-                controller.do_step(t, h)
-                plant.do_step(t, h)
+        if algorithm == "staggered":
+            outputs = [read(link) for link in LOOP]
+            for k in range(n + 1):
+                t = k * h
+                for name in order:
+                    for link, v in zip(LOOP, outputs):
+                        if link[1][0] == name:
+                            write(link, v)
+                    if name == "plant":
+                        theta = plant.get(["theta1", "theta2"])
+                        tau = [v for link, v in zip(LOOP, outputs)
+                               if link[1] in (("plant", "tau1"), ("plant", "tau2"))]
+                        rows.append((t, *theta, *tau))
+                    if k < n:
+                        slaves[name].do_step(t, h)
+                        outputs = [read(link) if link[0][0] == name else v
+                                   for link, v in zip(LOOP, outputs)]
+        else:
+            for k in range(n + 1):
+                t = k * h
+                if algorithm == "jacobi":
+                    theta = plant.get(["theta1", "theta2"])
+                    tau = controller.get(["tau1", "tau2"])
+                    values = [read(link) for link in LOOP]
+                    for link, v in zip(LOOP, values):
+                        write(link, v)
+                else:
+                    # Into the controller, then into the plant (the Rust master's order).
+                    for destination in ("controller", "plant"):
+                        for link in LOOP:
+                            if link[1][0] == destination:
+                                write(link, read(link))
+                    theta = plant.get(["theta1", "theta2"])
+                    tau = controller.get(["tau1", "tau2"])
+                rows.append((t, *theta, *tau))
+                if k < n:
+                    controller.do_step(t, h)
+                    plant.do_step(t, h)
         for s in (controller, plant):
             s.terminate()
     return np.array(rows, dtype=[(c, np.float64) for c in COUPLED_COLUMNS])

@@ -892,7 +892,8 @@ fn cases() -> Vec<Case> {
         ),
         answer(
             All,
-            "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", logging off",
+            "`fmi2Instantiate` with fmuResourceLocation = \"http://x\", logging off (a warning \
+             is logged all the same)",
             nothing,
             |x| {
                 x.try_instantiate(|a| {
@@ -901,7 +902,7 @@ fn cases() -> Vec<Case> {
                 })
             },
             Answer::Instance,
-            "",
+            "fmi2Instantiate: ignoring fmuResourceLocation: \"http://x\" is not a file: URI",
             "Instantiated",
         ),
         // Set permissions
@@ -1277,10 +1278,19 @@ fn cases() -> Vec<Case> {
             "`fmi2SetInteger` master_delay = 2",
             instantiated,
             |x| x.set_integer(&["master_delay"], &[2]),
-            "fmi2SetInteger: 'master_delay' (vr 33) = 2 rejected: above max = 1 (Communication \
-             steps by which the master delays the measured angles",
+            "fmi2SetInteger: 'master_delay' (vr 33) = 2 rejected: above max = 1 (The older \
+             form of master_algorithm",
         )
         .stores_nothing(&["master_delay"]),
+        error(
+            Controller,
+            "`fmi2SetInteger` master_algorithm = 5",
+            instantiated,
+            |x| x.set_integer(&["master_algorithm"], &[5]),
+            "fmi2SetInteger: 'master_algorithm' (vr 34) = 5 rejected: above max = 4 (The \
+             co-simulation master's algorithm: 0 (default) = automatic",
+        )
+        .stores_nothing(&["master_algorithm"]),
         error(
             Controller,
             "`fmi2SetInteger` of the fixed parameter master_delay = 1 after initialization",
@@ -1315,6 +1325,19 @@ fn cases() -> Vec<Case> {
             |x| x.exit(),
             "fmi2ExitInitializationMode: parameters rejected: nominal inertia matrix J = … is \
              not positive definite",
+        ),
+        error(
+            Controller,
+            "`fmi2ExitInitializationMode` with master_delay = 1 and master_algorithm = 3",
+            |x| {
+                instantiated(x);
+                must(x.set_integer(&["master_delay", "master_algorithm"], &[1, 3]));
+                must(x.setup_experiment(0.0, Some(STOP)));
+                must(x.enter());
+            },
+            |x| x.exit(),
+            "fmi2ExitInitializationMode: parameters rejected: master_delay = 1 and \
+             master_algorithm = 3 contradict each other: set one of them",
         ),
         error(
             Trajectory,

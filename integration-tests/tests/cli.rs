@@ -235,7 +235,10 @@ fn paper_writes_every_case_and_the_report() {
     }
     assert!(report.starts_with("# "));
     assert!(report.contains("under PID (paper: \"vibrating about 1 deg\")"));
-    assert!(report.contains("- jacobi (not in the paper; Jacobi master): θ1 overshoot "));
+    assert!(report.contains(
+        "- jacobi (not in the paper; Jacobi master, master_delay = 0): θ1 \
+         overshoot "
+    ));
     assert!(report.contains("- jacobi_compensated (not in the paper; Jacobi master, "));
 }
 
@@ -262,13 +265,35 @@ fn closed_loop_algorithm_option() {
         closed_loop_rows(&args)
     };
     let (jacobi, gs) = (with("jacobi"), with("gauss-seidel"));
-    // Gauss-Seidel is the default.
+    let staggered = |order: &str| {
+        let mut args = base.to_vec();
+        args.extend(["--algorithm", "staggered", "--order", order]);
+        closed_loop_rows(&args)
+    };
+    let (plant_first, controller_first) =
+        (staggered("plant,controller"), staggered("controller,plant"));
+    // Gauss-Seidel is the default; staggered's default order is controller, plant.
     assert_eq!(closed_loop_rows(&base), gs);
-    // The Jacobi CSV is the library's Jacobi run, bit for bit.
+    assert_eq!(with("staggered"), controller_first);
+    // Each CSV is the library's run, bit for bit.
     let (plant, controller) = (Fmu::plant().unwrap(), Fmu::controller().unwrap());
-    for (rows, algorithm) in [(&jacobi, Algorithm::Jacobi), (&gs, Algorithm::GaussSeidel)] {
+    for (rows, algorithm, order) in [
+        (&jacobi, Algorithm::Jacobi, None),
+        (&gs, Algorithm::GaussSeidel, None),
+        (
+            &plant_first,
+            Algorithm::Staggered,
+            Some(vec![PLANT, CONTROLLER]),
+        ),
+        (
+            &controller_first,
+            Algorithm::Staggered,
+            Some(vec![CONTROLLER, PLANT]),
+        ),
+    ] {
         let scenario = Scenario {
             algorithm,
+            order,
             ..Scenario::default()
         };
         let want = run_scenario(&plant, &controller, &scenario, 1e-3, 0.3).unwrap();
@@ -305,11 +330,11 @@ fn closed_loop_algorithm_option() {
     for (args, needle) in [
         (
             &["closed-loop", "--algorithm", "gauss"][..],
-            "invalid value 'gauss' for '--algorithm <gauss-seidel|jacobi>'",
+            "invalid value 'gauss' for '--algorithm <gauss-seidel|jacobi|staggered>'",
         ),
         (
             &["closed-loop", "--algorithm"][..],
-            "a value is required for '--algorithm <gauss-seidel|jacobi>'",
+            "a value is required for '--algorithm <gauss-seidel|jacobi|staggered>'",
         ),
     ] {
         let out = Command::new(scara_master_bin())
@@ -321,11 +346,11 @@ fn closed_loop_algorithm_option() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
         assert!(
-            stderr.contains("[possible values: gauss-seidel, jacobi]"),
+            stderr.contains("[possible values: gauss-seidel, jacobi, staggered]"),
             "{args:?}: {stderr}"
         );
         assert!(
-            stderr.contains("[--algorithm gauss-seidel|jacobi]"),
+            stderr.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
             "{stderr}"
         );
     }

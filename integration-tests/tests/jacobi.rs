@@ -190,11 +190,16 @@ fn oracle_run(
 
 /// Jacobi is Gauss-Seidel with the controller's direct feedthrough acting one step late, from
 /// a plant started off the controller's start values (θ1(0) = 0.2 rad, so the first point's
-/// exchange matters) through the 30° step: to rounding.
+/// exchange matters) through the 30° step: to rounding. With `master_delay = 0`: the
+/// controller's torques use the angles set, whatever the order of the master's calls.
 #[test]
 fn jacobi_is_gauss_seidel_with_the_feedthrough_one_step_late() {
     let fmus = fmus();
-    let params = [("plant.theta1_start", 0.2), ("plant.theta2_start", -0.1)];
+    let params = [
+        ("plant.theta1_start", 0.2),
+        ("plant.theta2_start", -0.1),
+        ("controller.master_delay", 0.0),
+    ];
     let stop = 0.5;
     let jacobi = run(&fmus, &params, Algorithm::Jacobi, stop).rows;
     let gs = run(&fmus, &params, Algorithm::GaussSeidel, stop).rows;
@@ -231,7 +236,7 @@ fn jacobi_overshoots_as_the_engines_measured() {
     };
     let (gs, jacobi) = (case("imc_tr_auto"), case("jacobi"));
     assert_eq!(jacobi.case.algorithm, Algorithm::Jacobi);
-    assert!(jacobi.case.params.is_empty());
+    assert_eq!(jacobi.case.params, [("controller.master_delay", 0.0)]);
     let [g, j] = [&gs, &jacobi].map(|r| r.metrics[0]);
     let overshoot = |m: JointMetrics| m.overshoot_percent.unwrap();
     let rise = |m: JointMetrics| m.rise_time.unwrap() * 1e3;

@@ -345,8 +345,8 @@ fn start_values_of_the_xml_are_the_binary_defaults() {
             ScalarVariableElement::Enumeration | ScalarVariableElement::String => {}
         }
     }
-    // 13 parameters and 2 inputs.
-    assert_eq!(checked, 15);
+    // 13 parameters and 3 inputs (the torques and their time stamp).
+    assert_eq!(checked, 16);
 
     // The calculated outputs follow the start parameters of the XML.
     let start = |name: &str| match &md.model_variable_by_name(name).unwrap().elem {

@@ -1359,10 +1359,16 @@ mod tests {
         for (name, algorithm) in [
             ("jacobi", Algorithm::Jacobi),
             ("gauss-seidel", Algorithm::GaussSeidel),
+            ("staggered", Algorithm::Staggered),
         ] {
-            let o = closed(&["--algorithm", name]).unwrap();
-            assert_eq!(o.algorithm, algorithm);
+            let with = closed(&["--algorithm", name]).unwrap();
+            assert_eq!((with.algorithm, with.order), (algorithm, None));
         }
+        let staggered = closed(&["--algorithm", "staggered", "--order", "plant,controller"]);
+        assert_eq!(
+            staggered.unwrap().order,
+            Some(SlaveOrder(vec![PLANT, CONTROLLER]))
+        );
         assert_eq!(o.out.as_deref(), Some(std::path::Path::new("run.csv")));
         assert!(o.prints_metrics() && !o.metrics);
         // Without the new options: CSV on stdout, as before.
@@ -1443,7 +1449,7 @@ mod tests {
             let e = closed(a).unwrap_err();
             assert!(e.contains(needle), "{a:?}: {e}");
             assert!(
-                e.contains("[--algorithm gauss-seidel|jacobi]"),
+                e.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
                 "{a:?}: {e}"
             );
         }
@@ -1507,23 +1513,38 @@ mod tests {
             (
                 &["--algorithm"][..],
                 &[
-                    "a value is required for '--algorithm <gauss-seidel|jacobi>'",
-                    "[possible values: gauss-seidel, jacobi]",
+                    "a value is required for '--algorithm <gauss-seidel|jacobi|staggered>'",
+                    "[possible values: gauss-seidel, jacobi, staggered]",
                 ],
             ),
             (
                 &["--algorithm", "newton"][..],
                 &[
-                    "invalid value 'newton' for '--algorithm <gauss-seidel|jacobi>'",
-                    "[possible values: gauss-seidel, jacobi]",
+                    "invalid value 'newton' for '--algorithm <gauss-seidel|jacobi|staggered>'",
+                    "[possible values: gauss-seidel, jacobi, staggered]",
                 ],
             ),
             (
                 &["--algorithm", "Jacobi"][..],
                 &[
                     "invalid value 'Jacobi'",
-                    "[possible values: gauss-seidel, jacobi]",
+                    "[possible values: gauss-seidel, jacobi, staggered]",
                 ],
+            ),
+            (
+                &["--order", "controller,plant"][..],
+                &[
+                    "the following required arguments were not provided",
+                    "--algorithm",
+                ],
+            ),
+            (
+                &["--algorithm", "staggered", "--order", "controller,robot"][..],
+                &["`robot` is not a slave: expected plant, controller or trajectory"],
+            ),
+            (
+                &["--algorithm", "staggered", "--order", "plant,plant"][..],
+                &["`plant` is given twice"],
             ),
             (&["--bogus"][..], &["unexpected argument '--bogus'"]),
         ] {
@@ -1533,7 +1554,7 @@ mod tests {
             }
             // Every error shows the command's usage.
             assert!(
-                e.contains("[--algorithm gauss-seidel|jacobi]"),
+                e.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
                 "{a:?}: {e}"
             );
         }

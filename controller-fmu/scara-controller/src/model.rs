@@ -206,6 +206,10 @@ struct Ready {
     reference: [Source; 2],
     /// The master's algorithm (`master_algorithm`, `master_delay`).
     algorithm: Algorithm,
+    /// Whether the torques depend on the angles at once (`D` has non-zero angle columns:
+    /// IMC with `n = 3`, PID): only then does a read before the angles are set differ from
+    /// one after.
+    feedthrough: bool,
 }
 
 /// Where the reference `r_i` the feedback law sees at a communication point comes from.
@@ -254,7 +258,9 @@ impl Ready {
     /// The block for the parameters `p`, with what they decide.
     fn new(p: &Params) -> Result<Ready, String> {
         let block = Block::from_lti(&p.block()?)?;
+        let feedthrough = (0..2).any(|i| (2..4).any(|j| block.d[(i, j)] != 0.0));
         Ok(Ready {
+            feedthrough,
             output: block.active(),
             block,
             reference: [0, 1].map(|i| Source::of(p, i, true)),
@@ -353,8 +359,8 @@ impl ScaraController {
                 Algorithm::StaggeredPlantFirst => Angles::Held,
                 Algorithm::Auto => match (self.detection.lag, self.calls.angles_set) {
                     (Lag::Zero, _) => Angles::Held,
-                    (Lag::One, true) => Angles::Measured,
-                    (Lag::One, false) => Angles::Predicted,
+                    (Lag::One, false) if self.detection.reads_first() => Angles::Predicted,
+                    (Lag::One, _) => Angles::Measured,
                 },
             },
         }
@@ -672,11 +678,19 @@ impl CoSimModel for ScaraController {
         self.detection
             .observe_calls(algorithm, &calls, t, &mut self.notes);
         // w_k and the torque of the step: with the angles the step uses, or, for a Jacobi
-        // master (detected), the input and torques of the master's read before it set the
-        // angles, which the plant holds over the step (as with `master_delay = 1`, the
-        // cached point, read in place).
-        let early = match calls.read_before_set {
-            Some(e) if algorithm == Algorithm::Auto && self.detection.lag == Lag::One => Some(e),
+        // master (detected) and torques that depend on the angles at once, the input and
+        // torques of the master's read before it set the angles, which the plant holds over
+        // the step (as with `master_delay = 1`, the cached point, read in place): the state
+        // then follows the torques the plant got. Without that feedthrough the read was the
+        // same with the angles set, and the step uses them.
+        let early = match calls.applied_early_read() {
+            Some(e)
+                if algorithm == Algorithm::Auto
+                    && self.detection.lag == Lag::One
+                    && ready.feedthrough =>
+            {
+                Some(e)
+            }
             _ => None,
         };
         if early.is_none() {
@@ -697,11 +711,17 @@ impl CoSimModel for ScaraController {
         };
         // The predictors for t + h, from the angles set at t and the torques held over the
         // step: for a Jacobi master the ones it read before setting the angles (with
-        // `master_delay = 1`, those of the step).
-        let predicted = data.predictor.as_ref().map(|step| {
+        // `master_delay = 1`, those of the step). The automatic detection needs them only
+        // after a read before the angles were set: a Gauss-Seidel master's step leaves them
+        // at rest at the angles set (they anchor again over two steps should the master
+        // start reading first).
+        let predicting = algorithm == Algorithm::Jacobi
+            || (algorithm == Algorithm::Auto && calls.read_before_set.is_some());
+        let predictor = data.predictor.as_ref().filter(|_| predicting);
+        let predicted = predictor.map(|step| {
             let applied = match algorithm {
                 Algorithm::Jacobi => tau,
-                _ => calls.read_before_set.map_or(tau, |e| e.tau),
+                _ => calls.applied_early_read().map_or(tau, |e| e.tau),
             };
             let one = self.pred.advance(step, y, applied.into());
             let zero = lag0.unwrap_or_else(|| self.pred_lag0.advance(step, held, tau.into()));
@@ -719,15 +739,23 @@ impl CoSimModel for ScaraController {
                 w[2], w[3], w[0], w[1]
             )));
         }
-        if let Some((one, zero)) = predicted {
-            if !predicted_finite {
-                return Err(ModelError::Discard(format!(
-                    "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 = {:?})",
-                    self.y[0], self.y[1]
-                )));
+        match predicted {
+            Some((one, zero)) => {
+                if !predicted_finite {
+                    return Err(ModelError::Discard(format!(
+                        "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 \
+                         = {:?})",
+                        self.y[0], self.y[1]
+                    )));
+                }
+                self.pred = one;
+                self.pred_lag0 = zero;
             }
-            self.pred = one;
-            self.pred_lag0 = zero;
+            None if algorithm == Algorithm::Auto => {
+                self.pred = PredictorState::at_rest(y);
+                self.pred_lag0 = self.pred;
+            }
+            None => {}
         }
         // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r`
         // with the reference of this point (stepped whatever the reference source: it is part
@@ -756,7 +784,7 @@ impl CoSimModel for ScaraController {
             self.notes.push(Note::ReferenceIgnored { r: self.r_in, t });
         }
         // A new communication point (a failed step above changed nothing: its point stands).
-        self.detection.stepped();
+        self.detection.stepped(predicting);
         self.held_y = self.y;
         self.r_held = self.r_in;
         self.calls = Calls::default();
@@ -867,7 +895,7 @@ impl CoSimModel for ScaraController {
             read_before_set: r.bool("torques read before the angles")?.then_some(early),
             read_after_set: r.bool("torques read after the angles")?,
         };
-        let mut bytes = [0u8; 10];
+        let mut bytes = [0u8; 11];
         for (k, b) in bytes.iter_mut().enumerate() {
             *b = r.u8(&format!("detection byte {k}"))?;
         }

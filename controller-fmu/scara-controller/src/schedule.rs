@@ -129,9 +129,13 @@ pub enum Lag {
 pub enum Pattern {
     /// The angles were set, then the torques read (and never before): Gauss-Seidel.
     SetThenRead,
-    /// The torques were read before the angles were set (maybe again after): Jacobi or
+    /// The torques were read before the angles were set, and not after: Jacobi or
     /// staggered.
     ReadThenSet,
+    /// The torques were read before and after the angles were set: a Gauss-Seidel master that
+    /// records the outputs before its exchange, or a Jacobi master that reads them again after
+    /// it (as Ecos). The torques read last count (the outputs as they stand at the step).
+    ReadSetRead,
 }
 
 impl Pattern {
@@ -141,7 +145,17 @@ impl Pattern {
             Pattern::ReadThenSet => {
                 "the torques read before the angles are set (Jacobi or staggered)"
             }
+            Pattern::ReadSetRead => {
+                "the torques read before and again after the angles are set (Gauss-Seidel \
+                 with a read before the exchange, or Jacobi with a read after it)"
+            }
         }
+    }
+
+    /// Whether a master may show both patterns in one run without changing its scheme: a
+    /// read before and after the set goes with either.
+    fn compatible(self, other: Pattern) -> bool {
+        self == other || self == Pattern::ReadSetRead || other == Pattern::ReadSetRead
     }
 }
 
@@ -175,9 +189,19 @@ impl Calls {
             self.read_before_set.is_some(),
             self.read_after_set,
         ) {
-            (true, true, _) => Some(Pattern::ReadThenSet),
+            (true, true, false) => Some(Pattern::ReadThenSet),
+            (true, true, true) => Some(Pattern::ReadSetRead),
             (true, false, true) => Some(Pattern::SetThenRead),
             _ => None,
+        }
+    }
+
+    /// The read a Jacobi master hands to the plant: the one before the angles were set, unless
+    /// the torques were read again after (then the outputs as they stand at the step).
+    pub fn applied_early_read(&self) -> Option<EarlyRead> {
+        match self.read_after_set {
+            true => None,
+            false => self.read_before_set,
         }
     }
 }
@@ -300,6 +324,16 @@ impl Note {
                  same point (direct feedthrough)"
             )),
             Note::Pattern {
+                pattern: Pattern::ReadSetRead,
+                t,
+            } => f(format_args!(
+                "master_algorithm = automatic: at t = {t:?} the torques were read before and \
+                 again after the angles were set: a Gauss-Seidel master that also reads before \
+                 its exchange, or a Jacobi master that reads again after it (as Ecos); the \
+                 torques read last, from the angles set, count; if this is a Jacobi master, \
+                 set master_algorithm = 2 to compensate its delay exactly"
+            )),
+            Note::Pattern {
                 pattern: Pattern::ReadThenSet,
                 t,
             } => f(format_args!(
@@ -418,9 +452,12 @@ pub struct Detection {
     pub reference_warned: bool,
     /// The model's recent miss.
     pub evidence: Evidence,
-    /// Steps since initialization, up to [`WARM_UP`]: the predictors start at rest and know
-    /// the angles' rate only from the second increment on, so the first points cannot vote.
+    /// Steps since initialization, up to [`WARM_UP`] (the first point is not classified).
     pub steps: u8,
+    /// Steps since the predictors last started at rest, up to [`WARM_UP`]: they know the
+    /// angles' rate only from the second increment on, so the first points after a start
+    /// cannot vote with the usual ratio.
+    pub anchored: u8,
 }
 
 /// Steps after initialization before the angles may vote: a prediction for `t_k` rests on
@@ -441,6 +478,7 @@ impl Default for Detection {
             reference_warned: false,
             evidence: Evidence::default(),
             steps: 0,
+            anchored: 0,
         }
     }
 }
@@ -448,6 +486,8 @@ impl Default for Detection {
 impl Detection {
     /// Takes note of the calls of a point at time `t` whose step is about to run, for a
     /// controller whose algorithm is `algorithm` (notes only; the pinned ones never change).
+    /// The first point after initialization is left out: masters commonly read the outputs
+    /// there to record the initial values before their first exchange.
     pub fn observe_calls(
         &mut self,
         algorithm: Algorithm,
@@ -455,7 +495,7 @@ impl Detection {
         t: f64,
         notes: &mut Notes,
     ) {
-        let Some(pattern) = calls.pattern() else {
+        let Some(pattern) = calls.pattern().filter(|_| self.steps > 0) else {
             return;
         };
         match self.first_pattern {
@@ -468,7 +508,7 @@ impl Detection {
                 };
                 match expected {
                     None => notes.push(Note::Pattern { pattern, t }),
-                    Some(e) if e != pattern => notes.push(Note::PinnedMismatch {
+                    Some(e) if !e.compatible(pattern) => notes.push(Note::PinnedMismatch {
                         pinned: algorithm,
                         pattern,
                         t,
@@ -478,7 +518,7 @@ impl Detection {
             }
             Some(_) => {
                 if let Some(last) = self.last_pattern
-                    && last != pattern
+                    && !last.compatible(pattern)
                     && algorithm == Algorithm::Auto
                     && !self.pattern_change_logged
                 {
@@ -505,13 +545,29 @@ impl Detection {
         t: f64,
         notes: &mut Notes,
     ) {
-        let vote = self.evidence.vote(y, one, zero, self.steps >= WARM_UP);
+        let vote = self.evidence.vote(y, one, zero, self.anchored >= WARM_UP);
         self.apply_vote(vote, t, notes);
     }
 
-    /// Counts a step (up to [`WARM_UP`]).
-    pub fn stepped(&mut self) {
+    /// Whether the master reads the torques before it sets the angles (the last point that
+    /// showed a pattern): only then does a read before the set stand for the torques the
+    /// plant gets next, and uses the predicted angles. A master that has not set the angles
+    /// since (or never read the torques before setting them) gets the angles as they are.
+    pub fn reads_first(&self) -> bool {
+        matches!(
+            self.last_pattern,
+            Some(Pattern::ReadThenSet | Pattern::ReadSetRead)
+        )
+    }
+
+    /// Counts a step (up to [`WARM_UP`]); `predicted`: the predictors advanced with it (else
+    /// they start at rest again).
+    pub fn stepped(&mut self, predicted: bool) {
         self.steps = self.steps.saturating_add(1).min(WARM_UP);
+        self.anchored = match predicted {
+            true => self.anchored.saturating_add(1).min(WARM_UP),
+            false => 0,
+        };
     }
 
     /// Applies a vote (automatic detection only) at time `t`.
@@ -546,11 +602,12 @@ impl Detection {
     }
 
     /// The flags as bytes, for the FMU state (with `evidence.noise` as a number).
-    pub fn to_bytes(&self) -> [u8; 10] {
+    pub fn to_bytes(&self) -> [u8; 11] {
         let pattern = |p: Option<Pattern>| match p {
             None => 0,
             Some(Pattern::SetThenRead) => 1,
             Some(Pattern::ReadThenSet) => 2,
+            Some(Pattern::ReadSetRead) => 3,
         };
         [
             u8::from(self.lag == Lag::Zero),
@@ -563,12 +620,13 @@ impl Detection {
             u8::from(self.stamp_read),
             u8::from(self.reference_warned),
             self.steps,
+            self.anchored,
         ]
     }
 
     /// The inverse of [`Detection::to_bytes`] with the evidence's `noise`, or why the bytes
     /// are not one.
-    pub fn from_bytes(b: [u8; 10], noise: f64) -> Result<Detection, String> {
+    pub fn from_bytes(b: [u8; 11], noise: f64) -> Result<Detection, String> {
         let flag = |v: u8, what: &str| match v {
             0 => Ok(false),
             1 => Ok(true),
@@ -578,10 +636,11 @@ impl Detection {
             0 => Ok(None),
             1 => Ok(Some(Pattern::SetThenRead)),
             2 => Ok(Some(Pattern::ReadThenSet)),
+            3 => Ok(Some(Pattern::ReadSetRead)),
             _ => Err(format!("{what}: {v} is not a call pattern")),
         };
-        if b[9] > WARM_UP {
-            return Err(format!("steps: {} is above {WARM_UP}", b[9]));
+        if b[9] > WARM_UP || b[10] > WARM_UP {
+            return Err(format!("steps: {} or {} is above {WARM_UP}", b[9], b[10]));
         }
         if b[2] >= VOTES_TO_SWITCH {
             return Err(format!(
@@ -605,6 +664,7 @@ impl Detection {
             reference_warned: flag(b[8], "reference warned")?,
             evidence: Evidence { noise },
             steps: b[9],
+            anchored: b[10],
         })
     }
 }

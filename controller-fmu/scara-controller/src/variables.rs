@@ -78,10 +78,88 @@ const TAU_DEPENDS_ON: &[u32] = &[vr::THETA1, vr::THETA2, vr::THETA1_REF, vr::THE
 
 /// A torque output: [`Variable::output`] (continuous, calculated, N.m, no bounds) that
 /// depends on [`TAU_DEPENDS_ON`] (`dependenciesKind = "dependent"`).
+///
+/// Those are its `<Outputs>` dependencies (FMI 2.0.4 §2.2.8; [`Dependencies`]): at a
+/// communication point `τ = C x + D w` with `w = [r1, r2, θ1, θ2]`, and `D` couples both
+/// joints (IMC: `D = J diag(3/λ1², 3/λ2²)` for `n = 3`, `J` not diagonal). The measured
+/// angles act directly unless the master reads before it sets them (then the one-step
+/// prediction is used) or is staggered; the external reference acts directly with
+/// `reference = 2` when it is not filtered (PID, or `Tr = 0`): the list is the union over
+/// the parameters. In Initialization Mode see [`TAU1_INITIAL`].
 const fn output(name: &'static str, description: &'static str) -> Variable {
     Variable::output(name, description, "N.m", None)
         .with_dependencies(Dependencies::On(TAU_DEPENDS_ON, "dependent"))
 }
+
+/// `<InitialUnknowns>` of `tau1`: in Initialization Mode the state is zero, so
+/// `τ = D w` with the block of the current parameters and the reference at the start time.
+/// IMC: `τ1 = J11 d1 e1 + J12 d2 e2` with `e_i = r_i − θ_i`, `d_i = 3/λ_i²` for `n_i = 3`
+/// (0 for `n_i ≥ 4`), `J11 = (m1 + 4 m2) l1² + 4/3 m1 l1² + h1`, `J12 = 2 m2 l1 l2`; PID:
+/// `τ1 = (Kp1 + Kd1 N) e1`. The reference `r_i` is `theta_i_ref` (`reference = 2`) or the
+/// internal step at the start time, through the reference filter for IMC (`step_time`,
+/// `step_theta_i`, `Tr_i` or `n_i λ_i`). Not listed: the friction `f1`, `f2` and the integral
+/// gains (they act through the state), the other joint's gains and inertia `h2`, the IMC
+/// `structure` (the same `D`), and `master_delay`, `master_algorithm`, which only decide
+/// whether the parameters are valid.
+const TAU1_INITIAL: Dependencies = Dependencies::On(
+    &[
+        vr::THETA1,
+        vr::THETA2,
+        vr::THETA1_REF,
+        vr::THETA2_REF,
+        vr::MODE,
+        vr::REFERENCE,
+        vr::LAMBDA1,
+        vr::LAMBDA2,
+        vr::N1,
+        vr::N2,
+        vr::TR1,
+        vr::TR2,
+        vr::KP1,
+        vr::KD1,
+        vr::N,
+        vr::M1,
+        vr::M2,
+        vr::L1,
+        vr::L2,
+        vr::H1,
+        vr::STEP_TIME,
+        vr::STEP_THETA1,
+        vr::STEP_THETA2,
+    ],
+    "dependent",
+);
+
+/// `<InitialUnknowns>` of `tau2`: as [`TAU1_INITIAL`] with `τ2 = J12 d1 e1 + J22 d2 e2`,
+/// `J22 = m2 l2² + 4/3 m2 l2² + h2` (so neither `m1` nor `h1`), and the PID `τ2 = (Kp2 + Kd2
+/// N) e2`.
+const TAU2_INITIAL: Dependencies = Dependencies::On(
+    &[
+        vr::THETA1,
+        vr::THETA2,
+        vr::THETA1_REF,
+        vr::THETA2_REF,
+        vr::MODE,
+        vr::REFERENCE,
+        vr::LAMBDA1,
+        vr::LAMBDA2,
+        vr::N1,
+        vr::N2,
+        vr::TR1,
+        vr::TR2,
+        vr::KP2,
+        vr::KD2,
+        vr::N,
+        vr::M2,
+        vr::L1,
+        vr::L2,
+        vr::H2,
+        vr::STEP_TIME,
+        vr::STEP_THETA1,
+        vr::STEP_THETA2,
+    ],
+    "dependent",
+);
 
 /// The reference filter time constant in use: `causality = "calculatedParameter"`,
 /// `variability = "fixed"`, `initial = "calculated"`, Real in s, no start value, no bounds.
@@ -116,17 +194,20 @@ fmi2_export::declare_variables! {
     TAU1 = 10: output(
         "tau1",
         "Torque command for joint 1 (to the plant's tau1)",
-    ) => real_get |m| m.tau(0);
+    ).with_initial_dependencies(TAU1_INITIAL) => real_get |m| m.tau(0);
     TAU2 = 11: output(
         "tau2",
         "Torque command for joint 2 (to the plant's tau2)",
-    ) => real_get |m| m.tau(1);
+    ).with_initial_dependencies(TAU2_INITIAL) => real_get |m| m.tau(1);
     TAU_TIME = 12: Variable::output(
         "tau_time",
         "Time stamp of tau1, tau2: the communication point they belong to, the start of the step over which they are to be held (to the plant's tau_time: lets it hold them over the right step in a master that steps the controller first)",
         "s",
         None,
-    ) => real_get |m| m.tau_time();
+    )
+    // At a communication point and in Initialization Mode: the current point (the start
+    // time), whatever the inputs and parameters.
+    .with_initial_dependencies(Dependencies::None) => real_get |m| m.tau_time();
     THETA1_REF_FILTERED = 20: local(
         "theta1_ref_filtered",
         "Reference after the reference filter 1/(Tr1 s + 1), at the communication point (IMC); the raw reference (PID)",
@@ -204,11 +285,15 @@ fmi2_export::declare_variables! {
     TR1_EFFECTIVE = 46: tr_effective(
         "Tr1_effective",
         "Reference filter time constant used for joint 1",
-    ) => real_get |m| m.p.tr_effective(0);
+    ) // `Tr1`, or `n1 lambda1` if `Tr1 < 0`.
+    .with_initial_dependencies(Dependencies::On(&[vr::LAMBDA1, vr::N1, vr::TR1], "dependent"))
+        => real_get |m| m.p.tr_effective(0);
     TR2_EFFECTIVE = 47: tr_effective(
         "Tr2_effective",
         "Reference filter time constant used for joint 2",
-    ) => real_get |m| m.p.tr_effective(1);
+    ) // `Tr2`, or `n2 lambda2` if `Tr2 < 0`.
+    .with_initial_dependencies(Dependencies::On(&[vr::LAMBDA2, vr::N2, vr::TR2], "dependent"))
+        => real_get |m| m.p.tr_effective(1);
     KP1 = 50: Variable::parameter(
         "Kp1",
         "PID proportional gain, joint 1",
