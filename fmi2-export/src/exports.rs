@@ -1407,8 +1407,9 @@ fn do_step_general<M: CoSimModel>(inst: &mut Instance<M>, t: f64, h: f64) -> fmi
     dispatch(Some(inst), Func::DoStep, body)
 }
 
-/// Logs the model's pending messages ([`CoSimModel::take_messages`]) after a successful call
-/// that returned `status`: an Info under `logEvents` when enabled, a Warning always (status
+/// Logs the model's pending messages ([`CoSimModel::take_messages`]) after a successful
+/// `fmi2DoStep` that returned `status`, each prefixed with the function's name as the layer's
+/// own messages are: an Info under `logEvents` when enabled, a Warning always (status
 /// `fmi2Warning`, category `logStatusWarning`), which also turns an `fmi2OK` into
 /// `fmi2Warning`. Out of line: the messages are rare (a model reports what it detected once).
 #[cold]
@@ -1421,7 +1422,7 @@ fn deliver_messages<M: CoSimModel>(inst: &mut Instance<M>, status: fmi2Status) -
         .take_messages(&mut |severity, message| match severity {
             Severity::Info => {
                 if logger.enabled(Category::Events) {
-                    logger.log(fmi2OK, Category::Events, &message.to_string());
+                    logger.log(fmi2OK, Category::Events, &format!("fmi2DoStep: {message}"));
                 }
             }
             Severity::Warning => {
@@ -1429,7 +1430,7 @@ fn deliver_messages<M: CoSimModel>(inst: &mut Instance<M>, status: fmi2Status) -
                 logger.log(
                     ffi::fmi2Warning,
                     Category::StatusWarning,
-                    &message.to_string(),
+                    &format!("fmi2DoStep: {message}"),
                 );
             }
         });
@@ -1606,6 +1607,11 @@ mod tests {
             ty,
             dependencies: match causality {
                 Causality::Output => Dependencies::None,
+                _ => Dependencies::NotListed,
+            },
+            // The calculated output and parameter read 0 whatever is set.
+            initial_dependencies: match causality {
+                Causality::Output | Causality::CalculatedParameter => Dependencies::None,
                 _ => Dependencies::NotListed,
             },
         }

@@ -10,8 +10,10 @@
 //!   the workspace root.
 //! - [`master_bin`]: the `scara-master` executable, built on demand, for the tests that run
 //!   the master as a process.
+//! - [`generated`]: the blocks of the documentation that a test renders from what it measured.
 
 pub mod archive;
+pub mod generated;
 pub mod master_bin;
 
 pub use master_bin::scara_master_bin;

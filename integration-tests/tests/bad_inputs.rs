@@ -15,9 +15,7 @@
 #![allow(unsafe_code)]
 
 use std::ffi::CString;
-use std::fs;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 
 use fmi2_export::ffi::{
@@ -27,7 +25,6 @@ use fmi2_export::ffi::{
     fmi2Type, fmi2Warning,
 };
 use fmi2_loader::Fmi2Api;
-use integration_tests::archive::workspace_root;
 use log::Level;
 use scara_master::logging::{FmuMessage, take_messages};
 use scara_master::{Fmu, VarKind};
@@ -46,8 +43,6 @@ const STOP: f64 = 1.0;
 const STEPS: u32 = 10;
 const T_STEPPED: f64 = STEPS as f64 * H;
 
-const BEGIN: &str = "<!-- bad-inputs:begin -->";
-const END: &str = "<!-- bad-inputs:end -->";
 
 // ---------------------------------------------------------------------------------------
 // The three libraries
@@ -960,6 +955,41 @@ fn cases() -> Vec<Case> {
              parameter cannot be set after initialization",
         )
         .stores_nothing(&["lambda1"]),
+        // A tool that writes every variable before every step: a fixed parameter re-set to
+        // the value it holds is refused like any other value (README "Tools that write every
+        // variable"): the state machine of FMI 2.0 allows only inputs and tunable parameters
+        // there, and a value-dependent rule would fail intermittently on a value that a tool
+        // round-trips through a unit conversion.
+        error(
+            Controller,
+            "`fmi2SetReal` of the fixed parameter lambda1 to the value it holds (0.01) after \
+             initialization",
+            initialized,
+            |x| x.set_real(&["lambda1"], &[0.01]),
+            "fmi2SetReal: cannot set 'lambda1' (vr 40) in state StepComplete: a fixed \
+             parameter cannot be set after initialization",
+        )
+        .stores_nothing(&["lambda1"]),
+        error(
+            Plant,
+            "`fmi2SetReal` of the fixed parameter m1 to the value it holds (0.08) after \
+             initialization",
+            initialized,
+            |x| x.set_real(&["m1"], &[0.08]),
+            "fmi2SetReal: cannot set 'm1' (vr 20) in state StepComplete: a fixed parameter \
+             cannot be set after initialization",
+        )
+        .stores_nothing(&["m1"]),
+        error(
+            Controller,
+            "`fmi2SetReal` of vr 34 (the Integer master_algorithm) to its value 0 after \
+             initialization",
+            initialized,
+            |x| x.set_real_vr(&[34], &[0.0]),
+            "fmi2SetReal: value reference 34 is the Integer variable 'master_algorithm', not a \
+             Real variable",
+        )
+        .stores_nothing(&["master_algorithm"]),
         error(
             Controller,
             "`fmi2SetInteger` of the fixed parameter n1 = 4 after initialization",
@@ -1544,6 +1574,20 @@ fn cases() -> Vec<Case> {
         )
         .stores_nothing(&["theta1", "theta2", "omega1", "omega2", "x", "y"])
         .check(terminated_at_step_start),
+        answer(
+            Controller,
+            "`fmi2DoStep` after theta1_ref = 0.5 is set while reference = 1 (the internal step \
+             ignores it: the values of ScaraTrajectory.ssp dropped)",
+            |x| {
+                stepped(x);
+                must(x.set_real(&["theta1_ref"], &[0.5]));
+            },
+            |x| x.step(T_STEPPED, H),
+            st(WARNING),
+            "fmi2DoStep: theta1_ref = 0.5, theta2_ref = 0.0 are set (at t = 0.01) but reference \
+             = 1 (the internal step) ignores them: set reference = 2 to follow them",
+            "StepComplete",
+        ),
         error(
             Plant,
             "`fmi2DoStep` again after a discarded step",
@@ -2228,39 +2272,13 @@ fn table(cases: &[Case]) -> String {
     out
 }
 
-fn readme() -> PathBuf {
-    workspace_root().join("README.md")
-}
-
-/// README.md with the block between the markers replaced by `table`, or why not.
-fn with_table(text: &str, table: &str) -> Result<String, String> {
-    let b = text
-        .find(BEGIN)
-        .ok_or_else(|| format!("README.md has no {BEGIN} marker"))?;
-    let e = text
-        .find(END)
-        .filter(|&e| e > b)
-        .ok_or_else(|| format!("README.md has no {END} marker after {BEGIN}"))?;
-    Ok(format!("{}{BEGIN}\n{table}{}", &text[..b], &text[e..]))
-}
-
 #[test]
 fn readme_table_is_rendered_from_the_cases() {
-    let path = readme();
-    let text = fs::read_to_string(&path).expect("README.md");
-    let text = text.replace("\r\n", "\n");
-    let new = with_table(&text, &table(&cases())).unwrap_or_else(|e| panic!("{e}"));
-    if new == text {
-        return;
-    }
-    if std::env::var("UPDATE_README").is_ok_and(|v| v == "1") {
-        fs::write(&path, new).expect("write README.md");
-        eprintln!("updated {}", path.display());
-        return;
-    }
-    panic!(
-        "the bad-input table in README.md is not the one rendered from integration-tests/tests/bad_inputs.rs; \
-         regenerate it with\n    UPDATE_README=1 cargo test -p integration-tests --test bad_inputs"
+    integration_tests::generated::check_block(
+        "README.md",
+        "bad-inputs",
+        &table(&cases()),
+        "cargo test -p integration-tests --test bad_inputs",
     );
 }
 
