@@ -116,6 +116,11 @@ const fn var(
         } else {
             Dependencies::NotListed
         },
+        initial_dependencies: if matches!(causality, Causality::Output) {
+            Dependencies::None
+        } else {
+            Dependencies::NotListed
+        },
     }
 }
 

@@ -96,6 +96,7 @@ const fn var(
         initial,
         ty,
         dependencies: Dependencies::NotListed,
+        initial_dependencies: Dependencies::NotListed,
     }
 }
 
@@ -121,6 +122,7 @@ const TOY_VARIABLES: &[Variable] = &[
     ),
     Variable {
         dependencies: Dependencies::On(&[1, 3], "dependent"),
+        initial_dependencies: Dependencies::On(&[1, 5], "dependent"),
         ..var(
             "y",
             2,
@@ -161,21 +163,24 @@ const TOY_VARIABLES: &[Variable] = &[
         Some(Initial::Exact),
         VarType::Boolean { start: Some(true) },
     ),
-    var(
-        "gain",
-        6,
-        Causality::CalculatedParameter,
-        Variability::Fixed,
-        Some(Initial::Calculated),
-        VarType::Real {
-            start: None,
-            unit: Some("rad"),
-            display_unit: Some("deg"),
-            min: None,
-            max: None,
-            min_exclusive: false,
-        },
-    ),
+    Variable {
+        initial_dependencies: Dependencies::On(&[7], "constant"),
+        ..var(
+            "gain",
+            6,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Some(Initial::Calculated),
+            VarType::Real {
+                start: None,
+                unit: Some("rad"),
+                display_unit: Some("deg"),
+                min: None,
+                max: None,
+                min_exclusive: false,
+            },
+        )
+    },
     var(
         "memory",
         7,
@@ -239,8 +244,11 @@ fn toy_xml_has_type_definitions_and_dependencies() {
         r#"<Real start="1e-9"/>"#,
         r#"<Unknown index="2" dependencies="1 3" dependenciesKind="dependent dependent"/>"#,
         r#"<Unknown index="8" dependencies=""/>"#,
-        // Only the calculated output and the calculatedParameter, sorted; not the exact `z`.
-        "<InitialUnknowns>\n      <Unknown index=\"2\"/>\n      <Unknown index=\"6\"/>\n    \
+        // Only the calculated output and the calculatedParameter, sorted, with their knowns
+        // in Initialization Mode (inputs, initial="exact" variables); not the exact `z`.
+        "<InitialUnknowns>\n      \
+         <Unknown index=\"2\" dependencies=\"1 5\" dependenciesKind=\"dependent dependent\"/>\n      \
+         <Unknown index=\"6\" dependencies=\"7\" dependenciesKind=\"constant\"/>\n    \
          </InitialUnknowns>",
     ] {
         assert!(xml.contains(expected), "missing {expected:?} in\n{xml}");
@@ -272,8 +280,17 @@ fn plant_xml_parses_back_to_the_table() {
 struct Parsed {
     /// (name, causality, start) per ScalarVariable, in order.
     variables: Vec<(String, String, Option<String>)>,
-    outputs: Vec<usize>,
-    initial_unknowns: Vec<usize>,
+    outputs: Vec<Unknown>,
+    initial_unknowns: Vec<Unknown>,
+}
+
+/// An `<Unknown>` of `<ModelStructure>`: `index`, and `dependencies` and `dependenciesKind`
+/// as written (`None` when absent).
+#[derive(Debug)]
+struct Unknown {
+    index: usize,
+    dependencies: Option<String>,
+    kinds: Option<String>,
 }
 
 fn parse(xml: &str) -> Parsed {
@@ -305,10 +322,14 @@ fn parse(xml: &str) -> Parsed {
                     "Outputs" => list = "Outputs",
                     "InitialUnknowns" => list = "InitialUnknowns",
                     "Unknown" => {
-                        let index = attr("index").unwrap().parse().unwrap();
+                        let unknown = Unknown {
+                            index: attr("index").unwrap().parse().unwrap(),
+                            dependencies: attr("dependencies"),
+                            kinds: attr("dependenciesKind"),
+                        };
                         match list {
-                            "Outputs" => parsed.outputs.push(index),
-                            "InitialUnknowns" => parsed.initial_unknowns.push(index),
+                            "Outputs" => parsed.outputs.push(unknown),
+                            "InitialUnknowns" => parsed.initial_unknowns.push(unknown),
                             other => panic!("<Unknown> inside {other:?}"),
                         }
                     }
@@ -341,16 +362,50 @@ fn assert_parses_back(info: &ModelInfo, xml: &str) {
                 .iter()
                 .all(|v| v.causality != Causality::Output)
     );
-    assert_eq!(parsed.outputs, outputs, "{}: <Outputs>", info.model_name);
+    let indices = |list: &[Unknown]| list.iter().map(|u| u.index).collect::<Vec<_>>();
+    assert_eq!(
+        indices(&parsed.outputs),
+        outputs,
+        "{}: <Outputs>",
+        info.model_name
+    );
 
     let initial_unknowns: Vec<usize> = (1..=info.variables.len())
         .filter(|&i| write::is_initial_unknown(&info.variables[i - 1]))
         .collect();
     assert_eq!(
-        parsed.initial_unknowns, initial_unknowns,
+        indices(&parsed.initial_unknowns),
+        initial_unknowns,
         "{}: <InitialUnknowns>",
         info.model_name
     );
+
+    // Each entry's dependencies are the table's, as sorted 1-based indices (one kind each),
+    // and written for every entry of these tables (an absent attribute means "all knowns").
+    let outputs_of: fn(&Variable) -> Dependencies = |v| v.dependencies;
+    let initial_of: fn(&Variable) -> Dependencies = |v| v.initial_dependencies;
+    for (list, name, deps) in [
+        (&parsed.outputs, "Outputs", outputs_of),
+        (&parsed.initial_unknowns, "InitialUnknowns", initial_of),
+    ] {
+        for u in list {
+            let v = &info.variables[u.index - 1];
+            let (indices, kinds) = match deps(v) {
+                Dependencies::NotListed => (None, None),
+                Dependencies::None => (Some(String::new()), None),
+                Dependencies::On(vrs, kind) => {
+                    let mut i: Vec<usize> =
+                        vrs.iter().map(|&r| info.index_of(r).unwrap()).collect();
+                    i.sort_unstable();
+                    let i: Vec<String> = i.iter().map(usize::to_string).collect();
+                    (Some(i.join(" ")), Some(vec![kind; vrs.len()].join(" ")))
+                }
+            };
+            let what = format!("{}: <{name}> of `{}`", info.model_name, v.name);
+            assert_eq!(u.dependencies, indices, "{what}: dependencies");
+            assert_eq!(u.kinds, kinds, "{what}: dependenciesKind");
+        }
+    }
 
     // Every start attribute is the table's start, bit for bit.
     for (v, (name, _, start)) in info.variables.iter().zip(&parsed.variables) {
@@ -507,6 +562,63 @@ fn check_rejects_bad_values() {
     assert_rejected(&info, "dependency on unknown value reference 99");
     let info = with_variable(&TOY, "u", |v| v.dependencies = Dependencies::None);
     assert_rejected(&info, "only outputs can have dependencies");
+}
+
+#[test]
+fn check_rejects_undeclared_or_illegal_dependencies() {
+    // An output or an initial unknown without a list would depend on every known.
+    let info = with_variable(&TOY, "z", |v| v.dependencies = Dependencies::NotListed);
+    assert_rejected(&info, "variable `z`: dependencies not declared");
+    let info = with_variable(&TOY, "y", |v| {
+        v.initial_dependencies = Dependencies::NotListed
+    });
+    assert_rejected(&info, "variable `y`: initial dependencies not declared");
+    let info = with_variable(&plant::PLANT, "x", |v| {
+        v.initial_dependencies = Dependencies::NotListed
+    });
+    assert_rejected(&info, "variable `x`: initial dependencies not declared");
+    // Only the initial unknowns have initial dependencies: not the exact output `z`.
+    let info = with_variable(&TOY, "z", |v| v.initial_dependencies = Dependencies::None);
+    assert_rejected(&info, "only initial unknowns");
+    // The knowns of Initialization Mode: inputs and initial="exact" variables; not another
+    // initial unknown, nor a calculated output.
+    let info = with_variable(&TOY, "y", |v| {
+        v.initial_dependencies = Dependencies::On(&[6], "dependent")
+    });
+    assert_rejected(
+        &info,
+        "initial dependencies: depends on `gain`, which is not an input, a variable with \
+         initial=exact",
+    );
+    // `fixed`, `tunable`, `discrete` are not for InitialUnknowns; `constant` only for Reals.
+    let info = with_variable(&TOY, "y", |v| {
+        v.initial_dependencies = Dependencies::On(&[1], "fixed")
+    });
+    assert_rejected(
+        &info,
+        "initial dependencies: dependenciesKind `fixed` is not one of dependent, constant",
+    );
+    let info = with_variable(&TOY, "y", |v| {
+        v.ty = VarType::Integer {
+            start: None,
+            min: None,
+            max: None,
+        };
+        v.variability = Variability::Discrete;
+        v.dependencies = Dependencies::On(&[1], "constant");
+    });
+    assert_rejected(
+        &info,
+        "dependencies: dependenciesKind `constant` is only for Real unknowns",
+    );
+    let info = with_variable(&TOY, "gain", |v| {
+        v.initial_dependencies = Dependencies::On(&[7, 7], "constant")
+    });
+    assert_rejected(&info, "dependency on value reference 7 listed twice");
+    let info = with_variable(&TOY, "gain", |v| {
+        v.initial_dependencies = Dependencies::On(&[], "dependent")
+    });
+    assert_rejected(&info, "Dependencies::On with no value references");
 }
 
 #[test]

@@ -182,11 +182,11 @@
       <Unknown index="7" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
+      <Unknown index="5" dependencies="1 2 3 4 12 14 17 18 19 20 21 22 25 27 31 32 33 34 35 38 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 3 4 12 14 17 18 19 20 21 22 28 30 31 33 34 35 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="23" dependencies="17 19 21" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="24" dependencies="18 20 22" dependenciesKind="dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

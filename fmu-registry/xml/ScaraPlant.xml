@@ -117,12 +117,12 @@
       <Unknown index="9" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
+      <Unknown index="4" dependencies="18" dependenciesKind="constant"/>
+      <Unknown index="5" dependencies="19" dependenciesKind="constant"/>
+      <Unknown index="6" dependencies="20" dependenciesKind="constant"/>
+      <Unknown index="7" dependencies="21" dependenciesKind="constant"/>
+      <Unknown index="8" dependencies="12 13 18 19" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="12 13 18 19" dependenciesKind="dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -102,12 +102,12 @@
       <Unknown index="6" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="1"/>
-      <Unknown index="2"/>
-      <Unknown index="3"/>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
+      <Unknown index="1" dependencies="11" dependenciesKind="constant"/>
+      <Unknown index="2" dependencies="12" dependenciesKind="constant"/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies="9 10 11 12" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="9 10 11 12" dependenciesKind="dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

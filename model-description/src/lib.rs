@@ -150,14 +150,59 @@ pub enum Initial {
     Calculated,
 }
 
-/// Which inputs an output depends on, for `<ModelStructure><Outputs>`.
+/// The knowns an unknown of `<ModelStructure>` depends on (FMI 2.0.4 §2.2.8, attributes
+/// `dependencies` and `dependenciesKind` of `<Unknown>`), for one of its two lists: a
+/// variable's [`Variable::dependencies`] (its `<Outputs>` entry) and
+/// [`Variable::initial_dependencies`] (its `<InitialUnknowns>` entry).
+///
+/// # What FMI 2.0 says, and what the tables declare
+///
+/// - **Absent means everything.** Without a `dependencies` attribute "it must be assumed that
+///   the Unknown depends on all Knowns"; an empty list means it depends on none. An importer
+///   that finds algebraic loops (OMSimulator, SSP tools) then sees a loop through every
+///   output of an FMU without feedthrough: so [`write::check`] requires
+///   every listed unknown of these tables to declare its list ([`Dependencies::None`] or
+///   [`Dependencies::On`]), and [`Dependencies::NotListed`] is only for variables without an
+///   entry in that list.
+/// - **`<Outputs>`**: every output, with what it depends on *at a communication point*
+///   without a step in between (CS: set an input, read the output). The knowns there are the
+///   inputs, the continuous-time states and the independent variable; a Co-Simulation FMU
+///   with `providesDirectionalDerivative="false"` does not list the states, so only inputs
+///   (and the independent variable, which these FMUs do not expose) can appear. The list is
+///   the union over every parameter setting, since the XML cannot depend on them: an input
+///   that acts directly on the output for some setting is listed (the controller's external
+///   reference acts directly only with `reference = 2` and no reference filter), and one that
+///   never does is not (the plant's torques act on its outputs only through a step).
+///   `dependenciesKind` may be `dependent`, or for Real unknowns `constant`, `fixed`,
+///   `tunable` or `discrete`.
+/// - **`<InitialUnknowns>`** (for Co-Simulation without `<Derivatives>`): the outputs with
+///   `initial = "approx"` or `"calculated"` and the calculated parameters (exactly those,
+///   [`write::is_initial_unknown`]), with what each depends
+///   on *in Initialization Mode*: what a master may set between
+///   `fmi2EnterInitializationMode` and reading the unknown. Those knowns are the inputs, the
+///   variables with `initial = "exact"` (here the parameters: physical parameters, start
+///   values, switches) and the independent variable (start time), which is not listed when,
+///   as here, there is no `causality = "independent"` variable (it is then assumed to be a
+///   dependency of every unknown). `dependenciesKind` may only be `dependent`, or for a Real
+///   unknown `constant` (`c · v` with `c` fixed before `fmi2EnterInitializationMode`; the
+///   factors `fixed`, `tunable`, `discrete` belong to the other lists).
+///
+/// "Depends" is structural and exact: the unknown changes with the known for some values of
+/// the other knowns (it is a function of it, not of its value at one point), and it is not
+/// listed when it cannot change whatever the other knowns are. A known that only decides
+/// whether the parameters are valid (an invalid set shows zero torques in Initialization Mode
+/// and is refused by `fmi2ExitInitializationMode`) is no dependency: the FMU is defined for
+/// valid parameter sets. `integration-tests/tests/dependencies.rs` checks both directions on
+/// the packaged binaries with finite differences.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dependencies {
-    /// Not an output (or no `<Unknown>` entry is written).
+    /// No entry in this list (not an output, or not an initial unknown).
     NotListed,
-    /// `dependencies=""`: no direct feedthrough from any input.
+    /// `dependencies=""`: depends on none of the knowns (for an output: no direct
+    /// feedthrough from any input).
     None,
-    /// Depends on the listed variables (by value reference) with the given kind.
+    /// Depends on exactly the listed knowns (by value reference), each with the given
+    /// `dependenciesKind`.
     On(&'static [u32], &'static str),
 }
 
@@ -171,13 +216,20 @@ pub struct Variable {
     pub variability: Variability,
     pub initial: Option<Initial>,
     pub ty: VarType,
-    /// For outputs: their input dependencies.
+    /// For outputs: the inputs they depend on at a communication point
+    /// (`<ModelStructure><Outputs>`; [`Dependencies`]).
     pub dependencies: Dependencies,
+    /// For initial unknowns (outputs with `initial` approx or calculated, calculated
+    /// parameters): the inputs and `initial = "exact"` variables they depend on in
+    /// Initialization Mode (`<ModelStructure><InitialUnknowns>`; [`Dependencies`]).
+    pub initial_dependencies: Dependencies,
 }
 
 /// Row constructors for the FMUs' variable tables. Each sets `value_reference: 0` (the
 /// `declare_variables!` macro of `fmi2-export` fills in the real one) and, unless it says
-/// otherwise, `dependencies: NotListed` (no `<Unknown>` entry in `<ModelStructure>`).
+/// otherwise, `dependencies` and `initial_dependencies` to [`Dependencies::NotListed`] (no
+/// entry in `<ModelStructure>`; an output or an initial unknown must declare its lists with
+/// [`Variable::with_dependencies`] and [`Variable::with_initial_dependencies`]).
 impl Variable {
     /// A variable with FMI 2.0's default attributes: `causality = "local"`,
     /// `variability = "continuous"`, no `initial`. The other constructors start from it and
@@ -192,6 +244,7 @@ impl Variable {
             initial: None,
             ty,
             dependencies: Dependencies::NotListed,
+            initial_dependencies: Dependencies::NotListed,
         }
     }
 
@@ -207,7 +260,9 @@ impl Variable {
     /// A continuous Real output the model calculates: `causality = "output"`,
     /// `variability = "continuous"`, `initial = "calculated"`, no start value, the given
     /// `unit` and `displayUnit`, no bounds; `dependencies = ""` (no direct feedthrough from
-    /// any input; set others with [`Variable::with_dependencies`]).
+    /// any input; set others with [`Variable::with_dependencies`]). Being calculated, it is an
+    /// initial unknown: its knowns in Initialization Mode are left to declare with
+    /// [`Variable::with_initial_dependencies`].
     pub const fn output(
         name: &'static str,
         description: &'static str,
@@ -252,6 +307,14 @@ impl Variable {
     pub const fn with_dependencies(self, dependencies: Dependencies) -> Variable {
         Variable {
             dependencies,
+            ..self
+        }
+    }
+
+    /// The same variable with the given `<ModelStructure><InitialUnknowns>` dependencies.
+    pub const fn with_initial_dependencies(self, initial_dependencies: Dependencies) -> Variable {
+        Variable {
+            initial_dependencies,
             ..self
         }
     }

@@ -21,8 +21,14 @@ use crate::{
 /// The `generationTool` attribute of the root element.
 pub const GENERATION_TOOL: &str = "scara-fmu";
 
-/// The values `dependenciesKind` may take (FMI 2.0 §2.2.8).
+/// The values `dependenciesKind` may take in `<Outputs>` (FMI 2.0.4 §2.2.8; all but
+/// `dependent` only for Real unknowns).
 const DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant", "fixed", "tunable", "discrete"];
+
+/// The values `dependenciesKind` may take in `<InitialUnknowns>` (FMI 2.0.4 §2.2.8: `fixed`,
+/// `tunable` and `discrete` are "not for InitialUnknowns for Initialization Mode"; `constant`
+/// only for Real unknowns).
+const INITIAL_DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant"];
 
 /// Renders the complete `modelDescription.xml` of a Co-Simulation-only FMU.
 ///
@@ -30,8 +36,8 @@ const DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant", "fixed", "tunable
 ///
 /// # Panics
 ///
-/// If an output's [`Dependencies::On`] names a value reference that no variable has
-/// ([`check`] reports this).
+/// If a [`Dependencies::On`] names a value reference that no variable has ([`check`] reports
+/// this).
 pub fn model_description_xml(info: &ModelInfo) -> String {
     document(|w| write_document(w, info))
 }
@@ -384,43 +390,26 @@ fn write_scalar_variable(w: &mut Xml, v: &Variable) -> io::Result<()> {
 }
 
 fn write_model_structure(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
-    let index_of = |vr: u32| {
-        info.index_of(vr)
-            .unwrap_or_else(|| panic!("{}: no variable has value reference {vr}", info.model_name))
-    };
-
     // §10: <Outputs> lists exactly the outputs, in order, by 1-based ScalarVariable index.
-    // `dependencies=""` means no feedthrough; no attribute means "all knowns".
-    let mut outputs: Vec<Attrs> = Vec::new();
-    for (i, v) in info.variables.iter().enumerate() {
-        if v.causality != Causality::Output {
-            continue;
-        }
-        let mut attrs = vec![("index", (i + 1).to_string())];
-        match v.dependencies {
-            Dependencies::NotListed => {}
-            Dependencies::None => attrs.push(("dependencies", String::new())),
-            Dependencies::On(vrs, kind) => {
-                // One kind for all, so sorting the indices keeps the two lists aligned.
-                let mut deps: Vec<usize> = vrs.iter().map(|&vr| index_of(vr)).collect();
-                deps.sort_unstable();
-                let deps: Vec<String> = deps.iter().map(usize::to_string).collect();
-                attrs.push(("dependencies", deps.join(" ")));
-                attrs.push(("dependenciesKind", vec![kind; vrs.len()].join(" ")));
-            }
-        }
-        outputs.push(attrs);
-    }
+    // `dependencies=""` means no feedthrough; no attribute would mean "all knowns".
+    let outputs: Vec<Attrs> = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .map(|(i, v)| unknown_attrs(info, i, v.dependencies))
+        .collect();
 
     // §10: <InitialUnknowns> lists exactly the approx/calculated outputs and the
-    // calculatedParameters (no <Derivatives> in CS), sorted by index, and is omitted when
-    // empty (the XSD forbids an empty element). Dependencies are left out: all knowns.
+    // calculatedParameters (no <Derivatives> in CS), sorted by index, each with the knowns it
+    // depends on in Initialization Mode, and is omitted when empty (the XSD forbids an empty
+    // element).
     let initial_unknowns: Vec<Attrs> = info
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| is_initial_unknown(v))
-        .map(|(i, _)| vec![("index", (i + 1).to_string())])
+        .map(|(i, v)| unknown_attrs(info, i, v.initial_dependencies))
         .collect();
 
     let write_list = |w: &mut Xml, name: &str, list: &[Attrs]| -> io::Result<()> {
@@ -441,6 +430,35 @@ fn write_model_structure(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
         write_list(w, "Outputs", &outputs)?;
         write_list(w, "InitialUnknowns", &initial_unknowns)
     })
+}
+
+/// The attributes of the `<Unknown>` of the variable at position `i` (index `i + 1`) with the
+/// dependencies `deps`: `index`, then `dependencies` (the knowns' 1-based indices, sorted;
+/// `""` for [`Dependencies::None`]) and `dependenciesKind` (one per known), both left out for
+/// [`Dependencies::NotListed`] (which FMI reads as "depends on all knowns": [`check`] refuses
+/// it for a listed unknown).
+fn unknown_attrs(info: &ModelInfo, i: usize, deps: Dependencies) -> Attrs {
+    let mut attrs = vec![("index", (i + 1).to_string())];
+    match deps {
+        Dependencies::NotListed => {}
+        Dependencies::None => attrs.push(("dependencies", String::new())),
+        Dependencies::On(vrs, kind) => {
+            // One kind for all, so sorting the indices keeps the two lists aligned.
+            let mut deps: Vec<usize> = vrs
+                .iter()
+                .map(|&vr| {
+                    info.index_of(vr).unwrap_or_else(|| {
+                        panic!("{}: no variable has value reference {vr}", info.model_name)
+                    })
+                })
+                .collect();
+            deps.sort_unstable();
+            let deps: Vec<String> = deps.iter().map(usize::to_string).collect();
+            attrs.push(("dependencies", deps.join(" ")));
+            attrs.push(("dependenciesKind", vec![kind; vrs.len()].join(" ")));
+        }
+    }
+    attrs
 }
 
 /// True if `v` belongs in `<InitialUnknowns>` of a CS FMU without `<Derivatives>` (§10).
@@ -501,8 +519,12 @@ fn names<T: Copy>(list: &[T], name: impl Fn(T) -> &'static str) -> String {
 /// the unit; unit definitions consistent (unique names, display-unit names unique within
 /// their unit, every factor finite and non-zero, every offset finite);
 /// finite reals, `min <= max`, start within bounds; enumeration types declared, with unique
-/// items, starts among the items; output dependencies on existing inputs, with a valid kind;
-/// a C-identifier `modelIdentifier`; a sane default experiment.
+/// items, starts among the items; the dependencies of `<ModelStructure>`
+/// ([`Dependencies`]): declared for every output and every initial unknown and only for
+/// those, on existing knowns of the list (inputs for `<Outputs>`; inputs and
+/// `initial = "exact"` variables for `<InitialUnknowns>`; the independent variable for
+/// both), each once, with a kind the list allows; a C-identifier `modelIdentifier`; a sane
+/// default experiment.
 pub fn check(info: &ModelInfo) -> Result<(), Vec<String>> {
     let mut errors = Vec::new();
     check_model(info, &mut errors);
@@ -779,52 +801,126 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
         },
     }
 
-    // Output dependencies (§10).
-    match (v.causality, v.dependencies) {
-        (Causality::Output, Dependencies::On(vrs, kind)) => {
-            if vrs.is_empty() {
-                errors.push(
-                    "Dependencies::On with no value references: use Dependencies::None".to_owned(),
-                );
-            }
-            if !DEPENDENCIES_KINDS.contains(&kind) {
-                errors.push(format!(
-                    "dependenciesKind `{kind}` is not one of {}",
-                    DEPENDENCIES_KINDS.join(", ")
-                ));
-            }
-            let mut seen = HashSet::new();
-            for &vr in vrs {
-                if !seen.insert(vr) {
-                    errors.push(format!("dependency on value reference {vr} listed twice"));
-                }
-                let matches: Vec<&Variable> = info
-                    .variables
-                    .iter()
-                    .filter(|x| x.value_reference == vr)
-                    .collect();
-                match matches.as_slice() {
-                    [] => errors.push(format!("dependency on unknown value reference {vr}")),
-                    [dep] => {
-                        if !matches!(dep.causality, Causality::Input | Causality::Independent) {
-                            errors.push(format!(
-                                "depends on `{}`, which is not an input or the independent \
-                                 variable",
-                                dep.name
-                            ));
-                        }
-                    }
-                    _ => errors.push(format!(
-                        "dependency on value reference {vr} is ambiguous (several base types use it)"
-                    )),
-                }
-            }
-        }
-        (Causality::Output, _) => {}
-        (_, Dependencies::NotListed) => {}
-        (_, _) => errors.push("only outputs can have dependencies".to_owned()),
+    // The dependencies of <ModelStructure> (§10).
+    for list in [List::Outputs, List::InitialUnknowns] {
+        check_dependencies(info, v, list, &mut errors);
     }
     errors
+}
+
+/// One of the lists of `<ModelStructure>` a variable's [`Dependencies`] are written to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum List {
+    Outputs,
+    InitialUnknowns,
+}
+
+/// The dependencies of `v` for `list`: declared exactly when `v` is listed there, and then
+/// on knowns of that list (FMI 2.0.4 §2.2.8, see [`Dependencies`]), each once, with a kind
+/// the list allows.
+fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut Vec<String>) {
+    let (deps, listed, what) = match list {
+        List::Outputs => (
+            v.dependencies,
+            v.causality == Causality::Output,
+            "dependencies",
+        ),
+        List::InitialUnknowns => (
+            v.initial_dependencies,
+            is_initial_unknown(v),
+            "initial dependencies",
+        ),
+    };
+    let (vrs, kind) = match (listed, deps) {
+        (false, Dependencies::NotListed) => return,
+        (false, _) => {
+            errors.push(match list {
+                List::Outputs => "only outputs can have dependencies".to_owned(),
+                List::InitialUnknowns => "only initial unknowns (outputs with initial=approx \
+                                          or calculated, calculated parameters) can have \
+                                          initial dependencies"
+                    .to_owned(),
+            });
+            return;
+        }
+        (true, Dependencies::NotListed) => {
+            errors.push(format!(
+                "{what} not declared: without a `dependencies` attribute FMI 2.0 assumes the \
+                 unknown depends on every known (use Dependencies::None or Dependencies::On)"
+            ));
+            return;
+        }
+        (true, Dependencies::None) => return,
+        (true, Dependencies::On(vrs, kind)) => (vrs, kind),
+    };
+    if vrs.is_empty() {
+        errors.push(format!(
+            "{what}: Dependencies::On with no value references: use Dependencies::None"
+        ));
+    }
+    let kinds = match list {
+        List::Outputs => DEPENDENCIES_KINDS,
+        List::InitialUnknowns => INITIAL_DEPENDENCIES_KINDS,
+    };
+    if !kinds.contains(&kind) {
+        errors.push(format!(
+            "{what}: dependenciesKind `{kind}` is not one of {}",
+            kinds.join(", ")
+        ));
+    } else if kind != "dependent" && v.ty.base_type() != BaseType::Real {
+        errors.push(format!(
+            "{what}: dependenciesKind `{kind}` is only for Real unknowns"
+        ));
+    }
+    let mut seen = HashSet::new();
+    for &vr in vrs {
+        if !seen.insert(vr) {
+            errors.push(format!(
+                "{what}: dependency on value reference {vr} listed twice"
+            ));
+        }
+        let matches: Vec<&Variable> = info
+            .variables
+            .iter()
+            .filter(|x| x.value_reference == vr)
+            .collect();
+        let dep = match matches.as_slice() {
+            [] => {
+                errors.push(format!(
+                    "{what}: dependency on unknown value reference {vr}"
+                ));
+                continue;
+            }
+            [dep] => dep,
+            _ => {
+                errors.push(format!(
+                    "{what}: dependency on value reference {vr} is ambiguous (several base \
+                     types use it)"
+                ));
+                continue;
+            }
+        };
+        let known = match list {
+            List::Outputs => matches!(dep.causality, Causality::Input | Causality::Independent),
+            List::InitialUnknowns => {
+                matches!(dep.causality, Causality::Input | Causality::Independent)
+                    || dep.initial == Some(Initial::Exact)
+            }
+        };
+        if !known {
+            errors.push(match list {
+                List::Outputs => format!(
+                    "depends on `{}`, which is not an input or the independent variable",
+                    dep.name
+                ),
+                List::InitialUnknowns => format!(
+                    "initial dependencies: depends on `{}`, which is not an input, a variable \
+                     with initial=exact or the independent variable",
+                    dep.name
+                ),
+            });
+        }
+    }
 }
 
 fn check_bounds<T: PartialOrd + std::fmt::Display + Copy>(

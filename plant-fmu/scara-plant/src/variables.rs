@@ -5,7 +5,9 @@
 //! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
-use model_description::{DefaultExperiment, ModelInfo, Unit, VarType, Variable, units};
+use model_description::{
+    DefaultExperiment, Dependencies, ModelInfo, Unit, VarType, Variable, units,
+};
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraPlant;
@@ -46,6 +48,24 @@ const fn parameter(
     )
 }
 
+/// `<InitialUnknowns>` of an angle or rate (FMI 2.0.4 §2.2.8; [`Dependencies`]): in
+/// Initialization Mode the outputs show the state the start parameters describe
+/// (`ScaraPlant::current`), so each is its own start value (`theta1 = theta1_start`: a
+/// `constant` factor, 1); nothing else enters, neither the torques nor the other parameters.
+/// The outputs' `<Outputs>` entries are `dependencies=""` ([`Variable::output`]): an input
+/// acts on them only through the integration over the next step, never at a communication
+/// point.
+const fn at_start(start: &'static [u32]) -> Dependencies {
+    Dependencies::On(start, "constant")
+}
+
+/// `<InitialUnknowns>` of the tip `x`, `y`: `2 l1 sin(theta1) + 2 l2 sin(theta2)` (and the
+/// cosines) of the start angles, so the start angles and the half-lengths `l1`, `l2`.
+const TIP_AT_START: Dependencies = Dependencies::On(
+    &[vr::L1, vr::L2, vr::THETA1_START, vr::THETA2_START],
+    "dependent",
+);
+
 fmi2_export::declare_variables! {
     model ScaraPlant;
     TAU1 = 1: input("tau1", "Generalized torque on the absolute angle theta1 (motor 1)")
@@ -58,16 +78,22 @@ fmi2_export::declare_variables! {
         VarType::real(Some(0.0), Some("s"), None, None),
     ) => real |m| m.given.time;
     THETA1 = 10: Variable::output("theta1", "Absolute angle of link 1 from the y axis", "rad", Some("deg"))
+        .with_initial_dependencies(at_start(&[vr::THETA1_START]))
         => real_get |m| m.current()[0];
     THETA2 = 11: Variable::output("theta2", "Absolute angle of link 2 from the y axis", "rad", Some("deg"))
+        .with_initial_dependencies(at_start(&[vr::THETA2_START]))
         => real_get |m| m.current()[1];
     OMEGA1 = 12: Variable::output("omega1", "Angular rate der(theta1)", "rad/s", Some("deg/s"))
+        .with_initial_dependencies(at_start(&[vr::OMEGA1_START]))
         => real_get |m| m.current()[2];
     OMEGA2 = 13: Variable::output("omega2", "Angular rate der(theta2)", "rad/s", Some("deg/s"))
+        .with_initial_dependencies(at_start(&[vr::OMEGA2_START]))
         => real_get |m| m.current()[3];
     X = 14: Variable::output("x", "Arm tip x = 2 l1 sin(theta1) + 2 l2 sin(theta2)", "m", Some("mm"))
+        .with_initial_dependencies(TIP_AT_START)
         => real_get |m| m.tip()[0];
     Y = 15: Variable::output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", Some("mm"))
+        .with_initial_dependencies(TIP_AT_START)
         => real_get |m| m.tip()[1];
     M1 = 20: parameter("m1", "Mass of link 1", T2.m1, "kg", None, Some(0.0))
         => real |m| m.params.m1;

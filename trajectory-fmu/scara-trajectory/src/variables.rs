@@ -5,7 +5,9 @@
 //! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraTrajectory`].
 
-use model_description::{DefaultExperiment, ModelInfo, Unit, VarType, Variable, units};
+use model_description::{
+    DefaultExperiment, Dependencies, ModelInfo, Unit, VarType, Variable, units,
+};
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraTrajectory;
@@ -27,6 +29,23 @@ const fn free(start: f64, unit: &'static str, display_unit: Option<&'static str>
     VarType::real(Some(start), Some(unit), display_unit, None)
 }
 
+/// `<InitialUnknowns>` of a reference angle (FMI 2.0.4 §2.2.8; [`Dependencies`]): in
+/// Initialization Mode the outputs show the start pose at rest (`ScaraTrajectory::current`),
+/// so each angle is its start value (a `constant` factor, 1), the rates are 0
+/// ([`Dependencies::None`]) and the tip is [`TIP_AT_START`]; the path's other parameters only
+/// act from `fmi2ExitInitializationMode` on. There are no inputs, so every `<Outputs>` entry
+/// is `dependencies=""` ([`Variable::output`]).
+const fn at_start(start: &'static [u32]) -> Dependencies {
+    Dependencies::On(start, "constant")
+}
+
+/// `<InitialUnknowns>` of the reference tip `x_ref`, `y_ref`: the tip of the start angles,
+/// `2 l1 sin(theta1) + 2 l2 sin(theta2)` (and the cosines).
+const TIP_AT_START: Dependencies = Dependencies::On(
+    &[vr::L1, vr::L2, vr::THETA1_START, vr::THETA2_START],
+    "dependent",
+);
+
 fmi2_export::declare_variables! {
     model ScaraTrajectory;
     THETA1_REF = 10: Variable::output(
@@ -34,37 +53,37 @@ fmi2_export::declare_variables! {
         "Reference absolute angle of link 1 from the y axis",
         "rad",
         Some("deg"),
-    ) => real_get |m| m.current().theta[0];
+    ).with_initial_dependencies(at_start(&[vr::THETA1_START])) => real_get |m| m.current().theta[0];
     THETA2_REF = 11: Variable::output(
         "theta2_ref",
         "Reference absolute angle of link 2 from the y axis",
         "rad",
         Some("deg"),
-    ) => real_get |m| m.current().theta[1];
+    ).with_initial_dependencies(at_start(&[vr::THETA2_START])) => real_get |m| m.current().theta[1];
     OMEGA1_REF = 12: Variable::output(
         "omega1_ref",
         "Reference angular rate der(theta1_ref)",
         "rad/s",
         Some("deg/s"),
-    ) => real_get |m| m.current().omega[0];
+    ).with_initial_dependencies(Dependencies::None) => real_get |m| m.current().omega[0];
     OMEGA2_REF = 13: Variable::output(
         "omega2_ref",
         "Reference angular rate der(theta2_ref)",
         "rad/s",
         Some("deg/s"),
-    ) => real_get |m| m.current().omega[1];
+    ).with_initial_dependencies(Dependencies::None) => real_get |m| m.current().omega[1];
     X_REF = 14: Variable::output(
         "x_ref",
         "Reference arm tip x = 2 l1 sin(theta1_ref) + 2 l2 sin(theta2_ref)",
         "m",
         Some("mm"),
-    ) => real_get |m| m.current().p[0];
+    ).with_initial_dependencies(TIP_AT_START) => real_get |m| m.current().p[0];
     Y_REF = 15: Variable::output(
         "y_ref",
         "Reference arm tip y = 2 l1 cos(theta1_ref) + 2 l2 cos(theta2_ref)",
         "m",
         Some("mm"),
-    ) => real_get |m| m.current().p[1];
+    ).with_initial_dependencies(TIP_AT_START) => real_get |m| m.current().p[1];
     PATH = 20: Variable::switch(
         "path",
         "Path of the tip: 1 = hold the start pose, 2 = straight line to (x_end, y_end), 3 = circle around (x_center, y_center) through the start point",
