@@ -5,7 +5,10 @@
 //! `%20`). These FMUs ship no `resources/`, so the decoded path is only recorded.
 //!
 //! The path is decoded for the platform the FMU runs on ([`PathStyle::HOST`]):
-//! - **Unix**: `file:///tmp/a%20b/resources` is `/tmp/a b/resources`.
+//! - **Unix**: `file:///tmp/a%20b/resources` is `/tmp/a b/resources`. An empty authority
+//!   followed by more slashes (`file:////tmp/x`, as FMU Manipulation Toolbox's containers
+//!   write it) is the same local path: POSIX reads leading slashes as one (two only
+//!   implementation-defined, and one on Linux and macOS), and Unix has no UNC paths.
 //! - **Windows** (RFC 8089 appendix E): `file:///C:/a%20b/resources` is `C:\a b\resources`
 //!   (the drive letter after the leading `/`, every `/` turned into `\`); `file://host/share/x`
 //!   and `file:////host/share/x` are the UNC path `\\host\share\x`. A path without a drive
@@ -63,10 +66,10 @@ pub fn file_uri_to_path_in(uri: &str, style: PathStyle) -> Result<String, String
     }
     match style {
         PathStyle::Unix => {
-            if !host.is_empty() || decoded.starts_with("//") {
+            if !host.is_empty() {
                 return Err(format!("\"{uri}\" has an authority other than localhost"));
             }
-            let mut p = decoded;
+            let mut p = format!("/{}", decoded.trim_start_matches('/'));
             while p.len() > 1 && p.ends_with('/') {
                 p.pop();
             }
@@ -173,6 +176,10 @@ mod tests {
             assert_eq!(unix(uri).as_deref(), Ok("/tmp/a b/resources"), "{uri}");
         }
         assert_eq!(unix("file:///").as_deref(), Ok("/"));
+        // An empty authority and more slashes: the same local path (no UNC on Unix).
+        assert_eq!(unix("file:////tmp/x%20y/").as_deref(), Ok("/tmp/x y"));
+        assert_eq!(unix("file://///tmp").as_deref(), Ok("/tmp"));
+        assert_eq!(unix("file:////").as_deref(), Ok("/"));
         assert_eq!(unix("file:///C:/x%C3%A9").as_deref(), Ok("/C:/xé"));
     }
 
@@ -183,7 +190,6 @@ mod tests {
             "/tmp/x",
             "http://host/x",
             "file://otherhost/x",
-            "file:////otherhost/x",
             "file:x",
             "file://",
             "file:///x%2",

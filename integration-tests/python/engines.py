@@ -1,10 +1,17 @@
-"""The coupled SCARA system in three industrial co-simulation engines, aligned like with like.
+"""The coupled SCARA system in industrial co-simulation engines, aligned like with like.
 
 Engines (pinned in requirements.txt): libcosim (``libcosimpy``), Ecos (``ecospy``; needs
-Debian's ``libtbb12``) and FMPy's SSP master (``fmpy.ssp.simulation.simulate_ssp``). All three
-step **Jacobi**: every FMU steps from t_k with the inputs set at t_k, then all outputs are read
-and all connected inputs set. ``run_python_jacobi`` is an independent Jacobi master on
-``fmpy.fmi2.FMU2Slave`` to cross-check them.
+Debian's ``libtbb12``), FMPy's SSP master (``fmpy.ssp.simulation.simulate_ssp``), all three
+**Jacobi** (every FMU steps from t_k with the inputs set at t_k, then all outputs are read and
+all connected inputs set), and the FMU Manipulation Toolbox's containers
+(``fmu-manipulation-toolbox``: the ``fmucontainer`` command builds one FMU of the two, run
+here in FMPy), Jacobi by default and sequential with ``-sequential``. ``run_python_jacobi``
+is an independent Jacobi master on ``fmpy.fmi2.FMU2Slave`` to cross-check them.
+
+The loop is ``CONNECTIONS``, the SSP's: the paper's (angles to the controller, torques to the
+plant) and the torques' time stamp, controller ``tau_time`` -> plant ``tau_time``. The
+controller's default ``master_algorithm = 0`` detects the master's algorithm by itself, so no
+run needs a parameter for the loop.
 
 Every ``run_*`` returns a :class:`Run` whose rows are, for each communication point t_k:
 ``theta1, theta2`` = the plant's angles at t_k, and ``tau1, tau2`` = the torques the plant
@@ -25,7 +32,9 @@ recomputed from k (the engines' own clocks accumulate round-off; Ecos and FMPy e
   controller's ``tau`` after a step already reacts to the new angles: it is not what the
   plant holds). ``init`` also propagates connected values before the first step. Rows: the
   plant's ``theta`` and its *input* ``tau`` read in the listener's ``pre`` of step k
-  (k = 0..N-1) and ``post`` of the last step (k = N).
+  (k = 0..N-1) and ``post`` of the last step (k = N). (Those extra reads are calls the
+  controller's automatic detection sees: with ``master_algorithm = 0`` an Ecos run is not the
+  FMU2Slave Jacobi loop's to rounding, only to the goal's tolerance; pinned, it is.)
 - **FMPy** ``simulate_ssp``: per step, each FMU gets its inputs from the connector values,
   steps, and its outputs are read; then the connections are applied and a row is appended,
   stamped with the step's *start* time t_k but holding the values at t_k+1 (after the
@@ -33,22 +42,30 @@ recomputed from k (the engines' own clocks accumulate round-off; Ecos and FMPy e
   input is 0.0 in the first ``doStep`` (compare with ``run_python_jacobi(init="zero")``; for
   the default start angles 0 and zero torque at t=0 this is the same as ``"exchange"``). Rows:
   row j -> k = j+1 (k = 1..N), the plant's ``theta`` and its input ``tau``.
+- **fmucontainer** (``run_fmucontainer``): the container's internal step is h. Parallel (the
+  default): it sets every linked input from the outputs read after the last step, steps every
+  FMU, then reads every output; ``-sequential``: FMU by FMU in declaration order, it sets the
+  FMU's inputs (from outputs of this step for the FMUs before it), steps it and reads its
+  outputs. Exposed outputs ``theta1``, ``theta2`` (the plant's) and ``tau1``, ``tau2`` (the
+  controller's) are recorded by FMPy's ``simulate_fmu`` at t_0 and after each step. Rows:
+  row k -> k (k = 0..N); the controller's torques after the step to t_k are those the plant
+  holds over [t_k, t_k+1] (sequential with the controller first: the plant is given them, stamped
+  t_k, before its step to t_k, and holds them over the next one, as ``tau_time`` tells it).
 
-SSP parameter sets (``target/ssp/ScaraRobot.ssp`` binds ``default`` to the controller,
-``resources/default.ssv``; ``resources/pid.ssv`` and ``resources/uncompensated.ssv`` are
-system-level sets, names ``controller.<variable>``, not bound, so that a tool applying every
-binding gets the default):
+SSP parameter sets: ``target/ssp/ScaraRobot.ssp`` binds none (the FMUs' start values are the
+paper's case); ``resources/jacobi.ssv`` (master_algorithm = 2), ``pid.ssv`` (mode = 2) and
+``uncompensated.ssv`` (master_delay = 0) are system-level sets, names
+``controller.<variable>``, for the engine to apply on request:
 
-- libcosim applies the bound set (``default``) by itself; libcosimpy 0.0.6 cannot select
-  another, so ``run_libcosim(ssp, parameter_set=name)`` applies that set's values on top as
-  initial values (``integer_initial_value``/``real_initial_value``), which libcosim applies
-  after the SSP's;
-- Ecos applies only a bound set named in ``init(parameter_set=name)`` (none without a name):
-  ``run_ecos`` names ``default``, and for another set sets its values with
-  ``set_integer``/``set_real`` before ``init`` and names none (every set is complete);
+- libcosim applies the bound sets by itself (none here); libcosimpy 0.0.6 cannot select one,
+  so ``run_libcosim(ssp, parameter_set=name)`` applies that set's values as initial values
+  (``integer_initial_value``/``real_initial_value``), which libcosim applies after the SSP's;
+- Ecos applies only a bound set named in ``init(parameter_set=name)``: ``run_ecos`` calls a
+  bare ``init()`` without a name, and for a system-level set sets its values with
+  ``set_integer``/``set_real`` before ``init`` (every set is complete);
 - FMPy's ``simulate_ssp`` reads and validates the bindings but applies none: it applies only
   the ``ParameterSet`` passed to it, names prefixed with the component (``controller.mode``);
-  ``run_fmpy_ssp`` builds that from the named set in the archive.
+  ``run_fmpy_ssp`` builds that from the named set in the archive, and passes none without one.
 
 Parameters passed as ``params`` use ``"<component>.<variable>"`` names (``plant``,
 ``controller``), e.g. ``{"controller.mode": 2}``; Integers and Reals are told apart by the
@@ -59,12 +76,15 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import json
 import os
+import shutil
+import subprocess
 import sys
 import time as _time
 import zipfile
 from pathlib import Path
-from typing import Mapping, Optional
+from typing import Mapping, Optional, Sequence
 
 import numpy as np
 from fmpy import read_model_description
@@ -74,7 +94,7 @@ PYTHON_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(PYTHON_DIR))
 
 from conftest import fmu_dir  # noqa: E402
-from master import Slave  # noqa: E402
+from master import Slave, run_coupled  # noqa: E402
 
 H = 1e-3
 STOP = 1.0
@@ -82,12 +102,14 @@ ANGLES = ("theta1", "theta2")
 TORQUES = ("tau1", "tau2")
 #: The component names of the SSP (and of every run here) and their archives.
 COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController"}
-#: (output component, variable) -> (input component, variable): the paper's loop.
+#: (output component, variable) -> (input component, variable): the paper's loop and the
+#: torques' time stamp, as in the SSP.
 CONNECTIONS = [
     (("plant", "theta1"), ("controller", "theta1")),
     (("plant", "theta2"), ("controller", "theta2")),
     (("controller", "tau1"), ("plant", "tau1")),
     (("controller", "tau2"), ("plant", "tau2")),
+    (("controller", "tau_time"), ("plant", "tau_time")),
 ]
 
 NS = {
@@ -112,6 +134,12 @@ class Run:
     #: Wall time of the stepping loop per coupled step [ns] (FMPy: the whole simulate_ssp call,
     #: extraction and instantiation included: it cannot be split).
     ns_per_step: float
+    #: The messages the run logged through the importer's logger, ``(status, message)``
+    #: (fmucontainer only: the container's own and, prefixed with the FMU's name, the
+    #: embedded FMUs').
+    log: list = dataclasses.field(default_factory=list)
+    #: The status the importer got from every ``fmi2DoStep`` (fmucontainer only).
+    do_step_statuses: list = dataclasses.field(default_factory=list)
 
     def columns(self) -> np.ndarray:
         return np.column_stack([self.theta1, self.theta2, self.tau1, self.tau2])
@@ -314,13 +342,14 @@ def _cosim_set(ex, index, variables, name, value, CosimVariableType):
         raise RuntimeError(f"libcosim: cannot set initial value {name} = {value}")
 
 
-def run_libcosim(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+def run_libcosim(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
                  params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
                  fmus: Optional[Mapping[str, Path]] = None) -> Run:
     """libcosim: ``ssp`` given -> ``CosimExecution.from_ssp_file`` (step from the SSD's OSP
-    annotation; ``parameter_set`` other than the default applied on top, see the module
-    docstring); else the FMUs of ``fmus`` added as local slaves and connected through the API,
-    fixed step ``h``. ``params`` are set as initial values in both cases."""
+    annotation; the named ``parameter_set`` of the archive applied on top as initial values,
+    see the module docstring; ``None``: nothing); else the FMUs of ``fmus`` added as local
+    slaves and connected through the API, fixed step ``h``. ``params`` are set as initial
+    values in both cases."""
     CosimExecution, CosimObserver, CosimLocalSlave, CosimVariableType = _libcosim()
     if ssp is not None:
         _, stop, h = ssp_experiment(ssp)
@@ -381,11 +410,12 @@ def _ecos():
     return ecospy
 
 
-def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
              params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
              fmus: Optional[Mapping[str, Path]] = None, record: bool = True) -> Run:
     """Ecos: ``ssp`` given -> ``EcosSimulation(ssp_path=...)`` with the SSD's step (Ecos takes
-    the step from its caller) and ``init(parameter_set=parameter_set)``; else an
+    the step from its caller) and ``init(parameter_set=parameter_set)`` for a bound set, a bare
+    ``init()`` for none or a system-level set (its values set before); else an
     ``EcosSimulationStructure`` with the FMUs of ``fmus`` and ``make_real_connection``.
     ``params`` are set with ``set_integer``/``set_real`` before ``init``. ``record=False``
     (timing only) adds no listener and returns no rows."""
@@ -431,7 +461,8 @@ def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default
 
     if record:
         sim.add_listener("scara_rows", Recorder())
-    if not sim.init(parameter_set=parameter_set):
+    ok = sim.init(parameter_set=parameter_set) if parameter_set is not None else sim.init()
+    if not ok:
         raise RuntimeError(f"Ecos: init failed: {ecospy.EcosLib.get_last_error()}")
     n = round(stop / h)
     start = _time.perf_counter()
@@ -449,11 +480,12 @@ def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default
 # --- FMPy simulate_ssp -------------------------------------------------------------------------
 
 
-def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = "default",
+def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
                  params: Mapping[str, object] = {}, h: float = H, stop: float = STOP) -> Run:
     """FMPy's ``simulate_ssp`` on ``ssp`` (default: the shipped archive), with a
     ``ParameterSet`` made of the named set of the archive (FMPy applies none of the SSD's by
-    itself) and ``params`` on top. FMPy has no API to couple FMUs other than an SSD, so the
+    itself) and ``params`` on top; with neither, no ``ParameterSet`` at all (``None``, FMPy's
+    default). FMPy has no API to couple FMUs other than an SSD, so the
     "API" coupling is the shipped archive with ``parameter_set=None`` and ``params`` passed
     as FMPy's ``parameter_set`` argument. ``h``/``stop`` are the caller's (FMPy reads no step
     from the SSD); with ``ssp`` given they come from the SSD's experiment."""
@@ -467,7 +499,7 @@ def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = "def
     values = dict(ssp_parameter_sets(ssp)[parameter_set]) if parameter_set else {}
     values.update(params)
     pset = ParameterSet(name=parameter_set or "api", parameters=[
-        Parameter(name=name, value=value) for name, value in values.items()])
+        Parameter(name=name, value=value) for name, value in values.items()]) if values else None
     start = _time.perf_counter()
     result = simulate_ssp(str(ssp), start_time=0.0, stop_time=stop, step_size=h,
                           parameter_set=pset)
@@ -477,6 +509,161 @@ def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = "def
         raise RuntimeError(f"FMPy simulate_ssp made {n} steps, not {round(stop / h)}")
     rows = np.column_stack([result[f"plant.{x}"] for x in ANGLES + TORQUES])
     return _run("fmpy_ssp", range(1, n + 1), rows, ns, h)
+
+
+# --- FMU Manipulation Toolbox: fmucontainer ------------------------------------------------
+
+#: The container's name of each component's FMU (the archive's file name).
+CONTAINER_FMU = {c: f"{m}.fmu" for c, m in COMPONENTS.items()}
+#: The container's exposed outputs: (component, variable), exposed under the variable's name.
+CONTAINER_OUTPUTS = [("plant", x) for x in ANGLES] + [("controller", x) for x in TORQUES]
+
+
+@dataclasses.dataclass
+class Container:
+    """One container built by ``build_fmucontainer``: its archive and, from the toolbox's
+    ``-dump-json``, the links it made (``CONNECTIONS`` form) and whether it is sequential."""
+
+    path: Path
+    links: list
+    sequential: bool
+
+
+def fmucontainer_command() -> Path:
+    """The toolbox's ``fmucontainer`` command, beside the running interpreter (the venv's)."""
+    path = Path(sys.executable).parent / "fmucontainer"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist: install requirements.txt "
+                                "(fmu-manipulation-toolbox)")
+    return path
+
+
+def container_description(name: str, order: Sequence[str], params: Mapping[str, object] = {},
+                          links: Optional[Sequence] = None) -> dict:
+    """The JSON description of a container of the plant and the controller, declared in
+    ``order`` (the order a sequential container steps them in), exposing
+    ``CONTAINER_OUTPUTS``; ``params`` as start values. ``links=None``: the toolbox's
+    default, links by name (auto_link: the five of ``CONNECTIONS``, ``tau_time``
+    included); else exactly those links (auto_link off)."""
+    fmu = CONTAINER_FMU
+    desc: dict = {
+        "name": f"{name}.fmu",
+        "step_size": H,
+        "fmu": [fmu[c] for c in order],
+        "output": [[fmu[c], x, x] for c, x in CONTAINER_OUTPUTS],
+    }
+    if links is not None:
+        desc["auto_link"] = False
+        desc["link"] = [[fmu[a], x, fmu[b], y] for (a, x), (b, y) in links]
+    if params:
+        desc["start"] = [[fmu[c], n, str(v)] for c, values in _split(params).items()
+                         for n, v in values.items()]
+    return desc
+
+
+def build_fmucontainer(directory: Path, name: str, order: Sequence[str] = ("plant", "controller"),
+                       sequential: bool = False, params: Mapping[str, object] = {},
+                       links: Optional[Sequence] = None,
+                       fmus: Optional[Mapping[str, Path]] = None) -> Container:
+    """``fmucontainer -container <name>.json -fmu-directory <directory> -dump-json
+    [-sequential]``: the FMUs of ``fmus`` copied into ``directory`` and the description of
+    ``container_description`` written there; the container is ``directory/<name>.fmu``.
+    Raises ``RuntimeError`` if the command fails."""
+    if "." in name:
+        raise ValueError(f"container name {name!r}: no dot (the toolbox names its dump after "
+                         "the description's stem up to its first dot)")
+    directory = Path(directory)
+    fmus = fmus or archives()
+    for c, path in fmus.items():
+        shutil.copyfile(path, directory / CONTAINER_FMU[c])
+    (directory / f"{name}.json").write_text(
+        json.dumps(container_description(name, order, params, links), indent=1))
+    cmd = [str(fmucontainer_command()), "-container", f"{name}.json",
+           "-fmu-directory", str(directory), "-dump-json"] + (["-sequential"] if sequential else [])
+    proc = subprocess.run(cmd, cwd=directory, capture_output=True, text=True, timeout=300)
+    path = directory / f"{name}.fmu"
+    if proc.returncode != 0 or not path.is_file():
+        raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}):\n"
+                           f"{proc.stdout[-3000:]}{proc.stderr[-3000:]}")
+    dump = json.loads((directory / f"{name}-dump.json").read_text())
+    component = {v: k for k, v in CONTAINER_FMU.items()}
+    made = [((component[a], x), (component[b], y)) for a, x, b, y in dump.get("link", [])]
+    return Container(path, made, bool(dump.get("sequential")))
+
+
+#: The labels FMPy's default logger (``fmpy.fmi1.printLogMessage``) prints, by status.
+_FMPY_LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
+def _fmpy_log(text: str) -> list:
+    """``(status, message)`` of each message FMPy's default logger printed into ``text``
+    (``[LABEL] message``; a line without a label continues the message before it)."""
+    log: list = []
+    for line in text.splitlines():
+        label, _, message = line.partition("] ")
+        if line.startswith("[") and label[1:] in _FMPY_LABELS:
+            log.append((_FMPY_LABELS.index(label[1:]), message))
+        elif log:
+            log[-1] = (log[-1][0], log[-1][1] + "\n" + line)
+    return log
+
+
+def run_fmucontainer(container: Container, h: float = H, stop: float = STOP) -> Run:
+    """The container in FMPy's ``simulate_fmu``, fixed step ``h``, recording
+    ``CONTAINER_OUTPUTS`` every step; the messages logged (``Run.log``) and the status of
+    every ``fmi2DoStep`` (``Run.do_step_statuses``) are kept. Nothing is set: the container's
+    start values are its description's.
+
+    The messages are read from what FMPy's default logger prints: ``simulate_fmu``'s own
+    ``logger`` argument would replace the one logger of FMPy's native proxy
+    (``fmpy/logging``, ``addLoggerProxy``) for the whole process, with a callback freed when
+    the call returns, and crash the next FMU that logs."""
+    import contextlib
+    import io
+
+    from fmpy import simulate_fmu
+
+    statuses: list = []
+
+    def calls(line: str):
+        if line.startswith("fmi2DoStep("):
+            statuses.append(line.rsplit("-> ", 1)[-1].strip())
+
+    n = round(stop / h)
+    printed = io.StringIO()
+    start = _time.perf_counter()
+    with contextlib.redirect_stdout(printed):
+        result = simulate_fmu(str(container.path), start_time=0.0, stop_time=stop,
+                              step_size=h, output_interval=h,
+                              output=[x for _, x in CONTAINER_OUTPUTS], fmi_call_logger=calls)
+    ns = (_time.perf_counter() - start) / n * 1e9
+    if len(result) != n + 1:
+        raise RuntimeError(f"fmucontainer: {len(result)} rows, not {n + 1}")
+    rows = np.column_stack([result[x] for x in ANGLES + TORQUES])
+    run = _run("fmucontainer" + (" -sequential" if container.sequential else ""), range(n + 1),
+               rows, ns, h)
+    run.log, run.do_step_statuses = _fmpy_log(printed.getvalue()), statuses
+    return run
+
+
+# --- the FMPy reference loop --------------------------------------------------------------------
+
+
+def run_reference(algorithm: str = "gauss-seidel", order: Optional[Sequence[str]] = None,
+                  params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
+                  fmus: Optional[Mapping[str, Path]] = None) -> Run:
+    """``master.run_coupled`` (the FMPy master on FMU2Slave that the Rust master is checked
+    against) as a ``Run``: its rows are the angles at t_k and the torques the plant is given
+    for its step from t_k (what it holds over [t_k, t_k+1], except staggered with the
+    controller first: those stamped t_k+1, which it holds over the next step)."""
+    fmus = fmus or archives()
+    start = _time.perf_counter()
+    rows = run_coupled(fmus["plant"], fmus["controller"], h=h, stop=stop,
+                       parameters=dict(params), algorithm=algorithm, order=order)
+    n = len(rows) - 1
+    ns = (_time.perf_counter() - start) / max(n, 1) * 1e9
+    cols = np.column_stack([rows[x] for x in ANGLES + TORQUES])
+    return _run(f"reference {algorithm}", range(n + 1), cols, ns, h)
 
 
 ENGINES = {"libcosim": run_libcosim, "ecos": run_ecos, "fmpy_ssp": run_fmpy_ssp}

@@ -83,7 +83,11 @@ def test_switches_are_integers(controller_md):
         "mode": (30, 1, 1, 2, ["1 = IMC", "2 = PID"]),
         "structure": (31, 1, 1, 2, ["1 = classical", "2 = literal"]),
         "reference": (32, 1, 1, 2, ["1 = internal step", "2 = external"]),
-        "master_delay": (33, 0, 0, 1, ["0 for Gauss-Seidel", "1 for Jacobi"]),
+        "master_delay": (33, -1, -1, 1, ["-1 (default) = as master_algorithm",
+                                         "0 = Gauss-Seidel", "1 = Jacobi"]),
+        "master_algorithm": (34, 0, 0, 4, ["0 (default) = automatic", "1 = Gauss-Seidel",
+                                           "2 = Jacobi", "3 = staggered, plant stepped first",
+                                           "4 = staggered, controller stepped first"]),
     }
     for name, (vr, start, lo, hi, words) in switches.items():
         v = by_name[name]
@@ -98,12 +102,13 @@ def test_switches_are_integers(controller_md):
 def test_variables(controller_md):
     md = controller_md
     by_name = {v.name: v for v in md.modelVariables}
-    assert len(by_name) == len(md.modelVariables) == 40, "duplicate or missing names"
+    assert len(by_name) == len(md.modelVariables) == 42, "duplicate or missing names"
     assert md.coSimulation.modelIdentifier == "ScaraController"
     assert md.coSimulation.canHandleVariableCommunicationStepSize is True
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     # Non-Real parameters must say variability="fixed" (the default would be continuous).
-    for name in ("mode", "structure", "reference", "master_delay", "n1", "n2"):
+    for name in ("mode", "structure", "reference", "master_delay", "master_algorithm", "n1",
+                 "n2"):
         v = by_name[name]
         assert (v.causality, v.variability, v.initial) == ("parameter", "fixed", "exact"), name
     for name in ("n1", "n2"):
@@ -116,6 +121,8 @@ def test_variables(controller_md):
     for name in ("tau1", "tau2"):
         v = by_name[name]
         assert (v.causality, v.initial, v.start, v.unit) == ("output", "calculated", None, "N.m")
+    v = by_name["tau_time"]
+    assert (v.causality, v.initial, v.start, v.unit) == ("output", "calculated", None, "s")
     for name in ("Tr1_effective", "Tr2_effective"):
         v = by_name[name]
         assert (v.causality, v.variability, v.initial) == ("calculatedParameter", "fixed",
@@ -127,13 +134,15 @@ def test_variables(controller_md):
 
 def test_model_structure(controller_md):
     md = controller_md
-    assert [u.variable.name for u in md.outputs] == ["tau1", "tau2"]
-    for u in md.outputs:
+    assert [u.variable.name for u in md.outputs] == ["tau1", "tau2", "tau_time"]
+    for u in md.outputs[:2]:
         # Direct feedthrough: each torque depends on the four inputs.
         assert [d.name for d in u.dependencies] == INPUTS, u.variable.name
         assert u.dependenciesKind == ["dependent"] * 4
+    # The torques' time stamp depends on no input.
+    assert md.outputs[2].dependencies == []
     unknowns = [u.variable.name for u in md.initialUnknowns]
-    assert unknowns == ["tau1", "tau2", "Tr1_effective", "Tr2_effective"]
+    assert unknowns == ["tau1", "tau2", "tau_time", "Tr1_effective", "Tr2_effective"]
     assert md.derivatives == []
 
 

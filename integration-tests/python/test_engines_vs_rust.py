@@ -1,13 +1,19 @@
 """The engines against our own master (`scara-master closed-loop`, the `fmi` crate's importer),
-on the same case and the same algorithm:
+on the same case and the same algorithm, to 1e-9 rad:
 
-- the uncompensated Jacobi run (`uncompensated` set of the SSP) equals our
-  `--algorithm jacobi` run to 1e-9 rad in libcosim, Ecos and FMPy's `simulate_ssp`;
-- PID through each engine (the SSP's `pid` set, and `mode = 2` set through the engine's API)
-  equals our PID run with `--algorithm jacobi` (and the same `master_delay`) to 1e-9 rad;
-- the SSP as shipped (`master_delay = 1`) meets the compensation goal against our
-  Gauss-Seidel run of the uncompensated controller: θ1 within 0.01° over 0..1 s,
-  max |θ2| <= 0.1°, overshoot <= 0.3 %, 10-90 % rise time within 1 ms.
+- the SSP's `uncompensated` set (master_delay = 0: pinned Gauss-Seidel, so under these Jacobi
+  engines the delay is not compensated) equals our `--algorithm jacobi` run with
+  master_delay = 0 in libcosim, Ecos and FMPy's `simulate_ssp`;
+- the SSP's `jacobi` set (master_algorithm = 2: the compensation pinned) equals our
+  `--algorithm jacobi` run with master_algorithm = 2;
+- PID through each engine's API (mode = 2, master_delay = 0) equals our PID run with
+  `--algorithm jacobi` and the same values;
+- with nothing set, libcosim and FMPy's `simulate_ssp` (which make the same calls as our
+  Jacobi master) equal our `--algorithm jacobi` run with nothing set, IMC and PID: the
+  controller's automatic detection decides alike. Ecos re-reads the outputs after it sets the
+  inputs, which the detection sees: its run is checked against the goal, not against ours
+  (`test_nothing_set.py`, which checks every engine with nothing set against our
+  Gauss-Seidel run).
 
 Like with like: each engine's rows are the plant's angles at t_k and the torque the plant holds
 over [t_k, t_k+1] (`engines` docstring), which is what our master's CSV rows hold. The robot
@@ -25,12 +31,16 @@ from conftest import scara_master
 from master import COUPLED_COLUMNS
 
 TOL = 1e-9  # rad
-STEP_DEG = 30.0  # the controller's internal step (step_theta1 default)
 
 
-def rust(plant_fmu, controller_fmu, algorithm: str, params: dict) -> engines.Run:
+def rust(plant_fmu, controller_fmu, algorithm: str, params: dict, order=None) -> engines.Run:
+    """`scara-master closed-loop --algorithm <algorithm> [--order a,b] --set ...` at h = 1 ms
+    over 0..1 s, as a `Run` (its CSV rows are ours: the angles at t_k and the torques the
+    plant is given for its step from t_k)."""
     args = ["closed-loop", "--step", repr(engines.H), "--stop", repr(engines.STOP),
             "--algorithm", algorithm]
+    if order is not None:
+        args += ["--order", ",".join(order)]
     for name, value in params.items():
         args += ["--set", f"{name}={value!r}"]
     rows = scara_master([plant_fmu, controller_fmu], args, COUPLED_COLUMNS)
@@ -68,41 +78,26 @@ def assert_equal_runs(run: engines.Run, ref: engines.Run):
     assert d_theta <= TOL, f"{run.engine} vs {ref.engine}: max |d theta| = {d_theta:.3e} rad"
 
 
-def rise_time(t: np.ndarray, y: np.ndarray, target: float) -> float:
-    """10-90 % rise time, the crossings interpolated linearly between samples [s]."""
-    def crossing(level):
-        i = int(np.argmax(y >= level * target))
-        return t[i - 1] + (level * target - y[i - 1]) / (y[i] - y[i - 1]) * (t[i] - t[i - 1])
-    return crossing(0.9) - crossing(0.1)
+@pytest.mark.parametrize("engine", engines.ENGINES)
+def test_uncompensated_ssp_equals_our_jacobi(engine, ours):
+    assert_equal_runs(run_engine(engine, "uncompensated"), ours("jacobi", master_delay=0))
 
 
 @pytest.mark.parametrize("engine", engines.ENGINES)
-def test_uncompensated_ssp_equals_our_jacobi(engine, ours):
-    assert_equal_runs(run_engine(engine, "uncompensated"), ours("jacobi"))
+def test_jacobi_ssp_equals_our_pinned_jacobi(engine, ours):
+    assert_equal_runs(run_engine(engine, "jacobi"), ours("jacobi", master_algorithm=2))
 
 
 @pytest.mark.parametrize("engine", engines.ENGINES)
 def test_pid_equals_our_pid_jacobi(engine, ours):
-    # The SSP's pid set (compensated) and mode = 2 through the engine's API (uncompensated).
-    assert_equal_runs(run_engine(engine, "pid"), ours("jacobi", mode=2, master_delay=1))
-    assert_equal_runs(run_engine(engine, params={"controller.mode": 2}, ssp=False),
-                      ours("jacobi", mode=2))
+    assert_equal_runs(run_engine(engine, params={"controller.mode": 2,
+                                                 "controller.master_delay": 0}, ssp=False),
+                      ours("jacobi", mode=2, master_delay=0))
 
 
-@pytest.mark.parametrize("engine", engines.ENGINES)
-def test_shipped_ssp_meets_the_compensation_goal(engine, ours):
-    run = run_engine(engine, "default")
-    assert_equal_runs(run, ours("jacobi", master_delay=1))
-    gs = ours("gauss-seidel")
-    common, ia, ib = np.intersect1d(run.k, gs.k, return_indices=True)
-    th1, th1_gs = np.degrees(run.theta1[ia]), np.degrees(gs.theta1[ib])
-    assert np.abs(th1 - th1_gs).max() <= 0.01
-    assert np.degrees(np.abs(run.theta2)).max() <= 0.1
-    overshoot = (th1.max() / STEP_DEG - 1.0) * 100.0
-    assert overshoot <= 0.3, overshoot
-    t = common * engines.H
-    assert abs(rise_time(t, th1, STEP_DEG) - rise_time(t, th1_gs, STEP_DEG)) <= 1e-3
-    # Not vacuous: uncompensated, the same engine misses every one of these.
-    raw = run_engine(engine, "uncompensated")
-    assert np.degrees(np.abs(raw.theta1[ia] - gs.theta1[ib])).max() > 1.0
-    assert (np.degrees(raw.theta1).max() / STEP_DEG - 1.0) * 100.0 > 3.0
+@pytest.mark.parametrize("parameter_set", [None, "pid"])
+@pytest.mark.parametrize("engine", ["libcosim", "fmpy_ssp"])
+def test_nothing_set_equals_our_jacobi(engine, parameter_set, ours):
+    """Nothing set (IMC), or only mode = 2 (the SSP's `pid` set): the same run as ours."""
+    params = {"mode": 2} if parameter_set == "pid" else {}
+    assert_equal_runs(run_engine(engine, parameter_set), ours("jacobi", **params))

@@ -64,6 +64,9 @@ def test_variables(plant_md, table2):
         v = by_name[n]
         assert (v.causality, v.variability, float(v.start), v.unit) == (
             "input", "continuous", 0.0, "N.m")
+    v = by_name["tau_time"]
+    assert (v.causality, v.variability, float(v.start), v.unit) == (
+        "input", "continuous", 0.0, "s")
     for n in OUTPUTS:
         v = by_name[n]
         assert (v.causality, v.variability, v.initial, v.start) == (
@@ -78,7 +81,7 @@ def test_variables(plant_md, table2):
     for n in START_PARAMETERS:
         assert float(by_name[n].start) == 0.0
     assert float(by_name["max_step"].start) > 0.0
-    expected = {"tau1", "tau2", *OUTPUTS, *table2, *START_PARAMETERS, "max_step"}
+    expected = {"tau1", "tau2", "tau_time", *OUTPUTS, *table2, *START_PARAMETERS, "max_step"}
     assert set(by_name) == expected
 
 

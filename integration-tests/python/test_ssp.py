@@ -4,17 +4,27 @@ archive of the coupled system.
 - `SystemStructure.ssd` and every `.ssv` validate against the SSP 1.0 XSDs shipped in the
   pinned FMPy wheel (`fmpy/ssp/schema/`), with lxml;
 - its resources are `target/fmu/*.fmu` byte for byte;
-- its connectors are the FMUs' inputs and outputs (plus the bound parameters) with the
-  modelDescription's names, causalities, types and units; the connections close the loop
-  output -> input; the default experiment is the FMUs';
-- the parameter sets are those the engines expect (`default` first: master_delay = 1; `pid`;
-  `uncompensated`), bound to existing parameters with in-range values;
+- its connectors are the FMUs' outputs and connected inputs (plus the parameters the sets
+  give values) with the modelDescription's names, causalities, types and units; the
+  connections close the loop output -> input, the torques' time stamp `tau_time` included, and
+  FMPy's reading of them is exactly those (no input it would wire to a stale source); the
+  default experiment is the FMUs';
+- OMSimulator's annotation on `ssd:System` (without it OMSimulator cannot make the system:
+  xtask/src/ssp.rs, `write_omsimulator_annotation`, cites its importer) has the form its
+  importer reads: the system's first `ssc:Annotation`, type `org.openmodelica`, with
+  `oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster` (`description="oms-ma"`,
+  `stepSize` = the default experiment's step, `relativeTolerance`, both `xs:decimal`), the
+  prefix `oms` bound to OMSimulator's namespace;
+- no parameter set is bound (nothing needs to be set: the controller detects the master's
+  algorithm); the system-level sets `jacobi` (master_algorithm = 2), `pid` (mode = 2) and
+  `uncompensated` (master_delay = 0) name existing parameters, with in-range values;
 - the zip is deterministic in structure: sorted names, fixed timestamps and modes, deflate.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import zipfile
 from pathlib import Path
 
@@ -28,6 +38,10 @@ from conftest import fmu_archive
 
 SCHEMA_DIR = Path(fmpy.__file__).resolve().parent / "ssp" / "schema"
 NS = engines.NS
+#: OMSimulator's namespace (its `schema/oms.xsd` and the `xmlns:oms` its exporter writes).
+OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
+#: An `xs:decimal` lexical value: no exponent.
+DECIMAL = re.compile(r"^[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)$")
 
 #: `ssc:<type>` of an FMI 2.0 variable type (an enumeration is accessed as an Integer).
 SSC_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
@@ -79,6 +93,56 @@ def test_fmpy_reads_and_validates_the_ssp(ssp):
     assert sorted(c.name for c in system.elements) == ["controller", "plant"]
 
 
+def fmpy_connections(ssp: Path) -> list:
+    """The connections FMPy's `simulate_ssp` makes of the archive: `get_connections` of its
+    reading of the SSD, as ``((component, connector), (component, connector))``."""
+    from fmpy.ssp.ssd import get_connections, read_ssd
+
+    system = read_ssd(str(ssp)).system
+    return [((a.parent.name, a.name), (b.parent.name, b.name))
+            for a, b in get_connections(system)]
+
+
+def test_fmpy_makes_exactly_our_connections(ssp):
+    """FMPy 0.3.32 wires an input connector no connection ends at to the source of the input
+    before it: every input connector of the SSD is connected, so FMPy makes just the SSD's
+    connections (the controller's reference inputs have no connector in ScaraRobot.ssp)."""
+    assert sorted(fmpy_connections(ssp)) == sorted(engines.CONNECTIONS)
+
+
+def assert_omsimulator_annotation(ssp: Path) -> None:
+    """OMSimulator's annotation of `ssd:System`, in the form its importer reads (see the
+    module docstring)."""
+    with zipfile.ZipFile(ssp) as z:
+        raw = z.read("SystemStructure.ssd")
+    root = etree.fromstring(raw)
+    # pugixml matches the literal prefixes (no namespaces): the prefix is `oms`.
+    assert root.nsmap.get("oms") == OMS, root.nsmap
+    system = root.find("ssd:System", NS)
+    annotations = system.findall("ssd:Annotations", NS)
+    assert len(annotations) == 1 and system[-1] is annotations[0]
+    first = annotations[0].find("ssc:Annotation", NS)
+    assert first is not None and first.get("type") == "org.openmodelica"
+    (oms,) = list(first)
+    assert oms.tag == f"{{{OMS}}}Annotations"
+    (info,) = list(oms)
+    assert info.tag == f"{{{OMS}}}SimulationInformation"
+    (master,) = list(info)
+    assert master.tag == f"{{{OMS}}}FixedStepMaster"
+    assert set(master.keys()) == {"description", "stepSize", "relativeTolerance"}
+    assert master.get("description") == "oms-ma"
+    for name in ("stepSize", "relativeTolerance"):
+        assert DECIMAL.match(master.get(name)), (name, master.get(name))
+    _, _, step = engines.ssp_experiment(ssp)
+    assert float(master.get("stepSize")) == step == 1e-3
+    assert 0.0 < float(master.get("relativeTolerance")) < 1.0
+    assert b"<oms:FixedStepMaster " in raw
+
+
+def test_omsimulator_annotation(ssp):
+    assert_omsimulator_annotation(ssp)
+
+
 def test_resources_are_the_fmu_archives_byte_for_byte(ssp, ssd):
     with zipfile.ZipFile(ssp) as z:
         for comp in ssd.iterfind(".//ssd:Component", NS):
@@ -92,12 +156,11 @@ def test_resources_are_the_fmu_archives_byte_for_byte(ssp, ssd):
 def test_archive_entries(ssp, ssd):
     with zipfile.ZipFile(ssp) as z:
         names = z.namelist()
-    sources = {b.get("source") for b in ssd.iterfind(".//ssd:ParameterBinding", NS)}
-    # Only the default set is bound; the alternatives are system-level sets beside it.
-    assert sources == {"resources/default.ssv"}
+    # Nothing is bound; the sets are system-level sets beside the FMUs.
+    assert ssd.find(".//ssd:ParameterBinding", NS) is None
     expected = {"SystemStructure.ssd"} | {f"resources/{m}.fmu" for m in
-                                          engines.COMPONENTS.values()} | sources | {
-        "resources/pid.ssv", "resources/uncompensated.ssv"}
+                                          engines.COMPONENTS.values()} | {
+        "resources/jacobi.ssv", "resources/pid.ssv", "resources/uncompensated.ssv"}
     assert set(names) == expected
 
 
@@ -122,8 +185,11 @@ def test_connectors_match_model_descriptions(ssd):
         connectors = comp.findall("ssd:Connectors/ssd:Connector", NS)
         names = [c.get("name") for c in connectors]
         assert len(set(names)) == len(names)
-        # Every input and output has a connector, in <ModelVariables> order, first.
-        io = [v.name for v in md.modelVariables if v.causality in ("input", "output")]
+        # Every output and every connected input has a connector, in <ModelVariables>
+        # order, first; an input nothing drives has none.
+        driven = {y for (_, _), (b, y) in engines.CONNECTIONS if b == comp.get("name")}
+        io = [v.name for v in md.modelVariables
+              if v.causality == "output" or v.causality == "input" and v.name in driven]
         assert names[:len(io)] == io, model
         for c in connectors:
             v = variables.get(c.get("name"))
@@ -164,10 +230,10 @@ def test_default_experiment_is_the_fmus(ssp):
 
 def test_parameter_sets(ssp, ssd):
     sets = engines.ssp_parameter_sets(ssp)
-    assert list(sets) == ["default", "pid", "uncompensated"]  # the bound set first
-    assert engines.ssp_bound_sets(ssp) == {"default"}
-    assert sets["default"] == {"controller.master_delay": 1}
-    assert sets["pid"] == {"controller.mode": 2, "controller.master_delay": 1}
+    assert list(sets) == ["jacobi", "pid", "uncompensated"]
+    assert engines.ssp_bound_sets(ssp) == set()
+    assert sets["jacobi"] == {"controller.master_algorithm": 2}
+    assert sets["pid"] == {"controller.mode": 2}
     assert sets["uncompensated"] == {"controller.master_delay": 0}
     md = read_model_description(str(fmu_archive("ScaraController")))
     variables = {v.name: v for v in md.modelVariables}
@@ -179,26 +245,28 @@ def test_parameter_sets(ssp, ssd):
             bound.add(name)
             assert v.causality == "parameter" and v.type == "Integer", name
             assert int(v.min) <= value <= int(v.max), (key, value)
-    # Each bound parameter also has a kind="parameter" connector of the controller.
+    # Each parameter a set gives a value also has a kind="parameter" connector of the
+    # controller.
     controller = ssd.find(".//ssd:Component[@name='controller']", NS)
     params = {c.get("name") for c in controller.iterfind("ssd:Connectors/ssd:Connector", NS)
               if c.get("kind") == "parameter"}
     assert params == bound
+    # Nothing bound: the start values run, the master's algorithm detected (master_delay -1
+    # defers to master_algorithm, 0 = automatic) and IMC.
+    starts = {n: int(variables[n].start) for n in ("master_algorithm", "master_delay", "mode")}
+    assert starts == {"master_algorithm": 0, "master_delay": -1, "mode": 1}
 
 
 def test_ssv_names(ssp):
-    """The bound set's names are relative to its component (libcosim and Ecos look a parameter
-    up inside it: no `controller.` prefix); the system-level sets name the component, as
-    FMPy's `simulate_ssp` and a binding on `ssd:System` expect."""
+    """Every set is system-level: its names name the component, as FMPy's `simulate_ssp` and a
+    binding on `ssd:System` expect, and the set's name is its file's."""
     with zipfile.ZipFile(ssp) as z:
         for name in z.namelist():
             if name.endswith(".ssv"):
                 doc = etree.fromstring(z.read(name))
-                bound = name == "resources/default.ssv"
+                assert f"resources/{doc.get('name')}.ssv" == name
                 for p in doc.iterfind("ssv:Parameters/ssv:Parameter", NS):
-                    assert ("." not in p.get("name")) == bound, (name, p.get("name"))
-                    if not bound:
-                        assert p.get("name").startswith("controller."), (name, p.get("name"))
+                    assert p.get("name").startswith("controller."), (name, p.get("name"))
 
 
 def test_schema_dir_is_the_pinned_wheels():

@@ -4,11 +4,14 @@ xtask/src/ssp.rs): the three FMUs, ScaraTrajectory driving the controller's exte
 - `SystemStructure.ssd` and every `.ssv` validate against the SSP 1.0 XSDs of the pinned FMPy
   wheel, and FMPy reads the SSD;
 - its resources are `target/fmu/*.fmu` byte for byte;
-- its connections are the loop of ScaraRobot.ssp plus trajectory.theta1_ref/theta2_ref ->
-  controller.theta1_ref/theta2_ref, each output -> input; the connectors' units are defined;
+- its connections are the loop of ScaraRobot.ssp (with the torques' time stamp `tau_time`)
+  plus trajectory.theta1_ref/theta2_ref -> controller.theta1_ref/theta2_ref, each output ->
+  input, and FMPy makes exactly those; the connectors' units are defined; OMSimulator's
+  annotation is on `ssd:System` as in ScaraRobot.ssp (`test_ssp.assert_omsimulator_annotation`);
 - the parameter sets: `default` (bound to each component: controller.reference = 2, the
   plant's theta1_start/theta2_start = the trajectory's start pose (0, pi/2), trajectory.path
-  = 2, line) and the system-level `circle` (the same with path = 3), in range;
+  = 2, line; nothing for the master's algorithm, which the controller detects) and the
+  system-level `circle` (the same with path = 3), in range;
 - FMPy's `simulate_ssp` (Jacobi, no exchange in Initialization Mode: the plant starts at the
   trajectory's start pose through the set, not through a connection) runs the line at h = 1 ms
   to 1.5 s and the plant's tip, by forward kinematics written here from the plant's angles,
@@ -27,6 +30,8 @@ engines.py) do not see that jump; they are not run on this archive here.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -36,7 +41,8 @@ from lxml import etree
 
 import engines
 from conftest import fmu_archive
-from test_ssp import SSC_TYPE, assert_valid_ssp10
+from test_ssp import (SSC_TYPE, assert_omsimulator_annotation, assert_valid_ssp10,
+                      fmpy_connections)
 
 NS = engines.NS
 COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController",
@@ -108,6 +114,14 @@ def test_connections(ssd):
         assert kinds[a] == "output" and kinds[b] == "input", (a, b)
 
 
+def test_fmpy_makes_exactly_our_connections(ssp):
+    assert sorted(fmpy_connections(ssp)) == sorted(CONNECTIONS)
+
+
+def test_omsimulator_annotation(ssp):
+    assert_omsimulator_annotation(ssp)
+
+
 def test_connectors_and_units(ssd):
     for comp in ssd.iterfind(".//ssd:Component", NS):
         model = COMPONENTS[comp.get("name")]
@@ -128,7 +142,7 @@ def test_connectors_and_units(ssd):
 def expected_set(path: int) -> dict[str, object]:
     return {"plant.theta1_start": START["theta1_start"],
             "plant.theta2_start": START["theta2_start"],
-            "controller.reference": 2, "controller.master_delay": 1,
+            "controller.reference": 2,
             "trajectory.path": path,
             "trajectory.theta1_start": START["theta1_start"],
             "trajectory.theta2_start": START["theta2_start"]}
@@ -203,3 +217,22 @@ def test_fmpy_runs_the_circle_back_to_its_start_point(ssp):
     assert math.hypot(xr - (x0 - 0.04), yr - y0) < 1e-3, (xr, yr)
     xh, yh = tip(half["plant.theta1"], half["plant.theta2"])
     assert math.hypot(xh - xr, yh - yr) < 1e-2, (xh, yh, xr, yr)
+
+
+def test_fmpy_without_the_values_says_why_the_line_is_not_followed(ssp):
+    """FMPy's `simulate_ssp` applies no binding: with no ParameterSet the controller keeps
+    reference = 1 (its internal 30° step) while the trajectory drives theta1_ref, theta2_ref.
+    That run is not the line, and the controller says so once, at Warning, with what to set;
+    FMPy prints what the FMUs log (run in a child process: FMPy's logger is process-global)."""
+    code = (
+        "from fmpy.ssp.simulation import simulate_ssp\n"
+        f"simulate_ssp({str(ssp)!r}, start_time=0.0, stop_time=0.2, step_size={H!r})\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout + proc.stderr
+    warned = [line for line in out.splitlines() if "ignores them" in line]
+    assert len(warned) == 1, out
+    assert "reference = 1 (the internal step)" in warned[0]
+    assert "set reference = 2" in warned[0]

@@ -214,7 +214,7 @@ pub enum Cmd {
     ///
     /// `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
     /// --metrics [options]`.
-    ClosedLoop(ClosedLoop),
+    ClosedLoop(Box<ClosedLoop>),
     /// Run the paper-reproduction cases and write `DIR/<case>.csv` and `DIR/report.md`
     ///
     /// Each file written is named on stdout.
@@ -1309,7 +1309,7 @@ mod tests {
         let mut all = vec!["closed-loop"];
         all.extend(args);
         match parse(&all).map_err(|_| printed(&all))?.command {
-            Cmd::ClosedLoop(o) => Ok(o),
+            Cmd::ClosedLoop(o) => Ok(*o),
             other => panic!("{other:?}"),
         }
     }

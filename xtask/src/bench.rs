@@ -807,7 +807,7 @@ impl Report<'_> {
             writeln!(r, "## The coupled system in co-simulation engines\n")?;
             writeln!(
                 r,
-                "`target/ssp/ScaraRobot.ssp` (IMC, `master_delay` = 1) stepped Jacobi at h = 1 ms \
+                "`target/ssp/ScaraRobot.ssp` (IMC, nothing set) stepped Jacobi at h = 1 ms \
                  over 1 s by each engine from Python (`integration-tests/python/bench_engines.py`), median of \
                  whole runs; the engines' own overheads, not the FMUs', dominate:\n"
             )?;

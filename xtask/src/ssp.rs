@@ -8,43 +8,53 @@
 //! └── resources/
 //!     ├── ScaraController.fmu          byte for byte target/fmu/ScaraController.fmu
 //!     ├── ScaraPlant.fmu               byte for byte target/fmu/ScaraPlant.fmu
-//!     ├── default.ssv                  controller: master_delay = 1 (Jacobi engines)
-//!     ├── pid.ssv                      controller: mode = 2 (PID), master_delay = 1
-//!     └── uncompensated.ssv            controller: master_delay = 0
+//!     ├── jacobi.ssv                   (not bound) controller: master_algorithm = 2 (pinned)
+//!     ├── pid.ssv                      (not bound) controller: mode = 2 (PID)
+//!     └── uncompensated.ssv            (not bound) controller: master_delay = 0
 //!
 //! ScaraTrajectory.ssp                  the same loop, plus trajectory.theta1_ref/theta2_ref
 //! ├── SystemStructure.ssd              -> controller.theta1_ref/theta2_ref
 //! └── resources/
 //!     ├── ScaraController.fmu, ScaraPlant.fmu, ScaraTrajectory.fmu
-//!     ├── default_controller.ssv       reference = 2 (external), master_delay = 1
+//!     ├── default_controller.ssv       reference = 2 (external)
 //!     ├── default_plant.ssv            theta1_start = 0, theta2_start = pi/2 (the path's start)
 //!     ├── default_trajectory.ssv       path = 2 (line), theta1_start = 0, theta2_start = pi/2
 //!     └── circle.ssv                   (not bound) all of default's values, but path = 3
 //! ```
 //!
-//! Everything in the `.ssd` comes from the `model-description` tables: a connector per input
-//! and output of each FMU (name, kind, `ssc:Real`/`ssc:Integer`/`ssc:Boolean`, unit) plus a
-//! `kind="parameter"` connector per bound parameter, the `ssd:Units` of those connectors (SI
-//! exponents, factor and offset from the FMUs' [`ModelInfo::units`], which must agree on every
-//! unit they share), and `ssd:DefaultExperiment` from the FMUs'
-//! default experiment (which must agree), with the fixed step both as the OSP annotation
-//! `osp:Algorithm/osp:FixedStepAlgorithm baseStepSize` (libcosim reads it) and implied for
-//! the others (Ecos and FMPy take the step from their caller). A connection, connector or
-//! parameter binding that names a variable the tables do not have, or a value out of the
-//! variable's range, is an error, not a silent omission.
+//! The loop is the paper's (plant `theta1`, `theta2` -> controller; controller `tau1`, `tau2`
+//! -> plant) plus the torques' time stamp, controller `tau_time` -> plant `tau_time`: with it a
+//! sequential master that steps the controller first behaves, for the controller, like a
+//! Jacobi one, which the controller detects and compensates (`master_algorithm = 0`, its
+//! default). So the loop needs no parameter set in any kind of master.
 //!
-//! Parameter sets: the `.ssd` binds only `default` (`ssd:ParameterBinding
-//! source="resources/default.ssv"` on the controller, names relative to the component; a
-//! bound set that sets several components is one `resources/default_<component>.ssv` bound to
-//! each, all named `default`), so a tool that applies every binding of a component in order,
-//! as SSP does, gets the default response. The alternatives (`pid`, `uncompensated`;
-//! `circle`) are shipped beside it as system-level parameter sets (names prefixed with the
-//! component, `controller.mode`, as FMPy's `simulate_ssp` and a binding on `ssd:System`
-//! expect), unbound: each engine applies one set, and every set is complete (it names every
-//! value it needs). libcosim applies the bound set by itself, Ecos only the one named in
-//! `init(parameter_set=...)`, FMPy's `simulate_ssp` none of the `.ssd`'s, only the
-//! `ParameterSet` its caller passes
-//! (`integration-tests/python/engines.py` shows how each engine takes the other sets).
+//! Everything in the `.ssd` comes from the `model-description` tables: a connector per output
+//! and per connected input of each FMU (name, kind, `ssc:Real`/`ssc:Integer`/`ssc:Boolean`,
+//! unit; an input nothing drives has none: [`connector_variables`]) plus a
+//! `kind="parameter"` connector per parameter some set gives a value, the `ssd:Units` of those
+//! connectors (SI exponents, factor and offset from the FMUs' [`ModelInfo::units`], which must
+//! agree on every unit they share), and `ssd:DefaultExperiment` from the FMUs' default
+//! experiment (which must agree). The fixed step is written twice more, for the engines that
+//! read it from an annotation: the OSP annotation `osp:Algorithm/osp:FixedStepAlgorithm
+//! baseStepSize` on `ssd:DefaultExperiment` (libcosim), and OMSimulator's annotation on
+//! `ssd:System` ([`write_omsimulator_annotation`]: without it OMSimulator cannot tell which
+//! kind of system to make and refuses the archive); Ecos and FMPy take the step from their
+//! caller. A connection, connector or parameter binding that names a variable the tables do
+//! not have, or a value out of the variable's range, is an error, not a silent omission.
+//!
+//! Parameter sets: a bound set (`ssd:ParameterBinding source="resources/<set>.ssv"` on each
+//! component it sets, names relative to the component; one `resources/<set>_<component>.ssv`
+//! per component when it sets several, all named `<set>`) is applied by a tool that applies
+//! every binding of a component, as SSP does; ScaraTrajectory's `default` is one (the
+//! external reference, the start pose and the path are what that system is). ScaraRobot has
+//! none: its FMUs' start values are the paper's case. The alternatives (`jacobi`, `pid`,
+//! `uncompensated`; `circle`) are shipped as system-level parameter sets (names prefixed with
+//! the component, `controller.mode`, as FMPy's `simulate_ssp` and a binding on `ssd:System`
+//! expect), unbound, for the engine to apply on request; every set is complete (it names
+//! every value it needs). libcosim applies the bound sets by itself, Ecos only the one named
+//! in `init(parameter_set=...)`, FMPy's `simulate_ssp` none of the `.ssd`'s, only the
+//! `ParameterSet` its caller passes (`integration-tests/python/engines.py` shows how each
+//! engine takes the other sets).
 
 use std::{collections::BTreeSet, fs, io, path::Path};
 
@@ -65,7 +75,7 @@ pub(crate) struct System {
     components: &'static [Component],
     /// `(start element, start connector, end element, end connector)`.
     connections: &'static [(&'static str, &'static str, &'static str, &'static str)],
-    /// The default first (libcosim applies the first binding by default).
+    /// The bound set first, if there is one (libcosim applies the first binding by default).
     parameter_sets: &'static [ParameterSet],
 }
 
@@ -100,19 +110,21 @@ const CONTROLLER: Component = Component {
 
 const COMPONENTS: &[Component] = &[PLANT, CONTROLLER];
 
-/// `(start element, start connector, end element, end connector)`: the paper's loop, then the
-/// trajectory's references into the controller ([`TRAJECTORY`]'s connections).
+/// `(start element, start connector, end element, end connector)`: the paper's loop and the
+/// torques' time stamp, then the trajectory's references into the controller
+/// ([`TRAJECTORY`]'s connections).
 const LOOP_AND_REFERENCES: &[(&str, &str, &str, &str)] = &[
     ("plant", "theta1", "controller", "theta1"),
     ("plant", "theta2", "controller", "theta2"),
     ("controller", "tau1", "plant", "tau1"),
     ("controller", "tau2", "plant", "tau2"),
+    ("controller", "tau_time", "plant", "tau_time"),
     ("trajectory", "theta1_ref", "controller", "theta1_ref"),
     ("trajectory", "theta2_ref", "controller", "theta2_ref"),
 ];
 
-/// The paper's loop: [`ROBOT`]'s connections.
-const CONNECTIONS: &[(&str, &str, &str, &str)] = LOOP_AND_REFERENCES.split_at(4).0;
+/// The loop: [`ROBOT`]'s connections.
+const CONNECTIONS: &[(&str, &str, &str, &str)] = LOOP_AND_REFERENCES.split_at(5).0;
 
 /// A value in a parameter set: an `ssv:Integer` checked against the variable's `min`/`max`,
 /// or an `ssv:Real` checked against `min`/`max` (and `min_exclusive`).
@@ -134,27 +146,28 @@ struct ParameterSet {
     values: &'static [(&'static str, &'static str, Value)],
 }
 
-/// The parameter sets of [`ROBOT`], the default first.
+/// The parameter sets of [`ROBOT`]: none bound (the FMUs' start values are the paper's IMC
+/// step, and the controller detects the master's algorithm by itself), three system-level
+/// sets for users who choose, in the order of their file names.
 const PARAMETER_SETS: &[ParameterSet] = &[
     ParameterSet {
-        name: "default",
-        bound: true,
-        description: "IMC, compensated for the one-step delay of a Jacobi (parallel) master",
-        values: &[("controller", "master_delay", Value::Integer(1))],
+        name: "jacobi",
+        bound: false,
+        description: "IMC, the master's algorithm pinned to Jacobi (parallel): the one-step \
+                      delay compensated whatever the order of the master's calls",
+        values: &[("controller", "master_algorithm", Value::Integer(2))],
     },
     ParameterSet {
         name: "pid",
         bound: false,
-        description: "PID (paper Table 3) under a Jacobi master",
-        values: &[
-            ("controller", "mode", Value::Integer(2)),
-            ("controller", "master_delay", Value::Integer(1)),
-        ],
+        description: "PID (paper Table 3), the master's algorithm detected by the controller",
+        values: &[("controller", "mode", Value::Integer(2))],
     },
     ParameterSet {
         name: "uncompensated",
         bound: false,
-        description: "IMC tuned for Gauss-Seidel: the Jacobi delay not compensated",
+        description: "IMC pinned to Gauss-Seidel: under a Jacobi master, the one-step delay \
+                      not compensated",
         values: &[("controller", "master_delay", Value::Integer(0))],
     },
 ];
@@ -180,8 +193,7 @@ pub(crate) const TRAJECTORY: System = System {
             name: "default",
             bound: true,
             description: "Line of the tip (trajectory path = 2) as the controller's external \
-                          reference; the plant starts at rest at the trajectory's start pose; \
-                          IMC compensated for a Jacobi master",
+                          reference; the plant starts at rest at the trajectory's start pose",
             values: TRAJECTORY_LINE,
         },
         ParameterSet {
@@ -204,7 +216,6 @@ macro_rules! trajectory_set {
             ("plant", "theta1_start", Value::Real(START.0)),
             ("plant", "theta2_start", Value::Real(START.1)),
             ("controller", "reference", Value::Integer(2)),
-            ("controller", "master_delay", Value::Integer(1)),
             ("trajectory", "path", Value::Integer($path)),
             ("trajectory", "theta1_start", Value::Real(START.0)),
             ("trajectory", "theta2_start", Value::Real(START.1)),
@@ -220,6 +231,18 @@ const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// libcosim matches the literal prefix `osp:`, so the prefix is fixed too.
 const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+/// OMSimulator's namespace, as its exporter declares it (`src/OMSimulatorLib/Snapshot.cpp`:195,
+/// `xmlns:oms`) and `schema/oms.xsd` targets. Its importer (pugixml, no namespaces) matches
+/// the literal prefix `oms:`, so the prefix is fixed too.
+const NS_OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+/// OMSimulator's fixed-step master of a weakly coupled (co-simulation) system.
+const OMS_FIXED_STEP_MASTER: &str = "oms-ma";
+/// The `relativeTolerance` OMSimulator's `oms:FixedStepMaster` requires (`schema/oms.xsd`):
+/// its own default (`relativeTolerance = 1e-4`, `src/OMSimulatorLib/System.h`:223). It hands
+/// it to each FMU's `fmi2SetupExperiment` (`ComponentFMUCS.cpp`:677-679), which our FMUs
+/// check and keep but do not compute with (their steps do not depend on a tolerance).
+const OMS_RELATIVE_TOLERANCE: f64 = 1e-4;
 const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
 
 /// Writes `<target>/ssp/<system>.ssp` for every system of [`SYSTEMS`] from the `.fmu`
@@ -410,6 +433,14 @@ fn check(system: &System) -> Result<(), DynError> {
             "{sys}.ssd: the FMUs' default experiments differ ({experiments:?})"
         ));
     }
+    if let Some(ex) = experiments.first()
+        && !(ex.step_size.is_finite() && ex.step_size > 0.0)
+    {
+        errors.push(format!(
+            "{sys}.ssd: the fixed step {} is not a positive number",
+            ex.step_size
+        ));
+    }
     if errors.is_empty() {
         return Ok(());
     }
@@ -456,7 +487,8 @@ fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
     }
 }
 
-/// The parameters some set of `system` binds on `component`, in table order.
+/// The parameters some set of `system` gives a value on `component` (bound or not: each gets a
+/// `kind="parameter"` connector), in table order.
 fn bound_parameters(system: &System, component: &Component) -> Vec<&'static Variable> {
     let names: BTreeSet<&str> = system
         .parameter_sets
@@ -473,13 +505,31 @@ fn bound_parameters(system: &System, component: &Component) -> Vec<&'static Vari
         .collect()
 }
 
-/// The variables that get a connector: inputs and outputs, then the bound parameters.
+/// The variables that get a connector: the outputs and the inputs a connection drives, in
+/// table order, then the parameters some set gives a value ([`bound_parameters`]).
+///
+/// An input nothing drives (ScaraRobot's controller `theta1_ref`, `theta2_ref`: its reference
+/// is internal) has no connector. FMPy's runner sets every input connector at every step, and
+/// FMPy 0.3.32 wires one that no connection ends at to the source of the input before it
+/// (`fmpy/ssp/ssd.py`, `get_connections`: `start_p` is left from the previous input): the
+/// controller would be handed plant `theta2` as its reference, and warn that `reference = 1`
+/// ignores it. Without a connector the input keeps its start value in every engine.
 fn connector_variables(system: &System, component: &Component) -> Vec<&'static Variable> {
+    let driven = |v: &Variable| {
+        system
+            .connections
+            .iter()
+            .any(|&(_, _, e, ec)| e == component.name && ec == v.name)
+    };
     let mut list: Vec<&Variable> = component
         .info
         .variables
         .iter()
-        .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
+        .filter(|v| match v.causality {
+            Causality::Output => true,
+            Causality::Input => driven(v),
+            _ => false,
+        })
         .collect();
     list.extend(bound_parameters(system, component));
     list
@@ -557,6 +607,7 @@ fn system_structure_ssd(system: &System) -> String {
             ("xmlns:ssd", NS_SSD.to_owned()),
             ("xmlns:ssc", NS_SSC.to_owned()),
             ("xmlns:osp", NS_OSP.to_owned()),
+            ("xmlns:oms", NS_OMS.to_owned()),
             ("name", system.name.to_owned()),
             ("version", "1.0".to_owned()),
             ("generationTool", write::GENERATION_TOOL.to_owned()),
@@ -584,7 +635,8 @@ fn system_structure_ssd(system: &System) -> String {
                         empty(w, "ssd:Connection", &attrs)?;
                     }
                     Ok(())
-                })
+                })?;
+                write_omsimulator_annotation(w, ex.step_size)
             })?;
             element(w, "ssd:Units", &Vec::new(), |w| {
                 for u in used_units(system) {
@@ -614,6 +666,72 @@ fn system_structure_ssd(system: &System) -> String {
             })
         })
     })
+}
+
+/// OMSimulator's annotation of `ssd:System` (the last child, as SSP 1.0 places
+/// `ssd:Annotations` in a system): a weakly coupled system with a fixed-step master of step
+/// `step`,
+///
+/// ```xml
+/// <ssd:Annotations>
+///   <ssc:Annotation type="org.openmodelica">
+///     <oms:Annotations>
+///       <oms:SimulationInformation>
+///         <oms:FixedStepMaster description="oms-ma" stepSize="0.001" relativeTolerance="0.0001"/>
+///       </oms:SimulationInformation>
+///     </oms:Annotations>
+///   </ssc:Annotation>
+/// </ssd:Annotations>
+/// ```
+///
+/// as OMSimulator reads it (OpenModelica/OMSimulator at commit 2940ef11c231 of 2026-08-20,
+/// `src/OMSimulatorLib/`, line numbers of that commit):
+/// - `Model.cpp`:893-899, `Model::importFromSnapshot`: the type of each `ssd:System` comes
+///   from `getSystemType`, and when `addSystem` with that type fails: "Unable to add System";
+///   `Model.cpp`:965-1014, `getSystemType`: starts from `oms_system_none` and, for an SSP 1.0
+///   or 2.0 file, looks only in the system's `ssd:Annotations` at its *first* `ssc:Annotation`
+///   (pugixml's `child`): if its `type` is `org.openmodelica` (`ssd/Tags.cpp`:38,
+///   `annotation_type`), each `oms:SimulationInformation` child of its `oms:Annotations`
+///   (`Tags.cpp`:64-68) gives the type through `getSystemTypeHelper` (`Model.cpp`:1016-1037: a
+///   weakly coupled system, `oms_system_wc`, unless it names a solver of a strongly coupled
+///   one). With no such annotation the type stays `none`, and `System.cpp`:96-143,
+///   `System::NewSystem`, answers it with `logError_InternalError` ("internal error",
+///   `Logging.h`:105): the refusal an archive without it meets;
+/// - `SystemWC.cpp`:131-175, `SystemWC::importFromSSD_SimulationInformation` (called from
+///   `System::importFromSnapshot`, `System.cpp`:957-990, for the same annotation):
+///   `oms:FixedStepMaster`'s `description` is the solver's name (`setSolverMethod`,
+///   `SystemWC.cpp`:91-101: `oms-ma`, the fixed-step master; another name is an error),
+///   `stepSize` its step, `relativeTolerance` its tolerance; the exporter writes the same
+///   (`SystemWC::exportToSSD_SimulationInformation`, `SystemWC.cpp`:105-129);
+/// - `schema/oms.xsd`: `SimulationInformation` may hold one `FixedStepMaster`, whose
+///   `description`, `stepSize` and `relativeTolerance` are required, the two numbers of type
+///   `xs:decimal` (no exponent: [`decimal`]).
+///
+/// The start and stop times OMSimulator takes from `ssd:DefaultExperiment`
+/// (`Model.cpp`:918-922). It is the system's only annotation, so it is the first.
+fn write_omsimulator_annotation(w: &mut Xml, step: f64) -> io::Result<()> {
+    element(w, "ssd:Annotations", &Vec::new(), |w| {
+        let annotation: Attrs = vec![("type", "org.openmodelica".into())];
+        element(w, "ssc:Annotation", &annotation, |w| {
+            element(w, "oms:Annotations", &Vec::new(), |w| {
+                element(w, "oms:SimulationInformation", &Vec::new(), |w| {
+                    let master: Attrs = vec![
+                        ("description", OMS_FIXED_STEP_MASTER.to_owned()),
+                        ("stepSize", decimal(step)),
+                        ("relativeTolerance", decimal(OMS_RELATIVE_TOLERANCE)),
+                    ];
+                    empty(w, "oms:FixedStepMaster", &master)
+                })
+            })
+        })
+    })
+}
+
+/// `x` as an `xs:decimal` (digits and at most one point, no exponent): Rust's `Display` of a
+/// finite `f64`, the shortest decimal that reads back as `x`, never uses an exponent
+/// (`1e-7` is `0.0000001`). [`check`] refuses a non-finite step.
+fn decimal(x: f64) -> String {
+    format!("{x}")
 }
 
 fn write_component(w: &mut Xml, system: &System, c: &Component) -> io::Result<()> {
@@ -728,7 +846,124 @@ mod tests {
     fn ssd_names_every_connection_and_set() {
         assert_ssd_names_connections_and_sets(&ROBOT);
         let ssd = system_structure_ssd(&ROBOT);
-        assert!(ssd.contains("source=\"resources/default.ssv\""));
+        // Nothing is bound: the FMUs' start values are the paper's case.
+        assert!(!ssd.contains("ssd:ParameterBinding"), "{ssd}");
+        let sets: Vec<&str> = ROBOT.parameter_sets.iter().map(|s| s.name).collect();
+        assert_eq!(sets, ["jacobi", "pid", "uncompensated"]);
+        assert!(ROBOT.parameter_sets.iter().all(|s| !s.bound));
+    }
+
+    /// What the ROBOT sets pin: the algorithm (jacobi), the mode only (pid), Gauss-Seidel
+    /// (uncompensated); one value each, the rest left to the controller's automatic default.
+    #[test]
+    fn robot_sets_pin_one_value_each() {
+        let sets = ROBOT.parameter_sets;
+        assert_eq!(
+            value(&sets[0], "controller", "master_algorithm"),
+            Value::Integer(2)
+        );
+        assert_eq!(value(&sets[1], "controller", "mode"), Value::Integer(2));
+        assert_eq!(
+            value(&sets[2], "controller", "master_delay"),
+            Value::Integer(0)
+        );
+        assert!(sets.iter().all(|s| s.values.len() == 1));
+        let jacobi = ssv(&sets[0], None);
+        assert!(
+            jacobi.contains("<ssv:Parameter name=\"controller.master_algorithm\">"),
+            "{jacobi}"
+        );
+    }
+
+    /// Both loops carry the torques' time stamp, so that a master that steps the controller
+    /// first is told from one that steps the plant first.
+    #[test]
+    fn the_loop_carries_the_torques_time_stamp() {
+        for system in SYSTEMS {
+            assert!(
+                system
+                    .connections
+                    .contains(&("controller", "tau_time", "plant", "tau_time")),
+                "{}",
+                system.name
+            );
+            assert!(
+                system_structure_ssd(system).contains(
+                    "<ssd:Connection startElement=\"controller\" startConnector=\"tau_time\" \
+                     endElement=\"plant\" endConnector=\"tau_time\"/>"
+                ),
+                "{}",
+                system.name
+            );
+        }
+    }
+
+    /// OMSimulator's annotation: the last child of ssd:System, its only annotation, in the
+    /// form of `write_omsimulator_annotation`'s doc (OMSimulator's importer and oms.xsd), the
+    /// prefix `oms:` bound to OMSimulator's namespace on the root.
+    #[test]
+    fn ssd_has_omsimulator_s_system_annotation() {
+        for system in SYSTEMS {
+            let ssd = system_structure_ssd(system);
+            assert!(
+                ssd.contains(&format!("xmlns:oms=\"{NS_OMS}\"")),
+                "{}",
+                system.name
+            );
+            let annotation = "<ssd:Annotations>\n\
+                 <ssc:Annotation type=\"org.openmodelica\">\n\
+                 <oms:Annotations>\n\
+                 <oms:SimulationInformation>\n\
+                 <oms:FixedStepMaster description=\"oms-ma\" stepSize=\"0.001\" \
+                 relativeTolerance=\"0.0001\"/>\n\
+                 </oms:SimulationInformation>\n\
+                 </oms:Annotations>\n\
+                 </ssc:Annotation>\n\
+                 </ssd:Annotations>\n\
+                 </ssd:System>";
+            let compact: String = ssd
+                .lines()
+                .map(str::trim_start)
+                .collect::<Vec<_>>()
+                .join("\n");
+            assert!(compact.contains(annotation), "{}:\n{ssd}", system.name);
+            assert_eq!(
+                compact.matches("<ssc:Annotation ").count(),
+                2,
+                "{}",
+                system.name
+            );
+        }
+    }
+
+    /// ScaraRobot's controller reference inputs are driven by nothing, so they have no
+    /// connector; every other input and every output has one.
+    #[test]
+    fn undriven_inputs_have_no_connector() {
+        let controller = component(&ROBOT, "controller").unwrap();
+        let names: Vec<&str> = connector_variables(&ROBOT, controller)
+            .iter()
+            .map(|v| v.name)
+            .collect();
+        assert!(!names.contains(&"theta1_ref") && !names.contains(&"theta2_ref"));
+        for name in ["theta1", "theta2", "tau1", "tau2", "tau_time"] {
+            assert!(names.contains(&name), "{name}: {names:?}");
+        }
+        let in_trajectory = component(&TRAJECTORY, "controller").unwrap();
+        let names: Vec<&str> = connector_variables(&TRAJECTORY, in_trajectory)
+            .iter()
+            .map(|v| v.name)
+            .collect();
+        assert!(names.contains(&"theta1_ref") && names.contains(&"theta2_ref"));
+    }
+
+    #[test]
+    fn decimals_have_no_exponent() {
+        assert_eq!(decimal(1e-3), "0.001");
+        assert_eq!(decimal(1e-4), "0.0001");
+        assert_eq!(decimal(1e-7), "0.0000001");
+        assert_eq!(decimal(2.0), "2");
+        assert_eq!(decimal(0.1 + 0.2), "0.30000000000000004");
     }
 
     #[test]
@@ -849,7 +1084,9 @@ mod tests {
         for (set, path) in TRAJECTORY.parameter_sets.iter().zip([2, 3]) {
             assert_eq!(value(set, "trajectory", "path"), Value::Integer(path));
             assert_eq!(value(set, "controller", "reference"), Value::Integer(2));
-            assert_eq!(value(set, "controller", "master_delay"), Value::Integer(1));
+            // Nothing for the master: the controller detects it (master_algorithm = 0).
+            assert_eq!(set.values.len(), 6, "{}", set.name);
+            assert!(set.values.iter().all(|(_, n, _)| !n.starts_with("master_")));
             for (th, pose) in [("theta1_start", 0.0), ("theta2_start", FRAC_PI_2)] {
                 assert_eq!(value(set, "plant", th), Value::Real(pose));
                 assert_eq!(value(set, "trajectory", th), Value::Real(pose));

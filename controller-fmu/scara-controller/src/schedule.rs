@@ -18,7 +18,7 @@
 //! point earlier ("lag 1"); in both staggered masters they already respond to the torques
 //! read at the same point ("lag 0"). The controller predicts the angles under both
 //! hypotheses with its nominal model ([`crate::predictor`]) and, once the torques change
-//! enough to tell them apart, takes the one whose prediction the angles follow ([`vote`]).
+//! enough to tell them apart, takes the one whose prediction the angles follow ([`Evidence::vote`]).
 //!
 //! The two staggered orders differ only in the plant's clock: plant-first is the
 //! Gauss-Seidel loop with the controller's inputs arriving one step early, controller-first
@@ -31,15 +31,21 @@
 //! that connection a lag-0 master is taken as plant-first and a warning says so.
 //!
 //! What the controller then does, per kind (`θ^set` the angles set at this point, `θ^held`
-//! those set at the previous one, `θ̂` the one-step prediction):
+//! those set at the previous one, `θ̂` the one-step prediction, `w_read` the block input of
+//! the master's read before it set the angles):
 //!
 //! | kind | torque read before the angles are set | after | the state steps with |
 //! |---|---|---|---|
-//! | Gauss-Seidel, Jacobi (auto, lag 1) | from `θ̂` | from `θ^set` | `θ^set` |
-//! | staggered (auto, lag 0; pinned plant-first) | from `θ^held` | from `θ^held` | `θ^held` |
+//! | auto, Gauss-Seidel calls | — | from `θ^set` | `θ^set` |
+//! | auto, lag 1 (Jacobi) | from `θ̂` | from `θ^set` (the last read counts) | `w_read` if the torques depend on the angles at once and no read followed the set, else `θ^set` |
+//! | auto, lag 0 (staggered); pinned plant-first | from `θ^held` | from `θ^held` | `θ^held` |
 //! | pinned Jacobi (`master_delay = 1`) | from `θ̂` | from `θ̂` | `θ̂` |
 //! | pinned Gauss-Seidel (`master_delay = 0`) | from `θ^set` | from `θ^set` | `θ^set` |
 //! | pinned staggered, controller first | the torque of the last step's start | same | `θ^set` |
+//!
+//! In automatic mode a read before the set uses `θ̂` only once the master has shown that it
+//! reads first ([`Detection::reads_first`]), and the predictors advance only at points with
+//! such a read: a Gauss-Seidel master's steps leave them at rest at the angles set.
 
 use nalgebra::Vector2;
 
