@@ -26,7 +26,7 @@ CASES = {
     "imc_literal": {"controller.structure": 2},
     "parallel_30": {"controller.step_theta2": math.pi / 6},
     "imc_m2_plus_50": {"plant.m2": 0.096},
-    "jacobi": {},
+    "jacobi": {"controller.master_delay": 0},
     "jacobi_compensated": {"controller.master_delay": 1},
 }
 #: The cases not run Gauss-Seidel: name -> algorithm (as in scara-master/src/paper.rs).
