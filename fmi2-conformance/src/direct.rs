@@ -125,8 +125,32 @@ impl<'a> Direct<'a> {
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`, asserted `fmi2OK`.
     pub fn step(&self, t: f64, h: f64) {
-        let s = raw::do_step(self.api, self.i(), t, h, true);
-        self.ok("fmi2DoStep", s);
+        self.ok("fmi2DoStep", self.do_step(t, h));
+    }
+
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)` and its status.
+    pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
+        raw::do_step(self.api, self.i(), t, h, true)
+    }
+
+    /// `fmi2GetReal` of `vrs`, asserted `fmi2OK`.
+    pub fn get_reals(&self, vrs: &[u32]) -> Vec<f64> {
+        let mut v = vec![f64::NAN; vrs.len()];
+        let s = raw::get(
+            self.api.get_real,
+            self.i(),
+            Some(vrs),
+            vrs.len(),
+            Some(&mut v),
+        );
+        self.ok("fmi2GetReal", s);
+        v
+    }
+
+    /// `fmi2SetDebugLogging(loggingOn = on, all categories)`, asserted `fmi2OK`.
+    pub fn debug_logging(&self, on: bool) {
+        let s = raw::set_debug_logging(self.api, self.i(), on, Err(0));
+        self.ok("fmi2SetDebugLogging", s);
     }
 
     /// The serialized bytes of the instance's current state (get, size, serialize, free).

@@ -15,8 +15,8 @@ use crate::input::{
 };
 use crate::logcap::{self, Record};
 use crate::oracle::{
-    self, Abstract, DISCARD, ERROR, Expect, F, LState, ModelRules, OK, Value, legal, lookup,
-    settable, status_name,
+    self, Abstract, DISCARD, ERROR, Expect, F, LState, Memo, ModelRules, OK, Value, WARNING,
+    Warnings, legal, lookup, settable, status_name,
 };
 use crate::raw;
 
@@ -141,7 +141,9 @@ pub fn run_traced(
 
 /// How often each function answered with each status over `runs` pseudo-random inputs of
 /// `len` bytes (a deterministic xorshift stream from `seed`): a quick look at how deep the
-/// generator gets. Failures count under `"FAILURE"`.
+/// generator gets. Failures count under `"FAILURE"`; the orders of the calls at the
+/// communication points (inputs set, outputs read, then the step that succeeded) under
+/// `"order: …"` (e.g. `"order: get set step"`, and `"order: changed within the run"`).
 pub fn status_histogram(
     api: &Fmi2Api,
     info: &'static ModelInfo,
@@ -166,6 +168,10 @@ pub fn status_histogram(
             *hist.entry("FAILURE".to_string()).or_default() += 1;
         }
         for line in trace.iter().filter(|l| l.starts_with('#')) {
+            if let Some((_, order)) = line.split_once(" order: ") {
+                *hist.entry(format!("order: {order}")).or_default() += 1;
+                continue;
+            }
             let mut words = line.split_whitespace();
             let func = words.nth(1).unwrap_or("?").split('(').next().unwrap_or("?");
             let answer = if line.contains(") skipped (") {
@@ -190,6 +196,45 @@ struct Slot {
     /// `None`: the oracle does not know the content (an arbitrary deserialized state was
     /// set); it learns it again at Reset.
     abs: Option<Abstract>,
+    /// The order of the master's calls, for the coverage statistics (not checked).
+    order: Order,
+}
+
+/// The order of a master's calls at the communication points of one instance, as the
+/// coverage statistics count them (trace lines `#i order: …`): the inputs set (`S`) and
+/// outputs read (`G`) by calls that returned OK in StepComplete since the last step,
+/// consecutive repeats merged, and for the run since initialization whether a point set
+/// before it read and whether one read before it set.
+#[derive(Debug, Clone, Default)]
+struct Order {
+    point: Vec<u8>,
+    set_first: bool,
+    get_first: bool,
+    change_reported: bool,
+}
+
+impl Order {
+    fn note(&mut self, what: u8) {
+        if self.point.last() != Some(&what) {
+            self.point.push(what);
+        }
+    }
+
+    /// The words of the current point's order, ending with the step (at most five calls
+    /// shown).
+    fn words(&self) -> String {
+        let mut w: Vec<&str> = self
+            .point
+            .iter()
+            .take(5)
+            .map(|c| if *c == b'S' { "set" } else { "get" })
+            .collect();
+        if self.point.len() > 5 {
+            w.push("…");
+        }
+        w.push("step");
+        w.join(" ")
+    }
 }
 
 #[derive(Debug)]
@@ -268,10 +313,12 @@ impl<'a> Driver<'a> {
                 Slot {
                     inst: None,
                     abs: None,
+                    order: Order::default(),
                 },
                 Slot {
                     inst: None,
                     abs: None,
+                    order: Order::default(),
                 },
             ],
             live: Vec::new(),
@@ -425,6 +472,51 @@ impl<'a> Driver<'a> {
         self.slots[s].abs.as_mut()
     }
 
+    /// Notes for the coverage statistics a Set of the variables `vars` (`S` if an input is
+    /// among them) or a Get (`G` if an output is) that returned OK on slot `s` in
+    /// StepComplete.
+    fn note_order(&mut self, s: usize, vars: &[usize], causality: Causality, what: u8) {
+        let stepping = self.abs(s).is_some_and(|a| a.state == LState::StepComplete);
+        if stepping
+            && vars
+                .iter()
+                .any(|&i| self.info.variables[i].causality == causality)
+        {
+            self.slots[s].order.note(what);
+        }
+    }
+
+    /// After a DoStep on slot `s` that returned `status`: the order of the point's calls
+    /// into the trace (`#i order: set get step`), and once per run `#i order: changed
+    /// within the run` when one point set before it read and another read before it set
+    /// (not for the health check's run).
+    fn note_step(&mut self, s: Option<usize>, status: u32) {
+        let Some(s) = s else { return };
+        // The health check's fixed run is the driver's, not the generator's: not counted.
+        let checking = self.index.contains("check.");
+        if matches!(status, OK | WARNING) && !checking {
+            let o = &mut self.slots[s].order;
+            let (first_s, first_g) = (
+                o.point.iter().position(|&c| c == b'S'),
+                o.point.iter().position(|&c| c == b'G'),
+            );
+            match (first_s, first_g) {
+                (Some(i), Some(j)) if i < j => o.set_first = true,
+                (Some(_), Some(_)) => o.get_first = true,
+                _ => {}
+            }
+            let line = format!("{} order: {}", self.index, o.words());
+            let changed = o.set_first && o.get_first && !o.change_reported;
+            o.change_reported |= changed;
+            self.trace.push(line);
+            if changed {
+                self.trace
+                    .push(format!("{} order: changed within the run", self.index));
+            }
+        }
+        self.slots[s].order.point.clear();
+    }
+
     fn state_value(&self, r: StateRef) -> usize {
         let registry = self.opts.fmu_states_checked_by_registry;
         match r {
@@ -468,6 +560,7 @@ impl<'a> Driver<'a> {
             self.freed.truncate(64);
         }
         self.slots[s].abs = None;
+        self.slots[s].order = Order::default();
         logcap::take();
     }
 
@@ -511,6 +604,16 @@ impl<'a> Driver<'a> {
                 &expect.to_string(),
                 &status_name(status),
                 "fmi2Error returned without an error message (errors are always logged)".into(),
+            ));
+        }
+        if has_logger && status == WARNING && warnings_in(&logs) == 0 {
+            return Err(self.fail(
+                call,
+                &expect.to_string(),
+                &status_name(status),
+                "fmi2Warning returned without a message of status fmi2Warning (FMI 2.0.4 \
+                 §2.1.3: the logger has shown the prepared message; warnings are always logged)"
+                    .into(),
             ));
         }
         Ok(logs)
@@ -681,6 +784,7 @@ impl<'a> Driver<'a> {
         }
         if ok {
             self.slots[s].abs = Some(Abstract::new(self.info));
+            self.slots[s].order = Order::default();
         }
         Ok(())
     }
@@ -830,7 +934,86 @@ impl<'a> Driver<'a> {
                 None => Ok(()),
             },
             Call::Advance { inst, arg } => self.advance(*inst, *arg),
+            Call::Exchange { inst, arg } => self.exchange(*inst, *arg),
         }
+    }
+
+    /// [`Call::Exchange`]: a master's calls at a communication point.
+    fn exchange(&mut self, inst: Inst, arg: u8) -> Result<(), Box<Failure>> {
+        let info = self.info;
+        let s = self.live_slot(inst);
+        let abs = s.and_then(|s| self.abs(s));
+        let t = abs.map_or(0.0, |a| a.time);
+        let stamp = |v: &model_description::Variable| match v.ty {
+            VarType::Real { unit, .. } => unit == Some("s"),
+            _ => false,
+        };
+        let scale = 1e-3 * f64::from(arg >> 6);
+        let (mut inputs, mut values) = (Vec::new(), Vec::new());
+        for (k, v) in info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input && v.ty.base_type() == BaseType::Real)
+            .enumerate()
+        {
+            let start = match v.ty {
+                VarType::Real { start, .. } => start.unwrap_or(0.0),
+                _ => 0.0,
+            };
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let x = if stamp(v) {
+                if arg & 0x20 != 0 { t + 1e-3 } else { t }
+            } else {
+                start + sign * (scale * (k as f64 + 1.0) + 0.01 * t)
+            };
+            inputs.push(crate::input::Vr::Raw(v.value_reference));
+            values.push(SetVal::Real(x));
+        }
+        let outputs: Vec<crate::input::Vr> = info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.ty.base_type() == BaseType::Real)
+            .filter(|v| arg & 0x10 != 0 || !stamp(v))
+            .map(|v| crate::input::Vr::Raw(v.value_reference))
+            .collect();
+        for c in crate::input::EXCHANGE_ORDERS[usize::from(arg & 7)].bytes() {
+            let call = match c {
+                b'S' if !inputs.is_empty() => Call::Set {
+                    inst,
+                    ty: Ty::Real,
+                    vrs: inputs.clone(),
+                    values: values.clone(),
+                    nvr: Count::Len,
+                    null_vr: false,
+                    null_values: false,
+                },
+                b'G' if !outputs.is_empty() => Call::Get {
+                    inst,
+                    ty: Ty::Real,
+                    vrs: outputs.clone(),
+                    nvr: Count::Len,
+                    null_vr: false,
+                    null_values: false,
+                },
+                _ => continue,
+            };
+            self.exec(&call)?;
+        }
+        let h = 1e-3;
+        let steppable = s.and_then(|s| self.abs(s)).is_some_and(|a| {
+            a.state == LState::StepComplete
+                && a.stop
+                    .is_none_or(|stop| oracle::within_stop(a.time + h, stop))
+        });
+        if arg & 8 != 0 && steppable {
+            self.exec(&Call::DoStep {
+                inst,
+                t: TimeArg::Expected,
+                h: StepArg::Val(h),
+                no_set_prior: false,
+            })?;
+        }
+        Ok(())
     }
 
     /// [`Call::Advance`]: the next natural call for the oracle's state of the instance.
@@ -1006,6 +1189,9 @@ impl<'a> Driver<'a> {
             return Ok(());
         }
         let info = self.info;
+        if matches!(f, F::Reset | F::ExitInitializationMode) {
+            self.slots[s].order = Order::default();
+        }
         if f == F::Reset {
             self.slots[s].abs = Some(Abstract::new(info));
             return Ok(());
@@ -1020,6 +1206,7 @@ impl<'a> Driver<'a> {
                     a.terminated = false;
                     a.init_time = a.start;
                     a.calm = true;
+                    a.memo = Memo::default();
                 }
                 _ => a.state = LState::Terminated,
             }
@@ -1214,6 +1401,13 @@ impl<'a> Driver<'a> {
                 ));
             }
         }
+        if let Some(s) = s {
+            let read: Vec<usize> = indices.iter().flatten().copied().collect();
+            if let Some(a) = self.slots[s].abs.as_mut() {
+                self.rules.was_read(self.info, a, &read);
+            }
+            self.note_order(s, &read, Causality::Output, b'G');
+        }
         Ok(Some(values))
     }
 
@@ -1389,7 +1583,8 @@ impl<'a> Driver<'a> {
         self.finish(s, pre, &desc, legal_expect, status)?;
         if pre == Pre::Legal
             && status == OK
-            && let Some(a) = s.and_then(|s| self.slots[s].abs.as_mut())
+            && let Some(s) = s
+            && let Some(a) = self.slots[s].abs.as_mut()
         {
             for k in 0..n.min(list.len()) {
                 if let Some(i) = indices[k]
@@ -1401,6 +1596,13 @@ impl<'a> Driver<'a> {
                     });
                 }
             }
+            let set: Vec<usize> = indices[..n.min(list.len())]
+                .iter()
+                .flatten()
+                .copied()
+                .collect();
+            self.rules.was_set(self.info, a, &set);
+            self.note_order(s, &set, Causality::Input, b'S');
         }
         Ok(())
     }
@@ -1814,6 +2016,9 @@ impl<'a> Driver<'a> {
         };
         let desc = format!("fmi2DoStep(slot {s:?}, t {t:?}, h {h:?}, {nsp})");
         let mut calm = false;
+        // The Warning messages the rules say the step logs; `None`: any number (unknown
+        // content).
+        let mut warnings = Some(Warnings::NONE);
         let legal_expect = match &a {
             Some(a) if pre == Pre::Legal => {
                 if !(oracle::time_matches(t, a.time) && h.is_finite() && h > 0.0)
@@ -1829,7 +2034,9 @@ impl<'a> Driver<'a> {
                     match self.rules.step(self.info, a, h) {
                         Some((e, c)) => {
                             calm = c;
-                            e
+                            let w = self.rules.step_warnings(self.info, a, h);
+                            warnings = Some(w);
+                            e.with_warnings(w)
                         }
                         None => {
                             self.trace
@@ -1846,6 +2053,9 @@ impl<'a> Driver<'a> {
                 .push(format!("{} {desc} skipped (unknown state)", self.index));
             return Ok(());
         }
+        if pre == Pre::Unknown {
+            warnings = None;
+        }
         let status = raw::do_step(self.api, self.handle(s), t, h, nsp);
         let logs = self.finish(s, pre, &desc, legal_expect, status)?;
         if status == DISCARD && logs.is_empty() {
@@ -1856,12 +2066,49 @@ impl<'a> Driver<'a> {
                 "a discarded step must be reported".into(),
             ));
         }
+        let logged = warnings_in(&logs);
+        if status == OK && logged > 0 {
+            return Err(self.fail(
+                &desc,
+                "Warning (the step logged a warning)",
+                "OK",
+                format!(
+                    "the step logged {logged} message(s) of status fmi2Warning but returned \
+                     fmi2OK: a model's warning reaches the master with the step's status"
+                ),
+            ));
+        }
+        if let Some(w) = warnings {
+            let fits = if matches!(status, OK | WARNING) {
+                w.accepts(logged)
+            } else {
+                logged <= w.required + w.optional
+            };
+            if !fits {
+                return Err(self.fail(
+                    &desc,
+                    &format!(
+                        "{} to {} message(s) of status fmi2Warning",
+                        w.required,
+                        w.required + w.optional
+                    ),
+                    &format!("{logged}"),
+                    "the step's warnings differ from the FMU's documented rules".into(),
+                ));
+            }
+        }
+        self.note_step(s, status);
         let (Some(s), Pre::Legal) = (s, pre) else {
             return Ok(());
         };
+        if matches!(status, OK | WARNING)
+            && let Some(a) = self.slots[s].abs.as_mut()
+        {
+            self.rules.stepped(self.info, a, logged);
+        }
         if let Some(a) = self.abs_mut(s) {
             match status {
-                OK => {
+                OK | WARNING => {
                     a.time = t + h;
                     a.last_ok = a.time;
                     a.calm = a.calm && calm;
@@ -2112,10 +2359,12 @@ impl<'a> Driver<'a> {
         Ok(out)
     }
 
-    /// Every trace line since `n` must say OK (the health check tolerates nothing else).
+    /// Every trace line since `n` must say OK (the health check tolerates nothing else but
+    /// the warnings of a step that its rules say it gives: `do_step` checked them).
     fn require_ok(&self, n: usize, c: &Call) -> Result<(), Box<Failure>> {
         for line in &self.trace[n..] {
-            if !line.ends_with("-> OK") && !line.ends_with("-> instance") {
+            let documented_warning = line.contains(" fmi2DoStep(") && line.ends_with("-> Warning");
+            if !line.ends_with("-> OK") && !line.ends_with("-> instance") && !documented_warning {
                 return Err(self.fail(
                     &format!("{c:?}"),
                     "OK",
@@ -2126,6 +2375,11 @@ impl<'a> Driver<'a> {
         }
         Ok(())
     }
+}
+
+/// The number of messages of status `fmi2Warning` among `logs`.
+fn warnings_in(logs: &[Record]) -> u32 {
+    logs.iter().filter(|r| r.level == log::Level::Warn).count() as u32
 }
 
 /// Names the first differing variable of two health-check outputs.

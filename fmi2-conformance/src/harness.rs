@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use model_description::ModelInfo;
+use model_description::{Causality, ModelInfo};
 
 use crate::input::{Call, decode, encode};
 use crate::{Fmi2Api, Options, run_traced, status_histogram};
@@ -132,13 +132,30 @@ const ALWAYS_REFUSED: [&str; 4] = [
     "fmi2CancelStep",
 ];
 
+/// The orders of the calls at a communication point that every kind of co-simulation master
+/// produces (inputs set, outputs read, the step; `driver::Order`), which the generator must
+/// reach: Gauss-Seidel, Jacobi (and a staggered master's cycle set, step, get, seen from
+/// the point: the read of the last cycle, then the set), the Ecos-like step, get, set, get
+/// again, a point with no read, one with no set, one with neither, and a run whose order
+/// changes.
+pub const MASTER_ORDERS: [&str; 7] = [
+    "order: set get step",
+    "order: get set step",
+    "order: get set get step",
+    "order: set step",
+    "order: get step",
+    "order: step",
+    "order: changed within the run",
+];
+
 /// The generator's coverage over 300 pseudo-random sequences (fixed seed): prints how often
-/// each function answered what (`cargo test ... -- --nocapture`), and checks that every
-/// sequence passes the oracle, that every exported function but `fmi2FreeInstance` was
-/// called, and that every one but the four that are never legal or not supported
-/// (`fmi2CancelStep` and the three derivative functions) also got past the error answer at
-/// least once (for `fmi2Instantiate`: returned an instance). Panics with the histogram
-/// otherwise.
+/// each function answered what and how often each order of calls at a communication point
+/// occurred (`cargo test ... -- --nocapture`), and checks that every sequence passes the
+/// oracle, that every exported function but `fmi2FreeInstance` was called, that every one
+/// but the four that are never legal or not supported (`fmi2CancelStep` and the three
+/// derivative functions) also got past the error answer at least once (for
+/// `fmi2Instantiate`: returned an instance), and that every order of [`MASTER_ORDERS`]
+/// occurred (for an FMU with inputs and outputs). Panics with the histogram otherwise.
 pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options) {
     let hist = status_histogram(api, info, options, 300, 600, 7);
     let table: Vec<String> = hist.iter().map(|(k, v)| format!("{v:7} {k}")).collect();
@@ -168,6 +185,14 @@ pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options
                 .all(|a| *a == "Error" || *a == "NULL" || *a == "skipped")
         {
             problems.push(format!("{func} never got past an error ({got:?})"));
+        }
+    }
+    let has = |c: Causality| info.variables.iter().any(|v| v.causality == c);
+    if has(Causality::Input) && has(Causality::Output) {
+        for order in MASTER_ORDERS {
+            if !hist.contains_key(order) {
+                problems.push(format!("no communication point with \"{order}\""));
+            }
         }
     }
     assert!(

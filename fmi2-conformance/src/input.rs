@@ -432,7 +432,26 @@ pub enum Call {
         inst: Inst,
         arg: u8,
     },
+    /// Guided: what a co-simulation master does at a communication point, so that random
+    /// sequences reach every order of calls the master kinds produce. It sets every Real
+    /// input (`S`: one `fmi2SetReal`) and reads every Real output (`G`: one `fmi2GetReal`)
+    /// in the order [`EXCHANGE_ORDERS`]`[arg & 7]`, each a checked call; with `arg & 8` the
+    /// step from the expected point follows (h = 1e-3, if the instance is in StepComplete
+    /// and within its stop time). An input is set to its start value plus
+    /// `±(s (k + 1) + 0.01 t)` (`k` its rank among the Real inputs, alternating sign, `s` =
+    /// 1e-3 `(arg >> 6)`, `t` the expected communication point), except a time stamp (unit
+    /// `s`): the expected point `t`, or with `arg & 0x20` the end of the step `t + 1e-3`.
+    /// Time-stamp outputs (unit `s`) are read only with `arg & 0x10`.
+    Exchange {
+        inst: Inst,
+        arg: u8,
+    },
 }
+
+/// The orders of [`Call::Exchange`] (`S` set the inputs, `G` get the outputs): Gauss-Seidel,
+/// Jacobi, Ecos-like (read again after the set), set only, get only, set twice around a read,
+/// and Jacobi and Gauss-Seidel again.
+pub const EXCHANGE_ORDERS: [&str; 8] = ["SG", "GS", "GSG", "S", "G", "SGS", "GS", "SG"];
 
 // ---------------------------------------------------------------------------------------
 // Palettes
@@ -639,10 +658,13 @@ enum Op {
     Init,
     Check,
     Advance,
+    Exchange,
 }
 
-/// Each operation with its weight (out of the total, at most 256).
-const OPS: [(Op, u8); 27] = [
+/// Each operation with its weight (out of the total, at most 256). New operations go at the
+/// end: the bytes of the operations before them keep their meaning (committed seeds decode
+/// as before).
+const OPS: [(Op, u8); 28] = [
     (Op::GetTypesPlatform, 1),
     (Op::GetVersion, 1),
     (Op::SetDebugLogging, 4),
@@ -670,6 +692,7 @@ const OPS: [(Op, u8); 27] = [
     (Op::Init, 8),
     (Op::Check, 2),
     (Op::Advance, 72),
+    (Op::Exchange, 24),
 ];
 
 const fn total_weight() -> u16 {
@@ -1059,6 +1082,10 @@ fn call(r: &mut Reader<'_>) -> Call {
         },
         Op::Check => Call::Check { inst: inst(r) },
         Op::Advance => Call::Advance {
+            inst: inst(r),
+            arg: r.u8(),
+        },
+        Op::Exchange => Call::Exchange {
             inst: inst(r),
             arg: r.u8(),
         },
@@ -1530,6 +1557,11 @@ fn enc_call(w: &mut Writer, c: &Call) {
         }
         Call::Advance { inst, arg } => {
             op(w, Op::Advance);
+            enc_inst(w, *inst);
+            w.u8(*arg);
+        }
+        Call::Exchange { inst, arg } => {
+            op(w, Op::Exchange);
             enc_inst(w, *inst);
             w.u8(*arg);
         }

@@ -14,10 +14,13 @@
 //! FMI 2.0.4 standard (§2.1, §4.2: the call sequence, Get/Set, DoStep, the status functions and
 //! FMU state) as the README states them, re-encoded here, plus the variable
 //! tables of `model-description` (the documented interface). Besides the statuses it checks
-//! that no panic is caught inside the FMU (an "internal error" log line), that every Error is
-//! logged, that Get returns the values that were set, that outputs are written and finite,
-//! and that after any storm of rejected calls `fmi2Reset` plus a normal run gives outputs
-//! bit-identical to a fresh instance's.
+//! that no panic is caught inside the FMU (an "internal error" log line), that every Error and
+//! every Warning is logged (a DoStep warns only where the FMU's rules say it must or may, and
+//! then with as many messages of status Warning), that Get returns the values that were set,
+//! that outputs are written and finite, and that after any storm of rejected calls
+//! `fmi2Reset` plus a normal run gives outputs bit-identical to a fresh instance's. Its
+//! statistics count the orders of a master's calls at the communication points
+//! ([`harness::MASTER_ORDERS`]).
 //!
 //! All `unsafe` code is in the private module `raw` (the raw C calls) and in [`alloc_count`]
 //! (the counting allocator and the instance of the zero-allocation tests).

@@ -26,6 +26,16 @@
 //!
 //! Where the answer depends on numerics the oracle accepts the documented alternatives and
 //! then follows the FMU's answer.
+//!
+//! Warnings (§2.1.3: `fmi2Warning` means the logger was called with the prepared message):
+//! any call that returns `fmi2Warning` must have logged a message with status `fmi2Warning`.
+//! `fmi2DoStep` is the one function that may return it, and only where the FMU's
+//! [`ModelRules::step_warnings`] say so (default: never): they give how many Warning messages
+//! a step must log and how many more it may log, from the rules' own bookkeeping of the run
+//! ([`Abstract::memo`], kept up to date through [`ModelRules::was_set`],
+//! [`ModelRules::was_read`] and [`ModelRules::stepped`]). A step that logs a Warning message
+//! returns `fmi2Warning`, not `fmi2OK` (a model's warning reaches the master with the step's
+//! status: `fmi2-export`, `CoSimModel::take_messages`).
 
 use model_description::{BaseType, Causality, Initial, ModelInfo, VarType, Variability, Variable};
 
@@ -56,6 +66,7 @@ pub struct Expect(u8);
 
 impl Expect {
     pub const OK: Expect = Expect(1);
+    pub const WARNING: Expect = Expect(2);
     pub const DISCARD: Expect = Expect(4);
     pub const ERROR: Expect = Expect(8);
     /// Any status an FMU may return (never Fatal or Pending: §2).
@@ -63,6 +74,33 @@ impl Expect {
 
     pub const fn or(self, o: Expect) -> Expect {
         Expect(self.0 | o.0)
+    }
+
+    /// These statuses but those of `o`.
+    pub const fn without(self, o: Expect) -> Expect {
+        Expect(self.0 & !o.0)
+    }
+
+    /// True if every status of `o` is acceptable.
+    pub const fn contains(self, o: Expect) -> bool {
+        self.0 & o.0 == o.0
+    }
+
+    /// The answers of a step whose rules allow `self` and that logs `w` Warning messages if
+    /// it succeeds ([`Warnings`]): a success is `fmi2Warning` if it must warn, `fmi2OK` if it
+    /// must not, either if it may.
+    pub const fn with_warnings(self, w: Warnings) -> Expect {
+        if !self.contains(Expect::OK) {
+            return self;
+        }
+        let mut e = self.without(Expect::OK).without(Expect::WARNING);
+        if w.required == 0 {
+            e = e.or(Expect::OK);
+        }
+        if w.required + w.optional > 0 {
+            e = e.or(Expect::WARNING);
+        }
+        e
     }
 
     /// True if `status` is acceptable.
@@ -230,6 +268,58 @@ pub struct Abstract {
     pub init_time: f64,
     /// True while every step since initialization was calm ([`ModelRules::step`]).
     pub calm: bool,
+    /// The FMU rules' own bookkeeping of the run ([`Memo`]).
+    pub memo: Memo,
+}
+
+/// What an FMU's [`ModelRules`] remember of a run to say which warnings a step must or may
+/// give (e.g. which inputs were set and which outputs read since the last step, which
+/// once-per-run warning has been given): opaque to the generic oracle, which copies it with
+/// the rest of [`Abstract`] (into FMU states and back) and clears it at `fmi2Reset` and at
+/// `fmi2ExitInitializationMode` (a new run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Memo {
+    /// Flags, as the rules define them.
+    pub flags: u64,
+    /// Counters, as the rules define them.
+    pub counters: [u32; 4],
+}
+
+impl Memo {
+    /// Whether flag `bit` (a mask) is set.
+    pub const fn has(&self, bit: u64) -> bool {
+        self.flags & bit != 0
+    }
+
+    /// Sets or clears flag `bit` (a mask).
+    pub fn put(&mut self, bit: u64, on: bool) {
+        if on {
+            self.flags |= bit;
+        } else {
+            self.flags &= !bit;
+        }
+    }
+}
+
+/// How many messages with status `fmi2Warning` a step logs if it succeeds: at least
+/// `required`, at most `required + optional` ([`ModelRules::step_warnings`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Warnings {
+    pub required: u32,
+    pub optional: u32,
+}
+
+impl Warnings {
+    /// No warning (the default of every step).
+    pub const NONE: Warnings = Warnings {
+        required: 0,
+        optional: 0,
+    };
+
+    /// True if a step that logged `n` Warning messages logged an acceptable number.
+    pub const fn accepts(self, n: u32) -> bool {
+        self.required <= n && n <= self.required + self.optional
+    }
 }
 
 impl Abstract {
@@ -249,6 +339,7 @@ impl Abstract {
                 .collect(),
             init_time: 0.0,
             calm: true,
+            memo: Memo::default(),
         }
     }
 
@@ -307,10 +398,34 @@ pub trait ModelRules: Sync + std::fmt::Debug {
 
     /// The acceptable answers of a DoStep of size `h` whose generic checks passed, and
     /// whether the step is calm. `None`: the driver skips the call (too expensive to run).
-    /// Default: any answer, not calm.
+    /// `fmi2Warning` is governed by [`ModelRules::step_warnings`] alone: the driver replaces
+    /// OK here by what they allow. Default: OK, Discard or Error, not calm.
     fn step(&self, _info: &ModelInfo, _a: &Abstract, _h: f64) -> Option<(Expect, bool)> {
-        Some((Expect::ANY, false))
+        Some((Expect::OK.or(Expect::DISCARD).or(Expect::ERROR), false))
     }
+
+    /// How many messages with status `fmi2Warning` a DoStep of size `h` whose generic checks
+    /// passed must and may log if it succeeds; it then returns `fmi2Warning` exactly when it
+    /// logs one. A step that fails may log at most `required + optional`. Default: none,
+    /// never `fmi2Warning`.
+    fn step_warnings(&self, _info: &ModelInfo, _a: &Abstract, _h: f64) -> Warnings {
+        Warnings::NONE
+    }
+
+    /// After a DoStep that succeeded (`fmi2OK` or `fmi2Warning`) having logged `warnings`
+    /// Warning messages (already checked against [`ModelRules::step_warnings`]): the rules'
+    /// bookkeeping of the run, `a.memo`, for the next step (`a` is the state before the
+    /// step). Default: nothing.
+    fn stepped(&self, _info: &ModelInfo, _a: &mut Abstract, _warnings: u32) {}
+
+    /// After an `fmi2Set*` that returned OK in the lifecycle state `a.state`: the table
+    /// indices of the variables it set, in call order (the values are already in `a`).
+    /// Default: nothing.
+    fn was_set(&self, _info: &ModelInfo, _a: &mut Abstract, _vars: &[usize]) {}
+
+    /// After an `fmi2Get*` that returned OK in the lifecycle state `a.state`: the table
+    /// indices of the variables it read, in call order. Default: nothing.
+    fn was_read(&self, _info: &ModelInfo, _a: &mut Abstract, _vars: &[usize]) {}
 
     /// True if the instance's values are "calm" (parameters at their start values, small
     /// inputs, every step so far calm): calculated values are then finite for sure.
@@ -423,6 +538,33 @@ mod tests {
         assert!(!legal(F::CancelStep, StepComplete));
         assert!(legal(F::GetRealOutputDerivatives, Error));
         assert!(!legal(F::GetRealOutputDerivatives, InitializationMode));
+    }
+
+    #[test]
+    fn warnings_replace_ok() {
+        let calm = Expect::OK;
+        let some = |required, optional| Warnings { required, optional };
+        assert_eq!(calm.with_warnings(Warnings::NONE), Expect::OK);
+        assert_eq!(calm.with_warnings(some(1, 0)), Expect::WARNING);
+        assert_eq!(
+            calm.with_warnings(some(0, 1)),
+            Expect::OK.or(Expect::WARNING)
+        );
+        let rough = Expect::OK.or(Expect::DISCARD);
+        assert_eq!(
+            rough.with_warnings(some(2, 1)),
+            Expect::WARNING.or(Expect::DISCARD)
+        );
+        // A Warning the rules' `step` allowed without `step_warnings` is not accepted.
+        assert_eq!(
+            Expect::ANY.with_warnings(Warnings::NONE),
+            Expect::ANY.without(Expect::WARNING)
+        );
+        // No success possible: nothing to replace.
+        assert_eq!(Expect::ERROR.with_warnings(some(1, 0)), Expect::ERROR);
+        assert!(some(1, 1).accepts(1) && some(1, 1).accepts(2));
+        assert!(!some(1, 1).accepts(0) && !some(1, 1).accepts(3));
+        assert!(Warnings::NONE.accepts(0) && !Warnings::NONE.accepts(1));
     }
 
     #[test]

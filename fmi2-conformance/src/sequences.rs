@@ -2,7 +2,7 @@
 //! pick their variables from its table). The FMU test crates run them, add model-specific
 //! ones, and write them as the fuzz seed corpus.
 
-use model_description::{BaseType, Causality, ModelInfo, Variable};
+use model_description::{BaseType, Causality, ModelInfo, VarType, Variable};
 
 use crate::input::{
     BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, NameArg,
@@ -121,7 +121,8 @@ fn instantiate(slot: Inst, f: impl FnOnce(&mut InstantiateArgs)) -> Call {
     Call::Instantiate { slot, args }
 }
 
-fn debug(inst: Inst, cats: Cats) -> Call {
+/// `fmi2SetDebugLogging(inst, on, cats)`.
+pub fn debug(inst: Inst, cats: Cats) -> Call {
     Call::SetDebugLogging {
         inst,
         on: true,
@@ -129,8 +130,118 @@ fn debug(inst: Inst, cats: Cats) -> Call {
     }
 }
 
+/// Whether `v` is a time stamp: a Real with unit `s` (a communication point travelling with
+/// other values).
+fn is_stamp(v: &Variable) -> bool {
+    matches!(
+        v.ty,
+        VarType::Real {
+            unit: Some("s"),
+            ..
+        }
+    )
+}
+
+/// The Real variables of `info` with causality `c`.
+fn reals(info: &ModelInfo, c: Causality) -> impl Iterator<Item = &Variable> {
+    info.variables
+        .iter()
+        .filter(move |v| v.causality == c && v.ty.base_type() == BaseType::Real)
+}
+
+/// A master's set of every Real input at the communication point `k` (time `k h`) on slot A:
+/// the `j`-th input its start value plus `±1e-3 (j + 1) (k + 1)` (alternating sign), a time
+/// stamp (unit `s`) the point `k h` itself (the stamp of values computed there). One
+/// `fmi2SetReal` per four inputs (what a [`Call`] encodes).
+pub fn set_inputs(info: &ModelInfo, k: usize, h: f64) -> Vec<Call> {
+    let pairs: Vec<(u32, f64)> = reals(info, Causality::Input)
+        .enumerate()
+        .map(|(j, v)| {
+            let x = if is_stamp(v) {
+                k as f64 * h
+            } else {
+                let start = match v.ty {
+                    VarType::Real { start, .. } => start.unwrap_or(0.0),
+                    _ => 0.0,
+                };
+                let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+                start + sign * 1e-3 * (j as f64 + 1.0) * (k as f64 + 1.0)
+            };
+            (v.value_reference, x)
+        })
+        .collect();
+    pairs.chunks(4).map(|c| set_real(A, c)).collect()
+}
+
+/// A master's read of every Real output on slot A: one `fmi2GetReal` per four outputs.
+pub fn get_outputs(info: &ModelInfo) -> Vec<Call> {
+    let vrs: Vec<u32> = reals(info, Causality::Output)
+        .map(|v| v.value_reference)
+        .collect();
+    vrs.chunks(4).map(|c| get(Ty::Real, c)).collect()
+}
+
+/// `n` cycles of a master's calls in `order` (`S` set the inputs, [`set_inputs`] of the
+/// current point, `G` get the outputs, `D` the step of size `h` to the next point) from
+/// the point `first` (time `first h`) on.
+pub fn points(info: &ModelInfo, order: &str, first: usize, n: usize, h: f64) -> Vec<Call> {
+    let mut now = first;
+    let mut calls = Vec::new();
+    for _ in 0..n {
+        for c in order.bytes() {
+            match c {
+                b'S' => calls.extend(set_inputs(info, now, h)),
+                b'G' => calls.extend(get_outputs(info)),
+                _ => {
+                    now += 1;
+                    calls.push(step(A, h));
+                }
+            }
+        }
+    }
+    calls
+}
+
+/// The orders of calls of every kind of co-simulation master, as regression sequences on
+/// slot A (initialized with stop time 1, h = 1 ms, then the health check): Gauss-Seidel
+/// (set the inputs, get the outputs, step), Jacobi (get, set, step), staggered (set, step,
+/// get, as a cycle: from the second point on the read of the last cycle comes before the
+/// set), Ecos-like (step, get, set, get again), a master that never reads, one that never
+/// sets, and one whose order changes within the run (Gauss-Seidel, Jacobi, Gauss-Seidel
+/// again, with logging on).
+pub fn master_orders(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
+    let h = 1e-3;
+    let run = |order: &str, n: usize| -> Vec<Call> {
+        let mut calls = vec![init(A, true)];
+        calls.extend(points(info, order, 0, n, h));
+        calls.push(check(A));
+        calls
+    };
+    let mut changing = vec![debug(A, Cats::All), init(A, true)];
+    changing.extend(points(info, "SGD", 0, 3, h));
+    changing.extend(points(info, "GSD", 3, 3, h));
+    changing.extend(points(info, "SGD", 6, 2, h));
+    changing.push(check(A));
+    vec![
+        ("master_gauss_seidel", run("SGD", 6)),
+        ("master_jacobi", run("GSD", 6)),
+        ("master_staggered", run("SDG", 6)),
+        ("master_ecos", run("DGSG", 5)),
+        ("master_no_read", run("SD", 6)),
+        ("master_no_set", run("GD", 6)),
+        ("master_order_changes", changing),
+    ]
+}
+
 /// The generic regression sequences, by name.
 pub fn generic(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
+    let mut all = generic_rules(info);
+    all.extend(master_orders(info));
+    all
+}
+
+/// The sequences of the oracle's rules.
+fn generic_rules(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
     let p = Picks::of(info);
     let live = |k| StateRef::Live(k);
     vec![

@@ -1368,7 +1368,8 @@ pub fn do_step<M: CoSimModel>(
         }
         let result = step(sim, t, h);
         let status = Straight::of(inst, Func::DoStep, result);
-        if inst.sim.model.has_messages() {
+        // Only a step that succeeded reports (a failed one leaves the model as it was).
+        if status.0 == fmi2OK && inst.sim.model.has_messages() {
             return Straight(deliver_messages(inst, status.0));
         }
         status

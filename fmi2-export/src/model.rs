@@ -61,7 +61,8 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError>;
 
     /// `fmi2DoStep`: advance from `t` to `t + h` (h > 0, finite) with the inputs held.
-    /// Must not allocate on success. On `Err` the model keeps the state it had at `t`.
+    /// Must not allocate on success. On `Err` the model keeps the state it had at `t`
+    /// (including what it noted of the master's calls, and no new messages).
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
 
     /// Whether the model has messages for the master's logger ([`CoSimModel::take_messages`]).

@@ -12,7 +12,7 @@ mod rules;
 fmi2_conformance::fuzz_calls!(
     controller_fmu,
     options = fmi2_conformance::Options {
-        rules: &rules::ControllerRules,
+        rules: &rules::RULES,
         ..Default::default()
     }
 );

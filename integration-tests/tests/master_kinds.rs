@@ -281,7 +281,10 @@ fn drive(fmus: &(Fmu, Fmu), params: &[(&str, f64)], kind: Kind) -> (Vec<[f64; 2]
                 plant.do_step(t, hk).unwrap();
             }
         }
-        if matches!(kind, Kind::GaussSeidel | Kind::Jacobi | Kind::JacobiRereading) {
+        if matches!(
+            kind,
+            Kind::GaussSeidel | Kind::Jacobi | Kind::JacobiRereading
+        ) {
             controller.do_step(t, hk).unwrap();
             plant.do_step(t, hk).unwrap();
         }
@@ -329,7 +332,11 @@ fn the_controllers_table_of_master_kinds() {
     let fmus = fmus();
     let pid = [("mode", 2.0)];
     let (gs, _) = drive(&fmus, &[("master_delay", 0.0)], Kind::GaussSeidel);
-    let (gs_pid, _) = drive(&fmus, &[("mode", 2.0), ("master_delay", 0.0)], Kind::GaussSeidel);
+    let (gs_pid, _) = drive(
+        &fmus,
+        &[("mode", 2.0), ("master_delay", 0.0)],
+        Kind::GaussSeidel,
+    );
     let mut table = String::from(
         "| master (h = 1 ms) | nothing set: IMC | nothing set: PID | `master_delay = 0` | \
          `master_delay = 1` | pinned `master_algorithm` | warning with nothing set |\n\
@@ -350,7 +357,10 @@ fn the_controllers_table_of_master_kinds() {
             );
             assert!(warned.is_empty(), "{kind:?}: {warned:?}");
         } else {
-            assert!(off > 0.1 && warned.len() == 1, "{kind:?}: {off}°, {warned:?}");
+            assert!(
+                off > 0.1 && warned.len() == 1,
+                "{kind:?}: {off}°, {warned:?}"
+            );
         }
         // The pinned kind meets the goal in every kind, the controller-first order too.
         assert!(theta1_off(&gs, &pinned) <= 0.01, "{kind:?} pinned");
@@ -363,7 +373,11 @@ fn the_controllers_table_of_master_kinds() {
             cell(theta1_off(&gs, &md1), overshoot(&md1)),
             kind.pinned(),
             cell(theta1_off(&gs, &pinned), overshoot(&pinned)),
-            if warned.is_empty() { "none" } else { "yes: the order is assumed plant-first" },
+            if warned.is_empty() {
+                "none"
+            } else {
+                "yes: the order is assumed plant-first"
+            },
         ));
     }
     table.push_str(

@@ -16,8 +16,8 @@
 
 use fmi2_conformance::Options;
 use fmi2_conformance::harness::Sequence;
-use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
-use fmi2_conformance::sequences::{check, get, init, reset, set_real, step};
+use fmi2_conformance::input::{Call, Cats, Inst, StatusFn, Ty};
+use fmi2_conformance::sequences::{check, debug, get, init, reset, set_real, step};
 use scara_plant::variables::vr;
 
 const A: Inst = Inst::A;
@@ -45,8 +45,131 @@ fn status(which: StatusFn, kind: u32) -> Call {
     }
 }
 
+/// The communication step of the masters' sequences.
+const H: f64 = 1e-3;
+
+/// The time stamp a master hands over with the torques (`tau_time`, connected to the
+/// controller's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stamp {
+    /// Not connected: `tau_time` is never set (its start value 0).
+    None,
+    /// The point the torques belong to is the step's start: Gauss-Seidel, Jacobi, staggered
+    /// with the plant first.
+    Start,
+    /// The step's end: a staggered master that steps the controller first reads its torques
+    /// after the controller's step, stamped `t + h`, and the plant holds them over the next
+    /// step.
+    End,
+}
+
+/// `n` cycles of a master's calls on the plant in `order` from the point `first` on: `S`
+/// sets the torques of the current point `k` (`tau1 = 1e-3 (k + 1)`, `tau2` its negative,
+/// and `tau_time` per `stamp`), `G` reads the angles and rates, `D` steps by [`H`].
+fn plant_points(order: &str, first: usize, n: usize, stamp: Stamp) -> Vec<Call> {
+    let mut now = first;
+    let mut calls = Vec::new();
+    for _ in 0..n {
+        for c in order.bytes() {
+            calls.push(match c {
+                b'S' => {
+                    let tau = 1e-3 * (now as f64 + 1.0);
+                    let mut pairs = vec![(vr::TAU1, tau), (vr::TAU2, -tau)];
+                    match stamp {
+                        Stamp::None => {}
+                        Stamp::Start => pairs.push((vr::TAU_TIME, now as f64 * H)),
+                        Stamp::End => pairs.push((vr::TAU_TIME, (now + 1) as f64 * H)),
+                    }
+                    set_real(A, &pairs)
+                }
+                b'G' => get(Ty::Real, &[vr::THETA1, vr::THETA2, vr::OMEGA1, vr::OMEGA2]),
+                _ => {
+                    now += 1;
+                    step(A, H)
+                }
+            });
+        }
+    }
+    calls
+}
+
+/// A run of `n` cycles of `order` with `stamp` (logging on: the plant tells in an
+/// information message when it holds torques over one more step), then the health check.
+fn plant_run(order: &str, n: usize, stamp: Stamp) -> Vec<Call> {
+    let mut calls = vec![debug(A, Cats::All), init(A, true)];
+    calls.extend(plant_points(order, 0, n, stamp));
+    calls.push(check(A));
+    calls
+}
+
+/// The orders of the masters' calls on the plant, with the torques' time stamp connected and
+/// not: Gauss-Seidel and Jacobi read the plant's outputs before they set its inputs (`G S
+/// D`), a staggered master sets, steps, reads (`S D G`; stamped with the step's end when it
+/// steps the controller first), Ecos steps, reads, sets and reads again; a master whose stamps
+/// change midway; a point with no set. Every step must succeed without a warning (the plant
+/// never warns), whatever the stamps.
+fn master_sequences() -> Vec<Sequence> {
+    let mut changing = vec![debug(A, Cats::All), init(A, true)];
+    changing.extend(plant_points("SDG", 0, 4, Stamp::End));
+    changing.extend(plant_points("GSD", 4, 4, Stamp::Start));
+    changing.extend(plant_points("SDG", 8, 3, Stamp::End));
+    changing.extend(plant_points("GD", 11, 2, Stamp::End));
+    changing.push(check(A));
+    let ok = || vec!["h 0.001, false) -> OK"];
+    vec![
+        (
+            "plant_gauss_seidel_stamped",
+            plant_run("GSD", 8, Stamp::Start),
+            ok(),
+        ),
+        (
+            "plant_gauss_seidel_unstamped",
+            plant_run("GSD", 8, Stamp::None),
+            ok(),
+        ),
+        (
+            "plant_set_then_read_stamped",
+            plant_run("SGD", 8, Stamp::Start),
+            ok(),
+        ),
+        (
+            "plant_plant_first_stamped",
+            plant_run("SDG", 8, Stamp::Start),
+            ok(),
+        ),
+        (
+            "plant_plant_first_unstamped",
+            plant_run("SDG", 8, Stamp::None),
+            ok(),
+        ),
+        (
+            "plant_controller_first_stamped",
+            plant_run("SDG", 8, Stamp::End),
+            ok(),
+        ),
+        (
+            "plant_ecos_stamped",
+            plant_run("DGSG", 6, Stamp::Start),
+            ok(),
+        ),
+        (
+            "plant_ecos_unstamped",
+            plant_run("DGSG", 6, Stamp::None),
+            ok(),
+        ),
+        ("plant_stamps_change_midway", changing, ok()),
+    ]
+}
+
 /// The plant's own rules: (name, calls, substrings that must appear in the trace, in order).
 fn plant_sequences() -> Vec<Sequence> {
+    let mut all = rule_sequences();
+    all.extend(master_sequences());
+    all
+}
+
+/// The sequences of the plant's documented rules.
+fn rule_sequences() -> Vec<Sequence> {
     vec![
         (
             "plant_huge_torque_discards",

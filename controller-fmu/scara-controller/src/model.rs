@@ -534,103 +534,10 @@ impl ScaraController {
             model_output: None,
         });
     }
-}
 
-/// The slot of `cache` that holds what a step of size `h` of `block` with parameters `p`
-/// needs, computed into it if no slot does (no allocation).
-fn step_data(
-    cache: &mut [Option<StepData>; 2],
-    next: &mut usize,
-    block: &Block,
-    p: &Params,
-    h: f64,
-) -> Result<usize, String> {
-    let is_for_h = |d: &Option<StepData>| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits());
-    Ok(match () {
-        () if is_for_h(&cache[0]) => 0,
-        () if is_for_h(&cache[1]) => 1,
-        () => {
-            let i = *next;
-            fill_step_data(&mut cache[i], block, p, h)?;
-            *next = 1 - i;
-            i
-        }
-    })
-}
-
-/// Stores [`new_step_data`] in `slot` (out of line, so that the large temporary it builds
-/// stays out of the per-step frame).
-#[cold]
-#[inline(never)]
-fn fill_step_data(
-    slot: &mut Option<StepData>,
-    block: &Block,
-    p: &Params,
-    h: f64,
-) -> Result<(), String> {
-    *slot = Some(new_step_data(block, p, h)?);
-    Ok(())
-}
-
-/// What a step of size `h` of `block` with parameters `p` needs (out of line: once per step
-/// size).
-#[cold]
-#[inline(never)]
-fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> {
-    let predictor = match p.algorithm()? {
-        Algorithm::Auto | Algorithm::Jacobi => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
-        _ => None,
-    };
-    Ok(StepData {
-        h,
-        step: block.discretize(h)?.active(),
-        predictor,
-        filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
-    })
-}
-
-impl CoSimModel for ScaraController {
-    const INFO: &'static ModelInfo = &CONTROLLER;
-
+    /// The step of [`CoSimModel::do_step`] (which undoes what it noted if it fails).
     #[inline(always)]
-    fn on_set(&mut self, vr: u32) {
-        self.point = None;
-        if vr == vr::THETA1 || vr == vr::THETA2 {
-            self.calls.angles_set = true;
-        }
-    }
-
-    fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        self.point = None;
-        self.t = start_time;
-        Ok(())
-    }
-
-    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
-        self.ready = Some(
-            Ready::new(&self.p)
-                .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?,
-        );
-        self.x = SVector::zeros();
-        self.t = start_time;
-        // The external reference filter starts in steady state at the initial reference.
-        self.r_f = self.r_in;
-        // The predictors start from the angles and reference set so far (in initialization
-        // mode, or the start values), with the model at rest; so do the held values.
-        self.pred = PredictorState::at_rest(self.y.into());
-        self.pred_lag0 = self.pred;
-        self.held_y = self.y;
-        self.r_held = self.r_in;
-        self.calls = Calls::default();
-        self.detection = Detection::default();
-        self.notes = Notes::default();
-        self.last_step = None;
-        self.cache = [None, None];
-        self.point = None;
-        Ok(())
-    }
-
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
+    fn step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         // The master's `t` may differ from ours within the FMI layer's tolerance: the step
         // starts at the master's.
         if t.to_bits() != self.t.to_bits() {
@@ -791,6 +698,113 @@ impl CoSimModel for ScaraController {
         self.point = None;
         self.t = t + h;
         Ok(())
+    }
+}
+
+/// The slot of `cache` that holds what a step of size `h` of `block` with parameters `p`
+/// needs, computed into it if no slot does (no allocation).
+fn step_data(
+    cache: &mut [Option<StepData>; 2],
+    next: &mut usize,
+    block: &Block,
+    p: &Params,
+    h: f64,
+) -> Result<usize, String> {
+    let is_for_h = |d: &Option<StepData>| d.as_ref().is_some_and(|d| d.h.to_bits() == h.to_bits());
+    Ok(match () {
+        () if is_for_h(&cache[0]) => 0,
+        () if is_for_h(&cache[1]) => 1,
+        () => {
+            let i = *next;
+            fill_step_data(&mut cache[i], block, p, h)?;
+            *next = 1 - i;
+            i
+        }
+    })
+}
+
+/// Stores [`new_step_data`] in `slot` (out of line, so that the large temporary it builds
+/// stays out of the per-step frame).
+#[cold]
+#[inline(never)]
+fn fill_step_data(
+    slot: &mut Option<StepData>,
+    block: &Block,
+    p: &Params,
+    h: f64,
+) -> Result<(), String> {
+    *slot = Some(new_step_data(block, p, h)?);
+    Ok(())
+}
+
+/// What a step of size `h` of `block` with parameters `p` needs (out of line: once per step
+/// size).
+#[cold]
+#[inline(never)]
+fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> {
+    let predictor = match p.algorithm()? {
+        Algorithm::Auto | Algorithm::Jacobi => Some(PredictorStep::new(&nominal(&p.nominal)?, h)?),
+        _ => None,
+    };
+    Ok(StepData {
+        h,
+        step: block.discretize(h)?.active(),
+        predictor,
+        filter: [0, 1].map(|j| FilterStep::new(h, p.tr_effective(j).max(0.0))),
+    })
+}
+
+impl CoSimModel for ScaraController {
+    const INFO: &'static ModelInfo = &CONTROLLER;
+
+    #[inline(always)]
+    fn on_set(&mut self, vr: u32) {
+        self.point = None;
+        if vr == vr::THETA1 || vr == vr::THETA2 {
+            self.calls.angles_set = true;
+        }
+    }
+
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        self.point = None;
+        self.t = start_time;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
+        self.ready = Some(
+            Ready::new(&self.p)
+                .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?,
+        );
+        self.x = SVector::zeros();
+        self.t = start_time;
+        // The external reference filter starts in steady state at the initial reference.
+        self.r_f = self.r_in;
+        // The predictors start from the angles and reference set so far (in initialization
+        // mode, or the start values), with the model at rest; so do the held values.
+        self.pred = PredictorState::at_rest(self.y.into());
+        self.pred_lag0 = self.pred;
+        self.held_y = self.y;
+        self.r_held = self.r_in;
+        self.calls = Calls::default();
+        self.detection = Detection::default();
+        self.notes = Notes::default();
+        self.last_step = None;
+        self.cache = [None, None];
+        self.point = None;
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
+        // A failed step leaves the model as it was at `t`: what the detection learnt at this
+        // point (and the notes it queued) is kept only with the step.
+        let (detection, notes) = (self.detection, self.notes.len());
+        let result = self.step(t, h);
+        if result.is_err() {
+            self.detection = detection;
+            self.notes.truncate(notes);
+        }
+        result
     }
 
     #[inline(always)]

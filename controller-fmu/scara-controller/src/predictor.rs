@@ -33,6 +33,12 @@
 //! unmeasured torque `d` the model rate settles `F0⁻¹ d` away from the plant's, which the
 //! integral action turns into a steady offset of `h F0⁻¹ d` (0.29° for `d` = 0.01 N·m).
 //! Anchored to the measurements, a disturbance only enters through one step, `O(h² J⁻¹ d)`.
+//!
+//! A step shorter than [`MIN_ANCHORED_STEP`] moves the angles by less than their resolution
+//! carries: no rate can be read from its increment (and `Φ_pv⁻¹ ≈ I/h` overflows for the
+//! shortest ones). Over such a step the rate is carried through the model instead,
+//! `v̂_{k+1} = Φ_vv v̂_k + Γ_v τ_k`, exact for the nominal model, and anchoring resumes with
+//! the next longer step.
 
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
@@ -50,9 +56,16 @@ pub struct PredictorStep {
     /// Rate increment per held torque, `Γ_v` (rad/(s·N·m)).
     pub gamma_v: Matrix2<f64>,
     /// `Φ_vv Φ_pv⁻¹` (1/s): the rate at the end of a step from the angle increment it
-    /// cannot explain by the torque.
+    /// cannot explain by the torque; zero for a step too short to anchor to.
     pub rate_gain: Matrix2<f64>,
+    /// Whether the rate at the end of the step is read from its angle increment (the step is
+    /// at least [`MIN_ANCHORED_STEP`]); otherwise it is carried through the model.
+    pub anchored: bool,
 }
+
+/// The shortest step (s) whose angle increment the predictor reads the rate from: at 1e-10 s
+/// a rate of 1 rad/s moves an angle of order 1 by about 5e5 of its last bits.
+pub const MIN_ANCHORED_STEP: f64 = 1e-10;
 
 /// What the predictor carries from one communication point to the next.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,11 +95,22 @@ impl PredictorState {
     pub fn advance(&self, step: &PredictorStep, y: Vector2<f64>, tau: Vector2<f64>) -> Self {
         let rate = self.rate_gain * (y - self.rate_origin) + self.rate_offset;
         let origin = y + step.gamma_p * tau;
-        PredictorState {
-            predicted: origin + step.phi_pv * rate,
-            rate_gain: step.rate_gain,
-            rate_origin: origin,
-            rate_offset: step.gamma_v * tau,
+        let predicted = origin + step.phi_pv * rate;
+        if step.anchored {
+            PredictorState {
+                predicted,
+                rate_gain: step.rate_gain,
+                rate_origin: origin,
+                rate_offset: step.gamma_v * tau,
+            }
+        } else {
+            // The rate at the step's end through the model: the next point's rate is the offset.
+            PredictorState {
+                predicted,
+                rate_gain: Matrix2::zeros(),
+                rate_origin: Vector2::zeros(),
+                rate_offset: step.phi_vv * rate + step.gamma_v * tau,
+            }
         }
     }
 
@@ -151,17 +175,25 @@ impl PredictorStep {
         let block = |r: usize, c: usize| -> Matrix2<f64> { e.fixed_view::<2, 2>(r, c).into() };
         let phi_pv = block(0, 2);
         let phi_vv = block(2, 2);
-        // Φ_pv = ∫₀ʰ e^{−J⁻¹F0 s} ds ≈ h I is invertible for every h > 0.
-        let rate_gain = phi_vv
-            * phi_pv.try_inverse().ok_or_else(|| {
-                format!("the delay predictor's discretisation for h = {h:?} is singular")
-            })?;
+        // Φ_pv = ∫₀ʰ e^{−J⁻¹F0 s} ds ≈ h I is invertible for every h > 0 (its determinant,
+        // about h², is far from underflow for the steps anchored to).
+        let anchored = h >= MIN_ANCHORED_STEP;
+        let rate_gain = match anchored {
+            true => {
+                phi_vv
+                    * phi_pv.try_inverse().ok_or_else(|| {
+                        format!("the delay predictor's discretisation for h = {h:?} is singular")
+                    })?
+            }
+            false => Matrix2::zeros(),
+        };
         let step = PredictorStep {
             phi_pv,
             phi_vv,
             gamma_p: block(0, 4),
             gamma_v: block(2, 4),
             rate_gain,
+            anchored,
         };
         let all = [
             step.phi_pv,
@@ -241,5 +273,35 @@ mod tests {
             }
         }
         assert_eq!(PredictorState::from_array(state.to_array()), state);
+    }
+
+    /// Steps too short to anchor to (down to the smallest positive `f64`) carry the rate
+    /// through the model: on the nominal model the prediction stays exact across them.
+    #[test]
+    fn tiny_steps_carry_the_rate() {
+        let nominal = nominal(&ScaraParams::default()).unwrap();
+        let (mut p, mut v) = (Vector2::new(0.1, 0.2), Vector2::new(-2.0, 3.0));
+        let mut state = PredictorState::at_rest(p);
+        for (k, h) in [1e-3, 1e-3, 5e-324, 1e-200, 1e-3, 1e-11, 2e-3, 1e-3]
+            .into_iter()
+            .enumerate()
+        {
+            let step = PredictorStep::new(&nominal, h).unwrap();
+            assert_eq!(step.anchored, h >= MIN_ANCHORED_STEP, "{h:e}");
+            let tau = Vector2::new(0.02 * k as f64, -0.01);
+            state = state.advance(&step, p, tau);
+            (p, v) = (
+                p + step.phi_pv * v + step.gamma_p * tau,
+                step.phi_vv * v + step.gamma_v * tau,
+            );
+            assert!(state.is_finite(), "step {k}");
+            if k > 0 {
+                let err = (state.predicted - p).amax();
+                assert!(
+                    err < 1e-12,
+                    "step {k} (h = {h:e}): prediction off by {err:e} rad"
+                );
+            }
+        }
     }
 }

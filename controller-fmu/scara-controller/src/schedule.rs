@@ -431,6 +431,18 @@ impl Notes {
         self.notes[0].is_none()
     }
 
+    /// How many notes wait.
+    pub fn len(&self) -> usize {
+        self.notes.iter().take_while(|n| n.is_some()).count()
+    }
+
+    /// Forgets the notes after the first `len`.
+    pub fn truncate(&mut self, len: usize) {
+        for n in self.notes.iter_mut().skip(len) {
+            *n = None;
+        }
+    }
+
     /// The notes in order, emptying the queue.
     pub fn take(&mut self) -> impl Iterator<Item = Note> {
         std::mem::take(&mut self.notes).into_iter().flatten()
@@ -494,6 +506,7 @@ impl Detection {
     /// controller whose algorithm is `algorithm` (notes only; the pinned ones never change).
     /// The first point after initialization is left out: masters commonly read the outputs
     /// there to record the initial values before their first exchange.
+    #[inline(always)]
     pub fn observe_calls(
         &mut self,
         algorithm: Algorithm,
@@ -504,6 +517,18 @@ impl Detection {
         let Some(pattern) = calls.pattern().filter(|_| self.steps > 0) else {
             return;
         };
+        // The usual point: the pattern of the last one.
+        if self.last_pattern == Some(pattern) {
+            return;
+        }
+        self.new_pattern(algorithm, pattern, t, notes);
+    }
+
+    /// [`Detection::observe_calls`] for a point whose pattern differs from the last one's
+    /// (out of line: it happens once or twice a run).
+    #[cold]
+    #[inline(never)]
+    fn new_pattern(&mut self, algorithm: Algorithm, pattern: Pattern, t: f64, notes: &mut Notes) {
         match self.first_pattern {
             None => {
                 self.first_pattern = Some(pattern);
