@@ -299,6 +299,8 @@ enum Angles {
 pub(crate) struct Point {
     /// Which angles `w` holds.
     angles: Angles,
+    /// Whether a read made it (with the angles a read uses).
+    read: bool,
     /// Block input `w = [r1, r2, y1, y2]` (rad).
     w: SVector<f64, NW>,
     /// The torques `[τ1, τ2]`, rows 0 and 1 of the block output `z` (N·m).
@@ -407,6 +409,8 @@ impl ScaraController {
         };
         let y = match angles {
             Angles::Measured => self.y,
+            // Predictors started at rest predict the angles of the last step.
+            Angles::Predicted if self.detection.anchored == 0 => self.held_y,
             Angles::Predicted => [self.pred.predicted[0], self.pred.predicted[1]],
             Angles::Held => self.held_y,
         };
@@ -425,14 +429,13 @@ impl ScaraController {
         }
     }
 
-    /// The point for `angles`: the cached one if it is for them, else computed and cached.
+    /// The point as a read sees it: the cached one if a read made it (the angles a read uses
+    /// cannot change while a point is cached: every set, a step and the initialization drop
+    /// it), else computed with [`ScaraController::read_angles`] and cached.
     #[inline(always)]
-    fn point_for(&mut self, angles: Angles) -> &Point {
-        match self.point {
-            Some(ref point) if point.angles == angles => {}
-            _ => {
-                self.new_point(angles);
-            }
+    fn read_point(&mut self) -> &Point {
+        if !matches!(self.point, Some(Point { read: true, .. })) {
+            self.new_read_point();
         }
         match &self.point {
             Some(point) => point,
@@ -440,11 +443,20 @@ impl ScaraController {
         }
     }
 
+    /// [`ScaraController::read_point`] when the cached point is not a read's (out of line).
+    #[inline(never)]
+    fn new_read_point(&mut self) {
+        let angles = self.read_angles();
+        self.new_point(angles);
+        if let Some(point) = &mut self.point {
+            point.read = true;
+        }
+    }
+
     /// The block input `w[i]` at the current point, as a read sees it.
     #[inline]
     pub(crate) fn w(&mut self, i: usize) -> f64 {
-        let angles = self.read_angles();
-        self.point_for(angles).w[i]
+        self.read_point().w[i]
     }
 
     /// The torque `τ_i` (`z[i]`, `i < 2`) at the current point, as the master reads it. `w`
@@ -461,8 +473,7 @@ impl ScaraController {
             self.note_read(tau, [0.0; NW]);
             return tau[i];
         }
-        let angles = self.read_angles();
-        let point = self.point_for(angles);
+        let point = self.read_point();
         let (tau, w) = (point.tau, point.w.into());
         self.note_read(tau, w);
         tau[i]
@@ -495,8 +506,7 @@ impl ScaraController {
     /// the same order as the full output, so the same bits.
     #[inline(never)]
     pub(crate) fn model_output(&mut self, i: usize) -> f64 {
-        let angles = self.read_angles();
-        let point = self.point_for(angles);
+        let point = self.read_point();
         if let Some(y) = point.model_output {
             return y[i];
         }
@@ -529,6 +539,7 @@ impl ScaraController {
         };
         self.point = Some(Point {
             angles,
+            read: false,
             w: w.into(),
             tau,
             model_output: None,
@@ -566,6 +577,15 @@ impl ScaraController {
         let calls = self.calls;
         let y = Vector2::from(self.y);
         let held = Vector2::from(self.held_y);
+        // The predictors advance only at points with a read before the set (and always with
+        // `master_delay = 1`); when they start again (`anchored` = 0: after initialization or
+        // points without such a read), they start at rest at the angles of the last step.
+        let predicting = algorithm == Algorithm::Jacobi
+            || (algorithm == Algorithm::Auto && calls.read_before_set.is_some());
+        if predicting && self.detection.anchored == 0 {
+            self.pred = PredictorState::at_rest(held);
+            self.pred_lag0 = self.pred;
+        }
         // The automatic detection: the angles set at this point after a read of the torques
         // vote for the hypothesis whose prediction they follow (lag 1: predicted at the last
         // step from the point before; lag 0: from the angles of the point before, which a
@@ -620,10 +640,8 @@ impl ScaraController {
         // step: for a Jacobi master the ones it read before setting the angles (with
         // `master_delay = 1`, those of the step). The automatic detection needs them only
         // after a read before the angles were set: a Gauss-Seidel master's step leaves them
-        // at rest at the angles set (they anchor again over two steps should the master
-        // start reading first).
-        let predicting = algorithm == Algorithm::Jacobi
-            || (algorithm == Algorithm::Auto && calls.read_before_set.is_some());
+        // (they start again at rest, and anchor over two steps, should the master start
+        // reading first).
         let predictor = data.predictor.as_ref().filter(|_| predicting);
         let predicted = predictor.map(|step| {
             let applied = match algorithm {
@@ -646,23 +664,15 @@ impl ScaraController {
                 w[2], w[3], w[0], w[1]
             )));
         }
-        match predicted {
-            Some((one, zero)) => {
-                if !predicted_finite {
-                    return Err(ModelError::Discard(format!(
-                        "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 \
-                         = {:?})",
-                        self.y[0], self.y[1]
-                    )));
-                }
-                self.pred = one;
-                self.pred_lag0 = zero;
+        if let Some((one, zero)) = predicted {
+            if !predicted_finite {
+                return Err(ModelError::Discard(format!(
+                    "the delay predictor became non-finite (inputs theta1 = {:?}, theta2 = {:?})",
+                    self.y[0], self.y[1]
+                )));
             }
-            None if algorithm == Algorithm::Auto => {
-                self.pred = PredictorState::at_rest(y);
-                self.pred_lag0 = self.pred;
-            }
-            None => {}
+            self.pred = one;
+            self.pred_lag0 = zero;
         }
         // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r`
         // with the reference of this point (stepped whatever the reference source: it is part
