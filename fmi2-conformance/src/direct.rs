@@ -7,7 +7,9 @@
 
 use std::ffi::CString;
 
-use fmi2_export::ffi::{fmi2CallbackFunctions, fmi2CoSimulation, fmi2FMUstate, fmi2OK, fmi2Status};
+use fmi2_export::ffi::{
+    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Error, fmi2FMUstate, fmi2OK, fmi2Status,
+};
 
 use crate::Fmi2Api;
 use crate::raw::{self, Callbacks, Instance};
@@ -191,6 +193,27 @@ impl<'a> Direct<'a> {
             );
         }
         (status, written)
+    }
+
+    /// Restoring the serialized state `bytes` is refused: `fmi2Error`, no `*FMUstate` written,
+    /// the logged message says the state is invalid, and the instance's own state (all but the
+    /// lifecycle byte, which the Error state changes) serializes as before. `what` names the
+    /// case in a failure.
+    pub fn assert_refuses_state(&self, bytes: &[u8], what: &str) {
+        let before = self.serialize();
+        let (status, written) = self.restore(bytes);
+        let message = last_message();
+        assert_eq!(status, fmi2Error, "{what}: {message}");
+        assert!(!written, "{what}");
+        assert!(
+            message.starts_with("fmi2DeSerializeFMUstate: invalid serialized FMU state"),
+            "{what}: {message}"
+        );
+        assert_eq!(
+            payload(&self.serialize())[1..],
+            payload(&before)[1..],
+            "{what}"
+        );
     }
 }
 

@@ -359,21 +359,7 @@ fn a_state_with_a_corrupted_own_part_is_refused() {
         "the documented layout"
     );
     let refused = |tampered: Vec<u8>, what: &str| {
-        let b = initialized();
-        let before = b.serialize();
-        let (status, written) = b.restore(&frame::<ScaraPlant>(&tampered));
-        let message = last_message();
-        assert_eq!(status, fmi2Error, "{what}: {message}");
-        assert!(!written, "{what}");
-        assert!(
-            message.starts_with("fmi2DeSerializeFMUstate: invalid serialized FMU state"),
-            "{what}: {message}"
-        );
-        assert_eq!(
-            payload(&b.serialize())[1..],
-            payload(&before)[1..],
-            "{what}"
-        );
+        initialized().assert_refuses_state(&frame::<ScaraPlant>(&tampered), what);
     };
     for k in 0..OWN_F64 {
         for x in [f64::NAN, f64::NEG_INFINITY] {

@@ -315,40 +315,25 @@ fn a_controller_first_staggered_master_is_the_same_loop_one_step_early_and_warns
             "{name}: {:?}",
             r.messages
         );
-        // Pinned, the controller-first order is exact.
-        let pinned = run(
-            controller(&with(&ints, (vr::MASTER_ALGORITHM, 4)), &reals),
-            Master::StaggeredControllerFirst,
-            no_external,
-        );
-        assert_reproduces(&format!("{name}, pinned controller first"), &gs, &pinned);
     }
 }
 
+/// Each kind pinned (`master_delay = 1` is the older form of Jacobi, compensated) reproduces
+/// the Gauss-Seidel run under its master: the controller-first order too, which only a pin
+/// can tell.
 #[test]
-fn pinned_staggered_plant_first_gives_the_gauss_seidel_run() {
+fn every_kind_pinned_gives_the_gauss_seidel_run() {
     for (name, ints, reals) in internal_step_cases() {
         let gs = gauss_seidel(&ints, &reals);
-        let r = run(
-            controller(&with(&ints, (vr::MASTER_ALGORITHM, 3)), &reals),
-            Master::StaggeredPlantFirst,
-            no_external,
-        );
-        assert_reproduces(&format!("{name}, pinned plant first"), &gs, &r);
-    }
-}
-
-#[test]
-fn compensated_jacobi_equals_gauss_seidel_on_the_nominal_plant() {
-    for (name, ints, reals) in internal_step_cases() {
-        let gs = gauss_seidel(&ints, &reals);
-        for pin in [(vr::MASTER_DELAY, 1), (vr::MASTER_ALGORITHM, 2)] {
-            let jacobi = run(
-                controller(&with(&ints, pin), &reals),
-                Master::Jacobi,
-                no_external,
-            );
-            assert_reproduces(&format!("{name}, {pin:?}"), &gs, &jacobi);
+        for (pin, master) in [
+            ((vr::MASTER_ALGORITHM, 1), Master::GaussSeidel),
+            ((vr::MASTER_ALGORITHM, 2), Master::Jacobi),
+            ((vr::MASTER_DELAY, 1), Master::Jacobi),
+            ((vr::MASTER_ALGORITHM, 3), Master::StaggeredPlantFirst),
+            ((vr::MASTER_ALGORITHM, 4), Master::StaggeredControllerFirst),
+        ] {
+            let r = run(controller(&with(&ints, pin), &reals), master, no_external);
+            assert_reproduces(&format!("{name}, {pin:?}, {master:?}"), &gs, &r);
         }
     }
 }
