@@ -22,8 +22,7 @@
 use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
 use fmi2_conformance::{Fmi2Api, api, take_log_messages};
 use fmi2_export::ffi::{fmi2Error, fmi2OK, fmi2Status, fmi2Warning};
-use fmi2_export::fmu_state::{frame, stored_variables, variable_offset};
-use model_description::BaseType;
+use fmi2_export::fmu_state::{frame, model_part_offset};
 use scara_controller::model::ScaraController;
 use scara_controller::variables::{CONTROLLER, vr};
 use scara_reference::reference::{Params, solve_held};
@@ -570,18 +569,7 @@ fn the_warnings_given_once_are_part_of_the_state() {
 /// The offset in the payload of the controller's own part: after the simulation fields and
 /// every stored variable (`fmi2_export::fmu_state`).
 fn own_part() -> usize {
-    stored_variables::<ScaraController>()
-        .map(|v| {
-            let len = match v.ty.base_type() {
-                BaseType::Real => 8,
-                BaseType::Integer => 4,
-                BaseType::Boolean => 1,
-                BaseType::String => 0,
-            };
-            variable_offset::<ScaraController>(v.name).unwrap() + len
-        })
-        .max()
-        .unwrap_or(SIM)
+    model_part_offset::<ScaraController>()
 }
 
 /// The controller's own part as `ScaraController::write_state` lays it out: numbers first

@@ -72,6 +72,12 @@ pub fn variable_offset<M: CoSimModel>(name: &str) -> Option<usize> {
     None
 }
 
+/// The offset, in the payload, of the model's own part (what [`CoSimModel::write_state`]
+/// writes): after every stored variable (for tests that build a tampered state).
+pub fn model_part_offset<M: CoSimModel>() -> usize {
+    SIM_LEN + stored_variables::<M>().map(value_len).sum::<usize>()
+}
+
 /// Bytes of the payload before the variables: lifecycle state 1, start time 8, stop time
 /// defined 1 + value 8, tolerance defined 1 + value 8, time 8, last successful time 8,
 /// terminated 1.

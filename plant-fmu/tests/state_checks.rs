@@ -20,8 +20,7 @@
 use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
 use fmi2_conformance::{Fmi2Api, api};
 use fmi2_export::ffi::{fmi2Error, fmi2OK};
-use fmi2_export::fmu_state::{frame, stored_variables, variable_offset};
-use model_description::BaseType;
+use fmi2_export::fmu_state::{frame, model_part_offset};
 use scara_plant::model::ScaraPlant;
 use scara_plant::variables::{PLANT, vr};
 
@@ -326,18 +325,7 @@ fn a_restored_state_continues_with_the_held_torques() {
 /// The offset in the payload of the plant's own part: after the simulation fields and every
 /// stored variable (`fmi2_export::fmu_state`).
 fn own_part() -> usize {
-    stored_variables::<ScaraPlant>()
-        .map(|v| {
-            let len = match v.ty.base_type() {
-                BaseType::Real => 8,
-                BaseType::Integer => 4,
-                BaseType::Boolean => 1,
-                BaseType::String => 0,
-            };
-            variable_offset::<ScaraPlant>(v.name).unwrap() + len
-        })
-        .max()
-        .unwrap_or(SIM)
+    model_part_offset::<ScaraPlant>()
 }
 
 /// The plant's own part as `ScaraPlant::write_state` lays it out: 8 numbers (the state
