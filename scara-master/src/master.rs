@@ -500,18 +500,24 @@ pub fn exchange_with(slaves: &mut [Slave], links: &[Link], algorithm: Algorithm)
     match algorithm {
         Algorithm::GaussSeidel => exchange(slaves, links, gauss_seidel_order(slaves.len())),
         Algorithm::Jacobi | Algorithm::Staggered => {
-            let mut values = Vec::with_capacity(links.len());
-            for link in links {
-                let mut v = [0.0];
-                slaves[link.from].get_real(&[link.from_vr], &mut v)?;
-                values.push(v[0]);
-            }
+            let values = source_values(slaves, links)?;
             for (link, v) in links.iter().zip(values) {
                 slaves[link.to].set_real(&[link.to_vr], &[v])?;
             }
             Ok(())
         }
     }
+}
+
+/// Every link's source value, read now, in the order of `links`.
+fn source_values(slaves: &mut [Slave], links: &[Link]) -> Result<Vec<f64>> {
+    let mut values = Vec::with_capacity(links.len());
+    for link in links {
+        let mut v = [0.0];
+        slaves[link.from].get_real(&[link.from_vr], &mut v)?;
+        values.push(v[0]);
+    }
+    Ok(values)
 }
 
 /// What a coupled run does beyond the plain loop.
@@ -700,18 +706,6 @@ impl CoupledLoop {
         }
         Ok(())
     }
-
-    /// Every link's source value, read now (the staggered master's outputs after
-    /// initialization).
-    fn read_sources(&self, slaves: &mut [Slave]) -> Result<Vec<f64>> {
-        let mut outputs = Vec::with_capacity(self.links.len());
-        for link in &self.links {
-            let mut v = [0.0];
-            slaves[link.from].get_real(&[link.from_vr], &mut v)?;
-            outputs.push(v[0]);
-        }
-        Ok(outputs)
-    }
 }
 
 /// The staggered order of `scenario` for `slaves` slaves: its [`Scenario::order`] (checked:
@@ -854,7 +848,7 @@ pub fn simulate_scenario_keeping_rows(
     // The staggered master's outputs as read after each slave's last step: after
     // initialization, all of them.
     let mut outputs = match staggered {
-        Some(_) => coupled.read_sources(slaves)?,
+        Some(_) => source_values(slaves, &coupled.links)?,
         None => Vec::new(),
     };
     let mut loop_step = |t: f64, hk: Option<f64>, run: &mut CoupledRun| -> Result<()> {

@@ -649,12 +649,14 @@ impl ScaraController {
                 _ => calls.applied_early_read().map_or(tau, |e| e.tau),
             };
             let one = self.pred.advance(step, y, applied.into());
-            let zero = lag0.unwrap_or_else(|| self.pred_lag0.advance(step, held, tau.into()));
+            // The lag-0 hypothesis is the automatic detection's only.
+            let zero = (algorithm == Algorithm::Auto)
+                .then(|| lag0.unwrap_or_else(|| self.pred_lag0.advance(step, held, tau.into())));
             (one, zero)
         });
         let predicted_finite = predicted
             .as_ref()
-            .is_none_or(|(one, zero)| one.is_finite() && zero.is_finite());
+            .is_none_or(|(one, zero)| one.is_finite() && zero.is_none_or(|z| z.is_finite()));
         // x_{k+1} = Φ x_k + Γ w_k, in place, only if it and the predictions are finite (the
         // state is left unchanged on either error).
         if !data.step.step_in_place(&mut self.x, w, predicted_finite) {
@@ -672,7 +674,9 @@ impl ScaraController {
                 )));
             }
             self.pred = one;
-            self.pred_lag0 = zero;
+            if let Some(zero) = zero {
+                self.pred_lag0 = zero;
+            }
         }
         // The external reference filter, `r_f(t + h) = e^{−h/Tr} r_f(t) + (1 − e^{−h/Tr}) r`
         // with the reference of this point (stepped whatever the reference source: it is part

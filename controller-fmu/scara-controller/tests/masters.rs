@@ -71,6 +71,17 @@ struct Run {
     messages: Vec<(Severity, String)>,
 }
 
+impl Run {
+    /// The messages logged at Warning.
+    fn warnings(&self) -> Vec<&String> {
+        self.messages
+            .iter()
+            .filter(|(s, _)| *s == Severity::Warning)
+            .map(|(_, m)| m)
+            .collect()
+    }
+}
+
 /// The closed loop with the linear Table 2 plant from rest under `master`, which reads the
 /// torques' time stamp `tau_time` with the torques (as a master that connects it to the
 /// plant does; this plant ignores it). `external(t)` feeds the reference inputs (set together
@@ -275,12 +286,7 @@ fn a_staggered_master_that_does_not_read_tau_time_gets_a_warning() {
     let r = run_unstamped(controller(&[], &[]), Master::StaggeredPlantFirst);
     let gs = gauss_seidel(&[], &[]);
     assert_reproduces("plant first, unstamped", &gs, &r);
-    let warnings: Vec<&String> = r
-        .messages
-        .iter()
-        .filter(|(s, _)| *s == Severity::Warning)
-        .map(|(_, m)| m)
-        .collect();
+    let warnings = r.warnings();
     assert!(
         warnings.len() == 1
             && warnings[0].contains("Assuming it steps the plant before the controller")
@@ -304,12 +310,7 @@ fn a_controller_first_staggered_master_is_the_same_loop_one_step_early_and_warns
         assert!(early <= 1e-12 * peak.max(1.0), "{name}: {early:e} rad");
         // Against the same points it is off by a whole step of the motion.
         assert!(max_angle_diff(&gs.rows, &r.rows) > 1e-3 * peak, "{name}");
-        let warnings: Vec<&String> = r
-            .messages
-            .iter()
-            .filter(|(s, _)| *s == Severity::Warning)
-            .map(|(_, m)| m)
-            .collect();
+        let warnings = r.warnings();
         assert!(
             warnings.len() == 1 && warnings[0].contains("master_algorithm = 4"),
             "{name}: {:?}",
