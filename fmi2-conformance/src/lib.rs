@@ -12,7 +12,7 @@
 //! by [`api!`] from the FMU crate's root shims) and checks every returned status against an
 //! independent [`oracle`]: the FMI 2.0 call-sequence table and the documented rules of
 //! FMI 2.0.4 standard (§2.1, §4.2: the call sequence, Get/Set, DoStep, the status functions and
-//! FMU state) as the README states them, re-encoded here, plus the variable
+//! FMU state) as docs/reliability.md states them, re-encoded here, plus the variable
 //! tables of `model-description` (the documented interface). Besides the statuses it checks
 //! that no panic is caught inside the FMU (an "internal error" log line), that every Error and
 //! every Warning is logged (a DoStep warns only where the FMU's rules say it must or may, and

@@ -1,5 +1,5 @@
 //! The independent oracle: what an FMI 2.0 Co-Simulation FMU must answer, re-encoded from the
-//! FMI 2.0.4 standard as the README (section "FMI 2.0 behaviour") states it (the call-sequence
+//! FMI 2.0.4 standard as docs/reliability.md ("FMI 2.0 behaviour") states it (the call-sequence
 //! table and transitions of §4.2.4, Get/Set, DoStep, the status functions, FMU state) and the variable tables of
 //! `model-description`. It deliberately does **not** call `fmi2_export::state`: a mistake
 //! there must show up here as a mismatch.

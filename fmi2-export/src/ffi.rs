@@ -43,8 +43,9 @@
 //! overlapping call and is equally excluded.
 //!
 //! *What is checked here.* NULL, for every pointer (a NULL array with `n > 0`, a NULL
-//! out-pointer or string is reported by the body, with the README's message). Alignment, for
-//! every pointer (a misaligned pointer is treated like NULL: no reference is made from it).
+//! out-pointer or string is reported by the body, with the message of docs/reliability.md).
+//! Alignment, for every pointer (a misaligned pointer is treated like NULL: no reference is
+//! made from it).
 //! For the instance handle, in addition: its tag, a 64-bit value derived from the FMU's GUID
 //! at offset 0 of the `#[repr(C)]` [`Instance`], read through a raw pointer **before any
 //! reference to the instance exists**. A handle of another FMU of this workspace, an FMU state

@@ -4,7 +4,7 @@ Usage: ``python paper_figures.py IN_DIR FIG_DIR``
 
 Reads ``IN_DIR/<case>.csv`` (columns ``CSV_COLUMNS``: angles in rad, torques in N·m, ``x``
 ``y`` in m, one row per communication point ``t_k = k h``), writes the PNGs of ``FIGURES``
-into ``IN_DIR`` and copies those the README shows (``README_FIGURES``) into ``FIG_DIR``
+into ``IN_DIR`` and copies those the docs show (``README_FIGURES``) into ``FIG_DIR``
 (created if needed). ``cargo xtask paper`` runs it as
 ``python integration-tests/python/paper_figures.py target/paper docs/figures``.
 
@@ -74,11 +74,11 @@ FIGURES = {
     "tracking_error.png": tuple(
         f"track_{p}_{c}" for p in TRACK_PATHS for c, _ in TRACK_CONTROLLERS),
 }
-#: The figures the README's "Reproducing the paper" section links (copied into FIG_DIR).
+#: The figures docs/paper.md and docs/tracking.md link (copied into FIG_DIR).
 README_FIGURES = tuple(FIGURES)
 
 # Fixed geometry: 7.0 x 4.2 in at 200 dpi (1400 x 840 px, sharp on high-resolution screens;
-# the README shows them at 700 px wide); two-panel figures 7.0 x 6.0 in (1400 x 1200 px).
+# the docs show them at 700 px wide); two-panel figures 7.0 x 6.0 in (1400 x 1200 px).
 DPI = 200
 SIZE_ONE = (7.0, 4.2)
 SIZE_TWO = (7.0, 6.0)

@@ -1,5 +1,5 @@
 """Every kind of co-simulation master, with nothing set, gives the paper's response; and the
-table of README.md § Use in co-simulation engines is these runs' numbers.
+table of docs/engines.md § ScaraRobot.ssp is these runs' numbers.
 
 The case: h = 1 ms, 0..1 s, the paper's IMC step (the FMUs' start values: nothing set), and
 PID with `controller.mode = 2` set and nothing else. The reference is our Rust master's
@@ -30,7 +30,7 @@ Gauss-Seidel run (the plant is time-invariant: the same loop with the plant's cl
 with `master_algorithm = 4` set there, the goal is met again.
 
 `test_readme_engines_table`: the table between `<!-- engines-table:begin -->` and
-`<!-- engines-table:end -->` in README.md is the one these runs make (overshoot, max |d theta1|
+`<!-- engines-table:end -->` in docs/engines.md is the one these runs make (overshoot, max |d theta1|
 from Gauss-Seidel, IMC and PID, and what the user sets); with `UPDATE_README=1` the test
 rewrites the block instead of failing.
 """
@@ -60,7 +60,7 @@ PID_OVERSHOOT = (20.8, 0.3)  # %, +-
 MAX_THETA2_IMC_DEG = 0.1
 MAX_D_RISE = 1e-3  # s
 
-README = PROJECT_ROOT / "README.md"
+README = PROJECT_ROOT / "docs" / "engines.md"
 BEGIN, END = "<!-- engines-table:begin -->", "<!-- engines-table:end -->"
 
 GAUSS_SEIDEL = "Gauss-Seidel"
@@ -80,7 +80,7 @@ class Case:
     key: str
     kind: str
     tool: str
-    #: What the user sets for the loop (beyond mode = 2 for PID), as the README says it.
+    #: What the user sets for the loop (beyond mode = 2 for PID), as docs/engines.md says it.
     to_set: str
     #: ``run(params, tmp)``: the run with ``params`` (``{}`` or ``PID``) on top of the case's
     #: own values; ``tmp`` a fresh directory.
@@ -343,7 +343,7 @@ def engines_table(runs) -> str:
 def test_readme_engines_table(runs):
     text = README.read_text(encoding="utf-8")
     assert text.count(BEGIN) == 1 and text.count(END) == 1, \
-        f"README.md must hold one {BEGIN} ... {END} block"
+        f"{README.name} must hold one {BEGIN} ... {END} block"
     head, rest = text.split(BEGIN)
     old, tail = rest.split(END)
     new = "\n" + engines_table(runs) + "\n"
@@ -352,7 +352,7 @@ def test_readme_engines_table(runs):
     if os.environ.get("UPDATE_README") == "1":
         README.write_text(head + BEGIN + new + END + tail, encoding="utf-8")
         return
-    pytest.fail("README.md's engines table is not what the runs give; rerun with "
+    pytest.fail(f"{README.name}'s engines table is not what the runs give; rerun with "
                 f"UPDATE_README=1 to rewrite it. Expected:\n{new}")
 
 

@@ -23,7 +23,7 @@ pub fn with_block(text: &str, name: &str, content: &str) -> Result<String, Strin
     Ok(format!("{}{begin}\n{content}{}", &text[..b], &text[e..]))
 }
 
-/// Checks that the block `name` of the workspace file `file` (e.g. `README.md`) is `content`
+/// Checks that the block `name` of the workspace file `file` (e.g. `docs/reliability.md`) is `content`
 /// (a Markdown fragment ending in a newline); rewrites it if `UPDATE_README=1`. `test` is the
 /// command that renders it, for the message.
 pub fn check_block(file: &str, name: &str, content: &str, test: &str) {

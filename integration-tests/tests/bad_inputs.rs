@@ -1,4 +1,4 @@
-//! Bad input answers (README "Reliability"): one table of bad inputs, each row run through the
+//! Bad input answers (docs/reliability.md): one table of bad inputs, each row run through the
 //! shared library of the packaged archive (loaded with `fmi2-loader`) with raw C calls (so NULL
 //! callbacks, a wrong GUID or Model Exchange can be passed), the logger being `fmi-sys`'s C
 //! variadic `callback_logger_handler`, which `vsnprintf`s the message as an importer does.
@@ -10,8 +10,8 @@
 //! was called in; in Error the functions legal there work and the others are refused), and
 //! that `fmi2Reset` recovers the instance for a normal run.
 //!
-//! The README table between `<!-- bad-inputs:begin -->` and `<!-- bad-inputs:end -->` is
-//! rendered from [`cases`]; `UPDATE_README=1` rewrites it.
+//! The table of docs/reliability.md between `<!-- bad-inputs:begin -->` and
+//! `<!-- bad-inputs:end -->` is rendered from [`cases`]; `UPDATE_README=1` rewrites it.
 #![allow(unsafe_code)]
 
 use std::ffi::CString;
@@ -955,8 +955,8 @@ fn cases() -> Vec<Case> {
         )
         .stores_nothing(&["lambda1"]),
         // A tool that writes every variable before every step: a fixed parameter re-set to
-        // the value it holds is refused like any other value (README "Tools that write every
-        // variable"): the state machine of FMI 2.0 allows only inputs and tunable parameters
+        // the value it holds is refused like any other value (docs/engines.md, "Tools that write
+        // every variable"): the state machine of FMI 2.0 allows only inputs and tunable parameters
         // there, and a value-dependent rule would fail intermittently on a value that a tool
         // round-trips through a unit conversion.
         error(
@@ -2274,7 +2274,7 @@ fn table(cases: &[Case]) -> String {
 #[test]
 fn readme_table_is_rendered_from_the_cases() {
     integration_tests::generated::check_block(
-        "README.md",
+        "docs/reliability.md",
         "bad-inputs",
         &table(&cases()),
         "cargo test -p integration-tests --test bad_inputs",

@@ -349,8 +349,10 @@ fn closed_loop_algorithm_option() {
             stderr.contains("[possible values: gauss-seidel, jacobi, staggered]"),
             "{args:?}: {stderr}"
         );
+        // The message and the hint, without the 13 lines of usage.
         assert!(
-            stderr.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
+            stderr.ends_with("\nFor more information, try '--help'.\n")
+                && !stderr.contains("Usage:"),
             "{stderr}"
         );
     }

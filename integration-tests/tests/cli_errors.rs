@@ -45,8 +45,12 @@ fn refused(args: &[&str], code: i32) -> String {
     stderr
 }
 
-/// A bad command line: exit code 2, clap's `error: invalid value …` naming the value, the
-/// message, and the usage of `closed-loop`.
+/// The line after a refused command line's message (clap's wording; no usage block).
+const HELP_HINT: &str = "\n\nFor more information, try '--help'.\n";
+
+/// A bad command line: exit code 2, clap's `error: invalid value …` naming the value and the
+/// message on one line, then only the hint (item 12 of the front-door issue: no 13-line
+/// usage block after a `--set` error).
 fn bad_set(value: &str) -> String {
     let stderr = refused(&["closed-loop", "--metrics", "--set", value], 2);
     assert!(
@@ -55,10 +59,8 @@ fn bad_set(value: &str) -> String {
         )),
         "{stderr}"
     );
-    assert!(
-        stderr.contains("Usage: scara-master closed-loop"),
-        "{stderr}"
-    );
+    assert_eq!(stderr.lines().count(), 3, "{stderr}");
+    assert!(stderr.ends_with(HELP_HINT), "{stderr}");
     stderr
 }
 
@@ -73,6 +75,7 @@ fn rows(text: &str) -> Vec<Vec<f64>> {
 
 /// Item 1: a diverging run prints the FMU's message by default, fails with one line saying
 /// when, keeps the rows up to the failure in `--out` (and on stdout without it), exits 1.
+/// The FMU's message is printed once: in that line (front-door issue, item 12).
 #[test]
 fn a_diverging_run_says_when_and_keeps_its_rows() {
     let dir = tempfile::tempdir().unwrap();
@@ -90,12 +93,13 @@ fn a_diverging_run_says_when_and_keeps_its_rows() {
         let stderr = refused(&all, 1);
         let lines: Vec<&str> = stderr.lines().collect();
         let step = args[args.len() - 1];
-        // The FMU's own message, by default (no RUST_LOG), prefixed with the instance.
+        // The FMU's own message, by default (no RUST_LOG), once: quoted by the last line.
         let fmu = format!(
-            "plant [Discard]: fmi2DoStep: step from t = {t} with h = {step} failed: \
-             non-finite value in the SCARA dynamics (tau1 = "
+            "fmi2DoStep: step from t = {t} with h = {step} failed: non-finite value in the \
+             SCARA dynamics (tau1 = "
         );
-        assert!(lines[0].starts_with(&fmu), "{args:?}: {stderr}");
+        assert_eq!(stderr.matches(&fmu).count(), 1, "{args:?}: {stderr}");
+        assert!(!stderr.contains("plant [Discard]"), "{args:?}: {stderr}");
         // The last line: what happened and when, with the FMU's message.
         let last = lines.last().unwrap();
         assert!(
@@ -245,7 +249,7 @@ fn units_on_the_command_line() {
         deg.lines()
             .next()
             .unwrap()
-            .contains("overrides: controller.step_theta1=0.7853981633974483"),
+            .contains("overrides: controller.step_theta1=0.785398163397"),
         "{deg}"
     );
     assert_ne!(deg, run("45"));
@@ -300,7 +304,7 @@ fn silent_no_ops_are_refused() {
     );
     for value in ["controller.reference=2", "controller.theta2_ref=0.5"] {
         let e = bad_set(value);
-        assert!(e.contains("scara-master"), "{e}");
+        assert!(e.contains("ScaraTrajectory"), "{e}");
         assert!(
             e.contains("(controller.step_time, controller.step_theta1"),
             "{e}"
@@ -342,7 +346,12 @@ fn silent_no_ops_are_refused() {
         all.extend(args);
         let e = refused(&all, 2);
         assert!(e.starts_with(needle), "{args:?}: {e}");
-        assert!(e.contains("Usage: scara-master closed-loop"), "{e}");
+        // clap's own message for an option given twice shows the usage; ours is one line
+        // and the hint.
+        assert!(
+            e.contains("Usage: scara-master closed-loop") || e.ends_with(HELP_HINT),
+            "{e}"
+        );
     }
 
     // A window that ends before the step: no metrics of a step that never came.
@@ -369,26 +378,57 @@ fn silent_no_ops_are_refused() {
     assert!(text(&out.stdout).contains("| IMC | 1 |"));
 }
 
-/// The README's `cargo xtask simulate` examples (section "The two commands") do what their
-/// text says: each runs, prints the metrics, writes the `--out` file with the `--record`ed
-/// columns, and shows each recorded variable.
+/// The `cargo xtask simulate` examples of the README (section "One run") and of docs/usage.md
+/// (section "`cargo xtask simulate`: examples") do what their text says: each runs, prints
+/// the metrics, writes the `--out` file with the `--record`ed columns, and shows each
+/// recorded variable; the README's plain run prints exactly the output the README shows.
 #[test]
 fn the_readme_examples_run() {
-    let readme =
-        std::fs::read_to_string(integration_tests::archive::workspace_root().join("README.md"))
+    // The README's example run and the example list of docs/usage.md, as they are written.
+    let sections: Vec<String> = [
+        ("README.md", "\n## One run\n"),
+        ("docs/usage.md", "\n## `cargo xtask simulate`: examples\n"),
+    ]
+    .iter()
+    .map(|(file, heading)| {
+        let text = std::fs::read_to_string(integration_tests::archive::workspace_root().join(file))
             .unwrap();
-    let section = readme
-        .split("\n## The two commands\n")
-        .nth(1)
-        .and_then(|s| s.split("\n## ").next())
-        .unwrap();
-    let examples: Vec<Vec<&str>> = section
-        .lines()
+        let section = text
+            .split(heading)
+            .nth(1)
+            .and_then(|s| s.split("\n## ").next())
+            .unwrap_or_else(|| panic!("{file} has no section {heading:?}"));
+        section.to_owned()
+    })
+    .collect();
+    let examples: Vec<Vec<&str>> = sections
+        .iter()
+        .flat_map(|section| section.lines())
         .filter_map(|l| l.strip_prefix("cargo xtask simulate"))
         .map(|l| l.split('#').next().unwrap().split_whitespace().collect())
         .collect();
     assert!(examples.len() >= 5, "{examples:?}");
-    for args in examples {
+    assert!(
+        examples.contains(&vec![]),
+        "the README's plain run: {examples:?}"
+    );
+    // What the README shows its plain run to print.
+    let shown = sections[0]
+        .split("```\n")
+        .find(|b| b.starts_with("scenario:"))
+        .expect("the README shows the output of its run");
+    for mut args in examples {
+        // `--plot FILE` is the xtask's own option (the figure: test_plot_run.py): the master
+        // gets the reference columns recorded instead, as `cargo xtask simulate` passes them.
+        if let Some(i) = args.iter().position(|a| *a == "--plot") {
+            args.drain(i..i + 2);
+            args.extend([
+                "--record",
+                "controller.theta1_ref_filtered",
+                "--record",
+                "controller.theta2_ref_filtered",
+            ]);
+        }
         let dir = tempfile::tempdir().unwrap();
         let mut all = vec!["closed-loop", "--metrics"];
         all.extend(&args);
@@ -397,6 +437,9 @@ fn the_readme_examples_run() {
         assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
         assert_eq!(text(&out.stderr), "", "{args:?}");
         assert!(stdout.contains(" | 1 | "), "{args:?}: {stdout}");
+        if args.is_empty() {
+            assert_eq!(stdout, shown, "the README's run prints something else");
+        }
         let recorded: Vec<&str> = args
             .windows(2)
             .filter(|w| w[0] == "--record")
@@ -448,7 +491,137 @@ fn trajectory_usage_errors() {
         all.extend(args);
         let e = refused(&all, 2);
         assert!(e.starts_with(needle), "{args:?}: {e}");
-        assert!(e.contains("Usage: scara-master closed-loop"), "{e}");
-        assert!(e.contains("[--trajectory line|circle]"), "{e}");
+        assert!(
+            e.contains("Usage: scara-master closed-loop") || e.ends_with(HELP_HINT),
+            "{e}"
+        );
     }
+}
+
+/// The guard rails (front-door issue, item 7): legal but almost surely unintended inputs run,
+/// each with one `warning: ` line on stderr before the run; the paper's run has none.
+#[test]
+fn implausible_inputs_warn_and_run() {
+    for (args, warning) in [
+        (
+            &["--set", "controller.step_theta1=45"][..],
+            "warning: controller.step_theta1=45: 45 rad = 2578°; did you mean 45deg?",
+        ),
+        (
+            &["--step", "2"][..],
+            "warning: --step 2 s is more than a tenth of the 1 s run: the response is sampled \
+             too coarsely to measure",
+        ),
+        (
+            &["--stop", "0.05"][..],
+            "warning: --stop 0.05 s ends before the reference step at controller.step_time = \
+             0.1 s: no step response to measure",
+        ),
+    ] {
+        let mut all = vec!["closed-loop", "--metrics"];
+        all.extend(args);
+        let out = master(&all);
+        let stderr = text(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        assert_eq!(stderr, format!("{warning}\n"), "{args:?}");
+        assert!(
+            text(&out.stdout).starts_with("scenario: "),
+            "{args:?}: the run happened"
+        );
+    }
+    // 45deg, a step well within a tenth of the window, a stop after the step: no warning.
+    for args in [
+        &["--set", "controller.step_theta1=45deg"][..],
+        &["--step", "0.002"],
+        &["--stop", "0.2", "--set", "controller.step_time=0.1"],
+        &[],
+    ] {
+        let mut all = vec!["closed-loop", "--metrics"];
+        all.extend(args);
+        let out = master(&all);
+        assert!(out.status.success());
+        assert_eq!(text(&out.stderr), "", "{args:?}");
+    }
+}
+
+/// An archive given for another FMU's option is named as what it is, before anything is
+/// set (front-door issue, item 12; it said "ScaraPlant has no variable `theta1_ref`").
+#[test]
+fn a_wrong_archive_is_named() {
+    let fmu = scara_master::fmu_dir();
+    let controller = fmu.join("ScaraController.fmu");
+    let plant = fmu.join("ScaraPlant.fmu");
+    for (option, path, what, not) in [
+        ("--plant-fmu", &controller, "ScaraController", "ScaraPlant"),
+        ("--controller-fmu", &plant, "ScaraPlant", "ScaraController"),
+    ] {
+        let path = path.to_str().unwrap();
+        let e = refused(&["closed-loop", "--metrics", option, path], 1);
+        assert_eq!(
+            e,
+            format!("error: {option} {path} is {what}, not {not}\n"),
+            "{option}"
+        );
+    }
+    let e = refused(
+        &[
+            "closed-loop",
+            "--trajectory",
+            "line",
+            "--trajectory-fmu",
+            plant.to_str().unwrap(),
+        ],
+        1,
+    );
+    assert!(e.ends_with("is ScaraPlant, not ScaraTrajectory\n"), "{e}");
+    let e = refused(&["open-loop", "--fmu", controller.to_str().unwrap()], 1);
+    assert!(e.ends_with("is ScaraController, not ScaraPlant\n"), "{e}");
+}
+
+/// Relative paths are the caller's: `--out`, `--metrics-json` and `--plant-fmu` given
+/// relative to the working directory are read and written there.
+#[test]
+fn relative_paths_are_the_callers() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        scara_master::fmu_dir().join("ScaraPlant.fmu"),
+        dir.path().join("p.fmu"),
+    )
+    .unwrap();
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let out = master_in(
+        Some(dir.path()),
+        &[
+            "closed-loop",
+            "--stop",
+            "0.2",
+            "--plant-fmu",
+            "p.fmu",
+            "--out",
+            "sub/r.csv",
+            "--metrics-json",
+            "m.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(dir.path().join("sub/r.csv").is_file());
+    assert!(dir.path().join("m.json").is_file());
+}
+
+/// `closed-loop --help` names only options closed-loop takes (it said `--tau1`, an option
+/// of open-loop); every number printed is free of float noise (a circle's default stop is
+/// 0.1 + 1 + 0.3 s, `1.4000000000000001` in f64 arithmetic).
+#[test]
+fn help_and_numbers_say_what_is_true() {
+    let out = master(&["closed-loop", "--help"]);
+    let help = text(&out.stdout);
+    assert!(!help.contains("--tau"), "{help}");
+    assert!(help.contains("--disturbance"), "{help}");
+    let out = master(&["open-loop", "--help"]);
+    assert!(text(&out.stdout).contains("The torques are --tau1, --tau2."));
+    let out = master(&["closed-loop", "--metrics", "--trajectory", "circle"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let first = stdout.lines().next().unwrap();
+    assert!(first.contains(", stop = 1.4 s,"), "{first}");
 }

@@ -1,7 +1,8 @@
 //! The promises the project makes as a package people may use: the licences the workspace
 //! declares are there, every document that relies on the paper names it by its title (the only
-//! bibliographic information there is), and the committed figures are sharp on a
-//! high-resolution screen.
+//! bibliographic information there is), the committed figures are sharp on a
+//! high-resolution screen, and the README is a front door: short, with a table of contents
+//! that links every document under `docs/`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -97,4 +98,56 @@ fn figures_are_sharp_on_high_resolution_screens() {
         }
     }
     assert!(n >= 9, "{n} figures in {}", dir.display());
+}
+
+/// The README fits on a few screens (issue 26: at most about 200 lines) and its table of
+/// contents links every document of `docs/` (the design notes through their own README).
+#[test]
+fn the_readme_is_a_front_door() {
+    let readme = read("README.md");
+    let lines = readme.lines().count();
+    assert!(lines <= 200, "README.md has {lines} lines");
+    for section in [
+        "\n## The two commands\n",
+        "\n## Use from FMPy\n",
+        "\n## One run\n",
+        "\n## Layout\n",
+        "\n## Documentation\n",
+        "\n## Licence\n",
+    ] {
+        assert!(readme.contains(section), "README.md has no {section:?}");
+    }
+    let toc = readme
+        .split("\n## Documentation\n")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .unwrap();
+    for doc in documents() {
+        let top = doc.strip_prefix("docs/").is_some_and(|d| !d.contains('/'));
+        if top || doc == "docs/design/README.md" {
+            assert!(
+                toc.contains(&format!("]({doc})")),
+                "README.md's contents miss {doc}"
+            );
+        }
+    }
+    // Generated tables live in docs/ only (each in one place).
+    for marker in [
+        "bad-inputs",
+        "engines-table",
+        "paper-metrics",
+        "tracking-metrics",
+        "performance",
+    ] {
+        let begin = format!("<!-- {marker}:begin");
+        assert!(
+            !readme.contains(&begin),
+            "README.md holds the generated {marker}"
+        );
+        let holders: Vec<String> = documents()
+            .into_iter()
+            .filter(|d| read(d).contains(&begin))
+            .collect();
+        assert_eq!(holders.len(), 1, "{marker}: {holders:?}");
+    }
 }

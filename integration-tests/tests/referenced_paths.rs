@@ -8,8 +8,10 @@
 //!   workspace root and, failing that, from the package directories (a crate's docs say
 //!   `tests/abi.rs` for its own `tests/`);
 //! - in Markdown files, outside code blocks and code spans, a relative link target
-//!   (`[x](../docs/y.md)`), resolved against the file's directory, without its `#fragment`;
-//!   `http(s):`, `mailto:` and `#anchor` links are not paths.
+//!   (`[x](../docs/y.md)`), resolved against the file's directory; `http(s):` and `mailto:`
+//!   links are not paths. A `#fragment` of a link to a Markdown file (`y.md#usage`, or
+//!   `#usage` within the file) must be the anchor of one of its headings, as GitHub makes
+//!   them (lower case, punctuation dropped, blanks to `-`, `-1`, `-2` … for repeats).
 //!
 //! Not checked: tokens with a placeholder (`<`, `*`, `{`, `…`, `$`), anything under `target/`
 //! and any path that `.gitignore` covers (generated outputs such as
@@ -35,10 +37,17 @@ const SCANNED_FILES: &[&str] = &[".ci/run"];
 /// A token containing one of these is a pattern or a placeholder, not a path.
 const PLACEHOLDERS: &[char] = &['<', '>', '*', '{', '}', '…', '$'];
 
-/// The tracked files, relative to `root`.
+/// The tracked files, and the new ones not yet added that `.gitignore` does not cover (so a
+/// document is checked before its first commit), relative to `root`.
 fn tracked_files(root: &Path) -> Vec<String> {
     let out = Command::new("git")
-        .args(["ls-files", "-z"])
+        .args([
+            "ls-files",
+            "-z",
+            "--cached",
+            "--others",
+            "--exclude-standard",
+        ])
         .current_dir(root)
         .output()
         .expect("cannot run git ls-files");
@@ -194,10 +203,92 @@ fn check_top_level(root: &Path, packages: &[String], file: &str, token: &str) ->
     Some(format!("{file}: `{token}` does not exist"))
 }
 
+/// GitHub's anchor of a heading's text: the rendered text (code spans, emphasis and link
+/// targets dropped) in lower case, without punctuation but `-` and `_`, blanks as `-`.
+fn heading_anchor(heading: &str) -> String {
+    // A link keeps only its text: `[text](target)` -> `text`.
+    let mut text = String::new();
+    let mut rest = heading;
+    while let Some(i) = rest.find("](") {
+        let end = rest[i..].find(')').map_or(rest.len(), |e| i + e + 1);
+        text.push_str(&rest[..i]);
+        rest = &rest[end..];
+    }
+    text.push_str(rest);
+    text.trim()
+        .chars()
+        .filter_map(|c| {
+            if c.is_alphanumeric() || c == '_' || c == '-' {
+                Some(c.to_lowercase().collect::<String>())
+            } else if c == ' ' {
+                Some("-".to_owned())
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// The anchors of the headings of the Markdown `text` (outside fenced code blocks), and of
+/// its HTML anchors `<a id="x">` / `<a name="x">`.
+fn markdown_anchors(text: &str) -> BTreeSet<String> {
+    let mut anchors = BTreeSet::new();
+    let mut fenced = false;
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+            continue;
+        }
+        if fenced {
+            continue;
+        }
+        for attr in ["<a id=\"", "<a name=\""] {
+            let mut rest = line;
+            while let Some(i) = rest.find(attr) {
+                rest = &rest[i + attr.len()..];
+                if let Some(end) = rest.find('"') {
+                    anchors.insert(rest[..end].to_owned());
+                }
+            }
+        }
+        let hashes = line.chars().take_while(|&c| c == '#').count();
+        if (1..=6).contains(&hashes) && line[hashes..].starts_with(' ') {
+            let base = heading_anchor(&line[hashes..]);
+            let mut anchor = base.clone();
+            let mut n = 0;
+            while anchors.contains(&anchor) {
+                n += 1;
+                anchor = format!("{base}-{n}");
+            }
+            anchors.insert(anchor);
+        }
+    }
+    anchors
+}
+
+/// Why the `#fragment` of the link `target` of `file` (a Markdown file, `resolved` from the
+/// root) names no heading there, or `None`.
+fn check_fragment(root: &Path, file: &str, target: &str, resolved: &Path) -> Option<String> {
+    let (_, fragment) = target.split_once('#')?;
+    if fragment.is_empty() || resolved.extension().is_none_or(|e| e != "md") {
+        return None;
+    }
+    let text = fs::read_to_string(root.join(resolved)).ok()?;
+    if markdown_anchors(&text).contains(fragment) {
+        return None;
+    }
+    Some(format!(
+        "{file}: link `{target}`: {} has no heading with the anchor `#{fragment}`",
+        resolved.display()
+    ))
+}
+
 fn check_link(root: &Path, file: &str, target: &str) -> Option<String> {
     let lower = target.to_ascii_lowercase();
-    if target.starts_with('#')
-        || lower.starts_with("http:")
+    if target.starts_with('#') {
+        return check_fragment(root, file, target, Path::new(file));
+    }
+    if lower.starts_with("http:")
         || lower.starts_with("https:")
         || lower.starts_with("mailto:")
         || target.contains(PLACEHOLDERS)
@@ -217,7 +308,10 @@ fn check_link(root: &Path, file: &str, target: &str) -> Option<String> {
         return Some(format!("{file}: link `{target}` leaves the repository"));
     };
     let shown = resolved.to_string_lossy().into_owned();
-    if shown.starts_with("target/") || root.join(&resolved).exists() || ignored(root, &shown) {
+    if root.join(&resolved).exists() {
+        return check_fragment(root, file, target, &resolved);
+    }
+    if shown.starts_with("target/") || ignored(root, &shown) {
         return None;
     }
     Some(format!(
@@ -316,4 +410,33 @@ fn tokens_and_links_are_recognised() {
         Some(PathBuf::from("docs/performance.md"))
     );
     assert_eq!(normalize(Path::new("../y.md")), None);
+}
+
+/// Anchors as GitHub makes them, for the headings this repository uses.
+#[test]
+fn heading_anchors_are_githubs() {
+    for (heading, anchor) in [
+        (
+            " FMI 2.0 behaviour (all three FMUs)",
+            "fmi-20-behaviour-all-three-fmus",
+        ),
+        (
+            " `--set`: parameters and units",
+            "--set-parameters-and-units",
+        ),
+        (" The FMUs' variables", "the-fmus-variables"),
+        (
+            " Co-simulation masters: nothing to set (`master_algorithm`)",
+            "co-simulation-masters-nothing-to-set-master_algorithm",
+        ),
+        (" Use from [FMPy](https://fmpy.org)", "use-from-fmpy"),
+        (" θ1 against eq. 43", "θ1-against-eq-43"),
+    ] {
+        assert_eq!(heading_anchor(heading), anchor, "{heading:?}");
+    }
+    let text = "# A\n## B\n```\n# not a heading\n```\n### A\n<a id=\"x\"></a>\n#nope\n";
+    assert_eq!(
+        markdown_anchors(text).into_iter().collect::<Vec<_>>(),
+        ["a", "a-1", "b", "x"]
+    );
 }

@@ -10,7 +10,20 @@ mode) go to ``OUT/sweep.parquet`` and, if the module exists, to
 
 Resume (the default): the rows already in the journal are kept and their (point, mode) not
 run again, after checking that the journal belongs to the same sweep (``OUT/sweep.json``
-holds the spec; every journal row's swept values must equal the spec's for its point).
+holds the spec; every journal row's swept values must equal the spec's for its point). A
+journal of another sweep is refused naming what differs (``spec_differences``).
+
+Ctrl-C (SIGINT, ``KeyboardInterrupt`` in the client): the sweep's own cluster is shut down
+at once (client and cluster closed with short timeouts, then any worker process left is
+killed), the journal's rows go to the parquet and the report as at the end of a sweep, and
+``SweepInterrupted`` says how many were saved. The worker processes of the sweep's own
+``LocalCluster`` ignore SIGINT (they are started with SIGINT ignored, which they inherit), so
+that a Ctrl-C in a terminal, which signals the whole process group, reaches the client
+only. The archives are extracted under one temporary directory of the client's
+(``scara-sweep-*``), removed at the end (also after Ctrl-C); workers of an external
+scheduler (``--scheduler``) remove theirs when the sweep ends (``release_worker``); on a
+caller's ``client`` they stay for its next sweep until it runs
+``client.run(release_worker)``.
 """
 
 from __future__ import annotations
@@ -20,7 +33,11 @@ import json
 import logging
 import math
 import os
+import shutil
+import signal
 import sys
+import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,6 +57,16 @@ MAX_BATCH = 50
 
 class SweepError(RuntimeError):
     """A sweep that cannot go on as asked (e.g. a journal of another sweep)."""
+
+
+class SweepInterrupted(Exception):
+    """A sweep stopped by Ctrl-C: ``saved`` of ``total`` runs are in the journal in ``out``
+    (and in its parquet and report). ``str()`` is the one line the command prints."""
+
+    def __init__(self, saved: int, total: int, out: Path):
+        self.saved, self.total, self.out = saved, total, out
+        super().__init__(f"{saved} of {total} points saved in {out}; run the same command "
+                         "to resume")
 
 
 @dataclass(frozen=True)
@@ -97,17 +124,24 @@ def bundle_on(client, bundle: "FmuBundle"):
     return client.submit(_same, bundle, key=key, pure=False)
 
 
-def local_cluster(n_workers: int):
+def local_cluster(n_workers: int, local_directory: Optional[str | Path] = None):
     """A ``LocalCluster`` of ``n_workers`` single-threaded worker processes with
-    ``QUIET_WORKERS``, its logs at WARNING and its dashboard on a free port (with None the
-    scheduler's HTTP server still takes 8787, which a second cluster on the machine finds in
-    use)."""
+    ``QUIET_WORKERS``, its logs at ERROR (its warnings are about its own bookkeeping, e.g. the
+    tasks a Ctrl-C cancels; a failed point is in the results) and its dashboard on a free port
+    (with None the scheduler's HTTP server still takes 8787, which a second cluster on the
+    machine finds in use). ``local_directory``: the workers' scratch space (Dask's default
+    is a ``dask-scratch-space`` left in the temporary directory)."""
     import dask
     from distributed import LocalCluster
 
-    with dask.config.set(QUIET_WORKERS):
+    settings = dict(QUIET_WORKERS)
+    if local_directory is not None:
+        settings["temporary-directory"] = str(local_directory)
+    with dask.config.set(settings):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            dashboard_address=":0", silence_logs=logging.WARNING)
+                            dashboard_address=":0", silence_logs=logging.ERROR,
+                            local_directory=None if local_directory is None
+                            else str(local_directory))
 
 
 #: The worker process's ``simulate.Rig`` per pair of archives (content hashes): made by the
@@ -117,23 +151,111 @@ def local_cluster(n_workers: int):
 _RIGS: dict[tuple[str, str], object] = {}
 
 
-def run_batch(bundle: FmuBundle, tasks: Sequence[Task], scenario: Scenario) -> list[dict]:
+#: Held while a batch runs on this worker process (``release_worker`` waits for no batch).
+_BUSY = threading.Lock()
+#: Set by a ``release_worker`` that found a batch running: that batch releases at its end.
+_RELEASE_PENDING = threading.Event()
+
+
+def run_batch(bundle: FmuBundle, tasks: Sequence[Task], scenario: Scenario,
+              scratch: Optional[str] = None) -> list[dict]:
     """Runs ``tasks`` on this worker, reusing one plant + controller pair across them and
     across the batches this process runs (reset between points, new instances after a failed
-    point); one row per task. A batch that raises drops the pair (the next one starts anew)."""
+    point); one row per task. A batch that raises drops the pair (the next one starts anew).
+    The archives are extracted under ``scratch`` (the client's temporary directory, on the
+    same machine) if given, else under the worker's own temporary directory."""
     from .simulate import Rig, run_point, unpack
 
-    key = (bundle.plant_key, bundle.controller_key)
-    rig = _RIGS.get(key)
-    if rig is None:
-        rig = _RIGS[key] = Rig(unpack(bundle.plant, bundle.plant_key),
-                               unpack(bundle.controller, bundle.controller_key))
-    try:
-        return [run_point(rig, t.point, t.mode, t.values, scenario) for t in tasks]
-    except BaseException:
-        _RIGS.pop(key, None)
+    with _BUSY:
+        key = (bundle.plant_key, bundle.controller_key)
+        rig = _RIGS.get(key)
+        if rig is None:
+            rig = _RIGS[key] = Rig(unpack(bundle.plant, bundle.plant_key, scratch),
+                                   unpack(bundle.controller, bundle.controller_key, scratch))
+        try:
+            return [run_point(rig, t.point, t.mode, t.values, scenario) for t in tasks]
+        except BaseException:
+            _RIGS.pop(key, None)
+            rig.close()
+            raise
+        finally:
+            if _RELEASE_PENDING.is_set():
+                _release()
+
+
+def _release() -> int:
+    from .simulate import forget_unpacked
+
+    _RELEASE_PENDING.clear()
+    for rig in list(_RIGS.values()):
         rig.close()
-        raise
+    _RIGS.clear()
+    return forget_unpacked()
+
+
+def release_worker() -> int:
+    """Frees this worker's instances and removes its extracted archives (``client.run`` at
+    the end of a sweep on an external scheduler); if a batch is running, that batch does it
+    when it ends. Returns the number of directories removed now."""
+    if _BUSY.acquire(blocking=False):
+        try:
+            return _release()
+        finally:
+            _BUSY.release()
+    _RELEASE_PENDING.set()
+    return 0
+
+
+#: How to go on when an output directory holds another sweep.
+RESUME_HINT = ("to run this sweep beside it, give another directory: --out <other dir>; "
+               "--no-resume replaces the old sweep")
+
+
+def _show(v) -> str:
+    """A spec value in a message (numbers by ``spec.fmt``)."""
+    from .spec import fmt
+
+    if v is None:
+        return "none"
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, (int, float)):
+        return fmt(v)
+    if isinstance(v, list):
+        if v and all(isinstance(x, list) and len(x) == 2 and isinstance(x[0], str) for x in v):
+            return ", ".join(f"{k}={_show(x)}" for k, x in v) or "none"
+        return ", ".join(_show(x) for x in v) if v else "none"
+    return str(v)
+
+
+def spec_differences(old: dict, new: dict) -> list[str]:
+    """What differs between two ``SweepSpec.describe()`` dicts (the journal's, this
+    sweep's), one ``key (old vs new)`` each: ``grid plant.m2 (10 values vs 5)``,
+    ``stop (1 vs 2)``."""
+    out: list[str] = []
+    for kind in ("grid", "uniform", "normal"):
+        a, b = old.get(kind) or {}, new.get(kind) or {}
+        for name in [*a, *(n for n in b if n not in a)]:
+            if name not in b:
+                out.append(f"{kind} {name} (swept vs not)")
+            elif name not in a:
+                out.append(f"{kind} {name} (not swept vs swept)")
+            elif a[name] != b[name]:
+                x, y = a[name], b[name]
+                if kind == "grid" and len(x) != len(y):
+                    out.append(f"grid {name} ({len(x)} values vs {len(y)})")
+                elif kind == "grid":
+                    out.append(f"grid {name} (values {_show(min(x))}..{_show(max(x))} vs "
+                               f"{_show(min(y))}..{_show(max(y))})")
+                else:
+                    out.append(f"{kind} {name} ({_show(x)} vs {_show(y)})")
+        common = [n for n in a if n in b]
+        if common != [n for n in b if n in a]:
+            out.append(f"the order of the {kind} parameters")
+    for key in ("samples", "seed", "modes", "step", "stop", "set", "disturbance"):
+        if old.get(key) != new.get(key):
+            out.append(f"{key} ({_show(old.get(key))} vs {_show(new.get(key))})")
+    return out
 
 
 # -- journal -----------------------------------------------------------------------------------
@@ -163,7 +285,7 @@ def read_journal(path: Path, spec: SweepSpec) -> pd.DataFrame:
     exactly as written (``repr``) and an empty ``message`` stays an empty string."""
     cols = columns(spec)
     texts = ("mode", "status", "message")
-    hint = "use a new --out or --no-resume"
+    hint = RESUME_HINT
     rows = []
     with open(path, newline="", encoding="utf-8") as f:
         reader = csv.reader(f)
@@ -219,13 +341,13 @@ def _check_resumed(df: pd.DataFrame, spec: SweepSpec, tasks: Sequence[Task],
     for rec in df[["point", "mode", *swept]].itertuples(index=False, name=None):
         t = by_key.get((int(rec[0]), str(rec[1])))
         if t is None:
-            raise SweepError(f"{path}: point {rec[0]} ({rec[1]}) is not in this sweep; use a "
-                             "new --out or --no-resume")
+            raise SweepError(f"{path}: point {rec[0]} ({rec[1]}) is not in this sweep; "
+                             f"{RESUME_HINT}")
         for (name, value), got in zip(t.values, rec[2:]):
             if not got == value:
                 raise SweepError(
                     f"{path}: point {t.point} has {name} = {got!r}, this sweep {value!r}; "
-                    "use a new --out or --no-resume")
+                    f"{RESUME_HINT}")
 
 
 # -- the sweep ---------------------------------------------------------------------------------
@@ -256,19 +378,17 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
               scheduler: Optional[str] = None, workers: Optional[int] = None,
               batch_size: Optional[int] = None, resume: bool = True, progress: bool = True,
               client=None, on_batch: Optional[Callable[[int], None]] = None,
-              report: bool = True) -> SweepResult:
+              report: bool = True, shared_scale: bool = False) -> SweepResult:
     """Runs the sweep ``spec`` (validated by the caller) on the archives in ``fmu_dir``,
-    writing ``out_dir``/sweep.csv (journal), sweep.json (spec), sweep.parquet and the report.
+    writing ``out_dir``/sweep.csv (journal), sweep.json (spec), sweep.parquet and the report
+    (``shared_scale``: one colour scale for the heat maps of both modes).
 
     The cluster: ``client`` (a ``distributed.Client``, left open), else ``scheduler`` (an
     address to connect to), else a ``LocalCluster`` of ``workers`` (default ``os.cpu_count()``)
     single-threaded processes, started and closed here. ``on_batch(rows_done)`` is called
     after each finished batch is journaled (tests use it to kill a worker mid-sweep).
+    ``SweepInterrupted`` after Ctrl-C (module docstring), with what was saved written out.
     """
-    from distributed import Client, as_completed
-    from distributed.client import FutureCancelledError as CancelledError
-    from tqdm import tqdm
-
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -282,9 +402,11 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
         _drop_partial_line(journal)
         if spec_path.exists():
             stored = json.loads(spec_path.read_text())
-            if stored != json.loads(json.dumps(described)):
-                raise SweepError(f"{spec_path}: the journal in {out} is of another sweep "
-                                 f"(spec {stored}); use a new --out or --no-resume")
+            differs = spec_differences(stored, json.loads(json.dumps(described)))
+            if differs:
+                raise SweepError(f"{out} holds the journal of another sweep, which differs "
+                                 f"in: {', '.join(differs)} (the journal's vs this "
+                                 f"command's); {RESUME_HINT}")
         old = finalize(read_journal(journal, spec), spec)
         _check_resumed(old, spec, tasks, journal)
     else:
@@ -296,75 +418,243 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
     skipped = len(tasks) - len(pending)
 
     new_rows: list[dict] = []
-    own_cluster = own_client = None
+    run = _Run(client, scheduler, workers)
+    interrupted = False
     try:
-        if pending:
-            if client is None:
-                if scheduler:
-                    client = own_client = Client(scheduler)
-                else:
-                    own_cluster = local_cluster(workers or os.cpu_count() or 1)
-                    client = own_client = Client(own_cluster)
-            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-            size = batch_size or default_batch_size(len(pending), n_workers)
-            bundle = bundle_on(client, FmuBundle.from_dir(fmu_dir))
-            batches = [pending[i:i + size] for i in range(0, len(pending), size)]
-
-            def submit(b: int):
-                return client.submit(run_batch, bundle, batches[b], spec.scenario, pure=False,
-                                     retries=2)
-
-            batch_of = {}
-            for b in range(len(batches)):
-                batch_of[submit(b)] = b
-            resubmitted = [0] * len(batches)
-            seen = set(done_keys)
-            ac = as_completed(list(batch_of))
-            with tqdm(total=len(pending), file=sys.stderr, disable=not progress,
-                      unit="pt", desc="sweep") as bar:
-                for fut in ac:
-                    b = batch_of.pop(fut)
-                    try:
-                        result = fut.result()
-                    except CancelledError:
-                        # The scheduler gave the task up (e.g. its input was on workers
-                        # that died); no row of it was journaled: run it again.
-                        if resubmitted[b] >= MAX_RESUBMITS:
-                            raise
-                        resubmitted[b] += 1
-                        new = submit(b)
-                        batch_of[new] = b
-                        ac.add(new)
-                        continue
-                    rows = [r for r in result if (r["point"], r["mode"]) not in seen]
-                    seen.update((r["point"], r["mode"]) for r in rows)
-                    append_rows(journal, cols, rows)
-                    new_rows.extend(rows)
-                    bar.update(len(rows))
-                    fut.release()
-                    if on_batch is not None:
-                        on_batch(len(new_rows))
+        try:
+            if pending:
+                _run_pending(run, spec, fmu_dir, pending, done_keys, batch_size, progress,
+                             journal, cols, new_rows, on_batch)
+        except KeyboardInterrupt:
+            interrupted = True
+        # From here on a Ctrl-C waits: what is left (the shutdown, bounded by timeouts, and
+        # the files) is what a resume or a reader needs.
+        with _sigint_ignored():
+            run.shutdown(fast=interrupted)
+            if interrupted:
+                # What the journal holds is what was saved (a batch being appended when
+                # Ctrl-C came may be there in part: its complete lines count).
+                new_rows = []
+                old = frame([], spec)
+                if journal.exists() and journal.stat().st_size > 0:
+                    _drop_partial_line(journal)
+                    old = finalize(read_journal(journal, spec), spec)
+            if not journal.exists():  # nothing pending and nothing journaled: the header
+                append_rows(journal, cols, [])
+            df = finalize(pd.concat([old, frame(new_rows, spec)], ignore_index=True), spec)
+            df.to_parquet(parquet, index=False)
+            paths = {"journal": journal, "parquet": parquet, "spec": spec_path}
+            note = ""
+            if report:
+                note = _report(df, spec, out, paths, shared_scale, figures=not interrupted)
     finally:
-        if own_client is not None:
-            own_client.close()
-        if own_cluster is not None:
-            own_cluster.close()
-
-    if not journal.exists():  # nothing was pending and nothing journaled: a header at least
-        append_rows(journal, cols, [])
-    df = finalize(pd.concat([old, frame(new_rows, spec)], ignore_index=True), spec)
-    df.to_parquet(parquet, index=False)
-    paths = {"journal": journal, "parquet": parquet, "spec": spec_path}
-    note = ""
-    if report:
-        note = _report(df, spec, out, paths)
+        run.shutdown(fast=True)
+    if interrupted:
+        raise SweepInterrupted(len(df), len(tasks), out)
     failed = int((frame(new_rows, spec)["status"] == "failed").sum())
     return SweepResult(df, len(new_rows), failed, skipped, time.perf_counter() - t0, paths,
                        note)
 
 
-def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path]) -> str:
-    """Calls ``scara_sweep.report.write_report(df, spec, out)`` if that module exists."""
+class _sigint_ignored:
+    """SIGINT ignored within (in the main thread; elsewhere nothing changes), the previous
+    handler restored after."""
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread():
+            self.old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return self
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            signal.signal(signal.SIGINT, self.old)
+        return False
+
+
+class _Run:
+    """The cluster of one sweep: the caller's client, or a client on ``scheduler``, or a
+    client on our own ``LocalCluster`` (whose worker processes ignore SIGINT); the temporary
+    directory the own cluster's workers extract the archives into; ``shutdown``."""
+
+    def __init__(self, client, scheduler: Optional[str], workers: Optional[int]):
+        self.client = client
+        self.scheduler = scheduler
+        self.workers = workers
+        self.own_client = None
+        self.own_cluster = None
+        self.scratch: Optional[Path] = None
+        self.pids: list[int] = []
+        self.closed = False
+
+    def start(self):
+        """The client, started if it is ours; ``scratch`` for ``run_batch``."""
+        from distributed import Client
+
+        if self.client is None:
+            if self.scheduler:
+                self.client = self.own_client = Client(self.scheduler)
+            else:
+                self.scratch = Path(tempfile.mkdtemp(prefix="scara-sweep-"))
+                # The workers inherit SIGINT ignored (an ignored signal stays ignored across
+                # exec; Python then installs no KeyboardInterrupt handler).
+                with _sigint_ignored():
+                    self.own_cluster = local_cluster(self.workers or os.cpu_count() or 1,
+                                                     self.scratch / "dask")
+                    self.pids = _worker_pids(self.own_cluster)
+                    self.client = self.own_client = Client(self.own_cluster)
+        return self.client
+
+    def shutdown(self, fast: bool) -> None:
+        """Closes what is ours (``fast``: timeouts of a few seconds and the distributed logs
+        silenced, then any worker process left killed), removes the scratch directory, and
+        on a cluster that is not ours asks the workers to remove their extracted archives."""
+        if self.closed:
+            return
+        self.closed = True
+        if fast:
+            for name in ("distributed", "tornado", "asyncio"):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
+        if self.own_client is not None and self.own_cluster is None:
+            # Our client on an external scheduler: its workers live on; their extracted
+            # archives go. (A caller's client keeps them for its next sweep: the caller runs
+            # ``client.run(release_worker)`` when done.)
+            try:
+                self.client.run(release_worker, wait=not fast)
+            except Exception:  # noqa: BLE001 - best effort: the workers may be gone
+                pass
+        if self.own_cluster is not None and fast:
+            # The workers are in the middle of points: stopped, not asked to finish. Their
+            # nannies, told they are closing, do not start new ones; the workers die before
+            # the scheduler closes, so that none of them logs a lost scheduler.
+            try:
+                from distributed.core import Status
+
+                for nanny in getattr(self.own_cluster, "workers", {}).values():
+                    nanny.status = Status.closing_gracefully
+            except Exception:  # noqa: BLE001 - best effort: the kill below still happens
+                pass
+            _kill(self.pids + _worker_pids(self.own_cluster))
+        if self.own_client is not None:
+            try:
+                self.own_client.close(timeout=1 if fast else 30)
+            except Exception:  # noqa: BLE001
+                pass
+        if self.own_cluster is not None:
+            try:
+                self.own_cluster.close(timeout=2 if fast else 30)
+            except Exception:  # noqa: BLE001
+                pass
+            # Whatever worker is still running after the close is killed.
+            _kill(self.pids + _worker_pids(self.own_cluster))
+        if self.scratch is not None:
+            shutil.rmtree(self.scratch, ignore_errors=True)
+
+
+def _worker_pids(cluster) -> list[int]:
+    """The process ids of a ``LocalCluster``'s worker processes (those running now)."""
+    pids = []
+    for nanny in getattr(cluster, "workers", {}).values():
+        proc = getattr(getattr(nanny, "process", None), "process", None)
+        pid = getattr(proc, "pid", None)
+        if pid:
+            pids.append(int(pid))
+    return pids
+
+
+def _kill(pids: Sequence[int]) -> None:
+    """Terminates, then after 1 s kills, those of ``pids`` that are still running children
+    of this process (``psutil``: a reused id of another process is left alone)."""
+    import psutil
+
+    me = os.getpid()
+    procs = []
+    for pid in set(pids):
+        try:
+            p = psutil.Process(pid)
+            if p.ppid() == me and p.status() != psutil.STATUS_ZOMBIE:
+                procs.append(p)
+        except psutil.Error:
+            continue
+    for p in procs:
+        try:
+            p.terminate()
+        except psutil.Error:
+            pass
+    _, alive = psutil.wait_procs(procs, timeout=1)
+    for p in alive:
+        try:
+            p.kill()
+        except psutil.Error:
+            pass
+    psutil.wait_procs(alive, timeout=1)
+
+
+def _run_pending(run: _Run, spec: SweepSpec, fmu_dir, pending: Sequence[Task], done_keys,
+                 batch_size, progress: bool, journal: Path, cols, new_rows: list[dict],
+                 on_batch) -> None:
+    """Submits the pending tasks in batches and journals every finished batch."""
+    from distributed import as_completed
+    try:
+        from distributed.client import FutureCancelledError as CancelledError
+    except ImportError:  # distributed < 2024.11 raised the plain one
+        from concurrent.futures import CancelledError
+    from tqdm import tqdm
+
+    client = run.start()
+    n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+    size = batch_size or default_batch_size(len(pending), n_workers)
+    bundle = bundle_on(client, FmuBundle.from_dir(fmu_dir))
+    batches = [pending[i:i + size] for i in range(0, len(pending), size)]
+    scratch = str(run.scratch) if run.scratch is not None else None
+
+    def submit(b: int):
+        return client.submit(run_batch, bundle, batches[b], spec.scenario, scratch,
+                             pure=False, retries=2)
+
+    batch_of = {}
+    for b in range(len(batches)):
+        batch_of[submit(b)] = b
+    resubmitted = [0] * len(batches)
+    seen = set(done_keys)
+    ac = as_completed(list(batch_of))
+    bar = tqdm(total=len(pending), file=sys.stderr, disable=not progress, unit="pt",
+               desc="sweep")
+    try:
+        for fut in ac:
+            b = batch_of.pop(fut)
+            try:
+                result = fut.result()
+            except CancelledError:
+                # The scheduler gave the task up (e.g. its input was on workers that died);
+                # no row of it was journaled: run it again.
+                if resubmitted[b] >= MAX_RESUBMITS:
+                    raise
+                resubmitted[b] += 1
+                new = submit(b)
+                batch_of[new] = b
+                ac.add(new)
+                continue
+            rows = [r for r in result if (r["point"], r["mode"]) not in seen]
+            seen.update((r["point"], r["mode"]) for r in rows)
+            append_rows(journal, cols, rows)
+            new_rows.extend(rows)
+            bar.update(len(rows))
+            fut.release()
+            if on_batch is not None:
+                on_batch(len(new_rows))
+    except KeyboardInterrupt:
+        bar.leave = False  # the one line after Ctrl-C stands alone
+        raise
+    finally:
+        bar.close()
+
+
+def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path],
+            shared_scale: bool = False, figures: bool = True) -> str:
+    """Calls ``scara_sweep.report.write_report(df, spec, out, shared_scale=...,
+    figures=...)`` if that module exists (after Ctrl-C without figures: they take seconds,
+    and the resume draws them)."""
     import importlib
 
     try:
@@ -373,7 +663,10 @@ def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path]
         if e.name == f"{__package__}.report":
             return "no report: scara_sweep.report is not installed"
         raise
-    written = report_module.write_report(df, spec, out)
+    kwargs: dict = {"shared_scale": True} if shared_scale else {}
+    if not figures:
+        kwargs["figures"] = False
+    written = report_module.write_report(df, spec, out, **kwargs)
     paths["report"] = out / "summary.md"
     figures = [p for p in (written or []) if Path(p).suffix == ".png"]
     return "figures: " + ", ".join(str(p) for p in figures) if figures else ""
@@ -392,6 +685,7 @@ def summary_lines(result: SweepResult) -> list[str]:
     return lines
 
 
-__all__ = ["FmuBundle", "SweepError", "SweepResult", "append_rows", "columns",
+__all__ = ["FmuBundle", "SweepError", "SweepInterrupted", "SweepResult", "release_worker",
+           "spec_differences", "append_rows", "columns",
            "default_batch_size", "finalize", "read_journal", "run_batch", "run_sweep",
            "summary_lines", "MODES"]

@@ -7,9 +7,11 @@ module turns that table into something a reader can judge at a glance:
 * ``summary.md`` -- what was swept, how many points succeeded or failed per
   controller mode, the failed points, min / median / max of every metric per
   mode and, for two-parameter grids, the best and worst points;
-* heat maps (two-parameter grids) or histograms (Monte-Carlo runs and every
-  other sweep) of the four headline metrics, IMC and PID side by side or
-  overlaid so that the two controllers can be compared on one colour scale.
+* figures of the four headline metrics: for a one-parameter grid, the metric
+  against the parameter (a line per mode); for a two-parameter grid, heat maps,
+  IMC and PID side by side, each panel with its own colour scale (its mode's
+  minimum to maximum; ``shared_scale`` gives both one scale); for Monte-Carlo
+  runs and every other sweep, histograms of both modes overlaid.
 
 Figures are drawn with the object-oriented Matplotlib API on the Agg canvas
 (no pyplot, so no global state and no display needed), at a fixed size and
@@ -36,6 +38,9 @@ __all__ = [
     "FIGURE_METRICS",
     "Metric",
     "write_report",
+    "heatmap_figure",
+    "curve_figure",
+    "curve_data",
     "grid_matrix",
     "grid_status",
     "swept_parameters",
@@ -364,16 +369,29 @@ def _tick_positions(n: int) -> np.ndarray:
     return np.unique(np.linspace(0, n - 1, MAX_TICKS).round().astype(int))
 
 
-def _heatmap(df: pd.DataFrame, metric: Metric, x: str, y: str, path: Path) -> Path:
-    """One heat map figure: a panel per mode, shared colour scale, special cells for failed / not settled."""
-    modes = modes_of(df)
-    mats = {m: grid_matrix(df, m, metric.column, x, y) for m in modes}
-    stats = {m: grid_status(df, m, x, y) for m in modes}
-    values = np.concatenate([mats[m][2].ravel() * metric.scale for m in modes]) if modes else np.array([])
+def _limits(values: np.ndarray) -> tuple[float, float]:
+    """Colour limits: the finite values' min and max (widened by 0.5 if equal; 0..1 if none)."""
     finite = values[np.isfinite(values)]
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if vmin == vmax:
         vmin, vmax = vmin - 0.5, vmax + 0.5
+    return vmin, vmax
+
+
+def heatmap_figure(df: pd.DataFrame, metric: Metric, x: str, y: str,
+                   shared_scale: bool = False) -> Figure:
+    """One heat map figure: a panel per mode, special cells for failed / not settled, and a
+    colour scale per panel from that mode's own minimum to maximum (its own colour bar), or
+    with ``shared_scale`` one scale over both modes (one colour bar)."""
+    modes = modes_of(df)
+    mats = {m: grid_matrix(df, m, metric.column, x, y) for m in modes}
+    stats = {m: grid_status(df, m, x, y) for m in modes}
+    scaled = {m: mats[m][2] * metric.scale for m in modes}
+    if shared_scale:
+        both = np.concatenate([scaled[m].ravel() for m in modes]) if modes else np.array([])
+        limits = {m: _limits(both) for m in modes}
+    else:
+        limits = {m: _limits(scaled[m].ravel()) for m in modes}
 
     fig = _new_figure()
     axes = fig.subplots(1, max(len(modes), 1), squeeze=False)[0]
@@ -381,8 +399,9 @@ def _heatmap(df: pd.DataFrame, metric: Metric, x: str, y: str, path: Path) -> Pa
     image = None
     any_failed = any_unsettled = any_missing = False
     for ax, mode in zip(axes, modes):
-        xs, ys, z = mats[mode]
-        z = z * metric.scale
+        xs, ys, _ = mats[mode]
+        z = scaled[mode]
+        vmin, vmax = limits[mode]
         status = stats[mode]
         image = ax.imshow(
             np.ma.masked_invalid(z), origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax,
@@ -415,7 +434,10 @@ def _heatmap(df: pd.DataFrame, metric: Metric, x: str, y: str, path: Path) -> Pa
         ax.set_xlabel(x)
         ax.set_ylabel(y)
         ax.set_title(mode.upper())
-    if image is not None:
+        if not shared_scale:
+            bar = fig.colorbar(image, ax=ax, shrink=0.9)
+            bar.set_label(f"{mode.upper()} {metric.header}", fontsize=8)
+    if shared_scale and image is not None:
         bar = fig.colorbar(image, ax=list(axes), shrink=0.9)
         bar.set_label(metric.header)
     handles = []
@@ -428,8 +450,51 @@ def _heatmap(df: pd.DataFrame, metric: Metric, x: str, y: str, path: Path) -> Pa
         handles.append(Patch(facecolor=MISSING_COLOUR, edgecolor="black", label="no data"))
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8)
-    fig.suptitle(f"{metric.header} over {x} × {y}")
-    return _save(fig, path)
+    scale = "one colour scale" if shared_scale else "a colour scale per panel"
+    fig.suptitle(f"{metric.header} over {x} × {y} ({scale})")
+    return fig
+
+
+def _heatmap(df: pd.DataFrame, metric: Metric, x: str, y: str, path: Path,
+             shared_scale: bool = False) -> Path:
+    return _save(heatmap_figure(df, metric, x, y, shared_scale), path)
+
+
+def curve_data(df: pd.DataFrame, mode: str, metric: str, x: str) -> tuple[np.ndarray, np.ndarray]:
+    """A one-parameter grid's ``(xs, values)`` of one mode, sorted by the parameter, in the
+    data's units (SI); NaN for a failed point or an undefined metric (a gap in the line)."""
+    sub = df[df["mode"] == mode].sort_values(x, kind="stable")
+    v = _numeric(sub[metric])
+    if "status" in sub.columns:
+        v = np.where((sub["status"] == "ok").to_numpy(), v, np.nan)
+    return sub[x].to_numpy(dtype=float), v
+
+
+def curve_figure(df: pd.DataFrame, metric: Metric, x: str) -> Figure:
+    """The metric against the one swept parameter ``x``: a line per mode (markers at the
+    points; a gap where a point failed or the metric is undefined)."""
+    fig = _new_figure()
+    ax = fig.subplots()
+    for k, mode in enumerate(modes_of(df)):
+        colour = MODE_COLOURS.get(mode, f"C{k + 2}")
+        xs, v = curve_data(df, mode, metric.column, x)
+        sub = df[df["mode"] == mode]
+        failed = int((sub["status"] != "ok").sum()) if "status" in sub.columns else 0
+        undefined = int(np.isnan(v).sum()) - failed
+        extra = []
+        if undefined:
+            extra.append(f"{undefined} {'not settled' if metric.column.startswith('settling') else 'undefined'}")
+        if failed:
+            extra.append(f"{failed} failed")
+        suffix = f" ({', '.join(extra)})" if extra else ""
+        ax.plot(xs, v * metric.scale, marker="o", markersize=3, color=colour,
+                label=f"{mode.upper()}{suffix}")
+    ax.set_xlabel(x)
+    ax.set_ylabel(metric.header)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.suptitle(f"{metric.header} against {x}")
+    return fig
 
 
 def _histogram(df: pd.DataFrame, metric: Metric, path: Path) -> Path:
@@ -484,14 +549,18 @@ def _histogram(df: pd.DataFrame, metric: Metric, path: Path) -> Path:
 # --------------------------------------------------------------------------- #
 
 
-def write_report(df: pd.DataFrame, sweep: Any, out_dir: Path) -> list[Path]:
+def write_report(df: pd.DataFrame, sweep: Any, out_dir: Path,
+                 shared_scale: bool = False, figures: bool = True) -> list[Path]:
     """Write summary.md and the figures of a sweep into ``out_dir``; return the paths written.
 
     ``sweep`` is duck-typed: ``parameters`` (list of names), ``samples``
     (> 0 for Monte-Carlo) and ``markdown()`` (Markdown) are used when present;
     ``None`` is accepted and everything is derived from ``df``.
-    Two-parameter grids get heat maps ``heatmap_<metric>.png``; every other
-    sweep (Monte-Carlo, one or three+ parameters) gets histograms ``hist_<metric>.png``.
+    One-parameter grids get curves ``curve_<metric>.png`` (the metric against the
+    parameter, a line per mode); two-parameter grids get heat maps
+    ``heatmap_<metric>.png`` (a colour scale per mode, or one with ``shared_scale``);
+    every other sweep (Monte-Carlo, three or more parameters) gets histograms
+    ``hist_<metric>.png``. ``figures=False``: the summary only.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -504,12 +573,15 @@ def write_report(df: pd.DataFrame, sweep: Any, out_dir: Path) -> list[Path]:
     summary.write_text(_summary(df, sweep, params, grid), encoding="utf-8")
     written.append(summary)
 
-    for name in FIGURE_METRICS:
+    for name in FIGURE_METRICS if figures else ():
         metric = METRICS[name]
         if name not in df.columns:
             continue
-        if grid and len(params) == 2:
-            written.append(_heatmap(df, metric, params[0], params[1], out_dir / f"heatmap_{name}.png"))
+        if grid and len(params) == 1:
+            written.append(_save(curve_figure(df, metric, params[0]), out_dir / f"curve_{name}.png"))
+        elif grid and len(params) == 2:
+            written.append(_heatmap(df, metric, params[0], params[1],
+                                    out_dir / f"heatmap_{name}.png", shared_scale))
         else:
             written.append(_histogram(df, metric, out_dir / f"hist_{name}.png"))
     return written

@@ -7,7 +7,9 @@ integration-tests/python/master.py, which equals the Rust master's bit for bit:
    Instantiated), plant then controller: ``fmi2SetupExperiment(0, stop)`` and the
    parameters (while Instantiated);
 2. controller, then plant: enter and exit initialization mode;
-3. at each communication point ``t_k = k*h``, ``k = 0..n`` (``n = stop/h``): the plant's
+3. at each communication point ``t_k = k*h``, ``k = 0..n`` (``spec.communication_steps``:
+   when ``h`` does not divide ``stop``, a last shorter step ends at ``stop``; the last
+   point is ``t_(n-1) + h_(n-1)``, as scara-master records it): the plant's
    theta1, theta2 -> the controller's inputs; the controller's tau1, tau2 (+ the
    disturbance) -> the plant's inputs; a row ``(t_k, theta, tau)`` is recorded with the
    controller's torques; then, except at the last point, the controller and the plant step
@@ -76,15 +78,20 @@ def digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def unpack(data: bytes, key: Optional[str] = None) -> Path:
-    """Extracts an FMU archive given as bytes into a temporary directory, once per process
-    and content; returns that directory. Workers get the bytes, never a client path."""
+def unpack(data: bytes, key: Optional[str] = None, root: Optional[str | Path] = None) -> Path:
+    """Extracts an FMU archive given as bytes into a temporary directory ``scara-sweep-*``
+    (under ``root`` if given, created if missing, else the system's temporary directory),
+    once per process and content; returns that directory. Workers get the bytes, never a
+    client path. ``forget_unpacked`` removes the directories again."""
     key = key or digest(data)
     with _UNPACK_LOCK:
         d = _UNPACKED.get(key)
         if d is not None and d.is_dir():
             return d
-        tmp = Path(tempfile.mkdtemp(prefix=f"scara-sweep-{key[:12]}-"))
+        if root is not None:
+            Path(root).mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f"scara-sweep-{key[:12]}-",
+                                    dir=None if root is None else str(root)))
         archive = tmp / "archive.fmu"
         archive.write_bytes(data)
         unzipped = tmp / "fmu"
@@ -92,6 +99,17 @@ def unpack(data: bytes, key: Optional[str] = None) -> Path:
         archive.unlink()
         _UNPACKED[key] = unzipped
         return unzipped
+
+
+def forget_unpacked() -> int:
+    """Removes every directory ``unpack`` made in this process (and forgets them); returns
+    how many. Instances loaded from them must have been freed (``execute.release_worker``)."""
+    with _UNPACK_LOCK:
+        dirs = list(_UNPACKED.values())
+        _UNPACKED.clear()
+    for d in dirs:
+        shutil.rmtree(d.parent, ignore_errors=True)
+    return len(dirs)
 
 
 # -- one instance ------------------------------------------------------------------------------
@@ -275,7 +293,8 @@ class Rig:
         ``controller.<var>``, in order, the last of a name wins), communication step ``step``
         [s] up to ``stop`` [s] and the constant torque ``disturbance`` [N·m] added to the
         plant's inputs. Raises ``PointFailed`` with the FMUs' messages."""
-        n = communication_steps(step, stop)
+        grid = communication_steps(step, stop)
+        n = len(grid)
         plant_p: list[tuple[str, float]] = []
         ctrl_p: list[tuple[str, float]] = []
         for name, value in params:
@@ -317,8 +336,10 @@ class Rig:
                                     controller.fmi2DoStep)
             pv_theta, pv_tau, cv_theta, cv_tau = (self._plant_theta, self._plant_tau,
                                                   self._ctrl_theta, self._ctrl_tau)
+            last_t, last_h = grid[-1]
             for k in range(n + 1):
-                t = k * step
+                # t_k and h_k of the grid; the end point is t_(n-1) + h_(n-1) (Rust's ``end``).
+                t, hk = grid[k] if k < n else (last_t + last_h, 0.0)
                 p_get(pc, pv_theta, 2, th)
                 c_set(cc, cv_theta, 2, th)
                 c_get(cc, cv_tau, 2, tq)
@@ -334,8 +355,8 @@ class Rig:
                 tau[k, 0] = tq[0]
                 tau[k, 1] = tq[1]
                 if k < n:
-                    c_step(cc, t, step, 1)
-                    p_step(pc, t, step, 1)
+                    c_step(cc, t, hk, 1)
+                    p_step(pc, t, hk, 1)
             stage = "terminate"
             controller.terminate()
             plant.terminate()

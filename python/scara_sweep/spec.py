@@ -26,7 +26,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Optional, Sequence
+from typing import Any, Callable, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -50,6 +50,11 @@ class ParameterInfo:
     start: Optional[float]
     min: Optional[float]
     max: Optional[float]
+    #: The variable's unit (``None`` without one) and what a value may be given in: the unit
+    #: itself ``(unit, 1, 0)``, then its display units ``(name, factor, offset)`` as declared
+    #: in the modelDescription.xml (FMI 2.0: ``shown = factor * value + offset``).
+    unit: Optional[str] = None
+    units: tuple[tuple[str, float, float], ...] = ()
 
 
 def _number(text: Any) -> Optional[float]:
@@ -81,12 +86,19 @@ class ParameterTable:
         names: list[str] = []
         for prefix, path in (("plant", plant_fmu), ("controller", controller_fmu)):
             md = read_model_description(str(path))
+            units = {u.name: ((u.name, 1.0, 0.0),
+                              *((d.name, float(d.factor), float(d.offset))
+                                for d in u.displayUnits))
+                     for u in md.unitDefinitions}
             for v in md.modelVariables:
                 full = f"{prefix}.{v.name}"
                 names.append(full)
                 if v.causality == "parameter":
+                    unit = v.unit or getattr(v.declaredType, "unit", None)
                     params[full] = ParameterInfo(full, v.type, _number(v.start),
-                                                 _number(v.min), _number(v.max))
+                                                 _number(v.min), _number(v.max), unit,
+                                                 units.get(unit, ((unit, 1.0, 0.0),))
+                                                 if unit else ())
         return cls(params, names)
 
     @classmethod
@@ -243,7 +255,8 @@ class SweepSpec:
     def validate(self, table: ParameterTable) -> None:
         """``SpecError`` for an unknown or non-settable name, a name given twice, a
         non-integral value of an integer parameter, ``controller.mode`` outside ``--mode``,
-        a bad sample count or a step that does not divide the stop time."""
+        a bad sample count or a step and stop time that make no time grid
+        (``communication_steps``)."""
         seen: dict[str, str] = {}
         for kind, names in (("--grid", self.grid), ("--uniform", self.uniform),
                             ("--normal", self.normal),
@@ -293,25 +306,104 @@ class SweepSpec:
                             f"non-integral value(s) {bad}")
 
 
-def communication_steps(step: float, stop: float) -> int:
-    """The number of whole communication steps of ``step`` [s] in ``[0, stop]``
-    (``steps()`` of integration-tests/python/master.py); ``SpecError`` if it does not
-    divide the interval."""
-    if not (step > 0 and math.isfinite(step) and stop > 0 and math.isfinite(stop)):
-        raise SpecError(f"--step {step} / --stop {stop}: need positive finite values")
-    n = round(stop / step)
-    if not math.isclose(n * step, stop, rel_tol=0.0, abs_tol=1e-9 * max(1.0, abs(stop))):
-        raise SpecError(f"--step {step} does not divide [0, {stop}]")
-    return n
+def communication_steps(step: float, stop: float,
+                        start: float = 0.0) -> list[tuple[float, float]]:
+    """The communication steps ``(t_k, h_k)`` from ``start`` to ``stop`` [s] with the step
+    ``step`` [s]: ``t_k = start + k*step`` (computed, never summed) and ``h_k = step``, except
+    that when ``(stop - start)/step`` is not an integer (within a relative 1e-9) a last,
+    shorter step ``h = stop - t_last`` ends at ``stop``. scara-master/src/master.rs
+    ``communication_steps`` is the reference: the same grid, float for float. ``SpecError``
+    for a step that is not finite and > 0, a stop not after the start, or more than 1e9
+    steps."""
+    if not (math.isfinite(step) and step > 0 and math.isfinite(start) and math.isfinite(stop)
+            and stop > start):
+        raise SpecError(f"need a finite step > 0 and start < stop (start = {fmt(start)}, "
+                        f"--step {fmt(step)}, --stop {fmt(stop)})")
+    ratio = (stop - start) / step
+    if ratio > 1e9:
+        raise SpecError(f"{fmt(ratio)} steps of {fmt(step)} s from {fmt(start)} to "
+                        f"{fmt(stop)} are too many")
+    nearest = round(ratio)
+    if abs(ratio - nearest) <= 1e-9 * max(float(nearest), 1.0) and nearest >= 1:
+        return [(start + k * step, step) for k in range(nearest)]
+    full = math.floor(ratio)
+    steps = [(start + k * step, step) for k in range(full)]
+    t = start + full * step
+    steps.append((t, stop - t))
+    return steps
+
+
+def fmt(v: float) -> str:
+    """A number as printed in messages: rounded to 12 significant digits (float noise gone:
+    1.4000000000000001 -> 1.4), then its shortest round-trip form, without a trailing
+    ``.0`` (2.0 -> 2, as Rust prints it)."""
+    v = float(v)
+    if not math.isfinite(v):
+        return repr(v)
+    text = repr(float(f"{v:.12g}"))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def quantity(info: Optional[ParameterInfo], text: Any, what: str) -> float:
+    """The value ``text`` of the parameter ``info`` in its unit (SI): a number is in that
+    unit already; ``<number><unit>`` (spaces allowed between) converts from the unit or one
+    of its display units, ``value = (shown - offset) / factor`` (FMI 2.0 DisplayUnit). A
+    suffix that is no unit of the variable is refused naming those that are (the wording of
+    scara-master/src/params.rs ``quantity``). ``what`` prefixes the message."""
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        return float(text)
+    s = str(text).strip()
+    full = info.name if info is not None else "the value"
+    try:
+        return float(s)
+    except ValueError:
+        pass
+    units = info.units if info is not None else ()
+    for name, factor, offset in units:
+        if s.endswith(name):
+            try:
+                shown = float(s[: len(s) - len(name)].rstrip())
+            except ValueError:
+                continue
+            return (shown - offset) / factor
+    # The longest prefix that is a number; the rest is what was meant as a unit.
+    split = next((i for i in range(len(s), 0, -1) if _is_number(s[:i].rstrip())), None)
+    if split is None:
+        raise SpecError(f"{what}: `{s}` is not a number")
+    rest = s[split:].strip()
+    if units:
+        unit = units[0][0]
+        names = "|".join(n for n, _, _ in units)
+        raise SpecError(f"{what}: `{rest}` is not a unit of {full} (its unit is {unit}; give "
+                        f"{names} or a plain number in {unit})")
+    raise SpecError(f"{what}: `{rest}`: {full} has no unit; give a plain number")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def is_bare(text: Any) -> bool:
+    """Whether ``text`` is a plain number (no unit suffix)."""
+    return (isinstance(text, (int, float)) and not isinstance(text, bool)) or \
+        _is_number(str(text).strip())
 
 
 # -- parsing of the option values ------------------------------------------------------------
 
-def _float(text: str, what: str) -> float:
+def _float(text: Any, what: str) -> float:
     try:
         return float(text)
-    except ValueError:
+    except (TypeError, ValueError):
         raise SpecError(f"{what}: {text!r} is not a number") from None
+
+
+#: Reads one value of a parameter (``quantity`` bound to the parameter, or ``_float``).
+Number = Callable[[Any, str], float]
 
 
 def split_assignment(text: str, what: str) -> tuple[str, str]:
@@ -322,18 +414,15 @@ def split_assignment(text: str, what: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
-def parse_grid_values(text: Any, what: str) -> list[float]:
+def parse_grid_values(text: Any, what: str, number: Number = _float) -> list[float]:
     """``"LO:HI:N"`` -> N values ``linspace(LO, HI, N)`` (to 15 significant digits); a list of
-    numbers -> those values."""
+    numbers -> those values. ``number`` reads LO, HI and the list's values (units: cli)."""
     if isinstance(text, (list, tuple)):
-        try:
-            return [float(v) for v in text]
-        except (TypeError, ValueError):
-            raise SpecError(f"{what}: {text!r} is not a list of numbers") from None
+        return [number(v, what) for v in text]
     parts = str(text).split(":")
     if len(parts) != 3:
         raise SpecError(f"{what}: {text!r}: expected LO:HI:N")
-    lo, hi = _float(parts[0], what), _float(parts[1], what)
+    lo, hi = number(parts[0], what), number(parts[1], what)
     try:
         n = int(parts[2])
     except ValueError:
@@ -348,15 +437,16 @@ def parse_grid_values(text: Any, what: str) -> list[float]:
     return [float(f"{v:.15g}") for v in np.linspace(lo, hi, n)]
 
 
-def parse_pair(text: Any, sep: str, what: str) -> tuple[float, float]:
-    """``"A<sep>B"`` or ``[A, B]`` -> (A, B)."""
+def parse_pair(text: Any, sep: str, what: str,
+               number: Number = _float) -> tuple[float, float]:
+    """``"A<sep>B"`` or ``[A, B]`` -> (A, B), each read by ``number``."""
     if isinstance(text, (list, tuple)):
         parts = list(text)
     else:
         parts = str(text).split(sep)
     if len(parts) != 2:
         raise SpecError(f"{what}: {text!r}: expected two numbers separated by {sep!r}")
-    return _float(str(parts[0]), what), _float(str(parts[1]), what)
+    return number(parts[0], what), number(parts[1], what)
 
 
 def parse_disturbance(text: str) -> tuple[int, float]:

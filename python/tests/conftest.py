@@ -30,3 +30,6 @@ def client():
                       dashboard_address=":0") as cluster, Client(cluster) as c:
         c.wait_for_workers(2)
         yield c
+        from scara_sweep.execute import release_worker
+
+        c.run(release_worker)  # no extracted archive left in the temporary directory

@@ -26,7 +26,9 @@ WORKSPACE = Path(__file__).resolve().parents[2]
 CARGO = os.environ.get("CARGO", "cargo")
 
 #: (mode, swept values, scenario): the paper's IMC and PID, off-nominal tunings and plants,
-#: a different reference step, a disturbance, another step size and stop time.
+#: a different reference step, a disturbance, another step size and stop time, and steps
+#: that do not divide the stop time (a last, shorter step: 1428 of 0.7 ms and one of 0.4 ms;
+#: 230 of 1.3 ms and one of 1 ms).
 POINTS = [
     ("imc", [], Scenario()),
     ("pid", [], Scenario()),
@@ -37,6 +39,8 @@ POINTS = [
                                           ("controller.step_time", 0.05)))),
     ("imc", [("controller.lambda1", 0.005)],
      Scenario(disturbance=(0.01, -0.005))),
+    ("imc", [("controller.lambda1", 0.02)], Scenario(step=7e-4, stop=1.0)),
+    ("pid", [], Scenario(step=1.3e-3, stop=0.3, fixed=(("controller.step_time", 0.05),))),
 ]
 
 

@@ -192,3 +192,51 @@ def test_monte_carlo_report(tmp_path: Path) -> None:
     # Detected without the sweep object too.
     paths = report.write_report(df, None, tmp_path / "nosweep")
     assert any(p.name == "hist_overshoot_1.png" for p in paths)
+
+
+def test_heat_maps_have_a_colour_scale_per_mode_or_a_shared_one() -> None:
+    df = grid_df()
+    metric = report.METRICS["overshoot_1"]
+    fig = report.heatmap_figure(df, metric, X, Y)
+    panels = [ax for ax in fig.axes if ax.images and ax.get_title() in ("IMC", "PID")]
+    assert [ax.get_title() for ax in panels] == ["IMC", "PID"]
+    for ax in panels:
+        mode = ax.get_title().lower()
+        ok = df[(df["mode"] == mode) & (df["status"] == "ok")]
+        values = ok[metric.column].to_numpy(dtype=float) * metric.scale
+        # Each panel's limits are its own mode's min and max (from the table, not the plot).
+        assert ax.images[0].get_clim() == (values.min(), values.max())
+    assert panels[0].images[0].get_clim() != panels[1].images[0].get_clim()
+    assert len(fig.axes) == 4  # two panels, two colour bars
+    shared = report.heatmap_figure(df, metric, X, Y, shared_scale=True)
+    ok = df[df["status"] == "ok"][metric.column].to_numpy(dtype=float) * metric.scale
+    lims = {ax.images[0].get_clim() for ax in shared.axes if ax.images and ax.get_title()}
+    assert lims == {(ok.min(), ok.max())} and len(shared.axes) == 3
+
+
+def test_one_parameter_grid_draws_curves_of_the_table(tmp_path: Path) -> None:
+    rows = []
+    for p, x in enumerate(XS):
+        for mode in ("imc", "pid"):
+            r = {"point": p, "mode": mode, X: x, "status": "ok", "message": ""}
+            r.update(_metrics_row(mode, x, 1.0))
+            if (p, mode) == (2, "pid"):
+                r["status"], r["message"] = "failed", "diverged"
+                r.update({k: math.nan for k in _metrics_row(mode, x, 1.0)})
+            rows.append(r)
+    df = _frame(rows).iloc[::-1].reset_index(drop=True)  # unsorted on purpose
+    written = report.write_report(df, None, tmp_path)
+    names = sorted(p.name for p in written)
+    assert names == sorted(["summary.md", *(f"curve_{m}.png" for m in report.FIGURE_METRICS)])
+    assert not list(tmp_path.glob("hist_*")) and not list(tmp_path.glob("heatmap_*"))
+    for name in report.FIGURE_METRICS:
+        assert png_size(tmp_path / f"curve_{name}.png") == EXPECTED_PX
+        metric = report.METRICS[name]
+        fig = report.curve_figure(df, metric, X)
+        lines = fig.axes[0].get_lines()
+        assert [ln.get_label().split(" ")[0] for ln in lines] == ["IMC", "PID"]
+        for line, mode in zip(lines, ("imc", "pid")):
+            want = {r[X]: r[name] * metric.scale if r["status"] == "ok" else math.nan
+                    for _, r in df[df["mode"] == mode].iterrows()}
+            assert list(line.get_xdata()) == sorted(want)
+            np.testing.assert_array_equal(line.get_ydata(), [want[x] for x in sorted(want)])

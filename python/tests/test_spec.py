@@ -80,7 +80,8 @@ def test_monte_carlo_is_seeded_and_crossed_with_the_grid():
     (SweepSpec(samples=3), ["--uniform"]),
     (SweepSpec(uniform={"plant.m2": (1, 0)}, samples=2), ["LO <= HI"]),
     (SweepSpec(normal={"plant.m2": (1, -1)}, samples=2), ["SIGMA"]),
-    (SweepSpec(scenario=Scenario(step=0.3, stop=1.0)), ["does not divide"]),
+    (SweepSpec(scenario=Scenario(step=0.0, stop=1.0)), ["finite step > 0"]),
+    (SweepSpec(scenario=Scenario(step=1e-3, stop=-1.0)), ["start < stop"]),
     (SweepSpec(scenario=Scenario(fixed=(("plant.mass", 1.0),))), ["--set", "plant.mass"]),
 ])
 def test_validation_errors(spec, words):

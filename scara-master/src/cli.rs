@@ -57,7 +57,8 @@
 //! maximum (in its display unit) follows. A run whose loop fails (an FMU discards a step: the
 //! closed loop diverged) still writes the rows up to the failure (to `--out`, or as the CSV on
 //! stdout), then fails with one line: `error: closed loop diverged at t = 0.2 s: plant: <the FMU's
-//! message>` ([`failure_line`]). `--summary` prints, instead of the CSV, its header and last row
+//! message>` ([`failure_line`]; the FMU's message is printed there only, not also as its
+//! `plant [Discard]: …` line, [`logging::quote_last_failure`]). `--summary` prints, instead of the CSV, its header and last row
 //! (recorded columns read once, at the end), then `rows: N`, `fnv1a64: <16 hex digits>` (FNV-1a 64
 //! of every row's time, angles and torques as little-endian `f64` bits, row by row) and each
 //! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
@@ -97,13 +98,22 @@
 //! theta2_ref,omega1_ref,omega2_ref,x,y`), and `DIR/report.md` with both, naming each file on
 //! stdout.
 //!
-//! Exit codes: 0 on success (and for `--help`), 2 for bad arguments (clap's message and the
-//! usage on stderr, nothing on stdout), 1 for a run that fails (`error: …` on stderr).
+//! Guard rails (warnings, never refusals; one `warning: …` line each on stderr before the
+//! run): a `--set` angle (unit rad) given as a bare number above a turn (`warning:
+//! controller.step_theta1=45: 45 rad = 2578°; did you mean 45deg?`), a communication step
+//! above a tenth of the run, a run that ends at or before the controller's reference step.
+//! The settings are echoed without float noise ([`params::plain`]: `stop = 1.4 s`).
+//!
+//! Exit codes: 0 on success (and for `--help`), 2 for bad arguments (on stderr clap's message
+//! with the usage, or, for a refused value such as a `--set`, the one `error: …` line and
+//! the hint `For more information, try '--help'.`; nothing on stdout), 1 for a run that fails
+//! (`error: …` on stderr; also an archive of another FMU: `--plant-fmu X is
+//! ScaraController, not ScaraPlant`).
 
 use std::{
     ffi::OsString,
     io::{self, BufWriter, Write},
-    path::PathBuf,
+    path::{Path, PathBuf},
     process::ExitCode,
 };
 
@@ -112,6 +122,7 @@ use clap::{
     builder::PossibleValue,
 };
 use fmi::schema::traits::DefaultExperiment;
+use model_description::ModelInfo;
 use serde::Serialize;
 
 use crate::{
@@ -372,6 +383,11 @@ pub struct ClosedLoop {
     /// [`Cli::from_command_line`]).
     #[arg(skip)]
     pub disturbance: [f64; 2],
+    /// The guard-rail warnings of the command line itself (a bare angle above a turn,
+    /// [`params::bare_angle_warning`]), printed on stderr before the run (filled in by
+    /// [`Cli::from_command_line`]).
+    #[arg(skip)]
+    pub warnings: Vec<String>,
     /// The master's algorithm: gauss-seidel (the controller sees the angles of t_k), jacobi
     /// (all outputs read before any input is set) or staggered (one slave after the other in
     /// --order, each set from the others' outputs after their last step)
@@ -519,6 +535,11 @@ impl ClosedLoop {
             ));
         }
         self.set = set.into_iter().map(|(n, v, _)| (n, v)).collect();
+        self.warnings = self
+            .set_args
+            .iter()
+            .filter_map(|(_, _, given)| params::bare_angle_warning(given))
+            .collect();
         let d = &self.disturbance_args;
         if let Some((first, again)) = first_repeat(d, |a, b| a.0 == b.0) {
             let name = PLANT_INPUTS[d[first].0];
@@ -662,8 +683,9 @@ fn closed_loop_set_help() -> String {
     format!(
         "Set a parameter of either FMU before initialization, named with its prefix: \
          plant.m2=0.08, controller.step_theta1=45deg (repeatable, each variable once; \
-         trajectory.<name> with --trajectory)\n\n{}{}",
+         trajectory.<name> with --trajectory)\n\n{}{}{}",
         UNITS_RULE,
+        "Inputs the master drives are refused too (the torques: --disturbance adds to them).\n",
         params::set_help(&[
             (Some("plant"), &fmu_registry::plant::PLANT),
             (Some("controller"), &fmu_registry::controller::CONTROLLER),
@@ -676,8 +698,9 @@ fn closed_loop_set_help() -> String {
 fn open_loop_set_help() -> String {
     format!(
         "Set a parameter of the plant before initialization: m2=0.08, theta1_start=30deg \
-         (repeatable, each parameter once)\n\n{}{}",
+         (repeatable, each parameter once)\n\n{}{}{}",
         UNITS_RULE,
+        "The torques are --tau1, --tau2.\n",
         params::set_help(&[(None, &fmu_registry::plant::PLANT)])
     )
 }
@@ -686,8 +709,7 @@ fn open_loop_set_help() -> String {
 const UNITS_RULE: &str = "A value is in the variable's unit (SI: rad, s, kg, m, N.m) unless a \
                           unit follows the number: the unit itself or a display unit of it \
                           (45deg = 0.785398 rad, 70mm = 0.07 m); a unit that does not fit the \
-                          variable is refused. Inputs the master drives are refused too (the \
-                          torques: --disturbance / --tau1, --tau2).\n";
+                          variable is refused. ";
 
 /// `plant.<name>` / `controller.<name>` (with `--trajectory`, `trajectory.<name>`): the
 /// slave, the variable, the column name.
@@ -747,7 +769,7 @@ impl Cli {
             },
             _ => Ok(()),
         };
-        // Unformatted: `error_text` adds the usage of the command.
+        // Unformatted: `error_text` adds the hint.
         checked.map_err(|message| {
             clap::Error::raw(
                 clap::error::ErrorKind::ArgumentConflict,
@@ -764,6 +786,8 @@ impl Cli {
             Cmd::ClosedLoop(o) => closed_loop(o),
             Cmd::Paper(o) => run_paper(o),
         };
+        // A Discard message that the failure line did not quote.
+        logging::flush_pending();
         match result {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -780,7 +804,7 @@ pub fn main() -> ExitCode {
     match Cli::from_command_line(&args) {
         Ok(cli) => cli.run(),
         Err(e) if e.use_stderr() => {
-            eprint!("{}", error_text(&e, &args));
+            eprint!("{}", error_text(&e));
             ExitCode::from(2)
         }
         Err(e) => {
@@ -791,28 +815,24 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// clap's message for a bad command line `args`, always with the usage of the command (clap
-/// leaves it out of some messages, such as an invalid value).
-pub fn error_text(e: &clap::Error, args: &[OsString]) -> String {
+/// clap's message for a bad command line: clap's own text where it shows the usage
+/// (an unknown argument, an option given twice, a missing value), else the message alone (a
+/// `--set` value refused, a variable given twice, ...: one `error: …` line, no usage block)
+/// followed by the hint `For more information, try '--help'.`.
+pub fn error_text(e: &clap::Error) -> String {
     let text = e.render().to_string();
-    if text.contains("\nUsage: ") {
+    if text.contains("\nUsage: ") || text.contains("\nFor more information") {
         return text;
     }
-    let mut cli = Cli::command();
-    let sub = args.get(1).and_then(|a| a.to_str());
-    let usage = match sub.and_then(|name| cli.find_subcommand_mut(name)) {
-        Some(cmd) => cmd.render_usage(),
-        None => cli.render_usage(),
-    };
-    match text.find("\nFor more information") {
-        Some(i) => format!("{}\n{usage}\n{}", &text[..i], &text[i..]),
-        None => format!("{text}\n{usage}\n"),
-    }
+    format!("{}\n\n{HELP_HINT}\n", text.trim_end())
 }
+
+/// The line after a bad command line's message (clap's wording).
+const HELP_HINT: &str = "For more information, try '--help'.";
 
 fn open_loop(o: &OpenLoop) -> Result<(), Box<dyn std::error::Error>> {
     let fmu = match &o.fmu {
-        Some(path) => Fmu::load(path)?,
+        Some(path) => load_as(path, "--fmu", &fmu_registry::plant::PLANT)?,
         None => Fmu::plant()?,
     };
     let md = fmu.model_description();
@@ -831,17 +851,38 @@ fn open_loop(o: &OpenLoop) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The plant and controller archives: the given paths or the packaged ones.
+/// The archive at `path`, given as `option`, which must be the FMU `expected` (its
+/// modelIdentifier): another one is refused before anything is set, `--plant-fmu
+/// ScaraController.fmu is ScaraController, not ScaraPlant`.
+pub fn load_as(path: &Path, option: &str, expected: &ModelInfo) -> Result<Fmu, String> {
+    let fmu = Fmu::load(path).map_err(|e| format!("{option} {}: {e}", path.display()))?;
+    let id = fmu.model_identifier();
+    if id != expected.model_identifier {
+        return Err(format!(
+            "{option} {} is {id}, not {}",
+            path.display(),
+            expected.model_identifier
+        ));
+    }
+    Ok(fmu)
+}
+
+/// The plant and controller archives: the given paths (checked: [`load_as`]) or the
+/// packaged ones.
 fn load_pair(
     plant: Option<&PathBuf>,
     controller: Option<&PathBuf>,
-) -> Result<(Fmu, Fmu), MasterError> {
+) -> Result<(Fmu, Fmu), Box<dyn std::error::Error>> {
     let plant = match plant {
-        Some(path) => Fmu::load(path)?,
+        Some(path) => load_as(path, "--plant-fmu", &fmu_registry::plant::PLANT)?,
         None => Fmu::plant()?,
     };
     let controller = match controller {
-        Some(path) => Fmu::load(path)?,
+        Some(path) => load_as(
+            path,
+            "--controller-fmu",
+            &fmu_registry::controller::CONTROLLER,
+        )?,
         None => Fmu::controller()?,
     };
     Ok((plant, controller))
@@ -869,16 +910,20 @@ fn scenario_line(
     let overrides = if set.is_empty() {
         "none".to_owned()
     } else {
-        let parts: Vec<String> = set.iter().map(|(n, v)| format!("{n}={v}")).collect();
+        let parts: Vec<String> = set
+            .iter()
+            .map(|(n, v)| format!("{n}={}", params::plain(*v)))
+            .collect();
         parts.join(" ")
     };
+    let (step, stop) = (params::plain(step), params::plain(stop));
     let mut line = format!(
         "scenario: mode {mode}, structure {structure}, algorithm {algorithm}, h = {step} s, \
          stop = {stop} s, overrides: {overrides}"
     );
     for (name, d) in ["tau1", "tau2"].iter().zip(disturbance) {
         if d != 0.0 {
-            line.push_str(&format!(", disturbance {name} += {d} N.m"));
+            line.push_str(&format!(", disturbance {name} += {} N.m", params::plain(d)));
         }
     }
     line
@@ -912,12 +957,16 @@ fn instantiate_all(
 }
 
 /// The trajectory archive of `--trajectory`: `--trajectory-fmu` or the packaged one.
-fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, MasterError> {
+fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, Box<dyn std::error::Error>> {
     if o.trajectory.is_none() {
         return Ok(None);
     }
     Ok(Some(match &o.trajectory_fmu {
-        Some(path) => Fmu::load(path)?,
+        Some(path) => load_as(
+            path,
+            "--trajectory-fmu",
+            &fmu_registry::trajectory::TRAJECTORY,
+        )?,
         None => Fmu::packaged(fmu_registry::trajectory::TRAJECTORY.model_identifier)?,
     }))
 }
@@ -987,7 +1036,7 @@ pub fn failure_line(failure: &LoopFailure, fmu_message: Option<&str>) -> String 
 /// instance logged).
 fn loop_error(failure: &LoopFailure) -> Box<dyn std::error::Error> {
     let message = match &failure.error {
-        MasterError::Call { instance, .. } => logging::last_failure(instance),
+        MasterError::Call { instance, .. } => logging::quote_last_failure(instance),
         _ => None,
     };
     failure_line(failure, message.as_deref()).into()
@@ -1063,6 +1112,36 @@ fn recorded_table(o: &ClosedLoop, run: &CoupledRun) -> String {
             params::short(last),
             params::short(min),
             params::short(max)
+        ));
+    }
+    out
+}
+
+/// The guard-rail warnings of a run from t = 0 to `stop` with the communication step `step`
+/// (before it starts; each one line on stderr): a step larger than a tenth of the window
+/// (`warning: --step 2 s is more than a tenth of the 1 s run: …`), and, for the controller's
+/// internal step at `step_time` (`None` with `--trajectory`), a run that ends at or before it
+/// (`warning: --stop 0.05 s ends before the reference step at controller.step_time = 0.1 s: …`).
+/// Steps and windows the grid refuses (not finite, not positive) give none: their error
+/// follows.
+fn run_warnings(step: f64, stop: f64, step_time: Option<f64>) -> Vec<String> {
+    let mut out = Vec::new();
+    let window = stop;
+    if step.is_finite() && step > 0.0 && window.is_finite() && window > 0.0 && step > window / 10.0
+    {
+        out.push(format!(
+            "warning: --step {} s is more than a tenth of the {} s run: the response is \
+             sampled too coarsely to measure",
+            params::plain(step),
+            params::plain(window)
+        ));
+    }
+    if let Some(t_step) = step_time.filter(|&t| stop.is_finite() && stop <= t) {
+        out.push(format!(
+            "warning: --stop {} s ends before the reference step at controller.step_time = {} \
+             s: no step response to measure",
+            params::plain(stop),
+            params::plain(t_step)
         ));
     }
     out
@@ -1144,6 +1223,19 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         }
         (None, None) => default_stop,
     };
+    // The guard rails: warnings, never refusals, before the run.
+    let step_time = match o.trajectory {
+        Some(_) => None,
+        None => Some(paper::controller_value(&controller, &params, "step_time")?),
+    };
+    for warning in o
+        .warnings
+        .iter()
+        .cloned()
+        .chain(run_warnings(step, stop, step_time))
+    {
+        eprintln!("{warning}");
+    }
     let scenario = Scenario {
         params: params.clone(),
         torque_offset: o.disturbance,
@@ -1268,7 +1360,11 @@ fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
         runs.push(r);
     }
     let trajectory = match &o.trajectory_fmu {
-        Some(path) => Fmu::load(path)?,
+        Some(path) => load_as(
+            path,
+            "--trajectory-fmu",
+            &fmu_registry::trajectory::TRAJECTORY,
+        )?,
         None => Fmu::packaged(fmu_registry::trajectory::TRAJECTORY.model_identifier)?,
     };
     let mut tracking = Vec::new();
@@ -1297,11 +1393,7 @@ mod tests {
 
     /// What `scara-master args` prints for bad arguments.
     fn printed(args: &[&str]) -> String {
-        let os: Vec<OsString> = std::iter::once("scara-master")
-            .chain(args.iter().copied())
-            .map(OsString::from)
-            .collect();
-        error_text(&parse(args).unwrap_err(), &os)
+        error_text(&parse(args).unwrap_err())
     }
 
     /// The parsed `closed-loop args`, or the text `scara-master` prints for them.
@@ -1312,6 +1404,114 @@ mod tests {
             Cmd::ClosedLoop(o) => Ok(*o),
             other => panic!("{other:?}"),
         }
+    }
+
+    /// The text of a bad command line: clap's own, which shows the command's usage (an
+    /// unknown argument, an option given twice), or the message alone, one `error: …` line
+    /// (and clap's list of the possible values) followed by the hint, without the usage block
+    /// (item 12 of the front-door issue: a `--set` error was followed by 13 lines of usage).
+    fn assert_brief_or_clap(e: &str) {
+        if e.contains("\nUsage: scara-master ") {
+            return;
+        }
+        let lines: Vec<&str> = e.lines().collect();
+        assert!(lines[0].starts_with("error: "), "{e}");
+        assert_eq!(lines[lines.len() - 2..], ["", HELP_HINT], "{e}");
+        assert!(
+            lines[1..lines.len() - 2].iter().all(|l| l.is_empty()
+                || l.starts_with("  [possible values: ")
+                || l.starts_with("  tip: ")),
+            "{e}"
+        );
+    }
+
+    /// Every error of a `--set` value is its one line and the hint.
+    #[test]
+    fn a_set_error_is_one_line_and_the_hint() {
+        for (args, message) in [
+            (
+                &["closed-loop", "--set", "controller.step_theta1=45mm"][..],
+                "error: invalid value 'controller.step_theta1=45mm' for '--set \
+                 <plant.name=value|controller.name=value>': `mm` is not a unit of \
+                 controller.step_theta1 (its unit is rad; give rad|deg or a plain number in rad)",
+            ),
+            (
+                &[
+                    "closed-loop",
+                    "--set",
+                    "plant.m2=0.08",
+                    "--set",
+                    "plant.m2=0.09",
+                ],
+                "error: plant.m2 is given twice: `--set plant.m2=0.08` and `--set plant.m2=0.09`; \
+                 give it once",
+            ),
+            (
+                &["open-loop", "--set", "mm2=1"],
+                "error: invalid value 'mm2=1' for '--set <name=value>': ScaraPlant has no \
+                 variable `mm2`; its parameters, closest first: m2, m1",
+            ),
+        ] {
+            let e = printed(args);
+            let lines: Vec<&str> = e.lines().collect();
+            assert_eq!(lines.len(), 3, "{args:?}: {e}");
+            assert!(lines[0].starts_with(message), "{args:?}: {e}");
+            assert_eq!(lines[1..], ["", HELP_HINT], "{args:?}: {e}");
+        }
+    }
+
+    /// The guard rails of a run: a step above a tenth of the window, a window that ends at
+    /// or before the reference step; warnings (lines on stderr), in that order, and none for
+    /// the paper's run (1 ms, 1 s, the step at 0.1 s) or a grid the master refuses anyway.
+    #[test]
+    fn implausible_runs_warn() {
+        assert!(run_warnings(0.001, 1.0, Some(0.1)).is_empty());
+        // Exactly a tenth is still fine; no step time (--trajectory): no step rule.
+        assert!(run_warnings(0.1, 1.0, Some(0.1)).is_empty());
+        assert!(run_warnings(0.001, 0.05, None).is_empty());
+        assert_eq!(
+            run_warnings(2.0, 1.0, Some(0.1)),
+            [
+                "warning: --step 2 s is more than a tenth of the 1 s run: the response is sampled \
+              too coarsely to measure"
+            ]
+        );
+        assert_eq!(
+            run_warnings(0.001, 0.05, Some(0.1)),
+            [
+                "warning: --stop 0.05 s ends before the reference step at controller.step_time = \
+              0.1 s: no step response to measure"
+            ]
+        );
+        // At the step time itself there is no response either; the window's number has no
+        // float noise (0.1 + 0.2).
+        let both = run_warnings(0.1, 0.1 + 0.2, Some(0.1 + 0.2));
+        assert_eq!(both.len(), 2, "{both:?}");
+        assert!(both[0].starts_with("warning: --step 0.1 s is more than a tenth of the 0.3 s run"));
+        assert!(both[1].starts_with("warning: --stop 0.3 s ends before"));
+        for (step, stop) in [(0.0, 1.0), (-1.0, 1.0), (f64::NAN, 1.0), (0.1, -1.0)] {
+            assert!(run_warnings(step, stop, None).is_empty(), "{step} {stop}");
+        }
+    }
+
+    /// A bare angle above a turn in a `--set` warns (the text as given), an angle with its
+    /// unit does not.
+    #[test]
+    fn bare_angles_warn() {
+        let o = closed(&[
+            "--set",
+            "controller.step_theta1=45",
+            "--set",
+            "controller.step_theta2=45deg",
+            "--set",
+            "plant.m2=45",
+        ])
+        .unwrap();
+        assert_eq!(
+            o.warnings,
+            ["warning: controller.step_theta1=45: 45 rad = 2578°; did you mean 45deg?"]
+        );
+        assert!(closed(&[]).unwrap().warnings.is_empty());
     }
 
     #[test]
@@ -1448,17 +1648,16 @@ mod tests {
         ] {
             let e = closed(a).unwrap_err();
             assert!(e.contains(needle), "{a:?}: {e}");
-            assert!(
-                e.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
-                "{a:?}: {e}"
-            );
+            assert_brief_or_clap(&e);
         }
         let mut all = vec!["closed-loop", "--mode", "pid", "--set", "controller.mode=2"];
         assert_eq!(parse(&all).unwrap_err().exit_code(), 2);
         all = vec!["open-loop", "--set", "m1=1", "--set", "m1=2"];
         let e = printed(&all);
-        assert!(e.contains("--set m1 is given twice"), "{e}");
-        assert!(e.contains("[--set name=value ...]"), "{e}");
+        assert_eq!(
+            e,
+            format!("error: --set m1 is given twice; give it once\n\n{HELP_HINT}\n")
+        );
         // Both joints once each are fine.
         let o = closed(&["--disturbance", "tau1=0.01", "--disturbance", "tau2=-0.01"]).unwrap();
         assert_eq!(o.disturbance, [0.01, -0.01]);
@@ -1552,11 +1751,7 @@ mod tests {
             for needle in needles {
                 assert!(e.contains(needle), "{a:?}: {e}");
             }
-            // Every error shows the command's usage.
-            assert!(
-                e.contains("[--algorithm gauss-seidel|jacobi|staggered]"),
-                "{a:?}: {e}"
-            );
+            assert_brief_or_clap(&e);
         }
     }
 
@@ -1713,7 +1908,7 @@ mod tests {
             for needle in needles {
                 assert!(e.contains(needle), "{a:?}: {e}");
             }
-            assert!(e.contains("[--trajectory line|circle]"), "{a:?}: {e}");
+            assert_brief_or_clap(&e);
         }
     }
 
@@ -1921,8 +2116,13 @@ mod tests {
         assert_eq!(o.set, [("m1".to_owned(), 0.09)]);
         assert_eq!(o.fmu, Some(PathBuf::from("p.fmu")));
         let e = printed(&["open-loop", "--set", "m2"]);
-        assert!(e.contains("expected name=value"), "{e}");
-        assert!(e.contains("[--set name=value ...]"), "{e}");
+        assert_eq!(
+            e,
+            format!(
+                "error: invalid value 'm2' for '--set <name=value>': expected name=value\n\n\
+                 {HELP_HINT}\n"
+            )
+        );
     }
 
     #[test]

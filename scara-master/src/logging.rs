@@ -13,6 +13,10 @@
 //! - keeps every FMU message, whatever the filter, so that tests can check what an instance
 //!   logged with [`take_messages`], and the command line can quote it ([`last_failure`]).
 //!
+//! A message of status Discard (the FMU refused a step: a closed loop that diverged) is held
+//! back until the next FMU message or [`flush_pending`]: the command line's one-line failure
+//! quotes it ([`quote_last_failure`]), and then it is not printed a second time.
+//!
 //! Both write through `eprint!`, so that libtest captures them.
 
 use std::sync::{Mutex, MutexGuard, Once};
@@ -30,6 +34,20 @@ pub struct FmuMessage {
 }
 
 static MESSAGES: Mutex<Vec<FmuMessage>> = Mutex::new(Vec::new());
+
+/// The stderr line of the last Discard message, not printed yet (see the module comment).
+static PENDING: Mutex<Option<String>> = Mutex::new(None);
+
+fn pending() -> MutexGuard<'static, Option<String>> {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Prints the held-back Discard line, if any.
+pub fn flush_pending() {
+    if let Some(line) = pending().take() {
+        eprintln!("{line}");
+    }
+}
 
 fn messages() -> MutexGuard<'static, Vec<FmuMessage>> {
     // A panic while holding the lock leaves plain data behind: keep using it.
@@ -56,9 +74,15 @@ impl Log for MasterLogger {
                 text: record.args().to_string(),
             };
             let line = fmu_line(&message);
+            let discard = message.level == Level::Trace;
             messages().push(message);
             if let Some(line) = line {
-                eprintln!("{line}");
+                flush_pending();
+                if discard {
+                    *pending() = Some(line);
+                } else {
+                    eprintln!("{line}");
+                }
                 return;
             }
         }
@@ -123,6 +147,19 @@ pub fn last_failure(instance: &str) -> Option<String> {
         .rev()
         .find(|m| m.instance == instance && is_failure_or_warning(m))
         .map(|m| m.text.clone())
+}
+
+/// [`last_failure`] for a message that the caller prints itself: when it is the held-back
+/// Discard line, that line is dropped (else it is printed first, as it would have been).
+pub fn quote_last_failure(instance: &str) -> Option<String> {
+    let text = last_failure(instance);
+    let mut held = pending();
+    match (&text, held.take()) {
+        (Some(t), Some(line)) if line.starts_with(instance) && line.ends_with(t.as_str()) => {}
+        (_, Some(line)) => eprintln!("{line}"),
+        _ => {}
+    }
+    text
 }
 
 /// Removes and returns the messages the instance `instance` has logged so far.

@@ -257,8 +257,8 @@ pub fn open_loop_setting(kv: &str) -> Result<(String, f64), String> {
     Ok((name.to_owned(), quantity(info, v, name, text)?))
 }
 
-/// `v` in the shortest form that reads back to the same `f64`, or with 6 significant digits
-/// when that is shorter than the shortest form (a converted display value).
+/// `v` in the shortest form that reads back to the same `f64`, or with 7 significant digits
+/// when that is shorter than the shortest form (a measured or converted value in a table).
 pub fn short(v: f64) -> String {
     let exact = format!("{v}");
     let rounded = format!("{}", format!("{v:.6e}").parse::<f64>().unwrap_or(v));
@@ -267,6 +267,42 @@ pub fn short(v: f64) -> String {
     } else {
         exact
     }
+}
+
+/// `v` without float noise, for the values of a run's settings the command line echoes (the
+/// scenario line, the warnings; the shared rule 7 of `simulate` and `sweep`): rounded to 12
+/// significant digits, then in the shortest form that reads back to that `f64`
+/// (`1.4000000000000001` is `1.4`, `0.1 + 0.2` is `0.3`, `45deg` in rad is
+/// `0.785398163397`). Non-finite values as Rust prints them.
+pub fn plain(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let rounded: f64 = format!("{v:.11e}").parse().unwrap_or(v);
+    format!("{rounded}")
+}
+
+/// The guard-rail warning for the `--set` text `kv` (`plant.name=value` /
+/// `controller.name=value` / `trajectory.name=value`): an angle (a variable whose unit is
+/// `rad`) given as a bare number (no unit suffix) larger than a turn in magnitude, |v| > 2π,
+/// is almost surely meant in degrees: `warning: controller.step_theta1=45: 45 rad = 2578°;
+/// did you mean 45deg?` (degrees rounded to an integer). `None` otherwise (a unit given, not
+/// an angle, within a turn, not a known variable).
+pub fn bare_angle_warning(kv: &str) -> Option<String> {
+    let (full, text) = kv.split_once('=')?;
+    let text = text.trim();
+    let value: f64 = text.parse().ok()?;
+    let (prefix, name) = full.split_once('.')?;
+    let &(_, _, info) = MODELS.iter().find(|(p, _, _)| *p == prefix)?;
+    let v = info.variable_by_name(name)?;
+    let is_angle = unit_of(info, v).is_some_and(|u| u.name == "rad");
+    (is_angle && value.abs() > std::f64::consts::TAU).then(|| {
+        format!(
+            "warning: {full}={text}: {} rad = {:.0}°; did you mean {text}deg?",
+            plain(value),
+            value * model_description::DEG_PER_RAD
+        )
+    })
 }
 
 /// One line per variable the `--set` of a command accepts, under a heading per FMU:
@@ -459,5 +495,47 @@ mod tests {
         assert_eq!(line("plant.m2"), "plant.m2 kg 0.064");
         assert_eq!(line("plant.l1"), "plant.l1 m|mm 0.07");
         assert!(!help.contains("plant.tau1") && !help.contains("controller.theta1_ref"));
+    }
+
+    /// Rule 7: no float noise in what is printed; every value that has a short decimal form
+    /// prints as it (the values here are the `f64`s nearest to the decimal, or sums that miss
+    /// it by an ulp).
+    #[test]
+    fn printed_numbers_have_no_float_noise() {
+        assert_eq!(1.1 + 0.3, 1.4000000000000001, "the noise this removes");
+        assert_eq!(plain(1.1 + 0.3), "1.4");
+        assert_eq!(plain(0.1 + 0.2), "0.3");
+        assert_eq!(plain(1.0), "1");
+        assert_eq!(plain(0.001), "0.001");
+        assert_eq!(plain(-2.5e-7), "-0.00000025");
+        assert_eq!(plain(std::f64::consts::FRAC_PI_4), "0.785398163397");
+        assert_eq!(plain(f64::INFINITY), "inf");
+        assert!(plain(f64::NAN).contains("NaN"));
+    }
+
+    /// Guard rail: an angle above a turn without a unit warns (and names the degrees, 45 rad
+    /// = 45·180/π = 2578.31°); a unit, a smaller angle or a variable that is no angle do not.
+    #[test]
+    fn a_bare_angle_above_a_turn_warns() {
+        assert_eq!(
+            bare_angle_warning("controller.step_theta1=45").as_deref(),
+            Some("warning: controller.step_theta1=45: 45 rad = 2578°; did you mean 45deg?")
+        );
+        assert_eq!(
+            bare_angle_warning("plant.theta2_start=-7").as_deref(),
+            Some("warning: plant.theta2_start=-7: -7 rad = -401°; did you mean -7deg?")
+        );
+        for quiet in [
+            "controller.step_theta1=45deg",
+            "controller.step_theta1=45 rad",
+            "controller.step_theta1=6.28",
+            "controller.step_theta1=-6.28",
+            "plant.m2=45",
+            "controller.lambda1=10",
+            "controller.bogus=45",
+            "controller.step_theta1",
+        ] {
+            assert_eq!(bare_angle_warning(quiet), None, "{quiet}");
+        }
     }
 }

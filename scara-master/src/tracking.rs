@@ -375,7 +375,7 @@ pub fn run_tracking_case(
     })
 }
 
-/// The metrics table of `runs` (markdown), as the report and the README show it.
+/// The metrics table of `runs` (markdown), as the report and docs/tracking.md show it.
 pub fn tracking_table(runs: &[TrackingRun]) -> String {
     let mm = |v: f64| format!("{:.2}", v * 1e3);
     let deg = |v: f64| format!("{:.3}", v.to_degrees());

@@ -9,9 +9,9 @@
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the instruction counts of the coupled step, split into plant physics, controller, FMI
 //!    layer and master, and of the plain step (`callgrind.rs`);
-//! 4. the report: `target/bench/report.md`; with `--write-docs` (a full run only) also copied
-//!    to `docs/performance.md`, and its summary table between the `performance` markers of the
-//!    README. Its headline is `coupled / plain`
+//! 4. the report: `target/bench/report.md`; with `--write-docs` (a full run only) also
+//!    written between the `performance` markers of `docs/performance.md` (the file's
+//!    hand-written part, how the benchmarks are run, follows them). Its headline is `coupled / plain`
 //!    (time and instructions), a ratio of two numbers of the same run on the same machine, so
 //!    it compares across machines where the absolute numbers do not.
 //!
@@ -55,29 +55,19 @@ struct Estimate {
     high: f64,
 }
 
-/// Where a run writes its report: always `target/bench/report.md`; the committed copies
-/// (`docs/performance.md`, the README's Performance table) only with `--write-docs`, which
-/// the command line allows only for a full run (not with `--quick`), so that noisy smoke
-/// numbers never reach tracked files.
-pub(crate) fn report_paths(
-    write_docs: bool,
-) -> (
-    std::path::PathBuf,
-    Option<(std::path::PathBuf, std::path::PathBuf)>,
-) {
+/// Where a run writes its report: always `target/bench/report.md`; the committed copy
+/// (between the `performance` markers of `docs/performance.md`, whose hand-written part
+/// follows them) only with `--write-docs`, which the command line allows only for a full run
+/// (not with `--quick`), so that noisy smoke numbers never reach tracked files.
+pub(crate) fn report_paths(write_docs: bool) -> (std::path::PathBuf, Option<std::path::PathBuf>) {
     let report = target_dir().join("bench").join("report.md");
-    let docs = write_docs.then(|| {
-        (
-            project_root().join("docs/performance.md"),
-            project_root().join("README.md"),
-        )
-    });
+    let docs = write_docs.then(|| project_root().join("docs/performance.md"));
     (report, docs)
 }
 
 /// `cargo xtask bench`: measures everything unless `measure` is false (`--report-only`), with
 /// shorter timings when `quick`, then renders the report to `target/bench/report.md` and,
-/// with `write_docs`, to the committed `docs/performance.md` and README table.
+/// with `write_docs`, into the committed `docs/performance.md`.
 pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<(), DynError> {
     let out = target_dir().join("bench");
     let criterion = target_dir().join("criterion");
@@ -103,18 +93,17 @@ pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<
     fs::write(&report_path, &report)?;
     println!("\n{report}");
     match docs {
-        Some((docs, readme)) => {
-            fs::write(&docs, &report)?;
-            update_readme(&readme, &report)?;
+        Some(docs) => {
+            replace_between_markers(&docs, BEGIN, END, &report)?;
             println!(
-                "xtask bench: wrote {}, {} and the README's Performance table",
+                "xtask bench: wrote {} and {}",
                 pretty(&report_path),
                 pretty(&docs)
             );
         }
         None => println!(
-            "xtask bench: wrote {} (the committed docs/performance.md and README table are \
-             rewritten only by a full run with --write-docs)",
+            "xtask bench: wrote {} (the committed docs/performance.md is rewritten only by a \
+             full run with --write-docs)",
             pretty(&report_path)
         ),
     }
@@ -746,7 +735,7 @@ impl Report<'_> {
                  costs {} per step (the plant's 7 right-hand-side evaluations, each bound by the \
                  latency of `sin`/`cos` and one division, and the controller's 4-state update). \
                  Removing any of these checks would break the contract the FMUs are tested \
-                 against (README, \"Reliability\"), and the target is out of reach without \
+                 against (`docs/reliability.md`), and the target is out of reach without \
                  removing them (`docs/fmi-layer-cost.md`: the layer without any value check, \
                  and without any check at all, measured the same way), so the ratio is \
                  reported, not forced.\n",
@@ -1016,34 +1005,6 @@ fn cpu_model() -> String {
                 .map(|(_, v)| v.trim().to_owned())
         })
         .unwrap_or_else(|| "unknown CPU".into())
-}
-
-/// Replaces the README's text between the markers with the report's per-call, FMPy and
-/// scale summary (everything up to the work-precision section).
-fn update_readme(readme: &Path, report: &str) -> Result<(), DynError> {
-    let body: String = report
-        .lines()
-        .skip(1) // "# Performance"
-        .filter({
-            // Everything but the work-precision section (in docs/performance.md).
-            let mut in_wp = false;
-            move |l: &&str| {
-                if l.starts_with("## ") {
-                    in_wp = l.starts_with("## Work-precision");
-                }
-                !in_wp
-            }
-        })
-        .map(|l| {
-            // One heading level down inside the README's section.
-            if l.starts_with("##") {
-                format!("#{l}\n")
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
-    replace_between_markers(readme, BEGIN, END, body.trim_start())
 }
 
 #[cfg(test)]

@@ -31,10 +31,32 @@ pub(crate) fn build_and_package(selection: Selection) -> Result<(), DynError> {
     package(selection, true)
 }
 
-/// [`build_and_package`] of the default platforms for commands whose stdout is something
-/// else: a quiet cargo build and one line per archive on stderr.
+/// [`build_and_package`] for commands that run the archives here (`simulate`, `paper`,
+/// `sweep`, `valgrind`) and whose stdout is something else: cargo's progress and one line
+/// per archive on stderr. The platforms are those of [`selection_for_a_run`]: on a fresh
+/// clone only the host's (linux64), so that the first run does not wait for the win64
+/// cross-build it does not use.
 pub(crate) fn build_and_package_quietly() -> Result<(), DynError> {
-    package(Selection::Auto, false)
+    package(selection_for_a_run(&target_dir().join("fmu")), false)
+}
+
+/// The platforms a run here needs: linux64 (the host) unless the archives in `out_dir`
+/// already carry win64 binaries (as `cargo xtask fmu` writes them when it can), which are
+/// then kept (all platforms, [`Selection::Auto`]): a run never drops a platform from the
+/// archives. On a host other than Linux, [`Selection::Auto`].
+fn selection_for_a_run(out_dir: &Path) -> Selection {
+    let carries_win64 = |fmu: &fmu_registry::Fmu| {
+        let Ok(file) = fs::File::open(out_dir.join(format!("{}.fmu", fmu.id()))) else {
+            return false;
+        };
+        zip::ZipArchive::new(file)
+            .is_ok_and(|zip| zip.file_names().any(|n| n.starts_with("binaries/win64/")))
+    };
+    if cfg!(target_os = "linux") && !FMUS.iter().any(carries_win64) {
+        Selection::Host
+    } else {
+        Selection::Auto
+    }
 }
 
 fn package(selection: Selection, report: bool) -> Result<(), DynError> {
@@ -51,14 +73,16 @@ pub(crate) fn package_into(
     check_tables()?;
     let platforms = selection.resolve()?;
 
+    let folders: Vec<&str> = platforms.iter().map(|p| p.folder).collect();
+    eprintln!(
+        "==> building the FMUs (profile release, {})",
+        folders.join(" and ")
+    );
     for platform in &platforms {
         let mut build = cargo();
         build.env("CARGO_TARGET_DIR", target);
         build.args(["build", "--release", "--target", &platform.triple]);
         build.args(["--config", &platform.rustflags_config(target)]);
-        if !report {
-            build.arg("--quiet");
-        }
         for fmu in FMUS {
             build.args(["-p", fmu.package]);
         }
@@ -66,10 +90,16 @@ pub(crate) fn package_into(
     }
 
     let out_dir = target.join("fmu");
+    eprintln!(
+        "==> packing the archives into {} and {}",
+        pretty(&out_dir),
+        pretty(&target.join("ssp"))
+    );
     fs::create_dir_all(&out_dir)?;
     for fmu in FMUS {
         let id = fmu.info.model_identifier;
-        let readme_path = crate::project_root().join(fmu.readme());
+        let readme_name = fmu.readme();
+        let readme_path = crate::project_root().join(&readme_name);
         let readme = fs::read_to_string(&readme_path).ok();
         let mut entries = vec![
             (
@@ -78,7 +108,12 @@ pub(crate) fn package_into(
             ),
             (
                 "documentation/index.html".to_owned(),
-                html::page(fmu.info, readme.as_deref()).into_bytes(),
+                html::page(
+                    fmu.info,
+                    readme.as_deref().map(|md| (readme_name.as_str(), md)),
+                )
+                .map(|page| page.into_bytes())
+                .map_err(|e| format!("documentation/index.html: {e}"))?,
             ),
         ];
         for platform in &platforms {
@@ -300,6 +335,27 @@ mod tests {
             assert_eq!(entry["folder"], fmu.folder);
             assert_eq!(entry["fuzzTarget"], fmu.fuzz_target);
         }
+    }
+
+    /// A run builds linux64 only, unless the archives there carry win64 binaries already
+    /// (then it rebuilds every platform, so that none is dropped from them).
+    #[test]
+    fn a_run_keeps_the_platforms_of_the_archives() {
+        if !cfg!(target_os = "linux") {
+            return;
+        }
+        let dir = std::env::temp_dir().join(format!("xtask-selection-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        assert_eq!(selection_for_a_run(&dir), Selection::Host, "no archives");
+        let id = FMUS[0].id();
+        let with = |binary: &str| {
+            let zip = archive(vec![(binary.to_owned(), b"bin".to_vec())]).unwrap();
+            fs::write(dir.join(format!("{id}.fmu")), zip).unwrap();
+            selection_for_a_run(&dir)
+        };
+        assert_eq!(with(&format!("binaries/linux64/{id}.so")), Selection::Host);
+        assert_eq!(with(&format!("binaries/win64/{id}.dll")), Selection::Auto);
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -13,15 +13,15 @@ const MISSING: &str = "libclang is required to build the tests: install it with 
                        (Fedora), or set LIBCLANG_PATH";
 
 /// Finds libclang, installs it when we are root on Debian/Ubuntu, or fails saying how to;
-/// prints where it was found.
+/// prints where it was found on stderr (stdout is the command's: the metrics of `simulate`).
 pub(crate) fn ensure() -> Result<(), DynError> {
     // Only Linux is probed; elsewhere bindgen reports a missing libclang itself.
     if !cfg!(target_os = "linux") {
-        println!("libclang: not probed on this OS (bindgen reports it if missing)");
+        eprintln!("libclang: not probed on this OS (bindgen reports it if missing)");
         return Ok(());
     }
     let place = find_or_install(found, "libclang", "libclang-dev", MISSING)?;
-    println!("libclang: {place}");
+    eprintln!("libclang: {place}");
     Ok(())
 }
 

@@ -9,12 +9,13 @@
 //! - `cargo xtask test`: run every test: the FMUs, `cargo test --workspace`, then the Python
 //!   (FMPy) tests in a venv at `integration-tests/python/.venv` and the sweep package's tests
 //!   (`python/tests`).
-//! - `cargo xtask simulate [options]`: the FMUs, then one closed-loop run with the Rust master
-//!   (`scara-master closed-loop`), printing the step-response metrics.
+//! - `cargo xtask simulate [options] [--plot FILE.png]`: the FMUs, then one closed-loop run
+//!   with the Rust master (`scara-master closed-loop`, built with the light `tools` profile),
+//!   printing the step-response metrics; `--plot` draws the run.
 //! - `cargo xtask sweep [options]`: the FMUs, then parameter sweeps of the closed loop on Dask
 //!   (`python -m scara_sweep`, the package in `python/`, in the venv of the Python tests).
 //! - `cargo xtask bench [--quick | --report-only]`: the benchmarks and the performance report
-//!   (`docs/performance.md`, README "Performance"); `cargo xtask bench --layer-checks`: what
+//!   (`docs/performance.md`); `cargo xtask bench --layer-checks`: what
 //!   the FMI layer's checks cost (`docs/fmi-layer-cost.md`).
 //! - `cargo xtask paper`: the paper reproduction (`scara-master paper`) into `target/paper`,
 //!   `docs/paper-report.md`, and the figures (`integration-tests/python/paper_figures.py`).
@@ -22,12 +23,15 @@
 //! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences;
 //!   `--replay <file>` replays a fuzz artifact, `--coverage` prints the generator's coverage.
 //! - `cargo xtask valgrind`: memcheck over the integration tests and an FMPy run.
+//! - `cargo xtask dist [--linux64-only] [--out DIR]`: the release bundle
+//!   `target/dist/scara-fmu-<version>/` (the archives, the docs as HTML, `SHA256SUMS`).
 //!
 //! The command line is one `clap` definition (`Cli`, `cargo xtask help`); child builds go
 //! through `$CARGO`.
 
 mod bench;
 mod callgrind;
+mod dist;
 mod fmu;
 mod fuzz;
 mod html;
@@ -95,7 +99,8 @@ enum Cmd {
     /// Build the FMUs, run them in closed loop, print the metrics (options: simulate --help)
     ///
     /// Every argument is passed on unchanged; `cargo xtask simulate --help` lists them.
-    /// Defaults: IMC, 1 ms, 0..1 s, Gauss-Seidel; with --out, also writes the CSV.
+    /// Defaults: IMC, 1 ms, 0..1 s, Gauss-Seidel; with --out, also writes the CSV; with
+    /// --plot FILE.png (this command's own option), also draws the run.
     #[command(disable_help_flag = true)]
     Simulate {
         /// The simulation's options, passed on verbatim
@@ -109,8 +114,8 @@ enum Cmd {
     /// the Python tests (integration-tests/python/.venv), then runs `python -m scara_sweep
     /// --fmu-dir target/fmu ARGS` in the project root. Every argument is passed on unchanged;
     /// `cargo xtask sweep --help` prints the package's options. Results: target/sweep.
-    /// `cargo xtask sweep --study` (alone) runs the README's robustness study (IMC and PID
-    /// over lambda1 x m2) and copies its summary and heat maps into docs/.
+    /// `cargo xtask sweep --study` (alone) runs the robustness study of docs/sweeps.md (IMC
+    /// and PID over lambda1 x m2) and copies its summary and heat maps into docs/.
     #[command(disable_help_flag = true)]
     Sweep {
         /// The sweep's options, passed on verbatim
@@ -121,13 +126,13 @@ enum Cmd {
     ///
     /// The Gauss-Seidel cases plus the Jacobi ones: target/paper/*.csv (one per case) and
     /// report.md, the figures (integration-tests/python/paper_figures.py), docs/paper-report.md
-    /// and the README's metrics table.
+    /// and the generated tables of docs/paper.md and docs/tracking.md.
     Paper,
-    /// Benchmarks and their report: docs/performance.md and the README's table
+    /// Benchmarks and their report: docs/performance.md
     ///
     /// Criterion benchmarks (the packaged FMUs through the C ABI, the same physics direct in
     /// Rust, integrator work-precision, scale) and the same coupled loop driven by FMPy; writes
-    /// target/bench/report.md, docs/performance.md and the README's Performance table.
+    /// target/bench/report.md and, with --write-docs, docs/performance.md.
     Bench {
         /// Shorter warm-up and measurement (1 s / 2 s per benchmark): a smoke run, whose report
         /// goes to target/bench/report.md only
@@ -136,8 +141,7 @@ enum Cmd {
         /// Only re-render the report from the last run's results
         #[arg(long)]
         report_only: bool,
-        /// Also write the committed report: docs/performance.md and the README's Performance
-        /// table (not with --quick); with --layer-checks: the table of
+        /// Also write the committed report into docs/performance.md (not with --quick); with --layer-checks: the table of
         /// docs/fmi-layer-cost.md
         #[arg(long)]
         write_docs: bool,
@@ -151,6 +155,22 @@ enum Cmd {
     /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
     #[command(long_about = valgrind::HELP)]
     Valgrind,
+    /// The release bundle: target/dist/scara-fmu-<version>/ and its .zip
+    ///
+    /// Builds the archives for linux64 and win64 (as `cargo xtask fmu --platform all`; fails
+    /// if win64 cannot be built, unless --linux64-only), then writes the three .fmu, both .ssp,
+    /// the documentation as HTML (html/README.html), the licences, a README.md for users
+    /// without Rust and SHA256SUMS (`sha256sum -c SHA256SUMS`) into DIR/scara-fmu-<version>/,
+    /// and the same folder as DIR/scara-fmu-<version>.zip. Two runs give the same bytes.
+    Dist {
+        /// A bundle without win64 binaries, named scara-fmu-<version>-linux64
+        #[arg(long)]
+        linux64_only: bool,
+        /// Where to write the bundle (default: target/dist; relative to the current
+        /// directory)
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
     /// libFuzzer (nightly, ASan) on random FMI call sequences, N s per target
     ///
     /// Runs each target (default: both) for --seconds; installs cargo-fuzz if missing. A
@@ -215,6 +235,7 @@ fn main() -> ExitCode {
             }
         }
         Cmd::Valgrind => valgrind::run(),
+        Cmd::Dist { linux64_only, out } => dist::run(linux64_only, out.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -261,21 +282,40 @@ fn cargo() -> Command {
     cmd
 }
 
-/// `$CARGO run --release -q -p scara-master --bin scara-master --`: the Rust master
-/// (callers build the FMUs and check libclang first).
-fn scara_master() -> Command {
-    let mut cmd = cargo();
-    cmd.args([
-        "run",
-        "--release",
-        "-q",
-        "-p",
-        "scara-master",
-        "--bin",
-        "scara-master",
-        "--",
-    ]);
-    cmd
+/// The cargo profile of the tools the xtask builds and runs (`scara-master`): `[profile.tools]`
+/// of the workspace manifest, the release build without LTO and with parallel code
+/// generation. The FMUs keep `release`.
+const TOOLS_PROFILE: &str = "tools";
+
+/// The Rust master, built first (once per process) with the tools profile, cargo's progress
+/// on stderr: a command that runs the binary `<target>/tools/scara-master` itself, in the
+/// caller's working directory (so that its relative paths are the caller's), with
+/// `CARGO_TARGET_DIR` set so that it finds the archives of `<target>/fmu` (callers build the
+/// FMUs and check libclang first).
+fn scara_master() -> Result<Command, DynError> {
+    static BUILT: std::sync::OnceLock<Result<PathBuf, String>> = std::sync::OnceLock::new();
+    let binary = BUILT
+        .get_or_init(|| {
+            eprintln!("==> building the master (scara-master, profile {TOOLS_PROFILE})");
+            let mut build = cargo();
+            build.args([
+                "build",
+                "--profile",
+                TOOLS_PROFILE,
+                "-p",
+                "scara-master",
+                "--bin",
+                "scara-master",
+            ]);
+            run(&mut build).map_err(|e| e.to_string())?;
+            Ok(target_dir()
+                .join(TOOLS_PROFILE)
+                .join(format!("scara-master{}", env::consts::EXE_SUFFIX)))
+        })
+        .clone()?;
+    let mut cmd = Command::new(binary);
+    cmd.env("CARGO_TARGET_DIR", target_dir());
+    Ok(cmd)
 }
 
 /// Runs `cmd` to completion, echoing it first; a non-zero exit is an error.
@@ -426,8 +466,7 @@ mod tests {
         );
         assert!(docs.is_none());
         let (_, docs) = crate::bench::report_paths(true);
-        let (perf, readme) = docs.unwrap();
-        assert!(perf.ends_with("docs/performance.md") && readme.ends_with("README.md"));
+        assert!(docs.unwrap().ends_with("docs/performance.md"));
     }
 
     /// `cargo xtask sweep` takes every argument as the package's, options and values alike.

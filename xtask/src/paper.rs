@@ -3,11 +3,12 @@
 //! Gauss-Seidel cases and the Jacobi ones, `jacobi` and `jacobi_compensated`, and
 //! `report.md`), copies the report to
 //! `docs/paper-report.md`, then draws the figures with `integration-tests/python/paper_figures.py`
-//! in the test venv (it writes PNGs into `<target>/paper` and copies the README's into
-//! `docs/figures`). Before that, `integration-tests/python/paper_crosscheck.py` reruns some cases
-//! with the FMPy master and appends their agreement to the report, and the README's metrics table
-//! (between its `paper-metrics` markers) and the tracking study's table and comparison with
-//! the IMC theory (between its `tracking-metrics` markers) are replaced by the report's.
+//! in the test venv (it writes PNGs into `<target>/paper` and copies those the documents show
+//! into `docs/figures`). Before that, `integration-tests/python/paper_crosscheck.py` reruns some
+//! cases with the FMPy master and appends their agreement to the report, and the metrics table
+//! of `docs/paper.md` (between its `paper-metrics` markers) and the tracking study's table and
+//! comparison with the IMC theory in `docs/tracking.md` (between its `tracking-metrics`
+//! markers) are replaced by the report's.
 
 use std::{fs, path::Path, process::Command};
 
@@ -35,16 +36,16 @@ fn lines_after<'a>(text: &'a str, heading: &str, prefix: &str) -> Result<Vec<&'a
         .collect())
 }
 
-/// Replaces the metrics table between the markers in the README with the report's.
-fn update_readme_metrics(readme: &Path, report: &str) -> Result<(), DynError> {
+/// Replaces the metrics table between the markers of `doc` (`docs/paper.md`) with the report's.
+fn update_paper_metrics(doc: &Path, report: &str) -> Result<(), DynError> {
     let table = lines_after(report, "## Metrics", "|")?;
-    replace_between_markers(readme, BEGIN, END, &format!("{}\n", table.join("\n")))
+    replace_between_markers(doc, BEGIN, END, &format!("{}\n", table.join("\n")))
 }
 
 /// Replaces the tracking study's metrics table and its comparison with the IMC theory (the
-/// bullets of "What the IMC theory predicts") between the tracking markers in the README
-/// with the report's.
-fn update_readme_tracking(readme: &Path, report: &str) -> Result<(), DynError> {
+/// bullets of "What the IMC theory predicts") between the tracking markers of `doc`
+/// (`docs/tracking.md`) with the report's.
+fn update_tracking(doc: &Path, report: &str) -> Result<(), DynError> {
     let study = report
         .split("## Tracking study")
         .nth(1)
@@ -52,7 +53,7 @@ fn update_readme_tracking(readme: &Path, report: &str) -> Result<(), DynError> {
     let table = lines_after(study, "### Metrics", "|")?;
     let bullets = lines_after(study, "### What the IMC theory predicts", "- ")?;
     replace_between_markers(
-        readme,
+        doc,
         TRACKING_BEGIN,
         TRACKING_END,
         &format!("{}\n\n{}\n", table.join("\n"), bullets.join("\n")),
@@ -68,7 +69,7 @@ pub(crate) fn run() -> Result<(), DynError> {
     if out_dir.exists() {
         fs::remove_dir_all(&out_dir)?;
     }
-    run_cmd(scara_master().arg("paper").arg("--out-dir").arg(&out_dir))?;
+    run_cmd(scara_master()?.arg("paper").arg("--out-dir").arg(&out_dir))?;
 
     // The FMPy master reruns some cases and appends its agreement to the report.
     let python = python::venv_python()?
@@ -85,8 +86,8 @@ pub(crate) fn run() -> Result<(), DynError> {
     fs::create_dir_all(root.join("docs"))?;
     fs::copy(out_dir.join("report.md"), &report)?;
     let report_text = fs::read_to_string(&report)?;
-    update_readme_metrics(&root.join("README.md"), &report_text)?;
-    update_readme_tracking(&root.join("README.md"), &report_text)?;
+    update_paper_metrics(&root.join("docs/paper.md"), &report_text)?;
+    update_tracking(&root.join("docs/tracking.md"), &report_text)?;
 
     let figures = root.join("docs/figures");
     if root.join(SCRIPT).exists() {

@@ -1,20 +1,32 @@
-//! `cargo xtask simulate [options]`: build the FMUs, then run plant and controller in closed
-//! loop with the Rust master and print the step-response metrics: `scara-master closed-loop
-//! --metrics [options]`, the options passed on unchanged.
+//! `cargo xtask simulate [options] [--plot FILE.png]`: build the FMUs, then run plant and
+//! controller in closed loop with the Rust master and print the step-response metrics:
+//! `scara-master closed-loop --metrics [options]`, the options passed on unchanged.
 //!
 //! The options are the master's (one `clap` definition, `scara_master::cli`; `cargo xtask
 //! simulate --help` prints them): defaults are the paper's (IMC, 1 ms, 0 to 1 s, the plant's
 //! DefaultExperiment; Gauss-Seidel, `--algorithm jacobi`: the Jacobi master, one step of delay
 //! on the controller's direct feedthrough). `--metrics` prints the metrics table only; with
 //! `--out` the master also writes the CSV there. The master runs in the caller's working
-//! directory, so a relative `--out` is relative to it. Bad arguments and failed runs are the
-//! master's to report (clap's message and the usage; `error: closed loop diverged at t = …`):
+//! directory, so every relative path (`--out`, `--metrics-json`, `--plant-fmu`, `--plot`) is
+//! relative to it. Bad arguments and failed runs are the master's to report (`error: …`):
 //! this command then exits with the master's exit code (2 for bad arguments, 1 for a failed
 //! run) and adds nothing after its message.
+//!
+//! Each stage says what it does on stderr (`==> building the FMUs (profile release,
+//! linux64)`, `==> packing the archives …`, `==> building the master …`, `==> running
+//! scara-master closed-loop …`), with cargo's own progress.
+//!
+//! `--plot FILE.png` (this command's own option, not the master's) draws the run: the master
+//! writes the CSV (to `--out`, else to `<target>/simulate/plot.csv`) with the references as
+//! recorded columns (`controller.theta1_ref_filtered`, `controller.theta2_ref_filtered`, the
+//! reference the controller follows; with `--trajectory` the trajectory's `theta1_ref`,
+//! `theta2_ref`, which the CSV has anyway), then `python -m scara_sweep.plot_run CSV FILE.png`
+//! (`python/scara_sweep/plot_run.py`) in the venv of the Python tests draws θ1, θ2 with their
+//! references and τ1, τ2 against time. A run that fails is drawn up to the failure.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use crate::{DynError, fmu, libclang, project_root, scara_master};
+use crate::{DynError, fmu, libclang, project_root, python, scara_master, target_dir};
 
 /// The master's command line for `cargo xtask simulate args`: `closed-loop --metrics args`
 /// (`--metrics` only once: the master refuses an option given twice); a lone `help` asks for
@@ -48,39 +60,174 @@ fn asks_for_help(args: &[&str]) -> bool {
     matches!(args, ["-h" | "--help" | "help"])
 }
 
+/// The value of the option `name` in `args` (`--name value` or `--name=value`), if given.
+fn option_value<'a>(args: &[&'a str], name: &str) -> Option<&'a str> {
+    let eq = format!("{name}=");
+    args.iter().enumerate().find_map(|(i, a)| {
+        if *a == name {
+            args.get(i + 1).copied()
+        } else {
+            a.strip_prefix(eq.as_str())
+        }
+    })
+}
+
+/// `args` without `--plot FILE` / `--plot=FILE`, and FILE: `Err` for `--plot` given twice or
+/// without a file, and with `--summary` (which writes no CSV to draw).
+fn split_plot<'a>(args: &[&'a str]) -> Result<(Vec<&'a str>, Option<&'a str>), String> {
+    let mut rest = Vec::new();
+    let mut plots = Vec::new();
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i];
+        if a == "--plot" {
+            match args.get(i + 1) {
+                Some(file) if !file.starts_with("--") => plots.push(*file),
+                _ => return Err("--plot needs a file: --plot FILE.png".to_owned()),
+            }
+            i += 2;
+            continue;
+        }
+        match a.strip_prefix("--plot=") {
+            Some("") => return Err("--plot needs a file: --plot FILE.png".to_owned()),
+            Some(file) => plots.push(file),
+            None => rest.push(a),
+        }
+        i += 1;
+    }
+    match plots[..] {
+        [] => Ok((rest, None)),
+        [_, _, ..] => Err(format!(
+            "--plot is given twice: `--plot {}` and `--plot {}`; give it once",
+            plots[0], plots[1]
+        )),
+        [file] if rest.contains(&"--summary") => Err(format!(
+            "--plot {file} cannot be used with --summary (it draws the CSV, which --summary \
+             does not write)"
+        )),
+        [file] => Ok((rest, Some(file))),
+    }
+}
+
+/// What `cargo xtask simulate --help` adds to the master's help: the option of this command.
+const PLOT_HELP: &str = "
+Option of cargo xtask simulate itself:
+      --plot <FILE.png>
+          Draw the run into FILE.png: theta1, theta2 and their references (deg), tau1, tau2
+          (N.m) against time (python -m scara_sweep.plot_run in integration-tests/python/.venv).
+          The references are recorded as columns controller.theta1_ref_filtered,
+          controller.theta2_ref_filtered (with --trajectory: trajectory.theta1_ref,
+          theta2_ref); the CSV is --out, else target/simulate/plot.csv";
+
+/// The references the plot draws, as the master's `--record` columns, for a run without
+/// `--trajectory` (whose CSV has `trajectory.theta1_ref`, `trajectory.theta2_ref` anyway):
+/// the controller's reference after its reference filter (IMC; the raw step for PID).
+const PLOT_REFERENCES: [&str; 2] = [
+    "controller.theta1_ref_filtered",
+    "controller.theta2_ref_filtered",
+];
+
+/// The master's arguments for a run drawn by `--plot`: `args` plus `--out csv` when they have
+/// no `--out`, and, without `--trajectory`, `--record` of each of [`PLOT_REFERENCES`] not
+/// recorded already (the master refuses a column recorded twice).
+fn plot_args(args: &[&str], csv: Option<&str>) -> Vec<String> {
+    let mut out: Vec<String> = args.iter().map(|a| (*a).to_owned()).collect();
+    if let Some(csv) = csv {
+        out.extend(["--out".to_owned(), csv.to_owned()]);
+    }
+    let trajectory = args
+        .iter()
+        .any(|a| *a == "--trajectory" || a.starts_with("--trajectory="));
+    if !trajectory {
+        let recorded: Vec<&str> = args
+            .windows(2)
+            .filter(|w| w[0] == "--record")
+            .map(|w| w[1])
+            .chain(args.iter().filter_map(|a| a.strip_prefix("--record=")))
+            .collect();
+        for column in PLOT_REFERENCES {
+            if !recorded.contains(&column) {
+                out.extend(["--record".to_owned(), column.to_owned()]);
+            }
+        }
+    }
+    out
+}
+
+/// `path` as given, made absolute against the working directory `cwd`.
+fn against(cwd: &Path, path: &str) -> PathBuf {
+    cwd.join(path)
+}
+
 pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
     let cwd = std::env::current_dir()?;
+    let (args, plot) = match split_plot(args) {
+        Ok(split) => split,
+        // A bad command line, as the master says it (exit code 2).
+        Err(e) => {
+            eprintln!("error: {e}\n\nFor more information, try '--help'.");
+            std::process::exit(2);
+        }
+    };
     libclang::ensure()?;
-    if !asks_for_help(args) {
+    if !asks_for_help(&args) {
         fmu::build_and_package_quietly()?;
     }
-    let mut cmd = scara_master();
-    cmd.args(master_args(args));
-    // `cargo run` finds the workspace from any directory inside it.
-    if inside(&cwd, &project_root()) {
-        cmd.current_dir(&cwd);
-    }
-    let line = std::iter::once(cmd.get_program())
-        .chain(cmd.get_args())
-        .map(|a| a.to_string_lossy().into_owned())
-        .collect::<Vec<_>>()
-        .join(" ");
-    eprintln!("$ {line}");
+    let mut cmd = scara_master()?;
+    // The CSV the plot draws: the user's --out, else one of ours.
+    let plot_csv = plot.map(|_| match option_value(&args, "--out") {
+        Some(out) => (against(&cwd, out), false),
+        None => (target_dir().join("simulate").join("plot.csv"), true),
+    });
+    let master: Vec<String> = match &plot_csv {
+        None => master_args(&args).iter().map(|a| (*a).to_owned()).collect(),
+        Some((csv, ours)) => {
+            if *ours {
+                std::fs::create_dir_all(csv.parent().expect("a file in a directory"))?;
+            }
+            let csv_arg = ours.then(|| csv.to_string_lossy().into_owned());
+            let master = master_args(&args);
+            plot_args(&master, csv_arg.as_deref())
+        }
+    };
+    cmd.args(&master);
+    cmd.current_dir(&cwd);
+    eprintln!("==> running scara-master {}", master.join(" "));
     let status = cmd
         .status()
-        .map_err(|e| format!("cannot run `{line}`: {e}"))?;
-    match child_exit(status.code())? {
+        .map_err(|e| format!("cannot run scara-master: {e}"))?;
+    let code = child_exit(status.code())?;
+    if asks_for_help(&args) && code.is_none() {
+        println!("{PLOT_HELP}");
+    }
+    if let (Some(png), Some((csv, _))) = (plot, &plot_csv) {
+        // A failed run (exit code 1) is drawn up to the failure; bad arguments (2) wrote no CSV.
+        if code.is_none_or(|c| c == 1) && csv.is_file() {
+            draw(csv, &against(&cwd, png))?;
+            println!("plot: {png}");
+        }
+    }
+    match code {
         None => Ok(()),
-        // The master's message (clap's and the usage, or `error: …`) is the last thing on
-        // stderr; its exit code is ours.
+        // The master's message (`error: …`) is the last thing on stderr; its exit code is
+        // ours.
         Some(code) => std::process::exit(code),
     }
 }
 
-/// Whether `dir` lies inside `root` (both made canonical when possible).
-fn inside(dir: &Path, root: &Path) -> bool {
-    let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
-    canonical(dir).starts_with(canonical(root))
+/// `python -m scara_sweep.plot_run CSV PNG` in the venv of the Python tests (created if
+/// missing, with matplotlib), in `python/` so that the package is found as it is.
+fn draw(csv: &Path, png: &Path) -> Result<(), DynError> {
+    eprintln!("==> drawing the run (python -m scara_sweep.plot_run)");
+    let python = python::venv_python()?
+        .ok_or("integration-tests/python/requirements.txt is missing: no venv for the plot")?;
+    crate::run(
+        std::process::Command::new(python)
+            .args(["-m", "scara_sweep.plot_run"])
+            .arg(csv)
+            .arg(png)
+            .current_dir(project_root().join(python::SWEEP_DIR)),
+    )
 }
 
 #[cfg(test)]
@@ -139,11 +286,93 @@ mod tests {
         assert!(!asks_for_help(&[]));
     }
 
+    /// `--plot FILE` is this command's: taken out of the master's arguments, in both
+    /// spellings; twice, without a file, or with `--summary` it is refused.
     #[test]
-    fn inside_the_project() {
-        let root = project_root();
-        assert!(inside(&root, &root));
-        assert!(inside(&root.join("plant-fmu"), &root));
-        assert!(!inside(Path::new("/"), &root));
+    fn plot_is_ours() {
+        let (rest, plot) =
+            split_plot(&["--mode", "pid", "--plot", "run.png", "--stop", "2"]).unwrap();
+        assert_eq!(
+            (rest, plot),
+            (vec!["--mode", "pid", "--stop", "2"], Some("run.png"))
+        );
+        let (rest, plot) = split_plot(&["--plot=a/b.png"]).unwrap();
+        assert_eq!((rest, plot), (vec![], Some("a/b.png")));
+        assert_eq!(
+            split_plot(&["--stop", "1"]).unwrap(),
+            (vec!["--stop", "1"], None)
+        );
+        for (args, needle) in [
+            (
+                &["--plot", "a.png", "--plot=b.png"][..],
+                "--plot is given twice: `--plot a.png` and `--plot b.png`",
+            ),
+            (&["--plot"][..], "--plot needs a file"),
+            (&["--plot", "--stop", "1"][..], "--plot needs a file"),
+            (&["--plot="][..], "--plot needs a file"),
+            (
+                &["--summary", "--plot", "a.png"][..],
+                "cannot be used with --summary",
+            ),
+        ] {
+            let e = split_plot(args).unwrap_err();
+            assert!(e.contains(needle), "{args:?}: {e}");
+        }
+    }
+
+    /// The plotted run's CSV has the references: the controller's filtered ones, recorded
+    /// unless they already are (and not with --trajectory, whose columns have them), and an
+    /// `--out` of ours only when the user gave none.
+    #[test]
+    fn a_plotted_run_records_its_references() {
+        let args = ["closed-loop", "--metrics"];
+        assert_eq!(
+            plot_args(&args, Some("/t/plot.csv")),
+            [
+                "closed-loop",
+                "--metrics",
+                "--out",
+                "/t/plot.csv",
+                "--record",
+                "controller.theta1_ref_filtered",
+                "--record",
+                "controller.theta2_ref_filtered"
+            ]
+        );
+        let args = [
+            "closed-loop",
+            "--out",
+            "r.csv",
+            "--record",
+            "controller.theta2_ref_filtered",
+        ];
+        assert_eq!(
+            plot_args(&args, None),
+            [
+                "closed-loop",
+                "--out",
+                "r.csv",
+                "--record",
+                "controller.theta2_ref_filtered",
+                "--record",
+                "controller.theta1_ref_filtered"
+            ]
+        );
+        let args = ["closed-loop", "--trajectory", "line"];
+        assert_eq!(plot_args(&args, None), args);
+        let args = ["closed-loop", "--trajectory=circle"];
+        assert_eq!(plot_args(&args, None), args);
+        assert_eq!(option_value(&["--out", "x.csv"], "--out"), Some("x.csv"));
+        assert_eq!(option_value(&["--out=y.csv"], "--out"), Some("y.csv"));
+        assert_eq!(option_value(&["--outx"], "--out"), None);
+    }
+
+    /// Paths are the caller's: relative ones against the working directory, absolute ones
+    /// as they are.
+    #[test]
+    fn paths_are_the_callers() {
+        let cwd = Path::new("/home/u/work");
+        assert_eq!(against(cwd, "run.png"), Path::new("/home/u/work/run.png"));
+        assert_eq!(against(cwd, "/tmp/r.png"), Path::new("/tmp/r.png"));
     }
 }

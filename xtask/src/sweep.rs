@@ -1,18 +1,19 @@
 //! `cargo xtask sweep [args...]`: parameter sweeps of the closed loop on Dask, by the Python
 //! package `python/scara_sweep`: builds the FMUs (as `cargo xtask simulate` does), makes sure
 //! the venv of the Python tests has the package and its pins ([`python::venv_python`]), then
-//! runs `<venv>/bin/python -m scara_sweep --fmu-dir <target>/fmu args...` in the project root.
+//! runs `<venv>/bin/python -m scara_sweep args...` in the invoker's current directory (cargo
+//! runs the xtask there), with `SCARA_FMU_DIR=<target>/fmu` and `SCARA_SWEEP_OUT=<target>/sweep`:
+//! the package's defaults of `--fmu-dir` and `--out`, so that both stay in the target directory
+//! from any subdirectory, while a relative path given on the command line (`--out`,
+//! `--config`, `--fmu-dir`) is relative to where the command was typed.
 //!
 //! The arguments are passed on verbatim (the package's options: `cargo xtask sweep --help`
-//! prints its help, building no FMU); a `--fmu-dir` among them comes after ours and wins
-//! (argparse keeps the last). Relative paths (`--out`, `--config`) are relative to the
-//! project root, where the default `--out target/sweep` lands. `SCARA_FMU_DIR` is set to the
-//! same directory for whatever the package starts (Dask workers). Bad arguments and failed
-//! sweeps are the package's to report: this command exits with its exit code and adds nothing
-//! after its message.
+//! prints its help, then a line about `--study`, building no FMU). Bad arguments and failed
+//! sweeps are the package's to report: this command exits with its exit code (2 usage, 1 no
+//! point succeeded, 130 after Ctrl-C) and adds nothing after its message.
 //!
-//! `cargo xtask sweep --study` (alone) runs the README's robustness study ([`STUDY_ARGS`]) and
-//! copies its summary and heat maps into `docs/`.
+//! `cargo xtask sweep --study` (alone) runs the robustness study of `docs/sweeps.md`
+//! ([`STUDY_ARGS`]) and copies its summary and heat maps into `docs/`.
 
 use std::{path::Path, process::Command};
 
@@ -46,12 +47,9 @@ fn asks_for_help(args: &[String]) -> bool {
     matches!(args, [a] if a == "-h" || a == "--help" || a == "help")
 }
 
-/// The arguments of `python`: `-m scara_sweep --fmu-dir <fmu_dir> args...` (a lone `help` is
-/// `--help`).
-fn python_args(fmu_dir: &Path, args: &[String]) -> Vec<std::ffi::OsString> {
-    let mut all: Vec<std::ffi::OsString> =
-        vec!["-m".into(), "scara_sweep".into(), "--fmu-dir".into()];
-    all.push(fmu_dir.into());
+/// The arguments of `python`: `-m scara_sweep args...` (a lone `help` is `--help`).
+fn python_args(args: &[String]) -> Vec<std::ffi::OsString> {
+    let mut all: Vec<std::ffi::OsString> = vec!["-m".into(), "scara_sweep".into()];
     match args {
         [a] if a == "help" => all.push("--help".into()),
         args => all.extend(args.iter().map(Into::into)),
@@ -59,7 +57,7 @@ fn python_args(fmu_dir: &Path, args: &[String]) -> Vec<std::ffi::OsString> {
     all
 }
 
-/// `cargo xtask sweep --study`: the README's robustness study, the issue's command: the
+/// `cargo xtask sweep --study`: the robustness study of `docs/sweeps.md`, the issue's command: the
 /// paper's IMC and PID over λ1 = 0.005..0.05 s × m2 = 0.032..0.128 kg (−50 % to +100 % of
 /// the nominal 0.064 kg, plant only), 10 × 10 points, into [`STUDY_DIR`].
 pub(crate) const STUDY_ARGS: [&str; 8] = [
@@ -83,7 +81,7 @@ const STUDY_FIGURES: [&str; 4] = [
 ];
 
 /// `--study`: runs [`STUDY_ARGS`] into `<target>/sweep/study`, then copies its summary to
-/// `docs/sweep-study.md` and its heat maps to `docs/figures/sweep_*.png` (what the README
+/// `docs/sweep-study.md` and its heat maps to `docs/figures/sweep_*.png` (what `docs/sweeps.md`
 /// shows).
 fn study() -> Result<(), DynError> {
     let out = target_dir().join(STUDY_DIR);
@@ -113,14 +111,23 @@ pub(crate) fn run(args: &[String]) -> Result<(), DynError> {
     run_package(args)
 }
 
-/// `python -m scara_sweep --fmu-dir <target>/fmu args...`, the FMUs built first (unless only
-/// the help is asked for).
+/// What `cargo xtask sweep --help` prints after the package's help: the xtask's own option.
+const STUDY_HELP: &str = "
+cargo xtask sweep --study (alone; the xtask's own option): the robustness study of
+docs/sweep-study.md, the paper's IMC and PID over controller.lambda1 = 0.005..0.05 s
+x plant.m2 = 0.032..0.128 kg (10 x 10 points), into <target>/sweep/study; copies its
+summary and heat maps to docs/sweep-study.md and docs/figures/sweep_*.png";
+
+/// `python -m scara_sweep args...` in the current directory, `SCARA_FMU_DIR` and
+/// `SCARA_SWEEP_OUT` set to `<target>/fmu` and `<target>/sweep`; the FMUs built first
+/// (unless only the help is asked for, which ends with [`STUDY_HELP`]).
 fn run_package(args: &[String]) -> Result<(), DynError> {
     let root = project_root();
     if let Some(message) = missing_package(&root) {
         return Err(message.into());
     }
-    if !asks_for_help(args) {
+    let help = asks_for_help(args);
+    if !help {
         fmu::build_and_package_quietly()?;
     }
     let python = python::venv_python()?.ok_or(
@@ -128,16 +135,21 @@ fn run_package(args: &[String]) -> Result<(), DynError> {
     )?;
     let fmu_dir = target_dir().join("fmu");
     let mut cmd = Command::new(&python);
-    cmd.args(python_args(&fmu_dir, args))
-        .current_dir(&root)
-        .env("SCARA_FMU_DIR", &fmu_dir);
+    cmd.args(python_args(args))
+        .env("SCARA_FMU_DIR", &fmu_dir)
+        .env("SCARA_SWEEP_OUT", target_dir().join("sweep"));
     let line = crate::display(&cmd);
     eprintln!("$ {line}");
     let status = cmd
         .status()
         .map_err(|e| format!("cannot run `{line}`: {e}"))?;
     match status.code() {
-        Some(0) => Ok(()),
+        Some(0) => {
+            if help {
+                println!("{STUDY_HELP}");
+            }
+            Ok(())
+        }
         // The package has said what went wrong (argparse's usage, or its error); its exit
         // code is ours.
         Some(code) => std::process::exit(code),
@@ -166,8 +178,8 @@ mod tests {
             "tau1=-0.01",
             "--typo",
         ]);
-        let got = python_args(Path::new("/t/fmu"), &args);
-        let mut want = strings(&["-m", "scara_sweep", "--fmu-dir", "/t/fmu"]);
+        let got = python_args(&args);
+        let mut want = strings(&["-m", "scara_sweep"]);
         want.extend(args);
         assert_eq!(
             got,
@@ -176,8 +188,8 @@ mod tests {
                 .collect::<Vec<std::ffi::OsString>>()
         );
         assert_eq!(
-            python_args(Path::new("/t/fmu"), &[]),
-            strings(&["-m", "scara_sweep", "--fmu-dir", "/t/fmu"])
+            python_args(&[]),
+            strings(&["-m", "scara_sweep"])
                 .iter()
                 .map(Into::into)
                 .collect::<Vec<std::ffi::OsString>>()
@@ -189,12 +201,17 @@ mod tests {
         for help in ["--help", "-h", "help"] {
             let args = strings(&[help]);
             assert!(asks_for_help(&args));
-            let got = python_args(Path::new("f"), &args);
+            let got = python_args(&args);
             let want = if help == "-h" { "-h" } else { "--help" };
             assert_eq!(got.last().unwrap(), want);
         }
         assert!(!asks_for_help(&strings(&["--help", "--mode", "pid"])));
         assert!(!asks_for_help(&[]));
+        // The help names the xtask's own option, with the flag of STUDY_ARGS' caller.
+        assert!(
+            STUDY_HELP.contains("cargo xtask sweep --study"),
+            "{STUDY_HELP}"
+        );
     }
 
     /// A checkout without `python/`, or with only part of the package, gets one clear error

@@ -1,7 +1,8 @@
 //! `cargo xtask test`: the one command that runs every test, stage by stage, stopping at the
 //! first failure: libclang, the FMUs for linux64 and win64, `cargo test --workspace`, the
 //! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]), and a second build
-//! of the archives that must give the same bytes.
+//! of the archives that must give the same bytes, then the release bundle twice
+//! ([`crate::dist::check_reproducible`]).
 
 use std::{
     fs,
@@ -10,7 +11,7 @@ use std::{
 };
 
 use crate::{
-    DynError, cargo, fmu, libclang, platform::Selection, pretty, project_root, python,
+    DynError, cargo, dist, fmu, libclang, platform::Selection, pretty, project_root, python,
     run as run_cmd, target_dir, wine,
 };
 
@@ -31,6 +32,17 @@ pub(crate) fn run() -> Result<(), DynError> {
     wine::run()?;
     stage("reproducible archives (a second build in target/repro, compared byte for byte)");
     reproducible()?;
+    stage(
+        "release bundle (cargo xtask dist twice, compared byte for byte; sha256sum -c; links; its FMPy example)",
+    );
+    let target = target_dir();
+    dist::check_reproducible(
+        &target.join("fmu"),
+        &target.join("ssp"),
+        dist::RELEASE_PLATFORMS,
+        &target.join("dist-check"),
+        python.as_deref(),
+    )?;
     println!("\nxtask test: all stages passed");
     Ok(())
 }

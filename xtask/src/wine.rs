@@ -83,7 +83,7 @@ pub(crate) fn run() -> Result<(), DynError> {
     println!("-- the fmi-importer master (scara-master closed-loop), for the same two runs");
     for (mode, file) in [("imc", "imc.csv"), ("pid", "pid.csv")] {
         run_cmd(
-            scara_master()
+            scara_master()?
                 .args([
                     "closed-loop",
                     "--mode",
