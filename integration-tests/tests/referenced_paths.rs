@@ -103,18 +103,22 @@ fn top_level_tokens<'a>(text: &'a str, dirs: &BTreeSet<String>) -> Vec<&'a str> 
         .collect()
 }
 
+/// The lines of the Markdown `text` outside its fenced code blocks (the fences dropped).
+fn unfenced_lines(text: &str) -> impl Iterator<Item = &str> {
+    let mut fenced = false;
+    text.lines().filter(move |line| {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+            return false;
+        }
+        !fenced
+    })
+}
+
 /// `text` without its fenced code blocks and inline code spans, where `[a](b)` is no link.
 fn markdown_prose(text: &str) -> String {
     let mut prose = String::new();
-    let mut fenced = false;
-    for line in text.lines() {
-        if line.trim_start().starts_with("```") {
-            fenced = !fenced;
-            continue;
-        }
-        if fenced {
-            continue;
-        }
+    for line in unfenced_lines(text) {
         // Odd-numbered pieces between backticks are code spans.
         for (i, piece) in line.split('`').enumerate() {
             if i % 2 == 0 {
@@ -233,15 +237,7 @@ fn heading_anchor(heading: &str) -> String {
 /// its HTML anchors `<a id="x">` / `<a name="x">`.
 fn markdown_anchors(text: &str) -> BTreeSet<String> {
     let mut anchors = BTreeSet::new();
-    let mut fenced = false;
-    for line in text.lines() {
-        if line.trim_start().starts_with("```") {
-            fenced = !fenced;
-            continue;
-        }
-        if fenced {
-            continue;
-        }
+    for line in unfenced_lines(text) {
         for attr in ["<a id=\"", "<a name=\""] {
             let mut rest = line;
             while let Some(i) = rest.find(attr) {

@@ -155,15 +155,15 @@ enum Cmd {
     /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
     #[command(long_about = valgrind::HELP)]
     Valgrind,
-    /// The release bundle: target/dist/scara-fmu-<version>/ and its .zip
+    /// The release bundle: `target/dist/scara-fmu-<version>/` and its .zip
     ///
     /// Builds the archives for linux64 and win64 (as `cargo xtask fmu --platform all`; fails
     /// if win64 cannot be built, unless --linux64-only), then writes the three .fmu, both .ssp,
     /// the documentation as HTML (html/README.html), the licences, a README.md for users
-    /// without Rust and SHA256SUMS (`sha256sum -c SHA256SUMS`) into DIR/scara-fmu-<version>/,
-    /// and the same folder as DIR/scara-fmu-<version>.zip. Two runs give the same bytes.
+    /// without Rust and SHA256SUMS (`sha256sum -c SHA256SUMS`) into `DIR/scara-fmu-<version>/`,
+    /// and the same folder as `DIR/scara-fmu-<version>.zip`. Two runs give the same bytes.
     Dist {
-        /// A bundle without win64 binaries, named scara-fmu-<version>-linux64
+        /// A bundle without win64 binaries, named `scara-fmu-<version>-linux64`
         #[arg(long)]
         linux64_only: bool,
         /// Where to write the bundle (default: target/dist; relative to the current
