@@ -63,8 +63,10 @@ def test_ctrl_c_saves_says_one_line_and_resumes_exactly(fmu_dir, tmp_path):
     part = pd.read_parquet(out / "sweep.parquet")
     assert len(part) == saved and 0 < saved < TOTAL
     summary = (out / "summary.md").read_text()
-    imc = part[part["mode"] == "imc"]
-    assert f"| IMC | {int((imc['status'] == 'ok').sum())} | 0 | {len(imc)} |" in summary
+    # One count line per mode that has saved rows (the order of the batches decides which).
+    for mode, rows in part.groupby("mode"):
+        line = f"| {mode.upper()} | {int((rows['status'] == 'ok').sum())} | 0 | {len(rows)} |"
+        assert line in summary, (line, summary)
     assert list(tmp.iterdir()) == []
 
     resumed = sweep(fmu_dir, out, tmp)
