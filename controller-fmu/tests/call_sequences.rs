@@ -27,7 +27,7 @@ const A: Inst = Inst::A;
 // `pub`: the rules are also the fuzz target's (`#[path]`), so their items are `pub`.
 pub mod rules;
 
-// Strict: no known issue is tolerated. The numerics rules are those its README documents
+// The numerics rules are those its README documents
 // (`tests/rules/mod.rs`, shared with the fuzz target).
 fmi2_conformance::call_sequence_tests!(
     controller_fmu,

@@ -20,19 +20,6 @@ use crate::oracle::{
 };
 use crate::raw;
 
-/// FMU bugs that are known and reported but not fixed yet. A test that lists one in
-/// [`Options::tolerate`] accepts that behaviour (and only that) so that it keeps guarding
-/// everything else; the strict regression tests of each FMU reproduce the bug.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum KnownIssue {
-    /// ScaraController: a DoStep whose `A·h` is huge enough that the matrix powers in the
-    /// matrix exponential overflow never returns (nalgebra's `exp` computes an infinite
-    /// scaling exponent and squares `u64::MAX` times). With this tolerated, the driver skips
-    /// controller DoSteps with `h > 1e6` or non-moderate parameters. Fixed (the controller
-    /// now refuses steps with `‖A‖·h > 1e14`); kept to replay old artifacts against old builds.
-    ControllerHugeStepHangs,
-}
-
 /// How to run.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -40,8 +27,6 @@ pub struct Options {
     /// live FMU states (foreign, freed, another instance's) without dereferencing it (a
     /// registry, `fmi2-export` `own_state`). Only then are such values passed.
     pub fmu_states_checked_by_registry: bool,
-    /// Known FMU bugs to accept (see [`KnownIssue`]).
-    pub tolerate: Vec<KnownIssue>,
     /// What the FMU's documentation adds to the generic rules (default:
     /// [`oracle::GenericRules`], which accepts every numerics-dependent answer).
     pub rules: &'static dyn ModelRules,
@@ -52,7 +37,6 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             fmu_states_checked_by_registry: true,
-            tolerate: Vec::new(),
             rules: &oracle::GenericRules,
         }
     }
@@ -428,10 +412,6 @@ impl<'a> Driver<'a> {
             last_log: self.last_log.clone(),
             trace: self.trace[start..].to_vec(),
         })
-    }
-
-    fn tolerates(&self, k: KnownIssue) -> bool {
-        self.opts.tolerate.contains(&k)
     }
 
     fn handle(&self, s: Option<usize>) -> Option<&raw::Instance> {
@@ -2026,11 +2006,6 @@ impl<'a> Driver<'a> {
                 {
                     Expect::ERROR
                 } else {
-                    if self.may_hang(a, h) {
-                        self.trace
-                            .push(format!("{} {desc} skipped (known issue)", self.index));
-                        return Ok(());
-                    }
                     match self.rules.step(self.info, a, h) {
                         Some((e, c)) => {
                             calm = c;
@@ -2126,16 +2101,9 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
-    /// True if the step would run into a tolerated known hang (the controller's matrix
-    /// exponential of a huge `A·h`): the driver then skips it.
-    fn may_hang(&self, a: &Abstract, h: f64) -> bool {
-        self.tolerates(KnownIssue::ControllerHugeStepHangs)
-            && (h > 1e6 || self.rules.exit_init(self.info, a) != Expect::OK)
-    }
-
     /// Whether a DoStep on an instance of unknown content is safe to run (bounded time).
     fn safe_unknown_step(&self, h: f64) -> bool {
-        self.rules.safe_unknown_step(h) && !self.tolerates(KnownIssue::ControllerHugeStepHangs)
+        self.rules.safe_unknown_step(h)
     }
 
     fn get_status(

@@ -36,9 +36,7 @@ mod raw;
 pub mod scaffold;
 pub mod sequences;
 
-pub use driver::{
-    Failure, KnownIssue, Options, run, run_bytes, run_traced, run_with, status_histogram,
-};
+pub use driver::{Failure, Options, run, run_bytes, run_traced, run_with, status_histogram};
 pub use input::{Call, decode, encode};
 
 /// The one table and list of the 34 FMI 2.0 functions live in `fmi2-loader` (which also

@@ -237,12 +237,10 @@ fn link_lengths(plant: &Fmu, params: &[(&str, f64)]) -> Result<[f64; 2]> {
     ])
 }
 
-/// Forward kinematics (paper eqs 5-6): the tip of absolute angles `th` (m).
+/// Forward kinematics (paper eqs 5-6, `scara_robot::tip`): the tip (m) of the links of full
+/// lengths `l` (m; halved exactly for the half-lengths `tip` takes) at absolute angles `th`.
 fn tip(l: [f64; 2], th: [f64; 2]) -> [f64; 2] {
-    [
-        l[0] * th[0].sin() + l[1] * th[1].sin(),
-        l[0] * th[0].cos() + l[1] * th[1].cos(),
-    ]
+    scara_robot::tip([l[0] / 2.0, l[1] / 2.0], th)
 }
 
 /// The tip velocity `J ω` of angles `th` and rates `om` (m/s).

@@ -182,15 +182,21 @@ impl fmt::Display for DynamicsError {
 
 impl std::error::Error for DynamicsError {}
 
-/// The arm-tip position `[x, y]` of eqs (5), (6): `x = 2 l1 sin θ1 + 2 l2 sin θ2`,
-/// `y = 2 l1 cos θ1 + 2 l2 cos θ2` (m).
+/// Forward kinematics, eqs (5), (6): the arm-tip position `[x, y]` (m) of the link
+/// half-lengths `l = [l1, l2]` (m, Table 2's `l1`, `l2`) at the absolute angles `theta`
+/// (rad, from the y axis): `x = 2 l1 sin θ1 + 2 l2 sin θ2`, `y = 2 l1 cos θ1 + 2 l2 cos θ2`.
+/// The one implementation in the product (the plant, the trajectory, the master's tracking
+/// metrics); the test oracles keep their own.
+pub fn tip(l: [f64; 2], theta: [f64; 2]) -> [f64; 2] {
+    let (s1, c1) = theta[0].sin_cos();
+    let (s2, c2) = theta[1].sin_cos();
+    let (a, b) = (2.0 * l[0], 2.0 * l[1]);
+    [a * s1 + b * s2, a * c1 + b * c2]
+}
+
+/// [`tip`] of the robot `p` at the angles `q` (rad): the arm-tip position `[x, y]` (m).
 pub fn tip_position(p: &ScaraParams, q: &Vector2<f64>) -> Vector2<f64> {
-    let (s1, c1) = q[0].sin_cos();
-    let (s2, c2) = q[1].sin_cos();
-    Vector2::new(
-        2.0 * p.l1 * s1 + 2.0 * p.l2 * s2,
-        2.0 * p.l1 * c1 + 2.0 * p.l2 * c2,
-    )
+    Vector2::from(tip([p.l1, p.l2], [q[0], q[1]]))
 }
 
 #[cfg(test)]

@@ -93,13 +93,8 @@ impl std::fmt::Display for TrajectoryError {
 impl std::error::Error for TrajectoryError {}
 
 /// Forward kinematics (eqs 5-6): the tip `[x, y]` (m) of the arm with half-lengths `l` at the
-/// absolute angles `theta`.
-pub fn tip(l: [f64; 2], theta: [f64; 2]) -> [f64; 2] {
-    let (s1, c1) = theta[0].sin_cos();
-    let (s2, c2) = theta[1].sin_cos();
-    let (a, b) = (2.0 * l[0], 2.0 * l[1]);
-    [a * s1 + b * s2, a * c1 + b * c2]
-}
+/// absolute angles `theta` (`scara_robot::tip`).
+pub use scara_robot::tip;
 
 /// The quintic time law `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` and its derivative `ds/dτ = 30τ²(1 − τ)²`
 /// at `τ` clamped to `[0, 1]`: zero velocity and acceleration at both ends.
