@@ -17,7 +17,7 @@
 use fmi2_conformance::direct::Direct;
 use fmi2_conformance::harness::Sequence;
 use fmi2_conformance::input::{Call, Inst, StatusFn, Ty};
-use fmi2_conformance::sequences::{check, get, init, reset, set_int, set_real, step};
+use fmi2_conformance::sequences::{check, get, init, reset, set_int, set_real, status, step};
 use fmi2_conformance::{Fmi2Api, Options, api, run_traced};
 use scara_controller::variables::{CONTROLLER, vr};
 use scara_reference::reference::{Params, solve_held};
@@ -31,21 +31,14 @@ pub mod rules;
 // (`tests/rules/mod.rs`, shared with the fuzz target).
 fmi2_conformance::call_sequence_tests!(
     controller_fmu,
+    info = &CONTROLLER,
+    fuzz_target = "controller_calls",
     options = Options {
         rules: &rules::RULES,
         ..Options::default()
     },
     sequences = controller_sequences(),
 );
-
-fn status(which: StatusFn, kind: u32) -> Call {
-    Call::GetStatus {
-        inst: A,
-        which,
-        kind,
-        null_value: false,
-    }
-}
 
 // ---------------------------------------------------------------------------------------
 // The controller in closed loop under each kind of master

@@ -19,21 +19,31 @@
 //! not from the code under test; only the framing (header and checksum) is re-done with
 //! `fmi2_export::fmu_state::frame`, itself checked to reproduce the FMU's own bytes.
 
-use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
-use fmi2_conformance::{Fmi2Api, api, take_log_messages};
-use fmi2_export::ffi::{fmi2Error, fmi2OK, fmi2Status, fmi2Warning};
+use fmi2_conformance::direct::{Direct, HEADER, last_message, payload};
+use fmi2_conformance::state_checks::{
+    Refusal,
+    Value::{Integer, Real},
+    offset, refused_starting, variable,
+};
+use fmi2_conformance::take_log_messages;
+use fmi2_export::ffi::{fmi2OK, fmi2Status, fmi2Warning};
 use fmi2_export::fmu_state::{frame, model_part_offset};
 use scara_controller::model::ScaraController;
 use scara_controller::variables::{CONTROLLER, vr};
 use scara_reference::reference::{Params, solve_held};
 
-/// The crate's exported C functions.
-static API: Fmi2Api = api!(controller_fmu);
-
-/// A new instance (logging on).
-fn fmu() -> Direct<'static> {
-    Direct::new(&API, "state_checks", CONTROLLER.guid)
-}
+// `API`, `fmu()`, `initialized()`, `with_bytes`, and the generic tests
+// `the_variables_follow_the_simulation_fields` (theta1, an input and the first settable
+// variable, right after the simulation fields; no output such as tau1 stored),
+// `untampered_state_round_trips_bit_identically` and
+// `a_state_with_a_value_set_refuses_is_refused_by_the_same_rule`
+// (fmi2-conformance/src/state_checks.rs).
+fmi2_conformance::state_check_tests!(
+    controller_fmu,
+    model = ScaraController,
+    running = running,
+    refusals = controller_refusals(),
+);
 
 /// Set up, initialized, a few steps with angles applied: a state with every part set.
 fn running(f: &Direct<'_>) {
@@ -54,274 +64,61 @@ fn running(f: &Direct<'_>) {
     }
 }
 
-/// Offset in the payload of the variable `name`: the export layer stores every settable
-/// variable in table order after the simulation fields
-/// (`fmi2_export::fmu_state::variable_offset`).
-fn offset(name: &str) -> usize {
-    fmi2_export::fmu_state::variable_offset::<ScaraController>(name).unwrap()
+/// Offset in the payload of the variable `name` (the documented layout).
+fn at(name: &str) -> usize {
+    offset::<ScaraController>(name)
 }
 
-/// Offset of the `k`-th of these Integer variables.
-fn controller_i32(k: usize) -> usize {
-    offset(
-        [
-            "mode",
-            "structure",
-            "reference",
-            "n1",
-            "n2",
-            "master_delay",
-            "master_algorithm",
-        ][k],
-    )
-}
-
-/// The description of the variable `name` (the refusal messages quote it).
-fn description(name: &str) -> &'static str {
-    CONTROLLER
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .map(|v| v.description)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-/// Offset of the `k`-th of these Real variables.
-fn controller_f64(k: usize) -> usize {
-    const NAMES: [&str; 26] = [
-        "lambda1",
-        "lambda2",
-        "Tr1",
-        "Tr2",
-        "Kp1",
-        "Ki1",
-        "Kd1",
-        "Kp2",
-        "Ki2",
-        "Kd2",
-        "N",
-        "m1",
-        "m2",
-        "l1",
-        "l2",
-        "f1",
-        "f2",
-        "h1",
-        "h2",
-        "step_time",
-        "step_theta1",
-        "step_theta2",
-        "theta1",
-        "theta2",
-        "theta1_ref",
-        "theta2_ref",
-    ];
-    offset(NAMES[k])
-}
-
-#[test]
-fn the_variables_follow_the_simulation_fields() {
-    // theta1 (an input) is the first settable variable of the table.
-    assert_eq!(offset("theta1"), SIM);
-    assert_eq!(
-        fmi2_export::fmu_state::variable_offset::<ScaraController>("tau1"),
-        None
-    );
-}
-
-fn with_bytes(bytes: &[u8], at: usize, x: &[u8]) -> Vec<u8> {
-    let mut p = payload(bytes);
-    p[at..at + x.len()].copy_from_slice(x);
-    frame::<ScaraController>(&p)
-}
-
-#[test]
-fn untampered_state_round_trips_bit_identically() {
-    let a = fmu();
-    running(&a);
-    let bytes = a.serialize();
-    // The framing helper reproduces the FMU's own bytes, so a re-framed payload is
-    // well-formed exactly when the FMU's would be.
-    assert_eq!(frame::<ScaraController>(&payload(&bytes)), bytes);
-    // The documented layout: lambda1 and n2 as set in initialization mode.
-    let at = HEADER + controller_f64(0);
-    assert_eq!(
-        f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()),
-        0.02
-    );
-    let at = HEADER + controller_i32(4);
-    assert_eq!(i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()), 4);
-
-    let b = fmu();
-    assert_eq!(b.restore(&bytes), (fmi2OK, true), "{}", last_message());
-    assert_eq!(
-        b.serialize(),
-        bytes,
-        "restored state re-serializes bit-identically"
-    );
-    assert_eq!(b.get_real(vr::LAMBDA1), 0.02);
-    assert_eq!(b.get_integer(vr::N2), 4);
-    // Values the Set path accepts, in a re-framed payload, are accepted too.
-    let ok = with_bytes(&bytes, controller_f64(0), &0.03f64.to_le_bytes());
-    assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
-    assert_eq!(b.get_real(vr::LAMBDA1), 0.03);
-    let ok = with_bytes(&bytes, controller_i32(0), &2i32.to_le_bytes());
-    assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
-    assert_eq!(b.get_integer(vr::MODE), 2);
-}
-
-/// The part of a refusal message from "rejected:" on: the rule and its bound.
-fn rule(message: &str) -> &str {
-    let i = message
-        .find("rejected: ")
-        .unwrap_or_else(|| panic!("no rule in {message:?}"));
-    &message[i..]
-}
-
-/// A value for one variable, as the payload stores it and as Set takes it.
-#[derive(Debug, Clone, Copy)]
-enum Value {
-    Real(f64),
-    Integer(i32),
-}
-
-#[test]
-fn a_state_with_a_value_set_refuses_is_refused_by_the_same_rule() {
-    use Value::{Integer, Real};
-    let a = fmu();
-    running(&a);
-    let bytes = a.serialize();
-    // (payload offset, variable, value reference, a value Set refuses, the rule as the
-    // Set functions state it: the start of the text after "rejected: ").
+/// Values Set refuses, each with the start of the rule as the Set functions state it after
+/// "rejected: " (the Integers' descriptions follow their bounds).
+fn controller_refusals() -> Vec<Refusal> {
+    let description = |name| variable(&CONTROLLER, name).description;
     let master_delay_above = format!("above max = 1 ({}", description("master_delay"));
     let master_delay_below = format!("below min = -1 ({}", description("master_delay"));
     let master_algorithm_above = format!("above max = 4 ({}", description("master_algorithm"));
     let master_algorithm_below = format!("below min = 0 ({}", description("master_algorithm"));
-    let cases: [(usize, &str, u32, Value, &str); 13] = [
-        (
-            controller_f64(0),
-            "lambda1",
-            vr::LAMBDA1,
-            Real(0.0),
-            "must be > 0",
-        ),
-        (
-            controller_f64(1),
-            "lambda2",
-            vr::LAMBDA2,
-            Real(-1.0),
-            "below min = 0.0",
-        ),
-        (controller_f64(10), "N", vr::N, Real(0.0), "must be > 0"),
-        (
-            controller_f64(11),
-            "m1",
-            vr::M1,
-            Real(-1.0),
-            "below min = 0.0",
-        ),
-        (
-            controller_f64(4),
-            "Kp1",
-            vr::KP1,
-            Real(-0.5),
-            "below min = 0.0",
-        ),
-        (
-            controller_f64(22),
-            "theta1",
-            vr::THETA1,
-            Real(1e308),
-            "above max = 1000000.0",
-        ),
-        (
-            controller_i32(0),
-            "mode",
-            vr::MODE,
-            Integer(3),
-            "above max = 2 (Control law: 1 = IMC",
-        ),
-        (
-            controller_i32(1),
-            "structure",
-            vr::STRUCTURE,
-            Integer(0),
-            "below min = 1 (IMC realisation",
-        ),
-        (
-            controller_i32(3),
-            "n1",
-            vr::N1,
-            Integer(2),
-            "below min = 3 (IMC filter order",
-        ),
-        (
-            controller_i32(5),
-            "master_delay",
-            vr::MASTER_DELAY,
-            Integer(2),
-            &master_delay_above,
-        ),
-        (
-            controller_i32(5),
-            "master_delay",
-            vr::MASTER_DELAY,
-            Integer(-2),
-            &master_delay_below,
-        ),
-        (
-            controller_i32(6),
-            "master_algorithm",
-            vr::MASTER_ALGORITHM,
-            Integer(5),
-            &master_algorithm_above,
-        ),
-        (
-            controller_i32(6),
-            "master_algorithm",
-            vr::MASTER_ALGORITHM,
-            Integer(-1),
-            &master_algorithm_below,
-        ),
-    ];
-    for (at, name, r, x, why) in cases {
-        // The restore path, on an instance in StepComplete.
-        let b = fmu();
-        running(&b);
-        let before = b.serialize();
-        let (raw, shown) = match x {
-            Real(v) => (v.to_le_bytes().to_vec(), format!("{v:?}")),
-            Integer(v) => (v.to_le_bytes().to_vec(), format!("{v}")),
-        };
-        let tampered = with_bytes(&bytes, at, &raw);
-        let (status, written) = b.restore(&tampered);
-        let restore_msg = last_message();
-        assert_eq!(status, fmi2Error, "{name} = {shown}: {restore_msg}");
-        assert!(!written, "{name} = {shown}: a rejected state was written");
-        let prefix = format!(
-            "fmi2DeSerializeFMUstate: invalid serialized FMU state: {name} = {shown} (vr {r}) \
-             rejected: {why}"
-        );
-        assert!(
-            restore_msg.starts_with(&prefix),
-            "{restore_msg:?} vs {prefix:?}"
-        );
-        // Nothing was stored: the instance's state is unchanged but for its lifecycle state
-        // (the first payload byte), now Error as after any fmi2Error.
-        assert_eq!(payload(&b.serialize())[1..], payload(&before)[1..]);
+    vec![
+        refused_starting("lambda1", Real(0.0), "must be > 0"),
+        refused_starting("lambda2", Real(-1.0), "below min = 0.0"),
+        refused_starting("N", Real(0.0), "must be > 0"),
+        refused_starting("m1", Real(-1.0), "below min = 0.0"),
+        refused_starting("Kp1", Real(-0.5), "below min = 0.0"),
+        refused_starting("theta1", Real(1e308), "above max = 1000000.0"),
+        refused_starting("mode", Integer(3), "above max = 2 (Control law: 1 = IMC"),
+        refused_starting("structure", Integer(0), "below min = 1 (IMC realisation"),
+        refused_starting("n1", Integer(2), "below min = 3 (IMC filter order"),
+        refused_starting("master_delay", Integer(2), &master_delay_above),
+        refused_starting("master_delay", Integer(-2), &master_delay_below),
+        refused_starting("master_algorithm", Integer(5), &master_algorithm_above),
+        refused_starting("master_algorithm", Integer(-1), &master_algorithm_below),
+    ]
+}
 
-        // The Set path refuses the same value by the same rule.
-        let c = fmu();
-        let (status, func) = match x {
-            Real(v) => (c.set_real(&[r], &[v]), "fmi2SetReal"),
-            Integer(v) => (c.set_integer(&[r], &[v]), "fmi2SetInteger"),
-        };
-        let set_msg = last_message();
-        assert_eq!(status, fmi2Error, "{set_msg}");
-        let prefix = format!("{func}: '{name}' (vr {r}) = {shown} rejected: {why}");
-        assert!(set_msg.starts_with(&prefix), "{set_msg:?} vs {prefix:?}");
-        assert_eq!(rule(&restore_msg), rule(&set_msg));
-    }
+/// The documented layout carries the values set: lambda1 and n2 as set in initialization
+/// mode; values the Set path accepts, in a re-framed payload, are accepted too.
+#[test]
+fn the_payload_carries_the_values_set() {
+    let a = fmu();
+    running(&a);
+    let bytes = a.serialize();
+    let lambda1 = HEADER + at("lambda1");
+    assert_eq!(
+        f64::from_le_bytes(bytes[lambda1..lambda1 + 8].try_into().unwrap()),
+        0.02
+    );
+    let n2 = HEADER + at("n2");
+    assert_eq!(i32::from_le_bytes(bytes[n2..n2 + 4].try_into().unwrap()), 4);
+
+    let b = fmu();
+    assert_eq!(b.restore(&bytes), (fmi2OK, true), "{}", last_message());
+    assert_eq!(b.get_real(vr::LAMBDA1), 0.02);
+    assert_eq!(b.get_integer(vr::N2), 4);
+    let ok = with_bytes(&bytes, at("lambda1"), &0.03f64.to_le_bytes());
+    assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
+    assert_eq!(b.get_real(vr::LAMBDA1), 0.03);
+    let ok = with_bytes(&bytes, at("mode"), &2i32.to_le_bytes());
+    assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
+    assert_eq!(b.get_integer(vr::MODE), 2);
 }
 
 /// `lambda1` just above 0 and `n1` at its max are accepted by both paths (the restore path
@@ -332,14 +129,14 @@ fn values_at_the_bounds_are_accepted_by_both_paths() {
     running(&a);
     let bytes = a.serialize();
     let b = fmu();
-    let ok = with_bytes(&bytes, controller_i32(3), &6i32.to_le_bytes());
+    let ok = with_bytes(&bytes, at("n1"), &6i32.to_le_bytes());
     assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
     assert_eq!(b.get_integer(vr::N1), 6);
     let c = fmu();
     assert_eq!(c.set_integer(&[vr::N1], &[6]), fmi2OK);
     // Not initialized: no block is built, so only the per-value rules apply.
     let fresh = c.serialize();
-    let tiny = with_bytes(&fresh, controller_f64(0), &1e-300f64.to_le_bytes());
+    let tiny = with_bytes(&fresh, at("lambda1"), &1e-300f64.to_le_bytes());
     assert_eq!(b.restore(&tiny), (fmi2OK, true), "{}", last_message());
     assert_eq!(c.set_real(&[vr::LAMBDA1], &[1e-300]), fmi2OK);
 }
@@ -432,14 +229,6 @@ impl Loop {
 /// `n` cycles of the staggered master's calls on the controller: set, step, read.
 fn cycles(n: usize) -> Vec<Op> {
     (0..n).flat_map(|_| [Op::S, Op::D, Op::G]).collect()
-}
-
-/// A new instance, initialized at 0 with the start parameters (automatic detection).
-fn initialized() -> Direct<'static> {
-    let f = fmu();
-    f.enter_initialization();
-    f.exit_initialization();
-    f
 }
 
 /// A state taken in the middle of a staggered run, after the master read the torques of the

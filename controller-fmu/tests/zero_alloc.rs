@@ -24,15 +24,18 @@
 
 use std::ffi::CStr;
 
-use fmi2_conformance::alloc_count::{Fmu, NONE, counted};
-use fmi2_conformance::scaffold::assert_rejected_call_allocates;
-use fmi2_export::ffi::{fmi2Integer, fmi2OK, fmi2Status};
+use fmi2_conformance::alloc_count::Fmu;
+use fmi2_conformance::scaffold::{
+    StepFailure, assert_loop_allocates_nothing, assert_new_step_sizes_allocate_nothing,
+    assert_rejected_call_allocates,
+};
+use fmi2_export::ffi::{fmi2Integer, fmi2OK};
 use scara_controller::variables::{CONTROLLER, mode, structure, vr};
 use scara_reference::reference::PAPER_MOTION;
 
 // The counting allocator, `instantiate` and the tests `the_counter_counts` and
 // `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
-fmi2_conformance::zero_alloc_tests!(controller_fmu);
+fmi2_conformance::zero_alloc_tests!(controller_fmu, info = &CONTROLLER);
 
 // ---------------------------------------------------------------------------------------
 // The tests
@@ -49,9 +52,6 @@ const LOCALS: [u32; 4] = [
     vr::MODEL_THETA2,
 ];
 
-/// The first call of the loop that did not return fmi2OK: (step, function, status).
-type Failure = Option<(usize, &'static str, fmi2Status)>;
-
 /// One master step at `t`: set the measured angles, read the torques and the locals, step.
 fn master_step(
     fmu: &Fmu,
@@ -61,7 +61,7 @@ fn master_step(
     theta: [f64; 2],
     tau: &mut [f64; 2],
     locals: &mut [f64; 4],
-) -> Failure {
+) -> StepFailure {
     let s = fmu.set_real(&INPUTS, &theta);
     if s != fmi2OK {
         return Some((k, "fmi2SetReal", s));
@@ -114,35 +114,23 @@ fn run(
     let (mut tau, mut locals) = ([0.0; 2], [0.0; 4]);
 
     // The very first step (which computes and caches the discretisation for h) is counted
-    // on its own: nothing after initialization is excluded.
-    let (failure, counts) =
-        counted(|| master_step(&fmu, 0, 0.0, H, theta[0], &mut tau, &mut locals));
-    assert_eq!(failure, None, "the first step failed");
-    assert_eq!(counts, NONE, "the first step at h = {H} touched the heap");
-
+    // on its own: nothing after initialization is excluded; then STEPS steps
+    // (fmi2-conformance/src/scaffold.rs).
     let mut seen = Seen {
         max_abs_tau: [0.0; 2],
         max_abs_model_theta1: 0.0,
         final_ref_filtered: [0.0; 2],
     };
-    let (failure, counts) = counted(|| {
-        for (k, &theta_k) in theta.iter().enumerate().skip(1) {
-            let t = k as f64 * H;
-            if let Some(f) = master_step(&fmu, k, t, H, theta_k, &mut tau, &mut locals) {
-                return Some(f);
-            }
+    assert_loop_allocates_nothing("ScaraController", H, STEPS, |k, t, h| {
+        let failure = master_step(&fmu, k, t, h, theta[k], &mut tau, &mut locals);
+        if k > 0 {
             for (m, t) in seen.max_abs_tau.iter_mut().zip(tau) {
                 *m = m.max(t.abs());
             }
             seen.max_abs_model_theta1 = seen.max_abs_model_theta1.max(locals[2].abs());
         }
-        None
+        failure
     });
-    assert_eq!(failure, None, "a call failed");
-    assert_eq!(
-        counts, NONE,
-        "{STEPS} steps of SetReal/GetReal/DoStep at h = {H} touched the heap"
-    );
     seen.final_ref_filtered = [locals[0], locals[1]];
     assert!(seen.max_abs_tau[0] > 1e-3, "{seen:?}");
     assert!(
@@ -152,14 +140,14 @@ fn run(
 
     // The first step at a new h computes that h's discretisation into a two-entry cache:
     // no allocation either. 1e-3 again after two other sizes has been evicted.
-    let mut t = (STEPS + 1) as f64 * H;
-    for h in [5e-4, 2e-3, 1e-3, 5e-4, 7.5e-4] {
-        let th = theta[STEPS];
-        let (failure, counts) = counted(|| master_step(&fmu, 0, t, h, th, &mut tau, &mut locals));
-        assert_eq!(failure, None, "a call failed at h = {h}");
-        assert_eq!(counts, NONE, "the first step at h = {h} touched the heap");
-        t += h;
-    }
+    let th = theta[STEPS];
+    assert_new_step_sizes_allocate_nothing(
+        "ScaraController",
+        0,
+        (STEPS + 1) as f64 * H,
+        &[5e-4, 2e-3, 1e-3, 5e-4, 7.5e-4],
+        |k, t, h| master_step(&fmu, k, t, h, th, &mut tau, &mut locals),
+    );
 
     // Not vacuous: the counter sees the FMU's own allocations behind the C ABI (a rejected
     // call formats its error message). This puts the instance into the Error state.

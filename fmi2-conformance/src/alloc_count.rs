@@ -1,6 +1,7 @@
 //! Support for the zero-allocation tests of the FMU crates: a counting global allocator and
 //! an FMU instance driven through the crate's exported C functions (an [`Fmi2Api`] built by
-//! [`crate::api!`]).
+//! [`crate::api!`]), called through the importer's raw escape hatch (`fmi2-loader`), which
+//! allocates nothing per call; the allocator is the module's only `unsafe` code.
 //!
 //! The allocator counts, per thread and only while armed by [`counted`], every
 //! `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`, so the test harness's own threads
@@ -12,12 +13,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::{CStr, CString};
-use std::ptr::{null, null_mut};
 use std::thread::LocalKey;
 
-use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2Integer, fmi2OK, fmi2Status,
-};
+use fmi2_export::ffi::{fmi2CoSimulation, fmi2Integer, fmi2OK, fmi2Status};
+use fmi2_loader::raw::{Call, Callbacks, Environment, Instantiate};
+use fmi2_loader::{Instance, Library};
 
 use crate::Fmi2Api;
 
@@ -141,86 +141,94 @@ pub fn assert_counter_counts() {
     assert_eq!(counts, NONE);
 }
 
-/// A live instance of the FMU behind an [`Fmi2Api`]; freed on drop.
+/// A live instance of the FMU behind an [`Fmi2Api`]; freed on drop (the importer's
+/// `Instance`).
 #[derive(Debug)]
 pub struct Fmu {
-    api: Fmi2Api,
-    c: fmi2Component,
+    inst: Instance,
 }
 
 impl Fmu {
-    /// `fmi2Instantiate` (Co-Simulation, `guid`, no resources, logging off).
+    /// `fmi2Instantiate` (Co-Simulation, `guid`, no resources, logging off; the importer's C
+    /// logger into the thread's log, only reached on failing calls).
     pub fn instantiate(api: Fmi2Api, guid: &str, name: &CStr) -> Fmu {
         let guid = CString::new(guid).expect("GUID without NUL");
-        let callbacks = fmi2CallbackFunctions {
-            // fmi-sys's C variadic logger; only reached on failing calls.
-            logger: crate::raw::c_logger(),
-            // canNotUseMemoryManagementFunctions: never called, not required.
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: null_mut(),
-        };
-        // SAFETY: the strings are NUL-terminated and outlive the call, the resource location
-        // may be NULL, `callbacks` is a valid struct (the FMU copies it) whose logger is a C
-        // variadic function of the FMI signature.
-        let c = unsafe {
-            (api.instantiate)(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                null(),
-                &callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate failed");
-        Fmu { api, c }
+        let inst = Library::in_process(api, "the FMU crate under test")
+            .raw_instantiate(&Instantiate {
+                name: Some(name),
+                fmu_type: fmi2CoSimulation,
+                guid: Some(&guid),
+                resource_location: None,
+                // canNotUseMemoryManagementFunctions: no memory functions.
+                callbacks: Callbacks::Struct {
+                    logger: true,
+                    memory: false,
+                    environment: Environment::Thread,
+                },
+                visible: false,
+                logging_on: false,
+            })
+            .expect("fmi2Instantiate failed");
+        Fmu { inst }
     }
 
     /// `fmi2SetupExperiment` (no tolerance, no stop time), `fmi2EnterInitializationMode`,
     /// `fmi2ExitInitializationMode`.
     pub fn initialize(&self, start: f64) {
-        // SAFETY (these three calls): `self.c` is a live handle from `fmi2Instantiate`, freed
-        // only in `drop`; the other arguments are scalars.
-        let s = unsafe { (self.api.setup_experiment)(self.c, 0, 0.0, start, 0, 0.0) };
-        assert_eq!(s, fmi2OK, "fmi2SetupExperiment");
-        // SAFETY: as above.
-        let s = unsafe { (self.api.enter_initialization_mode)(self.c) };
-        assert_eq!(s, fmi2OK, "fmi2EnterInitializationMode");
-        // SAFETY: as above.
-        let s = unsafe { (self.api.exit_initialization_mode)(self.c) };
-        assert_eq!(s, fmi2OK, "fmi2ExitInitializationMode");
+        let s = self.inst.raw(Call::SetupExperiment {
+            tolerance_defined: false,
+            tolerance: 0.0,
+            start,
+            stop_defined: false,
+            stop: 0.0,
+        });
+        assert_eq!(s.to_raw(), fmi2OK, "fmi2SetupExperiment");
+        let s = self.inst.raw(Call::EnterInitializationMode);
+        assert_eq!(s.to_raw(), fmi2OK, "fmi2EnterInitializationMode");
+        let s = self.inst.raw(Call::ExitInitializationMode);
+        assert_eq!(s.to_raw(), fmi2OK, "fmi2ExitInitializationMode");
     }
 
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
-        // SAFETY: live handle (see `initialize`); both arrays hold `vrs.len()` elements.
-        unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        self.inst
+            .raw(Call::SetReal {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(values),
+            })
+            .to_raw()
     }
 
     pub fn set_integer(&self, vrs: &[u32], values: &[fmi2Integer]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
-        // SAFETY: live handle; both arrays hold `vrs.len()` elements.
-        unsafe { (self.api.set_integer)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+        self.inst
+            .raw(Call::SetInteger {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(values),
+            })
+            .to_raw()
     }
 
     pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
         assert_eq!(vrs.len(), out.len());
-        // SAFETY: live handle; `vrs` readable and `out` writable for `vrs.len()` elements.
-        unsafe { (self.api.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
+        self.inst
+            .raw(Call::GetReal {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(out),
+            })
+            .to_raw()
     }
 
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: live handle; scalars.
-        unsafe { (self.api.do_step)(self.c, t, h, 1) }
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        // SAFETY: the live handle from `fmi2Instantiate`; never used again.
-        unsafe { (self.api.free_instance)(self.c) }
+        self.inst
+            .raw(Call::DoStep {
+                t,
+                h,
+                no_set_prior: true,
+            })
+            .to_raw()
     }
 }

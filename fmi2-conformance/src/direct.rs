@@ -1,18 +1,16 @@
 //! One FMU instance driven call by call through an [`Fmi2Api`], with plain Rust arguments,
 //! for tests that exercise single C functions of an FMU crate (`plant-fmu/tests/
 //! state_checks.rs`, `controller-fmu/tests/state_checks.rs`). Built on the wrappers of the
-//! crate's one unsafe module; the FMU logs through fmi-sys's C variadic logger
-//! ([`last_message`]). Also the documented layout of a serialized FMU state
+//! crate's raw-call module (the importer's escape hatch, `fmi2-loader`); the FMU logs through
+//! the importer's C variadic logger into the thread's log ([`last_message`]). Also the documented layout of a serialized FMU state
 //! (`docs/design/fmi2-export.md` §9), read independently of the code under test.
 
 use std::ffi::CString;
 
-use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Error, fmi2FMUstate, fmi2OK, fmi2Status,
-};
+use fmi2_export::ffi::{fmi2CoSimulation, fmi2Error, fmi2FMUstate, fmi2OK, fmi2Status};
 
 use crate::Fmi2Api;
-use crate::raw::{self, Callbacks, Instance};
+use crate::raw::{self, Call, Callbacks, Environment, Instance};
 
 /// Bytes of a serialized state before the payload: magic 8, version 4, GUID hash 8, payload
 /// length 8. The payload ends 8 bytes (the checksum) before the end.
@@ -45,13 +43,11 @@ impl<'a> Direct<'a> {
     pub fn new(api: &'a Fmi2Api, name: &str, guid: &str) -> Direct<'a> {
         let name = CString::new(name).expect("instance name");
         let guid = CString::new(guid).expect("GUID");
-        let callbacks = Callbacks::Struct(fmi2CallbackFunctions {
-            logger: crate::c_logger(),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        });
+        let callbacks = Callbacks::Struct {
+            logger: true,
+            memory: false,
+            environment: Environment::Thread,
+        };
         let instance = raw::instantiate(
             api,
             Some(&name),
@@ -77,36 +73,56 @@ impl<'a> Direct<'a> {
 
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
-        raw::set(
-            self.api.set_real,
+        raw::call(
+            self.api,
             self.i(),
-            Some(vrs),
-            vrs.len(),
-            Some(values),
+            Call::SetReal {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(values),
+            },
         )
     }
 
     pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
-        raw::set(
-            self.api.set_integer,
+        raw::call(
+            self.api,
             self.i(),
-            Some(vrs),
-            vrs.len(),
-            Some(values),
+            Call::SetInteger {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(values),
+            },
         )
     }
 
     pub fn get_real(&self, vr: u32) -> f64 {
         let mut v = [f64::NAN];
-        let s = raw::get(self.api.get_real, self.i(), Some(&[vr]), 1, Some(&mut v));
+        let s = raw::call(
+            self.api,
+            self.i(),
+            Call::GetReal {
+                vr: Some(&[vr]),
+                nvr: 1,
+                value: Some(&mut v),
+            },
+        );
         self.ok("fmi2GetReal", s);
         v[0]
     }
 
     pub fn get_integer(&self, vr: u32) -> i32 {
         let mut v = [-1];
-        let s = raw::get(self.api.get_integer, self.i(), Some(&[vr]), 1, Some(&mut v));
+        let s = raw::call(
+            self.api,
+            self.i(),
+            Call::GetInteger {
+                vr: Some(&[vr]),
+                nvr: 1,
+                value: Some(&mut v),
+            },
+        );
         self.ok("fmi2GetInteger", s);
         v[0]
     }
@@ -116,12 +132,12 @@ impl<'a> Direct<'a> {
     pub fn enter_initialization(&self) {
         let s = raw::setup_experiment(self.api, self.i(), None, 0.0, 0.0, None, 0.0);
         self.ok("fmi2SetupExperiment", s);
-        let s = raw::simple(self.api.enter_initialization_mode, self.i());
+        let s = raw::call(self.api, self.i(), Call::EnterInitializationMode);
         self.ok("fmi2EnterInitializationMode", s);
     }
 
     pub fn exit_initialization(&self) {
-        let s = raw::simple(self.api.exit_initialization_mode, self.i());
+        let s = raw::call(self.api, self.i(), Call::ExitInitializationMode);
         self.ok("fmi2ExitInitializationMode", s);
     }
 
@@ -138,12 +154,14 @@ impl<'a> Direct<'a> {
     /// `fmi2GetReal` of `vrs`, asserted `fmi2OK`.
     pub fn get_reals(&self, vrs: &[u32]) -> Vec<f64> {
         let mut v = vec![f64::NAN; vrs.len()];
-        let s = raw::get(
-            self.api.get_real,
+        let s = raw::call(
+            self.api,
             self.i(),
-            Some(vrs),
-            vrs.len(),
-            Some(&mut v),
+            Call::GetReal {
+                vr: Some(vrs),
+                nvr: vrs.len(),
+                value: Some(&mut v),
+            },
         );
         self.ok("fmi2GetReal", s);
         v
@@ -160,7 +178,7 @@ impl<'a> Direct<'a> {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         self.ok(
             "fmi2GetFMUstate",
-            raw::state_slot(self.api.get_fmu_state, self.i(), Some(&mut s)),
+            raw::call(self.api, self.i(), Call::GetFmuState { slot: Some(&mut s) }),
         );
         let mut size = 0usize;
         self.ok(
@@ -174,7 +192,11 @@ impl<'a> Direct<'a> {
         );
         self.ok(
             "fmi2FreeFMUstate",
-            raw::state_slot(self.api.free_fmu_state, self.i(), Some(&mut s)),
+            raw::call(
+                self.api,
+                self.i(),
+                Call::FreeFmuState { slot: Some(&mut s) },
+            ),
         );
         bytes
     }
@@ -189,7 +211,11 @@ impl<'a> Direct<'a> {
             self.ok("fmi2SetFMUstate", raw::set_fmu_state(self.api, self.i(), s));
             self.ok(
                 "fmi2FreeFMUstate",
-                raw::state_slot(self.api.free_fmu_state, self.i(), Some(&mut s)),
+                raw::call(
+                    self.api,
+                    self.i(),
+                    Call::FreeFmuState { slot: Some(&mut s) },
+                ),
             );
         }
         (status, written)

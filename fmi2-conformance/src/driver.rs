@@ -679,29 +679,21 @@ impl<'a> Driver<'a> {
             ResArg::NonUtf8 => Some(CString::new(vec![b'f', 0xFF, 0xFE]).expect("no NUL")),
             ResArg::Relative => Some(c"resources".to_owned()),
         };
-        let env = self.dummy.as_ptr() as *mut std::ffi::c_void;
-        let mut functions = fmi2_export::ffi::fmi2CallbackFunctions {
-            logger: raw::c_logger(),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
+        // The importer's C logger into this thread's log (`logcap`); `WithEnv` passes a
+        // non-NULL environment that no logger reads as an object.
+        let (logger, memory, environment) = match a.callbacks {
+            CbArg::Normal | CbArg::NullStruct => (true, false, raw::Environment::Thread),
+            CbArg::NullLogger => (false, false, raw::Environment::Thread),
+            CbArg::WithMemory => (true, true, raw::Environment::Thread),
+            CbArg::WithEnv => (true, false, raw::Environment::Opaque),
         };
         let callbacks = match a.callbacks {
-            CbArg::Normal => raw::Callbacks::Struct(functions),
             CbArg::NullStruct => raw::Callbacks::Null,
-            CbArg::NullLogger => {
-                functions.logger = None;
-                raw::Callbacks::Struct(functions)
-            }
-            CbArg::WithMemory => {
-                (functions.allocateMemory, functions.freeMemory) = raw::allocators();
-                raw::Callbacks::Struct(functions)
-            }
-            CbArg::WithEnv => {
-                functions.componentEnvironment = env;
-                raw::Callbacks::Struct(functions)
-            }
+            _ => raw::Callbacks::Struct {
+                logger,
+                memory,
+                environment,
+            },
         };
         let has_logger = !matches!(a.callbacks, CbArg::NullStruct | CbArg::NullLogger);
         let name_ok = name.as_ref().is_some_and(|n| !n.is_empty());
@@ -776,7 +768,7 @@ impl<'a> Driver<'a> {
     fn exec(&mut self, call: &Call) -> Result<(), Box<Failure>> {
         match call {
             Call::GetTypesPlatform => {
-                let got = raw::static_string(self.api.get_types_platform);
+                let got = raw::types_platform(self.api);
                 self.trace
                     .push(format!("{} fmi2GetTypesPlatform -> {got:?}", self.index));
                 if got.as_deref() != Some("default") {
@@ -790,7 +782,7 @@ impl<'a> Driver<'a> {
                 Ok(())
             }
             Call::GetVersion => {
-                let got = raw::static_string(self.api.get_version);
+                let got = raw::version(self.api);
                 self.trace
                     .push(format!("{} fmi2GetVersion -> {got:?}", self.index));
                 if got.as_deref() != Some("2.0") {
@@ -1148,21 +1140,21 @@ impl<'a> Driver<'a> {
         let pre = self.pre(s, f);
         let (func, name) = match f {
             F::EnterInitializationMode => (
-                self.api.enter_initialization_mode,
+                raw::Call::EnterInitializationMode,
                 "fmi2EnterInitializationMode",
             ),
             F::ExitInitializationMode => (
-                self.api.exit_initialization_mode,
+                raw::Call::ExitInitializationMode,
                 "fmi2ExitInitializationMode",
             ),
-            F::Terminate => (self.api.terminate, "fmi2Terminate"),
-            _ => (self.api.reset, "fmi2Reset"),
+            F::Terminate => (raw::Call::Terminate, "fmi2Terminate"),
+            _ => (raw::Call::Reset, "fmi2Reset"),
         };
         let legal_expect = match (f, s.and_then(|s| self.abs(s))) {
             (F::ExitInitializationMode, Some(a)) => self.rules.exit_init(self.info, a),
             _ => Expect::OK,
         };
-        let status = raw::simple(func, self.handle(s));
+        let status = raw::call(self.api, self.handle(s), func);
         self.finish(s, pre, &format!("{name}(slot {s:?})"), legal_expect, status)?;
         let Some(s) = s else { return Ok(()) };
         if pre != Pre::Legal || status != OK {
@@ -1274,33 +1266,46 @@ impl<'a> Driver<'a> {
         let (status, values): (u32, Vec<u64>) = match ty {
             Ty::Real => {
                 let mut out = vec![f64::from_bits(0x7FF8_DEAD_BEEF_0001); len];
-                let st = raw::get(
-                    self.api.get_real,
+                let st = raw::call(
+                    self.api,
                     h,
-                    vr_arr,
-                    n,
-                    with_values.then_some(&mut out[..]),
+                    raw::Call::GetReal {
+                        vr: vr_arr,
+                        nvr: n,
+                        value: with_values.then_some(&mut out[..]),
+                    },
                 );
                 (st, out.iter().map(|x| x.to_bits()).collect())
             }
             Ty::Integer | Ty::Boolean => {
-                let f = if ty == Ty::Integer {
-                    self.api.get_integer
-                } else {
-                    self.api.get_boolean
-                };
                 let mut out = vec![i32::MIN + 12345; len];
-                let st = raw::get(f, h, vr_arr, n, with_values.then_some(&mut out[..]));
+                let value = with_values.then_some(&mut out[..]);
+                let c = if ty == Ty::Integer {
+                    raw::Call::GetInteger {
+                        vr: vr_arr,
+                        nvr: n,
+                        value,
+                    }
+                } else {
+                    raw::Call::GetBoolean {
+                        vr: vr_arr,
+                        nvr: n,
+                        value,
+                    }
+                };
+                let st = raw::call(self.api, h, c);
                 (st, out.iter().map(|&x| x as u32 as u64).collect())
             }
             Ty::String => {
-                let mut out = vec![std::ptr::null::<std::ffi::c_char>(); len];
-                let st = raw::get(
-                    self.api.get_string,
+                let mut out: Vec<Option<String>> = vec![None; len];
+                let st = raw::call(
+                    self.api,
                     h,
-                    vr_arr,
-                    n,
-                    with_values.then_some(&mut out[..]),
+                    raw::Call::GetString {
+                        vr: vr_arr,
+                        nvr: n,
+                        value: with_values.then_some(&mut out[..]),
+                    },
                 );
                 (st, Vec::new())
             }
@@ -1512,7 +1517,15 @@ impl<'a> Driver<'a> {
                         _ => 0.0,
                     })
                     .collect();
-                raw::set(self.api.set_real, h, vr_arr, n, vals_arr.then_some(&xs[..]))
+                raw::call(
+                    self.api,
+                    h,
+                    raw::Call::SetReal {
+                        vr: vr_arr,
+                        nvr: n,
+                        value: vals_arr.then_some(&xs[..]),
+                    },
+                )
             }
             Ty::Integer | Ty::Boolean => {
                 let xs: Vec<i32> = vals
@@ -1522,29 +1535,40 @@ impl<'a> Driver<'a> {
                         _ => 0,
                     })
                     .collect();
-                let f = if ty == Ty::Integer {
-                    self.api.set_integer
+                let value = vals_arr.then_some(&xs[..]);
+                let c = if ty == Ty::Integer {
+                    raw::Call::SetInteger {
+                        vr: vr_arr,
+                        nvr: n,
+                        value,
+                    }
                 } else {
-                    self.api.set_boolean
+                    raw::Call::SetBoolean {
+                        vr: vr_arr,
+                        nvr: n,
+                        value,
+                    }
                 };
-                raw::set(f, h, vr_arr, n, vals_arr.then_some(&xs[..]))
+                raw::call(self.api, h, c)
             }
             Ty::String => {
                 let strings = [c"x".to_owned(), CString::default()];
-                let ptrs: Vec<*const std::ffi::c_char> = vals
+                let ptrs: Vec<Option<&std::ffi::CStr>> = vals
                     .iter()
                     .map(|v| match v {
-                        Value::Int(0) => strings[0].as_ptr(),
-                        Value::Int(1) => strings[1].as_ptr(),
-                        _ => std::ptr::null(),
+                        Value::Int(0) => Some(strings[0].as_c_str()),
+                        Value::Int(1) => Some(strings[1].as_c_str()),
+                        _ => None,
                     })
                     .collect();
-                raw::set(
-                    self.api.set_string,
+                raw::call(
+                    self.api,
                     h,
-                    vr_arr,
-                    n,
-                    vals_arr.then_some(&ptrs[..]),
+                    raw::Call::SetString {
+                        vr: vr_arr,
+                        nvr: n,
+                        value: vals_arr.then_some(&ptrs[..]),
+                    },
                 )
             }
         };
@@ -1611,7 +1635,13 @@ impl<'a> Driver<'a> {
             Some(Owned::Null | Owned::Own(_)) => Expect::OK,
             _ => Expect::ERROR,
         };
-        let status = raw::state_slot(self.api.get_fmu_state, self.handle(s), value.as_mut());
+        let status = raw::call(
+            self.api,
+            self.handle(s),
+            raw::Call::GetFmuState {
+                slot: value.as_mut(),
+            },
+        );
         let desc = format!("fmi2GetFMUstate(slot {s:?}, {slot:?} = {before:?})");
         self.finish(s, pre, &desc, legal_expect, status)?;
         let (Some(s), Pre::Legal, OK) = (s, pre, status) else {
@@ -1698,7 +1728,13 @@ impl<'a> Driver<'a> {
             Some(Owned::Null | Owned::Own(_)) => Expect::OK,
             _ => Expect::ERROR,
         };
-        let status = raw::state_slot(self.api.free_fmu_state, self.handle(s), value.as_mut());
+        let status = raw::call(
+            self.api,
+            self.handle(s),
+            raw::Call::FreeFmuState {
+                slot: value.as_mut(),
+            },
+        );
         let desc = format!("fmi2FreeFMUstate(slot {s:?}, {slot:?} = {before:?})");
         self.finish(s, pre, &desc, legal_expect, status)?;
         if let (Pre::Legal, OK, Some(Owned::Own(k))) = (pre, status, owned) {
@@ -1954,7 +1990,7 @@ impl<'a> Driver<'a> {
         };
         let pre = self.pre(s, f);
         let status = if which == 3 {
-            raw::simple(self.api.cancel_step, self.handle(s))
+            raw::call(self.api, self.handle(s), raw::Call::CancelStep)
         } else {
             raw::derivatives(self.api, which, self.handle(s))
         };
@@ -2128,50 +2164,60 @@ impl<'a> Driver<'a> {
         let mut r = f64::from_bits(0x7FF8_DEAD_BEEF_0002);
         let mut i = i32::MIN + 777;
         let mut st = 77u32;
-        let mut p: fmi2_export::ffi::fmi2String = std::ptr::null();
+        let mut p: Option<String> = None;
         let (status, name) = match which {
             StatusFn::Status => (
-                raw::status(
-                    self.api.get_status,
+                raw::call(
+                    self.api,
                     h,
-                    kind,
-                    (!null_value).then_some(&mut st),
+                    raw::Call::GetStatus {
+                        kind,
+                        value: (!null_value).then_some(&mut st),
+                    },
                 ),
                 "fmi2GetStatus",
             ),
             StatusFn::Real => (
-                raw::status(
-                    self.api.get_real_status,
+                raw::call(
+                    self.api,
                     h,
-                    kind,
-                    (!null_value).then_some(&mut r),
+                    raw::Call::GetRealStatus {
+                        kind,
+                        value: (!null_value).then_some(&mut r),
+                    },
                 ),
                 "fmi2GetRealStatus",
             ),
             StatusFn::Integer => (
-                raw::status(
-                    self.api.get_integer_status,
+                raw::call(
+                    self.api,
                     h,
-                    kind,
-                    (!null_value).then_some(&mut i),
+                    raw::Call::GetIntegerStatus {
+                        kind,
+                        value: (!null_value).then_some(&mut i),
+                    },
                 ),
                 "fmi2GetIntegerStatus",
             ),
             StatusFn::Boolean => (
-                raw::status(
-                    self.api.get_boolean_status,
+                raw::call(
+                    self.api,
                     h,
-                    kind,
-                    (!null_value).then_some(&mut i),
+                    raw::Call::GetBooleanStatus {
+                        kind,
+                        value: (!null_value).then_some(&mut i),
+                    },
                 ),
                 "fmi2GetBooleanStatus",
             ),
             StatusFn::String => (
-                raw::status(
-                    self.api.get_string_status,
+                raw::call(
+                    self.api,
                     h,
-                    kind,
-                    (!null_value).then_some(&mut p),
+                    raw::Call::GetStringStatus {
+                        kind,
+                        value: (!null_value).then_some(&mut p),
+                    },
                 ),
                 "fmi2GetStringStatus",
             ),

@@ -22,8 +22,13 @@
 //! statistics count the orders of a master's calls at the communication points
 //! ([`harness::MASTER_ORDERS`]).
 //!
-//! All `unsafe` code is in the private module `raw` (the raw C calls) and in [`alloc_count`]
-//! (the counting allocator and the instance of the zero-allocation tests).
+//! Generic: the caller passes the model's table, rules and fuzz-target name
+//! ([`scaffold`], [`state_checks`]); the crate knows no FMU and no registry, and is tested on
+//! the shared toy model `fmi2-toy` (`fmi2-toy/tests/`).
+//!
+//! Every call of the FMU goes through the importer crate `fmi2-loader` (its raw escape hatch
+//! over the in-process [`Fmi2Api`], private module `raw`); the only `unsafe` code of this
+//! crate is the counting allocator of [`alloc_count`].
 
 pub mod alloc_count;
 pub mod direct;
@@ -35,27 +40,28 @@ pub mod oracle;
 mod raw;
 pub mod scaffold;
 pub mod sequences;
+pub mod state_checks;
 
 pub use driver::{Failure, Options, run, run_bytes, run_traced, run_with, status_histogram};
 pub use input::{Call, decode, encode};
+
+/// The variable table's type, for the macros' generated code (the caller's crate need not
+/// depend on `model-description`).
+#[doc(hidden)]
+pub use model_description::ModelInfo as __ModelInfo;
+
+/// The model trait, for the macros' generated code.
+#[doc(hidden)]
+pub use fmi2_export::CoSimModel as __CoSimModel;
 
 /// The one table and list of the 34 FMI 2.0 functions live in `fmi2-loader` (which also
 /// resolves them from a shared library); re-exported here so the FMU crates' tests name them
 /// as before.
 pub use fmi2_loader::{FMI2_FUNCTIONS, Fmi2Api};
 
-/// The C variadic logger of `fmi-sys` (it `vsnprintf`s the message, as importers do), for
-/// tests that call an FMU's C functions themselves; read what it received with
-/// [`take_log_messages`].
-pub fn c_logger() -> fmi2_export::ffi::fmi2CallbackLogger {
-    assert!(
-        logcap::install(),
-        "another logger is installed in this process"
-    );
-    raw::c_logger()
-}
-
-/// The messages [`c_logger`] received on this thread since the last call, oldest first.
+/// The messages the FMU logged on this thread since the last call, oldest first, through
+/// the importer's C logger of the instances of [`direct::Direct`], [`alloc_count::Fmu`] and
+/// the driver (each passes a NULL `componentEnvironment`: the thread's log).
 pub fn take_log_messages() -> Vec<String> {
     logcap::take().into_iter().map(|r| r.message).collect()
 }

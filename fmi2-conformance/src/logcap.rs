@@ -1,11 +1,13 @@
 //! Capture of the FMU's log messages.
 //!
-//! The FMU calls fmi-sys's C `callback_logger_handler` (which `vsnprintf`s the message as
-//! real importers do) and that forwards to the `log` crate, on the calling thread. A
-//! thread-local buffer keeps the tests of one binary (run in parallel threads) apart.
+//! The FMU calls the importer's C variadic logger (`fmi2-loader`, which `vsnprintf`s the
+//! message as real importers do); the driver's instances pass a NULL (or opaque)
+//! `componentEnvironment`, so every message lands in the importer's log of the calling
+//! thread, which keeps the tests of one binary (run in parallel threads) apart. Each record
+//! gets the `log` level an importer gives its status (as `fmi-sys` does: fmi2OK Info,
+//! fmi2Warning Warn, fmi2Discard Trace, fmi2Error and fmi2Fatal Error).
 
-use std::cell::RefCell;
-use std::sync::Once;
+use fmi2_loader::Status;
 
 /// One message as the master received it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -16,43 +18,28 @@ pub(crate) struct Record {
     pub message: String,
 }
 
-thread_local! {
-    static RECORDS: RefCell<Vec<Record>> = const { RefCell::new(Vec::new()) };
-}
-
-struct Capture;
-
-impl log::Log for Capture {
-    fn enabled(&self, _: &log::Metadata<'_>) -> bool {
-        true
-    }
-    fn log(&self, record: &log::Record<'_>) {
-        let r = Record {
-            level: record.level(),
-            target: record.target().to_string(),
-            message: record.args().to_string(),
-        };
-        // Ignore messages logged while the thread-local is being torn down.
-        let _ = RECORDS.try_with(|v| v.borrow_mut().push(r));
-    }
-    fn flush(&self) {}
-}
-
-static CAPTURE: Capture = Capture;
-static INSTALL: Once = Once::new();
-
-/// Installs the capture as the process's logger (once; another logger already installed by
-/// the host test is a setup error the driver reports).
+/// Nothing to install: the importer's logger writes into the thread's log. Kept for the
+/// driver's setup check.
 pub(crate) fn install() -> bool {
-    INSTALL.call_once(|| {
-        if log::set_logger(&CAPTURE).is_ok() {
-            log::set_max_level(log::LevelFilter::Trace);
-        }
-    });
-    log::max_level() == log::LevelFilter::Trace
+    true
 }
 
-/// The messages logged on this thread since the last call.
+/// The messages logged on this thread since the last call. An empty message is not counted
+/// as logged (no importer shows it; `fmi-sys`'s logger drops it).
 pub(crate) fn take() -> Vec<Record> {
-    RECORDS.with(|v| std::mem::take(&mut *v.borrow_mut()))
+    fmi2_loader::take_thread_log()
+        .into_iter()
+        .filter(|r| !r.message.is_empty())
+        .map(|r| Record {
+            level: match r.status {
+                Status::Ok => log::Level::Info,
+                Status::Warning => log::Level::Warn,
+                Status::Discard => log::Level::Trace,
+                Status::Error | Status::Fatal => log::Level::Error,
+                Status::Pending | Status::Other(_) => log::Level::Debug,
+            },
+            target: r.instance,
+            message: r.message,
+        })
+        .collect()
 }

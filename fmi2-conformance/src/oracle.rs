@@ -456,13 +456,18 @@ pub fn discard_unless(calm: bool) -> Expect {
     }
 }
 
-/// The GUID of another FMU of the registry, for wrong-GUID and foreign-state inputs.
+/// A GUID that is not the one of `info`, for wrong-GUID and foreign-state inputs: "another
+/// FMU" (the all-zero GUID, or the all-`f` one for a model that uses the all-zero GUID).
 pub fn other_guid(info: &ModelInfo) -> &'static str {
-    fmu_registry::FMUS
-        .iter()
-        .map(|f| f.info.guid)
-        .find(|g| *g != info.guid)
-        .unwrap_or("{00000000-0000-0000-0000-000000000000}")
+    const OTHERS: [&str; 2] = [
+        "{00000000-0000-0000-0000-000000000000}",
+        "{ffffffff-ffff-ffff-ffff-ffffffffffff}",
+    ];
+    if info.guid == OTHERS[0] {
+        OTHERS[1]
+    } else {
+        OTHERS[0]
+    }
 }
 
 /// Is `x` a valid value for Real variable `v` (finite, within `[min, max]`, or `(min, max]`

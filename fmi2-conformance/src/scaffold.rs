@@ -1,7 +1,9 @@
 //! The per-FMU test scaffolding, written once: what every FMU crate's
 //! `tests/call_sequences.rs` and `tests/zero_alloc.rs` and every cargo-fuzz target
-//! (`fuzz/fuzz_targets/<target>.rs`) run, with the FMU found in the registry
-//! (`fmu_registry::FMUS`) by its cdylib crate.
+//! (`fuzz/fuzz_targets/<target>.rs`) run. The caller names everything that is the model's: its
+//! cdylib crate (whose in-process shims [`crate::api!`] calls), its variable table
+//! (`info = &<ModelInfo>`), its fuzz target's name and its numerics rules; this crate knows no
+//! model and no registry.
 //!
 //! - [`call_sequence_tests!`](crate::call_sequence_tests): the proptest test
 //!   `random_call_sequences` (random byte strings decoded by [`crate::decode`], `PROPTEST_CASES`
@@ -16,74 +18,93 @@
 //!   and `fn instantiate(name)` for the FMU's own zero-allocation scenarios.
 //! - [`fuzz_calls!`](crate::fuzz_calls): the body of a libFuzzer target.
 //!
-//! A new FMU's two test files can be one line each:
-//! `fmi2_conformance::call_sequence_tests!(motor_fmu);` and
-//! `fmi2_conformance::zero_alloc_tests!(motor_fmu);` (docs/design/adding-an-fmu.md).
+//! A new FMU's two test files can be one line each (docs/design/adding-an-fmu.md):
+//! `fmi2_conformance::call_sequence_tests!(motor_fmu, info = &scara_motor::variables::MOTOR,
+//! fuzz_target = "motor_calls");` and
+//! `fmi2_conformance::zero_alloc_tests!(motor_fmu, info = &scara_motor::variables::MOTOR);`.
 
 use std::path::PathBuf;
 
 use model_description::{Causality, ModelInfo, VarType};
 
-use crate::alloc_count::{self, Counts, NONE, counted};
+use crate::alloc_count::{self, NONE, counted};
 use crate::harness::{self, Sequence};
 use crate::{Failure, Fmi2Api, Options, run_bytes};
 
-/// The registry entry of the FMU whose cdylib crate is `crate_name` (`plant_fmu`: the
-/// package `plant-fmu`); panics if none is registered.
-pub fn fmu_by_crate(crate_name: &str) -> &'static fmu_registry::Fmu {
-    fmu_registry::FMUS
-        .iter()
-        .find(|f| f.crate_name() == crate_name)
-        .unwrap_or_else(|| {
-            panic!("no FMU of crate `{crate_name}` in fmu_registry::FMUS (fmu-registry/src/lib.rs)")
-        })
-}
-
-/// The committed seed corpus of the fuzz target of `fmu`: `fuzz/corpus/<fuzz_target>/`.
-pub fn seed_dir(fmu: &fmu_registry::Fmu) -> PathBuf {
+/// The committed seed corpus of the fuzz target `fuzz_target`: `fuzz/corpus/<fuzz_target>/`
+/// of the workspace (the parent folder of this crate's).
+pub fn seed_dir(fuzz_target: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../fuzz/corpus")
-        .join(fmu.fuzz_target)
+        .join(fuzz_target)
 }
 
-/// One FMU under test: its C entry points, its registry entry and the oracle's options.
+/// One FMU under test: its C entry points, its variable table, the package that runs its
+/// tests, the seed corpus of its fuzz target and the oracle's options.
 #[derive(Debug, Clone)]
 pub struct Target {
+    /// The FMU's C entry points ([`crate::api!`]).
     pub api: Fmi2Api,
-    pub fmu: &'static fmu_registry::Fmu,
+    /// Its variable table (`modelDescription.xml`, the documented interface).
+    pub info: &'static ModelInfo,
+    /// The package whose `tests/call_sequences.rs` this is (`plant-fmu`), for the hint of the
+    /// stale-seeds message.
+    pub package: &'static str,
+    /// The committed seed corpus of its fuzz target ([`seed_dir`] by default).
+    pub seed_dir: PathBuf,
+    /// The oracle's options (the FMU's numerics rules).
     pub options: Options,
 }
 
 impl Target {
-    /// `api` (built by [`crate::api!`] from the crate `crate_name`) with that crate's
-    /// registry entry.
-    pub fn new(api: Fmi2Api, crate_name: &str, options: Options) -> Target {
+    /// `api` (built by [`crate::api!`] from the FMU's cdylib crate) with its table `info`,
+    /// the package `package` and the seeds of the fuzz target `fuzz_target`
+    /// (`fuzz/corpus/<fuzz_target>/`).
+    pub fn new(
+        api: Fmi2Api,
+        info: &'static ModelInfo,
+        fuzz_target: &str,
+        package: &'static str,
+        options: Options,
+    ) -> Target {
         Target {
             api,
-            fmu: fmu_by_crate(crate_name),
+            info,
+            package,
+            seed_dir: seed_dir(fuzz_target),
             options,
         }
     }
 
+    /// The same target with its seed corpus in `dir` instead (a model without a cargo-fuzz
+    /// target of the workspace, such as the shared toy model `fmi2-toy`).
+    pub fn with_seed_dir(self, dir: impl Into<PathBuf>) -> Target {
+        Target {
+            seed_dir: dir.into(),
+            ..self
+        }
+    }
+
+    /// The FMU's variable table.
     pub fn info(&self) -> &'static ModelInfo {
-        self.fmu.info
+        self.info
     }
 
     /// The input decoded and run against the oracle, as the fuzz target does.
     pub fn run_bytes(&self, data: &[u8]) -> Result<(), Box<Failure>> {
-        run_bytes(&self.api, self.info(), data, &self.options)
+        run_bytes(&self.api, self.info, data, &self.options)
     }
 
     /// The generic sequences followed by the FMU's `specific` ones.
     pub fn all_sequences(&self, specific: Vec<Sequence>) -> Vec<Sequence> {
-        harness::with_generic(self.info(), specific)
+        harness::with_generic(self.info, specific)
     }
 
     /// The test `regression_sequences`.
     pub fn check_regressions(&self, specific: Vec<Sequence>) {
         harness::check_regressions(
             &self.api,
-            self.info(),
+            self.info,
             &self.options,
             &self.all_sequences(specific),
         );
@@ -91,29 +112,25 @@ impl Target {
 
     /// The test `fuzz_seeds_are_current` (`UPDATE_FUZZ_SEEDS=1` rewrites the seeds).
     pub fn check_fuzz_seeds(&self, specific: Vec<Sequence>) {
-        harness::check_fuzz_seeds(
-            &seed_dir(self.fmu),
-            &self.all_sequences(specific),
-            self.fmu.package,
-        );
+        harness::check_fuzz_seeds(&self.seed_dir, &self.all_sequences(specific), self.package);
     }
 
     /// The test `replay` (`FMI2_REPLAY=<file>`).
     pub fn replay(&self) {
-        harness::replay(&self.api, self.info(), &self.options, &seed_dir(self.fmu));
+        harness::replay(&self.api, self.info, &self.options, &self.seed_dir);
     }
 
     /// The test `coverage`.
     pub fn check_coverage(&self) {
-        harness::check_coverage(&self.api, self.info(), &self.options);
+        harness::check_coverage(&self.api, self.info, &self.options);
     }
 }
 
 /// The body of a cargo-fuzz target ([`fuzz_calls!`](crate::fuzz_calls)): `data` decoded and
-/// run against the oracle on the FMU of the crate `crate_name`; any mismatch panics (a crash
-/// for libFuzzer, the input saved under `fuzz/artifacts/<target>/`).
-pub fn fuzz_one(api: &Fmi2Api, crate_name: &str, options: &Options, data: &[u8]) {
-    if let Err(f) = run_bytes(api, fmu_by_crate(crate_name).info, data, options) {
+/// run against the oracle on the FMU of the table `info`; any mismatch panics (a crash for
+/// libFuzzer, the input saved under `fuzz/artifacts/<target>/`).
+pub fn fuzz_one(api: &Fmi2Api, info: &'static ModelInfo, options: &Options, data: &[u8]) {
+    if let Err(f) = run_bytes(api, info, data, options) {
         panic!("{f}");
     }
 }
@@ -145,54 +162,94 @@ pub fn assert_rejected_call_allocates(fmu: &alloc_count::Fmu, info: &ModelInfo) 
     assert!(counts.allocs > 0, "{counts:?}");
 }
 
+/// The first call of a master's step that did not return fmi2OK: (point `k`, function,
+/// status); `None` if all did.
+pub type StepFailure = Option<(usize, &'static str, fmi2_export::ffi::fmi2Status)>;
+
+/// The zero-allocation loop of a master, the first half: `step(k, t, h)` (one communication
+/// point: set the inputs, read the outputs, `fmi2DoStep(t, h)`) at the first point `k = 0`,
+/// counted on its own (nothing after initialization is excluded), then at the points
+/// `k = 1..=steps` (`t = k h`) in one counted run: each must succeed and allocate and free
+/// nothing. `what` names the FMU in the messages.
+pub fn assert_loop_allocates_nothing(
+    what: &str,
+    h: f64,
+    steps: usize,
+    mut step: impl FnMut(usize, f64, f64) -> StepFailure,
+) {
+    let (failure, counts) = counted(|| step(0, 0.0, h));
+    assert_eq!(failure, None, "{what}: the first step failed");
+    assert_eq!(
+        counts, NONE,
+        "{what}: the first step at h = {h} touched the heap"
+    );
+    let (failure, counts) = counted(|| (1..=steps).find_map(|k| step(k, k as f64 * h, h)));
+    assert_eq!(failure, None, "{what}: a call failed");
+    assert_eq!(
+        counts, NONE,
+        "{what}: {steps} steps of SetReal/GetReal/DoStep at h = {h} touched the heap"
+    );
+}
+
+/// The second half: from `t`, one step at each of the step sizes `hs` in turn (each the
+/// first step at a size the loop has not used, or has evicted), each counted on its own:
+/// each must succeed and allocate nothing. `step` gets the points `k = first, first + 1, …`.
+/// Returns the time after the last step.
+pub fn assert_new_step_sizes_allocate_nothing(
+    what: &str,
+    first: usize,
+    mut t: f64,
+    hs: &[f64],
+    mut step: impl FnMut(usize, f64, f64) -> StepFailure,
+) -> f64 {
+    for (i, &h) in hs.iter().enumerate() {
+        let (failure, counts) = counted(|| step(first + i, t, h));
+        assert_eq!(failure, None, "{what}: a call failed at h = {h}");
+        assert_eq!(
+            counts, NONE,
+            "{what}: the first step at h = {h} touched the heap"
+        );
+        t += h;
+    }
+    t
+}
+
 /// The test `generic_loop_allocates_nothing`: a fresh instance (logging off) initialized at
 /// t = 0, then a master-like loop at h = 1 ms of `fmi2SetReal` of every Real input (its start
 /// value), `fmi2GetReal` of every Real output and `fmi2DoStep`: the first step, then 2000
 /// steps, then the first step at each of four other step sizes must allocate and free
-/// nothing; the outputs stay finite; a rejected call does allocate (the counter works behind
-/// the C ABI).
-pub fn assert_generic_loop_allocates_nothing(api: Fmi2Api, crate_name: &str) {
+/// nothing ([`assert_loop_allocates_nothing`], [`assert_new_step_sizes_allocate_nothing`]);
+/// the outputs stay finite; a rejected call does allocate (the counter works behind the C
+/// ABI).
+pub fn assert_generic_loop_allocates_nothing(api: Fmi2Api, info: &ModelInfo) {
     const H: f64 = 1e-3;
     const STEPS: usize = 2000;
-    let info = fmu_by_crate(crate_name).info;
     let (inputs, values) = reals(info, Causality::Input);
     let (outputs, _) = reals(info, Causality::Output);
     let mut out = vec![0.0; outputs.len()];
     let fmu = alloc_count::Fmu::instantiate(api, info.guid, c"zero_alloc_generic");
     fmu.initialize(0.0);
     let ok = fmi2_export::ffi::fmi2OK;
-    let mut step = |t: f64, h: f64| -> Option<&'static str> {
-        if !inputs.is_empty() && fmu.set_real(&inputs, &values) != ok {
-            return Some("fmi2SetReal");
+    let mut step = |k: usize, t: f64, h: f64| -> StepFailure {
+        if !inputs.is_empty() {
+            let s = fmu.set_real(&inputs, &values);
+            if s != ok {
+                return Some((k, "fmi2SetReal", s));
+            }
         }
-        if !outputs.is_empty() && fmu.get_real(&outputs, &mut out) != ok {
-            return Some("fmi2GetReal");
+        if !outputs.is_empty() {
+            let s = fmu.get_real(&outputs, &mut out);
+            if s != ok {
+                return Some((k, "fmi2GetReal", s));
+            }
         }
-        (fmu.do_step(t, h) != ok).then_some("fmi2DoStep")
+        let s = fmu.do_step(t, h);
+        (s != ok).then_some((k, "fmi2DoStep", s))
     };
-    let check = |what: &str, (failure, counts): (Option<&str>, Counts)| {
-        assert_eq!(
-            failure, None,
-            "{}: {what}: a call failed",
-            info.model_identifier
-        );
-        assert_eq!(
-            counts, NONE,
-            "{}: {what} touched the heap",
-            info.model_identifier
-        );
-    };
-    check("the first step", counted(|| step(0.0, H)));
-    let result = counted(|| (1..=STEPS).find_map(|k| step(k as f64 * H, H)));
-    check(&format!("{STEPS} steps at h = {H}"), result);
-    let mut t = (STEPS + 1) as f64 * H;
-    for h in [5e-4, 2e-3, 1e-3, 7.5e-4] {
-        check(
-            &format!("the first step at h = {h}"),
-            counted(|| step(t, h)),
-        );
-        t += h;
-    }
+    let what = info.model_identifier;
+    assert_loop_allocates_nothing(what, H, STEPS, &mut step);
+    let t = (STEPS + 1) as f64 * H;
+    assert_new_step_sizes_allocate_nothing(what, 0, t, &[5e-4, 2e-3, 1e-3, 7.5e-4], &mut step);
     assert_eq!(fmu.get_real(&outputs, &mut out), ok);
     assert!(
         out.iter().all(|x| x.is_finite()),
@@ -217,25 +274,49 @@ macro_rules! __or_default {
 /// An FMU crate's `tests/call_sequences.rs`: FMI 2.0 call-sequence fuzzing of the FMU through
 /// its exported C functions, every answer checked by the oracle (see [`crate::scaffold`]).
 ///
-/// `fmi2_conformance::call_sequence_tests!(plant_fmu, sequences = plant_sequences());` with
-/// the cdylib crate (its registry entry gives the variable table and the fuzz target), and
-/// optionally `options = <expr>` (default [`Options::default`], strict) and
-/// `sequences = <expr>` (a `Vec<Sequence>`: the FMU's own regression sequences, also seeds
-/// of its fuzz target). The crate needs `proptest` as a dev-dependency.
+/// ```ignore
+/// fmi2_conformance::call_sequence_tests!(plant_fmu,
+///     info = &scara_plant::variables::PLANT, fuzz_target = "plant_calls",
+///     options = Options { rules: &rules::PlantRules, ..Options::default() },   // optional
+///     sequences = plant_sequences(),                                           // optional
+/// );
+/// ```
+///
+/// With the cdylib crate whose in-process shims are called, its variable table
+/// (`&'static ModelInfo`) and the name of its cargo-fuzz target (the seeds are
+/// `fuzz/corpus/<fuzz_target>/`); optionally `options = <expr>` (default
+/// [`Options::default`], strict), `sequences = <expr>` (a `Vec<Sequence>`: the FMU's own
+/// regression sequences, also seeds of its fuzz target) and `seed_dir = <expr>` (the seeds
+/// elsewhere than `fuzz/corpus/<fuzz_target>/`, for a model without a workspace fuzz target),
+/// in this order. The crate needs `proptest` as a dev-dependency.
 ///
 /// Defines the tests `random_call_sequences`, `regression_sequences`,
 /// `fuzz_seeds_are_current`, `replay` and `coverage`, and the function
 /// `fmi2_target() -> fmi2_conformance::scaffold::Target`.
 #[macro_export]
 macro_rules! call_sequence_tests {
-    ($krate:ident $(, options = $options:expr)? $(, sequences = $sequences:expr)? $(,)?) => {
-        /// The FMU under test: its C entry points, registry entry and the oracle's options.
+    (
+        $krate:ident,
+        info = $info:expr,
+        fuzz_target = $fuzz_target:expr
+        $(, options = $options:expr)?
+        $(, sequences = $sequences:expr)?
+        $(, seed_dir = $seed_dir:expr)?
+        $(,)?
+    ) => {
+        /// The FMU under test: its C entry points, its table, its seeds and the oracle's
+        /// options.
+        #[allow(dead_code)]
         fn fmi2_target() -> $crate::scaffold::Target {
-            $crate::scaffold::Target::new(
+            let target = $crate::scaffold::Target::new(
                 $crate::api!($krate),
-                ::core::stringify!($krate),
+                $info,
+                $fuzz_target,
+                ::core::env!("CARGO_PKG_NAME"),
                 $crate::__or_default!(($($options)?) $crate::Options::default()),
-            )
+            );
+            $( let target = target.with_seed_dir($seed_dir); )?
+            target
         }
 
         /// The FMU's own regression sequences.
@@ -298,25 +379,26 @@ macro_rules! call_sequence_tests {
 /// ([`crate::alloc_count::Counting`]), the tests `the_counter_counts` and
 /// `generic_loop_allocates_nothing`
 /// ([`assert_generic_loop_allocates_nothing`](crate::scaffold::assert_generic_loop_allocates_nothing)),
-/// and `fn instantiate(name: &CStr) -> fmi2_conformance::alloc_count::Fmu` (the FMU of the
-/// registry entry of the crate, logging off) for the file's own scenarios:
-/// `fmi2_conformance::zero_alloc_tests!(plant_fmu);`.
+/// and `fn instantiate(name: &CStr) -> fmi2_conformance::alloc_count::Fmu` (a fresh instance
+/// of the FMU, logging off) for the file's own scenarios:
+/// `fmi2_conformance::zero_alloc_tests!(plant_fmu, info = &scara_plant::variables::PLANT);`
+/// (the cdylib crate whose shims are called and the FMU's variable table).
 #[macro_export]
 macro_rules! zero_alloc_tests {
-    ($krate:ident $(,)?) => {
+    ($krate:ident, info = $info:expr $(,)?) => {
         #[global_allocator]
         static GLOBAL: $crate::alloc_count::Counting = $crate::alloc_count::Counting;
+
+        /// The variable table of the FMU under test.
+        #[allow(dead_code)]
+        fn fmi2_info() -> &'static $crate::__ModelInfo {
+            $info
+        }
 
         /// A fresh instance of the FMU under test (logging off).
         #[allow(dead_code)]
         fn instantiate(name: &::core::ffi::CStr) -> $crate::alloc_count::Fmu {
-            $crate::alloc_count::Fmu::instantiate(
-                $crate::api!($krate),
-                $crate::scaffold::fmu_by_crate(::core::stringify!($krate))
-                    .info
-                    .guid,
-                name,
-            )
+            $crate::alloc_count::Fmu::instantiate($crate::api!($krate), fmi2_info().guid, name)
         }
 
         #[test]
@@ -328,30 +410,31 @@ macro_rules! zero_alloc_tests {
         fn generic_loop_allocates_nothing() {
             $crate::scaffold::assert_generic_loop_allocates_nothing(
                 $crate::api!($krate),
-                ::core::stringify!($krate),
+                fmi2_info(),
             );
         }
     };
 }
 
 /// The whole body of a cargo-fuzz target for the FMU of the cdylib crate `krate` (the only
-/// FMU crate the target may link: they all export the same `fmi2*` symbols):
+/// FMU crate the target may link: they all export the same `fmi2*` symbols) with the
+/// variable table `info`:
 ///
 /// ```ignore
 /// #![no_main]
-/// fmi2_conformance::fuzz_calls!(plant_fmu);
+/// fmi2_conformance::fuzz_calls!(plant_fmu, info = &scara_plant::variables::PLANT);
 /// ```
 ///
-/// Optionally `fuzz_calls!(krate, options = <expr>)` (default [`Options::default`]: it must
-/// match the options of the crate's `call_sequence_tests!`). The fuzz crate needs
-/// `libfuzzer-sys`.
+/// Optionally `fuzz_calls!(krate, info = <expr>, options = <expr>)` (default
+/// [`Options::default`]: it must match the options of the crate's `call_sequence_tests!`).
+/// The fuzz crate needs `libfuzzer-sys`.
 #[macro_export]
 macro_rules! fuzz_calls {
-    ($krate:ident $(, options = $options:expr)? $(,)?) => {
+    ($krate:ident, info = $info:expr $(, options = $options:expr)? $(,)?) => {
         ::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
             $crate::scaffold::fuzz_one(
                 &$crate::api!($krate),
-                ::core::stringify!($krate),
+                $info,
                 &$crate::__or_default!(($($options)?) $crate::Options::default()),
                 data,
             );

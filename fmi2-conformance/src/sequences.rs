@@ -106,7 +106,8 @@ pub fn check(inst: Inst) -> Call {
     Call::Check { inst }
 }
 
-fn status(which: StatusFn, kind: u32) -> Call {
+/// A `fmi2Get*Status(A, kind)` of the status function `which`, with a value pointer.
+pub fn status(which: StatusFn, kind: u32) -> Call {
     Call::GetStatus {
         inst: A,
         which,

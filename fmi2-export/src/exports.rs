@@ -158,11 +158,21 @@ fn dispatch_fast<M: CoSimModel, A>(
         // No instance, hence no logger to report through.
         return fmi2Error;
     };
+    #[cfg(not(feature = "layer-check-no-guard-or-state"))]
     if !inst.poisoned && allowed(func, inst.sim.state) {
         match catch_unwind(AssertUnwindSafe(|| fast(&mut *inst, &mut args))) {
             Ok(Straight::GENERAL) => {}
             Ok(Straight(status)) => return status,
             Err(payload) => return report_panic_guarded(inst, func, payload),
+        }
+    }
+    // The layer-cost experiment only (docs/fmi-layer-cost.md): no guard, flag or state.
+    #[cfg(feature = "layer-check-no-guard-or-state")]
+    {
+        let _ = (func, report_panic_guarded::<M>);
+        match fast(&mut *inst, &mut args) {
+            Straight::GENERAL => {}
+            Straight(status) => return status,
         }
     }
     general(inst, args)
@@ -613,6 +623,7 @@ const fn real_slots(variables: &'static [Variable]) -> [RealSlot; VR_LIMIT] {
 /// range, and the model accepts it: the successful `fmi2SetReal` without the per-variable
 /// lookups of the general path (which reports what is wrong when this says false).
 #[inline(always)]
+#[cfg_attr(feature = "layer-check-no-value-checks", allow(dead_code))]
 fn real_values_ok<M: CoSimModel>(
     model: &M,
     state: State,
@@ -1003,7 +1014,10 @@ fn get_reals_fast<M: CoSimModel>(
 ) -> bool {
     for (o, &vr) in out.iter_mut().zip(vrs) {
         match model.get_real(vr) {
+            #[cfg(not(feature = "layer-check-no-value-checks"))]
             Some(v) if v.is_finite() => *o = v,
+            #[cfg(feature = "layer-check-no-value-checks")]
+            Some(v) => *o = v,
             _ => return false,
         }
     }
@@ -1066,6 +1080,7 @@ pub fn set_real<M: CoSimModel>(
             return Straight::GENERAL;
         };
         let sim = &mut inst.sim;
+        #[cfg(not(feature = "layer-check-no-value-checks"))]
         if !real_values_ok(&sim.model, sim.state, vrs, vals) {
             return Straight::GENERAL;
         }
@@ -1363,9 +1378,12 @@ pub fn do_step<M: CoSimModel>(
             None => true,
             Some(s) => t + h <= s + time_tolerance(s),
         };
+        #[cfg(not(feature = "layer-check-no-step-checks"))]
         if !(on_time && step_ok && before_stop) {
             return Straight::GENERAL;
         }
+        #[cfg(feature = "layer-check-no-step-checks")]
+        let _ = (on_time, step_ok, before_stop);
         let result = step(sim, t, h);
         let status = Straight::of(inst, Func::DoStep, result);
         // Only a step that succeeded reports (a failed one leaves the model as it was).
@@ -1578,185 +1596,24 @@ fn get_no_status<M: CoSimModel, T>(
 
 #[cfg(test)]
 mod tests {
-    //! The `fmi2SetReal` fast path accepts exactly what the general path accepts, on a test
-    //! table with every kind of Real variable the path distinguishes (inputs with and without
-    //! bounds, fixed and tunable parameters, a calculated parameter, an output, a local), a
-    //! model-specific rule, value references shared with other base types and one at
-    //! `VR_LIMIT - 1`.
+    //! The `fmi2SetReal` fast path accepts exactly what the general path accepts, on the toy
+    //! model's table (`fmi2-toy`), which has every kind of Real variable the path
+    //! distinguishes (inputs with and without bounds, fixed and tunable parameters, a
+    //! calculated parameter, outputs, a local), a model-specific rule, a value reference
+    //! shared with another base type and one at `VR_LIMIT - 1`.
     use super::*;
     use crate::model::{StateFormatError, StateReader, StateWriter};
-    use model_description::{
-        Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo,
-        Variability,
-    };
+    use model_description::{Causality, ModelInfo};
 
-    const fn var(
-        name: &'static str,
-        value_reference: u32,
-        causality: Causality,
-        variability: Variability,
-        initial: Option<Initial>,
-        ty: VarType,
-    ) -> Variable {
-        Variable {
-            name,
-            value_reference,
-            description: "",
-            causality,
-            variability,
-            initial,
-            ty,
-            dependencies: match causality {
-                Causality::Output => Dependencies::None,
-                _ => Dependencies::NotListed,
-            },
-            // The calculated output and parameter read 0 whatever is set.
-            initial_dependencies: match causality {
-                Causality::Output | Causality::CalculatedParameter => Dependencies::None,
-                _ => Dependencies::NotListed,
-            },
-        }
-    }
+    /// The table: the shared toy model's (`fmi2-toy`, a dev-dependency; only its
+    /// `ModelInfo`, a type of `model-description`, crosses into this crate's own tests).
+    const TABLE: &ModelInfo = &fmi2_toy::TOY;
+    /// The value `g` rejects by the model's own rule ([`CoSimModel::check_real`]).
+    const G_FORBIDDEN: f64 = fmi2_toy::model::G_FORBIDDEN;
+    const G: u32 = fmi2_toy::vr::G;
 
-    const fn real(start: Option<f64>, min: Option<f64>, max: Option<f64>) -> VarType {
-        VarType::Real {
-            start,
-            unit: None,
-            display_unit: None,
-            min,
-            max,
-            min_exclusive: false,
-        }
-    }
-
-    /// The value `G` rejects by the model's own rule ([`CoSimModel::check_real`]).
-    const G_FORBIDDEN: f64 = 7.0;
-    const G: u32 = 4;
-
-    const TABLE: ModelInfo = ModelInfo {
-        model_name: "Table",
-        model_identifier: "Table",
-        guid: "{table}",
-        description: "",
-        version: "0",
-        default_experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step_size: 0.1,
-        },
-        enum_types: &[EnumType {
-            name: "Mode",
-            description: "",
-            items: &[EnumItem {
-                name: "a",
-                value: 1,
-                description: "",
-            }],
-        }],
-        units: &[],
-        variables: &[
-            var(
-                "u",
-                1,
-                Causality::Input,
-                Variability::Continuous,
-                None,
-                real(Some(0.0), None, None),
-            ),
-            var(
-                "y",
-                2,
-                Causality::Output,
-                Variability::Continuous,
-                Some(Initial::Calculated),
-                real(None, None, None),
-            ),
-            var(
-                "k",
-                3,
-                Causality::Parameter,
-                Variability::Fixed,
-                Some(Initial::Exact),
-                real(Some(2.0), Some(0.0), Some(100.0)),
-            ),
-            var(
-                "g",
-                G,
-                Causality::Parameter,
-                Variability::Tunable,
-                Some(Initial::Exact),
-                real(Some(1.0), Some(-1.0), None),
-            ),
-            var(
-                "c",
-                5,
-                Causality::CalculatedParameter,
-                Variability::Fixed,
-                Some(Initial::Calculated),
-                real(None, None, None),
-            ),
-            var(
-                "x",
-                6,
-                Causality::Local,
-                Variability::Continuous,
-                Some(Initial::Calculated),
-                real(None, None, None),
-            ),
-            var(
-                "step",
-                7,
-                Causality::Parameter,
-                Variability::Fixed,
-                Some(Initial::Exact),
-                real(Some(1e-3), Some(1e-9), Some(1.0)),
-            ),
-            // Integer, Enumeration and Boolean variables sharing value references with
-            // Reals (unique per base type only) and one without.
-            var(
-                "n",
-                3,
-                Causality::Parameter,
-                Variability::Fixed,
-                Some(Initial::Exact),
-                VarType::Integer {
-                    start: Some(3),
-                    min: Some(1),
-                    max: Some(5),
-                },
-            ),
-            var(
-                "mode",
-                1,
-                Causality::Parameter,
-                Variability::Fixed,
-                Some(Initial::Exact),
-                VarType::Enumeration {
-                    declared_type: "Mode",
-                    start: Some(1),
-                },
-            ),
-            var(
-                "flag",
-                8,
-                Causality::Parameter,
-                Variability::Fixed,
-                Some(Initial::Exact),
-                VarType::Boolean { start: Some(false) },
-            ),
-            // The largest value reference the index holds, an input with both bounds.
-            var(
-                "v",
-                VR_LIMIT as u32 - 1,
-                Causality::Input,
-                Variability::Continuous,
-                None,
-                real(Some(0.0), Some(-10.0), Some(10.0)),
-            ),
-        ],
-    };
-
-    /// A model of [`TABLE`] that accepts everything of its own but `g = G_FORBIDDEN`.
+    /// A model of [`TABLE`] that accepts everything of its own but `g = G_FORBIDDEN` (the
+    /// toy's own rule; only the checks are under test here, not the toy's dynamics).
     #[derive(Debug, Default, Clone)]
     struct Table;
 
@@ -1783,7 +1640,7 @@ mod tests {
     }
 
     impl CoSimModel for Table {
-        const INFO: &'static ModelInfo = &TABLE;
+        const INFO: &'static ModelInfo = TABLE;
         fn check_real(&self, vr: u32, x: f64) -> Result<(), String> {
             if vr == G && x == G_FORBIDDEN {
                 Err("g must not be 7".into())
@@ -1883,7 +1740,7 @@ mod tests {
 
     #[test]
     fn the_table_is_valid_and_the_model_rule_applies() {
-        assert_eq!(model_description::write::check(&TABLE), Ok(()));
+        assert_eq!(model_description::write::check(TABLE), Ok(()));
         let m = Table;
         // `g` is tunable: settable after initialization, except the model's forbidden value.
         assert!(real_values_ok::<Table>(
@@ -1904,8 +1761,8 @@ mod tests {
             G,
             G_FORBIDDEN
         ));
-        // `k` (vr 3, shared with the Integer `n`) is a fixed Real parameter: not after
-        // initialization, and within [0, 100] before.
+        // `k` (vr 3) is a fixed Real parameter: not after initialization, and within
+        // [0, 100] before.
         assert!(real_values_ok::<Table>(
             &m,
             State::Instantiated,
@@ -1924,10 +1781,19 @@ mod tests {
             &[3],
             &[1.0]
         ));
-        // vr 8 is only a Boolean, vr 5 a calculated parameter: never a settable Real.
+        // vr 7 is only a Boolean (`hold`), vr 10 only an Integer (`n`), vr 5 a calculated
+        // parameter (`c`): never a settable Real; vr 1 is the Real input `u` (and the
+        // Enumeration `mode`): a settable Real.
         for state in State::ALL {
-            assert!(!real_values_ok::<Table>(&m, state, &[8], &[0.0]));
+            assert!(!real_values_ok::<Table>(&m, state, &[7], &[0.0]));
+            assert!(!real_values_ok::<Table>(&m, state, &[10], &[0.0]));
             assert!(!real_values_ok::<Table>(&m, state, &[5], &[0.0]));
         }
+        assert!(real_values_ok::<Table>(
+            &m,
+            State::StepComplete,
+            &[1],
+            &[0.5]
+        ));
     }
 }

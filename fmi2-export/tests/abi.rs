@@ -1,7 +1,7 @@
 //! In-process tests of the FMI 2.0 export layer through its real C entry points.
 //!
-//! `export_cosim!` is expanded here for a small test model, so this test binary exports the
-//! 34 `fmi2*` symbols exactly as an FMU does. Every signature is checked against the official
+//! The test model is the shared toy model `fmi2-toy`, whose root expands `export_cosim!`, so
+//! this test binary links the 34 `fmi2*` symbols exactly as an FMU exports them. Every signature is checked against the official
 //! FMI 2.0 headers (bindgen types of `fmi-sys`) at compile time; the logger is `fmi-sys`'s C
 //! variadic `callback_logger_handler`, which `vsnprintf`s our message as an importer does.
 #![allow(unsafe_code)]
@@ -9,212 +9,29 @@
 use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char};
 use std::ptr::{null, null_mut};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{LazyLock, Mutex, OnceLock};
 
 use fmi_sys::fmi2 as sys;
-use fmi2_export::model_description::{
-    Causality, DefaultExperiment, Dependencies, EnumItem, EnumType, Initial, ModelInfo, VarType,
-    Variability, Variable,
-};
-use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
 
 // ---------------------------------------------------------------------------------------
-// The test model: x' = u - k x (explicit Euler per step), y = x.
+// The test model: the shared toy model `fmi2-toy` (x' = u - k x, y = g x + v), whose crate
+// root is the one `export_cosim!` line: its 34 `fmi2*` shims are called here in-process.
 // ---------------------------------------------------------------------------------------
 
-fmi2_export::declare_variables! {
-    model TestModel;
-    U = 1: var(
-        "u",
-        0,
-        Causality::Input,
-        Variability::Continuous,
-        None,
-        real(Some(0.0), None, None),
-    ) => real |m| m.u;
-    Y = 2: var(
-        "y",
-        0,
-        Causality::Output,
-        Variability::Continuous,
-        Some(Initial::Calculated),
-        real(None, None, None),
-    ) => real_get |m| m.g * m.x;
-    K = 3: var(
-        "k",
-        0,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(Initial::Exact),
-        real(Some(2.0), Some(0.0), Some(100.0)),
-    ) => real |m| m.k;
-    G = 4: var(
-        "g",
-        0,
-        Causality::Parameter,
-        Variability::Tunable,
-        Some(Initial::Exact),
-        real(Some(1.0), None, None),
-    ) => real |m| m.g;
-    N = 5: var(
-        "n",
-        0,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(Initial::Exact),
-        VarType::Integer {
-            start: Some(3),
-            min: Some(1),
-            max: Some(5),
-        },
-    ) => integer |m| m.n;
-    MODE = 6: var(
-        "mode",
-        0,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(Initial::Exact),
-        VarType::Enumeration {
-            declared_type: "Mode",
-            start: Some(1),
-        },
-    ) => integer |m| m.mode;
-    FLAG = 7: var(
-        "flag",
-        0,
-        Causality::Parameter,
-        Variability::Fixed,
-        Some(Initial::Exact),
-        VarType::Boolean { start: Some(false) },
-    ) => boolean |m| m.flag;
-}
-use vr::{FLAG, G, K, MODE, N, U, Y};
-
-/// Input value that makes `do_step` panic (a stand-in for an internal bug).
-const PANIC_INPUT: f64 = 13.0;
-/// Input value that makes `do_step` fail with a discard (a stand-in for divergence).
-const DISCARD_INPUT: f64 = 666.0;
-
-const fn var(
-    name: &'static str,
-    vr: u32,
-    causality: Causality,
-    variability: Variability,
-    initial: Option<Initial>,
-    ty: VarType,
-) -> Variable {
-    Variable {
-        name,
-        value_reference: vr,
-        description: "",
-        causality,
-        variability,
-        initial,
-        ty,
-        dependencies: if matches!(causality, Causality::Output) {
-            Dependencies::None
-        } else {
-            Dependencies::NotListed
-        },
-        initial_dependencies: if matches!(causality, Causality::Output) {
-            Dependencies::None
-        } else {
-            Dependencies::NotListed
-        },
-    }
-}
-
-const fn real(start: Option<f64>, min: Option<f64>, max: Option<f64>) -> VarType {
-    VarType::Real {
-        start,
-        unit: None,
-        display_unit: None,
-        min,
-        max,
-        min_exclusive: false,
-    }
-}
-
-static INFO: ModelInfo = ModelInfo {
-    model_name: "Test",
-    model_identifier: "Test",
-    guid: "{test-guid}",
-    description: "",
-    version: "0",
-    default_experiment: DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.1,
-    },
-    enum_types: &[EnumType {
-        name: "Mode",
-        description: "",
-        items: &[
-            EnumItem {
-                name: "a",
-                value: 1,
-                description: "",
-            },
-            EnumItem {
-                name: "b",
-                value: 2,
-                description: "",
-            },
-        ],
-    }],
-    units: &[],
-    variables: VARIABLES,
+use fmi2_toy::vr::{G, HOLD, K, MODE, N, U, Y};
+use fmi2_toy::{DISCARD_INPUT, PANIC_INPUT, TOY};
+// The shims, as an FMU crate exports them.
+use fmi2_toy::{
+    fmi2_cancel_step, fmi2_de_serialize_fmu_state, fmi2_do_step, fmi2_enter_initialization_mode,
+    fmi2_exit_initialization_mode, fmi2_free_fmu_state, fmi2_free_instance, fmi2_get_boolean,
+    fmi2_get_boolean_status, fmi2_get_directional_derivative, fmi2_get_fmu_state, fmi2_get_integer,
+    fmi2_get_integer_status, fmi2_get_real, fmi2_get_real_output_derivatives, fmi2_get_real_status,
+    fmi2_get_status, fmi2_get_string, fmi2_get_string_status, fmi2_get_types_platform,
+    fmi2_get_version, fmi2_instantiate, fmi2_reset, fmi2_serialize_fmu_state,
+    fmi2_serialized_fmu_state_size, fmi2_set_boolean, fmi2_set_debug_logging, fmi2_set_fmu_state,
+    fmi2_set_integer, fmi2_set_real, fmi2_set_real_input_derivatives, fmi2_set_string,
+    fmi2_setup_experiment, fmi2_terminate,
 };
-
-#[derive(Debug, Clone, Default)]
-struct TestModel {
-    u: f64,
-    x: f64,
-    k: f64,
-    g: f64,
-    n: i32,
-    mode: i32,
-    flag: bool,
-}
-
-impl CoSimModel for TestModel {
-    const INFO: &'static ModelInfo = &INFO;
-
-    fn check_real(&self, vr: u32, v: f64) -> Result<(), String> {
-        if vr == G && v == 7.0 {
-            Err("g must not be 7".into())
-        } else {
-            Ok(())
-        }
-    }
-    fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        if self.k == 0.0 {
-            return Err(ModelError::Error("k must be > 0".into()));
-        }
-        self.x = 0.0;
-        Ok(())
-    }
-    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), ModelError> {
-        if self.u == PANIC_INPUT {
-            panic!("deliberate test panic with 100% certainty");
-        }
-        if self.u == DISCARD_INPUT {
-            return Err(ModelError::Discard("state would diverge".into()));
-        }
-        self.x += h * (self.u - self.k * self.x);
-        Ok(())
-    }
-    fn write_state(&self, w: &mut StateWriter) {
-        // u, k, g, n, mode and flag are variables the export layer serializes.
-        w.f64(self.x);
-    }
-    fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
-        self.x = r.finite_f64("x")?;
-        Ok(())
-    }
-}
-
-fmi2_export::export_cosim!(TestModel);
 
 // ---------------------------------------------------------------------------------------
 // Every exported signature equals the official one (a mismatch is a type error, E0308).
@@ -344,7 +161,8 @@ fn callbacks() -> fmi2_export::ffi::fmi2CallbackFunctions {
     }
 }
 
-const GUID: &CStr = c"{test-guid}";
+/// The toy's GUID.
+static GUID: LazyLock<CString> = LazyLock::new(|| CString::new(TOY.guid).unwrap());
 const OK: u32 = sys::fmi2Status_fmi2OK;
 const DISCARD: u32 = sys::fmi2Status_fmi2Discard;
 const ERROR: u32 = sys::fmi2Status_fmi2Error;
@@ -529,7 +347,7 @@ fn instantiate_rejects_bad_arguments() {
         assert!(fmi2_instantiate(null(), cs, GUID.as_ptr(), uri, &cb, 0, 0).is_null());
         assert!(fmi2_instantiate(c"".as_ptr(), cs, GUID.as_ptr(), uri, &cb, 0, 0).is_null());
         assert!(
-            last_message("Test (unnamed instance)").contains("instanceName must be a non-empty")
+            last_message("Toy (unnamed instance)").contains("instanceName must be a non-empty")
         );
     }
 }
@@ -593,7 +411,7 @@ fn start_values_from_the_table() {
     let mut b = [7];
     // SAFETY: arrays of one element.
     assert_eq!(
-        unsafe { fmi2_get_boolean(inst.c, [FLAG].as_ptr(), 1, b.as_mut_ptr()) },
+        unsafe { fmi2_get_boolean(inst.c, [HOLD].as_ptr(), 1, b.as_mut_ptr()) },
         OK
     );
     assert_eq!(b, [0]);
@@ -651,13 +469,13 @@ fn unknown_references_and_wrong_types_name_the_reference() {
     assert_eq!(inst.reset(), OK);
     assert_eq!(inst.set_real(&[N], &[1.0]), ERROR);
     assert!(
-        last_message("vrs").contains("value reference 5 is the Integer variable 'n', not a Real")
+        last_message("vrs").contains("value reference 10 is the Integer variable 'n', not a Real")
     );
     assert_eq!(inst.reset(), OK);
     inst.init(None);
-    assert_eq!(inst.get_integer(&[U]), Err(ERROR));
+    assert_eq!(inst.get_integer(&[Y]), Err(ERROR));
     assert!(
-        last_message("vrs").contains("fmi2GetInteger: value reference 1 is the Real variable 'u'")
+        last_message("vrs").contains("fmi2GetInteger: value reference 2 is the Real variable 'y'")
     );
 }
 
@@ -681,7 +499,7 @@ fn permissions_follow_causality_variability_and_initial() {
     assert_eq!(inst.reset(), OK);
     inst.init(None);
     assert_eq!(inst.set_integer(&[N], &[2]), ERROR);
-    assert!(last_message("perm").contains("'n' (vr 5)"));
+    assert!(last_message("perm").contains("'n' (vr 10)"));
 }
 
 #[test]

@@ -3,11 +3,14 @@
 //!
 //! Safety argument:
 //! - **Loading** (`libloading::Library::new`: `dlopen`, `LoadLibraryExW`) runs the library's
-//!   initialisers, and unloading (on drop) its terminators. So [`Library::load`] is an
-//!   `unsafe fn`: its caller promises that the file is an FMI 2.0 binary, which is meant to be
-//!   loaded into an importer this way (FMI 2.0.4 §2.1.1, §2.3) and whose initialisers and
-//!   terminators are sound to run (the FMUs of this workspace run none of their own, only
-//!   Rust std's).
+//!   initialisers, and unloading (on drop) its terminators. An FMI 2.0 binary is meant to be
+//!   loaded into an importer exactly this way (FMI 2.0.4 §2.1.1, §2.3), and what it runs
+//!   cannot be checked from outside: like every importer (FMPy's `FMU2Slave`, the `fmi`
+//!   crate's `Fmi2Import`), [`Library::load`] trusts the file it is given to be an FMI 2.0
+//!   binary whose initialisers and terminators are sound to run (the FMUs of this workspace
+//!   run none of their own, only Rust std's). That trust is the crate's one assumption about
+//!   its input that no check backs; it is stated on [`Library::load`], which is a safe
+//!   function so that the importer's users need no `unsafe`.
 //! - **Signatures.** Each symbol is read as the function pointer type of its row in the one
 //!   table (`fmi2_functions!` at the crate root): the FMI 2.0 signature of
 //!   `fmi2FunctionTypes.h`, written with the `#[repr(C)]` types of `fmi2_export::ffi`. That is
@@ -17,11 +20,11 @@
 //!   (`fmi2-export/tests/abi.rs`, bindgen types of `fmi-sys`), and the in-process table
 //!   (`fmi2_conformance::api!`) fails to compile on any mismatch.
 //! - **Lifetime.** A pointer copied out of a `libloading::Symbol` no longer borrows the
-//!   library, so the `libloading::Library` is kept in the same [`Library`] as the table and
-//!   not unloaded before the `Library` is dropped (its field is declared last); the table is
-//!   only lent out (`Library::api`). As [`Fmi2Api`] is `Copy`, the caller of `load` also
-//!   promises that no copy of it is called after the library is dropped; with that, every
-//!   pointer of every table is a live function, which is the contract of [`Fmi2Api`].
+//!   library, so the `libloading::Library` is kept in the same `Arc` as the table and not
+//!   unloaded before the last clone of the [`Library`] is dropped (its field is declared
+//!   last); every [`crate::Instance`] holds a clone. The crate calls the table only through
+//!   a `Library` (`call.rs`); a copy of the table taken with `Library::api` can only be
+//!   called in `unsafe` code, whose author then owns that promise.
 
 use std::ffi::c_char;
 use std::path::Path;
@@ -31,7 +34,9 @@ use fmi2_export::ffi::{
     fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-use crate::{Fmi2Api, Library, LoadError};
+use std::sync::Arc;
+
+use crate::{Fmi2Api, Library, LoadError, Loaded, Origin};
 
 macro_rules! define_resolve {
     ($($field:ident = $symbol:literal : $ty:ty;)*) => {
@@ -64,17 +69,17 @@ impl Library {
     /// Loads the shared library at `path` and resolves every function of
     /// [`crate::FMI2_FUNCTIONS`]; the error names the file and what is missing.
     ///
-    /// # Safety
+    /// # Trust
     ///
-    /// `path` must be an FMI 2.0 binary (`binaries/<platform>/<modelIdentifier>.<so|dll>` of
-    /// an FMU): loading and unloading it runs its initialisers and terminators, which must be
-    /// sound to run, and the `fmi2*` functions it exports must have the FMI 2.0 signatures
-    /// (`fmi2FunctionTypes.h`), as the table's types say. No copy of the table
-    /// (`*library.api()`) may be called after the returned library is dropped. See the
-    /// module's safety argument.
-    pub unsafe fn load(path: impl AsRef<Path>) -> Result<Library, LoadError> {
+    /// `path` is taken to be an FMI 2.0 binary (`binaries/<platform>/<modelIdentifier>.<so|dll>`
+    /// of an FMU), as by every importer: loading and unloading it runs its initialisers and
+    /// terminators, and its `fmi2*` functions are called with the FMI 2.0 signatures
+    /// (`fmi2FunctionTypes.h`). Any other shared library that exports these names may do
+    /// anything when loaded or called. See the module's safety argument.
+    pub fn load(path: impl AsRef<Path>) -> Result<Library, LoadError> {
         let path = path.as_ref();
-        // SAFETY: the caller's promise above (an FMI 2.0 binary, sound to load and unload).
+        // SAFETY: an FMI 2.0 binary, which is sound to load and unload (the trust above and the
+        // module's safety argument).
         let lib = unsafe { libloading::Library::new(path) }.map_err(|source| LoadError::Open {
             path: path.to_path_buf(),
             source,
@@ -83,11 +88,11 @@ impl Library {
             path: path.to_path_buf(),
             missing,
         })?;
-        Ok(Library {
+        Ok(Library(Arc::new(Loaded {
             api,
-            path: path.to_path_buf(),
-            _lib: lib,
-        })
+            origin: Origin::File(path.to_path_buf()),
+            _lib: Some(lib),
+        })))
     }
 }
 
@@ -98,8 +103,8 @@ mod tests {
     #[test]
     fn a_missing_file_is_an_open_error_naming_it() {
         let path = Path::new("/nonexistent/NoSuchFmu.so");
-        // SAFETY: there is no such file, so nothing is loaded.
-        let err = unsafe { Library::load(path) }.unwrap_err();
+        // There is no such file, so nothing is loaded.
+        let err = Library::load(path).unwrap_err();
         assert!(matches!(err, LoadError::Open { .. }), "{err:?}");
         assert!(
             err.to_string()
@@ -112,9 +117,9 @@ mod tests {
     #[cfg(target_os = "linux")]
     #[test]
     fn a_library_without_the_functions_names_them_all() {
-        // SAFETY: glibc is already loaded into this process (loading it again runs nothing);
-        // no symbol of it is resolved, as it exports no fmi2* name.
-        let err = unsafe { Library::load("libc.so.6") }.unwrap_err();
+        // glibc is already loaded into this process (loading it again runs nothing); no symbol
+        // of it is resolved, as it exports no fmi2* name.
+        let err = Library::load("libc.so.6").unwrap_err();
         let LoadError::Missing { path, missing } = &err else {
             panic!("{err:?}");
         };

@@ -1,24 +1,39 @@
-//! The one raw-ABI loader of an FMI 2.0 Co-Simulation FMU's shared library.
+//! The importer side of FMI 2.0 Co-Simulation, in one crate: loading an FMU's shared
+//! library, a safe [`Instance`] with typed calls, and a deliberately raw escape hatch
+//! ([`raw`]) for the tests of an FMU's argument checks.
 //!
-//! [`Library::load`] loads the binary with `libloading` and resolves its 34 `fmi2*` functions
-//! ([`FMI2_FUNCTIONS`]) into an [`Fmi2Api`], a table of typed function pointers with the
-//! signatures of `fmi2FunctionTypes.h`, written with the `#[repr(C)]` types of
-//! `fmi2_export::ffi` (the FMU side checks those against the official headers at compile
-//! time; this crate needs no `fmi-sys`, so no libclang). A missing function is reported at
-//! load time, by name and file, although a user need not call them all.
+//! - [`Library::load`] loads the binary with `libloading` and resolves its 34 `fmi2*`
+//!   functions ([`FMI2_FUNCTIONS`]) into an [`Fmi2Api`], a table of typed function pointers
+//!   with the signatures of `fmi2FunctionTypes.h`, written with the `#[repr(C)]` types of
+//!   `fmi2_export::ffi` (the FMU side checks those against the official headers at compile
+//!   time; this crate needs no `fmi-sys`, so no libclang). A missing function is reported at
+//!   load time, by name and file. [`Library::in_process`] wraps a table of an FMU crate's
+//!   in-process shims instead (`fmi2_conformance::api!`).
+//! - [`Library::instantiate`] makes an [`Instance`] whose logger is the C variadic function
+//!   of `src/logger.c` (compiled with `cc` for linux64 and win64; it formats with
+//!   `vsnprintf`, as importers do) writing into the instance's own [`Log`]. Every typed call
+//!   answers `Ok` for `fmi2OK`, or a [`CallError`] that names the instance, the function, the
+//!   [`Status`] and what was logged since the call began; the step path (`get_real`,
+//!   `set_real`, `do_step`) is `#[inline]` and allocates nothing. The instance is freed on
+//!   drop.
+//! - [`raw`]: NULL pointers, counts that do not match, short buffers, hostile strings and
+//!   foreign or freed FMU states, described as data and executed inside this crate, so that
+//!   the hostile-argument tests need no `unsafe`.
 //!
 //! The users: the benchmarks (`scara-bench`), the raw C-ABI master (`scara-abi-master`, built
-//! for linux64 and win64), the bad-input tests of the packaged archives
-//! (`integration-tests/tests/bad_inputs.rs`), and `fmi2-conformance`, which re-exports
-//! [`Fmi2Api`] and fills it from an FMU crate's in-process shims instead (its `api!` macro).
+//! for linux64 and win64), the bad-input and dependency tests of the packaged archives
+//! (`integration-tests`), and `fmi2-conformance`, which fills an [`Fmi2Api`] from an FMU
+//! crate's in-process shims.
 //!
-//! All `unsafe` code of the crate is in the private module `dl`, with its safety argument at
-//! the top; everything else is safe code.
+//! All `unsafe` code of the crate is in two private modules, each with its safety argument at
+//! the top: `dl` (loading and resolving) and `call` (every call of an FMU function, the
+//! logger's Rust end); everything else is safe code.
 #![deny(unsafe_code)]
 
 use std::ffi::c_char;
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use fmi2_export::ffi::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
@@ -112,11 +127,12 @@ macro_rules! define_api {
         /// pointers: resolved from a shared library by [`Library::load`], or an FMU crate's
         /// in-process `#[export_name = "fmi2…"]` shims (`fmi2_conformance::api!`).
         ///
-        /// Every pointer is a live FMI 2.0 function with the signature of its field (the
-        /// in-process shims are never unloaded; for a table of a [`Library`], its
-        /// [`Library::load`] caller promises not to call a copy of the table after the library
-        /// is dropped). Each is an `unsafe fn`: its caller upholds the FMI 2.0 argument
-        /// contract of the function (FMI 2.0.4 §2.1, §4.2).
+        /// Every pointer is a live FMI 2.0 function with the signature of its field: that is
+        /// the contract of the type, on which [`Library::in_process`] relies (the in-process
+        /// shims are never unloaded; a table of a loaded [`Library`] is only called through
+        /// that library, which keeps the binary loaded). Each is an `unsafe fn`: its caller
+        /// upholds the FMI 2.0 argument contract of the function (FMI 2.0.4 §2.1, §4.2);
+        /// this crate's [`Instance`] and [`raw`] hatch are those callers.
         #[derive(Debug, Clone, Copy)]
         pub struct Fmi2Api {
             $(
@@ -135,34 +151,69 @@ macro_rules! define_api {
 fmi2_functions!(define_api);
 
 #[allow(unsafe_code)]
+mod call;
+#[allow(unsafe_code)]
 mod dl;
+mod log;
+pub mod raw;
 
-/// A loaded FMU shared library and its resolved [`Fmi2Api`]. Dropping it unloads the library
-/// (`dlclose`, `FreeLibrary`), after which no pointer of its table may be called.
-pub struct Library {
+pub use call::{FmuState, Instance, InstantiateArgs, StatusKind};
+pub use log::{CallError, Log, LogRecord, Status, show, take_thread_log};
+
+/// An FMU's 34 FMI 2.0 functions ([`Fmi2Api`]) and what keeps them callable: a loaded shared
+/// library ([`Library::load`]; unloaded, `dlclose`/`FreeLibrary`, when the last clone and the
+/// last [`Instance`] of it are gone), or an FMU crate's in-process shims
+/// ([`Library::in_process`]). Cloning is cheap (an `Arc`).
+#[derive(Clone)]
+pub struct Library(Arc<Loaded>);
+
+struct Loaded {
     api: Fmi2Api,
-    path: PathBuf,
+    origin: Origin,
     // Declared last: unloaded after everything else of the struct is gone.
-    _lib: libloading::Library,
+    _lib: Option<libloading::Library>,
+}
+
+enum Origin {
+    File(PathBuf),
+    InProcess(String),
 }
 
 impl fmt::Debug for Library {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Library").field("path", &self.path).finish()
+        match &self.0.origin {
+            Origin::File(p) => f.debug_struct("Library").field("path", p).finish(),
+            Origin::InProcess(n) => f.debug_struct("Library").field("in_process", n).finish(),
+        }
     }
 }
 
 impl Library {
-    /// The 34 FMI 2.0 functions of this library; their pointers are valid while `self` is
-    /// alive (see [`Fmi2Api`]).
-    #[inline]
-    pub fn api(&self) -> &Fmi2Api {
-        &self.api
+    /// The FMI 2.0 functions of an FMU crate linked into this process, `api` as
+    /// `fmi2_conformance::api!` fills it from the crate's `#[export_name = "fmi2…"]` shims;
+    /// `name` names it in messages. (The contract of [`Fmi2Api`]: every pointer is a live
+    /// FMI 2.0 function.)
+    pub fn in_process(api: Fmi2Api, name: &str) -> Library {
+        Library(Arc::new(Loaded {
+            api,
+            origin: Origin::InProcess(name.to_owned()),
+            _lib: None,
+        }))
     }
 
-    /// The path the library was loaded from.
-    pub fn path(&self) -> &Path {
-        &self.path
+    /// The 34 FMI 2.0 functions of this library. Calling them is `unsafe`; [`Instance`] and
+    /// [`raw`] are the safe ways.
+    #[inline(always)]
+    pub fn api(&self) -> &Fmi2Api {
+        &self.0.api
+    }
+
+    /// The path the library was loaded from (`None`: in-process).
+    pub fn path(&self) -> Option<&Path> {
+        match &self.0.origin {
+            Origin::File(p) => Some(p),
+            Origin::InProcess(_) => None,
+        }
     }
 }
 

@@ -4,8 +4,9 @@
 //! package, `target/fmu/<modelIdentifier>.fmu`, and `target/fmu/fmus.json` for the Python
 //! tests), `cargo xtask fuzz` and `valgrind`, the master's archive lookup, the conformance
 //! and zero-allocation tests, the benchmarks. Adding an FMU is one new folder (a library
-//! crate with its model and variable table, a thin cdylib crate exporting it) plus one entry
-//! here; `docs/design/adding-an-fmu.md` lists the files it takes.
+//! crate with its model and variable table, a thin cdylib crate exporting it) plus one line
+//! here, and the generated files: `cargo xtask new-fmu <name>` does all of it
+//! (`docs/design/adding-an-fmu.md`).
 //!
 //! The entries name the library crates' tables, so this crate links the FMUs' *library*
 //! crates (physics and tables), never their cdylib crates (which all export the same
@@ -31,6 +32,9 @@ pub struct Fmu {
     pub folder: &'static str,
     /// The cargo-fuzz target of its call-sequence fuzzer (`fuzz/fuzz_targets/<name>.rs`).
     pub fuzz_target: &'static str,
+    /// The Rust path of `info`, e.g. `scara_plant::variables::PLANT`: its first segment is
+    /// the FMU's library crate (in `<folder>/`), which the generated fuzz target names.
+    pub info_path: &'static str,
 }
 
 impl Fmu {
@@ -49,33 +53,56 @@ impl Fmu {
     pub fn crate_name(&self) -> String {
         self.package.replace('-', "_")
     }
+
+    /// The library crate's name (`scara_plant`): the first segment of [`Fmu::info_path`].
+    pub fn library_crate(&self) -> &'static str {
+        self.info_path
+            .split("::")
+            .next()
+            .unwrap_or(self.info_path)
+            .trim()
+    }
 }
 
-/// Every FMU the project ships, in the order tools report them.
+/// One registry entry: `fmu!(<library crate>::<path to its ModelInfo>, "<cdylib package>",
+/// "<fuzz target>")`. The folder is the package's (every crate's folder is named after its
+/// package), the library crate the first segment of the table's path.
+macro_rules! fmu {
+    ($info:path, $package:literal, $fuzz_target:literal) => {
+        Fmu {
+            info: &$info,
+            info_path: stringify!($info),
+            package: $package,
+            folder: $package,
+            fuzz_target: $fuzz_target,
+        }
+    };
+}
+
+/// Every FMU the project ships, in the order tools report them: one line each, the one place
+/// that lists them (`cargo xtask new-fmu <name>` appends a line). The files that list the FMUs
+/// elsewhere are generated from it and kept fresh by `tests/generated.rs` (`UPDATE_GENERATED=1
+/// cargo test -p fmu-registry --test generated`), the committed XML by `tests/fresh.rs`.
+#[rustfmt::skip]
 pub const FMUS: &[Fmu] = &[
-    Fmu {
-        info: &plant::PLANT,
-        package: "plant-fmu",
-        folder: "plant-fmu",
-        fuzz_target: "plant_calls",
-    },
-    Fmu {
-        info: &controller::CONTROLLER,
-        package: "controller-fmu",
-        folder: "controller-fmu",
-        fuzz_target: "controller_calls",
-    },
-    Fmu {
-        info: &trajectory::TRAJECTORY,
-        package: "trajectory-fmu",
-        folder: "trajectory-fmu",
-        fuzz_target: "trajectory_calls",
-    },
+    fmu!(scara_plant::variables::PLANT, "plant-fmu", "plant_calls"),
+    fmu!(scara_controller::variables::CONTROLLER, "controller-fmu", "controller_calls"),
+    fmu!(scara_trajectory::variables::TRAJECTORY, "trajectory-fmu", "trajectory_calls"),
 ];
+
+/// The `generationTool` of every `modelDescription.xml` and SSD file the project writes: the
+/// generic writers (`model_description::write`, the SSP writer) take it from their callers.
+pub const GENERATION_TOOL: &str = "scara-fmu";
 
 /// The folders, besides an FMU's own, whose sources go into every archive (and whose changes
 /// make a packaged archive stale).
-pub const SHARED_SOURCES: &[&str] = &["fmi2-export", "model-description", "scara-robot", "xtask"];
+pub const SHARED_SOURCES: &[&str] = &[
+    "fmi2-export",
+    "model-description",
+    "scara-robot",
+    "scara-system",
+    "xtask",
+];
 
 /// The FMU with this model identifier.
 pub fn by_id(model_identifier: &str) -> Option<&'static Fmu> {

@@ -1,6 +1,8 @@
 //! Each FMU's README variable table promises a unit and a display unit per variable (the
 //! column "unit (display)": `rad (deg)`, `N.m`, …); the modelDescription.xml rows (the
-//! variable table the XML is written from) must say the same: `unit` and `displayUnit`.
+//! variable table the XML is written from) must say the same: `unit` and `displayUnit`. And
+//! the README lists every Real variable of the table with its unit, so a table the test does
+//! not recognise (a renamed column, say) fails rather than checking nothing.
 
 use std::path::Path;
 
@@ -37,7 +39,7 @@ fn readme_units_match_the_model_description() {
             .join("README.md");
         let text = std::fs::read_to_string(&path).unwrap();
         let mut column = None;
-        let mut checked = 0;
+        let mut checked: Vec<&str> = Vec::new();
         for line in text.lines() {
             if !line.trim_start().starts_with('|') {
                 // A table ends at the first line that is not a row.
@@ -84,10 +86,23 @@ fn readme_units_match_the_model_description() {
                         "{}/README.md: '{name}' promises {unit:?} ({display:?})",
                         fmu.folder
                     );
-                    checked += 1;
+                    checked.push(v.name);
                 }
             }
         }
-        assert!(checked >= 10, "{}: only {checked} rows checked", fmu.folder);
+        // Every Real variable has its unit promised (the table is the independent list: what
+        // the README's rows name is checked above, what they leave out here).
+        let missing: Vec<&str> = fmu
+            .info
+            .variables
+            .iter()
+            .filter(|v| units(v).is_some() && !checked.contains(&v.name))
+            .map(|v| v.name)
+            .collect();
+        assert!(
+            missing.is_empty(),
+            "{}/README.md: no row with a \"unit (display)\" cell for the Real variables {missing:?}",
+            fmu.folder
+        );
     }
 }

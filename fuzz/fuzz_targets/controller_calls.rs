@@ -1,9 +1,11 @@
 //! libFuzzer target: random FMI 2.0 call sequences on the FMU of `controller-fmu`
-//! (ScaraController; the only FMU crate this target links), its variable table from
-//! `fmu_registry::FMUS`, its numerics rules from `controller-fmu/tests/rules/mod.rs`: the
-//! generator, oracle and options of `controller-fmu/tests/call_sequences.rs`
-//! (`fmi2_conformance::fuzz_calls!`, fmi2-conformance/src/scaffold.rs). A mismatch panics, the
-//! input saved under `fuzz/artifacts/controller_calls/`.
+//! (ScaraController; the only FMU crate this target links), its variable table
+//! `scara_controller::variables::CONTROLLER`, its numerics rules from
+//! `controller-fmu/tests/rules/mod.rs`: the generator, oracle and options of
+//! `controller-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
+//! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
+//! `fuzz/artifacts/controller_calls/`. Generated from `fmu_registry::FMUS` by
+//! fmu-registry/tests/generated.rs.
 #![no_main]
 
 #[path = "../../controller-fmu/tests/rules/mod.rs"]
@@ -11,6 +13,7 @@ mod rules;
 
 fmi2_conformance::fuzz_calls!(
     controller_fmu,
+    info = &scara_controller::variables::CONTROLLER,
     options = fmi2_conformance::Options {
         rules: &rules::RULES,
         ..Default::default()

@@ -1,9 +1,10 @@
-//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `plant-fmu` (ScaraPlant; the only
-//! FMU crate this target links), its variable table from `fmu_registry::FMUS`, its numerics
-//! rules from `plant-fmu/tests/rules/mod.rs`: the generator, oracle and options of
+//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `plant-fmu` (ScaraPlant; the
+//! only FMU crate this target links), its variable table `scara_plant::variables::PLANT`, its
+//! numerics rules from `plant-fmu/tests/rules/mod.rs`: the generator, oracle and options of
 //! `plant-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
 //! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
-//! `fuzz/artifacts/plant_calls/`.
+//! `fuzz/artifacts/plant_calls/`. Generated from `fmu_registry::FMUS` by
+//! fmu-registry/tests/generated.rs.
 #![no_main]
 
 #[path = "../../plant-fmu/tests/rules/mod.rs"]
@@ -11,8 +12,9 @@ mod rules;
 
 fmi2_conformance::fuzz_calls!(
     plant_fmu,
+    info = &scara_plant::variables::PLANT,
     options = fmi2_conformance::Options {
-        rules: &rules::PlantRules,
+        rules: &rules::RULES,
         ..Default::default()
     }
 );

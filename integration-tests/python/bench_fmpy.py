@@ -6,8 +6,8 @@ angles go to the controller, the controller's torques to the plant, then both st
 
 Two FMPy drivers, each timed over whole 1-s runs (instantiation and initialization are not in
 the loop time):
-- ``master``: this project's FMPy master (`master.Slave`, values by name), the loop of
-  `master.run_coupled` without recording;
+- ``master``: this project's FMPy master (`fmpy_master.Slave`, values by name), the loop of
+  `fmpy_master.run_coupled` without recording;
 - ``fmpy_raw``: `fmpy.fmi2.FMU2Slave.getReal/setReal/doStep` with value-reference lists, the
   least Python work FMPy allows per step.
 
@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fmpy  # noqa: E402
 
-from master import Slave  # noqa: E402
+from scara_sweep.fmpy_master import Slave  # noqa: E402
 from valgrind_fmpy import fmu_dir  # noqa: E402
 
 H = 1e-3
@@ -34,7 +34,7 @@ STEPS = 1000
 
 
 def run_master(plant_path, controller_path) -> float:
-    """One 1-s run with `master.Slave`; returns the loop's seconds."""
+    """One 1-s run with `fmpy_master.Slave`; returns the loop's seconds."""
     with Slave(plant_path, name="plant") as plant, \
             Slave(controller_path, name="controller") as controller:
         for s in (plant, controller):

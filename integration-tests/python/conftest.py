@@ -9,23 +9,32 @@ Which FMUs there are is not written here: `cargo xtask fmu` writes the registry
 (`fmu_registry::FMUS`, fmu-registry/src/lib.rs) next to the archives as `fmus.json`, which
 ``registry()`` reads; a test function with the argument ``registry_fmu`` runs once per FMU.
 Without that file the session stops with "run `cargo xtask fmu` first".
+
+The FMPy master is the sweep package's (``scara_sweep.fmpy_master``, installed in the venv
+by `cargo xtask test`); the coupled systems are read from the shipped `.ssp` archives
+(``scara_sweep.system``: `$SCARA_SSP_DIR`, else `ssp/` beside the archives' directory).
+``scara_master`` runs the Rust master (the `scara-master` binary) to compare with.
 """
 
 from __future__ import annotations
 
+import csv
+import functools
+import io
 import json
 import os
 import shutil
+import subprocess
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 
-import master
-from master import PROJECT_ROOT
-
 PYTHON_DIR = Path(__file__).resolve().parent
+#: The workspace root (the directory that holds integration-tests/python).
+PROJECT_ROOT = PYTHON_DIR.parents[1]
 
 #: Table 2 of the paper: the plant's parameter defaults.
 TABLE2 = {
@@ -104,15 +113,83 @@ def fmu_archive(model_identifier: str) -> Path:
     return path
 
 
+# -- the Rust master -------------------------------------------------------------------------
+
+CARGO = os.environ.get("CARGO", "cargo")
+# The master's build profile does not change a number (the FMUs are the same release .so and
+# the master only does t = k*h). Debug by default: `cargo xtask test` has built it already in
+# its `cargo test --workspace --all-targets` stage, whereas a cold release build of the `fmi`
+# crate takes over a minute. SCARA_MASTER_PROFILE=release runs the contract's `--release` form.
+PROFILE = os.environ.get("SCARA_MASTER_PROFILE", "dev")
+BUILD_TIMEOUT = 1800
+
+
+@functools.lru_cache(maxsize=None)
+def has_master_binary() -> bool:
+    """Whether the scara-master package has the `scara-master` binary."""
+    try:
+        out = subprocess.run(
+            [CARGO, "metadata", "--no-deps", "--format-version", "1"],
+            cwd=PROJECT_ROOT, capture_output=True, text=True, check=True, timeout=120,
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return False
+    for package in json.loads(out)["packages"]:
+        if package["name"] == "scara-master":
+            return any(t["name"] == "scara-master" and "bin" in t["kind"]
+                       for t in package["targets"])
+    return False
+
+
+def master_env(archives: Sequence[Path]) -> dict[str, str]:
+    """The environment for cargo and `scara-master`, which finds the archives in
+    `$CARGO_TARGET_DIR/fmu` (made absolute here: cargo runs in the project root, while a
+    relative value is meant from our working directory, as cargo and xtask read it).
+
+    Raises ``ValueError`` unless those are the ``archives`` under test."""
+    env = dict(os.environ)
+    target = env.get("CARGO_TARGET_DIR")
+    target_dir = (Path.cwd() / target).resolve() if target else PROJECT_ROOT / "target"
+    if target:
+        env["CARGO_TARGET_DIR"] = str(target_dir)
+    for archive in archives:
+        theirs = target_dir / "fmu" / Path(archive).name
+        if not (theirs.is_file() and os.path.samefile(theirs, archive)):
+            raise ValueError(
+                f"scara-master would load {theirs}, not the archive under test {archive} "
+                "(set CARGO_TARGET_DIR, not only SCARA_FMU_DIR, to compare them)")
+    return env
+
+
+def run_scara_master(args: Sequence[str], columns: Sequence[str],
+                     archives: Sequence[Path]) -> np.ndarray:
+    """Runs `scara-master args...` (through `cargo run`, which builds it if needed) on the
+    ``archives`` under test and parses its CSV, whose header must be ``columns``, into a
+    structured array. Raises ``RuntimeError`` if it fails."""
+    env = master_env(archives)
+    cmd = [CARGO, "run", "-q", "--profile", PROFILE, "-p", "scara-master",
+           "--bin", "scara-master", "--", *args]
+    proc = subprocess.run(cmd, cwd=PROJECT_ROOT, env=env, capture_output=True, text=True,
+                          timeout=BUILD_TIMEOUT)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-4000:]}")
+    rows = [r for r in csv.reader(io.StringIO(proc.stdout)) if r]
+    header = [c.strip() for c in rows[0]]
+    if header != list(columns):
+        raise RuntimeError(f"unexpected CSV header {header}, expected {list(columns)}")
+    data = [tuple(float(c) for c in r) for r in rows[1:]]
+    return np.array(data, dtype=[(n, np.float64) for n in columns])
+
+
 def scara_master(archives: list[Path], args: list[str], columns) -> np.ndarray:
-    """`scara-master args...` on the archives under test (``master.scara_master``): skips
+    """`scara-master args...` on the archives under test (``run_scara_master``): skips
     the test while the binary does not exist, fails it if the binary would load other
     archives than ``archives`` or exits with an error."""
-    if not master.has_master_binary():
+    if not has_master_binary():
         pytest.skip("the Rust master `scara-master` (scara-master bin) does not exist yet")
     try:
-        master.master_env(archives)
-        return master.scara_master(args, columns, archives)
+        master_env(archives)
+        return run_scara_master(args, columns, archives)
     except (ValueError, RuntimeError) as e:
         pytest.fail(str(e))
 

@@ -6,10 +6,12 @@ Debian's ``libtbb12``), FMPy's SSP master (``fmpy.ssp.simulation.simulate_ssp``)
 all connected inputs set), and the FMU Manipulation Toolbox's containers
 (``fmu-manipulation-toolbox``: the ``fmucontainer`` command builds one FMU of the two, run
 here in FMPy), Jacobi by default and sequential with ``-sequential``. ``run_python_jacobi``
-is an independent Jacobi master on ``fmpy.fmi2.FMU2Slave`` to cross-check them.
+is the project's FMPy master (``scara_sweep.fmpy_master``, on ``fmpy.fmi2.FMU2Slave``) run
+Jacobi, with the initialization of each engine, to cross-check them.
 
-The loop is ``CONNECTIONS``, the SSP's: the paper's (angles to the controller, torques to the
-plant) and the torques' time stamp, controller ``tau_time`` -> plant ``tau_time``. The
+The loop is ``CONNECTIONS``, read from the SSP (``scara_sweep.system``): the paper's (angles to
+the controller, torques to the plant) and the torques' time stamp, controller ``tau_time`` ->
+plant ``tau_time``; the components and their archives are the SSP's too. The
 controller's default ``master_algorithm = 0`` detects the master's algorithm by itself, so no
 run needs a parameter for the loop.
 
@@ -74,10 +76,8 @@ FMU's modelDescription.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -89,35 +89,25 @@ from typing import Mapping, Optional, Sequence
 import numpy as np
 from fmpy import read_model_description
 from lxml import etree
+from scara_sweep import fmpy_master
+from scara_sweep import system as systems
 
 PYTHON_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(PYTHON_DIR))
 
 from conftest import fmu_dir  # noqa: E402
-from master import Slave, run_coupled  # noqa: E402
 
 H = 1e-3
 STOP = 1.0
 ANGLES = ("theta1", "theta2")
 TORQUES = ("tau1", "tau2")
-#: The component names of the SSP (and of every run here) and their archives.
-COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController"}
-#: (output component, variable) -> (input component, variable): the paper's loop and the
-#: torques' time stamp, as in the SSP.
-CONNECTIONS = [
-    (("plant", "theta1"), ("controller", "theta1")),
-    (("plant", "theta2"), ("controller", "theta2")),
-    (("controller", "tau1"), ("plant", "tau1")),
-    (("controller", "tau2"), ("plant", "tau2")),
-    (("controller", "tau_time"), ("plant", "tau_time")),
-]
-
-NS = {
-    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
-}
+#: The coupled system of ScaraRobot.ssp (`$SCARA_SSP_DIR`, else `ssp/` beside the archives).
+SYSTEM = systems.load(systems.ROBOT, fmu_dir())
+#: The component names of the SSP (and of every run here) and their archives' stems.
+COMPONENTS = {c: Path(f).stem for c, f in SYSTEM.components.items()}
+#: (output component, variable) -> (input component, variable): the SSP's connections.
+CONNECTIONS = SYSTEM.pairs()
+NS = systems.NS
 
 
 @dataclasses.dataclass
@@ -161,27 +151,21 @@ def _run(engine, k, rows, ns, h):
 
 
 def archives(directory: Optional[Path] = None) -> dict[str, Path]:
-    d = Path(directory) if directory else fmu_dir()
-    return {c: d / f"{m}.fmu" for c, m in COMPONENTS.items()}
+    return SYSTEM.archives(Path(directory) if directory else fmu_dir())
 
 
 def ssp_archive() -> Path:
-    """``$SCARA_SSP``, else ``ssp/ScaraRobot.ssp`` next to the ``.fmu`` archives' directory
-    (``target/ssp/ScaraRobot.ssp``, written by ``cargo xtask fmu``)."""
-    env = os.environ.get("SCARA_SSP")
-    if env:
-        return Path(env).resolve()
-    return fmu_dir().parent / "ssp" / "ScaraRobot.ssp"
+    """The ScaraRobot.ssp the system is read from (``systems.ssp_dir``: `$SCARA_SSP_DIR`,
+    else ``ssp/`` next to the ``.fmu`` archives' directory: ``target/ssp/ScaraRobot.ssp``,
+    written by ``cargo xtask fmu``)."""
+    return systems.ssp_path(systems.ROBOT, fmu_dir())
 
 
 def _split(params: Mapping[str, object]) -> dict[str, dict[str, object]]:
-    out: dict[str, dict[str, object]] = {c: {} for c in COMPONENTS}
-    for key, value in params.items():
-        comp, _, name = key.partition(".")
-        if comp not in out or not name:
-            raise KeyError(f"parameter `{key}`: expected <plant|controller>.<variable>")
-        out[comp][name] = value
-    return out
+    try:
+        return SYSTEM.split(params)
+    except ValueError as e:
+        raise KeyError(str(e)) from None
 
 
 def _types(path: Path) -> dict[str, tuple[int, str]]:
@@ -193,122 +177,50 @@ def _types(path: Path) -> dict[str, tuple[int, str]]:
 
 
 def ssp_document(ssp: Path) -> etree._Element:
+    """The archive's SystemStructure.ssd, parsed with lxml (for the tests of its XML)."""
     with zipfile.ZipFile(ssp) as z:
         return etree.fromstring(z.read("SystemStructure.ssd"))
 
 
 def ssp_experiment(ssp: Path) -> tuple[float, float, float]:
     """(start, stop, fixed step) of the SSD: DefaultExperiment and its OSP annotation."""
-    root = ssp_document(ssp)
-    ex = root.find("ssd:DefaultExperiment", NS)
-    step = ex.find(".//osp:FixedStepAlgorithm", NS)
-    return float(ex.get("startTime")), float(ex.get("stopTime")), float(step.get("baseStepSize"))
-
-
-def _ssv_values(pset, prefix: str) -> dict[str, object]:
-    values: dict[str, object] = {}
-    for p in pset.iterfind("ssv:Parameters/ssv:Parameter", NS):
-        (v,) = list(p)
-        tag = etree.QName(v).localname
-        values[prefix + p.get("name")] = {"Integer": int, "Real": float}[tag](v.get("value"))
-    return values
+    return systems.read(ssp).experiment
 
 
 def ssp_parameter_sets(ssp: Path) -> dict[str, dict[str, object]]:
-    """``{set name: {"<component>.<variable>": value}}``: the sets bound to a component in the
-    SSD (inline ``ssd:ParameterValues`` or ``source=`` ``.ssv``; names relative to the
-    component), then every other ``resources/*.ssv`` of the archive (system-level sets, names
-    already ``<component>.<variable>``)."""
-    root = ssp_document(ssp)
-    sets: dict[str, dict[str, object]] = {}
-    bound = set()
-    with zipfile.ZipFile(ssp) as z:
-        for comp in root.iterfind(".//ssd:Component", NS):
-            for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-                if b.get("source"):
-                    bound.add(b.get("source"))
-                    pset = etree.fromstring(z.read(b.get("source")))
-                else:
-                    pset = b.find("ssd:ParameterValues/ssv:ParameterSet", NS)
-                sets.setdefault(pset.get("name"), {}).update(
-                    _ssv_values(pset, comp.get("name") + "."))
-        for name in sorted(z.namelist()):
-            if name.startswith("resources/") and name.endswith(".ssv") and name not in bound:
-                pset = etree.fromstring(z.read(name))
-                sets.setdefault(pset.get("name"), {}).update(_ssv_values(pset, ""))
-    return sets
+    """``{set name: {"<component>.<variable>": value}}`` of the archive
+    (``system.System.parameter_sets``): the sets bound to a component, then every other
+    ``resources/*.ssv`` (system-level sets)."""
+    return {k: dict(v) for k, v in systems.read(ssp).parameter_sets.items()}
 
 
 def ssp_bound_sets(ssp: Path) -> set[str]:
     """The names of the parameter sets the SSD binds to a component."""
-    root = ssp_document(ssp)
-    names = set()
-    with zipfile.ZipFile(ssp) as z:
-        for b in root.iterfind(".//ssd:Component/ssd:ParameterBindings/ssd:ParameterBinding",
-                               NS):
-            pset = (etree.fromstring(z.read(b.get("source"))) if b.get("source")
-                    else b.find("ssd:ParameterValues/ssv:ParameterSet", NS))
-            names.add(pset.get("name"))
-    return names
+    return set(systems.read(ssp).bound_sets)
 
 
-# --- reference: a Jacobi master on FMU2Slave ----------------------------------------------
+# --- reference: the FMPy master, Jacobi --------------------------------------------------
 
 
 def run_python_jacobi(params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
                       init: str = "exchange", fmus: Optional[Mapping[str, Path]] = None) -> Run:
-    """Jacobi on ``FMU2Slave``: at t_k read every output, set every connected input, record,
-    then step every FMU from t_k. ``init="exchange"``: in Initialization Mode the connected
-    values are exchanged once per FMU (two Jacobi passes: the controller sees the plant's
-    initial angles and the plant the torque computed from them), then once more at t_0
-    (libcosim, Ecos); ``"zero"``: no exchange before the first step, the connected inputs
-    hold 0.0 over [t_0, t_1] (FMPy's simulate_ssp)."""
-    if init not in ("exchange", "zero"):
+    """Jacobi on ``FMU2Slave`` (``fmpy_master.simulate``): at t_k read the angles and the
+    torques, then every output, set every connected input, then step every FMU from t_k.
+    ``init="exchange"``: in Initialization Mode the connected values are exchanged once per
+    FMU (two Jacobi passes: the controller sees the plant's initial angles and the plant the
+    torque computed from them), then at t_0 as at every point (libcosim, Ecos); ``"zero"``:
+    no exchange before the first step, the connected inputs hold 0.0 over [t_0, t_1] (FMPy's
+    simulate_ssp)."""
+    inits = {"exchange": "jacobi", "zero": "zero"}
+    if init not in inits:
         raise ValueError(init)
-    fmus = fmus or archives()
-    per = _split(params)
-    n = round(stop / h)
-    with contextlib.ExitStack() as stack:
-        slaves = {comp: stack.enter_context(Slave(path, name=comp))
-                  for comp, path in fmus.items()}
-        for comp, s in slaves.items():
-            s.setup(0.0)
-            s.set(per[comp])
-
-        def exchange():
-            values = [slaves[a].get_one(x) for (a, x), _ in CONNECTIONS]
-            for ((_, _), (b, y)), v in zip(CONNECTIONS, values):
-                slaves[b].set({y: v})
-
-        for s in slaves.values():
-            s.fmu.enterInitializationMode()
-        if init == "exchange":
-            # As libcosim and Ecos: one Jacobi exchange per FMU in Initialization Mode, so
-            # the value through the direct feedthrough (theta -> tau) settles.
-            for _ in slaves:
-                exchange()
-        for s in slaves.values():
-            s.fmu.exitInitializationMode()
-
-        p = slaves["plant"]
-        rows = np.empty((n + 1, 4))
-        if init == "exchange":
-            exchange()
-        else:  # the connected inputs hold 0.0 over the first step
-            for (_, _), (b, y) in CONNECTIONS:
-                slaves[b].set({y: 0.0})
-        start = _time.perf_counter()
-        for k in range(n + 1):
-            if k > 0:
-                exchange()
-            rows[k] = p.get(ANGLES + TORQUES)
-            if k < n:
-                for s in slaves.values():
-                    s.do_step(k * h, h)
-        ns = (_time.perf_counter() - start) / n * 1e9
-        for s in slaves.values():
-            s.terminate()
-    return _run("python_jacobi", range(n + 1), rows, ns, h)
+    fmus = dict(fmus or archives())
+    run = fmpy_master.simulate(SYSTEM, fmus, fmpy_master.uniform_points(h, stop),
+                               fmpy_master.COUPLED_RECORD, dict(params),
+                               algorithm="jacobi", initialization=inits[init], stop=stop)
+    n = len(run.rows) - 1
+    rows = np.column_stack([run.rows[x] for x in ANGLES + TORQUES])
+    return _run("python_jacobi", range(n + 1), rows, run.loop_seconds / n * 1e9, h)
 
 
 # --- libcosim --------------------------------------------------------------------------------
@@ -652,14 +564,15 @@ def run_fmucontainer(container: Container, h: float = H, stop: float = STOP) -> 
 def run_reference(algorithm: str = "gauss-seidel", order: Optional[Sequence[str]] = None,
                   params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
                   fmus: Optional[Mapping[str, Path]] = None) -> Run:
-    """``master.run_coupled`` (the FMPy master on FMU2Slave that the Rust master is checked
-    against) as a ``Run``: its rows are the angles at t_k and the torques the plant is given
+    """``fmpy_master.run_coupled`` (the FMPy master on FMU2Slave that the Rust master is
+    checked against) as a ``Run``: its rows are the angles at t_k and the torques the plant is given
     for its step from t_k (what it holds over [t_k, t_k+1], except staggered with the
     controller first: those stamped t_k+1, which it holds over the next step)."""
     fmus = fmus or archives()
     start = _time.perf_counter()
-    rows = run_coupled(fmus["plant"], fmus["controller"], h=h, stop=stop,
-                       parameters=dict(params), algorithm=algorithm, order=order)
+    rows = fmpy_master.run_coupled(fmus["plant"], fmus["controller"], h=h, stop=stop,
+                                   parameters=dict(params), algorithm=algorithm,
+                                   order=order, system=SYSTEM)
     n = len(rows) - 1
     ns = (_time.perf_counter() - start) / max(n, 1) * 1e9
     cols = np.column_stack([rows[x] for x in ANGLES + TORQUES])

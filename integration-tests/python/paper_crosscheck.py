@@ -1,8 +1,9 @@
 """Cross-check of the paper reproduction with the FMPy master.
 
 ``python paper_crosscheck.py IN_DIR FMU_DIR`` reruns cases of ``scara-master paper`` (the Rust
-master on the ``fmi`` crate importer, whose CSVs are in IN_DIR) with the FMPy master of
-``master.py`` (``fmpy.fmi2.FMU2Slave``; cases of the tracking study with its three-FMU run
+master on the ``fmi`` crate importer, whose CSVs are in IN_DIR) with the FMPy master
+``scara_sweep.fmpy_master`` (``fmpy.fmi2.FMU2Slave``, the systems read from the shipped
+``.ssp`` beside FMU_DIR; cases of the tracking study with its three-FMU run
 ``run_with_trajectory``) on the same archives, and appends to
 ``IN_DIR/report.md`` the largest difference of the angles and torques between the two masters.
 It fails (exit 1) if any angle differs by more than 1e-12 rad: the two masters drive the same
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from master import run_coupled, run_with_trajectory
+from scara_sweep.fmpy_master import run_coupled, run_with_trajectory
 
 #: Cases rerun with FMPy: name -> parameters (as in scara-master/src/paper.rs).
 CASES = {
@@ -58,7 +59,7 @@ def main(argv: list[str]) -> int:
         "",
         "## Cross-check with the FMPy master",
         "",
-        "The same cases run by the FMPy master (`integration-tests/python/master.py`, `FMU2Slave`, "
+        "The same cases run by the FMPy master (`python/scara_sweep/fmpy_master.py`, `FMU2Slave`, "
         "Gauss-Seidel or, for the jacobi cases, Jacobi, t_k = k·h; the track_ cases with "
         "ScaraTrajectory as the third FMU, `run_with_trajectory`) on the same archives; "
         "largest differences from the Rust master's CSVs:",

@@ -16,7 +16,7 @@ from fmpy import instantiate_fmu, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from conftest import scara_master
-from master import COUPLED_COLUMNS, Slave, run_coupled
+from scara_sweep.fmpy_master import COUPLED_COLUMNS, Slave, run_coupled
 
 H, N, MID = 1e-3, 1000, 500
 INPUTS = ["theta1", "theta2", "theta1_ref", "theta2_ref"]

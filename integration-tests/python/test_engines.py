@@ -2,7 +2,7 @@
 containers (`engines.py`), each compared like with like with an independent master on
 FMU2Slave to 1e-9 rad: the Jacobi loop of `engines.run_python_jacobi` (with the
 initialization each SSP engine performs: see the `engines` docstring) or the FMPy reference
-loop `master.run_coupled` (Jacobi, staggered):
+loop `fmpy_master.run_coupled` (Jacobi, staggered):
 
 1. `target/ssp/ScaraRobot.ssp` as shipped: nothing bound, so libcosim applies nothing by
    itself; its system-level sets that pin the controller's algorithm (`jacobi`:

@@ -28,7 +28,7 @@ import pytest
 
 import engines
 from conftest import scara_master
-from master import COUPLED_COLUMNS
+from scara_sweep.fmpy_master import COUPLED_COLUMNS
 
 TOL = 1e-9  # rad
 

@@ -13,7 +13,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Discard, fmi2Error
 
-from master import PLANT_OUTPUTS, Slave
+from scara_sweep.fmpy_master import PLANT_OUTPUTS, Slave
 
 H = 1e-3
 

@@ -1,4 +1,4 @@
-"""Every kind of master, with nothing set: the FMPy reference loop (``master.run_coupled``) and
+"""Every kind of master, with nothing set: the FMPy reference loop (``fmpy_master.run_coupled``) and
 the Rust master (`scara-master closed-loop --algorithm ... --order ...`) run the same calls
 in the same order, so they agree to 1e-12 rad (in fact bit for bit); and each kind gives the
 paper's response, measured against the Gauss-Seidel run of the same master with
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from conftest import scara_master
-from master import COUPLED_COLUMNS, run_coupled
+from scara_sweep.fmpy_master import COUPLED_COLUMNS, run_coupled
 
 H, STOP = 1e-3, 1.0
 STEP = math.pi / 6  # the internal step of theta1 (controller.step_theta1 start value)

@@ -1,5 +1,5 @@
 """The three-FMU run (ScaraTrajectory -> ScaraController's external reference -> loop with
-ScaraPlant) under two masters: this package's FMU2Slave master (``master.run_with_trajectory``)
+ScaraPlant) under two masters: this package's FMU2Slave master (``fmpy_master.run_with_trajectory``)
 and the Rust master `scara-master closed-loop --trajectory line|circle` (scara-master/).
 
 Both make the same FMI calls in the same order on the same archives (parameters while
@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from conftest import TABLE2, scara_master
-from master import TRAJECTORY_COLUMNS, run_with_trajectory, trajectory_run_parameters
+from scara_sweep.fmpy_master import (TRAJECTORY_COLUMNS, run_with_trajectory,
+                                     trajectory_run_parameters)
 
 H, STOP = 1e-3, 1.2
 N = round(STOP / H)

@@ -6,7 +6,7 @@ PID with `controller.mode = 2` set and nothing else. The reference is our Rust m
 Gauss-Seidel run of the same case (`scara-master closed-loop --algorithm gauss-seidel`). Each
 master kind, in each tool that has it:
 
-- Gauss-Seidel: our master, the FMPy reference loop (`master.run_coupled`);
+- Gauss-Seidel: our master, the FMPy reference loop (`fmpy_master.run_coupled`);
 - Jacobi: our master, the reference loop, FMPy `simulate_ssp`, Ecos, libcosim (those three on
   `ScaraRobot.ssp` with no parameter set), a default (parallel) fmucontainer;
 - staggered, plant first: our master `--order plant,controller`, the reference loop,
@@ -48,7 +48,7 @@ import numpy as np
 import pytest
 
 import engines
-from master import PROJECT_ROOT
+from conftest import PROJECT_ROOT
 from test_engines_vs_rust import rust
 
 STEP_DEG = 30.0  # the controller's internal step (step_theta1's start value)
@@ -121,7 +121,7 @@ def _container(order, sequential: bool, links=None, extra: Optional[dict] = None
 def cases() -> list[Case]:
     fmpy, ecos, cosim = version("fmpy"), version("ecospy"), version("libcosimpy")
     toolbox = version("fmu-manipulation-toolbox")
-    ours, ref = "our master", "FMPy reference loop (`master.run_coupled`)"
+    ours, ref = "our master", "FMPy reference loop (`fmpy_master.run_coupled`)"
     container = f"fmucontainer (`fmu-manipulation-toolbox` {toolbox})"
     plant_first, controller_first = ("plant", "controller"), ("controller", "plant")
     return [

@@ -15,7 +15,7 @@ import math
 import numpy as np
 from fmpy import simulate_fmu
 
-import master
+from scara_sweep import fmpy_master as master
 
 
 def inertia(p):

@@ -2,11 +2,11 @@
 (docs/design/fmi2-export.md §9: values, never pointers).
 
 A child Python process (this file run as a script, with the same interpreter and venv) runs
-plant and controller coupled from 0 to 0.5 s with FMPy, the loop of ``master.run_coupled``,
+plant and controller coupled from 0 to 0.5 s with FMPy, the loop of ``fmpy_master.run_coupled``,
 serializes both FMUs' states to files and exits. This process deserializes them into fresh
 instances of separate extractions (no setup, no initialization: the states carry parameters,
 experiment and lifecycle state), continues to 1 s, and the rows, the child's and its own,
-must equal an uninterrupted ``master.run_coupled`` bit for bit.
+must equal an uninterrupted ``fmpy_master.run_coupled`` bit for bit.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from master import COUPLED_COLUMNS, Slave, run_coupled, split_coupled_parameters
+from scara_sweep.fmpy_master import COUPLED_COLUMNS, Slave, run_coupled
+from scara_sweep.system import ROBOT, load
 
 H, STOP, HALF = 1e-3, 1.0, 500
 N = round(STOP / H)
@@ -27,7 +28,7 @@ PARAMETERS = {"plant.m2": 0.07, "plant.theta1_start": 0.1, "controller.step_thet
 
 
 def coupled_rows(plant: Slave, controller: Slave, k_start: int, k_stop: int) -> list[tuple]:
-    """The body of ``master.run_coupled``'s loop for k in [k_start, k_stop): exchange at
+    """The body of ``fmpy_master.run_coupled``'s loop for k in [k_start, k_stop): exchange at
     t_k = k*h (angles into the controller, torques into the plant), a row, the steps while
     k < N."""
     rows = []
@@ -46,7 +47,8 @@ def coupled_rows(plant: Slave, controller: Slave, k_start: int, k_stop: int) -> 
 
 def child(plant_fmu: str, controller_fmu: str, out: Path) -> None:
     """Rows 0..HALF-1 and both states at t = HALF*h into ``out``."""
-    plant_parameters, controller_parameters = split_coupled_parameters(PARAMETERS)
+    per = load(ROBOT, Path(plant_fmu).parent).split(PARAMETERS)
+    plant_parameters, controller_parameters = per["plant"], per["controller"]
     with Slave(plant_fmu, name="plant") as plant, \
             Slave(controller_fmu, name="controller") as controller:
         for s, p in ((plant, plant_parameters), (controller, controller_parameters)):

@@ -3,7 +3,7 @@
 Every ```python block of the section (the heading ``## Use from FMPy`` of README.md, up to the
 next ``## ``) is extracted from the Markdown, not copied, and run with ``runpy`` in a
 project-like directory: ``target/fmu/*.fmu`` and ``target/ssp/*.ssp`` there are symlinks to
-the archives under test (``SCARA_FMU_DIR`` / ``SCARA_SSP``, see conftest.py), so the blocks'
+the archives under test (``SCARA_FMU_DIR`` / ``SCARA_SSP_DIR``, see conftest.py), so the blocks'
 relative paths work unchanged. Each block's results are compared with independent facts:
 
 - the quick start (``FMU2Slave``, Gauss-Seidel, h = 1 ms, 0..1 s, nothing set): its theta1(t)
@@ -32,8 +32,8 @@ import numpy as np
 import pytest
 
 import engines
-from conftest import fmu_dir, scara_master
-from master import COUPLED_COLUMNS, PROJECT_ROOT, TRAJECTORY_COLUMNS
+from conftest import PROJECT_ROOT, fmu_dir, scara_master
+from scara_sweep.fmpy_master import COUPLED_COLUMNS, TRAJECTORY_COLUMNS
 
 README = PROJECT_ROOT / "README.md"
 HEADING = "\n## Use from FMPy\n"

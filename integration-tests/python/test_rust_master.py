@@ -12,7 +12,7 @@ import pytest
 from fmpy import simulate_fmu
 
 from conftest import scara_master
-from master import PLANT_OUTPUTS, run_open_loop
+from scara_sweep.fmpy_master import PLANT_OUTPUTS, run_open_loop
 
 TAU1, TAU2, H, STOP = 0.01, -0.005, 0.001, 1.0
 COLUMNS = ("time", *PLANT_OUTPUTS)

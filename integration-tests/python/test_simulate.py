@@ -12,7 +12,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi2 import fmi2LastSuccessfulTime
 
-from master import PLANT_OUTPUTS
+from scara_sweep.fmpy_master import PLANT_OUTPUTS
 
 TORQUE = {"tau1": 0.01, "tau2": -0.005}
 

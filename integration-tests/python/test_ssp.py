@@ -43,6 +43,20 @@ OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/
 #: An `xs:decimal` lexical value: no exponent.
 DECIMAL = re.compile(r"^[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)$")
 
+#: What the archive must hold (the masters read it from the archive: engines.SYSTEM,
+#: scara_sweep.system; these are the test's own expectations, not read from it): the
+#: components and their archives' stems,
+COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController"}
+#: and the connections, in order: the paper's loop (angles to the controller, torques to the
+#: plant) and the torques' time stamp.
+CONNECTIONS = [
+    (("plant", "theta1"), ("controller", "theta1")),
+    (("plant", "theta2"), ("controller", "theta2")),
+    (("controller", "tau1"), ("plant", "tau1")),
+    (("controller", "tau2"), ("plant", "tau2")),
+    (("controller", "tau_time"), ("plant", "tau_time")),
+]
+
 #: `ssc:<type>` of an FMI 2.0 variable type (an enumeration is accessed as an Integer).
 SSC_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
             "Boolean": "Boolean", "String": "String"}
@@ -107,7 +121,7 @@ def test_fmpy_makes_exactly_our_connections(ssp):
     """FMPy 0.3.32 wires an input connector no connection ends at to the source of the input
     before it: every input connector of the SSD is connected, so FMPy makes just the SSD's
     connections (the controller's reference inputs have no connector in ScaraRobot.ssp)."""
-    assert sorted(fmpy_connections(ssp)) == sorted(engines.CONNECTIONS)
+    assert sorted(fmpy_connections(ssp)) == sorted(CONNECTIONS)
 
 
 def assert_omsimulator_annotation(ssp: Path) -> None:
@@ -146,7 +160,7 @@ def test_omsimulator_annotation(ssp):
 def test_resources_are_the_fmu_archives_byte_for_byte(ssp, ssd):
     with zipfile.ZipFile(ssp) as z:
         for comp in ssd.iterfind(".//ssd:Component", NS):
-            model = engines.COMPONENTS[comp.get("name")]
+            model = COMPONENTS[comp.get("name")]
             assert comp.get("source") == f"resources/{model}.fmu"
             assert comp.get("type", "application/x-fmu-sharedlibrary") == \
                 "application/x-fmu-sharedlibrary"
@@ -159,7 +173,7 @@ def test_archive_entries(ssp, ssd):
     # Nothing is bound; the sets are system-level sets beside the FMUs.
     assert ssd.find(".//ssd:ParameterBinding", NS) is None
     expected = {"SystemStructure.ssd"} | {f"resources/{m}.fmu" for m in
-                                          engines.COMPONENTS.values()} | {
+                                          COMPONENTS.values()} | {
         "resources/jacobi.ssv", "resources/pid.ssv", "resources/uncompensated.ssv"}
     assert set(names) == expected
 
@@ -179,7 +193,7 @@ def test_zip_is_deterministic_in_structure(ssp):
 
 def test_connectors_match_model_descriptions(ssd):
     for comp in ssd.iterfind(".//ssd:Component", NS):
-        model = engines.COMPONENTS[comp.get("name")]
+        model = COMPONENTS[comp.get("name")]
         md = read_model_description(str(fmu_archive(model)))
         variables = {v.name: v for v in md.modelVariables}
         connectors = comp.findall("ssd:Connectors/ssd:Connector", NS)
@@ -187,7 +201,7 @@ def test_connectors_match_model_descriptions(ssd):
         assert len(set(names)) == len(names)
         # Every output and every connected input has a connector, in <ModelVariables>
         # order, first; an input nothing drives has none.
-        driven = {y for (_, _), (b, y) in engines.CONNECTIONS if b == comp.get("name")}
+        driven = {y for (_, _), (b, y) in CONNECTIONS if b == comp.get("name")}
         io = [v.name for v in md.modelVariables
               if v.causality == "output" or v.causality == "input" and v.name in driven]
         assert names[:len(io)] == io, model
@@ -214,14 +228,14 @@ def test_connections_close_the_loop(ssd):
     found = [((c.get("startElement"), c.get("startConnector")),
               (c.get("endElement"), c.get("endConnector")))
              for c in ssd.iterfind(".//ssd:Connections/ssd:Connection", NS)]
-    assert found == engines.CONNECTIONS
+    assert found == CONNECTIONS
     for a, b in found:
         assert kinds[a] == "output" and kinds[b] == "input", (a, b)
 
 
 def test_default_experiment_is_the_fmus(ssp):
     start, stop, step = engines.ssp_experiment(ssp)
-    for model in engines.COMPONENTS.values():
+    for model in COMPONENTS.values():
         ex = read_model_description(str(fmu_archive(model))).defaultExperiment
         assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == \
             (start, stop, step), model

@@ -41,13 +41,15 @@ from lxml import etree
 
 import engines
 from conftest import fmu_archive
+from test_ssp import CONNECTIONS as ROBOT_CONNECTIONS
 from test_ssp import (SSC_TYPE, assert_omsimulator_annotation, assert_valid_ssp10,
                       fmpy_connections)
 
 NS = engines.NS
 COMPONENTS = {"plant": "ScaraPlant", "controller": "ScaraController",
               "trajectory": "ScaraTrajectory"}
-CONNECTIONS = engines.CONNECTIONS + [
+#: The expected connections: ScaraRobot.ssp's, then the trajectory's references.
+CONNECTIONS = ROBOT_CONNECTIONS + [
     (("trajectory", "theta1_ref"), ("controller", "theta1_ref")),
     (("trajectory", "theta2_ref"), ("controller", "theta2_ref")),
 ]
@@ -60,7 +62,7 @@ H, STOP = 1e-3, 1.5
 
 @pytest.fixture(scope="module")
 def ssp() -> Path:
-    # Beside ScaraRobot.ssp (target/ssp/, or the directory of $SCARA_SSP).
+    # Beside ScaraRobot.ssp (target/ssp/, or $SCARA_SSP_DIR).
     path = engines.ssp_archive().with_name("ScaraTrajectory.ssp")
     if not path.is_file():
         pytest.fail(f"{path} does not exist: build it with `cargo xtask fmu`")

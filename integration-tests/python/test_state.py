@@ -7,7 +7,7 @@ exactly as the original.
 import numpy as np
 from fmpy import instantiate_fmu, simulate_fmu
 
-from master import PLANT_OUTPUTS, Slave, run_open_loop
+from scara_sweep.fmpy_master import PLANT_OUTPUTS, Slave, run_open_loop
 
 TORQUE = (0.01, -0.005)
 H, N, MID = 1e-3, 1000, 500

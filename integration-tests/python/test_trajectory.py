@@ -2,7 +2,7 @@
 on the path it outputs (forward kinematics, paper eqs 5-6, written here independently of the
 FMU's code), the line ends where its parameters say, the circle closes, and a path out of
 reach is refused at initialization. The trajectory driving the controller's reference in closed
-loop with the plant (``master.run_with_trajectory`` against `scara-master closed-loop
+loop with the plant (``fmpy_master.run_with_trajectory`` against `scara-master closed-loop
 --trajectory`) is test_master_trajectory.py."""
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 //! Bad input answers (docs/reliability.md): one table of bad inputs, each row run through the
-//! shared library of the packaged archive (loaded with `fmi2-loader`) with raw C calls (so NULL
-//! callbacks, a wrong GUID or Model Exchange can be passed), the logger being `fmi-sys`'s C
-//! variadic `callback_logger_handler`, which `vsnprintf`s the message as an importer does.
+//! shared library of the packaged archive, loaded and called with the importer `fmi2-loader`:
+//! its safe `Instance` for the good calls, its raw escape hatch (`fmi2_loader::raw`, the
+//! arguments as data) for the bad ones (so NULL pointers and callbacks, wrong counts, a wrong
+//! GUID or Model Exchange can be passed); the logger is the importer's C variadic logger,
+//! which `vsnprintf`s the message as an importer does, into this thread's log.
 //!
 //! For every row and FMU: the answer (status, or NULL / an instance from `fmi2Instantiate`),
 //! the logged message (a substring, at the level of the status), nothing stored by a rejected
@@ -12,29 +14,28 @@
 //!
 //! The table of docs/reliability.md between `<!-- bad-inputs:begin -->` and
 //! `<!-- bad-inputs:end -->` is rendered from [`cases`]; `UPDATE_README=1` rewrites it.
-#![allow(unsafe_code)]
+#![forbid(unsafe_code)]
 
+use std::cell::RefCell;
 use std::ffi::CString;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::ptr::{null, null_mut};
+use std::ptr::null_mut;
 
 use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2Discard, fmi2DoStepStatus,
-    fmi2Error, fmi2FMUstate, fmi2Fatal, fmi2LastSuccessfulTime, fmi2ModelExchange, fmi2OK,
-    fmi2Pending, fmi2PendingStatus, fmi2Status, fmi2StatusKind, fmi2String, fmi2Terminated,
-    fmi2Type, fmi2Warning,
+    fmi2CoSimulation, fmi2DoStepStatus, fmi2FMUstate, fmi2LastSuccessfulTime, fmi2ModelExchange,
+    fmi2PendingStatus, fmi2StatusKind, fmi2Terminated, fmi2Type,
 };
-use fmi2_loader::Fmi2Api;
+use fmi2_loader::raw::{Call as Raw, Callbacks, Environment, Instantiate};
+use fmi2_loader::{Instance, Status};
 use log::Level;
-use scara_master::logging::{FmuMessage, take_messages};
 use scara_master::{Fmu, VarKind};
 
-const OK: fmi2Status = fmi2OK;
-const WARNING: fmi2Status = fmi2Warning;
-const DISCARD: fmi2Status = fmi2Discard;
-const ERROR: fmi2Status = fmi2Error;
-const FATAL: fmi2Status = fmi2Fatal;
-const PENDING: fmi2Status = fmi2Pending;
+const OK: Status = Status::Ok;
+const WARNING: Status = Status::Warning;
+const DISCARD: Status = Status::Discard;
+const ERROR: Status = Status::Error;
+const FATAL: Status = Status::Fatal;
+const PENDING: Status = Status::Pending;
 const CO_SIMULATION: fmi2Type = fmi2CoSimulation;
 
 const H: f64 = 1e-3;
@@ -82,7 +83,7 @@ const WATCHED: &str = "<watched>";
 
 /// One packaged FMU's shared library, loaded from the unzipped archive.
 struct Lib {
-    // Dropped (dlclose) before the import that owns the unzip directory.
+    // Unloaded (dlclose) before the import that owns the unzip directory.
     lib: fmi2_loader::Library,
     fmu: Fmu,
     id: String,
@@ -99,10 +100,7 @@ struct Lib {
 impl Lib {
     fn load(fmu: Fmu, input: Option<&'static str>, watched: Vec<&'static str>) -> Lib {
         let path = fmu.shared_library().expect("shared library path");
-        // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std, and it
-        // exports the FMI 2.0 functions with their signatures. Its table is only used through
-        // a `&Lib`, so never after the library is dropped.
-        let lib = unsafe { fmi2_loader::Library::load(&path) }.unwrap_or_else(|e| panic!("{e}"));
+        let lib = fmi2_loader::Library::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let md = fmu.model_description();
         Lib {
             id: fmu.model_identifier().to_owned(),
@@ -193,14 +191,54 @@ impl Libs {
     }
 }
 
-fn callbacks() -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
+/// The good callbacks: the importer's C logger into this thread's log, no memory functions.
+fn callbacks() -> Callbacks {
+    Callbacks::Struct {
+        logger: true,
+        memory: false,
+        environment: Environment::Thread,
     }
+}
+
+/// One message an FMU logged (through the importer's C logger, into this thread's log), at
+/// the level an importer's `log` gives its status (`fmi2OK`: Info, `fmi2Warning`: Warn,
+/// `fmi2Discard`: Trace, `fmi2Error` and `fmi2Fatal`: Error).
+#[derive(Debug, Clone)]
+struct FmuMessage {
+    instance: String,
+    level: Level,
+    text: String,
+}
+
+thread_local! {
+    /// Messages of this thread not yet taken by [`take_messages`].
+    static PENDING_MESSAGES: RefCell<Vec<FmuMessage>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The messages logged under the instance name `instance` since the last call (oldest first);
+/// those of other instances are kept for their callers.
+fn take_messages(instance: &str) -> Vec<FmuMessage> {
+    PENDING_MESSAGES.with(|pending| {
+        let mut pending = pending.borrow_mut();
+        pending.extend(
+            fmi2_loader::take_thread_log()
+                .into_iter()
+                .map(|r| FmuMessage {
+                    level: match r.status {
+                        Status::Ok => Level::Info,
+                        Status::Warning => Level::Warn,
+                        Status::Discard => Level::Trace,
+                        Status::Error | Status::Fatal => Level::Error,
+                        Status::Pending | Status::Other(_) => Level::Debug,
+                    },
+                    instance: r.instance,
+                    text: r.message,
+                }),
+        );
+        let (mine, rest) = pending.drain(..).partition(|m| m.instance == instance);
+        *pending = rest;
+        mine
+    })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -212,7 +250,7 @@ fn callbacks() -> fmi2CallbackFunctions {
 enum Answer {
     Null,
     Instance,
-    Status(fmi2Status),
+    Status(Status),
 }
 
 impl Answer {
@@ -235,7 +273,7 @@ impl Answer {
     }
 }
 
-fn status_name(s: fmi2Status) -> &'static str {
+fn status_name(s: Status) -> &'static str {
     match s {
         OK => "fmi2OK",
         WARNING => "fmi2Warning",
@@ -243,23 +281,14 @@ fn status_name(s: fmi2Status) -> &'static str {
         ERROR => "fmi2Error",
         FATAL => "fmi2Fatal",
         PENDING => "fmi2Pending",
-        _ => "(not an fmi2Status)",
+        Status::Other(_) => "(not an fmi2Status)",
     }
 }
 
-/// An instance of one library (possibly NULL), freed on drop.
+/// An instance of one library (`None`: NULL), freed on drop.
 struct Inst<'a> {
     lib: &'a Lib,
-    c: fmi2Component,
-}
-
-impl Drop for Inst<'_> {
-    fn drop(&mut self) {
-        if !self.c.is_null() {
-            // SAFETY: `c` came from this library's fmi2Instantiate and is freed once.
-            unsafe { (self.lib.lib.api().free_instance)(self.c) };
-        }
-    }
+    c: Option<Instance>,
 }
 
 /// The arguments of `fmi2Instantiate`, the good ones unless a row changes them.
@@ -269,24 +298,24 @@ struct Args {
     guid: Option<CString>,
     other_guid: CString,
     uri: Option<CString>,
-    functions: Option<fmi2CallbackFunctions>,
+    functions: Callbacks,
     logging_on: bool,
 }
 
-fn st(s: fmi2Status) -> Answer {
+fn st(s: Status) -> Answer {
     Answer::Status(s)
 }
 
 impl<'a> Inst<'a> {
     fn instantiate(lib: &'a Lib, name: &str) -> Inst<'a> {
-        let mut i = Inst { lib, c: null_mut() };
+        let mut i = Inst { lib, c: None };
         let args = Args {
             name: Some(CString::new(name).unwrap()),
             fmu_type: CO_SIMULATION,
             guid: Some(lib.guid.clone()),
             other_guid: CString::default(),
             uri: Some(lib.uri.clone()),
-            functions: Some(callbacks()),
+            functions: callbacks(),
             logging_on: true,
         };
         assert_eq!(i.instantiate_with(&args), Answer::Instance, "{name}");
@@ -294,30 +323,25 @@ impl<'a> Inst<'a> {
     }
 
     fn instantiate_with(&mut self, a: &Args) -> Answer {
-        let ptr = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
-        let functions = a.functions.as_ref().map_or(null(), |f| f as *const _);
-        // SAFETY: NULL or NUL-terminated strings and a valid callback struct, all alive for
-        // the call (the FMU copies what it keeps).
-        self.c = unsafe {
-            (self.lib.lib.api().instantiate)(
-                ptr(&a.name),
-                a.fmu_type,
-                ptr(&a.guid),
-                ptr(&a.uri),
-                functions,
-                0,
-                i32::from(a.logging_on),
-            )
-        };
-        if self.c.is_null() {
+        self.c = self.lib.lib.raw_instantiate(&Instantiate {
+            name: a.name.as_deref(),
+            fmu_type: a.fmu_type,
+            guid: a.guid.as_deref(),
+            resource_location: a.uri.as_deref(),
+            callbacks: a.functions,
+            visible: false,
+            logging_on: a.logging_on,
+        });
+        if self.c.is_none() {
             Answer::Null
         } else {
             Answer::Instance
         }
     }
 
-    fn api(&self) -> &'a Fmi2Api {
-        self.lib.lib.api()
+    /// A raw call on the instance (NULL if there is none): its status.
+    fn raw(&self, call: Raw<'_>) -> Answer {
+        st(self.lib.lib.raw(self.c.as_ref(), call))
     }
 
     fn vrs(&self, names: &[&str]) -> Vec<u32> {
@@ -330,8 +354,11 @@ impl<'a> Inst<'a> {
 
     fn set_real_vr(&mut self, vr: &[u32], values: &[f64]) -> Answer {
         assert_eq!(vr.len(), values.len());
-        // SAFETY: arrays of vr.len() elements.
-        st(unsafe { (self.api().set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) })
+        self.raw(Raw::SetReal {
+            vr: Some(vr),
+            nvr: vr.len(),
+            value: Some(values),
+        })
     }
 
     fn set_integer(&mut self, names: &[&str], values: &[i32]) -> Answer {
@@ -340,20 +367,29 @@ impl<'a> Inst<'a> {
 
     fn set_integer_vr(&mut self, vr: &[u32], values: &[i32]) -> Answer {
         assert_eq!(vr.len(), values.len());
-        // SAFETY: arrays of vr.len() elements.
-        st(unsafe { (self.api().set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr()) })
+        self.raw(Raw::SetInteger {
+            vr: Some(vr),
+            nvr: vr.len(),
+            value: Some(values),
+        })
     }
 
     fn get_real_vr(&mut self, vr: &[u32], out: &mut [f64]) -> Answer {
         assert_eq!(vr.len(), out.len());
-        // SAFETY: arrays of vr.len() elements.
-        st(unsafe { (self.api().get_real)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) })
+        self.raw(Raw::GetReal {
+            vr: Some(vr),
+            nvr: vr.len(),
+            value: Some(out),
+        })
     }
 
     fn get_integer_vr(&mut self, vr: &[u32], out: &mut [i32]) -> Answer {
         assert_eq!(vr.len(), out.len());
-        // SAFETY: arrays of vr.len() elements.
-        st(unsafe { (self.api().get_integer)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) })
+        self.raw(Raw::GetInteger {
+            vr: Some(vr),
+            nvr: vr.len(),
+            value: Some(out),
+        })
     }
 
     /// The values of `names` as text (Reals with `{:?}`, exact), read with GetReal or
@@ -381,89 +417,89 @@ impl<'a> Inst<'a> {
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe {
-            (self.api().setup_experiment)(
-                self.c,
-                0,
-                0.0,
-                start,
-                i32::from(stop.is_some()),
-                stop.unwrap_or(0.0),
-            )
+        self.raw(Raw::SetupExperiment {
+            tolerance_defined: false,
+            tolerance: 0.0,
+            start,
+            stop_defined: stop.is_some(),
+            stop: stop.unwrap_or(0.0),
         })
     }
 
     fn enter(&mut self) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().enter_initialization_mode)(self.c) })
+        self.raw(Raw::EnterInitializationMode)
     }
 
     fn exit(&mut self) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().exit_initialization_mode)(self.c) })
+        self.raw(Raw::ExitInitializationMode)
     }
 
     fn step(&mut self, t: f64, h: f64) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().do_step)(self.c, t, h, 1) })
+        self.raw(Raw::DoStep {
+            t,
+            h,
+            no_set_prior: true,
+        })
     }
 
     fn terminate(&mut self) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().terminate)(self.c) })
+        self.raw(Raw::Terminate)
     }
 
     fn reset(&mut self) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().reset)(self.c) })
+        self.raw(Raw::Reset)
     }
 
     fn cancel_step(&mut self) -> Answer {
-        // SAFETY: live instance.
-        st(unsafe { (self.api().cancel_step)(self.c) })
+        self.raw(Raw::CancelStep)
     }
 
     fn real_status(&mut self, kind: fmi2StatusKind) -> (Answer, f64) {
         let mut v = f64::NAN;
-        // SAFETY: valid out pointer.
-        let s = unsafe { (self.api().get_real_status)(self.c, kind, &mut v) };
-        (st(s), v)
+        let s = self.raw(Raw::GetRealStatus {
+            kind,
+            value: Some(&mut v),
+        });
+        (s, v)
     }
 
     fn boolean_status(&mut self, kind: fmi2StatusKind) -> (Answer, i32) {
         let mut v = -1;
-        // SAFETY: valid out pointer.
-        let s = unsafe { (self.api().get_boolean_status)(self.c, kind, &mut v) };
-        (st(s), v)
+        let s = self.raw(Raw::GetBooleanStatus {
+            kind,
+            value: Some(&mut v),
+        });
+        (s, v)
     }
 
+    /// A new FMU state of the instance, as the bare value (the rows pass it as data).
     fn get_state(&mut self) -> fmi2FMUstate {
         let mut s: fmi2FMUstate = null_mut();
-        // SAFETY: valid out pointer.
-        must(st(unsafe { (self.api().get_fmu_state)(self.c, &mut s) }));
+        must(self.raw(Raw::GetFmuState { slot: Some(&mut s) }));
         s
     }
 
     fn serialize(&mut self, s: fmi2FMUstate) -> Vec<u8> {
         let mut size = 0usize;
-        // SAFETY: valid out pointer.
-        must(st(unsafe {
-            (self.api().serialized_fmu_state_size)(self.c, s, &mut size)
+        must(self.raw(Raw::SerializedFmuStateSize {
+            state: s,
+            size: Some(&mut size),
         }));
         let mut bytes = vec![0u8; size];
-        // SAFETY: a buffer of `size` bytes.
-        must(st(unsafe {
-            (self.api().serialize_fmu_state)(self.c, s, bytes.as_mut_ptr().cast(), size)
+        must(self.raw(Raw::SerializeFmuState {
+            state: s,
+            buffer: Some(&mut bytes),
+            size,
         }));
         bytes
     }
 
     /// Deserializes `bytes` into `*slot` (which must stay NULL if the bytes are rejected).
     fn deserialize(&mut self, bytes: &[u8], slot: &mut fmi2FMUstate) -> Answer {
-        // SAFETY: a buffer of bytes.len() bytes and a valid out pointer.
-        st(unsafe {
-            (self.api().de_serialize_fmu_state)(self.c, bytes.as_ptr().cast(), bytes.len(), slot)
+        self.raw(Raw::DeSerializeFmuState {
+            bytes: Some(bytes),
+            size: bytes.len(),
+            slot: Some(slot),
         })
     }
 
@@ -538,7 +574,7 @@ impl<'a> Ctx<'a> {
             log_as: name.to_owned(),
             i: Inst {
                 lib: libs.get(which),
-                c: null_mut(),
+                c: None,
             },
             helpers: Vec::new(),
             bytes: Vec::new(),
@@ -560,7 +596,7 @@ impl<'a> Ctx<'a> {
             guid: Some(self.lib().guid.clone()),
             other_guid: self.libs.other(self.which).guid.clone(),
             uri: Some(self.lib().uri.clone()),
-            functions: Some(callbacks()),
+            functions: callbacks(),
             logging_on: true,
         }
     }
@@ -722,8 +758,7 @@ fn slot_stays_null(x: &mut Ctx<'_>) {
 /// The foreign FMU state was neither freed nor changed: its owner can still restore it.
 fn foreign_state_intact(x: &mut Ctx<'_>) {
     let (h, s) = (&mut x.helpers[0], x.foreign);
-    // SAFETY: `s` is a live state of the helper instance.
-    assert_eq!(st(unsafe { (h.api().set_fmu_state)(h.c, s) }), st(OK));
+    assert_eq!(h.raw(Raw::SetFmuState { state: s }), st(OK));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -837,7 +872,7 @@ fn cases() -> Vec<Case> {
         null_answer(
             All,
             "`fmi2Instantiate` with functions = NULL",
-            |x| x.try_instantiate(|a| a.functions = None),
+            |x| x.try_instantiate(|a| a.functions = Callbacks::Null),
             "",
         ),
         null_answer(
@@ -845,10 +880,11 @@ fn cases() -> Vec<Case> {
             "`fmi2Instantiate` with functions->logger = NULL",
             |x| {
                 x.try_instantiate(|a| {
-                    a.functions = Some(fmi2CallbackFunctions {
-                        logger: None,
-                        ..callbacks()
-                    })
+                    a.functions = Callbacks::Struct {
+                        logger: false,
+                        memory: false,
+                        environment: Environment::Thread,
+                    }
                 })
             },
             "",
@@ -1059,8 +1095,13 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetBoolean` of vr 999",
             instantiated,
-            // SAFETY: arrays of one element.
-            |x| st(unsafe { (x.api().set_boolean)(x.c, [999].as_ptr(), 1, [1].as_ptr()) }),
+            |x| {
+                x.raw(Raw::SetBoolean {
+                    vr: Some(&[999]),
+                    nvr: 1,
+                    value: Some(&[1]),
+                })
+            },
             "fmi2SetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
         error(
@@ -1069,8 +1110,11 @@ fn cases() -> Vec<Case> {
             initialized,
             |x| {
                 let mut v = [0];
-                // SAFETY: arrays of one element.
-                st(unsafe { (x.api().get_boolean)(x.c, [999].as_ptr(), 1, v.as_mut_ptr()) })
+                x.raw(Raw::GetBoolean {
+                    vr: Some(&[999]),
+                    nvr: 1,
+                    value: Some(&mut v),
+                })
             },
             "fmi2GetBoolean: unknown value reference 999: <FMU> has no Boolean variable with it",
         ),
@@ -1078,10 +1122,11 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetString` of vr 999",
             instantiated,
-            // SAFETY: arrays of one element, the string NUL-terminated.
             |x| {
-                st(unsafe {
-                    (x.api().set_string)(x.c, [999].as_ptr(), 1, [c"a".as_ptr()].as_ptr())
+                x.raw(Raw::SetString {
+                    vr: Some(&[999]),
+                    nvr: 1,
+                    value: Some(&[Some(c"a")]),
                 })
             },
             "fmi2SetString: unknown value reference 999: <FMU> has no String variable with it",
@@ -1091,9 +1136,12 @@ fn cases() -> Vec<Case> {
             "`fmi2GetString` of vr 999",
             initialized,
             |x| {
-                let mut v: [fmi2String; 1] = [null()];
-                // SAFETY: arrays of one element.
-                st(unsafe { (x.api().get_string)(x.c, [999].as_ptr(), 1, v.as_mut_ptr()) })
+                let mut v = [None];
+                x.raw(Raw::GetString {
+                    vr: Some(&[999]),
+                    nvr: 1,
+                    value: Some(&mut v),
+                })
             },
             "fmi2GetString: unknown value reference 999: <FMU> has no String variable with it",
         ),
@@ -1116,8 +1164,13 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetReal` with value = NULL, nvr = 1",
             instantiated,
-            // SAFETY: vr has one element; value is NULL (rejected, never read).
-            |x| st(unsafe { (x.api().set_real)(x.c, [1].as_ptr(), 1, null()) }),
+            |x| {
+                x.raw(Raw::SetReal {
+                    vr: Some(&[1]),
+                    nvr: 1,
+                    value: None,
+                })
+            },
             "fmi2SetReal: value is NULL but nvr = 1",
         )
         .stores_nothing(&[WATCHED]),
@@ -1125,16 +1178,26 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2GetReal` with vr = NULL, nvr = 2",
             initialized,
-            // SAFETY: vr is NULL (rejected, never read); value has two elements.
-            |x| st(unsafe { (x.api().get_real)(x.c, null(), 2, [0.0; 2].as_mut_ptr()) }),
+            |x| {
+                x.raw(Raw::GetReal {
+                    vr: None,
+                    nvr: 2,
+                    value: Some(&mut [0.0; 2]),
+                })
+            },
             "fmi2GetReal: vr is NULL but nvr = 2",
         ),
         answer(
             All,
             "`fmi2GetReal` with NULL arrays and nvr = 0 (accepted)",
             initialized,
-            // SAFETY: nvr = 0: the arrays are not read.
-            |x| st(unsafe { (x.api().get_real)(x.c, null(), 0, null_mut()) }),
+            |x| {
+                x.raw(Raw::GetReal {
+                    vr: None,
+                    nvr: 0,
+                    value: None,
+                })
+            },
             st(OK),
             "",
             "StepComplete",
@@ -1489,8 +1552,15 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetupExperiment` with tolerance = 0 (defined)",
             instantiated,
-            // SAFETY: live instance.
-            |x| st(unsafe { (x.api().setup_experiment)(x.c, 1, 0.0, 0.0, 0, 0.0) }),
+            |x| {
+                x.raw(Raw::SetupExperiment {
+                    tolerance_defined: true,
+                    tolerance: 0.0,
+                    start: 0.0,
+                    stop_defined: false,
+                    stop: 0.0,
+                })
+            },
             "fmi2SetupExperiment: tolerance = 0.0 must be finite and > 0",
         ),
         // fmi2DoStep
@@ -1631,9 +1701,11 @@ fn cases() -> Vec<Case> {
             "`fmi2GetStatus(fmi2DoStepStatus)`",
             stepped,
             |x| {
-                let mut v = OK;
-                // SAFETY: valid out pointer.
-                st(unsafe { (x.api().get_status)(x.c, fmi2DoStepStatus, &mut v) })
+                let mut v = OK.to_raw();
+                x.raw(Raw::GetStatus {
+                    kind: fmi2DoStepStatus,
+                    value: Some(&mut v),
+                })
             },
             st(DISCARD),
             "fmi2GetStatus: status kind 0 is not available: steps never run asynchronously",
@@ -1645,8 +1717,10 @@ fn cases() -> Vec<Case> {
             stepped,
             |x| {
                 let mut v = 0;
-                // SAFETY: valid out pointer.
-                st(unsafe { (x.api().get_integer_status)(x.c, fmi2LastSuccessfulTime, &mut v) })
+                x.raw(Raw::GetIntegerStatus {
+                    kind: fmi2LastSuccessfulTime,
+                    value: Some(&mut v),
+                })
             },
             st(DISCARD),
             "fmi2GetIntegerStatus: status kind 2 is not available",
@@ -1657,9 +1731,11 @@ fn cases() -> Vec<Case> {
             "`fmi2GetStringStatus(fmi2PendingStatus)`",
             stepped,
             |x| {
-                let mut v: fmi2String = null();
-                // SAFETY: valid out pointer.
-                st(unsafe { (x.api().get_string_status)(x.c, fmi2PendingStatus, &mut v) })
+                let mut v = None;
+                x.raw(Raw::GetStringStatus {
+                    kind: fmi2PendingStatus,
+                    value: Some(&mut v),
+                })
             },
             st(DISCARD),
             "fmi2GetStringStatus: status kind 1 is not available",
@@ -1669,8 +1745,12 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2GetRealStatus` with value = NULL",
             stepped,
-            // SAFETY: the NULL out pointer is rejected, never written.
-            |x| st(unsafe { (x.api().get_real_status)(x.c, fmi2LastSuccessfulTime, null_mut()) }),
+            |x| {
+                x.raw(Raw::GetRealStatus {
+                    kind: fmi2LastSuccessfulTime,
+                    value: None,
+                })
+            },
             "fmi2GetRealStatus: value is NULL",
         ),
         error(
@@ -1844,10 +1924,13 @@ fn cases() -> Vec<Case> {
             stepped,
             |x| {
                 let mut slot = null_mut();
-                // SAFETY: the NULL buffer is rejected, never read.
-                let s = unsafe { (x.api().de_serialize_fmu_state)(x.c, null(), 64, &mut slot) };
+                let s = x.raw(Raw::DeSerializeFmuState {
+                    bytes: None,
+                    size: 64,
+                    slot: Some(&mut slot),
+                });
                 x.slot = slot;
-                st(s)
+                s
             },
             "fmi2DeSerializeFMUstate: serializedState is NULL",
         )
@@ -1856,8 +1939,7 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetFMUstate` with a state of another instance",
             with_foreign_state,
-            // SAFETY: the pointer is a live state, of another instance (only compared).
-            |x| st(unsafe { (x.api().set_fmu_state)(x.c, x.foreign) }),
+            |x| x.raw(Raw::SetFmuState { state: x.foreign }),
             "fmi2SetFMUstate: 0x… is not a live FMU state of this instance",
         )
         .stores_nothing(&[WATCHED])
@@ -1866,8 +1948,7 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetFMUstate(NULL)`",
             stepped,
-            // SAFETY: NULL is rejected, never dereferenced.
-            |x| st(unsafe { (x.api().set_fmu_state)(x.c, null_mut()) }),
+            |x| x.raw(Raw::SetFmuState { state: null_mut() }),
             "fmi2SetFMUstate: 0x0 is not a live FMU state of this instance",
         )
         .stores_nothing(&[WATCHED]),
@@ -1877,10 +1958,9 @@ fn cases() -> Vec<Case> {
             with_foreign_state,
             |x| {
                 let mut s = x.foreign;
-                // SAFETY: a valid pointer to a state pointer of another instance.
-                let r = unsafe { (x.api().free_fmu_state)(x.c, &mut s) };
+                let r = x.raw(Raw::FreeFmuState { slot: Some(&mut s) });
                 assert_eq!(s, x.foreign, "the slot was changed");
-                st(r)
+                r
             },
             "fmi2FreeFMUstate: 0x… is not a live FMU state of this instance",
         )
@@ -1891,9 +1971,10 @@ fn cases() -> Vec<Case> {
             serialized,
             |x| {
                 let mut buf = [0u8; 4];
-                // SAFETY: a buffer of 4 bytes, announced as 4.
-                st(unsafe {
-                    (x.api().serialize_fmu_state)(x.c, x.state, buf.as_mut_ptr().cast(), 4)
+                x.raw(Raw::SerializeFmuState {
+                    state: x.state,
+                    buffer: Some(&mut buf),
+                    size: 4,
                 })
             },
             "fmi2SerializeFMUstate: size = 4 but the serialized FMU state has … bytes \
@@ -1903,8 +1984,7 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2GetFMUstate` with FMUstate = NULL",
             stepped,
-            // SAFETY: the NULL out pointer is rejected, never written.
-            |x| st(unsafe { (x.api().get_fmu_state)(x.c, null_mut()) }),
+            |x| x.raw(Raw::GetFmuState { slot: None }),
             "fmi2GetFMUstate: FMUstate is NULL",
         ),
         // Logging
@@ -1918,9 +1998,11 @@ fn cases() -> Vec<Case> {
                 )
             },
             |x| {
-                let cats = [c"logEvents".as_ptr(), c"logNope".as_ptr()];
-                // SAFETY: an array of two NUL-terminated strings.
-                st(unsafe { (x.api().set_debug_logging)(x.c, 1, 2, cats.as_ptr()) })
+                x.raw(Raw::SetDebugLogging {
+                    on: true,
+                    n: 2,
+                    categories: Some(&[Some(c"logEvents"), Some(c"logNope")]),
+                })
             },
             "fmi2SetDebugLogging: unknown log category \"logNope\"; valid categories are: \
              logEvents, logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal, \
@@ -1931,8 +2013,13 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetDebugLogging` with categories = NULL, nCategories = 1",
             instantiated,
-            // SAFETY: the NULL array is rejected, never read.
-            |x| st(unsafe { (x.api().set_debug_logging)(x.c, 1, 1, null()) }),
+            |x| {
+                x.raw(Raw::SetDebugLogging {
+                    on: true,
+                    n: 1,
+                    categories: None,
+                })
+            },
             "fmi2SetDebugLogging: categories is NULL but nCategories = 1",
         ),
         // Unsupported functions
@@ -1940,18 +2027,14 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2GetDirectionalDerivative`",
             initialized,
-            // SAFETY: zero-length arrays, not read.
             |x| {
-                st(unsafe {
-                    (x.api().get_directional_derivative)(
-                        x.c,
-                        null(),
-                        0,
-                        null(),
-                        0,
-                        null(),
-                        null_mut(),
-                    )
+                x.raw(Raw::GetDirectionalDerivative {
+                    unknowns: None,
+                    n_unknown: 0,
+                    knowns: None,
+                    n_known: 0,
+                    dv_known: None,
+                    dv_unknown: None,
                 })
             },
             "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative=\"false\")",
@@ -1960,16 +2043,12 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2SetRealInputDerivatives`",
             initialized,
-            // SAFETY: arrays of one element.
             |x| {
-                st(unsafe {
-                    (x.api().set_real_input_derivatives)(
-                        x.c,
-                        [1].as_ptr(),
-                        1,
-                        [1].as_ptr(),
-                        [1.0].as_ptr(),
-                    )
+                x.raw(Raw::SetRealInputDerivatives {
+                    vr: Some(&[1]),
+                    nvr: 1,
+                    order: Some(&[1]),
+                    value: Some(&[1.0]),
                 })
             },
             "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=\"false\")",
@@ -1978,16 +2057,12 @@ fn cases() -> Vec<Case> {
             All,
             "`fmi2GetRealOutputDerivatives`",
             stepped,
-            // SAFETY: arrays of one element.
             |x| {
-                st(unsafe {
-                    (x.api().get_real_output_derivatives)(
-                        x.c,
-                        [10].as_ptr(),
-                        1,
-                        [1].as_ptr(),
-                        [0.0].as_mut_ptr(),
-                    )
+                x.raw(Raw::GetRealOutputDerivatives {
+                    vr: Some(&[10]),
+                    nvr: 1,
+                    order: Some(&[1]),
+                    value: Some(&mut [0.0]),
                 })
             },
             "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=\"0\")",
@@ -2084,43 +2159,58 @@ fn assert_logged(x: &Ctx<'_>, case: &Case, got: &[FmuMessage]) {
 
 /// In Error: Get*, the FMU-state functions and SetDebugLogging work, the rest is refused.
 fn assert_error_state_rules(x: &mut Ctx<'_>) {
-    let c = x.c;
-    let api = x.api();
-    // SAFETY: live instance; nvr = 0 with NULL arrays, valid out pointers.
-    unsafe {
-        assert_eq!((api.get_real)(c, null(), 0, null_mut()), OK, "GetReal");
-        assert_eq!(
-            (api.get_integer)(c, null(), 0, null_mut()),
-            OK,
-            "GetInteger"
-        );
-        assert_eq!(
-            (api.get_boolean)(c, null(), 0, null_mut()),
-            OK,
-            "GetBoolean"
-        );
-        assert_eq!((api.get_string)(c, null(), 0, null_mut()), OK, "GetString");
-        let mut s: fmi2FMUstate = null_mut();
-        assert_eq!((api.get_fmu_state)(c, &mut s), OK, "GetFMUstate");
-        let mut size = 0;
-        assert_eq!(
-            (api.serialized_fmu_state_size)(c, s, &mut size),
-            OK,
-            "SerializedFMUstateSize"
-        );
-        assert_eq!((api.set_fmu_state)(c, s), OK, "SetFMUstate");
-        assert_eq!((api.free_fmu_state)(c, &mut s), OK, "FreeFMUstate");
-        assert_eq!(
-            (api.set_debug_logging)(c, 1, 0, null()),
-            OK,
-            "SetDebugLogging"
-        );
-    }
+    let ok = st(OK);
+    let (vr, nvr) = (None, 0);
+    let r = x.raw(Raw::GetReal {
+        vr,
+        nvr,
+        value: None,
+    });
+    assert_eq!(r, ok, "GetReal");
+    let r = x.raw(Raw::GetInteger {
+        vr,
+        nvr,
+        value: None,
+    });
+    assert_eq!(r, ok, "GetInteger");
+    let r = x.raw(Raw::GetBoolean {
+        vr,
+        nvr,
+        value: None,
+    });
+    assert_eq!(r, ok, "GetBoolean");
+    let r = x.raw(Raw::GetString {
+        vr,
+        nvr,
+        value: None,
+    });
+    assert_eq!(r, ok, "GetString");
+    let mut s: fmi2FMUstate = null_mut();
+    let r = x.raw(Raw::GetFmuState { slot: Some(&mut s) });
+    assert_eq!(r, ok, "GetFMUstate");
+    let mut size = 0;
+    let r = x.raw(Raw::SerializedFmuStateSize {
+        state: s,
+        size: Some(&mut size),
+    });
+    assert_eq!(r, ok, "SerializedFMUstateSize");
+    assert_eq!(x.raw(Raw::SetFmuState { state: s }), ok, "SetFMUstate");
+    let r = x.raw(Raw::FreeFmuState { slot: Some(&mut s) });
+    assert_eq!(r, ok, "FreeFMUstate");
+    let r = x.raw(Raw::SetDebugLogging {
+        on: true,
+        n: 0,
+        categories: None,
+    });
+    assert_eq!(r, ok, "SetDebugLogging");
     take_messages(&x.name);
     let refused: [(&str, Call); 7] = [
         ("fmi2SetReal", |x| {
-            // SAFETY: nvr = 0.
-            st(unsafe { (x.api().set_real)(x.c, null(), 0, null()) })
+            x.raw(Raw::SetReal {
+                vr: None,
+                nvr: 0,
+                value: None,
+            })
         }),
         ("fmi2SetupExperiment", |x| x.setup_experiment(0.0, None)),
         ("fmi2EnterInitializationMode", |x| x.enter()),
@@ -2189,9 +2279,9 @@ fn run_case(libs: &Libs, which: Which, name: &str, case: &Case) {
         );
     }
     match case.after {
-        None => assert!(x.c.is_null(), "an instance was created"),
+        None => assert!(x.c.is_none(), "an instance was created"),
         Some(state) => {
-            assert!(!x.c.is_null(), "no instance");
+            assert!(x.c.is_some(), "no instance");
             if state == "Error" {
                 assert_error_state_rules(&mut x);
             }

@@ -1,6 +1,6 @@
 //! The `<ModelStructure>` dependencies of every FMU of the registry (`fmu_registry::FMUS`),
 //! as its packaged `modelDescription.xml` declares them, against a finite-difference probe of
-//! its packaged binary, loaded with the raw-ABI loader `fmi2-loader`.
+//! its packaged binary, loaded and called with the importer `fmi2-loader`.
 //!
 //! What FMI 2.0.4 §2.2.8 says (`model_description::Dependencies`): an `<Unknown>` without a
 //! `dependencies` attribute depends on every known, so each entry must carry one, on knowns
@@ -32,17 +32,11 @@
 //! moves an independent one by a few ulps at most. Then, for each unknown and known: declared
 //! ⇔ changed at some operating point; a `constant` kind also means the same ratio
 //! `Δunknown / Δknown` at every point.
-#![allow(unsafe_code)]
+#![forbid(unsafe_code)]
 
 use std::collections::BTreeMap;
-use std::ffi::CString;
-use std::ptr::null_mut;
 
-use fmi2_export::ffi::{
-    fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2FMUstate, fmi2OK, fmi2Status,
-    fmi2Warning,
-};
-use fmi2_loader::Fmi2Api;
+use fmi2_loader::{FmuState, Instance, InstantiateArgs, Status};
 use quick_xml::{Reader, XmlVersion, events::Event};
 use scara_master::{Fmu, VarKind, archive::FMUS};
 
@@ -490,161 +484,111 @@ fn perturbed(v: &Var, value: f64) -> Vec<f64> {
 }
 
 // ---------------------------------------------------------------------------------------
-// The raw-ABI instance
+// The instance
 // ---------------------------------------------------------------------------------------
-
-fn callbacks() -> fmi2CallbackFunctions {
-    fmi2CallbackFunctions {
-        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    }
-}
 
 /// One packaged FMU's shared library, loaded from the unzipped archive.
 struct Lib {
-    // Dropped (dlclose) before the import that owns the unzip directory.
+    // Unloaded (dlclose) before the import that owns the unzip directory.
     lib: fmi2_loader::Library,
     fmu: Fmu,
-    guid: CString,
-    uri: CString,
+    guid: String,
+    uri: String,
 }
 
 impl Lib {
     fn load(id: &str) -> Lib {
         let fmu = Fmu::packaged(id).unwrap_or_else(|e| panic!("cannot load {id}: {e}"));
         let path = fmu.shared_library().expect("shared library path");
-        // SAFETY: the FMU's library; loading it runs no initialisers besides Rust's std, and it
-        // exports the FMI 2.0 functions with their signatures. Its table is only used through
-        // a `&Lib`, so never after the library is dropped.
-        let lib = unsafe { fmi2_loader::Library::load(&path) }.unwrap_or_else(|e| panic!("{e}"));
+        let lib = fmi2_loader::Library::load(&path).unwrap_or_else(|e| panic!("{e}"));
         Lib {
-            guid: CString::new(fmu.model_description().guid.as_str()).unwrap(),
-            uri: CString::new(fmu.resource_uri()).unwrap(),
+            guid: fmu.model_description().guid.clone(),
+            uri: fmu.resource_uri(),
             lib,
             fmu,
         }
     }
 }
 
-/// An instance, freed on drop; every call but the ones that return a status is asserted OK.
-struct Inst<'a> {
-    api: &'a Fmi2Api,
-    c: fmi2Component,
-    name: String,
+/// An instance (freed on drop); every call but `exit` is asserted OK, its error naming the
+/// instance, the function, the status and the log since the call.
+struct Inst(Instance);
+
+fn must<T>(r: Result<T, fmi2_loader::CallError>, what: &str) -> T {
+    r.unwrap_or_else(|e| panic!("{what}: {e}"))
 }
 
-impl Drop for Inst<'_> {
-    fn drop(&mut self) {
-        // SAFETY: `c` came from this library's fmi2Instantiate and is freed once.
-        unsafe { (self.api.free_instance)(self.c) };
-    }
-}
-
-impl<'a> Inst<'a> {
-    fn new(lib: &'a Lib, name: &str) -> Inst<'a> {
-        let api = lib.lib.api();
-        let cname = CString::new(name).unwrap();
-        let functions = callbacks();
-        // SAFETY: NUL-terminated strings and a callback struct alive for the call (the FMU
-        // copies what it keeps).
-        let c = unsafe {
-            (api.instantiate)(
-                cname.as_ptr(),
-                fmi2CoSimulation,
-                lib.guid.as_ptr(),
-                lib.uri.as_ptr(),
-                &functions,
-                0,
-                0,
-            )
+impl Inst {
+    fn new(lib: &Lib, name: &str) -> Inst {
+        let args = InstantiateArgs {
+            name,
+            guid: &lib.guid,
+            resource_location: Some(&lib.uri),
+            visible: false,
+            logging_on: false,
         };
-        assert!(!c.is_null(), "{name}: fmi2Instantiate returned NULL");
-        Inst {
-            api,
-            c,
-            name: name.to_owned(),
-        }
-    }
-
-    fn ok(&self, what: &str, status: fmi2Status) {
-        assert_eq!(status, fmi2OK, "{}: {what} returned {status}", self.name);
+        Inst(must(lib.lib.instantiate(&args), "instantiating"))
     }
 
     fn setup(&mut self, start: f64) {
-        // SAFETY: live instance.
-        let s = unsafe { (self.api.setup_experiment)(self.c, 0, 0.0, start, 0, 0.0) };
-        self.ok("fmi2SetupExperiment", s);
+        must(self.0.setup_experiment(None, start, None), "setting up");
     }
 
     fn enter(&mut self) {
-        // SAFETY: live instance.
-        let s = unsafe { (self.api.enter_initialization_mode)(self.c) };
-        self.ok("fmi2EnterInitializationMode", s);
+        must(
+            self.0.enter_initialization_mode(),
+            "entering initialization",
+        );
     }
 
-    /// `fmi2ExitInitializationMode`'s status.
-    fn exit(&mut self) -> fmi2Status {
-        // SAFETY: live instance.
-        unsafe { (self.api.exit_initialization_mode)(self.c) }
+    /// Whether `fmi2ExitInitializationMode` returned `fmi2OK`.
+    fn exit(&mut self) -> bool {
+        self.0.exit_initialization_mode().is_ok()
     }
 
     fn step(&mut self, t: f64, h: f64) {
-        // SAFETY: live instance.
-        let s = unsafe { (self.api.do_step)(self.c, t, h, 0) };
-        // A warning (the controller's note that it ignores the external reference it is
-        // given) is a successful step.
-        if s != fmi2Warning {
-            self.ok(&format!("fmi2DoStep({t}, {h})"), s);
+        match self.0.do_step(t, h, false) {
+            // A warning (the controller's note that it ignores the external reference it is
+            // given) is a successful step.
+            Err(e) if e.status() == Some(Status::Warning) => {}
+            r => must(r, &format!("stepping ({t}, {h})")),
         }
     }
 
     fn set(&mut self, v: &Var, value: f64) {
         let vr = [v.vr];
-        let s = match v.kind {
-            // SAFETY: arrays of one element.
-            VarKind::Real => unsafe { (self.api.set_real)(self.c, vr.as_ptr(), 1, &value) },
+        let what = format!("setting `{}` = {value}", v.name);
+        match v.kind {
+            VarKind::Real => must(self.0.set_real(&vr, &[value]), &what),
             VarKind::Integer | VarKind::Enumeration => {
                 let x = value as i32;
                 assert_eq!(f64::from(x), value, "`{}`: not an Integer", v.name);
-                // SAFETY: arrays of one element.
-                unsafe { (self.api.set_integer)(self.c, vr.as_ptr(), 1, &x) }
+                must(self.0.set_integer(&vr, &[x]), &what);
             }
             k => panic!("`{}`: cannot set {k:?}", v.name),
-        };
-        self.ok(&format!("setting `{}` = {value}", v.name), s);
+        }
     }
 
     fn get(&mut self, v: &Var) -> f64 {
         assert_eq!(v.kind, VarKind::Real, "`{}`: the probe reads Reals", v.name);
-        let vr = [v.vr];
-        let mut x = f64::NAN;
-        // SAFETY: arrays of one element.
-        let s = unsafe { (self.api.get_real)(self.c, vr.as_ptr(), 1, &mut x) };
-        self.ok(&format!("reading `{}`", v.name), s);
-        x
+        let mut x = [f64::NAN];
+        must(
+            self.0.get_real(&[v.vr], &mut x),
+            &format!("reading `{}`", v.name),
+        );
+        x[0]
     }
 
-    fn get_state(&mut self) -> fmi2FMUstate {
-        let mut s: fmi2FMUstate = null_mut();
-        // SAFETY: valid out pointer.
-        let status = unsafe { (self.api.get_fmu_state)(self.c, &mut s) };
-        self.ok("fmi2GetFMUstate", status);
-        s
+    fn get_state(&mut self) -> FmuState {
+        must(self.0.get_fmu_state(), "saving the state")
     }
 
-    fn set_state(&mut self, s: fmi2FMUstate) {
-        // SAFETY: `s` is a live state of this instance.
-        let status = unsafe { (self.api.set_fmu_state)(self.c, s) };
-        self.ok("fmi2SetFMUstate", status);
+    fn set_state(&mut self, s: &FmuState) {
+        must(self.0.set_fmu_state(s), "restoring the state");
     }
 
-    fn free_state(&mut self, mut s: fmi2FMUstate) {
-        // SAFETY: `s` is a live state of this instance, freed once.
-        let status = unsafe { (self.api.free_fmu_state)(self.c, &mut s) };
-        self.ok("fmi2FreeFMUstate", status);
+    fn free_state(&mut self, s: FmuState) {
+        must(self.0.free_fmu_state(s), "freeing the state");
     }
 }
 
@@ -672,7 +616,7 @@ struct Probed {
 }
 
 /// An instance at `p` in Initialization Mode, with its inputs at the start time.
-fn at_point<'a>(lib: &'a Lib, md: &Description, sc: &Scenario, p: &Point) -> Inst<'a> {
+fn at_point(lib: &Lib, md: &Description, sc: &Scenario, p: &Point) -> Inst {
     let mut i = Inst::new(
         lib,
         &format!("{} at {}", lib.fmu.model_identifier(), p.name),
@@ -703,17 +647,11 @@ fn probe_initialization(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
     for p in &sc.points {
         let mut i = at_point(lib, md, sc, p);
         let saved = i.get_state();
-        let read = |i: &mut Inst<'_>| -> Vec<f64> {
-            unknowns.iter().map(|&u| i.get(&md.vars[u])).collect()
-        };
+        let read =
+            |i: &mut Inst| -> Vec<f64> { unknowns.iter().map(|&u| i.get(&md.vars[u])).collect() };
         let before = read(&mut i);
-        assert_eq!(
-            i.exit(),
-            fmi2OK,
-            "{}: the operating point is refused",
-            p.name
-        );
-        i.set_state(saved);
+        assert!(i.exit(), "{}: the operating point is refused", p.name);
+        i.set_state(&saved);
         // The current values of the knowns (the inputs and parameters as set).
         for &k in &knowns {
             let v = &md.vars[k];
@@ -725,11 +663,11 @@ fn probe_initialization(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
                     .unwrap_or_else(|| panic!("`{}` has no start", v.name)),
             };
             for x in perturbed(v, value) {
-                i.set_state(saved);
+                i.set_state(&saved);
                 i.set(v, x);
                 let after = read(&mut i);
-                let accepted = i.exit() == fmi2OK;
-                i.set_state(saved);
+                let accepted = i.exit();
+                i.set_state(&saved);
                 if !accepted {
                     out.refused.push((p.name.to_owned(), k, x));
                     continue;
@@ -764,12 +702,7 @@ fn probe_steps(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
     let last = PROBE_AT[PROBE_AT.len() - 1];
     for p in &sc.points {
         let mut i = at_point(lib, md, sc, p);
-        assert_eq!(
-            i.exit(),
-            fmi2OK,
-            "{}: the operating point is refused",
-            p.name
-        );
+        assert!(i.exit(), "{}: the operating point is refused", p.name);
         for k in 0..=last {
             let t = p.start_time + f64::from(k) * H;
             let u: Vec<f64> = inputs
@@ -781,14 +714,14 @@ fn probe_steps(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
             }
             if PROBE_AT.contains(&k) {
                 let saved = i.get_state();
-                let read = |i: &mut Inst<'_>| -> Vec<f64> {
+                let read = |i: &mut Inst| -> Vec<f64> {
                     outputs.iter().map(|&o| i.get(&md.vars[o])).collect()
                 };
                 let before = read(&mut i);
                 for (&n, &x) in inputs.iter().zip(&u) {
                     let v = &md.vars[n];
                     for y in perturbed(v, x) {
-                        i.set_state(saved);
+                        i.set_state(&saved);
                         i.set(v, y);
                         let after = read(&mut i);
                         for (m, &o) in outputs.iter().enumerate() {
@@ -803,7 +736,7 @@ fn probe_steps(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
                         }
                     }
                 }
-                i.set_state(saved);
+                i.set_state(&saved);
                 assert_eq!(
                     read(&mut i),
                     before,

@@ -236,7 +236,12 @@ fn jacobi_overshoots_as_the_engines_measured() {
     };
     let (gs, jacobi) = (case("imc_tr_auto"), case("jacobi"));
     assert_eq!(jacobi.case.algorithm, Algorithm::Jacobi);
-    assert_eq!(jacobi.case.params, [("controller.master_delay", 0.0)]);
+    // The shipped set `uncompensated` of ScaraRobot.ssp: master_delay = 0.
+    assert_eq!(jacobi.case.set, Some("uncompensated"));
+    assert_eq!(
+        jacobi.case.parameters(),
+        [("controller.master_delay".to_owned(), 0.0)]
+    );
     let [g, j] = [&gs, &jacobi].map(|r| r.metrics[0]);
     let overshoot = |m: JointMetrics| m.overshoot_percent.unwrap();
     let rise = |m: JointMetrics| m.rise_time.unwrap() * 1e3;

@@ -11,7 +11,8 @@
 //!   (`[x](../docs/y.md)`), resolved against the file's directory; `http(s):` and `mailto:`
 //!   links are not paths. A `#fragment` of a link to a Markdown file (`y.md#usage`, or
 //!   `#usage` within the file) must be the anchor of one of its headings, as GitHub makes
-//!   them (lower case, punctuation dropped, blanks to `-`, `-1`, `-2` … for repeats).
+//!   them (lower case, punctuation dropped, blanks to `-`, `-1`, `-2` … for repeats:
+//!   `xtask::Slugs`, the ids of the archives' documentation pages).
 //!
 //! Not checked: tokens with a placeholder (`<`, `*`, `{`, `…`, `$`), anything under `target/`
 //! and any path that `.gitignore` covers (generated outputs such as
@@ -207,9 +208,10 @@ fn check_top_level(root: &Path, packages: &[String], file: &str, token: &str) ->
     Some(format!("{file}: `{token}` does not exist"))
 }
 
-/// GitHub's anchor of a heading's text: the rendered text (code spans, emphasis and link
-/// targets dropped) in lower case, without punctuation but `-` and `_`, blanks as `-`.
-fn heading_anchor(heading: &str) -> String {
+/// The rendered text of a heading's Markdown, as far as its anchor depends on it: link
+/// targets dropped (code spans and emphasis lose their marks in `xtask::github_slug`, being
+/// punctuation), blanks around it trimmed.
+fn heading_text(heading: &str) -> String {
     // A link keeps only its text: `[text](target)` -> `text`.
     let mut text = String::new();
     let mut rest = heading;
@@ -219,24 +221,14 @@ fn heading_anchor(heading: &str) -> String {
         rest = &rest[end..];
     }
     text.push_str(rest);
-    text.trim()
-        .chars()
-        .filter_map(|c| {
-            if c.is_alphanumeric() || c == '_' || c == '-' {
-                Some(c.to_lowercase().collect::<String>())
-            } else if c == ' ' {
-                Some("-".to_owned())
-            } else {
-                None
-            }
-        })
-        .collect()
+    text.trim().to_owned()
 }
 
 /// The anchors of the headings of the Markdown `text` (outside fenced code blocks), and of
 /// its HTML anchors `<a id="x">` / `<a name="x">`.
 fn markdown_anchors(text: &str) -> BTreeSet<String> {
     let mut anchors = BTreeSet::new();
+    let mut slugs = xtask::Slugs::default();
     for line in unfenced_lines(text) {
         for attr in ["<a id=\"", "<a name=\""] {
             let mut rest = line;
@@ -249,14 +241,7 @@ fn markdown_anchors(text: &str) -> BTreeSet<String> {
         }
         let hashes = line.chars().take_while(|&c| c == '#').count();
         if (1..=6).contains(&hashes) && line[hashes..].starts_with(' ') {
-            let base = heading_anchor(&line[hashes..]);
-            let mut anchor = base.clone();
-            let mut n = 0;
-            while anchors.contains(&anchor) {
-                n += 1;
-                anchor = format!("{base}-{n}");
-            }
-            anchors.insert(anchor);
+            anchors.insert(slugs.slug(&heading_text(&line[hashes..])));
         }
     }
     anchors
@@ -428,7 +413,11 @@ fn heading_anchors_are_githubs() {
         (" Use from [FMPy](https://fmpy.org)", "use-from-fmpy"),
         (" θ1 against eq. 43", "θ1-against-eq-43"),
     ] {
-        assert_eq!(heading_anchor(heading), anchor, "{heading:?}");
+        assert_eq!(
+            xtask::github_slug(&heading_text(heading)),
+            anchor,
+            "{heading:?}"
+        );
     }
     let text = "# A\n## B\n```\n# not a heading\n```\n### A\n<a id=\"x\"></a>\n#nope\n";
     assert_eq!(

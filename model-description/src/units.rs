@@ -36,3 +36,21 @@ pub const N_M_PER_RAD: Unit = Unit::new("N.m/rad").kg(1).m(2).s(-2).rad(-1);
 pub const N_M_PER_RAD_S: Unit = Unit::new("N.m/(rad.s)").kg(1).m(2).s(-3).rad(-1);
 /// Newton metre second per radian (a derivative gain on an angle).
 pub const N_M_S_PER_RAD: Unit = Unit::new("N.m.s/rad").kg(1).m(2).s(-1).rad(-1);
+
+/// Every unit of this module, in declaration order: the order in which
+/// `fmi2_export::declare_variables!` (its `info` form) lists the units an FMU's variables use
+/// in [`ModelInfo::units`](crate::ModelInfo::units), hence in `<UnitDefinitions>`.
+pub const ALL: &[Unit] = &[
+    S,
+    RAD,
+    RAD_PER_S,
+    M,
+    KG,
+    N_M,
+    KG_M2,
+    KG_M2_PER_S,
+    PER_S,
+    N_M_PER_RAD,
+    N_M_PER_RAD_S,
+    N_M_S_PER_RAD,
+];

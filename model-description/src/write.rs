@@ -18,9 +18,6 @@ use crate::{
     ModelInfo, Unit, VarType, Variability, Variable, capabilities,
 };
 
-/// The `generationTool` attribute of the root element.
-pub const GENERATION_TOOL: &str = "scara-fmu";
-
 /// The values `dependenciesKind` may take in `<Outputs>` (FMI 2.0.4 §2.2.8; all but
 /// `dependent` only for Real unknowns).
 const DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant", "fixed", "tunable", "discrete"];
@@ -38,8 +35,8 @@ const INITIAL_DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant"];
 ///
 /// If a [`Dependencies::On`] names a value reference that no variable has ([`check`] reports
 /// this).
-pub fn model_description_xml(info: &ModelInfo) -> String {
-    document(|w| write_document(w, info))
+pub fn model_description_xml(info: &ModelInfo, generation_tool: &str) -> String {
+    document(|w| write_document(w, info, generation_tool))
 }
 
 /// An XML document: the UTF-8 declaration, what `body` writes (indented by two spaces), and a
@@ -182,7 +179,9 @@ pub fn element(
     Ok(())
 }
 
-fn write_document(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
+/// The document of [`model_description_xml`]; `generation_tool` is the root's
+/// `generationTool` attribute.
+fn write_document(w: &mut Xml, info: &ModelInfo, generation_tool: &str) -> io::Result<()> {
     // §10: no generationDateAndTime (reproducible bytes); flat names; CS needs no event
     // indicators but FMPy and fmi-schema both accept the explicit 0.
     let mut root: Attrs = vec![
@@ -196,7 +195,7 @@ fn write_document(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     if !info.version.is_empty() {
         root.push(("version", info.version.to_owned()));
     }
-    root.push(("generationTool", GENERATION_TOOL.to_owned()));
+    root.push(("generationTool", generation_tool.to_owned()));
     root.push(("variableNamingConvention", "flat".to_owned()));
     root.push(("numberOfEventIndicators", "0".to_owned()));
 

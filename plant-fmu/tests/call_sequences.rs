@@ -17,7 +17,7 @@
 use fmi2_conformance::Options;
 use fmi2_conformance::harness::Sequence;
 use fmi2_conformance::input::{Call, Cats, Inst, StatusFn, Ty};
-use fmi2_conformance::sequences::{check, debug, get, init, reset, set_real, step};
+use fmi2_conformance::sequences::{check, debug, get, init, reset, set_real, status, step};
 use scara_plant::variables::vr;
 
 const A: Inst = Inst::A;
@@ -29,21 +29,14 @@ pub mod rules;
 // (`tests/rules/mod.rs`, shared with the fuzz target).
 fmi2_conformance::call_sequence_tests!(
     plant_fmu,
+    info = &scara_plant::variables::PLANT,
+    fuzz_target = "plant_calls",
     options = Options {
         rules: &rules::PlantRules,
         ..Options::default()
     },
     sequences = plant_sequences(),
 );
-
-fn status(which: StatusFn, kind: u32) -> Call {
-    Call::GetStatus {
-        inst: A,
-        which,
-        kind,
-        null_value: false,
-    }
-}
 
 /// The communication step of the masters' sequences.
 const H: f64 = 1e-3;

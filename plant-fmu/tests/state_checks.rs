@@ -17,20 +17,24 @@
 //! not from the code under test; only the framing (header and checksum) is re-done with
 //! `fmi2_export::fmu_state::frame`, itself checked to reproduce the FMU's own bytes.
 
-use fmi2_conformance::direct::{Direct, HEADER, SIM, last_message, payload};
-use fmi2_conformance::{Fmi2Api, api};
-use fmi2_export::ffi::{fmi2Error, fmi2OK};
+use fmi2_conformance::direct::{Direct, HEADER, last_message, payload};
+use fmi2_conformance::state_checks::{Refusal, Value::Real, offset, refused};
+use fmi2_export::ffi::fmi2OK;
 use fmi2_export::fmu_state::{frame, model_part_offset};
 use scara_plant::model::ScaraPlant;
-use scara_plant::variables::{PLANT, vr};
+use scara_plant::variables::vr;
 
-/// The crate's exported C functions.
-static API: Fmi2Api = api!(plant_fmu);
-
-/// A new instance (logging on).
-fn fmu() -> Direct<'static> {
-    Direct::new(&API, "state_checks", PLANT.guid)
-}
+// `API`, `fmu()`, `initialized()`, `with_bytes`, and the generic tests
+// `the_variables_follow_the_simulation_fields` (tau1, the first settable variable, right after
+// the simulation fields; no output stored), `untampered_state_round_trips_bit_identically` and
+// `a_state_with_a_value_set_refuses_is_refused_by_the_same_rule`
+// (fmi2-conformance/src/state_checks.rs).
+fmi2_conformance::state_check_tests!(
+    plant_fmu,
+    model = ScaraPlant,
+    running = running,
+    refusals = plant_refusals(),
+);
 
 /// Set up, initialized, a few steps with torques applied: a state with every part set.
 fn running(f: &Direct<'_>) {
@@ -49,151 +53,36 @@ fn running(f: &Direct<'_>) {
     }
 }
 
-/// Offset in the payload of the `k`-th of these `f64` variables. The export layer stores
-/// every settable variable in table order after the simulation fields
-/// (`fmi2_export::fmu_state::variable_offset`); the first fields must sit right after them.
-fn plant_f64(k: usize) -> usize {
-    const NAMES: [&str; 13] = [
-        "m1",
-        "m2",
-        "l1",
-        "l2",
-        "f1",
-        "f2",
-        "h1",
-        "h2",
-        "max_step",
-        "theta1_start",
-        "theta2_start",
-        "omega1_start",
-        "omega2_start",
-    ];
-    fmi2_export::fmu_state::variable_offset::<ScaraPlant>(NAMES[k]).unwrap()
+/// Values `fmi2SetReal` refuses, each with the rule as it states it after "rejected: ".
+fn plant_refusals() -> Vec<Refusal> {
+    vec![
+        refused("m1", Real(-1.0), "below min = 0.0"),
+        refused("h2", Real(-1e-3), "below min = 0.0"),
+        refused("max_step", Real(1e-12), "below min = 1e-9"),
+        refused("max_step", Real(2.0), "above max = 1.0"),
+        refused("theta1_start", Real(f64::INFINITY), "not a finite number"),
+    ]
 }
 
+/// The documented layout carries the values set: m1 as set in initialization mode; a value
+/// `fmi2SetReal` accepts (m1 = 0.1 > min) in a re-framed payload is accepted too.
 #[test]
-fn the_variables_follow_the_simulation_fields() {
-    // tau1 is the first settable variable of the table.
-    assert_eq!(
-        fmi2_export::fmu_state::variable_offset::<ScaraPlant>("tau1"),
-        Some(SIM)
-    );
-    assert_eq!(
-        fmi2_export::fmu_state::variable_offset::<ScaraPlant>("x"),
-        None
-    );
-}
-
-fn with_f64(bytes: &[u8], at: usize, x: f64) -> Vec<u8> {
-    let mut p = payload(bytes);
-    p[at..at + 8].copy_from_slice(&x.to_le_bytes());
-    frame::<ScaraPlant>(&p)
-}
-
-#[test]
-fn untampered_state_round_trips_bit_identically() {
+fn the_payload_carries_the_values_set() {
     let a = fmu();
     running(&a);
     let bytes = a.serialize();
-    // The framing helper reproduces the FMU's own bytes, so a re-framed payload is
-    // well-formed exactly when the FMU's would be.
-    assert_eq!(frame::<ScaraPlant>(&payload(&bytes)), bytes);
-    // The documented layout: m1 as set in initialization mode.
-    let m1 = f64::from_le_bytes(bytes[HEADER + plant_f64(0)..][..8].try_into().unwrap());
+    let m1 = f64::from_le_bytes(
+        bytes[HEADER + offset::<ScaraPlant>("m1")..][..8]
+            .try_into()
+            .unwrap(),
+    );
     assert_eq!(m1, 0.09);
-
     let b = fmu();
     assert_eq!(b.restore(&bytes), (fmi2OK, true));
-    assert_eq!(
-        b.serialize(),
-        bytes,
-        "restored state re-serializes bit-identically"
-    );
     assert_eq!(b.get_real(vr::M1), 0.09);
-    // A value fmi2SetReal accepts (m1 = 0.1 > min) in a re-framed payload is accepted too.
-    let ok = with_f64(&bytes, plant_f64(0), 0.1);
+    let ok = with_bytes(&bytes, offset::<ScaraPlant>("m1"), &0.1f64.to_le_bytes());
     assert_eq!(b.restore(&ok), (fmi2OK, true));
     assert_eq!(b.get_real(vr::M1), 0.1);
-}
-
-/// The part of a refusal message from "rejected:" on: the rule and its bound.
-fn rule(message: &str) -> &str {
-    let i = message
-        .find("rejected: ")
-        .unwrap_or_else(|| panic!("no rule in {message:?}"));
-    &message[i..]
-}
-
-#[test]
-fn a_state_with_a_parameter_set_real_refuses_is_refused_by_the_same_rule() {
-    let a = fmu();
-    running(&a);
-    let bytes = a.serialize();
-    // (f64 index in the model's payload, variable, its value reference, a value fmi2SetReal
-    // refuses, the message of the restore, the rule as fmi2SetReal states it).
-    let cases: [(usize, &str, u32, f64, &str); 5] = [
-        (0, "m1", vr::M1, -1.0, "rejected: below min = 0.0"),
-        (7, "h2", vr::H2, -1e-3, "rejected: below min = 0.0"),
-        (
-            8,
-            "max_step",
-            vr::MAX_STEP,
-            1e-12,
-            "rejected: below min = 1e-9",
-        ),
-        (
-            8,
-            "max_step",
-            vr::MAX_STEP,
-            2.0,
-            "rejected: above max = 1.0",
-        ),
-        (
-            9,
-            "theta1_start",
-            vr::THETA1_START,
-            f64::INFINITY,
-            "rejected: not a finite number",
-        ),
-    ];
-    for (k, name, r, x, why) in cases {
-        // The restore path, on an instance in StepComplete.
-        let b = fmu();
-        running(&b);
-        let before = b.serialize();
-        let tampered = with_f64(&bytes, plant_f64(k), x);
-        let (status, written) = b.restore(&tampered);
-        let restore_msg = last_message();
-        assert_eq!(status, fmi2Error, "{name} = {x:?}: {restore_msg}");
-        assert!(!written, "{name} = {x:?}: a rejected state was written");
-        if x.is_finite() {
-            // Non-finite numbers are refused earlier, as unreadable ("… is not finite").
-            assert_eq!(
-                restore_msg,
-                format!(
-                    "fmi2DeSerializeFMUstate: invalid serialized FMU state: {name} = {x:?} \
-                     (vr {r}) {why}"
-                )
-            );
-        } else {
-            assert!(restore_msg.contains(name), "{restore_msg}");
-        }
-        // Nothing was stored: the instance's state is unchanged but for its lifecycle state
-        // (the first payload byte), now Error as after any fmi2Error.
-        assert_eq!(payload(&b.serialize())[1..], payload(&before)[1..]);
-
-        // The Set path refuses the same value by the same rule.
-        let c = fmu();
-        assert_eq!(c.set_real(&[r], &[x]), fmi2Error);
-        let set_msg = last_message();
-        assert_eq!(
-            set_msg,
-            format!("fmi2SetReal: '{name}' (vr {r}) = {x:?} {why}")
-        );
-        if x.is_finite() {
-            assert_eq!(rule(&restore_msg), rule(&set_msg));
-        }
-    }
 }
 
 /// The same bound, just inside: accepted by both paths (the restore path applies no rule of
@@ -204,7 +93,11 @@ fn the_bound_itself_is_accepted_by_both_paths() {
     running(&a);
     let bytes = a.serialize();
     let b = fmu();
-    let ok = with_f64(&bytes, plant_f64(8), 1e-9);
+    let ok = with_bytes(
+        &bytes,
+        offset::<ScaraPlant>("max_step"),
+        &1e-9f64.to_le_bytes(),
+    );
     assert_eq!(b.restore(&ok), (fmi2OK, true), "{}", last_message());
     assert_eq!(b.get_real(vr::MAX_STEP), 1e-9);
     let c = fmu();
@@ -232,14 +125,6 @@ enum Stamp {
     Start,
     /// With the step's end `t_{k+1}` (a staggered master that steps the controller first).
     End,
-}
-
-/// A new instance, initialized at 0.
-fn initialized() -> Direct<'static> {
-    let f = fmu();
-    f.enter_initialization();
-    f.exit_initialization();
-    f
 }
 
 /// Points `first..first + n`: at each, set `tau(k)` (with the stamp), step, read the angles

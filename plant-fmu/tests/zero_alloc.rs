@@ -19,15 +19,18 @@
 //! Counting is per thread, so the test harness's own threads and any other test running in
 //! parallel cannot disturb the counts.
 
-use fmi2_conformance::alloc_count::{Fmu, NONE, counted};
-use fmi2_conformance::scaffold::assert_rejected_call_allocates;
-use fmi2_export::ffi::{fmi2OK, fmi2Status};
+use fmi2_conformance::alloc_count::Fmu;
+use fmi2_conformance::scaffold::{
+    StepFailure, assert_loop_allocates_nothing, assert_new_step_sizes_allocate_nothing,
+    assert_rejected_call_allocates,
+};
+use fmi2_export::ffi::fmi2OK;
 use scara_plant::variables::{PLANT, vr};
 use scara_reference::reference::{self, PAPER_MOTION};
 
 // The counting allocator, `instantiate` and the tests `the_counter_counts` and
 // `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
-fmi2_conformance::zero_alloc_tests!(plant_fmu);
+fmi2_conformance::zero_alloc_tests!(plant_fmu, info = &PLANT);
 
 // ---------------------------------------------------------------------------------------
 // The test
@@ -38,11 +41,15 @@ const STEPS: usize = 2000;
 const INPUTS: [u32; 2] = [vr::TAU1, vr::TAU2];
 const OUTPUTS: [u32; 6] = [vr::THETA1, vr::THETA2, vr::OMEGA1, vr::OMEGA2, vr::X, vr::Y];
 
-/// The first call of the loop that did not return fmi2OK: (step, function, status).
-type Failure = Option<(usize, &'static str, fmi2Status)>;
-
 /// One master step at `t`: set the torques, read the outputs, step.
-fn master_step(fmu: &Fmu, k: usize, t: f64, h: f64, tau: [f64; 2], out: &mut [f64; 6]) -> Failure {
+fn master_step(
+    fmu: &Fmu,
+    k: usize,
+    t: f64,
+    h: f64,
+    tau: [f64; 2],
+    out: &mut [f64; 6],
+) -> StepFailure {
     let s = fmu.set_real(&INPUTS, &tau);
     if s != fmi2OK {
         return Some((k, "fmi2SetReal", s));
@@ -68,27 +75,14 @@ fn coupled_loop_allocates_nothing() {
     fmu.initialize(0.0);
     let mut out = [0.0; 6];
 
-    // The very first step is counted on its own: nothing after initialization is excluded.
-    let (failure, counts) = counted(|| master_step(&fmu, 0, 0.0, H, tau[0], &mut out));
-    assert_eq!(failure, None, "the first step failed");
-    assert_eq!(counts, NONE, "the first step at h = {H} touched the heap");
-
+    // The first step on its own, then STEPS steps, each with the paper's torques
+    // (fmi2-conformance/src/scaffold.rs).
     let mut max_theta1: f64 = 0.0;
-    let (failure, counts) = counted(|| {
-        for (k, &tau_k) in tau.iter().enumerate().skip(1) {
-            let t = k as f64 * H;
-            if let Some(f) = master_step(&fmu, k, t, H, tau_k, &mut out) {
-                return Some(f);
-            }
-            max_theta1 = max_theta1.max(out[0].abs());
-        }
-        None
+    assert_loop_allocates_nothing("ScaraPlant", H, STEPS, |k, t, h| {
+        let failure = master_step(&fmu, k, t, h, tau[k], &mut out);
+        max_theta1 = max_theta1.max(out[0].abs());
+        failure
     });
-    assert_eq!(failure, None, "a call failed");
-    assert_eq!(
-        counts, NONE,
-        "{STEPS} steps of SetReal/GetReal/DoStep at h = {H} touched the heap"
-    );
 
     // The loop drove the real model: the state after STEPS + 1 steps is the held-torque
     // reference solution's, and the robot moved (to about 30 deg).
@@ -117,13 +111,13 @@ fn coupled_loop_allocates_nothing() {
 
     // A step size never used before allocates nothing either: the first step at a new h is
     // not special for the plant (no per-h cache).
-    let mut t = t_end;
-    for h in [5e-4, 2e-3, 1e-3, 7.5e-4] {
-        let (failure, counts) = counted(|| master_step(&fmu, 0, t, h, [0.01, -0.005], &mut out));
-        assert_eq!(failure, None, "a call failed at h = {h}");
-        assert_eq!(counts, NONE, "the first step at h = {h} touched the heap");
-        t += h;
-    }
+    assert_new_step_sizes_allocate_nothing(
+        "ScaraPlant",
+        0,
+        t_end,
+        &[5e-4, 2e-3, 1e-3, 7.5e-4],
+        |k, t, h| master_step(&fmu, k, t, h, [0.01, -0.005], &mut out),
+    );
 
     // Not vacuous: the counter sees the FMU's own allocations behind the C ABI (a rejected
     // call formats its error message). This puts the instance into the Error state.

@@ -2,7 +2,9 @@
 on Dask: ``python -m scara_sweep`` (``scara_sweep.cli``).
 
 Modules: ``spec`` (what is swept, the deterministic expansion into points), ``metrics`` (the
-step-response metrics, a bit-exact port of scara-master/src/metrics.rs), ``simulate`` (one
+step-response metrics, a bit-exact port of scara-master/src/metrics.rs), ``system`` (the
+coupled systems, read from the shipped ``.ssp`` archives), ``fmpy_master`` (the project's
+FMPy co-simulation master, which integration-tests/python uses too), ``simulate`` (one
 coupled run through FMPy, the worker side), ``execute`` (the Dask client side and the
 journal), ``cli`` (the command line); ``report`` (summary and figures) is optional.
 """

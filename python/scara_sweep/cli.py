@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
+from . import system as systems
 from .spec import (FMU_FILES, MODES, ParameterInfo, ParameterTable, Scenario, SpecError,
                    SweepSpec, fmt, is_bare, iter_table, parse_disturbance, parse_grid_values,
                    parse_pair, quantity, split_assignment)
@@ -324,6 +325,10 @@ def parse(argv: Optional[Sequence[str]] = None) -> tuple[Options, SweepSpec]:
         missing = [f for f in FMU_FILES.values() if not (fmu_dir / f).is_file()]
         if missing:
             raise SpecError(f"--fmu-dir {fmu_dir}: no {', '.join(missing)}")
+        try:  # the coupled system: ScaraRobot.ssp beside the archives (system.ssp_dir)
+            systems.ssp_path(systems.ROBOT, fmu_dir)
+        except systems.SspError as e:
+            raise SpecError(f"--fmu-dir {fmu_dir}: {e}") from None
         table = ParameterTable.from_dir(fmu_dir)
         for name in opts.entries:
             table.check(name, _FLAG[opts.entries[name].kind])

@@ -45,8 +45,10 @@ from typing import Callable, Optional, Sequence
 
 import pandas as pd
 
+from . import system as systems
 from .metrics import metric_columns
 from .spec import FMU_FILES, MODES, Scenario, SweepSpec, Task
+from .system import System
 
 JOURNAL = "sweep.csv"
 PARQUET = "sweep.parquet"
@@ -71,21 +73,25 @@ class SweepInterrupted(Exception):
 
 @dataclass(frozen=True)
 class FmuBundle:
-    """The archives' bytes and their content hashes: what every worker gets, once."""
+    """The archives' bytes and their content hashes, and the coupled system (ScaraRobot.ssp
+    as ``system.System``: plain data, read by the client): what every worker gets, once."""
 
     plant: bytes
     controller: bytes
     plant_key: str
     controller_key: str
+    system: System
 
     @classmethod
     def from_dir(cls, fmu_dir: str | Path) -> "FmuBundle":
+        """The archives of ``fmu_dir`` and the ScaraRobot.ssp found for it
+        (``system.ssp_dir``: ``$SCARA_SSP_DIR``, else ``../ssp``, else ``fmu_dir``)."""
         from .simulate import digest
 
         d = Path(fmu_dir)
         p = (d / FMU_FILES["plant"]).read_bytes()
         c = (d / FMU_FILES["controller"]).read_bytes()
-        return cls(p, c, digest(p), digest(c))
+        return cls(p, c, digest(p), digest(c), systems.load(systems.ROBOT, d))
 
 
 def columns(spec: SweepSpec) -> list[str]:
@@ -148,7 +154,7 @@ def local_cluster(n_workers: int, local_directory: Optional[str | Path] = None):
 #: first batch, reused by every later one (its instances are reset between points), so a
 #: batch pays neither the extraction, nor the modelDescription parsing, nor the
 #: instantiation again; at most a few archive pairs per process, for its lifetime.
-_RIGS: dict[tuple[str, str], object] = {}
+_RIGS: dict[tuple, object] = {}
 
 
 #: Held while a batch runs on this worker process (``release_worker`` waits for no batch).
@@ -167,11 +173,12 @@ def run_batch(bundle: FmuBundle, tasks: Sequence[Task], scenario: Scenario,
     from .simulate import Rig, run_point, unpack
 
     with _BUSY:
-        key = (bundle.plant_key, bundle.controller_key)
+        key = (bundle.plant_key, bundle.controller_key, bundle.system.connections)
         rig = _RIGS.get(key)
         if rig is None:
             rig = _RIGS[key] = Rig(unpack(bundle.plant, bundle.plant_key, scratch),
-                                   unpack(bundle.controller, bundle.controller_key, scratch))
+                                   unpack(bundle.controller, bundle.controller_key, scratch),
+                                   system=bundle.system)
         try:
             return [run_point(rig, t.point, t.mode, t.values, scenario) for t in tasks]
         except BaseException:

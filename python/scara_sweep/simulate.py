@@ -1,19 +1,23 @@
 """The worker side: one coupled plant + controller run per point, through FMPy.
 
-The call sequence is that of ``run_coupled`` (Gauss-Seidel) in
-integration-tests/python/master.py, which equals the Rust master's bit for bit:
+The system is ScaraRobot.ssp's (``system.System``: its components and connections, read
+from the shipped SSD, never written here); the loop is the Gauss-Seidel loop of
+``fmpy_master.simulate``, which equals the Rust master's bit for bit, with the values of
+the connections from one component into another moved by one raw ``fmi2GetReal`` and one
+``fmi2SetReal`` each (``transfers``):
 
 1. both instances instantiated (or reset with ``fmi2Reset``, which returns them to
    Instantiated), plant then controller: ``fmi2SetupExperiment(0, stop)`` and the
    parameters (while Instantiated);
-2. controller, then plant: enter and exit initialization mode;
+2. in ``fmpy_master.gauss_seidel_order`` (controller, then plant): enter and exit
+   initialization mode;
 3. at each communication point ``t_k = k*h``, ``k = 0..n`` (``spec.communication_steps``:
    when ``h`` does not divide ``stop``, a last shorter step ends at ``stop``; the last
-   point is ``t_(n-1) + h_(n-1)``, as scara-master records it): the plant's
-   theta1, theta2 -> the controller's inputs; the controller's tau1, tau2 (+ the
-   disturbance) -> the plant's inputs; a row ``(t_k, theta, tau)`` is recorded with the
-   controller's torques; then, except at the last point, the controller and the plant step
-   over ``[t_k, t_k + h]``;
+   point is ``t_(n-1) + h_(n-1)``, as scara-master records it): for each component in that
+   order, the connections into it (the plant's theta1, theta2 -> the controller; the
+   controller's tau1, tau2 (+ the disturbance), tau_time -> the plant); a row
+   ``(t_k, theta, tau)`` is recorded with the controller's torques; then, except at the
+   last point, the controller and the plant step over ``[t_k, t_k + h]``;
 4. both terminate.
 
 A ``Rig`` holds one plant and one controller instance and reuses them point after point
@@ -42,8 +46,11 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
+from . import system as systems
+from .fmpy_master import gauss_seidel_order
 from .metrics import Step, joint_metrics, metric_columns, metric_values
 from .spec import MODES, Scenario, communication_steps
+from .system import Connection, System
 
 #: fmi2Status values from which a logged message explains a failure (Discard and worse).
 _DISCARD = 2
@@ -193,7 +200,7 @@ class _Instance:
 
     def set(self, values: Sequence[tuple[str, float]]) -> None:
         """Sets parameters by name, one call per type in the order of first appearance
-        (master.py's ``Slave.set``): Real with setReal, Integer/Enumeration with
+        (``fmpy_master.Slave.set``): Real with setReal, Integer/Enumeration with
         setInteger, Boolean with setBoolean. Later duplicates win."""
         latest = dict(values)
         by_type: dict[str, list[str]] = {}
@@ -222,26 +229,91 @@ class _Instance:
             self.fmu = None
 
 
+class _Transfer:
+    """The connections from one component into another, moved with one ``fmi2GetReal`` of
+    the source and one ``fmi2SetReal`` of the destination (ctypes arrays made once);
+    ``offsets`` (index, value) are added to what the destination is given."""
+
+    def __init__(self, source: "_Instance", destination: "_Instance",
+                 links: Sequence[Connection]):
+        self.source, self.destination = source, destination
+        self.links = list(links)
+        n = self.n = len(self.links)
+        self.source_vrs = (ctypes.c_uint * n)(*(source.vr[c.output] for c in self.links))
+        self.destination_vrs = (ctypes.c_uint * n)(*(destination.vr[c.input]
+                                                     for c in self.links))
+        self.values = (ctypes.c_double * n)()
+        self.given = (ctypes.c_double * n)()
+        self.offsets: list[tuple[int, float]] = []
+
+
+def transfers(system: System, instances: Mapping[str, "_Instance"],
+              order: Sequence[str]) -> list[_Transfer]:
+    """The Gauss-Seidel exchange of ``system`` as grouped transfers: for each component of
+    ``order``, the connections into it, one transfer per source (in the SSD's order of
+    their first connection)."""
+    out = []
+    for comp in order:
+        by_source: dict[str, list[Connection]] = {}
+        for c in system.into(comp):
+            by_source.setdefault(c.source, []).append(c)
+        out += [_Transfer(instances[s], instances[comp], links)
+                for s, links in by_source.items()]
+    return out
+
+
 class Rig:
-    """A plant and a controller instance, reused across runs (``fmi2Reset`` in between).
+    """A plant and a controller instance, reused across runs (``fmi2Reset`` in between),
+    coupled as ``system`` (ScaraRobot.ssp's connections: the angles into the controller,
+    the torques and their time stamp into the plant).
 
     ``plant`` and ``controller`` are extracted archive directories or ``.fmu`` files (then
-    extracted into a temporary directory the rig removes on ``close``). ``reuse=False``
+    extracted into a temporary directory the rig removes on ``close``). ``system``: the
+    ``system.System`` (a worker gets it with the archives' bytes); default: ScaraRobot.ssp
+    found for the directory of the ``.fmu`` files (``system.ssp_dir``). ``reuse=False``
     frees the instances after every run (a fresh instance per run, for comparison).
     """
 
-    def __init__(self, plant: str | Path, controller: str | Path, reuse: bool = True):
+    def __init__(self, plant: str | Path, controller: str | Path, reuse: bool = True,
+                 system: Optional[System] = None):
         self._own: list[Path] = []
+        if system is None:
+            if Path(plant).is_dir():
+                raise ValueError("an extracted archive needs its system (system=...)")
+            system = systems.load(systems.ROBOT, Path(plant).parent)
+        self.system = system
         self.plant = _Instance(self._dir(plant), "plant")
         self.controller = _Instance(self._dir(controller), "controller")
+        self.instances = {"plant": self.plant, "controller": self.controller}
+        if set(system.components) != set(self.instances):
+            raise ValueError(f"{system.name}: components {list(system.components)}, expected "
+                             "plant and controller")
         self.reuse = reuse
-        p, c = self.plant.vr, self.controller.vr
-        # Value references resolved once, as ctypes arrays for the raw calls of the loop.
-        vr2 = ctypes.c_uint * 2
-        self._plant_theta = vr2(p["theta1"], p["theta2"])
-        self._plant_tau = vr2(p["tau1"], p["tau2"])
-        self._ctrl_theta = vr2(c["theta1"], c["theta2"])
-        self._ctrl_tau = vr2(c["tau1"], c["tau2"])
+        self.order = gauss_seidel_order(system, {c: i.unzipdir / "modelDescription.xml"
+                                                 for c, i in self.instances.items()})
+        self.transfers = transfers(system, self.instances, self.order)
+        # Where the recorded angles (the plant's outputs) and torques (what the plant is
+        # given: the controller's, before the disturbance) are among the transfers' values.
+        self._theta = [self._find("plant", n) for n in ("theta1", "theta2")]
+        self._tau = [self._find("plant", n) for n in ("tau1", "tau2")]
+        self._disturbed = [self._destination("plant", n) for n in ("tau1", "tau2")]
+
+    def _find(self, component: str, variable: str) -> tuple[_Transfer, int]:
+        """The transfer and index holding ``component.variable``: an output moved by a
+        connection, or a connected input (its source's value)."""
+        for tr in self.transfers:
+            for i, c in enumerate(tr.links):
+                if (c.source, c.output) == (component, variable) or \
+                        (c.destination, c.input) == (component, variable):
+                    return tr, i
+        raise ValueError(f"{self.system.name}: no connection moves {component}.{variable}")
+
+    def _destination(self, component: str, variable: str) -> tuple[_Transfer, int]:
+        for tr in self.transfers:
+            for i, c in enumerate(tr.links):
+                if (c.destination, c.input) == (component, variable):
+                    return tr, i
+        raise ValueError(f"{self.system.name}: {component}.{variable} is not connected")
 
     def _dir(self, path: str | Path) -> Path:
         path = Path(path)
@@ -295,71 +367,73 @@ class Rig:
         plant's inputs. Raises ``PointFailed`` with the FMUs' messages."""
         grid = communication_steps(step, stop)
         n = len(grid)
-        plant_p: list[tuple[str, float]] = []
-        ctrl_p: list[tuple[str, float]] = []
+        per: dict[str, list[tuple[str, float]]] = {c: [] for c in self.instances}
         for name, value in params:
             prefix, _, rest = name.partition(".")
-            if prefix == "plant" and rest in self.plant.vr:
-                plant_p.append((rest, value))
-            elif prefix == "controller" and rest in self.controller.vr:
-                ctrl_p.append((rest, value))
+            if prefix in self.instances and rest in self.instances[prefix].vr:
+                per[prefix].append((rest, value))
             else:
                 raise PointFailed(f"unknown parameter {name!r}")
-        d1, d2 = (float(disturbance[0]), float(disturbance[1]))
-        disturbed = (d1, d2) != (0.0, 0.0)
+        for tr in self.transfers:
+            tr.offsets = []
+        for (tr, i), d in zip(self._disturbed, disturbance):
+            if float(d) != 0.0:
+                tr.offsets.append((i, float(d)))
         ok = False
         stage = "instantiate"
         t = 0.0
         try:
-            plant = self.plant.ensure()
-            controller = self.controller.ensure()
-            self.plant.logger.take()
-            self.controller.logger.take()
+            fmus = {c: inst.ensure() for c, inst in self.instances.items()}
+            for inst in self.instances.values():
+                inst.logger.take()
             stage = "set up"
-            for inst, p in ((self.plant, plant_p), (self.controller, ctrl_p)):
+            for c, inst in self.instances.items():
                 inst.fmu.setupExperiment(startTime=0.0, stopTime=stop)
-                if p:
-                    inst.set(p)
+                if per[c]:
+                    inst.set(per[c])
             stage = "initialize"
-            for fmu in (controller, plant):
-                fmu.enterInitializationMode()
-                fmu.exitInitializationMode()
+            for c in self.order:
+                fmus[c].enterInitializationMode()
+                fmus[c].exitInitializationMode()
             stage = "loop"
             time = np.empty(n + 1)
             theta = np.empty((n + 1, 2))
             tau = np.empty((n + 1, 2))
-            two = ctypes.c_double * 2
-            th, tq, tq_in = two(), two(), two()
-            pc, cc = plant.component, controller.component
-            p_get, p_set, p_step = plant.fmi2GetReal, plant.fmi2SetReal, plant.fmi2DoStep
-            c_get, c_set, c_step = (controller.fmi2GetReal, controller.fmi2SetReal,
-                                    controller.fmi2DoStep)
-            pv_theta, pv_tau, cv_theta, cv_tau = (self._plant_theta, self._plant_tau,
-                                                  self._ctrl_theta, self._ctrl_tau)
+            # The raw fmi2* functions and arrays of each transfer, bound once.
+            moves = []
+            for tr in self.transfers:
+                src, dst = fmus[tr.source.name], fmus[tr.destination.name]
+                moves.append((src.fmi2GetReal, src.component, tr.source_vrs,
+                              dst.fmi2SetReal, dst.component, tr.destination_vrs, tr.n,
+                              tr.values, tr.given, tr.offsets))
+            stepping = [(fmus[c].fmi2DoStep, fmus[c].component) for c in self.order]
+            (th_tr, th0), (_, th1) = self._theta
+            (tq_tr, tq0), (_, tq1) = self._tau
+            th, tq = th_tr.values, tq_tr.values
             last_t, last_h = grid[-1]
             for k in range(n + 1):
                 # t_k and h_k of the grid; the end point is t_(n-1) + h_(n-1) (Rust's ``end``).
                 t, hk = grid[k] if k < n else (last_t + last_h, 0.0)
-                p_get(pc, pv_theta, 2, th)
-                c_set(cc, cv_theta, 2, th)
-                c_get(cc, cv_tau, 2, tq)
-                if disturbed:
-                    tq_in[0] = tq[0] + d1
-                    tq_in[1] = tq[1] + d2
-                    p_set(pc, pv_tau, 2, tq_in)
-                else:
-                    p_set(pc, pv_tau, 2, tq)
+                for get, sc, svr, set_, dc, dvr, m, values, given, offsets in moves:
+                    get(sc, svr, m, values)
+                    if offsets:
+                        given[:] = values
+                        for i, d in offsets:
+                            given[i] = values[i] + d
+                        set_(dc, dvr, m, given)
+                    else:
+                        set_(dc, dvr, m, values)
                 time[k] = t
-                theta[k, 0] = th[0]
-                theta[k, 1] = th[1]
-                tau[k, 0] = tq[0]
-                tau[k, 1] = tq[1]
+                theta[k, 0] = th[th0]
+                theta[k, 1] = th[th1]
+                tau[k, 0] = tq[tq0]
+                tau[k, 1] = tq[tq1]
                 if k < n:
-                    c_step(cc, t, hk, 1)
-                    p_step(pc, t, hk, 1)
+                    for do_step, comp in stepping:
+                        do_step(comp, t, hk, 1)
             stage = "terminate"
-            controller.terminate()
-            plant.terminate()
+            for c in self.order:
+                fmus[c].terminate()
             ok = True
             return Series(time, theta, tau)
         except FMICallException as e:
@@ -415,10 +489,12 @@ def run_point(rig: Rig, point: int, mode: str, values: Sequence[tuple[str, float
 def run_series(plant_fmu: str | Path, controller_fmu: str | Path,
                parameters: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
                step: float = 1e-3, stop: float = 1.0,
-               disturbance: Sequence[float] = (0.0, 0.0)) -> Series:
-    """One coupled run on fresh instances of the archives (or extracted directories)
-    ``plant_fmu`` and ``controller_fmu``: time, angles and the controller's torques."""
+               disturbance: Sequence[float] = (0.0, 0.0),
+               system: Optional[System] = None) -> Series:
+    """One coupled run on fresh instances of the archives (or extracted directories, then
+    with their ``system``) ``plant_fmu`` and ``controller_fmu``: time, angles and the
+    controller's torques."""
     params = list(parameters.items()) if isinstance(parameters, Mapping) else \
         list(parameters or [])
-    with Rig(plant_fmu, controller_fmu) as rig:
+    with Rig(plant_fmu, controller_fmu, system=system) as rig:
         return rig.series(params, step, stop, disturbance)

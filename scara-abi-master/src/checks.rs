@@ -3,14 +3,11 @@
 //! choice, what these FMUs document in the README); messages are matched on stable
 //! substrings only.
 
-use std::sync::Arc;
-
+use fmi2_loader::{CallError, Instance, InstantiateArgs, Library, Log, LogRecord, Status};
 use fmu_registry::{controller, plant};
 use model_description::{LOG_CATEGORIES, ModelInfo};
 
-use crate::abi::{Instance, InstantiateArgs, Library};
 use crate::archive::Unpacked;
-use crate::log::{Log, LogRecord, Status};
 use crate::uri;
 
 /// A loaded FMU: its unpacked archive, its library and its model info.
@@ -81,11 +78,10 @@ const PLANT_OUTPUTS: [u32; 6] = [
     plant::vr::Y,
 ];
 
-/// Instantiates `fmu` as `name` (Co-Simulation, not visible) with a new [`Log`] and the
+/// Instantiates `fmu` as `name` (Co-Simulation, not visible) with its own log and the
 /// resource URI of its unpacked archive; `Err` with the log if it returns NULL.
-fn instantiate<'l>(fmu: &'l Loaded, name: &str, logging_on: bool) -> Result<Instance<'l>, String> {
+fn instantiate(fmu: &Loaded, name: &str, logging_on: bool) -> Result<Instance, String> {
     let location = fmu.resource_uri("")?;
-    let log = Arc::new(Log::default());
     let args = InstantiateArgs {
         name,
         guid: fmu.info.guid,
@@ -93,37 +89,36 @@ fn instantiate<'l>(fmu: &'l Loaded, name: &str, logging_on: bool) -> Result<Inst
         visible: false,
         logging_on,
     };
-    fmu.lib.instantiate(&args, log.clone())?.ok_or_else(|| {
-        format!(
-            "{}: fmi2Instantiate(\"{name}\") returned NULL; logged:\n{}",
-            fmu.info.model_identifier,
-            log.since(0)
-        )
-    })
+    fmu.lib
+        .instantiate(&args)
+        .map_err(|e| format!("{}: {e}", fmu.info.model_identifier))
 }
 
-/// `Ok` if `status` is `fmi2OK`; otherwise the call, the status and the instance's log.
-fn ok(inst: &Instance<'_>, what: &str, status: Status) -> Result<(), String> {
-    if status == Status::Ok {
+/// `Ok` if the call returned `fmi2OK`; otherwise the call, the instance, the status and the
+/// log since the call.
+fn ok<T>(what: &str, r: Result<T, CallError>) -> Result<T, String> {
+    r.map_err(|e| format!("{what}: {e}, expected fmi2OK"))
+}
+
+/// `Ok` if the call returned `expected`.
+fn expect<T>(
+    inst: &Instance,
+    what: &str,
+    r: Result<T, CallError>,
+    expected: Status,
+) -> Result<(), String> {
+    let got = match &r {
+        Ok(_) => Some(Status::Ok),
+        Err(e) => e.status(),
+    };
+    if got == Some(expected) {
         Ok(())
     } else {
         Err(format!(
-            "{}: {what} returned {status}, expected fmi2OK; logged:\n{}",
+            "{}: {what} returned {}, expected {expected}; logged:\n{}",
             inst.name(),
-            inst.log().since(0)
-        ))
-    }
-}
-
-/// `Ok` if `status` is `expected`.
-fn expect(inst: &Instance<'_>, what: &str, status: Status, expected: Status) -> Result<(), String> {
-    if status == expected {
-        Ok(())
-    } else {
-        Err(format!(
-            "{}: {what} returned {status}, expected {expected}; logged:\n{}",
-            inst.name(),
-            inst.log().since(0)
+            got.map_or_else(|| "no status".to_owned(), |s| s.to_string()),
+            inst.log().text_since(0)
         ))
     }
 }
@@ -135,22 +130,29 @@ fn find_log(
     what: &str,
     pred: impl Fn(&LogRecord) -> bool,
 ) -> Result<LogRecord, String> {
-    log.records()
-        .into_iter()
-        .skip(from)
-        .find(|r| pred(r))
-        .ok_or_else(|| format!("no logged message {what}; logged:\n{}", log.since(from)))
+    find_in(&log.since(from), what, pred)
+}
+
+/// The first of `records` that satisfies `pred`, or an error naming `what`.
+fn find_in(
+    records: &[LogRecord],
+    what: &str,
+    pred: impl Fn(&LogRecord) -> bool,
+) -> Result<LogRecord, String> {
+    records.iter().find(|r| pred(r)).cloned().ok_or_else(|| {
+        format!(
+            "no logged message {what}; logged:\n{}",
+            fmi2_loader::show(records)
+        )
+    })
 }
 
 /// `fmi2SetupExperiment` (no tolerance, start 0, stop 1 s), Enter and
 /// ExitInitializationMode, each `fmi2OK`.
-fn initialize(inst: &mut Instance<'_>) -> Result<(), String> {
-    let s = inst.setup_experiment(None, 0.0, Some(1.0));
-    ok(inst, "fmi2SetupExperiment", s)?;
-    let s = inst.enter_initialization_mode();
-    ok(inst, "fmi2EnterInitializationMode", s)?;
-    let s = inst.exit_initialization_mode();
-    ok(inst, "fmi2ExitInitializationMode", s)
+fn initialize(inst: &mut Instance) -> Result<(), String> {
+    ok("initializing", inst.setup_experiment(None, 0.0, Some(1.0)))?;
+    ok("initializing", inst.enter_initialization_mode())?;
+    ok("initializing", inst.exit_initialization_mode())
 }
 
 /// What a stepped run sets and reads.
@@ -163,21 +165,16 @@ struct Drive<'a> {
 
 /// Steps `k = from .. from + n` with `t_k = k h`: sets the inputs, `fmi2DoStep(t_k, h)`,
 /// reads the outputs; returns their bit patterns after every step.
-fn steps(
-    inst: &mut Instance<'_>,
-    d: Drive<'_>,
-    from: u32,
-    n: u32,
-) -> Result<Vec<Vec<u64>>, String> {
+fn steps(inst: &mut Instance, d: Drive<'_>, from: u32, n: u32) -> Result<Vec<Vec<u64>>, String> {
     let mut out = Vec::with_capacity(n as usize);
     for k in from..from + n {
-        let s = inst.set_real(d.inputs, d.values);
-        ok(inst, "fmi2SetReal", s)?;
-        let s = inst.do_step(f64::from(k) * H, H, false);
-        ok(inst, &format!("fmi2DoStep at step {k}"), s)?;
+        ok("setting the inputs", inst.set_real(d.inputs, d.values))?;
+        ok(
+            &format!("step {k}"),
+            inst.do_step(f64::from(k) * H, H, false),
+        )?;
         let mut v = vec![0.0; d.outputs.len()];
-        let s = inst.get_real(d.outputs, &mut v);
-        ok(inst, "fmi2GetReal", s)?;
+        ok("reading the outputs", inst.get_real(d.outputs, &mut v))?;
         out.push(v.iter().map(|x| x.to_bits()).collect());
     }
     Ok(out)
@@ -203,7 +200,11 @@ fn same_bits(what: &str, a: &[Vec<u64>], b: &[Vec<u64>]) -> Result<(), String> {
 /// `"default"` (the standard types of `fmi2TypesPlatform.h`), for both FMUs.
 fn version_and_platform(fmus: &Fmus) -> Result<(), String> {
     for fmu in [&fmus.plant, &fmus.controller] {
-        let (v, p) = (fmu.lib.version(), fmu.lib.types_platform());
+        let null = || "(NULL)".to_owned();
+        let (v, p) = (
+            fmu.lib.version().unwrap_or_else(null),
+            fmu.lib.types_platform().unwrap_or_else(null),
+        );
         if v != "2.0" || p != "default" {
             return Err(format!(
                 "{}: fmi2GetVersion = \"{v}\", fmi2GetTypesPlatform = \"{p}\"; expected \"2.0\" and \"default\"",
@@ -220,7 +221,6 @@ fn version_and_platform(fmus: &Fmus) -> Result<(), String> {
 /// `fmi2Error` message that mentions "GUID".
 fn guid_mismatch(fmus: &Fmus) -> Result<(), String> {
     for fmu in [&fmus.plant, &fmus.controller] {
-        let log = Arc::new(Log::default());
         let location = fmu.resource_uri("")?;
         let args = InstantiateArgs {
             name: "wrong guid",
@@ -229,14 +229,17 @@ fn guid_mismatch(fmus: &Fmus) -> Result<(), String> {
             visible: false,
             logging_on: true,
         };
-        if let Some(inst) = fmu.lib.instantiate(&args, log.clone())? {
-            drop(inst);
-            return Err(format!(
-                "{}: fmi2Instantiate with a wrong GUID returned an instance",
-                fmu.info.model_identifier
-            ));
-        }
-        find_log(&log, 0, "with fmi2Error mentioning \"GUID\"", |r| {
+        let err = match fmu.lib.instantiate(&args) {
+            Ok(inst) => {
+                drop(inst);
+                return Err(format!(
+                    "{}: fmi2Instantiate with a wrong GUID returned an instance",
+                    fmu.info.model_identifier
+                ));
+            }
+            Err(e) => e,
+        };
+        find_in(err.log(), "with fmi2Error mentioning \"GUID\"", |r| {
             r.status == Status::Error && r.message.contains("GUID")
         })
         .map_err(|e| format!("{}: {e}", fmu.info.model_identifier))?;
@@ -291,8 +294,7 @@ fn nan_input(fmus: &Fmus) -> Result<(), String> {
     initialize(&mut inst)?;
     let tau1 = [plant::vr::TAU1];
     let before = 0.125;
-    let s = inst.set_real(&tau1, &[before]);
-    ok(&inst, "fmi2SetReal(tau1 = 0.125)", s)?;
+    ok("tau1 = 0.125", inst.set_real(&tau1, &[before]))?;
     let from = inst.log().len();
     let s = inst.set_real(&tau1, &[f64::NAN]);
     expect(&inst, "fmi2SetReal(tau1 = NaN)", s, Status::Error)?;
@@ -300,8 +302,10 @@ fn nan_input(fmus: &Fmus) -> Result<(), String> {
         r.status == Status::Error && r.message.contains("tau1")
     })?;
     let mut v = [f64::NAN];
-    let s = inst.get_real(&tau1, &mut v);
-    ok(&inst, "fmi2GetReal(tau1) after the rejected NaN", s)?;
+    ok(
+        "reading tau1 after the rejected NaN",
+        inst.get_real(&tau1, &mut v),
+    )?;
     if v[0].to_bits() != before.to_bits() {
         return Err(format!(
             "fmi2GetReal(tau1) after the rejected NaN gives {:?}, expected {before:?}",
@@ -353,37 +357,33 @@ fn state_round_trip(fmu: &Loaded, drive: Drive<'_>) -> Result<(), String> {
     let mut inst = instantiate(fmu, "state", true)?;
     initialize(&mut inst)?;
     steps(&mut inst, drive, 0, 50)?;
-    let (s, state) = inst.get_fmu_state();
-    ok(&inst, "fmi2GetFMUstate", s)?;
-    let state = state.ok_or("fmi2GetFMUstate returned fmi2OK but a NULL state")?;
-    let bytes = inst
-        .serialize_fmu_state(&state)
-        .map_err(|(f, s)| format!("{f} returned {s}; logged:\n{}", inst.log().since(0)))?;
+    let state = ok("saving the state", inst.get_fmu_state())?;
+    let bytes = ok("serializing the state", inst.serialize_fmu_state(&state))?;
     let reference = steps(&mut inst, drive, 50, 50)?;
 
-    let s = inst.set_fmu_state(&state);
-    ok(&inst, "fmi2SetFMUstate", s)?;
+    ok("restoring the state", inst.set_fmu_state(&state))?;
     same_bits(
         "after fmi2SetFMUstate",
         &reference,
         &steps(&mut inst, drive, 50, 50)?,
     )?;
 
-    let (s, restored) = inst.deserialize_fmu_state(&bytes);
-    ok(&inst, "fmi2DeSerializeFMUstate", s)?;
-    let restored = restored.ok_or("fmi2DeSerializeFMUstate returned fmi2OK but a NULL state")?;
-    let s = inst.set_fmu_state(&restored);
-    ok(&inst, "fmi2SetFMUstate(deserialized)", s)?;
+    let restored = ok("deserializing", inst.deserialize_fmu_state(&bytes))?;
+    ok(
+        "restoring the deserialized state",
+        inst.set_fmu_state(&restored),
+    )?;
     same_bits(
         "after fmi2DeSerializeFMUstate + fmi2SetFMUstate",
         &reference,
         &steps(&mut inst, drive, 50, 50)?,
     )?;
 
-    let s = inst.free_fmu_state(state);
-    ok(&inst, "fmi2FreeFMUstate", s)?;
-    let s = inst.free_fmu_state(restored);
-    ok(&inst, "fmi2FreeFMUstate(deserialized)", s)?;
+    ok("freeing the state", inst.free_fmu_state(state))?;
+    ok(
+        "freeing the deserialized state",
+        inst.free_fmu_state(restored),
+    )?;
 
     if bytes.is_empty() {
         return Err("the serialized state is empty".to_owned());
@@ -391,7 +391,7 @@ fn state_round_trip(fmu: &Loaded, drive: Drive<'_>) -> Result<(), String> {
     let mut corrupted = bytes;
     let i = corrupted.len() / 2;
     corrupted[i] ^= 0xff;
-    let (s, _) = inst.deserialize_fmu_state(&corrupted);
+    let s = inst.deserialize_fmu_state(&corrupted);
     expect(
         &inst,
         &format!("fmi2DeSerializeFMUstate with byte {i} flipped"),
@@ -471,8 +471,10 @@ fn logger_case(fmu: &Loaded) -> Result<(), String> {
                 && LOG_CATEGORIES.iter().any(|(c, _)| *c == r.category)
         },
     )?;
-    let s = inst.set_debug_logging(true, &[LOG_CATEGORIES[0].0]);
-    ok(&inst, "fmi2SetDebugLogging(valid category)", s)?;
+    ok(
+        "a valid category",
+        inst.set_debug_logging(true, &[LOG_CATEGORIES[0].0]),
+    )?;
     let from = inst.log().len();
     let s = inst.set_debug_logging(true, &["noSuchCategory"]);
     expect(
@@ -519,7 +521,6 @@ fn resource_location(fmus: &Fmus) -> Result<(), String> {
             if !(location.contains("%20") && location.contains("%C3%A9")) {
                 return Err(format!("{location} does not percent-encode ' ' and 'é'"));
             }
-            let log = Arc::new(Log::default());
             let args = InstantiateArgs {
                 name: "resources",
                 guid: fmu.info.guid,
@@ -527,12 +528,10 @@ fn resource_location(fmus: &Fmus) -> Result<(), String> {
                 visible: false,
                 logging_on: true,
             };
-            let inst = fmu.lib.instantiate(&args, log.clone())?.ok_or_else(|| {
-                format!(
-                    "fmi2Instantiate with {location} returned NULL; logged:\n{}",
-                    log.since(0)
-                )
-            })?;
+            let inst = fmu
+                .lib
+                .instantiate(&args)
+                .map_err(|e| format!("with {location}: {e}"))?;
             let expected = format!("(resources: {native})");
             find_log(
                 inst.log(),

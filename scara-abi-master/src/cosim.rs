@@ -4,8 +4,7 @@
 
 use fmu_registry::{controller, plant};
 
-use crate::abi::{Instance, InstantiateArgs, Library};
-use crate::log::{Log, Status};
+use fmi2_loader::{CallError, Instance, InstantiateArgs, Library};
 
 /// The communication points of a run of whole steps `h` from 0 to `stop`: `(t_k, h)` with
 /// `t_k = k h` computed, never summed (as the fmi-importer master's `communication_steps`
@@ -62,69 +61,50 @@ pub(crate) enum Mode {
     Pid = 2,
 }
 
-/// A failed FMI call: which instance, which function, the status and what was logged.
-fn call(
-    inst: &Instance<'_>,
-    function: &str,
-    status: Status,
-    log_from: usize,
-) -> Result<(), String> {
-    if status == Status::Ok {
-        return Ok(());
-    }
-    Err(format!(
-        "{}: {function} returned {status}; logged:\n{}",
-        inst.name(),
-        inst.log().since(log_from)
-    ))
-}
-
 const PLANT: usize = 0;
 const CONTROLLER: usize = 1;
 /// Gauss-Seidel: the controller is fed and stepped first, then the plant.
 const ORDER: [usize; 2] = [CONTROLLER, PLANT];
 
-/// The links of the loop as (from slave, from vr, to slave, to vr), in the order of
-/// `master::scara_loop`.
-const LINKS: [(usize, u32, usize, u32); 4] = [
-    (PLANT, plant::vr::THETA1, CONTROLLER, controller::vr::THETA1),
-    (PLANT, plant::vr::THETA2, CONTROLLER, controller::vr::THETA2),
-    (CONTROLLER, controller::vr::TAU1, PLANT, plant::vr::TAU1),
-    (CONTROLLER, controller::vr::TAU2, PLANT, plant::vr::TAU2),
-];
+/// The links of the loop: the connections of `scara_system::ROBOT` (the paper's loop and
+/// the torques' time stamp `tau_time`, as `master::scara_loop`), resolved once to (component
+/// index, value reference); its components `plant`, `controller` are [`PLANT`],
+/// [`CONTROLLER`] (checked by the tests).
+static LINKS: std::sync::LazyLock<Vec<scara_system::Link>> = std::sync::LazyLock::new(|| {
+    scara_system::ROBOT
+        .links()
+        .expect("scara_system::ROBOT resolves against the registry's tables")
+});
 
-/// One FMI call on `slaves[i]`, failing with the function name, status and log.
+/// One FMI call on `slaves[i]`, failing with the instance, the function, the status and
+/// what was logged since the call ([`CallError`]).
 fn on(
-    slaves: &mut [Instance<'_>],
+    slaves: &mut [Instance],
     i: usize,
-    function: &str,
-    f: impl FnOnce(&mut Instance<'_>) -> Status,
+    f: impl FnOnce(&mut Instance) -> Result<(), CallError>,
 ) -> Result<(), String> {
-    let from = slaves[i].log().len();
-    let status = f(&mut slaves[i]);
-    call(&slaves[i], function, status, from)
+    f(&mut slaves[i]).map_err(|e| e.to_string())
 }
 
 /// The exchange and the row at one communication point (`CoupledLoop::point` with
 /// Gauss-Seidel): for the controller, then the plant, each link into it copies one value
 /// (`fmi2GetReal` of one vr, `fmi2SetReal` of one vr); then the plant's two angles and the
 /// controller's two torques are read.
-fn point(slaves: &mut [Instance<'_>], time: f64) -> Result<Row, String> {
+fn point(slaves: &mut [Instance], time: f64) -> Result<Row, String> {
     for to in ORDER {
-        for &(from, from_vr, _, to_vr) in LINKS.iter().filter(|l| l.2 == to) {
+        for l in LINKS.iter().filter(|l| l.to == to) {
+            let (from, from_vr, to_vr) = (l.from, l.from_vr, l.to_vr);
             let mut v = [0.0];
-            on(slaves, from, "fmi2GetReal", |s| {
-                s.get_real(&[from_vr], &mut v)
-            })?;
-            on(slaves, to, "fmi2SetReal", |s| s.set_real(&[to_vr], &v))?;
+            on(slaves, from, |s| s.get_real(&[from_vr], &mut v))?;
+            on(slaves, to, |s| s.set_real(&[to_vr], &v))?;
         }
     }
     let mut theta = [0.0; 2];
-    on(slaves, PLANT, "fmi2GetReal", |s| {
+    on(slaves, PLANT, |s| {
         s.get_real(&[plant::vr::THETA1, plant::vr::THETA2], &mut theta)
     })?;
     let mut tau = [0.0; 2];
-    on(slaves, CONTROLLER, "fmi2GetReal", |s| {
+    on(slaves, CONTROLLER, |s| {
         s.get_real(&[controller::vr::TAU1, controller::vr::TAU2], &mut tau)
     })?;
     Ok(Row { time, theta, tau })
@@ -157,7 +137,6 @@ pub(crate) fn run(
             resources[1],
         ),
     ] {
-        let log = std::sync::Arc::new(Log::default());
         let args = InstantiateArgs {
             name,
             guid,
@@ -165,41 +144,29 @@ pub(crate) fn run(
             visible: false,
             logging_on: true,
         };
-        match lib.instantiate(&args, log.clone())? {
-            Some(inst) => slaves.push(inst),
-            None => {
-                return Err(format!(
-                    "{name}: fmi2Instantiate returned NULL; logged:\n{}",
-                    log.since(0)
-                ));
-            }
-        }
+        slaves.push(lib.instantiate(&args).map_err(|e| e.to_string())?);
     }
-    on(&mut slaves, CONTROLLER, "fmi2SetInteger", |s| {
+    on(&mut slaves, CONTROLLER, |s| {
         s.set_integer(&[controller::vr::MODE], &[mode as i32])
     })?;
     for i in ORDER {
-        on(&mut slaves, i, "fmi2SetupExperiment", |s| {
+        on(&mut slaves, i, |s| {
             s.setup_experiment(None, 0.0, Some(stop))
         })?;
-        on(&mut slaves, i, "fmi2EnterInitializationMode", |s| {
-            s.enter_initialization_mode()
-        })?;
-        on(&mut slaves, i, "fmi2ExitInitializationMode", |s| {
-            s.exit_initialization_mode()
-        })?;
+        on(&mut slaves, i, |s| s.enter_initialization_mode())?;
+        on(&mut slaves, i, |s| s.exit_initialization_mode())?;
     }
     let mut rows = Vec::with_capacity(steps.len() + 1);
     for &(t, hk) in &steps {
         rows.push(point(&mut slaves, t)?);
         for i in ORDER {
-            on(&mut slaves, i, "fmi2DoStep", |s| s.do_step(t, hk, false))?;
+            on(&mut slaves, i, |s| s.do_step(t, hk, false))?;
         }
     }
     let end = steps.last().map_or(0.0, |&(t, hk)| t + hk);
     rows.push(point(&mut slaves, end)?);
     for i in ORDER {
-        on(&mut slaves, i, "fmi2Terminate", |s| s.terminate())?;
+        on(&mut slaves, i, |s| s.terminate())?;
     }
     // Dropped in order: the plant's fmi2FreeInstance, then the controller's.
     drop(slaves);
@@ -209,6 +176,35 @@ pub(crate) fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The loop's links are the system's five connections, with its components at this
+    /// master's slave indices: the angles into the controller, the torques and `tau_time`
+    /// into the plant.
+    #[test]
+    fn links_are_the_system_s_loop() {
+        let robot = &scara_system::ROBOT;
+        assert_eq!(robot.component_index("plant"), Some(PLANT));
+        assert_eq!(robot.component_index("controller"), Some(CONTROLLER));
+        let links: Vec<(usize, u32, usize, u32)> = LINKS
+            .iter()
+            .map(|l| (l.from, l.from_vr, l.to, l.to_vr))
+            .collect();
+        assert_eq!(
+            links,
+            [
+                (PLANT, plant::vr::THETA1, CONTROLLER, controller::vr::THETA1),
+                (PLANT, plant::vr::THETA2, CONTROLLER, controller::vr::THETA2),
+                (CONTROLLER, controller::vr::TAU1, PLANT, plant::vr::TAU1),
+                (CONTROLLER, controller::vr::TAU2, PLANT, plant::vr::TAU2),
+                (
+                    CONTROLLER,
+                    controller::vr::TAU_TIME,
+                    PLANT,
+                    plant::vr::TAU_TIME
+                ),
+            ]
+        );
+    }
 
     #[test]
     fn grid_and_csv() {

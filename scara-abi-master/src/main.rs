@@ -21,17 +21,15 @@
 //! ([`mod@compare`]): same header, row count and time column; angles within `--tolerance` rad,
 //! torques within `--tolerance · max(1, |a|)`. Exit code 1 otherwise.
 //!
-//! The logger passed to the FMUs is a C variadic function (`src/logger.c`, compiled by
-//! `build.rs`) that formats with `vsnprintf` and hands the text to Rust; all `unsafe` code is
-//! in [`abi`].
-#![deny(unsafe_code)]
+//! Every FMI call goes through the importer crate `fmi2-loader` (its safe `Instance`; the
+//! logger passed to the FMUs is its C variadic function, which formats with `vsnprintf`);
+//! this crate has no `unsafe` code.
+#![forbid(unsafe_code)]
 
-mod abi;
 mod archive;
 mod checks;
 mod compare;
 mod cosim;
-mod log;
 mod uri;
 
 use std::path::{Path, PathBuf};
@@ -88,11 +86,11 @@ fn load(
     let archive = fmu_dir.join(format!("{}.fmu", info.model_identifier));
     let binary = binary_dir.map(|d| d.join(archive::cargo_library_name(crate_name)));
     let unpacked = archive::unpack(&archive, info, binary.as_deref())?;
-    let lib = abi::Library::load(&unpacked.binary)?;
+    let lib = fmi2_loader::Library::load(&unpacked.binary).map_err(|e| e.to_string())?;
     println!(
         "loaded {} ({} fmi2* functions resolved), {}",
         unpacked.binary.display(),
-        abi::FMI2_FUNCTIONS.len(),
+        fmi2_loader::FMI2_FUNCTIONS.len(),
         unpacked.binary_source,
     );
     Ok(Loaded {

@@ -9,8 +9,9 @@
 //!   (`scara-reference/src/reference.rs`, sampled every 1 ms) set, then
 //!   `fmi2DoStep(h = 1 ms)`; 1 s of motion, then reset.
 //! - `abi/controller/…`: the same for the controller, its inputs the paper motion's angles.
-//! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop (get θ, set θ, get τ, set τ,
-//!   two DoSteps), the paper's 1 s experiment, repeated.
+//! - `abi/coupled/step`: one Gauss-Seidel step of the closed loop, the connections of
+//!   `scara_system::ROBOT` (get θ, set θ, get τ and its time stamp `tau_time`, set them, two
+//!   DoSteps), the paper's 1 s experiment, repeated.
 //! - `plain/step`: the same step as a plain loop of the same arithmetic
 //!   (`scara_bench::plain`), timed right after `abi/coupled/step` by the same harness: the
 //!   baseline of the `coupled / plain` ratio.
@@ -36,17 +37,25 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode};
-use fmu_registry::{controller, plant};
 use scara_bench::direct::DirectCoupled;
 use scara_bench::plain::Plain;
 use scara_bench::report::{bench_mode, record};
-use scara_bench::{Coupled, Fmus, H, STEPS_PER_RUN, batch, cores, time_runs};
+use scara_bench::{Coupled, Fmus, H, LOOP, STEPS_PER_RUN, batch, cores, time_runs};
 use scara_reference::reference::{PAPER_MOTION, Params};
 
-const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
-const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];
-const CONTROLLER_THETA: [u32; 2] = [controller::vr::THETA1, controller::vr::THETA2];
-const CONTROLLER_TAU: [u32; 2] = [controller::vr::TAU1, controller::vr::TAU2];
+/// The value references of the per-call benchmarks, from the loop of `scara_system::ROBOT`
+/// ([`LOOP`]): the plant's inputs `tau1`, `tau2` and outputs `theta1`, `theta2`, the
+/// controller's inputs `theta1`, `theta2` and outputs `tau1`, `tau2` (the torques without
+/// their time stamp `tau_time`: each call moves two values).
+fn per_call_refs() -> [&'static [u32]; 4] {
+    let l = &*LOOP;
+    [
+        &l.controller_to_plant.1[..2],
+        &l.plant_to_controller.0,
+        &l.plant_to_controller.1,
+        &l.controller_to_plant.0[..2],
+    ]
+}
 
 /// The paper motion's torques and angles at the communication points of 1 s.
 fn paper_motion() -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
@@ -62,31 +71,32 @@ fn paper_motion() -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
 
 fn per_call(c: &mut Criterion, fmus: &Fmus) {
     let (torques, angles) = paper_motion();
+    let [plant_tau, plant_theta, controller_theta, controller_tau] = per_call_refs();
     let mut g = c.benchmark_group("abi");
 
     for (name, lib, inputs, outputs, table) in [
-        ("plant", &fmus.plant, PLANT_TAU, PLANT_THETA, &torques),
+        ("plant", &fmus.plant, plant_tau, plant_theta, &torques),
         (
             "controller",
             &fmus.controller,
-            CONTROLLER_THETA,
-            CONTROLLER_TAU,
+            controller_theta,
+            controller_tau,
             &angles,
         ),
     ] {
         let mut inst = lib.instantiate(name).expect("instantiate");
-        inst.initialize().expect("initialize");
+        inst.initialize(0.0).expect("initialize");
         g.bench_function(format!("{name}/set_real_2"), |b| {
             let mut k = 0;
             b.iter(|| {
-                inst.set_real(&inputs, black_box(&table[k])).expect("set");
+                inst.set_real(inputs, black_box(&table[k])).expect("set");
                 k = (k + 1) % STEPS_PER_RUN;
             })
         });
         g.bench_function(format!("{name}/get_real_2"), |b| {
             let mut out = [0.0; 2];
             b.iter(|| {
-                inst.get_real(&outputs, &mut out).expect("get");
+                inst.get_real(outputs, &mut out).expect("get");
                 black_box(&out);
             })
         });
@@ -97,11 +107,11 @@ fn per_call(c: &mut Criterion, fmus: &Fmus) {
                     &mut inst,
                     |inst| {
                         inst.reset().expect("reset");
-                        inst.initialize().expect("initialize");
+                        inst.initialize(0.0).expect("initialize");
                     },
                     |inst, k| {
-                        inst.set_real(&inputs, &table[k]).expect("set");
-                        inst.do_step(k as f64 * H, H).expect("step");
+                        inst.set_real(inputs, &table[k]).expect("set");
+                        inst.do_step(k as f64 * H, H, true).expect("step");
                     },
                 )
             })
@@ -214,7 +224,7 @@ fn scale(c: &mut Criterion, fmus: &Fmus) {
         g.bench_function(format!("{name}/instantiate+init+free"), |b| {
             b.iter(|| {
                 let mut inst = lib.instantiate(name).expect("instantiate");
-                inst.initialize().expect("initialize");
+                inst.initialize(0.0).expect("initialize");
                 drop(black_box(inst));
             })
         });
@@ -241,17 +251,18 @@ fn heap_in_use() -> usize {
 
 fn memory(fmus: &Fmus) {
     const N: usize = 200;
+    let [plant_tau, _, controller_theta, _] = per_call_refs();
     for (name, lib, inputs, h) in [
-        ("plant", &fmus.plant, PLANT_TAU, H),
-        ("controller", &fmus.controller, CONTROLLER_THETA, H),
+        ("plant", &fmus.plant, plant_tau, H),
+        ("controller", &fmus.controller, controller_theta, H),
     ] {
         let before = heap_in_use();
         let instances: Vec<_> = (0..N)
             .map(|_| {
                 let mut inst = lib.instantiate(name).expect("instantiate");
-                inst.initialize().expect("initialize");
-                inst.set_real(&inputs, &[0.01, 0.0]).expect("set");
-                inst.do_step(0.0, h).expect("step");
+                inst.initialize(0.0).expect("initialize");
+                inst.set_real(inputs, &[0.01, 0.0]).expect("set");
+                inst.do_step(0.0, h, true).expect("step");
                 inst
             })
             .collect();

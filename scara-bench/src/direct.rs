@@ -8,7 +8,6 @@ use std::hint::black_box;
 
 use fmi2_export::{CoSimModel, VariableAccess, at_start};
 use scara_controller::model::ScaraController;
-use scara_controller::variables::vr as cvr;
 use scara_plant::model::ScaraPlant;
 use scara_plant::variables::vr as pvr;
 
@@ -49,19 +48,29 @@ impl DirectCoupled {
         })
     }
 
-    /// One communication step: θ from the plant to the controller, τ back, both steps (the
-    /// order of [`crate::Coupled::step`]).
+    /// One communication step: the loop of [`crate::LOOP`] (θ from the plant to the
+    /// controller, τ and its time stamp back), both steps, in the order of
+    /// [`crate::Coupled::step`]: every source value is read before the destination's values
+    /// are set.
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
+        let refs = &*crate::LOOP;
         let (p, c) = (black_box(&mut self.plant), black_box(&mut self.controller));
-        let theta1 = real(p.get_real(pvr::THETA1), "theta1")?;
-        let theta2 = real(p.get_real(pvr::THETA2), "theta2")?;
-        set(c.set_real(cvr::THETA1, theta1), "theta1")?;
-        set(c.set_real(cvr::THETA2, theta2), "theta2")?;
-        let tau1 = real(c.get_real(cvr::TAU1), "tau1")?;
-        let tau2 = real(c.get_real(cvr::TAU2), "tau2")?;
-        set(p.set_real(pvr::TAU1, tau1), "tau1")?;
-        set(p.set_real(pvr::TAU2, tau2), "tau2")?;
+        let mut v = [0.0; crate::MAX_LINKS];
+        let (outputs, inputs) = &refs.plant_to_controller;
+        for (x, &vr) in v.iter_mut().zip(outputs) {
+            *x = real(p.get_real(vr), "plant output")?;
+        }
+        for (&x, &vr) in v.iter().zip(inputs) {
+            set(c.set_real(vr, x), "controller input")?;
+        }
+        let (outputs, inputs) = &refs.controller_to_plant;
+        for (x, &vr) in v.iter_mut().zip(outputs) {
+            *x = real(c.get_real(vr), "controller output")?;
+        }
+        for (&x, &vr) in v.iter().zip(inputs) {
+            set(p.set_real(vr, x), "plant input")?;
+        }
         c.do_step(self.t, H).map_err(|e| format!("{e:?}"))?;
         p.do_step(self.t, H).map_err(|e| format!("{e:?}"))?;
         self.t += H;

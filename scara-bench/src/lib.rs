@@ -4,16 +4,18 @@
 //! and [`plain`]: the same closed loop as plain arithmetic, the baseline of the coupled step;
 //! [`direct`]: the same closed loop on the models in Rust, the baseline of the FMI layer.
 //!
-//! `unsafe` is confined to [`ffi`]; everything else is safe code on [`Instance`].
+//! Every FMI call goes through the importer crate `fmi2-loader` (its safe [`Instance`]); this
+//! crate has no `unsafe` code that calls an FMU.
 
 pub mod direct;
-pub mod ffi;
+pub mod fmu;
 pub mod plain;
 pub mod report;
 
 use std::path::PathBuf;
 
-pub use ffi::{Instance, Library};
+pub use fmi2_loader::Instance;
+pub use fmu::Fmu;
 use fmu_registry::{controller, plant};
 
 /// The communication step of every benchmark (s).
@@ -75,16 +77,16 @@ pub fn time_runs<S>(
 /// Both FMUs, loaded once.
 #[derive(Debug)]
 pub struct Fmus {
-    pub plant: Library,
-    pub controller: Library,
+    pub plant: Fmu,
+    pub controller: Fmu,
 }
 
 impl Fmus {
     /// Loads the packaged plant and controller.
     pub fn load() -> Result<Fmus, String> {
         Ok(Fmus {
-            plant: Library::open(&packaged_library("ScaraPlant")?, plant::PLANT.guid)?,
-            controller: Library::open(
+            plant: Fmu::open(&packaged_library("ScaraPlant")?, plant::PLANT.guid)?,
+            controller: Fmu::open(
                 &packaged_library("ScaraController")?,
                 controller::CONTROLLER.guid,
             )?,
@@ -101,12 +103,39 @@ pub struct Coupled {
     t: f64,
 }
 
-/// `[theta1, theta2]` of the plant (outputs) and of the controller (inputs).
+/// The plant's `[theta1, theta2]` (outputs), as [`Coupled::theta`] reads them.
 const PLANT_THETA: [u32; 2] = [plant::vr::THETA1, plant::vr::THETA2];
-const CONTROLLER_THETA: [u32; 2] = [controller::vr::THETA1, controller::vr::THETA2];
-/// `[tau1, tau2]` of the controller (outputs) and of the plant (inputs).
-const CONTROLLER_TAU: [u32; 2] = [controller::vr::TAU1, controller::vr::TAU2];
-const PLANT_TAU: [u32; 2] = [plant::vr::TAU1, plant::vr::TAU2];
+
+/// The value references of the loop of `scara_system::ROBOT`, grouped by direction so that
+/// each direction is one `fmi2GetReal` and one `fmi2SetReal`: `(source outputs, destination
+/// inputs)`, in the system's connection order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LoopRefs {
+    /// The plant's outputs into the controller's inputs: `theta1`, `theta2`.
+    pub plant_to_controller: (Vec<u32>, Vec<u32>),
+    /// The controller's outputs into the plant's inputs: `tau1`, `tau2` and their time stamp
+    /// `tau_time`.
+    pub controller_to_plant: (Vec<u32>, Vec<u32>),
+}
+
+/// The most values one direction of the loop moves (the step's stack buffer).
+pub(crate) const MAX_LINKS: usize = 8;
+
+/// [`LoopRefs`] of `scara_system::ROBOT`, resolved once.
+pub static LOOP: std::sync::LazyLock<LoopRefs> = std::sync::LazyLock::new(|| {
+    let robot = &scara_system::ROBOT;
+    let refs = |from, to| {
+        let r = robot
+            .refs_between(from, to)
+            .expect("scara_system::ROBOT resolves against the registry's tables");
+        assert!(r.0.len() <= MAX_LINKS, "{from} -> {to}: too many links");
+        r
+    };
+    LoopRefs {
+        plant_to_controller: refs("plant", "controller"),
+        controller_to_plant: refs("controller", "plant"),
+    }
+});
 
 impl Coupled {
     /// Two fresh instances, initialized at `t = 0`.
@@ -116,8 +145,8 @@ impl Coupled {
             controller: fmus.controller.instantiate("controller")?,
             t: 0.0,
         };
-        c.plant.initialize()?;
-        c.controller.initialize()?;
+        c.plant.initialize(0.0)?;
+        c.controller.initialize(0.0)?;
         Ok(c)
     }
 
@@ -125,23 +154,26 @@ impl Coupled {
     pub fn restart(&mut self) -> Result<(), String> {
         self.plant.reset()?;
         self.controller.reset()?;
-        self.plant.initialize()?;
-        self.controller.initialize()?;
+        self.plant.initialize(0.0)?;
+        self.controller.initialize(0.0)?;
         self.t = 0.0;
         Ok(())
     }
 
-    /// One communication step: θ from the plant to the controller, τ back, both DoSteps.
+    /// One communication step ([`LOOP`]): θ from the plant to the controller, τ and its time
+    /// stamp back, both DoSteps.
     #[inline]
     pub fn step(&mut self) -> Result<(), String> {
-        let mut theta = [0.0; 2];
-        let mut tau = [0.0; 2];
-        self.plant.get_real(&PLANT_THETA, &mut theta)?;
-        self.controller.set_real(&CONTROLLER_THETA, &theta)?;
-        self.controller.get_real(&CONTROLLER_TAU, &mut tau)?;
-        self.plant.set_real(&PLANT_TAU, &tau)?;
-        self.controller.do_step(self.t, H)?;
-        self.plant.do_step(self.t, H)?;
+        let refs = &*LOOP;
+        let mut v = [0.0; MAX_LINKS];
+        let (outputs, inputs) = &refs.plant_to_controller;
+        self.plant.get_real(outputs, &mut v[..outputs.len()])?;
+        self.controller.set_real(inputs, &v[..inputs.len()])?;
+        let (outputs, inputs) = &refs.controller_to_plant;
+        self.controller.get_real(outputs, &mut v[..outputs.len()])?;
+        self.plant.set_real(inputs, &v[..inputs.len()])?;
+        self.controller.do_step(self.t, H, true)?;
+        self.plant.do_step(self.t, H, true)?;
         self.t += H;
         Ok(())
     }

@@ -159,9 +159,9 @@ impl Plain {
         ];
         let mut real = |vr| cm.get_real(vr).ok_or(format!("controller vr {vr}"));
         let params = Params {
-            mode: md,
-            structure: st,
-            reference: rf,
+            mode: md.try_into()?,
+            structure: st.try_into()?,
+            reference: rf.try_into()?,
             lambda: [real(cv::vr::LAMBDA1)?, real(cv::vr::LAMBDA2)?],
             n,
             tr: [real(cv::vr::TR1)?, real(cv::vr::TR2)?],
@@ -179,8 +179,8 @@ impl Plain {
             },
             step_time: real(cv::vr::STEP_TIME)?,
             step_theta: [real(cv::vr::STEP_THETA1)?, real(cv::vr::STEP_THETA2)?],
-            master_delay: delay,
-            master_algorithm: algorithm,
+            master_delay: delay.try_into()?,
+            master_algorithm: algorithm.try_into()?,
         };
         let block = Block::from_lti(&params.block()?)?;
         if block.nx != NX {

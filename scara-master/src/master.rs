@@ -309,36 +309,56 @@ pub fn gauss_seidel_order(slaves: usize) -> &'static [usize] {
     }
 }
 
+/// The connections of `system` (`scara_system`, the one place the coupled systems are
+/// written) as the master's, each end the index of its component in `system.components`:
+/// for both shipped systems the slave indices [`PLANT`], [`CONTROLLER`], [`TRAJECTORY`]
+/// (checked by the tests).
+pub fn system_connections(system: &scara_system::System) -> Vec<Connection> {
+    let index = |name: &str| {
+        system
+            .component_index(name)
+            .expect("scara_system's connections name its components")
+    };
+    system
+        .connections
+        .iter()
+        .map(|c| {
+            Connection::new(
+                (index(c.from.component), c.from.variable),
+                (index(c.to.component), c.to.variable),
+            )
+        })
+        .collect()
+}
+
 /// The trajectory's reference angles into the controller's external reference inputs
-/// (the controller needs `reference = 2`).
+/// (the controller needs `reference = 2`): the connections of `scara_system::TRAJECTORY`
+/// that are not in the loop ([`scara_loop`]).
 pub fn trajectory_connections() -> Vec<Connection> {
-    vec![
-        Connection::new((TRAJECTORY, "theta1_ref"), (CONTROLLER, "theta1_ref")),
-        Connection::new((TRAJECTORY, "theta2_ref"), (CONTROLLER, "theta2_ref")),
-    ]
+    let in_loop = scara_loop();
+    system_connections(&scara_system::TRAJECTORY)
+        .into_iter()
+        .filter(|c| !in_loop.contains(c))
+        .collect()
 }
 
-/// The connections of a coupled master with `slaves` slaves: [`scara_loop`], and with the
-/// trajectory (3 slaves) [`trajectory_connections`] after it.
+/// The connections of a coupled master with `slaves` slaves: those of `scara_system::ROBOT`
+/// ([`scara_loop`]), and with the trajectory (3 slaves) those of
+/// `scara_system::TRAJECTORY` (the loop, then [`trajectory_connections`]).
 pub fn coupled_connections(slaves: usize) -> Vec<Connection> {
-    let mut all = scara_loop();
     if slaves == 3 {
-        all.extend(trajectory_connections());
+        system_connections(&scara_system::TRAJECTORY)
+    } else {
+        scara_loop()
     }
-    all
 }
 
-/// The closed loop: the plant's angles into the controller's measurements, the controller's
-/// torques and their time stamp into the plant (`tau_time`: the plant then holds each torque
-/// over the step it belongs to, whatever the master's order; `plant-fmu/README.md`).
+/// The closed loop, `scara_system::ROBOT`'s connections: the plant's angles into the
+/// controller's measurements, the controller's torques and their time stamp into the plant
+/// (`tau_time`: the plant then holds each torque over the step it belongs to, whatever the
+/// master's order; `plant-fmu/README.md`).
 pub fn scara_loop() -> Vec<Connection> {
-    vec![
-        Connection::new((PLANT, "theta1"), (CONTROLLER, "theta1")),
-        Connection::new((PLANT, "theta2"), (CONTROLLER, "theta2")),
-        Connection::new((CONTROLLER, "tau1"), (PLANT, "tau1")),
-        Connection::new((CONTROLLER, "tau2"), (PLANT, "tau2")),
-        Connection::new((CONTROLLER, "tau_time"), (PLANT, "tau_time")),
-    ]
+    system_connections(&scara_system::ROBOT)
 }
 
 /// Moves the values of `links` in Gauss-Seidel order: for each slave of `order`, the links
@@ -947,4 +967,47 @@ pub fn run_coupled(
         ..Scenario::default()
     };
     Ok(run_scenario(plant, controller, &scenario, h, stop)?.rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The systems' components are the slaves at the master's indices, and their
+    /// connections are the paper's loop with the torques' time stamp, plus the trajectory's
+    /// two references.
+    #[test]
+    fn the_systems_give_the_loop_at_the_slave_indices() {
+        let system = &scara_system::TRAJECTORY;
+        for (i, name) in [
+            (PLANT, "plant"),
+            (CONTROLLER, "controller"),
+            (TRAJECTORY, "trajectory"),
+        ] {
+            assert_eq!(system.component_index(name), Some(i), "{name}");
+            if i != TRAJECTORY {
+                assert_eq!(scara_system::ROBOT.component_index(name), Some(i), "{name}");
+            }
+        }
+        let c = Connection::new;
+        assert_eq!(
+            scara_loop(),
+            [
+                c((PLANT, "theta1"), (CONTROLLER, "theta1")),
+                c((PLANT, "theta2"), (CONTROLLER, "theta2")),
+                c((CONTROLLER, "tau1"), (PLANT, "tau1")),
+                c((CONTROLLER, "tau2"), (PLANT, "tau2")),
+                c((CONTROLLER, "tau_time"), (PLANT, "tau_time")),
+            ]
+        );
+        let references = [
+            c((TRAJECTORY, "theta1_ref"), (CONTROLLER, "theta1_ref")),
+            c((TRAJECTORY, "theta2_ref"), (CONTROLLER, "theta2_ref")),
+        ];
+        assert_eq!(trajectory_connections(), references);
+        assert_eq!(coupled_connections(2), scara_loop());
+        let mut all = scara_loop();
+        all.extend(references);
+        assert_eq!(coupled_connections(3), all);
+    }
 }

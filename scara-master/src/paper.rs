@@ -115,7 +115,10 @@ pub struct PaperCase {
     pub name: &'static str,
     /// One sentence for the report.
     pub description: &'static str,
-    /// `plant.<name>` / `controller.<name>` overrides of the defaults.
+    /// The parameter set of `scara_system::ROBOT` (one of the sets `ScaraRobot.ssp` ships)
+    /// the case runs with, applied before [`PaperCase::params`]; `None`: the defaults.
+    pub set: Option<&'static str>,
+    /// `plant.<name>` / `controller.<name>` overrides of the defaults not in a shipped set.
     pub params: &'static [(&'static str, f64)],
     /// Constant torque disturbance added to the plant's inputs from t = 0 (N·m).
     pub torque_offset: [f64; 2],
@@ -123,6 +126,25 @@ pub struct PaperCase {
     pub stop: f64,
     /// The master's co-simulation algorithm.
     pub algorithm: Algorithm,
+}
+
+impl PaperCase {
+    /// Every parameter of the case, in the order they are set: the values of its shipped set
+    /// ([`PaperCase::set`], Integers as exact `f64`), then [`PaperCase::params`].
+    ///
+    /// # Panics
+    /// If the set is not one of `scara_system::ROBOT`'s (the tests run every case).
+    pub fn parameters(&self) -> Vec<(String, f64)> {
+        let mut all = match self.set {
+            Some(name) => scara_system::ROBOT
+                .parameter_set(name)
+                .unwrap_or_else(|| panic!("{}: no parameter set `{name}` in ScaraRobot", self.name))
+                .qualified_f64(),
+            None => Vec::new(),
+        };
+        all.extend(self.params.iter().map(|&(n, v)| (n.to_owned(), v)));
+        all
+    }
 }
 
 /// The communication step of every case (s).
@@ -134,6 +156,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "imc_tr_auto",
         description: "IMC (λ = 0.01 s, n = 3, classical structure) with the reference filter \
                       Tr = nλ = 0.03 s: the paper's \"IMC\" of Figs. 4-9.",
+        set: None,
         params: &[],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -143,6 +166,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "imc_no_ref_filter",
         description: "IMC without the reference filter (Tr1 = Tr2 = 0): Fig. 4 \"without\" \
                       (paper notes item 15).",
+        set: None,
         params: &[("controller.Tr1", 0.0), ("controller.Tr2", 0.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -151,6 +175,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
     PaperCase {
         name: "imc_tr_0.01",
         description: "IMC with Tr = 0.01 s < nλ: Fig. 5.",
+        set: None,
         params: &[("controller.Tr1", 0.01), ("controller.Tr2", 0.01)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -159,6 +184,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
     PaperCase {
         name: "imc_tr_0.06",
         description: "IMC with Tr = 0.06 s > nλ: Fig. 5 (Tr = nλ = 0.03 s is imc_tr_auto).",
+        set: None,
         params: &[("controller.Tr1", 0.06), ("controller.Tr2", 0.06)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -169,7 +195,8 @@ pub const PAPER_CASES: &[PaperCase] = &[
         description: "Decentralised PID of Table 3 (Kp, Ki, Kd = 0.5 on joint 1, 1.0 on \
                       joint 2, derivative filter N = 100 rad/s, errors in rad): the paper's \
                       \"PID\" of Figs. 6-9.",
-        params: &[("controller.mode", 2.0)],
+        set: Some("pid"),
+        params: &[],
         torque_offset: [0.0; 2],
         stop: 1.0,
         algorithm: Algorithm::GaussSeidel,
@@ -178,6 +205,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "imc_literal",
         description: "IMC in the literal structure of Figs. 2-3 (internal model in parallel \
                       with the plant), otherwise as imc_tr_auto.",
+        set: None,
         params: &[("controller.structure", 2.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -187,6 +215,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "parallel_30",
         description: "IMC with both references stepping to 30°: the links stay parallel, \
                       where the nonlinear plant is exactly the linearised one (paper notes item 6).",
+        set: None,
         params: &[
             ("controller.step_theta1", FRAC_PI_6),
             ("controller.step_theta2", FRAC_PI_6),
@@ -199,6 +228,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "imc_m2_plus_50",
         description: "IMC on a plant whose link 2 is 50 % heavier (m2 = 0.096 kg) than the \
                       controller's nominal model: model mismatch.",
+        set: None,
         params: &[("plant.m2", 0.096)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -208,6 +238,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "disturbance_classical",
         description: "IMC, classical structure, with a constant disturbance of 0.01 N·m on \
                       tau1 from t = 0, 3 s: the angles stay bounded.",
+        set: None,
         params: &[],
         torque_offset: [0.01, 0.0],
         stop: 3.0,
@@ -218,6 +249,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         description: "As disturbance_classical in the literal structure: the angles are the \
                       same, but the internal model's output model_theta1 ramps (the \
                       structure is only marginally stable, paper notes item 13).",
+        set: None,
         params: &[("controller.structure", 2.0)],
         torque_offset: [0.01, 0.0],
         stop: 3.0,
@@ -229,7 +261,8 @@ pub const PAPER_CASES: &[PaperCase] = &[
                       FMPy's simulate_ssp do it, with controller.master_delay = 0 (Gauss-Seidel \
                       pinned, no compensation): the controller's direct feedthrough acts on \
                       the angles of the previous communication point (one step of delay).",
-        params: &[("controller.master_delay", 0.0)],
+        set: Some("uncompensated"),
+        params: &[],
         torque_offset: [0.0; 2],
         stop: 1.0,
         algorithm: Algorithm::Jacobi,
@@ -238,6 +271,7 @@ pub const PAPER_CASES: &[PaperCase] = &[
         name: "jacobi_compensated",
         description: "As jacobi with controller.master_delay = 1: the controller predicts the \
                       angles one step ahead with its internal model (Jacobi compensation).",
+        set: None,
         params: &[("controller.master_delay", 1.0)],
         torque_offset: [0.0; 2],
         stop: 1.0,
@@ -279,15 +313,17 @@ impl CaseRun {
 
 /// Runs one case.
 pub fn run_case(plant: &Fmu, controller: &Fmu, case: &PaperCase) -> Result<CaseRun> {
+    let owned = case.parameters();
+    let params: Vec<(&str, f64)> = owned.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let scenario = Scenario {
-        params: case.params.to_vec(),
+        params: params.clone(),
         torque_offset: case.torque_offset,
         record: PAPER_RECORD.to_vec(),
         algorithm: case.algorithm,
         order: None,
     };
     let run = run_scenario(plant, controller, &scenario, PAPER_STEP, case.stop)?;
-    let steps = controller_steps(controller, case.params)?;
+    let steps = controller_steps(controller, &params)?;
     let metrics = run_metrics(&run, steps);
     Ok(CaseRun {
         case: *case,
@@ -467,6 +503,31 @@ fn drift(r: &CaseRun) -> String {
 mod tests {
     use super::*;
     use crate::CoupledRow;
+
+    /// The cases that run a shipped set name it, and their parameters are its values: PID
+    /// (`mode = 2`), the uncompensated Jacobi case (`master_delay = 0`); every named set
+    /// exists.
+    #[test]
+    fn cases_name_the_shipped_sets() {
+        let find = |name: &str| PAPER_CASES.iter().find(|c| c.name == name).unwrap();
+        assert_eq!(find("pid").set, Some("pid"));
+        assert_eq!(
+            find("pid").parameters(),
+            [("controller.mode".to_owned(), 2.0)]
+        );
+        assert_eq!(find("jacobi").set, Some("uncompensated"));
+        assert_eq!(
+            find("jacobi").parameters(),
+            [("controller.master_delay".to_owned(), 0.0)]
+        );
+        for case in PAPER_CASES {
+            let set = case.set.map_or(0, |name| {
+                let set = scara_system::ROBOT.parameter_set(name);
+                set.unwrap_or_else(|| panic!("{name}")).values.len()
+            });
+            assert_eq!(case.parameters().len(), set + case.params.len());
+        }
+    }
 
     fn run() -> CoupledRun {
         let rows = (0..=4)

@@ -38,8 +38,6 @@ use crate::{
 const LINE: f64 = 2.0;
 /// `trajectory.path` of the circle.
 const CIRCLE: f64 = 3.0;
-/// The controller's `reference` value of the external inputs.
-const EXTERNAL_REFERENCE: f64 = 2.0;
 /// The controller's `mode` value of IMC.
 const IMC: f64 = 1.0;
 
@@ -54,7 +52,10 @@ pub const START: [f64; 2] = [0.0, FRAC_PI_2];
 pub struct Controller {
     /// Its name in the tables.
     pub name: &'static str,
-    /// `controller.<name>` overrides of the defaults.
+    /// The parameter set of `scara_system::ROBOT` it runs with (`pid`), applied before
+    /// [`Controller::params`]; `None`: the defaults.
+    pub set: Option<&'static str>,
+    /// `controller.<name>` overrides of the defaults not in a shipped set.
     pub params: &'static [(&'static str, f64)],
 }
 
@@ -63,15 +64,18 @@ pub struct Controller {
 pub const CONTROLLERS: [Controller; 3] = [
     Controller {
         name: "IMC, Tr = nλ",
+        set: None,
         params: &[],
     },
     Controller {
         name: "IMC, Tr = 0",
+        set: None,
         params: &[("controller.Tr1", 0.0), ("controller.Tr2", 0.0)],
     },
     Controller {
         name: "PID",
-        params: &[("controller.mode", 2.0)],
+        set: Some("pid"),
+        params: &[],
     },
 ];
 
@@ -82,7 +86,11 @@ pub struct PathCase {
     pub name: &'static str,
     /// One sentence for the report.
     pub description: &'static str,
-    /// `trajectory.<name>` parameters (the start pose and `path` are added).
+    /// The parameter set of `scara_system::TRAJECTORY` it runs with (`default`, the line;
+    /// `circle`): the external reference, the start pose of the trajectory and of the plant,
+    /// and `trajectory.path`.
+    pub set: &'static str,
+    /// The path's other `trajectory.<name>` parameters.
     pub params: &'static [(&'static str, f64)],
     /// Stop time of the runs (s).
     pub stop: f64,
@@ -94,8 +102,8 @@ pub const PATHS: [PathCase; 2] = [
         name: "line",
         description: "a 5 cm straight line in +x, from (112, 140) mm to (162, 140) mm, in \
                       0.5 s from t = 0.1 s (peak tip speed 1.875 × 5 cm / 0.5 s = 0.19 m/s)",
+        set: "default",
         params: &[
-            ("trajectory.path", LINE),
             ("trajectory.x_end", 0.162),
             ("trajectory.y_end", 0.140),
             ("trajectory.duration", 0.5),
@@ -108,8 +116,8 @@ pub const PATHS: [PathCase; 2] = [
         description: "a circle of radius 2 cm around (92, 140) mm, one counter-clockwise turn \
                       in 1 s from t = 0.1 s, starting and ending at (112, 140) mm (peak tip \
                       speed 1.875 × 2π × 2 cm / 1 s = 0.24 m/s)",
+        set: "circle",
         params: &[
-            ("trajectory.path", CIRCLE),
             ("trajectory.x_center", 0.092),
             ("trajectory.y_center", 0.140),
             ("trajectory.period", 1.0),
@@ -162,18 +170,29 @@ impl TrackingCase {
         format!("track_{}_{c}", self.path.name)
     }
 
-    /// The run's parameters: the start pose of both the trajectory and the plant, the path,
-    /// the external reference and the controller's overrides.
-    pub fn params(&self) -> Vec<(&'static str, f64)> {
-        let mut p = vec![
-            ("trajectory.theta1_start", START[0]),
-            ("trajectory.theta2_start", START[1]),
-            ("plant.theta1_start", START[0]),
-            ("plant.theta2_start", START[1]),
-            ("controller.reference", EXTERNAL_REFERENCE),
-        ];
-        p.extend_from_slice(self.path.params);
-        p.extend_from_slice(self.controller.params);
+    /// The run's parameters, in the order they are set: the path's set of
+    /// `scara_system::TRAJECTORY` (the start pose of both the trajectory and the plant, the
+    /// external reference, the path), the path's other parameters, the controller's set of
+    /// `scara_system::ROBOT` and its overrides (Integers as exact `f64`).
+    ///
+    /// # Panics
+    /// If a set is not one of the systems' (the tests run every case).
+    pub fn params(&self) -> Vec<(String, f64)> {
+        let set = |system: &scara_system::System, name: &str| {
+            system
+                .parameter_set(name)
+                .unwrap_or_else(|| panic!("no parameter set `{name}` in {}", system.name))
+                .qualified_f64()
+        };
+        let owned = |p: &[(&str, f64)]| -> Vec<(String, f64)> {
+            p.iter().map(|&(n, v)| (n.to_owned(), v)).collect()
+        };
+        let mut p = set(&scara_system::TRAJECTORY, self.path.set);
+        p.extend(owned(self.path.params));
+        if let Some(name) = self.controller.set {
+            p.extend(set(&scara_system::ROBOT, name));
+        }
+        p.extend(owned(self.controller.params));
         p
     }
 }
@@ -262,6 +281,11 @@ fn imc_coefficients(controller: &Fmu, params: &[(&str, f64)], i: usize) -> Resul
 }
 
 /// The root mean square of `v`.
+/// `(name, value)` pairs borrowed from owned ones, the form a [`Scenario`] takes.
+fn borrowed(params: &[(String, f64)]) -> Vec<(&str, f64)> {
+    params.iter().map(|(n, v)| (n.as_str(), *v)).collect()
+}
+
 fn rms(v: impl Iterator<Item = f64>) -> f64 {
     let (sum, count) = v.fold((0.0, 0usize), |(s, c), x| (s + x * x, c + 1));
     (sum / count.max(1) as f64).sqrt()
@@ -273,7 +297,8 @@ fn tracking_metrics(
     case: &TrackingCase,
     run: &CoupledRun,
 ) -> Result<TrackingMetrics> {
-    let params = case.params();
+    let owned = case.params();
+    let params = borrowed(&owned);
     let (t_start, t_end) = motion(trajectory, &params)?;
     let l = link_lengths(plant, &params)?;
     let col = |k: usize| run.series(k);
@@ -352,8 +377,9 @@ pub fn run_tracking_case(
     trajectory: &Fmu,
     case: &TrackingCase,
 ) -> Result<TrackingRun> {
+    let owned = case.params();
     let scenario = Scenario {
-        params: case.params(),
+        params: borrowed(&owned),
         record: TRACKING_RECORD.to_vec(),
         ..Scenario::default()
     };
@@ -494,6 +520,44 @@ pub fn tracking_report(runs: &[TrackingRun]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The line under the PID: the start pose of trajectory and plant, the external
+    /// reference, the path, its geometry, PID, each once (the values the shipped sets
+    /// `default` of ScaraTrajectory and `pid` of ScaraRobot give, and the path's own).
+    #[test]
+    fn a_case_s_parameters_are_its_sets_and_its_own() {
+        let case = TrackingCase {
+            path: PATHS[0],
+            controller: CONTROLLERS[2],
+        };
+        let mut got = case.params();
+        got.sort_by(|a, b| a.0.cmp(&b.0));
+        let mut want: Vec<(String, f64)> = [
+            ("trajectory.theta1_start", START[0]),
+            ("trajectory.theta2_start", START[1]),
+            ("plant.theta1_start", START[0]),
+            ("plant.theta2_start", START[1]),
+            ("controller.reference", 2.0),
+            ("trajectory.path", LINE),
+            ("trajectory.x_end", 0.162),
+            ("trajectory.y_end", 0.140),
+            ("trajectory.duration", 0.5),
+            ("trajectory.t_start", T_START),
+            ("controller.mode", 2.0),
+        ]
+        .iter()
+        .map(|&(n, v)| (n.to_owned(), v))
+        .collect();
+        want.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(got, want);
+        let circle = TrackingCase {
+            path: PATHS[1],
+            controller: CONTROLLERS[0],
+        };
+        let p = circle.params();
+        assert!(p.contains(&("trajectory.path".to_owned(), CIRCLE)), "{p:?}");
+        assert!(p.iter().all(|(n, _)| n != "controller.mode"), "{p:?}");
+    }
 
     #[test]
     fn cases_are_unique_file_names() {

@@ -60,21 +60,6 @@ impl ScaraParams {
         h2: 0.0025,
     };
 
-    /// `(name, value)` of every parameter, in declaration order (the names of the FMUs'
-    /// variables).
-    pub fn named(&self) -> [(&'static str, f64); 8] {
-        [
-            ("m1", self.m1),
-            ("m2", self.m2),
-            ("l1", self.l1),
-            ("l2", self.l2),
-            ("f1", self.f1),
-            ("f2", self.f2),
-            ("h1", self.h1),
-            ("h2", self.h2),
-        ]
-    }
-
     /// `J11 = (m1 + 4 m2) l1² + I1 + h1` with `I1 = 4/3 m1 l1²` (eqs 8, 18) (kg·m²).
     pub fn j11(&self) -> f64 {
         let l1_sq = self.l1 * self.l1;
@@ -98,7 +83,7 @@ impl ScaraParams {
     }
 
     /// The linearised model along parallel links (eqs 23-28), without any check of the
-    /// parameters (see [`ScaraParams::validate`]).
+    /// parameters (see [`ScaraParams::check_mass_matrix`]).
     pub fn linearised(&self) -> Linearised {
         let j12 = self.j12();
         Linearised {
@@ -107,32 +92,26 @@ impl ScaraParams {
         }
     }
 
-    /// Checks that every parameter is finite and non-negative and that `J0(θ)` is symmetric
-    /// positive definite for every angle. Since `det J0 = J11 J22 - J12² cos²(θ2 - θ1)`, the
-    /// worst case is `|cos| = 1`: the condition is `J11 > 0` and `J11 J22 - J12² > 0`.
-    pub fn validate(&self) -> Result<(), DynamicsError> {
-        const PROBLEMS: [&str; 8] = [
-            "m1 must be finite and >= 0",
-            "m2 must be finite and >= 0",
-            "l1 must be finite and >= 0",
-            "l2 must be finite and >= 0",
-            "f1 must be finite and >= 0",
-            "f2 must be finite and >= 0",
-            "h1 must be finite and >= 0",
-            "h2 must be finite and >= 0",
-        ];
-        for ((_, value), problem) in self.named().into_iter().zip(PROBLEMS) {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(DynamicsError::InvalidParameter(problem));
-            }
-        }
+    /// The one physical check of a parameter set: `J0(θ)` is symmetric positive definite at
+    /// every angle. Since `det J0 = J11 J22 - J12² cos²(θ2 - θ1)` and `cos² ≤ 1`, the worst
+    /// case is `|cos| = 1`: the condition is `J11 > 0` and `J11 J22 - J12² > 0`, a property of
+    /// the parameters alone.
+    ///
+    /// The ranges of the single parameters (finite, `>= 0`) are not checked here: they are
+    /// the `min` of each parameter's row in the FMUs' variable tables, which the export layer
+    /// enforces on every Set and on every restored FMU state, so a parameter set reaching the
+    /// physics through an FMU is within them. This check does not need them.
+    ///
+    /// Errors: [`DynamicsError::NonFinite`] if `J11`, `J12` or `J22` is not finite (products
+    /// of finite parameters can overflow), [`DynamicsError::NotPositiveDefinite`] if the
+    /// condition fails (or `J11 J22 - J12²` overflows).
+    pub fn check_mass_matrix(&self) -> Result<(), DynamicsError> {
         let (j11, j12, j22) = (self.j11(), self.j12(), self.j22());
-        // Products of finite parameters can still overflow.
         if !(j11.is_finite() && j12.is_finite() && j22.is_finite()) {
             return Err(DynamicsError::NonFinite);
         }
-        let det = j11 * j22 - j12 * j12;
-        if !(j11 > 0.0 && det.is_finite() && det > 0.0) {
+        let worst_det = j11 * j22 - j12 * j12;
+        if !(j11 > 0.0 && worst_det.is_finite() && worst_det > 0.0) {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         Ok(())
@@ -215,26 +194,13 @@ mod tests {
         let lin = p.linearised();
         assert_eq!(lin.j[(0, 1)], lin.j[(1, 0)]);
         assert_eq!(lin.f0, Matrix2::new(0.004, -0.002, -0.002, 0.002));
-        assert!(p.validate().is_ok());
+        assert!(p.check_mass_matrix().is_ok());
     }
 
-    /// Every parameter's constraint is reported by name; a degenerate inertia is refused.
+    /// A degenerate or overflowing inertia is refused, with the variant that says which;
+    /// zero masses with the motors' inertias are a valid robot.
     #[test]
-    fn invalid_parameters_are_named() {
-        let mut p = ScaraParams::TABLE2;
-        p.h2 = -1.0;
-        assert_eq!(
-            p.validate(),
-            Err(DynamicsError::InvalidParameter(
-                "h2 must be finite and >= 0"
-            ))
-        );
-        assert!(
-            p.validate()
-                .unwrap_err()
-                .to_string()
-                .contains("h2 must be finite and >= 0")
-        );
+    fn degenerate_inertias_are_refused() {
         let zero = ScaraParams {
             m1: 0.0,
             m2: 0.0,
@@ -245,7 +211,28 @@ mod tests {
             h1: 0.0,
             h2: 0.0,
         };
-        assert_eq!(zero.validate(), Err(DynamicsError::NotPositiveDefinite));
+        assert_eq!(
+            zero.check_mass_matrix(),
+            Err(DynamicsError::NotPositiveDefinite)
+        );
+        let p = ScaraParams::TABLE2;
+        let massless = ScaraParams {
+            m1: 0.0,
+            m2: 0.0,
+            ..p
+        };
+        assert_eq!(massless.check_mass_matrix(), Ok(()));
+        let overflow = ScaraParams {
+            m1: 1e300,
+            l1: 1e10,
+            ..p
+        };
+        assert_eq!(overflow.check_mass_matrix(), Err(DynamicsError::NonFinite));
+        assert!(
+            DynamicsError::NotPositiveDefinite
+                .to_string()
+                .contains("not symmetric positive definite")
+        );
     }
 
     /// Stretched along the y axis the tip is at y = 2 l1 + 2 l2.

@@ -8,4 +8,8 @@
 //! Seeds: `UPDATE_FUZZ_SEEDS=1 cargo test -p trajectory-fmu --test call_sequences` rewrites
 //! `fuzz/corpus/trajectory_calls/`.
 
-fmi2_conformance::call_sequence_tests!(trajectory_fmu);
+fmi2_conformance::call_sequence_tests!(
+    trajectory_fmu,
+    info = &scara_trajectory::variables::TRAJECTORY,
+    fuzz_target = "trajectory_calls",
+);

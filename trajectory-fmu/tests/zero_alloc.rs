@@ -2,4 +2,7 @@
 //! every Real output read, `fmi2DoStep`, 2000 steps and new step sizes without touching the
 //! heap (`fmi2_conformance::zero_alloc_tests!`, fmi2-conformance/src/scaffold.rs).
 
-fmi2_conformance::zero_alloc_tests!(trajectory_fmu);
+fmi2_conformance::zero_alloc_tests!(
+    trajectory_fmu,
+    info = &scara_trajectory::variables::TRAJECTORY
+);

@@ -10,15 +10,9 @@
 //! `target/ssp/ScaraRobot.ssp` (plant and controller coupled) and
 //! `target/ssp/ScaraTrajectory.ssp` (the three FMUs coupled) ([`ssp`]).
 
-use std::{
-    fs,
-    hash::Hasher as _,
-    io::{Cursor, Write},
-    path::Path,
-};
+use std::{fs, hash::Hasher as _, path::Path};
 
 use model_description::{Causality, write};
-use zip::{CompressionMethod, DateTime, System, ZipWriter, write::SimpleFileOptions};
 
 use crate::{DynError, cargo, html, platform::Selection, pretty, run as run_cmd, ssp, target_dir};
 
@@ -70,6 +64,18 @@ pub(crate) fn package_into(
     selection: Selection,
     report: bool,
 ) -> Result<(), DynError> {
+    package_with_features(target, selection, &[], report)
+}
+
+/// [`package_into`] with the cargo `features` (each `<package>/<feature>`, such as
+/// `fmi2-export/<feature>`) on in the FMU crates' build: only for the layer-cost
+/// experiment's builds (`crate::layer_checks`), never for a shipped archive.
+pub(crate) fn package_with_features(
+    target: &Path,
+    selection: Selection,
+    features: &[String],
+    report: bool,
+) -> Result<(), DynError> {
     check_tables()?;
     let platforms = selection.resolve()?;
 
@@ -85,6 +91,9 @@ pub(crate) fn package_into(
         build.args(["--config", &platform.rustflags_config(target)]);
         for fmu in FMUS {
             build.args(["-p", fmu.package]);
+        }
+        if !features.is_empty() {
+            build.args(["--features", &features.join(",")]);
         }
         run_cmd(&mut build)?;
     }
@@ -104,7 +113,7 @@ pub(crate) fn package_into(
         let mut entries = vec![
             (
                 "modelDescription.xml".to_owned(),
-                write::model_description_xml(fmu.info).into_bytes(),
+                write::model_description_xml(fmu.info, fmu_registry::GENERATION_TOOL).into_bytes(),
             ),
             (
                 "documentation/index.html".to_owned(),
@@ -235,23 +244,8 @@ fn check_tables() -> Result<(), DynError> {
 
 /// A reproducible zip of `entries` (name, contents): sorted by name, deflated, with a fixed
 /// time, system and mode.
-pub(crate) fn archive(mut entries: Vec<(String, Vec<u8>)>) -> Result<Vec<u8>, DynError> {
-    entries.sort_by(|a, b| a.0.cmp(&b.0));
-    let options = SimpleFileOptions::default()
-        .compression_method(CompressionMethod::Deflated)
-        .compression_level(Some(6))
-        .last_modified_time(DateTime::default())
-        .system(System::Unix)
-        .unix_permissions(0o644);
-    let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
-    for (name, contents) in &entries {
-        if name.contains('\\') || name.starts_with(['/', '.']) {
-            return Err(format!("bad archive entry name `{name}`").into());
-        }
-        zip.start_file(name.as_str(), options)?;
-        zip.write_all(contents)?;
-    }
-    Ok(zip.finish()?.into_inner())
+pub(crate) fn archive(entries: Vec<(String, Vec<u8>)>) -> Result<Vec<u8>, DynError> {
+    Ok(scara_system::ssp::reproducible_zip(entries)?)
 }
 
 /// 64-bit FNV-1a (`fnv::FnvHasher`), printed so that two builds can be compared at a glance.
@@ -263,7 +257,9 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 
 #[cfg(test)]
 mod tests {
-    use std::io::Read;
+    use std::io::{Cursor, Read};
+
+    use zip::{CompressionMethod, DateTime};
 
     use super::*;
 

@@ -15,9 +15,11 @@
 //! (`tree/` for a folder, `raw/` for an image). A link that leaves the repository is an error.
 //! Raw HTML is shown as text (escaped) and HTML comments are dropped: the pages are inert.
 
-use std::collections::BTreeMap;
-
 use pulldown_cmark::{CowStr, Event, LinkType, Options, Parser, Tag, TagEnd};
+
+// The heading ids GitHub gives ([`Slugs`]): the xtask's library, which the link check of
+// `integration-tests/tests/referenced_paths.rs` uses too.
+use xtask::Slugs;
 
 use model_description::{
     Causality, ModelInfo, VarType,
@@ -147,35 +149,6 @@ pub(crate) fn repository_path(source: &str, path: &str) -> Option<String> {
         joined.push('/');
     }
     Some(joined)
-}
-
-/// The `id`s GitHub gives the headings of a Markdown file: the heading's text in lower case,
-/// without the characters that are neither letters, digits, `_`, `-` nor spaces, spaces as
-/// `-`; the second heading with the same id gets `-1` appended, the third `-2`, and so on.
-#[derive(Debug, Default)]
-pub(crate) struct Slugs {
-    seen: BTreeMap<String, usize>,
-}
-
-impl Slugs {
-    pub(crate) fn slug(&mut self, text: &str) -> String {
-        let base: String = text
-            .to_lowercase()
-            .chars()
-            .filter_map(|c| match c {
-                ' ' => Some('-'),
-                c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
-                _ => None,
-            })
-            .collect();
-        let mut slug = base.clone();
-        while let Some(n) = self.seen.get_mut(&slug) {
-            *n += 1;
-            slug = format!("{base}-{n}");
-        }
-        self.seen.insert(slug.clone(), 0);
-        slug
-    }
 }
 
 /// Renders Markdown to HTML with the links resolved by `links` and the headings' `id`s from

@@ -23,6 +23,9 @@
 //! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences;
 //!   `--replay <file>` replays a fuzz artifact, `--coverage` prints the generator's coverage.
 //! - `cargo xtask valgrind`: memcheck over the integration tests and an FMPy run.
+//! - `cargo xtask new-fmu <name>`: a new FMU (a first-order DC motor) from the template
+//!   `xtask/templates/dc-motor/`: its folder, its registry line, the generated files;
+//!   `--self-test` proves in a copy of the workspace that this is all an FMU takes.
 //! - `cargo xtask dist [--linux64-only] [--out DIR]`: the release bundle
 //!   `target/dist/scara-fmu-<version>/` (the archives, the docs as HTML, `SHA256SUMS`).
 //!
@@ -37,6 +40,7 @@ mod fuzz;
 mod html;
 mod layer_checks;
 mod libclang;
+mod new_fmu;
 mod paper;
 mod platform;
 mod python;
@@ -93,7 +97,7 @@ enum Cmd {
     ///
     /// Stage by stage, stopping at the first failure: libclang, cargo xtask fmu --platform all,
     /// cargo test --workspace, the Python (FMPy) tests, the sweep package's tests (python/tests,
-    /// when there), the win64 binaries under Wine, and a
+    /// when there), the win64 binaries under Wine, the add-an-FMU test (new-fmu --self-test), and a
     /// second build of the archives in target/repro that must give the same bytes.
     Test,
     /// Build the FMUs, run them in closed loop, print the metrics (options: simulate --help)
@@ -145,20 +149,20 @@ enum Cmd {
         /// docs/fmi-layer-cost.md
         #[arg(long)]
         write_docs: bool,
-        /// Instead of the benchmarks: what the FMI layer's checks cost. Builds the FMUs from
-        /// a copy of the sources under target/layer-checks with the checks of the Get, Set
-        /// and DoStep straight paths taken out step by step (never packaged), and times each
-        /// build against the direct loop: target/layer-checks/report.md
+        /// Instead of the benchmarks: what the FMI layer's checks cost. Builds the FMUs under
+        /// target/layer-checks with the checks of the Get, Set and DoStep straight paths
+        /// taken out step by step (fmi2-export's layer-check-* features; never packaged), and
+        /// times each build against the direct loop: target/layer-checks/report.md
         #[arg(long, conflicts_with_all = ["quick", "report_only"])]
         layer_checks: bool,
     },
-    /// Memcheck over the Rust integration tests and an FMPy run of both FMUs
+    /// Memcheck over the Rust integration tests and an FMPy run of every FMU
     #[command(long_about = valgrind::HELP)]
     Valgrind,
     /// The release bundle: `target/dist/scara-fmu-<version>/` and its .zip
     ///
     /// Builds the archives for linux64 and win64 (as `cargo xtask fmu --platform all`; fails
-    /// if win64 cannot be built, unless --linux64-only), then writes the three .fmu, both .ssp,
+    /// if win64 cannot be built, unless --linux64-only), then writes every .fmu, both .ssp,
     /// the documentation as HTML (html/README.html), the licences, a README.md for users
     /// without Rust and SHA256SUMS (`sha256sum -c SHA256SUMS`) into `DIR/scara-fmu-<version>/`,
     /// and the same folder as `DIR/scara-fmu-<version>.zip`. Two runs give the same bytes.
@@ -171,9 +175,28 @@ enum Cmd {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// A new FMU from the template (a first-order DC motor): its folder and one registry line
+    ///
+    /// Writes NAME-fmu/ (the cdylib crate NAME-fmu, inside it the library crate NAME, its
+    /// README, variable table, model and tests) from xtask/templates/dc-motor/, adds the line
+    /// `fmu!(NAME::variables::..., "NAME-fmu", "NAME_calls")` to fmu_registry::FMUS (and the
+    /// library to fmu-registry/Cargo.toml), then regenerates the committed XML (UPDATE_XML=1
+    /// cargo test -p fmu-registry --test fresh), what lists the FMUs (UPDATE_GENERATED=1 ...
+    /// --test generated) and the new fuzz target's seeds. With --self-test, instead: the add-an-FMU test
+    /// of docs/design/adding-an-fmu.md, in a copy of the workspace under
+    /// target/new-fmu-check.
+    NewFmu {
+        /// The new FMU's name: lowercase letters, digits and `_` (e.g. `motor`)
+        #[arg(value_name = "NAME", required_unless_present = "self_test")]
+        name: Option<String>,
+        /// Run `new-fmu motor` in a copy of the workspace, then build, test, package and
+        /// validate the motor, and check that nothing else changed
+        #[arg(long, conflicts_with = "name")]
+        self_test: bool,
+    },
     /// libFuzzer (nightly, ASan) on random FMI call sequences, N s per target
     ///
-    /// Runs each target (default: both) for --seconds; installs cargo-fuzz if missing. A
+    /// Runs each target (default: all, one per FMU of the registry) for --seconds; installs cargo-fuzz if missing. A
     /// crash, oracle mismatch, sanitizer report or hang fails it; the input is saved under
     /// fuzz/artifacts/TARGET/. With --replay or --coverage it does not fuzz (and needs no
     /// nightly): it runs that test of the FMU crate's tests/call_sequences.rs.
@@ -235,6 +258,10 @@ fn main() -> ExitCode {
             }
         }
         Cmd::Valgrind => valgrind::run(),
+        Cmd::NewFmu {
+            self_test: true, ..
+        } => new_fmu::self_test(),
+        Cmd::NewFmu { name, .. } => new_fmu::run(name.as_deref().unwrap_or_default()),
         Cmd::Dist { linux64_only, out } => dist::run(linux64_only, out.as_deref()),
     };
     match result {

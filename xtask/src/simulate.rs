@@ -24,7 +24,7 @@
 //! (`python/scara_sweep/plot_run.py`) in the venv of the Python tests draws θ1, θ2 with their
 //! references and τ1, τ2 against time. A run that fails is drawn up to the failure.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::{DynError, fmu, libclang, project_root, python, scara_master, target_dir};
 
@@ -154,11 +154,6 @@ fn plot_args(args: &[&str], csv: Option<&str>) -> Vec<String> {
     out
 }
 
-/// `path` as given, made absolute against the working directory `cwd`.
-fn against(cwd: &Path, path: &str) -> PathBuf {
-    cwd.join(path)
-}
-
 pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
     let cwd = std::env::current_dir()?;
     let (args, plot) = match split_plot(args) {
@@ -176,7 +171,7 @@ pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
     let mut cmd = scara_master()?;
     // The CSV the plot draws: the user's --out, else one of ours.
     let plot_csv = plot.map(|_| match option_value(&args, "--out") {
-        Some(out) => (against(&cwd, out), false),
+        Some(out) => (cwd.join(out), false),
         None => (target_dir().join("simulate").join("plot.csv"), true),
     });
     let master: Vec<String> = match &plot_csv {
@@ -203,7 +198,7 @@ pub(crate) fn run(args: &[&str]) -> Result<(), DynError> {
     if let (Some(png), Some((csv, _))) = (plot, &plot_csv) {
         // A failed run (exit code 1) is drawn up to the failure; bad arguments (2) wrote no CSV.
         if code.is_none_or(|c| c == 1) && csv.is_file() {
-            draw(csv, &against(&cwd, png))?;
+            draw(csv, &cwd.join(png))?;
             println!("plot: {png}");
         }
     }
@@ -365,14 +360,5 @@ mod tests {
         assert_eq!(option_value(&["--out", "x.csv"], "--out"), Some("x.csv"));
         assert_eq!(option_value(&["--out=y.csv"], "--out"), Some("y.csv"));
         assert_eq!(option_value(&["--outx"], "--out"), None);
-    }
-
-    /// Paths are the caller's: relative ones against the working directory, absolute ones
-    /// as they are.
-    #[test]
-    fn paths_are_the_callers() {
-        let cwd = Path::new("/home/u/work");
-        assert_eq!(against(cwd, "run.png"), Path::new("/home/u/work/run.png"));
-        assert_eq!(against(cwd, "/tmp/r.png"), Path::new("/tmp/r.png"));
     }
 }

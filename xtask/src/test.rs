@@ -1,6 +1,7 @@
 //! `cargo xtask test`: the one command that runs every test, stage by stage, stopping at the
 //! first failure: libclang, the FMUs for linux64 and win64, `cargo test --workspace`, the
-//! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]), and a second build
+//! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]), the add-an-FMU test
+//! ([`crate::new_fmu::self_test`]), and a second build
 //! of the archives that must give the same bytes, then the release bundle twice
 //! ([`crate::dist::check_reproducible`]).
 
@@ -30,6 +31,8 @@ pub(crate) fn run() -> Result<(), DynError> {
     sweep_tests(python.as_deref())?;
     stage("win64 under Wine (integration-tests/wine, scara-abi-master)");
     wine::run()?;
+    stage("add an FMU (cargo xtask new-fmu --self-test: new-fmu motor in a copy of the workspace)");
+    crate::new_fmu::self_test()?;
     stage("reproducible archives (a second build in target/repro, compared byte for byte)");
     reproducible()?;
     stage(

@@ -27,7 +27,7 @@
 //! ([`crate::lti::ActiveOutput`], [`crate::lti::ActiveStep`]), where each reference comes from
 //! and the master's algorithm, is decided once, at initialization.
 
-use crate::variables::{CONTROLLER, mode, reference, structure, vr};
+use crate::variables::{CONTROLLER, MasterDelay, Mode, ReferenceSource, Structure, vr};
 use fmi2_export::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
 use model_description::ModelInfo;
 use nalgebra::{SVector, Vector2};
@@ -40,12 +40,15 @@ use crate::predictor::{PredictorState, PredictorStep};
 use crate::reference::{FilterStep, filtered_step, filtered_step_positive, step};
 use crate::schedule::{Algorithm, Calls, Detection, EarlyRead, Lag, Note, Notes};
 
-/// All parameters of the controller (the FMU's fixed parameters).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// All parameters of the controller (the FMU's fixed parameters). `Default` is neutral (zeros,
+/// each switch's first value, Table 2 for the nominal model): the FMU applies the start
+/// values of its variable table over it, the one place of the paper's values (Tables 2 and
+/// 3, section 4.2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Params {
-    pub mode: i32,
-    pub structure: i32,
-    pub reference: i32,
+    pub mode: Mode,
+    pub structure: Structure,
+    pub reference: ReferenceSource,
     pub lambda: [f64; 2],
     pub n: [i32; 2],
     /// Reference filter time constants as set; negative = automatic `n λ`.
@@ -56,38 +59,10 @@ pub struct Params {
     pub nominal: ScaraParams,
     pub step_time: f64,
     pub step_theta: [f64; 2],
-    /// The older form of `master_algorithm`: −1 = unset, 0 = Gauss-Seidel, 1 = Jacobi.
-    pub master_delay: i32,
-    /// The co-simulation master ([`crate::schedule::value`]): 0 = automatic, 1 = Gauss-Seidel,
-    /// 2 = Jacobi, 3 = staggered with the plant first, 4 = with the controller first.
-    pub master_algorithm: i32,
-}
-
-impl Default for Params {
-    /// Neutral values (zeros, switches 0): the FMU applies the start values of its variable
-    /// table over them, the one place of the paper's values (Tables 2 and 3, section 4.2).
-    fn default() -> Self {
-        let g = Gains {
-            kp: 0.0,
-            ki: 0.0,
-            kd: 0.0,
-        };
-        Params {
-            mode: 0,
-            structure: 0,
-            reference: 0,
-            lambda: [0.0; 2],
-            n: [0; 2],
-            tr: [0.0; 2],
-            gains: [g; 2],
-            big_n: 0.0,
-            nominal: ScaraParams::TABLE2,
-            step_time: 0.0,
-            step_theta: [0.0; 2],
-            master_delay: 0,
-            master_algorithm: 0,
-        }
-    }
+    /// The older form of `master_algorithm`: unset, Gauss-Seidel or Jacobi.
+    pub master_delay: MasterDelay,
+    /// The co-simulation master as set; [`Params::algorithm`] is the one in force.
+    pub master_algorithm: Algorithm,
 }
 
 impl Params {
@@ -129,10 +104,9 @@ impl Params {
             n: self.n[i] as usize,
         });
         let lti = match (self.mode, self.structure) {
-            (mode::PID, _) => pid::pid(self.gains, self.big_n),
-            (mode::IMC, structure::LITERAL) => imc::literal(&nominal, filters),
-            (mode::IMC, structure::CLASSICAL) => imc::classical(&nominal, filters),
-            (m, s) => return Err(format!("unknown mode {m} or structure {s}")),
+            (Mode::Pid, _) => pid::pid(self.gains, self.big_n),
+            (Mode::Imc, Structure::Literal) => imc::literal(&nominal, filters),
+            (Mode::Imc, Structure::Classical) => imc::classical(&nominal, filters),
         };
         let finite = |m: &nalgebra::DMatrix<f64>| m.iter().all(|v| v.is_finite());
         if !(finite(&lti.a) && finite(&lti.b) && finite(&lti.c) && finite(&lti.d)) {
@@ -147,7 +121,10 @@ impl Params {
 }
 
 /// The `ScaraController` FMU model.
-#[derive(Debug, Clone)]
+///
+/// `Default` is neutral ([`Params::default`], zero states, predictors at rest at zero angles,
+/// nothing cached): the export layer applies the start values of the variable table over it.
+#[derive(Debug, Clone, Default)]
 pub struct ScaraController {
     pub(crate) p: Params,
     /// Measured angles `[θ1, θ2]` (rad) (inputs).
@@ -237,19 +214,19 @@ impl Source {
     /// or after initialization: before, the filter state is not set yet (it starts at `r_in`)
     /// and nothing is delayed.
     fn of(p: &Params, i: usize, initialized: bool) -> Source {
-        let filtered = p.mode == mode::IMC;
+        let filtered = p.mode == Mode::Imc;
         let delayed = p.algorithm() == Ok(Algorithm::Jacobi) && initialized;
         match (p.reference, filtered) {
-            (reference::EXTERNAL, true) if p.tr_effective(i) > 0.0 && initialized => {
+            (ReferenceSource::External, true) if p.tr_effective(i) > 0.0 && initialized => {
                 Source::Filtered
             }
-            (reference::EXTERNAL, _) if delayed => Source::Held,
-            (reference::EXTERNAL, _) => Source::Input,
-            (_, true) => match p.tr_effective(i) {
+            (ReferenceSource::External, _) if delayed => Source::Held,
+            (ReferenceSource::External, _) => Source::Input,
+            (ReferenceSource::InternalStep, true) => match p.tr_effective(i) {
                 tr if tr > 0.0 => Source::FilteredStep(tr),
                 tr => Source::FilteredStepAny(tr),
             },
-            (_, false) => Source::Step,
+            (ReferenceSource::InternalStep, false) => Source::Step,
         }
     }
 }
@@ -308,31 +285,6 @@ pub(crate) struct Point {
     /// The model output `[ŷ1, ŷ2]`, rows 2 and 3 of `z` (rad), once read: a step does not
     /// need it, so it is computed only when a master asks for it.
     model_output: Option<[f64; 2]>,
-}
-
-impl Default for ScaraController {
-    fn default() -> Self {
-        ScaraController {
-            p: Params::default(),
-            y: [0.0; 2],
-            r_in: [0.0; 2],
-            x: SVector::zeros(),
-            r_f: [0.0; 2],
-            pred: PredictorState::at_rest(Vector2::zeros()),
-            pred_lag0: PredictorState::at_rest(Vector2::zeros()),
-            held_y: [0.0; 2],
-            r_held: [0.0; 2],
-            t: 0.0,
-            calls: Calls::default(),
-            detection: Detection::default(),
-            notes: Notes::default(),
-            last_step: None,
-            ready: None,
-            cache: [None, None],
-            cache_next: 0,
-            point: None,
-        }
-    }
 }
 
 impl ScaraController {
@@ -697,7 +649,7 @@ impl ScaraController {
         if algorithm == Algorithm::StaggeredControllerFirst {
             self.last_step = Some((tau, t));
         }
-        if self.p.reference == reference::INTERNAL_STEP
+        if self.p.reference == ReferenceSource::InternalStep
             && self.r_in != [0.0; 2]
             && !self.detection.reference_warned
         {
@@ -839,46 +791,8 @@ impl CoSimModel for ScaraController {
 
     fn write_state(&self, w: &mut StateWriter) {
         // The inputs and parameters are serialized by the export layer (from the variable
-        // table); this is the controller's own state.
-        let (last_tau, last_t) = self.last_step.unwrap_or(([0.0; 2], 0.0));
-        for v in [
-            self.r_f[0],
-            self.r_f[1],
-            self.r_held[0],
-            self.r_held[1],
-            self.held_y[0],
-            self.held_y[1],
-            self.t,
-            last_tau[0],
-            last_tau[1],
-            last_t,
-        ] {
-            w.f64(v);
-        }
-        let early = self.calls.read_before_set.unwrap_or(EarlyRead {
-            tau: [0.0; 2],
-            w: [0.0; NW],
-        });
-        for v in early.tau.iter().chain(&early.w) {
-            w.f64(*v);
-        }
-        w.f64(self.detection.evidence.noise);
-        for v in self
-            .x
-            .iter()
-            .chain(&self.pred.to_array())
-            .chain(&self.pred_lag0.to_array())
-        {
-            w.f64(*v);
-        }
-        w.bool(self.last_step.is_some());
-        w.bool(self.calls.angles_set);
-        w.bool(self.calls.read_before_set.is_some());
-        w.bool(self.calls.read_after_set);
-        for b in self.detection.to_bytes() {
-            w.u8(b);
-        }
-        w.bool(self.ready.is_some());
+        // table); this is the controller's own state, in the order of `Saved`'s list.
+        Saved::of(self).write_own_state(w);
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
@@ -886,63 +800,139 @@ impl CoSimModel for ScaraController {
         // of `fmi2SetReal`/`fmi2SetInteger` (finite, min/max of the variable table,
         // `lambda_i`, `N > 0`); the controller's own states (filter, held values, time, x,
         // predictors, the calls of the point) only need to be finite and well-formed.
-        let mut f = |what: &str| r.finite_f64(what);
-        self.r_f = [f("theta1_ref_filtered")?, f("theta2_ref_filtered")?];
-        self.r_held = [f("held theta1_ref")?, f("held theta2_ref")?];
-        self.held_y = [f("held theta1")?, f("held theta2")?];
-        self.t = f("time")?;
-        let last = (
-            [f("last step tau1")?, f("last step tau2")?],
-            f("last step time")?,
-        );
-        let early = EarlyRead {
-            tau: [f("early torque 1")?, f("early torque 2")?],
-            w: [
-                f("early input r1")?,
-                f("early input r2")?,
-                f("early input y1")?,
-                f("early input y2")?,
-            ],
-        };
-        let noise = f("prediction miss")?;
-        for (k, v) in self.x.iter_mut().enumerate() {
-            *v = r.finite_f64(&format!("controller state {k}"))?;
+        let mut s = Saved::default();
+        s.read_own_state(r)?;
+        s.restore(self)
+    }
+}
+
+/// The controller's own FMU state, flat: what [`CoSimModel::write_state`] writes, in the
+/// order of the `model_state!` list below (the one place of the layout). `Option`s are a
+/// value (zeros when `None`) and a flag.
+#[derive(Debug, Default)]
+struct Saved {
+    r_f: [f64; 2],
+    r_held: [f64; 2],
+    held_y: [f64; 2],
+    t: f64,
+    last_tau: [f64; 2],
+    last_t: f64,
+    early_tau: [f64; 2],
+    early_w: [f64; NW],
+    noise: f64,
+    x: [f64; NX],
+    pred: [f64; PredictorState::LEN],
+    pred_lag0: [f64; PredictorState::LEN],
+    last_step_kept: bool,
+    angles_set: bool,
+    read_before_set: bool,
+    read_after_set: bool,
+    detection: [u8; Detection::BYTES],
+    initialized: bool,
+}
+
+fmi2_export::model_state! {
+    Saved |s| {
+        finite "theta1_ref_filtered" => s.r_f[0];
+        finite "theta2_ref_filtered" => s.r_f[1];
+        finite "held theta1_ref" => s.r_held[0];
+        finite "held theta2_ref" => s.r_held[1];
+        finite "held theta1" => s.held_y[0];
+        finite "held theta2" => s.held_y[1];
+        finite "time" => s.t;
+        finite "last step tau1" => s.last_tau[0];
+        finite "last step tau2" => s.last_tau[1];
+        finite "last step time" => s.last_t;
+        finite "early torque 1" => s.early_tau[0];
+        finite "early torque 2" => s.early_tau[1];
+        finite "early input r1" => s.early_w[0];
+        finite "early input r2" => s.early_w[1];
+        finite "early input y1" => s.early_w[2];
+        finite "early input y2" => s.early_w[3];
+        finite "prediction miss" => s.noise;
+        finite[NX] "controller state" => s.x;
+        finite[PredictorState::LEN] "delay predictor state" => s.pred;
+        finite[PredictorState::LEN] "lag-0 predictor state" => s.pred_lag0;
+        bool "last step kept" => s.last_step_kept;
+        bool "angles set at this point" => s.angles_set;
+        bool "torques read before the angles" => s.read_before_set;
+        bool "torques read after the angles" => s.read_after_set;
+        u8[Detection::BYTES] "detection byte" => s.detection;
+        bool "initialized" => s.initialized;
+    }
+}
+
+impl Saved {
+    /// The own state of `c`.
+    fn of(c: &ScaraController) -> Saved {
+        let (last_tau, last_t) = c.last_step.unwrap_or(([0.0; 2], 0.0));
+        let early = c.calls.read_before_set.unwrap_or(EarlyRead {
+            tau: [0.0; 2],
+            w: [0.0; NW],
+        });
+        Saved {
+            r_f: c.r_f,
+            r_held: c.r_held,
+            held_y: c.held_y,
+            t: c.t,
+            last_tau,
+            last_t,
+            early_tau: early.tau,
+            early_w: early.w,
+            noise: c.detection.evidence.noise,
+            x: c.x.into(),
+            pred: c.pred.to_array(),
+            pred_lag0: c.pred_lag0.to_array(),
+            last_step_kept: c.last_step.is_some(),
+            angles_set: c.calls.angles_set,
+            read_before_set: c.calls.read_before_set.is_some(),
+            read_after_set: c.calls.read_after_set,
+            detection: c.detection.to_bytes(),
+            initialized: c.ready.is_some(),
         }
-        let mut predictor = |which: &str| -> Result<PredictorState, StateFormatError> {
-            let mut a = [0.0; 10];
-            for (k, v) in a.iter_mut().enumerate() {
-                *v = r.finite_f64(&format!("{which} predictor state {k}"))?;
-            }
-            Ok(PredictorState::from_array(a))
+    }
+
+    /// Puts the state read back into `c`, whose inputs and parameters are restored: checks
+    /// what the numbers alone cannot (the detection's flags, a kept last step) and, if the
+    /// state was initialized, rebuilds what the parameters decide, exactly as
+    /// `fmi2ExitInitializationMode` does.
+    fn restore(self, c: &mut ScaraController) -> Result<(), StateFormatError> {
+        c.r_f = self.r_f;
+        c.r_held = self.r_held;
+        c.held_y = self.held_y;
+        c.t = self.t;
+        c.x = self.x.into();
+        c.pred = PredictorState::from_array(self.pred);
+        c.pred_lag0 = PredictorState::from_array(self.pred_lag0);
+        c.last_step = self.last_step_kept.then_some((self.last_tau, self.last_t));
+        c.calls = Calls {
+            angles_set: self.angles_set,
+            read_before_set: self.read_before_set.then_some(EarlyRead {
+                tau: self.early_tau,
+                w: self.early_w,
+            }),
+            read_after_set: self.read_after_set,
         };
-        self.pred = predictor("delay")?;
-        self.pred_lag0 = predictor("lag-0")?;
-        self.last_step = r.bool("last step kept")?.then_some(last);
-        self.calls = Calls {
-            angles_set: r.bool("angles set at this point")?,
-            read_before_set: r.bool("torques read before the angles")?.then_some(early),
-            read_after_set: r.bool("torques read after the angles")?,
-        };
-        let mut bytes = [0u8; 11];
-        for (k, b) in bytes.iter_mut().enumerate() {
-            *b = r.u8(&format!("detection byte {k}"))?;
+        if self.noise < 0.0 {
+            return Err(StateFormatError(format!(
+                "prediction miss {} < 0",
+                self.noise
+            )));
         }
-        if noise < 0.0 {
-            return Err(StateFormatError(format!("prediction miss {noise} < 0")));
-        }
-        self.detection = Detection::from_bytes(bytes, noise).map_err(StateFormatError)?;
-        self.notes = Notes::default();
-        self.point = None;
-        if r.bool("initialized")? {
+        c.detection =
+            Detection::from_bytes(self.detection, self.noise).map_err(StateFormatError)?;
+        c.notes = Notes::default();
+        c.point = None;
+        if self.initialized {
             let ready =
-                Ready::new(&self.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?;
-            if self.last_step.is_some() && ready.algorithm != Algorithm::StaggeredControllerFirst {
+                Ready::new(&c.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            if c.last_step.is_some() && ready.algorithm != Algorithm::StaggeredControllerFirst {
                 return Err(StateFormatError(
                     "a kept last step belongs to master_algorithm = 4 only".into(),
                 ));
             }
-            self.ready = Some(ready);
-        } else if self.last_step.is_some() {
+            c.ready = Some(ready);
+        } else if c.last_step.is_some() {
             return Err(StateFormatError(
                 "a kept last step before initialization".into(),
             ));
@@ -960,26 +950,36 @@ mod tests {
     use crate::variables::vr;
 
     /// A serialized state's Integers must lie within their variables' `min`/`max`, as
-    /// `fmi2SetInteger` requires: a payload that carries an out-of-range switch or filter
-    /// order (written here by bypassing the FMI layer's checks) is refused, naming it.
+    /// `fmi2SetInteger` requires: a well-formed payload that carries an out-of-range switch
+    /// or filter order (patched into the bytes, the checksum recomputed) is refused, naming
+    /// it. The switches are enums in the model, which cannot even hold such a value.
     #[test]
     fn a_state_with_an_out_of_range_integer_is_refused() {
-        let round_trip = |m: &ScaraController| {
-            let mut sim = Sim::<ScaraController>::new().unwrap();
-            sim.model = m.clone();
-            fmu_state::deserialize::<ScaraController>(&fmu_state::serialize(&sim)).map(|_| ())
-        };
+        // The frame: magic 8, version 4, GUID hash 8, length 8; checksum 8 at the end.
+        const HEADER: usize = 8 + 4 + 8 + 8;
         let start = at_start::<ScaraController>().unwrap();
-        assert!(round_trip(&start).is_ok());
+        let mut sim = Sim::<ScaraController>::new().unwrap();
+        sim.model = start.clone();
+        let bytes = fmu_state::serialize(&sim);
+        assert!(fmu_state::deserialize::<ScaraController>(&bytes).is_ok());
+        let payload = &bytes[HEADER..bytes.len() - 8];
         for (r, v, name) in [
-            (vr::MASTER_DELAY, 2, "master_delay = 2"),
-            (vr::MODE, 3, "mode = 3"),
-            (vr::N1, 7, "n1 = 7"),
+            (vr::MASTER_DELAY, 2_i32, "master_delay"),
+            (vr::MODE, 3, "mode"),
+            (vr::N1, 7, "n1"),
         ] {
-            let mut m = start.clone();
-            m.set_integer(r, v).unwrap();
-            let e = round_trip(&m).unwrap_err();
-            assert!(e.0.contains(name), "{e:?}");
+            let mut tampered = payload.to_vec();
+            let at = fmu_state::variable_offset::<ScaraController>(name).unwrap();
+            tampered[at..at + 4].copy_from_slice(&v.to_le_bytes());
+            let e = fmu_state::deserialize::<ScaraController>(
+                &fmu_state::frame::<ScaraController>(&tampered),
+            )
+            .map(|_| ())
+            .unwrap_err();
+            assert!(e.0.contains(&format!("{name} = {v}")), "{e:?}");
+            if r != vr::N1 {
+                assert_eq!(start.clone().set_integer(r, v), None, "{name}");
+            }
         }
     }
 }

@@ -16,20 +16,17 @@
 pub use scara_robot::Linearised as Nominal;
 pub use scara_robot::ScaraParams;
 
-/// `J` and `F0` of the nominal parameters `p`, or why they are unusable (non-finite,
-/// negative, or `J` not positive definite).
+/// `J` and `F0` of the nominal parameters `p`, or why they are unusable: `J` not positive
+/// definite (or overflowing), the one physical check of a parameter set
+/// ([`ScaraParams::check_mass_matrix`], shared with the plant).
+///
+/// The single parameters' ranges (finite, `>= 0`) are the rows of the controller's variable
+/// table (`crate::variables`), which the export layer enforces on every Set and restore, and
+/// which `crate::model::Params::block` checks first for a hand-made parameter set.
 pub fn nominal(p: &ScaraParams) -> Result<Nominal, String> {
-    for (name, v) in p.named() {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(format!(
-                "nominal parameter {name} = {v:?} must be finite and >= 0"
-            ));
-        }
-    }
     let lin = p.linearised();
-    let (j11, j12, j22) = (lin.j[(0, 0)], lin.j[(0, 1)], lin.j[(1, 1)]);
-    let det = j11 * j22 - j12 * j12;
-    if !(j11 > 0.0 && det > 0.0 && det.is_finite()) {
+    if p.check_mass_matrix().is_err() {
+        let (j11, j12, j22) = (lin.j[(0, 0)], lin.j[(0, 1)], lin.j[(1, 1)]);
         return Err(format!(
             "nominal inertia matrix J = [[{j11:?}, {j12:?}], [{j12:?}, {j22:?}]] is not \
              positive definite"

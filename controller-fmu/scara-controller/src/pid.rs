@@ -11,8 +11,8 @@
 
 use crate::lti::{Lti, NW, NZ};
 
-/// One joint's PID gains.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One joint's PID gains (`Default`: all zero).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Gains {
     /// Proportional gain [N·m/rad].
     pub kp: f64,

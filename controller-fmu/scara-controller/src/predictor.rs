@@ -67,8 +67,9 @@ pub struct PredictorStep {
 /// a rate of 1 rad/s moves an angle of order 1 by about 5e5 of its last bits.
 pub const MIN_ANCHORED_STEP: f64 = 1e-10;
 
-/// What the predictor carries from one communication point to the next.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What the predictor carries from one communication point to the next (`Default`: all
+/// zero, [`PredictorState::at_rest`] at zero angles).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PredictorState {
     /// The angles `θ̂_k` predicted for the current point (rad).
     pub predicted: Vector2<f64>,
@@ -80,6 +81,9 @@ pub struct PredictorState {
 }
 
 impl PredictorState {
+    /// How many numbers [`PredictorState::to_array`] gives.
+    pub const LEN: usize = 10;
+
     /// Before the first step: the angles `y` (as measured so far) and the model at rest.
     pub fn at_rest(y: Vector2<f64>) -> PredictorState {
         PredictorState {
@@ -115,7 +119,7 @@ impl PredictorState {
     }
 
     /// The ten numbers of the state, for the serialized FMU state.
-    pub fn to_array(&self) -> [f64; 10] {
+    pub fn to_array(&self) -> [f64; Self::LEN] {
         let (p, g, o, f) = (
             self.predicted,
             self.rate_gain,
@@ -137,7 +141,7 @@ impl PredictorState {
     }
 
     /// The inverse of [`PredictorState::to_array`].
-    pub fn from_array(a: [f64; 10]) -> PredictorState {
+    pub fn from_array(a: [f64; Self::LEN]) -> PredictorState {
         PredictorState {
             predicted: Vector2::new(a[0], a[1]),
             rate_gain: Matrix2::new(a[2], a[4], a[3], a[5]),

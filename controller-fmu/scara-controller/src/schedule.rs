@@ -49,62 +49,66 @@
 
 use nalgebra::Vector2;
 
-/// `master_algorithm`: the co-simulation master the controller assumes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Algorithm {
-    /// Detected from the calls and the angles' response (the default).
-    Auto,
-    /// The angles of `t_k` are set before the torques are read; direct feedthrough.
-    GaussSeidel,
-    /// Every output is read before any input is set: the torques act one step late unless
-    /// predicted (the one-step Smith predictor of [`crate::predictor`]).
-    Jacobi,
-    /// Sequential, outputs read after each FMU's step, the plant stepped first: the angles set
-    /// before the controller's step from `t_k` are the plant's at `t_{k+1}`.
-    StaggeredPlantFirst,
-    /// Sequential, the controller stepped first: the torques read after its step to `t_{k+1}`
-    /// are held by the plant over `[t_k, t_{k+1}]`.
-    StaggeredControllerFirst,
+use crate::variables::MasterDelay;
+
+fmi2_export::enumerated! {
+    /// `master_algorithm` (row `MASTER_ALGORITHM`): the co-simulation master the controller
+    /// assumes.
+    #[derive(Default)]
+    pub enum Algorithm {
+        /// Detected from the calls and the angles' response (the default).
+        #[default]
+        Auto = 0,
+        /// The angles of `t_k` are set before the torques are read; direct feedthrough.
+        GaussSeidel = 1,
+        /// Every output is read before any input is set: the torques act one step late unless
+        /// predicted (the one-step Smith predictor of [`crate::predictor`]).
+        Jacobi = 2,
+        /// Sequential, outputs read after each FMU's step, the plant stepped first: the angles
+        /// set before the controller's step from `t_k` are the plant's at `t_{k+1}`.
+        StaggeredPlantFirst = 3,
+        /// Sequential, the controller stepped first: the torques read after its step to
+        /// `t_{k+1}` are held by the plant over `[t_k, t_{k+1}]`.
+        StaggeredControllerFirst = 4,
+    }
 }
 
-/// The values of `master_algorithm`.
+/// The values of `master_algorithm` ([`Algorithm`]) and `master_delay` ([`MasterDelay`]) as
+/// the Integers a master sets.
 pub mod value {
-    pub const AUTO: i32 = 0;
-    pub const GAUSS_SEIDEL: i32 = 1;
-    pub const JACOBI: i32 = 2;
-    pub const STAGGERED_PLANT_FIRST: i32 = 3;
-    pub const STAGGERED_CONTROLLER_FIRST: i32 = 4;
+    use super::{Algorithm, MasterDelay};
+    pub const AUTO: i32 = Algorithm::Auto as i32;
+    pub const GAUSS_SEIDEL: i32 = Algorithm::GaussSeidel as i32;
+    pub const JACOBI: i32 = Algorithm::Jacobi as i32;
+    pub const STAGGERED_PLANT_FIRST: i32 = Algorithm::StaggeredPlantFirst as i32;
+    pub const STAGGERED_CONTROLLER_FIRST: i32 = Algorithm::StaggeredControllerFirst as i32;
     /// `master_delay` left at its start value: `master_algorithm` decides.
-    pub const DELAY_UNSET: i32 = -1;
+    pub const DELAY_UNSET: i32 = MasterDelay::Unset as i32;
 }
 
 impl Algorithm {
-    /// The algorithm `master_delay` (−1: unset, 0, 1) and `master_algorithm` (0..=4) select,
-    /// or why they contradict each other. `master_delay`, the older form, pins Gauss-Seidel
-    /// (0) or Jacobi (1); set together with `master_algorithm`, both must say the same.
-    pub fn from_params(master_delay: i32, master_algorithm: i32) -> Result<Algorithm, String> {
-        use value::*;
-        let algorithm = match master_algorithm {
-            AUTO => Algorithm::Auto,
-            GAUSS_SEIDEL => Algorithm::GaussSeidel,
-            JACOBI => Algorithm::Jacobi,
-            STAGGERED_PLANT_FIRST => Algorithm::StaggeredPlantFirst,
-            STAGGERED_CONTROLLER_FIRST => Algorithm::StaggeredControllerFirst,
-            a => return Err(format!("master_algorithm = {a} is not one of 0..=4")),
-        };
+    /// The algorithm `master_delay` and `master_algorithm` select, or why they contradict
+    /// each other: the one place `master_delay` is interpreted. `master_delay`, the older
+    /// form, pins Gauss-Seidel (0) or Jacobi (1); set together with `master_algorithm`, both
+    /// must say the same.
+    pub fn from_params(
+        master_delay: MasterDelay,
+        master_algorithm: Algorithm,
+    ) -> Result<Algorithm, String> {
         let pinned = match master_delay {
-            DELAY_UNSET => return Ok(algorithm),
-            0 => Algorithm::GaussSeidel,
-            1 => Algorithm::Jacobi,
-            d => return Err(format!("master_delay = {d} is not one of -1, 0, 1")),
+            MasterDelay::Unset => return Ok(master_algorithm),
+            MasterDelay::GaussSeidel => Algorithm::GaussSeidel,
+            MasterDelay::Jacobi => Algorithm::Jacobi,
         };
-        if algorithm == Algorithm::Auto || algorithm == pinned {
+        if master_algorithm == Algorithm::Auto || master_algorithm == pinned {
             Ok(pinned)
         } else {
             Err(format!(
-                "master_delay = {master_delay} and master_algorithm = {master_algorithm} \
-                 contradict each other: set one of them (master_delay, the older form, means \
-                 master_algorithm = 1 for 0 and 2 for 1; leave it at -1)"
+                "master_delay = {} and master_algorithm = {} contradict each other: set one \
+                 of them (master_delay, the older form, means master_algorithm = 1 for 0 and 2 \
+                 for 1; leave it at -1)",
+                i32::from(master_delay),
+                i32::from(master_algorithm)
             ))
         }
     }
@@ -632,8 +636,11 @@ impl Detection {
         }
     }
 
+    /// How many bytes [`Detection::to_bytes`] gives.
+    pub const BYTES: usize = 11;
+
     /// The flags as bytes, for the FMU state (with `evidence.noise` as a number).
-    pub fn to_bytes(&self) -> [u8; 11] {
+    pub fn to_bytes(&self) -> [u8; Self::BYTES] {
         let pattern = |p: Option<Pattern>| match p {
             None => 0,
             Some(Pattern::SetThenRead) => 1,
@@ -657,7 +664,7 @@ impl Detection {
 
     /// The inverse of [`Detection::to_bytes`] with the evidence's `noise`, or why the bytes
     /// are not one.
-    pub fn from_bytes(b: [u8; 11], noise: f64) -> Result<Detection, String> {
+    pub fn from_bytes(b: [u8; Self::BYTES], noise: f64) -> Result<Detection, String> {
         let flag = |v: u8, what: &str| match v {
             0 => Ok(false),
             1 => Ok(true),
@@ -706,19 +713,22 @@ mod tests {
 
     #[test]
     fn master_delay_pins_and_must_agree() {
-        use value::*;
-        assert_eq!(Algorithm::from_params(-1, 0), Ok(Algorithm::Auto));
-        assert_eq!(Algorithm::from_params(0, 0), Ok(Algorithm::GaussSeidel));
-        assert_eq!(Algorithm::from_params(1, 0), Ok(Algorithm::Jacobi));
-        assert_eq!(Algorithm::from_params(1, JACOBI), Ok(Algorithm::Jacobi));
+        use Algorithm::*;
+        let from = |d: i32, a: i32| {
+            Algorithm::from_params(MasterDelay::try_from(d)?, Algorithm::try_from(a)?)
+        };
+        assert_eq!(from(-1, 0), Ok(Auto));
+        assert_eq!(from(0, 0), Ok(GaussSeidel));
+        assert_eq!(from(1, 0), Ok(Jacobi));
+        assert_eq!(from(1, value::JACOBI), Ok(Jacobi));
         assert_eq!(
-            Algorithm::from_params(-1, STAGGERED_CONTROLLER_FIRST),
-            Ok(Algorithm::StaggeredControllerFirst)
+            from(-1, value::STAGGERED_CONTROLLER_FIRST),
+            Ok(StaggeredControllerFirst)
         );
-        let e = Algorithm::from_params(0, STAGGERED_PLANT_FIRST).unwrap_err();
+        let e = from(0, value::STAGGERED_PLANT_FIRST).unwrap_err();
         assert!(e.contains("contradict"), "{e}");
-        assert!(Algorithm::from_params(2, 0).is_err());
-        assert!(Algorithm::from_params(-1, 5).is_err());
+        assert!(from(2, 0).is_err());
+        assert!(from(-1, 5).is_err());
     }
 
     #[test]

@@ -6,8 +6,7 @@
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraController`].
 
 use model_description::{
-    Causality, DefaultExperiment, Dependencies, Initial, ModelInfo, Unit, VarType, Variability,
-    Variable, units,
+    Causality, DefaultExperiment, Dependencies, Initial, VarType, Variability, Variable,
 };
 use scara_robot::ScaraParams;
 
@@ -17,26 +16,80 @@ use crate::schedule;
 /// Table 2 of the paper: the start values of the nominal model.
 const T2: ScaraParams = ScaraParams::TABLE2;
 
-/// `mode`: which control law.
+fmi2_export::enumerated! {
+    /// `mode` (row `MODE`): which control law.
+    #[derive(Default)]
+    pub enum Mode {
+        /// Internal Model Control (paper section 3).
+        #[default]
+        Imc = 1,
+        /// The PID of Table 3.
+        Pid = 2,
+    }
+}
+
+fmi2_export::enumerated! {
+    /// `structure` (row `STRUCTURE`): which realisation of the IMC law.
+    #[derive(Default)]
+    pub enum Structure {
+        /// The classical equivalent `C = Q (I - P~ Q)^-1` (internally stable).
+        #[default]
+        Classical = 1,
+        /// The literal IMC with the internal model `P~` in parallel (marginally stable).
+        Literal = 2,
+    }
+}
+
+fmi2_export::enumerated! {
+    /// `reference` (row `REFERENCE`): where the reference angles come from.
+    #[derive(Default)]
+    pub enum ReferenceSource {
+        /// The internal step at `step_time` to `(step_theta1, step_theta2)`.
+        #[default]
+        InternalStep = 1,
+        /// The inputs `theta1_ref`, `theta2_ref`.
+        External = 2,
+    }
+}
+
+fmi2_export::enumerated! {
+    /// `master_delay` (row `MASTER_DELAY`), the older form of `master_algorithm`
+    /// ([`crate::schedule::Algorithm::from_params`] interprets it, the one place).
+    #[derive(Default)]
+    pub enum MasterDelay {
+        /// Left at its start value: `master_algorithm` decides.
+        #[default]
+        Unset = -1,
+        /// Pins Gauss-Seidel (the torques use the angles set at the same point).
+        GaussSeidel = 0,
+        /// Pins Jacobi (every torque uses the angles predicted one step ahead).
+        Jacobi = 1,
+    }
+}
+
+/// The values of `mode` as the Integers a master sets ([`Mode`]).
 pub mod mode {
-    pub const IMC: i32 = 1;
-    pub const PID: i32 = 2;
+    use super::Mode;
+    pub const IMC: i32 = Mode::Imc as i32;
+    pub const PID: i32 = Mode::Pid as i32;
 }
 
-/// `structure`: which realisation of the IMC law.
+/// The values of `structure` as the Integers a master sets ([`Structure`]).
 pub mod structure {
-    pub const CLASSICAL: i32 = 1;
-    pub const LITERAL: i32 = 2;
+    use super::Structure;
+    pub const CLASSICAL: i32 = Structure::Classical as i32;
+    pub const LITERAL: i32 = Structure::Literal as i32;
 }
 
-/// `reference`: where the reference angles come from.
+/// The values of `reference` as the Integers a master sets ([`ReferenceSource`]).
 pub mod reference {
-    pub const INTERNAL_STEP: i32 = 1;
-    pub const EXTERNAL: i32 = 2;
+    use super::ReferenceSource;
+    pub const INTERNAL_STEP: i32 = ReferenceSource::InternalStep as i32;
+    pub const EXTERNAL: i32 = ReferenceSource::External as i32;
 }
 
 /// The largest supported `master_delay` (communication steps).
-pub const MASTER_DELAY_MAX: i32 = 1;
+pub const MASTER_DELAY_MAX: i32 = MasterDelay::Jacobi as i32;
 
 /// The largest `master_algorithm` ([`crate::schedule::value`]).
 pub const MASTER_ALGORITHM_MAX: i32 = crate::schedule::value::STAGGERED_CONTROLLER_FIRST;
@@ -175,6 +228,22 @@ const fn tr_effective(name: &'static str, description: &'static str) -> Variable
 
 fmi2_export::declare_variables! {
     model ScaraController;
+    /// The `ScaraController` FMU.
+    info CONTROLLER {
+        model_name: "ScaraController",
+        model_identifier: "ScaraController",
+        guid: "{8587f33b-f4e1-4fb3-a888-7e1d0f65439e}",
+        description: "IMC position controller of the two-link SCARA robot with IMC filter and \
+                      reference filter (section 3 of 'Position Control of 2-Link SCARA Robot by \
+                      using Internal Model Control'); PID of Table 3 selectable",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.001,
+        },
+        enum_types: &[],
+    }
     THETA1 = 1: input(
         "theta1",
         "Measured absolute angle of link 1 (from the plant)",
@@ -229,29 +298,29 @@ fmi2_export::declare_variables! {
         "Control law: 1 = IMC (Internal Model Control, paper section 3), 2 = PID (paper Table 3)",
         mode::IMC,
         mode::PID,
-    ) => integer |m| m.p.mode;
+    ) => enumerated |m| m.p.mode;
     STRUCTURE = 31: switch(
         "structure",
         "IMC realisation: 1 = classical equivalent C = Q (I - P~ Q)^-1 (internally stable), 2 = literal IMC with the internal model P~ in parallel (marginally stable)",
         structure::CLASSICAL,
         structure::LITERAL,
-    ) => integer |m| m.p.structure;
+    ) => enumerated |m| m.p.structure;
     REFERENCE = 32: switch(
         "reference",
         "Reference source: 1 = internal step at step_time to (step_theta1, step_theta2), 2 = external inputs theta1_ref, theta2_ref",
         reference::INTERNAL_STEP,
         reference::EXTERNAL,
-    ) => integer |m| m.p.reference;
+    ) => enumerated |m| m.p.reference;
     MASTER_DELAY = 33: Variable::parameter(
         "master_delay",
         "The older form of master_algorithm, for parameter sets that pin it: -1 (default) = as master_algorithm; 0 = Gauss-Seidel (the torques use the angles set at the same point); 1 = Jacobi (every torque uses the angles predicted one step ahead with the internal model)",
         VarType::integer(schedule::value::DELAY_UNSET, schedule::value::DELAY_UNSET, MASTER_DELAY_MAX),
-    ) => integer |m| m.p.master_delay;
+    ) => enumerated |m| m.p.master_delay;
     MASTER_ALGORITHM = 34: Variable::parameter(
         "master_algorithm",
         "The co-simulation master's algorithm: 0 (default) = automatic, detected from the order of the master's calls and the angles' response; 1 = Gauss-Seidel (angles set before the torques are read); 2 = Jacobi (torques read before the angles are set, predicted one step ahead); 3 = staggered, plant stepped first; 4 = staggered, controller stepped first (outputs read after each FMU's step)",
         VarType::integer(schedule::value::AUTO, schedule::value::AUTO, MASTER_ALGORITHM_MAX),
-    ) => integer |m| m.p.master_algorithm;
+    ) => enumerated |m| m.p.master_algorithm;
     LAMBDA1 = 40: Variable::parameter(
         "lambda1",
         "IMC filter time constant of joint 1 (> 0)",
@@ -386,36 +455,28 @@ fmi2_export::declare_variables! {
     ) => real |m| m.p.step_theta[1];
 }
 
-/// The units the controller's variables use, in `<UnitDefinitions>` order.
-pub const UNITS: &[Unit] = &[
-    units::S,
-    units::RAD,
-    units::M,
-    units::KG,
-    units::N_M,
-    units::KG_M2,
-    units::KG_M2_PER_S,
-    units::PER_S,
-    units::N_M_PER_RAD,
-    units::N_M_PER_RAD_S,
-    units::N_M_S_PER_RAD,
-];
+#[cfg(test)]
+mod tests {
+    use fmi2_export::variables::check_enumerated;
 
-/// The `ScaraController` FMU.
-pub const CONTROLLER: ModelInfo = ModelInfo {
-    model_name: "ScaraController",
-    model_identifier: "ScaraController",
-    guid: "{8587f33b-f4e1-4fb3-a888-7e1d0f65439e}",
-    description: "IMC position controller of the two-link SCARA robot with IMC filter and \
-                  reference filter (section 3 of 'Position Control of 2-Link SCARA Robot by \
-                  using Internal Model Control'); PID of Table 3 selectable",
-    version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.001,
-    },
-    enum_types: &[],
-    units: UNITS,
-    variables: VARIABLES,
-};
+    use super::*;
+    use crate::schedule::Algorithm;
+
+    /// Each switch's enum covers exactly its row's `min..=max` and round-trips through the
+    /// generated accessors.
+    #[test]
+    fn the_enums_are_the_rows_values() {
+        fn values<E: Copy>(all: &[E]) -> Vec<i32>
+        where
+            i32: From<E>,
+        {
+            all.iter().map(|&e| i32::from(e)).collect()
+        }
+        let check = check_enumerated::<ScaraController>;
+        check(vr::MODE, &values(Mode::ALL)).unwrap();
+        check(vr::STRUCTURE, &values(Structure::ALL)).unwrap();
+        check(vr::REFERENCE, &values(ReferenceSource::ALL)).unwrap();
+        check(vr::MASTER_DELAY, &values(MasterDelay::ALL)).unwrap();
+        check(vr::MASTER_ALGORITHM, &values(Algorithm::ALL)).unwrap();
+    }
+}

@@ -89,28 +89,22 @@ impl Coefficients {
         }
     }
 
-    /// [`Coefficients::of`], provided `J0(θ)` is symmetric positive definite at every angle.
+    /// [`Coefficients::of`], provided `J0(θ)` is symmetric positive definite at every angle
+    /// ([`ScaraParams::check_mass_matrix`], the one place of that check: `J11 > 0` and
+    /// `J11 J22 - J12² > 0`, the worst angle `|cos(θ2 - θ1)| = 1`).
     ///
-    /// `det J0(θ) = J11 J22 - (J12 c)²` with `c = cos(θ2 - θ1)` and `c² ≤ 1`, so the worst
-    /// angle is `|c| = 1` and the condition is `J11 > 0` and `J11 J22 - J12² > 0`, a property
-    /// of the parameters alone. It also holds in floating point at every stage of the
-    /// integrator: `|fl(J12 c)| ≤ |J12|` (rounding is monotonic), so `fl((J12 c)²) ≤
-    /// fl(J12²)` and `fl(J11 J22 - (J12 c)²) ≥ fl(J11 J22 - J12²) > 0`.
+    /// It also holds in floating point at every stage of the integrator: `|fl(J12 c)| ≤
+    /// |J12|` (rounding is monotonic), so `fl((J12 c)²) ≤ fl(J12²)` and
+    /// `fl(J11 J22 - (J12 c)²) ≥ fl(J11 J22 - J12²) > 0`.
     ///
     /// Errors: [`DynamicsError::NonFinite`] if `J11`, `J12` or `J22` is not finite,
     /// [`DynamicsError::NotPositiveDefinite`] if the condition fails (or `J11 J22 - J12²`
-    /// overflows). Unlike [`ScaraParams::validate`] it does not require non-negative
-    /// parameters.
+    /// overflows). The single parameters' ranges (finite, `>= 0`) are the variable table's
+    /// (`crate::variables`), enforced by the export layer on every Set and restore; this
+    /// check does not need them.
     pub fn checked(p: &ScaraParams) -> Result<Coefficients, DynamicsError> {
-        let k = Coefficients::of(p);
-        if !(k.j11.is_finite() && k.j12.is_finite() && k.j22.is_finite()) {
-            return Err(DynamicsError::NonFinite);
-        }
-        let worst_det = k.j11 * k.j22 - k.j12 * k.j12;
-        if !(k.j11 > 0.0 && worst_det.is_finite() && worst_det > 0.0) {
-            return Err(DynamicsError::NotPositiveDefinite);
-        }
-        Ok(k)
+        p.check_mass_matrix()?;
+        Ok(Coefficients::of(p))
     }
 
     /// The joint accelerations `θ̈ = J0(θ)⁻¹ (τ - D0(θ) θ̇² - F0 θ̇)` [rad/s²].

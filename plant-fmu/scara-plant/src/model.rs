@@ -7,12 +7,16 @@ use fmi2_export::{CoSimModel, ModelError, Severity, StateFormatError, StateReade
 use model_description::ModelInfo;
 use nalgebra::Vector2;
 
-use crate::dynamics::{Coefficients, DynamicsError, ScaraParams, tip_position};
+use crate::dynamics::{Coefficients, ScaraParams, tip_position};
 use crate::integrator::{MAX_SUBSTEPS, State, integrate_with_coefficients};
 use crate::stamp::StampedTorque;
 
 /// The `ScaraPlant` FMU model.
-#[derive(Debug, Clone)]
+///
+/// `Default` is neutral (zeros, `false`, Table 2 for the parameters): the export layer
+/// applies the start values of the variable table over it, the single source of truth
+/// (`fmi2_export::at_start` gives the plant as instantiated).
+#[derive(Debug, Clone, Default)]
 pub struct ScaraPlant {
     pub(crate) params: ScaraParams,
     /// `[theta1_start, theta2_start, omega1_start, omega2_start]`.
@@ -36,45 +40,10 @@ pub struct ScaraPlant {
     x: State,
     initialized: bool,
     /// [`Coefficients::checked`] of `params`, built when the parameters become fixed
-    /// (`exit_initialization`, `read_state`): the parameters are `variability="fixed"`, so
-    /// they cannot change while the plant steps, and `do_step` does not rebuild them.
-    coefficients: Result<Coefficients, DynamicsError>,
-}
-
-impl Default for ScaraPlant {
-    /// An empty plant (all zero): the export layer applies the start values of the variable
-    /// table over it, which are the single source of truth (`fmi2_export::at_start` gives
-    /// the plant as instantiated).
-    fn default() -> Self {
-        ScaraPlant {
-            params: ScaraParams {
-                m1: 0.0,
-                m2: 0.0,
-                l1: 0.0,
-                l2: 0.0,
-                f1: 0.0,
-                f2: 0.0,
-                h1: 0.0,
-                h2: 0.0,
-            },
-            start: State::zeros(),
-            max_step: 0.0,
-            given: StampedTorque {
-                tau: Vector2::zeros(),
-                time: 0.0,
-            },
-            previous: StampedTorque {
-                tau: Vector2::zeros(),
-                time: 0.0,
-            },
-            early_seen: false,
-            early_note: false,
-            early_at: 0.0,
-            x: State::zeros(),
-            initialized: false,
-            coefficients: Err(DynamicsError::NotPositiveDefinite),
-        }
-    }
+    /// (`exit_initialization`, `read_state`; `None` before, or if the check fails): the
+    /// parameters are `variability="fixed"`, so they cannot change while the plant steps,
+    /// and `do_step` does not rebuild them.
+    coefficients: Option<Coefficients>,
 }
 
 impl ScaraPlant {
@@ -99,10 +68,11 @@ impl CoSimModel for ScaraPlant {
     const INFO: &'static ModelInfo = &PLANT;
 
     fn exit_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
-        self.params
-            .validate()
+        // Each parameter is within its row's range (finite, >= 0: checked by the export
+        // layer on every Set); what is left is the physics: J0 positive definite.
+        let k = Coefficients::checked(&self.params)
             .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?;
-        self.coefficients = Coefficients::checked(&self.params);
+        self.coefficients = Some(k);
         self.x = self.start;
         self.previous = self.given;
         self.early_seen = false;
@@ -119,8 +89,14 @@ impl CoSimModel for ScaraPlant {
                 self.max_step
             )));
         }
+        // Built when the parameters became fixed; else (a restored state that was not
+        // initialized) the check's verdict on the parameters, as at that restore.
+        let k = match self.coefficients {
+            Some(k) => Ok(k),
+            None => Coefficients::checked(&self.params),
+        };
         let (tau, early) = self.previous.for_step(&self.given, t, h);
-        match integrate_with_coefficients(&self.coefficients, &self.x, &tau, h, self.max_step) {
+        match integrate_with_coefficients(&k, &self.x, &tau, h, self.max_step) {
             Ok(next) => {
                 self.x = next;
                 self.previous = self.given;
@@ -159,43 +135,38 @@ impl CoSimModel for ScaraPlant {
     }
 
     fn write_state(&self, w: &mut StateWriter) {
-        for v in self.x.iter() {
-            w.f64(*v);
-        }
-        for v in [
-            self.previous.tau[0],
-            self.previous.tau[1],
-            self.previous.time,
-            self.early_at,
-        ] {
-            w.f64(v);
-        }
-        w.bool(self.early_seen);
-        w.bool(self.early_note);
-        w.bool(self.initialized);
+        self.write_own_state(w);
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
         // The parameters, start values, max_step, torques and their stamp are restored (and
         // checked as `fmi2SetReal` checks them) by the export layer; the state `x` and the
         // torques of the last step are the plant's own and only need to be finite.
-        let mut f = |what: &str| r.finite_f64(what);
-        self.x = State::new(f("theta1")?, f("theta2")?, f("omega1")?, f("omega2")?);
-        let tau = Vector2::new(f("previous tau1")?, f("previous tau2")?);
-        self.previous = StampedTorque {
-            tau,
-            time: f("previous tau_time")?,
-        };
-        self.early_at = f("first early torques")?;
-        self.early_seen = r.bool("early torques seen")?;
-        self.early_note = r.bool("early torques note")?;
-        self.initialized = r.bool("initialized")?;
-        self.coefficients = Coefficients::checked(&self.params);
+        self.read_own_state(r)?;
+        let k = Coefficients::checked(&self.params);
         if self.initialized {
-            self.params
-                .validate()
-                .map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+            k.map_err(|e| StateFormatError(format!("parameters: {e}")))?;
         }
+        self.coefficients = k.ok();
         Ok(())
+    }
+}
+
+// The plant's own state, in serialized order (the parameters, start values, max_step,
+// torques and their stamp are the variable table's, written by the export layer): the state
+// `x` and the torques of the last step only need to be finite.
+fmi2_export::model_state! {
+    ScaraPlant |m| {
+        finite "theta1" => m.x[0];
+        finite "theta2" => m.x[1];
+        finite "omega1" => m.x[2];
+        finite "omega2" => m.x[3];
+        finite "previous tau1" => m.previous.tau[0];
+        finite "previous tau2" => m.previous.tau[1];
+        finite "previous tau_time" => m.previous.time;
+        finite "first early torques" => m.early_at;
+        bool "early torques seen" => m.early_seen;
+        bool "early torques note" => m.early_note;
+        bool "initialized" => m.initialized;
     }
 }

@@ -25,8 +25,9 @@
 use fmi2_export::exports::TIME_TOLERANCE;
 use nalgebra::Vector2;
 
-/// The torques the plant was given at the last step, with their stamp.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The torques the plant was given at the last step, with their stamp (`Default`: zero
+/// torques stamped 0 s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StampedTorque {
     /// `[tau1, tau2]` (N·m).
     pub tau: Vector2<f64>,

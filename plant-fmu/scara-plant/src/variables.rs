@@ -5,9 +5,7 @@
 //! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraPlant`].
 
-use model_description::{
-    DefaultExperiment, Dependencies, ModelInfo, Unit, VarType, Variable, units,
-};
+use model_description::{DefaultExperiment, Dependencies, VarType, Variable};
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraPlant;
@@ -68,6 +66,22 @@ const TIP_AT_START: Dependencies = Dependencies::On(
 
 fmi2_export::declare_variables! {
     model ScaraPlant;
+    /// The `ScaraPlant` FMU.
+    info PLANT {
+        model_name: "ScaraPlant",
+        model_identifier: "ScaraPlant",
+        guid: "{e77cf2e1-9111-4d39-9976-e21d7430a5aa}",
+        description: "Nonlinear two-link SCARA robot (Lagrange equations 16-21 of 'Position Control \
+                      of 2-Link SCARA Robot by using Internal Model Control'), torques in, joint \
+                      angles, rates and arm-tip position out",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.001,
+        },
+        enum_types: &[],
+    }
     TAU1 = 1: input("tau1", "Generalized torque on the absolute angle theta1 (motor 1)")
         => real |m| m.given.tau[0];
     TAU2 = 2: input("tau2", "Generalized torque on the absolute angle theta2 (motor 2)")
@@ -151,34 +165,3 @@ fmi2_export::declare_variables! {
         },
     ) => real |m| m.max_step;
 }
-
-/// The units the plant's variables use, in `<UnitDefinitions>` order.
-pub const UNITS: &[Unit] = &[
-    units::S,
-    units::RAD,
-    units::RAD_PER_S,
-    units::M,
-    units::KG,
-    units::N_M,
-    units::KG_M2,
-    units::KG_M2_PER_S,
-];
-
-/// The `ScaraPlant` FMU.
-pub const PLANT: ModelInfo = ModelInfo {
-    model_name: "ScaraPlant",
-    model_identifier: "ScaraPlant",
-    guid: "{e77cf2e1-9111-4d39-9976-e21d7430a5aa}",
-    description: "Nonlinear two-link SCARA robot (Lagrange equations 16-21 of 'Position Control \
-                  of 2-Link SCARA Robot by using Internal Model Control'), torques in, joint \
-                  angles, rates and arm-tip position out",
-    version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.001,
-    },
-    enum_types: &[],
-    units: UNITS,
-    variables: VARIABLES,
-};

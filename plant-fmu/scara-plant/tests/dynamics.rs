@@ -10,6 +10,29 @@ use scara_plant::integrator::{self, MAX_SUBSTEPS, State, integrate, substeps};
 use scara_plant::variables::DEFAULT_MAX_STEP;
 use scara_reference::reference;
 
+/// The verdict of the plant's variable table on the parameter set `p`: the ranges of its
+/// rows (finite, `min = 0`), which the export layer enforces on every Set and on every
+/// restored FMU state, checked by the same function (`check_settable_values`). `Err` names
+/// the refused parameter and its rule.
+fn table_verdict(p: &ScaraParams) -> Result<(), String> {
+    use fmi2_export::VariableAccess;
+    use scara_plant::variables::vr;
+    let mut m = fmi2_export::at_start::<scara_plant::ScaraPlant>()?;
+    for (r, v) in [
+        (vr::M1, p.m1),
+        (vr::M2, p.m2),
+        (vr::L1, p.l1),
+        (vr::L2, p.l2),
+        (vr::F1, p.f1),
+        (vr::F2, p.f2),
+        (vr::H1, p.h1),
+        (vr::H2, p.h2),
+    ] {
+        m.set_real(r, v).ok_or("not a Real variable")?;
+    }
+    fmi2_export::exports::check_settable_values(&mut m)
+}
+
 /// RK4 and DOP853, the comparison methods (shared with `benches/physics.rs`).
 mod tableaus;
 
@@ -113,13 +136,15 @@ fn defaults_are_table_2_and_inertias_are_eqs_18_to_21() {
     assert!((p.j12() - 0.000_501_76).abs() < 1e-17);
     assert!((p.j22() - 0.002_968_309_333_333_333).abs() < 1e-17);
     assert_eq!(to_reference(&p), reference::Params::default());
-    assert_eq!(p.validate(), Ok(()));
+    assert_eq!(table_verdict(&p), Ok(()));
+    assert_eq!(p.check_mass_matrix(), Ok(()));
 }
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
     for p in perturbed() {
-        assert_eq!(p.validate(), Ok(()), "{p:?}");
+        assert_eq!(table_verdict(&p), Ok(()), "{p:?}");
+        assert_eq!(p.check_mass_matrix(), Ok(()), "{p:?}");
         for q in angles() {
             let m = mass_matrix(&p, &q);
             assert_eq!(m[(0, 1)], m[(1, 0)]);
@@ -681,10 +706,8 @@ fn non_finite_inputs_give_errors_not_panics() {
                 &mut b.m1, &mut b.m2, &mut b.l1, &mut b.l2, &mut b.f1, &mut b.f2, &mut b.h1,
                 &mut b.h2,
             ][field] = bad;
-            assert!(matches!(
-                b.validate(),
-                Err(DynamicsError::InvalidParameter(_))
-            ));
+            let refused = table_verdict(&b).unwrap_err();
+            assert!(refused.contains("not a finite number"), "{refused}");
             assert!(integrate(&b, &x, &ok_tau, 1e-3, DEFAULT_MAX_STEP).is_err());
         }
         for h in [bad, -1e-3] {
@@ -711,9 +734,10 @@ fn non_finite_inputs_give_errors_not_panics() {
 #[test]
 fn invalid_parameters_are_named_and_non_spd_is_rejected() {
     let d = ScaraParams::default();
-    let err = ScaraParams { l2: -0.1, ..d }.validate().unwrap_err();
-    assert!(matches!(err, DynamicsError::InvalidParameter(s) if s.contains("l2")));
-    assert!(err.to_string().contains("l2"));
+    // A negative parameter: refused by the table, naming it.
+    let err = table_verdict(&ScaraParams { l2: -0.1, ..d }).unwrap_err();
+    assert!(err.starts_with("l2 = -0.1"), "{err}");
+    assert!(err.contains("below min = 0.0"), "{err}");
     let zero = ScaraParams {
         m1: 0.0,
         m2: 0.0,
@@ -724,25 +748,25 @@ fn invalid_parameters_are_named_and_non_spd_is_rejected() {
         h1: 0.0,
         h2: 0.0,
     };
-    assert_eq!(zero.validate(), Err(DynamicsError::NotPositiveDefinite));
+    assert_eq!(table_verdict(&zero), Ok(()));
     assert_eq!(
-        ScaraParams {
-            m1: 0.0,
-            m2: 0.0,
-            ..d
-        }
-        .validate(),
-        Ok(())
+        zero.check_mass_matrix(),
+        Err(DynamicsError::NotPositiveDefinite)
     );
-    assert_eq!(
-        ScaraParams {
-            m1: 1e300,
-            l1: 1e10,
-            ..d
-        }
-        .validate(),
-        Err(DynamicsError::NonFinite)
-    );
+    let massless = ScaraParams {
+        m1: 0.0,
+        m2: 0.0,
+        ..d
+    };
+    assert_eq!(table_verdict(&massless), Ok(()));
+    assert_eq!(massless.check_mass_matrix(), Ok(()));
+    let overflow = ScaraParams {
+        m1: 1e300,
+        l1: 1e10,
+        ..d
+    };
+    assert_eq!(table_verdict(&overflow), Ok(()));
+    assert_eq!(overflow.check_mass_matrix(), Err(DynamicsError::NonFinite));
     // Negative motor inertias chosen so J0 is SPD only away from parallel links:
     // J11 J22 < J12² but J11, J22 > 0.
     let p = ScaraParams {
@@ -752,10 +776,8 @@ fn invalid_parameters_are_named_and_non_spd_is_rejected() {
         ..d
     };
     assert!(p.j11() > 0.0 && p.j22() > 0.0 && p.j11() * p.j22() < p.j12() * p.j12());
-    assert!(matches!(
-        p.validate(),
-        Err(DynamicsError::InvalidParameter(_))
-    ));
+    let err = table_verdict(&p).unwrap_err();
+    assert!(err.starts_with("h1 = -0.00015"), "{err}");
     let zero_v = Vector2::zeros();
     assert_eq!(
         forward_dynamics(&p, &Vector2::new(0.3, 0.3), &zero_v, &zero_v),

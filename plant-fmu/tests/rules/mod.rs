@@ -14,6 +14,9 @@ pub const STEP_COST_LIMIT: f64 = 20_000.0;
 #[derive(Debug)]
 pub struct PlantRules;
 
+/// The rules the tests and the fuzz target use.
+pub const RULES: PlantRules = PlantRules;
+
 impl ModelRules for PlantRules {
     /// With moderate parameters (masses, lengths and inertias within 1e-3..1e3, friction
     /// within 0..1e3) ExitInitializationMode must succeed; otherwise it may refuse them.

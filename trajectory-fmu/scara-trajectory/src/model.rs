@@ -11,7 +11,10 @@ use crate::variables::TRAJECTORY;
 
 /// The `ScaraTrajectory` FMU model. Its only state is the time `t`; everything else is
 /// derived from the parameters (`Trajectory::new`) and re-derived when a state is restored.
-#[derive(Debug, Clone)]
+///
+/// `Default` is neutral (zeros, no trajectory): the export layer applies the start values of
+/// the variable table over it, the single source of truth (`fmi2_export::at_start`).
+#[derive(Debug, Clone, Default)]
 pub struct ScaraTrajectory {
     /// The parameters.
     pub(crate) spec: Spec,
@@ -21,35 +24,6 @@ pub struct ScaraTrajectory {
     traj: Option<Trajectory>,
     /// The reference at `t`, once initialized.
     out: Reference,
-}
-
-impl Default for ScaraTrajectory {
-    /// An empty model (all zero): the export layer applies the start values of the variable
-    /// table over it, which are the single source of truth (`fmi2_export::at_start`).
-    fn default() -> Self {
-        ScaraTrajectory {
-            spec: Spec {
-                path: 0,
-                elbow: 0,
-                l: [0.0; 2],
-                theta_start: [0.0; 2],
-                end: [0.0; 2],
-                t_start: 0.0,
-                duration: 0.0,
-                center: [0.0; 2],
-                period: 0.0,
-                turns: 0.0,
-                margin: 0.0,
-            },
-            t: 0.0,
-            traj: None,
-            out: Reference {
-                theta: [0.0; 2],
-                omega: [0.0; 2],
-                p: [0.0; 2],
-            },
-        }
-    }
 }
 
 impl ScaraTrajectory {
@@ -75,6 +49,20 @@ impl ScaraTrajectory {
     /// The checked trajectory, once initialized.
     pub fn trajectory(&self) -> Option<&Trajectory> {
         self.traj.as_ref()
+    }
+}
+
+impl Spec {
+    /// Every value of the spec against the rules `fmi2SetReal`/`fmi2SetInteger` apply to it,
+    /// by the same function (`fmi2_export::exports::check_settable_values`: finite, the
+    /// variable table's `min`/`max`, strict where declared): what [`Trajectory::new`] relies
+    /// on, for a spec built by hand. `Err` names the variable and the rule.
+    pub fn check_values(&self) -> Result<(), String> {
+        let mut m = ScaraTrajectory {
+            spec: *self,
+            ..ScaraTrajectory::default()
+        };
+        fmi2_export::exports::check_settable_values(&mut m)
     }
 }
 
@@ -116,8 +104,11 @@ impl CoSimModel for ScaraTrajectory {
     }
 
     fn write_state(&self, w: &mut StateWriter) {
-        w.f64(self.t);
-        w.bool(self.traj.is_some());
+        Saved {
+            t: self.t,
+            initialized: self.traj.is_some(),
+        }
+        .write_own_state(w);
     }
 
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
@@ -125,8 +116,9 @@ impl CoSimModel for ScaraTrajectory {
         // `fmi2SetReal`/`fmi2SetInteger` (finite, min/max of the variable table); the time
         // must be finite, and an initialized state re-derives (and so re-checks) the
         // trajectory exactly as fmi2ExitInitializationMode does.
-        let t = r.finite_f64("time")?;
-        let initialized = r.bool("initialized")?;
+        let mut saved = Saved::default();
+        saved.read_own_state(r)?;
+        let Saved { t, initialized } = saved;
         if initialized {
             let traj = Trajectory::new(&self.spec).map_err(|e| StateFormatError(format!("{e}")))?;
             let out = traj.at(t);
@@ -142,5 +134,21 @@ impl CoSimModel for ScaraTrajectory {
         }
         self.t = t;
         Ok(())
+    }
+}
+
+/// The trajectory's own FMU state (everything else is derived from the parameters): the time
+/// and whether the trajectory was built, in the order of the `model_state!` list below.
+#[derive(Debug, Default)]
+struct Saved {
+    /// The current communication point (s).
+    t: f64,
+    initialized: bool,
+}
+
+fmi2_export::model_state! {
+    Saved |s| {
+        finite "time" => s.t;
+        bool "initialized" => s.initialized;
     }
 }

@@ -8,36 +8,68 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-/// `path`: which motion.
-pub mod path_kind {
-    /// Stay at the start pose.
-    pub const HOLD: i32 = 1;
-    /// Straight line from the start point to `(x_end, y_end)`.
-    pub const LINE: i32 = 2;
-    /// Circle around `(x_center, y_center)` through the start point.
-    pub const CIRCLE: i32 = 3;
+fmi2_export::enumerated! {
+    /// `path` (row `PATH` of `crate::variables`): which motion.
+    #[derive(Default)]
+    pub enum PathKind {
+        /// Stay at the start pose.
+        #[default]
+        Hold = 1,
+        /// Straight line from the start point to `(x_end, y_end)`.
+        Line = 2,
+        /// Circle around `(x_center, y_center)` through the start point.
+        Circle = 3,
+    }
 }
 
-/// `elbow`: which inverse-kinematics branch.
+fmi2_export::enumerated! {
+    /// `elbow` (row `ELBOW` of `crate::variables`): which inverse-kinematics branch.
+    #[derive(Default)]
+    pub enum Elbow {
+        /// The branch of the start pose.
+        #[default]
+        Start = 0,
+        /// `θ2 − θ1` in `(0, π)` (modulo 2π).
+        Positive = 1,
+        /// `θ2 − θ1` in `(−π, 0)` (modulo 2π).
+        Negative = 2,
+    }
+}
+
+/// The values of `path` as the Integers a master sets ([`PathKind`]).
+pub mod path_kind {
+    use super::PathKind;
+    /// Stay at the start pose.
+    pub const HOLD: i32 = PathKind::Hold as i32;
+    /// Straight line from the start point to `(x_end, y_end)`.
+    pub const LINE: i32 = PathKind::Line as i32;
+    /// Circle around `(x_center, y_center)` through the start point.
+    pub const CIRCLE: i32 = PathKind::Circle as i32;
+}
+
+/// The values of `elbow` as the Integers a master sets ([`Elbow`]).
 pub mod elbow {
+    use super::Elbow;
     /// The branch of the start pose.
-    pub const START: i32 = 0;
+    pub const START: i32 = Elbow::Start as i32;
     /// `θ2 − θ1` in `(0, π)` (modulo 2π).
-    pub const POSITIVE: i32 = 1;
+    pub const POSITIVE: i32 = Elbow::Positive as i32;
     /// `θ2 − θ1` in `(−π, 0)` (modulo 2π).
-    pub const NEGATIVE: i32 = 2;
+    pub const NEGATIVE: i32 = Elbow::Negative as i32;
 }
 
 /// Bound of the start angles (rad): about 160 000 turns.
 pub const ANGLE_LIMIT: f64 = 1e6;
 
-/// Everything that defines a trajectory: the parameters of the FMU.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Everything that defines a trajectory: the parameters of the FMU, each within the range of
+/// its row in `crate::variables` (`Default`: neutral zeros and each switch's first value, over
+/// which the FMU applies the table's start values).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Spec {
-    /// [`path_kind`].
-    pub path: i32,
-    /// [`elbow`].
-    pub elbow: i32,
+    /// Which motion.
+    pub path: PathKind,
+    /// Which inverse-kinematics branch.
+    pub elbow: Elbow,
     /// Joint-to-centre-of-gravity distances `[l1, l2]` (half the link lengths, m).
     pub l: [f64; 2],
     /// `[theta1_start, theta2_start]` (rad): the pose at and before `t_start`.
@@ -58,8 +90,8 @@ pub struct Spec {
     pub margin: f64,
 }
 
-/// The reference at one time.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The reference at one time (`Default`: all zero).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Reference {
     /// `[theta1_ref, theta2_ref]` (rad).
     pub theta: [f64; 2],
@@ -241,56 +273,19 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// Checks the parameters and fixes the branch and unwrapping: refuses non-finite or
-    /// out-of-range values, an elbow branch that does not contain the start pose and any
-    /// path point outside the reachable annulus
+    /// Checks the path and fixes the branch and unwrapping: refuses link lengths out of the
+    /// representable range, an elbow branch that does not contain the start pose, a
+    /// degenerate circle and any path point outside the reachable annulus
     /// `|L1 − L2| + margin ≤ r ≤ L1 + L2 − margin` (strictly inside `|L1 − L2| < r < L1 + L2`
     /// too, where the Jacobian is regular, which matters for `margin = 0`).
+    ///
+    /// Relies on every value of `spec` being within its row's range (`crate::variables`:
+    /// finite, `l1`, `l2`, `duration`, `period`, `turns` > 0, `margin` >= 0,
+    /// `|theta_start| <= ANGLE_LIMIT`), which the export layer enforces on every Set and on
+    /// every restored FMU state; [`Spec::check_values`] applies the same rules to a spec
+    /// built by hand.
     pub fn new(spec: &Spec) -> Result<Trajectory, TrajectoryError> {
         let err = |m: String| Err(TrajectoryError(m));
-        let finite = [
-            ("l1", spec.l[0]),
-            ("l2", spec.l[1]),
-            ("theta1_start", spec.theta_start[0]),
-            ("theta2_start", spec.theta_start[1]),
-            ("x_end", spec.end[0]),
-            ("y_end", spec.end[1]),
-            ("t_start", spec.t_start),
-            ("duration", spec.duration),
-            ("x_center", spec.center[0]),
-            ("y_center", spec.center[1]),
-            ("period", spec.period),
-            ("turns", spec.turns),
-            ("margin", spec.margin),
-        ];
-        if let Some((name, v)) = finite.iter().find(|(_, v)| !v.is_finite()) {
-            return err(format!("{name} = {v} is not finite"));
-        }
-        let positive = [
-            ("l1", spec.l[0]),
-            ("l2", spec.l[1]),
-            ("duration", spec.duration),
-            ("period", spec.period),
-            ("turns", spec.turns),
-        ];
-        if let Some((name, v)) = positive.iter().find(|(_, v)| *v <= 0.0) {
-            return err(format!("{name} = {v} must be > 0"));
-        }
-        for (name, v) in [
-            ("theta1_start", spec.theta_start[0]),
-            ("theta2_start", spec.theta_start[1]),
-        ] {
-            if v.abs() > ANGLE_LIMIT {
-                return err(format!(
-                    "|{name}| = {} rad is above {ANGLE_LIMIT} rad",
-                    v.abs()
-                ));
-            }
-        }
-        // Finite from here on: plain comparisons decide.
-        if spec.margin < 0.0 {
-            return err(format!("margin = {} must be >= 0", spec.margin));
-        }
         let big_l = [2.0 * spec.l[0], 2.0 * spec.l[1]];
         let reach = big_l[0] + big_l[1];
         if !(reach * reach).is_finite() || !(big_l[0] * big_l[1]).is_normal() {
@@ -327,9 +322,9 @@ impl Trajectory {
             ));
         };
         let sign = match spec.elbow {
-            elbow::START => start_sign,
-            elbow::POSITIVE | elbow::NEGATIVE => {
-                let sign = if spec.elbow == elbow::POSITIVE {
+            Elbow::Start => start_sign,
+            Elbow::Positive | Elbow::Negative => {
+                let sign = if spec.elbow == Elbow::Positive {
                     1.0
                 } else {
                     -1.0
@@ -340,18 +335,17 @@ impl Trajectory {
                          theta2_start - theta1_start = {q0} rad (sin = {sin_q0:.3e}): the \
                          branch does not contain the start pose (use elbow = 0, or a start \
                          pose on that branch)",
-                        spec.elbow,
+                        i32::from(spec.elbow),
                         if sign > 0.0 { "(0, pi)" } else { "(-pi, 0)" },
                     ));
                 }
                 sign
             }
-            e => return err(format!("elbow = {e} is not 0, 1 or 2")),
         };
         let (shape, length) = match spec.path {
-            path_kind::HOLD => (Shape::Hold, spec.duration),
-            path_kind::LINE => (Shape::Line { p0, pe: spec.end }, spec.duration),
-            path_kind::CIRCLE => {
+            PathKind::Hold => (Shape::Hold, spec.duration),
+            PathKind::Line => (Shape::Line { p0, pe: spec.end }, spec.duration),
+            PathKind::Circle => {
                 let c = spec.center;
                 let radius = (p0[0] - c[0]).hypot(p0[1] - c[1]);
                 let length = spec.turns * spec.period;
@@ -380,7 +374,6 @@ impl Trajectory {
                     length,
                 )
             }
-            k => return err(format!("path = {k} is not 1, 2 or 3")),
         };
         let mut traj = Trajectory {
             big_l,

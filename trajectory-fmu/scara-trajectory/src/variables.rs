@@ -5,13 +5,11 @@
 //! [`fmi2_export::declare_variables!`](macro@fmi2_export::declare_variables) block below: its
 //! value reference, its `<ScalarVariable>` row and where it lives in [`ScaraTrajectory`].
 
-use model_description::{
-    DefaultExperiment, Dependencies, ModelInfo, Unit, VarType, Variable, units,
-};
+use model_description::{DefaultExperiment, Dependencies, VarType, Variable};
 use scara_robot::ScaraParams;
 
 use crate::model::ScaraTrajectory;
-pub use crate::path::{elbow, path_kind};
+pub use crate::path::{Elbow, PathKind, elbow, path_kind};
 
 /// Table 2 of the paper: the start values of the link half-lengths.
 const T2: ScaraParams = ScaraParams::TABLE2;
@@ -48,6 +46,22 @@ const TIP_AT_START: Dependencies = Dependencies::On(
 
 fmi2_export::declare_variables! {
     model ScaraTrajectory;
+    /// The `ScaraTrajectory` FMU.
+    info TRAJECTORY {
+        model_name: "ScaraTrajectory",
+        model_identifier: "ScaraTrajectory",
+        guid: "{aefd855e-8f50-4493-90c9-095875494486}",
+        description: "Reference trajectories of the two-link SCARA robot's tip (hold, straight \
+                      line, circle; quintic time law): the joint angles and rates from closed-form \
+                      inverse kinematics, and the tip position",
+        version: env!("CARGO_PKG_VERSION"),
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.001,
+        },
+        enum_types: &[],
+    }
     THETA1_REF = 10: Variable::output(
         "theta1_ref",
         "Reference absolute angle of link 1 from the y axis",
@@ -90,14 +104,14 @@ fmi2_export::declare_variables! {
         path_kind::HOLD,
         path_kind::HOLD,
         path_kind::CIRCLE,
-    ) => integer |m| m.spec.path;
+    ) => enumerated |m| m.spec.path;
     ELBOW = 21: Variable::switch(
         "elbow",
         "Inverse-kinematics branch: 0 = the branch of the start pose, 1 = theta2 - theta1 in (0, pi), 2 = theta2 - theta1 in (-pi, 0); a branch without the start pose is refused",
         elbow::START,
         elbow::START,
         elbow::NEGATIVE,
-    ) => integer |m| m.spec.elbow;
+    ) => enumerated |m| m.spec.elbow;
     L1 = 22: Variable::parameter(
         "l1",
         "Joint-to-centre-of-gravity distance of link 1 (half its length, > 0)",
@@ -165,24 +179,19 @@ fmi2_export::declare_variables! {
     ) => real |m| m.spec.margin;
 }
 
-/// The units the trajectory's variables use, in `<UnitDefinitions>` order.
-pub const UNITS: &[Unit] = &[units::S, units::RAD, units::RAD_PER_S, units::M];
+#[cfg(test)]
+mod tests {
+    use fmi2_export::variables::check_enumerated;
 
-/// The `ScaraTrajectory` FMU.
-pub const TRAJECTORY: ModelInfo = ModelInfo {
-    model_name: "ScaraTrajectory",
-    model_identifier: "ScaraTrajectory",
-    guid: "{aefd855e-8f50-4493-90c9-095875494486}",
-    description: "Reference trajectories of the two-link SCARA robot's tip (hold, straight \
-                  line, circle; quintic time law): the joint angles and rates from closed-form \
-                  inverse kinematics, and the tip position",
-    version: env!("CARGO_PKG_VERSION"),
-    default_experiment: DefaultExperiment {
-        start_time: 0.0,
-        stop_time: 1.0,
-        step_size: 0.001,
-    },
-    enum_types: &[],
-    units: UNITS,
-    variables: VARIABLES,
-};
+    use super::*;
+
+    /// `path` and `elbow`: each enum covers exactly its row's `min..=max` and round-trips
+    /// through the generated accessors.
+    #[test]
+    fn the_enums_are_the_rows_values() {
+        let path: Vec<i32> = PathKind::ALL.iter().map(|&e| i32::from(e)).collect();
+        check_enumerated::<ScaraTrajectory>(vr::PATH, &path).unwrap();
+        let elbow: Vec<i32> = Elbow::ALL.iter().map(|&e| i32::from(e)).collect();
+        check_enumerated::<ScaraTrajectory>(vr::ELBOW, &elbow).unwrap();
+    }
+}

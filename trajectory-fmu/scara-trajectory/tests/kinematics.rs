@@ -37,6 +37,9 @@ fn model(reals: &[(u32, f64)], ints: &[(u32, i32)]) -> Result<ScaraTrajectory, S
     for &(v, x) in ints {
         m.set_integer(v, x).expect("settable");
     }
+    // The ranges of the variable table, as fmi2SetReal/fmi2SetInteger apply them (the path's
+    // constructor relies on them), then the path's own checks.
+    fmi2_export::exports::check_settable_values(&mut m)?;
     m.exit_initialization(0.0).map_err(|e| match e {
         ModelError::Error(s) | ModelError::Discard(s) => s,
     })?;
@@ -484,9 +487,10 @@ fn angles_start_exactly_at_the_start_parameters_whatever_their_turn() {
 fn bad_parameters_are_refused() {
     assert!(model(&[(vr::L1, 1e300)], &[]).is_err());
     assert!(model(&[(vr::MARGIN, 0.2)], &[]).is_err());
-    // Angles so large that θ2 − θ1 is lost (the table bounds them; so does the library).
+    // Angles so large that θ2 − θ1 is lost: the table bounds them.
     let msg = model(&[(vr::THETA1_START, -1e300)], &[]).unwrap_err();
     assert!(msg.contains("theta1_start"), "{msg}");
+    assert!(msg.contains("below min = -1000000.0"), "{msg}");
     model(
         &[(vr::THETA1_START, 1e6 - 1.0), (vr::THETA2_START, 1e6)],
         &[],

@@ -14,5 +14,5 @@ fn main() {
         // The C99 vsnprintf of mingw-w64 (returns the needed length), not msvcrt's.
         build.define("__USE_MINGW_ANSI_STDIO", "1");
     }
-    build.compile("scara_abi_logger");
+    build.compile("fmi2_loader_logger");
 }

@@ -1,10 +1,10 @@
 /*
- * The FMI 2.0 logger of scara-abi-master (fmi2CallbackLogger, FMI 2.0.4 section 2.1.5).
+ * The FMI 2.0 logger of fmi2-loader, the importer (fmi2CallbackLogger, FMI 2.0.4 section 2.1.5).
  *
  * fmi2CallbackLogger is a C variadic function: `message` is a printf format and the
  * arguments follow it. Stable Rust cannot define a variadic function, so the logger is
  * written here in C and does what real importers do: it formats the message with va_list
- * and vsnprintf, then hands the result to the Rust sink `scara_abi_log_sink`, which appends
+ * and vsnprintf, then hands the result to the Rust sink `fmi2_loader_log_sink`, which appends
  * it to the record that `componentEnvironment` points to.
  *
  * Built by build.rs with the `cc` crate (mingw-w64 for x86_64-pc-windows-gnu, with
@@ -14,16 +14,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-/* Defined in Rust (src/abi.rs). `status` is an fmi2Status. */
-extern void scara_abi_log_sink(void *component_environment, const char *instance_name,
-                               unsigned int status, const char *category,
-                               const char *message);
+/* Defined in Rust (src/call.rs). `status` is an fmi2Status. */
+extern void fmi2_loader_log_sink(void *component_environment, const char *instance_name,
+                                 unsigned int status, const char *category,
+                                 const char *message);
 
 /* The largest formatted message accepted; longer ones are truncated to it. */
-#define SCARA_ABI_MAX_MESSAGE (1u << 20)
+#define FMI2_LOADER_MAX_MESSAGE (1u << 20)
 
-void scara_abi_logger(void *component_environment, const char *instance_name,
-                      unsigned int status, const char *category, const char *message, ...)
+void fmi2_loader_logger(void *component_environment, const char *instance_name,
+                        unsigned int status, const char *category, const char *message, ...)
 {
     char small[512];
     char *text = small;
@@ -32,7 +32,7 @@ void scara_abi_logger(void *component_environment, const char *instance_name,
     va_list args;
 
     if (message == NULL) {
-        scara_abi_log_sink(component_environment, instance_name, status, category, NULL);
+        fmi2_loader_log_sink(component_environment, instance_name, status, category, NULL);
         return;
     }
     for (;;) {
@@ -43,13 +43,13 @@ void scara_abi_logger(void *component_environment, const char *instance_name,
         if (n >= 0 && (size_t)n < size) {
             break; /* complete */
         }
-        if (size >= SCARA_ABI_MAX_MESSAGE) {
+        if (size >= FMI2_LOADER_MAX_MESSAGE) {
             break; /* truncated, still NUL-terminated by vsnprintf */
         }
         /* C99 returns the length needed; an old-style vsnprintf returns -1: double. */
         size = (n >= 0) ? (size_t)n + 1 : size * 2;
-        if (size > SCARA_ABI_MAX_MESSAGE) {
-            size = SCARA_ABI_MAX_MESSAGE;
+        if (size > FMI2_LOADER_MAX_MESSAGE) {
+            size = FMI2_LOADER_MAX_MESSAGE;
         }
         free(heap);
         heap = malloc(size);
@@ -64,6 +64,6 @@ void scara_abi_logger(void *component_environment, const char *instance_name,
         text = heap;
     }
     text[size - 1] = '\0';
-    scara_abi_log_sink(component_environment, instance_name, status, category, text);
+    fmi2_loader_log_sink(component_environment, instance_name, status, category, text);
     free(heap);
 }

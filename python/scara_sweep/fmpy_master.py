@@ -1,0 +1,591 @@
+"""The project's FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave``
+(docs/design/fmi2-export.md §13).
+
+It follows the design's master template: the FMU is loaded by name, parameters are set while
+Instantiated, the communication points are non-cumulative (``t_k = start + k*h``, never
+``t += h``) and every failed call surfaces as ``fmpy.fmi1.FMICallException`` (``.status``:
+2 Discard, 3 Error).
+
+The coupled system is not written here: ``simulate`` couples the components of a
+``system.System``, read from the shipped ``.ssp`` (``ScaraRobot.ssp``: plant and controller;
+``ScaraTrajectory.ssp``: with the trajectory), and moves the values of its connections, each
+by one get on its source and one set on its destination, in the SSD's order. Value
+references are looked up by name in each archive's modelDescription.xml.
+
+- ``Slave`` wraps one instance; ``run_open_loop`` drives one plant with a torque function and
+  records its outputs in the layout of ``fmpy.simulate_fmu`` (a ``time`` column, then the
+  outputs in ``<ModelVariables>`` order).
+- ``simulate`` runs a system with one of ``ALGORITHMS``, row for row what the Rust master's
+  ``simulate_scenario`` (scara-master/src/master.rs) computes: Gauss-Seidel (for each
+  component of ``gauss_seidel_order``, the connections into it, then every component
+  steps), Jacobi (every source read, then every input set) or staggered (one component after
+  the other in ``order``, each set from the others' outputs after their last step, then
+  stepped and read).
+- ``run_coupled`` is ``simulate`` on ScaraRobot (``COUPLED_COLUMNS``);
+  ``run_with_trajectory`` on ScaraTrajectory (``scara-master closed-loop --trajectory
+  line|circle``: the controller's inputs set in Initialization Mode, ``TRAJECTORY_COLUMNS``).
+  Both agree with the Rust master to rounding (in practice bit for bit).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import shutil
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException  # noqa: F401  (re-exported for the tests)
+from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
+
+from . import system as systems
+from .system import System
+
+#: The plant's outputs, in <ModelVariables> order (the CSV columns of `scara-master`).
+PLANT_OUTPUTS = ("theta1", "theta2", "omega1", "omega2", "x", "y")
+#: The columns of a coupled run (`scara-master closed-loop`): angles and torques at t_k.
+COUPLED_COLUMNS = ("time", "theta1", "theta2", "tau1", "tau2")
+#: The columns `--trajectory` adds after the torques (`TRAJECTORY_COLUMNS` of
+#: scara-master/src/cli.rs): the reference tip and angles, then the plant's tip.
+TRAJECTORY_EXTRA_COLUMNS = ("trajectory.x_ref", "trajectory.y_ref", "trajectory.theta1_ref",
+                            "trajectory.theta2_ref", "plant.x", "plant.y")
+#: The columns of a three-FMU run (`scara-master closed-loop --trajectory line|circle`).
+TRAJECTORY_COLUMNS = COUPLED_COLUMNS + TRAJECTORY_EXTRA_COLUMNS
+#: ScaraTrajectory's `path` per `--trajectory` name (the Rust master's command line).
+TRAJECTORY_PATHS = {"line": 2, "circle": 3}
+#: The coupled master's algorithms (`scara-master closed-loop --algorithm`).
+ALGORITHMS = ("gauss-seidel", "jacobi", "staggered")
+#: What happens in Initialization Mode (``simulate``): nothing is exchanged (the Rust
+#: master); a Jacobi exchange of every connection per component (libcosim, Ecos); or none
+#: and every connected input 0.0 over the first step (FMPy's ``simulate_ssp``).
+INITIALIZATIONS = ("none", "jacobi", "zero")
+
+Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
+
+
+def load(path, name, unzipdir=None):
+    """The design's ``load``: an un-instantiated ``FMU2Slave`` and ``{name: valueReference}``.
+
+    ``unzipdir=None`` extracts into a fresh temporary directory (the caller removes it);
+    a directory whose name has a space exercises the ``%20`` in the resource URI.
+    """
+    md = read_model_description(str(path))
+    slave = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=str(extract(str(path), unzipdir=unzipdir)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=name,
+    )
+    return slave, {v.name: v.valueReference for v in md.modelVariables}
+
+
+class Slave:
+    """One FMI 2.0 Co-Simulation instance, addressed by variable name.
+
+    Use as a context manager (or call ``close``): it frees the instance, which unloads the
+    library, and removes the unzip directory if this object created it.
+    """
+
+    def __init__(self, path, name="plant", unzipdir=None, logging_on=False):
+        self.path = Path(path)
+        self.name = name
+        self.model_description = read_model_description(str(path))
+        self._own_dir = unzipdir is None
+        self.fmu, self.vr = load(path, name, unzipdir)
+        self.types = {v.name: v.type for v in self.model_description.modelVariables}
+        self.unzipdir = Path(self.fmu.unzipDirectory)
+        self._instantiated = False
+        try:
+            self.fmu.instantiate(visible=False, callbacks=None, loggingOn=logging_on)
+        except BaseException:
+            self.close()
+            raise
+        self._instantiated = True
+
+    # -- lifecycle -------------------------------------------------------------------------
+
+    def setup(self, start=0.0, stop: float | None = None, tolerance=None):
+        """``fmi2SetupExperiment``; ``stop=None`` leaves the stop time undefined."""
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+
+    def initialize(self, parameters: Mapping[str, float] | None = None):
+        """Set ``parameters`` (while Instantiated), then enter and exit initialization mode."""
+        if parameters:
+            self.set(parameters)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def enter_initialization(self):
+        """``fmi2EnterInitializationMode`` alone, for masters that set inputs there."""
+        self.fmu.enterInitializationMode()
+
+    def exit_initialization(self):
+        """``fmi2ExitInitializationMode``."""
+        self.fmu.exitInitializationMode()
+
+    def do_step(self, t: float, h: float, no_set_prior=True):
+        self.fmu.doStep(t, h, noSetFMUStatePriorToCurrentPoint=no_set_prior)
+
+    def terminate(self):
+        self.fmu.terminate()
+
+    def reset(self):
+        self.fmu.reset()
+
+    def close(self):
+        if self._instantiated:
+            self._instantiated = False
+            self.fmu.freeInstance()  # also dlcloses the library
+        if self._own_dir:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- values ----------------------------------------------------------------------------
+
+    def set(self, values: Mapping[str, float]):
+        """Sets variables by name: Real with ``setReal``, Integer and Enumeration with
+        ``setInteger`` (the value must be integral), Boolean with ``setBoolean``; one call
+        per type, in the order given within a type."""
+        by_type: dict[str, list[str]] = {}
+        for n in values:
+            by_type.setdefault(self.types[n], []).append(n)
+        for ty, names in by_type.items():
+            vrs = [self.vr[n] for n in names]
+            if ty == "Real":
+                self.fmu.setReal(vrs, [float(values[n]) for n in names])
+            elif ty in ("Integer", "Enumeration"):
+                ints = [int(values[n]) for n in names]
+                if any(i != values[n] for i, n in zip(ints, names)):
+                    raise ValueError(f"non-integral value for {names}")
+                self.fmu.setInteger(vrs, ints)
+            elif ty == "Boolean":
+                self.fmu.setBoolean(vrs, [bool(values[n]) for n in names])
+            else:
+                raise TypeError(f"{names}: {ty} variables are not supported")
+
+    def get(self, names: Iterable[str]) -> list:
+        """Reads variables by name: Reals as float (one ``getReal`` if all are Real),
+        Integer and Enumeration as int, Boolean as bool."""
+        names = list(names)
+        if all(self.types[n] == "Real" for n in names):
+            return self.fmu.getReal([self.vr[n] for n in names])
+        getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
+                   "Enumeration": self.fmu.getInteger, "Boolean": self.fmu.getBoolean}
+        return [getters[self.types[n]]([self.vr[n]])[0] for n in names]
+
+    def get_one(self, name: str) -> float:
+        return self.get([name])[0]
+
+    # -- status ----------------------------------------------------------------------------
+
+    def terminated(self) -> bool:
+        return self.fmu.getBooleanStatus(fmi2Terminated)
+
+    def last_successful_time(self) -> float:
+        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+
+    # -- FMU state -------------------------------------------------------------------------
+
+    def get_state(self):
+        return self.fmu.getFMUstate()
+
+    def set_state(self, state):
+        self.fmu.setFMUstate(state)
+
+    def free_state(self, state):
+        self.fmu.freeFMUstate(state)
+
+    def serialize(self, state) -> bytes:
+        return self.fmu.serializeFMUstate(state)
+
+    def deserialize(self, data: bytes):
+        return self.fmu.deSerializeFMUstate(data)
+
+    # -- simulation ------------------------------------------------------------------------
+
+    def record(self, t: float, outputs: Sequence[str]) -> tuple:
+        return (t, *self.get(outputs))
+
+    def step_open_loop(
+        self,
+        torque: Torque,
+        h: float,
+        k_start: int,
+        k_stop: int,
+        start: float = 0.0,
+        outputs: Sequence[str] = PLANT_OUTPUTS,
+    ) -> list[tuple]:
+        """Steps ``k_start..k_stop`` (exclusive) at ``t_k = start + k*h``; one row per step,
+        at ``t_{k+1}``, after the step. The torque at ``t_k`` is held over the step."""
+        rows = []
+        torque_at = torque if callable(torque) else (lambda _t, c=tuple(torque): c)
+        for k in range(k_start, k_stop):
+            t = start + k * h
+            tau1, tau2 = torque_at(t)
+            self.set({"tau1": tau1, "tau2": tau2})
+            self.do_step(t, h)
+            rows.append(self.record(start + (k + 1) * h, outputs))
+        return rows
+
+    def result(self, rows: list[tuple], outputs: Sequence[str] = PLANT_OUTPUTS) -> np.ndarray:
+        """Rows as a structured array shaped like ``simulate_fmu``'s result."""
+        dtype = [("time", np.float64)] + [(n, np.float64) for n in outputs]
+        return np.array(rows, dtype=dtype)
+
+
+def steps(start: float, stop: float, h: float) -> int:
+    """The number of whole communication steps of ``h`` in ``[start, stop]``."""
+    n = round((stop - start) / h)
+    if not math.isclose(start + n * h, stop, rel_tol=0.0, abs_tol=1e-9 * max(1.0, abs(stop))):
+        raise ValueError(f"h = {h} does not divide [{start}, {stop}]")
+    return n
+
+
+def run_open_loop(
+    path,
+    torque: Torque = (0.0, 0.0),
+    parameters: Mapping[str, float] | None = None,
+    h: float = 1e-3,
+    stop: float = 1.0,
+    start: float = 0.0,
+    outputs: Sequence[str] = PLANT_OUTPUTS,
+    name: str = "plant",
+    unzipdir=None,
+) -> np.ndarray:
+    """Simulate the plant alone over ``[start, stop]`` with fixed steps ``h``.
+
+    ``torque`` is a pair ``(tau1, tau2)`` or a function ``t -> (tau1, tau2)`` sampled at each
+    communication point and held over the step. Returns the initial row at ``start`` and one
+    row per step, as a structured array with a ``time`` column and ``outputs``.
+    """
+    n = steps(start, stop, h)
+    with Slave(path, name=name, unzipdir=unzipdir) as s:
+        s.setup(start=start, stop=stop)
+        s.initialize(parameters)
+        rows = [s.record(start, outputs)]
+        rows += s.step_open_loop(torque, h, 0, n, start=start, outputs=outputs)
+        s.terminate()
+        return s.result(rows, outputs)
+
+
+# -- the coupled system ----------------------------------------------------------------------
+
+def feedthrough(archive) -> dict[str, set[str]]:
+    """``{output: the inputs it depends on directly}`` of an archive's
+    ``<ModelStructure><Outputs>`` (an output without a ``dependencies`` list depends on
+    every input, FMI 2.0 §2.2.8)."""
+    md = read_model_description(str(archive))
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    out: dict[str, set[str]] = {}
+    for u in md.outputs:
+        deps = u.dependencies
+        out[u.variable.name] = inputs if deps is None else {d.name for d in deps} & inputs
+    return out
+
+
+def gauss_seidel_order(system: System, archives: Mapping[str, Path]) -> tuple[str, ...]:
+    """The order in which a Gauss-Seidel master feeds and steps the components: first those
+    nothing feeds (their outputs at t_k are there already), then the others so that a
+    component whose connected output depends directly on its inputs (the controller's
+    torques on the angles, its ``<ModelStructure>``) comes before the components it feeds;
+    ties in the SSD's order. ScaraRobot: controller, plant; ScaraTrajectory: trajectory,
+    controller, plant (``GAUSS_SEIDEL_ORDER*`` of scara-master/src/master.rs).
+    ``ValueError`` for an algebraic loop."""
+    comps = list(system.components)
+    fed = {c.destination for c in system.connections}
+    deps = {c: feedthrough(archives[c]) for c in comps}
+    before: dict[str, set[str]] = {c: set() for c in comps}
+    for c in system.connections:
+        if deps[c.source].get(c.output):
+            before[c.destination].add(c.source)
+    order = [c for c in comps if c not in fed]
+    rest = [c for c in comps if c in fed]
+    while rest:
+        ready = [c for c in rest if before[c] <= set(order)]
+        if not ready:
+            raise ValueError(f"{system.name}: an algebraic loop among {rest}")
+        order.append(ready[0])
+        rest.remove(ready[0])
+    return tuple(order)
+
+
+def staggered_orders(system: System, archives: Mapping[str, Path]) -> list[tuple[str, ...]]:
+    """Every order of the components for a staggered master, the Gauss-Seidel order first."""
+    import itertools
+
+    first = gauss_seidel_order(system, archives)
+    return [first] + [p for p in itertools.permutations(first) if p != first]
+
+
+@dataclass
+class Coupled:
+    """The rows of a ``simulate`` run (a structured array, one column per ``columns``) and
+    the wall time of its communication loop [s] (instantiation and initialization not
+    included)."""
+
+    rows: np.ndarray
+    loop_seconds: float
+
+
+def simulate(
+    system: System,
+    archives: Mapping[str, Path],
+    points: Sequence[tuple[float, Optional[float]]],
+    columns: Sequence[tuple[str, str, str]],
+    parameters: Union[Mapping[str, float], Sequence[tuple[str, float]], None] = None,
+    algorithm: str = "gauss-seidel",
+    order: Sequence[str] | None = None,
+    initialization: str = "none",
+    init_inputs: Sequence[str] = (),
+    stop: Optional[float] = None,
+) -> Coupled:
+    """Runs ``system`` on the ``archives`` (``{component: .fmu}``) over the communication
+    points ``points`` (``(t_k, h_k)``; ``h_k = None`` for the last point, which is recorded
+    and not stepped) with ``algorithm`` (one of ``ALGORITHMS``).
+
+    - Parameters ``<component>.<variable>`` (``System.split``) are set while Instantiated,
+      component by component in the SSD's order. Every component is set up (``0``,
+      ``stop``, default the last point) and enters Initialization Mode, in
+      ``gauss_seidel_order``; the connections into the components of ``init_inputs`` are
+      moved there (the Rust master's three-FMU run: the controller starts at rest at its
+      inputs), and with ``initialization="jacobi"`` every connection once per component,
+      Jacobi (libcosim, Ecos); then all exit it, in the same order. ``"zero"``: every
+      connected input is then set to 0.0 and the exchange at t_0 is skipped (FMPy's
+      ``simulate_ssp``: the inputs hold 0.0 over the first step).
+    - At each t_k, Gauss-Seidel: the connections into each component of
+      ``gauss_seidel_order`` in turn, each read from its source now; then a row; Jacobi: a
+      row, then every source read, then every input set (no component sees another's new
+      inputs); then every component steps over ``[t_k, t_k + h_k]``, in
+      ``gauss_seidel_order``. Staggered: each component of ``order`` (default the
+      Gauss-Seidel order) in turn gets the values its sources had after their last step
+      (after initialization: their initial outputs), is stepped and read; the row is taken
+      at the turn of the first column's component, when it has its inputs, before its step.
+    - ``columns``: ``(column name, component, variable)``; an input connected from a source
+      is recorded as the value it is given (its source's output: read then, or for the
+      staggered master the value it was just given). Consecutive variables of one component
+      are read with one call.
+
+    Every component is terminated (in ``gauss_seidel_order``) and freed."""
+    if algorithm not in ALGORITHMS:
+        raise ValueError(f"algorithm {algorithm!r}: expected one of {ALGORITHMS}")
+    if initialization not in INITIALIZATIONS:
+        raise ValueError(f"initialization {initialization!r}: expected one of "
+                         f"{INITIALIZATIONS}")
+    if order is not None and algorithm != "staggered":
+        raise ValueError("an order is for the staggered algorithm only")
+    gs = gauss_seidel_order(system, archives)
+    if order is not None:
+        order = tuple(order)
+        if sorted(order) != sorted(gs):
+            raise ValueError(f"order {order!r}: expected each of {gs} once")
+    stagger_order = order or gs
+    per = system.split(parameters)
+    links = system.connections
+    source_of = {(c.destination, c.input): c for c in links}
+    # Each column resolved to where its value is read: (component, variable, link or None).
+    reads = []
+    for _, comp, var in columns:
+        link = source_of.get((comp, var))
+        reads.append((link.source, link.output, link) if link else (comp, var, None))
+    t_stop = stop if stop is not None else points[-1][0]
+
+    with contextlib.ExitStack() as stack:
+        slaves = {c: stack.enter_context(Slave(archives[c], name=c)) for c in system.components}
+
+        def transfer(link) -> None:
+            slaves[link.destination].set({link.input: slaves[link.source].get_one(link.output)})
+
+        def jacobi_exchange() -> None:
+            values = [slaves[c.source].get_one(c.output) for c in links]
+            for c, v in zip(links, values):
+                slaves[c.destination].set({c.input: v})
+
+        def gauss_seidel_exchange() -> None:
+            for comp in gs:
+                for link in system.into(comp):
+                    transfer(link)
+
+        def row(t: float, buffered: Optional[Mapping] = None) -> tuple:
+            values: list[float] = []
+            i = 0
+            while i < len(reads):
+                comp, var, link = reads[i]
+                if buffered is not None and link is not None:
+                    values.append(buffered[link])
+                    i += 1
+                    continue
+                j = i
+                while j < len(reads) and reads[j][0] == comp and \
+                        (buffered is None or reads[j][2] is None):
+                    j += 1
+                values.extend(slaves[comp].get([r[1] for r in reads[i:j]]))
+                i = j
+            return (t, *values)
+
+        for comp, values in per.items():
+            if values:
+                slaves[comp].set(values)
+        for comp in gs:
+            slaves[comp].setup(0.0, t_stop)
+            slaves[comp].enter_initialization()
+        for comp in init_inputs:
+            for link in system.into(comp):
+                transfer(link)
+        if initialization == "jacobi":
+            for _ in gs:
+                jacobi_exchange()
+        for comp in gs:
+            slaves[comp].exit_initialization()
+        if initialization == "zero":
+            for c in links:
+                slaves[c.destination].set({c.input: 0.0})
+
+        rows = []
+        start = _time.perf_counter()
+        if algorithm == "staggered":
+            outputs = {c: slaves[c.source].get_one(c.output) for c in links}
+            recorder = reads[0][2].destination if reads[0][2] else reads[0][0]
+            for t, hk in points:
+                for comp in stagger_order:
+                    for link in system.into(comp):
+                        slaves[comp].set({link.input: outputs[link]})
+                    if comp == recorder:
+                        rows.append(row(t, outputs))
+                    if hk is not None:
+                        slaves[comp].do_step(t, hk)
+                        for c in links:
+                            if c.source == comp:
+                                outputs[c] = slaves[comp].get_one(c.output)
+        else:
+            for k, (t, hk) in enumerate(points):
+                if algorithm == "jacobi":
+                    rows.append(row(t))
+                    if not (k == 0 and initialization == "zero"):
+                        jacobi_exchange()
+                else:
+                    gauss_seidel_exchange()
+                    rows.append(row(t))
+                if hk is not None:
+                    for comp in gs:
+                        slaves[comp].do_step(t, hk)
+        seconds = _time.perf_counter() - start
+        for comp in gs:
+            slaves[comp].terminate()
+    dtype = [("time", np.float64)] + [(name, np.float64) for name, _, _ in columns]
+    return Coupled(np.array(rows, dtype=dtype), seconds)
+
+
+#: The columns of a plant + controller run: the plant's angles at t_k and the torques it is
+#: given (the controller's) for its step from t_k.
+COUPLED_RECORD = (("theta1", "plant", "theta1"), ("theta2", "plant", "theta2"),
+                  ("tau1", "plant", "tau1"), ("tau2", "plant", "tau2"))
+#: With the trajectory: its reference tip and angles, then the plant's tip.
+TRAJECTORY_RECORD = COUPLED_RECORD + tuple(
+    (column, *column.split(".", 1)) for column in TRAJECTORY_EXTRA_COLUMNS)
+
+
+def uniform_points(h: float, stop: float) -> list[tuple[float, Optional[float]]]:
+    """``(k*h, h)`` for k = 0..n-1 and the last point ``(n*h, None)`` (h divides stop)."""
+    n = steps(0.0, stop, h)
+    return [(k * h, h) for k in range(n)] + [(n * h, None)]
+
+
+def run_coupled(
+    plant_path,
+    controller_path,
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+    algorithm: str = "gauss-seidel",
+    order: Sequence[str] | None = None,
+    initialization: str = "none",
+    system: System | None = None,
+) -> np.ndarray:
+    """Plant and controller in closed loop from 0 to ``stop`` with fixed steps ``h``:
+    ``simulate`` on ScaraRobot (``system``, default the ScaraRobot.ssp found for the plant's
+    archive directory, ``system.ssp_dir``), at ``t_k = k*h`` up to ``stop``. ``parameters``
+    are ``plant.<name>`` / ``controller.<name>``. Each row ``(t_k, theta1, theta2, tau1,
+    tau2)``: the angles at t_k and the torques the plant is given for its step from t_k
+    (staggered: those it was given at its turn). Columns: ``COUPLED_COLUMNS``."""
+    system = system or systems.load(systems.ROBOT, Path(plant_path).parent)
+    archives = {"plant": Path(plant_path), "controller": Path(controller_path)}
+    return simulate(system, archives, uniform_points(h, stop), COUPLED_RECORD, parameters,
+                    algorithm=algorithm, order=order, initialization=initialization,
+                    stop=stop).rows
+
+
+def trajectory_run_parameters(
+    trajectory_path, path: str, parameters: Mapping[str, float] | None = None,
+    system: System | None = None,
+) -> dict[str, float]:
+    """The parameters of a three-FMU run, as `scara-master closed-loop --trajectory path`
+    derives them (``ClosedLoop::collect`` and ``start_on_the_path`` in scara-master/src/cli.rs):
+    ``trajectory.path`` (``TRAJECTORY_PATHS``) and the controller's values of
+    ScaraTrajectory.ssp's bound set (``controller.reference = 2``, the external inputs),
+    then ``parameters``, then the plant's ``theta1_start``/``theta2_start`` set to the
+    trajectory's (``trajectory.theta*_start`` if given, else its start values in the
+    trajectory's modelDescription.xml), so that the robot starts at rest on the path.
+
+    Raises ``ValueError`` for an unknown ``path``, for ``trajectory.path`` or a controller
+    value of that set in ``parameters`` (the run sets them), and for a plant start angle
+    that differs from the trajectory's (the Rust master refuses those too)."""
+    if path not in TRAJECTORY_PATHS:
+        raise ValueError(f"trajectory {path!r}: expected one of {sorted(TRAJECTORY_PATHS)}")
+    system = system or systems.load(systems.TRAJECTORY, Path(trajectory_path).parent)
+    (bound,) = system.bound_sets
+    controller = {k: v for k, v in system.parameter_sets[bound].items()
+                  if k.startswith("controller.")}
+    given = dict(parameters or {})
+    for name in ("trajectory.path", *controller):
+        if name in given:
+            raise ValueError(f"{name} is set by the trajectory run (path {path!r}); "
+                             "do not give it")
+    run = {"trajectory.path": TRAJECTORY_PATHS[path], **controller, **given}
+    starts = {v.name: v.start for v in read_model_description(str(trajectory_path)).modelVariables}
+    for angle in ("theta1_start", "theta2_start"):
+        traj = float(given.get(f"trajectory.{angle}", starts[angle]))
+        plant = given.get(f"plant.{angle}")
+        if plant is None:
+            run[f"plant.{angle}"] = traj
+        elif float(plant) != traj:
+            raise ValueError(f"plant.{angle} = {plant!r} conflicts with trajectory.{angle} = "
+                             f"{traj!r}: the plant starts at the path's start pose")
+    return run
+
+
+def run_with_trajectory(
+    plant_path,
+    controller_path,
+    trajectory_path,
+    path: str = "line",
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+    system: System | None = None,
+) -> np.ndarray:
+    """Trajectory, controller and plant from 0 to ``stop`` with fixed steps ``h``, as
+    `scara-master closed-loop --trajectory path` does it, call for call (``simulate`` on
+    ScaraTrajectory, Gauss-Seidel, the controller's inputs set in Initialization Mode so that
+    its reference filter starts at rest; ``system`` default the ScaraTrajectory.ssp found for
+    the plant's archive directory). ``path`` is ``"line"`` or ``"circle"``; ``parameters``
+    are ``plant.<name>`` / ``controller.<name>`` / ``trajectory.<name>`` (see
+    ``trajectory_run_parameters`` for what the run adds). The last row is at the end of the
+    last step (``t_{n-1} + h``, as the Rust master labels it). Columns:
+    ``TRAJECTORY_COLUMNS``."""
+    system = system or systems.load(systems.TRAJECTORY, Path(plant_path).parent)
+    run = trajectory_run_parameters(trajectory_path, path, parameters, system)
+    n = steps(0.0, stop, h)
+    points = [(k * h, h) for k in range(n)] + [((n - 1) * h + h, None)]
+    archives = {"plant": Path(plant_path), "controller": Path(controller_path),
+                "trajectory": Path(trajectory_path)}
+    return simulate(system, archives, points, TRAJECTORY_RECORD, run,
+                    init_inputs=("controller",), stop=stop).rows
