@@ -75,28 +75,12 @@ pub trait VariableAccess {
     fn set_boolean(&mut self, vr: u32, value: bool) -> Option<()>;
 }
 
-/// `a == b`, in a `const fn`.
-const fn same_str(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
-}
-
 /// Whether some Real variable of `variables` has the unit `name`.
 const fn unit_used(variables: &[Variable], name: &str) -> bool {
     let mut i = 0;
     while i < variables.len() {
         if let VarType::Real { unit: Some(u), .. } = variables[i].ty
-            && same_str(u, name)
+            && model_description::const_str_eq(u, name)
         {
             return true;
         }
@@ -114,7 +98,7 @@ const fn find_unit(more: &[Unit], name: &str) -> Option<Unit> {
         } else {
             more[k - units::ALL.len()]
         };
-        if same_str(u.name, name) {
+        if model_description::const_str_eq(u.name, name) {
             return Some(u);
         }
         k += 1;
@@ -191,11 +175,36 @@ pub const fn used_units<const N: usize>(variables: &[Variable], more: &[Unit]) -
 /// model drops caches there, and may note which input the master set).
 #[macro_export]
 macro_rules! declare_variables {
+    // `info` with the model's own units: one arm each, with and without `more_units` (an
+    // optional `$(more_units …;)?` before the rows' `tt`s would be ambiguous to the parser).
     (
         model $model:ty;
         $(#[$info_doc:meta])*
         info $info:ident { $($field:ident : $value:expr),* $(,)? }
-        $(more_units [$($more:expr),* $(,)?];)?
+        more_units [$($more:expr),* $(,)?];
+        $($rows:tt)*
+    ) => {
+        $crate::declare_variables! {
+            @info model $model; $(#[$info_doc])* info $info { $($field: $value),* }
+            more [$($more),*]; $($rows)*
+        }
+    };
+    (
+        model $model:ty;
+        $(#[$info_doc:meta])*
+        info $info:ident { $($field:ident : $value:expr),* $(,)? }
+        $($rows:tt)*
+    ) => {
+        $crate::declare_variables! {
+            @info model $model; $(#[$info_doc])* info $info { $($field: $value),* }
+            more []; $($rows)*
+        }
+    };
+    (
+        @info model $model:ty;
+        $(#[$info_doc:meta])*
+        info $info:ident { $($field:ident : $value:expr),* }
+        more [$($more:expr),*];
         $($rows:tt)*
     ) => {
         $crate::declare_variables! { model $model; $($rows)* }
@@ -204,7 +213,7 @@ macro_rules! declare_variables {
         /// `model_description::units::ALL`, then the model's own (`more_units`), that some
         /// variable names, in that order.
         pub const UNITS: &[$crate::model_description::Unit] = {
-            const MORE: &[$crate::model_description::Unit] = &[$($($more),*)?];
+            const MORE: &[$crate::model_description::Unit] = &[$($more),*];
             &$crate::variables::used_units::<
                 { $crate::variables::used_unit_count(VARIABLES, MORE) },
             >(VARIABLES, MORE)

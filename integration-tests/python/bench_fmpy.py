@@ -1,8 +1,9 @@
 """The coupled loop of the benchmarks, driven by FMPy, timed (`cargo xtask bench` runs it).
 
 The same closed loop as `scara-bench/src/lib.rs` (`Coupled::step`): default parameters (IMC,
-internal 30 deg step at 0.1 s), Gauss-Seidel at h = 1 ms over 1 s; per step the plant's
-angles go to the controller, the controller's torques to the plant, then both step.
+internal 30 deg step at 0.1 s), Gauss-Seidel at h = 1 ms over 1 s; per step the connections
+of ScaraRobot.ssp (read with `scara_sweep.system`) in Gauss-Seidel order: the plant's angles
+to the controller, the controller's torques and their time stamp to the plant, then both step.
 
 Two FMPy drivers, each timed over whole 1-s runs (instantiation and initialization are not in
 the loop time):
@@ -26,53 +27,73 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import fmpy  # noqa: E402
 
-from scara_sweep.fmpy_master import Slave  # noqa: E402
+from scara_sweep import system as systems  # noqa: E402
+from scara_sweep.fmpy_master import Slave, gauss_seidel_order  # noqa: E402
 from valgrind_fmpy import fmu_dir  # noqa: E402
 
 H = 1e-3
 STEPS = 1000
 
 
-def run_master(plant_path, controller_path) -> float:
+def exchanges(system, archives) -> list[tuple[str, str, list[str], list[str]]]:
+    """The loop's copies, from the system's connections in Gauss-Seidel order: for each
+    component fed (controller, then plant) and each component feeding it, ``(source,
+    destination, outputs, inputs)``: one get of the outputs, one set of the inputs."""
+    out: list[tuple[str, str, list[str], list[str]]] = []
+    for dest in gauss_seidel_order(system, archives):
+        groups: dict[str, tuple[list[str], list[str]]] = {}
+        for c in system.into(dest):
+            outs, ins = groups.setdefault(c.source, ([], []))
+            outs.append(c.output)
+            ins.append(c.input)
+        out += [(src, dest, outs, ins) for src, (outs, ins) in groups.items()]
+    return out
+
+
+def run_master(system, archives) -> float:
     """One 1-s run with `fmpy_master.Slave`; returns the loop's seconds."""
-    with Slave(plant_path, name="plant") as plant, \
-            Slave(controller_path, name="controller") as controller:
-        for s in (plant, controller):
+    with Slave(archives["plant"], name="plant") as plant, \
+            Slave(archives["controller"], name="controller") as controller:
+        slaves = {"plant": plant, "controller": controller}
+        order = gauss_seidel_order(system, archives)
+        copies = [(slaves[src], slaves[dest], outs, ins)
+                  for src, dest, outs, ins in exchanges(system, archives)]
+        for s in slaves.values():
             s.setup(0.0, 1.0)
-        for s in (controller, plant):
-            s.initialize()
+        for name in order:
+            slaves[name].initialize()
+        stepped = [slaves[name] for name in order]
         start = time.perf_counter()
         for k in range(STEPS):
             t = k * H
-            theta = plant.get(["theta1", "theta2"])
-            controller.set({"theta1": theta[0], "theta2": theta[1]})
-            tau = controller.get(["tau1", "tau2"])
-            plant.set({"tau1": tau[0], "tau2": tau[1]})
-            controller.do_step(t, H)
-            plant.do_step(t, H)
+            for src, dest, outs, ins in copies:
+                dest.set(dict(zip(ins, src.get(outs))))
+            for s in stepped:
+                s.do_step(t, H)
         return time.perf_counter() - start
 
 
-def run_raw(plant_path, controller_path) -> float:
+def run_raw(system, archives) -> float:
     """One 1-s run with `FMU2Slave` and value-reference lists; returns the loop's seconds."""
-    with Slave(plant_path, name="plant") as plant, \
-            Slave(controller_path, name="controller") as controller:
-        for s in (plant, controller):
+    with Slave(archives["plant"], name="plant") as plant, \
+            Slave(archives["controller"], name="controller") as controller:
+        slaves = {"plant": plant, "controller": controller}
+        order = gauss_seidel_order(system, archives)
+        copies = [(slaves[src].fmu, [slaves[src].vr[o] for o in outs],
+                   slaves[dest].fmu, [slaves[dest].vr[i] for i in ins])
+                  for src, dest, outs, ins in exchanges(system, archives)]
+        for s in slaves.values():
             s.setup(0.0, 1.0)
-        for s in (controller, plant):
-            s.initialize()
-        p, c = plant.fmu, controller.fmu
-        p_theta = [plant.vr["theta1"], plant.vr["theta2"]]
-        p_tau = [plant.vr["tau1"], plant.vr["tau2"]]
-        c_theta = [controller.vr["theta1"], controller.vr["theta2"]]
-        c_tau = [controller.vr["tau1"], controller.vr["tau2"]]
+        for name in order:
+            slaves[name].initialize()
+        stepped = [slaves[name].fmu for name in order]
         start = time.perf_counter()
         for k in range(STEPS):
             t = k * H
-            c.setReal(c_theta, p.getReal(p_theta))
-            p.setReal(p_tau, c.getReal(c_tau))
-            c.doStep(t, H)
-            p.doStep(t, H)
+            for src, out_vrs, dest, in_vrs in copies:
+                dest.setReal(in_vrs, src.getReal(out_vrs))
+            for f in stepped:
+                f.doStep(t, H)
         return time.perf_counter() - start
 
 
@@ -82,12 +103,13 @@ def main() -> int:
     ap.add_argument("--out", type=Path, help="append key<TAB>ns-per-step lines here")
     args = ap.parse_args()
     d = fmu_dir()
-    plant, controller = d / "ScaraPlant.fmu", d / "ScaraController.fmu"
+    system = systems.load(systems.ROBOT, d)
+    archives = system.archives(d)
     lines = [f"fmpy_version\t{fmpy.__version__}",
              f"python_version\t{sys.version.split()[0]}"]
     for key, run in (("master", run_master), ("fmpy_raw", run_raw)):
-        run(plant, controller)  # warm-up (imports, extraction, caches)
-        ns = statistics.median(run(plant, controller) for _ in range(args.runs)) / STEPS * 1e9
+        run(system, archives)  # warm-up (imports, extraction, caches)
+        ns = statistics.median(run(system, archives) for _ in range(args.runs)) / STEPS * 1e9
         lines.append(f"{key}\t{ns:.0f}")
     emit(lines, args.out)
     return 0

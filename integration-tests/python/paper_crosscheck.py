@@ -12,41 +12,36 @@ binaries through the same call sequence, so they must agree to rounding.
 
 from __future__ import annotations
 
-import math
+import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from scara_sweep.fmpy_master import run_coupled, run_with_trajectory
+from scara_sweep import system as systems
+from scara_sweep.fmpy_master import TRAJECTORY_RECORD, run_coupled, simulate, steps
 
-#: Cases rerun with FMPy: name -> parameters (as in scara-master/src/paper.rs).
-CASES = {
-    "imc_tr_auto": {},
-    "pid": {"controller.mode": 2},
-    "imc_literal": {"controller.structure": 2},
-    "parallel_30": {"controller.step_theta2": math.pi / 6},
-    "imc_m2_plus_50": {"plant.m2": 0.096},
-    "jacobi": {"controller.master_delay": 0},
-    "jacobi_compensated": {"controller.master_delay": 1},
-}
-#: The cases not run Gauss-Seidel: name -> algorithm (as in scara-master/src/paper.rs).
-ALGORITHM = {"jacobi": "jacobi", "jacobi_compensated": "jacobi"}
-#: Cases of the tracking study rerun with FMPy's three-FMU run: name -> the path and the
-#: parameters besides those the run derives (trajectory.path, controller.reference, the
-#: plant's start pose), as in scara-master/src/tracking.rs.
-START = {"trajectory.theta1_start": 0.0, "trajectory.theta2_start": math.pi / 2}
-LINE = {"trajectory.x_end": 0.162, "trajectory.y_end": 0.140, "trajectory.duration": 0.5,
-        "trajectory.t_start": 0.1}
-CIRCLE = {"trajectory.x_center": 0.092, "trajectory.y_center": 0.140, "trajectory.period": 1.0,
-          "trajectory.turns": 1.0, "trajectory.t_start": 0.1}
-TRACKING_CASES = {
-    "track_line_imc_tr_auto": ("line", {**START, **LINE}),
-    "track_line_pid": ("line", {**START, **LINE, "controller.mode": 2}),
-    "track_circle_imc_tr_0": ("circle", {**START, **CIRCLE, "controller.Tr1": 0.0,
-                                         "controller.Tr2": 0.0}),
-}
+#: The cases rerun with FMPy, by name; what each one is (its algorithm, stop time and
+#: parameters in the order they are set) is read from ``IN_DIR/cases.json``, which
+#: ``scara-master paper`` writes from the cases it ran (scara-master/src/paper.rs and
+#: tracking.rs), so no parameter of a case is written here.
+CASES = ("imc_tr_auto", "pid", "imc_literal", "parallel_30", "imc_m2_plus_50", "jacobi",
+         "jacobi_compensated")
+#: The cases of the tracking study rerun with FMPy's three-FMU run (``simulate`` on
+#: ScaraTrajectory.ssp, as ``run_with_trajectory`` does it, with the case's own parameters).
+TRACKING_CASES = ("track_line_imc_tr_auto", "track_line_pid", "track_circle_imc_tr_0")
 TOLERANCE = 1e-12
+
+
+def tracking_run(system, archives, stop: float, parameters: dict[str, float]) -> np.ndarray:
+    """A case of the tracking study as ``run_with_trajectory`` runs it (Gauss-Seidel on the
+    three FMUs, the controller's inputs set in Initialization Mode, the last row at the end
+    of the last step), with the case's complete parameters as the Rust master set them."""
+    h = 1e-3
+    n = steps(0.0, stop, h)
+    points = [(k * h, h) for k in range(n)] + [((n - 1) * h + h, None)]
+    return simulate(system, archives, points, TRAJECTORY_RECORD, parameters,
+                    init_inputs=("controller",), stop=stop).rows
 
 
 def main(argv: list[str]) -> int:
@@ -69,13 +64,22 @@ def main(argv: list[str]) -> int:
     ]
     worst = 0.0
     trajectory = fmu_dir / "ScaraTrajectory.fmu"
-    runs = [(case, lambda stop, p=parameters, c=case: run_coupled(
-                plant, controller, h=1e-3, stop=stop, parameters=p,
-                algorithm=ALGORITHM.get(c, "gauss-seidel")))
-            for case, parameters in CASES.items()]
-    runs += [(case, lambda stop, path=path, p=parameters: run_with_trajectory(
-                 plant, controller, trajectory, path=path, h=1e-3, stop=stop, parameters=p))
-             for case, (path, parameters) in TRACKING_CASES.items()]
+    ran = json.loads((in_dir / "cases.json").read_text(encoding="utf-8"))
+    paper = {c["name"]: c for c in ran["cases"]}
+    tracked = {c["name"]: c for c in ran["tracking"]}
+    for case in CASES:
+        if any(paper[case]["torque_offset"]):
+            print(f"{case}: a torque offset, which the FMPy master does not add", file=sys.stderr)
+            return 1
+    runs = [(case, lambda stop, c=paper[case]: run_coupled(
+                plant, controller, h=1e-3, stop=stop, parameters=dict(c["parameters"]),
+                algorithm=c["algorithm"]))
+            for case in CASES]
+    archives = {"plant": plant, "controller": controller, "trajectory": trajectory}
+    trajectory_system = systems.load(systems.TRAJECTORY, fmu_dir)
+    runs += [(case, lambda stop, c=tracked[case]: tracking_run(
+                 trajectory_system, archives, stop, dict(c["parameters"])))
+             for case in TRACKING_CASES]
     for case, run in runs:
         rust = np.genfromtxt(in_dir / f"{case}.csv", delimiter=",", names=True)
         fmpy = run(float(rust["time"][-1]))

@@ -240,6 +240,26 @@ fn paper_writes_every_case_and_the_report() {
          overshoot "
     ));
     assert!(report.contains("- jacobi_compensated (not in the paper; Jacobi master, "));
+    // cases.json, which the FMPy cross-check reruns: each case as it ran, its parameters
+    // (set values and overrides, exact) in the order they were set.
+    let cases: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("cases.json")).unwrap())
+            .unwrap();
+    let listed = cases["cases"].as_array().unwrap();
+    assert_eq!(listed.len(), PAPER_CASES.len());
+    for (json, case) in listed.iter().zip(PAPER_CASES) {
+        assert_eq!(json["name"], case.name);
+        assert_eq!(json["algorithm"], case.algorithm.name());
+        assert_eq!(json["stop"].as_f64(), Some(case.stop));
+        let parameters: Vec<(String, f64)> = json["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| (p[0].as_str().unwrap().to_owned(), p[1].as_f64().unwrap()))
+            .collect();
+        assert_eq!(parameters, case.parameters(), "{}", case.name);
+    }
+    assert!(stdout.contains(&dir.path().join("cases.json").display().to_string()));
 }
 
 /// The CSV of `closed-loop` with `args`, parsed.

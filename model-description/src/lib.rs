@@ -9,6 +9,24 @@
 pub mod units;
 pub mod write;
 
+/// `a == b` in a `const fn` (the tables are `const`, and `str`'s `==` is not a `const`
+/// operation on the supported toolchain): the lookups by name that the variable macro and
+/// the system tables make at compile time.
+pub const fn const_str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// The FMI 2.0 base type of a scalar variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum VarType {

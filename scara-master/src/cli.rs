@@ -95,8 +95,9 @@
 //! model_theta2`), then every case of the tracking study ([`tracking`]: ScaraTrajectory's
 //! line and circle under IMC with and without the reference filter and PID) as
 //! `DIR/track_<path>_<controller>.csv` (`time,theta1,theta2,tau1,tau2,x_ref,y_ref,theta1_ref,
-//! theta2_ref,omega1_ref,omega2_ref,x,y`), and `DIR/report.md` with both, naming each file on
-//! stdout.
+//! theta2_ref,omega1_ref,omega2_ref,x,y`), `DIR/report.md` with both, and `DIR/cases.json`
+//! (every case's algorithm, stop time and parameters, for a second master), naming each file
+//! on stdout.
 //!
 //! Guard rails (warnings, never refusals; one `warning: …` line each on stderr before the
 //! run): a `--set` angle (unit rad) given as a bare number above a turn (`warning:
@@ -226,7 +227,7 @@ pub enum Cmd {
     /// `cargo xtask simulate [options]` builds the FMUs and runs `scara-master closed-loop
     /// --metrics [options]`.
     ClosedLoop(Box<ClosedLoop>),
-    /// Run the paper-reproduction cases and write `DIR/<case>.csv` and `DIR/report.md`
+    /// Run the paper-reproduction cases and write `DIR/<case>.csv`, `DIR/report.md` and `DIR/cases.json`
     ///
     /// Each file written is named on stdout.
     Paper(Paper),
@@ -514,7 +515,7 @@ impl ClosedLoop {
             let given = format!("--trajectory {}", path.name());
             for (name, value) in [
                 ("trajectory.path", path.value()),
-                ("controller.reference", EXTERNAL_REFERENCE),
+                ("controller.reference", params::EXTERNAL_REFERENCE),
             ] {
                 set.push((at, (name.to_owned(), value, given.clone())));
             }
@@ -604,9 +605,6 @@ fn slave_order(text: &str) -> Result<SlaveOrder, String> {
     Ok(SlaveOrder(order))
 }
 
-/// The controller's `reference` value of the external inputs.
-const EXTERNAL_REFERENCE: f64 = 2.0;
-
 /// With `--trajectory`: sets `plant.theta1_start`, `plant.theta2_start` to the
 /// trajectory's start angles (given with `--set trajectory.theta1_start=…`, else the start
 /// value of its table), so the plant starts at rest on the path; an explicit plant start
@@ -651,7 +649,7 @@ fn first_repeat<T>(items: &[T], same: impl Fn(&T, &T) -> bool) -> Option<(usize,
 #[derive(Debug, Clone, Default, Args)]
 #[command(override_usage = paper_usage!())]
 pub struct Paper {
-    /// The directory for `<case>.csv` and `report.md` (created if missing)
+    /// The directory for `<case>.csv`, `report.md` and `cases.json` (created if missing)
     #[arg(long, value_name = "DIR")]
     pub out_dir: PathBuf,
     /// The plant archive (default: target/fmu/ScaraPlant.fmu)
@@ -1377,7 +1375,49 @@ fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
     let mut report = paper::report(&runs);
     report.push_str(&tracking::tracking_report(&tracking));
     write("report.md", &report)?;
+    write("cases.json", &cases_json())?;
     Ok(())
+}
+
+/// `DIR/cases.json` of `paper`: every case as the master ran it, so that a second master
+/// (the FMPy cross-check, `integration-tests/python/paper_crosscheck.py`) reruns the cases
+/// from this file instead of a copy of their parameters. `cases`: name, algorithm
+/// ([`Algorithm::name`]), stop time (s), torque offset (N·m) and the parameters as
+/// `[qualified name, value]` pairs in the order they are set ([`paper::PaperCase::parameters`]);
+/// `tracking`: name (the CSV's), path, stop time and parameters
+/// ([`TrackingCase::params`]).
+fn cases_json() -> String {
+    use serde_json::json;
+    let pairs = |p: Vec<(String, f64)>| -> Vec<serde_json::Value> {
+        p.into_iter().map(|(n, v)| json!([n, v])).collect()
+    };
+    let cases: Vec<_> = paper::PAPER_CASES
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.name,
+                "algorithm": c.algorithm.name(),
+                "stop": c.stop,
+                "torque_offset": c.torque_offset,
+                "parameters": pairs(c.parameters()),
+            })
+        })
+        .collect();
+    let tracking: Vec<_> = TrackingCase::all()
+        .iter()
+        .map(|c| {
+            json!({
+                "name": c.file_name(),
+                "path": c.path.name,
+                "stop": c.path.stop,
+                "parameters": pairs(c.params()),
+            })
+        })
+        .collect();
+    let mut text = serde_json::to_string_pretty(&json!({ "cases": cases, "tracking": tracking }))
+        .expect("the cases serialize");
+    text.push('\n');
+    text
 }
 
 #[cfg(test)]

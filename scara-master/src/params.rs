@@ -41,8 +41,9 @@ pub fn real_start(info: &ModelInfo, name: &str) -> Option<f64> {
     }
 }
 
-/// The controller's `reference` switch value that reads the external inputs.
-const EXTERNAL_REFERENCE: f64 = 2.0;
+/// The controller's `reference` switch value that reads the external inputs (its table's
+/// enum).
+pub(crate) const EXTERNAL_REFERENCE: f64 = fmu_registry::controller::reference::EXTERNAL as f64;
 
 /// The controller's reference inputs, which `scara-master` drives only from the trajectory
 /// FMU (`--trajectory`), never from `--set`.

@@ -421,27 +421,12 @@ pub fn out_of_range(ty: &VarType, value: Value) -> Option<String> {
 const fn registry(id: &str) -> &'static Fmu {
     let mut i = 0;
     while i < FMUS.len() {
-        if str_eq(FMUS[i].info.model_identifier, id) {
+        if model_description::const_str_eq(FMUS[i].info.model_identifier, id) {
             return &FMUS[i];
         }
         i += 1;
     }
     panic!("no FMU with this model identifier in fmu_registry::FMUS")
-}
-
-const fn str_eq(a: &str, b: &str) -> bool {
-    let (a, b) = (a.as_bytes(), b.as_bytes());
-    if a.len() != b.len() {
-        return false;
-    }
-    let mut i = 0;
-    while i < a.len() {
-        if a[i] != b[i] {
-            return false;
-        }
-        i += 1;
-    }
-    true
 }
 
 /// The plant, `plant`: component of both systems.
