@@ -84,23 +84,14 @@ fn with_block(text: &str, comment: &str, name: &str, body: &str) -> Result<Strin
         "<!--" => format!("<!-- {name}:begin"),
         _ => format!("{comment} {name}:begin"),
     };
-    let end = end_marker(comment, name);
-    let b = text
-        .find(&begin_prefix)
-        .ok_or_else(|| format!("no {begin_prefix} marker"))?;
-    let e = text[b..]
-        .find(&end)
-        .map(|e| b + e)
-        .ok_or_else(|| format!("no {end} marker after {begin_prefix}"))?;
-    if text[e + end.len()..].contains(&begin_prefix) {
-        return Err(format!("two {begin_prefix} markers"));
-    }
-    Ok(format!(
-        "{}{}\n{body}{}",
-        &text[..b],
-        begin_marker(comment, name),
-        &text[e..]
-    ))
+    let begin = begin_marker(comment, name);
+    xtask::replace_block(
+        text,
+        &begin_prefix,
+        &begin,
+        &end_marker(comment, name),
+        body,
+    )
 }
 
 /// Checks (or, when updating, rewrites) the block `name` of the file `rel`; the file's name

@@ -13,14 +13,7 @@ pub fn with_block(text: &str, name: &str, content: &str) -> Result<String, Strin
         format!("<!-- {name}:begin -->"),
         format!("<!-- {name}:end -->"),
     );
-    let b = text
-        .find(&begin)
-        .ok_or_else(|| format!("no {begin} marker"))?;
-    let e = text[b..]
-        .find(&end)
-        .map(|e| b + e)
-        .ok_or_else(|| format!("no {end} marker after {begin}"))?;
-    Ok(format!("{}{begin}\n{content}{}", &text[..b], &text[e..]))
+    xtask::replace_block(text, &begin, &begin, &end, content)
 }
 
 /// Checks that the block `name` of the workspace file `file` (e.g. `docs/reliability.md`) is `content`

@@ -5,6 +5,10 @@
 //!   give their headings these ids, so that `#anchor` links resolve there as on GitHub; the
 //!   link check `integration-tests/tests/referenced_paths.rs` resolves the `#fragment` of
 //!   the repository's Markdown links with them.
+//! - [`replace_block`]: a generated block of a tracked file, between its begin and end
+//!   markers; the writers of `cargo xtask paper`, `bench --write-docs` and `--layer-checks`,
+//!   the documentation blocks the integration tests render (`integration-tests/src/generated.rs`)
+//!   and the registry's generated lists (`fmu-registry/tests/generated.rs`) all use it.
 
 use std::collections::BTreeMap;
 
@@ -44,8 +48,51 @@ impl Slugs {
     }
 }
 
+/// `text` with its generated block replaced by `body` (whole lines, each ending in a newline):
+/// the block starts at the marker that begins with `begin`, which is rewritten as
+/// `begin_line` (the same text, or `begin` followed by a note such as how to regenerate it),
+/// and ends at the first `end` after it, which is kept. An error says what is missing or
+/// ambiguous: no begin marker, no end marker after it, or a second begin marker after the
+/// block.
+pub fn replace_block(
+    text: &str,
+    begin: &str,
+    begin_line: &str,
+    end: &str,
+    body: &str,
+) -> Result<String, String> {
+    let b = text
+        .find(begin)
+        .ok_or_else(|| format!("no {begin} marker"))?;
+    let e = text[b..]
+        .find(end)
+        .map(|e| b + e)
+        .ok_or_else(|| format!("no {end} marker after {begin}"))?;
+    if text[e + end.len()..].contains(begin) {
+        return Err(format!("two {begin} markers"));
+    }
+    Ok(format!("{}{begin_line}\n{body}{}", &text[..b], &text[e..]))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_block_is_replaced_between_its_markers() {
+        let text = "a\n<!-- t:begin -->\nold\n<!-- t:end -->\nb\n";
+        let m = (
+            "<!-- t:begin",
+            "<!-- t:begin (generated) -->",
+            "<!-- t:end -->",
+        );
+        assert_eq!(
+            replace_block(text, m.0, m.1, m.2, "new\n").unwrap(),
+            "a\n<!-- t:begin (generated) -->\nnew\n<!-- t:end -->\nb\n"
+        );
+        assert!(replace_block("a\n", m.0, m.1, m.2, "").is_err());
+        assert!(replace_block("<!-- t:end --><!-- t:begin -->", m.0, m.1, m.2, "").is_err());
+        assert!(replace_block(&format!("{text}{text}"), m.0, m.1, m.2, "").is_err());
+    }
+
     use super::*;
 
     /// Ids as GitHub makes them: lower case, punctuation dropped but `-` and `_`, blanks to

@@ -374,10 +374,8 @@ fn replace_between_markers(
     body: &str,
 ) -> Result<(), DynError> {
     let text = std::fs::read_to_string(path)?;
-    let (Some(b), Some(e)) = (text.find(begin), text.find(end)) else {
-        return Err(format!("{} has no {begin} ... {end} markers", path.display()).into());
-    };
-    let new = format!("{}{begin}\n{body}{}", &text[..b], &text[e..]);
+    let new = xtask::replace_block(&text, begin, begin, end, body)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     if new != text {
         std::fs::write(path, new)?;
     }
