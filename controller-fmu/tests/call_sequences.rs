@@ -33,6 +33,7 @@ fmi2_conformance::call_sequence_tests!(
     controller_fmu,
     info = &CONTROLLER,
     fuzz_target = "controller_calls",
+    model_exchange = true,
     options = Options {
         rules: &rules::RULES,
         ..Options::default()
@@ -505,6 +506,7 @@ fn a_tiny_step_succeeds() {
     let target = fmi2_target();
     let strict = Options {
         rules: &rules::RULES,
+        model_exchange: Some(fmi2_conformance::me_api!(controller_fmu)),
         ..Options::default()
     };
     let calls = [

@@ -43,6 +43,7 @@ fmi2_conformance::state_check_tests!(
     model = ScaraController,
     running = running,
     refusals = controller_refusals(),
+    model_exchange = true,
 );
 
 /// Set up, initialized, a few steps with angles applied: a state with every part set.
@@ -370,6 +371,10 @@ fn own_part() -> usize {
 const OWN_F64: usize = 10 + 6 + 1 + 16 + 20;
 /// The index of the prediction miss among the numbers.
 const NOISE: usize = 16;
+/// After the one-byte fields, the Model Exchange part (`sampled.rs`): numbers (1: the start
+/// time; 9: the outputs held between samples, the torques, their time, the block input and
+/// the internal model's outputs), then one flag (the outputs are held).
+const ME_F64: usize = 1 + 9;
 
 /// The offset in the payload of the detection's first byte, the lag (1: lag 0, a staggered
 /// master), after the four one-byte fields of the point's calls.
@@ -406,8 +411,18 @@ fn a_state_with_a_corrupted_detection_part_is_refused() {
     let mut t = p.clone();
     t[own + 8 * NOISE..own + 8 * NOISE + 8].copy_from_slice(&(-1e-3f64).to_le_bytes());
     refused(t, "a negative prediction miss");
-    // Every one-byte field refuses 0xFF (no flag, call pattern, lag or count is 255).
-    for at in bytes_at..p.len() {
+    // The Model Exchange numbers refuse NaN and infinity too.
+    let me_at = p.len() - 8 * ME_F64 - 1;
+    for k in 0..ME_F64 {
+        for x in [f64::NAN, f64::NEG_INFINITY] {
+            let mut t = p.clone();
+            t[me_at + 8 * k..me_at + 8 * k + 8].copy_from_slice(&x.to_le_bytes());
+            refused(t, &format!("Model Exchange number {k} = {x:?}"));
+        }
+    }
+    // Every one-byte field refuses 0xFF (no flag, call pattern, lag or count is 255), the
+    // last byte (the Model Exchange hold flag) too.
+    for at in (bytes_at..me_at).chain([p.len() - 1]) {
         let mut t = p.clone();
         t[at] = 0xFF;
         refused(

@@ -1,8 +1,11 @@
 //! The co-simulation hot path of ScaraController allocates nothing, in each control law.
 //!
 //! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`,
-//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts` and
-//! `generic_loop_allocates_nothing`, fmi2-conformance/src/scaffold.rs) counts, per thread and
+//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts`,
+//! `generic_loop_allocates_nothing` and, for its Model Exchange interface,
+//! `model_exchange_loop_allocates_nothing` (SetTime, SetContinuousStates, GetDerivatives,
+//! CompletedIntegratorStep and the event iterations EnterEventMode, NewDiscreteStates,
+//! EnterContinuousTimeMode), fmi2-conformance/src/scaffold.rs) counts, per thread and
 //! only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
 //! through its real exported C functions (the `fmi2*` shims of `export_cosim!`, as an
 //! `Fmi2Api` table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the measured angles
@@ -35,7 +38,7 @@ use scara_reference::reference::PAPER_MOTION;
 
 // The counting allocator, `instantiate` and the tests `the_counter_counts` and
 // `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
-fmi2_conformance::zero_alloc_tests!(controller_fmu, info = &CONTROLLER);
+fmi2_conformance::zero_alloc_tests!(controller_fmu, info = &CONTROLLER, model_exchange = true);
 
 // ---------------------------------------------------------------------------------------
 // The tests

@@ -172,6 +172,88 @@ impl Fmu {
         Fmu { inst }
     }
 
+    /// [`Fmu::instantiate`] with `fmi2ModelExchange`, for an FMU with the Model Exchange
+    /// functions `me`.
+    pub fn instantiate_me(api: Fmi2Api, me: crate::Fmi2MeApi, guid: &str, name: &CStr) -> Fmu {
+        let guid = CString::new(guid).expect("GUID without NUL");
+        let inst = Library::in_process_with_me(api, Some(me), "the FMU crate under test")
+            .raw_instantiate(&Instantiate {
+                name: Some(name),
+                fmu_type: fmi2_export::ffi::fmi2ModelExchange,
+                guid: Some(&guid),
+                resource_location: None,
+                callbacks: Callbacks::Struct {
+                    logger: true,
+                    memory: false,
+                    environment: Environment::Thread,
+                },
+                visible: false,
+                logging_on: false,
+            })
+            .expect("fmi2Instantiate(fmi2ModelExchange) failed");
+        Fmu { inst }
+    }
+
+    /// Model Exchange: `fmi2SetTime`.
+    pub fn set_time(&self, t: f64) -> fmi2Status {
+        self.inst.raw(Call::SetTime { t }).to_raw()
+    }
+
+    /// Model Exchange: `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&self, x: &[f64]) -> fmi2Status {
+        self.inst
+            .raw(Call::SetContinuousStates {
+                x: Some(x),
+                nx: x.len(),
+            })
+            .to_raw()
+    }
+
+    /// Model Exchange: `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&self, x: &mut [f64]) -> fmi2Status {
+        let nx = x.len();
+        self.inst
+            .raw(Call::GetContinuousStates { x: Some(x), nx })
+            .to_raw()
+    }
+
+    /// Model Exchange: `fmi2GetDerivatives`.
+    pub fn get_derivatives(&self, dx: &mut [f64]) -> fmi2Status {
+        let nx = dx.len();
+        self.inst
+            .raw(Call::GetDerivatives { dx: Some(dx), nx })
+            .to_raw()
+    }
+
+    /// Model Exchange: `fmi2CompletedIntegratorStep(true, …)`; the status and
+    /// `enterEventMode`.
+    pub fn completed_integrator_step(&self) -> (fmi2Status, bool) {
+        let (mut enter, mut terminate) = (0, 0);
+        let s = self.inst.raw(Call::CompletedIntegratorStep {
+            no_set_prior: true,
+            enter_event_mode: Some(&mut enter),
+            terminate: Some(&mut terminate),
+        });
+        (s.to_raw(), enter != 0)
+    }
+
+    /// Model Exchange: `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&self) -> fmi2Status {
+        self.inst.raw(Call::EnterEventMode).to_raw()
+    }
+
+    /// Model Exchange: `fmi2NewDiscreteStates` into `info`.
+    pub fn new_discrete_states(&self, info: &mut fmi2_loader::fmi2EventInfo) -> fmi2Status {
+        self.inst
+            .raw(Call::NewDiscreteStates { info: Some(info) })
+            .to_raw()
+    }
+
+    /// Model Exchange: `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&self) -> fmi2Status {
+        self.inst.raw(Call::EnterContinuousTimeMode).to_raw()
+    }
+
     /// `fmi2SetupExperiment` (no tolerance, no stop time), `fmi2EnterInitializationMode`,
     /// `fmi2ExitInitializationMode`.
     pub fn initialize(&self, start: f64) {

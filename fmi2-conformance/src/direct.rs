@@ -7,18 +7,31 @@
 
 use std::ffi::CString;
 
-use fmi2_export::ffi::{fmi2CoSimulation, fmi2Error, fmi2FMUstate, fmi2OK, fmi2Status};
+use fmi2_export::ffi::{
+    fmi2CoSimulation, fmi2Error, fmi2FMUstate, fmi2ModelExchange, fmi2OK, fmi2Status,
+};
 
-use crate::Fmi2Api;
 use crate::raw::{self, Call, Callbacks, Environment, Instance};
+use crate::{Fmi2Api, Fmi2MeApi};
 
 /// Bytes of a serialized state before the payload: magic 8, version 4, GUID hash 8, payload
 /// length 8. The payload ends 8 bytes (the checksum) before the end.
 pub const HEADER: usize = 28;
-/// Start of the model's part in the payload: lifecycle state (1), start time (8), stop time
-/// defined (1) and value (8), tolerance defined (1) and value (8), time (8), last successful
-/// time (8), terminated (1).
-pub const SIM: usize = 44;
+/// Start of the model's part in the payload: interface (1: `fmi2Type`, 0 Model Exchange, 1
+/// Co-Simulation), lifecycle state (1), start time (8), stop time defined (1) and value (8),
+/// tolerance defined (1) and value (8), time (8), time of the last event or completed
+/// integrator step (8), last successful time (8), terminated (1) (format version 3).
+pub const SIM: usize = 53;
+
+/// Where the lifecycle state is in the payload (after the interface byte).
+pub const LIFECYCLE: usize = 1;
+
+/// The payload of `bytes` without its lifecycle byte (which any `fmi2Error` changes).
+pub fn payload_but_lifecycle(bytes: &[u8]) -> Vec<u8> {
+    let mut p = payload(bytes);
+    p.remove(LIFECYCLE);
+    p
+}
 
 /// The payload of serialized bytes (between the header and the checksum).
 pub fn payload(bytes: &[u8]) -> Vec<u8> {
@@ -30,17 +43,29 @@ pub fn last_message() -> String {
     crate::take_log_messages().pop().unwrap_or_default()
 }
 
-/// A live Co-Simulation instance (logging on), freed on drop. Every helper that returns a
-/// value asserts `fmi2OK` and panics with the logged message otherwise.
+/// A live Co-Simulation (or Model Exchange: [`Direct::new_me`]) instance (logging on), freed
+/// on drop. Every helper that returns a value asserts `fmi2OK` and panics with the logged
+/// message otherwise.
 #[derive(Debug)]
 pub struct Direct<'a> {
-    api: &'a Fmi2Api,
+    api: raw::Library,
     instance: Option<Instance>,
+    _table: std::marker::PhantomData<&'a Fmi2Api>,
 }
 
 impl<'a> Direct<'a> {
     /// `fmi2Instantiate(name, fmi2CoSimulation, guid, NULL, …, visible = false, logging on)`.
     pub fn new(api: &'a Fmi2Api, name: &str, guid: &str) -> Direct<'a> {
+        Direct::instantiate(raw::library(api, None), fmi2CoSimulation, name, guid)
+    }
+
+    /// `fmi2Instantiate(name, fmi2ModelExchange, guid, …)` of an FMU with the Model Exchange
+    /// functions `me`.
+    pub fn new_me(api: &'a Fmi2Api, me: Fmi2MeApi, name: &str, guid: &str) -> Direct<'a> {
+        Direct::instantiate(raw::library(api, Some(me)), fmi2ModelExchange, name, guid)
+    }
+
+    fn instantiate(api: raw::Library, fmu_type: u32, name: &str, guid: &str) -> Direct<'a> {
         let name = CString::new(name).expect("instance name");
         let guid = CString::new(guid).expect("GUID");
         let callbacks = Callbacks::Struct {
@@ -49,9 +74,9 @@ impl<'a> Direct<'a> {
             environment: Environment::Thread,
         };
         let instance = raw::instantiate(
-            api,
+            &api,
             Some(&name),
-            fmi2CoSimulation,
+            fmu_type,
             Some(&guid),
             None,
             callbacks,
@@ -59,7 +84,11 @@ impl<'a> Direct<'a> {
             true,
         );
         assert!(instance.is_some(), "fmi2Instantiate: {}", last_message());
-        Direct { api, instance }
+        Direct {
+            api,
+            instance,
+            _table: std::marker::PhantomData,
+        }
     }
 
     fn i(&self) -> Option<&Instance> {
@@ -74,7 +103,7 @@ impl<'a> Direct<'a> {
     pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         raw::call(
-            self.api,
+            &self.api,
             self.i(),
             Call::SetReal {
                 vr: Some(vrs),
@@ -87,7 +116,7 @@ impl<'a> Direct<'a> {
     pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {
         assert_eq!(vrs.len(), values.len());
         raw::call(
-            self.api,
+            &self.api,
             self.i(),
             Call::SetInteger {
                 vr: Some(vrs),
@@ -100,7 +129,7 @@ impl<'a> Direct<'a> {
     pub fn get_real(&self, vr: u32) -> f64 {
         let mut v = [f64::NAN];
         let s = raw::call(
-            self.api,
+            &self.api,
             self.i(),
             Call::GetReal {
                 vr: Some(&[vr]),
@@ -115,7 +144,7 @@ impl<'a> Direct<'a> {
     pub fn get_integer(&self, vr: u32) -> i32 {
         let mut v = [-1];
         let s = raw::call(
-            self.api,
+            &self.api,
             self.i(),
             Call::GetInteger {
                 vr: Some(&[vr]),
@@ -130,14 +159,14 @@ impl<'a> Direct<'a> {
     /// `fmi2SetupExperiment` (no tolerance, start 0, no stop time), then
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization(&self) {
-        let s = raw::setup_experiment(self.api, self.i(), None, 0.0, 0.0, None, 0.0);
+        let s = raw::setup_experiment(&self.api, self.i(), None, 0.0, 0.0, None, 0.0);
         self.ok("fmi2SetupExperiment", s);
-        let s = raw::call(self.api, self.i(), Call::EnterInitializationMode);
+        let s = raw::call(&self.api, self.i(), Call::EnterInitializationMode);
         self.ok("fmi2EnterInitializationMode", s);
     }
 
     pub fn exit_initialization(&self) {
-        let s = raw::call(self.api, self.i(), Call::ExitInitializationMode);
+        let s = raw::call(&self.api, self.i(), Call::ExitInitializationMode);
         self.ok("fmi2ExitInitializationMode", s);
     }
 
@@ -148,14 +177,140 @@ impl<'a> Direct<'a> {
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)` and its status.
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
-        raw::do_step(self.api, self.i(), t, h, true)
+        raw::do_step(&self.api, self.i(), t, h, true)
+    }
+
+    /// Model Exchange: `fmi2SetTime(t)` and its status.
+    pub fn set_time(&self, t: f64) -> fmi2Status {
+        raw::call(&self.api, self.i(), Call::SetTime { t })
+    }
+
+    /// Model Exchange: `fmi2EnterEventMode`, asserted `fmi2OK`.
+    pub fn enter_event_mode(&self) {
+        let s = raw::call(&self.api, self.i(), Call::EnterEventMode);
+        self.ok("fmi2EnterEventMode", s);
+    }
+
+    /// Model Exchange: `fmi2NewDiscreteStates`, asserted `fmi2OK`; the event info.
+    pub fn new_discrete_states(&self) -> fmi2_loader::fmi2EventInfo {
+        let mut info = fmi2_loader::fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        let s = raw::call(
+            &self.api,
+            self.i(),
+            Call::NewDiscreteStates {
+                info: Some(&mut info),
+            },
+        );
+        self.ok("fmi2NewDiscreteStates", s);
+        info
+    }
+
+    /// Model Exchange: `fmi2EnterContinuousTimeMode`, asserted `fmi2OK`.
+    pub fn enter_continuous_time_mode(&self) {
+        let s = raw::call(&self.api, self.i(), Call::EnterContinuousTimeMode);
+        self.ok("fmi2EnterContinuousTimeMode", s);
+    }
+
+    /// Model Exchange: `fmi2SetContinuousStates(x, x.len())` and its status.
+    pub fn set_continuous_states(&self, x: &[f64]) -> fmi2Status {
+        raw::call(
+            &self.api,
+            self.i(),
+            Call::SetContinuousStates {
+                x: Some(x),
+                nx: x.len(),
+            },
+        )
+    }
+
+    /// Model Exchange: `fmi2GetContinuousStates` of `n` states, asserted `fmi2OK`.
+    pub fn continuous_states(&self, n: usize) -> Vec<f64> {
+        let mut x = vec![f64::NAN; n];
+        let s = raw::call(
+            &self.api,
+            self.i(),
+            Call::GetContinuousStates {
+                x: Some(&mut x),
+                nx: n,
+            },
+        );
+        self.ok("fmi2GetContinuousStates", s);
+        x
+    }
+
+    /// Model Exchange: `fmi2GetDerivatives` of `n` states, asserted `fmi2OK`.
+    pub fn derivatives(&self, n: usize) -> Vec<f64> {
+        let mut dx = vec![f64::NAN; n];
+        let s = raw::call(
+            &self.api,
+            self.i(),
+            Call::GetDerivatives {
+                dx: Some(&mut dx),
+                nx: n,
+            },
+        );
+        self.ok("fmi2GetDerivatives", s);
+        dx
+    }
+
+    /// Model Exchange: `fmi2CompletedIntegratorStep(true, …)`, asserted `fmi2OK`.
+    pub fn completed_integrator_step(&self) {
+        let (mut enter, mut terminate) = (0, 0);
+        let s = raw::call(
+            &self.api,
+            self.i(),
+            Call::CompletedIntegratorStep {
+                no_set_prior: true,
+                enter_event_mode: Some(&mut enter),
+                terminate: Some(&mut terminate),
+            },
+        );
+        self.ok("fmi2CompletedIntegratorStep", s);
+    }
+
+    /// `fmi2GetFMUstate` into a new FMU state, asserted `fmi2OK`.
+    pub fn get_fmu_state(&self) -> fmi2FMUstate {
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        self.ok(
+            "fmi2GetFMUstate",
+            raw::call(
+                &self.api,
+                self.i(),
+                Call::GetFmuState { slot: Some(&mut s) },
+            ),
+        );
+        s
+    }
+
+    /// `fmi2SetFMUstate(s)` and its status.
+    pub fn set_fmu_state(&self, s: fmi2FMUstate) -> fmi2Status {
+        raw::set_fmu_state(&self.api, self.i(), s)
+    }
+
+    /// `fmi2FreeFMUstate(&s)`, asserted `fmi2OK`.
+    pub fn free_fmu_state(&self, mut s: fmi2FMUstate) {
+        self.ok(
+            "fmi2FreeFMUstate",
+            raw::call(
+                &self.api,
+                self.i(),
+                Call::FreeFmuState { slot: Some(&mut s) },
+            ),
+        );
     }
 
     /// `fmi2GetReal` of `vrs`, asserted `fmi2OK`.
     pub fn get_reals(&self, vrs: &[u32]) -> Vec<f64> {
         let mut v = vec![f64::NAN; vrs.len()];
         let s = raw::call(
-            self.api,
+            &self.api,
             self.i(),
             Call::GetReal {
                 vr: Some(vrs),
@@ -169,7 +324,7 @@ impl<'a> Direct<'a> {
 
     /// `fmi2SetDebugLogging(loggingOn = on, all categories)`, asserted `fmi2OK`.
     pub fn debug_logging(&self, on: bool) {
-        let s = raw::set_debug_logging(self.api, self.i(), on, Err(0));
+        let s = raw::set_debug_logging(&self.api, self.i(), on, Err(0));
         self.ok("fmi2SetDebugLogging", s);
     }
 
@@ -178,22 +333,26 @@ impl<'a> Direct<'a> {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         self.ok(
             "fmi2GetFMUstate",
-            raw::call(self.api, self.i(), Call::GetFmuState { slot: Some(&mut s) }),
+            raw::call(
+                &self.api,
+                self.i(),
+                Call::GetFmuState { slot: Some(&mut s) },
+            ),
         );
         let mut size = 0usize;
         self.ok(
             "fmi2SerializedFMUstateSize",
-            raw::serialized_size(self.api, self.i(), s, Some(&mut size)),
+            raw::serialized_size(&self.api, self.i(), s, Some(&mut size)),
         );
         let mut bytes = vec![0u8; size];
         self.ok(
             "fmi2SerializeFMUstate",
-            raw::serialize(self.api, self.i(), s, Some(&mut bytes), size),
+            raw::serialize(&self.api, self.i(), s, Some(&mut bytes), size),
         );
         self.ok(
             "fmi2FreeFMUstate",
             raw::call(
-                self.api,
+                &self.api,
                 self.i(),
                 Call::FreeFmuState { slot: Some(&mut s) },
             ),
@@ -205,14 +364,17 @@ impl<'a> Direct<'a> {
     /// and free. Returns the status and whether `*FMUstate` was written.
     pub fn restore(&self, bytes: &[u8]) -> (fmi2Status, bool) {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
-        let status = raw::deserialize(self.api, self.i(), Some(bytes), bytes.len(), Some(&mut s));
+        let status = raw::deserialize(&self.api, self.i(), Some(bytes), bytes.len(), Some(&mut s));
         let written = !s.is_null();
         if status == fmi2OK {
-            self.ok("fmi2SetFMUstate", raw::set_fmu_state(self.api, self.i(), s));
+            self.ok(
+                "fmi2SetFMUstate",
+                raw::set_fmu_state(&self.api, self.i(), s),
+            );
             self.ok(
                 "fmi2FreeFMUstate",
                 raw::call(
-                    self.api,
+                    &self.api,
                     self.i(),
                     Call::FreeFmuState { slot: Some(&mut s) },
                 ),
@@ -236,8 +398,8 @@ impl<'a> Direct<'a> {
             "{what}: {message}"
         );
         assert_eq!(
-            payload(&self.serialize())[1..],
-            payload(&before)[1..],
+            payload_but_lifecycle(&self.serialize()),
+            payload_but_lifecycle(&before),
             "{what}"
         );
     }
@@ -245,6 +407,6 @@ impl<'a> Direct<'a> {
 
 impl Drop for Direct<'_> {
     fn drop(&mut self) {
-        raw::free_instance(self.api, self.instance.take());
+        raw::free_instance(&self.api, self.instance.take());
     }
 }

@@ -10,13 +10,13 @@ use model_description::{BaseType, Causality, LOG_CATEGORIES, ModelInfo, VarType}
 use crate::Fmi2Api;
 use crate::input::{
     BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, LARGE_NVR,
-    NameArg, ResArg, SMALL_STEPS, SetVal, SizeArg, SlotArg, StateRef, StatusFn, StepArg, TimeArg,
-    Ty,
+    MeCall, NameArg, NxArg, ResArg, SMALL_STEPS, SetVal, SizeArg, SlotArg, StateRef, StatesArg,
+    StatusFn, StepArg, TimeArg, Ty,
 };
 use crate::logcap::{self, Record};
 use crate::oracle::{
     self, Abstract, DISCARD, ERROR, Expect, F, LState, Memo, ModelRules, OK, Value, WARNING,
-    Warnings, legal, lookup, settable, status_name,
+    Warnings, legal_in, lookup, settable, status_name,
 };
 use crate::raw;
 
@@ -30,6 +30,12 @@ pub struct Options {
     /// What the FMU's documentation adds to the generic rules (default:
     /// [`oracle::GenericRules`], which accepts every numerics-dependent answer).
     pub rules: &'static dyn ModelRules,
+    /// The FMU's 10 Model Exchange functions (its in-process shims, [`crate::me_api!`]),
+    /// required exactly when its table says `model_exchange: true`: the driver then also
+    /// instantiates it with `fmi2ModelExchange` and runs the ME calls. `None`: a
+    /// Co-Simulation-only FMU (the ME calls of a sequence are skipped, and
+    /// `fmi2Instantiate(fmi2ModelExchange)` must return NULL).
+    pub model_exchange: Option<crate::Fmi2MeApi>,
 }
 
 impl Default for Options {
@@ -38,6 +44,7 @@ impl Default for Options {
         Options {
             fmu_states_checked_by_registry: true,
             rules: &oracle::GenericRules,
+            model_exchange: None,
         }
     }
 }
@@ -182,6 +189,8 @@ struct Slot {
     abs: Option<Abstract>,
     /// The order of the master's calls, for the coverage statistics (not checked).
     order: Order,
+    /// Instantiated with `fmi2ModelExchange` (known even when `abs` is not).
+    me: bool,
 }
 
 /// The order of a master's calls at the communication points of one instance, as the
@@ -250,20 +259,24 @@ enum Owned {
 }
 
 struct Driver<'a> {
-    api: &'a Fmi2Api,
+    api: raw::Library,
     info: &'static ModelInfo,
     rules: &'static dyn ModelRules,
     opts: &'a Options,
     slots: [Slot; 2],
     live: Vec<LiveState>,
     freed: Vec<usize>,
-    buffers: Vec<(Vec<u8>, Option<Abstract>)>,
+    /// Serialized states: the bytes, their content, whether they are of a Model Exchange
+    /// instance.
+    buffers: Vec<(Vec<u8>, Option<Abstract>, bool)>,
     /// Memory that is no FMU state (its address is passed as one).
     dummy: Box<[u64; 4]>,
     trace: Vec<String>,
     index: String,
     last_log: Option<String>,
     golden: Vec<u64>,
+    /// The golden outputs of the Model Exchange health-check run (empty without ME).
+    golden_me: Vec<u64>,
 }
 
 impl fmt::Debug for Driver<'_> {
@@ -274,9 +287,11 @@ impl fmt::Debug for Driver<'_> {
     }
 }
 
-/// The golden outputs of the health-check run, per GUID, the first ever computed in this
-/// process: every later fresh or reset instance must reproduce them bit for bit.
-static GOLDEN_BY_GUID: Mutex<Option<HashMap<&'static str, Vec<u64>>>> = Mutex::new(None);
+/// The golden outputs of the health-check run, per GUID and interface (true: Model
+/// Exchange), the first ever computed in this process: every later fresh or reset instance
+/// must reproduce them bit for bit.
+#[allow(clippy::type_complexity)]
+static GOLDEN_BY_GUID: Mutex<Option<HashMap<(&'static str, bool), Vec<u64>>>> = Mutex::new(None);
 
 fn slot_index(i: Inst) -> Option<usize> {
     match i {
@@ -289,7 +304,7 @@ fn slot_index(i: Inst) -> Option<usize> {
 impl<'a> Driver<'a> {
     fn new(api: &'a Fmi2Api, info: &'static ModelInfo, opts: &'a Options) -> Driver<'a> {
         Driver {
-            api,
+            api: raw::library(api, opts.model_exchange),
             info,
             rules: opts.rules,
             opts,
@@ -298,11 +313,13 @@ impl<'a> Driver<'a> {
                     inst: None,
                     abs: None,
                     order: Order::default(),
+                    me: false,
                 },
                 Slot {
                     inst: None,
                     abs: None,
                     order: Order::default(),
+                    me: false,
                 },
             ],
             live: Vec::new(),
@@ -313,6 +330,7 @@ impl<'a> Driver<'a> {
             index: "setup".into(),
             last_log: None,
             golden: Vec::new(),
+            golden_me: Vec::new(),
         }
     }
 
@@ -326,19 +344,70 @@ impl<'a> Driver<'a> {
             ));
         }
         logcap::take();
-        // The golden run on a fresh, temporary instance.
+        if self.info.model_exchange != self.opts.model_exchange.is_some() {
+            return Err(self.fail(
+                "setup",
+                "the Model Exchange functions exactly for a table with model_exchange: true",
+                &format!("{}", self.opts.model_exchange.is_some()),
+                format!(
+                    "{}'s table says model_exchange: {}, but Options::model_exchange is {}: \
+                     pass the crate's ME shims (`model_exchange = true` in the test macros, \
+                     `fmi2_conformance::me_api!`) exactly for an ME FMU",
+                    self.info.model_identifier,
+                    self.info.model_exchange,
+                    if self.opts.model_exchange.is_some() {
+                        "set"
+                    } else {
+                        "None"
+                    }
+                ),
+            ));
+        }
+        // The golden runs on a fresh, temporary instance (of each interface).
         self.index = "setup".into();
         self.instantiate_normal(1)?;
         self.golden = self.health_check(1)?;
         self.free_slot(1);
+        self.check_golden(false)?;
+        if self.info.model_exchange {
+            self.instantiate(1, &InstantiateArgs::ME)?;
+            if self.slots[1].inst.is_none() {
+                return Err(self.fail(
+                    "fmi2Instantiate (fmi2ModelExchange)",
+                    "an instance",
+                    "NULL",
+                    "a correct fmi2Instantiate of Model Exchange failed".into(),
+                ));
+            }
+            self.golden_me = self.health_check(1)?;
+            self.free_slot(1);
+            self.check_golden(true)?;
+        }
+        self.setup_slot_a()?;
+        for (i, c) in calls.iter().enumerate() {
+            self.index = format!("#{i}");
+            self.exec(c)?;
+        }
+        self.index = "final".into();
+        for s in 0..2 {
+            if self.slots[s].inst.is_some() {
+                self.check(s)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The golden run of the interface `me` must reproduce the first of this process.
+    fn check_golden(&mut self, me: bool) -> Result<(), Box<Failure>> {
+        let golden = if me { &self.golden_me } else { &self.golden };
         {
             let mut map = GOLDEN_BY_GUID.lock().unwrap_or_else(|e| e.into_inner());
             let first = map
                 .get_or_insert_with(HashMap::new)
-                .entry(self.info.guid)
-                .or_insert_with(|| self.golden.clone());
-            if *first != self.golden {
-                let (a, b) = (first.clone(), self.golden.clone());
+                .entry((self.info.guid, me))
+                .or_insert_with(|| golden.clone());
+            if first != golden {
+                let (a, b) = (first.clone(), golden.clone());
                 return Err(self.fail(
                     "golden run",
                     "the same outputs as the first fresh instance of this process",
@@ -351,7 +420,11 @@ impl<'a> Driver<'a> {
                 ));
             }
         }
-        // Slot A: a fresh instance, and one valid serialized state of it.
+        Ok(())
+    }
+
+    /// Slot A: a fresh instance, and one valid serialized state of it.
+    fn setup_slot_a(&mut self) -> Result<(), Box<Failure>> {
         self.instantiate_normal(0)?;
         let slot = SlotArg::Holding(StateRef::Null);
         self.exec(&Call::GetFmuState {
@@ -376,16 +449,6 @@ impl<'a> Driver<'a> {
                 "none",
                 "could not serialize the state of a fresh instance".into(),
             ));
-        }
-        for (i, c) in calls.iter().enumerate() {
-            self.index = format!("#{i}");
-            self.exec(c)?;
-        }
-        self.index = "final".into();
-        for s in 0..2 {
-            if self.slots[s].inst.is_some() {
-                self.check(s)?;
-            }
         }
         Ok(())
     }
@@ -425,6 +488,11 @@ impl<'a> Driver<'a> {
 
     fn pre(&self, s: Option<usize>, f: F) -> Pre {
         let Some(s) = s else { return Pre::Null };
+        let me = self.slots[s].me;
+        // A function of the other interface is refused whatever the content.
+        if oracle::interface_of(f).is_some_and(|i| i != me) {
+            return Pre::Illegal;
+        }
         let always = matches!(
             f,
             F::SetDebugLogging
@@ -439,7 +507,7 @@ impl<'a> Driver<'a> {
         match &self.slots[s].abs {
             None if always => Pre::Legal,
             None => Pre::Unknown,
-            Some(a) if legal(f, a.state) => Pre::Legal,
+            Some(a) if legal_in(f, a.state, me) => Pre::Legal,
             Some(_) => Pre::Illegal,
         }
     }
@@ -528,7 +596,7 @@ impl<'a> Driver<'a> {
 
     fn free_slot(&mut self, s: usize) {
         if let Some(inst) = self.slots[s].inst.take() {
-            raw::free_instance(self.api, Some(inst));
+            raw::free_instance(&self.api, Some(inst));
             self.trace
                 .push(format!("{} FreeInstance(slot {s})", self.index));
             // The instance freed its FMU states.
@@ -541,6 +609,7 @@ impl<'a> Driver<'a> {
         }
         self.slots[s].abs = None;
         self.slots[s].order = Order::default();
+        self.slots[s].me = false;
         logcap::take();
     }
 
@@ -697,14 +766,15 @@ impl<'a> Driver<'a> {
         };
         let has_logger = !matches!(a.callbacks, CbArg::NullStruct | CbArg::NullLogger);
         let name_ok = name.as_ref().is_some_and(|n| !n.is_empty());
+        let me = fmu_type == 0;
         let expect_ok = has_logger
             && name_ok
-            && fmu_type == 1
+            && (fmu_type == 1 || (me && self.info.model_exchange))
             && guid
                 .as_ref()
                 .is_some_and(|g| g.as_bytes() == self.info.guid.as_bytes());
         let got = raw::instantiate(
-            self.api,
+            &self.api,
             name.as_deref(),
             fmu_type,
             guid.as_deref(),
@@ -742,7 +812,8 @@ impl<'a> Driver<'a> {
                 if expect_ok { "an instance" } else { "NULL" },
                 if ok { "an instance" } else { "NULL" },
                 "fmi2Instantiate must fail exactly for NULL callbacks/logger, a NULL or empty \
-                 name, a fmuType other than fmi2CoSimulation, or a GUID other than the model's"
+                 name, a fmuType other than fmi2CoSimulation (or fmi2ModelExchange for an FMU \
+                 whose table declares it), or a GUID other than the model's"
                     .into(),
             ));
         }
@@ -755,8 +826,9 @@ impl<'a> Driver<'a> {
             ));
         }
         if ok {
-            self.slots[s].abs = Some(Abstract::new(self.info));
+            self.slots[s].abs = Some(Abstract::new_for(self.info, me));
             self.slots[s].order = Order::default();
+            self.slots[s].me = me;
         }
         Ok(())
     }
@@ -768,7 +840,7 @@ impl<'a> Driver<'a> {
     fn exec(&mut self, call: &Call) -> Result<(), Box<Failure>> {
         match call {
             Call::GetTypesPlatform => {
-                let got = raw::types_platform(self.api);
+                let got = raw::types_platform(&self.api);
                 self.trace
                     .push(format!("{} fmi2GetTypesPlatform -> {got:?}", self.index));
                 if got.as_deref() != Some("default") {
@@ -782,7 +854,7 @@ impl<'a> Driver<'a> {
                 Ok(())
             }
             Call::GetVersion => {
-                let got = raw::version(self.api);
+                let got = raw::version(&self.api);
                 self.trace
                     .push(format!("{} fmi2GetVersion -> {got:?}", self.index));
                 if got.as_deref() != Some("2.0") {
@@ -804,7 +876,7 @@ impl<'a> Driver<'a> {
                 match self.live_slot(*inst) {
                     Some(s) => self.free_slot(s),
                     None => {
-                        raw::free_instance(self.api, None);
+                        raw::free_instance(&self.api, None);
                         self.trace
                             .push(format!("{} fmi2FreeInstance(NULL)", self.index));
                         let logs = logcap::take();
@@ -907,6 +979,8 @@ impl<'a> Driver<'a> {
             },
             Call::Advance { inst, arg } => self.advance(*inst, *arg),
             Call::Exchange { inst, arg } => self.exchange(*inst, *arg),
+            Call::Me { inst, call } => self.me(*inst, call, None).map(|_| ()),
+            Call::MeAdvance { inst, arg } => self.me_advance(*inst, *arg),
         }
     }
 
@@ -1045,6 +1119,9 @@ impl<'a> Driver<'a> {
             },
             LState::StepFailed => Call::Terminate { inst },
             LState::Terminated | LState::Error => Call::Reset { inst },
+            LState::EventMode | LState::ContinuousTimeMode => {
+                return self.me_advance(inst, arg & 0x7F);
+            }
         };
         self.exec(&next)
     }
@@ -1079,8 +1156,8 @@ impl<'a> Driver<'a> {
             }
         };
         let status = match &arg {
-            Ok(v) => raw::set_debug_logging(self.api, self.handle(s), on, Ok(v)),
-            Err(n) => raw::set_debug_logging(self.api, self.handle(s), on, Err(*n)),
+            Ok(v) => raw::set_debug_logging(&self.api, self.handle(s), on, Ok(v)),
+            Err(n) => raw::set_debug_logging(&self.api, self.handle(s), on, Err(*n)),
         };
         let desc = format!("fmi2SetDebugLogging(slot {s:?}, {on}, {cats:?})");
         self.finish(s, pre, &desc, legal_expect, status)?;
@@ -1110,7 +1187,7 @@ impl<'a> Driver<'a> {
             legal_expect = Expect::OK.or(Expect::ERROR);
         }
         let status = raw::setup_experiment(
-            self.api,
+            &self.api,
             self.handle(s),
             tol,
             tol_value,
@@ -1154,7 +1231,7 @@ impl<'a> Driver<'a> {
             (F::ExitInitializationMode, Some(a)) => self.rules.exit_init(self.info, a),
             _ => Expect::OK,
         };
-        let status = raw::call(self.api, self.handle(s), func);
+        let status = raw::call(&self.api, self.handle(s), func);
         self.finish(s, pre, &format!("{name}(slot {s:?})"), legal_expect, status)?;
         let Some(s) = s else { return Ok(()) };
         if pre != Pre::Legal || status != OK {
@@ -1165,14 +1242,22 @@ impl<'a> Driver<'a> {
             self.slots[s].order = Order::default();
         }
         if f == F::Reset {
-            self.slots[s].abs = Some(Abstract::new(info));
+            self.slots[s].abs = Some(Abstract::new_for(info, self.slots[s].me));
             return Ok(());
         }
         if let Some(a) = self.abs_mut(s) {
             match f {
                 F::EnterInitializationMode => a.state = LState::InitializationMode,
                 F::ExitInitializationMode => {
-                    a.state = LState::StepComplete;
+                    // §3.2.3: Model Exchange continues in Event Mode at the start time.
+                    a.state = if a.me {
+                        LState::EventMode
+                    } else {
+                        LState::StepComplete
+                    };
+                    a.floor = a.start;
+                    a.states = None;
+                    a.next_event = None;
                     a.time = a.start;
                     a.last_ok = a.start;
                     a.terminated = false;
@@ -1267,7 +1352,7 @@ impl<'a> Driver<'a> {
             Ty::Real => {
                 let mut out = vec![f64::from_bits(0x7FF8_DEAD_BEEF_0001); len];
                 let st = raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetReal {
                         vr: vr_arr,
@@ -1293,13 +1378,13 @@ impl<'a> Driver<'a> {
                         value,
                     }
                 };
-                let st = raw::call(self.api, h, c);
+                let st = raw::call(&self.api, h, c);
                 (st, out.iter().map(|&x| x as u32 as u64).collect())
             }
             Ty::String => {
                 let mut out: Vec<Option<String>> = vec![None; len];
                 let st = raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetString {
                         vr: vr_arr,
@@ -1468,7 +1553,14 @@ impl<'a> Driver<'a> {
         null_values: bool,
     ) -> Result<(), Box<Failure>> {
         let s = self.live_slot(inst);
-        let pre = self.pre(s, F::Set);
+        let pre = self.pre(
+            s,
+            if ty == Ty::Real {
+                F::Set
+            } else {
+                F::SetNonReal
+            },
+        );
         let (list, n, arrays) = self.resolve_vrs(vrs, nvr);
         let vr_arr = (arrays && !null_vr).then_some(&list[..]);
         let with_values = arrays && !null_values;
@@ -1518,7 +1610,7 @@ impl<'a> Driver<'a> {
                     })
                     .collect();
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::SetReal {
                         vr: vr_arr,
@@ -1549,7 +1641,7 @@ impl<'a> Driver<'a> {
                         value,
                     }
                 };
-                raw::call(self.api, h, c)
+                raw::call(&self.api, h, c)
             }
             Ty::String => {
                 let strings = [c"x".to_owned(), CString::default()];
@@ -1562,7 +1654,7 @@ impl<'a> Driver<'a> {
                     })
                     .collect();
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::SetString {
                         vr: vr_arr,
@@ -1636,7 +1728,7 @@ impl<'a> Driver<'a> {
             _ => Expect::ERROR,
         };
         let status = raw::call(
-            self.api,
+            &self.api,
             self.handle(s),
             raw::Call::GetFmuState {
                 slot: value.as_mut(),
@@ -1700,7 +1792,7 @@ impl<'a> Driver<'a> {
             _ => Expect::ERROR,
         };
         let status = raw::set_fmu_state(
-            self.api,
+            &self.api,
             self.handle(s),
             value as fmi2_export::ffi::fmi2FMUstate,
         );
@@ -1729,7 +1821,7 @@ impl<'a> Driver<'a> {
             _ => Expect::ERROR,
         };
         let status = raw::call(
-            self.api,
+            &self.api,
             self.handle(s),
             raw::Call::FreeFmuState {
                 slot: value.as_mut(),
@@ -1777,7 +1869,7 @@ impl<'a> Driver<'a> {
         };
         let mut size = usize::MAX;
         let status = raw::serialized_size(
-            self.api,
+            &self.api,
             self.handle(s),
             value as fmi2_export::ffi::fmi2FMUstate,
             (!null_size).then_some(&mut size),
@@ -1830,7 +1922,7 @@ impl<'a> Driver<'a> {
             _ => Expect::ERROR,
         };
         let status = raw::serialize(
-            self.api,
+            &self.api,
             self.handle(s),
             value as fmi2_export::ffi::fmi2FMUstate,
             buf.as_deref_mut(),
@@ -1846,7 +1938,8 @@ impl<'a> Driver<'a> {
             if self.buffers.len() >= MAX_BUFFERS {
                 self.buffers.remove(1);
             }
-            self.buffers.push((bytes, snap));
+            let me = self.slots[self.live[k].owner].me;
+            self.buffers.push((bytes, snap, me));
         }
         Ok(())
     }
@@ -1860,12 +1953,21 @@ impl<'a> Driver<'a> {
         let s = self.live_slot(inst);
         let pre = self.pre(s, F::DeSerializeFmuState);
         let pick = |k: u8| -> (Vec<u8>, Option<Abstract>) {
-            self.buffers[usize::from(k) % self.buffers.len()].clone()
+            let (b, snap, _) = &self.buffers[usize::from(k) % self.buffers.len()];
+            (b.clone(), snap.clone())
         };
+        // A state of the other interface is refused (`fmi2-export`: the interface is part of
+        // the serialized state, and an instance's interface never changes).
+        let me = s.is_some_and(|s| self.slots[s].me);
+        let foreign_interface = |k: u8| self.buffers[usize::from(k) % self.buffers.len()].2 != me;
         // (bytes, validity): Some(true) valid with that snapshot, Some(false) invalid,
         // None unknown.
         let (data, valid, snap): (Option<Vec<u8>>, Option<bool>, Option<Abstract>) = match bytes {
             BytesArg::Null => (None, Some(false), None),
+            BytesArg::Valid(k) if foreign_interface(*k) => {
+                let (b, _) = pick(*k);
+                (Some(b), Some(false), None)
+            }
             BytesArg::Valid(k) => {
                 let (b, snap) = pick(*k);
                 (Some(b), Some(true), snap)
@@ -1917,7 +2019,7 @@ impl<'a> Driver<'a> {
         };
         let size = data.as_ref().map_or(0, Vec::len);
         let status = raw::deserialize(
-            self.api,
+            &self.api,
             self.handle(s),
             data.as_deref(),
             size,
@@ -1990,9 +2092,9 @@ impl<'a> Driver<'a> {
         };
         let pre = self.pre(s, f);
         let status = if which == 3 {
-            raw::call(self.api, self.handle(s), raw::Call::CancelStep)
+            raw::call(&self.api, self.handle(s), raw::Call::CancelStep)
         } else {
-            raw::derivatives(self.api, which, self.handle(s))
+            raw::derivatives(&self.api, which, self.handle(s))
         };
         // Not supported (capability flags false) / never legal: always Error.
         self.finish(
@@ -2067,7 +2169,7 @@ impl<'a> Driver<'a> {
         if pre == Pre::Unknown {
             warnings = None;
         }
-        let status = raw::do_step(self.api, self.handle(s), t, h, nsp);
+        let status = raw::do_step(&self.api, self.handle(s), t, h, nsp);
         let logs = self.finish(s, pre, &desc, legal_expect, status)?;
         if status == DISCARD && logs.is_empty() {
             return Err(self.fail(
@@ -2168,7 +2270,7 @@ impl<'a> Driver<'a> {
         let (status, name) = match which {
             StatusFn::Status => (
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetStatus {
                         kind,
@@ -2179,7 +2281,7 @@ impl<'a> Driver<'a> {
             ),
             StatusFn::Real => (
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetRealStatus {
                         kind,
@@ -2190,7 +2292,7 @@ impl<'a> Driver<'a> {
             ),
             StatusFn::Integer => (
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetIntegerStatus {
                         kind,
@@ -2201,7 +2303,7 @@ impl<'a> Driver<'a> {
             ),
             StatusFn::Boolean => (
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetBooleanStatus {
                         kind,
@@ -2212,7 +2314,7 @@ impl<'a> Driver<'a> {
             ),
             StatusFn::String => (
                 raw::call(
-                    self.api,
+                    &self.api,
                     h,
                     raw::Call::GetStringStatus {
                         kind,
@@ -2253,6 +2355,493 @@ impl<'a> Driver<'a> {
     }
 
     // -----------------------------------------------------------------------------------
+    // Model Exchange
+    // -----------------------------------------------------------------------------------
+
+    /// One Model Exchange call (`given`: the values of a SetContinuousStates, instead of
+    /// its [`StatesArg`]), checked like every other. Returns what an OK call wrote: the
+    /// vector of a Get, or NewDiscreteStates' `fmi2EventInfo` as `[newDiscreteStatesNeeded,
+    /// terminateSimulation, nominalsOfContinuousStatesChanged,
+    /// valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime]`.
+    fn me(
+        &mut self,
+        inst: Inst,
+        call: &MeCall,
+        given: Option<&[f64]>,
+    ) -> Result<Option<Vec<f64>>, Box<Failure>> {
+        if self.opts.model_exchange.is_none() {
+            // The FMU does not export the ME functions: nothing to call.
+            self.trace.push(format!(
+                "{} {call:?} skipped (no Model Exchange)",
+                self.index
+            ));
+            return Ok(None);
+        }
+        let s = self.live_slot(inst);
+        let f = match call {
+            MeCall::SetTime(_) => F::SetTime,
+            MeCall::SetContinuousStates { .. } => F::SetContinuousStates,
+            MeCall::GetDerivatives { .. } => F::GetDerivatives,
+            MeCall::GetEventIndicators { .. } => F::GetEventIndicators,
+            MeCall::GetContinuousStates { .. } => F::GetContinuousStates,
+            MeCall::GetNominals { .. } => F::GetNominals,
+            MeCall::CompletedIntegratorStep { .. } => F::CompletedIntegratorStep,
+            MeCall::EnterEventMode => F::EnterEventMode,
+            MeCall::NewDiscreteStates { .. } => F::NewDiscreteStates,
+            MeCall::EnterContinuousTimeMode => F::EnterContinuousTimeMode,
+        };
+        let pre = self.pre(s, f);
+        let a = s.and_then(|s| self.abs(s)).cloned();
+        let info = self.info;
+        let n_states = info.number_of_states();
+        // (count, array passed) of a vector argument of `n` expected elements.
+        let length = |nx: NxArg, n: usize| -> (usize, bool) {
+            match nx {
+                NxArg::Exact => (n, true),
+                NxArg::Plus(k) => (n + 1 + usize::from(k % 3), true),
+                NxArg::Minus => (if n > 0 { n - 1 } else { n + 1 }, true),
+                NxArg::Zero => (0, true),
+                NxArg::HugeNull => (usize::MAX, false),
+            }
+        };
+        // A vector call's expectation: the count must be `n`, a NULL array only with 0.
+        let vector = |count: usize, array: bool, n: usize| {
+            if count != n || (!array && count > 0) {
+                Expect::ERROR
+            } else {
+                Expect::OK
+            }
+        };
+        let h = self.handle(s);
+        let mut out: Vec<f64> = Vec::new();
+        // The Warning messages the rules say a NewDiscreteStates logs.
+        let mut nds_warnings: Option<Warnings> = None;
+        let (status, desc, legal_expect) = match *call {
+            MeCall::SetTime(arg) => {
+                let now = a.as_ref().map_or(0.0, |a| a.time);
+                let t = match arg {
+                    TimeArg::Expected => now,
+                    TimeArg::Rel(r) => now + r * now.abs().max(1.0),
+                    TimeArg::Abs(x) => x,
+                };
+                let floor = a.as_ref().map_or(0.0, |a| a.floor);
+                let e = if oracle::time_not_back(t, floor) {
+                    Expect::OK
+                } else {
+                    Expect::ERROR
+                };
+                let st = raw::call(&self.api, h, raw::Call::SetTime { t });
+                out.push(t);
+                (st, format!("fmi2SetTime(slot {s:?}, {t:?})"), e)
+            }
+            MeCall::SetContinuousStates { nx, values, null } => {
+                let (count, array) = length(nx, n_states);
+                let array = array && !null;
+                let current: Vec<f64> = match given {
+                    Some(x) => x.to_vec(),
+                    None => a
+                        .as_ref()
+                        .and_then(|a| a.states.clone())
+                        .unwrap_or_else(|| vec![0.0; n_states]),
+                };
+                let k = if array { count } else { 0 };
+                let mut x: Vec<f64> = (0..k)
+                    .map(|i| match (given, values) {
+                        (None, StatesArg::Fill(v)) => v,
+                        _ => current.get(i).copied().unwrap_or(0.0),
+                    })
+                    .collect();
+                if let (None, StatesArg::Poison(i, v)) = (given, values)
+                    && !x.is_empty()
+                {
+                    let n = x.len();
+                    x[usize::from(i) % n] = v;
+                }
+                let e = match vector(count, array, n_states) {
+                    Expect::OK if x.iter().any(|v| !v.is_finite()) => Expect::ERROR,
+                    e => e,
+                };
+                let st = raw::call(
+                    &self.api,
+                    h,
+                    raw::Call::SetContinuousStates {
+                        x: array.then_some(&x[..]),
+                        nx: count,
+                    },
+                );
+                let shown: Vec<f64> = x.iter().take(6).copied().collect();
+                let desc = format!(
+                    "fmi2SetContinuousStates(slot {s:?}, {}, nx {count})",
+                    if array {
+                        format!("{shown:?}")
+                    } else {
+                        "NULL".into()
+                    }
+                );
+                out = x;
+                (st, desc, e)
+            }
+            MeCall::GetDerivatives { nx, null }
+            | MeCall::GetContinuousStates { nx, null }
+            | MeCall::GetNominals { nx, null }
+            | MeCall::GetEventIndicators { ni: nx, null } => {
+                let n = if f == F::GetEventIndicators {
+                    0
+                } else {
+                    n_states
+                };
+                let (count, array) = length(nx, n);
+                let array = array && !null;
+                let mut buf = vec![f64::NAN; if array { count } else { 0 }];
+                let e = match vector(count, array, n) {
+                    Expect::OK if f == F::GetDerivatives => match &a {
+                        Some(a) => self.rules.derivatives(info, a),
+                        None => Expect::OK.or(Expect::ERROR),
+                    },
+                    e => e,
+                };
+                let dx = array.then_some(&mut buf[..]);
+                let c = match f {
+                    F::GetDerivatives => raw::Call::GetDerivatives { dx, nx: count },
+                    F::GetContinuousStates => raw::Call::GetContinuousStates { x: dx, nx: count },
+                    F::GetNominals => raw::Call::GetNominalsOfContinuousStates { x: dx, nx: count },
+                    _ => raw::Call::GetEventIndicators { z: dx, ni: count },
+                };
+                let name = c.function();
+                let st = raw::call(&self.api, h, c);
+                out = buf;
+                let desc = format!(
+                    "{name}(slot {s:?}, {}, n {count})",
+                    if array { "buffer" } else { "NULL" }
+                );
+                (st, desc, e)
+            }
+            MeCall::CompletedIntegratorStep {
+                no_set_prior,
+                null_enter,
+                null_terminate,
+            } => {
+                let (mut enter, mut terminate) = (-1i32, -1i32);
+                let st = raw::call(
+                    &self.api,
+                    h,
+                    raw::Call::CompletedIntegratorStep {
+                        no_set_prior,
+                        enter_event_mode: (!null_enter).then_some(&mut enter),
+                        terminate: (!null_terminate).then_some(&mut terminate),
+                    },
+                );
+                let e = if null_enter || null_terminate {
+                    Expect::ERROR
+                } else {
+                    Expect::OK
+                };
+                out = vec![f64::from(enter), f64::from(terminate)];
+                let desc = format!(
+                    "fmi2CompletedIntegratorStep(slot {s:?}, {no_set_prior}, {}, {})",
+                    if null_enter { "NULL" } else { "&enter" },
+                    if null_terminate { "NULL" } else { "&terminate" }
+                );
+                (st, desc, e)
+            }
+            MeCall::EnterEventMode => (
+                raw::call(&self.api, h, raw::Call::EnterEventMode),
+                format!("fmi2EnterEventMode(slot {s:?})"),
+                Expect::OK,
+            ),
+            MeCall::EnterContinuousTimeMode => (
+                raw::call(&self.api, h, raw::Call::EnterContinuousTimeMode),
+                format!("fmi2EnterContinuousTimeMode(slot {s:?})"),
+                match &a {
+                    Some(a) => self.rules.enter_continuous_time_mode(info, a),
+                    None => Expect::ANY,
+                },
+            ),
+            MeCall::NewDiscreteStates { null } => {
+                // Filled with values no FMU writes, to see what it wrote.
+                let mut ei = fmi2_loader::fmi2EventInfo {
+                    newDiscreteStatesNeeded: -1,
+                    terminateSimulation: -1,
+                    nominalsOfContinuousStatesChanged: -1,
+                    valuesOfContinuousStatesChanged: -1,
+                    nextEventTimeDefined: -1,
+                    nextEventTime: f64::NAN,
+                };
+                let st = raw::call(
+                    &self.api,
+                    h,
+                    raw::Call::NewDiscreteStates {
+                        info: (!null).then_some(&mut ei),
+                    },
+                );
+                let e = match (&a, null) {
+                    (_, true) => Expect::ERROR,
+                    (Some(a), false) => {
+                        let w = self.rules.new_discrete_states_warnings(info, a);
+                        nds_warnings = Some(w);
+                        self.rules.new_discrete_states(info, a).with_warnings(w)
+                    }
+                    (None, false) => Expect::ANY,
+                };
+                out = vec![
+                    f64::from(ei.newDiscreteStatesNeeded),
+                    f64::from(ei.terminateSimulation),
+                    f64::from(ei.nominalsOfContinuousStatesChanged),
+                    f64::from(ei.valuesOfContinuousStatesChanged),
+                    f64::from(ei.nextEventTimeDefined),
+                    ei.nextEventTime,
+                ];
+                let desc = format!(
+                    "fmi2NewDiscreteStates(slot {s:?}, {})",
+                    if null { "NULL" } else { "&eventInfo" }
+                );
+                (st, desc, e)
+            }
+        };
+        let logs = self.finish(s, pre, &desc, legal_expect, status)?;
+        let logged = warnings_in(&logs);
+        if status == OK && logged > 0 {
+            return Err(self.fail(
+                &desc,
+                "Warning (the call logged a warning)",
+                "OK",
+                format!(
+                    "the call logged {logged} message(s) of status fmi2Warning but returned \
+                     fmi2OK"
+                ),
+            ));
+        }
+        if let (Some(w), true) = (nds_warnings, pre == Pre::Legal)
+            && !(if status == WARNING {
+                w.accepts(logged)
+            } else {
+                logged <= w.required + w.optional
+            })
+        {
+            return Err(self.fail(
+                &desc,
+                &format!(
+                    "{} to {} message(s) of status fmi2Warning",
+                    w.required,
+                    w.required + w.optional
+                ),
+                &format!("{logged}"),
+                "the event update's warnings differ from the FMU's documented rules".into(),
+            ));
+        }
+        let (Some(s), true) = (s, matches!(status, OK | WARNING)) else {
+            return Ok(None);
+        };
+        if pre != Pre::Legal {
+            return Ok(Some(out));
+        }
+        let bad = |v: &f64| !v.is_finite();
+        let boolean = |v: f64| v == 0.0 || v == 1.0;
+        match f {
+            F::GetDerivatives | F::GetContinuousStates | F::GetNominals if out.iter().any(bad) => {
+                return Err(self.fail(
+                    &desc,
+                    "finite values",
+                    &format!("{out:?}"),
+                    "an OK Model Exchange Get must write every element, each finite".into(),
+                ));
+            }
+            F::GetNominals if out.iter().any(|v| *v <= 0.0) => {
+                return Err(self.fail(
+                    &desc,
+                    "nominals > 0",
+                    &format!("{out:?}"),
+                    "a nominal value is a positive magnitude (§3.2.2)".into(),
+                ));
+            }
+            F::CompletedIntegratorStep if !out.iter().all(|&v| boolean(v)) => {
+                return Err(self.fail(
+                    &desc,
+                    "fmi2True or fmi2False in both outputs",
+                    &format!("{out:?}"),
+                    "CompletedIntegratorStep must write both of its fmi2Boolean outputs".into(),
+                ));
+            }
+            F::NewDiscreteStates if !out[..5].iter().all(|&v| boolean(v)) => {
+                return Err(self.fail(
+                    &desc,
+                    "fmi2True or fmi2False in every flag of fmi2EventInfo",
+                    &format!("{out:?}"),
+                    "NewDiscreteStates must fill the whole fmi2EventInfo".into(),
+                ));
+            }
+            _ => {}
+        }
+        let Some(a) = self.slots[s].abs.clone() else {
+            return Ok(Some(out));
+        };
+        match f {
+            F::GetDerivatives => {
+                if let Some(expected) = self.rules.expected_derivatives(info, &a)
+                    && expected
+                        .iter()
+                        .map(|v| v.to_bits())
+                        .ne(out.iter().map(|v| v.to_bits()))
+                {
+                    return Err(self.fail(
+                        &desc,
+                        &format!("{expected:?}"),
+                        &format!("{out:?}"),
+                        "the derivatives differ from the model's documented right-hand side".into(),
+                    ));
+                }
+            }
+            F::GetContinuousStates => match &a.states {
+                Some(x)
+                    if x.iter()
+                        .map(|v| v.to_bits())
+                        .ne(out.iter().map(|v| v.to_bits())) =>
+                {
+                    return Err(self.fail(
+                        &desc,
+                        &format!("{x:?}"),
+                        &format!("{out:?}"),
+                        "GetContinuousStates must return the states last set (or read)".into(),
+                    ));
+                }
+                Some(_) => {}
+                // The states the FMU has, from here on, once initialized (in
+                // Initialization Mode a Set of a start value may still change them).
+                None if a.state != LState::InitializationMode => {
+                    if let Some(a) = self.abs_mut(s) {
+                        a.states = Some(out.clone());
+                    }
+                }
+                None => {}
+            },
+            F::NewDiscreteStates if out[4] == 1.0 && !(out[5].is_finite() && out[5] > a.time) => {
+                return Err(self.fail(
+                    &desc,
+                    &format!("nextEventTime > {:?}", a.time),
+                    &format!("{:?}", out[5]),
+                    "a time event must lie in the future (§3.2.2)".into(),
+                ));
+            }
+            _ => {}
+        }
+        if let Some(a) = self.abs_mut(s) {
+            match f {
+                F::SetTime => a.time = out[0],
+                F::SetContinuousStates => a.states = Some(out.clone()),
+                F::CompletedIntegratorStep => a.floor = a.time,
+                F::EnterEventMode => {
+                    a.state = LState::EventMode;
+                    a.floor = a.time;
+                }
+                F::EnterContinuousTimeMode => a.state = LState::ContinuousTimeMode,
+                F::NewDiscreteStates => {
+                    a.next_event = (out[4] == 1.0).then_some(out[5]);
+                    if out[3] == 1.0 {
+                        a.states = None;
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(Some(out))
+    }
+
+    /// [`Call::MeAdvance`]: the next natural call of a Model Exchange master.
+    fn me_advance(&mut self, inst: Inst, arg: u8) -> Result<(), Box<Failure>> {
+        let inst = if inst == Inst::Null { Inst::A } else { inst };
+        let slot = slot_index(inst).unwrap_or(0);
+        if self.slots[slot].inst.is_none() || (arg & 0x80 != 0 && !self.slots[slot].me) {
+            return self.instantiate(slot, &InstantiateArgs::ME);
+        }
+        if !self.slots[slot].me {
+            return self.advance(inst, arg & 0x7F);
+        }
+        let Some(a) = self.abs(slot).cloned() else {
+            return self.exec(&Call::Reset { inst });
+        };
+        let ev = |c: MeCall| Call::Me { inst, call: c };
+        match a.state {
+            LState::Instantiated => self.exec(&Call::Init {
+                inst,
+                stop: arg & 1 != 0,
+            }),
+            LState::InitializationMode => self.exec(&Call::ExitInitializationMode { inst }),
+            LState::EventMode if arg & 2 == 0 => {
+                self.exec(&ev(MeCall::NewDiscreteStates { null: false }))
+            }
+            LState::EventMode => self.exec(&ev(MeCall::EnterContinuousTimeMode)),
+            LState::ContinuousTimeMode => {
+                let at_event = a.next_event.is_some_and(|te| a.time >= te);
+                if a.stop.is_some_and(|stop| a.time >= stop) {
+                    return self.exec(&Call::Terminate { inst });
+                }
+                if arg & 2 != 0 || at_event {
+                    return self.exec(&ev(MeCall::EnterEventMode));
+                }
+                let h = SMALL_STEPS[usize::from(arg >> 4) % SMALL_STEPS.len()];
+                let mut end = a.time + h;
+                if let Some(te) = a.next_event {
+                    end = end.min(te);
+                }
+                if let Some(stop) = a.stop {
+                    end = end.min(stop);
+                }
+                self.euler_step(inst, a.time, end, arg & 4 != 0)
+            }
+            LState::Terminated | LState::Error => self.exec(&Call::Reset { inst }),
+            LState::StepComplete | LState::StepFailed => self.advance(inst, arg & 0x7F),
+        }
+    }
+
+    /// An explicit Euler step of an ME master from `t` to `end`: GetContinuousStates,
+    /// GetDerivatives, SetTime(end), SetContinuousStates(x + (end − t) dx),
+    /// CompletedIntegratorStep; stops at the first call that does not succeed.
+    fn euler_step(
+        &mut self,
+        inst: Inst,
+        t: f64,
+        end: f64,
+        no_set_prior: bool,
+    ) -> Result<(), Box<Failure>> {
+        let exact = NxArg::Exact;
+        let get = MeCall::GetContinuousStates {
+            nx: exact,
+            null: false,
+        };
+        let Some(x) = self.me(inst, &get, None)? else {
+            return Ok(());
+        };
+        let der = MeCall::GetDerivatives {
+            nx: exact,
+            null: false,
+        };
+        let Some(dx) = self.me(inst, &der, None)? else {
+            return Ok(());
+        };
+        if self
+            .me(inst, &MeCall::SetTime(TimeArg::Abs(end)), None)?
+            .is_none()
+        {
+            return Ok(());
+        }
+        let xn: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + (end - t) * d).collect();
+        let set = MeCall::SetContinuousStates {
+            nx: exact,
+            values: StatesArg::Current,
+            null: false,
+        };
+        if self.me(inst, &set, Some(&xn))?.is_none() {
+            return Ok(());
+        }
+        let done = MeCall::CompletedIntegratorStep {
+            no_set_prior,
+            null_enter: false,
+            null_terminate: false,
+        };
+        self.me(inst, &done, None).map(|_| ())
+    }
+
+    // -----------------------------------------------------------------------------------
     // Health check
     // -----------------------------------------------------------------------------------
 
@@ -2260,8 +2849,13 @@ impl<'a> Driver<'a> {
     /// bit-identical to the golden run's.
     fn check(&mut self, s: usize) -> Result<(), Box<Failure>> {
         let got = self.health_check(s)?;
-        if got != self.golden {
-            let golden = self.golden.clone();
+        let golden = if self.slots[s].me {
+            &self.golden_me
+        } else {
+            &self.golden
+        };
+        if got != *golden {
+            let golden = golden.clone();
             return Err(self.fail(
                 &format!("health check (slot {s})"),
                 "the outputs of a fresh instance",
@@ -2332,13 +2926,16 @@ impl<'a> Driver<'a> {
             });
         }
         steps.push(Call::ExitInitializationMode { inst });
-        for k in 0..5 {
-            steps.push(Call::DoStep {
-                inst,
-                t: TimeArg::Abs(k as f64 * h),
-                h: StepArg::Val(h),
-                no_set_prior: false,
-            });
+        let me = slot_index(inst).is_some_and(|s| self.slots[s].me);
+        if !me {
+            for k in 0..5 {
+                steps.push(Call::DoStep {
+                    inst,
+                    t: TimeArg::Abs(k as f64 * h),
+                    h: StepArg::Val(h),
+                    no_set_prior: false,
+                });
+            }
         }
         let mut out = Vec::new();
         for (k, c) in steps.iter().enumerate() {
@@ -2346,6 +2943,48 @@ impl<'a> Driver<'a> {
             let n_trace = self.trace.len();
             self.exec(c)?;
             self.require_ok(n_trace, c)?;
+        }
+        if me {
+            // Model Exchange: the event iteration at each event, then explicit Euler steps
+            // of h (shortened at a time event) up to 5 h, as an ME master does.
+            let mut t = 0.0;
+            let mut k = 0;
+            let end = 5.0 * h;
+            while t < end - 1e-12 {
+                self.index = format!("{outer} check.me{k}");
+                k += 1;
+                let n_trace = self.trace.len();
+                let c = Call::Me {
+                    inst,
+                    call: MeCall::NewDiscreteStates { null: false },
+                };
+                let mut next = None;
+                for _ in 0..16 {
+                    let got = self.me(inst, &MeCall::NewDiscreteStates { null: false }, None)?;
+                    self.require_ok(n_trace, &c)?;
+                    let ei = got.unwrap_or_default();
+                    next = (ei.get(4) == Some(&1.0)).then(|| ei[5]);
+                    if ei.first() != Some(&1.0) {
+                        break;
+                    }
+                }
+                self.me(inst, &MeCall::EnterContinuousTimeMode, None)?;
+                self.require_ok(n_trace, &c)?;
+                loop {
+                    let stop = next.map_or(end, |te: f64| te.min(end));
+                    let to = (t + h).min(stop);
+                    self.euler_step(inst, t, to, false)?;
+                    self.require_ok(n_trace, &c)?;
+                    t = to;
+                    if t >= stop - 1e-12 {
+                        break;
+                    }
+                }
+                if t < end - 1e-12 {
+                    self.me(inst, &MeCall::EnterEventMode, None)?;
+                    self.require_ok(n_trace, &c)?;
+                }
+            }
         }
         for (k, (ty, vrs)) in [(Ty::Real, &reals), (Ty::Integer, &ints)]
             .into_iter()
@@ -2377,7 +3016,10 @@ impl<'a> Driver<'a> {
     /// the warnings of a step that its rules say it gives: `do_step` checked them).
     fn require_ok(&self, n: usize, c: &Call) -> Result<(), Box<Failure>> {
         for line in &self.trace[n..] {
-            let documented_warning = line.contains(" fmi2DoStep(") && line.ends_with("-> Warning");
+            // A step's or an event update's warnings: `do_step` and `me` checked them.
+            let documented_warning = (line.contains(" fmi2DoStep(")
+                || line.contains(" fmi2NewDiscreteStates("))
+                && line.ends_with("-> Warning");
             if !line.ends_with("-> OK") && !line.ends_with("-> instance") && !documented_warning {
                 return Err(self.fail(
                     &format!("{c:?}"),

@@ -154,7 +154,8 @@ pub const MASTER_ORDERS: [&str; 7] = [
 /// oracle, that every exported function but `fmi2FreeInstance` was called, that every one
 /// but the four that are never legal or not supported (`fmi2CancelStep` and the three
 /// derivative functions) also got past the error answer at least once (for
-/// `fmi2Instantiate`: returned an instance), and that every order of [`MASTER_ORDERS`]
+/// `fmi2Instantiate`: returned an instance), the same for the 10 Model Exchange functions of
+/// an FMU with Model Exchange, and that every order of [`MASTER_ORDERS`]
 /// occurred (for an FMU with inputs and outputs). Panics with the histogram otherwise.
 pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options) {
     let hist = status_histogram(api, info, options, 300, 600, 7);
@@ -185,6 +186,17 @@ pub fn check_coverage(api: &Fmi2Api, info: &'static ModelInfo, options: &Options
                 .all(|a| *a == "Error" || *a == "NULL" || *a == "skipped")
         {
             problems.push(format!("{func} never got past an error ({got:?})"));
+        }
+    }
+    // Model Exchange: every one of the 10 functions called, and past its error answer.
+    if options.model_exchange.is_some() {
+        for func in crate::FMI2_ME_FUNCTIONS {
+            let got = answers(func);
+            if got.is_empty() {
+                problems.push(format!("{func} was never called"));
+            } else if got.iter().all(|a| *a == "Error") {
+                problems.push(format!("{func} never got past an error ({got:?})"));
+            }
         }
     }
     let has = |c: Causality| info.variables.iter().any(|v| v.causality == c);

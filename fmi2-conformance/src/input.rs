@@ -289,6 +289,12 @@ impl InstantiateArgs {
         visible: false,
         logging_on: false,
     };
+
+    /// [`InstantiateArgs::NORMAL`] with `fmuType = fmi2ModelExchange`.
+    pub const ME: InstantiateArgs = InstantiateArgs {
+        fmu_type: FmuType::ModelExchange,
+        ..InstantiateArgs::NORMAL
+    };
 }
 
 /// Which status function.
@@ -446,6 +452,93 @@ pub enum Call {
         inst: Inst,
         arg: u8,
     },
+    /// A Model Exchange function on the instance (skipped, and traced as such, for an FMU
+    /// without Model Exchange: it does not export them).
+    Me {
+        inst: Inst,
+        call: MeCall,
+    },
+    /// Guided, Model Exchange: the next natural call of an ME master, so that random
+    /// sequences reach every ME state. An empty slot, or with `arg & 0x80` a slot holding a
+    /// Co-Simulation instance, is instantiated with `fmi2ModelExchange` (NULL expected for an
+    /// FMU without it); in Instantiated the whole initialization (stop 1 if `arg & 1`);
+    /// in EventMode `fmi2NewDiscreteStates`, or with `arg & 2` `fmi2EnterContinuousTimeMode`;
+    /// in ContinuousTimeMode an explicit Euler step of `SMALL_STEPS[arg >> 4]` (not past the
+    /// next time event; GetContinuousStates, GetDerivatives, SetTime, SetContinuousStates,
+    /// CompletedIntegratorStep), or with `arg & 2` (or at the time event)
+    /// `fmi2EnterEventMode`; in Terminated or Error a Reset; a Co-Simulation instance as
+    /// [`Call::Advance`].
+    MeAdvance {
+        inst: Inst,
+        arg: u8,
+    },
+}
+
+/// A vector length `nx` (or `ni`) of a Model Exchange call, relative to the FMU's number of
+/// continuous states `N` (event indicators: 0); a non-NULL array always has that many
+/// elements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NxArg {
+    /// `N`.
+    Exact,
+    /// `N + 1 + k % 3`.
+    Plus(u8),
+    /// `N - 1` (`N + 1` when `N` is 0).
+    Minus,
+    /// 0.
+    Zero,
+    /// `usize::MAX` with a NULL array.
+    HugeNull,
+}
+
+/// The values of `fmi2SetContinuousStates`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StatesArg {
+    /// The states the oracle knows the FMU has (the last set or read), else 0.
+    Current,
+    /// Every element this value (NaN, ±∞, huge, …).
+    Fill(f64),
+    /// [`StatesArg::Current`] with element `i % n` replaced by the value.
+    Poison(u8, f64),
+}
+
+/// One of the 10 Model Exchange functions (FMI 2.0.4 §3.2) and its arguments.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MeCall {
+    /// `fmi2SetTime`: [`TimeArg::Expected`] is the instance's current time (so `Rel` with a
+    /// negative value goes back in time).
+    SetTime(TimeArg),
+    SetContinuousStates {
+        nx: NxArg,
+        values: StatesArg,
+        null: bool,
+    },
+    GetDerivatives {
+        nx: NxArg,
+        null: bool,
+    },
+    GetEventIndicators {
+        ni: NxArg,
+        null: bool,
+    },
+    GetContinuousStates {
+        nx: NxArg,
+        null: bool,
+    },
+    GetNominals {
+        nx: NxArg,
+        null: bool,
+    },
+    CompletedIntegratorStep {
+        no_set_prior: bool,
+        null_enter: bool,
+        null_terminate: bool,
+    },
+    EnterEventMode,
+    NewDiscreteStates {
+        null: bool,
+    },
+    EnterContinuousTimeMode,
 }
 
 /// The orders of [`Call::Exchange`] (`S` set the inputs, `G` get the outputs): Gauss-Seidel,
@@ -659,12 +752,14 @@ enum Op {
     Check,
     Advance,
     Exchange,
+    Me,
+    MeAdvance,
 }
 
 /// Each operation with its weight (out of the total, at most 256). New operations go at the
 /// end: the bytes of the operations before them keep their meaning (committed seeds decode
 /// as before).
-const OPS: [(Op, u8); 28] = [
+const OPS: [(Op, u8); 30] = [
     (Op::GetTypesPlatform, 1),
     (Op::GetVersion, 1),
     (Op::SetDebugLogging, 4),
@@ -693,6 +788,8 @@ const OPS: [(Op, u8); 28] = [
     (Op::Check, 2),
     (Op::Advance, 72),
     (Op::Exchange, 24),
+    (Op::Me, 6),
+    (Op::MeAdvance, 4),
 ];
 
 const fn total_weight() -> u16 {
@@ -1089,6 +1186,81 @@ fn call(r: &mut Reader<'_>) -> Call {
             inst: inst(r),
             arg: r.u8(),
         },
+        Op::Me => Call::Me {
+            inst: inst(r),
+            call: me_call(r),
+        },
+        Op::MeAdvance => Call::MeAdvance {
+            inst: inst(r),
+            arg: r.u8(),
+        },
+    }
+}
+
+fn nx_arg(r: &mut Reader<'_>) -> NxArg {
+    match r.pick(10) {
+        0..=5 => NxArg::Exact,
+        6 => NxArg::Plus(r.u8()),
+        7 => NxArg::Minus,
+        8 => NxArg::Zero,
+        _ => NxArg::HugeNull,
+    }
+}
+
+fn time_arg(r: &mut Reader<'_>) -> TimeArg {
+    match r.pick(8) {
+        0..=3 => TimeArg::Expected,
+        4 | 5 => TimeArg::Rel(r.real()),
+        _ => TimeArg::Abs(r.real()),
+    }
+}
+
+fn me_call(r: &mut Reader<'_>) -> MeCall {
+    match r.pick(10) {
+        0 => MeCall::SetTime(time_arg(r)),
+        1 => {
+            let nx = nx_arg(r);
+            let values = match r.pick(4) {
+                0 | 1 => StatesArg::Current,
+                2 => StatesArg::Fill(r.real()),
+                _ => {
+                    let i = r.u8();
+                    StatesArg::Poison(i, r.real())
+                }
+            };
+            MeCall::SetContinuousStates {
+                nx,
+                values,
+                null: r.one_in(8),
+            }
+        }
+        2 => MeCall::GetDerivatives {
+            nx: nx_arg(r),
+            null: r.one_in(8),
+        },
+        3 => MeCall::GetEventIndicators {
+            ni: nx_arg(r),
+            null: r.one_in(8),
+        },
+        4 => MeCall::GetContinuousStates {
+            nx: nx_arg(r),
+            null: r.one_in(8),
+        },
+        5 => MeCall::GetNominals {
+            nx: nx_arg(r),
+            null: r.one_in(8),
+        },
+        6 => {
+            let flags = r.u8();
+            MeCall::CompletedIntegratorStep {
+                no_set_prior: flags & 1 != 0,
+                null_enter: flags & 0x0E == 2,
+                null_terminate: flags & 0x0E == 4,
+            }
+        }
+        7 => MeCall::EnterEventMode,
+        8 => MeCall::NewDiscreteStates { null: r.one_in(8) },
+        _ => MeCall::EnterContinuousTimeMode,
     }
 }
 
@@ -1565,6 +1737,111 @@ fn enc_call(w: &mut Writer, c: &Call) {
             enc_inst(w, *inst);
             w.u8(*arg);
         }
+        Call::Me { inst, call } => {
+            op(w, Op::Me);
+            enc_inst(w, *inst);
+            enc_me_call(w, call);
+        }
+        Call::MeAdvance { inst, arg } => {
+            op(w, Op::MeAdvance);
+            enc_inst(w, *inst);
+            w.u8(*arg);
+        }
+    }
+}
+
+fn enc_nx(w: &mut Writer, n: NxArg) {
+    match n {
+        NxArg::Exact => w.u8(0),
+        NxArg::Plus(k) => {
+            w.u8(6);
+            w.u8(k);
+        }
+        NxArg::Minus => w.u8(7),
+        NxArg::Zero => w.u8(8),
+        NxArg::HugeNull => w.u8(9),
+    }
+}
+
+fn enc_time(w: &mut Writer, t: TimeArg) {
+    match t {
+        TimeArg::Expected => w.u8(0),
+        TimeArg::Rel(x) => {
+            w.u8(4);
+            w.real(x);
+        }
+        TimeArg::Abs(x) => {
+            w.u8(6);
+            w.real(x);
+        }
+    }
+}
+
+fn enc_me_call(w: &mut Writer, c: &MeCall) {
+    match *c {
+        MeCall::SetTime(t) => {
+            w.u8(0);
+            enc_time(w, t);
+        }
+        MeCall::SetContinuousStates { nx, values, null } => {
+            w.u8(1);
+            enc_nx(w, nx);
+            match values {
+                StatesArg::Current => w.u8(0),
+                StatesArg::Fill(x) => {
+                    w.u8(2);
+                    w.real(x);
+                }
+                StatesArg::Poison(i, x) => {
+                    w.u8(3);
+                    w.u8(i);
+                    w.real(x);
+                }
+            }
+            w.one_in(null);
+        }
+        MeCall::GetDerivatives { nx, null } => {
+            w.u8(2);
+            enc_nx(w, nx);
+            w.one_in(null);
+        }
+        MeCall::GetEventIndicators { ni, null } => {
+            w.u8(3);
+            enc_nx(w, ni);
+            w.one_in(null);
+        }
+        MeCall::GetContinuousStates { nx, null } => {
+            w.u8(4);
+            enc_nx(w, nx);
+            w.one_in(null);
+        }
+        MeCall::GetNominals { nx, null } => {
+            w.u8(5);
+            enc_nx(w, nx);
+            w.one_in(null);
+        }
+        MeCall::CompletedIntegratorStep {
+            no_set_prior,
+            null_enter,
+            null_terminate,
+        } => {
+            w.u8(6);
+            // Canonical: at most one of the two NULLs (the decoder's flags).
+            let nulls = if null_enter {
+                2
+            } else if null_terminate {
+                4
+            } else {
+                0
+            };
+            w.u8(u8::from(no_set_prior) | nulls);
+        }
+        MeCall::EnterEventMode => w.u8(7),
+        MeCall::NewDiscreteStates { null } => {
+            w.u8(8);
+            w.one_in(null);
+        }
+        MeCall::EnterContinuousTimeMode => w.u8(9),
     }
 }
 

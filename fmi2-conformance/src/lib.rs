@@ -1,8 +1,9 @@
-//! Call-sequence fuzzing of an FMI 2.0 Co-Simulation FMU through its exported C functions.
+//! Call-sequence fuzzing of an FMI 2.0 Co-Simulation FMU through its exported C functions,
+//! and of its Model Exchange interface when it has one.
 //!
 //! Test-only (never linked into a shipped FMU). One generator feeds both the stable
 //! `proptest` tests and the cargo-fuzz/libFuzzer targets: [`decode`] turns any byte string
-//! into a sequence of [`Call`]s (every one of the 34 `fmi2*` functions, with NULL pointers,
+//! into a sequence of [`Call`]s (every one of the 44 `fmi2*` functions, with NULL pointers,
 //! `nvr` = 0 and huge, unknown value references, NaN/Inf/huge values, bad times and step
 //! sizes, truncated/corrupted/foreign serialized states, foreign and freed FMU-state
 //! pointers, odd `fmi2Instantiate` arguments, …), and [`encode`] turns hand-written
@@ -21,6 +22,15 @@
 //! `fmi2Reset` plus a normal run gives outputs bit-identical to a fresh instance's. Its
 //! statistics count the orders of a master's calls at the communication points
 //! ([`harness::MASTER_ORDERS`]).
+//!
+//! Model Exchange (an FMU whose table says `model_exchange: true`, its 10 ME shims passed in
+//! [`Options::model_exchange`] by [`me_api!`]): the driver also instantiates it with
+//! `fmi2ModelExchange` ([`input::Call::MeAdvance`] walks an ME master's calls through every
+//! ME state; [`input::Call::Me`] makes any of the 10 calls with hostile arguments: SetTime
+//! backwards or not finite, vectors of the wrong length or NULL, NaN/∞ states, a NULL
+//! `fmi2EventInfo*`), and calls every function on instances of both interfaces, so an ME
+//! function on a CS instance and DoStep on an ME instance are refused as the oracle predicts.
+//! The health check and the golden run then exist per interface.
 //!
 //! Generic: the caller passes the model's table, rules and fuzz-target name
 //! ([`scaffold`], [`state_checks`]); the crate knows no FMU and no registry, and is tested on
@@ -57,7 +67,7 @@ pub use fmi2_export::CoSimModel as __CoSimModel;
 /// The one table and list of the 34 FMI 2.0 functions live in `fmi2-loader` (which also
 /// resolves them from a shared library); re-exported here so the FMU crates' tests name them
 /// as before.
-pub use fmi2_loader::{FMI2_FUNCTIONS, Fmi2Api};
+pub use fmi2_loader::{FMI2_FUNCTIONS, FMI2_ME_FUNCTIONS, Fmi2Api, Fmi2MeApi};
 
 /// The messages the FMU logged on this thread since the last call, oldest first, through
 /// the importer's C logger of the instances of [`direct::Direct`], [`alloc_count::Fmu`] and
@@ -108,6 +118,27 @@ macro_rules! api {
             get_integer_status: $($krate)::+::fmi2_get_integer_status,
             get_boolean_status: $($krate)::+::fmi2_get_boolean_status,
             get_string_status: $($krate)::+::fmi2_get_string_status,
+        }
+    };
+}
+
+/// The [`Fmi2MeApi`] of an FMU crate whose root holds the shims that
+/// `fmi2_export::export_model_exchange_and_cosim!` emits: `fmi2_conformance::me_api!(plant_fmu)`
+/// (for [`Options::model_exchange`]; the test macros take `model_exchange = true`).
+#[macro_export]
+macro_rules! me_api {
+    ($($krate:ident)::+) => {
+        $crate::Fmi2MeApi {
+            enter_event_mode: $($krate)::+::fmi2_enter_event_mode,
+            new_discrete_states: $($krate)::+::fmi2_new_discrete_states,
+            enter_continuous_time_mode: $($krate)::+::fmi2_enter_continuous_time_mode,
+            completed_integrator_step: $($krate)::+::fmi2_completed_integrator_step,
+            set_time: $($krate)::+::fmi2_set_time,
+            set_continuous_states: $($krate)::+::fmi2_set_continuous_states,
+            get_derivatives: $($krate)::+::fmi2_get_derivatives,
+            get_event_indicators: $($krate)::+::fmi2_get_event_indicators,
+            get_continuous_states: $($krate)::+::fmi2_get_continuous_states,
+            get_nominals_of_continuous_states: $($krate)::+::fmi2_get_nominals_of_continuous_states,
         }
     };
 }

@@ -1,12 +1,13 @@
-//! The independent oracle: what an FMI 2.0 Co-Simulation FMU must answer, re-encoded from the
-//! FMI 2.0.4 standard as docs/reliability.md ("FMI 2.0 behaviour") states it (the call-sequence
-//! table and transitions of §4.2.4, Get/Set, DoStep, the status functions, FMU state) and the variable tables of
+//! The independent oracle: what an FMI 2.0 Co-Simulation (and Model Exchange) FMU must
+//! answer, re-encoded from the FMI 2.0.4 standard as docs/reliability.md ("FMI 2.0
+//! behaviour") states it (the call-sequence tables and transitions of §4.2.4 and §3.2.3, Get/Set, DoStep, the status functions, FMU state) and the variable tables of
 //! `model-description`. It deliberately does **not** call `fmi2_export::state`: a mistake
 //! there must show up here as a mismatch.
 //!
 //! Abstract lifecycle states (StepInProgress and StepCanceled are unreachable: no
 //! asynchronous steps): Instantiated, InitializationMode, StepComplete, StepFailed,
-//! Terminated, Error. Rules:
+//! Terminated, Error, and for an instance instantiated with `fmi2ModelExchange` (§3.2.3)
+//! EventMode and ContinuousTimeMode instead of the two step states. Rules:
 //! - an illegal call returns Error and moves to Error; so does every other Error;
 //! - Reset → Instantiated with every start value; ExitInitializationMode OK → StepComplete;
 //!   DoStep OK → StepComplete, Discard → StepFailed (terminated = true); Terminate →
@@ -18,6 +19,15 @@
 //!   and within `[min, max]`, enumeration items only.
 //!
 //! - strict lower bounds (`x > min`) where the table declares them (`min_exclusive`).
+//! - Model Exchange (§3.2): a function of the other interface (DoStep on an ME instance,
+//!   SetTime on a CS one, …) is illegal in every state; ExitInitializationMode OK →
+//!   EventMode; EnterEventMode → EventMode; EnterContinuousTimeMode → ContinuousTimeMode;
+//!   in ContinuousTimeMode only continuous Real inputs may be set (Set Integer/Boolean/String
+//!   are illegal there); SetTime: finite and not before the last event or completed
+//!   integrator step by more than `1e-9·max(1,|t|)`; the state vectors have exactly `N`
+//!   elements ([`ModelInfo::number_of_states`]), the event indicators 0, NULL arrays with a
+//!   non-zero count are an Error, SetContinuousStates refuses non-finite values;
+//!   GetContinuousStates returns the states last set.
 //!
 //! What only an FMU's documentation can say comes from its [`ModelRules`], passed in by its
 //! tests: which parameter sets ExitInitializationMode must accept, when a DoStep must
@@ -128,6 +138,10 @@ pub enum LState {
     StepFailed,
     Terminated,
     Error,
+    /// Model Exchange: after ExitInitializationMode and EnterEventMode.
+    EventMode,
+    /// Model Exchange: after EnterContinuousTimeMode.
+    ContinuousTimeMode,
 }
 
 /// The functions as the oracle's table knows them (Instantiate has no instance and is not
@@ -144,7 +158,10 @@ pub enum F {
     Terminate,
     Reset,
     Get,
+    /// `fmi2SetReal`.
     Set,
+    /// `fmi2SetInteger`, `fmi2SetBoolean`, `fmi2SetString` (not in ContinuousTimeMode).
+    SetNonReal,
     GetFmuState,
     SetFmuState,
     FreeFmuState,
@@ -157,10 +174,51 @@ pub enum F {
     DoStep,
     CancelStep,
     GetStatus,
+    // Model Exchange (§3.2).
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominals,
 }
 
-/// The §2 table: may `f` be called in state `s`? (SIP and SCan columns dropped: never
-/// reached.)
+/// The interface a function belongs to: `Some(true)` Model Exchange, `Some(false)`
+/// Co-Simulation, `None` both (the common functions of §2).
+pub fn interface_of(f: F) -> Option<bool> {
+    match f {
+        F::SetRealInputDerivatives
+        | F::GetRealOutputDerivatives
+        | F::DoStep
+        | F::CancelStep
+        | F::GetStatus => Some(false),
+        F::EnterEventMode
+        | F::NewDiscreteStates
+        | F::EnterContinuousTimeMode
+        | F::CompletedIntegratorStep
+        | F::SetTime
+        | F::SetContinuousStates
+        | F::GetDerivatives
+        | F::GetEventIndicators
+        | F::GetContinuousStates
+        | F::GetNominals => Some(true),
+        _ => None,
+    }
+}
+
+/// May `f` be called on an instance of the interface `me` (true: Model Exchange) in state
+/// `s`? A function of the other interface never.
+pub fn legal_in(f: F, s: LState, me: bool) -> bool {
+    interface_of(f).is_none_or(|i| i == me) && legal(f, s)
+}
+
+/// The §2 table (Co-Simulation §4.2.4, Model Exchange §3.2.3): may `f` be called in state
+/// `s`? (SIP and SCan columns dropped: never reached.) The interface-specific states are
+/// disjoint; [`legal_in`] also refuses a function of the other interface.
 pub fn legal(f: F, s: LState) -> bool {
     use LState::*;
     match f {
@@ -175,15 +233,36 @@ pub fn legal(f: F, s: LState) -> bool {
         | F::DeSerializeFmuState => true,
         F::SetupExperiment | F::EnterInitializationMode => s == Instantiated,
         F::ExitInitializationMode => s == InitializationMode,
-        F::Terminate => matches!(s, StepComplete | StepFailed),
+        F::Terminate => matches!(
+            s,
+            StepComplete | StepFailed | EventMode | ContinuousTimeMode
+        ),
         F::Get | F::GetDirectionalDerivative => s != Instantiated,
-        F::Set | F::SetRealInputDerivatives => {
-            matches!(s, Instantiated | InitializationMode | StepComplete)
-        }
+        F::Set => matches!(
+            s,
+            Instantiated | InitializationMode | StepComplete | EventMode | ContinuousTimeMode
+        ),
+        F::SetNonReal => matches!(
+            s,
+            Instantiated | InitializationMode | StepComplete | EventMode
+        ),
+        F::SetRealInputDerivatives => matches!(s, Instantiated | InitializationMode | StepComplete),
         F::GetRealOutputDerivatives => matches!(s, StepComplete | StepFailed | Terminated | Error),
         F::DoStep => s == StepComplete,
         F::CancelStep => false,
         F::GetStatus => matches!(s, StepComplete | StepFailed | Terminated),
+        F::EnterEventMode | F::SetTime => matches!(s, EventMode | ContinuousTimeMode),
+        F::NewDiscreteStates | F::EnterContinuousTimeMode => s == EventMode,
+        F::CompletedIntegratorStep | F::SetContinuousStates => s == ContinuousTimeMode,
+        F::GetEventIndicators | F::GetContinuousStates => matches!(
+            s,
+            InitializationMode | EventMode | ContinuousTimeMode | Terminated | Error
+        ),
+        F::GetDerivatives => matches!(s, EventMode | ContinuousTimeMode | Terminated | Error),
+        F::GetNominals => matches!(
+            s,
+            Instantiated | EventMode | ContinuousTimeMode | Terminated | Error
+        ),
     }
 }
 
@@ -196,11 +275,19 @@ pub fn settable(v: &Variable, s: LState) -> bool {
             input || (non_constant && matches!(v.initial, Some(Initial::Exact | Initial::Approx)))
         }
         LState::InitializationMode => input || (non_constant && v.initial == Some(Initial::Exact)),
-        LState::StepComplete => {
+        LState::StepComplete | LState::EventMode => {
             input || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
         }
+        // §3.2.3: only continuous-time inputs between events.
+        LState::ContinuousTimeMode => input && v.variability == Variability::Continuous,
         _ => false,
     }
+}
+
+/// §3.2.3: may `fmi2SetTime(t)` follow the last event or completed integrator step at
+/// `floor`? (finite, and not before it by more than the time tolerance)
+pub fn time_not_back(t: f64, floor: f64) -> bool {
+    t.is_finite() && t >= floor - 1e-9 * floor.abs().max(1.0)
 }
 
 /// §6: is `t` the expected communication point?
@@ -270,6 +357,18 @@ pub struct Abstract {
     pub calm: bool,
     /// The FMU rules' own bookkeeping of the run ([`Memo`]).
     pub memo: Memo,
+    /// Instantiated with `fmi2ModelExchange` (the interface never changes: Reset keeps it, a
+    /// state of the other interface is refused).
+    pub me: bool,
+    /// Model Exchange: the last event or completed integrator step (SetTime must not go back
+    /// before it); `time` is the time last set.
+    pub floor: f64,
+    /// Model Exchange: the continuous states last set by SetContinuousStates, while nothing
+    /// may have changed them (`None`: unknown, e.g. after initialization or an event that
+    /// changed them).
+    pub states: Option<Vec<f64>>,
+    /// Model Exchange: the next time event the last NewDiscreteStates announced.
+    pub next_event: Option<f64>,
 }
 
 /// What an FMU's [`ModelRules`] remember of a run to say which warnings a step must or may
@@ -323,8 +422,14 @@ impl Warnings {
 }
 
 impl Abstract {
-    /// A freshly instantiated (or reset) instance.
+    /// A freshly instantiated (or reset) Co-Simulation instance.
     pub fn new(info: &ModelInfo) -> Abstract {
+        Abstract::new_for(info, false)
+    }
+
+    /// A freshly instantiated (or reset) instance of the interface `me` (true: Model
+    /// Exchange).
+    pub fn new_for(info: &ModelInfo, me: bool) -> Abstract {
         Abstract {
             state: LState::Instantiated,
             start: 0.0,
@@ -340,6 +445,10 @@ impl Abstract {
             init_time: 0.0,
             calm: true,
             memo: Memo::default(),
+            me,
+            floor: 0.0,
+            states: None,
+            next_event: None,
         }
     }
 
@@ -432,6 +541,40 @@ pub trait ModelRules: Sync + std::fmt::Debug {
     /// Default: never.
     fn values_calm(&self, _info: &ModelInfo, _a: &Abstract) -> bool {
         false
+    }
+
+    /// Model Exchange: the acceptable answers of a GetDerivatives whose generic checks
+    /// (count, NULL) passed. Default: OK, or Error (a derivative that is not finite is
+    /// refused, which depends on the numerics).
+    fn derivatives(&self, _info: &ModelInfo, _a: &Abstract) -> Expect {
+        Expect::OK.or(Expect::ERROR)
+    }
+
+    /// Model Exchange: the derivatives a GetDerivatives that succeeds must return, bit for
+    /// bit, when the rules can compute them independently (default: `None`, only checked to
+    /// be finite).
+    fn expected_derivatives(&self, _info: &ModelInfo, _a: &Abstract) -> Option<Vec<f64>> {
+        None
+    }
+
+    /// Model Exchange: the acceptable answers of NewDiscreteStates with a valid
+    /// `fmi2EventInfo*` (default: OK); `fmi2Warning` is governed by
+    /// [`ModelRules::new_discrete_states_warnings`] alone, as for DoStep.
+    fn new_discrete_states(&self, _info: &ModelInfo, _a: &Abstract) -> Expect {
+        Expect::OK
+    }
+
+    /// Model Exchange: the acceptable answers of EnterContinuousTimeMode in Event Mode (a
+    /// model may take its discrete step there and refuse it; default: OK).
+    fn enter_continuous_time_mode(&self, _info: &ModelInfo, _a: &Abstract) -> Expect {
+        Expect::OK
+    }
+
+    /// Model Exchange: how many messages with status `fmi2Warning` a NewDiscreteStates
+    /// (the model's update at an event) must and may log; it then returns `fmi2Warning`
+    /// exactly when it logs one. Default: none.
+    fn new_discrete_states_warnings(&self, _info: &ModelInfo, _a: &Abstract) -> Warnings {
+        Warnings::NONE
     }
 
     /// Whether a DoStep of size `h` on an instance of unknown content (after a restored or
@@ -543,6 +686,41 @@ mod tests {
         assert!(!legal(F::CancelStep, StepComplete));
         assert!(legal(F::GetRealOutputDerivatives, Error));
         assert!(!legal(F::GetRealOutputDerivatives, InitializationMode));
+    }
+
+    #[test]
+    fn model_exchange_table_spot_checks() {
+        use LState::*;
+        // A function of the other interface is illegal in every state.
+        for s in [
+            Instantiated,
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Error,
+        ] {
+            assert!(!legal_in(F::DoStep, s, true));
+            assert!(!legal_in(F::GetStatus, s, true));
+            assert!(!legal_in(F::SetTime, s, false));
+            assert!(!legal_in(F::GetNominals, s, false));
+        }
+        assert!(legal_in(F::GetNominals, Instantiated, true));
+        assert!(!legal_in(F::GetDerivatives, InitializationMode, true));
+        assert!(legal_in(F::GetContinuousStates, InitializationMode, true));
+        assert!(legal_in(F::SetTime, EventMode, true));
+        assert!(!legal_in(F::SetContinuousStates, EventMode, true));
+        assert!(legal_in(F::SetContinuousStates, ContinuousTimeMode, true));
+        assert!(!legal_in(F::NewDiscreteStates, ContinuousTimeMode, true));
+        assert!(legal_in(F::EnterEventMode, ContinuousTimeMode, true));
+        assert!(legal_in(F::Terminate, ContinuousTimeMode, true));
+        assert!(legal_in(F::Set, ContinuousTimeMode, true));
+        assert!(!legal_in(F::SetNonReal, ContinuousTimeMode, true));
+        assert!(legal_in(F::SetNonReal, EventMode, true));
+        assert!(legal_in(F::Reset, ContinuousTimeMode, true));
+        assert!(time_not_back(1.0 - 5e-10, 1.0));
+        assert!(!time_not_back(1.0 - 2e-9, 1.0));
+        assert!(!time_not_back(f64::NAN, 0.0));
+        assert!(!time_not_back(f64::INFINITY, 0.0));
     }
 
     #[test]

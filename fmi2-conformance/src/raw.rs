@@ -15,7 +15,7 @@ use std::ffi::CStr;
 
 use fmi2_export::ffi::{fmi2FMUstate, fmi2Status};
 pub(crate) use fmi2_loader::Instance;
-use fmi2_loader::Library;
+pub(crate) use fmi2_loader::Library;
 pub(crate) use fmi2_loader::raw::{Call, Callbacks, Environment};
 
 use crate::Fmi2Api;
@@ -23,34 +23,35 @@ use crate::Fmi2Api;
 /// What the in-process functions are called in messages of the importer.
 const IN_PROCESS: &str = "the FMU crate under test (in-process shims)";
 
-/// The library of the in-process table `api`.
-fn library(api: &Fmi2Api) -> Library {
-    Library::in_process(*api, IN_PROCESS)
+/// The library of the in-process tables `api` and, for an FMU with Model Exchange, `me`
+/// (the Model Exchange calls of [`Call`] need it).
+pub(crate) fn library(api: &Fmi2Api, me: Option<fmi2_loader::Fmi2MeApi>) -> Library {
+    Library::in_process_with_me(*api, me, IN_PROCESS)
 }
 
 /// `call` on the handle `i` (NULL for `None`), through `api`; its status.
-pub(crate) fn call(api: &Fmi2Api, i: Option<&Instance>, call: Call<'_>) -> fmi2Status {
+pub(crate) fn call(api: &Library, i: Option<&Instance>, call: Call<'_>) -> fmi2Status {
     match i {
         // The instance's own library: the table it was instantiated with, which is `api`.
         Some(i) => i.raw(call),
-        None => library(api).raw(None, call),
+        None => api.raw(None, call),
     }
     .to_raw()
 }
 
 /// `fmi2GetTypesPlatform`: the returned string, if non-NULL.
-pub(crate) fn types_platform(api: &Fmi2Api) -> Option<String> {
-    library(api).types_platform()
+pub(crate) fn types_platform(api: &Library) -> Option<String> {
+    api.types_platform()
 }
 
 /// `fmi2GetVersion`: the returned string, if non-NULL.
-pub(crate) fn version(api: &Fmi2Api) -> Option<String> {
-    library(api).version()
+pub(crate) fn version(api: &Library) -> Option<String> {
+    api.version()
 }
 
 /// `fmi2SetDebugLogging`. `cats`: NULL with count `n`, or a list of NULL-or-strings.
 pub(crate) fn set_debug_logging(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     on: bool,
     cats: Result<&[Option<&CStr>], usize>,
@@ -73,7 +74,7 @@ pub(crate) fn set_debug_logging(
 /// `fmi2Instantiate`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn instantiate(
-    api: &Fmi2Api,
+    api: &Library,
     name: Option<&CStr>,
     fmu_type: u32,
     guid: Option<&CStr>,
@@ -82,7 +83,7 @@ pub(crate) fn instantiate(
     visible: bool,
     logging_on: bool,
 ) -> Option<Instance> {
-    library(api).raw_instantiate(&fmi2_loader::raw::Instantiate {
+    api.raw_instantiate(&fmi2_loader::raw::Instantiate {
         name,
         fmu_type,
         guid,
@@ -94,16 +95,16 @@ pub(crate) fn instantiate(
 }
 
 /// `fmi2FreeInstance` (None: NULL).
-pub(crate) fn free_instance(api: &Fmi2Api, i: Option<Instance>) {
+pub(crate) fn free_instance(api: &Library, i: Option<Instance>) {
     match i {
         // Dropping the importer's instance is its `fmi2FreeInstance`.
         Some(i) => drop(i),
-        None => library(api).raw_free_null_instance(),
+        None => api.raw_free_null_instance(),
     }
 }
 
 pub(crate) fn setup_experiment(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     tol: Option<f64>,
     tol_value: f64,
@@ -125,13 +126,13 @@ pub(crate) fn setup_experiment(
 }
 
 /// `fmi2SetFMUstate`.
-pub(crate) fn set_fmu_state(api: &Fmi2Api, i: Option<&Instance>, s: fmi2FMUstate) -> fmi2Status {
+pub(crate) fn set_fmu_state(api: &Library, i: Option<&Instance>, s: fmi2FMUstate) -> fmi2Status {
     call(api, i, Call::SetFmuState { state: s })
 }
 
 /// `fmi2SerializedFMUstateSize`.
 pub(crate) fn serialized_size(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     s: fmi2FMUstate,
     size: Option<&mut usize>,
@@ -141,7 +142,7 @@ pub(crate) fn serialized_size(
 
 /// `fmi2SerializeFMUstate`: `buf` NULL or at least `size` bytes.
 pub(crate) fn serialize(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     s: fmi2FMUstate,
     buf: Option<&mut [u8]>,
@@ -160,7 +161,7 @@ pub(crate) fn serialize(
 
 /// `fmi2DeSerializeFMUstate`: `bytes` NULL or at least `size` bytes.
 pub(crate) fn deserialize(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     bytes: Option<&[u8]>,
     size: usize,
@@ -171,7 +172,7 @@ pub(crate) fn deserialize(
 
 /// The three unsupported derivative functions, with valid one-element arrays (the counts
 /// are 1).
-pub(crate) fn derivatives(api: &Fmi2Api, which: u8, i: Option<&Instance>) -> fmi2Status {
+pub(crate) fn derivatives(api: &Library, which: u8, i: Option<&Instance>) -> fmi2Status {
     let vr = [0u32];
     let order = [1i32];
     let x = [0.0f64];
@@ -203,7 +204,7 @@ pub(crate) fn derivatives(api: &Fmi2Api, which: u8, i: Option<&Instance>) -> fmi
 
 /// `fmi2DoStep`.
 pub(crate) fn do_step(
-    api: &Fmi2Api,
+    api: &Library,
     i: Option<&Instance>,
     t: f64,
     h: f64,

@@ -259,6 +259,132 @@ pub fn assert_generic_loop_allocates_nothing(api: Fmi2Api, info: &ModelInfo) {
     assert_rejected_call_allocates(&fmu, info);
 }
 
+/// The Model Exchange loop of an ME master allocates nothing after initialization: the event
+/// iteration at every time event (`fmi2EnterEventMode`, `fmi2NewDiscreteStates` until no new
+/// discrete states are needed, `fmi2EnterContinuousTimeMode`) and between events, with every
+/// continuous Real input set and every Real output read, explicit Euler steps of 1 ms (not
+/// past the next time event) through `fmi2GetDerivatives`, `fmi2SetTime`,
+/// `fmi2SetContinuousStates` and `fmi2CompletedIntegratorStep`, 2000 of them; the states stay
+/// finite and the outputs are finite at the end.
+pub fn assert_me_loop_allocates_nothing(api: Fmi2Api, me: crate::Fmi2MeApi, info: &ModelInfo) {
+    const H: f64 = 1e-3;
+    const STEPS: usize = 2000;
+    let ok = fmi2_export::ffi::fmi2OK;
+    let n = info.number_of_states();
+    // Between events only continuous inputs may be set (§3.2.3).
+    let (inputs, values): (Vec<u32>, Vec<f64>) = info
+        .variables
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Input
+                && v.variability == model_description::Variability::Continuous
+        })
+        .filter_map(|v| match v.ty {
+            VarType::Real { start, .. } => Some((v.value_reference, start.unwrap_or(0.0))),
+            _ => None,
+        })
+        .unzip();
+    let (outputs, _) = reals(info, Causality::Output);
+    let mut out = vec![0.0; outputs.len()];
+    let mut x = vec![0.0; n];
+    let mut dx = vec![0.0; n];
+    let mut event = fmi2_loader::fmi2EventInfo {
+        newDiscreteStatesNeeded: 0,
+        terminateSimulation: 0,
+        nominalsOfContinuousStatesChanged: 0,
+        valuesOfContinuousStatesChanged: 0,
+        nextEventTimeDefined: 0,
+        nextEventTime: 0.0,
+    };
+    let fmu = alloc_count::Fmu::instantiate_me(api, me, info.guid, c"zero_alloc_me");
+    fmu.initialize(0.0);
+    let mut events = 0usize;
+    // The event iteration at the current time, then Continuous-Time Mode.
+    let iterate = |event: &mut fmi2_loader::fmi2EventInfo, k: usize| -> StepFailure {
+        for _ in 0..100 {
+            let s = fmu.new_discrete_states(event);
+            if s != ok {
+                return Some((k, "fmi2NewDiscreteStates", s));
+            }
+            if event.newDiscreteStatesNeeded == 0 {
+                break;
+            }
+        }
+        let s = fmu.enter_continuous_time_mode();
+        (s != ok).then_some((k, "fmi2EnterContinuousTimeMode", s))
+    };
+    let mut run = || -> StepFailure {
+        let mut t = 0.0f64;
+        if let Some(f) = iterate(&mut event, 0) {
+            return Some(f);
+        }
+        let mut next = (event.nextEventTimeDefined != 0).then_some(event.nextEventTime);
+        let s = fmu.get_continuous_states(&mut x);
+        if s != ok {
+            return Some((0, "fmi2GetContinuousStates", s));
+        }
+        for k in 1..=STEPS {
+            if !inputs.is_empty() {
+                let s = fmu.set_real(&inputs, &values);
+                if s != ok {
+                    return Some((k, "fmi2SetReal", s));
+                }
+            }
+            if !outputs.is_empty() {
+                let s = fmu.get_real(&outputs, &mut out);
+                if s != ok {
+                    return Some((k, "fmi2GetReal", s));
+                }
+            }
+            let s = fmu.get_derivatives(&mut dx);
+            if s != ok {
+                return Some((k, "fmi2GetDerivatives", s));
+            }
+            // Explicit Euler up to the next time event at most.
+            let end = next.map_or(t + H, |te| te.min(t + H));
+            for (x, d) in x.iter_mut().zip(&dx) {
+                *x += (end - t) * d;
+            }
+            t = end;
+            let s = fmu.set_time(t);
+            if s != ok {
+                return Some((k, "fmi2SetTime", s));
+            }
+            let s = fmu.set_continuous_states(&x);
+            if s != ok {
+                return Some((k, "fmi2SetContinuousStates", s));
+            }
+            let (s, enter) = fmu.completed_integrator_step();
+            if s != ok {
+                return Some((k, "fmi2CompletedIntegratorStep", s));
+            }
+            if enter || next.is_some_and(|te| t >= te) {
+                events += 1;
+                let s = fmu.enter_event_mode();
+                if s != ok {
+                    return Some((k, "fmi2EnterEventMode", s));
+                }
+                if let Some(f) = iterate(&mut event, k) {
+                    return Some(f);
+                }
+                next = (event.nextEventTimeDefined != 0).then_some(event.nextEventTime);
+            }
+        }
+        None
+    };
+    let (failure, counts) = counted(&mut run);
+    let what = info.model_identifier;
+    assert_eq!(failure, None, "{what}: an ME call failed");
+    assert_eq!(
+        counts, NONE,
+        "{what}: the ME loop (SetTime, SetContinuousStates, GetDerivatives, \
+         CompletedIntegratorStep, {events} event iterations) touched the heap"
+    );
+    assert!(x.iter().all(|v| v.is_finite()), "{what}: states {x:?}");
+    assert_eq!(fmu.get_real(&outputs, &mut out), ok);
+    assert!(out.iter().all(|v| v.is_finite()), "{what}: outputs {out:?}");
+}
+
 /// `$e`, or `$default` when no `$e` is given (for the optional arguments of the macros).
 #[doc(hidden)]
 #[macro_export]
@@ -284,7 +410,10 @@ macro_rules! __or_default {
 ///
 /// With the cdylib crate whose in-process shims are called, its variable table
 /// (`&'static ModelInfo`) and the name of its cargo-fuzz target (the seeds are
-/// `fuzz/corpus/<fuzz_target>/`); optionally `options = <expr>` (default
+/// `fuzz/corpus/<fuzz_target>/`); `model_exchange = true` for an FMU whose table says
+/// `model_exchange: true` (required then: its 10 ME shims, [`crate::me_api!`], go into
+/// [`Options::model_exchange`], and the sequences run on ME instances too); optionally
+/// `options = <expr>` (default
 /// [`Options::default`], strict), `sequences = <expr>` (a `Vec<Sequence>`: the FMU's own
 /// regression sequences, also seeds of its fuzz target) and `seed_dir = <expr>` (the seeds
 /// elsewhere than `fuzz/corpus/<fuzz_target>/`, for a model without a workspace fuzz target),
@@ -299,21 +428,29 @@ macro_rules! call_sequence_tests {
         $krate:ident,
         info = $info:expr,
         fuzz_target = $fuzz_target:expr
+        $(, model_exchange = $me:literal)?
         $(, options = $options:expr)?
         $(, sequences = $sequences:expr)?
         $(, seed_dir = $seed_dir:expr)?
         $(,)?
     ) => {
-        /// The FMU under test: its C entry points, its table, its seeds and the oracle's
-        /// options.
+        /// The FMU under test: its C entry points (with `model_exchange = true` its Model
+        /// Exchange ones too), its table, its seeds and the oracle's options.
         #[allow(dead_code)]
         fn fmi2_target() -> $crate::scaffold::Target {
+            #[allow(unused_mut)]
+            let mut options: $crate::Options =
+                $crate::__or_default!(($($options)?) $crate::Options::default());
+            $(
+                const _: () = assert!($me, "write `model_exchange = true` or leave it out");
+                options.model_exchange = ::core::option::Option::Some($crate::me_api!($krate));
+            )?
             let target = $crate::scaffold::Target::new(
                 $crate::api!($krate),
                 $info,
                 $fuzz_target,
                 ::core::env!("CARGO_PKG_NAME"),
-                $crate::__or_default!(($($options)?) $crate::Options::default()),
+                options,
             );
             $( let target = target.with_seed_dir($seed_dir); )?
             target
@@ -382,9 +519,23 @@ macro_rules! call_sequence_tests {
 /// and `fn instantiate(name: &CStr) -> fmi2_conformance::alloc_count::Fmu` (a fresh instance
 /// of the FMU, logging off) for the file's own scenarios:
 /// `fmi2_conformance::zero_alloc_tests!(plant_fmu, info = &scara_plant::variables::PLANT);`
-/// (the cdylib crate whose shims are called and the FMU's variable table).
+/// (the cdylib crate whose shims are called and the FMU's variable table). With
+/// `, model_exchange = true` also the test `model_exchange_loop_allocates_nothing`
+/// ([`assert_me_loop_allocates_nothing`](crate::scaffold::assert_me_loop_allocates_nothing)).
 #[macro_export]
 macro_rules! zero_alloc_tests {
+    ($krate:ident, info = $info:expr, model_exchange = true $(,)?) => {
+        $crate::zero_alloc_tests!($krate, info = $info);
+
+        #[test]
+        fn model_exchange_loop_allocates_nothing() {
+            $crate::scaffold::assert_me_loop_allocates_nothing(
+                $crate::api!($krate),
+                $crate::me_api!($krate),
+                fmi2_info(),
+            );
+        }
+    };
     ($krate:ident, info = $info:expr $(,)?) => {
         #[global_allocator]
         static GLOBAL: $crate::alloc_count::Counting = $crate::alloc_count::Counting;
@@ -425,11 +576,22 @@ macro_rules! zero_alloc_tests {
 /// fmi2_conformance::fuzz_calls!(plant_fmu, info = &scara_plant::variables::PLANT);
 /// ```
 ///
-/// Optionally `fuzz_calls!(krate, info = <expr>, options = <expr>)` (default
-/// [`Options::default`]: it must match the options of the crate's `call_sequence_tests!`).
+/// Optionally `fuzz_calls!(krate, info = <expr>, model_exchange = true, options = <expr>)`
+/// (`model_exchange = true` for an ME FMU, as in its `call_sequence_tests!`; the options
+/// default to [`Options::default`]: they must match those of the crate's
+/// `call_sequence_tests!`).
 /// The fuzz crate needs `libfuzzer-sys`.
 #[macro_export]
 macro_rules! fuzz_calls {
+    ($krate:ident, info = $info:expr, model_exchange = true $(, options = $options:expr)? $(,)?) => {
+        ::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+            let options = $crate::Options {
+                model_exchange: ::core::option::Option::Some($crate::me_api!($krate)),
+                ..$crate::__or_default!(($($options)?) $crate::Options::default())
+            };
+            $crate::scaffold::fuzz_one(&$crate::api!($krate), $info, &options, data);
+        });
+    };
     ($krate:ident, info = $info:expr $(, options = $options:expr)? $(,)?) => {
         ::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
             $crate::scaffold::fuzz_one(

@@ -5,8 +5,9 @@
 use model_description::{BaseType, Causality, ModelInfo, VarType, Variable};
 
 use crate::input::{
-    BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, NameArg,
-    ResArg, SetVal, SizeArg, SlotArg, StateRef, StatusFn, StepArg, TimeArg, Ty, Vr,
+    BytesArg, Call, Cat, Cats, CbArg, Count, FmuType, GuidArg, Inst, InstantiateArgs, MeCall,
+    NameArg, NxArg, ResArg, SetVal, SizeArg, SlotArg, StateRef, StatesArg, StatusFn, StepArg,
+    TimeArg, Ty, Vr,
 };
 
 const A: Inst = Inst::A;
@@ -238,6 +239,477 @@ pub fn master_orders(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
 pub fn generic(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
     let mut all = generic_rules(info);
     all.extend(master_orders(info));
+    all.extend(model_exchange(info));
+    all
+}
+
+/// A Model Exchange call on `inst`.
+pub fn me(inst: Inst, call: MeCall) -> Call {
+    Call::Me { inst, call }
+}
+
+/// `fmi2Instantiate(fmi2ModelExchange)` into `slot` (normal arguments otherwise).
+pub fn instantiate_me(slot: Inst) -> Call {
+    Call::Instantiate {
+        slot,
+        args: InstantiateArgs::ME,
+    }
+}
+
+/// From any state of an ME instance: Reset, the initialization (→ Event Mode, stop 1).
+pub fn me_event_mode(inst: Inst) -> Vec<Call> {
+    vec![reset(inst), init(inst, true)]
+}
+
+/// From any state of an ME instance: [`me_event_mode`], then the event iteration and
+/// `fmi2EnterContinuousTimeMode` (→ Continuous-Time Mode at t = 0).
+pub fn me_continuous_time_mode(inst: Inst) -> Vec<Call> {
+    let mut c = me_event_mode(inst);
+    c.push(me(inst, MeCall::NewDiscreteStates { null: false }));
+    c.push(me(inst, MeCall::EnterContinuousTimeMode));
+    c
+}
+
+/// Every Model Exchange call with ordinary arguments (vectors of the right length).
+pub fn me_calls() -> Vec<MeCall> {
+    let nx = NxArg::Exact;
+    vec![
+        MeCall::SetTime(TimeArg::Expected),
+        MeCall::SetContinuousStates {
+            nx,
+            values: StatesArg::Current,
+            null: false,
+        },
+        MeCall::GetDerivatives { nx, null: false },
+        MeCall::GetEventIndicators {
+            ni: nx,
+            null: false,
+        },
+        MeCall::GetContinuousStates { nx, null: false },
+        MeCall::GetNominals { nx, null: false },
+        MeCall::CompletedIntegratorStep {
+            no_set_prior: false,
+            null_enter: false,
+            null_terminate: false,
+        },
+        MeCall::EnterEventMode,
+        MeCall::NewDiscreteStates { null: false },
+        MeCall::EnterContinuousTimeMode,
+    ]
+}
+
+/// The calls that bring an ME instance (in any state) to one state.
+type Reach = fn(Inst) -> Vec<Call>;
+
+/// Every ME vector call with each count of `counts` (not `N`), each from a fresh Event
+/// Mode (SetContinuousStates from Continuous-Time Mode).
+fn wrong_lengths(name: &'static str, counts: [NxArg; 2]) -> (&'static str, Vec<Call>) {
+    let mut c = vec![instantiate_me(A)];
+    for nx in counts {
+        for call in [
+            MeCall::SetContinuousStates {
+                nx,
+                values: StatesArg::Current,
+                null: false,
+            },
+            MeCall::GetDerivatives { nx, null: false },
+            MeCall::GetContinuousStates { nx, null: false },
+            MeCall::GetNominals { nx, null: false },
+            MeCall::GetEventIndicators {
+                ni: nx,
+                null: false,
+            },
+        ] {
+            c.extend([reset(A), init(A, false)]);
+            if matches!(call, MeCall::SetContinuousStates { .. }) {
+                c.push(me(A, MeCall::NewDiscreteStates { null: false }));
+                c.push(me(A, MeCall::EnterContinuousTimeMode));
+            }
+            c.push(me(A, call));
+        }
+    }
+    c.push(check(A));
+    (name, c)
+}
+
+/// The Model Exchange sequences (for an FMU without Model Exchange the ME calls are skipped
+/// and `fmi2Instantiate(fmi2ModelExchange)` must return NULL): every ME state reached, every
+/// ME call in every state (Instantiated, InitializationMode, EventMode, ContinuousTimeMode,
+/// Terminated, Error), SetTime backwards and not finite, vectors of the wrong length and
+/// NULL, NaN/∞ states, a NULL `fmi2EventInfo*` and NULL outputs of
+/// CompletedIntegratorStep, ME calls on a Co-Simulation instance and the Co-Simulation calls
+/// on an ME instance, the FMU state of an ME instance (and refused by a CS one).
+pub fn model_exchange(info: &ModelInfo) -> Vec<(&'static str, Vec<Call>)> {
+    let p = Picks::of(info);
+    let mut all = Vec::new();
+    // Every ME call in each state, the state reached again before each call (a refused call
+    // leaves the instance in Error).
+    let reach: [(&'static str, Reach); 6] = [
+        ("me_calls_in_instantiated", |i| vec![reset(i)]),
+        ("me_calls_in_initialization_mode", |i| {
+            vec![reset(i), Call::EnterInitializationMode { inst: i }]
+        }),
+        ("me_calls_in_event_mode", me_event_mode),
+        ("me_calls_in_continuous_time_mode", me_continuous_time_mode),
+        ("me_calls_in_terminated", |i| {
+            let mut c = me_event_mode(i);
+            c.push(Call::Terminate { inst: i });
+            c
+        }),
+        ("me_calls_in_error", |i| {
+            let mut c = me_event_mode(i);
+            c.push(step(i, 1e-3));
+            c
+        }),
+    ];
+    for (name, to) in reach {
+        let mut c = vec![instantiate_me(A)];
+        for call in me_calls() {
+            c.extend(to(A));
+            c.push(me(A, call));
+        }
+        c.push(check(A));
+        all.push((name, c));
+    }
+    let ct = me_continuous_time_mode;
+    let seq = |parts: Vec<Vec<Call>>| parts.into_iter().flatten().collect::<Vec<Call>>();
+    all.extend([
+        (
+            "me_every_state",
+            seq(vec![
+                vec![
+                    Call::MeAdvance { inst: A, arg: 0x80 },
+                    Call::MeAdvance { inst: A, arg: 0 },
+                    Call::MeAdvance { inst: A, arg: 0 },
+                    Call::MeAdvance { inst: A, arg: 2 },
+                ],
+                // Euler steps of 1e-3, 0.01, 0.1, then an event and on.
+                (0..3u8)
+                    .map(|k| Call::MeAdvance {
+                        inst: A,
+                        arg: k << 4,
+                    })
+                    .collect(),
+                vec![
+                    Call::MeAdvance { inst: A, arg: 2 },
+                    Call::MeAdvance { inst: A, arg: 0 },
+                    Call::MeAdvance { inst: A, arg: 2 },
+                    Call::MeAdvance { inst: A, arg: 0x34 },
+                    Call::Terminate { inst: A },
+                    Call::MeAdvance { inst: A, arg: 0 },
+                    check(A),
+                ],
+            ]),
+        ),
+        (
+            "me_set_time_backwards",
+            seq(vec![
+                vec![instantiate_me(A)],
+                ct(A),
+                vec![
+                    me(A, MeCall::SetTime(TimeArg::Abs(0.01))),
+                    me(
+                        A,
+                        MeCall::CompletedIntegratorStep {
+                            no_set_prior: true,
+                            null_enter: false,
+                            null_terminate: false,
+                        },
+                    ),
+                    // Within the time tolerance: accepted.
+                    me(A, MeCall::SetTime(TimeArg::Rel(-5e-10))),
+                    me(A, MeCall::SetTime(TimeArg::Abs(0.01))),
+                    // Before the completed step: refused.
+                    me(A, MeCall::SetTime(TimeArg::Abs(0.005))),
+                ],
+                ct(A),
+                vec![
+                    me(A, MeCall::SetTime(TimeArg::Abs(0.02))),
+                    me(A, MeCall::EnterEventMode),
+                    // Before the event: refused.
+                    me(A, MeCall::SetTime(TimeArg::Rel(-1e-3))),
+                ],
+                ct(A),
+                vec![me(A, MeCall::SetTime(TimeArg::Abs(f64::NAN)))],
+                ct(A),
+                vec![me(A, MeCall::SetTime(TimeArg::Abs(f64::INFINITY)))],
+                ct(A),
+                vec![me(A, MeCall::SetTime(TimeArg::Abs(-1.0)))],
+                vec![check(A)],
+            ]),
+        ),
+        wrong_lengths(
+            "me_wrong_lengths_too_long",
+            [NxArg::Plus(0), NxArg::Plus(2)],
+        ),
+        wrong_lengths(
+            "me_wrong_lengths_too_short",
+            [NxArg::Minus, NxArg::HugeNull],
+        ),
+        (
+            "me_null_arrays",
+            seq(vec![
+                vec![instantiate_me(A)],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::SetContinuousStates {
+                        nx: NxArg::Exact,
+                        values: StatesArg::Current,
+                        null: true,
+                    },
+                )],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::GetDerivatives {
+                        nx: NxArg::Exact,
+                        null: true,
+                    },
+                )],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::GetContinuousStates {
+                        nx: NxArg::Exact,
+                        null: true,
+                    },
+                )],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::GetNominals {
+                        nx: NxArg::Exact,
+                        null: true,
+                    },
+                )],
+                ct(A),
+                // ni = 0 with NULL is fine (no event indicators).
+                vec![me(
+                    A,
+                    MeCall::GetEventIndicators {
+                        ni: NxArg::Exact,
+                        null: true,
+                    },
+                )],
+                vec![me(
+                    A,
+                    MeCall::CompletedIntegratorStep {
+                        no_set_prior: false,
+                        null_enter: true,
+                        null_terminate: false,
+                    },
+                )],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::CompletedIntegratorStep {
+                        no_set_prior: false,
+                        null_enter: false,
+                        null_terminate: true,
+                    },
+                )],
+                me_event_mode(A),
+                vec![me(A, MeCall::NewDiscreteStates { null: true })],
+                vec![check(A)],
+            ]),
+        ),
+        (
+            "me_nan_states",
+            seq(vec![
+                vec![instantiate_me(A)],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::SetContinuousStates {
+                        nx: NxArg::Exact,
+                        values: StatesArg::Fill(f64::NAN),
+                        null: false,
+                    },
+                )],
+                ct(A),
+                vec![me(
+                    A,
+                    MeCall::SetContinuousStates {
+                        nx: NxArg::Exact,
+                        values: StatesArg::Fill(f64::INFINITY),
+                        null: false,
+                    },
+                )],
+                ct(A),
+                vec![
+                    me(
+                        A,
+                        MeCall::SetContinuousStates {
+                            nx: NxArg::Exact,
+                            values: StatesArg::Fill(0.5),
+                            null: false,
+                        },
+                    ),
+                    me(
+                        A,
+                        MeCall::SetContinuousStates {
+                            nx: NxArg::Exact,
+                            values: StatesArg::Poison(7, f64::NEG_INFINITY),
+                            null: false,
+                        },
+                    ),
+                ],
+                ct(A),
+                vec![
+                    me(
+                        A,
+                        MeCall::SetContinuousStates {
+                            nx: NxArg::Exact,
+                            values: StatesArg::Fill(0.25),
+                            null: false,
+                        },
+                    ),
+                    me(
+                        A,
+                        MeCall::GetContinuousStates {
+                            nx: NxArg::Exact,
+                            null: false,
+                        },
+                    ),
+                    me(
+                        A,
+                        MeCall::GetDerivatives {
+                            nx: NxArg::Exact,
+                            null: false,
+                        },
+                    ),
+                    check(A),
+                ],
+            ]),
+        ),
+        (
+            "me_calls_on_a_co_simulation_instance",
+            seq({
+                let mut parts = vec![vec![init(A, false)]];
+                for call in me_calls() {
+                    parts.push(vec![me(A, call), reset(A), init(A, false)]);
+                }
+                parts.push(vec![check(A)]);
+                parts
+            }),
+        ),
+        (
+            "co_simulation_calls_on_an_me_instance",
+            seq(vec![
+                vec![instantiate_me(A)],
+                me_event_mode(A),
+                vec![step(A, 1e-3)],
+                ct(A),
+                vec![step(A, 1e-3)],
+                me_event_mode(A),
+                vec![status(StatusFn::Status, 0)],
+                me_event_mode(A),
+                vec![status(StatusFn::Real, 2)],
+                me_event_mode(A),
+                vec![Call::CancelStep { inst: A }],
+                me_event_mode(A),
+                vec![Call::SetRealInputDerivatives { inst: A }],
+                me_event_mode(A),
+                vec![Call::GetRealOutputDerivatives { inst: A }],
+                vec![reset(A), step(A, 1e-3), check(A)],
+            ]),
+        ),
+        (
+            "me_set_in_continuous_time_mode",
+            seq(vec![
+                vec![instantiate_me(A)],
+                ct(A),
+                // A continuous Real input may be set between events, a parameter not.
+                vec![set_real(A, &[(p.input, 0.0)])],
+                ct(A),
+                vec![set_real(A, &[(p.parameter, 1.0)])],
+                ct(A),
+                vec![Call::Set {
+                    inst: A,
+                    ty: Ty::Integer,
+                    vrs: Vec::new(),
+                    values: Vec::new(),
+                    nvr: Count::Zero,
+                    null_vr: false,
+                    null_values: false,
+                }],
+                vec![check(A)],
+            ]),
+        ),
+        (
+            "me_fmu_state",
+            seq(vec![
+                vec![instantiate_me(B)],
+                ct(B),
+                vec![
+                    me(B, MeCall::SetTime(TimeArg::Abs(1e-3))),
+                    me(
+                        B,
+                        MeCall::SetContinuousStates {
+                            nx: NxArg::Exact,
+                            values: StatesArg::Fill(0.125),
+                            null: false,
+                        },
+                    ),
+                    Call::GetFmuState {
+                        inst: B,
+                        slot: SlotArg::Holding(StateRef::Null),
+                    },
+                    // Buffer 1: the ME state in Continuous-Time Mode (0 is slot A's CS state).
+                    Call::SerializeFmuState {
+                        inst: B,
+                        state: StateRef::Live(0),
+                        size: SizeArg::Exact,
+                        null_bytes: false,
+                    },
+                    me(B, MeCall::EnterEventMode),
+                    Call::SetFmuState {
+                        inst: B,
+                        state: StateRef::Live(0),
+                    },
+                    me(
+                        B,
+                        MeCall::GetContinuousStates {
+                            nx: NxArg::Exact,
+                            null: false,
+                        },
+                    ),
+                    me(B, MeCall::SetTime(TimeArg::Abs(5e-4))),
+                    // An ME state into the CS instance A, a CS state into the ME instance B.
+                    Call::DeSerializeFmuState {
+                        inst: A,
+                        bytes: BytesArg::Valid(1),
+                        slot: SlotArg::Holding(StateRef::Null),
+                    },
+                    Call::DeSerializeFmuState {
+                        inst: B,
+                        bytes: BytesArg::Valid(0),
+                        slot: SlotArg::Holding(StateRef::Null),
+                    },
+                    Call::DeSerializeFmuState {
+                        inst: B,
+                        bytes: BytesArg::Valid(1),
+                        slot: SlotArg::Holding(StateRef::Null),
+                    },
+                    Call::SetFmuState {
+                        inst: B,
+                        state: StateRef::Live(1),
+                    },
+                    me(
+                        B,
+                        MeCall::GetContinuousStates {
+                            nx: NxArg::Exact,
+                            null: false,
+                        },
+                    ),
+                    me(B, MeCall::SetTime(TimeArg::Abs(2e-3))),
+                    check(A),
+                    check(B),
+                ],
+            ]),
+        ),
+    ]);
     all
 }
 

@@ -15,7 +15,7 @@ use fmi2_export::ffi::{fmi2Error, fmi2OK};
 use fmi2_export::fmu_state::{frame, variable_offset};
 use model_description::{Causality, Initial, ModelInfo, Variability, Variable};
 
-use crate::direct::{Direct, SIM, last_message, payload};
+use crate::direct::{Direct, SIM, last_message, payload, payload_but_lifecycle};
 
 /// A value for one variable, as the payload stores it and as Set takes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -244,7 +244,10 @@ pub fn assert_refused_by_the_same_rule<M: CoSimModel>(
         }
         // Nothing was stored: the instance's state is unchanged but for its lifecycle state
         // (the first payload byte), now Error as after any fmi2Error.
-        assert_eq!(payload(&b.serialize())[1..], payload(&before)[1..]);
+        assert_eq!(
+            payload_but_lifecycle(&b.serialize()),
+            payload_but_lifecycle(&before)
+        );
 
         // The Set path refuses the same value by the same rule.
         let c = fmu();
@@ -264,6 +267,142 @@ pub fn assert_refused_by_the_same_rule<M: CoSimModel>(
     }
 }
 
+/// The lifecycle byte of the payload in Event Mode and Continuous-Time Mode
+/// (`fmi2_export::state::State` discriminants, design §9).
+const EVENT_MODE: u8 = 8;
+const CONTINUOUS_TIME_MODE: u8 = 9;
+
+/// The FMU state covers Model Exchange: an ME instance's state is got, set, serialized and
+/// restored bit-identically in Event Mode (after initialization) and in Continuous-Time
+/// Mode (after a SetTime, SetContinuousStates and CompletedIntegratorStep), with its
+/// interface (payload byte 0: `fmi2ModelExchange` = 0) and lifecycle state; a restored
+/// instance continues with the same states and bit-identical derivatives, and keeps the time
+/// of the last completed step (SetTime before it is refused); `fmi2SetFMUstate` of a state
+/// taken in Continuous-Time Mode brings the instance back there. A serialized ME state is
+/// refused by a Co-Simulation instance, and a CS state by an ME instance, with the documented
+/// message.
+pub fn assert_model_exchange_states<M: CoSimModel>(
+    cs: impl Fn() -> Direct<'static>,
+    me: impl Fn() -> Direct<'static>,
+) {
+    let n = M::INFO.number_of_states();
+    let a = me();
+    a.enter_initialization();
+    a.exit_initialization();
+    let em = a.serialize();
+    assert_eq!(payload(&em)[0], 0, "the interface byte of an ME state");
+    assert_eq!(payload(&em)[1], EVENT_MODE, "after ExitInitializationMode");
+    let b = me();
+    assert_eq!(b.restore(&em), (fmi2OK, true), "{}", last_message());
+    assert_eq!(
+        b.serialize(),
+        em,
+        "an Event Mode state re-serializes bit-identically"
+    );
+    // Restored in Event Mode: the event iteration goes on there.
+    let info = b.new_discrete_states();
+    assert!(info.newDiscreteStatesNeeded == 0 || info.newDiscreteStatesNeeded == 1);
+
+    // Into Continuous-Time Mode, one explicit Euler step of 1 ms.
+    a.new_discrete_states();
+    a.enter_continuous_time_mode();
+    let x0 = a.continuous_states(n);
+    let dx0 = a.derivatives(n);
+    let h = 1e-3;
+    assert_eq!(a.set_time(h), fmi2OK, "{}", last_message());
+    let x1: Vec<f64> = x0.iter().zip(&dx0).map(|(x, d)| x + h * d).collect();
+    assert_eq!(a.set_continuous_states(&x1), fmi2OK, "{}", last_message());
+    a.completed_integrator_step();
+    let ct = a.serialize();
+    assert_eq!(payload(&ct)[0], 0);
+    assert_eq!(
+        payload(&ct)[1],
+        CONTINUOUS_TIME_MODE,
+        "after EnterContinuousTimeMode"
+    );
+    let c = me();
+    assert_eq!(c.restore(&ct), (fmi2OK, true), "{}", last_message());
+    assert_eq!(
+        c.serialize(),
+        ct,
+        "a Continuous-Time Mode state re-serializes bit-identically"
+    );
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    assert_eq!(
+        bits(c.continuous_states(n)),
+        bits(x1.clone()),
+        "the restored states"
+    );
+    assert_eq!(
+        bits(c.derivatives(n)),
+        bits(a.derivatives(n)),
+        "the restored derivatives"
+    );
+    // The restored time floor: SetTime before the completed step is refused, after it works
+    // and both instances go on identically.
+    assert_eq!(
+        c.set_time(h / 2.0),
+        fmi2Error,
+        "SetTime before the last completed step"
+    );
+    assert!(last_message().contains("must not go back"));
+    let d = me();
+    assert_eq!(d.restore(&ct), (fmi2OK, true), "{}", last_message());
+    for inst in [&a, &d] {
+        assert_eq!(inst.set_time(2.0 * h), fmi2OK, "{}", last_message());
+        assert_eq!(
+            inst.set_continuous_states(&x1),
+            fmi2OK,
+            "{}",
+            last_message()
+        );
+    }
+    assert_eq!(
+        bits(d.derivatives(n)),
+        bits(a.derivatives(n)),
+        "continued after restore"
+    );
+
+    // In memory: fmi2GetFMUstate in Continuous-Time Mode, move on, fmi2SetFMUstate back.
+    let saved = a.get_fmu_state();
+    a.completed_integrator_step();
+    a.enter_event_mode();
+    assert_eq!(a.set_fmu_state(saved), fmi2OK, "{}", last_message());
+    // Back in Continuous-Time Mode at t = 2 h with the states x1.
+    assert_eq!(a.set_continuous_states(&x1), fmi2OK, "{}", last_message());
+    assert_eq!(bits(a.continuous_states(n)), bits(x1));
+    a.free_fmu_state(saved);
+
+    // The other interface refuses the state.
+    let detail =
+        |from: &str, to: &str| format!("it was taken from a {from} instance, this one is {to}");
+    for bytes in [&em, &ct] {
+        let co = cs();
+        co.assert_refuses_state(bytes, "an ME state into a CS instance");
+    }
+    let co = cs();
+    co.enter_initialization();
+    co.exit_initialization();
+    let cs_bytes = co.serialize();
+    let m = me();
+    m.assert_refuses_state(&cs_bytes, "a CS state into an ME instance");
+    let co = cs();
+    let (status, _) = co.restore(&ct);
+    assert_eq!(status, fmi2Error);
+    let message = last_message();
+    assert!(
+        message.contains(&detail("Model Exchange", "Co-Simulation")),
+        "{message}"
+    );
+    let (status, _) = m.restore(&cs_bytes);
+    assert_eq!(status, fmi2Error);
+    let message = last_message();
+    assert!(
+        message.contains(&detail("Co-Simulation", "Model Exchange")),
+        "{message}"
+    );
+}
+
 /// An FMU crate's `tests/state_checks.rs`, the generic part (see [`crate::state_checks`]):
 ///
 /// ```ignore
@@ -281,9 +420,45 @@ pub fn assert_refused_by_the_same_rule<M: CoSimModel>(
 /// `fn with_bytes(bytes, at, x) -> Vec<u8>` ([`with_bytes`]) and the tests
 /// `the_variables_follow_the_simulation_fields`,
 /// `untampered_state_round_trips_bit_identically` and
-/// `a_state_with_a_value_set_refuses_is_refused_by_the_same_rule`.
+/// `a_state_with_a_value_set_refuses_is_refused_by_the_same_rule`. With a last argument
+/// `model_exchange = true` (an ME FMU) also `static ME_API: Fmi2MeApi`,
+/// `fn fmu_me() -> Direct<'static>` (an ME instance) and the test
+/// `model_exchange_states_round_trip_and_the_other_interface_refuses_them`
+/// ([`assert_model_exchange_states`]).
 #[macro_export]
 macro_rules! state_check_tests {
+    (
+        $krate:ident,
+        model = $model:ty,
+        running = $running:expr,
+        refusals = $refusals:expr,
+        model_exchange = true
+        $(,)?
+    ) => {
+        $crate::state_check_tests!(
+            $krate,
+            model = $model,
+            running = $running,
+            refusals = $refusals
+        );
+
+        static ME_API: $crate::Fmi2MeApi = $crate::me_api!($krate);
+
+        #[allow(dead_code)]
+        fn fmu_me() -> $crate::direct::Direct<'static> {
+            $crate::direct::Direct::new_me(
+                &API,
+                ME_API,
+                "state_checks_me",
+                <$model as $crate::__CoSimModel>::INFO.guid,
+            )
+        }
+
+        #[test]
+        fn model_exchange_states_round_trip_and_the_other_interface_refuses_them() {
+            $crate::state_checks::assert_model_exchange_states::<$model>(fmu, fmu_me);
+        }
+    };
     (
         $krate:ident,
         model = $model:ty,

@@ -17,6 +17,8 @@
 //! over precomputed tables; anything else, and every error, goes through `dispatch` and the
 //! general body, which repeats all checks and reports as before.
 
+pub use crate::model_exchange::*;
+
 use std::ffi::c_char;
 use std::marker::PhantomData;
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -34,7 +36,7 @@ use crate::instance::{Instance, Sim, base_name, instance_tag};
 use crate::logger::{Category, Logger};
 use crate::model::{CoSimModel, ModelError, Severity};
 use crate::resource;
-use crate::state::{Func, State, allowed, settable, settable_states};
+use crate::state::{Func, Interface, State, allowed, settable, settable_states};
 
 /// Why a call failed, as reported by a body.
 #[derive(Debug)]
@@ -47,9 +49,9 @@ pub(crate) enum CallError {
     StepDiscarded(String),
 }
 
-type CallResult = Result<fmi2Status, CallError>;
+pub(crate) type CallResult = Result<fmi2Status, CallError>;
 
-fn error<T>(msg: impl Into<String>) -> Result<T, CallError> {
+pub(crate) fn error<T>(msg: impl Into<String>) -> Result<T, CallError> {
     Err(CallError::Error(msg.into()))
 }
 
@@ -57,7 +59,7 @@ fn error<T>(msg: impl Into<String>) -> Result<T, CallError> {
 /// `|t - expected| <= TIME_TOLERANCE * max(1, |t|)`.
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
-fn time_tolerance(t: f64) -> f64 {
+pub(crate) fn time_tolerance(t: f64) -> f64 {
     TIME_TOLERANCE * t.abs().max(1.0)
 }
 
@@ -79,7 +81,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
 /// everything that reports a problem is out of line (`#[cold]`), so the successful call of a
 /// Get/Set/DoStep is a short straight path. `body` and the reports run inside `catch_unwind`.
 #[inline(always)]
-fn dispatch<M: CoSimModel>(
+pub(crate) fn dispatch<M: CoSimModel>(
     inst: Option<&mut Instance<M>>,
     func: Func,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
@@ -96,6 +98,12 @@ fn dispatch<M: CoSimModel>(
             )
         {
             return refuse_poisoned(inst, func);
+        }
+        if func
+            .interface()
+            .is_some_and(|interface| interface != inst.sim.interface)
+        {
+            return refuse_interface(inst, func);
         }
         if !allowed(func, inst.sim.state) {
             return refuse_sequence(inst, func);
@@ -211,6 +219,25 @@ fn refuse_poisoned<M: CoSimModel>(inst: &mut Instance<M>, func: Func) -> fmi2Sta
             func.name()
         ),
     );
+    fmi2Error
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_interface<M: CoSimModel>(inst: &mut Instance<M>, func: Func) -> fmi2Status {
+    let (of, other) = match inst.sim.interface {
+        Interface::CoSimulation => ("Model Exchange", "fmi2CoSimulation"),
+        Interface::ModelExchange => ("Co-Simulation", "fmi2ModelExchange"),
+    };
+    inst.logger.log(
+        fmi2Error,
+        Category::StatusError,
+        &format!(
+            "{}: a {of} function, but this instance was instantiated as {other}",
+            func.name()
+        ),
+    );
+    inst.sim.state = State::Error;
     fmi2Error
 }
 
@@ -332,20 +359,22 @@ pub fn instantiate<M: CoSimModel>(
         let Some(name) = name.filter(|n| !n.is_empty()) else {
             return fail(&logger, "instanceName must be a non-empty string".into());
         };
-        if fmu_type != fmi2CoSimulation {
-            let kind = if fmu_type == ffi::fmi2ModelExchange {
-                "fmi2ModelExchange".to_string()
-            } else {
-                format!("unknown fmuType {fmu_type}")
-            };
-            return fail(
-                &logger,
-                format!(
-                    "{} supports Co-Simulation only, not {kind}",
-                    info.model_identifier
-                ),
-            );
-        }
+        let interface = match fmu_type {
+            t if t == fmi2CoSimulation => Interface::CoSimulation,
+            t if t == ffi::fmi2ModelExchange && info.model_exchange => Interface::ModelExchange,
+            t if t == ffi::fmi2ModelExchange => {
+                return fail(
+                    &logger,
+                    format!(
+                        "{} supports Co-Simulation only, not fmi2ModelExchange",
+                        info.model_identifier
+                    ),
+                );
+            }
+            _ => {
+                return fail(&logger, format!("unknown fmuType {fmu_type}"));
+            }
+        };
         match fmu_guid.get().and_then(|g| g.to_str().ok()) {
             Some(g) if g == info.guid => {}
             Some(g) => {
@@ -373,7 +402,7 @@ pub fn instantiate<M: CoSimModel>(
                 None
             }
         };
-        let sim = match Sim::<M>::new() {
+        let sim = match Sim::<M>::new(interface) {
             Ok(s) => s,
             Err(m) => return fail(&logger, m),
         };
@@ -382,7 +411,7 @@ pub fn instantiate<M: CoSimModel>(
             fmi2OK,
             Category::Events,
             &format!(
-                "fmi2Instantiate: {} instance \"{name}\" created (resources: {})",
+                "fmi2Instantiate: {} instance \"{name}\" created for {interface} (resources: {})",
                 info.model_identifier,
                 resource_dir.as_deref().unwrap_or("none")
             ),
@@ -474,6 +503,7 @@ pub fn setup_experiment<M: CoSimModel>(
         let sim = &mut inst.sim;
         sim.start_time = start_time;
         sim.time = start_time;
+        sim.time_floor = start_time;
         sim.last_successful_time = start_time;
         sim.stop_time = stop;
         sim.tolerance = tolerance;
@@ -508,9 +538,14 @@ pub fn exit_initialization_mode<M: CoSimModel>(inst: Option<&mut Instance<M>>) -
             Err(ModelError::Error(m) | ModelError::Discard(m)) => return error(m),
         }
         sim.time = sim.start_time;
+        sim.time_floor = sim.start_time;
         sim.last_successful_time = sim.start_time;
         sim.terminated = false;
-        sim.state = State::StepComplete;
+        // §3.2.3: Model Exchange continues in Event Mode (the initial event iteration).
+        sim.state = match sim.interface {
+            Interface::CoSimulation => State::StepComplete,
+            Interface::ModelExchange => State::EventMode,
+        };
         inst.logger
             .log(fmi2OK, Category::Events, "fmi2ExitInitializationMode");
         Ok(fmi2OK)
@@ -532,7 +567,7 @@ pub fn terminate<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
 /// (name, logger and logging switches are kept).
 pub fn reset<M: CoSimModel>(inst: Option<&mut Instance<M>>) -> fmi2Status {
     let body = |inst: &mut Instance<M>| {
-        inst.sim = Sim::new().map_err(CallError::Error)?;
+        inst.sim = Sim::new(inst.sim.interface).map_err(CallError::Error)?;
         inst.poisoned = false;
         inst.logger.log(fmi2OK, Category::Events, "fmi2Reset");
         Ok(fmi2OK)
@@ -1316,6 +1351,12 @@ pub fn de_serialize_fmu_state<M: CoSimModel>(
         };
         let sim = fmu_state::deserialize::<M>(data)
             .map_err(|e| CallError::Error(format!("invalid serialized FMU state: {e}")))?;
+        if sim.interface != inst.sim.interface {
+            return error(format!(
+                "invalid serialized FMU state: it was taken from a {} instance, this one is {}",
+                sim.interface, inst.sim.interface
+            ));
+        }
         store_state(inst, slot, sim)
     };
     dispatch(inst, Func::DeSerializeFMUstate, body)
@@ -1388,7 +1429,7 @@ pub fn do_step<M: CoSimModel>(
         let status = Straight::of(inst, Func::DoStep, result);
         // Only a step that succeeded reports (a failed one leaves the model as it was).
         if status.0 == fmi2OK && inst.sim.model.has_messages() {
-            return Straight(deliver_messages(inst, status.0));
+            return Straight(deliver_messages(inst, Func::DoStep, status.0));
         }
         status
     };
@@ -1421,7 +1462,7 @@ fn do_step_general<M: CoSimModel>(inst: &mut Instance<M>, t: f64, h: f64) -> fmi
             ));
         }
         let status = step(sim, t, h)?;
-        Ok(deliver_messages(inst, status))
+        Ok(deliver_messages(inst, Func::DoStep, status))
     };
     dispatch(Some(inst), Func::DoStep, body)
 }
@@ -1433,15 +1474,20 @@ fn do_step_general<M: CoSimModel>(inst: &mut Instance<M>, t: f64, h: f64) -> fmi
 /// `fmi2Warning`. Out of line: the messages are rare (a model reports what it detected once).
 #[cold]
 #[inline(never)]
-fn deliver_messages<M: CoSimModel>(inst: &mut Instance<M>, status: fmi2Status) -> fmi2Status {
+pub(crate) fn deliver_messages<M: CoSimModel>(
+    inst: &mut Instance<M>,
+    func: Func,
+    status: fmi2Status,
+) -> fmi2Status {
     let mut warned = false;
     let logger = &inst.logger;
+    let name = func.name();
     inst.sim
         .model
         .take_messages(&mut |severity, message| match severity {
             Severity::Info => {
                 if logger.enabled(Category::Events) {
-                    logger.log(fmi2OK, Category::Events, &format!("fmi2DoStep: {message}"));
+                    logger.log(fmi2OK, Category::Events, &format!("{name}: {message}"));
                 }
             }
             Severity::Warning => {
@@ -1449,7 +1495,7 @@ fn deliver_messages<M: CoSimModel>(inst: &mut Instance<M>, status: fmi2Status) -
                 logger.log(
                     ffi::fmi2Warning,
                     Category::StatusWarning,
-                    &format!("fmi2DoStep: {message}"),
+                    &format!("{name}: {message}"),
                 );
             }
         });

@@ -125,6 +125,18 @@ pub type fmi2StepFinished = Option<
     unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
 >;
 
+/// `fmi2EventInfo` (FMI 2.0 §3.2.2): what `fmi2NewDiscreteStates` reports.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
 /// `fmi2CallbackFunctions` (FMI 2.0 §2.1.5).
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]

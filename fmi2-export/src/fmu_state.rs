@@ -8,7 +8,7 @@
 //! | 4 | format version ([`FORMAT_VERSION`]) |
 //! | 8 | FNV-1a hash of the FMU's GUID (a state of another FMU is rejected) |
 //! | 8 | payload length n |
-//! | n | payload: lifecycle state, experiment, time, flags; every settable variable (inputs and parameters, in table order: Real as 8 bytes, Integer 4, Boolean 1); then the model's own state |
+//! | n | payload: interface (`fmi2Type`), lifecycle state, experiment, time, time of the last event (ME), flags; every settable variable (inputs and parameters, in table order: Real as 8 bytes, Integer 4, Boolean 1); then the model's own state |
 //! | 8 | FNV-1a hash of the payload (detects corruption) |
 //!
 //! Every `f64` is stored as its IEEE-754 bits, so a restored state continues bit-identically
@@ -25,20 +25,24 @@ use model_description::{BaseType, Variable};
 use crate::exports::{check_integer_value, check_real_value, rejection};
 use crate::instance::{Sim, fnv1a};
 use crate::model::{CoSimModel, StateFormatError, StateReader, StateWriter};
-use crate::state::{State, settable_states};
+use crate::state::{Interface, State, settable_states};
 
 /// The magic at the start of every serialized state: `FMI2STAT`, "FMI 2 state", written by
 /// every FMU exported with this crate (the GUID hash that follows tells the FMUs apart).
 pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Bumped whenever the layout changes; other versions are rejected (2: the inputs and
 /// parameters are serialized by the export layer from the variable table).
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 const TRAILER_LEN: usize = 8;
 
 /// The complete serialized bytes of `sim`.
 pub fn serialize<M: CoSimModel>(sim: &Sim<M>) -> Vec<u8> {
     let mut w = StateWriter::default();
+    w.u8(match sim.interface {
+        Interface::CoSimulation => 1,
+        Interface::ModelExchange => 0,
+    });
     w.u8(sim.state as u8);
     w.f64(sim.start_time);
     w.bool(sim.stop_time.is_some());
@@ -46,6 +50,7 @@ pub fn serialize<M: CoSimModel>(sim: &Sim<M>) -> Vec<u8> {
     w.bool(sim.tolerance.is_some());
     w.f64(sim.tolerance.unwrap_or(0.0));
     w.f64(sim.time);
+    w.f64(sim.time_floor);
     w.f64(sim.last_successful_time);
     w.bool(sim.terminated);
     write_variables(&sim.model, &mut w);
@@ -81,7 +86,7 @@ pub fn model_part_offset<M: CoSimModel>() -> usize {
 /// Bytes of the payload before the variables: lifecycle state 1, start time 8, stop time
 /// defined 1 + value 8, tolerance defined 1 + value 8, time 8, last successful time 8,
 /// terminated 1.
-pub const SIM_LEN: usize = 1 + 8 + 1 + 8 + 1 + 8 + 8 + 8 + 1;
+pub const SIM_LEN: usize = 1 + 1 + 8 + 1 + 8 + 1 + 8 + 8 + 8 + 8 + 1;
 
 fn value_len(v: &Variable) -> usize {
     match v.ty.base_type() {
@@ -206,28 +211,58 @@ pub fn deserialize<M: CoSimModel>(bytes: &[u8]) -> Result<Sim<M>, StateFormatErr
     }
 
     let mut r = StateReader::new(payload);
+    // The fmi2Type of the instance (fmi2ModelExchange = 0, fmi2CoSimulation = 1).
+    let interface = match r.u8("interface")? {
+        1 => Interface::CoSimulation,
+        0 if M::INFO.model_exchange => Interface::ModelExchange,
+        b => {
+            return err(format!(
+                "invalid interface {b} for {}",
+                M::INFO.model_identifier
+            ));
+        }
+    };
     let state_byte = r.u8("lifecycle state")?;
+    // Each interface's own states only (and never the asynchronous CS states).
     let state = State::from_u8(state_byte)
-        .filter(|s| !matches!(s, State::StepInProgress | State::StepCanceled))
-        .ok_or_else(|| StateFormatError(format!("invalid lifecycle state {state_byte}")))?;
+        .filter(|s| match s {
+            State::StepInProgress | State::StepCanceled => false,
+            State::StepComplete | State::StepFailed => interface == Interface::CoSimulation,
+            State::EventMode | State::ContinuousTimeMode => interface == Interface::ModelExchange,
+            _ => true,
+        })
+        .ok_or_else(|| {
+            StateFormatError(format!(
+                "invalid lifecycle state {state_byte} for a {interface} instance"
+            ))
+        })?;
     let start_time = r.finite_f64("start time")?;
     let has_stop = r.bool("stop time defined")?;
     let stop = r.finite_f64("stop time")?;
     let has_tol = r.bool("tolerance defined")?;
     let tol = r.finite_f64("tolerance")?;
     let time = r.finite_f64("time")?;
+    let time_floor = r.finite_f64("time floor")?;
+    if time_floor > time + crate::exports::time_tolerance(time_floor) {
+        return err(format!(
+            "the time of the last event {time_floor} is after the time {time}"
+        ));
+    }
     let last_successful_time = r.finite_f64("last successful time")?;
     let terminated = r.bool("terminated")?;
     let mut model = M::default();
+    model.set_interface(interface);
     read_variables(&mut model, &mut r)?;
     model.read_state(&mut r)?;
     r.finish()?;
     Ok(Sim {
+        interface,
         state,
         start_time,
         stop_time: has_stop.then_some(stop),
         tolerance: has_tol.then_some(tol),
         time,
+        time_floor,
         last_successful_time,
         terminated,
         model,

@@ -4,19 +4,25 @@ use model_description::{BaseType, VarType};
 
 use crate::logger::Logger;
 use crate::model::CoSimModel;
-use crate::state::State;
+use crate::state::{Interface, State};
 
 /// Everything an FMU state (`fmi2GetFMUstate`) captures and `fmi2Reset` re-creates: the
 /// lifecycle state, the experiment set-up, time, the terminate flag and the model. Values
 /// only, no pointers, so a copy continues bit-identically anywhere.
 #[derive(Debug, Clone)]
 pub struct Sim<M> {
+    /// The interface the master instantiated (`fmi2Type`); kept by `fmi2Reset`.
+    pub interface: Interface,
     pub state: State,
     pub start_time: f64,
     pub stop_time: Option<f64>,
     pub tolerance: Option<f64>,
-    /// The current communication point: where the next `fmi2DoStep` must start.
+    /// The current communication point: where the next `fmi2DoStep` must start (CS); the time
+    /// of the last `fmi2SetTime` (ME).
     pub time: f64,
+    /// Model Exchange: the time of the last event or completed integrator step, before which
+    /// `fmi2SetTime` must not go (the importer's integrator never steps back behind it).
+    pub time_floor: f64,
     /// End of the last successful step (`fmi2LastSuccessfulTime`).
     pub last_successful_time: f64,
     /// Set when a step was discarded: the FMU cannot go on (`fmi2Terminated`).
@@ -29,7 +35,14 @@ pub struct Sim<M> {
 /// message) only if the model does not accept a variable of its own table, a bug the tests
 /// catch.
 pub fn at_start<M: CoSimModel>() -> Result<M, String> {
+    at_start_for(Interface::CoSimulation)
+}
+
+/// [`at_start`] for an instance of `interface` ([`CoSimModel::set_interface`] is called on the
+/// fresh model before the start values are applied).
+pub fn at_start_for<M: CoSimModel>(interface: Interface) -> Result<M, String> {
     let mut model = M::default();
+    model.set_interface(interface);
     for v in M::INFO.variables {
         let vr = v.value_reference;
         let ok = match v.ty {
@@ -54,14 +67,16 @@ impl<M: CoSimModel> Sim<M> {
     /// A freshly instantiated simulation: `M::default()` with every start value of the
     /// variable table applied. Fails (with a message) only if the model does not accept
     /// a variable of its own table, which is a bug the tests catch.
-    pub fn new() -> Result<Sim<M>, String> {
-        let model = at_start::<M>()?;
+    pub fn new(interface: Interface) -> Result<Sim<M>, String> {
+        let model = at_start_for::<M>(interface)?;
         Ok(Sim {
+            interface,
             state: State::Instantiated,
             start_time: 0.0,
             stop_time: None,
             tolerance: None,
             time: 0.0,
+            time_floor: 0.0,
             last_successful_time: 0.0,
             terminated: false,
             model,

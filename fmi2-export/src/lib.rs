@@ -1,10 +1,13 @@
-//! FMI 2.0 Co-Simulation export layer, generic over the model: it knows no FMU, only the
-//! [`CoSimModel`] an FMU crate implements and its [`model_description::ModelInfo`] table.
+//! FMI 2.0 Co-Simulation and Model Exchange export layer, generic over the model: it knows no
+//! FMU, only the [`CoSimModel`] (and [`ModelExchange`]) an FMU crate implements and its
+//! [`model_description::ModelInfo`] table.
 //!
 //! An FMU's library crate declares its variables once with [`declare_variables!`](macro@crate::declare_variables) (the
 //! value references, the table rows and where each value lives in the model: the get/set
 //! dispatch of [`VariableAccess`] follows), implements [`CoSimModel`] for a plain Rust model,
-//! and its cdylib crate calls [`export_cosim!`] once; that emits the 34 `fmi2*` C functions from one table, each a
+//! and its cdylib crate calls [`export_cosim!`] once (or [`export_model_exchange_and_cosim!`]
+//! for a model that also implements [`ModelExchange`]); that emits the 34 (44) `fmi2*` C
+//! functions from one table, each a
 //! forward to a safe generic body in [`exports`] with its raw arguments turned into typed
 //! values by the constructors of [`ffi`]. Call flow:
 //!
@@ -30,12 +33,16 @@ pub mod fmu_state;
 pub mod instance;
 pub mod logger;
 pub mod model;
+pub mod model_exchange;
 pub mod resource;
 pub mod state;
 pub mod variables;
 
 pub use instance::at_start;
-pub use model::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
+pub use model::{
+    CoSimModel, EventUpdate, Interface, ModelError, ModelExchange, Severity, StateFormatError,
+    StateReader, StateWriter,
+};
 pub use model_description;
 pub use variables::VariableAccess;
 
@@ -54,6 +61,13 @@ pub use variables::VariableAccess;
 #[macro_export]
 macro_rules! export_cosim {
     ($model:ty) => {
+        const _: () = assert!(
+            !<$model as $crate::CoSimModel>::INFO.model_exchange,
+            "the table says model_exchange: use fmi2_export::export_model_exchange_and_cosim!"
+        );
+        $crate::export_cosim!(@functions $model);
+    };
+    (@functions $model:ty) => {
         $crate::__shims! { $model;
             safe "fmi2GetTypesPlatform" fmi2_get_types_platform() -> fmi2String = get_types_platform();
             safe "fmi2GetVersion" fmi2_get_version() -> fmi2String = get_version();
@@ -89,6 +103,35 @@ macro_rules! export_cosim {
             "fmi2GetIntegerStatus" fmi2_get_integer_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status = get_integer_status(instance(c), kind, out(value));
             "fmi2GetBooleanStatus" fmi2_get_boolean_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status = get_boolean_status(instance(c), kind, out(value));
             "fmi2GetStringStatus" fmi2_get_string_status(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status = get_string_status(instance(c), kind, out(value));
+        }
+    };
+}
+
+/// Emits the 44 FMI 2.0 functions of an FMU with both interfaces: the 34 of
+/// [`export_cosim!`] and the 10 of Model Exchange, for the model type `$model`, which
+/// implements [`ModelExchange`] and whose table says `model_exchange: true` (a compile error
+/// otherwise). One binary then serves `<ModelExchange>` and `<CoSimulation>` under the same
+/// `modelIdentifier`, as the Reference FMUs do; `fmi2Instantiate` picks the interface from
+/// `fmuType`. The ME lines use the same table form and constructors as [`export_cosim!`]'s.
+#[macro_export]
+macro_rules! export_model_exchange_and_cosim {
+    ($model:ty) => {
+        const _: () = assert!(
+            <$model as $crate::CoSimModel>::INFO.model_exchange,
+            "the table does not say model_exchange: true"
+        );
+        $crate::export_cosim!(@functions $model);
+        $crate::__shims! { $model;
+            "fmi2EnterEventMode" fmi2_enter_event_mode(c: fmi2Component) -> fmi2Status = enter_event_mode(instance(c));
+            "fmi2NewDiscreteStates" fmi2_new_discrete_states(c: fmi2Component, event_info: *mut fmi2EventInfo) -> fmi2Status = new_discrete_states(instance(c), out(event_info));
+            "fmi2EnterContinuousTimeMode" fmi2_enter_continuous_time_mode(c: fmi2Component) -> fmi2Status = enter_continuous_time_mode(instance(c));
+            "fmi2CompletedIntegratorStep" fmi2_completed_integrator_step(c: fmi2Component, no_set_fmu_state_prior_to_current_point: fmi2Boolean, enter_event_mode: *mut fmi2Boolean, terminate_simulation: *mut fmi2Boolean) -> fmi2Status = completed_integrator_step(instance(c), no_set_fmu_state_prior_to_current_point, out(enter_event_mode), out(terminate_simulation));
+            "fmi2SetTime" fmi2_set_time(c: fmi2Component, time: fmi2Real) -> fmi2Status = set_time(instance(c), time);
+            "fmi2SetContinuousStates" fmi2_set_continuous_states(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status = set_continuous_states(instance(c), input(x, nx));
+            "fmi2GetDerivatives" fmi2_get_derivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status = get_derivatives(instance(c), output(derivatives, nx));
+            "fmi2GetEventIndicators" fmi2_get_event_indicators(c: fmi2Component, event_indicators: *mut fmi2Real, ni: usize) -> fmi2Status = get_event_indicators(instance(c), output(event_indicators, ni));
+            "fmi2GetContinuousStates" fmi2_get_continuous_states(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status = get_continuous_states(instance(c), output(x, nx));
+            "fmi2GetNominalsOfContinuousStates" fmi2_get_nominals_of_continuous_states(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status = get_nominals_of_continuous_states(instance(c), output(x_nominal, nx));
         }
     };
 }

@@ -7,6 +7,7 @@
 
 use model_description::ModelInfo;
 
+pub use crate::state::Interface;
 pub use crate::variables::VariableAccess;
 
 /// An error a model reports from `exit_initialization` or `do_step`.
@@ -51,6 +52,11 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     #[inline]
     fn on_set(&mut self, _vr: u32) {}
 
+    /// Called on every fresh model (at `fmi2Instantiate`, `fmi2Reset` and when an FMU state is
+    /// restored, before any value is applied) with the interface the master instantiated:
+    /// a model whose behaviour differs between Co-Simulation and Model Exchange notes it here.
+    fn set_interface(&mut self, _interface: Interface) {}
+
     /// `fmi2EnterInitializationMode`: the experiment's start time is known from here on.
     fn enter_initialization(&mut self, _start_time: f64) -> Result<(), ModelError> {
         Ok(())
@@ -92,6 +98,70 @@ pub trait CoSimModel: VariableAccess + Clone + Default + 'static {
     /// be checked here (finite, …), and then the parameters as a whole if the state says
     /// the model was initialized.
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError>;
+}
+
+/// What `fmi2NewDiscreteStates` reports (FMI 2.0 §3.2.2, `fmi2EventInfo`), as the model
+/// says it. `Default`: nothing needed, no next time event.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Another `fmi2NewDiscreteStates` at this time instant is needed (an event iteration).
+    pub new_discrete_states_needed: bool,
+    /// The model asks to end the simulation.
+    pub terminate_simulation: bool,
+    /// The continuous states were changed by the event (re-read them).
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if any (s); must be later than the current time.
+    pub next_event_time: Option<f64>,
+}
+
+/// A model that also implements FMI 2.0 Model Exchange (the cdylib then calls
+/// [`export_model_exchange_and_cosim!`](crate::export_model_exchange_and_cosim) and its table
+/// says `model_exchange: true`).
+///
+/// The continuous states are the variables the table's derivative rows name
+/// ([`ModelInfo::states`]), `N` of them ([`ModelInfo::number_of_states`]); the layer checks
+/// every count, NULL pointer, finiteness and the call sequence before a method here is
+/// called, and that the model keeps its results finite after. The time is the layer's: it
+/// passes it to each method. There are no event indicators (time events only).
+pub trait ModelExchange: CoSimModel {
+    /// `fmi2GetContinuousStates`: the states, `x.len() == N` (in Initialization Mode the ones
+    /// the start values describe).
+    fn continuous_states(&self, x: &mut [f64]);
+
+    /// `fmi2SetContinuousStates` (Continuous-Time Mode only): `x.len() == N`, every value
+    /// finite.
+    fn set_continuous_states(&mut self, x: &[f64]);
+
+    /// `fmi2GetDerivatives`: `dx.len() == N`, the derivatives at time `t` for the current
+    /// states and inputs. Must not allocate. A non-finite value is answered with `fmi2Error`
+    /// by the layer.
+    fn derivatives(&mut self, t: f64, dx: &mut [f64]);
+
+    /// `fmi2GetNominalsOfContinuousStates`: the states' magnitudes for the importer's
+    /// absolute tolerance; 1 by default.
+    fn nominals(&self, nominal: &mut [f64]) {
+        nominal.fill(1.0);
+    }
+
+    /// `fmi2SetTime` (Event and Continuous-Time Mode): `t` is finite and not before the
+    /// last event or completed integrator step (the layer checks). On `Err` the call is
+    /// refused (`fmi2Error`) and the model keeps its time.
+    fn set_time(&mut self, _t: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// `fmi2EnterEventMode` at time `t` (and `fmi2ExitInitializationMode` enters Event Mode
+    /// at the start time without calling this).
+    fn enter_event_mode(&mut self, _t: f64) {}
+
+    /// `fmi2NewDiscreteStates` at time `t`: one step of the event iteration. On `Err` the
+    /// model keeps what it had.
+    fn new_discrete_states(&mut self, t: f64) -> Result<EventUpdate, ModelError>;
+
+    /// `fmi2EnterContinuousTimeMode` at time `t`: the event iteration has converged.
+    fn enter_continuous_time_mode(&mut self, _t: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
 }
 
 /// How a model's message ([`CoSimModel::take_messages`]) reaches the master.

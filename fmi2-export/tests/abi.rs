@@ -1,7 +1,8 @@
 //! In-process tests of the FMI 2.0 export layer through its real C entry points.
 //!
-//! The test model is the shared toy model `fmi2-toy`, whose root expands `export_cosim!`, so
-//! this test binary links the 34 `fmi2*` symbols exactly as an FMU exports them. Every signature is checked against the official
+//! The test model is the shared toy model `fmi2-toy`, whose root expands
+//! `export_model_exchange_and_cosim!`, so this test binary links the 44 `fmi2*` symbols (the 34
+//! of Co-Simulation and the 10 of Model Exchange) exactly as an FMU exports them. Every signature is checked against the official
 //! FMI 2.0 headers (bindgen types of `fmi-sys`) at compile time; the logger is `fmi-sys`'s C
 //! variadic `callback_logger_handler`, which `vsnprintf`s our message as an importer does.
 #![allow(unsafe_code)]
@@ -15,7 +16,8 @@ use fmi_sys::fmi2 as sys;
 
 // ---------------------------------------------------------------------------------------
 // The test model: the shared toy model `fmi2-toy` (x' = u - k x, y = g x + v), whose crate
-// root is the one `export_cosim!` line: its 34 `fmi2*` shims are called here in-process.
+// root is the one `export_model_exchange_and_cosim!` line: its 44 `fmi2*` shims are called
+// here in-process.
 // ---------------------------------------------------------------------------------------
 
 use fmi2_toy::vr::{G, HOLD, K, MODE, N, U, Y};
@@ -31,6 +33,13 @@ use fmi2_toy::{
     fmi2_serialized_fmu_state_size, fmi2_set_boolean, fmi2_set_debug_logging, fmi2_set_fmu_state,
     fmi2_set_integer, fmi2_set_real, fmi2_set_real_input_derivatives, fmi2_set_string,
     fmi2_setup_experiment, fmi2_terminate,
+};
+// The 10 Model Exchange shims.
+use fmi2_toy::{
+    fmi2_completed_integrator_step, fmi2_enter_continuous_time_mode, fmi2_enter_event_mode,
+    fmi2_get_continuous_states, fmi2_get_derivatives, fmi2_get_event_indicators,
+    fmi2_get_nominals_of_continuous_states, fmi2_new_discrete_states, fmi2_set_continuous_states,
+    fmi2_set_time,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -70,6 +79,57 @@ const _: sys::fmi2GetRealStatusTYPE = Some(fmi2_get_real_status);
 const _: sys::fmi2GetIntegerStatusTYPE = Some(fmi2_get_integer_status);
 const _: sys::fmi2GetBooleanStatusTYPE = Some(fmi2_get_boolean_status);
 const _: sys::fmi2GetStringStatusTYPE = Some(fmi2_get_string_status);
+// Model Exchange (FMI 2.0.4 §3.2). `fmi2NewDiscreteStates` takes our own `#[repr(C)]`
+// `fmi2EventInfo`: its signature is checked with that type substituted, and the struct's
+// layout and field types against the official one below.
+const _: sys::fmi2EnterEventModeTYPE = Some(fmi2_enter_event_mode);
+const _: sys::fmi2EnterContinuousTimeModeTYPE = Some(fmi2_enter_continuous_time_mode);
+const _: sys::fmi2CompletedIntegratorStepTYPE = Some(fmi2_completed_integrator_step);
+const _: sys::fmi2SetTimeTYPE = Some(fmi2_set_time);
+const _: sys::fmi2SetContinuousStatesTYPE = Some(fmi2_set_continuous_states);
+const _: sys::fmi2GetDerivativesTYPE = Some(fmi2_get_derivatives);
+const _: sys::fmi2GetEventIndicatorsTYPE = Some(fmi2_get_event_indicators);
+const _: sys::fmi2GetContinuousStatesTYPE = Some(fmi2_get_continuous_states);
+const _: sys::fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2_get_nominals_of_continuous_states);
+const _: unsafe extern "C" fn(
+    sys::fmi2Component,
+    *mut fmi2_export::ffi::fmi2EventInfo,
+) -> sys::fmi2Status = fmi2_new_discrete_states;
+
+const _: () = {
+    use std::mem::{align_of, offset_of, size_of};
+    type Ours = fmi2_export::ffi::fmi2EventInfo;
+    type Theirs = sys::fmi2EventInfo;
+    assert!(size_of::<Ours>() == size_of::<Theirs>());
+    assert!(align_of::<Ours>() == align_of::<Theirs>());
+    assert!(
+        offset_of!(Ours, newDiscreteStatesNeeded) == offset_of!(Theirs, newDiscreteStatesNeeded)
+    );
+    assert!(offset_of!(Ours, terminateSimulation) == offset_of!(Theirs, terminateSimulation));
+    assert!(
+        offset_of!(Ours, nominalsOfContinuousStatesChanged)
+            == offset_of!(Theirs, nominalsOfContinuousStatesChanged)
+    );
+    assert!(
+        offset_of!(Ours, valuesOfContinuousStatesChanged)
+            == offset_of!(Theirs, valuesOfContinuousStatesChanged)
+    );
+    assert!(offset_of!(Ours, nextEventTimeDefined) == offset_of!(Theirs, nextEventTimeDefined));
+    assert!(offset_of!(Ours, nextEventTime) == offset_of!(Theirs, nextEventTime));
+};
+
+/// `fmi2EventInfo`'s field types are the official ones (a mismatch fails to compile).
+#[allow(dead_code)]
+fn event_info_field_types(o: fmi2_export::ffi::fmi2EventInfo) -> sys::fmi2EventInfo {
+    sys::fmi2EventInfo {
+        newDiscreteStatesNeeded: o.newDiscreteStatesNeeded,
+        terminateSimulation: o.terminateSimulation,
+        nominalsOfContinuousStatesChanged: o.nominalsOfContinuousStatesChanged,
+        valuesOfContinuousStatesChanged: o.valuesOfContinuousStatesChanged,
+        nextEventTimeDefined: o.nextEventTimeDefined,
+        nextEventTime: o.nextEventTime,
+    }
+}
 
 /// `fmi2Instantiate` takes our own `#[repr(C)]` callback struct: its signature is checked
 /// with that one type substituted, and the struct's layout and field types against the
@@ -340,9 +400,15 @@ fn instantiate_rejects_bad_arguments() {
         assert!(fmi2_instantiate(c"null-guid".as_ptr(), cs, null(), uri, &cb, 0, 0).is_null());
         assert!(last_message("null-guid").contains("fmuGUID is NULL"));
 
+        // The toy declares Model Exchange: fmi2ModelExchange is accepted (the refusal of a
+        // Co-Simulation-only FMU is the conformance oracle's, on the new-fmu template's
+        // self-test and integration-tests' bad-input table); another fmuType is not.
         let me = sys::fmi2Type_fmi2ModelExchange;
-        assert!(fmi2_instantiate(c"me".as_ptr(), me, GUID.as_ptr(), uri, &cb, 0, 0).is_null());
-        assert!(last_message("me").contains("Co-Simulation only, not fmi2ModelExchange"));
+        let c = fmi2_instantiate(c"me".as_ptr(), me, GUID.as_ptr(), uri, &cb, 0, 0);
+        assert!(!c.is_null(), "{}", last_message("me"));
+        fmi2_free_instance(c);
+        assert!(fmi2_instantiate(c"seven".as_ptr(), 7, GUID.as_ptr(), uri, &cb, 0, 0).is_null());
+        assert!(!last_message("seven").is_empty());
 
         assert!(fmi2_instantiate(null(), cs, GUID.as_ptr(), uri, &cb, 0, 0).is_null());
         assert!(fmi2_instantiate(c"".as_ptr(), cs, GUID.as_ptr(), uri, &cb, 0, 0).is_null());

@@ -49,12 +49,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use fmi2_export::ffi::{
     fmi2Boolean, fmi2CallbackFunctions, fmi2CoSimulation, fmi2Component, fmi2ComponentEnvironment,
-    fmi2FMUstate, fmi2False, fmi2OK, fmi2Status, fmi2String, fmi2True,
+    fmi2FMUstate, fmi2False, fmi2ModelExchange, fmi2OK, fmi2Status, fmi2String, fmi2True, fmi2Type,
 };
 
 use crate::log::{CallError, Log, LogRecord, Status, push_thread};
 use crate::raw::{Call, Callbacks, Environment, Instantiate};
-use crate::{Fmi2Api, Library};
+use crate::{Fmi2Api, Fmi2MeApi, Library, fmi2EventInfo};
 
 unsafe extern "C" {
     /// The variadic logger of `src/logger.c`: formats `message` with its arguments
@@ -204,6 +204,14 @@ impl Library {
     /// The error names the instance and holds what was logged if it returned NULL, or says
     /// which argument cannot be a C string.
     pub fn instantiate(&self, args: &InstantiateArgs<'_>) -> Result<Instance, CallError> {
+        self.instantiate_as(args, fmi2CoSimulation)
+    }
+
+    fn instantiate_as(
+        &self,
+        args: &InstantiateArgs<'_>,
+        fmu_type: fmi2Type,
+    ) -> Result<Instance, CallError> {
         let fail = |what: &str| {
             CallError::new(
                 args.name,
@@ -222,7 +230,7 @@ impl Library {
             .map_err(|_| fail("resource location"))?;
         let (instance, log) = self.instantiate_raw(&Instantiate {
             name: Some(&name),
-            fmu_type: fmi2CoSimulation,
+            fmu_type,
             guid: Some(&guid),
             resource_location: location.as_deref(),
             callbacks: Callbacks::NORMAL,
@@ -238,6 +246,22 @@ impl Library {
                 log.take(),
             )
         })
+    }
+
+    /// [`Library::instantiate`] of a Model Exchange instance (`fmuType = fmi2ModelExchange`),
+    /// for the typed Model Exchange calls of [`Instance`]. An error without a call if the
+    /// library does not export the Model Exchange functions.
+    pub fn instantiate_me(&self, args: &InstantiateArgs<'_>) -> Result<Instance, CallError> {
+        if !self.has_model_exchange() {
+            return Err(CallError::new(
+                args.name,
+                "fmi2Instantiate",
+                None,
+                "the library does not export the FMI 2.0 Model Exchange functions".to_owned(),
+                Vec::new(),
+            ));
+        }
+        self.instantiate_as(args, fmi2ModelExchange)
     }
 
     /// The raw escape hatch's `fmi2Instantiate`: the arguments exactly as given
@@ -315,14 +339,21 @@ impl Library {
     /// instance of another library: a foreign handle), through this library's functions.
     pub fn raw(&self, component: Option<&Instance>, call: Call<'_>) -> Status {
         let c = component.map_or(null_mut(), |i| i.c.as_ptr());
-        Status::from_raw(exec(self.api(), c, call))
+        Status::from_raw(exec(self, c, call))
     }
 }
 
 /// Executes one raw call (the safety argument is the module's: the arguments are NULL or
-/// valid for their counts, `c` is NULL or a live handle).
-fn exec(api: &Fmi2Api, c: fmi2Component, call: Call<'_>) -> fmi2Status {
+/// valid for their counts, `c` is NULL or a live handle). A Model Exchange call on a library
+/// without those functions panics before any call.
+fn exec(lib: &Library, c: fmi2Component, call: Call<'_>) -> fmi2Status {
     let f = call.function();
+    let api = lib.api();
+    let me = || {
+        lib.me_api().unwrap_or_else(|| {
+            panic!("{f}: the library does not export the FMI 2.0 Model Exchange functions")
+        })
+    };
     // SAFETY, for every arm: module docs (functions; handle NULL or live; each array NULL or
     // at least its count long, checked by `arr`/`arr_mut`; out-pointers NULL or variables;
     // FMU-state values looked up by the FMU).
@@ -459,12 +490,40 @@ fn exec(api: &Fmi2Api, c: fmi2Component, call: Call<'_>) -> fmi2Status {
                     s
                 }
             },
+            Call::SetTime { t } => (me().set_time)(c, t),
+            Call::SetContinuousStates { x, nx } => {
+                (me().set_continuous_states)(c, arr(x, nx, f), nx)
+            }
+            Call::GetDerivatives { dx, nx } => (me().get_derivatives)(c, arr_mut(dx, nx, f), nx),
+            Call::GetEventIndicators { z, ni } => {
+                (me().get_event_indicators)(c, arr_mut(z, ni, f), ni)
+            }
+            Call::GetContinuousStates { x, nx } => {
+                (me().get_continuous_states)(c, arr_mut(x, nx, f), nx)
+            }
+            Call::GetNominalsOfContinuousStates { x, nx } => {
+                (me().get_nominals_of_continuous_states)(c, arr_mut(x, nx, f), nx)
+            }
+            Call::CompletedIntegratorStep {
+                no_set_prior,
+                enter_event_mode,
+                terminate,
+            } => (me().completed_integrator_step)(
+                c,
+                boolean(no_set_prior),
+                out(enter_event_mode),
+                out(terminate),
+            ),
+            Call::EnterEventMode => (me().enter_event_mode)(c),
+            Call::NewDiscreteStates { info } => (me().new_discrete_states)(c, out(info)),
+            Call::EnterContinuousTimeMode => (me().enter_continuous_time_mode)(c),
         }
     }
 }
 
-/// What [`Library::instantiate`] passes to `fmi2Instantiate` (FMI 2.0.4 §2.1.5), besides
-/// the callbacks: a Co-Simulation slave.
+/// What [`Library::instantiate`] (a Co-Simulation slave) and [`Library::instantiate_me`] (a
+/// Model Exchange instance) pass to `fmi2Instantiate` (FMI 2.0.4 §2.1.5), besides the
+/// callbacks and the FMU type.
 #[derive(Debug, Clone, Copy)]
 pub struct InstantiateArgs<'a> {
     /// `instanceName`.
@@ -477,6 +536,41 @@ pub struct InstantiateArgs<'a> {
     pub visible: bool,
     /// `loggingOn`.
     pub logging_on: bool,
+}
+
+/// What `fmi2NewDiscreteStates` reports ([`Instance::new_discrete_states`]; FMI 2.0.4
+/// §3.2.2, `fmi2EventInfo`): the five flags, and the next time event as an `Option`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EventInfo {
+    /// `newDiscreteStatesNeeded`: call `fmi2NewDiscreteStates` again (another event
+    /// iteration at the same instant).
+    pub new_discrete_states_needed: bool,
+    /// `terminateSimulation`: the FMU asks the master to stop.
+    pub terminate_simulation: bool,
+    /// `nominalsOfContinuousStatesChanged`.
+    pub nominals_of_continuous_states_changed: bool,
+    /// `valuesOfContinuousStatesChanged`: read the states again before integrating.
+    pub values_of_continuous_states_changed: bool,
+    /// `nextEventTimeDefined`.
+    pub next_event_time_defined: bool,
+    /// `nextEventTime` (s) if `nextEventTimeDefined`, else `None`.
+    pub next_event_time: Option<f64>,
+}
+
+impl EventInfo {
+    /// The safe form of the C struct (any non-zero `fmi2Boolean` is `true`).
+    pub fn from_raw(info: &fmi2EventInfo) -> EventInfo {
+        let defined = info.nextEventTimeDefined != fmi2False;
+        EventInfo {
+            new_discrete_states_needed: info.newDiscreteStatesNeeded != fmi2False,
+            terminate_simulation: info.terminateSimulation != fmi2False,
+            nominals_of_continuous_states_changed: info.nominalsOfContinuousStatesChanged
+                != fmi2False,
+            values_of_continuous_states_changed: info.valuesOfContinuousStatesChanged != fmi2False,
+            next_event_time_defined: defined,
+            next_event_time: defined.then_some(info.nextEventTime),
+        }
+    }
 }
 
 /// The FMI status kinds of `fmi2Get*Status` (FMI 2.0.4 §4.2.3).
@@ -601,7 +695,7 @@ impl Instance {
 
     /// The raw escape hatch on this instance ([`crate::raw`]).
     pub fn raw(&self, call: Call<'_>) -> Status {
-        Status::from_raw(exec(self.f(), self.c(), call))
+        Status::from_raw(exec(&self.lib, self.c(), call))
     }
 
     /// `fmi2SetDebugLogging(c, on, n, categories)`; no categories: all of them.
@@ -941,6 +1035,148 @@ impl Instance {
         })
     }
 
+    /// The Model Exchange functions, or the error of `function` without a call (a
+    /// Co-Simulation-only library).
+    #[inline(always)]
+    fn me(&self, function: &'static str) -> Result<&Fmi2MeApi, CallError> {
+        match self.lib.me_api() {
+            Some(me) => Ok(me),
+            None => Err(self.no_me(function)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn no_me(&self, function: &'static str) -> CallError {
+        self.failed(
+            function,
+            None,
+            "the library does not export the FMI 2.0 Model Exchange functions".into(),
+            self.log.len(),
+        )
+    }
+
+    /// `fmi2SetTime(time)` (Model Exchange). Allocates nothing.
+    #[inline]
+    pub fn set_time(&mut self, time: f64) -> Result<(), CallError> {
+        let me = self.me("fmi2SetTime")?;
+        let mark = self.log.len();
+        // SAFETY: scalars only.
+        let s = unsafe { (me.set_time)(self.c(), time) };
+        self.check("fmi2SetTime", s, mark)
+    }
+
+    /// `fmi2SetContinuousStates(x, nx = x.len())` (Model Exchange). Allocates nothing.
+    #[inline]
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), CallError> {
+        let me = self.me("fmi2SetContinuousStates")?;
+        let mark = self.log.len();
+        // SAFETY: `x` has `x.len()` elements.
+        let s = unsafe { (me.set_continuous_states)(self.c(), x.as_ptr(), x.len()) };
+        self.check("fmi2SetContinuousStates", s, mark)
+    }
+
+    /// `fmi2GetDerivatives(dx, nx = dx.len())` (Model Exchange). Allocates nothing.
+    #[inline]
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), CallError> {
+        let me = self.me("fmi2GetDerivatives")?;
+        let mark = self.log.len();
+        // SAFETY: `dx` has `dx.len()` writable elements.
+        let s = unsafe { (me.get_derivatives)(self.c(), dx.as_mut_ptr(), dx.len()) };
+        self.check("fmi2GetDerivatives", s, mark)
+    }
+
+    /// `fmi2GetEventIndicators(z, ni = z.len())` (Model Exchange). Allocates nothing.
+    #[inline]
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<(), CallError> {
+        let me = self.me("fmi2GetEventIndicators")?;
+        let mark = self.log.len();
+        // SAFETY: `z` has `z.len()` writable elements.
+        let s = unsafe { (me.get_event_indicators)(self.c(), z.as_mut_ptr(), z.len()) };
+        self.check("fmi2GetEventIndicators", s, mark)
+    }
+
+    /// `fmi2GetContinuousStates(x, nx = x.len())` (Model Exchange). Allocates nothing.
+    #[inline]
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), CallError> {
+        let me = self.me("fmi2GetContinuousStates")?;
+        let mark = self.log.len();
+        // SAFETY: `x` has `x.len()` writable elements.
+        let s = unsafe { (me.get_continuous_states)(self.c(), x.as_mut_ptr(), x.len()) };
+        self.check("fmi2GetContinuousStates", s, mark)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates(x_nominal, nx = x_nominal.len())` (Model Exchange).
+    pub fn get_nominals_of_continuous_states(
+        &mut self,
+        x_nominal: &mut [f64],
+    ) -> Result<(), CallError> {
+        let me = self.me("fmi2GetNominalsOfContinuousStates")?;
+        let mark = self.log.len();
+        // SAFETY: `x_nominal` has `x_nominal.len()` writable elements.
+        let s = unsafe {
+            (me.get_nominals_of_continuous_states)(
+                self.c(),
+                x_nominal.as_mut_ptr(),
+                x_nominal.len(),
+            )
+        };
+        self.check("fmi2GetNominalsOfContinuousStates", s, mark)
+    }
+
+    /// `fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint)` (Model Exchange):
+    /// `(enterEventMode, terminateSimulation)`. Allocates nothing.
+    #[inline]
+    pub fn completed_integrator_step(
+        &mut self,
+        no_set_prior: bool,
+    ) -> Result<(bool, bool), CallError> {
+        let me = self.me("fmi2CompletedIntegratorStep")?;
+        let mark = self.log.len();
+        let (mut enter, mut terminate) = (fmi2False, fmi2False);
+        // SAFETY: two valid out-pointers.
+        let s = unsafe {
+            (me.completed_integrator_step)(
+                self.c(),
+                boolean(no_set_prior),
+                &mut enter,
+                &mut terminate,
+            )
+        };
+        self.check("fmi2CompletedIntegratorStep", s, mark)?;
+        Ok((enter != fmi2False, terminate != fmi2False))
+    }
+
+    /// `fmi2EnterEventMode` (Model Exchange).
+    pub fn enter_event_mode(&mut self) -> Result<(), CallError> {
+        let me = self.me("fmi2EnterEventMode")?;
+        let mark = self.log.len();
+        // SAFETY: the live handle only.
+        let s = unsafe { (me.enter_event_mode)(self.c()) };
+        self.check("fmi2EnterEventMode", s, mark)
+    }
+
+    /// `fmi2NewDiscreteStates` (Model Exchange): the event info it filled in (every field
+    /// starts false / 0 before the call).
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, CallError> {
+        let me = self.me("fmi2NewDiscreteStates")?;
+        let mark = self.log.len();
+        let mut info = fmi2EventInfo::default();
+        // SAFETY: a valid out-pointer.
+        let s = unsafe { (me.new_discrete_states)(self.c(), &mut info) };
+        self.check("fmi2NewDiscreteStates", s, mark)?;
+        Ok(EventInfo::from_raw(&info))
+    }
+
+    /// `fmi2EnterContinuousTimeMode` (Model Exchange).
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), CallError> {
+        let me = self.me("fmi2EnterContinuousTimeMode")?;
+        let mark = self.log.len();
+        // SAFETY: the live handle only.
+        let s = unsafe { (me.enter_continuous_time_mode)(self.c()) };
+        self.check("fmi2EnterContinuousTimeMode", s, mark)
+    }
+
     /// `fmi2GetStatus(kind)`.
     pub fn get_status(&mut self, kind: StatusKind) -> Result<Status, CallError> {
         let mark = self.log.len();
@@ -1071,6 +1307,39 @@ mod tests {
             (thread[1].instance.as_str(), thread[1].message.as_str()),
             ("(NULL)", "opaque")
         );
+    }
+
+    /// The safe event info: each C flag by itself (any non-zero is true), the next event
+    /// time only when defined.
+    #[test]
+    fn event_info_reads_each_flag_and_the_time_only_when_defined() {
+        let mut raw = fmi2EventInfo {
+            nextEventTime: 0.25,
+            ..fmi2EventInfo::default()
+        };
+        assert_eq!(EventInfo::from_raw(&raw), EventInfo::default());
+        raw.newDiscreteStatesNeeded = 1;
+        raw.valuesOfContinuousStatesChanged = 7;
+        raw.nextEventTimeDefined = fmi2True;
+        assert_eq!(
+            EventInfo::from_raw(&raw),
+            EventInfo {
+                new_discrete_states_needed: true,
+                terminate_simulation: false,
+                nominals_of_continuous_states_changed: false,
+                values_of_continuous_states_changed: true,
+                next_event_time_defined: true,
+                next_event_time: Some(0.25),
+            }
+        );
+        raw = fmi2EventInfo {
+            terminateSimulation: 1,
+            nominalsOfContinuousStatesChanged: 1,
+            ..fmi2EventInfo::default()
+        };
+        let info = EventInfo::from_raw(&raw);
+        assert!(info.terminate_simulation && info.nominals_of_continuous_states_changed);
+        assert_eq!(info.next_event_time, None);
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! All `unsafe` code of the crate: loading an FMU's shared library and resolving its 34
-//! functions. Nothing here calls a function of the FMU.
+//! functions (and its 10 Model Exchange functions, if it has them). Nothing here calls a
+//! function of the FMU.
 //!
 //! Safety argument:
 //! - **Loading** (`libloading::Library::new`: `dlopen`, `LoadLibraryExW`) runs the library's
@@ -36,7 +37,7 @@ use fmi2_export::ffi::{
 
 use std::sync::Arc;
 
-use crate::{Fmi2Api, Library, LoadError, Loaded, Origin};
+use crate::{Fmi2Api, Fmi2MeApi, Library, LoadError, Loaded, Origin, fmi2EventInfo};
 
 macro_rules! define_resolve {
     ($($field:ident = $symbol:literal : $ty:ty;)*) => {
@@ -65,9 +66,40 @@ macro_rules! define_resolve {
 
 fmi2_functions!(define_resolve);
 
+macro_rules! define_resolve_me {
+    ($($field:ident = $symbol:literal : $ty:ty;)*) => {
+        /// Resolves the functions of [`crate::FMI2_ME_FUNCTIONS`] in `lib`: `Ok(Some)` if all
+        /// are exported, `Ok(None)` if none is (a Co-Simulation-only binary), else the names
+        /// of those missing, in that order.
+        fn resolve_me(lib: &libloading::Library) -> Result<Option<Fmi2MeApi>, Vec<&'static str>> {
+            let mut missing = Vec::new();
+            $(
+                // SAFETY: the symbol is this FMI 2.0 function and `$ty` its signature (see
+                // the module's safety argument); the copied pointer is kept with `lib`.
+                let $field = match unsafe { lib.get::<$ty>($symbol) } {
+                    Ok(symbol) => Some(*symbol),
+                    Err(_) => {
+                        missing.push($symbol);
+                        None
+                    }
+                };
+            )*
+            match ($($field,)*) {
+                ($(Some($field),)*) => Ok(Some(Fmi2MeApi { $($field,)* })),
+                _ if missing.len() == crate::FMI2_ME_FUNCTIONS.len() => Ok(None),
+                _ => Err(missing),
+            }
+        }
+    };
+}
+
+fmi2_me_functions!(define_resolve_me);
+
 impl Library {
     /// Loads the shared library at `path` and resolves every function of
-    /// [`crate::FMI2_FUNCTIONS`]; the error names the file and what is missing.
+    /// [`crate::FMI2_FUNCTIONS`], and those of [`crate::FMI2_ME_FUNCTIONS`] if it exports
+    /// them (all ten, or none: a Co-Simulation-only binary); the error names the file and
+    /// what is missing.
     ///
     /// # Trust
     ///
@@ -88,8 +120,13 @@ impl Library {
             path: path.to_path_buf(),
             missing,
         })?;
+        let me = resolve_me(&lib).map_err(|missing| LoadError::IncompleteModelExchange {
+            path: path.to_path_buf(),
+            missing,
+        })?;
         Ok(Library(Arc::new(Loaded {
             api,
+            me,
             origin: Origin::File(path.to_path_buf()),
             _lib: Some(lib),
         })))
@@ -111,6 +148,17 @@ mod tests {
                 .starts_with("cannot load /nonexistent/NoSuchFmu.so: "),
             "{err}"
         );
+    }
+
+    /// A library that exports no Model Exchange function (as a Co-Simulation-only FMU): the
+    /// ME table is absent, not an error.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn no_me_function_is_no_me_table() {
+        // SAFETY: glibc is already loaded into this process (loading it again runs nothing);
+        // only fmi2* names are looked up, and it exports none.
+        let lib = unsafe { libloading::Library::new("libc.so.6") }.unwrap();
+        assert!(matches!(resolve_me(&lib), Ok(None)));
     }
 
     /// A library without the functions: every one is named, in the order of the list.

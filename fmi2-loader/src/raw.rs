@@ -7,7 +7,11 @@
 //! The arguments are *data*: a pointer is `None` (NULL) or a Rust slice or variable, the count
 //! is given separately, an FMU state is the bare `fmi2FMUstate` value, and the call is
 //! executed inside this crate ([`crate::Library::raw`], [`crate::Instance::raw`],
-//! [`crate::Library::raw_instantiate`]), so the callers need no `unsafe`. What the executor
+//! [`crate::Library::raw_instantiate`]), so the callers need no `unsafe`. The Model Exchange
+//! calls (`SetTime`, `SetContinuousStates`, … : [`Call::is_model_exchange`]) run only on a
+//! library that exports them ([`crate::Library::has_model_exchange`]); on any other the
+//! executor panics before calling, naming the function (a bug of the test, not a status of
+//! the FMU). What the executor
 //! guarantees and what it relies on is written once, in the safety argument of `call.rs`:
 //! in short, every pointer it passes is NULL or valid for the count it passes (a count larger
 //! than its slice panics before the call), every string is NULL or NUL-terminated, and an
@@ -18,6 +22,8 @@
 use std::ffi::CStr;
 
 use fmi2_export::ffi::{fmi2FMUstate, fmi2StatusKind};
+
+use crate::fmi2EventInfo;
 
 /// Where the FMU's log messages go: what `componentEnvironment` the importer passes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -310,6 +316,65 @@ pub enum Call<'a> {
         /// `value`.
         value: Option<&'a mut Option<String>>,
     },
+    /// `fmi2SetTime(c, time)` (Model Exchange).
+    SetTime {
+        /// `time`: any value (NaN, backwards, …).
+        t: f64,
+    },
+    /// `fmi2SetContinuousStates(c, x, nx)` (Model Exchange).
+    SetContinuousStates {
+        /// `x`.
+        x: Option<&'a [f64]>,
+        /// `nx`.
+        nx: usize,
+    },
+    /// `fmi2GetDerivatives(c, derivatives, nx)` (Model Exchange).
+    GetDerivatives {
+        /// `derivatives`.
+        dx: Option<&'a mut [f64]>,
+        /// `nx`.
+        nx: usize,
+    },
+    /// `fmi2GetEventIndicators(c, eventIndicators, ni)` (Model Exchange).
+    GetEventIndicators {
+        /// `eventIndicators`.
+        z: Option<&'a mut [f64]>,
+        /// `ni`.
+        ni: usize,
+    },
+    /// `fmi2GetContinuousStates(c, x, nx)` (Model Exchange).
+    GetContinuousStates {
+        /// `x`.
+        x: Option<&'a mut [f64]>,
+        /// `nx`.
+        nx: usize,
+    },
+    /// `fmi2GetNominalsOfContinuousStates(c, x_nominal, nx)` (Model Exchange).
+    GetNominalsOfContinuousStates {
+        /// `x_nominal`.
+        x: Option<&'a mut [f64]>,
+        /// `nx`.
+        nx: usize,
+    },
+    /// `fmi2CompletedIntegratorStep(c, noSetFMUStatePriorToCurrentPoint, enterEventMode,
+    /// terminateSimulation)` (Model Exchange); the out-pointers as the C `fmi2Boolean`s.
+    CompletedIntegratorStep {
+        /// `noSetFMUStatePriorToCurrentPoint`.
+        no_set_prior: bool,
+        /// `enterEventMode`.
+        enter_event_mode: Option<&'a mut i32>,
+        /// `terminateSimulation`.
+        terminate: Option<&'a mut i32>,
+    },
+    /// `fmi2EnterEventMode(c)` (Model Exchange).
+    EnterEventMode,
+    /// `fmi2NewDiscreteStates(c, fmi2eventInfo)` (Model Exchange).
+    NewDiscreteStates {
+        /// `fmi2eventInfo`.
+        info: Option<&'a mut fmi2EventInfo>,
+    },
+    /// `fmi2EnterContinuousTimeMode(c)` (Model Exchange).
+    EnterContinuousTimeMode,
 }
 
 impl Call<'_> {
@@ -346,6 +411,22 @@ impl Call<'_> {
             Call::GetIntegerStatus { .. } => "fmi2GetIntegerStatus",
             Call::GetBooleanStatus { .. } => "fmi2GetBooleanStatus",
             Call::GetStringStatus { .. } => "fmi2GetStringStatus",
+            Call::SetTime { .. } => "fmi2SetTime",
+            Call::SetContinuousStates { .. } => "fmi2SetContinuousStates",
+            Call::GetDerivatives { .. } => "fmi2GetDerivatives",
+            Call::GetEventIndicators { .. } => "fmi2GetEventIndicators",
+            Call::GetContinuousStates { .. } => "fmi2GetContinuousStates",
+            Call::GetNominalsOfContinuousStates { .. } => "fmi2GetNominalsOfContinuousStates",
+            Call::CompletedIntegratorStep { .. } => "fmi2CompletedIntegratorStep",
+            Call::EnterEventMode => "fmi2EnterEventMode",
+            Call::NewDiscreteStates { .. } => "fmi2NewDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
         }
+    }
+
+    /// Whether this is one of the 10 Model Exchange functions ([`crate::FMI2_ME_FUNCTIONS`]),
+    /// which only a library with [`crate::Library::has_model_exchange`] can execute.
+    pub fn is_model_exchange(&self) -> bool {
+        crate::FMI2_ME_FUNCTIONS.contains(&self.function())
     }
 }

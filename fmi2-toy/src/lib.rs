@@ -21,9 +21,14 @@
 //! stand-ins for failures the export layer must contain: `u = PANIC_INPUT` makes the step
 //! panic (an internal bug), `u = DISCARD_INPUT` makes it discard (a divergence).
 //!
-//! Its crate root is the one [`fmi2_export::export_cosim!`] line, as an FMU's cdylib crate,
-//! but the crate is a plain `rlib`: a test binary that links it calls its `fmi2*` shims
-//! in-process (`fmi2_conformance::api!(fmi2_toy)`), and links no other FMU crate.
+//! Model Exchange too (`x` is its one continuous state, `der(x) = u - k x`, 0 with `hold`; no
+//! events), so the generic suite runs its Model Exchange part on it as well; the CS-only
+//! case (34 exports) is the `cargo xtask new-fmu` template's, tested by its self-test.
+//!
+//! Its crate root is the one [`fmi2_export::export_model_exchange_and_cosim!`] line, as an
+//! FMU's cdylib crate, but the crate is a plain `rlib`: a test binary that links it calls its
+//! 44 `fmi2*` shims in-process (`fmi2_conformance::api!(fmi2_toy)`,
+//! `fmi2_conformance::me_api!(fmi2_toy)`), and links no other FMU crate.
 #![deny(unsafe_code)]
 
 pub mod model;
@@ -32,4 +37,4 @@ pub mod variables;
 pub use model::{DISCARD_INPUT, PANIC_INPUT, Toy};
 pub use variables::{TOY, vr};
 
-fmi2_export::export_cosim!(crate::model::Toy);
+fmi2_export::export_model_exchange_and_cosim!(crate::model::Toy);

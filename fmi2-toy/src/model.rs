@@ -1,6 +1,8 @@
 //! The toy model behind [`crate::variables`]: a first-order lag (crate documentation).
 
-use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+use fmi2_export::{
+    CoSimModel, EventUpdate, ModelError, ModelExchange, StateFormatError, StateReader, StateWriter,
+};
 use model_description::ModelInfo;
 
 use crate::variables::{TOY, vr};
@@ -47,6 +49,15 @@ impl Toy {
     /// The output `y = g x + v` (rad).
     pub fn y(&self) -> f64 {
         self.g * self.x + self.v
+    }
+
+    /// The right-hand side `x' = u - k x` (rad/s), 0 with `hold` (the state frozen).
+    pub fn derivative(&self) -> f64 {
+        if self.hold {
+            0.0
+        } else {
+            self.u - self.k * self.x
+        }
     }
 
     /// The state after a step of `h` from `x` with the inputs held.
@@ -114,5 +125,27 @@ impl CoSimModel for Toy {
     fn read_state(&mut self, r: &mut StateReader<'_>) -> Result<(), StateFormatError> {
         self.x = r.finite_f64("x")?;
         Ok(())
+    }
+}
+
+/// Model Exchange: the one continuous state `x` and its derivative `u - k x` (the same
+/// right-hand side as the Euler steps of `fmi2DoStep`); no events (no time events, no event
+/// indicators). `mode`, `n` and `step` only concern Co-Simulation; `z` counts DoSteps and
+/// stays at its start value in Model Exchange.
+impl ModelExchange for Toy {
+    fn continuous_states(&self, x: &mut [f64]) {
+        x[0] = self.x;
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        self.x = x[0];
+    }
+
+    fn derivatives(&mut self, _t: f64, dx: &mut [f64]) {
+        dx[0] = self.derivative();
+    }
+
+    fn new_discrete_states(&mut self, _t: f64) -> Result<EventUpdate, ModelError> {
+        Ok(EventUpdate::default())
     }
 }

@@ -6,9 +6,11 @@
 //! `VR_LIMIT - 1`), fixed and tunable parameters, a calculated parameter, a calculated
 //! continuous output with direct feedthrough, an exact discrete output, a local, an Integer
 //! and an Enumeration switch, a Boolean switch; value references shared between base types
-//! (unique per base type only: `mode` shares 1 with `u`; `n` and `hold` share none; no
+//! (unique per base type only: `mode` shares 9 with `z`; `n` and `hold` share none; no
 //! variable a dependency list names is shared, so the lists are unambiguous); units with display
-//! units, used and unused ones. No String: the layer declares none.
+//! units, used and unused ones. No String: the layer declares none. And Model Exchange: the
+//! state `x` with its derivative row `der(x) = u - k x` (the last row, so the other rows keep
+//! their indices).
 
 use model_description::{
     Causality, DefaultExperiment, Dependencies, DisplayUnit, EnumItem, EnumType, Initial,
@@ -99,7 +101,11 @@ fmi2_export::declare_variables! {
         Variability::Continuous,
         Some(Initial::Calculated),
         real(None, Some("rad"), Some("deg"), None, None),
-    ) => real_get |m| m.x;
+    )
+    // A continuous state with initial="calculated" is an initial unknown (Model Exchange):
+    // it starts at 0, whatever the knowns.
+    .with_initial_dependencies(Dependencies::None)
+    => real_get |m| m.x;
     /// The nominal communication step (s), fixed, in [1e-9, 1].
     STEP = 8: Variable::parameter(
         "step",
@@ -126,7 +132,7 @@ fmi2_export::declare_variables! {
     N = 10: Variable::switch("n", "Euler sub-steps per step (mode a)", 3, 1, 5)
         => integer |m| m.n;
     /// The integration method, an Enumeration: 1 = a (Euler), 2 = b (exact).
-    MODE = 1: Variable::parameter(
+    MODE = 9: Variable::parameter(
         "mode",
         "Integration method: 1 = a (explicit Euler, n sub-steps), 2 = b (exact solution)",
         VarType::Enumeration {
@@ -140,6 +146,15 @@ fmi2_export::declare_variables! {
         "Freeze the state: x is not advanced",
         VarType::Boolean { start: Some(false) },
     ) => boolean |m| m.hold;
+    /// Model Exchange: the derivative of the state `x`, `der(x) = u - k x` (0 with `hold`).
+    DER_X = 11: Variable::derivative_of(
+        vr::X,
+        "der(x)",
+        "Model Exchange: time derivative of the state x, u - k x (0 while hold)",
+        "rad/s",
+        Dependencies::On(&[vr::X, vr::U], "dependent"),
+        Dependencies::On(&[vr::U, vr::K, vr::HOLD], "dependent"),
+    ) => real_get |m| m.derivative();
 }
 
 /// The enumeration type of `mode`.
@@ -189,6 +204,7 @@ pub const TOY: ModelInfo = ModelInfo {
         step_size: 0.01,
     },
     enum_types: &[MODE_TYPE],
+    model_exchange: true,
     units: UNITS,
     variables: VARIABLES,
 };

@@ -19,6 +19,7 @@ fmi2_conformance::state_check_tests!(
     model = Toy,
     running = running,
     refusals = toy_refusals(),
+    model_exchange = true,
 );
 
 /// Set up (the exact method, a tuned gain), initialized, a few steps with an input applied.

@@ -7,7 +7,7 @@ use fmi2_conformance::alloc_count::{NONE, counted};
 use fmi2_export::ffi::fmi2OK;
 use fmi2_toy::vr;
 
-fmi2_conformance::zero_alloc_tests!(fmi2_toy, info = &fmi2_toy::TOY);
+fmi2_conformance::zero_alloc_tests!(fmi2_toy, info = &fmi2_toy::TOY, model_exchange = true);
 
 /// The exact method (`mode = 2`) steps without allocating, and the state follows
 /// `x(t + h) = u/k + (x(t) - u/k) e^(-k h)` (k = 2 and u = 1: x → 0.5).

@@ -150,7 +150,8 @@ fn package_name(manifest: &str) -> Option<String> {
 }
 
 /// What the FMU is, from its README's title `# <id> — <summary>`, without the trailing
-/// " as an FMI 2.0 Co-Simulation FMU" every title has.
+/// " as an FMI 2.0 Co-Simulation FMU" (or " as an FMI 2.0 Model Exchange and Co-Simulation
+/// FMU") every title has.
 fn summary(fmu: &Fmu) -> String {
     let readme = read(&fmu.readme());
     let title = readme.lines().next().unwrap_or_default();
@@ -164,10 +165,14 @@ fn summary(fmu: &Fmu) -> String {
             fmu.id()
         );
     };
-    summary
-        .strip_suffix(" as an FMI 2.0 Co-Simulation FMU")
-        .unwrap_or(summary)
-        .to_owned()
+    [
+        " as an FMI 2.0 Co-Simulation FMU",
+        " as an FMI 2.0 Model Exchange and Co-Simulation FMU",
+    ]
+    .iter()
+    .find_map(|suffix| summary.strip_suffix(suffix))
+    .unwrap_or(summary)
+    .to_owned()
 }
 
 /// `text` as `//!` lines of at most 96 characters, broken at spaces.
@@ -201,9 +206,23 @@ fn fuzz_target(fmu: &Fmu) -> String {
     } else {
         "the oracle's generic rules".to_owned()
     };
+    // An FMU whose table declares Model Exchange: its 10 ME functions too, so the sequences
+    // also instantiate it with fmi2ModelExchange and make the ME calls.
+    let me = fmu.info.model_exchange;
+    let interfaces = if me {
+        " (Co-Simulation and Model Exchange)"
+    } else {
+        ""
+    };
+    let me_arg = if me {
+        "    model_exchange = true,\n"
+    } else {
+        ""
+    };
     let mut s = doc_comment(&format!(
-        "libFuzzer target: random FMI 2.0 call sequences on the FMU of `{package}` ({id}; the \
-         only FMU crate this target links), its variable table `{info}`, {rules}: the \
+        "libFuzzer target: random FMI 2.0 call sequences{interfaces} on the FMU of \
+         `{package}` ({id}; the only FMU crate this target links), its variable table `{info}`, \
+         {rules}: the \
          generator, oracle and options of `{package}/tests/call_sequences.rs` \
          (`fmi2_conformance::fuzz_calls!`, fmi2-conformance/src/scaffold.rs). A mismatch \
          panics, the input saved under `fuzz/artifacts/{target}/`. Generated from \
@@ -214,10 +233,16 @@ fn fuzz_target(fmu: &Fmu) -> String {
         let _ = write!(
             s,
             "#[path = \"../../{}/tests/rules/mod.rs\"]\nmod rules;\n\n\
-             fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n    \
+             fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n{me_arg}    \
              options = fmi2_conformance::Options {{\n        rules: &rules::RULES,\n        \
              ..Default::default()\n    }}\n);\n",
             fmu.folder
+        );
+    } else if me {
+        let _ = write!(
+            s,
+            "fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n    \
+             model_exchange = true\n);\n"
         );
     } else {
         // rustfmt's layout: one line while the arguments fit its `fn_call_width` (60).

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="ScaraController" guid="{8587f33b-f4e1-4fb3-a888-7e1d0f65439e}" description="IMC position controller of the two-link SCARA robot with IMC filter and reference filter (section 3 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;); PID of Table 3 selectable" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="ScaraController" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ScaraController" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -173,6 +174,9 @@
     </ScalarVariable>
     <ScalarVariable name="step_theta2" valueReference="72" description="Internal step reference for theta2 after step_time (0 before)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sample_period" valueReference="73" description="Model Exchange: the sampling period h; the controller samples its inputs at the time events t0 + k h (and step_time) and holds its outputs between them. Unused in Co-Simulation, where the communication step is the sampling period" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.001"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

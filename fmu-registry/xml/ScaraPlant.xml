@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="ScaraPlant" guid="{e77cf2e1-9111-4d39-9976-e21d7430a5aa}" description="Nonlinear two-link SCARA robot (Lagrange equations 16-21 of &apos;Position Control of 2-Link SCARA Robot by using Internal Model Control&apos;), torques in, joint angles, rates and arm-tip position out" version="0.1.0" generationTool="scara-fmu" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="ScaraPlant" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ScaraPlant" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="s">
@@ -12,6 +13,10 @@
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
       <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -67,6 +72,18 @@
     <ScalarVariable name="y" valueReference="15" description="Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="mm"/>
     </ScalarVariable>
+    <ScalarVariable name="der(theta1)" valueReference="16" description="Model Exchange: time derivative of the state theta1 (= omega1)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(theta2)" valueReference="17" description="Model Exchange: time derivative of the state theta2 (= omega2)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(omega1)" valueReference="18" description="Model Exchange: angular acceleration of link 1, row 1 of J0(theta)^-1 (tau - D0(theta) omega^2 - F0 omega) (eq. 16)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="6"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(omega2)" valueReference="19" description="Model Exchange: angular acceleration of link 2, row 2 of J0(theta)^-1 (tau - D0(theta) omega^2 - F0 omega) (eq. 16)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="7"/>
+    </ScalarVariable>
     <ScalarVariable name="m1" valueReference="20" description="Mass of link 1" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0" start="0.08"/>
     </ScalarVariable>
@@ -116,13 +133,23 @@
       <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="10" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="11" dependencies="7" dependenciesKind="constant"/>
+      <Unknown index="12" dependencies="1 2 4 5 6 7" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="1 2 4 5 6 7" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    </Derivatives>
     <InitialUnknowns>
-      <Unknown index="4" dependencies="18" dependenciesKind="constant"/>
-      <Unknown index="5" dependencies="19" dependenciesKind="constant"/>
-      <Unknown index="6" dependencies="20" dependenciesKind="constant"/>
-      <Unknown index="7" dependencies="21" dependenciesKind="constant"/>
-      <Unknown index="8" dependencies="12 13 18 19" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="9" dependencies="12 13 18 19" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="22" dependenciesKind="constant"/>
+      <Unknown index="5" dependencies="23" dependenciesKind="constant"/>
+      <Unknown index="6" dependencies="24" dependenciesKind="constant"/>
+      <Unknown index="7" dependencies="25" dependenciesKind="constant"/>
+      <Unknown index="8" dependencies="16 17 22 23" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="16 17 22 23" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="10" dependencies="24" dependenciesKind="constant"/>
+      <Unknown index="11" dependencies="25" dependenciesKind="constant"/>
+      <Unknown index="12" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="1 2 14 15 16 17 18 19 20 21 22 23 24 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,6 +1,6 @@
-//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `controller-fmu`
-//! (ScaraController; the only FMU crate this target links), its variable table
-//! `scara_controller::variables::CONTROLLER`, its numerics rules from
+//! libFuzzer target: random FMI 2.0 call sequences (Co-Simulation and Model Exchange) on the
+//! FMU of `controller-fmu` (ScaraController; the only FMU crate this target links), its
+//! variable table `scara_controller::variables::CONTROLLER`, its numerics rules from
 //! `controller-fmu/tests/rules/mod.rs`: the generator, oracle and options of
 //! `controller-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
 //! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
@@ -14,6 +14,7 @@ mod rules;
 fmi2_conformance::fuzz_calls!(
     controller_fmu,
     info = &scara_controller::variables::CONTROLLER,
+    model_exchange = true,
     options = fmi2_conformance::Options {
         rules: &rules::RULES,
         ..Default::default()

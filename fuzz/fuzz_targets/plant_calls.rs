@@ -1,9 +1,9 @@
-//! libFuzzer target: random FMI 2.0 call sequences on the FMU of `plant-fmu` (ScaraPlant; the
-//! only FMU crate this target links), its variable table `scara_plant::variables::PLANT`, its
-//! numerics rules from `plant-fmu/tests/rules/mod.rs`: the generator, oracle and options of
-//! `plant-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
-//! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
-//! `fuzz/artifacts/plant_calls/`. Generated from `fmu_registry::FMUS` by
+//! libFuzzer target: random FMI 2.0 call sequences (Co-Simulation and Model Exchange) on the
+//! FMU of `plant-fmu` (ScaraPlant; the only FMU crate this target links), its variable table
+//! `scara_plant::variables::PLANT`, its numerics rules from `plant-fmu/tests/rules/mod.rs`: the
+//! generator, oracle and options of `plant-fmu/tests/call_sequences.rs`
+//! (`fmi2_conformance::fuzz_calls!`, fmi2-conformance/src/scaffold.rs). A mismatch panics, the
+//! input saved under `fuzz/artifacts/plant_calls/`. Generated from `fmu_registry::FMUS` by
 //! fmu-registry/tests/generated.rs.
 #![no_main]
 
@@ -13,6 +13,7 @@ mod rules;
 fmi2_conformance::fuzz_calls!(
     plant_fmu,
     info = &scara_plant::variables::PLANT,
+    model_exchange = true,
     options = fmi2_conformance::Options {
         rules: &rules::RULES,
         ..Default::default()

@@ -102,7 +102,7 @@ def test_switches_are_integers(controller_md):
 def test_variables(controller_md):
     md = controller_md
     by_name = {v.name: v for v in md.modelVariables}
-    assert len(by_name) == len(md.modelVariables) == 42, "duplicate or missing names"
+    assert len(by_name) == len(md.modelVariables) == 43, "duplicate or missing names"
     assert md.coSimulation.modelIdentifier == "ScaraController"
     assert md.coSimulation.canHandleVariableCommunicationStepSize is True
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
@@ -130,6 +130,13 @@ def test_variables(controller_md):
     assert float(by_name["lambda1"].start) == 0.01 and float(by_name["Tr1"].start) < 0
     assert float(by_name["step_time"].start) == 0.1
     assert float(by_name["step_theta1"].start) == STEP_THETA1
+    # Model Exchange: the sampling period of the time events, a fixed parameter > 0 (1 ms),
+    # and the <ModelExchange> element under the same identifier, without states.
+    v = by_name["sample_period"]
+    assert (v.causality, v.variability, v.initial, v.unit, float(v.start), float(v.min)) == (
+        "parameter", "fixed", "exact", "s", 1e-3, 0.0)
+    assert md.modelExchange.modelIdentifier == "ScaraController"
+    assert md.numberOfContinuousStates == 0 and md.numberOfEventIndicators == 0
 
 
 def test_model_structure(controller_md):

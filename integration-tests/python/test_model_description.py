@@ -11,6 +11,8 @@ from fmpy.validation import validate_fmu
 
 OUTPUTS = ["theta1", "theta2", "omega1", "omega2", "x", "y"]
 START_PARAMETERS = ["theta1_start", "theta2_start", "omega1_start", "omega2_start"]
+#: Model Exchange (issue 28): the derivatives of the states theta1, theta2, omega1, omega2.
+DERIVATIVES = ["der(theta1)", "der(theta2)", "der(omega1)", "der(omega2)"]
 
 
 def test_validate_fmu_reports_no_problem(plant_fmu):
@@ -37,7 +39,14 @@ def test_root_and_capability_flags(plant_md):
     assert md.fmiVersion == "2.0"
     assert md.modelName == "ScaraPlant"
     assert md.guid.startswith("{") and md.guid.endswith("}")
-    assert md.modelExchange is None
+    assert md.numberOfEventIndicators == 0
+    # Model Exchange beside Co-Simulation, one binary (the Reference FMUs' layout).
+    me = md.modelExchange
+    assert me.modelIdentifier == "ScaraPlant"
+    assert me.canGetAndSetFMUstate is True
+    assert me.canSerializeFMUstate is True
+    assert me.canNotUseMemoryManagementFunctions is True
+    assert me.canBeInstantiatedOnlyOncePerProcess is False
     cs = md.coSimulation
     assert cs.modelIdentifier == "ScaraPlant"
     assert cs.canHandleVariableCommunicationStepSize is True
@@ -81,7 +90,12 @@ def test_variables(plant_md, table2):
     for n in START_PARAMETERS:
         assert float(by_name[n].start) == 0.0
     assert float(by_name["max_step"].start) > 0.0
-    expected = {"tau1", "tau2", "tau_time", *OUTPUTS, *table2, *START_PARAMETERS, "max_step"}
+    for n in DERIVATIVES:
+        v = by_name[n]
+        assert (v.causality, v.variability, v.initial, v.start) == (
+            "local", "continuous", "calculated", None), n
+    expected = {"tau1", "tau2", "tau_time", *OUTPUTS, *table2, *START_PARAMETERS, "max_step",
+                *DERIVATIVES}
     assert set(by_name) == expected
 
 
@@ -110,6 +124,9 @@ def test_outputs_structure(plant_md):
     for u in outputs:
         # dependencies="" (no direct feedthrough) parses to [], an absent attribute to None.
         assert u.dependencies == [], u.variable.name
-    # The outputs are calculated from the start parameters: exactly they are InitialUnknowns.
-    assert [u.variable.name for u in plant_md.initialUnknowns] == OUTPUTS
-    assert plant_md.derivatives == []
+    # The outputs are calculated from the start parameters, and so are the state derivatives,
+    # which FMI 2.0 §2.2.8 lists among the InitialUnknowns of a Model Exchange FMU: exactly
+    # they are InitialUnknowns.
+    assert [u.variable.name for u in plant_md.initialUnknowns] == OUTPUTS + DERIVATIVES
+    # The states' derivatives (their order and dependencies: test_model_exchange.py).
+    assert [u.variable.name for u in plant_md.derivatives] == DERIVATIVES

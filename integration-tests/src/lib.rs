@@ -6,7 +6,8 @@
 //! paper reproduction and the `scara-master` binary) is the crate `scara-master/`, a
 //! dev-dependency of this one: this library links neither the master nor an FMU crate.
 //!
-//! - [`archive`]: the 34 FMI 2.0 functions and the symbols a packaged library exports, and
+//! - [`archive`]: the 34 (44 with Model Exchange) FMI 2.0 functions and the symbols a
+//!   packaged library exports, and
 //!   the workspace root.
 //! - [`master_bin`]: the `scara-master` executable, built on demand, for the tests that run
 //!   the master as a process.

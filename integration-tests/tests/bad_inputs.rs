@@ -10,7 +10,9 @@
 //! call (the listed variables read back equal those of a twin instance that got the same setup
 //! but not the call), the state afterwards (`fmi2CancelStep`, never legal, logs the state it
 //! was called in; in Error the functions legal there work and the others are refused), and
-//! that `fmi2Reset` recovers the instance for a normal run.
+//! that `fmi2Reset` recovers the instance for a normal run. The Model Exchange rows run on an
+//! instance instantiated with `fmi2ModelExchange` (the archives are ME+CS): their state is
+//! probed with an ME call the state does not allow, and the recovery is an ME master's run.
 //!
 //! The table of docs/reliability.md between `<!-- bad-inputs:begin -->` and
 //! `<!-- bad-inputs:end -->` is rendered from [`cases`]; `UPDATE_README=1` rewrites it.
@@ -289,6 +291,8 @@ fn status_name(s: Status) -> &'static str {
 struct Inst<'a> {
     lib: &'a Lib,
     c: Option<Instance>,
+    /// Instantiated with `fmi2ModelExchange`.
+    me: bool,
 }
 
 /// The arguments of `fmi2Instantiate`, the good ones unless a row changes them.
@@ -308,7 +312,11 @@ fn st(s: Status) -> Answer {
 
 impl<'a> Inst<'a> {
     fn instantiate(lib: &'a Lib, name: &str) -> Inst<'a> {
-        let mut i = Inst { lib, c: None };
+        let mut i = Inst {
+            lib,
+            c: None,
+            me: false,
+        };
         let args = Args {
             name: Some(CString::new(name).unwrap()),
             fmu_type: CO_SIMULATION,
@@ -332,10 +340,111 @@ impl<'a> Inst<'a> {
             visible: false,
             logging_on: a.logging_on,
         });
+        self.me = a.fmu_type == fmi2ModelExchange;
         if self.c.is_none() {
             Answer::Null
         } else {
             Answer::Instance
+        }
+    }
+
+    /// The number of continuous states the archive declares (`<Derivatives>`).
+    fn nx(&self) -> usize {
+        self.lib.fmu.model_description().num_states()
+    }
+
+    /// Model Exchange: `fmi2SetTime(t)`.
+    fn set_time(&mut self, t: f64) -> Answer {
+        self.raw(Raw::SetTime { t })
+    }
+
+    /// Model Exchange: `fmi2GetContinuousStates` of the declared number, asserted OK.
+    fn states(&mut self) -> Vec<f64> {
+        let n = self.nx();
+        let mut x = vec![f64::NAN; n];
+        must(self.raw(Raw::GetContinuousStates {
+            x: Some(&mut x),
+            nx: n,
+        }));
+        x
+    }
+
+    /// Model Exchange: `fmi2SetContinuousStates(x, x.len())`.
+    fn set_states(&mut self, x: &[f64]) -> Answer {
+        self.raw(Raw::SetContinuousStates {
+            x: Some(x),
+            nx: x.len(),
+        })
+    }
+
+    /// Model Exchange: `fmi2GetDerivatives` of the declared number, asserted OK.
+    fn derivatives(&mut self) -> Vec<f64> {
+        let n = self.nx();
+        let mut dx = vec![f64::NAN; n];
+        must(self.raw(Raw::GetDerivatives {
+            dx: Some(&mut dx),
+            nx: n,
+        }));
+        dx
+    }
+
+    /// Model Exchange: `fmi2CompletedIntegratorStep` with both outputs.
+    fn completed_step(&mut self) -> Answer {
+        let (mut enter, mut terminate) = (0, 0);
+        self.raw(Raw::CompletedIntegratorStep {
+            no_set_prior: true,
+            enter_event_mode: Some(&mut enter),
+            terminate: Some(&mut terminate),
+        })
+    }
+
+    /// Model Exchange: the event iteration (`fmi2NewDiscreteStates` until no new discrete
+    /// states are needed), then `fmi2EnterContinuousTimeMode`; the next time event, if any.
+    fn event_iteration(&mut self) -> Option<f64> {
+        let mut info = fmi2_loader::fmi2EventInfo {
+            newDiscreteStatesNeeded: 1,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        for _ in 0..100 {
+            must(self.raw(Raw::NewDiscreteStates {
+                info: Some(&mut info),
+            }));
+            if info.newDiscreteStatesNeeded == 0 {
+                break;
+            }
+        }
+        must(self.raw(Raw::EnterContinuousTimeMode));
+        (info.nextEventTimeDefined != 0).then_some(info.nextEventTime)
+    }
+
+    /// Model Exchange: an ME master's run from an instantiated instance: initialization (the
+    /// first input at `u`), the event iteration, `STEPS` explicit Euler steps of `H` (an
+    /// event iteration at each time event), in Continuous-Time Mode at `T_STEPPED` after.
+    fn run_me(&mut self, u: f64) {
+        self.configure(u);
+        must(self.setup_experiment(0.0, Some(STOP)));
+        must(self.enter());
+        if let Some(input) = self.lib.input {
+            must(self.set_real(&[input], &[u]));
+        }
+        must(self.exit());
+        let mut next = self.event_iteration();
+        for k in 0..STEPS {
+            let x = self.states();
+            let dx = self.derivatives();
+            let t = f64::from(k + 1) * H;
+            must(self.set_time(t));
+            let x: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + H * d).collect();
+            must(self.set_states(&x));
+            must(self.completed_step());
+            if next.is_some_and(|te| te <= t + 1e-12) {
+                must(self.raw(Raw::EnterEventMode));
+                next = self.event_iteration();
+            }
         }
     }
 
@@ -575,6 +684,7 @@ impl<'a> Ctx<'a> {
             i: Inst {
                 lib: libs.get(which),
                 c: None,
+                me: false,
             },
             helpers: Vec::new(),
             bytes: Vec::new(),
@@ -648,6 +758,57 @@ fn initialized(x: &mut Ctx<'_>) {
 fn stepped(x: &mut Ctx<'_>) {
     instantiated(x);
     x.run(0.01);
+}
+
+/// Instantiated with `fmi2ModelExchange` (logging off: nothing is logged).
+fn me_instantiated(x: &mut Ctx<'_>) {
+    let me = |a: &mut Args| {
+        a.fmu_type = fmi2ModelExchange;
+        a.logging_on = false;
+    };
+    assert_eq!(x.try_instantiate(me), Answer::Instance);
+}
+
+/// Model Exchange, initialized: in Event Mode at t = 0.
+fn me_event_mode(x: &mut Ctx<'_>) {
+    me_instantiated(x);
+    x.configure(0.01);
+    must(x.setup_experiment(0.0, Some(STOP)));
+    must(x.enter());
+    must(x.exit());
+}
+
+/// Model Exchange, after the first event iteration: in Continuous-Time Mode at t = 0.
+fn me_continuous_time(x: &mut Ctx<'_>) {
+    me_event_mode(x);
+    x.event_iteration();
+}
+
+/// Model Exchange, `STEPS` Euler steps of an ME master: in Continuous-Time Mode at
+/// `T_STEPPED`, the last completed integrator step there.
+fn me_stepped(x: &mut Ctx<'_>) {
+    me_instantiated(x);
+    x.run_me(0.01);
+}
+
+/// A Co-Simulation instance, initialized, with a Model Exchange state of the same FMU (an ME
+/// instance after its first event iteration) serialized into `x.bytes`.
+fn with_me_state(x: &mut Ctx<'_>) {
+    let mut me = Ctx::new(x.libs, x.which, &format!("{}-me", x.name));
+    me_continuous_time(&mut me);
+    let s = me.get_state();
+    x.bytes = me.serialize(s);
+    initialized(x);
+}
+
+/// A Model Exchange instance in Continuous-Time Mode with a Co-Simulation state of the same
+/// FMU (initialized) serialized into `x.bytes`.
+fn with_cs_state(x: &mut Ctx<'_>) {
+    let mut cs = Ctx::new(x.libs, x.which, &format!("{}-cs", x.name));
+    initialized(&mut cs);
+    let s = cs.get_state();
+    x.bytes = cs.serialize(s);
+    me_continuous_time(x);
 }
 
 fn terminated(x: &mut Ctx<'_>) {
@@ -859,15 +1020,9 @@ fn cases() -> Vec<Case> {
         ),
         null_answer(
             All,
-            "`fmi2Instantiate` with fmuType = fmi2ModelExchange",
-            |x| x.try_instantiate(|a| a.fmu_type = fmi2ModelExchange),
-            "fmi2Instantiate: <FMU> supports Co-Simulation only, not fmi2ModelExchange",
-        ),
-        null_answer(
-            All,
             "`fmi2Instantiate` with fmuType = 7",
             |x| x.try_instantiate(|a| a.fmu_type = 7),
-            "fmi2Instantiate: <FMU> supports Co-Simulation only, not unknown fmuType 7",
+            "fmi2Instantiate: unknown fmuType 7",
         ),
         null_answer(
             All,
@@ -935,6 +1090,265 @@ fn cases() -> Vec<Case> {
             "fmi2Instantiate: ignoring fmuResourceLocation: \"http://x\" is not a file: URI",
             "Instantiated",
         ),
+        // Model Exchange (the archives are ME+CS; a CS-only FMU refuses fmi2ModelExchange:
+        // fmi2-conformance's oracle, on the new-fmu template)
+        answer(
+            All,
+            "`fmi2Instantiate` with fmuType = fmi2ModelExchange, logging off (ME+CS archive)",
+            nothing,
+            |x| {
+                x.try_instantiate(|a| {
+                    a.fmu_type = fmi2ModelExchange;
+                    a.logging_on = false;
+                })
+            },
+            Answer::Instance,
+            "",
+            "Instantiated",
+        ),
+        error(
+            All,
+            "`fmi2SetTime` before the last completed integrator step (ME)",
+            me_stepped,
+            |x| x.set_time(T_STEPPED / 2.0),
+            "fmi2SetTime: time = 0.005 is before 0.01, the last event or completed integrator \
+             step: the time must not go back",
+        ),
+        error(
+            All,
+            "`fmi2SetTime` before the last event (ME, Event Mode)",
+            |x| {
+                me_stepped(x);
+                must(x.raw(Raw::EnterEventMode));
+            },
+            |x| x.set_time(T_STEPPED - 1e-3),
+            "fmi2SetTime: time = 0.009000000000000001 is before 0.01, the last event or \
+             completed integrator step: the time must not go back",
+        ),
+        error(
+            All,
+            "`fmi2SetTime(NaN)` (ME)",
+            me_continuous_time,
+            |x| x.set_time(f64::NAN),
+            "fmi2SetTime: time = NaN is not finite",
+        ),
+        error(
+            All,
+            "`fmi2SetContinuousStates` with nx one more than the states (ME)",
+            me_continuous_time,
+            |x| {
+                let x1 = vec![0.0; x.nx() + 1];
+                x.set_states(&x1)
+            },
+            "fmi2SetContinuousStates: nx = …, but <FMU> has … continuous states",
+        ),
+        error(
+            Plant,
+            "`fmi2SetContinuousStates` with nx = 3 (ME)",
+            me_continuous_time,
+            |x| x.set_states(&[0.0; 3]),
+            "fmi2SetContinuousStates: nx = 3, but ScaraPlant has 4 continuous states",
+        ),
+        error(
+            Plant,
+            "`fmi2SetContinuousStates` with omega1 = NaN (ME)",
+            me_continuous_time,
+            |x| {
+                let mut s = x.states();
+                s[2] = f64::NAN;
+                x.set_states(&s)
+            },
+            "fmi2SetContinuousStates: x[2] = NaN is not finite (continuous state omega1)",
+        ),
+        error(
+            Plant,
+            "`fmi2SetContinuousStates` with theta2 = -inf (ME)",
+            me_continuous_time,
+            |x| {
+                let mut s = x.states();
+                s[1] = f64::NEG_INFINITY;
+                x.set_states(&s)
+            },
+            "fmi2SetContinuousStates: x[1] = -inf is not finite (continuous state theta2)",
+        ),
+        error(
+            Plant,
+            "`fmi2SetContinuousStates` with x = NULL, nx = 4 (ME)",
+            me_continuous_time,
+            |x| x.raw(Raw::SetContinuousStates { x: None, nx: 4 }),
+            "fmi2SetContinuousStates: x is NULL",
+        ),
+        error(
+            Plant,
+            "`fmi2GetDerivatives` with nx = 5 (ME)",
+            me_continuous_time,
+            |x| {
+                let mut dx = [0.0; 5];
+                x.raw(Raw::GetDerivatives {
+                    dx: Some(&mut dx),
+                    nx: 5,
+                })
+            },
+            "fmi2GetDerivatives: nx = 5, but ScaraPlant has 4 continuous states",
+        ),
+        error(
+            Plant,
+            "`fmi2GetDerivatives` with derivatives = NULL (ME)",
+            me_continuous_time,
+            |x| x.raw(Raw::GetDerivatives { dx: None, nx: 4 }),
+            "fmi2GetDerivatives: derivatives is NULL",
+        ),
+        error(
+            Plant,
+            "`fmi2GetContinuousStates` with nx = usize::MAX, x = NULL (ME)",
+            me_continuous_time,
+            |x| {
+                x.raw(Raw::GetContinuousStates {
+                    x: None,
+                    nx: usize::MAX,
+                })
+            },
+            "fmi2GetContinuousStates: nx = 18446744073709551615, but ScaraPlant has 4 \
+             continuous states",
+        ),
+        error(
+            All,
+            "`fmi2GetEventIndicators` with ni = 1 (ME)",
+            me_continuous_time,
+            |x| {
+                let mut z = [0.0];
+                x.raw(Raw::GetEventIndicators {
+                    z: Some(&mut z),
+                    ni: 1,
+                })
+            },
+            "fmi2GetEventIndicators: ni = 1, but <FMU> has no event indicators \
+             (numberOfEventIndicators = 0)",
+        ),
+        error(
+            All,
+            "`fmi2NewDiscreteStates` with fmi2EventInfo* = NULL (ME)",
+            me_event_mode,
+            |x| x.raw(Raw::NewDiscreteStates { info: None }),
+            "fmi2NewDiscreteStates: fmi2EventInfo is NULL",
+        ),
+        error(
+            All,
+            "`fmi2CompletedIntegratorStep` with enterEventMode = NULL (ME)",
+            me_continuous_time,
+            |x| {
+                let mut terminate = 0;
+                x.raw(Raw::CompletedIntegratorStep {
+                    no_set_prior: true,
+                    enter_event_mode: None,
+                    terminate: Some(&mut terminate),
+                })
+            },
+            "fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL",
+        ),
+        error(
+            All,
+            "`fmi2SetContinuousStates` in Event Mode (ME)",
+            me_event_mode,
+            |x| {
+                let s = vec![0.0; x.nx()];
+                x.set_states(&s)
+            },
+            "fmi2SetContinuousStates: illegal call sequence (state EventMode)",
+        ),
+        error(
+            All,
+            "`fmi2NewDiscreteStates` in Continuous-Time Mode (ME)",
+            me_continuous_time,
+            |x| {
+                let mut info = fmi2_loader::fmi2EventInfo {
+                    newDiscreteStatesNeeded: 0,
+                    terminateSimulation: 0,
+                    nominalsOfContinuousStatesChanged: 0,
+                    valuesOfContinuousStatesChanged: 0,
+                    nextEventTimeDefined: 0,
+                    nextEventTime: 0.0,
+                };
+                x.raw(Raw::NewDiscreteStates {
+                    info: Some(&mut info),
+                })
+            },
+            "fmi2NewDiscreteStates: illegal call sequence (state ContinuousTimeMode)",
+        ),
+        error(
+            All,
+            "`fmi2SetInteger` with nvr = 0 in Continuous-Time Mode (ME: Reals only)",
+            me_continuous_time,
+            |x| {
+                x.raw(Raw::SetInteger {
+                    vr: None,
+                    nvr: 0,
+                    value: None,
+                })
+            },
+            "fmi2SetInteger: illegal call sequence (state ContinuousTimeMode)",
+        ),
+        error(
+            All,
+            "`fmi2SetTime` in Initialization Mode (ME)",
+            |x| {
+                me_instantiated(x);
+                must(x.setup_experiment(0.0, Some(STOP)));
+                must(x.enter());
+            },
+            |x| x.set_time(0.0),
+            "fmi2SetTime: illegal call sequence (state InitializationMode)",
+        ),
+        error(
+            All,
+            "`fmi2DoStep` on a Model Exchange instance",
+            me_event_mode,
+            |x| x.step(0.0, H),
+            "fmi2DoStep: a Co-Simulation function, but this instance was instantiated as \
+             fmi2ModelExchange",
+        ),
+        error(
+            All,
+            "`fmi2GetRealStatus` on a Model Exchange instance",
+            me_stepped,
+            |x| x.real_status(fmi2LastSuccessfulTime).0,
+            "fmi2GetRealStatus: a Co-Simulation function, but this instance was instantiated as \
+             fmi2ModelExchange",
+        ),
+        error(
+            All,
+            "`fmi2SetTime` on a Co-Simulation instance",
+            stepped,
+            |x| x.set_time(T_STEPPED),
+            "fmi2SetTime: a Model Exchange function, but this instance was instantiated as \
+             fmi2CoSimulation",
+        ),
+        error(
+            All,
+            "`fmi2EnterEventMode` on a Co-Simulation instance",
+            initialized,
+            |x| x.raw(Raw::EnterEventMode),
+            "fmi2EnterEventMode: a Model Exchange function, but this instance was instantiated \
+             as fmi2CoSimulation",
+        ),
+        error(
+            All,
+            "`fmi2DeSerializeFMUstate` of a Model Exchange state into a Co-Simulation instance",
+            with_me_state,
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: it was taken from a Model \
+             Exchange instance, this one is Co-Simulation",
+        )
+        .check(slot_stays_null),
+        error(
+            All,
+            "`fmi2DeSerializeFMUstate` of a Co-Simulation state into a Model Exchange instance",
+            with_cs_state,
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: it was taken from a \
+             Co-Simulation instance, this one is Model Exchange",
+        )
+        .check(slot_stays_null),
         // Set permissions
         error(
             Plant,
@@ -1846,19 +2260,49 @@ fn cases() -> Vec<Case> {
             },
             deserialize_bytes,
             "fmi2DeSerializeFMUstate: invalid serialized FMU state: serialized FMU state format \
-             version 9 is not supported (expected 2)",
+             version 9 is not supported (expected 3)",
         )
+        .check(slot_stays_null),
+        error(
+            All,
+            "`fmi2DeSerializeFMUstate`: interface (fmi2Type) 9, checksum recomputed",
+            |x| {
+                serialized(x);
+                // Payload: the interface first (fmi2ModelExchange 0, fmi2CoSimulation 1).
+                x.bytes[HEADER] = 9;
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: invalid interface 9 for <FMU>",
+        )
+        .stores_nothing(&[WATCHED])
         .check(slot_stays_null),
         error(
             All,
             "`fmi2DeSerializeFMUstate`: lifecycle state 9, checksum recomputed",
             |x| {
                 serialized(x);
-                x.bytes[HEADER] = 9;
+                x.bytes[HEADER + 1] = 9;
                 x.bytes = with_checksum(std::mem::take(&mut x.bytes));
             },
             deserialize_bytes,
-            "fmi2DeSerializeFMUstate: invalid serialized FMU state: invalid lifecycle state 9",
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: invalid lifecycle state 9 for \
+             a Co-Simulation instance",
+        )
+        .stores_nothing(&[WATCHED])
+        .check(slot_stays_null),
+        error(
+            All,
+            "`fmi2DeSerializeFMUstate`: a Co-Simulation state in Event Mode (lifecycle 8), \
+             checksum recomputed",
+            |x| {
+                serialized(x);
+                x.bytes[HEADER + 1] = 8;
+                x.bytes = with_checksum(std::mem::take(&mut x.bytes));
+            },
+            deserialize_bytes,
+            "fmi2DeSerializeFMUstate: invalid serialized FMU state: invalid lifecycle state 8 for \
+             a Co-Simulation instance",
         )
         .check(slot_stays_null),
         error(
@@ -1866,9 +2310,9 @@ fn cases() -> Vec<Case> {
             "`fmi2DeSerializeFMUstate`: time = NaN, checksum recomputed",
             |x| {
                 serialized(x);
-                // Payload: state u8, start f64, stop defined u8, stop f64, tolerance defined
-                // u8, tolerance f64, then the time.
-                let at = HEADER + 1 + 8 + 1 + 8 + 1 + 8;
+                // Payload: interface u8, state u8, start f64, stop defined u8, stop f64,
+                // tolerance defined u8, tolerance f64, then the time.
+                let at = HEADER + 1 + 1 + 8 + 1 + 8 + 1 + 8;
                 x.bytes[at..at + 8].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
                 x.bytes = with_checksum(std::mem::take(&mut x.bytes));
             },
@@ -2159,6 +2603,9 @@ fn assert_logged(x: &Ctx<'_>, case: &Case, got: &[FmuMessage]) {
 
 /// In Error: Get*, the FMU-state functions and SetDebugLogging work, the rest is refused.
 fn assert_error_state_rules(x: &mut Ctx<'_>) {
+    if x.me {
+        return assert_me_error_state_rules(x);
+    }
     let ok = st(OK);
     let (vr, nvr) = (None, 0);
     let r = x.raw(Raw::GetReal {
@@ -2233,9 +2680,122 @@ fn assert_error_state_rules(x: &mut Ctx<'_>) {
     }
 }
 
+/// Model Exchange, in Error: the Get functions (Get*, GetContinuousStates, GetDerivatives,
+/// GetEventIndicators, GetNominalsOfContinuousStates), the FMU-state functions and
+/// SetDebugLogging work; SetReal, the lifecycle and the other ME calls are refused as illegal
+/// in Error.
+fn assert_me_error_state_rules(x: &mut Ctx<'_>) {
+    let ok = st(OK);
+    let r = x.raw(Raw::GetReal {
+        vr: None,
+        nvr: 0,
+        value: None,
+    });
+    assert_eq!(r, ok, "GetReal");
+    let n = x.nx();
+    let mut v = vec![0.0; n];
+    assert_eq!(
+        x.raw(Raw::GetContinuousStates {
+            x: Some(&mut v),
+            nx: n,
+        }),
+        ok,
+        "GetContinuousStates"
+    );
+    assert_eq!(
+        x.raw(Raw::GetDerivatives {
+            dx: Some(&mut v),
+            nx: n,
+        }),
+        ok,
+        "GetDerivatives"
+    );
+    assert_eq!(
+        x.raw(Raw::GetNominalsOfContinuousStates {
+            x: Some(&mut v),
+            nx: n,
+        }),
+        ok,
+        "GetNominalsOfContinuousStates"
+    );
+    assert_eq!(
+        x.raw(Raw::GetEventIndicators { z: None, ni: 0 }),
+        ok,
+        "GetEventIndicators"
+    );
+    let mut s: fmi2FMUstate = null_mut();
+    let r = x.raw(Raw::GetFmuState { slot: Some(&mut s) });
+    assert_eq!(r, ok, "GetFMUstate");
+    assert_eq!(x.raw(Raw::SetFmuState { state: s }), ok, "SetFMUstate");
+    let r = x.raw(Raw::FreeFmuState { slot: Some(&mut s) });
+    assert_eq!(r, ok, "FreeFMUstate");
+    let r = x.raw(Raw::SetDebugLogging {
+        on: true,
+        n: 0,
+        categories: None,
+    });
+    assert_eq!(r, ok, "SetDebugLogging");
+    take_messages(&x.name);
+    let refused: [(&str, Call); 9] = [
+        ("fmi2SetReal", |x| {
+            x.raw(Raw::SetReal {
+                vr: None,
+                nvr: 0,
+                value: None,
+            })
+        }),
+        ("fmi2SetupExperiment", |x| x.setup_experiment(0.0, None)),
+        ("fmi2ExitInitializationMode", |x| x.exit()),
+        ("fmi2Terminate", |x| x.terminate()),
+        ("fmi2SetTime", |x| x.set_time(T_STEPPED)),
+        ("fmi2SetContinuousStates", |x| {
+            let s = vec![0.0; x.nx()];
+            x.set_states(&s)
+        }),
+        ("fmi2EnterEventMode", |x| x.raw(Raw::EnterEventMode)),
+        ("fmi2EnterContinuousTimeMode", |x| {
+            x.raw(Raw::EnterContinuousTimeMode)
+        }),
+        ("fmi2CompletedIntegratorStep", |x| x.completed_step()),
+    ];
+    for (name, call) in refused {
+        assert_eq!(call(x), st(ERROR), "{name} in Error");
+        let log = take_messages(&x.name);
+        let want = format!("{name}: illegal call sequence (state Error)");
+        assert!(
+            log.iter().any(|m| m.text.contains(&want)),
+            "{want:?} not in{}",
+            show(&log)
+        );
+    }
+}
+
 /// `fmi2CancelStep` is never legal: it logs the state it was called in (then the instance is
-/// in Error).
+/// in Error). On a Model Exchange instance (where CancelStep is refused as a Co-Simulation
+/// function), an ME call illegal in the expected state does the same:
+/// `fmi2CompletedIntegratorStep` (legal in Continuous-Time Mode only) for Event Mode,
+/// `fmi2EnterContinuousTimeMode` (Event Mode only) otherwise.
 fn assert_state(x: &mut Ctx<'_>, state: &str) {
+    if x.me {
+        take_messages(&x.name);
+        let (name, got) = if state == "EventMode" {
+            ("fmi2CompletedIntegratorStep", x.completed_step())
+        } else {
+            (
+                "fmi2EnterContinuousTimeMode",
+                x.raw(Raw::EnterContinuousTimeMode),
+            )
+        };
+        assert_eq!(got, st(ERROR), "{name}");
+        let log = take_messages(&x.name);
+        let want = format!("{name}: illegal call sequence (state {state})");
+        assert!(
+            log.iter().any(|m| m.text.contains(&want)),
+            "expected state {state}:{}",
+            show(&log)
+        );
+        return;
+    }
     take_messages(&x.name);
     assert_eq!(x.cancel_step(), st(ERROR), "CancelStep");
     let log = take_messages(&x.name);
@@ -2247,10 +2807,15 @@ fn assert_state(x: &mut Ctx<'_>, state: &str) {
     );
 }
 
-/// Reset recovers the instance: a normal initialization and step work.
+/// Reset recovers the instance: a normal initialization and step work (on a Model Exchange
+/// instance an ME master's run).
 fn assert_recovers(x: &mut Ctx<'_>) {
     assert_eq!(x.reset(), st(OK), "Reset");
-    x.run(0.01);
+    if x.me {
+        x.run_me(0.01);
+    } else {
+        x.run(0.01);
+    }
     let watched = x.lib().watched.clone();
     assert_eq!(x.read(&watched).len(), watched.len());
 }

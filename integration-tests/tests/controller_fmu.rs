@@ -177,14 +177,15 @@ fn assert_starts_match_xml(s: &mut Slave, vars: &[XmlVariable]) -> usize {
 fn start_values_of_the_xml_are_the_binary_defaults() {
     let fmu = controller();
     let vars = fmu.xml_variables().unwrap();
-    assert_eq!(vars.len(), 42);
+    assert_eq!(vars.len(), 43);
     let mut s = fmu.instantiate("starts").unwrap();
     s.setup_experiment(None, 0.0, None).unwrap();
     s.enter_initialization_mode().unwrap();
-    // 4 inputs and 29 parameters, of them 7 Integers (the switches mode, structure,
-    // reference, master_delay, master_algorithm and the orders n1, n2) and no Enumeration
-    // (several co-simulation engines ignore FMI 2.0 enumerations).
-    assert_eq!(assert_starts_match_xml(&mut s, vars), 33);
+    // 4 inputs and 30 parameters (`sample_period` the Model Exchange one), of them 7
+    // Integers (the switches mode, structure, reference, master_delay, master_algorithm and
+    // the orders n1, n2) and no Enumeration (several co-simulation engines ignore FMI 2.0
+    // enumerations).
+    assert_eq!(assert_starts_match_xml(&mut s, vars), 34);
     let count = |k: VarKind| {
         vars.iter()
             .filter(|v| v.kind == k && v.start().is_some())
@@ -546,7 +547,7 @@ fn reset_restores_start_values_and_reruns_bit_identically() {
         s.reset().unwrap();
         s.setup_experiment(None, 0.0, None).unwrap();
         s.enter_initialization_mode().unwrap();
-        assert_eq!(assert_starts_match_xml(&mut s, vars), 33, "{name}");
+        assert_eq!(assert_starts_match_xml(&mut s, vars), 34, "{name}");
         s.exit_initialization_mode().unwrap();
         let defaults = drive(&mut s, 0, 300);
         assert_bit_identical(

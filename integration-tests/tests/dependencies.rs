@@ -7,8 +7,10 @@
 //! of its list only. The knowns of `<Outputs>` are the inputs (at a communication point, CS
 //! without directional derivatives), with any `dependenciesKind`; those of
 //! `<InitialUnknowns>` (exactly the outputs with `initial` approx or calculated and the
-//! calculated parameters) are the inputs and the variables with `initial="exact"` (in
-//! Initialization Mode), with the kinds `dependent` and `constant` only.
+//! calculated parameters, and with Model Exchange the calculated state derivatives) are the
+//! inputs and the variables with `initial="exact"` (in Initialization Mode), with the kinds
+//! `dependent` and `constant` only; those of `<Derivatives>` (Model Exchange: exactly the
+//! variables with a `derivative` attribute) are the inputs and the continuous states.
 //!
 //! The probe, per FMU, at each operating point of [`scenario`] (parameter sets and start
 //! times chosen so that no dependency hides behind a zero partial derivative at one point):
@@ -23,6 +25,9 @@
 //!   points of the run, once the inputs are set, the state is saved; for every input it is
 //!   restored, the input perturbed, and every output read, without a step. Then the state is
 //!   restored and the run goes on, so the probe changes nothing of the run.
+//! - **Continuous-Time Mode** (Model Exchange, FMUs with states): at each operating point and
+//!   a few states around its start state, every state (`fmi2SetContinuousStates`) and every
+//!   input perturbed in turn, every derivative read (`fmi2GetDerivatives`).
 //!
 //! A reading changed if `|Δ| > 1e-7 s`, stayed the same if `|Δ| <= 1e-12 s`, with `s` the
 //! larger magnitude of the two readings (at least `1e-6` of the largest magnitude the
@@ -71,6 +76,9 @@ struct Var {
     start: Option<f64>,
     min: Option<f64>,
     max: Option<f64>,
+    /// `derivative`: the position of the state this variable is the derivative of (Model
+    /// Exchange).
+    derivative: Option<usize>,
 }
 
 impl Var {
@@ -110,6 +118,8 @@ impl Unknown {
 struct Description {
     vars: Vec<Var>,
     outputs: Vec<Unknown>,
+    /// `<Derivatives>` (Model Exchange).
+    derivatives: Vec<Unknown>,
     initial_unknowns: Vec<Unknown>,
 }
 
@@ -148,12 +158,16 @@ fn description(fmu: &Fmu) -> Description {
                 },
                 min: num("min"),
                 max: num("max"),
+                derivative: v
+                    .type_attributes
+                    .get("derivative")
+                    .map(|i| i.parse::<usize>().unwrap() - 1),
             }
         })
         .collect();
     let xml = fmu.model_description_xml().unwrap();
     let mut reader = Reader::from_str(&xml);
-    let (mut outputs, mut initial_unknowns) = (Vec::new(), Vec::new());
+    let (mut outputs, mut derivatives, mut initial_unknowns) = (Vec::new(), Vec::new(), Vec::new());
     let mut list = "";
     loop {
         match reader.read_event().unwrap() {
@@ -184,6 +198,7 @@ fn description(fmu: &Fmu) -> Description {
                         };
                         match list {
                             "Outputs" => outputs.push(u),
+                            "Derivatives" => derivatives.push(u),
                             "InitialUnknowns" => initial_unknowns.push(u),
                             other => panic!("{}: <Unknown> in <{other}>", fmu.model_identifier()),
                         }
@@ -198,6 +213,7 @@ fn description(fmu: &Fmu) -> Description {
     Description {
         vars,
         outputs,
+        derivatives,
         initial_unknowns,
     }
 }
@@ -213,14 +229,25 @@ fn rule_problems(id: &str, md: &Description) -> Vec<String> {
     if outputs != expected_outputs {
         problems.push(format!("{id}: <Outputs> {outputs:?} are not the outputs"));
     }
+    // With Model Exchange also the calculated state derivatives (the states are outputs).
     let expected_initial: Vec<usize> = (0..vars.len())
         .filter(|&i| {
             let v = &vars[i];
-            (v.causality == "output"
-                && matches!(v.initial.as_deref(), Some("approx" | "calculated")))
+            let calculated = matches!(v.initial.as_deref(), Some("approx" | "calculated"));
+            ((v.causality == "output" || v.derivative.is_some()) && calculated)
                 || v.causality == "calculatedParameter"
         })
         .collect();
+    // <Derivatives> lists exactly the variables with a `derivative` attribute, in order.
+    let expected_derivatives: Vec<usize> = (0..vars.len())
+        .filter(|&i| vars[i].derivative.is_some())
+        .collect();
+    let derivatives: Vec<usize> = md.derivatives.iter().map(|u| u.var).collect();
+    if derivatives != expected_derivatives {
+        problems.push(format!(
+            "{id}: <Derivatives> {derivatives:?} are not the derivative variables"
+        ));
+    }
     let initial: Vec<usize> = md.initial_unknowns.iter().map(|u| u.var).collect();
     if initial != expected_initial {
         problems.push(format!(
@@ -228,8 +255,10 @@ fn rule_problems(id: &str, md: &Description) -> Vec<String> {
              parameters {expected_initial:?}"
         ));
     }
+    let states: Vec<usize> = vars.iter().filter_map(|v| v.derivative).collect();
     for (list, unknowns) in [
         ("Outputs", &md.outputs),
+        ("Derivatives", &md.derivatives),
         ("InitialUnknowns", &md.initial_unknowns),
     ] {
         for u in unknowns {
@@ -248,6 +277,8 @@ fn rule_problems(id: &str, md: &Description) -> Vec<String> {
             for &d in deps {
                 let known = match list {
                     "Outputs" => vars[d].is_input(),
+                    // §2.2.8 (ME): the inputs and the continuous states.
+                    "Derivatives" => vars[d].is_input() || states.contains(&d),
                     _ => vars[d].is_input() || vars[d].is_exact(),
                 };
                 if !known {
@@ -263,7 +294,9 @@ fn rule_problems(id: &str, md: &Description) -> Vec<String> {
                 ));
             }
             let allowed: &[&str] = match list {
-                "Outputs" => &["dependent", "constant", "fixed", "tunable", "discrete"],
+                "Outputs" | "Derivatives" => {
+                    &["dependent", "constant", "fixed", "tunable", "discrete"]
+                }
                 _ => &["dependent", "constant"],
             };
             for k in kinds {
@@ -556,14 +589,19 @@ impl Inst {
     }
 
     fn set(&mut self, v: &Var, value: f64) {
+        Inst::set_on(&mut self.0, v, value);
+    }
+
+    /// Sets `v` on any instance (also a Model Exchange one).
+    fn set_on(i: &mut Instance, v: &Var, value: f64) {
         let vr = [v.vr];
         let what = format!("setting `{}` = {value}", v.name);
         match v.kind {
-            VarKind::Real => must(self.0.set_real(&vr, &[value]), &what),
+            VarKind::Real => must(i.set_real(&vr, &[value]), &what),
             VarKind::Integer | VarKind::Enumeration => {
                 let x = value as i32;
                 assert_eq!(f64::from(x), value, "`{}`: not an Integer", v.name);
-                must(self.0.set_integer(&vr, &[x]), &what);
+                must(i.set_integer(&vr, &[x]), &what);
             }
             k => panic!("`{}`: cannot set {k:?}", v.name),
         }
@@ -757,6 +795,107 @@ fn probe_steps(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
     out
 }
 
+/// State offsets (added to the start state of each operating point) at which the
+/// `<Derivatives>` probe runs: at rest, and moving with the links apart, so that no
+/// dependency hides behind `θ2 = θ1` or `ω = 0`.
+const STATE_OFFSETS: [[f64; 4]; 3] = [[0.0; 4], [0.3, -0.8, 1.5, -2.0], [-1.1, 0.4, -0.7, 0.9]];
+
+/// The `<Derivatives>` probe (Model Exchange): an instance in Continuous-Time Mode at each
+/// operating point and state of [`STATE_OFFSETS`], with its inputs at the start time; every
+/// known (each continuous state through `fmi2SetContinuousStates`, each input) perturbed in
+/// turn from that point, every derivative read with `fmi2GetDerivatives`.
+fn probe_derivatives(lib: &Lib, md: &Description, sc: &Scenario) -> Probed {
+    let mut out = Probed::default();
+    let states: Vec<usize> = md
+        .derivatives
+        .iter()
+        .filter_map(|u| md.vars[u.var].derivative)
+        .collect();
+    let unknowns: Vec<usize> = md.derivatives.iter().map(|u| u.var).collect();
+    let inputs: Vec<usize> = (0..md.vars.len())
+        .filter(|&k| md.vars[k].is_input())
+        .collect();
+    let n = states.len();
+    for p in &sc.points {
+        let args = InstantiateArgs {
+            name: "derivatives probe",
+            guid: &lib.guid,
+            resource_location: Some(&lib.uri),
+            visible: false,
+            logging_on: false,
+        };
+        let mut i = must(
+            lib.lib.instantiate_me(&args),
+            "instantiating for Model Exchange",
+        );
+        must(i.setup_experiment(None, p.start_time, None), "setting up");
+        for &(name, value) in p.params {
+            let v = md.vars.iter().find(|v| v.name == name).unwrap();
+            Inst::set_on(&mut i, v, value);
+        }
+        must(i.enter_initialization_mode(), "entering initialization");
+        let u: Vec<f64> = inputs
+            .iter()
+            .map(|&k| (sc.inputs)(&md.vars[k].name, p.start_time))
+            .collect();
+        for (&k, &x) in inputs.iter().zip(&u) {
+            Inst::set_on(&mut i, &md.vars[k], x);
+        }
+        must(i.exit_initialization_mode(), "exiting initialization");
+        must(
+            i.enter_continuous_time_mode(),
+            "entering continuous-time mode",
+        );
+        let mut x0 = vec![0.0; n];
+        must(i.get_continuous_states(&mut x0), "reading the states");
+        for offset in STATE_OFFSETS {
+            let x: Vec<f64> = x0.iter().zip(offset).map(|(a, b)| a + b).collect();
+            let read = |i: &mut Instance, x: &[f64]| -> Vec<f64> {
+                must(i.set_continuous_states(x), "setting the states");
+                let mut dx = vec![f64::NAN; n];
+                must(i.get_derivatives(&mut dx), "reading the derivatives");
+                dx
+            };
+            let before = read(&mut i, &x);
+            let push = |out: &mut Probed, known: usize, after: &[f64], dk: f64| {
+                for (m, &unknown) in unknowns.iter().enumerate() {
+                    out.readings.push(Reading {
+                        point: format!("{}, x = {x:?}", p.name),
+                        known,
+                        unknown,
+                        before: before[m],
+                        after: after[m],
+                        dk,
+                    });
+                }
+            };
+            for (j, &k) in states.iter().enumerate() {
+                for y in perturbed(&md.vars[k], x[j]) {
+                    let mut xp = x.clone();
+                    xp[j] = y;
+                    let after = read(&mut i, &xp);
+                    push(&mut out, k, &after, y - x[j]);
+                }
+            }
+            for (&k, &value) in inputs.iter().zip(&u) {
+                for y in perturbed(&md.vars[k], value) {
+                    Inst::set_on(&mut i, &md.vars[k], y);
+                    let after = read(&mut i, &x);
+                    Inst::set_on(&mut i, &md.vars[k], value);
+                    push(&mut out, k, &after, y - value);
+                }
+            }
+            assert_eq!(
+                read(&mut i, &x),
+                before,
+                "{}: the probe left nothing behind",
+                p.name
+            );
+        }
+    }
+    out
+}
+
 /// What the readings of one unknown after perturbing one known showed.
 #[derive(Debug, Default)]
 struct Seen {
@@ -894,8 +1033,9 @@ fn judge(
     (problems, summary)
 }
 
-/// Every FMU's declared `<Outputs>` and `<InitialUnknowns>` dependencies follow FMI 2.0's
-/// rules and are exactly what the finite-difference probe of its binary finds.
+/// Every FMU's declared `<Outputs>`, `<Derivatives>` and `<InitialUnknowns>` dependencies
+/// follow FMI 2.0's rules and are exactly what the finite-difference probe of its binary
+/// finds.
 #[test]
 fn declared_dependencies_are_exactly_the_probed_ones() {
     let mut problems = Vec::new();
@@ -912,6 +1052,12 @@ fn declared_dependencies_are_exactly_the_probed_ones() {
         let (p, summary) = judge(f.id(), "Outputs", &md, &md.outputs, &steps);
         eprintln!("{summary}");
         problems.extend(p);
+        if !md.derivatives.is_empty() {
+            let derivatives = probe_derivatives(&lib, &md, &sc);
+            let (p, summary) = judge(f.id(), "Derivatives", &md, &md.derivatives, &derivatives);
+            eprintln!("{summary}");
+            problems.extend(p);
+        }
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

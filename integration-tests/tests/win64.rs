@@ -1,12 +1,12 @@
 //! The win64 DLLs in the packaged archives, read as PE files (the `object` crate): each
-//! archive carries both platforms; each DLL exports exactly the 34 `fmi2*` functions, imports
+//! archive carries both platforms; each DLL exports exactly the FMI 2.0 functions of its
+//! interfaces (34 for Co-Simulation, 44 with Model Exchange), imports
 //! only DLLs that every Windows 10+ system has (no MinGW runtime DLL), and carries neither a
 //! build time nor a path of the machine that built it (so the archive is reproducible).
 //! Running the DLLs is the Wine stage of `cargo xtask test` (`scara-abi-master/`).
 
 use std::{env, io::Read, path::PathBuf};
 
-use integration_tests::archive::FMI2_FUNCTIONS;
 use object::{LittleEndian as LE, Object, read::pe::PeFile64};
 use scara_master::archive::{self, FMUS};
 
@@ -54,10 +54,14 @@ fn every_archive_carries_linux64_and_win64() {
 }
 
 #[test]
-fn dlls_export_exactly_the_34_functions() {
-    let mut want: Vec<&str> = FMI2_FUNCTIONS.to_vec();
-    want.sort_unstable();
+fn dlls_export_exactly_the_fmi2_functions() {
     for p in FMUS {
+        // 34, or 44 for an archive with <ModelExchange> (`archive::expected_exports`).
+        let want = integration_tests::archive::expected_exports(
+            scara_master::Fmu::packaged(p.id())
+                .unwrap()
+                .has_model_exchange(),
+        );
         let bytes = dll(p.id());
         let pe = PeFile64::parse(&*bytes).unwrap();
         let mut exported: Vec<String> = pe

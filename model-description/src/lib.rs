@@ -241,6 +241,11 @@ pub struct Variable {
     /// parameters): the inputs and `initial = "exact"` variables they depend on in
     /// Initialization Mode (`<ModelStructure><InitialUnknowns>`; [`Dependencies`]).
     pub initial_dependencies: Dependencies,
+    /// For the derivative of a continuous state (Model Exchange): the value reference of that
+    /// state (the `derivative` attribute names its 1-based index). Its
+    /// [`Variable::dependencies`] are then the states and inputs it depends on in
+    /// `<ModelStructure><Derivatives>`.
+    pub derivative: Option<u32>,
 }
 
 /// Row constructors for the FMUs' variable tables. Each sets `value_reference: 0` (the
@@ -263,6 +268,7 @@ impl Variable {
             ty,
             dependencies: Dependencies::NotListed,
             initial_dependencies: Dependencies::NotListed,
+            derivative: None,
         }
     }
 
@@ -319,6 +325,31 @@ impl Variable {
         max: i32,
     ) -> Variable {
         Variable::parameter(name, description, VarType::integer(start, min, max))
+    }
+
+    /// The derivative of the continuous state with value reference `state` (Model Exchange): a
+    /// local continuous Real the model calculates (`initial = "calculated"`, no start), with
+    /// its `<ModelStructure><Derivatives>` dependencies `dependencies` (states and inputs) and
+    /// its `<InitialUnknowns>` dependencies `initial_dependencies`.
+    pub const fn derivative_of(
+        state: u32,
+        name: &'static str,
+        description: &'static str,
+        unit: &'static str,
+        dependencies: Dependencies,
+        initial_dependencies: Dependencies,
+    ) -> Variable {
+        Variable {
+            initial: Some(Initial::Calculated),
+            dependencies,
+            initial_dependencies,
+            derivative: Some(state),
+            ..Variable::new(
+                name,
+                description,
+                VarType::real(None, Some(unit), None, None),
+            )
+        }
     }
 
     /// The same variable with the given `<ModelStructure><Outputs>` dependencies.
@@ -629,6 +660,11 @@ pub struct ModelInfo {
     pub units: &'static [Unit],
     /// All variables, in the order of `<ModelVariables>` (1-based index = position + 1).
     pub variables: &'static [Variable],
+    /// Whether the FMU also implements Model Exchange (`<ModelExchange>` beside
+    /// `<CoSimulation>`, the same `modelIdentifier` and binary, the 44 functions of FMI 2.0
+    /// ME and CS). Its continuous states are the variables the [`Variable::derivative`] rows
+    /// name, in the order of those rows.
+    pub model_exchange: bool,
 }
 
 impl ModelInfo {
@@ -656,6 +692,26 @@ impl ModelInfo {
     /// The enumeration type called `name`, if any.
     pub fn enum_type(&self, name: &str) -> Option<&'static EnumType> {
         self.enum_types.iter().find(|t| t.name == name)
+    }
+
+    /// The continuous states (Model Exchange): the value references named by the
+    /// [`Variable::derivative`] rows, in the order of those rows (the order of
+    /// `<Derivatives>`, hence of `fmi2GetContinuousStates`).
+    pub fn states(&self) -> impl Iterator<Item = u32> + '_ {
+        self.variables.iter().filter_map(|v| v.derivative)
+    }
+
+    /// The number of continuous states: how many rows are a [`Variable::derivative`].
+    pub const fn number_of_states(&self) -> usize {
+        let mut n = 0;
+        let mut i = 0;
+        while i < self.variables.len() {
+            if self.variables[i].derivative.is_some() {
+                n += 1;
+            }
+            i += 1;
+        }
+        n
     }
 
     /// 1-based `<ScalarVariable>` index of the variable with value reference `vr`.
@@ -759,4 +815,6 @@ pub mod capabilities {
     pub const CAN_GET_AND_SET_FMU_STATE: bool = true;
     pub const CAN_SERIALIZE_FMU_STATE: bool = true;
     pub const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = false;
+    /// `<ModelExchange completedIntegratorStepNotNeeded>`: no model needs the call.
+    pub const COMPLETED_INTEGRATOR_STEP_NOT_NEEDED: bool = true;
 }

@@ -15,6 +15,12 @@ pub const RAD_PER_S: Unit = Unit::new("rad/s")
     .s(-1)
     .rad(1)
     .display_units(&[DisplayUnit::new("deg/s", DEG_PER_RAD)]);
+/// Radian per second squared (an angular acceleration), displayed in degrees per second
+/// squared.
+pub const RAD_PER_S2: Unit = Unit::new("rad/s2")
+    .s(-2)
+    .rad(1)
+    .display_units(&[DisplayUnit::new("deg/s2", DEG_PER_RAD)]);
 /// Metre, displayed in millimetres.
 pub const M: Unit = Unit::new("m")
     .m(1)
@@ -44,6 +50,7 @@ pub const ALL: &[Unit] = &[
     S,
     RAD,
     RAD_PER_S,
+    RAD_PER_S2,
     M,
     KG,
     N_M,

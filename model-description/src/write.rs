@@ -27,7 +27,8 @@ const DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant", "fixed", "tunable
 /// only for Real unknowns).
 const INITIAL_DEPENDENCIES_KINDS: &[&str] = &["dependent", "constant"];
 
-/// Renders the complete `modelDescription.xml` of a Co-Simulation-only FMU.
+/// Renders the complete `modelDescription.xml` of a Co-Simulation FMU, with `<ModelExchange>`
+/// too when [`ModelInfo::model_exchange`] says so.
 ///
 /// Call [`check`] first: the writer does not judge the table, it only renders it.
 ///
@@ -199,9 +200,12 @@ fn write_document(w: &mut Xml, info: &ModelInfo, generation_tool: &str) -> io::R
     root.push(("variableNamingConvention", "flat".to_owned()));
     root.push(("numberOfEventIndicators", "0".to_owned()));
 
-    // Children in XSD order (§10): CoSimulation, UnitDefinitions, TypeDefinitions,
+    // Children in XSD order (§10): ModelExchange, CoSimulation, UnitDefinitions, TypeDefinitions,
     // LogCategories, DefaultExperiment, ModelVariables, ModelStructure.
     element(w, "fmiModelDescription", &root, |w| {
+        if info.model_exchange {
+            write_model_exchange(w, info)?;
+        }
         write_co_simulation(w, info)?;
         write_unit_definitions(w, info)?;
         write_type_definitions(w, info)?;
@@ -244,6 +248,34 @@ fn write_co_simulation(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
         ),
     ];
     empty(w, "CoSimulation", &attrs)
+}
+
+/// `<ModelExchange>` (FMI 2.0 §3.3): the same `modelIdentifier` (one binary serves both
+/// interfaces), the flags the export layer implements; no event indicators (time events only).
+fn write_model_exchange(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
+    use capabilities::*;
+    let attrs: Attrs = vec![
+        ("modelIdentifier", info.model_identifier.to_owned()),
+        (
+            "completedIntegratorStepNotNeeded",
+            bool_str(COMPLETED_INTEGRATOR_STEP_NOT_NEEDED),
+        ),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            bool_str(CAN_BE_INSTANTIATED_ONLY_ONCE_PER_PROCESS),
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            bool_str(CAN_NOT_USE_MEMORY_MANAGEMENT_FUNCTIONS),
+        ),
+        ("canGetAndSetFMUstate", bool_str(CAN_GET_AND_SET_FMU_STATE)),
+        ("canSerializeFMUstate", bool_str(CAN_SERIALIZE_FMU_STATE)),
+        (
+            "providesDirectionalDerivative",
+            bool_str(PROVIDES_DIRECTIONAL_DERIVATIVE),
+        ),
+    ];
+    empty(w, "ModelExchange", &attrs)
 }
 
 fn write_unit_definitions(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
@@ -324,13 +356,19 @@ fn write_default_experiment(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
 fn write_model_variables(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     element(w, "ModelVariables", &vec![], |w| {
         for v in info.variables {
-            write_scalar_variable(w, v)?;
+            // `derivative` names the state by its 1-based index (§2.2.7).
+            let state = v.derivative.map(|vr| {
+                info.index_of(vr).unwrap_or_else(|| {
+                    panic!("{}: no state has value reference {vr}", info.model_name)
+                })
+            });
+            write_scalar_variable(w, v, state)?;
         }
         Ok(())
     })
 }
 
-fn write_scalar_variable(w: &mut Xml, v: &Variable) -> io::Result<()> {
+fn write_scalar_variable(w: &mut Xml, v: &Variable, state: Option<usize>) -> io::Result<()> {
     // §10: causality, variability (continuous is the default, so always written) and initial
     // are explicit. §11: no other attribute and no <Annotations> child.
     let mut attrs = vec![
@@ -363,6 +401,7 @@ fn write_scalar_variable(w: &mut Xml, v: &Variable) -> io::Result<()> {
                 a.extend(min.map(|x| ("min", format_f64(x))));
                 a.extend(max.map(|x| ("max", format_f64(x))));
                 a.extend(start.map(|x| ("start", format_f64(x))));
+                a.extend(state.map(|i| ("derivative", i.to_string())));
                 "Real"
             }
             VarType::Integer { start, min, max } => {
@@ -399,15 +438,25 @@ fn write_model_structure(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
         .map(|(i, v)| unknown_attrs(info, i, v.dependencies))
         .collect();
 
+    // §3.3 / §2.2.8: <Derivatives> lists every state derivative (in the order that defines
+    // the state vector), each with the states and inputs it depends on.
+    let derivatives: Vec<Attrs> = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.derivative.is_some())
+        .map(|(i, v)| unknown_attrs(info, i, v.dependencies))
+        .collect();
+
     // §10: <InitialUnknowns> lists exactly the approx/calculated outputs and the
-    // calculatedParameters (no <Derivatives> in CS), sorted by index, each with the knowns it
-    // depends on in Initialization Mode, and is omitted when empty (the XSD forbids an empty
-    // element).
+    // calculatedParameters, and with Model Exchange the calculated state derivatives (the
+    // states here are outputs), sorted by index, each with the knowns it depends on in
+    // Initialization Mode, and is omitted when empty (the XSD forbids an empty element).
     let initial_unknowns: Vec<Attrs> = info
         .variables
         .iter()
         .enumerate()
-        .filter(|(_, v)| is_initial_unknown(v))
+        .filter(|(_, v)| is_initial_unknown(info, v))
         .map(|(i, v)| unknown_attrs(info, i, v.initial_dependencies))
         .collect();
 
@@ -422,11 +471,12 @@ fn write_model_structure(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
             Ok(())
         })
     };
-    if outputs.is_empty() && initial_unknowns.is_empty() {
+    if outputs.is_empty() && derivatives.is_empty() && initial_unknowns.is_empty() {
         return empty(w, "ModelStructure", &vec![]);
     }
     element(w, "ModelStructure", &vec![], |w| {
         write_list(w, "Outputs", &outputs)?;
+        write_list(w, "Derivatives", &derivatives)?;
         write_list(w, "InitialUnknowns", &initial_unknowns)
     })
 }
@@ -460,8 +510,14 @@ fn unknown_attrs(info: &ModelInfo, i: usize, deps: Dependencies) -> Attrs {
     attrs
 }
 
-/// True if `v` belongs in `<InitialUnknowns>` of a CS FMU without `<Derivatives>` (§10).
-pub fn is_initial_unknown(v: &Variable) -> bool {
+/// True if `v` (a variable of `info`) belongs in `<InitialUnknowns>` (§10): an
+/// approx/calculated output, a calculated parameter, and with Model Exchange an
+/// approx/calculated continuous state or state derivative.
+pub fn is_initial_unknown(info: &ModelInfo, v: &Variable) -> bool {
+    let state = info.model_exchange && info.states().any(|s| s == v.value_reference);
+    if v.derivative.is_some() || state {
+        return matches!(v.initial, Some(Initial::Approx | Initial::Calculated));
+    }
     match v.causality {
         Causality::Output => matches!(v.initial, Some(Initial::Approx | Initial::Calculated)),
         Causality::CalculatedParameter => true,
@@ -800,8 +856,43 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
         },
     }
 
+    // A state derivative (Model Exchange, §2.2.7): of an existing continuous Real state, in an
+    // FMU that declares <ModelExchange>, itself a continuous Real.
+    if let Some(state) = v.derivative {
+        if !info.model_exchange {
+            errors.push("a state derivative needs model_exchange".to_owned());
+        }
+        if v.ty.base_type() != BaseType::Real || v.variability != Variability::Continuous {
+            errors.push("a state derivative must be a continuous Real".to_owned());
+        }
+        match info.variables.iter().find(|x| x.value_reference == state) {
+            None => errors.push(format!("derivative of unknown value reference {state}")),
+            Some(x)
+                if x.ty.base_type() != BaseType::Real
+                    || x.variability != Variability::Continuous =>
+            {
+                errors.push(format!(
+                    "derivative of `{}`, which is not a continuous Real",
+                    x.name
+                ));
+            }
+            Some(_) => {}
+        }
+        if info
+            .variables
+            .iter()
+            .filter(|x| x.derivative == Some(state))
+            .count()
+            > 1
+        {
+            errors.push(format!(
+                "value reference {state} has more than one derivative"
+            ));
+        }
+    }
+
     // The dependencies of <ModelStructure> (§10).
-    for list in [List::Outputs, List::InitialUnknowns] {
+    for list in [List::Outputs, List::Derivatives, List::InitialUnknowns] {
         check_dependencies(info, v, list, &mut errors);
     }
     errors
@@ -811,6 +902,7 @@ fn check_variable(info: &ModelInfo, v: &Variable) -> Vec<String> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum List {
     Outputs,
+    Derivatives,
     InitialUnknowns,
 }
 
@@ -819,14 +911,23 @@ enum List {
 /// the list allows.
 fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut Vec<String>) {
     let (deps, listed, what) = match list {
+        // A derivative's `dependencies` are its <Derivatives> entry (and it is no output).
+        List::Outputs if v.derivative.is_some() => {
+            if v.causality == Causality::Output {
+                errors.push("a state derivative cannot also be an output".to_owned());
+            }
+            return;
+        }
         List::Outputs => (
             v.dependencies,
             v.causality == Causality::Output,
             "dependencies",
         ),
+        List::Derivatives if v.derivative.is_none() => return,
+        List::Derivatives => (v.dependencies, true, "derivative dependencies"),
         List::InitialUnknowns => (
             v.initial_dependencies,
-            is_initial_unknown(v),
+            is_initial_unknown(info, v),
             "initial dependencies",
         ),
     };
@@ -834,7 +935,9 @@ fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut V
         (false, Dependencies::NotListed) => return,
         (false, _) => {
             errors.push(match list {
-                List::Outputs => "only outputs can have dependencies".to_owned(),
+                List::Outputs | List::Derivatives => {
+                    "only outputs and state derivatives can have dependencies".to_owned()
+                }
                 List::InitialUnknowns => "only initial unknowns (outputs with initial=approx \
                                           or calculated, calculated parameters) can have \
                                           initial dependencies"
@@ -858,7 +961,7 @@ fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut V
         ));
     }
     let kinds = match list {
-        List::Outputs => DEPENDENCIES_KINDS,
+        List::Outputs | List::Derivatives => DEPENDENCIES_KINDS,
         List::InitialUnknowns => INITIAL_DEPENDENCIES_KINDS,
     };
     if !kinds.contains(&kind) {
@@ -901,6 +1004,12 @@ fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut V
         };
         let known = match list {
             List::Outputs => matches!(dep.causality, Causality::Input | Causality::Independent),
+            // §2.2.8 (Model Exchange): the knowns of a derivative are the inputs, the
+            // continuous states and the independent variable.
+            List::Derivatives => {
+                matches!(dep.causality, Causality::Input | Causality::Independent)
+                    || info.states().any(|s| s == dep.value_reference)
+            }
             List::InitialUnknowns => {
                 matches!(dep.causality, Causality::Input | Causality::Independent)
                     || dep.initial == Some(Initial::Exact)
@@ -910,6 +1019,11 @@ fn check_dependencies(info: &ModelInfo, v: &Variable, list: List, errors: &mut V
             errors.push(match list {
                 List::Outputs => format!(
                     "depends on `{}`, which is not an input or the independent variable",
+                    dep.name
+                ),
+                List::Derivatives => format!(
+                    "derivative dependencies: depends on `{}`, which is not an input, a \
+                     continuous state or the independent variable",
                     dep.name
                 ),
                 List::InitialUnknowns => format!(

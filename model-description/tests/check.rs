@@ -36,7 +36,7 @@ fn the_toy_passes_check() {
 #[test]
 fn toy_xml_has_type_definitions_and_dependencies() {
     let xml = write::model_description_xml(&TOY, TOOL);
-    // Table order (1-based indices): u, y, k, g, c, x, step, z, v, n, mode, hold.
+    // Table order (1-based indices): u, y, k, g, c, x, step, z, v, n, mode, hold, der(x).
     for expected in [
         r#"(FMI &amp; &lt;XML&gt; edge cases)""#,
         "<TypeDefinitions>\n    <SimpleType name=\"Mode\" description=\"Integration method\">\n      \
@@ -48,13 +48,20 @@ fn toy_xml_has_type_definitions_and_dependencies() {
         // y = g x + v: direct feedthrough from v (index 9) only.
         r#"<Unknown index="2" dependencies="9" dependenciesKind="dependent"/>"#,
         r#"<Unknown index="8" dependencies=""/>"#,
-        // Only the calculated output and the calculatedParameter, sorted, with their knowns
-        // in Initialization Mode (inputs, initial="exact" variables: g and v; k and step);
+        // Only the calculated output, the calculatedParameter and (Model Exchange) the
+        // calculated state x and its derivative, sorted, with their knowns in Initialization
+        // Mode (inputs, initial="exact" variables: g and v; k and step; none: x starts at 0);
         // not the exact `z`.
         "<InitialUnknowns>\n      \
          <Unknown index=\"2\" dependencies=\"4 9\" dependenciesKind=\"dependent dependent\"/>\n      \
-         <Unknown index=\"5\" dependencies=\"3 7\" dependenciesKind=\"dependent dependent\"/>\n    \
-         </InitialUnknowns>",
+         <Unknown index=\"5\" dependencies=\"3 7\" dependenciesKind=\"dependent dependent\"/>\n      \
+         <Unknown index=\"6\" dependencies=\"\"/>\n      \
+         <Unknown index=\"13\" dependencies=\"1 3 12\" \
+         dependenciesKind=\"dependent dependent dependent\"/>\n    </InitialUnknowns>",
+        // Model Exchange: der(x) (index 13, the last row) of the state x (6) and the input u.
+        "<Derivatives>\n      \
+         <Unknown index=\"13\" dependencies=\"1 6\" dependenciesKind=\"dependent dependent\"/>\n    \
+         </Derivatives>",
     ] {
         assert!(xml.contains(expected), "missing {expected:?} in\n{xml}");
     }
@@ -123,7 +130,7 @@ fn check_rejects_a_duplicate_name_or_value_reference() {
         &info,
         "value reference 3 of base type Real is also used by `k`",
     );
-    // Value references only need to be unique per base type (the toy's `mode` shares 1 with `u`).
+    // Value references only need to be unique per base type (the toy's `mode` shares 9 with `z`).
     let info = with_variable(&TOY, "mode", |v| v.value_reference = 2);
     assert_eq!(write::check(&info), Ok(()));
 }
@@ -204,7 +211,10 @@ fn check_rejects_bad_values() {
     });
     assert_rejected(&info, "dependency on unknown value reference 99");
     let info = with_variable(&TOY, "u", |v| v.dependencies = Dependencies::None);
-    assert_rejected(&info, "only outputs can have dependencies");
+    assert_rejected(
+        &info,
+        "only outputs and state derivatives can have dependencies",
+    );
 }
 
 #[test]

@@ -31,6 +31,7 @@ fmi2_conformance::call_sequence_tests!(
     plant_fmu,
     info = &scara_plant::variables::PLANT,
     fuzz_target = "plant_calls",
+    model_exchange = true,
     options = Options {
         rules: &rules::PlantRules,
         ..Options::default()

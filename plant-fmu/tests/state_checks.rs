@@ -34,6 +34,7 @@ fmi2_conformance::state_check_tests!(
     model = ScaraPlant,
     running = running,
     refusals = plant_refusals(),
+    model_exchange = true,
 );
 
 /// Set up, initialized, a few steps with torques applied: a state with every part set.

@@ -1,8 +1,11 @@
 //! The co-simulation hot path of ScaraPlant allocates nothing.
 //!
 //! A counting `#[global_allocator]` (`fmi2_conformance::alloc_count`, wrapping `System`,
-//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts` and
-//! `generic_loop_allocates_nothing`, fmi2-conformance/src/scaffold.rs) counts, per thread and
+//! installed by `fmi2_conformance::zero_alloc_tests!` with the tests `the_counter_counts`,
+//! `generic_loop_allocates_nothing` and, for its Model Exchange interface,
+//! `model_exchange_loop_allocates_nothing` (SetTime, SetContinuousStates, GetDerivatives,
+//! CompletedIntegratorStep and the event iterations EnterEventMode, NewDiscreteStates,
+//! EnterContinuousTimeMode), fmi2-conformance/src/scaffold.rs) counts, per thread and
 //! only while armed, every `alloc`/`alloc_zeroed`/`realloc` and every `dealloc`. The FMU is driven
 //! through its real exported C functions (the `fmi2*` shims of `export_cosim!`, as an
 //! `Fmi2Api` table) in a master-like loop at h = 1 ms: `fmi2SetReal` of the two torques (the
@@ -30,7 +33,7 @@ use scara_reference::reference::{self, PAPER_MOTION};
 
 // The counting allocator, `instantiate` and the tests `the_counter_counts` and
 // `generic_loop_allocates_nothing` (fmi2-conformance/src/scaffold.rs).
-fmi2_conformance::zero_alloc_tests!(plant_fmu, info = &PLANT);
+fmi2_conformance::zero_alloc_tests!(plant_fmu, info = &PLANT, model_exchange = true);
 
 // ---------------------------------------------------------------------------------------
 // The test

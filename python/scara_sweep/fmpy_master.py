@@ -1,5 +1,5 @@
-"""The project's FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave``
-(docs/design/fmi2-export.md §13).
+"""The project's FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave``, and its Model Exchange
+loop on ``fmpy.fmi2.FMU2Model`` (docs/design/fmi2-export.md §13).
 
 It follows the design's master template: the FMU is loaded by name, parameters are set while
 Instantiated, the communication points are non-cumulative (``t_k = start + k*h``, never
@@ -25,6 +25,11 @@ references are looked up by name in each archive's modelDescription.xml.
   ``run_with_trajectory`` on ScaraTrajectory (``scara-master closed-loop --trajectory
   line|circle``: the controller's inputs set in Initialization Mode, ``TRAJECTORY_COLUMNS``).
   Both agree with the Rust master to rounding (in practice bit for bit).
+- ``Model`` wraps one Model Exchange instance; ``simulate_me`` runs a system through Model
+  Exchange (the plant's ODE integrated by SciPy's DOP853 between the time events of the
+  controller and the trajectory, the feedthrough resolved at each event); ``run_coupled_me``
+  and ``run_with_trajectory_me`` are it on ScaraRobot and ScaraTrajectory, row for row the
+  Gauss-Seidel runs above up to the integrator's tolerance (SciPy is imported only there).
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ import contextlib
 import math
 import shutil
 import time as _time
+from ctypes import POINTER, c_double
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Optional, Sequence, Union
@@ -40,7 +46,7 @@ from typing import Callable, Iterable, Mapping, Optional, Sequence, Union
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException  # noqa: F401  (re-exported for the tests)
-from fmpy.fmi2 import FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
+from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
 
 from . import system as systems
 from .system import System
@@ -67,17 +73,31 @@ INITIALIZATIONS = ("none", "jacobi", "zero")
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
 
-def load(path, name, unzipdir=None):
-    """The design's ``load``: an un-instantiated ``FMU2Slave`` and ``{name: valueReference}``.
+#: The FMI 2.0 interfaces ``load`` instantiates: Co-Simulation (``FMU2Slave``) and Model
+#: Exchange (``FMU2Model``).
+INTERFACES = ("cs", "me")
+
+
+def load(path, name, unzipdir=None, interface="cs"):
+    """The design's ``load``: an un-instantiated ``FMU2Slave`` (``interface="cs"``) or
+    ``FMU2Model`` (``"me"``: the archive's ``<ModelExchange>``; ``ValueError`` if it has none)
+    and ``{name: valueReference}``.
 
     ``unzipdir=None`` extracts into a fresh temporary directory (the caller removes it);
     a directory whose name has a space exercises the ``%20`` in the resource URI.
     """
+    if interface not in INTERFACES:
+        raise ValueError(f"interface {interface!r}: expected one of {INTERFACES}")
     md = read_model_description(str(path))
-    slave = FMU2Slave(
+    kind = md.coSimulation if interface == "cs" else md.modelExchange
+    if kind is None:
+        element = "CoSimulation" if interface == "cs" else "ModelExchange"
+        raise ValueError(f"{path} has no <{element}>")
+    cls = FMU2Slave if interface == "cs" else FMU2Model
+    slave = cls(
         guid=md.guid,
         unzipDirectory=str(extract(str(path), unzipdir=unzipdir)),
-        modelIdentifier=md.coSimulation.modelIdentifier,
+        modelIdentifier=kind.modelIdentifier,
         instanceName=name,
     )
     return slave, {v.name: v.valueReference for v in md.modelVariables}
@@ -90,12 +110,15 @@ class Slave:
     library, and removes the unzip directory if this object created it.
     """
 
+    #: The interface ``load`` instantiates (``Model``: ``"me"``).
+    INTERFACE = "cs"
+
     def __init__(self, path, name="plant", unzipdir=None, logging_on=False):
         self.path = Path(path)
         self.name = name
         self.model_description = read_model_description(str(path))
         self._own_dir = unzipdir is None
-        self.fmu, self.vr = load(path, name, unzipdir)
+        self.fmu, self.vr = load(path, name, unzipdir, self.INTERFACE)
         self.types = {v.name: v.type for v in self.model_description.modelVariables}
         self.unzipdir = Path(self.fmu.unzipDirectory)
         self._instantiated = False
@@ -589,3 +612,373 @@ def run_with_trajectory(
                 "trajectory": Path(trajectory_path)}
     return simulate(system, archives, points, TRAJECTORY_RECORD, run,
                     init_inputs=("controller",), stop=stop).rows
+
+
+# -- Model Exchange ----------------------------------------------------------------------------
+#
+# The closed loop of docs/design/fmi2-export.md §13 ("Its Model Exchange loop"): every
+# component instantiated with fmi2ModelExchange (``Model``); the one component with
+# continuous states (the plant) is integrated here by SciPy's DOP853; the others
+# (controller, trajectory) are sampled-data or time-function FMUs that act at time events.
+# ``simulate_me`` is the event protocol of FMI 2.0 §3.1 for such a system:
+#
+#   Event Mode at t_k (t_0 after initialization): the connections into the components without
+#   states are moved (the plant's angles and the trajectory's references into the
+#   controller), then fmi2NewDiscreteStates on every component, repeated while any says
+#   newDiscreteStatesNeeded; then the connections into the plant (the torques just computed,
+#   held until the next event); fmi2EnterContinuousTimeMode on all.
+#   Continuous-Time Mode: x' = f(x, tau) from t_k to t_{k+1} = the earliest nextEventTime
+#   (or the stop time) with the plant's fmi2SetTime / fmi2SetContinuousStates /
+#   fmi2GetDerivatives, fmi2CompletedIntegratorStep on every component after each accepted
+#   step; fmi2EnterEventMode on all at t_{k+1}.
+#
+# The integrator restarts at every event (the right-hand side jumps there: tau is piecewise
+# constant) and at every row of the output grid (rows are exact states, no dense output).
+
+#: DOP853's default tolerances in ``simulate_me``: relative (the issue's 1e-10) and absolute
+#: (rad, rad/s; far below the angles' 1e-8 rad accuracy target).
+ME_RTOL = 1e-10
+ME_ATOL = 1e-12
+#: Event iterations (fmi2NewDiscreteStates rounds) at one instant before ``simulate_me`` gives
+#: up: the FMUs here converge in one.
+MAX_EVENT_ITERATIONS = 100
+
+
+def same_instant(a: float, b: float) -> bool:
+    """Whether two times are the same instant (a grid point ``k*h`` and a time event
+    ``t_0 + k*T`` computed another way): within 1e-12 s, relative to the time from 1 s."""
+    return abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
+
+
+@dataclass(frozen=True)
+class EventInfo:
+    """What ``fmi2NewDiscreteStates`` returns (``fmi2EventInfo``); ``next_event_time`` is
+    ``None`` when ``nextEventTimeDefined`` is false."""
+
+    new_discrete_states_needed: bool
+    terminate_simulation: bool
+    nominals_of_continuous_states_changed: bool
+    values_of_continuous_states_changed: bool
+    next_event_time: Optional[float]
+
+
+class Model(Slave):
+    """One FMI 2.0 Model Exchange instance (``fmpy.fmi2.FMU2Model``, the archive's
+    ``<ModelExchange>``), addressed by name like ``Slave`` (lifecycle, values, FMU state),
+    with the Model Exchange calls; the Co-Simulation ones (``do_step``, the status getters)
+    are not for it. ``n_states`` is ``numberOfContinuousStates``; ``state_names`` the state
+    variables in the order of ``<ModelStructure><Derivatives>`` (the state vector's order)."""
+
+    INTERFACE = "me"
+
+    def __init__(self, path, name="plant", unzipdir=None, logging_on=False):
+        super().__init__(path, name=name, unzipdir=unzipdir, logging_on=logging_on)
+        md = self.model_description
+        self.n_states = md.numberOfContinuousStates
+        self.state_names = tuple(d.variable.derivative.name for d in md.derivatives)
+        self.needs_completed_integrator_step = md.modelExchange.needsCompletedIntegratorStep
+        self._dx = np.zeros(self.n_states)
+        self._dx_ptr = self._dx.ctypes.data_as(POINTER(c_double))
+
+    def set_time(self, t: float) -> None:
+        """``fmi2SetTime`` (Event and Continuous-Time Mode)."""
+        self.fmu.setTime(float(t))
+
+    def set_states(self, x) -> None:
+        """``fmi2SetContinuousStates`` (Continuous-Time Mode) with the ``n_states`` values
+        ``x``."""
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if x.shape != (self.n_states,):
+            raise ValueError(f"{self.name}: {x.shape} states, expected ({self.n_states},)")
+        self.fmu.setContinuousStates(x.ctypes.data_as(POINTER(c_double)), self.n_states)
+
+    def get_states(self) -> np.ndarray:
+        """``fmi2GetContinuousStates``, as a new array."""
+        x = np.zeros(self.n_states)
+        self.fmu.getContinuousStates(x.ctypes.data_as(POINTER(c_double)), self.n_states)
+        return x
+
+    def derivatives(self) -> np.ndarray:
+        """``fmi2GetDerivatives`` at the time and states set last, as a new array."""
+        self.fmu.getDerivatives(self._dx_ptr, self.n_states)
+        return self._dx.copy()
+
+    def enter_event_mode(self) -> None:
+        self.fmu.enterEventMode()
+
+    def new_discrete_states(self) -> EventInfo:
+        """``fmi2NewDiscreteStates`` (Event Mode)."""
+        needed, terminate, nominals, values, defined, t_next = self.fmu.newDiscreteStates()
+        return EventInfo(needed, terminate, nominals, values, float(t_next) if defined else None)
+
+    def enter_continuous_time_mode(self) -> None:
+        self.fmu.enterContinuousTimeMode()
+
+    def completed_integrator_step(self) -> tuple[bool, bool]:
+        """``fmi2CompletedIntegratorStep`` (no FMU state is set back before this point):
+        ``(enterEventMode, terminateSimulation)``."""
+        return self.fmu.completedIntegratorStep(noSetFMUStatePriorToCurrentPoint=True)
+
+
+@dataclass
+class Segment:
+    """Where ``integrate`` stopped: time, states, whether a component asked for an event
+    (``fmi2CompletedIntegratorStep``'s enterEventMode) or for the end of the simulation, and
+    the number of accepted steps and right-hand-side evaluations."""
+
+    t: float
+    x: np.ndarray
+    step_event: bool
+    terminate: bool
+    steps: int
+    evaluations: int
+
+
+def integrate(plant: Model, others: Sequence[Model], t0: float, x0, t1: float,
+              rtol: float = ME_RTOL, atol: float = ME_ATOL,
+              max_step: float = math.inf) -> Segment:
+    """The plant's ODE ``x' = f(t, x)`` (``fmi2SetTime``, ``fmi2SetContinuousStates``,
+    ``fmi2GetDerivatives``) from ``(t0, x0)`` to ``t1`` by SciPy's DOP853 (Dormand-Prince
+    8(5,3), the solver of ``scipy.integrate.solve_ivp(method="DOP853")``, stepped as
+    ``solve_ivp`` steps it, so that every accepted step can be reported): after each
+    accepted step the plant is set to its end ``(t, x)`` and every component of ``plant`` and
+    ``others`` that needs it (``needsCompletedIntegratorStep``) gets its time and
+    ``fmi2CompletedIntegratorStep``; one that asks for an event or for termination ends the
+    segment there. Every component must be in Continuous-Time Mode."""
+    from scipy.integrate import DOP853  # only the Model Exchange loop needs SciPy
+
+    evaluations = 0
+
+    def f(t, x):
+        nonlocal evaluations
+        evaluations += 1
+        plant.set_time(t)
+        plant.set_states(x)
+        return plant.derivatives()
+
+    x0 = np.array(x0, dtype=np.float64)
+    if not t1 > t0:
+        raise ValueError(f"integrate: t1 = {t1!r} is not after t0 = {t0!r}")
+    solver = DOP853(f, t0, x0, t1, rtol=rtol, atol=atol, max_step=max_step)
+    steps_done = 0
+    while solver.status == "running":
+        solver.step()
+        if solver.status == "failed":
+            raise RuntimeError(f"DOP853 failed at t = {solver.t!r}: the step size became "
+                               "too small")
+        steps_done += 1
+        t, x = solver.t, solver.y
+        plant.set_time(t)
+        plant.set_states(x)
+        event = terminate = False
+        for m in (plant, *others):
+            if m is not plant:
+                m.set_time(t)
+            if m.needs_completed_integrator_step:
+                e, stop = m.completed_integrator_step()
+                event, terminate = event or e, terminate or stop
+        if event or terminate:
+            return Segment(t, x.copy(), event, terminate, steps_done, evaluations)
+    return Segment(solver.t, solver.y.copy(), False, False, steps_done, evaluations)
+
+
+def simulate_me(
+    system: System,
+    archives: Mapping[str, Path],
+    times: Sequence[float],
+    columns: Sequence[tuple[str, str, str]],
+    parameters: Union[Mapping[str, float], Sequence[tuple[str, float]], None] = None,
+    init_inputs: Sequence[str] = (),
+    stop: Optional[float] = None,
+    rtol: float = ME_RTOL,
+    atol: float = ME_ATOL,
+    max_step: float = math.inf,
+) -> Coupled:
+    """Runs ``system`` on the ``archives`` through their Model Exchange interface from 0 to
+    ``stop`` (default ``times[-1]``) with one row at each of ``times`` (ascending, from 0),
+    by the event protocol of this section's comment: the one component with continuous
+    states (the plant) integrated by ``integrate`` (DOP853, ``rtol``, ``atol``,
+    ``max_step``), the others driven by their time events.
+
+    - Parameters as in ``simulate``: set while Instantiated, component by component; every
+      component set up (``0``, ``stop``) and initialized in ``gauss_seidel_order``; the
+      connections into ``init_inputs`` moved in Initialization Mode.
+    - A row at a time that is an event instant is taken after the event iteration (the
+      angles at t_k and the torques the plant holds from t_k, as ``simulate``'s
+      Gauss-Seidel rows); between events, in Continuous-Time Mode at the exact state there.
+      ``columns`` as in ``simulate`` (a connected input is read at its source).
+    - ``loop_seconds``: the wall time of the event loop.
+
+    The connections into the plant are moved at events only: their sources (the controller)
+    hold their outputs between events. ``ValueError`` unless exactly one component has
+    continuous states; ``RuntimeError`` if the event iteration does not converge, a next
+    event time is not after the current time, or a component ends the run before ``stop``."""
+    gs = gauss_seidel_order(system, archives)
+    per = system.split(parameters)
+    times = [float(t) for t in times]
+    if not times or times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+        raise ValueError("times: expected ascending times from 0")
+    t_stop = float(stop) if stop is not None else times[-1]
+    source_of = {(c.destination, c.input): c for c in system.connections}
+    reads = []
+    for _, comp, var in columns:
+        link = source_of.get((comp, var))
+        reads.append((link.source, link.output) if link else (comp, var))
+
+    with contextlib.ExitStack() as stack:
+        models = {c: stack.enter_context(Model(archives[c], name=c)) for c in system.components}
+        continuous = [c for c in gs if models[c].n_states > 0]
+        if len(continuous) != 1:
+            raise ValueError(f"{system.name}: expected one component with continuous states, "
+                             f"found {continuous}")
+        (plant,) = continuous
+        discrete = [c for c in gs if c != plant]
+        others = [models[c] for c in discrete]
+
+        def transfer(link) -> None:
+            models[link.destination].set({link.input: models[link.source].get_one(link.output)})
+
+        def row(label: float) -> tuple:
+            values: list[float] = []
+            i = 0
+            while i < len(reads):
+                j = i
+                while j < len(reads) and reads[j][0] == reads[i][0]:
+                    j += 1
+                values.extend(models[reads[i][0]].get([r[1] for r in reads[i:j]]))
+                i = j
+            return (label, *values)
+
+        def event_iteration(t: float) -> tuple[float, bool]:
+            """At t in Event Mode: (the earliest next event time or inf, terminate)."""
+            for _ in range(MAX_EVENT_ITERATIONS):
+                for comp in discrete:
+                    for link in system.into(comp):
+                        transfer(link)
+                infos = [models[c].new_discrete_states() for c in gs]
+                if any(i.terminate_simulation for i in infos):
+                    return math.inf, True
+                if not any(i.new_discrete_states_needed for i in infos):
+                    break
+            else:
+                raise RuntimeError(f"t = {t!r}: no convergence of the event iteration in "
+                                   f"{MAX_EVENT_ITERATIONS} rounds")
+            for link in system.into(plant):
+                transfer(link)
+            nexts = [i.next_event_time for i in infos if i.next_event_time is not None]
+            t_next = min(nexts, default=math.inf)
+            if t_next <= t or same_instant(t_next, t):
+                raise RuntimeError(f"t = {t!r}: next event time {t_next!r} is not later")
+            return t_next, False
+
+        for comp, values in per.items():
+            if values:
+                models[comp].set(values)
+        for comp in gs:
+            models[comp].setup(0.0, t_stop)
+            models[comp].enter_initialization()
+        for comp in init_inputs:
+            for link in system.into(comp):
+                transfer(link)
+        for comp in gs:
+            models[comp].exit_initialization()
+
+        rows: list[tuple] = []
+        due = 0  # the next row of `times`
+        t = 0.0
+        start = _time.perf_counter()
+        while True:
+            # Event Mode at t (after initialization, or entered at the end of a segment).
+            t_event, terminate = event_iteration(t)
+            x = models[plant].get_states()
+            if due < len(times) and same_instant(times[due], t):
+                rows.append(row(times[due]))
+                due += 1
+            if terminate:
+                raise RuntimeError(f"{system.name}: a component ended the run at t = {t!r}")
+            if t >= t_stop or same_instant(t, t_stop):
+                break
+            is_event = t_event <= t_stop or same_instant(t_event, t_stop)
+            t_end = t_event if is_event else t_stop
+            for comp in gs:
+                models[comp].enter_continuous_time_mode()
+            while True:
+                target = t_end
+                if due < len(times) and times[due] < t_end and not same_instant(times[due], t_end):
+                    target = times[due]
+                seg = integrate(models[plant], others, t, x, target, rtol, atol, max_step)
+                t, x = seg.t, seg.x
+                if seg.terminate:
+                    raise RuntimeError(f"{system.name}: a component ended the run at t = {t!r}")
+                if seg.step_event or target == t_end:
+                    break
+                rows.append(row(times[due]))  # a row between events, at the exact state
+                due += 1
+            if not (is_event or seg.step_event):
+                if due < len(times) and same_instant(times[due], t):
+                    rows.append(row(times[due]))
+                    due += 1
+                break
+            for comp in gs:
+                models[comp].enter_event_mode()
+        seconds = _time.perf_counter() - start
+        if due != len(times):
+            raise ValueError(f"times: {len(times) - due} rows after stop = {t_stop!r}")
+        for comp in gs:
+            models[comp].terminate()
+    dtype = [("time", np.float64)] + [(name, np.float64) for name, _, _ in columns]
+    return Coupled(np.array(rows, dtype=dtype), seconds)
+
+
+def run_coupled_me(
+    plant_path,
+    controller_path,
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+    system: System | None = None,
+    rtol: float = ME_RTOL,
+    atol: float = ME_ATOL,
+) -> np.ndarray:
+    """``run_coupled`` through Model Exchange: plant and controller in closed loop from 0 to
+    ``stop`` (``simulate_me`` on ScaraRobot, ``system`` as in ``run_coupled``), a row at
+    each ``t_k = k*h``. ``h`` is also the controller's ``sample_period`` unless
+    ``parameters`` give ``controller.sample_period``. Each row ``(t_k, theta1, theta2, tau1,
+    tau2)``: the angles at t_k and the torques the plant holds from t_k, as the Gauss-Seidel
+    rows of ``run_coupled``, which they equal to the integrator's tolerance
+    (integration-tests/python/test_model_exchange.py). Columns: ``COUPLED_COLUMNS``."""
+    system = system or systems.load(systems.ROBOT, Path(plant_path).parent)
+    archives = {"plant": Path(plant_path), "controller": Path(controller_path)}
+    run = {"controller.sample_period": h, **dict(parameters or {})}
+    times = [t for t, _ in uniform_points(h, stop)]
+    return simulate_me(system, archives, times, COUPLED_RECORD, run, stop=stop, rtol=rtol,
+                       atol=atol).rows
+
+
+def run_with_trajectory_me(
+    plant_path,
+    controller_path,
+    trajectory_path,
+    path: str = "line",
+    h: float = 1e-3,
+    stop: float = 1.0,
+    parameters: Mapping[str, float] | None = None,
+    system: System | None = None,
+    rtol: float = ME_RTOL,
+    atol: float = ME_ATOL,
+) -> np.ndarray:
+    """``run_with_trajectory`` through Model Exchange: trajectory, controller and plant
+    (``simulate_me`` on ScaraTrajectory, the parameters of ``trajectory_run_parameters``, the
+    controller's inputs set in Initialization Mode), a row at each ``t_k = k*h`` (the last one
+    labelled as ``run_with_trajectory`` labels it); ``h`` is also the controller's
+    ``sample_period`` unless ``parameters`` give ``controller.sample_period``. Columns:
+    ``TRAJECTORY_COLUMNS``."""
+    system = system or systems.load(systems.TRAJECTORY, Path(plant_path).parent)
+    run = trajectory_run_parameters(trajectory_path, path, parameters, system)
+    run = {"controller.sample_period": h, **run}
+    n = steps(0.0, stop, h)
+    times = [k * h for k in range(n)] + [(n - 1) * h + h]
+    archives = {"plant": Path(plant_path), "controller": Path(controller_path),
+                "trajectory": Path(trajectory_path)}
+    return simulate_me(system, archives, times, TRAJECTORY_RECORD, run,
+                       init_inputs=("controller",), stop=stop, rtol=rtol, atol=atol).rows

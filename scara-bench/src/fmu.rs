@@ -29,13 +29,26 @@ impl Fmu {
     /// `file:///tmp/`, which these FMUs do not read), with the importer's C logger.
     pub fn instantiate(&self, name: &str) -> Result<Instance, String> {
         self.lib
-            .instantiate(&InstantiateArgs {
-                name,
-                guid: &self.guid,
-                resource_location: Some("file:///tmp/"),
-                visible: false,
-                logging_on: false,
-            })
+            .instantiate(&self.args(name))
             .map_err(|e| e.to_string())
+    }
+
+    /// [`Fmu::instantiate`] as a Model Exchange instance (`fmi2ModelExchange`), for the
+    /// importer's typed ME calls (`set_time`, `set_continuous_states`, `get_derivatives`, …).
+    pub fn instantiate_me(&self, name: &str) -> Result<Instance, String> {
+        self.lib
+            .instantiate_me(&self.args(name))
+            .map_err(|e| e.to_string())
+    }
+
+    /// The arguments of both instantiations.
+    fn args<'a>(&'a self, name: &'a str) -> InstantiateArgs<'a> {
+        InstantiateArgs {
+            name,
+            guid: &self.guid,
+            resource_location: Some("file:///tmp/"),
+            visible: false,
+            logging_on: false,
+        }
     }
 }

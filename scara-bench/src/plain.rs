@@ -181,6 +181,7 @@ impl Plain {
             step_theta: [real(cv::vr::STEP_THETA1)?, real(cv::vr::STEP_THETA2)?],
             master_delay: delay.try_into()?,
             master_algorithm: algorithm.try_into()?,
+            sample_period: real(cv::vr::SAMPLE_PERIOD)?,
         };
         let block = Block::from_lti(&params.block()?)?;
         if block.nx != NX {

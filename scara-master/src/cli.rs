@@ -10,6 +10,7 @@
 //!                          [--disturbance tau1=N.m|tau2=N.m ...]
 //!                          [--algorithm gauss-seidel|jacobi|staggered]
 //!                          [--order controller,plant]
+//!                          [--interface cs|me] [--rtol r] [--atol a]
 //!                          [--trajectory line|circle]
 //!                          [--out file.csv] [--metrics | --summary]
 //!                          [--metrics-json file.json]
@@ -63,6 +64,17 @@
 //! of every row's time, angles and torques as little-endian `f64` bits, row by row) and each
 //! slave's `fmi2LastSuccessfulTime` (`plant.last_successful_time: …`,
 //! `controller.last_successful_time: …`): the check of a long run without its CSV.
+//!
+//! `--interface me` runs the same closed loop through the FMUs' Model Exchange interface
+//! instead of Co-Simulation ([`crate::model_exchange`]): this master integrates the plant's
+//! ODE with DOP853 (`ode_solvers`) to `--rtol` (default 1e-10) and `--atol` (default 1e-12),
+//! handles the controller's samples as time events (`fmi2NewDiscreteStates` until no FMU needs
+//! another round, then `fmi2EnterContinuousTimeMode`), and writes the same CSV on the same
+//! grid: a row at every `--step` instant (the controller's `sample_period` is `--step` unless
+//! `--set controller.sample_period=…`). It equals the Gauss-Seidel CS run to the integrator's
+//! tolerance. `--interface cs` (the default) is the co-simulation master above; `--algorithm`
+//! other than gauss-seidel, `--order` and `--summary` are for it only, `--rtol`/`--atol` for
+//! `me` only (either mix is refused as a bad argument).
 //!
 //! `--metrics-json FILE` also writes the step metrics of both joints to FILE as JSON
 //! ([`metrics_json`]): `{"scenario": "<the scenario line --metrics prints>", "joints":
@@ -133,6 +145,7 @@ use crate::{
         simulate_scenario_keeping_rows,
     },
     metrics::{JointMetrics, markdown_table},
+    model_exchange::{self, Tolerance},
     paper,
     params::{self, MODELS, closed_loop_setting, open_loop_setting},
     run_open_loop,
@@ -156,6 +169,7 @@ macro_rules! closed_loop_usage {
                                 [--disturbance tau1=N.m|tau2=N.m ...]
                                 [--algorithm gauss-seidel|jacobi|staggered]
                                 [--order controller,plant]
+                                [--interface cs|me] [--rtol r] [--atol a]
                                 [--trajectory line|circle]
                                 [--out file.csv] [--metrics | --summary]
                                 [--metrics-json file.json]
@@ -280,6 +294,17 @@ impl Mode {
             Mode::Pid => 2.0,
         }
     }
+}
+
+/// `--interface`: which FMI 2.0 interface of the FMUs the closed loop runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ValueEnum)]
+pub enum Interface {
+    /// Co-Simulation: the FMUs step themselves, the master exchanges at each step (default)
+    #[default]
+    Cs,
+    /// Model Exchange: this master integrates the plant (DOP853) and handles the
+    /// controller's samples as time events
+    Me,
 }
 
 impl ValueEnum for Algorithm {
@@ -409,6 +434,29 @@ pub struct ClosedLoop {
         requires = "algorithm"
     )]
     pub order: Option<SlaveOrder>,
+    /// The FMUs' interface: cs (Co-Simulation, the default) or me (Model Exchange: this master
+    /// integrates the plant with DOP853 and handles the controller's samples as time events)
+    #[arg(
+        long,
+        value_name = "cs|me",
+        value_enum,
+        default_value_t = Interface::Cs,
+        long_help = "The FMUs' FMI 2.0 interface. cs (the default): Co-Simulation, the FMUs \
+                     step themselves and --algorithm says how the master exchanges. me: Model \
+                     Exchange, this master integrates the plant's ODE with DOP853 (ode_solvers) \
+                     to --rtol/--atol, takes the controller's samples as time events (its \
+                     sample_period is --step unless set) and writes a row at every --step \
+                     instant, as cs does: the same sampled-data system as gauss-seidel, to the \
+                     integrator's tolerance. --algorithm (other than gauss-seidel), --order and \
+                     --summary are for cs only."
+    )]
+    pub interface: Interface,
+    /// With --interface me: DOP853's relative tolerance (default 1e-10)
+    #[arg(long, value_name = "r", value_parser = number)]
+    pub rtol: Option<f64>,
+    /// With --interface me: DOP853's absolute tolerance (rad, rad/s; default 1e-12)
+    #[arg(long, value_name = "a", value_parser = number)]
+    pub atol: Option<f64>,
     /// Run the ScaraTrajectory FMU as a third slave driving the controller's reference: a
     /// line or a circle of the tip
     #[arg(
@@ -488,6 +536,7 @@ impl ClosedLoop {
     /// in the order in which `matches` has them; a variable set twice (by `--set` or
     /// `--mode`), a joint disturbed twice or a variable recorded twice is an error.
     fn collect(&mut self, matches: &ArgMatches) -> Result<(), String> {
+        self.check_interface()?;
         let indices = |id: &str| -> Vec<usize> {
             matches
                 .indices_of(id)
@@ -574,6 +623,47 @@ impl ClosedLoop {
             ));
         }
         Ok(())
+    }
+
+    /// Refuses the options of the other interface: `--rtol`/`--atol` without `--interface
+    /// me`; `--algorithm` other than gauss-seidel, `--order` and `--summary` with it; a
+    /// tolerance that is not finite and positive.
+    fn check_interface(&self) -> Result<(), String> {
+        match self.interface {
+            Interface::Cs => {
+                if self.rtol.is_some() || self.atol.is_some() {
+                    return Err(
+                        "--rtol and --atol are the tolerances of --interface me (the \
+                                co-simulation FMUs integrate themselves)"
+                            .to_owned(),
+                    );
+                }
+            }
+            Interface::Me => {
+                let refused = [
+                    (self.algorithm != Algorithm::GaussSeidel, "--algorithm"),
+                    (self.order.is_some(), "--order"),
+                    (self.summary, "--summary"),
+                ];
+                if let Some((_, option)) = refused.iter().find(|(given, _)| *given) {
+                    return Err(format!(
+                        "{option} is for --interface cs: the Model Exchange master resolves the \
+                         loop at each of the controller's events (the gauss-seidel system)"
+                    ));
+                }
+                self.tolerance().check().map_err(|e| e.to_string())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The ME integrator's tolerances: `--rtol`, `--atol`, or the defaults.
+    pub fn tolerance(&self) -> Tolerance {
+        let d = Tolerance::default();
+        Tolerance {
+            rtol: self.rtol.unwrap_or(d.rtol),
+            atol: self.atol.unwrap_or(d.atol),
+        }
     }
 
     /// The slaves of the run: 3 with `--trajectory`, else 2.
@@ -1256,9 +1346,43 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         out.flush()?;
         return Ok(());
     }
-    let mut slaves = instantiate_all(&plant, &controller, trajectory.as_ref())?;
-    debug_assert_eq!(slaves.len(), o.slaves());
-    let (run, failure) = simulate_scenario_keeping_rows(&mut slaves, &scenario, step, stop)?;
+    // The run, by the interface's master; the instances are terminated after a run that did
+    // not fail (in the Gauss-Seidel order), and freed on return.
+    let (run, failure, terminate): (_, _, Box<dyn FnOnce() -> Result<(), MasterError>>) =
+        match o.interface {
+            Interface::Cs => {
+                let mut slaves = instantiate_all(&plant, &controller, trajectory.as_ref())?;
+                debug_assert_eq!(slaves.len(), o.slaves());
+                let (run, failure) =
+                    simulate_scenario_keeping_rows(&mut slaves, &scenario, step, stop)?;
+                let terminate = move || {
+                    for &i in gauss_seidel_order(slaves.len()) {
+                        slaves[i].terminate()?;
+                    }
+                    Ok(())
+                };
+                (run, failure, Box::new(terminate))
+            }
+            Interface::Me => {
+                let mut slaves =
+                    model_exchange::instantiate_all(&plant, &controller, trajectory.as_ref())?;
+                debug_assert_eq!(slaves.len(), o.slaves());
+                let (run, failure, _) = model_exchange::simulate_me_keeping_rows(
+                    &mut slaves,
+                    &scenario,
+                    step,
+                    stop,
+                    o.tolerance(),
+                )?;
+                let terminate = move || {
+                    for &i in gauss_seidel_order(slaves.len()) {
+                        slaves[i].terminate()?;
+                    }
+                    Ok(())
+                };
+                (run, failure, Box::new(terminate))
+            }
+        };
     let columns: Vec<&str> = o.record.iter().map(|(_, _, c)| c.as_str()).collect();
     let csv = paper::run_csv(&run, &columns);
     if let Some(path) = &o.out {
@@ -1280,9 +1404,7 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
         }
         return Err(loop_error(&failure));
     }
-    for &i in gauss_seidel_order(slaves.len()) {
-        slaves[i].terminate()?;
-    }
+    terminate()?;
     if !o.needs_metrics() {
         out.write_all(csv.as_bytes())?;
         out.flush()?;
@@ -1306,6 +1428,13 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
     }
     if let Some(path) = o.trajectory {
         line.push_str(&format!(", trajectory {}", path.name()));
+    }
+    if o.interface == Interface::Me {
+        let tol = o.tolerance();
+        line.push_str(&format!(
+            ", interface me (DOP853, rtol {:e}, atol {:e})",
+            tol.rtol, tol.atol
+        ));
     }
     // The step metrics (not for --trajectory, whose table is the tracking errors' and which
     // --metrics-json refuses).
@@ -1374,6 +1503,7 @@ fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut report = paper::report(&runs);
     report.push_str(&tracking::tracking_report(&tracking));
+    report.push_str(&paper::me_cross_check(&plant, &controller, &runs)?);
     write("report.md", &report)?;
     write("cases.json", &cases_json())?;
     Ok(())

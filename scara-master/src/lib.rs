@@ -12,6 +12,9 @@
 //! - [`master`]: the communication grid, connections between slaves, the open-loop plant
 //!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
 //!   ([`master::run_coupled`]), Gauss-Seidel or Jacobi ([`master::Algorithm`]).
+//! - [`model_exchange`]: the Model Exchange master (`closed-loop --interface me`): the same
+//!   loop through the FMUs' ME interface, the plant integrated with DOP853 (`ode_solvers`),
+//!   the controller's samples as time events ([`model_exchange::run_me`]).
 //! - [`metrics`]: step-response metrics (rise and settling time, overshoot, deviations).
 //! - [`paper`]: the paper-reproduction cases and their report, the controller's step for
 //!   the metrics, the CSV of a run with recorded variables.
@@ -32,6 +35,7 @@ pub mod cli;
 pub mod logging;
 pub mod master;
 pub mod metrics;
+pub mod model_exchange;
 pub mod paper;
 pub mod params;
 pub mod slave;

@@ -12,6 +12,8 @@
 //! trajectory ([`TRAJECTORY`]), feeds the controller's external reference inputs
 //! ([`trajectory_connections`]); it goes first in the Gauss-Seidel order.
 
+use fmi::traits::InstanceTag;
+
 use crate::slave::{Fmu, MasterError, Result, Slave};
 
 /// The plant's inputs, in the order of the torque arrays.
@@ -145,7 +147,7 @@ pub struct Link {
 
 impl Link {
     /// Resolves `c` against `slaves`' model descriptions.
-    pub fn resolve(slaves: &[Slave], c: &Connection) -> Result<Link> {
+    pub fn resolve<Tag: InstanceTag>(slaves: &[Slave<Tag>], c: &Connection) -> Result<Link> {
         let vr = |(i, name): &(usize, String)| -> Result<u32> {
             let slave = slaves.get(*i).ok_or_else(|| {
                 MasterError::Usage(format!("connection names slave {i} of {}", slaves.len()))
@@ -161,7 +163,7 @@ impl Link {
     }
 
     /// Copies the value: `fmi2GetReal` on the source, `fmi2SetReal` on the destination.
-    pub fn transfer(&self, slaves: &mut [Slave]) -> Result<()> {
+    pub fn transfer<Tag: InstanceTag>(&self, slaves: &mut [Slave<Tag>]) -> Result<()> {
         let mut v = [0.0];
         slaves[self.from].get_real(&[self.from_vr], &mut v)?;
         slaves[self.to].set_real(&[self.to_vr], &v)
@@ -186,12 +188,12 @@ impl PlantPorts {
     }
 
     /// Sets `tau1`, `tau2`.
-    pub fn set_tau(&self, slave: &mut Slave, tau: [f64; 2]) -> Result<()> {
+    pub fn set_tau<Tag: InstanceTag>(&self, slave: &mut Slave<Tag>, tau: [f64; 2]) -> Result<()> {
         slave.set_real(&self.tau, &tau)
     }
 
     /// Reads the outputs into a row stamped `time`.
-    pub fn read(&self, slave: &mut Slave, time: f64) -> Result<Row> {
+    pub fn read<Tag: InstanceTag>(&self, slave: &mut Slave<Tag>, time: f64) -> Result<Row> {
         let mut o = [0.0; 6];
         slave.get_real(&self.outputs, &mut o)?;
         Ok(Row::from_outputs(time, o))
@@ -268,17 +270,25 @@ impl ControllerPorts {
     }
 
     /// Sets the measured angles `theta1`, `theta2`.
-    pub fn set_theta(&self, slave: &mut Slave, theta: [f64; 2]) -> Result<()> {
+    pub fn set_theta<Tag: InstanceTag>(
+        &self,
+        slave: &mut Slave<Tag>,
+        theta: [f64; 2],
+    ) -> Result<()> {
         slave.set_real(&self.theta, &theta)
     }
 
     /// Sets the external references `theta1_ref`, `theta2_ref`.
-    pub fn set_theta_ref(&self, slave: &mut Slave, theta_ref: [f64; 2]) -> Result<()> {
+    pub fn set_theta_ref<Tag: InstanceTag>(
+        &self,
+        slave: &mut Slave<Tag>,
+        theta_ref: [f64; 2],
+    ) -> Result<()> {
         slave.set_real(&self.theta_ref, &theta_ref)
     }
 
     /// Reads the torques `tau1`, `tau2`.
-    pub fn read_tau(&self, slave: &mut Slave) -> Result<[f64; 2]> {
+    pub fn read_tau<Tag: InstanceTag>(&self, slave: &mut Slave<Tag>) -> Result<[f64; 2]> {
         let mut tau = [0.0; 2];
         slave.get_real(&self.tau, &mut tau)?;
         Ok(tau)
@@ -364,7 +374,11 @@ pub fn scara_loop() -> Vec<Connection> {
 /// Moves the values of `links` in Gauss-Seidel order: for each slave of `order`, the links
 /// into it, each reading its source's current value (so a slave earlier in the order
 /// already sees its new inputs when a later one reads its outputs).
-pub fn exchange(slaves: &mut [Slave], links: &[Link], order: &[usize]) -> Result<()> {
+pub fn exchange<Tag: InstanceTag>(
+    slaves: &mut [Slave<Tag>],
+    links: &[Link],
+    order: &[usize],
+) -> Result<()> {
     for &to in order {
         for link in links.iter().filter(|l| l.to == to) {
             link.transfer(slaves)?;
@@ -576,16 +590,20 @@ impl CoupledRun {
 
 /// The coupled loop's value references, resolved once, and the exchange at a communication
 /// point.
-struct CoupledLoop {
-    links: Vec<Link>,
-    plant: PlantPorts,
-    controller: ControllerPorts,
-    recorded: Vec<(usize, u32)>,
-    torque_offset: [f64; 2],
+/// (The Model Exchange master, [`crate::model_exchange`], uses it too.)
+pub(crate) struct CoupledLoop {
+    pub(crate) links: Vec<Link>,
+    pub(crate) plant: PlantPorts,
+    pub(crate) controller: ControllerPorts,
+    pub(crate) recorded: Vec<(usize, u32)>,
+    pub(crate) torque_offset: [f64; 2],
 }
 
 impl CoupledLoop {
-    fn resolve(slaves: &[Slave], scenario: &Scenario<'_>) -> Result<CoupledLoop> {
+    pub(crate) fn resolve<Tag: InstanceTag>(
+        slaves: &[Slave<Tag>],
+        scenario: &Scenario<'_>,
+    ) -> Result<CoupledLoop> {
         let links = coupled_connections(slaves.len())
             .iter()
             .map(|c| Link::resolve(slaves, c))
@@ -714,7 +732,11 @@ impl CoupledLoop {
     }
 
     /// Reads the recorded variables into `run` (nothing if none are recorded).
-    fn record(&self, slaves: &mut [Slave], run: &mut CoupledRun) -> Result<()> {
+    pub(crate) fn record<Tag: InstanceTag>(
+        &self,
+        slaves: &mut [Slave<Tag>],
+        run: &mut CoupledRun,
+    ) -> Result<()> {
         if !self.recorded.is_empty() {
             let mut values = Vec::with_capacity(self.recorded.len());
             for &(i, vr) in &self.recorded {

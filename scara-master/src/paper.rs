@@ -333,6 +333,72 @@ pub fn run_case(plant: &Fmu, controller: &Fmu, case: &PaperCase) -> Result<CaseR
     })
 }
 
+/// The cases the Model Exchange cross-check of the report reruns ([`me_cross_check`]): IMC
+/// (the default set of `ScaraRobot.ssp`) and PID (its `pid` set).
+pub const ME_CROSS_CHECK_CASES: [&str; 2] = ["imc_tr_auto", "pid"];
+
+/// The report's section `## Cross-check with the Model Exchange master`: each case of
+/// [`ME_CROSS_CHECK_CASES`] among `runs` rerun through the archives' Model Exchange interface
+/// ([`crate::model_exchange::run_me`], DOP853 at the default tolerance, the same parameters,
+/// disturbance, grid and stop time), one line per case with the largest |Δθ1| against its
+/// Gauss-Seidel CS run, row by row, as computed. Archives without `<ModelExchange>` give a line
+/// saying so instead.
+pub fn me_cross_check(plant: &Fmu, controller: &Fmu, runs: &[CaseRun]) -> Result<String> {
+    let tol = crate::model_exchange::Tolerance::default();
+    let mut out = String::from(
+        "\n## Cross-check with the Model Exchange master\n\n\
+         The same cases through the archives' FMI 2.0 Model Exchange interface \
+         (`scara-master closed-loop --interface me`: the master integrates the plant with \
+         DOP853 of `ode_solvers` and takes the controller's samples as time events), on the \
+         same 1 ms grid; largest difference of θ1 from the Gauss-Seidel CS run above:\n\n",
+    );
+    if !(plant.has_model_exchange() && controller.has_model_exchange()) {
+        out.push_str("- skipped: the archives declare no `<ModelExchange>`\n");
+        return Ok(out);
+    }
+    for name in ME_CROSS_CHECK_CASES {
+        let Some(cs) = runs.iter().find(|r| r.case.name == name) else {
+            continue;
+        };
+        let owned = cs.case.parameters();
+        let scenario = Scenario {
+            params: owned.iter().map(|(n, v)| (n.as_str(), *v)).collect(),
+            torque_offset: cs.case.torque_offset,
+            ..Scenario::default()
+        };
+        let (me, _) = crate::model_exchange::run_me(
+            plant,
+            controller,
+            None,
+            &scenario,
+            PAPER_STEP,
+            cs.case.stop,
+            tol,
+        )?;
+        if me.rows.len() != cs.run.rows.len() {
+            return Err(MasterError::Usage(format!(
+                "case {name}: the ME run has {} rows, the CS run {}",
+                me.rows.len(),
+                cs.run.rows.len()
+            )));
+        }
+        let d = me
+            .rows
+            .iter()
+            .zip(&cs.run.rows)
+            .map(|(a, b)| (a.theta[0] - b.theta[0]).abs())
+            .fold(0.0, f64::max);
+        out.push_str(&format!(
+            "- `{name}`: Model Exchange (DOP853, rtol {:e}, atol {:e}) vs Gauss-Seidel CS h = \
+             {} ms: max |Δθ1| = {d:.1e} rad\n",
+            tol.rtol,
+            tol.atol,
+            PAPER_STEP * 1e3
+        ));
+    }
+    Ok(out)
+}
+
 /// The report of `runs` (markdown): the cases, the metrics table and the numbers to compare
 /// with the paper's text.
 pub fn report(runs: &[CaseRun]) -> String {

@@ -1,4 +1,6 @@
-//! One imported FMU archive ([`Fmu`]) and its Co-Simulation instances ([`Slave`]).
+//! One imported FMU archive ([`Fmu`]) and its instances: Co-Simulation slaves ([`Slave`])
+//! and Model Exchange instances ([`MeInstance`], the same type over the `fmi` crate's
+//! `Instance<ME>`, with the ten ME calls).
 //!
 //! Variables are found by name in the archive's own `modelDescription.xml` (as parsed by the
 //! `fmi` crate), never in the Rust tables, so the master sees what any importer sees.
@@ -12,13 +14,14 @@ use std::{
 };
 
 use fmi::{
+    CS, EventFlags, ME,
     fmi2::{
         Fmi2Error,
         import::Fmi2Import,
-        instance::{CoSimulation, Common, FmuState, InstanceCS},
+        instance::{CoSimulation, Common, FmuState, Instance, ModelExchange},
         schema::{Fmi2ModelDescription, ScalarVariableElement},
     },
-    traits::{FmiImport, FmiStatus},
+    traits::{FmiImport, FmiStatus, InstanceTag},
 };
 
 use crate::{archive, xml};
@@ -304,6 +307,31 @@ impl Fmu {
             .collect()
     }
 
+    /// Whether the archive declares `<ModelExchange>` (its binary then has the ME functions).
+    pub fn has_model_exchange(&self) -> bool {
+        self.model_description().model_exchange.is_some()
+    }
+
+    /// Instantiates a Model Exchange instance called `name` (not visible, logging on); an
+    /// archive without `<ModelExchange>` is an import error saying so.
+    pub fn instantiate_me(&self, name: &str) -> Result<MeInstance> {
+        let instance = self
+            .inner
+            .import
+            .instantiate_me(name, false, true)
+            .map_err(|source| MasterError::Import {
+                path: self.inner.path.clone(),
+                source,
+            })?;
+        static NEXT_ID: AtomicU64 = AtomicU64::new(1 << 62);
+        Ok(Slave {
+            instance,
+            fmu: self.clone(),
+            name: name.to_owned(),
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+        })
+    }
+
     /// Instantiates a Co-Simulation slave called `name` (not visible, logging on).
     pub fn instantiate(&self, name: &str) -> Result<Slave> {
         let instance = self
@@ -339,17 +367,23 @@ impl fmt::Debug for SavedState {
     }
 }
 
-/// One Co-Simulation instance. Dropping it frees its FMU states and the instance (without
+/// One instance of an FMU: a Co-Simulation slave (`Slave`, `Slave<CS>`), or a Model Exchange
+/// instance ([`MeInstance`], `Slave<ME>`). The calls common to both (variables, modes, FMU
+/// states) are on either; `fmi2DoStep` and the CS status calls on a slave, the ten ME calls on
+/// an ME instance. Dropping it frees its FMU states and the instance (without
 /// `fmi2Terminate`, as the importer does).
-pub struct Slave {
+pub struct Slave<Tag = CS> {
     // Dropped before `fmu`, so the instance goes before the unzip directory.
-    instance: InstanceCS,
+    instance: Instance<Tag>,
     fmu: Fmu,
     name: String,
     id: u64,
 }
 
-impl fmt::Debug for Slave {
+/// A Model Exchange instance ([`Fmu::instantiate_me`]).
+pub type MeInstance = Slave<ME>;
+
+impl<Tag> fmt::Debug for Slave<Tag> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Slave")
             .field("name", &self.name)
@@ -358,7 +392,7 @@ impl fmt::Debug for Slave {
     }
 }
 
-impl Slave {
+impl<Tag: InstanceTag> Slave<Tag> {
     /// The instance name.
     pub fn name(&self) -> &str {
         &self.name
@@ -421,13 +455,6 @@ impl Slave {
         self.exit_initialization_mode()
     }
 
-    /// `fmi2DoStep(t, h)`, with `noSetFMUStatePriorToCurrentPoint = false` (this master may
-    /// go back to an earlier state).
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
-        let r = self.instance.do_step(t, h, false);
-        self.check("fmi2DoStep", r)
-    }
-
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
         let r = Common::terminate(&mut self.instance);
@@ -438,20 +465,6 @@ impl Slave {
     pub fn reset(&mut self) -> Result<()> {
         let r = Common::reset(&mut self.instance);
         self.check("fmi2Reset", r)
-    }
-
-    /// `fmi2GetBooleanStatus(fmi2Terminated)`.
-    pub fn terminated(&mut self) -> Result<bool> {
-        let r = self.instance.terminated();
-        let value = r.as_ref().copied().unwrap_or(false);
-        self.check("fmi2GetBooleanStatus", r).map(|()| value)
-    }
-
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
-    pub fn last_successful_time(&mut self) -> Result<f64> {
-        let r = self.instance.last_successful_time();
-        let value = r.as_ref().copied().unwrap_or(f64::NAN);
-        self.check("fmi2GetRealStatus", r).map(|()| value)
     }
 
     /// `fmi2SetReal` by value reference.
@@ -656,5 +669,101 @@ impl Slave {
                 status: e.into(),
             }),
         }
+    }
+}
+
+impl Slave<CS> {
+    /// `fmi2DoStep(t, h)`, with `noSetFMUStatePriorToCurrentPoint = false` (this master may
+    /// go back to an earlier state).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
+        let r = self.instance.do_step(t, h, false);
+        self.check("fmi2DoStep", r)
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`.
+    pub fn terminated(&mut self) -> Result<bool> {
+        let r = self.instance.terminated();
+        let value = r.as_ref().copied().unwrap_or(false);
+        self.check("fmi2GetBooleanStatus", r).map(|()| value)
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
+    pub fn last_successful_time(&mut self) -> Result<f64> {
+        let r = self.instance.last_successful_time();
+        let value = r.as_ref().copied().unwrap_or(f64::NAN);
+        self.check("fmi2GetRealStatus", r).map(|()| value)
+    }
+}
+
+/// The ten FMI 2.0 Model Exchange calls (FMI 2.0.4 §3.2), each an error naming the instance
+/// and the call on a failing status, as the common calls.
+impl Slave<ME> {
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, time: f64) -> Result<()> {
+        let r = ModelExchange::set_time(&mut self.instance, time);
+        self.check("fmi2SetTime", r)
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<()> {
+        let r = ModelExchange::set_continuous_states(&mut self.instance, x);
+        self.check("fmi2SetContinuousStates", r)
+    }
+
+    /// `fmi2GetDerivatives` into `dx` (`nx = dx.len()`).
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()> {
+        let r = ModelExchange::get_derivatives(&mut self.instance, dx);
+        self.check("fmi2GetDerivatives", r)
+    }
+
+    /// `fmi2GetContinuousStates` into `x` (`nx = x.len()`).
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<()> {
+        let r = ModelExchange::get_continuous_states(&mut self.instance, x);
+        self.check("fmi2GetContinuousStates", r)
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates` into `x` (`nx = x.len()`).
+    pub fn get_nominals_of_continuous_states(&mut self, x: &mut [f64]) -> Result<()> {
+        let r = ModelExchange::get_nominals_of_continuous_states(&mut self.instance, x);
+        self.check("fmi2GetNominalsOfContinuousStates", r)
+    }
+
+    /// `fmi2GetEventIndicators` into `z` (`ni = z.len()`).
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<()> {
+        let r = ModelExchange::get_event_indicators(&mut self.instance, z);
+        self.check("fmi2GetEventIndicators", r)
+    }
+
+    /// `fmi2CompletedIntegratorStep(noSetFMUStatePriorToCurrentPoint)`: `(enterEventMode,
+    /// terminateSimulation)`.
+    pub fn completed_integrator_step(&mut self, no_set_prior: bool) -> Result<(bool, bool)> {
+        let (mut enter, mut terminate) = (false, false);
+        let r = ModelExchange::completed_integrator_step(
+            &mut self.instance,
+            no_set_prior,
+            &mut enter,
+            &mut terminate,
+        );
+        self.check("fmi2CompletedIntegratorStep", r)
+            .map(|()| (enter, terminate))
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Result<()> {
+        let r = ModelExchange::enter_event_mode(&mut self.instance);
+        self.check("fmi2EnterEventMode", r)
+    }
+
+    /// `fmi2NewDiscreteStates`: the event flags it reports.
+    pub fn new_discrete_states(&mut self) -> Result<EventFlags> {
+        let mut flags = EventFlags::default();
+        let r = ModelExchange::new_discrete_states(&mut self.instance, &mut flags);
+        self.check("fmi2NewDiscreteStates", r).map(|()| flags)
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Result<()> {
+        let r = ModelExchange::enter_continuous_time_mode(&mut self.instance);
+        self.check("fmi2EnterContinuousTimeMode", r)
     }
 }

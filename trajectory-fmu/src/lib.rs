@@ -1,5 +1,5 @@
-//! The `ScaraTrajectory` FMU's shared library: the 34 FMI 2.0 Co-Simulation functions
-//! (`fmi2*`, emitted by `fmi2_export::export_cosim!`) over
+//! The `ScaraTrajectory` FMU's shared library: the 44 FMI 2.0 Model Exchange and Co-Simulation functions
+//! (`fmi2*`, emitted by `fmi2_export::export_model_exchange_and_cosim!`) over
 //! [`scara_trajectory::ScaraTrajectory`]. The model, its variables and its kinematics are the
 //! library crate `scara-trajectory`; this crate only exports them, so it can be linked into no
 //! other FMU.
@@ -7,4 +7,4 @@
 
 pub use scara_trajectory::ScaraTrajectory;
 
-fmi2_export::export_cosim!(scara_trajectory::ScaraTrajectory);
+fmi2_export::export_model_exchange_and_cosim!(scara_trajectory::ScaraTrajectory);

@@ -12,4 +12,5 @@ fmi2_conformance::call_sequence_tests!(
     trajectory_fmu,
     info = &scara_trajectory::variables::TRAJECTORY,
     fuzz_target = "trajectory_calls",
+    model_exchange = true,
 );

@@ -5,7 +5,9 @@
 //!    `controller_physics` (the controller, direct in Rust) and `abi` (the packaged
 //!    `.so` through its C ABI, instances per second, memory per instance, the batch of 1 000
 //!    coupled runs on all cores; and `plain/step`, the coupled step's arithmetic as a plain
-//!    loop, `scara-bench/src/plain.rs`, the baseline rerun in every run);
+//!    loop, `scara-bench/src/plain.rs`, the baseline rerun in every run) and `model_exchange`
+//!    (`fmi2GetDerivatives` of the plant through its C ABI against the same right-hand side in
+//!    Rust, and `scara-master`'s Model Exchange closed loop beside its Co-Simulation one);
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the instruction counts of the coupled step, split into plant physics, controller, FMI
 //!    layer and master, and of the plain step (`callgrind.rs`);
@@ -87,6 +89,7 @@ pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<
         split,
         abi: read_tsv(&out.join("abi.tsv"))?,
         wp: read_tsv(&out.join("wp.tsv"))?,
+        me: read_tsv(&out.join("me.tsv")).unwrap_or_default(),
         fmpy: read_tsv(&fmpy).unwrap_or_default(),
         engines: read_tsv(&out.join("engines.tsv")).unwrap_or_default(),
         sweep: read_tsv(&out.join("sweep.tsv")).unwrap_or_default(),
@@ -152,6 +155,7 @@ fn measure_all(
         ("scara-bench", "plant_physics"),
         ("scara-bench", "controller_physics"),
         ("scara-bench", "abi"),
+        ("scara-bench", "model_exchange"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench, "--"])
@@ -274,6 +278,9 @@ struct Report<'a> {
     split: Option<Split>,
     abi: BTreeMap<String, String>,
     wp: BTreeMap<String, String>,
+    /// `scara-bench/benches/model_exchange.rs`: the alternating rounds of the plant's
+    /// right-hand side through the ABI and direct, and each ME run's counts.
+    me: BTreeMap<String, String>,
     fmpy: BTreeMap<String, String>,
     /// `integration-tests/python/bench_engines.py`: ns per coupled step in each co-simulation
     /// engine.
@@ -483,6 +490,104 @@ impl Report<'_> {
         Ok(())
     }
 
+    /// The Model Exchange section (`model_exchange.rs`), if it was measured: the plant's
+    /// right-hand side through the ABI against `rhs` in Rust, and the ME closed loop's wall
+    /// time per simulated second beside the CS one, at each measured tolerance.
+    fn model_exchange_section(
+        &self,
+        p: &Template,
+        r: &mut String,
+        here: &str,
+    ) -> Result<(), DynError> {
+        const EVAL: &str = "me/plant/abi/set_time+set_states+get_derivatives";
+        const CS: &str = "me/closed_loop/cs_gauss_seidel";
+        if !self.t.contains_key(EVAL) || !self.t.contains_key(CS) {
+            return Ok(());
+        }
+        let m = |id: &str| self.get(id).map(|e| e.median);
+        let ratio = |abi: &str, direct: &str| -> Result<String, DynError> {
+            Ok(format!("{:.2}", m(abi)? / m(direct)?))
+        };
+        let me = |k: &str| self.me.get(k).and_then(|v| v.parse::<f64>().ok());
+        let rounds = match (
+            me("rounds/abi_min"),
+            me("rounds/direct_min"),
+            me("rounds/ratio"),
+        ) {
+            (Some(a), Some(d), Some(per_round)) => p.block(
+                "me_rounds",
+                &[
+                    v(
+                        "count",
+                        self.me.get("rounds/count").map_or("?", String::as_str),
+                    ),
+                    v("abi_min", ns(a)),
+                    v("direct_min", ns(d)),
+                    v("ratio", format!("{:.2}", a / d)),
+                    v("per_round", format!("{per_round:.2}")),
+                ],
+            )?,
+            _ => String::new(),
+        };
+        let cs = m(CS)?;
+        let mut rows = String::new();
+        // The tolerances of `model_exchange.rs`, tightest first.
+        for (name, rtol, atol) in [
+            ("rtol1e-10", "1e-10", "1e-12"),
+            ("rtol1e-6", "1e-6", "1e-8"),
+        ] {
+            let id = format!("me/closed_loop/me_dop853_{name}");
+            let Some(t) = self.t.get(&id).map(|e| e.median) else {
+                continue;
+            };
+            let count = |k: &str| {
+                self.me
+                    .get(&format!("me/{name}/{k}"))
+                    .map_or("?".to_owned(), String::clone)
+            };
+            let difference = self
+                .me
+                .get(&format!("me/{name}/theta1_vs_cs"))
+                .and_then(|v| v.parse::<f64>().ok())
+                .map_or("?".to_owned(), |d| format!("{d:.1e}"));
+            rows.push_str(&p.block(
+                "me_row",
+                &[
+                    v("rtol", rtol),
+                    v("atol", atol),
+                    v("time", self.cell(&id)?),
+                    v("factor", format!("{:.1}", t / cs)),
+                    v("events", count("events")),
+                    v("steps", count("steps")),
+                    v("evaluations", count("evaluations")),
+                    v("difference", difference),
+                ],
+            )?);
+        }
+        r.push_str(&p.block(
+            "model_exchange",
+            &[
+                v("abi_eval", self.cell(EVAL)?),
+                v("direct_eval", self.cell("me/plant/direct/rhs")?),
+                v("eval_ratio", ratio(EVAL, "me/plant/direct/rhs")?),
+                v("abi_alone", self.cell("me/plant/abi/get_derivatives")?),
+                v("direct_alone", self.cell("me/plant/direct/rhs_one_state")?),
+                v(
+                    "alone_ratio",
+                    ratio(
+                        "me/plant/abi/get_derivatives",
+                        "me/plant/direct/rhs_one_state",
+                    )?,
+                ),
+                v("rounds", rounds),
+                v("cs", self.cell(CS)?),
+                v("rows", rows),
+                v("here", here),
+            ],
+        )?);
+        Ok(())
+    }
+
     /// The section on `cargo xtask sweep`'s throughput (`sweep.tsv`), if it was measured.
     fn sweep_section(&self, p: &Template, r: &mut String, here: &str) -> Result<(), DynError> {
         let get = |k: &str| self.sweep.get(k).and_then(|v| v.parse::<f64>().ok());
@@ -672,6 +777,9 @@ impl Report<'_> {
                 ),
             ],
         )?);
+
+        // Model Exchange.
+        self.model_exchange_section(&p, &mut r, &here)?;
 
         // FMPy.
         if let (Some(master), Some(raw)) = (self.fmpy.get("master"), self.fmpy.get("fmpy_raw")) {
@@ -1008,6 +1116,7 @@ mod tests {
                 ("memory/controller", "2336"),
             ]),
             wp: work_precision("false"),
+            me: BTreeMap::new(),
             fmpy: tsv(&[
                 ("master", "41250.0"),
                 ("fmpy_raw", "8125.5"),
@@ -1043,6 +1152,7 @@ mod tests {
             split: None,
             abi: tsv(&[("threads", "2")]),
             wp: work_precision("true"),
+            me: BTreeMap::new(),
             fmpy: BTreeMap::new(),
             engines: BTreeMap::new(),
             sweep: tsv(&[
@@ -1138,7 +1248,7 @@ mod tests {
         let p = Template::parse(TEMPLATE).unwrap();
         let optional = |on: bool, name: &'static str| on.then_some(name);
         let mut found = Vec::new();
-        for mask in 0..64u32 {
+        for mask in 0..128u32 {
             let on = |bit: u32| mask & (1 << bit) != 0;
             let names: Vec<&str> = [
                 Some("title"),
@@ -1153,6 +1263,7 @@ mod tests {
                 Some("per_call"),
                 optional(on(2), "overhead_limits"),
                 Some("other_settings"),
+                optional(on(6), "model_exchange"),
                 optional(on(3), "fmpy"),
                 optional(on(4), "engines"),
                 optional(on(5), "sweep"),
@@ -1174,6 +1285,78 @@ mod tests {
         assert!(
             !found.is_empty(),
             "docs/performance.md: the committed report is not the template filled in"
+        );
+    }
+
+    /// The Model Exchange section: absent without its numbers (the fixed reports above have
+    /// none), and with them the ratios and factors of the numbers given, the counts of
+    /// `me.tsv`, the optional rounds row, and the prose the read-back finds.
+    #[test]
+    fn the_model_exchange_section_shows_its_numbers() {
+        let mut t = estimates(1.0);
+        for (id, median) in [
+            ("me/plant/abi/set_time+set_states+get_derivatives", 60.0),
+            ("me/plant/abi/get_derivatives", 30.0),
+            ("me/plant/direct/rhs", 20.0),
+            ("me/plant/direct/rhs_one_state", 24.0),
+            ("me/closed_loop/cs_gauss_seidel", 2.0e6),
+            ("me/closed_loop/me_dop853_rtol1e-10", 5.0e6),
+            ("me/closed_loop/me_dop853_rtol1e-6", 3.0e6),
+        ] {
+            t.insert(id.to_owned(), est(median));
+        }
+        let mut report = minimal_report(&t);
+        let without = report.render_on(&machine()).unwrap();
+        assert!(without.contains("## Model Exchange"), "measured, so shown");
+        report.me = tsv(&[
+            ("rounds/abi_min", "55.0"),
+            ("rounds/direct_min", "22.0"),
+            ("rounds/ratio", "2.61"),
+            ("rounds/count", "2000"),
+            ("me/rtol1e-10/events", "1001"),
+            ("me/rtol1e-10/steps", "1650"),
+            ("me/rtol1e-10/evaluations", "20000"),
+            ("me/rtol1e-10/theta1_vs_cs", "3.2e-11"),
+            ("me/rtol1e-6/events", "1001"),
+            ("me/rtol1e-6/steps", "1001"),
+            ("me/rtol1e-6/evaluations", "12012"),
+            ("me/rtol1e-6/theta1_vs_cs", "4e-7"),
+        ]);
+        let text = report.render_on(&machine()).unwrap();
+        let section = &text[text.find("## Model Exchange").unwrap()..];
+        let section = &section[..section.find("\n## ").unwrap()];
+        for want in [
+            "| 60.0 ns [59.4 ns – 61.2 ns] | 20.0 ns [19.8 ns – 20.4 ns] | 3.00× |",
+            "| 30.0 ns [29.7 ns – 30.6 ns] | 24.0 ns [23.8 ns – 24.5 ns] | 1.25× |",
+            "2000 rounds: the fastest round of each (median of the rounds' ratios) | 55.0 ns | \
+             22.0 ns | 2.50× (2.61×) |",
+            "| Co-Simulation, Gauss-Seidel, h = 1 ms | 2.0 ms [2.0 ms – 2.0 ms] | 1× |",
+            "| Model Exchange, DOP853, rtol 1e-10, atol 1e-12 | 5.0 ms [5.0 ms – 5.1 ms] | 2.5× \
+             | 1001 | 1650 | 20000 | 3.2e-11 |",
+            "| Model Exchange, DOP853, rtol 1e-6, atol 1e-8 | 3.0 ms [3.0 ms – 3.1 ms] | 1.5× \
+             | 1001 | 1001 | 12012 | 4.0e-7 |",
+        ] {
+            assert!(section.contains(want), "no {want:?} in:\n{section}");
+        }
+        assert!(
+            !without.contains("alternating rounds of 1 000"),
+            "no rounds row"
+        );
+        let p = Template::parse(TEMPLATE).unwrap();
+        let with_newline = format!("{section}\n");
+        assert!(matches(
+            &p,
+            &p.pieces("model_exchange").unwrap(),
+            &with_newline
+        ));
+        // Without the CS run the section is left out.
+        t.remove("me/closed_loop/cs_gauss_seidel");
+        let report = minimal_report(&t);
+        assert!(
+            !report
+                .render_on(&machine())
+                .unwrap()
+                .contains("## Model Exchange")
         );
     }
 

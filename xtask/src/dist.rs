@@ -331,7 +331,8 @@ fn readme(platforms: &[&str]) -> String {
         "# {PROJECT} {VERSION}: the FMUs, prebuilt
 
 {PROJECT} ({REPOSITORY}) is a two-link SCARA robot, its IMC position controller and a
-trajectory generator as FMI 2.0 Co-Simulation FMUs, with {binaries}. Nothing here needs Rust.
+trajectory generator as FMI 2.0 FMUs (Model Exchange and Co-Simulation in one archive), with
+{binaries}. Nothing here needs Rust.
 
 | file | what it is |
 |---|---|

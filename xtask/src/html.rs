@@ -328,7 +328,15 @@ pub(crate) fn page(info: &ModelInfo, readme: Option<(&str, &str)>) -> Result<Str
         anchor(REPOSITORY, REPOSITORY)
     ));
     for (key, value) in [
-        ("FMI version", "2.0, Co-Simulation".to_owned()),
+        (
+            "FMI version",
+            if info.model_exchange {
+                "2.0, Model Exchange and Co-Simulation"
+            } else {
+                "2.0, Co-Simulation"
+            }
+            .to_owned(),
+        ),
         ("modelName", info.model_name.to_owned()),
         ("modelIdentifier", info.model_identifier.to_owned()),
         ("GUID", info.guid.to_owned()),
@@ -460,9 +468,14 @@ pub(crate) fn page(info: &ModelInfo, readme: Option<(&str, &str)>) -> Result<Str
     }
 
     let header = format!(
-        "<p>{} · <code>{}.fmu</code>, FMI 2.0 Co-Simulation</p>",
+        "<p>{} · <code>{}.fmu</code>, FMI 2.0 {}</p>",
         project_line(),
-        escape(info.model_identifier)
+        escape(info.model_identifier),
+        if info.model_exchange {
+            "Model Exchange and Co-Simulation"
+        } else {
+            "Co-Simulation"
+        }
     );
     let source = match readme {
         Some((path, _)) => format!(

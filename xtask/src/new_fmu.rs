@@ -300,7 +300,8 @@ fn expected_changes(names: &Names) -> Vec<String> {
 /// (`cargo test -p fmu-registry`); its own tests (`cargo test -p motor -p motor-fmu`: the
 /// exact step against a fine integration, the generic conformance and zero-allocation
 /// tests); rustfmt and clippy on it; `cargo xtask fmu --platform linux64` packages
-/// `target/fmu/Motor.fmu`; FMPy's `validate_fmu` finds no problem, a run with `u` held ends
+/// `target/fmu/Motor.fmu`, whose binary exports exactly the 34 functions of a Co-Simulation
+/// FMU (integration-tests' `every_fmu` on the copy); FMPy's `validate_fmu` finds no problem, a run with `u` held ends
 /// on the closed form, and `integration-tests/python/test_registry.py` passes on every FMU
 /// of the copy (in the venv of the Python tests).
 pub(crate) fn self_test() -> Result<(), DynError> {
@@ -402,6 +403,16 @@ pub(crate) fn self_test() -> Result<(), DynError> {
     if !archive.is_file() {
         return Err(format!("{} was not written", archive.display()).into());
     }
+    // The template is Co-Simulation only: its binary exports exactly the 34 FMI 2.0
+    // functions (the ME+CS ones of the copy 44), as every archive's `<ModelExchange>` says.
+    in_copy(&[
+        "test",
+        "-q",
+        "-p",
+        "integration-tests",
+        "--test",
+        "every_fmu",
+    ])?;
     match python::venv_python()? {
         Some(python) => {
             run_cmd(

@@ -1,7 +1,9 @@
 //! `cargo xtask paper`: reproduce the paper's section 4. Runs `scara-master paper` into
 //! `<target>/paper` (one CSV per case of `scara_master::paper::PAPER_CASES`, the
 //! Gauss-Seidel cases and the Jacobi ones, `jacobi` and `jacobi_compensated`, and
-//! `report.md`), copies the report to
+//! `report.md`, which ends with the Model Exchange cross-check lines of
+//! `scara_master::paper::me_cross_check`: IMC and PID rerun through the archives' ME interface,
+//! max |Δθ1| against Gauss-Seidel CS), copies the report to
 //! `docs/paper-report.md`, then draws the figures with `integration-tests/python/paper_figures.py`
 //! in the test venv (it writes PNGs into `<target>/paper` and copies those the documents show
 //! into `docs/figures`). Before that, `integration-tests/python/paper_crosscheck.py` reruns some

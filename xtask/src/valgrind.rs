@@ -9,6 +9,11 @@
 //! - FMPy: `integration-tests/python/valgrind_fmpy.py` in the test venv with
 //!   `PYTHONMALLOC=malloc` and `integration-tests/valgrind/python.supp` (reports entirely
 //!   inside the interpreter, numpy and ld.so).
+//! - Model Exchange: the closed loop through the three FMUs' ME interface,
+//!   `scara-master closed-loop --interface me --trajectory line --stop 0.3` (`ME_ARGS`; the
+//!   master of the tools profile, no suppressions): every ME call of the plant (SetTime,
+//!   SetContinuousStates, GetDerivatives, CompletedIntegratorStep), the controller's sample
+//!   events and the trajectory's start event, with the instances terminated and freed.
 //!
 //! Every run uses `--leak-check=full --errors-for-leak-kinds=definite,indirect
 //! --error-exitcode=1`: an error, or a definitely or indirectly lost block, fails it.
@@ -38,11 +43,14 @@ use crate::{
 pub(crate) const HELP: &str = "\
 Builds the FMUs, the integration tests reload, threads and each FMU's own (integration-tests/
 tests/<crate>.rs of the registry's cdylib crates: plant_fmu, controller_fmu), and the Python venv,
-then runs under valgrind (memcheck) each test binary and integration-tests/python/valgrind_fmpy.py
+then runs under valgrind (memcheck) each test binary, integration-tests/python/valgrind_fmpy.py
 (every FMU of target/fmu/fmus.json through FMPy: 1000 instantiate/free cycles, 100
-dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each),
-and prints the errors and definitely/indirectly lost bytes of every run. Fails if any run
-has an error or a lost block. Logs: <target>/valgrind/.
+dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each) and
+the Model Exchange closed loop (scara-master closed-loop --interface me --trajectory line
+--stop 0.3: the three FMUs instantiated as fmi2ModelExchange, the plant integrated by the
+master, the controller's sample events), and prints the errors and definitely/indirectly
+lost bytes of every run. Fails if any run has an error or a lost block. Logs:
+<target>/valgrind/.
 ";
 
 /// The integration tests of all FMUs run under valgrind (besides each FMU's own).
@@ -57,6 +65,22 @@ const COSTS: &[(&str, u32)] = &[
 ];
 const DEFAULT_COST: u32 = 20;
 const FMPY_COST: u32 = 60;
+const ME_COST: u32 = 5;
+
+/// The Model Exchange run's arguments to `scara-master`: the closed loop of all three FMUs
+/// through their ME interface (the master integrates the plant with DOP853 between the
+/// controller's samples, every 1 ms, and the trajectory's start at 0.1 s), 0.3 s of it: some
+/// 300 event iterations and 6 000 evaluations of the plant's derivatives, a few seconds under
+/// valgrind. The CSV goes to stdout (the job's `.out` file), its last row the summary's note.
+const ME_ARGS: &[&str] = &[
+    "closed-loop",
+    "--interface",
+    "me",
+    "--trajectory",
+    "line",
+    "--stop",
+    "0.3",
+];
 
 /// The integration tests run under valgrind with their cost: [`SHARED_TESTS`], then, for each
 /// FMU of the registry, `integration-tests/tests/<crate>.rs` if it exists; in the order of
@@ -114,6 +138,7 @@ pub(crate) fn run() -> Result<(), DynError> {
         .iter()
         .map(|(name, cost)| rust_job(name, *cost, &tests, &out_dir))
         .collect::<Result<_, _>>()?;
+    jobs.push(me_job(&out_dir)?);
     match &python {
         Some(python) => jobs.push(fmpy_job(python, &out_dir)),
         None => {
@@ -290,6 +315,27 @@ fn rust_job(
         out: out_dir.join(format!("{name}.out")),
         log,
         note_prefix: "test result:",
+    })
+}
+
+/// The Model Exchange closed loop ([`ME_ARGS`]) under valgrind, by the master of the tools
+/// profile (built here if needed), in the project root as `cargo xtask simulate` runs it.
+fn me_job(out_dir: &Path) -> Result<Job, DynError> {
+    let master = crate::scara_master()?;
+    let log = out_dir.join("model_exchange.valgrind.log");
+    let mut command = valgrind(&log);
+    command
+        .arg(master.get_program())
+        .args(ME_ARGS)
+        .current_dir(project_root());
+    pin_target_dir(&mut command);
+    Ok(Job {
+        title: "me: scara-master closed-loop --interface me".to_owned(),
+        cost: ME_COST,
+        command,
+        out: out_dir.join("model_exchange.out"),
+        log,
+        note_prefix: "",
     })
 }
 

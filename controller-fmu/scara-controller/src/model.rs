@@ -28,7 +28,9 @@
 //! and the master's algorithm, is decided once, at initialization.
 
 use crate::variables::{CONTROLLER, MasterDelay, Mode, ReferenceSource, Structure, vr};
-use fmi2_export::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
+use fmi2_export::{
+    CoSimModel, Interface, ModelError, Severity, StateFormatError, StateReader, StateWriter,
+};
 use model_description::ModelInfo;
 use nalgebra::{SVector, Vector2};
 
@@ -38,6 +40,7 @@ use crate::nominal::{ScaraParams, nominal};
 use crate::pid::{self, Gains};
 use crate::predictor::{PredictorState, PredictorStep};
 use crate::reference::{FilterStep, filtered_step, filtered_step_positive, step};
+use crate::sampled::Held;
 use crate::schedule::{Algorithm, Calls, Detection, EarlyRead, Lag, Note, Notes};
 
 /// All parameters of the controller (the FMU's fixed parameters). `Default` is neutral (zeros,
@@ -63,6 +66,9 @@ pub struct Params {
     pub master_delay: MasterDelay,
     /// The co-simulation master as set; [`Params::algorithm`] is the one in force.
     pub master_algorithm: Algorithm,
+    /// Model Exchange: the sampling period `h` of the time events `t0 + k h` (s, > 0);
+    /// unused in Co-Simulation, where the communication step is the sampling period.
+    pub sample_period: f64,
 }
 
 impl Params {
@@ -147,7 +153,7 @@ pub struct ScaraController {
     held_y: [f64; 2],
     r_held: [f64; 2],
     /// The current communication point [s].
-    t: f64,
+    pub(crate) t: f64,
     /// The master's calls at the current point.
     calls: Calls,
     /// What the automatic detection knows (and the flags of the other messages).
@@ -168,7 +174,15 @@ pub struct ScaraController {
     /// The block input and torques (and the model output once read) at the current point,
     /// once computed (see [`ScaraController::tau`]); `None` whenever anything they depend on
     /// has changed.
-    point: Option<Point>,
+    pub(crate) point: Option<Point>,
+    /// Instantiated for Model Exchange ([`crate::sampled`]): the Gauss-Seidel semantics,
+    /// samples at time events.
+    pub(crate) me: bool,
+    /// The start time (s): where the sample grid `t0 + k sample_period` starts.
+    pub(crate) t0: f64,
+    /// Model Exchange, between samples: the outputs of the last sample, while the model has
+    /// already stepped to the next one (`t`).
+    pub(crate) held: Option<Held>,
 }
 
 /// What the parameters fix, from initialization on (they cannot change afterwards): a pure
@@ -181,7 +195,8 @@ struct Ready {
     output: ActiveOutput,
     /// Where the reference of each joint comes from.
     reference: [Source; 2],
-    /// The master's algorithm (`master_algorithm`, `master_delay`).
+    /// The master's algorithm (`master_algorithm`, `master_delay`; Gauss-Seidel in Model
+    /// Exchange).
     algorithm: Algorithm,
     /// Whether the torques depend on the angles at once (`D` has non-zero angle columns:
     /// IMC with `n = 3`, PID): only then does a read before the angles are set differ from
@@ -232,10 +247,21 @@ impl Source {
 }
 
 impl Ready {
-    /// The block for the parameters `p`, with what they decide.
-    fn new(p: &Params) -> Result<Ready, String> {
+    /// The block for the parameters `p`, with what they decide; `me`: for Model Exchange,
+    /// where the importer solves the feedthrough at each sample (the Gauss-Seidel
+    /// semantics, whatever `master_delay` and `master_algorithm` say).
+    fn new(p: &Params, me: bool) -> Result<Ready, String> {
         let block = Block::from_lti(&p.block()?)?;
         let feedthrough = (0..2).any(|i| (2..4).any(|j| block.d[(i, j)] != 0.0));
+        let p = &if me {
+            Params {
+                master_delay: MasterDelay::default(),
+                master_algorithm: Algorithm::GaussSeidel,
+                ..*p
+            }
+        } else {
+            *p
+        };
         Ok(Ready {
             feedthrough,
             output: block.active(),
@@ -408,6 +434,9 @@ impl ScaraController {
     /// The block input `w[i]` at the current point, as a read sees it.
     #[inline]
     pub(crate) fn w(&mut self, i: usize) -> f64 {
+        if let Some(held) = &self.held {
+            return held.w[i];
+        }
         self.read_point().w[i]
     }
 
@@ -421,6 +450,9 @@ impl ScaraController {
     /// torques of that step's start.
     #[inline]
     pub(crate) fn tau(&mut self, i: usize) -> f64 {
+        if let Some(held) = &self.held {
+            return held.tau[i];
+        }
         if let Some((tau, _)) = self.last_step {
             self.note_read(tau, [0.0; NW]);
             return tau[i];
@@ -446,6 +478,9 @@ impl ScaraController {
     /// step. Reading it is noted: the plant then likely sees the stamps.
     #[inline]
     pub(crate) fn tau_time(&mut self) -> f64 {
+        if let Some(held) = &self.held {
+            return held.tau_time;
+        }
         self.detection.stamp_read = true;
         match self.last_step {
             Some((_, t)) => t,
@@ -458,6 +493,9 @@ impl ScaraController {
     /// the same order as the full output, so the same bits.
     #[inline(never)]
     pub(crate) fn model_output(&mut self, i: usize) -> f64 {
+        if let Some(held) = &self.held {
+            return held.model_output[i];
+        }
         let point = self.read_point();
         if let Some(y) = point.model_output {
             return y[i];
@@ -720,6 +758,23 @@ fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> 
     })
 }
 
+impl ScaraController {
+    /// The step from `t` to `t + h` of [`CoSimModel::do_step`] (and of a Model Exchange
+    /// sample, [`crate::sampled`]): a failed step leaves the model as it was at `t`.
+    #[inline(always)]
+    pub(crate) fn step_sampled(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
+        // What the detection learnt at this point (and the notes it queued) is kept only
+        // with the step.
+        let (detection, notes) = (self.detection, self.notes.len());
+        let result = self.step(t, h);
+        if result.is_err() {
+            self.detection = detection;
+            self.notes.truncate(notes);
+        }
+        result
+    }
+}
+
 impl CoSimModel for ScaraController {
     const INFO: &'static ModelInfo = &CONTROLLER;
 
@@ -737,13 +792,19 @@ impl CoSimModel for ScaraController {
         Ok(())
     }
 
+    fn set_interface(&mut self, interface: Interface) {
+        self.me = interface == Interface::ModelExchange;
+    }
+
     fn exit_initialization(&mut self, start_time: f64) -> Result<(), ModelError> {
         self.ready = Some(
-            Ready::new(&self.p)
+            Ready::new(&self.p, self.me)
                 .map_err(|e| ModelError::Error(format!("parameters rejected: {e}")))?,
         );
         self.x = SVector::zeros();
         self.t = start_time;
+        self.t0 = start_time;
+        self.held = None;
         // The external reference filter starts in steady state at the initial reference.
         self.r_f = self.r_in;
         // The predictors start from the angles and reference set so far (in initialization
@@ -762,15 +823,7 @@ impl CoSimModel for ScaraController {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
-        // A failed step leaves the model as it was at `t`: what the detection learnt at this
-        // point (and the notes it queued) is kept only with the step.
-        let (detection, notes) = (self.detection, self.notes.len());
-        let result = self.step(t, h);
-        if result.is_err() {
-            self.detection = detection;
-            self.notes.truncate(notes);
-        }
-        result
+        self.step_sampled(t, h)
     }
 
     #[inline(always)]
@@ -829,6 +882,9 @@ struct Saved {
     read_after_set: bool,
     detection: [u8; Detection::BYTES],
     initialized: bool,
+    t0: f64,
+    held: Held,
+    held_kept: bool,
 }
 
 fmi2_export::model_state! {
@@ -859,6 +915,14 @@ fmi2_export::model_state! {
         bool "torques read after the angles" => s.read_after_set;
         u8[Detection::BYTES] "detection byte" => s.detection;
         bool "initialized" => s.initialized;
+        finite "start time" => s.t0;
+        finite "held tau1" => s.held.tau[0];
+        finite "held tau2" => s.held.tau[1];
+        finite "held tau_time" => s.held.tau_time;
+        finite[NW] "held block input" => s.held.w;
+        finite "held model_theta1" => s.held.model_output[0];
+        finite "held model_theta2" => s.held.model_output[1];
+        bool "outputs held (Model Exchange)" => s.held_kept;
     }
 }
 
@@ -889,6 +953,9 @@ impl Saved {
             read_after_set: c.calls.read_after_set,
             detection: c.detection.to_bytes(),
             initialized: c.ready.is_some(),
+            t0: c.t0,
+            held: c.held.unwrap_or_default(),
+            held_kept: c.held.is_some(),
         }
     }
 
@@ -923,9 +990,16 @@ impl Saved {
             Detection::from_bytes(self.detection, self.noise).map_err(StateFormatError)?;
         c.notes = Notes::default();
         c.point = None;
+        c.t0 = self.t0;
+        c.held = self.held_kept.then_some(self.held);
+        if c.held.is_some() && !(c.me && self.initialized) {
+            return Err(StateFormatError(
+                "held outputs belong to an initialized Model Exchange instance only".into(),
+            ));
+        }
         if self.initialized {
             let ready =
-                Ready::new(&c.p).map_err(|e| StateFormatError(format!("parameters: {e}")))?;
+                Ready::new(&c.p, c.me).map_err(|e| StateFormatError(format!("parameters: {e}")))?;
             if c.last_step.is_some() && ready.algorithm != Algorithm::StaggeredControllerFirst {
                 return Err(StateFormatError(
                     "a kept last step belongs to master_algorithm = 4 only".into(),
@@ -958,7 +1032,7 @@ mod tests {
         // The frame: magic 8, version 4, GUID hash 8, length 8; checksum 8 at the end.
         const HEADER: usize = 8 + 4 + 8 + 8;
         let start = at_start::<ScaraController>().unwrap();
-        let mut sim = Sim::<ScaraController>::new().unwrap();
+        let mut sim = Sim::<ScaraController>::new(fmi2_export::Interface::CoSimulation).unwrap();
         sim.model = start.clone();
         let bytes = fmu_state::serialize(&sim);
         assert!(fmu_state::deserialize::<ScaraController>(&bytes).is_ok());

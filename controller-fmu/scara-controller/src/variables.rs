@@ -243,6 +243,7 @@ fmi2_export::declare_variables! {
             step_size: 0.001,
         },
         enum_types: &[],
+        model_exchange: true,
     }
     THETA1 = 1: input(
         "theta1",
@@ -453,6 +454,18 @@ fmi2_export::declare_variables! {
         "Internal step reference for theta2 after step_time (0 before)",
         VarType::real(Some(0.0), Some("rad"), Some("deg"), None),
     ) => real |m| m.p.step_theta[1];
+    SAMPLE_PERIOD = 73: Variable::parameter(
+        "sample_period",
+        "Model Exchange: the sampling period h; the controller samples its inputs at the time events t0 + k h (and step_time) and holds its outputs between them. Unused in Co-Simulation, where the communication step is the sampling period",
+        VarType::Real {
+            start: Some(1e-3),
+            unit: Some("s"),
+            display_unit: None,
+            min: Some(0.0),
+            max: None,
+            min_exclusive: true,
+        },
+    ) => real |m| m.p.sample_period;
 }
 
 #[cfg(test)]

@@ -214,6 +214,41 @@ impl ModelRules for ControllerRules {
 
     /// The warnings of the module documentation: the ignored reference and the changed order
     /// for sure, a vote warning possibly.
+    /// Model Exchange: the controller samples its inputs at the events, where the reference
+    /// warning of a run (angle references set but `reference` = 1 ignoring them) may be
+    /// given: at most one Warning message per update. (The once-per-run bookkeeping of
+    /// [`ModelRules::stepped`] is Co-Simulation's; in ME the master's order is not judged:
+    /// `master_delay` and `master_algorithm` are ignored there.)
+    /// Model Exchange: the update at an event succeeds while the time is not past the next
+    /// sample the last update announced (`fmi2NewDiscreteStates`' `nextEventTime`; an event
+    /// of another FMU in between changes nothing); past it (the importer skipped the time
+    /// event) it is refused ("the time event at t = … (a sample) was passed"), which the
+    /// oracle, without the controller's hold, accepts either way, as before any update.
+    fn new_discrete_states(&self, _info: &ModelInfo, a: &Abstract) -> Expect {
+        match a.next_event {
+            Some(te) if a.time <= te + 1e-9 * te.abs().max(1.0) => Expect::OK,
+            _ => Expect::OK.or(Expect::ERROR),
+        }
+    }
+
+    /// Model Exchange: the discrete step to the next sample is taken at
+    /// `fmi2EnterContinuousTimeMode`: with the start parameters it succeeds; with others it
+    /// may be refused as a Co-Simulation step of that size would be.
+    fn enter_continuous_time_mode(&self, info: &ModelInfo, a: &Abstract) -> Expect {
+        if a.parameters_at_start(info) {
+            Expect::OK
+        } else {
+            Expect::OK.or(Expect::ERROR)
+        }
+    }
+
+    fn new_discrete_states_warnings(&self, _info: &ModelInfo, _a: &Abstract) -> Warnings {
+        Warnings {
+            required: 0,
+            optional: 1,
+        }
+    }
+
     fn step_warnings(&self, info: &ModelInfo, a: &Abstract, _h: f64) -> Warnings {
         let (reference, order) = certain_warnings(info, a);
         Warnings {

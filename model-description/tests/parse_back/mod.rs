@@ -10,7 +10,12 @@ use quick_xml::{Reader, XmlVersion, events::Event};
 struct Parsed {
     /// (name, causality, start) per ScalarVariable, in order.
     variables: Vec<(String, String, Option<String>)>,
+    /// The `derivative` attribute per ScalarVariable (1-based index of the state), in order.
+    derivative_of: Vec<Option<usize>>,
+    /// Whether `<ModelExchange>` is there, with its `modelIdentifier`.
+    model_exchange: Option<String>,
     outputs: Vec<Unknown>,
+    derivatives: Vec<Unknown>,
     initial_unknowns: Vec<Unknown>,
 }
 
@@ -39,17 +44,25 @@ fn parse(xml: &str) -> Parsed {
                     })
                 };
                 match e.name().as_ref() {
-                    "ScalarVariable" => parsed.variables.push((
-                        attr("name").unwrap(),
-                        attr("causality").unwrap(),
-                        None,
-                    )),
+                    "ModelExchange" => parsed.model_exchange = attr("modelIdentifier"),
+                    "ScalarVariable" => {
+                        parsed.variables.push((
+                            attr("name").unwrap(),
+                            attr("causality").unwrap(),
+                            None,
+                        ));
+                        parsed.derivative_of.push(None);
+                    }
                     "Real" | "Integer" | "Boolean" | "Enumeration" if list.is_empty() => {
                         if let Some(v) = parsed.variables.last_mut() {
                             v.2 = attr("start");
                         }
+                        if let Some(d) = parsed.derivative_of.last_mut() {
+                            *d = attr("derivative").map(|i| i.parse().unwrap());
+                        }
                     }
                     "Outputs" => list = "Outputs",
+                    "Derivatives" => list = "Derivatives",
                     "InitialUnknowns" => list = "InitialUnknowns",
                     "Unknown" => {
                         let unknown = Unknown {
@@ -59,6 +72,7 @@ fn parse(xml: &str) -> Parsed {
                         };
                         match list {
                             "Outputs" => parsed.outputs.push(unknown),
+                            "Derivatives" => parsed.derivatives.push(unknown),
                             "InitialUnknowns" => parsed.initial_unknowns.push(unknown),
                             other => panic!("<Unknown> inside {other:?}"),
                         }
@@ -66,7 +80,12 @@ fn parse(xml: &str) -> Parsed {
                     _ => {}
                 }
             }
-            Event::End(e) if matches!(e.name().as_ref(), "Outputs" | "InitialUnknowns") => {
+            Event::End(e)
+                if matches!(
+                    e.name().as_ref(),
+                    "Outputs" | "Derivatives" | "InitialUnknowns"
+                ) =>
+            {
                 list = "";
             }
             _ => {}
@@ -102,8 +121,37 @@ pub(crate) fn assert_parses_back(info: &ModelInfo, xml: &str) {
         info.model_name
     );
 
+    // Model Exchange: <ModelExchange> with the same identifier exactly when the table says
+    // so; each derivative row's `derivative` attribute names its state's index, and
+    // <Derivatives> lists exactly those rows, in order.
+    assert_eq!(
+        parsed.model_exchange.as_deref(),
+        info.model_exchange.then_some(info.model_identifier),
+        "{}: <ModelExchange>",
+        info.model_name
+    );
+    let derivative_of: Vec<Option<usize>> = info
+        .variables
+        .iter()
+        .map(|v| v.derivative.map(|s| info.index_of(s).unwrap()))
+        .collect();
+    assert_eq!(
+        parsed.derivative_of, derivative_of,
+        "{}: derivative",
+        info.model_name
+    );
+    let derivatives: Vec<usize> = (1..=info.variables.len())
+        .filter(|&i| info.variables[i - 1].derivative.is_some())
+        .collect();
+    assert_eq!(
+        indices(&parsed.derivatives),
+        derivatives,
+        "{}: <Derivatives>",
+        info.model_name
+    );
+
     let initial_unknowns: Vec<usize> = (1..=info.variables.len())
-        .filter(|&i| write::is_initial_unknown(&info.variables[i - 1]))
+        .filter(|&i| write::is_initial_unknown(info, &info.variables[i - 1]))
         .collect();
     assert_eq!(
         indices(&parsed.initial_unknowns),
@@ -118,6 +166,7 @@ pub(crate) fn assert_parses_back(info: &ModelInfo, xml: &str) {
     let initial_of: fn(&Variable) -> Dependencies = |v| v.initial_dependencies;
     for (list, name, deps) in [
         (&parsed.outputs, "Outputs", outputs_of),
+        (&parsed.derivatives, "Derivatives", outputs_of),
         (&parsed.initial_unknowns, "InitialUnknowns", initial_of),
     ] {
         for u in list {

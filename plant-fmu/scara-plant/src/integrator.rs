@@ -200,8 +200,11 @@ const B7: f64 = rk6_b(7);
 /// under the torques `tau` [N·m] (eq. 16 solved for `θ̈`), with the coefficients `k` of
 /// eq. (16) computed once per parameter set. Unchecked: `k` comes from
 /// [`Coefficients::checked`], and a non-finite value propagates to the result.
+///
+/// The one right-hand side of the plant: every Runge-Kutta stage of the Co-Simulation step
+/// and `fmi2GetDerivatives` of Model Exchange evaluate it.
 #[inline(always)]
-fn rhs(k: &Coefficients, x: &[f64; 4], tau: &[f64; 2]) -> [f64; 4] {
+pub fn rhs(k: &Coefficients, x: &[f64; 4], tau: &[f64; 2]) -> [f64; 4] {
     let (s, c) = sin_cos(x[1] - x[0]);
     let [a1, a2] = k.acceleration_unchecked(s, c, [x[2], x[3]], *tau);
     [x[2], x[3], a1, a2]

@@ -1,5 +1,5 @@
 //! The `ScaraPlant` FMU: the nonlinear two-link SCARA robot of the paper as an FMI 2.0
-//! Co-Simulation FMU.
+//! Model Exchange and Co-Simulation FMU.
 //!
 //! - [`dynamics`]: the equations of motion (paper eqs 16-21), pure nalgebra, no FMI.
 //! - [`integrator`]: sixth-order Runge-Kutta over one communication step, torques held.

@@ -3,12 +3,15 @@
 //! or statuses: `fmi2-export` handles those.
 
 use crate::variables::PLANT;
-use fmi2_export::{CoSimModel, ModelError, Severity, StateFormatError, StateReader, StateWriter};
+use fmi2_export::{
+    CoSimModel, EventUpdate, ModelError, ModelExchange, Severity, StateFormatError, StateReader,
+    StateWriter,
+};
 use model_description::ModelInfo;
 use nalgebra::Vector2;
 
 use crate::dynamics::{Coefficients, ScaraParams, tip_position};
-use crate::integrator::{MAX_SUBSTEPS, State, integrate_with_coefficients};
+use crate::integrator::{MAX_SUBSTEPS, State, integrate_with_coefficients, rhs};
 use crate::stamp::StampedTorque;
 
 /// The `ScaraPlant` FMU model.
@@ -55,6 +58,23 @@ impl ScaraPlant {
         } else {
             &self.start
         }
+    }
+
+    /// The time derivative `[ω1, ω2, θ̈1, θ̈2]` of the current state under the torques set
+    /// (Model Exchange; the right-hand side the Co-Simulation step integrates,
+    /// [`crate::integrator::rhs`]). The coefficients are the ones fixed at initialization, or
+    /// before it those of the current parameters (unchecked: a parameter set that is not
+    /// positive definite gives non-finite values, which `fmi2GetDerivatives` refuses).
+    pub fn derivative(&self) -> [f64; 4] {
+        let k = self
+            .coefficients
+            .unwrap_or_else(|| Coefficients::of(&self.params));
+        let x = self.current();
+        rhs(
+            &k,
+            &[x[0], x[1], x[2], x[3]],
+            &[self.given.tau[0], self.given.tau[1]],
+        )
     }
 
     /// The arm-tip position `[x, y]` (m) of the current state.
@@ -149,6 +169,28 @@ impl CoSimModel for ScaraPlant {
         }
         self.coefficients = k.ok();
         Ok(())
+    }
+}
+
+/// Model Exchange: the importer integrates `x = [θ1, θ2, ω1, ω2]` with `der(x) =`
+/// [`ScaraPlant::derivative`], the torques `tau1`, `tau2` entering directly (`tau_time` and
+/// `max_step` play no part). The plant has no events.
+impl ModelExchange for ScaraPlant {
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.current().as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        // Continuous-Time Mode only, so after initialization: `x` is the state.
+        self.x.as_mut_slice().copy_from_slice(x);
+    }
+
+    fn derivatives(&mut self, _t: f64, dx: &mut [f64]) {
+        dx.copy_from_slice(&self.derivative());
+    }
+
+    fn new_discrete_states(&mut self, _t: f64) -> Result<EventUpdate, ModelError> {
+        Ok(EventUpdate::default())
     }
 }
 

@@ -64,6 +64,44 @@ const TIP_AT_START: Dependencies = Dependencies::On(
     "dependent",
 );
 
+/// `<Derivatives>` of an acceleration `der(omega_i)` (Model Exchange): `J0(θ)⁻¹ (τ − D0(θ) ω²
+/// − F0 ω)` mixes both rows through the inverse of `J0` (its off-diagonal `J12 cos(θ2 − θ1)`),
+/// so each acceleration depends on both angles, both rates and both torques; not on `tau_time`.
+const ACCELERATION: Dependencies = Dependencies::On(
+    &[
+        vr::THETA1,
+        vr::THETA2,
+        vr::OMEGA1,
+        vr::OMEGA2,
+        vr::TAU1,
+        vr::TAU2,
+    ],
+    "dependent",
+);
+
+/// `<InitialUnknowns>` of an acceleration: the same function of the start state, the torques
+/// and every physical parameter (`J11`, `J12`, `J22` from the masses, lengths and motor
+/// inertias, `F0` from the frictions).
+const ACCELERATION_AT_START: Dependencies = Dependencies::On(
+    &[
+        vr::TAU1,
+        vr::TAU2,
+        vr::M1,
+        vr::M2,
+        vr::L1,
+        vr::L2,
+        vr::F1,
+        vr::F2,
+        vr::H1,
+        vr::H2,
+        vr::THETA1_START,
+        vr::THETA2_START,
+        vr::OMEGA1_START,
+        vr::OMEGA2_START,
+    ],
+    "dependent",
+);
+
 fmi2_export::declare_variables! {
     model ScaraPlant;
     /// The `ScaraPlant` FMU.
@@ -81,6 +119,7 @@ fmi2_export::declare_variables! {
             step_size: 0.001,
         },
         enum_types: &[],
+        model_exchange: true,
     }
     TAU1 = 1: input("tau1", "Generalized torque on the absolute angle theta1 (motor 1)")
         => real |m| m.given.tau[0];
@@ -109,6 +148,38 @@ fmi2_export::declare_variables! {
     Y = 15: Variable::output("y", "Arm tip y = 2 l1 cos(theta1) + 2 l2 cos(theta2)", "m", Some("mm"))
         .with_initial_dependencies(TIP_AT_START)
         => real_get |m| m.tip()[1];
+    DER_THETA1 = 16: Variable::derivative_of(
+        vr::THETA1,
+        "der(theta1)",
+        "Model Exchange: time derivative of the state theta1 (= omega1)",
+        "rad/s",
+        Dependencies::On(&[vr::OMEGA1], "constant"),
+        Dependencies::On(&[vr::OMEGA1_START], "constant"),
+    ) => real_get |m| m.derivative()[0];
+    DER_THETA2 = 17: Variable::derivative_of(
+        vr::THETA2,
+        "der(theta2)",
+        "Model Exchange: time derivative of the state theta2 (= omega2)",
+        "rad/s",
+        Dependencies::On(&[vr::OMEGA2], "constant"),
+        Dependencies::On(&[vr::OMEGA2_START], "constant"),
+    ) => real_get |m| m.derivative()[1];
+    DER_OMEGA1 = 18: Variable::derivative_of(
+        vr::OMEGA1,
+        "der(omega1)",
+        "Model Exchange: angular acceleration of link 1, row 1 of J0(theta)^-1 (tau - D0(theta) omega^2 - F0 omega) (eq. 16)",
+        "rad/s2",
+        ACCELERATION,
+        ACCELERATION_AT_START,
+    ) => real_get |m| m.derivative()[2];
+    DER_OMEGA2 = 19: Variable::derivative_of(
+        vr::OMEGA2,
+        "der(omega2)",
+        "Model Exchange: angular acceleration of link 2, row 2 of J0(theta)^-1 (tau - D0(theta) omega^2 - F0 omega) (eq. 16)",
+        "rad/s2",
+        ACCELERATION,
+        ACCELERATION_AT_START,
+    ) => real_get |m| m.derivative()[3];
     M1 = 20: parameter("m1", "Mass of link 1", T2.m1, "kg", None, Some(0.0))
         => real |m| m.params.m1;
     M2 = 21: parameter("m2", "Mass of link 2", T2.m2, "kg", None, Some(0.0))

@@ -1,5 +1,5 @@
 //! The `ScaraTrajectory` FMU: reference trajectories for the two-link SCARA robot of the
-//! paper as an FMI 2.0 Co-Simulation FMU. The tip follows a path (hold, straight line,
+//! paper as an FMI 2.0 Model Exchange and Co-Simulation FMU. The tip follows a path (hold, straight line,
 //! circle) with a quintic time law; the FMU outputs the joint angles and rates of the arm
 //! that puts its tip there (closed-form inverse kinematics), and the tip position.
 //!

@@ -3,7 +3,10 @@
 //! field is declared in [`crate::variables`]. No FMI state, pointers or statuses:
 //! `fmi2-export` handles those.
 
-use fmi2_export::{CoSimModel, ModelError, StateFormatError, StateReader, StateWriter};
+use fmi2_export::exports::TIME_TOLERANCE;
+use fmi2_export::{
+    CoSimModel, EventUpdate, ModelError, ModelExchange, StateFormatError, StateReader, StateWriter,
+};
 use model_description::ModelInfo;
 
 use crate::path::{Reference, Spec, Trajectory, tip};
@@ -134,6 +137,47 @@ impl CoSimModel for ScaraTrajectory {
         }
         self.t = t;
         Ok(())
+    }
+}
+
+/// Model Exchange: no states; the outputs are the closed forms at the time of `fmi2SetTime`,
+/// continuous in time. The time events are where the motion starts (`t_start`) and stops
+/// (its end, [`Trajectory::t_end`]): there the time law changes its piece.
+impl ModelExchange for ScaraTrajectory {
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    fn set_continuous_states(&mut self, _x: &[f64]) {}
+
+    fn derivatives(&mut self, _t: f64, _dx: &mut [f64]) {}
+
+    fn set_time(&mut self, t: f64) -> Result<(), ModelError> {
+        let Some(traj) = &self.traj else {
+            return Err(ModelError::Error("not initialized".to_string()));
+        };
+        let out = traj.at(t);
+        if !out.is_finite() {
+            return Err(ModelError::Error(format!(
+                "the reference at t = {t} s is not finite ({out:?}): the time law is too fast \
+                 for the representable range (duration, period)"
+            )));
+        }
+        self.t = t;
+        self.out = out;
+        Ok(())
+    }
+
+    fn new_discrete_states(&mut self, t: f64) -> Result<EventUpdate, ModelError> {
+        let Some(traj) = &self.traj else {
+            return Err(ModelError::Error("not initialized".to_string()));
+        };
+        let later = |e: f64| e > t + TIME_TOLERANCE * t.abs().max(1.0);
+        let next = [traj.t_start(), traj.t_end()]
+            .into_iter()
+            .find(|&e| later(e));
+        Ok(EventUpdate {
+            next_event_time: next,
+            ..EventUpdate::default()
+        })
     }
 }
 

@@ -614,6 +614,11 @@ impl Trajectory {
         self.p0
     }
 
+    /// The time the motion starts (s).
+    pub fn t_start(&self) -> f64 {
+        self.t_start
+    }
+
     /// The time the motion ends (s): `t_start + duration` (line, hold) or
     /// `t_start + turns · period` (circle).
     pub fn t_end(&self) -> f64 {

@@ -61,6 +61,7 @@ fmi2_export::declare_variables! {
             step_size: 0.001,
         },
         enum_types: &[],
+        model_exchange: true,
     }
     THETA1_REF = 10: Variable::output(
         "theta1_ref",
