@@ -100,23 +100,7 @@ mod tests {
         let mut dedup = me.clone();
         dedup.dedup();
         assert_eq!(dedup.len(), 44, "distinct names");
-        let mut names: Vec<&str> = FMI2_ME_FUNCTIONS.to_vec();
-        names.sort_unstable();
-        assert_eq!(
-            names,
-            [
-                "fmi2CompletedIntegratorStep",
-                "fmi2EnterContinuousTimeMode",
-                "fmi2EnterEventMode",
-                "fmi2GetContinuousStates",
-                "fmi2GetDerivatives",
-                "fmi2GetEventIndicators",
-                "fmi2GetNominalsOfContinuousStates",
-                "fmi2NewDiscreteStates",
-                "fmi2SetContinuousStates",
-                "fmi2SetTime",
-            ]
-        );
+        // The 10 names themselves: fmi2-loader's own test of its list.
         assert!(cs.iter().all(|f| me.contains(f)));
     }
 }

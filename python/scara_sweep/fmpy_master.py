@@ -359,6 +359,29 @@ class Coupled:
     loop_seconds: float
 
 
+def initialize(instances, per, order, init_inputs, system: System, transfer, t_stop,
+               exchange=None) -> None:
+    """The initialization both loops share (CS and ME): the parameter values `per` of each
+    component set while Instantiated; `fmi2SetupExperiment` (start 0, stop `t_stop`) and
+    `fmi2EnterInitializationMode` in `order`; the links into `init_inputs` moved with
+    `transfer`; `exchange()` once per component if given (a Jacobi exchange in Initialization
+    Mode); `fmi2ExitInitializationMode` in `order`."""
+    for comp, values in per.items():
+        if values:
+            instances[comp].set(values)
+    for comp in order:
+        instances[comp].setup(0.0, t_stop)
+        instances[comp].enter_initialization()
+    for comp in init_inputs:
+        for link in system.into(comp):
+            transfer(link)
+    if exchange is not None:
+        for _ in order:
+            exchange()
+    for comp in order:
+        instances[comp].exit_initialization()
+
+
 def simulate(
     system: System,
     archives: Mapping[str, Path],
@@ -454,20 +477,8 @@ def simulate(
                 i = j
             return (t, *values)
 
-        for comp, values in per.items():
-            if values:
-                slaves[comp].set(values)
-        for comp in gs:
-            slaves[comp].setup(0.0, t_stop)
-            slaves[comp].enter_initialization()
-        for comp in init_inputs:
-            for link in system.into(comp):
-                transfer(link)
-        if initialization == "jacobi":
-            for _ in gs:
-                jacobi_exchange()
-        for comp in gs:
-            slaves[comp].exit_initialization()
+        initialize(slaves, per, gs, init_inputs, system, transfer, t_stop,
+                   jacobi_exchange if initialization == "jacobi" else None)
         if initialization == "zero":
             for c in links:
                 slaves[c.destination].set({c.input: 0.0})
@@ -871,17 +882,7 @@ def simulate_me(
                 raise RuntimeError(f"t = {t!r}: next event time {t_next!r} is not later")
             return t_next, False
 
-        for comp, values in per.items():
-            if values:
-                models[comp].set(values)
-        for comp in gs:
-            models[comp].setup(0.0, t_stop)
-            models[comp].enter_initialization()
-        for comp in init_inputs:
-            for link in system.into(comp):
-                transfer(link)
-        for comp in gs:
-            models[comp].exit_initialization()
+        initialize(models, per, gs, init_inputs, system, transfer, t_stop)
 
         rows: list[tuple] = []
         due = 0  # the next row of `times`

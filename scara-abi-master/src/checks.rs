@@ -537,7 +537,11 @@ fn resource_location(fmus: &Fmus) -> Result<(), String> {
                 inst.log(),
                 0,
                 &format!("ending in {expected} for {location}"),
-                |r| r.message.contains("created (resources: ") && r.message.ends_with(&expected),
+                |r| {
+                    r.message.contains(" created for ")
+                        && r.message.contains(" (resources: ")
+                        && r.message.ends_with(&expected)
+                },
             )
             .map_err(|e| format!("{}: {e}", fmu.info.model_identifier))?;
         }

@@ -90,7 +90,12 @@ fn load(
     println!(
         "loaded {} ({} fmi2* functions resolved), {}",
         unpacked.binary.display(),
-        fmi2_loader::FMI2_FUNCTIONS.len(),
+        fmi2_loader::FMI2_FUNCTIONS.len()
+            + if lib.has_model_exchange() {
+                fmi2_loader::FMI2_ME_FUNCTIONS.len()
+            } else {
+                0
+            },
         unpacked.binary_source,
     );
     Ok(Loaded {
