@@ -59,8 +59,16 @@ pub(crate) fn error<T>(msg: impl Into<String>) -> Result<T, CallError> {
 /// `|t - expected| <= TIME_TOLERANCE * max(1, |t|)`.
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
-pub(crate) fn time_tolerance(t: f64) -> f64 {
+/// The absolute time tolerance at `t` (s): [`TIME_TOLERANCE`] relative to `max(1, |t|)`. The
+/// one tolerance of every time comparison of the layer and the models (communication points,
+/// stop time, Model Exchange's time floor, the models' events and stamps).
+pub fn time_tolerance(t: f64) -> f64 {
     TIME_TOLERANCE * t.abs().max(1.0)
+}
+
+/// `a == b` within [`time_tolerance`] at `b`.
+pub fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= time_tolerance(b)
 }
 
 /// The message of a caught panic payload.

@@ -22,7 +22,7 @@
 
 use model_description::{BaseType, Variable};
 
-use crate::exports::{check_integer_value, check_real_value, rejection};
+use crate::exports::{check_integer_value, check_real_value, rejection, time_tolerance};
 use crate::instance::{Sim, fnv1a};
 use crate::model::{CoSimModel, StateFormatError, StateReader, StateWriter};
 use crate::state::{Interface, State, settable_states};
@@ -243,7 +243,7 @@ pub fn deserialize<M: CoSimModel>(bytes: &[u8]) -> Result<Sim<M>, StateFormatErr
     let tol = r.finite_f64("tolerance")?;
     let time = r.finite_f64("time")?;
     let time_floor = r.finite_f64("time floor")?;
-    if time_floor > time + crate::exports::time_tolerance(time_floor) {
+    if time_floor > time + time_tolerance(time_floor) {
         return err(format!(
             "the time of the last event {time_floor} is after the time {time}"
         ));

@@ -220,7 +220,7 @@ fn write_co_simulation(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     use capabilities::*;
     // §1 and §11: every flag written out, spelled as the standard (`canRunAsynchronuously`);
     // never `canHandleMultipleSetPerTimeInstant`, which fmi-schema rejects.
-    let attrs: Attrs = vec![
+    let mut attrs: Attrs = vec![
         ("modelIdentifier", info.model_identifier.to_owned()),
         (
             "canHandleVariableCommunicationStepSize",
@@ -232,21 +232,8 @@ fn write_co_simulation(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
             MAX_OUTPUT_DERIVATIVE_ORDER.to_string(),
         ),
         ("canRunAsynchronuously", bool_str(CAN_RUN_ASYNCHRONUOUSLY)),
-        (
-            "canBeInstantiatedOnlyOncePerProcess",
-            bool_str(CAN_BE_INSTANTIATED_ONLY_ONCE_PER_PROCESS),
-        ),
-        (
-            "canNotUseMemoryManagementFunctions",
-            bool_str(CAN_NOT_USE_MEMORY_MANAGEMENT_FUNCTIONS),
-        ),
-        ("canGetAndSetFMUstate", bool_str(CAN_GET_AND_SET_FMU_STATE)),
-        ("canSerializeFMUstate", bool_str(CAN_SERIALIZE_FMU_STATE)),
-        (
-            "providesDirectionalDerivative",
-            bool_str(PROVIDES_DIRECTIONAL_DERIVATIVE),
-        ),
     ];
+    attrs.extend(shared_capabilities());
     empty(w, "CoSimulation", &attrs)
 }
 
@@ -254,12 +241,22 @@ fn write_co_simulation(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
 /// interfaces), the flags the export layer implements; no event indicators (time events only).
 fn write_model_exchange(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     use capabilities::*;
-    let attrs: Attrs = vec![
+    let mut attrs: Attrs = vec![
         ("modelIdentifier", info.model_identifier.to_owned()),
         (
             "completedIntegratorStepNotNeeded",
             bool_str(COMPLETED_INTEGRATOR_STEP_NOT_NEEDED),
         ),
+    ];
+    attrs.extend(shared_capabilities());
+    empty(w, "ModelExchange", &attrs)
+}
+
+/// The capability flags `<ModelExchange>` and `<CoSimulation>` share (§3.3, §4.3.1), in the
+/// XSD's order, which is the last part of both elements.
+fn shared_capabilities() -> Attrs {
+    use capabilities::*;
+    vec![
         (
             "canBeInstantiatedOnlyOncePerProcess",
             bool_str(CAN_BE_INSTANTIATED_ONLY_ONCE_PER_PROCESS),
@@ -274,8 +271,7 @@ fn write_model_exchange(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
             "providesDirectionalDerivative",
             bool_str(PROVIDES_DIRECTIONAL_DERIVATIVE),
         ),
-    ];
-    empty(w, "ModelExchange", &attrs)
+    ]
 }
 
 fn write_unit_definitions(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {

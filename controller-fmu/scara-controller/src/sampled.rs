@@ -17,7 +17,7 @@
 //! sampled-data closed loop as a Gauss-Seidel co-simulation at `h`, up to its integration
 //! tolerance.
 
-use fmi2_export::exports::TIME_TOLERANCE;
+use fmi2_export::exports::{same_time, time_tolerance};
 use fmi2_export::{EventUpdate, ModelError, ModelExchange};
 
 use crate::lti::NW;
@@ -36,17 +36,12 @@ pub(crate) struct Held {
     pub(crate) model_output: [f64; 2],
 }
 
-/// `|a - b|` within the export layer's time tolerance (relative to `max(1, |b|)`).
-fn same_time(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * b.abs().max(1.0)
-}
-
 impl ScaraController {
     /// The first sample after `t` (s): the next grid point `t0 + k h` later than `t`, or
     /// `step_time` if it comes first (and is not on the grid point itself).
     pub(crate) fn next_sample(&self, t: f64) -> f64 {
         let (t0, h) = (self.t0, self.p.sample_period);
-        let tol = TIME_TOLERANCE * t.abs().max(1.0);
+        let tol = time_tolerance(t);
         let mut k = ((t - t0) / h).floor().max(0.0);
         let mut next = t0 + k * h;
         while next <= t + tol {
@@ -91,7 +86,7 @@ impl ModelExchange for ScaraController {
     fn new_discrete_states(&mut self, t: f64) -> Result<EventUpdate, ModelError> {
         let next = match self.held {
             // Between samples (another FMU's event): the next sample is the point stepped to.
-            Some(_) if t <= self.t + TIME_TOLERANCE * self.t.abs().max(1.0) => self.t,
+            Some(_) if t <= self.t + time_tolerance(self.t) => self.t,
             Some(_) => {
                 return Err(ModelError::Error(format!(
                     "the time event at t = {:?} (a sample) was passed: t = {t:?}",

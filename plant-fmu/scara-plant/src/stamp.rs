@@ -22,7 +22,7 @@
 //! Both stamps must match, so a constant value (an unconnected input) never selects the
 //! held torques. Times compare within the export layer's tolerance of communication points.
 
-use fmi2_export::exports::TIME_TOLERANCE;
+use fmi2_export::exports::same_time;
 use nalgebra::Vector2;
 
 /// The torques the plant was given at the last step, with their stamp (`Default`: zero
@@ -33,11 +33,6 @@ pub struct StampedTorque {
     pub tau: Vector2<f64>,
     /// Their `tau_time` (s).
     pub time: f64,
-}
-
-/// `a == b` within [`TIME_TOLERANCE`] relative to `max(1, |b|)`.
-fn same_time(a: f64, b: f64) -> bool {
-    (a - b).abs() <= TIME_TOLERANCE * b.abs().max(1.0)
 }
 
 impl StampedTorque {

@@ -3,7 +3,7 @@
 //! field is declared in [`crate::variables`]. No FMI state, pointers or statuses:
 //! `fmi2-export` handles those.
 
-use fmi2_export::exports::TIME_TOLERANCE;
+use fmi2_export::exports::time_tolerance;
 use fmi2_export::{
     CoSimModel, EventUpdate, ModelError, ModelExchange, StateFormatError, StateReader, StateWriter,
 };
@@ -170,7 +170,7 @@ impl ModelExchange for ScaraTrajectory {
         let Some(traj) = &self.traj else {
             return Err(ModelError::Error("not initialized".to_string()));
         };
-        let later = |e: f64| e > t + TIME_TOLERANCE * t.abs().max(1.0);
+        let later = |e: f64| e > t + time_tolerance(t);
         let next = [traj.t_start(), traj.t_end()]
             .into_iter()
             .find(|&e| later(e));
