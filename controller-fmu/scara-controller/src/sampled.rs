@@ -56,6 +56,16 @@ impl ScaraController {
         }
     }
 
+    /// Releases the hold when the importer's time `t` is the sample the model has stepped to:
+    /// the point is live again. Its time stays the model's own (`t_k + h`, as after a
+    /// Co-Simulation step, which a read at the next point uses too), within the layer's
+    /// tolerance of the importer's.
+    fn release_at_sample(&mut self, t: f64) {
+        if self.held.is_some() && same_time(t, self.t) {
+            self.held = None;
+        }
+    }
+
     /// The outputs at the current point, as the reads see them.
     fn sample_outputs(&mut self) -> Held {
         Held {
@@ -67,6 +77,13 @@ impl ScaraController {
     }
 }
 
+/// The refusal of an update at `t`, past the sample at `sample` that no event handled.
+fn passed(sample: f64, t: f64) -> ModelError {
+    ModelError::Error(format!(
+        "the time event at t = {sample:?} (a sample) was passed: t = {t:?}"
+    ))
+}
+
 impl ModelExchange for ScaraController {
     fn continuous_states(&self, _x: &mut [f64]) {}
 
@@ -75,25 +92,25 @@ impl ModelExchange for ScaraController {
     fn derivatives(&mut self, _t: f64, _dx: &mut [f64]) {}
 
     fn enter_event_mode(&mut self, t: f64) {
-        // The sample the model has stepped to is reached: the point is live again. Its time
-        // stays the model's own (`t_k + h`, as after a Co-Simulation step, which a read at the
-        // next point uses too), within the layer's tolerance of the importer's.
-        if self.held.is_some() && same_time(t, self.t) {
-            self.held = None;
-        }
+        self.release_at_sample(t);
     }
 
     fn new_discrete_states(&mut self, t: f64) -> Result<EventUpdate, ModelError> {
+        // A sample reached by `fmi2SetTime` within Event Mode counts as reached too.
+        self.release_at_sample(t);
         let next = match self.held {
             // Between samples (another FMU's event): the next sample is the point stepped to.
-            Some(_) if t <= self.t + time_tolerance(self.t) => self.t,
-            Some(_) => {
-                return Err(ModelError::Error(format!(
-                    "the time event at t = {:?} (a sample) was passed: t = {t:?}",
-                    self.t
-                )));
+            Some(_) if t < self.t => self.t,
+            Some(_) => return Err(passed(self.t, t)),
+            None => {
+                let next = self.next_sample(self.t);
+                if t > next + time_tolerance(next) {
+                    return Err(passed(next, t));
+                }
+                // The time may have moved on within Event Mode (`fmi2SetTime` without
+                // Continuous-Time Mode between): the next event is the first sample after it.
+                self.next_sample(t.max(self.t))
             }
-            None => self.next_sample(self.t),
         };
         Ok(EventUpdate {
             next_event_time: Some(next),

@@ -162,4 +162,26 @@ fn an_event_between_samples_keeps_the_outputs_held() {
     late.set_time(0.0025).unwrap();
     late.enter_event_mode(0.0025);
     assert!(late.new_discrete_states(0.0025).is_err());
+
+    // Nor is moving the time past the next sample within Event Mode: a clear refusal, not
+    // an internal error (found by the controller_calls fuzz target).
+    let mut skipped = controller(Interface::ModelExchange, &[], &[]);
+    skipped.set_time(1e100).unwrap();
+    let e = skipped.new_discrete_states(1e100).unwrap_err();
+    assert!(format!("{e:?}").contains("was passed"), "{e:?}");
+    // Moving it onto the next sample within Event Mode is an update there: the next event is
+    // the sample after it.
+    let mut moved = controller(Interface::ModelExchange, &[], &[]);
+    let first = moved
+        .new_discrete_states(0.0)
+        .unwrap()
+        .next_event_time
+        .unwrap();
+    moved.set_time(first).unwrap();
+    let after = moved
+        .new_discrete_states(first)
+        .unwrap()
+        .next_event_time
+        .unwrap();
+    assert!(after > first, "{after} after {first}");
 }
