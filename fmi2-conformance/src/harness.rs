@@ -90,6 +90,9 @@ pub fn replay(api: &Fmi2Api, info: &'static ModelInfo, options: &Options, seed_d
     let mut seeds: Vec<_> = std::fs::read_dir(seed_dir)
         .unwrap_or_else(|e| panic!("cannot read the seed corpus {}: {e}", seed_dir.display()))
         .map(|entry| entry.expect("readable directory entry").path())
+        // The FMI 3.0 seeds of the same target (first byte `fmi3::FUZZ_TAG`) are replayed
+        // by the FMI 3.0 tests (`fmi3_replay`).
+        .filter(|p| std::fs::read(p).map_or(true, |d| crate::fmi3::fuzz_split(&d).is_none()))
         .collect();
     seeds.sort();
     assert!(!seeds.is_empty(), "no seeds in {}", seed_dir.display());

@@ -623,40 +623,49 @@ const RAW: u8 = 0xFF;
 // Reader / writer
 // ---------------------------------------------------------------------------------------
 
-struct Reader<'a> {
+/// The decoder's byte reader (missing bytes read as zero); also the FMI 3.0 decoder's
+/// (`crate::fmi3::input`).
+pub(crate) struct Reader<'a> {
     data: &'a [u8],
     pos: usize,
 }
 
+impl<'a> Reader<'a> {
+    /// A reader at the start of `data`.
+    pub(crate) fn new(data: &'a [u8]) -> Reader<'a> {
+        Reader { data, pos: 0 }
+    }
+}
+
 impl Reader<'_> {
-    fn done(&self) -> bool {
+    pub(crate) fn done(&self) -> bool {
         self.pos >= self.data.len()
     }
-    fn u8(&mut self) -> u8 {
+    pub(crate) fn u8(&mut self) -> u8 {
         let b = self.data.get(self.pos).copied().unwrap_or(0);
         self.pos += 1;
         b
     }
-    fn pick(&mut self, n: u8) -> u8 {
+    pub(crate) fn pick(&mut self, n: u8) -> u8 {
         self.u8() % n
     }
-    fn u16(&mut self) -> u16 {
+    pub(crate) fn u16(&mut self) -> u16 {
         u16::from_le_bytes([self.u8(), self.u8()])
     }
-    fn u32(&mut self) -> u32 {
+    pub(crate) fn u32(&mut self) -> u32 {
         u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
     }
-    fn u64(&mut self) -> u64 {
+    pub(crate) fn u64(&mut self) -> u64 {
         u64::from(self.u32()) | (u64::from(self.u32()) << 32)
     }
     /// True with probability 1/n.
-    fn one_in(&mut self, n: u8) -> bool {
+    pub(crate) fn one_in(&mut self, n: u8) -> bool {
         self.pick(n) == 0
     }
-    fn bool(&mut self) -> bool {
+    pub(crate) fn bool(&mut self) -> bool {
         self.u8() & 1 == 1
     }
-    fn real(&mut self) -> f64 {
+    pub(crate) fn real(&mut self) -> f64 {
         let b = self.u8();
         if b == RAW {
             f64::from_bits(self.u64())
@@ -664,7 +673,7 @@ impl Reader<'_> {
             REALS[usize::from(b) % REALS.len()]
         }
     }
-    fn int(&mut self) -> i32 {
+    pub(crate) fn int(&mut self) -> i32 {
         let b = self.u8();
         if b == RAW {
             self.u32() as i32
@@ -840,7 +849,7 @@ pub fn decode(data: &[u8]) -> Vec<Call> {
     calls
 }
 
-fn inst(r: &mut Reader<'_>) -> Inst {
+pub(crate) fn inst(r: &mut Reader<'_>) -> Inst {
     match r.pick(8) {
         0..=5 => Inst::A,
         6 => Inst::B,
@@ -857,7 +866,7 @@ fn ty(r: &mut Reader<'_>) -> Ty {
     }
 }
 
-fn vr(r: &mut Reader<'_>) -> Vr {
+pub(crate) fn vr(r: &mut Reader<'_>) -> Vr {
     let b = r.u8();
     if b < 0xF0 {
         Vr::Var(b)
@@ -893,7 +902,7 @@ fn set_val(r: &mut Reader<'_>, ty: Ty) -> SetVal {
     }
 }
 
-fn state_ref(r: &mut Reader<'_>) -> StateRef {
+pub(crate) fn state_ref(r: &mut Reader<'_>) -> StateRef {
     match r.pick(8) {
         0..=2 => StateRef::Live(r.u8()),
         3 => StateRef::Null,
@@ -904,7 +913,7 @@ fn state_ref(r: &mut Reader<'_>) -> StateRef {
     }
 }
 
-fn slot_arg(r: &mut Reader<'_>) -> SlotArg {
+pub(crate) fn slot_arg(r: &mut Reader<'_>) -> SlotArg {
     match r.pick(8) {
         0 => SlotArg::NullPtr,
         1..=4 => SlotArg::Holding(StateRef::Null),
@@ -912,7 +921,7 @@ fn slot_arg(r: &mut Reader<'_>) -> SlotArg {
     }
 }
 
-fn bytes_arg(r: &mut Reader<'_>) -> BytesArg {
+pub(crate) fn bytes_arg(r: &mut Reader<'_>) -> BytesArg {
     match r.pick(10) {
         0..=3 => BytesArg::Valid(r.u8()),
         4 => BytesArg::Null,
@@ -930,7 +939,7 @@ fn bytes_arg(r: &mut Reader<'_>) -> BytesArg {
     }
 }
 
-fn cats(r: &mut Reader<'_>) -> Cats {
+pub(crate) fn cats(r: &mut Reader<'_>) -> Cats {
     match r.pick(8) {
         0..=2 => Cats::All,
         3 => Cats::NullArray { huge: r.bool() },
@@ -1207,7 +1216,7 @@ fn nx_arg(r: &mut Reader<'_>) -> NxArg {
     }
 }
 
-fn time_arg(r: &mut Reader<'_>) -> TimeArg {
+pub(crate) fn time_arg(r: &mut Reader<'_>) -> TimeArg {
     match r.pick(8) {
         0..=3 => TimeArg::Expected,
         4 | 5 => TimeArg::Rel(r.real()),

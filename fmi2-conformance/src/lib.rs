@@ -38,11 +38,18 @@
 //!
 //! Every call of the FMU goes through the importer crate `fmi2-loader` (its raw escape hatch
 //! over the in-process [`Fmi2Api`], private module `raw`); the only `unsafe` code of this
-//! crate is the counting allocator of [`alloc_count`].
+//! crate is the counting allocator of [`alloc_count`] and, for FMI 3.0 (which has no importer
+//! crate of ours), the private module `fmi3::raw` that makes every `fmi3*` call.
+//!
+//! FMI 3.0 ([`fmi3`]): the same generator machinery with the FMI 3.0 calls, an independent
+//! oracle of the FMI 3.0.2 state machines, the driver, the per-FMU test macros
+//! (`fmi3_call_sequence_tests!`, `fmi3_zero_alloc_tests!`) and the fuzz-target body
+//! (`fmi3_fuzz_calls!`).
 
 pub mod alloc_count;
 pub mod direct;
 mod driver;
+pub mod fmi3;
 pub mod harness;
 pub mod input;
 mod logcap;

@@ -579,12 +579,25 @@ macro_rules! zero_alloc_tests {
 /// Optionally `fuzz_calls!(krate, info = <expr>, model_exchange = true, options = <expr>)`
 /// (`model_exchange = true` for an ME FMU, as in its `call_sequence_tests!`; the options
 /// default to [`Options::default`]: they must match those of the crate's
-/// `call_sequence_tests!`).
+/// `call_sequence_tests!`), and last `fmi3 = <the FMU's FMI 3.0 cdylib crate>`: an input
+/// whose first byte is [`crate::fmi3::FUZZ_TAG`] is then an FMI 3.0 call sequence (the rest
+/// decoded by [`crate::fmi3::decode`] and run by [`crate::fmi3::run_bytes`] on that crate's
+/// `fmi3*` shims, with its Model Exchange functions if `model_exchange = true`), every
+/// other input the FMI 2.0 one as before: one target, one time budget, both versions.
 /// The fuzz crate needs `libfuzzer-sys`.
 #[macro_export]
 macro_rules! fuzz_calls {
-    ($krate:ident, info = $info:expr, model_exchange = true $(, options = $options:expr)? $(,)?) => {
+    ($krate:ident, info = $info:expr, model_exchange = true $(, options = $options:expr)? $(, fmi3 = $k3:ident)? $(,)?) => {
         ::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+            $(
+                if let ::core::option::Option::Some(rest) = $crate::fmi3::fuzz_split(data) {
+                    let options = $crate::fmi3::Options {
+                        model_exchange: ::core::option::Option::Some($crate::fmi3_me_api!($k3)),
+                    };
+                    $crate::fmi3::fuzz_one(&$crate::fmi3_api!($k3), $info, &options, rest);
+                    return;
+                }
+            )?
             let options = $crate::Options {
                 model_exchange: ::core::option::Option::Some($crate::me_api!($krate)),
                 ..$crate::__or_default!(($($options)?) $crate::Options::default())
@@ -592,8 +605,15 @@ macro_rules! fuzz_calls {
             $crate::scaffold::fuzz_one(&$crate::api!($krate), $info, &options, data);
         });
     };
-    ($krate:ident, info = $info:expr $(, options = $options:expr)? $(,)?) => {
+    ($krate:ident, info = $info:expr $(, options = $options:expr)? $(, fmi3 = $k3:ident)? $(,)?) => {
         ::libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+            $(
+                if let ::core::option::Option::Some(rest) = $crate::fmi3::fuzz_split(data) {
+                    let options = $crate::fmi3::Options::default();
+                    $crate::fmi3::fuzz_one(&$crate::fmi3_api!($k3), $info, &options, rest);
+                    return;
+                }
+            )?
             $crate::scaffold::fuzz_one(
                 &$crate::api!($krate),
                 $info,

@@ -8,9 +8,13 @@
 //! here, and the generated files: `cargo xtask new-fmu <name>` does all of it
 //! (`docs/design/adding-an-fmu.md`).
 //!
+//! Each FMU has two cdylib crates over its one library crate: the FMI 2.0 one in its folder
+//! (`plant-fmu`) and the FMI 3.0 one in `<folder>/fmi3` (`plant-fmu-fmi3`, archive
+//! `target/fmu/fmi3/<modelIdentifier>.fmu`).
+//!
 //! The entries name the library crates' tables, so this crate links the FMUs' *library*
 //! crates (physics and tables), never their cdylib crates (which all export the same
-//! `fmi2*` symbols).
+//! `fmi2*` or `fmi3*` symbols).
 #![deny(unsafe_code)]
 
 use model_description::ModelInfo;
@@ -30,6 +34,11 @@ pub struct Fmu {
     /// The FMU's folder, relative to the workspace root (the cdylib crate, with the library
     /// crate inside it); its `README.md` is the FMU's documentation.
     pub folder: &'static str,
+    /// The FMI 3.0 cdylib package (`<package>-fmi3`): the same library crate behind the
+    /// `fmi3-export` front end; its shared library is the binary of the FMI 3.0 archive.
+    pub fmi3_package: &'static str,
+    /// Its folder, relative to the workspace root: `<folder>/fmi3`.
+    pub fmi3_folder: &'static str,
     /// The cargo-fuzz target of its call-sequence fuzzer (`fuzz/fuzz_targets/<name>.rs`).
     pub fuzz_target: &'static str,
     /// The Rust path of `info`, e.g. `scara_plant::variables::PLANT`: its first segment is
@@ -54,6 +63,12 @@ impl Fmu {
         self.package.replace('-', "_")
     }
 
+    /// [`Fmu::fmi3_package`] as a Rust crate name, e.g. `plant_fmu_fmi3` (the built library
+    /// `libplant_fmu_fmi3.so` / `plant_fmu_fmi3.dll`).
+    pub fn fmi3_crate_name(&self) -> String {
+        self.fmi3_package.replace('-', "_")
+    }
+
     /// The library crate's name (`scara_plant`): the first segment of [`Fmu::info_path`].
     pub fn library_crate(&self) -> &'static str {
         self.info_path
@@ -66,7 +81,8 @@ impl Fmu {
 
 /// One registry entry: `fmu!(<library crate>::<path to its ModelInfo>, "<cdylib package>",
 /// "<fuzz target>")`. The folder is the package's (every crate's folder is named after its
-/// package), the library crate the first segment of the table's path.
+/// package), the library crate the first segment of the table's path, the FMI 3.0 cdylib
+/// `<package>-fmi3` in `<package>/fmi3`.
 macro_rules! fmu {
     ($info:path, $package:literal, $fuzz_target:literal) => {
         Fmu {
@@ -74,6 +90,8 @@ macro_rules! fmu {
             info_path: stringify!($info),
             package: $package,
             folder: $package,
+            fmi3_package: concat!($package, "-fmi3"),
+            fmi3_folder: concat!($package, "/fmi3"),
             fuzz_target: $fuzz_target,
         }
     };
@@ -109,9 +127,10 @@ pub fn by_id(model_identifier: &str) -> Option<&'static Fmu> {
     FMUS.iter().find(|f| f.id() == model_identifier)
 }
 
-/// The FMU whose cdylib package is `package`.
+/// The FMU whose cdylib package, FMI 2.0 or FMI 3.0, is `package`.
 pub fn by_package(package: &str) -> Option<&'static Fmu> {
-    FMUS.iter().find(|f| f.package == package)
+    FMUS.iter()
+        .find(|f| f.package == package || f.fmi3_package == package)
 }
 
 #[cfg(test)]
@@ -129,6 +148,7 @@ mod tests {
                 assert_ne!(a.info.guid, b.info.guid);
                 assert_ne!(a.package, b.package);
                 assert_ne!(a.folder, b.folder);
+                assert_ne!(a.fmi3_package, b.fmi3_package);
                 assert_ne!(a.fuzz_target, b.fuzz_target);
             }
             assert!(
@@ -137,10 +157,21 @@ mod tests {
                 a.folder
             );
             assert!(root.join(a.readme()).is_file(), "{}", a.readme());
+            let fmi3 = root.join(a.fmi3_folder).join("Cargo.toml");
+            let manifest = std::fs::read_to_string(&fmi3)
+                .unwrap_or_else(|e| panic!("{}: {e}", fmi3.display()));
+            assert!(
+                manifest.contains(&format!("name = \"{}\"", a.fmi3_package)),
+                "{} is not the package {}",
+                fmi3.display(),
+                a.fmi3_package
+            );
+            assert_eq!(a.fmi3_crate_name(), a.fmi3_package.replace('-', "_"));
             let target = root.join(format!("fuzz/fuzz_targets/{}.rs", a.fuzz_target));
             assert!(target.is_file(), "{}", target.display());
             assert_eq!(by_id(a.id()).map(|f| f.package), Some(a.package));
             assert_eq!(by_package(a.package).map(|f| f.id()), Some(a.id()));
+            assert_eq!(by_package(a.fmi3_package).map(|f| f.id()), Some(a.id()));
         }
         for s in SHARED_SOURCES {
             assert!(root.join(s).join("Cargo.toml").is_file(), "{s}");

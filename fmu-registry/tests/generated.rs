@@ -9,11 +9,12 @@
 //! - `fuzz/Cargo.toml`: the blocks `fmu-crates` (each FMU's library and cdylib crates) and
 //!   `fuzz-targets` (one `[[bin]]` per FMU), and each `fuzz/fuzz_targets/<target>.rs`, the
 //!   only files there;
-//! - `.ci/run`: the block `fmu-packages`, the packages of the Windows clippy pass;
+//! - `.ci/run`: the block `fmu-packages`, the packages of the Windows clippy pass (each
+//!   FMU's cdylib, library and FMI 3.0 cdylib crates);
 //! - `README.md`: the block `fmu-table`, the FMU table; `docs/design/README.md`: the block
 //!   `fmu-crates`, the FMUs' crates;
-//! - `fmu-registry/xml/`: exactly one `<modelIdentifier>.xml` per FMU (their contents:
-//!   `tests/fresh.rs`, `UPDATE_XML=1`).
+//! - `fmu-registry/xml/` and `fmu-registry/xml/fmi3/`: exactly one `<modelIdentifier>.xml` per
+//!   FMU in each, FMI 2.0 and FMI 3.0 (their contents: `tests/fresh.rs`, `UPDATE_XML=1`).
 //!
 //! What a row says about an FMU comes from its folder: the library crate's package from
 //! `<folder>/*/Cargo.toml`, the summary from the title of `<folder>/README.md`
@@ -201,6 +202,8 @@ fn has_rules(fmu: &Fmu) -> bool {
 fn fuzz_target(fmu: &Fmu) -> String {
     let (package, krate, id) = (fmu.package, fmu.crate_name(), fmu.id());
     let (target, info) = (fmu.fuzz_target, fmu.info_path);
+    // The FMU's FMI 3.0 cdylib crate: inputs tagged 0xF3 are FMI 3.0 sequences on it.
+    let fmi3 = fmu.fmi3_crate_name();
     let rules = if has_rules(fmu) {
         format!("its numerics rules from `{package}/tests/rules/mod.rs`")
     } else {
@@ -225,8 +228,12 @@ fn fuzz_target(fmu: &Fmu) -> String {
          {rules}: the \
          generator, oracle and options of `{package}/tests/call_sequences.rs` \
          (`fmi2_conformance::fuzz_calls!`, fmi2-conformance/src/scaffold.rs). A mismatch \
-         panics, the input saved under `fuzz/artifacts/{target}/`. Generated from \
-         `fmu_registry::FMUS` by fmu-registry/tests/generated.rs."
+         panics, the input saved under `fuzz/artifacts/{target}/`. An input whose first \
+         byte is 0xF3 (`fmi2_conformance::fmi3::FUZZ_TAG`) is an FMI 3.0 call sequence on \
+         `{fmi3_package}` instead (`fmi3 = …`: the generator, oracle and options of \
+         `{fmi3_package}/tests/call_sequences.rs`). Generated from `fmu_registry::FMUS` by \
+         fmu-registry/tests/generated.rs.",
+        fmi3_package = fmu.fmi3_folder,
     ));
     s.push_str("#![no_main]\n\n");
     if has_rules(fmu) {
@@ -235,24 +242,25 @@ fn fuzz_target(fmu: &Fmu) -> String {
             "#[path = \"../../{}/tests/rules/mod.rs\"]\nmod rules;\n\n\
              fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n{me_arg}    \
              options = fmi2_conformance::Options {{\n        rules: &rules::RULES,\n        \
-             ..Default::default()\n    }}\n);\n",
+             ..Default::default()\n    }},\n    fmi3 = {fmi3}\n);\n",
             fmu.folder
         );
     } else if me {
         let _ = write!(
             s,
             "fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n    \
-             model_exchange = true\n);\n"
+             model_exchange = true,\n    fmi3 = {fmi3}\n);\n"
         );
     } else {
         // rustfmt's layout: one line while the arguments fit its `fn_call_width` (60).
-        let args = format!("{krate}, info = &{info}");
+        let args = format!("{krate}, info = &{info}, fmi3 = {fmi3}");
         if args.len() <= 60 {
             let _ = writeln!(s, "fmi2_conformance::fuzz_calls!({args});");
         } else {
             let _ = write!(
                 s,
-                "fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info}\n);\n"
+                "fmi2_conformance::fuzz_calls!(\n    {krate},\n    info = &{info},\n    \
+                 fmi3 = {fmi3}\n);\n"
             );
         }
     }
@@ -286,7 +294,8 @@ fn fuzz_targets_are_generated() {
     }
     crates.push_str(
         "# The FMUs' cdylib crates, one per target. Each target links exactly one of them (all\n\
-         # export the same fmi2* symbols); an unreferenced dependency is not linked.\n",
+         # export the same fmi2* symbols) and the FMI 3.0 one of the same FMU (its fmi3* symbols:\n\
+         # the inputs tagged 0xF3); an unreferenced dependency is not linked.\n",
     );
     let mut bins = String::new();
     for fmu in FMUS {
@@ -294,6 +303,11 @@ fn fuzz_targets_are_generated() {
             crates,
             "{} = {{ path = \"../{}\" }}",
             fmu.package, fmu.folder
+        );
+        let _ = writeln!(
+            crates,
+            "{} = {{ path = \"../{}\" }}",
+            fmu.fmi3_package, fmu.fmi3_folder
         );
         let _ = writeln!(
             bins,
@@ -334,6 +348,7 @@ fn ci_package_list_is_generated() {
     for fmu in FMUS {
         packages.push(format!("-p {}", fmu.package));
         packages.push(format!("-p {}", library(fmu).0));
+        packages.push(format!("-p {}", fmu.fmi3_package));
     }
     let body = format!("fmu_packages=({})\n", packages.join(" "));
     assert_fresh(
@@ -346,24 +361,27 @@ fn ci_package_list_is_generated() {
 #[test]
 fn fmu_tables_are_generated() {
     let mut readme = String::from(
-        "| FMU | archive | what it is (variables, units, equations: its README) |\n|---|---|---|\n",
+        "| FMU | FMI 2.0 archive (linux64, win64) | FMI 3.0 archive (x86_64-linux, \
+         x86_64-windows, aarch64-linux) | what it is (variables, units, equations: its README) |\n\
+         |---|---|---|---|\n",
     );
     let mut design = String::from(
-        "| FMU | folder: the cdylib crate, the library crate inside it | what it is |\n\
-         |---|---|---|\n",
+        "| FMU | folder: the FMI 2.0 cdylib crate, the library crate and the FMI 3.0 cdylib \
+         crate inside it | what it is |\n|---|---|---|\n",
     );
     for fmu in FMUS {
         let (id, folder, what) = (fmu.id(), fmu.folder, summary(fmu));
         let (lib_package, lib_folder) = library(fmu);
         let _ = writeln!(
             readme,
-            "| `{id}` | `target/fmu/{id}.fmu` | {what} ([{folder}/README.md]({folder}/README.md)) |"
+            "| `{id}` | `target/fmu/{id}.fmu` | `target/fmu/fmi3/{id}.fmu` | {what} \
+             ([{folder}/README.md]({folder}/README.md)) |"
         );
         let _ = writeln!(
             design,
-            "| `{id}` | `{folder}/`: cdylib `{}`; inside it `{lib_folder}/` (`{lib_package}`) | \
-             {what} ([README](../../{folder}/README.md)) |",
-            fmu.package
+            "| `{id}` | `{folder}/`: cdylib `{}`; inside it `{lib_folder}/` (`{lib_package}`) and \
+             `{}/` (cdylib `{}`) | {what} ([README](../../{folder}/README.md)) |",
+            fmu.package, fmu.fmi3_folder, fmu.fmi3_package
         );
     }
     let mut stale = Vec::new();
@@ -377,31 +395,40 @@ fn fmu_tables_are_generated() {
     assert_fresh(stale);
 }
 
-/// `fmu-registry/xml/` holds one file per FMU and nothing else (their contents are
+/// `fmu-registry/xml/` holds one file per FMU (the FMI 2.0 XML) and the folder `fmi3/`, which
+/// holds one file per FMU (the FMI 3.0 XML), and nothing else (their contents are
 /// `tests/fresh.rs`'s).
 #[test]
 fn xml_fixtures_are_the_registry_s() {
-    let dir = root().join("fmu-registry/xml");
     let expected: Vec<String> = FMUS.iter().map(|f| format!("{}.xml", f.id())).collect();
     let mut stale = Vec::new();
-    for entry in fs::read_dir(&dir).unwrap() {
-        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
-        if !expected.contains(&name) {
-            if updating() {
-                fs::remove_file(dir.join(&name)).unwrap();
-                eprintln!("removed fmu-registry/xml/{name}");
-            } else {
-                stale.push(format!(
-                    "fmu-registry/xml/{name} (no FMU has this identifier)"
-                ));
+    for (rel, subfolders) in [
+        ("fmu-registry/xml", &["fmi3"][..]),
+        ("fmu-registry/xml/fmi3", &[]),
+    ] {
+        let dir = root().join(rel);
+        for entry in fs::read_dir(&dir).unwrap_or_else(|e| panic!("{rel}: {e}")) {
+            let entry = entry.unwrap();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let is_dir = entry.file_type().unwrap().is_dir();
+            if is_dir && subfolders.contains(&name.as_str()) {
+                continue;
+            }
+            if is_dir || !expected.contains(&name) {
+                if updating() && !is_dir {
+                    fs::remove_file(dir.join(&name)).unwrap();
+                    eprintln!("removed {rel}/{name}");
+                } else {
+                    stale.push(format!("{rel}/{name} (no FMU has this identifier)"));
+                }
             }
         }
-    }
-    for name in &expected {
-        if !dir.join(name).is_file() {
-            stale.push(format!(
-                "fmu-registry/xml/{name} missing (UPDATE_XML=1 cargo test -p fmu-registry --test fresh)"
-            ));
+        for name in &expected {
+            if !dir.join(name).is_file() {
+                stale.push(format!(
+                    "{rel}/{name} missing (UPDATE_XML=1 cargo test -p fmu-registry --test fresh)"
+                ));
+            }
         }
     }
     assert!(stale.is_empty(), "{}", stale.join(", "));

@@ -4,7 +4,10 @@
 //! `controller-fmu/tests/rules/mod.rs`: the generator, oracle and options of
 //! `controller-fmu/tests/call_sequences.rs` (`fmi2_conformance::fuzz_calls!`,
 //! fmi2-conformance/src/scaffold.rs). A mismatch panics, the input saved under
-//! `fuzz/artifacts/controller_calls/`. Generated from `fmu_registry::FMUS` by
+//! `fuzz/artifacts/controller_calls/`. An input whose first byte is 0xF3
+//! (`fmi2_conformance::fmi3::FUZZ_TAG`) is an FMI 3.0 call sequence on `controller-fmu/fmi3`
+//! instead (`fmi3 = …`: the generator, oracle and options of
+//! `controller-fmu/fmi3/tests/call_sequences.rs`). Generated from `fmu_registry::FMUS` by
 //! fmu-registry/tests/generated.rs.
 #![no_main]
 
@@ -18,5 +21,6 @@ fmi2_conformance::fuzz_calls!(
     options = fmi2_conformance::Options {
         rules: &rules::RULES,
         ..Default::default()
-    }
+    },
+    fmi3 = controller_fmu_fmi3
 );

@@ -113,6 +113,24 @@ def fmu_archive(model_identifier: str) -> Path:
     return path
 
 
+#: The folder of the FMI 3.0 archives in ``fmu_dir()`` (`cargo xtask fmu` writes
+#: `target/fmu/fmi3/<modelIdentifier>.fmu` beside the FMI 2.0 ones).
+FMI3_DIR = "fmi3"
+
+
+def fmi3_archive(model_identifier: str) -> Path:
+    """The FMI 3.0 archive of the registry's FMU ``model_identifier``: its ``fmi3Archive`` in
+    `fmus.json` (relative to ``fmu_dir()``), else ``fmi3/<modelIdentifier>.fmu``; the test
+    fails if it does not exist (the FMI 2.0 tests do not need it)."""
+    entry = registry_entry(model_identifier)
+    path = fmu_dir() / entry.get("fmi3Archive", f"{FMI3_DIR}/{model_identifier}.fmu")
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: `cargo xtask fmu` writes the FMI 3.0 archives to "
+                    f"{FMI3_DIR}/ beside the FMI 2.0 ones (or point SCARA_FMU_DIR / "
+                    "CARGO_TARGET_DIR at the directory that holds both)")
+    return path
+
+
 # -- the Rust master -------------------------------------------------------------------------
 
 CARGO = os.environ.get("CARGO", "cargo")
@@ -192,6 +210,61 @@ def scara_master(archives: list[Path], args: list[str], columns) -> np.ndarray:
         return run_scara_master(args, columns, archives)
     except (ValueError, RuntimeError) as e:
         pytest.fail(str(e))
+
+
+# -- rust-fmi's fmi-sim: a reference importer of the FMI 3.0 archives (test_fmi3.py) ------------
+
+#: The pinned fmi-sim of crates.io (rust-fmi's simulator, on the `fmi` crate 0.8.0 that
+#: scara-master uses): installed with `--locked`, so its own Cargo.lock fixes every dependency.
+FMI_SIM_VERSION = "0.7.0"
+#: An fmi-sim binary to use instead of installing one (its version must be the pin).
+FMI_SIM_ENV = "SCARA_FMI_SIM"
+INSTALL_TIMEOUT = 3600
+
+
+def target_dir() -> Path:
+    """Cargo's target directory as cargo and xtask read it: `$CARGO_TARGET_DIR` (relative to
+    the working directory), else `<project root>/target`."""
+    target = os.environ.get("CARGO_TARGET_DIR")
+    return (Path.cwd() / target).resolve() if target else PROJECT_ROOT / "target"
+
+
+@functools.lru_cache(maxsize=None)
+def fmi_sim_binary() -> Path:
+    """The fmi-sim of the pin: `$SCARA_FMI_SIM`, else
+    `<target>/tools/fmi-sim-<version>/bin/fmi-sim`, installed there on first use by
+    `cargo install fmi-sim --version =<pin> --locked --debug` (a few minutes once per target
+    directory; the debug profile builds faster and the runs here are short). Raises
+    ``RuntimeError`` if it cannot be installed or is another version."""
+    env = os.environ.get(FMI_SIM_ENV)
+    if env:
+        binary = Path(env).resolve()
+    else:
+        root = target_dir() / "tools" / f"fmi-sim-{FMI_SIM_VERSION}"
+        binary = root / "bin" / ("fmi-sim.exe" if os.name == "nt" else "fmi-sim")
+        if not binary.is_file():
+            cmd = [CARGO, "install", "fmi-sim", "--version", f"={FMI_SIM_VERSION}", "--locked",
+                   "--debug", "--root", str(root), "--target-dir", str(root / "build")]
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=INSTALL_TIMEOUT)
+            if proc.returncode != 0:
+                raise RuntimeError(f"{' '.join(cmd)} failed:\n{proc.stderr[-4000:]}")
+            shutil.rmtree(root / "build", ignore_errors=True)
+    # `fmi-sim --version` prints "fmi-sim <version>" (through its error path: exit code 1).
+    proc = subprocess.run([str(binary), "--version"], capture_output=True, text=True,
+                          timeout=60, env={**os.environ, "RUST_BACKTRACE": "0"})
+    if f"fmi-sim {FMI_SIM_VERSION}" not in proc.stdout + proc.stderr:
+        raise RuntimeError(f"{binary} is not fmi-sim {FMI_SIM_VERSION}: "
+                           f"{(proc.stdout + proc.stderr).strip()[:400]}")
+    return binary
+
+
+@pytest.fixture(scope="session")
+def fmi_sim() -> Path:
+    """``fmi_sim_binary()``; the test fails with the reason if there is none."""
+    try:
+        return fmi_sim_binary()
+    except (OSError, RuntimeError, subprocess.SubprocessError) as e:
+        pytest.fail(f"fmi-sim {FMI_SIM_VERSION}: {e}")
 
 
 def extracted(archive: Path, tmp_path_factory) -> Path:

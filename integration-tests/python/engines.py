@@ -72,11 +72,20 @@ paper's case); ``resources/jacobi.ssv`` (master_algorithm = 2), ``pid.ssv`` (mod
 Parameters passed as ``params`` use ``"<component>.<variable>"`` names (``plant``,
 ``controller``), e.g. ``{"controller.mode": 2}``; Integers and Reals are told apart by the
 FMU's modelDescription.
+
+FMI 3.0: ``target/ssp/fmi3/ScaraRobot.ssp`` (``ssp_archive("3.0")``) is the same system
+around the FMI 3.0 archives of ``target/fmu/fmi3`` (``archives(fmi_version="3.0")``); an
+SSP's version is that of its resources (``ssp_fmi_version``). ``run_ecos`` runs either
+(its FMI 3.0 types ``Float64``/``Int32`` are Real/Integer, ``_KIND``); ``run_fmpy_ssp`` and
+``run_libcosim`` take either archive, but FMPy 0.3.32's ``simulate_ssp`` and libcosim 0.11
+(libcosimpy 0.0.6) refuse an FMI 3.0 one (``test_engines_fmi3.py`` measures how;
+docs/engines.md, "FMI 3.0").
 """
 
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import shutil
 import subprocess
@@ -95,7 +104,7 @@ from scara_sweep import system as systems
 PYTHON_DIR = Path(__file__).resolve().parent
 sys.path.insert(0, str(PYTHON_DIR))
 
-from conftest import fmu_dir  # noqa: E402
+from conftest import FMI3_DIR, fmu_dir  # noqa: E402
 
 H = 1e-3
 STOP = 1.0
@@ -150,15 +159,42 @@ def _run(engine, k, rows, ns, h):
     return Run(engine, k, k * h, *rows.T, ns_per_step=ns)
 
 
-def archives(directory: Optional[Path] = None) -> dict[str, Path]:
-    return SYSTEM.archives(Path(directory) if directory else fmu_dir())
+def archives(directory: Optional[Path] = None, fmi_version: str = "2.0") -> dict[str, Path]:
+    """``{component: archive}`` of the system in ``directory``, else in the directory of the
+    ``fmi_version`` archives (``fmu_dir()``; FMI 3.0: its ``fmi3/``)."""
+    if directory is None:
+        directory = {"2.0": fmu_dir(), "3.0": fmu_dir() / FMI3_DIR}[fmi_version]
+    return SYSTEM.archives(Path(directory))
 
 
-def ssp_archive() -> Path:
+def ssp_archive(fmi_version: str = "2.0") -> Path:
     """The ScaraRobot.ssp the system is read from (``systems.ssp_dir``: `$SCARA_SSP_DIR`,
     else ``ssp/`` next to the ``.fmu`` archives' directory: ``target/ssp/ScaraRobot.ssp``,
-    written by ``cargo xtask fmu``)."""
-    return systems.ssp_path(systems.ROBOT, fmu_dir())
+    written by ``cargo xtask fmu``); ``fmi_version="3.0"``: the one around the FMI 3.0
+    archives, ``fmi3/ScaraRobot.ssp`` in that directory (``target/ssp/fmi3/ScaraRobot.ssp``)."""
+    if fmi_version == "2.0":
+        return systems.ssp_path(systems.ROBOT, fmu_dir())
+    if fmi_version != "3.0":
+        raise ValueError(f"FMI version {fmi_version!r}")
+    path = systems.ssp_dir(fmu_dir()) / FMI3_DIR / f"{systems.ROBOT}.ssp"
+    if not path.is_file():
+        raise systems.SspError(f"{path} does not exist: `cargo xtask fmu` writes it")
+    return path
+
+
+def ssp_fmi_version(ssp: Path) -> str:
+    """The ``fmiVersion`` of the ``.fmu`` resources of ``ssp`` (all of them: ``ValueError``
+    if they differ or there is none)."""
+    found = set()
+    with zipfile.ZipFile(ssp) as z:
+        for name in z.namelist():
+            if name.startswith("resources/") and name.endswith(".fmu"):
+                with zipfile.ZipFile(io.BytesIO(z.read(name))) as fmu:
+                    root = etree.fromstring(fmu.read("modelDescription.xml"))
+                found.add(root.get("fmiVersion"))
+    if len(found) != 1:
+        raise ValueError(f"{ssp}: the FMUs' fmiVersion are {sorted(found)}")
+    return found.pop()
 
 
 def _split(params: Mapping[str, object]) -> dict[str, dict[str, object]]:
@@ -166,6 +202,12 @@ def _split(params: Mapping[str, object]) -> dict[str, dict[str, object]]:
         return SYSTEM.split(params)
     except ValueError as e:
         raise KeyError(str(e)) from None
+
+
+#: ``"real"`` or ``"integer"``: how an engine's API sets a variable of each FMPy type (FMI
+#: 2.0: Real, Integer, Enumeration; FMI 3.0: Float64, Int32, Enumeration).
+_KIND = {"Real": "real", "Float64": "real",
+         "Integer": "integer", "Int32": "integer", "Enumeration": "integer"}
 
 
 def _types(path: Path) -> dict[str, tuple[int, str]]:
@@ -238,6 +280,23 @@ def _libcosim():
     return CosimExecution, CosimObserver, CosimLocalSlave, CosimVariableType
 
 
+def _cosim_error() -> str:
+    """libcosim's last error message (``cosim_last_error_message``)."""
+    from libcosimpy._internal import get_last_error_message
+
+    return get_last_error_message()
+
+
+def _cosim_slave(CosimLocalSlave, path: Path, name: str):
+    """``CosimLocalSlave(path, name)``, refused with libcosim's message when libcosim could not
+    create it: libcosimpy 0.0.6 keeps the NULL pointer ``cosim_local_slave_create`` returns,
+    and ``add_local_slave`` with it ends the process (SIGSEGV)."""
+    slave = CosimLocalSlave(fmu_path=str(path), instance_name=name)
+    if not slave.ptr():
+        raise RuntimeError(f"libcosim: {_cosim_error()}")
+    return slave
+
+
 def _cosim_variables(ex, index):
     return {v.name.decode(): (v.reference, v.type) for v in ex.slave_variables(index)}
 
@@ -256,22 +315,27 @@ def _cosim_set(ex, index, variables, name, value, CosimVariableType):
 
 def run_libcosim(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
                  params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
-                 fmus: Optional[Mapping[str, Path]] = None) -> Run:
+                 fmus: Optional[Mapping[str, Path]] = None, fmi_version: str = "2.0") -> Run:
     """libcosim: ``ssp`` given -> ``CosimExecution.from_ssp_file`` (step from the SSD's OSP
     annotation; the named ``parameter_set`` of the archive applied on top as initial values,
-    see the module docstring; ``None``: nothing); else the FMUs of ``fmus`` added as local
-    slaves and connected through the API, fixed step ``h``. ``params`` are set as initial
-    values in both cases."""
+    see the module docstring; ``None``: nothing); else the FMUs of ``fmus`` (default: the
+    ``fmi_version`` archives) added as local slaves and connected through the API, fixed step
+    ``h``. ``params`` are set as initial values in both cases. libcosim 0.11 imports FMI 1.0
+    and 2.0 only: for an FMI 3.0 archive ``RuntimeError`` with libcosim's message (checked
+    before libcosimpy 0.0.6 would use the NULL slave it returns)."""
     CosimExecution, CosimObserver, CosimLocalSlave, CosimVariableType = _libcosim()
     if ssp is not None:
         _, stop, h = ssp_experiment(ssp)
-        ex = CosimExecution.from_ssp_file(str(ssp))
+        try:
+            ex = CosimExecution.from_ssp_file(str(ssp))
+        except AssertionError:  # libcosimpy asserts a non-NULL execution
+            raise RuntimeError(f"libcosim: {_cosim_error()}") from None
         index = {c: ex.slave_index_from_instance_name(c) for c in COMPONENTS}
         extra = dict(ssp_parameter_sets(ssp)[parameter_set]) if parameter_set else {}
     else:
         ex = CosimExecution.from_step_size(round(h * 1e9))
-        fmus = fmus or archives()
-        index = {c: ex.add_local_slave(CosimLocalSlave(fmu_path=str(fmus[c]), instance_name=c))
+        fmus = fmus or archives(fmi_version=fmi_version)
+        index = {c: ex.add_local_slave(_cosim_slave(CosimLocalSlave, fmus[c], c))
                  for c in COMPONENTS}
         extra = {}
     variables = {c: _cosim_variables(ex, i) for c, i in index.items()}
@@ -324,15 +388,18 @@ def _ecos():
 
 def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
              params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
-             fmus: Optional[Mapping[str, Path]] = None, record: bool = True) -> Run:
+             fmus: Optional[Mapping[str, Path]] = None, record: bool = True,
+             fmi_version: str = "2.0") -> Run:
     """Ecos: ``ssp`` given -> ``EcosSimulation(ssp_path=...)`` with the SSD's step (Ecos takes
     the step from its caller) and ``init(parameter_set=parameter_set)`` for a bound set, a bare
     ``init()`` for none or a system-level set (its values set before); else an
-    ``EcosSimulationStructure`` with the FMUs of ``fmus`` and ``make_real_connection``.
-    ``params`` are set with ``set_integer``/``set_real`` before ``init``. ``record=False``
-    (timing only) adds no listener and returns no rows."""
+    ``EcosSimulationStructure`` with the FMUs of ``fmus`` (default: the ``fmi_version``
+    archives) and ``make_real_connection``. ``params`` are set with
+    ``set_integer``/``set_real`` before ``init``. ``record=False`` (timing only) adds no
+    listener and returns no rows. The FMI version of an SSP is its resources'."""
     ecospy = _ecos()
     if ssp is not None:
+        fmi_version = ssp_fmi_version(ssp)
         _, stop, h = ssp_experiment(ssp)
         sim = ecospy.EcosSimulation(ssp_path=str(ssp), step_size=h)
         fmus = None
@@ -341,7 +408,7 @@ def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
             params = {**ssp_parameter_sets(ssp)[parameter_set], **params}
             parameter_set = None
     else:
-        fmus = fmus or archives()
+        fmus = fmus or archives(fmi_version=fmi_version)
         ss = ecospy.EcosSimulationStructure()
         for c in COMPONENTS:
             ss.add_model(c, str(fmus[c]))
@@ -349,14 +416,14 @@ def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
             ss.make_real_connection(f"{a}::{x}", f"{b}::{y}")
         sim = ecospy.EcosSimulation(structure=ss, step_size=h)
         parameter_set = None
-    # The SSP's resources are these archives byte for byte (test_ssp.py).
-    types = {c: _types(p) for c, p in (fmus or archives()).items()}
+    # The SSP's resources are these archives byte for byte (test_ssp.py, test_engines_fmi3.py).
+    types = {c: _types(p) for c, p in (fmus or archives(fmi_version=fmi_version)).items()}
     for comp, values in _split(params).items():
         for name, value in values.items():
             ty = types[comp][name][1]
-            if ty == "Real":
+            if _KIND.get(ty) == "real":
                 sim.set_real(f"{comp}::{name}", float(value))
-            elif ty in ("Integer", "Enumeration"):
+            elif _KIND.get(ty) == "integer":
                 sim.set_integer(f"{comp}::{name}", int(value))
             else:
                 raise TypeError(f"{comp}.{name}: {ty}")
@@ -393,19 +460,22 @@ def run_ecos(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
 
 
 def run_fmpy_ssp(ssp: Optional[Path] = None, parameter_set: Optional[str] = None,
-                 params: Mapping[str, object] = {}, h: float = H, stop: float = STOP) -> Run:
+                 params: Mapping[str, object] = {}, h: float = H, stop: float = STOP,
+                 fmi_version: str = "2.0") -> Run:
     """FMPy's ``simulate_ssp`` on ``ssp`` (default: the shipped archive), with a
     ``ParameterSet`` made of the named set of the archive (FMPy applies none of the SSD's by
     itself) and ``params`` on top; with neither, no ``ParameterSet`` at all (``None``, FMPy's
     default). FMPy has no API to couple FMUs other than an SSD, so the
     "API" coupling is the shipped archive with ``parameter_set=None`` and ``params`` passed
-    as FMPy's ``parameter_set`` argument. ``h``/``stop`` are the caller's (FMPy reads no step
-    from the SSD); with ``ssp`` given they come from the SSD's experiment."""
+    as FMPy's ``parameter_set`` argument (``ssp_archive(fmi_version)``). ``h``/``stop`` are the
+    caller's (FMPy reads no step from the SSD); with ``ssp`` given they come from the SSD's
+    experiment. FMPy 0.3.32 runs FMI 1.0 and 2.0 FMUs only: an FMI 3.0 archive fails in
+    ``simulate_ssp`` (docs/engines.md, "FMI 3.0")."""
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import Parameter, ParameterSet
 
     if ssp is None:
-        ssp = ssp_archive()
+        ssp = ssp_archive(fmi_version)
     else:
         _, stop, h = ssp_experiment(ssp)
     values = dict(ssp_parameter_sets(ssp)[parameter_set]) if parameter_set else {}

@@ -2947,3 +2947,555 @@ fn pattern_matching() {
     assert!(!matches("b a", "a…b", "P"));
     assert!(!matches("abc", "abd", "P"));
 }
+
+// ---------------------------------------------------------------------------------------
+// FMI 3.0
+// ---------------------------------------------------------------------------------------
+
+/// The FMI 3.0 rows: each bad input run on the shared library of the packaged FMI 3.0 archive
+/// (`target/fmu/fmi3/<id>.fmu`, `binaries/x86_64-linux/<id>.so`), loaded and called through
+/// `fmi2_conformance::fmi3` (its loader resolves the 74 `fmi3*` functions; its raw layer passes
+/// the bad arguments as data; its `fmi3LogMessageCallback` collects the messages). Each row is
+/// a set-up (calls), the bad call, its documented answer and message; the suite's oracle checks
+/// the set-up and the call as well, and after the call every live instance must recover with
+/// `fmi3Reset` and run exactly as a fresh one (`fmi2_conformance::fmi3::answer_of`). The table
+/// of docs/reliability.md between `<!-- bad-inputs-fmi3:begin -->` and `<!-- bad-inputs-fmi3:end -->`
+/// is rendered from [`fmi3_cases`].
+mod fmi3_rows {
+    use fmi2_conformance::fmi3::input::{
+        Call, Count, InitArgs, InstantiateArgs, Kind, NArg, SetVal, StatesArg, TokenArg, Ty,
+        Unsupported,
+    };
+    use fmi2_conformance::fmi3::sequences::{init, me_to_ct, set, step};
+    use fmi2_conformance::input::{BytesArg, Inst, SlotArg, StateRef, StepArg, TimeArg, Vr};
+    use model_description::{ModelInfo, VarType};
+
+    const A: Inst = Inst::A;
+    const B: Inst = Inst::B;
+    /// `fmi3Error`.
+    pub(super) const ERROR: Option<u32> = Some(3);
+
+    /// One FMI 3.0 bad input, the same answer for all three FMUs.
+    pub(super) struct Case3 {
+        pub input: &'static str,
+        /// The set-up and the bad call, from the FMU's table.
+        pub build: fn(&ModelInfo) -> (Vec<Call>, Call),
+        /// `None`: NULL from an instantiate function.
+        pub status: Option<u32>,
+        /// A substring of a message logged with the status (`<FMU>`: the model identifier,
+        /// `…`: any text); empty: none expected.
+        pub log: &'static str,
+    }
+
+    fn first(info: &ModelInfo, pred: impl Fn(&VarType) -> bool) -> Vr {
+        let i = info.variables.iter().position(|v| pred(&v.ty)).unwrap_or(0);
+        Vr::Var(u8::try_from(i).unwrap())
+    }
+
+    fn real(info: &ModelInfo) -> Vr {
+        first(info, |t| matches!(t, VarType::Real { .. }))
+    }
+
+    fn cs(f: impl FnOnce(&mut InstantiateArgs)) -> Call {
+        let mut a = InstantiateArgs::CS;
+        f(&mut a);
+        Call::Instantiate { slot: B, args: a }
+    }
+
+    fn bad_step(t: TimeArg, h: StepArg, null_outs: bool) -> Call {
+        Call::DoStep {
+            inst: A,
+            t,
+            h,
+            no_set_prior: false,
+            null_outs,
+        }
+    }
+
+    fn me() -> Call {
+        Call::Instantiate {
+            slot: B,
+            args: InstantiateArgs::ME,
+        }
+    }
+
+    pub(super) fn fmi3_cases() -> Vec<Case3> {
+        vec![
+            Case3 {
+                input: "`fmi3InstantiateCoSimulation` with the other FMU's instantiationToken",
+                build: |_| (vec![], cs(|a| a.token = TokenArg::Wrong)),
+                status: None,
+                log: "fmi3InstantiateCoSimulation: instantiationToken \"{…}\" does not match <FMU>",
+            },
+            Case3 {
+                input: "`fmi3InstantiateCoSimulation` with instantiationToken = NULL",
+                build: |_| (vec![], cs(|a| a.token = TokenArg::Null)),
+                status: None,
+                log: "fmi3InstantiateCoSimulation: instantiationToken is NULL or not UTF-8",
+            },
+            Case3 {
+                input: "`fmi3InstantiateCoSimulation` with eventModeUsed = true",
+                build: |_| {
+                    (
+                        vec![],
+                        cs(|a| {
+                            a.kind = Kind::CoSimulation {
+                                event_mode_used: true,
+                                early_return_allowed: false,
+                                intermediate_null: false,
+                            }
+                        }),
+                    )
+                },
+                status: None,
+                log: "fmi3InstantiateCoSimulation: eventModeUsed = true, but <FMU> does not offer Event Mode in Co-Simulation (hasEventMode=\"false\")",
+            },
+            Case3 {
+                input: "`fmi3InstantiateScheduledExecution`",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::Instantiate {
+                            slot: B,
+                            args: InstantiateArgs::normal(Kind::ScheduledExecution),
+                        },
+                    )
+                },
+                status: None,
+                log: "fmi3InstantiateScheduledExecution: <FMU> does not implement Scheduled Execution",
+            },
+            Case3 {
+                input: "`fmi3InstantiateModelExchange` with the other FMU's instantiationToken",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::Instantiate {
+                            slot: B,
+                            args: InstantiateArgs {
+                                token: TokenArg::Wrong,
+                                ..InstantiateArgs::ME
+                            },
+                        },
+                    )
+                },
+                status: None,
+                log: "fmi3InstantiateModelExchange: instantiationToken \"{…}\" does not match <FMU>",
+            },
+            Case3 {
+                input: "`fmi3EnterInitializationMode` with stopTime < startTime",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::EnterInitializationMode {
+                            inst: A,
+                            args: InitArgs {
+                                stop: Some(-1.0),
+                                ..InitArgs::OPEN
+                            },
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3EnterInitializationMode: stopTime = -1.0 must be finite and >= startTime = 0.0",
+            },
+            Case3 {
+                input: "`fmi3DoStep` in Instantiated",
+                build: |_| (vec![], step(A)),
+                status: ERROR,
+                log: "fmi3DoStep: illegal call sequence (the instance is in Instantiated)",
+            },
+            Case3 {
+                input: "`fmi3DoStep` at a currentCommunicationPoint that is not the last step's end",
+                build: |_| {
+                    (
+                        init(A),
+                        bad_step(TimeArg::Abs(0.5), StepArg::Small(0), false),
+                    )
+                },
+                status: ERROR,
+                log: "fmi3DoStep: currentCommunicationPoint = 0.5 but expected 0.0",
+            },
+            Case3 {
+                input: "`fmi3DoStep` with communicationStepSize = 0",
+                build: |_| {
+                    (
+                        init(A),
+                        bad_step(TimeArg::Expected, StepArg::Val(0.0), false),
+                    )
+                },
+                status: ERROR,
+                log: "fmi3DoStep: communicationStepSize = 0.0 must be finite and > 0",
+            },
+            Case3 {
+                input: "`fmi3DoStep` past stopTime",
+                build: |_| {
+                    let mut s = vec![Call::EnterInitializationMode {
+                        inst: A,
+                        args: InitArgs {
+                            stop: Some(1e-3),
+                            ..InitArgs::OPEN
+                        },
+                    }];
+                    s.push(Call::ExitInitializationMode { inst: A });
+                    (s, bad_step(TimeArg::Expected, StepArg::Small(2), false))
+                },
+                status: ERROR,
+                log: "fmi3DoStep: currentCommunicationPoint + communicationStepSize = 0.01 is past stopTime = 0.001",
+            },
+            Case3 {
+                input: "`fmi3DoStep` with NULL out-arguments (eventHandlingNeeded, …)",
+                build: |_| {
+                    (
+                        init(A),
+                        bad_step(TimeArg::Expected, StepArg::Small(0), true),
+                    )
+                },
+                status: ERROR,
+                log: "fmi3DoStep: eventHandlingNeeded, terminateSimulation, earlyReturn and lastSuccessfulTime must not be NULL",
+            },
+            Case3 {
+                input: "`fmi3EnterEventMode` on a Co-Simulation instance (no Event Mode)",
+                build: |_| (init(A), Call::EnterEventMode { inst: A }),
+                status: ERROR,
+                log: "fmi3EnterEventMode: <FMU> does not use Event Mode in Co-Simulation",
+            },
+            Case3 {
+                input: "`fmi3EnterStepMode`",
+                build: |_| {
+                    (
+                        init(A),
+                        Call::Unsupported {
+                            inst: A,
+                            which: Unsupported::EnterStepMode,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3EnterStepMode: illegal call sequence (the instance is in Step Mode)",
+            },
+            Case3 {
+                input: "`fmi3GetClock` (no clocks)",
+                build: |_| {
+                    (
+                        init(A),
+                        Call::Unsupported {
+                            inst: A,
+                            which: Unsupported::GetClock,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3GetClock: value reference … is the Float64 variable '…', not a Clock variable",
+            },
+            Case3 {
+                input: "`fmi3EnterConfigurationMode` (no structural parameters)",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::Unsupported {
+                            inst: A,
+                            which: Unsupported::EnterConfigurationMode,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3EnterConfigurationMode: not supported: the FMU has no structural parameters",
+            },
+            Case3 {
+                input: "`fmi3SetFloat64` of the independent variable `time` (vr 1000)",
+                build: |_| {
+                    (
+                        vec![],
+                        set(A, Ty::Float64, Vr::Raw(1000), SetVal::Real(1.0)),
+                    )
+                },
+                status: ERROR,
+                log: "fmi3SetFloat64: value reference 1000 is the independent variable 'time': it cannot be set",
+            },
+            Case3 {
+                input: "`fmi3GetFloat64` of an unknown value reference",
+                build: |_| {
+                    (
+                        init(A),
+                        Call::Get {
+                            inst: A,
+                            ty: Ty::Float64,
+                            vrs: vec![Vr::Raw(9999)],
+                            count: Count::Len,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3GetFloat64: unknown value reference 9999: <FMU> has no Float64 variable with it",
+            },
+            Case3 {
+                input: "`fmi3GetFloat64` with nValues ≠ nValueReferences",
+                build: |info| {
+                    (
+                        init(A),
+                        Call::Get {
+                            inst: A,
+                            ty: Ty::Float64,
+                            vrs: vec![real(info)],
+                            count: Count::ValuesMismatch,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3GetFloat64: nValues = 2, but the 1 value references name 1 scalar values",
+            },
+            Case3 {
+                input: "`fmi3GetFloat64` with nValueReferences = SIZE_MAX and NULL arrays",
+                build: |info| {
+                    (
+                        init(A),
+                        Call::Get {
+                            inst: A,
+                            ty: Ty::Float64,
+                            vrs: vec![real(info)],
+                            count: Count::HugeNull,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3GetFloat64: valueReferences is NULL but nValueReferences = 18446744073709551615",
+            },
+            Case3 {
+                input: "`fmi3SetInt32` in Continuous-Time Mode (Model Exchange)",
+                build: |info| {
+                    let mut s = vec![me()];
+                    s.extend(me_to_ct(B));
+                    let vr = first(info, |t| matches!(t, VarType::Integer { .. }));
+                    (
+                        s,
+                        Call::Set {
+                            inst: B,
+                            ty: Ty::Int32,
+                            pairs: vec![(vr, SetVal::Start)],
+                            count: Count::Len,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3SetInt32: illegal call sequence (the instance is in Continuous-Time Mode)",
+            },
+            Case3 {
+                input: "`fmi3SetTime` before the start time (Model Exchange)",
+                build: |_| {
+                    let mut s = vec![me()];
+                    s.extend(me_to_ct(B));
+                    (
+                        s,
+                        Call::SetTime {
+                            inst: B,
+                            t: TimeArg::Abs(-1.0),
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3SetTime: time = -1.0 is before 0.0, the last event or completed integrator step",
+            },
+            Case3 {
+                input: "`fmi3SetContinuousStates` with nContinuousStates one too many (Model Exchange)",
+                build: |_| {
+                    let mut s = vec![me()];
+                    s.extend(me_to_ct(B));
+                    (
+                        s,
+                        Call::SetContinuousStates {
+                            inst: B,
+                            x: StatesArg::Scaled(0.0),
+                            n: NArg::Delta(1),
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3SetContinuousStates: nContinuousStates = …, but <FMU> has … continuous states",
+            },
+            Case3 {
+                input: "`fmi3DoStep` on a Model Exchange instance",
+                build: |_| {
+                    let mut s = vec![me()];
+                    s.extend(init(B));
+                    (
+                        s,
+                        Call::DoStep {
+                            inst: B,
+                            t: TimeArg::Expected,
+                            h: StepArg::Small(0),
+                            no_set_prior: false,
+                            null_outs: false,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3DoStep: a Co-Simulation function, but this instance was instantiated with fmi3InstantiateModelExchange",
+            },
+            Case3 {
+                input: "`fmi3SetFMUState` with another instance's FMU state",
+                build: |_| {
+                    (
+                        vec![
+                            cs(|_| {}),
+                            Call::GetFmuState {
+                                inst: B,
+                                slot: SlotArg::Holding(StateRef::Null),
+                            },
+                        ],
+                        Call::SetFmuState {
+                            inst: A,
+                            state: StateRef::Live(0),
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3SetFMUState: 0x… is not a live FMU state of this instance",
+            },
+            Case3 {
+                input: "`fmi3DeserializeFMUState` of a truncated state",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::DeserializeFmuState {
+                            inst: A,
+                            bytes: BytesArg::Truncated(0, 7),
+                            null_out: false,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "fmi3DeserializeFMUState: invalid serialized FMU state: 7 bytes is too short",
+            },
+            Case3 {
+                input: "`fmi3DoStep` on a NULL instance",
+                build: |_| {
+                    (
+                        vec![],
+                        Call::DoStep {
+                            inst: Inst::Null,
+                            t: TimeArg::Expected,
+                            h: StepArg::Small(0),
+                            no_set_prior: false,
+                            null_outs: false,
+                        },
+                    )
+                },
+                status: ERROR,
+                log: "",
+            },
+        ]
+    }
+}
+
+use fmi3_rows::{Case3, fmi3_cases};
+
+fn fmi3_status_cell(s: Option<u32>) -> String {
+    match s {
+        None => "`NULL`".into(),
+        Some(0) => "`fmi3OK`".into(),
+        Some(1) => "`fmi3Warning`".into(),
+        Some(2) => "`fmi3Discard`".into(),
+        Some(3) => "`fmi3Error`".into(),
+        Some(k) => format!("status {k}"),
+    }
+}
+
+fn run_fmi3_case(
+    fmu: &fmu_registry::Fmu,
+    api: &fmi2_conformance::fmi3::Fmi3Api,
+    opts: &fmi2_conformance::fmi3::Options,
+    case: &Case3,
+) -> Result<(), String> {
+    let (setup, call) = (case.build)(fmu.info);
+    let a = fmi2_conformance::fmi3::answer_of(api, fmu.info, opts, &setup, &call)
+        .map_err(|f| f.to_string())?;
+    if a.status != case.status {
+        return Err(format!(
+            "answered {} (expected {}); logged {:?}",
+            fmi3_status_cell(a.status),
+            fmi3_status_cell(case.status),
+            a.messages
+        ));
+    }
+    if case.log.is_empty() {
+        return Ok(());
+    }
+    // A refused instantiation and an Error log with status fmi3Error.
+    let found = a
+        .messages
+        .iter()
+        .any(|(s, m)| *s == 3 && matches(m, case.log, fmu.id()));
+    if found {
+        Ok(())
+    } else {
+        Err(format!(
+            "no fmi3Error message matching {:?} in {:?}",
+            case.log, a.messages
+        ))
+    }
+}
+
+#[test]
+fn fmi3_bad_inputs_answer_as_documented() {
+    let cases = fmi3_cases();
+    let mut failures = Vec::new();
+    let mut runs = 0;
+    for fmu in fmu_registry::FMUS {
+        let packaged = Fmu::packaged_version(fmu.id(), scara_master::slave::FmiVersion::V3)
+            .unwrap_or_else(|e| panic!("the FMI 3.0 archive of {}: {e}", fmu.id()));
+        let lib = packaged.shared_library().expect("shared library path");
+        let (api, me) = fmi2_conformance::fmi3::load(&lib).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            me.is_some(),
+            "{}: the 10 Model Exchange functions",
+            fmu.id()
+        );
+        let opts = fmi2_conformance::fmi3::Options { model_exchange: me };
+        for (i, case) in cases.iter().enumerate() {
+            runs += 1;
+            if let Err(e) = run_fmi3_case(fmu, &api, &opts, case) {
+                failures.push(format!(
+                    "FMI 3.0 row {i} ({}, {}): {e}",
+                    fmu.id(),
+                    case.input
+                ));
+            }
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {runs} runs failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+/// The markdown table of the FMI 3.0 rows.
+fn fmi3_table(cases: &[Case3]) -> String {
+    let mut out =
+        String::from("| FMU | input | status | log message (substring) |\n|---|---|---|---|\n");
+    for c in cases {
+        let log = if c.log.is_empty() {
+            "(none)".to_owned()
+        } else {
+            format!("`{}`", c.log)
+        };
+        out.push_str(&format!(
+            "| all | {} | {} | {} |\n",
+            cell(c.input),
+            fmi3_status_cell(c.status),
+            cell(&log)
+        ));
+    }
+    out
+}
+
+#[test]
+fn fmi3_table_is_rendered_from_the_cases() {
+    integration_tests::generated::check_block(
+        "docs/reliability.md",
+        "bad-inputs-fmi3",
+        &fmi3_table(&fmi3_cases()),
+        "cargo test -p integration-tests --test bad_inputs",
+    );
+}

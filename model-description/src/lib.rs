@@ -818,3 +818,12 @@ pub mod capabilities {
     /// `<ModelExchange completedIntegratorStepNotNeeded>`: no model needs the call.
     pub const COMPLETED_INTEGRATOR_STEP_NOT_NEEDED: bool = true;
 }
+
+// The FMI 3.0 writer and checker, behind the feature `fmi3`. The FMI 2.0 cdylibs link this
+// crate and must stay byte-identical, and code added to it changes their bytes (measured: the
+// exception tables of the functions the linker drops stay in the binary, and a line added
+// above a bounds check moves the line of its panic location; so this module is declared
+// last). The FMI 3.0 front end (`fmi3-export`), the xtask and the tests enable the feature;
+// the FMI 2.0 archives' binaries are built in a cargo invocation of their own.
+#[cfg(feature = "fmi3")]
+pub mod fmi3;

@@ -155,7 +155,7 @@ pub type Attrs = Vec<(&'static str, String)>;
 /// The XML writer of this module (and of the xtask's SSP writer).
 pub type Xml = Writer<Vec<u8>>;
 
-fn bool_str(b: bool) -> String {
+pub(crate) fn bool_str(b: bool) -> String {
     if b { "true" } else { "false" }.to_owned()
 }
 
@@ -274,7 +274,7 @@ fn shared_capabilities() -> Attrs {
     ]
 }
 
-fn write_unit_definitions(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
+pub(crate) fn write_unit_definitions(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     // §10: define every unit and display unit used, and only those.
     let units = used_units(info);
     if units.is_empty() {
@@ -339,7 +339,7 @@ fn write_log_categories(w: &mut Xml) -> io::Result<()> {
     })
 }
 
-fn write_default_experiment(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
+pub(crate) fn write_default_experiment(w: &mut Xml, info: &ModelInfo) -> io::Result<()> {
     let e = &info.default_experiment;
     let attrs = vec![
         ("startTime", format_f64(e.start_time)),

@@ -1,16 +1,37 @@
-"""The project's FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave``, and its Model Exchange
-loop on ``fmpy.fmi2.FMU2Model`` (docs/design/fmi2-export.md §13).
+"""The project's FMPy co-simulation master on ``fmpy.fmi2.FMU2Slave`` / ``fmpy.fmi3.FMU3Slave``,
+and its Model Exchange loop on ``fmpy.fmi2.FMU2Model`` / ``fmpy.fmi3.FMU3Model``
+(docs/design/fmi2-export.md §13).
 
 It follows the design's master template: the FMU is loaded by name, parameters are set while
 Instantiated, the communication points are non-cumulative (``t_k = start + k*h``, never
 ``t += h``) and every failed call surfaces as ``fmpy.fmi1.FMICallException`` (``.status``:
 2 Discard, 3 Error).
 
+One coupling code for both FMI versions: ``Slave`` and ``Model`` read ``fmiVersion`` of each
+archive's modelDescription.xml and call the ABI of that version (``Api``: ``FMI2`` or
+``FMI3``, the only place that names an ABI's functions); everything above them (``simulate``,
+``simulate_me``, ``initialize``) is the same code for an FMI 2.0 and an FMI 3.0 archive, call
+for call. What differs, and how it is mapped:
+
+- FMI 2.0 ``fmi2SetupExperiment`` then ``fmi2EnterInitializationMode``; FMI 3.0 has one
+  ``fmi3EnterInitializationMode(tolerance, startTime, stopTime)``: ``setup`` keeps the
+  experiment and ``enter_initialization`` passes it;
+- the variable types (``Real``/``Integer``/``Enumeration``/``Boolean`` against
+  ``Float64``/``Int32``/``Enumeration``/``Boolean``; an FMI 3.0 Enumeration is accessed
+  with ``fmi3GetInt64``/``fmi3SetInt64``);
+- ``fmi3DoStep``'s out-arguments (``DoStepResult``: ``terminated`` and
+  ``last_successful_time`` read them; FMI 2.0 asks ``fmi2GetBooleanStatus`` /
+  ``fmi2GetRealStatus``); FMI 3.0 Co-Simulation is instantiated without event mode and
+  without early return;
+- the FMU state functions' names, ``fmi3GetContinuousStateDerivatives`` and
+  ``fmi3UpdateDiscreteStates`` for ``fmi2GetDerivatives`` and ``fmi2NewDiscreteStates``.
+
 The coupled system is not written here: ``simulate`` couples the components of a
 ``system.System``, read from the shipped ``.ssp`` (``ScaraRobot.ssp``: plant and controller;
 ``ScaraTrajectory.ssp``: with the trajectory), and moves the values of its connections, each
 by one get on its source and one set on its destination, in the SSD's order. Value
-references are looked up by name in each archive's modelDescription.xml.
+references are looked up by name in each archive's modelDescription.xml (FMI 3.0 archives
+have the same names and value references, and the independent variable ``time`` besides).
 
 - ``Slave`` wraps one instance; ``run_open_loop`` drives one plant with a torque function and
   records its outputs in the layout of ``fmpy.simulate_fmu`` (a ``time`` column, then the
@@ -38,7 +59,7 @@ import contextlib
 import math
 import shutil
 import time as _time
-from ctypes import POINTER, c_double
+from ctypes import POINTER, byref, c_double
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Optional, Sequence, Union
@@ -47,6 +68,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException  # noqa: F401  (re-exported for the tests)
 from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2LastSuccessfulTime, fmi2Terminated
+from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3Boolean, fmi3Float64
 
 from . import system as systems
 from .system import System
@@ -73,14 +95,80 @@ INITIALIZATIONS = ("none", "jacobi", "zero")
 Torque = Union[Callable[[float], Sequence[float]], Sequence[float]]
 
 
-#: The FMI 2.0 interfaces ``load`` instantiates: Co-Simulation (``FMU2Slave``) and Model
-#: Exchange (``FMU2Model``).
+#: The interfaces ``load`` instantiates: Co-Simulation (``FMU2Slave``, ``FMU3Slave``) and
+#: Model Exchange (``FMU2Model``, ``FMU3Model``).
 INTERFACES = ("cs", "me")
 
 
+@dataclass(frozen=True)
+class Api:
+    """What one FMI version's ABI is called, as FMPy wraps it: the classes per interface, the
+    getter and setter per variable type with the Python type of its values, and the names of
+    the calls that differ between FMI 2.0 and FMI 3.0 (the module docstring)."""
+
+    version: str
+    classes: Mapping[str, type]
+    #: Variable type -> (FMPy getter, FMPy setter, float | int | bool).
+    accessors: Mapping[str, tuple[str, str, type]]
+    get_state: str
+    set_state: str
+    free_state: str
+    serialize: str
+    deserialize: str
+    derivatives: str
+    update_discrete_states: str
+
+    def kind(self, variable_type: str) -> type:
+        """The Python type of a variable type's values; ``TypeError`` for types the master
+        does not move (String)."""
+        try:
+            return self.accessors[variable_type][2]
+        except KeyError:
+            raise TypeError(f"FMI {self.version}: {variable_type} variables are not "
+                            "supported") from None
+
+
+FMI2 = Api(
+    version="2.0",
+    classes={"cs": FMU2Slave, "me": FMU2Model},
+    accessors={"Real": ("getReal", "setReal", float),
+               "Integer": ("getInteger", "setInteger", int),
+               "Enumeration": ("getInteger", "setInteger", int),
+               "Boolean": ("getBoolean", "setBoolean", bool)},
+    get_state="getFMUstate", set_state="setFMUstate", free_state="freeFMUstate",
+    serialize="serializeFMUstate", deserialize="deSerializeFMUstate",
+    derivatives="getDerivatives", update_discrete_states="newDiscreteStates",
+)
+FMI3 = Api(
+    version="3.0",
+    classes={"cs": FMU3Slave, "me": FMU3Model},
+    accessors={"Float64": ("getFloat64", "setFloat64", float),
+               "Int32": ("getInt32", "setInt32", int),
+               "Int64": ("getInt64", "setInt64", int),
+               # FMI 3.0 accesses an Enumeration with fmi3GetInt64 / fmi3SetInt64.
+               "Enumeration": ("getInt64", "setInt64", int),
+               "Boolean": ("getBoolean", "setBoolean", bool)},
+    get_state="getFMUState", set_state="setFMUState", free_state="freeFMUState",
+    serialize="serializeFMUState", deserialize="deserializeFMUState",
+    derivatives="getContinuousStateDerivatives", update_discrete_states="updateDiscreteStates",
+)
+
+
+def api(model_description) -> Api:
+    """``FMI2`` or ``FMI3`` for a model description's ``fmiVersion`` (``"2.0"``, ``"3.x"``);
+    ``ValueError`` for any other (FMI 1.0)."""
+    version = model_description.fmiVersion or ""
+    if version == "2.0":
+        return FMI2
+    if version.startswith("3."):
+        return FMI3
+    raise ValueError(f"fmiVersion {version!r}: this master runs FMI 2.0 and FMI 3.0 archives")
+
+
 def load(path, name, unzipdir=None, interface="cs"):
-    """The design's ``load``: an un-instantiated ``FMU2Slave`` (``interface="cs"``) or
-    ``FMU2Model`` (``"me"``: the archive's ``<ModelExchange>``; ``ValueError`` if it has none)
+    """The design's ``load``: an un-instantiated ``FMU2Slave``/``FMU3Slave``
+    (``interface="cs"``) or ``FMU2Model``/``FMU3Model`` (``"me"``: the archive's
+    ``<ModelExchange>``; ``ValueError`` if it has none), by the archive's ``fmiVersion``,
     and ``{name: valueReference}``.
 
     ``unzipdir=None`` extracts into a fresh temporary directory (the caller removes it);
@@ -89,12 +177,12 @@ def load(path, name, unzipdir=None, interface="cs"):
     if interface not in INTERFACES:
         raise ValueError(f"interface {interface!r}: expected one of {INTERFACES}")
     md = read_model_description(str(path))
+    abi = api(md)
     kind = md.coSimulation if interface == "cs" else md.modelExchange
     if kind is None:
         element = "CoSimulation" if interface == "cs" else "ModelExchange"
         raise ValueError(f"{path} has no <{element}>")
-    cls = FMU2Slave if interface == "cs" else FMU2Model
-    slave = cls(
+    slave = abi.classes[interface](
         guid=md.guid,
         unzipDirectory=str(extract(str(path), unzipdir=unzipdir)),
         modelIdentifier=kind.modelIdentifier,
@@ -103,8 +191,19 @@ def load(path, name, unzipdir=None, interface="cs"):
     return slave, {v.name: v.valueReference for v in md.modelVariables}
 
 
+@dataclass(frozen=True)
+class DoStepResult:
+    """``fmi3DoStep``'s out-arguments (FMPy calls the first ``eventEncountered``)."""
+
+    event_handling_needed: bool
+    terminate_simulation: bool
+    early_return: bool
+    last_successful_time: float
+
+
 class Slave:
-    """One FMI 2.0 Co-Simulation instance, addressed by variable name.
+    """One Co-Simulation instance (FMI 2.0 or FMI 3.0, by the archive's ``fmiVersion``:
+    ``self.api``), addressed by variable name.
 
     Use as a context manager (or call ``close``): it frees the instance, which unloads the
     library, and removes the unzip directory if this object created it.
@@ -117,13 +216,30 @@ class Slave:
         self.path = Path(path)
         self.name = name
         self.model_description = read_model_description(str(path))
+        #: The ABI of the archive's FMI version (``FMI2`` or ``FMI3``).
+        self.api = api(self.model_description)
         self._own_dir = unzipdir is None
         self.fmu, self.vr = load(path, name, unzipdir, self.INTERFACE)
         self.types = {v.name: v.type for v in self.model_description.modelVariables}
+        # name -> (getter, setter, float | int | bool) of its type (``Api.accessors``).
+        self._access = {}
+        for n, ty in self.types.items():
+            if ty in self.api.accessors:
+                getter, setter, kind = self.api.accessors[ty]
+                self._access[n] = (getattr(self.fmu, getter), getattr(self.fmu, setter), kind)
         self.unzipdir = Path(self.fmu.unzipDirectory)
         self._instantiated = False
+        #: FMI 3.0: the experiment of ``setup``, passed to ``fmi3EnterInitializationMode``.
+        self._experiment: dict = {"tolerance": None, "startTime": 0.0, "stopTime": None}
+        #: FMI 3.0: the out-arguments of the last ``fmi3DoStep`` (also when it failed).
+        self.last_step: Optional[DoStepResult] = None
         try:
-            self.fmu.instantiate(visible=False, callbacks=None, loggingOn=logging_on)
+            if self.api is FMI2:
+                self.fmu.instantiate(visible=False, callbacks=None, loggingOn=logging_on)
+            else:
+                # Co-Simulation without event mode and without early return (the defaults
+                # of FMU3Slave.instantiate); Model Exchange has neither argument.
+                self.fmu.instantiate(visible=False, loggingOn=logging_on)
         except BaseException:
             self.close()
             raise
@@ -132,26 +248,46 @@ class Slave:
     # -- lifecycle -------------------------------------------------------------------------
 
     def setup(self, start=0.0, stop: float | None = None, tolerance=None):
-        """``fmi2SetupExperiment``; ``stop=None`` leaves the stop time undefined."""
-        self.fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+        """``fmi2SetupExperiment``; ``stop=None`` leaves the stop time undefined. FMI 3.0
+        has no such call: the experiment is kept for ``fmi3EnterInitializationMode``."""
+        if self.api is FMI2:
+            self.fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+        else:
+            self._experiment = {"tolerance": tolerance, "startTime": start, "stopTime": stop}
 
     def initialize(self, parameters: Mapping[str, float] | None = None):
         """Set ``parameters`` (while Instantiated), then enter and exit initialization mode."""
         if parameters:
             self.set(parameters)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
+        self.enter_initialization()
+        self.exit_initialization()
 
     def enter_initialization(self):
-        """``fmi2EnterInitializationMode`` alone, for masters that set inputs there."""
-        self.fmu.enterInitializationMode()
+        """``fmi2EnterInitializationMode`` alone, for masters that set inputs there (FMI 3.0:
+        ``fmi3EnterInitializationMode`` with the experiment of ``setup``)."""
+        if self.api is FMI2:
+            self.fmu.enterInitializationMode()
+        else:
+            self.fmu.enterInitializationMode(**self._experiment)
 
     def exit_initialization(self):
-        """``fmi2ExitInitializationMode``."""
+        """``fmi2ExitInitializationMode`` / ``fmi3ExitInitializationMode``."""
         self.fmu.exitInitializationMode()
 
     def do_step(self, t: float, h: float, no_set_prior=True):
-        self.fmu.doStep(t, h, noSetFMUStatePriorToCurrentPoint=no_set_prior)
+        """``fmi2DoStep`` / ``fmi3DoStep``; FMI 3.0 keeps the out-arguments in
+        ``last_step`` (before a failure is raised, so that they can be read after it)."""
+        if self.api is FMI2:
+            self.fmu.doStep(t, h, noSetFMUStatePriorToCurrentPoint=no_set_prior)
+            return
+        event, terminate, early = fmi3Boolean(), fmi3Boolean(), fmi3Boolean()
+        last = fmi3Float64()
+        try:
+            self.fmu.fmi3DoStep(self.fmu.component, t, h, fmi3Boolean(no_set_prior),
+                                byref(event), byref(terminate), byref(early), byref(last))
+        finally:
+            self.last_step = DoStepResult(event.value, terminate.value, early.value,
+                                          last.value)
 
     def terminate(self):
         self.fmu.terminate()
@@ -174,36 +310,41 @@ class Slave:
 
     # -- values ----------------------------------------------------------------------------
 
+    def _accessor(self, name: str) -> tuple:
+        try:
+            return self._access[name]
+        except KeyError:
+            raise TypeError(f"{name}: {self.types[name]} variables are not supported") \
+                from None
+
     def set(self, values: Mapping[str, float]):
-        """Sets variables by name: Real with ``setReal``, Integer and Enumeration with
-        ``setInteger`` (the value must be integral), Boolean with ``setBoolean``; one call
-        per type, in the order given within a type."""
+        """Sets variables by name, with the setter of each one's type (``Api.accessors``):
+        Real/Float64 as float, Integer/Int32 and Enumeration as int (the value must be
+        integral), Boolean as bool; one call per type, in the order given within a type."""
         by_type: dict[str, list[str]] = {}
         for n in values:
             by_type.setdefault(self.types[n], []).append(n)
-        for ty, names in by_type.items():
+        for names in by_type.values():
+            _, setter, kind = self._accessor(names[0])
             vrs = [self.vr[n] for n in names]
-            if ty == "Real":
-                self.fmu.setReal(vrs, [float(values[n]) for n in names])
-            elif ty in ("Integer", "Enumeration"):
+            if kind is float:
+                setter(vrs, [float(values[n]) for n in names])
+            elif kind is int:
                 ints = [int(values[n]) for n in names]
                 if any(i != values[n] for i, n in zip(ints, names)):
                     raise ValueError(f"non-integral value for {names}")
-                self.fmu.setInteger(vrs, ints)
-            elif ty == "Boolean":
-                self.fmu.setBoolean(vrs, [bool(values[n]) for n in names])
+                setter(vrs, ints)
             else:
-                raise TypeError(f"{names}: {ty} variables are not supported")
+                setter(vrs, [bool(values[n]) for n in names])
 
     def get(self, names: Iterable[str]) -> list:
-        """Reads variables by name: Reals as float (one ``getReal`` if all are Real),
-        Integer and Enumeration as int, Boolean as bool."""
+        """Reads variables by name: Real/Float64 as float (one call if all are), Integer,
+        Int32 and Enumeration as int, Boolean as bool."""
         names = list(names)
-        if all(self.types[n] == "Real" for n in names):
-            return self.fmu.getReal([self.vr[n] for n in names])
-        getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-                   "Enumeration": self.fmu.getInteger, "Boolean": self.fmu.getBoolean}
-        return [getters[self.types[n]]([self.vr[n]])[0] for n in names]
+        access = [self._accessor(n) for n in names]
+        if names and all(a[2] is float for a in access):
+            return access[0][0]([self.vr[n] for n in names])
+        return [a[0]([self.vr[n]])[0] for a, n in zip(access, names)]
 
     def get_one(self, name: str) -> float:
         return self.get([name])[0]
@@ -211,27 +352,39 @@ class Slave:
     # -- status ----------------------------------------------------------------------------
 
     def terminated(self) -> bool:
-        return self.fmu.getBooleanStatus(fmi2Terminated)
+        """``fmi2GetBooleanStatus(fmi2Terminated)``; FMI 3.0: the last ``fmi3DoStep``'s
+        ``terminateSimulation``."""
+        if self.api is FMI2:
+            return self.fmu.getBooleanStatus(fmi2Terminated)
+        if self.last_step is None:
+            raise RuntimeError(f"{self.name}: no fmi3DoStep yet")
+        return self.last_step.terminate_simulation
 
     def last_successful_time(self) -> float:
-        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+        """``fmi2GetRealStatus(fmi2LastSuccessfulTime)``; FMI 3.0: the last
+        ``fmi3DoStep``'s ``lastSuccessfulTime``."""
+        if self.api is FMI2:
+            return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+        if self.last_step is None:
+            raise RuntimeError(f"{self.name}: no fmi3DoStep yet")
+        return self.last_step.last_successful_time
 
     # -- FMU state -------------------------------------------------------------------------
 
     def get_state(self):
-        return self.fmu.getFMUstate()
+        return getattr(self.fmu, self.api.get_state)()
 
     def set_state(self, state):
-        self.fmu.setFMUstate(state)
+        getattr(self.fmu, self.api.set_state)(state)
 
     def free_state(self, state):
-        self.fmu.freeFMUstate(state)
+        getattr(self.fmu, self.api.free_state)(state)
 
     def serialize(self, state) -> bytes:
-        return self.fmu.serializeFMUstate(state)
+        return getattr(self.fmu, self.api.serialize)(state)
 
     def deserialize(self, data: bytes):
-        return self.fmu.deSerializeFMUstate(data)
+        return getattr(self.fmu, self.api.deserialize)(data)
 
     # -- simulation ------------------------------------------------------------------------
 
@@ -365,7 +518,8 @@ def initialize(instances, per, order, init_inputs, system: System, transfer, t_s
     component set while Instantiated; `fmi2SetupExperiment` (start 0, stop `t_stop`) and
     `fmi2EnterInitializationMode` in `order`; the links into `init_inputs` moved with
     `transfer`; `exchange()` once per component if given (a Jacobi exchange in Initialization
-    Mode); `fmi2ExitInitializationMode` in `order`."""
+    Mode); `fmi2ExitInitializationMode` in `order` (FMI 3.0: the experiment goes with
+    `fmi3EnterInitializationMode`, ``Slave.setup``)."""
     for comp, values in per.items():
         if values:
             instances[comp].set(values)
@@ -674,8 +828,9 @@ class EventInfo:
 
 
 class Model(Slave):
-    """One FMI 2.0 Model Exchange instance (``fmpy.fmi2.FMU2Model``, the archive's
-    ``<ModelExchange>``), addressed by name like ``Slave`` (lifecycle, values, FMU state),
+    """One Model Exchange instance (``fmpy.fmi2.FMU2Model`` or ``fmpy.fmi3.FMU3Model``, by the
+    archive's ``fmiVersion``; its ``<ModelExchange>``), addressed by name like ``Slave``
+    (lifecycle, values, FMU state),
     with the Model Exchange calls; the Co-Simulation ones (``do_step``, the status getters)
     are not for it. ``n_states`` is ``numberOfContinuousStates``; ``state_names`` the state
     variables in the order of ``<ModelStructure><Derivatives>`` (the state vector's order)."""
@@ -690,6 +845,8 @@ class Model(Slave):
         self.needs_completed_integrator_step = md.modelExchange.needsCompletedIntegratorStep
         self._dx = np.zeros(self.n_states)
         self._dx_ptr = self._dx.ctypes.data_as(POINTER(c_double))
+        self._get_derivatives = getattr(self.fmu, self.api.derivatives)
+        self._update_discrete_states = getattr(self.fmu, self.api.update_discrete_states)
 
     def set_time(self, t: float) -> None:
         """``fmi2SetTime`` (Event and Continuous-Time Mode)."""
@@ -710,16 +867,18 @@ class Model(Slave):
         return x
 
     def derivatives(self) -> np.ndarray:
-        """``fmi2GetDerivatives`` at the time and states set last, as a new array."""
-        self.fmu.getDerivatives(self._dx_ptr, self.n_states)
+        """``fmi2GetDerivatives`` / ``fmi3GetContinuousStateDerivatives`` at the time and
+        states set last, as a new array."""
+        self._get_derivatives(self._dx_ptr, self.n_states)
         return self._dx.copy()
 
     def enter_event_mode(self) -> None:
         self.fmu.enterEventMode()
 
     def new_discrete_states(self) -> EventInfo:
-        """``fmi2NewDiscreteStates`` (Event Mode)."""
-        needed, terminate, nominals, values, defined, t_next = self.fmu.newDiscreteStates()
+        """``fmi2NewDiscreteStates`` / ``fmi3UpdateDiscreteStates`` (Event Mode; their
+        out-arguments in the same order)."""
+        needed, terminate, nominals, values, defined, t_next = self._update_discrete_states()
         return EventInfo(needed, terminate, nominals, values, float(t_next) if defined else None)
 
     def enter_continuous_time_mode(self) -> None:

@@ -11,6 +11,7 @@
 //!                          [--algorithm gauss-seidel|jacobi|staggered]
 //!                          [--order controller,plant]
 //!                          [--interface cs|me] [--rtol r] [--atol a]
+//!                          [--fmi-version 2|3]
 //!                          [--trajectory line|circle]
 //!                          [--out file.csv] [--metrics | --summary]
 //!                          [--metrics-json file.json]
@@ -76,6 +77,17 @@
 //! other than gauss-seidel, `--order` and `--summary` are for it only, `--rtol`/`--atol` for
 //! `me` only (either mix is refused as a bad argument).
 //!
+//! `--fmi-version 3` runs the same closed loop (every option above, `--interface me` too) on
+//! the FMI 3.0 archives, `target/fmu/fmi3/<id>.fmu` (or the `--plant-fmu`, `--controller-fmu`,
+//! `--trajectory-fmu` given, which must then be FMI 3.0 archives), through the `fmi` crate's
+//! FMI 3.0 importer: `fmi3InstantiateCoSimulation` (no event mode, no early return),
+//! `fmi3EnterInitializationMode(tolerance, start, stop)`, `fmi3DoStep` with its out-arguments,
+//! `fmi3Get/SetFloat64`, `fmi3SetInt32` for the Integer switches ([`crate::slave`]). The
+//! coupling code is the same, and so is the run, bit for bit. The default, `2`, is the FMI 2.0
+//! archives of `target/fmu/`; an archive of the other version given by path is refused. The
+//! scenario line of `--metrics` then ends with `, FMI 3.0`. `open-loop --fmu` runs an
+//! archive of either version; `paper` runs the FMI 2.0 archives.
+//!
 //! `--metrics-json FILE` also writes the step metrics of both joints to FILE as JSON
 //! ([`metrics_json`]): `{"scenario": "<the scenario line --metrics prints>", "joints":
 //! [{"joint": 1, "rise_time": …, "settling_time": …, "overshoot_percent": …, "max_deviation":
@@ -134,12 +146,11 @@ use clap::{
     ArgAction, ArgMatches, Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum,
     builder::PossibleValue,
 };
-use fmi::schema::traits::DefaultExperiment;
 use model_description::ModelInfo;
 use serde::Serialize;
 
 use crate::{
-    CoupledRow, CoupledRun, Fmu, MasterError, Row, Scenario, logging,
+    CoupledRow, CoupledRun, FmiVersion, Fmu, MasterError, Row, Scenario, logging,
     master::{
         Algorithm, CONTROLLER, LoopFailure, PLANT, PLANT_INPUTS, TRAJECTORY, gauss_seidel_order,
         simulate_scenario_keeping_rows,
@@ -170,6 +181,7 @@ macro_rules! closed_loop_usage {
                                 [--algorithm gauss-seidel|jacobi|staggered]
                                 [--order controller,plant]
                                 [--interface cs|me] [--rtol r] [--atol a]
+                                [--fmi-version 2|3]
                                 [--trajectory line|circle]
                                 [--out file.csv] [--metrics | --summary]
                                 [--metrics-json file.json]
@@ -296,7 +308,7 @@ impl Mode {
     }
 }
 
-/// `--interface`: which FMI 2.0 interface of the FMUs the closed loop runs.
+/// `--interface`: which FMI interface of the FMUs the closed loop runs (either version).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ValueEnum)]
 pub enum Interface {
     /// Co-Simulation: the FMUs step themselves, the master exchanges at each step (default)
@@ -441,7 +453,7 @@ pub struct ClosedLoop {
         value_name = "cs|me",
         value_enum,
         default_value_t = Interface::Cs,
-        long_help = "The FMUs' FMI 2.0 interface. cs (the default): Co-Simulation, the FMUs \
+        long_help = "The FMUs' FMI interface. cs (the default): Co-Simulation, the FMUs \
                      step themselves and --algorithm says how the master exchanges. me: Model \
                      Exchange, this master integrates the plant's ODE with DOP853 (ode_solvers) \
                      to --rtol/--atol, takes the controller's samples as time events (its \
@@ -457,6 +469,22 @@ pub struct ClosedLoop {
     /// With --interface me: DOP853's absolute tolerance (rad, rad/s; default 1e-12)
     #[arg(long, value_name = "a", value_parser = number)]
     pub atol: Option<f64>,
+    /// The FMI version of the archives: 2 (target/fmu/, the default) or 3 (target/fmu/fmi3/,
+    /// through the fmi crate's FMI 3.0 importer)
+    #[arg(
+        long,
+        value_name = "2|3",
+        value_parser = fmi_version,
+        default_value = "2",
+        long_help = "The FMI version of the archives. 2 (the default): the FMI 2.0 archives, \
+                     target/fmu/<id>.fmu. 3: the FMI 3.0 archives, target/fmu/fmi3/<id>.fmu, \
+                     through the fmi crate's FMI 3.0 importer (fmi3InstantiateCoSimulation \
+                     without event mode or early return, fmi3EnterInitializationMode, \
+                     fmi3DoStep; with --interface me fmi3InstantiateModelExchange). The same \
+                     master, the same run. --plant-fmu, --controller-fmu and --trajectory-fmu \
+                     must be archives of this version."
+    )]
+    pub fmi_version: FmiVersion,
     /// Run the ScaraTrajectory FMU as a third slave driving the controller's reference: a
     /// line or a circle of the tip
     #[arg(
@@ -754,6 +782,16 @@ pub struct Paper {
 }
 
 /// A number, as `f64` reads it (non-finite values are left to the FMU to reject).
+/// `--fmi-version`: `2` or `3` (also `2.0`, `3.0`).
+fn fmi_version(text: &str) -> Result<FmiVersion, String> {
+    let major = text.strip_suffix(".0").unwrap_or(text);
+    major
+        .parse()
+        .ok()
+        .and_then(FmiVersion::from_major)
+        .ok_or_else(|| format!("FMI version `{text}`: expected 2 or 3"))
+}
+
 fn number(text: &str) -> Result<f64, String> {
     params::number(text)
 }
@@ -923,9 +961,8 @@ fn open_loop(o: &OpenLoop) -> Result<(), Box<dyn std::error::Error>> {
         Some(path) => load_as(path, "--fmu", &fmu_registry::plant::PLANT)?,
         None => Fmu::plant()?,
     };
-    let md = fmu.model_description();
-    let step = o.step.or(md.step_size()).unwrap_or(1e-3);
-    let stop = o.stop.or(md.stop_time()).unwrap_or(1.0);
+    let step = o.step.or(fmu.default_step_size()).unwrap_or(1e-3);
+    let stop = o.stop.or(fmu.default_stop_time()).unwrap_or(1.0);
     let params: Vec<(&str, f64)> = o.set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
     let tau = [o.tau1, o.tau2];
     let rows = run_open_loop(&fmu, &params, |_| tau, step, stop)?;
@@ -955,23 +992,48 @@ pub fn load_as(path: &Path, option: &str, expected: &ModelInfo) -> Result<Fmu, S
     Ok(fmu)
 }
 
-/// The plant and controller archives: the given paths (checked: [`load_as`]) or the
-/// packaged ones.
+/// [`load_as`] for a run on the archives of `version`: an archive of the other version is
+/// refused, `--plant-fmu X is an FMI 2.0 archive, not FMI 3.0 (--fmi-version 3)`.
+pub fn load_version_as(
+    path: &Path,
+    option: &str,
+    expected: &ModelInfo,
+    version: FmiVersion,
+) -> Result<Fmu, String> {
+    let fmu = load_as(path, option, expected)?;
+    if fmu.fmi_version() != version {
+        return Err(format!(
+            "{option} {} is an {} archive, not {version} (--fmi-version {})",
+            path.display(),
+            fmu.fmi_version(),
+            version.major()
+        ));
+    }
+    Ok(fmu)
+}
+
+/// The plant and controller archives of `version`: the given paths (checked:
+/// [`load_version_as`]) or the packaged ones.
 fn load_pair(
     plant: Option<&PathBuf>,
     controller: Option<&PathBuf>,
+    version: FmiVersion,
 ) -> Result<(Fmu, Fmu), Box<dyn std::error::Error>> {
     let plant = match plant {
-        Some(path) => load_as(path, "--plant-fmu", &fmu_registry::plant::PLANT)?,
-        None => Fmu::plant()?,
+        Some(path) => load_version_as(path, "--plant-fmu", &fmu_registry::plant::PLANT, version)?,
+        None => Fmu::packaged_version(fmu_registry::plant::PLANT.model_identifier, version)?,
     };
     let controller = match controller {
-        Some(path) => load_as(
+        Some(path) => load_version_as(
             path,
             "--controller-fmu",
             &fmu_registry::controller::CONTROLLER,
+            version,
         )?,
-        None => Fmu::controller()?,
+        None => Fmu::packaged_version(
+            fmu_registry::controller::CONTROLLER.model_identifier,
+            version,
+        )?,
     };
     Ok((plant, controller))
 }
@@ -1050,12 +1112,16 @@ fn load_trajectory(o: &ClosedLoop) -> Result<Option<Fmu>, Box<dyn std::error::Er
         return Ok(None);
     }
     Ok(Some(match &o.trajectory_fmu {
-        Some(path) => load_as(
+        Some(path) => load_version_as(
             path,
             "--trajectory-fmu",
             &fmu_registry::trajectory::TRAJECTORY,
+            o.fmi_version,
         )?,
-        None => Fmu::packaged(fmu_registry::trajectory::TRAJECTORY.model_identifier)?,
+        None => Fmu::packaged_version(
+            fmu_registry::trajectory::TRAJECTORY.model_identifier,
+            o.fmi_version,
+        )?,
     }))
 }
 
@@ -1298,12 +1364,15 @@ pub fn metrics_json(scenario: &str, metrics: &[JointMetrics; 2], rows: usize) ->
 }
 
 fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
-    let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
+    let (plant, controller) = load_pair(
+        o.plant_fmu.as_ref(),
+        o.controller_fmu.as_ref(),
+        o.fmi_version,
+    )?;
     let trajectory = load_trajectory(o)?;
-    let md = plant.model_description();
-    let step = o.step.or(md.step_size()).unwrap_or(1e-3);
+    let step = o.step.or(plant.default_step_size()).unwrap_or(1e-3);
     let params: Vec<(&str, f64)> = o.set.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-    let default_stop = md.stop_time().unwrap_or(1.0);
+    let default_stop = plant.default_stop_time().unwrap_or(1.0);
     let stop = match (o.stop, &trajectory) {
         (Some(stop), _) => stop,
         (None, Some(trajectory)) => {
@@ -1436,6 +1505,9 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
             tol.rtol, tol.atol
         ));
     }
+    if o.fmi_version != FmiVersion::V2 {
+        line.push_str(&format!(", {}", o.fmi_version));
+    }
     // The step metrics (not for --trajectory, whose table is the tracking errors' and which
     // --metrics-json refuses).
     let step_metrics = match o.trajectory {
@@ -1470,7 +1542,11 @@ fn closed_loop(o: &ClosedLoop) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn run_paper(o: &Paper) -> Result<(), Box<dyn std::error::Error>> {
-    let (plant, controller) = load_pair(o.plant_fmu.as_ref(), o.controller_fmu.as_ref())?;
+    let (plant, controller) = load_pair(
+        o.plant_fmu.as_ref(),
+        o.controller_fmu.as_ref(),
+        FmiVersion::V2,
+    )?;
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| format!("cannot create {}: {e}", o.out_dir.display()))?;
     let write = |name: &str, text: &str| -> Result<(), String> {
@@ -1687,6 +1763,37 @@ mod tests {
     #[test]
     fn the_definition_is_consistent() {
         Cli::command().debug_assert();
+    }
+
+    /// `--fmi-version`: 2 (the default) or 3, also written `2.0`/`3.0`; any other value is a
+    /// bad argument naming both.
+    #[test]
+    fn fmi_version_option() {
+        assert_eq!(closed(&[]).unwrap().fmi_version, FmiVersion::V2);
+        for (given, version) in [
+            ("2", FmiVersion::V2),
+            ("3", FmiVersion::V3),
+            ("2.0", FmiVersion::V2),
+            ("3.0", FmiVersion::V3),
+        ] {
+            let o = closed(&["--fmi-version", given]).unwrap();
+            assert_eq!(o.fmi_version, version, "{given}");
+            // Every other option goes with it, Model Exchange too.
+            let o = closed(&["--fmi-version", given, "--interface", "me", "--mode", "pid"]);
+            assert_eq!(o.unwrap().interface, Interface::Me, "{given}");
+        }
+        for bad in ["1", "4", "3.1", "fmi3", ""] {
+            let e = closed(&["--fmi-version", bad]).unwrap_err();
+            assert!(
+                e.contains("expected 2 or 3") || e.contains("--fmi-version"),
+                "{bad}: {e}"
+            );
+        }
+        let mut cli = Cli::command();
+        let sub = cli.find_subcommand_mut("closed-loop").unwrap();
+        let help = sub.render_long_help().to_string();
+        assert!(help.contains("[--fmi-version 2|3]"), "{help}");
+        assert!(help.contains("target/fmu/fmi3/<id>.fmu"), "{help}");
     }
 
     #[test]

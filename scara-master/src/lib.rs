@@ -1,14 +1,15 @@
 //! The co-simulation master of the SCARA FMUs on the `fmi` crate's importer
 //! (docs/design/fmi2-export.md §14), and the `scara-master` binary's command line.
 //!
-//! The FMUs are only ever loaded from the packaged archives in `target/fmu/` (or from paths
-//! given) through `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu`
+//! The FMUs are only ever loaded from the packaged archives in `target/fmu/` (FMI 2.0) and
+//! `target/fmu/fmi3/` (FMI 3.0), or from paths given, through `fmi::import`: this crate links neither `plant-fmu` nor `controller-fmu`
 //! (both export `fmi2DoStep`: never link two FMUs into one binary).
 //!
 //! - [`archive`]: where the archives are, building them once per process when missing or
 //!   stale ([`archive::ensure_fmus`]).
-//! - [`slave`]: [`Fmu`] (an imported archive) and [`Slave`] (one instance), name-based
-//!   access through the archive's `modelDescription.xml`, errors carrying the FMI status.
+//! - [`slave`]: [`Fmu`] (an imported archive, FMI 2.0 or FMI 3.0: [`FmiVersion`]) and
+//!   [`Slave`] (one instance of either version, the same calls), name-based access through
+//!   the archive's `modelDescription.xml`, errors carrying the FMI status.
 //! - [`master`]: the communication grid, connections between slaves, the open-loop plant
 //!   runner ([`master::run_open_loop`]) and the closed loop of plant and controller
 //!   ([`master::run_coupled`]), Gauss-Seidel or Jacobi ([`master::Algorithm`]).
@@ -42,6 +43,6 @@ pub mod slave;
 pub mod tracking;
 pub mod xml;
 
-pub use archive::{ensure_fmus, fmu_dir};
+pub use archive::{ensure_fmus, ensure_fmus_version, fmu_dir, fmu_dir_version};
 pub use master::{CoupledRow, CoupledRun, Row, Scenario, run_coupled, run_open_loop, run_scenario};
-pub use slave::{Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};
+pub use slave::{FmiVersion, Fmu, MasterError, SavedState, Slave, Status, VarKind, Variable};

@@ -18,8 +18,19 @@
 //! quotes it ([`quote_last_failure`]), and then it is not printed a second time.
 //!
 //! Both write through `eprint!`, so that libtest captures them.
+//!
+//! The `fmi` crate's FMI 3.0 logger (`fmi::fmi3::logger::callback_log`) makes its records
+//! differently: module path `fmu`, the log category as target, Discard as Warn, and no
+//! instance name (the importer passes no instance environment). Its records are FMU messages
+//! too: Warning and Discard told apart by the category (`fmi3_message`), the instance the one
+//! whose FMI 3.0 call is running on this thread
+//! (`in_fmi3_call`, which the slaves wrap around each call: an FMU logs only from inside a
+//! call).
 
-use std::sync::{Mutex, MutexGuard, Once};
+use std::{
+    cell::RefCell,
+    sync::{Mutex, MutexGuard, Once},
+};
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
 
@@ -60,6 +71,45 @@ struct MasterLogger {
 
 /// The importer's FMU logger sets this module path on its records.
 const FMU_MODULE_PATH: &str = "logger";
+/// The importer's FMI 3.0 FMU logger sets this module path on its records.
+const FMI3_MODULE_PATH: &str = "fmu";
+
+thread_local! {
+    /// The instance whose FMI 3.0 call runs on this thread (empty: none).
+    static FMI3_INSTANCE: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+/// Runs `call`, an FMI 3.0 call of the instance `instance`, so that what the FMU logs from
+/// inside it is kept under that instance's name.
+pub(crate) fn in_fmi3_call<T>(instance: &str, call: impl FnOnce() -> T) -> T {
+    let outer = FMI3_INSTANCE.with(|c| std::mem::replace(&mut *c.borrow_mut(), instance.into()));
+    let result = call();
+    FMI3_INSTANCE.with(|c| *c.borrow_mut() = outer);
+    result
+}
+
+/// An FMI 3.0 record as an [`FmuMessage`], its level that of the FMI 2.0 records (OK → Info,
+/// Warning → Warn, Discard → Trace, Error and Fatal → Error) and its instance the one of the
+/// running call. The importer gives Warning and Discard the one level Warn; the category tells
+/// them apart: a Warn record under `logStatusDiscard`, `logStatusError` or `logStatusFatal`
+/// is a Discard (an FMU may log its Discard under the error category), under any other a
+/// Warning.
+fn fmi3_message(record: &Record<'_>) -> FmuMessage {
+    let failure_category = matches!(
+        record.target(),
+        "logStatusDiscard" | "logStatusError" | "logStatusFatal"
+    );
+    let level = match record.level() {
+        Level::Warn if failure_category => Level::Trace,
+        level => level,
+    };
+    let instance = FMI3_INSTANCE.with(|c| c.borrow().clone());
+    FmuMessage {
+        instance,
+        level,
+        text: record.args().to_string(),
+    }
+}
 
 impl Log for MasterLogger {
     fn enabled(&self, metadata: &Metadata<'_>) -> bool {
@@ -67,12 +117,16 @@ impl Log for MasterLogger {
     }
 
     fn log(&self, record: &Record<'_>) {
-        if record.module_path() == Some(FMU_MODULE_PATH) {
-            let message = FmuMessage {
+        let message = match record.module_path() {
+            Some(FMU_MODULE_PATH) => Some(FmuMessage {
                 instance: record.target().to_owned(),
                 level: record.level(),
                 text: record.args().to_string(),
-            };
+            }),
+            Some(FMI3_MODULE_PATH) => Some(fmi3_message(record)),
+            _ => None,
+        };
+        if let Some(message) = message {
             let line = fmu_line(&message);
             let discard = message.level == Level::Trace;
             messages().push(message);

@@ -11,6 +11,10 @@
 //! its torques from a function of time instead. An optional third slave, the reference
 //! trajectory ([`TRAJECTORY`]), feeds the controller's external reference inputs
 //! ([`trajectory_connections`]); it goes first in the Gauss-Seidel order.
+//!
+//! The slaves may be instances of FMI 2.0 or FMI 3.0 archives ([`crate::slave`]): this is
+//! the one coupling code of both versions (`closed-loop --fmi-version 3`), and the runs are
+//! the same bit for bit (`integration-tests/tests/fmi3.rs`).
 
 use fmi::traits::InstanceTag;
 
@@ -802,18 +806,18 @@ pub fn simulate_scenario(
 pub struct LoopFailure {
     /// `t_k` (s): the rows of the run end at or just before it.
     pub time: f64,
-    /// What failed (for a step: the slave's `fmi2DoStep` and its status).
+    /// What failed (for a step: the slave's `fmi2DoStep` or `fmi3DoStep` and its status).
     pub error: MasterError,
 }
 
 impl LoopFailure {
-    /// Whether a slave refused to go on from `t_k` (`fmi2DoStep` returned Discard: for these
-    /// FMUs, a state or an output that became non-finite).
+    /// Whether a slave refused to go on from `t_k` (`fmi2DoStep` or `fmi3DoStep` returned
+    /// Discard: for these FMUs, a state or an output that became non-finite).
     pub fn diverged(&self) -> bool {
         matches!(
             self.error,
             MasterError::Call {
-                call: "fmi2DoStep",
+                call: "fmi2DoStep" | "fmi3DoStep",
                 status: crate::Status::Discard,
                 ..
             }

@@ -3,6 +3,16 @@
 //! archives. Each is one [`System`] ([`ROBOT`](crate::ROBOT), [`TRAJECTORY`](crate::TRAJECTORY)): components, connections,
 //! parameter sets.
 //!
+//! The same writer, given [`FmiVersion::Fmi3`], writes `target/ssp/fmi3/ScaraRobot.ssp` around
+//! the FMI 3.0 archives of `target/fmu/fmi3/` ([`FmiVersion::systems`]): the same
+//! `SystemStructure.ssd` and `.ssv` bytes (SSP 1.0 names an FMU by its archive, whatever its
+//! FMI version: `type="application/x-fmu-sharedlibrary"`; the connector types `ssc:Real` and
+//! `ssc:Integer` stand for FMI 3.0's `Float64` and `Int32` as for FMI 2.0's Real and Integer,
+//! and the independent variable `time` of FMI 3.0 gets no connector), only the resources
+//! differ. The version is checked, not assumed: each resource's `modelDescription.xml` must be
+//! the one the version's writer renders from the tables ([`check_resource`]), so an FMI 2.0
+//! archive in an FMI 3.0 SSP, or a stale one, is an error.
+//!
 //! ```text
 //! ScaraRobot.ssp                       zip (deflate), reproducible: sorted entries, fixed times
 //! ├── SystemStructure.ssd              components, connectors, connections, units, experiment
@@ -53,7 +63,7 @@
 //! `ParameterSet` its caller passes (`integration-tests/python/engines.py` shows how each
 //! engine takes the other sets).
 
-use std::io::{self, Cursor, Write};
+use std::io::{self, Cursor, Read, Write};
 use std::{
     collections::BTreeSet,
     fs,
@@ -95,10 +105,110 @@ pub struct Written {
     pub entries: Vec<String>,
 }
 
+/// The FMI version of the `.fmu` archives an SSP holds as its resources.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0: `target/fmu/<id>.fmu` into `target/ssp/<system>.ssp`.
+    Fmi2,
+    /// FMI 3.0: `target/fmu/fmi3/<id>.fmu` into `target/ssp/fmi3/<system>.ssp`.
+    Fmi3,
+}
+
+impl FmiVersion {
+    /// Both versions, FMI 2.0 first.
+    pub const ALL: [FmiVersion; 2] = [FmiVersion::Fmi2, FmiVersion::Fmi3];
+
+    /// The `fmiVersion` attribute of the archives' `modelDescription.xml`.
+    pub fn fmi_version(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "2.0",
+            FmiVersion::Fmi3 => "3.0",
+        }
+    }
+
+    /// The folder of this version's archives under `target/fmu` and `target/ssp`: none for
+    /// FMI 2.0 (the archives as they always were), `fmi3` for FMI 3.0.
+    pub fn folder(self) -> Option<&'static str> {
+        match self {
+            FmiVersion::Fmi2 => None,
+            FmiVersion::Fmi3 => Some("fmi3"),
+        }
+    }
+
+    /// `dir`, or its [`folder`](Self::folder) for this version: `target/ssp` →
+    /// `target/ssp/fmi3`.
+    pub fn dir(self, dir: &Path) -> PathBuf {
+        match self.folder() {
+            Some(f) => dir.join(f),
+            None => dir.to_path_buf(),
+        }
+    }
+
+    /// The systems written for this version: every system of [`SYSTEMS`](crate::SYSTEMS) for
+    /// FMI 2.0; [`ROBOT`](crate::ROBOT) for FMI 3.0, the system issue 29 names
+    /// (`target/ssp/fmi3/ScaraRobot.ssp`).
+    pub fn systems(self) -> &'static [&'static System] {
+        match self {
+            FmiVersion::Fmi2 => crate::SYSTEMS,
+            FmiVersion::Fmi3 => &[&crate::ROBOT],
+        }
+    }
+
+    /// The `modelDescription.xml` this version's archive of `info` carries: the writer
+    /// `cargo xtask fmu` packs (FMI 2.0 `model_description::write`, FMI 3.0
+    /// `model_description::fmi3`), with the registry's generation tool.
+    pub fn model_description_xml(self, info: &ModelInfo) -> String {
+        let tool = fmu_registry::GENERATION_TOOL;
+        match self {
+            FmiVersion::Fmi2 => write::model_description_xml(info, tool),
+            FmiVersion::Fmi3 => model_description::fmi3::model_description_xml(info, tool),
+        }
+    }
+}
+
+/// Refuses an `.fmu` archive (`bytes`, read from `path`) that is not `version`'s archive of
+/// `info`: its `modelDescription.xml` must be the one [`FmiVersion::model_description_xml`]
+/// renders (so the FMI version, the GUID or instantiation token, every variable and the
+/// model identifier are those of the tables the `.ssd` was written from). The error names the
+/// `fmiVersion` found.
+pub fn check_resource(
+    version: FmiVersion,
+    info: &ModelInfo,
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(), String> {
+    let at = path.display();
+    let mut zip = zip::ZipArchive::new(Cursor::new(bytes))
+        .map_err(|e| format!("{at} is not a zip archive: {e}"))?;
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .map_err(|e| format!("{at}: no modelDescription.xml ({e})"))?
+        .read_to_string(&mut xml)
+        .map_err(|e| format!("{at}: modelDescription.xml: {e}"))?;
+    if xml == version.model_description_xml(info) {
+        return Ok(());
+    }
+    let found = xml
+        .split_once("fmiVersion=\"")
+        .and_then(|(_, rest)| rest.split_once('"'))
+        .map_or("none", |(v, _)| v);
+    Err(format!(
+        "{at}: its modelDescription.xml (fmiVersion \"{found}\") is not the FMI {} model \
+         description of {} the tables render: rebuild the archives (`cargo xtask fmu`)",
+        version.fmi_version(),
+        info.model_identifier
+    ))
+}
+
 /// The SSP archive of `system` (checked first, [`System::check`]): `SystemStructure.ssd`,
-/// the `.fmu` archives of its components read from `fmu_dir` (byte for byte), and the
-/// `.ssv` of every parameter set, zipped by [`reproducible_zip`].
-pub fn archive(system: &System, fmu_dir: &Path) -> Result<(Vec<u8>, Vec<String>), String> {
+/// the `version` `.fmu` archives of its components read from `fmu_dir` (byte for byte,
+/// each checked by [`check_resource`]), and the `.ssv` of every parameter set, zipped by
+/// [`reproducible_zip`]. The `.ssd` and `.ssv` do not depend on `version`.
+pub fn archive(
+    system: &System,
+    fmu_dir: &Path,
+    version: FmiVersion,
+) -> Result<(Vec<u8>, Vec<String>), String> {
     system.check().map_err(|e| e.to_string())?;
     let mut entries = vec![(
         "SystemStructure.ssd".to_owned(),
@@ -107,6 +217,7 @@ pub fn archive(system: &System, fmu_dir: &Path) -> Result<(Vec<u8>, Vec<String>)
     for c in system.components {
         let path = fmu_dir.join(format!("{}.fmu", c.info().model_identifier));
         let bytes = fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        check_resource(version, c.info(), &path, &bytes)?;
         entries.push((fmu_resource(c.info()), bytes));
     }
     for set in system.parameter_sets {
@@ -119,10 +230,15 @@ pub fn archive(system: &System, fmu_dir: &Path) -> Result<(Vec<u8>, Vec<String>)
     Ok((reproducible_zip(entries)?, names))
 }
 
-/// Writes `<out_dir>/<system>.ssp` ([`archive`]) from the `.fmu` archives in `fmu_dir`,
-/// through a temporary file in `out_dir`, renamed when complete.
-pub fn write(system: &System, fmu_dir: &Path, out_dir: &Path) -> Result<Written, String> {
-    let (bytes, entries) = archive(system, fmu_dir)?;
+/// Writes `<out_dir>/<system>.ssp` ([`archive`]) from the `version` `.fmu` archives in
+/// `fmu_dir`, through a temporary file in `out_dir`, renamed when complete.
+pub fn write(
+    system: &System,
+    fmu_dir: &Path,
+    out_dir: &Path,
+    version: FmiVersion,
+) -> Result<Written, String> {
+    let (bytes, entries) = archive(system, fmu_dir, version)?;
     let name = system.name;
     let io = |e: io::Error| format!("{}: {e}", out_dir.display());
     fs::create_dir_all(out_dir).map_err(io)?;
@@ -543,6 +659,142 @@ mod tests {
         system
             .component(name)
             .ok_or_else(|| format!("{}.ssd: no component named `{name}`", system.name))
+    }
+
+    /// A fake `.fmu` of `info` for `version`: its modelDescription.xml and one binary.
+    fn fake_fmu(version: FmiVersion, info: &ModelInfo) -> Vec<u8> {
+        reproducible_zip(vec![
+            (
+                "modelDescription.xml".to_owned(),
+                version.model_description_xml(info).into_bytes(),
+            ),
+            (
+                format!("binaries/x/{}.so", info.model_identifier),
+                version.fmi_version().as_bytes().to_vec(),
+            ),
+        ])
+        .unwrap()
+    }
+
+    /// A fresh directory under the system's temporary one, for this test only.
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("scara-ssp-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn entries(zip: &[u8]) -> Vec<(String, Vec<u8>)> {
+        let mut zip = zip::ZipArchive::new(Cursor::new(zip)).unwrap();
+        (0..zip.len())
+            .map(|i| {
+                let mut f = zip.by_index(i).unwrap();
+                let mut bytes = Vec::new();
+                f.read_to_end(&mut bytes).unwrap();
+                (f.name().to_owned(), bytes)
+            })
+            .collect()
+    }
+
+    /// Each version's archive is accepted for its own version only; the refusal names the
+    /// version found; a stale archive (another model description) and a file that is no zip
+    /// are refused too.
+    #[test]
+    fn a_resource_must_be_the_version_s_archive_of_the_tables() {
+        let info = &plant::PLANT;
+        let path = Path::new("ScaraPlant.fmu");
+        for version in FmiVersion::ALL {
+            let fmu = fake_fmu(version, info);
+            check_resource(version, info, path, &fmu).unwrap();
+            let other = FmiVersion::ALL.into_iter().find(|v| *v != version).unwrap();
+            let e = check_resource(other, info, path, &fmu).unwrap_err();
+            assert!(
+                e.contains(&format!("fmiVersion \"{}\"", version.fmi_version())),
+                "{e}"
+            );
+            assert!(e.contains(&format!("FMI {}", other.fmi_version())), "{e}");
+            let controller = fake_fmu(version, &fmu_registry::controller::CONTROLLER);
+            assert!(check_resource(version, info, path, &controller).is_err());
+        }
+        let e = check_resource(FmiVersion::Fmi3, info, path, b"not a zip").unwrap_err();
+        assert!(e.contains("not a zip archive"), "{e}");
+        // The FMI 3.0 description is not the FMI 2.0 one: the check tells them apart.
+        assert!(
+            FmiVersion::Fmi3
+                .model_description_xml(info)
+                .contains("fmiVersion=\"3.0\"")
+        );
+        assert!(
+            FmiVersion::Fmi2
+                .model_description_xml(info)
+                .contains("fmiVersion=\"2.0\"")
+        );
+    }
+
+    /// The FMI 3.0 SSP is ScaraRobot in `<dir>/fmi3`; the FMI 2.0 ones every system in `dir`.
+    #[test]
+    fn versions_name_their_systems_and_folders() {
+        let names = |v: FmiVersion| v.systems().iter().map(|s| s.name).collect::<Vec<_>>();
+        assert_eq!(names(FmiVersion::Fmi2), ["ScaraRobot", "ScaraTrajectory"]);
+        assert_eq!(names(FmiVersion::Fmi3), ["ScaraRobot"]);
+        let ssp = Path::new("target/ssp");
+        assert_eq!(FmiVersion::Fmi2.dir(ssp), ssp);
+        assert_eq!(
+            FmiVersion::Fmi3.dir(ssp),
+            Path::new("target/ssp/fmi3").to_path_buf()
+        );
+    }
+
+    /// Around the two versions' archives of the same FMUs, the writer makes two archives with
+    /// the same entry names, the same `.ssd` and `.ssv` bytes and each version's `.fmu` bytes
+    /// as its resources; each refuses the other version's directory.
+    #[test]
+    fn one_writer_for_both_versions() {
+        for system in FmiVersion::Fmi3.systems() {
+            let dirs: Vec<PathBuf> = FmiVersion::ALL
+                .iter()
+                .map(|v| {
+                    let dir = scratch(&format!("{}-{}", system.name, v.fmi_version()));
+                    for c in system.components {
+                        let name = format!("{}.fmu", c.info().model_identifier);
+                        fs::write(dir.join(name), fake_fmu(*v, c.info())).unwrap();
+                    }
+                    dir
+                })
+                .collect();
+            let out = scratch(&format!("{}-out", system.name));
+            let mut written = Vec::new();
+            for (v, dir) in FmiVersion::ALL.into_iter().zip(&dirs) {
+                let w = write(system, dir, &v.dir(&out), v).unwrap();
+                assert_eq!(w.path, v.dir(&out).join(format!("{}.ssp", system.name)));
+                written.push(entries(&fs::read(&w.path).unwrap()));
+                let other = dirs.iter().find(|d| *d != dir).unwrap();
+                let e = archive(system, other, v).unwrap_err();
+                assert!(e.contains(&format!("FMI {}", v.fmi_version())), "{e}");
+            }
+            let (two, three) = (&written[0], &written[1]);
+            let names = |x: &[(String, Vec<u8>)]| x.iter().map(|e| e.0.clone()).collect::<Vec<_>>();
+            assert_eq!(names(two), names(three));
+            for ((name, a), (_, b)) in two.iter().zip(three) {
+                if let Some(id) = name
+                    .strip_prefix("resources/")
+                    .and_then(|n| n.strip_suffix(".fmu"))
+                {
+                    let c = system
+                        .components
+                        .iter()
+                        .find(|c| c.info().model_identifier == id)
+                        .unwrap();
+                    assert_eq!(*a, fake_fmu(FmiVersion::Fmi2, c.info()), "{name}");
+                    assert_eq!(*b, fake_fmu(FmiVersion::Fmi3, c.info()), "{name}");
+                } else {
+                    assert_eq!(a, b, "{name}");
+                }
+            }
+            for d in dirs.iter().chain([&out]) {
+                fs::remove_dir_all(d).unwrap();
+            }
+        }
     }
 
     #[test]

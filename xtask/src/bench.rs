@@ -7,7 +7,9 @@
 //!    coupled runs on all cores; and `plain/step`, the coupled step's arithmetic as a plain
 //!    loop, `scara-bench/src/plain.rs`, the baseline rerun in every run) and `model_exchange`
 //!    (`fmi2GetDerivatives` of the plant through its C ABI against the same right-hand side in
-//!    Rust, and `scara-master`'s Model Exchange closed loop beside its Co-Simulation one);
+//!    Rust, and `scara-master`'s Model Exchange closed loop beside its Co-Simulation one) and
+//!    `fmi3` (the coupled step through the C ABI of the packaged FMI 3.0 archives beside the
+//!    FMI 2.0 ones, one importer for both, criterion rows and alternating rounds);
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the instruction counts of the coupled step, split into plant physics, controller, FMI
 //!    layer and master, and of the plain step (`callgrind.rs`);
@@ -90,6 +92,7 @@ pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<
         abi: read_tsv(&out.join("abi.tsv"))?,
         wp: read_tsv(&out.join("wp.tsv"))?,
         me: read_tsv(&out.join("me.tsv")).unwrap_or_default(),
+        fmi3: read_tsv(&out.join("fmi3.tsv")).unwrap_or_default(),
         fmpy: read_tsv(&fmpy).unwrap_or_default(),
         engines: read_tsv(&out.join("engines.tsv")).unwrap_or_default(),
         sweep: read_tsv(&out.join("sweep.tsv")).unwrap_or_default(),
@@ -156,6 +159,7 @@ fn measure_all(
         ("scara-bench", "controller_physics"),
         ("scara-bench", "abi"),
         ("scara-bench", "model_exchange"),
+        ("scara-bench", "fmi3"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench, "--"])
@@ -281,6 +285,9 @@ struct Report<'a> {
     /// `scara-bench/benches/model_exchange.rs`: the alternating rounds of the plant's
     /// right-hand side through the ABI and direct, and each ME run's counts.
     me: BTreeMap<String, String>,
+    /// `scara-bench/benches/fmi3.rs`: the alternating rounds of the coupled step through the
+    /// FMI 3.0 and the FMI 2.0 archives, and the steps of its bit-for-bit check.
+    fmi3: BTreeMap<String, String>,
     fmpy: BTreeMap<String, String>,
     /// `integration-tests/python/bench_engines.py`: ns per coupled step in each co-simulation
     /// engine.
@@ -588,6 +595,59 @@ impl Report<'_> {
         Ok(())
     }
 
+    /// The FMI 3.0 section (`fmi3.rs`), if it was measured: the coupled step through the
+    /// packaged FMI 3.0 archives beside the FMI 2.0 ones (one importer), their ratio, the
+    /// alternating rounds when measured, and both against the plain loop of this run.
+    fn fmi3_section(&self, p: &Template, r: &mut String, here: &str) -> Result<(), DynError> {
+        const V2: &str = "fmi3/coupled/fmi2_step";
+        const V3: &str = "fmi3/coupled/fmi3_step";
+        if !self.t.contains_key(V2) || !self.t.contains_key(V3) {
+            return Ok(());
+        }
+        let m = |id: &str| self.get(id).map(|e| e.median);
+        let (v2, v3, plain) = (m(V2)?, m(V3)?, m("plain/step")?);
+        let tsv = |k: &str| self.fmi3.get(k).and_then(|v| v.parse::<f64>().ok());
+        let rounds = match (
+            tsv("rounds/fmi2_min"),
+            tsv("rounds/fmi3_min"),
+            tsv("rounds/ratio"),
+        ) {
+            (Some(a), Some(b), Some(per_round)) => p.block(
+                "fmi3_rounds",
+                &[
+                    v(
+                        "count",
+                        self.fmi3.get("rounds/count").map_or("?", String::as_str),
+                    ),
+                    v("fmi2_min", ns(a)),
+                    v("fmi3_min", ns(b)),
+                    v("ratio", format!("{:.2}", b / a)),
+                    v("per_round", format!("{per_round:.2}")),
+                ],
+            )?,
+            _ => String::new(),
+        };
+        r.push_str(&p.block(
+            "fmi3",
+            &[
+                v(
+                    "steps",
+                    self.fmi3.get("steps_equal").map_or("?", String::as_str),
+                ),
+                v("fmi2", self.cell(V2)?),
+                v("fmi3", self.cell(V3)?),
+                v("ratio", format!("{:.2}", v3 / v2)),
+                v("rounds", rounds),
+                v("plain", ns(plain)),
+                v("fmi2_plain", format!("{:.2}", v2 / plain)),
+                v("fmi3_plain", format!("{:.2}", v3 / plain)),
+                v("headline", self.cell("abi/coupled/step")?),
+                v("here", here),
+            ],
+        )?);
+        Ok(())
+    }
+
     /// The section on `cargo xtask sweep`'s throughput (`sweep.tsv`), if it was measured.
     fn sweep_section(&self, p: &Template, r: &mut String, here: &str) -> Result<(), DynError> {
         let get = |k: &str| self.sweep.get(k).and_then(|v| v.parse::<f64>().ok());
@@ -780,6 +840,9 @@ impl Report<'_> {
 
         // Model Exchange.
         self.model_exchange_section(&p, &mut r, &here)?;
+
+        // FMI 3.0 beside FMI 2.0.
+        self.fmi3_section(&p, &mut r, &here)?;
 
         // FMPy.
         if let (Some(master), Some(raw)) = (self.fmpy.get("master"), self.fmpy.get("fmpy_raw")) {
@@ -1117,6 +1180,7 @@ mod tests {
             ]),
             wp: work_precision("false"),
             me: BTreeMap::new(),
+            fmi3: BTreeMap::new(),
             fmpy: tsv(&[
                 ("master", "41250.0"),
                 ("fmpy_raw", "8125.5"),
@@ -1153,6 +1217,7 @@ mod tests {
             abi: tsv(&[("threads", "2")]),
             wp: work_precision("true"),
             me: BTreeMap::new(),
+            fmi3: BTreeMap::new(),
             fmpy: BTreeMap::new(),
             engines: BTreeMap::new(),
             sweep: tsv(&[
@@ -1248,7 +1313,7 @@ mod tests {
         let p = Template::parse(TEMPLATE).unwrap();
         let optional = |on: bool, name: &'static str| on.then_some(name);
         let mut found = Vec::new();
-        for mask in 0..128u32 {
+        for mask in 0..256u32 {
             let on = |bit: u32| mask & (1 << bit) != 0;
             let names: Vec<&str> = [
                 Some("title"),
@@ -1264,6 +1329,7 @@ mod tests {
                 optional(on(2), "overhead_limits"),
                 Some("other_settings"),
                 optional(on(6), "model_exchange"),
+                optional(on(7), "fmi3"),
                 optional(on(3), "fmpy"),
                 optional(on(4), "engines"),
                 optional(on(5), "sweep"),
@@ -1357,6 +1423,84 @@ mod tests {
                 .render_on(&machine())
                 .unwrap()
                 .contains("## Model Exchange")
+        );
+    }
+
+    /// The FMI 3.0 section: absent without its criterion rows (the fixed reports above have
+    /// none), and with them both rows, their ratio, both against the plain loop, the optional
+    /// rounds row of `fmi3.tsv`, and the prose the read-back finds.
+    #[test]
+    fn the_fmi3_section_shows_its_numbers() {
+        let mut t = estimates(1.0);
+        let mut report = minimal_report(&t);
+        assert!(
+            !report
+                .render_on(&machine())
+                .unwrap()
+                .contains("## FMI 3.0 and FMI 2.0"),
+            "not measured, so not shown"
+        );
+        // FMI 2.0 272.1 ns, FMI 3.0 299.31 ns: 1.10×; against plain/step (211.4 ns) 1.29×
+        // and 1.42×.
+        for (id, median) in [
+            ("fmi3/coupled/fmi2_step", 272.1),
+            ("fmi3/coupled/fmi3_step", 299.31),
+        ] {
+            t.insert(id.to_owned(), est(median));
+        }
+        report = minimal_report(&t);
+        let without = report.render_on(&machine()).unwrap();
+        assert!(
+            without.contains("## FMI 3.0 and FMI 2.0"),
+            "measured, so shown"
+        );
+        assert!(!without.contains("alternating 1-s runs"), "no rounds row");
+        assert!(without.contains("at all ? steps"), "no check count: `?`");
+        report.fmi3 = tsv(&[
+            ("steps_equal", "2000"),
+            ("rounds/fmi2", "280.0"),
+            ("rounds/fmi3", "290.0"),
+            ("rounds/fmi2_min", "250.0"),
+            ("rounds/fmi3_min", "262.5"),
+            ("rounds/ratio", "1.037"),
+            ("rounds/count", "2000"),
+        ]);
+        let text = report.render_on(&machine()).unwrap();
+        let section = &text[text.find("## FMI 3.0 and FMI 2.0").unwrap()..];
+        let section = &section[..section.find("\n## ").unwrap()];
+        for want in [
+            "at all 2000 steps",
+            "| criterion median | 272.1 ns [269.4 ns – 277.5 ns] | 299.3 ns [296.3 ns – 305.3 ns] \
+             | 1.10× |",
+            "| alternating 1-s runs of each, 2000 rounds: the fastest round of each (median of \
+             the rounds' ratios) | 250.0 ns | 262.5 ns | 1.05× (1.04×) |",
+            "the plain loop of the same arithmetic (211.4 ns): FMI 2.0 1.29×, FMI 3.0 1.42×",
+            "through `fmi2-loader`: 272.1 ns [269.4 ns – 277.5 ns])",
+            "*Measured in this run on Test CPU 9000, 2 cores",
+        ] {
+            assert!(section.contains(want), "no {want:?} in:\n{section}");
+        }
+        let p = Template::parse(TEMPLATE).unwrap();
+        let with_newline = format!("{section}\n");
+        assert!(matches(&p, &p.pieces("fmi3").unwrap(), &with_newline));
+        // The section stands after the per-call table and before the sweep.
+        let (calls, fmi3, sweep) = (
+            text.find("## Per call"),
+            text.find("## FMI 3.0 and FMI 2.0"),
+            text.find("## Parameter sweeps"),
+        );
+        assert!(
+            calls.is_some() && calls < fmi3 && fmi3 < sweep,
+            "{calls:?} {fmi3:?} {sweep:?}"
+        );
+        // Without the FMI 3.0 row the section is left out.
+        t.remove("fmi3/coupled/fmi3_step");
+        let report = minimal_report(&t);
+        assert!(
+            !report
+                .render_on(&machine())
+                .unwrap()
+                .contains("## FMI 3.0 and FMI 2.0")
         );
     }
 

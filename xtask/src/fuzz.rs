@@ -1,6 +1,9 @@
 //! `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer (cargo-fuzz, nightly, ASan) on
-//! random FMI 2.0 call sequences against each FMU of the registry, checked by the
-//! `fmi2-conformance` oracle.
+//! random FMI 2.0 and FMI 3.0 call sequences against each FMU of the registry, checked by the
+//! `fmi2-conformance` oracles. One target per FMU serves both versions: an input whose first
+//! byte is 0xF3 (`fmi2_conformance::fmi3::FUZZ_TAG`) is an FMI 3.0 sequence on the FMU's FMI
+//! 3.0 cdylib crate, every other input an FMI 2.0 one (one time budget per FMU, as before;
+//! the FMI 3.0 seeds `fuzz/corpus/<target>/fmi3-*` start libFuzzer on that side too).
 //!
 //! For each target (the `fuzz_target` of each FMU of `fmu_registry::FMUS`: `plant_calls`,
 //! `controller_calls`; default all) it runs
@@ -15,7 +18,9 @@
 //! (`tests/call_sequences.rs`, stable toolchain, no sanitizer), whose output they show:
 //!
 //! - `cargo xtask fuzz --replay <file> [target]`: the test `replay` with `FMI2_REPLAY=<file>`
-//!   (the committed seeds, then that input with its decoded calls and trace). The target is
+//!   (the committed seeds, then that input with its decoded calls and trace); an FMI 3.0
+//!   input (first byte 0xF3) the test `fmi3_replay` of the FMU's FMI 3.0 crate
+//!   (`<folder>/fmi3/tests/call_sequences.rs`) with `FMI3_REPLAY=<file>`. The target is
 //!   the one named, else the artifact's directory name (`fuzz/artifacts/<target>/…`).
 //! - `cargo xtask fuzz --coverage [target ...]`: the test `coverage` (how often each function
 //!   answered what over 300 pseudo-random sequences; fails if one is never reached).
@@ -102,8 +107,33 @@ pub(crate) fn replay(file: &Path, targets: &[&str]) -> Result<(), DynError> {
         _ => return Err("--replay takes one target".into()),
     };
     libclang::ensure()?; // fmi-sys (the test logger) runs bindgen
+    let fmi3 = std::fs::read(&file)?.first() == Some(&FMI3_TAG);
+    if fmi3 {
+        let package = FMUS
+            .iter()
+            .find(|f| f.fuzz_target == target)
+            .map(|f| f.fmi3_package)
+            .ok_or_else(|| format!("unknown fuzz target `{target}`"))?;
+        let mut cmd = cargo();
+        cmd.args([
+            "test",
+            "-p",
+            package,
+            "--test",
+            "call_sequences",
+            "--",
+            "--exact",
+            "fmi3_replay",
+            "--nocapture",
+        ])
+        .env("FMI3_REPLAY", &file);
+        return crate::run(&mut cmd);
+    }
     call_sequences_test(target, "replay", Some(("FMI2_REPLAY", &file)))
 }
+
+/// The first byte of an FMI 3.0 input of a fuzz target (`fmi2_conformance::fmi3::FUZZ_TAG`).
+const FMI3_TAG: u8 = 0xF3;
 
 /// `--coverage`: the generator's coverage of each of `targets` (none: all).
 pub(crate) fn coverage(targets: &[&str]) -> Result<(), DynError> {

@@ -23,6 +23,8 @@
 //! - `cargo xtask fuzz [--seconds N] [target ...]`: libFuzzer on random FMI call sequences;
 //!   `--replay <file>` replays a fuzz artifact, `--coverage` prints the generator's coverage.
 //! - `cargo xtask valgrind`: memcheck over the integration tests and an FMPy run.
+//! - `cargo xtask qemu`: the FMI 3.0 aarch64-linux binaries under qemu-user, their closed loop
+//!   against x86_64's (a stage of `cargo xtask test`).
 //! - `cargo xtask new-fmu <name>`: a new FMU (a first-order DC motor) from the template
 //!   `xtask/templates/dc-motor/`: its folder, its registry line, the generated files;
 //!   `--self-test` proves in a copy of the workspace that this is all an FMU takes.
@@ -44,6 +46,7 @@ mod new_fmu;
 mod paper;
 mod platform;
 mod python;
+mod qemu;
 mod simulate;
 mod ssp;
 mod sweep;
@@ -79,13 +82,15 @@ enum Cmd {
     /// Build and package the FMUs: target/fmu/*.fmu, target/ssp/*.ssp
     ///
     /// Builds the FMU crates (release) and packages each as target/fmu/*.fmu (named by its
-    /// modelIdentifier), then the coupled systems target/ssp/ScaraRobot.ssp and
-    /// target/ssp/ScaraTrajectory.ssp. Default: linux64
+    /// modelIdentifier) and, from the FMI 3.0 crates, target/fmu/fmi3/*.fmu, then the coupled
+    /// systems target/ssp/ScaraRobot.ssp and target/ssp/ScaraTrajectory.ssp. Default: linux64
     /// and win64 (cross-built with MinGW-w64) when the Windows target and linker are there,
-    /// else linux64 and a note on what to install.
+    /// else linux64 and a note on what to install; the FMI 3.0 archives likewise get
+    /// x86_64-linux, x86_64-windows and aarch64-linux (cross-built with gcc-aarch64-linux-gnu).
     Fmu {
-        /// Only these binaries (`all`: both, an error naming what to install if win64 cannot
-        /// be built)
+        /// Only these binaries (`linux64`: linux64 and x86_64-linux; `win64`: win64 and
+        /// x86_64-windows; `all`: every platform, an error naming what to install if a cross
+        /// build cannot be made)
         #[arg(
             long,
             value_name = "PLATFORM",
@@ -97,7 +102,8 @@ enum Cmd {
     ///
     /// Stage by stage, stopping at the first failure: libclang, cargo xtask fmu --platform all,
     /// cargo test --workspace, the Python (FMPy) tests, the sweep package's tests (python/tests,
-    /// when there), the win64 binaries under Wine, the add-an-FMU test (new-fmu --self-test), and a
+    /// when there), the win64 binaries under Wine, the FMI 3.0 aarch64-linux binaries under
+    /// qemu-user, the add-an-FMU test (new-fmu --self-test), and a
     /// second build of the archives in target/repro that must give the same bytes.
     Test,
     /// Build the FMUs, run them in closed loop, print the metrics (options: simulate --help)
@@ -159,6 +165,22 @@ enum Cmd {
     /// Memcheck over the Rust integration tests and an FMPy run of every FMU
     #[command(long_about = valgrind::HELP)]
     Valgrind,
+    /// The FMI 3.0 aarch64-linux binaries under qemu-user: their closed loop = x86_64's
+    ///
+    /// Builds the archives (every platform the toolchains allow, installing the aarch64 cross
+    /// toolchain and qemu-user when root on Debian), cross-builds scara-master for
+    /// aarch64-unknown-linux-gnu (profile tools), runs the FMI 3.0 closed loop (IMC and PID,
+    /// 1 ms, 1 s) natively and under qemu-aarch64, and compares the angles to 1e-12 rad: the
+    /// stage of `cargo xtask test`, alone. Results: target/qemu.
+    Qemu,
+    /// The Windows binaries under Wine: win64 (FMI 2.0) and x86_64-windows (FMI 3.0)
+    ///
+    /// Builds the archives (every platform the toolchains allow), builds scara-abi-master
+    /// natively and for Windows and scara-master for Windows (profile tools), runs the
+    /// conformance checks and the IMC and PID closed loops of both versions under Wine in a
+    /// fresh prefix, and compares them with the native runs (angles to 1e-12 rad): the stage of
+    /// `cargo xtask test`, alone. Results: target/wine.
+    Wine,
     /// The release bundle: `target/dist/scara-fmu-<version>/` and its .zip
     ///
     /// Builds the archives for linux64 and win64 (as `cargo xtask fmu --platform all`; fails
@@ -258,6 +280,10 @@ fn main() -> ExitCode {
             }
         }
         Cmd::Valgrind => valgrind::run(),
+        Cmd::Qemu => fmu::package_into(&target_dir(), platform::Selection::Auto, false)
+            .and_then(|()| qemu::run()),
+        Cmd::Wine => fmu::package_into(&target_dir(), platform::Selection::Auto, false)
+            .and_then(|()| wine::run()),
         Cmd::NewFmu {
             self_test: true, ..
         } => new_fmu::self_test(),

@@ -6,7 +6,8 @@
 //! (docs/design/adding-an-fmu.md).
 //!
 //! For `<name>` (`motor`): the folder and cdylib package `<name>-fmu` (crate `<name>_fmu`),
-//! inside it the library crate `<name>` (`<name>-fmu/<name>/`), the model identifier and
+//! inside it the library crate `<name>` (`<name>-fmu/<name>/`) and the FMI 3.0 cdylib package
+//! `<name>-fmu-fmi3` (`<name>-fmu/fmi3/`, Co-Simulation: `fmi3_export::export_fmi3_cosim!`), the model identifier and
 //! model type `Motor` (the name in CamelCase), the table `MOTOR`, the fuzz target
 //! `<name>_calls`.
 
@@ -35,6 +36,14 @@ const TEMPLATE: &[(&str, &str)] = &[
     (
         "src/lib.rs",
         include_str!("../templates/dc-motor/src/lib.rs.tmpl"),
+    ),
+    (
+        "fmi3/Cargo.toml",
+        include_str!("../templates/dc-motor/fmi3/Cargo.toml.tmpl"),
+    ),
+    (
+        "fmi3/src/lib.rs",
+        include_str!("../templates/dc-motor/fmi3/src/lib.rs.tmpl"),
     ),
     (
         "tests/call_sequences.rs",
@@ -285,6 +294,7 @@ fn expected_changes(names: &Names) -> Vec<String> {
     .map(|s| s.to_string())
     .collect();
     expected.push(format!("?? fmu-registry/xml/{}.xml", names.id));
+    expected.push(format!("?? fmu-registry/xml/fmi3/{}.xml", names.id));
     expected.push(format!("?? fuzz/corpus/{}/", names.fuzz_target));
     expected.push(format!("?? fuzz/fuzz_targets/{}.rs", names.fuzz_target));
     expected.push(format!("?? {}/", names.package));
@@ -299,10 +309,11 @@ fn expected_changes(names: &Names) -> Vec<String> {
 /// generated files are fresh and the motor's README units match its table
 /// (`cargo test -p fmu-registry`); its own tests (`cargo test -p motor -p motor-fmu`: the
 /// exact step against a fine integration, the generic conformance and zero-allocation
-/// tests); rustfmt and clippy on it; `cargo xtask fmu --platform linux64` packages
-/// `target/fmu/Motor.fmu`, whose binary exports exactly the 34 functions of a Co-Simulation
-/// FMU (integration-tests' `every_fmu` on the copy); FMPy's `validate_fmu` finds no problem, a run with `u` held ends
-/// on the closed form, and `integration-tests/python/test_registry.py` passes on every FMU
+/// tests); rustfmt and clippy on it (its FMI 3.0 crate too); `cargo xtask fmu --platform
+/// linux64` packages `target/fmu/Motor.fmu` and `target/fmu/fmi3/Motor.fmu`, the FMI 2.0
+/// binary exporting exactly the 34 functions of a Co-Simulation FMU (integration-tests'
+/// `every_fmu` on the copy); FMPy's `validate_fmu` finds no problem in either archive, a run
+/// of the FMI 2.0 one with `u` held ends on the closed form, and `integration-tests/python/test_registry.py` passes on every FMU
 /// of the copy (in the venv of the Python tests).
 pub(crate) fn self_test() -> Result<(), DynError> {
     let started = Instant::now();
@@ -367,12 +378,15 @@ pub(crate) fn self_test() -> Result<(), DynError> {
     // The generated files are fresh, the README's units the table's; the motor's own tests.
     in_copy(&["test", "-q", "-p", "fmu-registry"])?;
     in_copy(&["test", "-q", "-p", &names.name, "-p", &names.package])?;
+    let fmi3_package = format!("{}-fmi3", names.package);
     in_copy(&[
         "fmt",
         "-p",
         &names.name,
         "-p",
         &names.package,
+        "-p",
+        &fmi3_package,
         "--",
         "--check",
     ])?;
@@ -383,6 +397,8 @@ pub(crate) fn self_test() -> Result<(), DynError> {
         &names.name,
         "-p",
         &names.package,
+        "-p",
+        &fmi3_package,
         "--all-targets",
         "--",
         "-D",
@@ -400,8 +416,15 @@ pub(crate) fn self_test() -> Result<(), DynError> {
         "linux64",
     ])?;
     let archive = target.join("fmu").join(format!("{}.fmu", names.id));
-    if !archive.is_file() {
-        return Err(format!("{} was not written", archive.display()).into());
+    // The FMI 3.0 archive of the template's FMI 3.0 crate, beside it.
+    let archive3 = target
+        .join("fmu")
+        .join(crate::fmu::FMI3_DIR)
+        .join(format!("{}.fmu", names.id));
+    for a in [&archive, &archive3] {
+        if !a.is_file() {
+            return Err(format!("{} was not written", a.display()).into());
+        }
     }
     // The template is Co-Simulation only: its binary exports exactly the 34 FMI 2.0
     // functions (the ME+CS ones of the copy 44), as every archive's `<ModelExchange>` says.
@@ -419,6 +442,15 @@ pub(crate) fn self_test() -> Result<(), DynError> {
                 Command::new(&python)
                     .args(["-c", FMPY_CHECK])
                     .arg(&archive)
+                    .current_dir(&ws),
+            )?;
+            // The FMI 3.0 archive: validated only. FMPy 0.3.32 binds every fmi3* function its
+            // classes declare, the Model Exchange ones too, so it cannot load a Co-Simulation-
+            // only FMI 3.0 binary (which exports exactly the 64 functions its interface needs).
+            run_cmd(
+                Command::new(&python)
+                    .args(["-c", FMPY_VALIDATE])
+                    .arg(&archive3)
                     .current_dir(&ws),
             )?;
             // The registry-driven FMPy tests (every FMU of fmus.json: its archive, validate_fmu,
@@ -442,6 +474,15 @@ pub(crate) fn self_test() -> Result<(), DynError> {
     );
     Ok(())
 }
+
+/// FMPy's `validate_fmu` on the new FMI 3.0 archive reports no problem.
+const FMPY_VALIDATE: &str = r#"
+import sys
+from fmpy.validation import validate_fmu
+problems = validate_fmu(sys.argv[1])
+assert not problems, problems
+print(f"FMPy: validate_fmu found no problem in {sys.argv[1]}")
+"#;
 
 /// FMPy on the new archive: `validate_fmu` reports no problem, and a default run (u = 0, no
 /// input) and one with u = 2 V held (`input` of `simulate_fmu`) end where the closed form

@@ -1,6 +1,7 @@
 //! `cargo xtask test`: the one command that runs every test, stage by stage, stopping at the
 //! first failure: libclang, the FMUs for linux64 and win64, `cargo test --workspace`, the
-//! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]), the add-an-FMU test
+//! Python (FMPy) tests, the sweep package's tests (`python/tests`), the win64 binaries under Wine ([`crate::wine`]),
+//! the FMI 3.0 aarch64-linux binaries under qemu-user ([`crate::qemu`]), the add-an-FMU test
 //! ([`crate::new_fmu::self_test`]), and a second build
 //! of the archives that must give the same bytes, then the release bundle twice
 //! ([`crate::dist::check_reproducible`]).
@@ -12,7 +13,7 @@ use std::{
 };
 
 use crate::{
-    DynError, cargo, dist, fmu, libclang, platform::Selection, pretty, project_root, python,
+    DynError, cargo, dist, fmu, libclang, platform::Selection, pretty, project_root, python, qemu,
     run as run_cmd, target_dir, wine,
 };
 
@@ -31,6 +32,10 @@ pub(crate) fn run() -> Result<(), DynError> {
     sweep_tests(python.as_deref())?;
     stage("win64 under Wine (integration-tests/wine, scara-abi-master)");
     wine::run()?;
+    stage(
+        "aarch64-linux under qemu-user (the FMI 3.0 closed loop of the aarch64 binaries = x86_64)",
+    );
+    qemu::run()?;
     stage("add an FMU (cargo xtask new-fmu --self-test: new-fmu motor in a copy of the workspace)");
     crate::new_fmu::self_test()?;
     stage("reproducible archives (a second build in target/repro, compared byte for byte)");
@@ -98,7 +103,12 @@ fn reproducible() -> Result<(), DynError> {
     let _ = fs::remove_dir_all(&second);
     fmu::package_into(&second, Selection::All, false)?;
     let mut archives = Vec::new();
-    for sub in ["fmu", "ssp"] {
+    // The FMI 2.0 and FMI 3.0 archives (`fmu/fmi3`), and the SSP ones (`ssp/fmi3` when the
+    // build writes FMI 3.0 systems).
+    for sub in ["fmu", "fmu/fmi3", "ssp", "ssp/fmi3"] {
+        if sub == "ssp/fmi3" && !second.join(sub).is_dir() {
+            continue;
+        }
         for entry in fs::read_dir(second.join(sub))? {
             let path = entry?.path();
             if path.extension().is_some_and(|e| e == "fmu" || e == "ssp") {
@@ -110,7 +120,7 @@ fn reproducible() -> Result<(), DynError> {
         }
     }
     archives.sort();
-    if archives.len() < 3 {
+    if archives.len() < 2 * fmu::FMUS.len() + 1 {
         return Err(format!("the second build wrote only {} archives", archives.len()).into());
     }
     for (a, b) in &archives {

@@ -14,6 +14,11 @@
 //!   master of the tools profile, no suppressions): every ME call of the plant (SetTime,
 //!   SetContinuousStates, GetDerivatives, CompletedIntegratorStep), the controller's sample
 //!   events and the trajectory's start event, with the instances terminated and freed.
+//! - FMI 3.0: the Co-Simulation closed loop through the three FMI 3.0 archives
+//!   (`target/fmu/fmi3/`), `scara-master closed-loop --fmi-version 3 --trajectory line --stop
+//!   0.3` (`FMI3_ARGS`; the fmi crate's FMI 3.0 importer: `fmi3InstantiateCoSimulation`,
+//!   `fmi3EnterInitializationMode`, `fmi3DoStep` with its out-arguments, `fmi3GetFloat64`/
+//!   `fmi3SetFloat64`, `fmi3Terminate`, `fmi3FreeInstance`), no suppressions.
 //!
 //! Every run uses `--leak-check=full --errors-for-leak-kinds=definite,indirect
 //! --error-exitcode=1`: an error, or a definitely or indirectly lost block, fails it.
@@ -48,7 +53,9 @@ then runs under valgrind (memcheck) each test binary, integration-tests/python/v
 dlopen/dlclose cycles and 1000 FMU-state get/set/serialize/deserialize/free rounds each) and
 the Model Exchange closed loop (scara-master closed-loop --interface me --trajectory line
 --stop 0.3: the three FMUs instantiated as fmi2ModelExchange, the plant integrated by the
-master, the controller's sample events), and prints the errors and definitely/indirectly
+master, the controller's sample events) and the FMI 3.0 closed loop (scara-master
+closed-loop --fmi-version 3 --trajectory line --stop 0.3: the three FMI 3.0 archives of
+target/fmu/fmi3/ in Co-Simulation), and prints the errors and definitely/indirectly
 lost bytes of every run. Fails if any run has an error or a lost block. Logs:
 <target>/valgrind/.
 ";
@@ -66,6 +73,7 @@ const COSTS: &[(&str, u32)] = &[
 const DEFAULT_COST: u32 = 20;
 const FMPY_COST: u32 = 60;
 const ME_COST: u32 = 5;
+const FMI3_COST: u32 = 5;
 
 /// The Model Exchange run's arguments to `scara-master`: the closed loop of all three FMUs
 /// through their ME interface (the master integrates the plant with DOP853 between the
@@ -76,6 +84,19 @@ const ME_ARGS: &[&str] = &[
     "closed-loop",
     "--interface",
     "me",
+    "--trajectory",
+    "line",
+    "--stop",
+    "0.3",
+];
+
+/// The FMI 3.0 run's arguments to `scara-master`: the Co-Simulation closed loop of the three
+/// FMI 3.0 archives with the line trajectory, 0.3 s at 1 ms (300 steps of each FMU through
+/// the fmi crate's FMI 3.0 importer), a few seconds under valgrind; the CSV to stdout.
+const FMI3_ARGS: &[&str] = &[
+    "closed-loop",
+    "--fmi-version",
+    "3",
     "--trajectory",
     "line",
     "--stop",
@@ -139,6 +160,7 @@ pub(crate) fn run() -> Result<(), DynError> {
         .map(|(name, cost)| rust_job(name, *cost, &tests, &out_dir))
         .collect::<Result<_, _>>()?;
     jobs.push(me_job(&out_dir)?);
+    jobs.push(fmi3_job(&out_dir)?);
     match &python {
         Some(python) => jobs.push(fmpy_job(python, &out_dir)),
         None => {
@@ -334,6 +356,27 @@ fn me_job(out_dir: &Path) -> Result<Job, DynError> {
         cost: ME_COST,
         command,
         out: out_dir.join("model_exchange.out"),
+        log,
+        note_prefix: "",
+    })
+}
+
+/// The FMI 3.0 closed loop ([`FMI3_ARGS`]) under valgrind, by the same master as
+/// [`me_job`].
+fn fmi3_job(out_dir: &Path) -> Result<Job, DynError> {
+    let master = crate::scara_master()?;
+    let log = out_dir.join("fmi3.valgrind.log");
+    let mut command = valgrind(&log);
+    command
+        .arg(master.get_program())
+        .args(FMI3_ARGS)
+        .current_dir(project_root());
+    pin_target_dir(&mut command);
+    Ok(Job {
+        title: "fmi3: scara-master closed-loop --fmi-version 3".to_owned(),
+        cost: FMI3_COST,
+        command,
+        out: out_dir.join("fmi3.out"),
         log,
         note_prefix: "",
     })

@@ -12,6 +12,12 @@
 //! 3. The comparisons: the native run against the `fmi`-importer master (`scara-master
 //!    closed-loop`, bit for bit: the raw master makes the same calls), and the Windows run
 //!    against the native one (angles to 1e-12 rad).
+//! 4. FMI 3.0 (the `x86_64-windows` DLLs of `target/fmu/fmi3`): the `fmi`-importer master
+//!    `scara-master` cross-built for `x86_64-pc-windows-gnu` (the tools profile; its `fmi-sys`
+//!    runs bindgen for the Windows target, whose MinGW `malloc.h` includes GCC's
+//!    `mm_malloc.h`: libclang is given the cross GCC's own include directory,
+//!    [`mingw_gcc_include`]) runs `closed-loop --fmi-version 3`, IMC and PID, under Wine, and
+//!    its angles equal the native FMI 3.0 run's (`x86_64-linux`) to 1e-12 rad.
 
 use std::{
     fs,
@@ -103,7 +109,110 @@ pub(crate) fn run() -> Result<(), DynError> {
     compare(&native, &importer_out, &linux_out, "0")?;
     println!("-- win64 = linux64 (angles to {TOLERANCE} rad)");
     compare(&native, &linux_out, &win_out, TOLERANCE)?;
-    Ok(())
+
+    fmi3(&wine, &prefix, &native, &dir)
+}
+
+/// Step 4 of the module docs: the FMI 3.0 closed loop of the `x86_64-windows` DLLs under
+/// Wine against the native one.
+fn fmi3(wine: &Path, prefix: &Path, native: &Path, dir: &Path) -> Result<(), DynError> {
+    let fmi3_dir = target_dir().join("fmu").join(crate::fmu::FMI3_DIR);
+    let archives = [
+        &fmu_registry::plant::PLANT,
+        &fmu_registry::controller::CONTROLLER,
+    ]
+    .map(|info| fmi3_dir.join(format!("{}.fmu", info.model_identifier)));
+    let mut build = cargo();
+    build
+        .args([
+            "build",
+            "--profile",
+            crate::TOOLS_PROFILE,
+            "--target",
+            WIN64_TRIPLE,
+        ])
+        .args(["-p", "scara-master", "--bin", "scara-master"]);
+    let key = format!(
+        "BINDGEN_EXTRA_CLANG_ARGS_{}",
+        WIN64_TRIPLE.replace('-', "_")
+    );
+    if std::env::var_os(&key).is_none() {
+        build.env(&key, format!("-isystem {}", mingw_gcc_include()?.display()));
+    }
+    run_cmd(&mut build)?;
+    let exe = target_dir().join(format!(
+        "{WIN64_TRIPLE}/{}/scara-master.exe",
+        crate::TOOLS_PROFILE
+    ));
+    let (linux_out, win_out) = (
+        dir.join("fmi3-x86_64-linux"),
+        dir.join("fmi3-x86_64-windows"),
+    );
+    for d in [&linux_out, &win_out] {
+        let _ = fs::remove_dir_all(d);
+        fs::create_dir_all(d)?;
+    }
+    let args = |cmd: &mut Command, mode: &str, plant: String, controller: String, out: String| {
+        cmd.args(["closed-loop", "--fmi-version", "3", "--mode", mode])
+            .args(["--step", "0.001", "--stop", "1"])
+            .args([
+                "--plant-fmu",
+                &plant,
+                "--controller-fmu",
+                &controller,
+                "--out",
+                &out,
+            ])
+            .stdout(std::process::Stdio::null());
+    };
+    let show = |p: &Path| p.display().to_string();
+    println!("-- FMI 3.0 x86_64-linux: scara-master closed-loop --fmi-version 3 natively");
+    for (mode, file) in [("imc", "imc.csv"), ("pid", "pid.csv")] {
+        let mut cmd = scara_master()?;
+        let out = show(&linux_out.join(file));
+        args(&mut cmd, mode, show(&archives[0]), show(&archives[1]), out);
+        run_cmd(&mut cmd)?;
+    }
+    println!("-- FMI 3.0 x86_64-windows: scara-master.exe closed-loop --fmi-version 3 under Wine");
+    let mut result = Ok(());
+    for (mode, file) in [("imc", "imc.csv"), ("pid", "pid.csv")] {
+        let mut cmd = wine_command(wine, prefix);
+        cmd.arg(&exe);
+        let (plant, controller) = (windows_path(&archives[0]), windows_path(&archives[1]));
+        args(
+            &mut cmd,
+            mode,
+            plant,
+            controller,
+            windows_path(&win_out.join(file)),
+        );
+        result = run_cmd(&mut cmd);
+        if result.is_err() {
+            break;
+        }
+    }
+    stop_wineserver(prefix);
+    result?;
+    println!("-- FMI 3.0 x86_64-windows = x86_64-linux (angles to {TOLERANCE} rad)");
+    compare(native, &linux_out, &win_out, TOLERANCE)
+}
+
+/// The cross GCC's own include directory (`x86_64-w64-mingw32-gcc -print-file-name=include`),
+/// where `mm_malloc.h` is.
+fn mingw_gcc_include() -> Result<PathBuf, DynError> {
+    let out = Command::new("x86_64-w64-mingw32-gcc")
+        .arg("-print-file-name=include")
+        .output()?;
+    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    if out.status.success() && dir.join("mm_malloc.h").is_file() {
+        Ok(dir)
+    } else {
+        Err(format!(
+            "x86_64-w64-mingw32-gcc names no include directory with mm_malloc.h ({})",
+            dir.display()
+        )
+        .into())
+    }
 }
 
 fn compare(native: &Path, a: &Path, b: &Path, tolerance: &str) -> Result<(), DynError> {
