@@ -175,6 +175,10 @@ struct Abs {
     needs_update: bool,
     /// ME: the next time event the FMU announced (`nextEventTime`).
     next_event: Option<f64>,
+    /// ME: an `fmi3UpdateDiscreteStates` has answered since initialization, so
+    /// [`Abs::next_event`] is what the FMU announced (before it, the FMU's first time event is
+    /// unknown here).
+    announced: bool,
     /// Parameters at their start values, no input set, no state set, short horizon.
     calm: bool,
     /// By table index: what Get must return (tracked variables).
@@ -186,10 +190,14 @@ struct Abs {
 }
 
 impl Abs {
-    /// The time is past the announced time event (beyond the tolerance).
+    /// The time is past the announced time event (beyond the tolerance), or, before the first
+    /// `fmi3UpdateDiscreteStates` announced anything, past the start: the FMU's first time
+    /// event (a sampled controller's first sample) may lie in between, unannounced.
     fn passed_event(&self) -> bool {
-        self.next_event
-            .is_some_and(|te| self.time > te + o::tol(te))
+        match self.next_event {
+            Some(te) => self.time > te + o::tol(te),
+            None => !self.announced && self.time > self.start + o::tol(self.start),
+        }
     }
 
     fn fresh(info: &ModelInfo, iface: Iface) -> Abs {
@@ -205,6 +213,7 @@ impl Abs {
             discarded: false,
             needs_update: false,
             next_event: None,
+            announced: false,
             calm: true,
             values: info
                 .variables
@@ -1190,6 +1199,7 @@ impl<'a> Driver<'a> {
             ab.cis_prev = a.start;
             ab.x = None;
             ab.next_event = None;
+            ab.announced = false;
             if a.start.abs() > 10.0 {
                 ab.calm = false;
             }
@@ -2033,6 +2043,7 @@ impl<'a> Driver<'a> {
             let ab = self.abs_mut(s.unwrap());
             ab.needs_update = out.discrete_states_need_update || out.terminate_simulation;
             ab.next_event = out.next_event_time_defined.then_some(out.next_event_time);
+            ab.announced = true;
             if out.values_changed {
                 ab.x = None;
             }
