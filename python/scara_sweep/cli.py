@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
+from . import studies
 from . import system as systems
 from .spec import (FMU_FILES, MODES, ParameterInfo, ParameterTable, Scenario, SpecError,
                    SweepSpec, fmt, is_bare, iter_table, parse_disturbance, parse_grid_values,
@@ -35,7 +36,8 @@ from .spec import (FMU_FILES, MODES, ParameterInfo, ParameterTable, Scenario, Sp
 #: The scalar keys of a config file and their types.
 _SCALARS = {"fmu_dir": str, "out": str, "mode": str, "step": float, "stop": float,
             "samples": int, "seed": int, "scheduler": str, "workers": int,
-            "batch_size": int, "resume": bool, "progress": bool, "shared_scale": bool}
+            "batch_size": int, "resume": bool, "progress": bool, "shared_scale": bool,
+            "engine": str, "master": str}
 _TABLES = ("grid", "uniform", "normal", "set", "disturbance")
 #: The program name in messages.
 PROG = "python -m scara_sweep"
@@ -54,7 +56,9 @@ class _Once(argparse.Action):
             parser.error(f"{self.dest.replace('_', '-')} is given twice: {seen[self.dest]} "
                          f"and {shown} (give it once)")
         seen[self.dest] = shown
-        setattr(namespace, self.dest, values if self.const is None else self.const)
+        # A flag (nargs=0) stores its const; an optional value (nargs="?") the value given,
+        # else its const (argparse passes the const as the value).
+        setattr(namespace, self.dest, self.const if self.nargs == 0 else values)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -93,12 +97,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", action=_Once, type=int, metavar="N",
                    help="LocalCluster worker processes (default os.cpu_count())")
     p.add_argument("--batch-size", action=_Once, type=int, metavar="N", help="points per task")
+    p.add_argument("--engine", action=_Once, choices=["native", "fmpy"],
+                   help="native: every point through the Rust master, scara-master batch "
+                        "(the default); fmpy: through FMPy's FMU2Slave")
+    p.add_argument("--master", action=_Once, metavar="PATH",
+                   help="the scara-master binary of the native engine (default: "
+                        "$SCARA_MASTER)")
     p.add_argument("--no-resume", action=_Once, nargs=0, const=True, default=False,
                    help="replace an existing journal in --out instead of resuming it")
     p.add_argument("--no-progress", action=_Once, nargs=0, const=True, default=False,
                    help="no progress bar")
     p.add_argument("--shared-scale", action=_Once, nargs=0, const=True, default=False,
                    help="one colour scale for the IMC and PID heat maps (default: one each)")
+    p.add_argument("--monte-carlo", action=_Once, nargs="?", type=int,
+                   const=studies.MONTE_CARLO_SAMPLES, metavar="N",
+                   help="the Monte-Carlo robustness study of docs/sweeps.md: N samples "
+                        f"(default {studies.MONTE_CARLO_SAMPLES}) of the plant's m1, m2, f1 "
+                        "(uniform) and l1, l2 (normal) against the nominal controller, IMC, "
+                        f"seed {studies.MONTE_CARLO_SEED}, into monte-carlo/ of the default output "
+                        "directory unless --out is given (python/scara_sweep/studies.py)")
     return p
 
 
@@ -135,6 +152,8 @@ class Options:
         self.resume: bool = True
         self.progress: bool = True
         self.shared_scale: bool = False
+        self.engine: str = "native"
+        self.master: Optional[str] = None
         self.entries: dict[str, Entry] = {}
         self.disturbance: list[float] = [0.0, 0.0]
         self._disturbance_origin: dict[str, tuple[str, bool]] = {}
@@ -195,7 +214,7 @@ def merge(args: argparse.Namespace) -> Options:
     if args.config:
         load_config(args.config, opts)
     for k in ("fmu_dir", "out", "mode", "step", "stop", "samples", "seed", "scheduler",
-              "workers", "batch_size"):
+              "workers", "batch_size", "engine", "master"):
         v = getattr(args, k)
         if v is not None:
             setattr(opts, k, v)
@@ -212,13 +231,42 @@ def merge(args: argparse.Namespace) -> Options:
             opts.add_entry(kind, name, value, f"{flag} {text}", False)
     for text in args.disturbance:
         opts.add_disturbance(text, f"--disturbance {text}", False)
+    if args.monte_carlo is not None:
+        monte_carlo(opts, args)
     if opts.mode not in ("imc", "pid", "both"):
         raise SpecError(f"mode {opts.mode!r}: expected imc, pid or both")
+    if opts.engine not in ("native", "fmpy"):
+        raise SpecError(f"engine {opts.engine!r}: expected native or fmpy")
     if opts.fmu_dir is None:
         opts.fmu_dir = os.environ.get("SCARA_FMU_DIR") or "target/fmu"
     if opts.out is None:
         opts.out = os.environ.get("SCARA_SWEEP_OUT") or DEFAULT_OUT
     return opts
+
+
+def monte_carlo(opts: Options, args: argparse.Namespace) -> None:
+    """``--monte-carlo N``: the study's parameters (``studies``) into ``opts``, N samples,
+    its seed, IMC unless ``--mode`` is given, and ``OUT/monte-carlo`` as the output
+    directory unless ``--out`` (or the config's ``out``) names one. ``SpecError`` with
+    ``--samples`` or ``--seed`` on the command line (the study sets them)."""
+    n = args.monte_carlo
+    origin = f"--monte-carlo {n}"
+    for flag in ("samples", "seed"):
+        if getattr(args, flag) is not None:
+            raise SpecError(f"{origin} sets --{flag} (the samples: --monte-carlo N); give "
+                            f"no --{flag}")
+    if n < 1:
+        raise SpecError(f"{origin}: need N >= 1")
+    for name, (lo, hi) in studies.MONTE_CARLO_UNIFORM.items():
+        opts.add_entry("uniform", name, [lo, hi], origin, False)
+    for name, (mu, sigma) in studies.MONTE_CARLO_NORMAL.items():
+        opts.add_entry("normal", name, [mu, sigma], origin, False)
+    opts.samples, opts.seed = n, studies.MONTE_CARLO_SEED
+    if args.mode is None:
+        opts.mode = "imc"
+    if opts.out is None:
+        base = os.environ.get("SCARA_SWEEP_OUT") or DEFAULT_OUT
+        opts.out = str(Path(base) / studies.MONTE_CARLO_DIR)
 
 
 def _reader(table: Optional[ParameterTable], name: str):
@@ -347,18 +395,20 @@ def parse(argv: Optional[Sequence[str]] = None) -> tuple[Options, SweepSpec]:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """The command: parse, run, print the summary. Returns the exit status: 0, 1 when no
-    point succeeded, 2 for a usage error, 130 after Ctrl-C."""
-    from .execute import SweepError, SweepInterrupted, run_sweep, summary_lines
+    point succeeded or a batch failed on every try, 2 for a usage error (the native engine
+    without its binary included), 130 after Ctrl-C."""
+    from .execute import EngineError, SweepError, SweepInterrupted, run_sweep, summary_lines
 
     opts, spec = parse(argv)
     try:
         result = run_sweep(spec, opts.fmu_dir, opts.out, scheduler=opts.scheduler,
                            workers=opts.workers, batch_size=opts.batch_size,
                            resume=opts.resume, progress=opts.progress,
-                           shared_scale=opts.shared_scale)
+                           shared_scale=opts.shared_scale, engine=opts.engine,
+                           master=opts.master)
     except SweepError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 2
+        return 1 if isinstance(e, EngineError) else 2
     except SweepInterrupted as e:
         print(e, file=sys.stderr)
         # Everything is written (the journal fsynced, the parquet and summary closed) and our

@@ -1,12 +1,21 @@
 """The client side: the sweep on a Dask cluster, with a resumable journal.
 
-``run_sweep`` ships the archives' bytes to the cluster once (as the result of a task,
-``bundle_on``, which the scheduler can recompute; each worker fetches it once), submits one task per batch of (point, mode) pairs
-(``pure=False, retries=2``: the scheduler reruns the tasks of a worker that dies), collects
-them with ``distributed.as_completed`` and appends every finished batch to the journal
-``OUT/sweep.csv``. At the end the rows (deduplicated by (point, mode), sorted by point and
-mode) go to ``OUT/sweep.parquet`` and, if the module exists, to
-``scara_sweep.report.write_report``.
+``run_sweep`` ships the archives' bytes (and, for the native engine, the ``scara-master``
+binary's) to the cluster once (as the result of a task, ``bundle_on``, which the scheduler
+can recompute; each worker fetches it once), submits one task per batch of points of one
+mode (``pure=False, retries=2``: the scheduler reruns the tasks of a worker that dies), a
+few per worker in flight, each made from the spec's value array when it is submitted
+(``Batch``), collects them with ``distributed.as_completed`` and appends every finished
+batch's journal lines (made on the worker) to the journal ``OUT/sweep.csv``. At the end the
+journal is read back (``read_journal``: pyarrow's CSV reader, exact floats), deduplicated
+by (point, mode), sorted by point and mode, and goes to ``OUT/sweep.parquet`` and, if the
+module exists, to ``scara_sweep.report.write_report``. The client keeps nothing per point
+during the sweep but two bits and the swept values (8 bytes each).
+
+Engines (``engine``): ``native`` (the default) runs a batch through one long-lived
+``scara-master batch`` process per worker (``native``), in batches of about 0.5 s of work
+(``native.BATCH_STEPS``); ``fmpy`` through FMPy's ``FMU2Slave`` (``simulate.Rig``), at most
+``MAX_BATCH`` points per batch. Both give the same rows, bit for bit.
 
 Resume (the default): the rows already in the journal are kept and their (point, mode) not
 run again, after checking that the journal belongs to the same sweep (``OUT/sweep.json``
@@ -29,6 +38,7 @@ caller's ``client`` they stay for its next sweep until it runs
 from __future__ import annotations
 
 import csv
+import io
 import json
 import logging
 import math
@@ -43,8 +53,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
+import numpy as np
 import pandas as pd
 
+from . import native
 from . import system as systems
 from .metrics import metric_columns
 from .spec import FMU_FILES, MODES, Scenario, SweepSpec, Task
@@ -81,17 +93,47 @@ class FmuBundle:
     plant_key: str
     controller_key: str
     system: System
+    #: The native engine's ``scara-master`` binary (its bytes, content hash and file name);
+    #: empty for the FMPy engine.
+    master: bytes = b""
+    master_key: str = ""
+    master_name: str = "scara-master"
 
     @classmethod
-    def from_dir(cls, fmu_dir: str | Path) -> "FmuBundle":
+    def from_dir(cls, fmu_dir: str | Path,
+                 master: Optional[str | Path] = None) -> "FmuBundle":
         """The archives of ``fmu_dir`` and the ScaraRobot.ssp found for it
-        (``system.ssp_dir``: ``$SCARA_SSP_DIR``, else ``../ssp``, else ``fmu_dir``)."""
+        (``system.ssp_dir``: ``$SCARA_SSP_DIR``, else ``../ssp``, else ``fmu_dir``), and the
+        binary ``master`` if given (the native engine)."""
         from .simulate import digest
 
         d = Path(fmu_dir)
         p = (d / FMU_FILES["plant"]).read_bytes()
         c = (d / FMU_FILES["controller"]).read_bytes()
-        return cls(p, c, digest(p), digest(c), systems.load(systems.ROBOT, d))
+        extra: dict = {}
+        if master is not None:
+            m = Path(master).read_bytes()
+            extra = {"master": m, "master_key": digest(m), "master_name": Path(master).name}
+        return cls(p, c, digest(p), digest(c), systems.load(systems.ROBOT, d), **extra)
+
+
+@dataclass(frozen=True)
+class Batch:
+    """One task's points: ``index`` (its number in the sweep), one ``mode``, the point
+    indices ``points`` and their swept values ``values`` (shape ``(len(points),
+    len(names))``, columns ``names``: the spec's ``swept``). Made by the client from the
+    spec's value array as the batch is submitted: nothing per point lives on the client."""
+
+    index: int
+    mode: str
+    points: np.ndarray
+    values: np.ndarray
+    names: tuple[str, ...]
+
+    def tasks(self) -> list[Task]:
+        """The batch as ``Task``s (the FMPy engine's unit)."""
+        return [Task(int(p), self.mode, tuple(zip(self.names, map(float, v))))
+                for p, v in zip(self.points.tolist(), self.values.tolist())]
 
 
 def columns(spec: SweepSpec) -> list[str]:
@@ -126,7 +168,8 @@ def bundle_on(client, bundle: "FmuBundle"):
     scheduler keeps the task, so when every worker holding the result dies it runs it again,
     where lost scattered data would cancel every task that needs it. Its key is the archives'
     content hashes: a later sweep with the same archives finds it there."""
-    key = f"scara-sweep-fmus-{bundle.plant_key[:16]}-{bundle.controller_key[:16]}"
+    key = (f"scara-sweep-fmus-{bundle.plant_key[:16]}-{bundle.controller_key[:16]}"
+           f"-{bundle.master_key[:16] or 'fmpy'}")
     return client.submit(_same, bundle, key=key, pure=False)
 
 
@@ -197,7 +240,51 @@ def _release() -> int:
     for rig in list(_RIGS.values()):
         rig.close()
     _RIGS.clear()
-    return forget_unpacked()
+    return forget_unpacked() + native.release()
+
+
+def _log_start(token: Optional[str], index: int) -> None:
+    """Tells the scheduler that batch ``index`` of sweep ``token`` starts here (an event of
+    topic ``scara-sweep-<token>``): the client counts the batches run more than once, i.e.
+    again after a lost worker. Nothing outside a Dask worker."""
+    if token is None:
+        return
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+    except (ImportError, ValueError):
+        return
+    worker.log_event(f"scara-sweep-{token}", int(index))
+
+
+def run_fmpy_batch(bundle: FmuBundle, batch: Batch, scenario: Scenario,
+                   scratch: Optional[str] = None,
+                   token: Optional[str] = None) -> native.BatchResult:
+    """The FMPy engine's task: ``run_batch`` on the batch's points, as journal lines."""
+    _log_start(token, batch.index)
+    rows = run_batch(bundle, batch.tasks(), scenario, scratch)
+    cols = ["point", "mode", *batch.names, "status", "message", *metric_columns()]
+    return native.BatchResult(journal_text(cols, rows), len(rows),
+                              sum(r["status"] == "failed" for r in rows))
+
+
+def run_native_batch(bundle: FmuBundle, batch: Batch, scenario: Scenario,
+                     scratch: Optional[str] = None,
+                     token: Optional[str] = None) -> native.BatchResult:
+    """The native engine's task: the batch through this worker process's long-lived
+    ``scara-master batch`` (``native.run_batch``), as journal lines."""
+    _log_start(token, batch.index)
+    with _BUSY:
+        try:
+            return native.run_batch(bundle, batch, scenario, scratch)
+        finally:
+            if _RELEASE_PENDING.is_set():
+                _release()
+
+
+#: The task function of each engine.
+ENGINES = {"native": run_native_batch, "fmpy": run_fmpy_batch}
 
 
 def release_worker() -> int:
@@ -273,54 +360,81 @@ def _cell(v) -> str:
     return str(v)
 
 
-def append_rows(path: Path, cols: Sequence[str], rows: Sequence[dict]) -> None:
-    """Appends ``rows`` to the CSV journal ``path`` (with a header if it is new), flushed."""
+def journal_text(cols: Sequence[str], rows: Sequence[dict]) -> str:
+    """The journal lines of ``rows`` (``csv.writer``'s quoting and line ends, floats in
+    their shortest round-trip form)."""
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    for r in rows:
+        w.writerow([_cell(r[c]) for c in cols])
+    return buf.getvalue()
+
+
+def append_text(path: Path, cols: Sequence[str], text: str) -> None:
+    """Appends journal lines ``text`` to the CSV journal ``path`` (with a header if it is
+    new), flushed to the disk."""
     new = not path.exists() or path.stat().st_size == 0
     with open(path, "a", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
         if new:
-            w.writerow(cols)
-        for r in rows:
-            w.writerow([_cell(r[c]) for c in cols])
+            csv.writer(f).writerow(cols)
+        f.write(text)
         f.flush()
         os.fsync(f.fileno())
 
 
+def append_rows(path: Path, cols: Sequence[str], rows: Sequence[dict]) -> None:
+    """Appends ``rows`` to the CSV journal ``path`` (with a header if it is new), flushed."""
+    append_text(path, cols, journal_text(cols, rows))
+
+
+_TEXTS = ("mode", "status", "message")
+
+
 def read_journal(path: Path, spec: SweepSpec) -> pd.DataFrame:
     """The journal's rows as a DataFrame of ``columns(spec)``; ``SweepError`` if it is not
-    a journal of this sweep. Parsed with ``csv`` and ``float()``, so every float reads back
-    exactly as written (``repr``) and an empty ``message`` stays an empty string."""
+    a journal of this sweep. Parsed by pyarrow's CSV reader with the column types given:
+    every float reads back exactly as written (its shortest round-trip form; ``nan``,
+    ``inf``), an empty ``message`` stays an empty string, and a line with another number
+    of fields or a cell that is not a number is refused. 10⁶ rows read in seconds."""
+    import pyarrow as pa
+    from pyarrow import csv as pa_csv
+
     cols = columns(spec)
-    texts = ("mode", "status", "message")
     hint = RESUME_HINT
-    rows = []
     with open(path, newline="", encoding="utf-8") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if header != cols:
-            raise SweepError(f"{path}: columns {header} are not this sweep's {cols}; {hint}")
-        for n, rec in enumerate(reader, start=2):
-            if len(rec) != len(cols):
-                raise SweepError(f"{path}:{n}: {len(rec)} fields, expected {len(cols)}; {hint}")
-            try:
-                rows.append({c: (v if c in texts else int(v) if c == "point" else float(v))
-                             for c, v in zip(cols, rec)})
-            except ValueError as e:
-                raise SweepError(f"{path}:{n}: {e}; {hint}") from None
-    return frame(rows, spec)
+        header = next(csv.reader(f), None)
+    if header != cols:
+        raise SweepError(f"{path}: columns {header} are not this sweep's {cols}; {hint}")
+    types = {c: pa.string() if c in _TEXTS else pa.int64() if c == "point" else pa.float64()
+             for c in cols}
+    try:
+        table = pa_csv.read_csv(
+            path, parse_options=pa_csv.ParseOptions(newlines_in_values=True),
+            convert_options=pa_csv.ConvertOptions(
+                column_types=types, null_values=[], strings_can_be_null=False,
+                quoted_strings_can_be_null=False))
+    except (pa.ArrowInvalid, OSError) as e:
+        raise SweepError(f"{path}: {e}; {hint}") from None
+    return _typed(table.to_pandas(), spec)
+
+
+def _typed(df: pd.DataFrame, spec: SweepSpec) -> pd.DataFrame:
+    """``df`` with the output columns and dtypes (``point`` int64, the texts ``str``, the
+    rest float64)."""
+    cols = columns(spec)
+    df = df[cols] if list(df.columns) != cols else df
+    df["point"] = df["point"].astype("int64")
+    for c in _TEXTS:
+        df[c] = df[c].astype(str)
+    for c in cols:
+        if c not in ("point", *_TEXTS):
+            df[c] = df[c].astype("float64")
+    return df
 
 
 def frame(rows: Sequence[dict], spec: SweepSpec) -> pd.DataFrame:
     """Rows as a DataFrame with the output columns and dtypes."""
-    cols = columns(spec)
-    df = pd.DataFrame(list(rows), columns=cols)
-    df["point"] = df["point"].astype("int64")
-    for c in ("mode", "status", "message"):
-        df[c] = df[c].astype(str)
-    for c in cols:
-        if c not in ("point", "mode", "status", "message"):
-            df[c] = df[c].astype("float64")
-    return df
+    return _typed(pd.DataFrame(list(rows), columns=columns(spec)), spec)
 
 
 def finalize(df: pd.DataFrame, spec: SweepSpec) -> pd.DataFrame:
@@ -333,35 +447,60 @@ def finalize(df: pd.DataFrame, spec: SweepSpec) -> pd.DataFrame:
 
 def _drop_partial_line(path: Path) -> None:
     """Cuts a last line without its newline (a client that died while appending): that
-    row was not journaled completely, so its point runs again."""
-    data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        path.write_bytes(data[: data.rfind(b"\n") + 1])
+    row was not journaled completely, so its point runs again. Reads only the file's end."""
+    size = path.stat().st_size
+    if size == 0:
+        return
+    with open(path, "r+b") as f:
+        f.seek(size - 1)
+        if f.read(1) == b"\n":
+            return
+        # The last line break: search backwards in blocks.
+        end = size
+        while end > 0:
+            start = max(0, end - (1 << 16))
+            f.seek(start)
+            block = f.read(end - start)
+            at = block.rfind(b"\n")
+            if at >= 0:
+                f.truncate(start + at + 1)
+                return
+            end = start
+        f.truncate(0)
 
 
-def _check_resumed(df: pd.DataFrame, spec: SweepSpec, tasks: Sequence[Task],
+def _check_resumed(df: pd.DataFrame, spec: SweepSpec, values: np.ndarray,
                    path: Path) -> None:
-    """``SweepError`` unless every journal row is a (point, mode) of ``tasks`` with the
-    same swept values (compared exactly: the journal stores floats in round-trip form)."""
-    by_key = {(t.point, t.mode): t for t in tasks}
+    """``SweepError`` unless every journal row is a (point, mode) of the sweep with the
+    same swept values as ``values`` (``spec.value_columns()``; compared exactly: the
+    journal stores floats in round-trip form). Vectorized: 10⁶ rows take a fraction of a
+    second; the first offending row (in ``df``'s order) is named."""
+    points = df["point"].to_numpy()
+    modes = df["mode"].to_numpy(dtype=object)
+    outside = (points < 0) | (points >= len(values)) | ~np.isin(modes, list(spec.modes))
+    if outside.any():
+        k = int(np.flatnonzero(outside)[0])
+        raise SweepError(f"{path}: point {int(points[k])} ({modes[k]}) is not in this sweep; "
+                         f"{RESUME_HINT}")
     swept = spec.swept
-    for rec in df[["point", "mode", *swept]].itertuples(index=False, name=None):
-        t = by_key.get((int(rec[0]), str(rec[1])))
-        if t is None:
-            raise SweepError(f"{path}: point {rec[0]} ({rec[1]}) is not in this sweep; "
-                             f"{RESUME_HINT}")
-        for (name, value), got in zip(t.values, rec[2:]):
-            if not got == value:
-                raise SweepError(
-                    f"{path}: point {t.point} has {name} = {got!r}, this sweep {value!r}; "
-                    f"{RESUME_HINT}")
+    if not swept or df.empty:
+        return
+    got = df[swept].to_numpy(dtype=np.float64)
+    want = values[points]
+    bad = ~(got == want)
+    if bad.any():
+        k, j = (int(i) for i in np.argwhere(bad)[0])
+        raise SweepError(
+            f"{path}: point {int(points[k])} has {swept[j]} = {float(got[k, j])!r}, this "
+            f"sweep {float(want[k, j])!r}; {RESUME_HINT}")
 
 
 # -- the sweep ---------------------------------------------------------------------------------
 
 @dataclass
 class SweepResult:
-    """What ``run_sweep`` did: the final rows, counts (rows) and wall time [s]."""
+    """What ``run_sweep`` did: the final rows, counts (rows) and wall time [s];
+    ``reruns``: the batches that ran more than once (again after a lost worker)."""
 
     df: pd.DataFrame
     done: int
@@ -370,41 +509,69 @@ class SweepResult:
     wall_time: float
     paths: dict[str, Path] = field(default_factory=dict)
     report_note: str = ""
+    reruns: int = 0
 
     @property
     def points_per_second(self) -> float:
         return self.done / self.wall_time if self.wall_time > 0 else math.nan
 
 
-def default_batch_size(n_tasks: int, n_workers: int) -> int:
-    """At least 4 tasks per worker, at most ``MAX_BATCH`` points per task."""
-    return max(1, min(MAX_BATCH, n_tasks // (4 * max(1, n_workers)) or 1))
+def default_batch_size(n_tasks: int, n_workers: int, engine: str = "fmpy",
+                       steps_per_point: int = 1000) -> int:
+    """At least 4 tasks per worker, and at most ``MAX_BATCH`` points per task (FMPy engine)
+    or about 0.5 s of the master's work (native engine: ``native.BATCH_STEPS``
+    communication steps, ``steps_per_point`` per point)."""
+    most = MAX_BATCH if engine == "fmpy" else max(1, native.BATCH_STEPS // max(1, steps_per_point))
+    return max(1, min(most, n_tasks // (4 * max(1, n_workers)) or 1))
+
+
+#: The engines, ``--engine``: ``native`` (the Rust master, ``scara-master batch``) or
+#: ``fmpy`` (FMPy's ``FMU2Slave``, ``simulate.Rig``).
+ENGINE_NAMES = ("native", "fmpy")
 
 
 def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
               scheduler: Optional[str] = None, workers: Optional[int] = None,
               batch_size: Optional[int] = None, resume: bool = True, progress: bool = True,
               client=None, on_batch: Optional[Callable[[int], None]] = None,
-              report: bool = True, shared_scale: bool = False) -> SweepResult:
+              report: bool = True, shared_scale: bool = False, engine: str = "native",
+              master: Optional[str | Path] = None) -> SweepResult:
     """Runs the sweep ``spec`` (validated by the caller) on the archives in ``fmu_dir``,
     writing ``out_dir``/sweep.csv (journal), sweep.json (spec), sweep.parquet and the report
     (``shared_scale``: one colour scale for the heat maps of both modes).
 
-    The cluster: ``client`` (a ``distributed.Client``, left open), else ``scheduler`` (an
+    ``engine``: ``native`` (the default; every point through ``scara-master batch``, the
+    binary ``master`` or ``$SCARA_MASTER``, ``native.find_master``) or ``fmpy``. The
+    cluster: ``client`` (a ``distributed.Client``, left open), else ``scheduler`` (an
     address to connect to), else a ``LocalCluster`` of ``workers`` (default ``os.cpu_count()``)
     single-threaded processes, started and closed here. ``on_batch(rows_done)`` is called
     after each finished batch is journaled (tests use it to kill a worker mid-sweep).
-    ``SweepInterrupted`` after Ctrl-C (module docstring), with what was saved written out.
+    ``SweepInterrupted`` after Ctrl-C (module docstring), with what was saved written out;
+    ``SweepError`` for a journal of another sweep, a native engine without its binary, or
+    a batch that failed on every try.
     """
     t0 = time.perf_counter()
+    if engine not in ENGINE_NAMES:
+        raise SweepError(f"engine {engine!r}: expected one of {', '.join(ENGINE_NAMES)}")
+    fmu_dir = Path(fmu_dir)
+    binary: Optional[Path] = None
+    if engine == "native":
+        try:
+            binary = native.find_master(master)
+            native.Encoder(spec.scenario, spec.swept, spec.modes[0])  # finite fixed values
+            native.probe(binary, fmu_dir / FMU_FILES["plant"],
+                         fmu_dir / FMU_FILES["controller"])
+        except native.NativeError as e:
+            raise SweepError(str(e)) from None
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     journal, spec_path, parquet = out / JOURNAL, out / SPEC_FILE, out / PARQUET
-    tasks = spec.tasks()
     cols = columns(spec)
     described = spec.describe()
+    values = spec.value_columns()
 
-    old = frame([], spec)
+    done = np.zeros((len(spec.modes), spec.n_points), dtype=bool)
+    skipped = 0
     if resume and journal.exists() and journal.stat().st_size > 0:
         _drop_partial_line(journal)
         if spec_path.exists():
@@ -415,40 +582,41 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
                                  f"in: {', '.join(differs)} (the journal's vs this "
                                  f"command's); {RESUME_HINT}")
         old = finalize(read_journal(journal, spec), spec)
-        _check_resumed(old, spec, tasks, journal)
+        _check_resumed(old, spec, values, journal)
+        mode_index = old["mode"].map({m: i for i, m in enumerate(spec.modes)}).to_numpy()
+        done[mode_index, old["point"].to_numpy()] = True
+        skipped = len(old)
+        del old
     else:
         journal.unlink(missing_ok=True)
         parquet.unlink(missing_ok=True)
     spec_path.write_text(json.dumps(described, indent=1) + "\n")
-    done_keys = set(zip(old["point"].tolist(), old["mode"].tolist()))
-    pending = [t for t in tasks if (t.point, t.mode) not in done_keys]
-    skipped = len(tasks) - len(pending)
+    pending = [(mode, np.flatnonzero(~done[i])) for i, mode in enumerate(spec.modes)]
+    n_pending = sum(len(p) for _, p in pending)
 
-    new_rows: list[dict] = []
+    counts = _Counts()
     run = _Run(client, scheduler, workers)
     interrupted = False
     try:
         try:
-            if pending:
-                _run_pending(run, spec, fmu_dir, pending, done_keys, batch_size, progress,
-                             journal, cols, new_rows, on_batch)
+            if n_pending:
+                _run_pending(run, spec, fmu_dir, values, pending, batch_size, progress,
+                             journal, cols, counts, on_batch, engine, binary)
         except KeyboardInterrupt:
             interrupted = True
         # From here on a Ctrl-C waits: what is left (the shutdown, bounded by timeouts, and
         # the files) is what a resume or a reader needs.
         with _sigint_ignored():
             run.shutdown(fast=interrupted)
-            if interrupted:
+            if interrupted and journal.exists():
                 # What the journal holds is what was saved (a batch being appended when
                 # Ctrl-C came may be there in part: its complete lines count).
-                new_rows = []
-                old = frame([], spec)
-                if journal.exists() and journal.stat().st_size > 0:
-                    _drop_partial_line(journal)
-                    old = finalize(read_journal(journal, spec), spec)
-            if not journal.exists():  # nothing pending and nothing journaled: the header
-                append_rows(journal, cols, [])
-            df = finalize(pd.concat([old, frame(new_rows, spec)], ignore_index=True), spec)
+                _drop_partial_line(journal)
+            if not journal.exists() or journal.stat().st_size == 0:
+                # Nothing pending and nothing journaled: the header.
+                append_text(journal, cols, "")
+            # Every row, the resumed and the new ones, read back from the journal.
+            df = finalize(read_journal(journal, spec), spec)
             df.to_parquet(parquet, index=False)
             paths = {"journal": journal, "parquet": parquet, "spec": spec_path}
             note = ""
@@ -457,10 +625,30 @@ def run_sweep(spec: SweepSpec, fmu_dir: str | Path, out_dir: str | Path, *,
     finally:
         run.shutdown(fast=True)
     if interrupted:
-        raise SweepInterrupted(len(df), len(tasks), out)
-    failed = int((frame(new_rows, spec)["status"] == "failed").sum())
-    return SweepResult(df, len(new_rows), failed, skipped, time.perf_counter() - t0, paths,
-                       note)
+        raise SweepInterrupted(len(df), spec.n_tasks, out)
+    return SweepResult(df, counts.rows, counts.failed, skipped, time.perf_counter() - t0,
+                       paths, note, counts.reruns())
+
+
+@dataclass
+class _Counts:
+    """What the batches of this run gave: rows journaled, of which failed; the number of
+    starts of every batch (events from the workers, ``_log_start``)."""
+
+    rows: int = 0
+    failed: int = 0
+    starts: dict[int, int] = field(default_factory=dict)
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def started(self, event) -> None:
+        """A ``subscribe_topic`` handler: ``event`` = (time, batch index)."""
+        with self.lock:
+            b = int(event[1])
+            self.starts[b] = self.starts.get(b, 0) + 1
+
+    def reruns(self) -> int:
+        with self.lock:
+            return sum(n - 1 for n in self.starts.values() if n > 1)
 
 
 class _sigint_ignored:
@@ -597,10 +785,20 @@ def _kill(pids: Sequence[int]) -> None:
     psutil.wait_procs(alive, timeout=1)
 
 
-def _run_pending(run: _Run, spec: SweepSpec, fmu_dir, pending: Sequence[Task], done_keys,
-                 batch_size, progress: bool, journal: Path, cols, new_rows: list[dict],
-                 on_batch) -> None:
-    """Submits the pending tasks in batches and journals every finished batch."""
+class EngineError(SweepError):
+    """A batch that failed on every try (its worker's error in the message); the journal
+    keeps every finished batch (the same command resumes)."""
+
+
+def _run_pending(run: _Run, spec: SweepSpec, fmu_dir: Path, values: np.ndarray,
+                 pending: Sequence[tuple[str, np.ndarray]], batch_size: Optional[int],
+                 progress: bool, journal: Path, cols: Sequence[str], counts: _Counts,
+                 on_batch, engine: str, binary: Optional[Path]) -> None:
+    """Submits the pending points (per mode, mode-major) in batches, a bounded number in
+    flight (each ``Batch`` made from ``values`` when it is submitted), and journals every
+    finished batch's lines as they come."""
+    import uuid
+
     from distributed import as_completed
     try:
         from distributed.client import FutureCancelledError as CancelledError
@@ -608,25 +806,53 @@ def _run_pending(run: _Run, spec: SweepSpec, fmu_dir, pending: Sequence[Task], d
         from concurrent.futures import CancelledError
     from tqdm import tqdm
 
+    from .spec import communication_steps
+
     client = run.start()
     n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-    size = batch_size or default_batch_size(len(pending), n_workers)
-    bundle = bundle_on(client, FmuBundle.from_dir(fmu_dir))
-    batches = [pending[i:i + size] for i in range(0, len(pending), size)]
+    n_pending = sum(len(p) for _, p in pending)
+    steps = len(communication_steps(spec.scenario.step, spec.scenario.stop))
+    size = batch_size or default_batch_size(n_pending, n_workers, engine, steps)
+    slices = [(mode, points[i:i + size]) for mode, points in pending
+              for i in range(0, len(points), size)]
+    bundle = bundle_on(client, FmuBundle.from_dir(fmu_dir, binary))
     scratch = str(run.scratch) if run.scratch is not None else None
+    token = uuid.uuid4().hex
+    topic = f"scara-sweep-{token}"
+    # Older distributed releases within the package's range may lack it (no rerun count).
+    subscribed = hasattr(client, "subscribe_topic")
+    if subscribed:
+        client.subscribe_topic(topic, counts.started)
+    task = ENGINES[engine]
+    names = tuple(spec.swept)
+    # Enough batches queued that no worker waits for the next one; the rest are made and
+    # submitted as batches finish (the client holds no task per point).
+    window = max(4, 3 * n_workers)
 
     def submit(b: int):
-        return client.submit(run_batch, bundle, batches[b], spec.scenario, scratch,
+        mode, points = slices[b]
+        batch = Batch(b, mode, points, values[points], names)
+        return client.submit(task, bundle, batch, spec.scenario, scratch, token,
                              pure=False, retries=2)
 
-    batch_of = {}
-    for b in range(len(batches)):
-        batch_of[submit(b)] = b
-    resubmitted = [0] * len(batches)
-    seen = set(done_keys)
-    ac = as_completed(list(batch_of))
-    bar = tqdm(total=len(pending), file=sys.stderr, disable=not progress, unit="pt",
-               desc="sweep")
+    batch_of: dict = {}
+    resubmitted = [0] * len(slices)
+    ac = as_completed()
+    next_batch = 0
+
+    def fill() -> None:
+        nonlocal next_batch
+        while next_batch < len(slices) and len(batch_of) < window:
+            fut = submit(next_batch)
+            batch_of[fut] = next_batch
+            ac.add(fut)
+            next_batch += 1
+
+    fill()
+    # smoothing=0: the rate (and the ETA) is the mean since the start, steady although the
+    # rows come a batch (about half a second of work) at a time.
+    bar = tqdm(total=n_pending, file=sys.stderr, disable=not progress, unit="pt",
+               desc="sweep", smoothing=0, dynamic_ncols=True)
     try:
         for fut in ac:
             b = batch_of.pop(fut)
@@ -642,19 +868,30 @@ def _run_pending(run: _Run, spec: SweepSpec, fmu_dir, pending: Sequence[Task], d
                 batch_of[new] = b
                 ac.add(new)
                 continue
-            rows = [r for r in result if (r["point"], r["mode"]) not in seen]
-            seen.update((r["point"], r["mode"]) for r in rows)
-            append_rows(journal, cols, rows)
-            new_rows.extend(rows)
-            bar.update(len(rows))
+            except Exception as e:  # noqa: BLE001 - the worker's error, after its retries
+                mode, points = slices[b]
+                raise EngineError(
+                    f"the batch of {len(points)} {mode} points from point {int(points[0])} "
+                    f"failed on every try ({engine} engine): {type(e).__name__}: {e}; the "
+                    "journal keeps the finished points (the same command resumes)") from None
+            append_text(journal, cols, result.text)
+            counts.rows += result.rows
+            counts.failed += result.failed
+            bar.update(result.rows)
             fut.release()
+            fill()
             if on_batch is not None:
-                on_batch(len(new_rows))
+                on_batch(counts.rows)
     except KeyboardInterrupt:
         bar.leave = False  # the one line after Ctrl-C stands alone
         raise
     finally:
         bar.close()
+        try:
+            if subscribed:
+                client.unsubscribe_topic(topic)
+        except Exception:  # noqa: BLE001 - best effort: the client may be closing
+            pass
 
 
 def _report(df: pd.DataFrame, spec: SweepSpec, out: Path, paths: dict[str, Path],
@@ -686,13 +923,16 @@ def summary_lines(result: SweepResult) -> list[str]:
         f"{result.skipped}, total rows: {len(result.df)}",
         f"wall time: {result.wall_time:.2f} s, {result.points_per_second:.1f} points/s",
     ]
+    if result.reruns:
+        lines.append(f"batches run again after a lost worker: {result.reruns}")
     lines += [f"{k}: {p}" for k, p in result.paths.items()]
     if result.report_note:
         lines.append(result.report_note)
     return lines
 
 
-__all__ = ["FmuBundle", "SweepError", "SweepInterrupted", "SweepResult", "release_worker",
-           "spec_differences", "append_rows", "columns",
-           "default_batch_size", "finalize", "read_journal", "run_batch", "run_sweep",
-           "summary_lines", "MODES"]
+__all__ = ["Batch", "ENGINE_NAMES", "EngineError", "FmuBundle", "SweepError",
+           "SweepInterrupted", "SweepResult", "append_rows", "append_text", "columns",
+           "default_batch_size", "finalize", "journal_text", "read_journal",
+           "release_worker", "run_batch", "run_fmpy_batch", "run_native_batch", "run_sweep",
+           "spec_differences", "summary_lines", "MODES"]

@@ -291,6 +291,30 @@ def _best_worst(df: pd.DataFrame, params: Sequence[str]) -> list[str]:
     return lines + _table(["mode", "metric", "best (lowest)", "worst (highest)"], rows)
 
 
+#: The quantiles of a Monte-Carlo sweep's summary [%].
+QUANTILES: tuple[float, ...] = (1.0, 5.0, 50.0, 95.0, 99.0)
+
+
+def _quantiles(df: pd.DataFrame) -> list[str]:
+    """The spread of every metric per mode (ok points, defined values), for sweeps that are
+    no grid (Monte-Carlo): the ``QUANTILES`` (numpy's linear interpolation), which a
+    table of min/median/max and a histogram do not give for 10⁶ points."""
+    header = ["metric [unit]", *(f"p{q:g}" for q in QUANTILES), "defined"]
+    lines = ["## Quantiles per mode (ok points)", ""]
+    for mode in modes_of(df):
+        sub = df[(df["mode"] == mode) & (df["status"] == "ok")]
+        rows = []
+        for name, m in METRICS.items():
+            if name not in sub.columns:
+                continue
+            v = _numeric(sub[name]) * m.scale
+            fin = v[np.isfinite(v)]
+            qs = np.percentile(fin, QUANTILES) if fin.size else [None] * len(QUANTILES)
+            rows.append([m.header, *(_fmt(q) for q in qs), f"{fin.size}/{len(sub)}"])
+        lines += [f"### {mode.upper()}", ""] + _table(header, rows) + [""]
+    return lines
+
+
 def _summary(df: pd.DataFrame, sweep: Any, params: list[str], grid: bool) -> str:
     """Markdown text of summary.md."""
     lines = ["# Sweep report", ""]
@@ -338,6 +362,9 @@ def _summary(df: pd.DataFrame, sweep: Any, params: list[str], grid: bool) -> str
         lines.append("")
     lines.append("Undefined values: settling time of a response that never settles, "
                  "deviation of a joint that has a step, and every metric of a failed point.")
+
+    if not grid:
+        lines += [""] + _quantiles(df)
 
     if grid and len(params) == 2:
         lines += [""] + _best_worst(df, params)

@@ -209,6 +209,30 @@ class SweepSpec:
                 out.append(tuple(zip(grid_names, map(float, g))) + tuple(zip(mc_names, s)))
         return out
 
+    def value_columns(self) -> np.ndarray:
+        """The swept values of every point as one array of shape ``(n_points, len(swept))``
+        (row = ``point``, columns in ``swept`` order): the same floats as ``point_values``
+        (the same grid values, the same draws of the same generator), without a Python tuple
+        per point, so that a sweep of 10⁶ points costs 8 bytes per value on the client."""
+        n_grid = self.n_grid
+        mc = [*self.uniform, *self.normal]
+        n_samples = int(self.samples or 0) if mc else 1
+        out = np.empty((n_grid * n_samples, len(self.swept)), dtype=np.float64)
+        sizes = [len(v) for v in self.grid.values()]
+        # Grid index g of point g*S + s; the last grid parameter varies fastest.
+        indices = np.unravel_index(np.arange(n_grid), sizes) if sizes else ()
+        for k, (values, index) in enumerate(zip(self.grid.values(), indices)):
+            column = np.asarray([float(v) for v in values], dtype=np.float64)[index]
+            out[:, k] = np.repeat(column, n_samples)
+        if mc:
+            rng = np.random.default_rng(self.seed)
+            draws = [rng.uniform(lo, hi, size=n_samples) for lo, hi in self.uniform.values()]
+            draws += [rng.normal(mu, sigma, size=n_samples)
+                      for mu, sigma in self.normal.values()]
+            for k, d in enumerate(draws, start=len(self.grid)):
+                out[:, k] = np.tile(d, n_grid)
+        return out
+
     def tasks(self) -> list[Task]:
         """Every (point, mode), mode-major."""
         values = self.point_values()

@@ -15,16 +15,27 @@ from pathlib import Path
 
 import pandas as pd
 import psutil
+import pytest
 
-ARGS = ["--grid", "controller.lambda1=0.005:0.05:12", "--grid", "plant.m2=0.032:0.128:5",
-        "--mode", "both", "--stop", "0.3", "--set", "controller.step_time=0.05",
-        "--workers", "2", "--batch-size", "2", "--no-progress"]
+
+def args_of(stop: str, batch: str, step: str = "1e-3") -> list[str]:
+    return ["--grid", "controller.lambda1=0.005:0.05:12", "--grid", "plant.m2=0.032:0.128:5",
+            "--mode", "both", "--step", step, "--stop", stop,
+            "--set", "controller.step_time=0.05", "--workers", "2", "--batch-size", batch,
+            "--no-progress"]
+
+
 TOTAL = 2 * 12 * 5
+#: The native engine runs a point of 300 steps in a fraction of a millisecond: its sweep
+#: gets points of 50 000 steps (over ten milliseconds each), so that it is still running
+#: when interrupted.
+ENGINES = {"fmpy": ["--engine", "fmpy", *args_of("0.3", "2")],
+           "native": ["--engine", "native", *args_of("1", "4", step="2e-5")]}
 
 
-def sweep(fmu_dir: Path, out: Path, tmp: Path) -> subprocess.Popen:
+def sweep(fmu_dir: Path, out: Path, tmp: Path, args=ENGINES["fmpy"]) -> subprocess.Popen:
     env = dict(os.environ, TMPDIR=str(tmp), SCARA_FMU_DIR=str(fmu_dir))
-    return subprocess.Popen([sys.executable, "-m", "scara_sweep", "--out", str(out), *ARGS],
+    return subprocess.Popen([sys.executable, "-m", "scara_sweep", "--out", str(out), *args],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)
 
@@ -34,10 +45,12 @@ def journal_rows(out: Path) -> int:
     return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
 
 
-def test_ctrl_c_saves_says_one_line_and_resumes_exactly(fmu_dir, tmp_path):
+@pytest.mark.parametrize("engine", ["fmpy", "native"])
+def test_ctrl_c_saves_says_one_line_and_resumes_exactly(fmu_dir, tmp_path, engine):
+    args = ENGINES[engine]
     out, tmp = tmp_path / "sweep", tmp_path / "tmp"
     tmp.mkdir()
-    proc = sweep(fmu_dir, out, tmp)
+    proc = sweep(fmu_dir, out, tmp, args)
     deadline = time.monotonic() + 300
     while journal_rows(out) < 6:
         assert proc.poll() is None, proc.communicate()
@@ -69,12 +82,12 @@ def test_ctrl_c_saves_says_one_line_and_resumes_exactly(fmu_dir, tmp_path):
         assert line in summary, (line, summary)
     assert list(tmp.iterdir()) == []
 
-    resumed = sweep(fmu_dir, out, tmp)
+    resumed = sweep(fmu_dir, out, tmp, args)
     stdout, stderr = resumed.communicate(timeout=600)
     assert resumed.returncode == 0, stderr
     assert f"skipped (resumed): {saved}" in stdout
     whole = tmp_path / "whole"
-    once = sweep(fmu_dir, whole, tmp)
+    once = sweep(fmu_dir, whole, tmp, args)
     _, stderr = once.communicate(timeout=600)
     assert once.returncode == 0, stderr
     pd.testing.assert_frame_equal(pd.read_parquet(out / "sweep.parquet"),

@@ -173,8 +173,8 @@ fn interleaved(fmus: &Fmus, rounds: usize) {
         direct.step().expect("first step");
         td.push(timed_run(|| direct.step().expect("step")));
         sum += direct.theta().expect("theta")[0];
-        // Both from their second step on (the first step of a coupled run discretises the
-        // controller: setup, as the plain loop's is).
+        // Both from their second step on (the first step of a run follows its untimed setup,
+        // as the plain loop's does).
         coupled.restart().expect("restart");
         coupled.step().expect("first step");
         tc.push(timed_run(|| coupled.step().expect("step")));

@@ -77,6 +77,12 @@ impl DirectCoupled {
         Ok(())
     }
 
+    /// Both models as they are now, read only (diagnostics of their own state, such as
+    /// `examples/worst_case.rs`; a read through them notes nothing, unlike `get_real`).
+    pub fn models(&self) -> (&ScaraPlant, &ScaraController) {
+        (&self.plant, &self.controller)
+    }
+
     /// The plant's `[theta1, theta2]` now (rad).
     pub fn theta(&mut self) -> Result<[f64; 2], String> {
         Ok([

@@ -46,9 +46,11 @@ pub fn packaged_library(model_identifier: &str) -> Result<PathBuf, String> {
 
 /// Times `iters` calls of `step(state, k)` for criterion's `iter_custom`, in runs of
 /// [`STEPS_PER_RUN`] steps (`k` the step within the run). `restart(state)` before each run and
-/// the run's first step (`k = 0`) are not timed: the first step is setup (the controller
-/// discretises for `h` there), so every benchmark of this harness, through the ABI or direct,
-/// and the plain loop, measures a step in steady operation, as the instruction counts do.
+/// the run's first step (`k = 0`) are not timed: the first step follows the run's setup
+/// (cold caches; before issue 30 the controller also discretised for `h` there, now at
+/// initialization for `h = sample_period`), so every benchmark of this harness, through the
+/// ABI or direct, and the plain loop, measures a step in steady operation, as the instruction
+/// counts do. `benches/distribution.rs` times every step, the first ones included.
 pub fn time_runs<S>(
     iters: u64,
     state: &mut S,
@@ -213,8 +215,8 @@ pub fn one_run(fmus: &Fmus) -> Result<f64, String> {
 
 /// One independent run of `steps` steps (fresh instances, freed), returning the final `theta1`
 /// (rad). Runs of two lengths differ by the steps alone: their difference is the cost of a step
-/// without the run's setup (instantiation, initialization, the controller's discretisation at
-/// its first step), see `xtask/src/callgrind.rs`.
+/// without the run's setup (instantiation, initialization with the controller's
+/// discretisation), see `xtask/src/callgrind.rs`.
 pub fn run_of(fmus: &Fmus, steps: usize) -> Result<f64, String> {
     let mut c = Coupled::new(fmus)?;
     for _ in 0..steps {

@@ -22,7 +22,7 @@ use scara_controller::lti::Block;
 use scara_controller::model::{Params, ScaraController};
 use scara_controller::pid::Gains;
 use scara_controller::variables::{self as cv, mode, reference, structure};
-use scara_plant::dynamics::ScaraParams;
+use scara_plant::dynamics::{ScaraParams, flush_subnormal};
 use scara_plant::integrator::substeps;
 use scara_plant::model::ScaraPlant;
 use scara_plant::variables as pv;
@@ -299,7 +299,9 @@ impl Plain {
             ((row[0] * v[0] + row[1] * v[1]) + row[2] * v[2]) + row[3] * v[3]
         };
         let tau = [0, 1].map(|i| dot(&self.c[i], xc) + dot(&self.d[i], &w));
-        self.xc = [0, 1, 2, 3].map(|i| dot(&self.phi[i], xc) + dot(&self.gamma[i], &w));
+        // Flushed of subnormal numbers, as the controller's update (`scara_controller::lti`).
+        self.xc =
+            [0, 1, 2, 3].map(|i| flush_subnormal(dot(&self.phi[i], xc) + dot(&self.gamma[i], &w)));
 
         // Plant: Butcher's RK6, 7 stages, one step of H.
         let (a, b, y) = (&self.a, &self.b, &self.x);
@@ -358,7 +360,8 @@ impl Plain {
                 (&k7, b[5]),
             ],
         );
-        self.x = [0, 1, 2, 3].map(|i| y[i] + increment[i] * H);
+        // Flushed of subnormal numbers, as the plant's integrator (`scara_plant::integrator`).
+        self.x = [0, 1, 2, 3].map(|i| flush_subnormal(y[i] + increment[i] * H));
         self.t += H;
     }
 

@@ -19,6 +19,8 @@
 //!                          [--controller-fmu path/to/ScaraController.fmu]
 //!                          [--trajectory-fmu path/to/ScaraTrajectory.fmu]
 //! scara-master paper --out-dir DIR [--plant-fmu ...] [--controller-fmu ...]
+//! scara-master batch [--plant path/to/ScaraPlant.fmu] [--controller path/to/ScaraController.fmu]
+//!                    [--fmi-version 2|3]
 //! ```
 //!
 //! `open-loop` runs the plant from 0 to `--stop` with constant torques and prints
@@ -123,6 +125,13 @@
 //! (every case's algorithm, stop time and parameters, for a second master), naming each file
 //! on stdout.
 //!
+//! `batch` runs closed loops read from stdin, one JSON object per line (`{"id": …, "params":
+//! [["plant.m2", 0.05], …], "step": …, "stop": …, "disturbance": [τ1, τ2], "series": false}`),
+//! and answers each on stdout with one JSON line, flushed (`{"id": …, "status": "ok"|"failed",
+//! "message": …, "rows": N, "metrics": {"rise_time_1": …, …}}`), on the same two instances reset
+//! from run to run: the native engine of `python -m scara_sweep` ([`crate::batch`] has the
+//! protocol). A line that is not such an object exits with status 2.
+//!
 //! Guard rails (warnings, never refusals; one `warning: …` line each on stderr before the
 //! run): a `--set` angle (unit rad) given as a bare number above a turn (`warning:
 //! controller.step_theta1=45: 45 rad = 2578°; did you mean 45deg?`), a communication step
@@ -199,6 +208,14 @@ macro_rules! paper_usage {
     };
 }
 
+/// The usage of `batch`.
+macro_rules! batch_usage {
+    () => {
+        "scara-master batch [--plant path/to/ScaraPlant.fmu] \
+         [--controller path/to/ScaraController.fmu] [--fmi-version 2|3]"
+    };
+}
+
 /// Runs the SCARA FMUs (ScaraPlant, ScaraController) through the `fmi` crate's importer and
 /// prints CSV
 ///
@@ -214,7 +231,9 @@ macro_rules! paper_usage {
         "\n       ",
         closed_loop_usage!(),
         "\n       ",
-        paper_usage!()
+        paper_usage!(),
+        "\n       ",
+        batch_usage!()
     ),
     arg_required_else_help = true
 )]
@@ -257,6 +276,40 @@ pub enum Cmd {
     ///
     /// Each file written is named on stdout.
     Paper(Paper),
+    /// Run closed loops read from stdin as JSON lines and answer each with one JSON line on
+    /// stdout (the native engine of `python -m scara_sweep`)
+    ///
+    /// Each stdin line is one object {"id": any, "params": [["plant.m2", 0.05],
+    /// ["controller.mode", 2.0], ...], "step": s, "stop": s, "disturbance": [N.m, N.m],
+    /// "series": false} (step, stop, disturbance and series optional; parameters SI, set in
+    /// order). Each answer is one line, flushed, in input order: {"id": (echoed), "status":
+    /// "ok" or "failed", "message": "" or the FMUs' messages, "rows": N, "metrics":
+    /// {"rise_time_1": s, "settling_time_1": s, "overshoot_1": %, "max_deviation_1": rad,
+    /// "peak_torque_1": N.m, "final_error_1": rad, ..._2} or null}, with "series": true also
+    /// "time", "theta1", "theta2", "tau1", "tau2". The run is closed-loop's (Gauss-Seidel), on
+    /// two instances reset between runs (new ones after a failed run). Blank lines are
+    /// skipped; end of stdin: exit 0; a line that is not such an object: one error line on
+    /// stderr, exit 2. The FMUs' messages go into the failed runs' answers, not to stderr.
+    /// The protocol in full: the documentation of the scara_master::batch module
+    /// (scara-master/src/batch.rs) and docs/usage.md, "scara-master batch".
+    Batch(Batch),
+}
+
+/// `scara-master batch`.
+#[derive(Debug, Clone, Default, Args)]
+#[command(override_usage = batch_usage!())]
+pub struct Batch {
+    /// The plant archive (default: target/fmu/ScaraPlant.fmu; with --fmi-version 3,
+    /// target/fmu/fmi3/ScaraPlant.fmu)
+    #[arg(long, value_name = "path/to/ScaraPlant.fmu")]
+    pub plant: Option<PathBuf>,
+    /// The controller archive (default: target/fmu/ScaraController.fmu; with --fmi-version 3,
+    /// target/fmu/fmi3/ScaraController.fmu)
+    #[arg(long, value_name = "path/to/ScaraController.fmu")]
+    pub controller: Option<PathBuf>,
+    /// The FMI version of the archives: 2 (the default) or 3
+    #[arg(long, value_name = "2|3", value_parser = fmi_version, default_value = "2")]
+    pub fmi_version: FmiVersion,
 }
 
 /// `scara-master open-loop`.
@@ -911,6 +964,8 @@ impl Cli {
             Cmd::OpenLoop(o) => open_loop(o),
             Cmd::ClosedLoop(o) => closed_loop(o),
             Cmd::Paper(o) => run_paper(o),
+            // Its own exit codes: 2 for a bad input line.
+            Cmd::Batch(o) => return crate::batch::main(o),
         };
         // A Discard message that the failure line did not quote.
         logging::flush_pending();
@@ -2411,6 +2466,53 @@ mod tests {
             panic!()
         };
         assert_eq!(o.out_dir, PathBuf::from("d"));
+    }
+
+    /// `batch`: the archives and the FMI version, nothing else; its help names the protocol.
+    #[test]
+    fn batch_options() {
+        let Cmd::Batch(o) = parse(&["batch"]).unwrap().command else {
+            panic!()
+        };
+        assert_eq!((o.plant, o.controller), (None, None));
+        assert_eq!(o.fmi_version, FmiVersion::V2);
+        let Cmd::Batch(o) = parse(&[
+            "batch",
+            "--plant",
+            "p.fmu",
+            "--controller",
+            "c.fmu",
+            "--fmi-version",
+            "3",
+        ])
+        .unwrap()
+        .command
+        else {
+            panic!()
+        };
+        assert_eq!(o.plant, Some(PathBuf::from("p.fmu")));
+        assert_eq!(o.controller, Some(PathBuf::from("c.fmu")));
+        assert_eq!(o.fmi_version, FmiVersion::V3);
+        for args in [
+            &["batch", "--plant-fmu", "p.fmu"][..],
+            &["batch", "--set", "plant.m2=0.05"],
+            &["batch", "--fmi-version", "4"],
+        ] {
+            assert_eq!(parse(args).unwrap_err().exit_code(), 2, "{args:?}");
+        }
+        let help = Cli::command()
+            .find_subcommand_mut("batch")
+            .unwrap()
+            .render_long_help()
+            .to_string();
+        for needle in [
+            "Usage: scara-master batch [--plant path/to/ScaraPlant.fmu]",
+            "\"params\"",
+            "\"rise_time_1\"",
+            "scara_master::batch",
+        ] {
+            assert!(help.contains(needle), "{needle}: {help}");
+        }
     }
 
     #[test]

@@ -28,10 +28,13 @@
 //!   FMUs' variable tables.
 //! - [`xml`]: the archive's `<ModelVariables>` read with quick-xml, for the attributes the
 //!   `fmi` crate's parser drops.
-//! - [`cli`]: the command line of `scara-master` (`open-loop`, `closed-loop`, `paper`), one
-//!   `clap` definition, which `cargo xtask simulate` runs too.
+//! - [`cli`]: the command line of `scara-master` (`open-loop`, `closed-loop`, `paper`,
+//!   `batch`), one `clap` definition, which `cargo xtask simulate` runs too.
+//! - [`batch`]: `scara-master batch`, closed-loop runs read from stdin and answered on stdout
+//!   as JSON lines, on instances reused from run to run (the native engine of `scara_sweep`).
 
 pub mod archive;
+pub mod batch;
 pub mod cli;
 pub mod logging;
 pub mod master;

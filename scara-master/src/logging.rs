@@ -28,8 +28,11 @@
 //! call).
 
 use std::{
-    cell::RefCell,
-    sync::{Mutex, MutexGuard, Once},
+    cell::{Cell, RefCell},
+    sync::{
+        Mutex, MutexGuard, Once,
+        atomic::{AtomicBool, Ordering},
+    },
 };
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
@@ -45,6 +48,17 @@ pub struct FmuMessage {
 }
 
 static MESSAGES: Mutex<Vec<FmuMessage>> = Mutex::new(Vec::new());
+
+/// Whether the FMUs' warnings and failures are printed on stderr (see [`set_fmu_lines`]).
+static FMU_LINES: AtomicBool = AtomicBool::new(true);
+
+/// Switches the stderr lines of the FMUs' messages (`<instance> [<status>]: …`) on (the
+/// default) or off. Off, the messages are only kept ([`take_all_messages`]): `scara-master
+/// batch` puts a failed point's messages into its answer, and a long sweep's stderr stays
+/// empty (a client that does not read it cannot block the process).
+pub fn set_fmu_lines(on: bool) {
+    FMU_LINES.store(on, Ordering::Relaxed);
+}
 
 /// The stderr line of the last Discard message, not printed yet (see the module comment).
 static PENDING: Mutex<Option<String>> = Mutex::new(None);
@@ -77,14 +91,36 @@ const FMI3_MODULE_PATH: &str = "fmu";
 thread_local! {
     /// The instance whose FMI 3.0 call runs on this thread (empty: none).
     static FMI3_INSTANCE: RefCell<String> = const { RefCell::new(String::new()) };
+    /// How many FMI 3.0 calls are running on this thread (more than one only if a call is made
+    /// from inside another, e.g. from a logger).
+    static FMI3_DEPTH: Cell<u32> = const { Cell::new(0) };
 }
 
 /// Runs `call`, an FMI 3.0 call of the instance `instance`, so that what the FMU logs from
 /// inside it is kept under that instance's name.
+///
+/// The name is copied into the thread's buffer in place (`clear` + `push_str` keep its
+/// capacity), so an outermost call allocates nothing once the buffer has held the longest
+/// name: this wraps every FMI 3.0 call of the master's loop. Only a call nested in another
+/// one saves the outer name (a copy) and restores it after.
 pub(crate) fn in_fmi3_call<T>(instance: &str, call: impl FnOnce() -> T) -> T {
-    let outer = FMI3_INSTANCE.with(|c| std::mem::replace(&mut *c.borrow_mut(), instance.into()));
+    let depth = FMI3_DEPTH.get();
+    let outer = (depth > 0).then(|| FMI3_INSTANCE.with(|c| c.borrow().clone()));
+    FMI3_INSTANCE.with(|c| {
+        let mut name = c.borrow_mut();
+        name.clear();
+        name.push_str(instance);
+    });
+    FMI3_DEPTH.set(depth + 1);
     let result = call();
-    FMI3_INSTANCE.with(|c| *c.borrow_mut() = outer);
+    FMI3_DEPTH.set(depth);
+    FMI3_INSTANCE.with(|c| {
+        let mut name = c.borrow_mut();
+        name.clear();
+        if let Some(outer) = &outer {
+            name.push_str(outer);
+        }
+    });
     result
 }
 
@@ -130,6 +166,9 @@ impl Log for MasterLogger {
             let line = fmu_line(&message);
             let discard = message.level == Level::Trace;
             messages().push(message);
+            if !FMU_LINES.load(Ordering::Relaxed) {
+                return;
+            }
             if let Some(line) = line {
                 flush_pending();
                 if discard {
@@ -222,4 +261,9 @@ pub fn take_messages(instance: &str) -> Vec<FmuMessage> {
     let (mine, rest) = all.drain(..).partition(|m| m.instance == instance);
     *all = rest;
     mine
+}
+
+/// Removes and returns every message kept so far, of every instance, in the order logged.
+pub fn take_all_messages() -> Vec<FmuMessage> {
+    std::mem::take(&mut *messages())
 }

@@ -597,10 +597,18 @@ impl Fmu {
     /// `fmi3InstantiateCoSimulation` without event mode, early return or intermediate
     /// variables).
     pub fn instantiate(&self, name: &str) -> Result<Slave> {
+        self.instantiate_logging(name, true)
+    }
+
+    /// [`Fmu::instantiate`] with `loggingOn = logging_on`. Off, the FMUs still log their
+    /// warnings, errors and discarded steps, but none of their debug messages (`logEvents`,
+    /// `logStatusDiscard` of the status queries): what FMPy's `instantiate(loggingOn=False)`
+    /// gets (`scara-master batch`, [`crate::batch`]).
+    pub fn instantiate_logging(&self, name: &str, logging_on: bool) -> Result<Slave> {
         let instance = match &self.inner.import {
-            Import::V2(i) => Inner::V2(i.instantiate_cs(name, false, true)),
+            Import::V2(i) => Inner::V2(i.instantiate_cs(name, false, logging_on)),
             Import::V3(i) => Inner::V3(crate::logging::in_fmi3_call(name, || {
-                i.instantiate_cs(name, false, true, false, false, &[])
+                i.instantiate_cs(name, false, logging_on, false, false, &[])
             })),
         }
         .transpose()

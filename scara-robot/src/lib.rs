@@ -25,6 +25,31 @@ use core::fmt;
 
 use nalgebra::{Matrix2, Vector2};
 
+/// `v`, or a zero of its sign if `v` is subnormal (`0 < |v| < f64::MIN_POSITIVE`, about
+/// 2.2e-308): the
+/// flush of the discrete state updates of the plant (its `[θ, ω]` after each integrator
+/// step) and of the controller (its block state, its reference filters).
+///
+/// Why: a state that decays towards zero over a long run (the velocities once the arm has
+/// settled, a joint that does not move, a filter whose input went back to zero) passes through
+/// the subnormal numbers, where arithmetic can cost many times more on x86 CPUs (a microcode
+/// assist per operation on many of them), so that the late steps of a long run would be the
+/// slowest. Flushing the state where it is updated keeps every later step on normal numbers
+/// (and on exact zeros, which cost nothing extra). The effect on a result is below 2.3e-308 in
+/// the state's unit (rad, rad/s, N·m·…), far below any tolerance, and a normal number, a
+/// zero (of either sign: the bits of the products it feeds stay those of the unflushed
+/// arithmetic), an infinity or a NaN passes unchanged. The host thread's floating-point control
+/// (MXCSR's flush-to-zero and denormals-are-zero bits) is not touched: a library must not
+/// change how its importer's own arithmetic rounds.
+#[inline(always)]
+pub fn flush_subnormal(v: f64) -> f64 {
+    if v.is_subnormal() {
+        0.0_f64.copysign(v)
+    } else {
+        v
+    }
+}
+
 /// Physical parameters of the robot (Table 1), in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScaraParams {
@@ -233,6 +258,35 @@ mod tests {
                 .to_string()
                 .contains("not symmetric positive definite")
         );
+    }
+
+    /// Subnormal numbers become a zero of their sign; the smallest normal number, zeros of
+    /// both signs, infinities and NaN pass unchanged.
+    #[test]
+    fn subnormals_are_flushed_and_nothing_else() {
+        for (v, zero) in [
+            (f64::MIN_POSITIVE / 2.0, 0.0_f64),
+            (-f64::MIN_POSITIVE / 2.0, -0.0),
+            (5e-324, 0.0),
+            (-5e-324, -0.0),
+            (f64::from_bits(f64::MIN_POSITIVE.to_bits() - 1), 0.0),
+        ] {
+            assert!(v != 0.0 && v.abs() < f64::MIN_POSITIVE);
+            assert_eq!(flush_subnormal(v).to_bits(), zero.to_bits(), "{v:e}");
+        }
+        for v in [
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            0.0,
+            -0.0,
+            1.0,
+            -2.5e-300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(flush_subnormal(v).to_bits(), v.to_bits(), "{v:e}");
+        }
+        assert!(flush_subnormal(f64::NAN).is_nan());
     }
 
     /// Stretched along the y axis the tip is at y = 2 l1 + 2 l2.

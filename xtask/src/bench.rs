@@ -9,7 +9,10 @@
 //!    (`fmi2GetDerivatives` of the plant through its C ABI against the same right-hand side in
 //!    Rust, and `scara-master`'s Model Exchange closed loop beside its Co-Simulation one) and
 //!    `fmi3` (the coupled step through the C ABI of the packaged FMI 3.0 archives beside the
-//!    FMI 2.0 ones, one importer for both, criterion rows and alternating rounds);
+//!    FMI 2.0 ones, one importer for both, criterion rows and alternating rounds); and
+//!    `distribution`, not criterion's: every coupled step and every plain-loop step timed on
+//!    one pinned thread into HDR histograms (10⁷ steps of one long run, 10⁴ paper runs; 10⁵
+//!    steps with `--quick`, passed as `SCARA_BENCH_QUICK=1`);
 //! 2. the same coupled loop driven by FMPy (`integration-tests/python/bench_fmpy.py`);
 //! 3. the instruction counts of the coupled step, split into plant physics, controller, FMI
 //!    layer and master, and of the plain step (`callgrind.rs`);
@@ -93,6 +96,7 @@ pub(crate) fn run_bench(quick: bool, measure: bool, write_docs: bool) -> Result<
         wp: read_tsv(&out.join("wp.tsv"))?,
         me: read_tsv(&out.join("me.tsv")).unwrap_or_default(),
         fmi3: read_tsv(&out.join("fmi3.tsv")).unwrap_or_default(),
+        distribution: read_tsv(&out.join("distribution.tsv")).unwrap_or_default(),
         fmpy: read_tsv(&fmpy).unwrap_or_default(),
         engines: read_tsv(&out.join("engines.tsv")).unwrap_or_default(),
         sweep: read_tsv(&out.join("sweep.tsv")).unwrap_or_default(),
@@ -158,13 +162,16 @@ fn measure_all(
         ("scara-bench", "plant_physics"),
         ("scara-bench", "controller_physics"),
         ("scara-bench", "abi"),
+        ("scara-bench", "distribution"),
         ("scara-bench", "model_exchange"),
         ("scara-bench", "fmi3"),
     ] {
         run(cargo()
             .args(["bench", "-p", package, "--bench", bench, "--"])
             .args(timing)
-            .env("SCARA_BENCH_OUT", out))?;
+            .env("SCARA_BENCH_OUT", out)
+            // The benchmarks that are not criterion's (`distribution`: 10^5 steps, not 10^7).
+            .env("SCARA_BENCH_QUICK", if quick { "1" } else { "0" }))?;
     }
     match python::venv_python()? {
         Some(py) => {
@@ -181,13 +188,25 @@ fn measure_all(
                 .current_dir(project_root())
                 .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
             if project_root().join("python/scara_sweep/bench.py").exists() {
-                run(Command::new(&py)
+                // The native engine's binary; the full run also runs the 10⁶-point
+                // Monte-Carlo study (`cargo xtask sweep --monte-carlo`) twice.
+                let mut sweep = Command::new(&py);
+                sweep
                     .args(["-m", "scara_sweep.bench", "--out"])
                     .arg(out.join("sweep.tsv"))
                     .args(["--points", if quick { "60" } else { "500" }])
+                    .args(["--native-points", if quick { "2000" } else { "20000" }])
                     .args(["--rounds", if quick { "1" } else { "5" }])
+                    .arg("--master")
+                    .arg(crate::scara_master_binary()?)
                     .current_dir(project_root())
-                    .env("SCARA_FMU_DIR", target_dir().join("fmu")))?;
+                    .env("SCARA_FMU_DIR", target_dir().join("fmu"));
+                if !quick {
+                    sweep
+                        .args(["--study", "1000000", "--study-out"])
+                        .arg(out.join("monte-carlo"));
+                }
+                run(&mut sweep)?;
             }
         }
         None => eprintln!("no integration-tests/python/requirements.txt: FMPy comparison skipped"),
@@ -288,12 +307,16 @@ struct Report<'a> {
     /// `scara-bench/benches/fmi3.rs`: the alternating rounds of the coupled step through the
     /// FMI 3.0 and the FMI 2.0 archives, and the steps of its bit-for-bit check.
     fmi3: BTreeMap<String, String>,
+    /// `scara-bench/benches/distribution.rs`: the percentiles of every step's time, coupled
+    /// through the ABI and plain, over one long run and over paper runs, and the timer's cost.
+    distribution: BTreeMap<String, String>,
     fmpy: BTreeMap<String, String>,
     /// `integration-tests/python/bench_engines.py`: ns per coupled step in each co-simulation
     /// engine.
     engines: BTreeMap<String, String>,
     /// `python -m scara_sweep.bench`: points per second of the Dask sweep on 1 and 2
-    /// workers and of the plain single-process loop.
+    /// workers and of the plain single-process loop, for the FMPy engine and (`native_*`,
+    /// `master_pps`) the native one; `study_*`, `rss_*`: the 10⁶-point Monte-Carlo study.
     sweep: BTreeMap<String, String>,
     quick: bool,
 }
@@ -648,7 +671,107 @@ impl Report<'_> {
         Ok(())
     }
 
-    /// The section on `cargo xtask sweep`'s throughput (`sweep.tsv`), if it was measured.
+    /// The step-time distribution (`distribution.tsv`), if it was measured: the percentiles
+    /// of each series, the scenario, the pinning, the timer's cost and what the tail is made
+    /// of.
+    fn distribution_section(
+        &self,
+        p: &Template,
+        r: &mut String,
+        here: &str,
+        machine: &Machine,
+    ) -> Result<(), DynError> {
+        let d = &self.distribution;
+        if !d.contains_key("long/coupled/p50") {
+            return Ok(());
+        }
+        let text = |k: &str| d.get(k).map_or("?".to_owned(), String::clone);
+        let num = |k: &str| d.get(k).and_then(|v| v.parse::<f64>().ok());
+        let time = |k: &str| num(k).map_or("?".to_owned(), ns);
+        let mut rows = String::new();
+        for (key, what) in [
+            ("long/coupled", "coupled, one long run"),
+            ("long/plain", "plain loop, one long run"),
+            ("runs/coupled", "coupled, paper runs: every step"),
+            ("runs/coupled_first", "coupled, paper runs: first steps"),
+            ("runs/plain", "plain loop, paper runs: every step"),
+            ("runs/plain_first", "plain loop, paper runs: first steps"),
+        ] {
+            if !d.contains_key(&format!("{key}/p50")) {
+                continue;
+            }
+            let at = |q: &str| time(&format!("{key}/{q}"));
+            rows.push_str(&p.block(
+                "distribution_row",
+                &[
+                    v("what", what),
+                    v(
+                        "count",
+                        num(&format!("{key}/count")).map_or("?".to_owned(), grouped),
+                    ),
+                    v("p50", at("p50")),
+                    v("p99", at("p99")),
+                    v("p999", at("p99.9")),
+                    v("p9999", at("p99.99")),
+                    v("max", at("max")),
+                    v("mean", at("mean")),
+                    v("far", text(&format!("{key}/over_10us"))),
+                ],
+            )?);
+        }
+        let steps = |k: &str| num(k).map_or("?".to_owned(), grouped);
+        let long_seconds = num("long_steps").map_or("?".to_owned(), |n| grouped(n * 1e-3));
+        let runs_steps = match (num("runs"), num("steps_per_run")) {
+            (Some(r), Some(s)) => grouped(r * s),
+            _ => "?".to_owned(),
+        };
+        let first_ratio = match (num("runs/coupled_first/p50"), num("runs/coupled/p50")) {
+            (Some(f), Some(a)) if a > 0.0 => format!("{:.2}", f / a),
+            _ => "?".to_owned(),
+        };
+        let windows = (0..10)
+            .map_while(|i| num(&format!("long/coupled/window/{i}/p50")).map(ns))
+            .collect::<Vec<_>>()
+            .join(", ");
+        r.push_str(&p.block(
+            "distribution",
+            &[
+                v("cpu", text("cpu")),
+                v("clock_source", text("clock_source")),
+                v("long_steps", steps("long_steps")),
+                v("long_seconds", long_seconds),
+                v("runs", steps("runs")),
+                v("runs_steps", runs_steps),
+                v("load_before", text("load_before")),
+                v("load_after", text("load_after")),
+                v("cores", machine.cores),
+                v("rows", rows),
+                v("timer_read", time("timer/read")),
+                v("timer_reads", steps("timer/reads")),
+                v("timer_p50", time("timer/p50")),
+                v("timer_max", time("timer/max")),
+                v("long_involuntary", text("long/coupled/involuntary")),
+                v("runs_involuntary", text("runs/coupled/involuntary")),
+                v("first_p50", time("runs/coupled_first/p50")),
+                v("all_p50", time("runs/coupled/p50")),
+                v("first_ratio", first_ratio),
+                v(
+                    "windows",
+                    if windows.is_empty() {
+                        "?".to_owned()
+                    } else {
+                        windows
+                    },
+                ),
+                v("here", here),
+            ],
+        )?);
+        Ok(())
+    }
+
+    /// The section on `cargo xtask sweep`'s throughput (`sweep.tsv`), if it was measured:
+    /// both engines and the Monte-Carlo study (`sweep_native`, `sweep_study`), or, from a
+    /// `sweep.tsv` without the native engine's numbers, the FMPy engine's (`sweep`).
     fn sweep_section(&self, p: &Template, r: &mut String, here: &str) -> Result<(), DynError> {
         let get = |k: &str| self.sweep.get(k).and_then(|v| v.parse::<f64>().ok());
         let (Some(points), Some(plain), Some(w1), Some(w2)) = (
@@ -660,6 +783,87 @@ impl Report<'_> {
             return Ok(());
         };
         let (speedup, overhead) = (w2 / w1, 1.0 - w1 / plain);
+        if let (Some(native_points), Some(master), Some(n1), Some(n2)) = (
+            get("native_points"),
+            get("master_pps"),
+            get("native_1_pps"),
+            get("native_2_pps"),
+        ) {
+            let (ratio, native_speedup) = (n1 / master, n2 / n1);
+            let text = |k: &str| self.sweep.get(k).map_or("?".to_owned(), String::clone);
+            let fixed =
+                |k: &str, digits: usize| get(k).map_or("?".to_owned(), |x| format!("{x:.digits$}"));
+            // The study's paragraph (one line), after a blank line, if it ran.
+            let study = match (get("study_points"), get("study_wall")) {
+                (Some(n), Some(wall)) => format!(
+                    "\n\n{}",
+                    p.phrase(
+                        "sweep_study",
+                        &[
+                            v("study_points", format!("{n:.0}")),
+                            v("study_load_before", fixed("study_load_before", 2)),
+                            v("study_load_after", fixed("study_load_after", 2)),
+                            v("study_wall", format!("{wall:.0}")),
+                            v("study_pps", format!("{:.0}", n / wall)),
+                            v("study_verdict", yes(p, wall < 600.0)?),
+                            v("study_killed_at", fixed("study_killed_at", 0)),
+                            v("study_kill_wall", fixed("study_kill_wall", 0)),
+                            v("study_reruns", text("study_reruns")),
+                            v(
+                                "study_identical",
+                                if get("study_identical") == Some(1.0) {
+                                    "yes"
+                                } else {
+                                    "**no**"
+                                },
+                            ),
+                            v("rss_samples", text("rss_samples")),
+                            v("rss_first", fixed("rss_first_mb", 0)),
+                            v("rss_peak", fixed("rss_peak_mb", 0)),
+                            v("rss_last", fixed("rss_last_mb", 0)),
+                            v("client_rss", fixed("client_rss_peak_mb", 0)),
+                        ],
+                    )?
+                ),
+                _ => String::new(),
+            };
+            r.push_str(&p.block(
+                "sweep_native",
+                &[
+                    v("rounds", text("rounds")),
+                    v("load_before", fixed("load_before", 2)),
+                    v("load_after", fixed("load_after", 2)),
+                    v("native_points", format!("{native_points:.0}")),
+                    v("master_pps", format!("{master:.0}")),
+                    v("master_point", format!("{:.3}", 1e3 / master)),
+                    v("native_1_pps", format!("{n1:.0}")),
+                    v("native_1_point", format!("{:.3}", 1e3 / n1)),
+                    v("native_2_pps", format!("{n2:.0}")),
+                    v("native_2_point", format!("{:.3}", 1e3 / n2)),
+                    v("points", format!("{points:.0}")),
+                    v("plain_pps", format!("{plain:.1}")),
+                    v("plain_point", format!("{:.2}", 1e3 / plain)),
+                    v("one_pps", format!("{w1:.1}")),
+                    v("one_point", format!("{:.2}", 1e3 / w1)),
+                    v("two_pps", format!("{w2:.1}")),
+                    v("two_point", format!("{:.2}", 1e3 / w2)),
+                    v("native_ratio_verdict", yes(p, ratio >= 0.8)?),
+                    v("native_ratio", format!("{ratio:.2}")),
+                    v("native_speedup_verdict", yes(p, native_speedup >= 1.8)?),
+                    v("native_speedup", format!("{native_speedup:.2}")),
+                    v("native_over_fmpy", format!("{:.0}", n2 / w2)),
+                    v("json_us", fixed("json_us", 1)),
+                    v("master_us", format!("{:.0}", 1e6 / master)),
+                    v("speedup_verdict", yes(p, speedup >= 1.8)?),
+                    v("speedup", format!("{speedup:.2}")),
+                    v("overhead_verdict", yes(p, overhead <= 0.10)?),
+                    v("overhead", format!("{:.1}", overhead * 100.0)),
+                    v("study", study),
+                    v("here", here),
+                ],
+            )?);
+            return Ok(());
+        }
         r.push_str(&p.block(
             "sweep",
             &[
@@ -844,6 +1048,9 @@ impl Report<'_> {
         // FMI 3.0 beside FMI 2.0.
         self.fmi3_section(&p, &mut r, &here)?;
 
+        // The step-time distribution.
+        self.distribution_section(&p, &mut r, &here, machine)?;
+
         // FMPy.
         if let (Some(master), Some(raw)) = (self.fmpy.get("master"), self.fmpy.get("fmpy_raw")) {
             let master: f64 = master.parse()?;
@@ -1005,6 +1212,19 @@ impl Report<'_> {
         );
         Ok(r)
     }
+}
+
+/// A count, rounded, its digits in groups of three (`10 000 000`).
+fn grouped(n: f64) -> String {
+    let digits = format!("{:.0}", n.abs());
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    if n < 0.0 { format!("-{out}") } else { out }
 }
 
 /// `d` (ns), marked as within the noise when its magnitude is at most `noise` (ns).
@@ -1181,6 +1401,7 @@ mod tests {
             wp: work_precision("false"),
             me: BTreeMap::new(),
             fmi3: BTreeMap::new(),
+            distribution: BTreeMap::new(),
             fmpy: tsv(&[
                 ("master", "41250.0"),
                 ("fmpy_raw", "8125.5"),
@@ -1218,6 +1439,7 @@ mod tests {
             wp: work_precision("true"),
             me: BTreeMap::new(),
             fmi3: BTreeMap::new(),
+            distribution: BTreeMap::new(),
             fmpy: BTreeMap::new(),
             engines: BTreeMap::new(),
             sweep: tsv(&[
@@ -1313,7 +1535,10 @@ mod tests {
         let p = Template::parse(TEMPLATE).unwrap();
         let optional = |on: bool, name: &'static str| on.then_some(name);
         let mut found = Vec::new();
-        for mask in 0..256u32 {
+        for mask in 0..1024u32 {
+            if mask & (1 << 9) != 0 && mask & (1 << 5) == 0 {
+                continue; // the native sweep's bit without the sweep's: a repeated case
+            }
             let on = |bit: u32| mask & (1 << bit) != 0;
             let names: Vec<&str> = [
                 Some("title"),
@@ -1330,9 +1555,11 @@ mod tests {
                 Some("other_settings"),
                 optional(on(6), "model_exchange"),
                 optional(on(7), "fmi3"),
+                optional(on(8), "distribution"),
                 optional(on(3), "fmpy"),
                 optional(on(4), "engines"),
-                optional(on(5), "sweep"),
+                optional(on(5) && !on(9), "sweep"),
+                optional(on(5) && on(9), "sweep_native"),
                 Some("work_precision"),
                 Some("scale"),
             ]
@@ -1501,6 +1728,202 @@ mod tests {
                 .render_on(&machine())
                 .unwrap()
                 .contains("## FMI 3.0 and FMI 2.0")
+        );
+    }
+
+    /// The step-time distribution: absent without its numbers (the fixed reports above have
+    /// none), and with them a row per series, the scenario, the timer and the tail's numbers,
+    /// and the prose the read-back finds, after the per-call table and before FMPy's.
+    #[test]
+    fn the_distribution_section_shows_its_numbers() {
+        for (n, text) in [
+            (0.4, "0"),
+            (999.0, "999"),
+            (1000.0, "1 000"),
+            (123_456.0, "123 456"),
+            (1e7, "10 000 000"),
+        ] {
+            assert_eq!(grouped(n), text);
+        }
+        let t = estimates(1.0);
+        let mut report = full_report(&t);
+        let without = report.render_on(&machine()).unwrap();
+        assert!(
+            !without.contains("## Step-time distribution"),
+            "not measured"
+        );
+        let mut d = tsv(&[
+            ("cpu", "1"),
+            ("clock_source", "tsc"),
+            ("load_before", "0.50"),
+            ("load_after", "0.75"),
+            ("long_steps", "10000000"),
+            ("runs", "10000"),
+            ("steps_per_run", "1000"),
+            ("timer/read", "21.5"),
+            ("timer/reads", "1000000"),
+            ("timer/p50", "30"),
+            ("timer/max", "15000"),
+            ("long/coupled/involuntary", "12"),
+            ("runs/coupled/involuntary", "7"),
+        ]);
+        // Each series `k` (1..=6): p50 = 100 k ns, p99 = 150 k, p99.9 = 200 k, p99.99 =
+        // 1000 k, max = 20 µs k, mean 110.5 k, k samples above 10 µs.
+        for (k, key) in [
+            "long/coupled",
+            "long/plain",
+            "runs/coupled",
+            "runs/coupled_first",
+            "runs/plain",
+            "runs/plain_first",
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let k = (k + 1) as f64;
+            for (q, v) in [
+                ("count", 1000.0 * k),
+                ("p50", 100.0 * k),
+                ("p99", 150.0 * k),
+                ("p99.9", 200.0 * k),
+                ("p99.99", 1000.0 * k),
+                ("max", 20000.0 * k),
+                ("mean", 110.5 * k),
+                ("over_10us", k),
+            ] {
+                d.insert(format!("{key}/{q}"), v.to_string());
+            }
+        }
+        for i in 0..10 {
+            d.insert(
+                format!("long/coupled/window/{i}/p50"),
+                (200 + i).to_string(),
+            );
+        }
+        report.distribution = d;
+        let text = report.render_on(&machine()).unwrap();
+        let section = &text[text.find("## Step-time distribution").unwrap()..];
+        let section = &section[..section.find("\n## ").unwrap()];
+        for want in [
+            "pinned to CPU 1 with `sched_setaffinity`",
+            "clock source `tsc`",
+            "one long run of 10 000 000 steps (10 000 s of simulated time",
+            "10 000 paper runs of 1 s (10 000 000 steps)",
+            "load average 0.50 before, 0.75 after, 2 cores",
+            "| coupled, one long run | 1 000 | 100.0 ns | 150.0 ns | 200.0 ns | 1.00 µs | 20.0 µs \
+             | 110.5 ns | 1 |",
+            "| plain loop, paper runs: first steps | 6 000 | 600.0 ns | 900.0 ns | 1.20 µs | \
+             6.00 µs | 120.0 µs | 663.0 ns | 6 |",
+            "One clock read costs 21.5 ns (the mean of 1 000 000 reads in a row); two reads \
+             back to back differ by 30.0 ns (median), 15.0 µs at most.",
+            "switched out involuntarily 12 times during the long coupled run and 7 times",
+            "median 400.0 ns against 300.0 ns for all their steps (1.33×)",
+            "200.0 ns, 201.0 ns, 202.0 ns, 203.0 ns, 204.0 ns, 205.0 ns, 206.0 ns, 207.0 ns, \
+             208.0 ns, 209.0 ns.",
+            "*Measured in this run on Test CPU 9000, 2 cores",
+        ] {
+            assert!(section.contains(want), "no {want:?} in:\n{section}");
+        }
+        let p = Template::parse(TEMPLATE).unwrap();
+        assert!(matches(
+            &p,
+            &p.pieces("distribution").unwrap(),
+            &format!("{section}\n")
+        ));
+        let (calls, distribution, fmpy) = (
+            text.find("## Per call"),
+            text.find("## Step-time distribution"),
+            text.find("## The same coupled loop driven by FMPy"),
+        );
+        assert!(
+            calls < distribution && distribution < fmpy,
+            "{calls:?} {distribution:?} {fmpy:?}"
+        );
+    }
+
+    /// The sweep section with the native engine's numbers (`sweep_native`): both engines'
+    /// rows, the native targets' verdicts from the numbers given, and the Monte-Carlo study
+    /// (`sweep_study`) when it ran; the prose the read-back finds. Without them, the FMPy
+    /// engine's section of the fixed reports above.
+    #[test]
+    fn the_native_sweep_section_shows_its_numbers() {
+        let t = estimates(1.0);
+        let mut report = full_report(&t);
+        for (k, val) in [
+            ("native_points", "20000"),
+            ("master_pps", "4000"),
+            ("native_1_pps", "3600"),
+            ("native_2_pps", "6120"),
+            ("json_us", "12.34"),
+            ("rounds", "5"),
+            ("load_before", "0.2"),
+            ("load_after", "0.4"),
+        ] {
+            report.sweep.insert(k.to_owned(), val.to_owned());
+        }
+        let p = Template::parse(TEMPLATE).unwrap();
+        let section = |text: &str| {
+            let s = &text[text.find("## Parameter sweeps on Dask").unwrap()..];
+            s[..s.find("\n## ").unwrap() + 1].to_owned()
+        };
+        let text = section(&report.render_on(&machine()).unwrap());
+        for want in [
+            "| `scara-master batch`, one process, the lines from a file | 20000 | 4000 | 0.250 ms |",
+            "| native engine, Dask, 1 worker | 20000 | 3600 | 0.278 ms |",
+            "| native engine, Dask, 2 workers | 20000 | 6120 | 0.163 ms |",
+            "| FMPy engine, Dask, 2 workers | 400 | 7.3 | 136.80 ms |",
+            "1 worker ≥ 0.8× the master's own batch rate: met (0.90×)",
+            "≥ 1.8× from 1 to 2 workers: **missed** (1.70×)",
+            "it runs 837× as many points per second as the FMPy engine",
+            "12.3 µs per point (the request's text",
+            "the master's 250 µs per point",
+            "the fastest of 5 alternating rounds",
+            "Load average 0.20 before the rounds, 0.40 after.",
+        ] {
+            assert!(text.contains(want), "no {want:?} in:\n{text}");
+        }
+        assert!(!text.contains("Monte-Carlo"), "{text}");
+        assert!(matches(&p, &p.pieces("sweep_native").unwrap(), &text));
+        for (k, val) in [
+            ("study_points", "1000000"),
+            ("study_wall", "250.4"),
+            ("study_kill_wall", "281.6"),
+            ("study_killed_at", "500123"),
+            ("study_reruns", "2"),
+            ("study_identical", "1"),
+            ("study_load_before", "0.1"),
+            ("study_load_after", "2.5"),
+            ("rss_first_mb", "150.2"),
+            ("rss_peak_mb", "152.7"),
+            ("rss_last_mb", "151.0"),
+            ("rss_samples", "480"),
+            ("client_rss_peak_mb", "900.4"),
+        ] {
+            report.sweep.insert(k.to_owned(), val.to_owned());
+        }
+        let text = section(&report.render_on(&machine()).unwrap());
+        for want in [
+            "(`cargo xtask sweep --monte-carlo 1000000`",
+            "load average 0.10 before, 2.50 after): 250 s from the command's start",
+            "3994 points per second. Target below 10 minutes on 2 cores: met.",
+            "when the journal held 500123 rows: 282 s;",
+            "(2 run again), and the final rows are those of the undisturbed run: yes.",
+            "480 samples): first 150 MB, peak 153 MB, last 151 MB; the client's peak: 900 MB.",
+        ] {
+            assert!(text.contains(want), "no {want:?} in:\n{text}");
+        }
+        assert!(matches(&p, &p.pieces("sweep_native").unwrap(), &text));
+        report
+            .sweep
+            .insert("study_identical".to_owned(), "0".to_owned());
+        report
+            .sweep
+            .insert("study_wall".to_owned(), "700".to_owned());
+        let text = section(&report.render_on(&machine()).unwrap());
+        assert!(text.contains("undisturbed run: **no**."), "{text}");
+        assert!(
+            text.contains("below 10 minutes on 2 cores: **missed**."),
+            "{text}"
         );
     }
 

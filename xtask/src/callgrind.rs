@@ -74,8 +74,9 @@ fn profile(example: &str, fmus: &Path, out: &Path) -> Result<[PathBuf; 2], DynEr
 /// Runs per profile.
 const RUNS: usize = 20;
 /// Steps per run of the two profiles (1 s and 2 s at 1 ms): both have the same loading,
-/// instantiations, initializations and per-run setup (the controller's discretisation at its
-/// first step), so their difference is [`STEPS`] steps of steady operation and nothing else.
+/// instantiations, initializations and per-run setup (the controller's discretisation, at
+/// initialization), so their difference is [`STEPS`] steps of steady operation and nothing
+/// else.
 const RUN_STEPS: [usize; 2] = [1000, 2000];
 /// Steps in the difference of the two profiles.
 const STEPS: f64 = (RUNS * (RUN_STEPS[1] - RUN_STEPS[0])) as f64;

@@ -346,6 +346,15 @@ const TOOLS_PROFILE: &str = "tools";
 /// `CARGO_TARGET_DIR` set so that it finds the archives of `<target>/fmu` (callers build the
 /// FMUs and check libclang first).
 fn scara_master() -> Result<Command, DynError> {
+    let mut cmd = Command::new(scara_master_binary()?);
+    cmd.env("CARGO_TARGET_DIR", target_dir());
+    Ok(cmd)
+}
+
+/// The path of the Rust master `<target>/tools/scara-master`, built first (once per process,
+/// [`TOOLS_PROFILE`]): what [`scara_master`] runs, and what `cargo xtask sweep` gives the
+/// sweep package's native engine (`SCARA_MASTER`).
+fn scara_master_binary() -> Result<PathBuf, DynError> {
     static BUILT: std::sync::OnceLock<Result<PathBuf, String>> = std::sync::OnceLock::new();
     let binary = BUILT
         .get_or_init(|| {
@@ -366,9 +375,7 @@ fn scara_master() -> Result<Command, DynError> {
                 .join(format!("scara-master{}", env::consts::EXE_SUFFIX)))
         })
         .clone()?;
-    let mut cmd = Command::new(binary);
-    cmd.env("CARGO_TARGET_DIR", target_dir());
-    Ok(cmd)
+    Ok(binary)
 }
 
 /// Runs `cmd` to completion, echoing it first; a non-zero exit is an error.

@@ -14,10 +14,20 @@
 //!
 //! `cargo xtask sweep --study` (alone) runs the robustness study of `docs/sweeps.md`
 //! ([`STUDY_ARGS`]) and copies its summary and heat maps into `docs/`.
+//!
+//! `cargo xtask sweep --monte-carlo [N] [args...]` is the package's own `--monte-carlo`
+//! (`python/scara_sweep/studies.py`), passed on like every option: the Monte-Carlo
+//! robustness study of `docs/sweeps.md`, N samples (default 10⁶), into
+//! `<target>/sweep/monte-carlo` (`$SCARA_SWEEP_OUT/monte-carlo`) unless `--out` is given,
+//! resuming by default: the same command after an interruption goes on where it stopped.
+//!
+//! The native engine of the package (its default) needs the Rust master: the command builds
+//! `<target>/tools/scara-master` (as `cargo xtask simulate` does) and hands it over in
+//! `SCARA_MASTER`.
 
 use std::{path::Path, process::Command};
 
-use crate::{DynError, fmu, project_root, python, target_dir};
+use crate::{DynError, fmu, libclang, project_root, python, target_dir};
 
 /// The error when the checkout has no sweep package.
 fn missing_package(root: &Path) -> Option<String> {
@@ -116,20 +126,28 @@ const STUDY_HELP: &str = "
 cargo xtask sweep --study (alone; the xtask's own option): the robustness study of
 docs/sweep-study.md, the paper's IMC and PID over controller.lambda1 = 0.005..0.05 s
 x plant.m2 = 0.032..0.128 kg (10 x 10 points), into <target>/sweep/study; copies its
-summary and heat maps to docs/sweep-study.md and docs/figures/sweep_*.png";
+summary and heat maps to docs/sweep-study.md and docs/figures/sweep_*.png
+
+(--monte-carlo [N], the Monte-Carlo study of docs/sweeps.md, is the package's option above:
+into <target>/sweep/monte-carlo unless --out is given, resuming by default)";
 
 /// `python -m scara_sweep args...` in the current directory, `SCARA_FMU_DIR` and
-/// `SCARA_SWEEP_OUT` set to `<target>/fmu` and `<target>/sweep`; the FMUs built first
-/// (unless only the help is asked for, which ends with [`STUDY_HELP`]).
+/// `SCARA_SWEEP_OUT` set to `<target>/fmu` and `<target>/sweep`, `SCARA_MASTER` to the
+/// Rust master; the FMUs and the master built first (unless only the help is asked for,
+/// which ends with [`STUDY_HELP`]).
 fn run_package(args: &[String]) -> Result<(), DynError> {
     let root = project_root();
     if let Some(message) = missing_package(&root) {
         return Err(message.into());
     }
     let help = asks_for_help(args);
-    if !help {
+    let master = if help {
+        None
+    } else {
+        libclang::ensure()?;
         fmu::build_and_package_quietly()?;
-    }
+        Some(crate::scara_master_binary()?)
+    };
     let python = python::venv_python()?.ok_or(
         "integration-tests/python/requirements.txt is missing: no venv for the sweep package",
     )?;
@@ -138,6 +156,9 @@ fn run_package(args: &[String]) -> Result<(), DynError> {
     cmd.args(python_args(args))
         .env("SCARA_FMU_DIR", &fmu_dir)
         .env("SCARA_SWEEP_OUT", target_dir().join("sweep"));
+    if let Some(master) = &master {
+        cmd.env("SCARA_MASTER", master);
+    }
     let line = crate::display(&cmd);
     eprintln!("$ {line}");
     let status = cmd
@@ -176,6 +197,8 @@ mod tests {
             "plant.m2=0.08",
             "--disturbance",
             "tau1=-0.01",
+            "--monte-carlo",
+            "200",
             "--typo",
         ]);
         let got = python_args(&args);

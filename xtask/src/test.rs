@@ -55,8 +55,12 @@ pub(crate) fn run() -> Result<(), DynError> {
     Ok(())
 }
 
+/// Prints the stage line with the seconds since `cargo xtask test` started (a CI log then
+/// shows where the time goes).
 fn stage(name: &str) {
-    println!("\n==> {name}");
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    let elapsed = START.get_or_init(std::time::Instant::now).elapsed();
+    println!("\n==> {name} (at {} s)", elapsed.as_secs());
 }
 
 /// The FMPy tests; the venv's interpreter for the next stage (`None`: no venv).
@@ -76,7 +80,8 @@ fn python() -> Result<Option<PathBuf>, DynError> {
 }
 
 /// The sweep package's tests, in the same venv (which [`python::venv_python`] gave the
-/// package and its pins), on the archives of the first stage; skipped without `python/tests`.
+/// package and its pins), on the archives of the first stage and with `SCARA_MASTER` the
+/// tools build of `scara-master` (the native engine's); skipped without `python/tests`.
 fn sweep_tests(python: Option<&Path>) -> Result<(), DynError> {
     let tests = format!("{}/tests", python::SWEEP_DIR);
     if !project_root().join(&tests).is_dir() {
@@ -87,11 +92,14 @@ fn sweep_tests(python: Option<&Path>) -> Result<(), DynError> {
         println!("skipped: integration-tests/python/requirements.txt does not exist (no venv)");
         return Ok(());
     };
+    // The native engine (the package's default) runs the points through the Rust master.
+    let master = crate::scara_master_binary()?;
     run_cmd(
         Command::new(python)
             .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", &tests])
             .current_dir(project_root())
-            .env("SCARA_FMU_DIR", target_dir().join("fmu")),
+            .env("SCARA_FMU_DIR", target_dir().join("fmu"))
+            .env("SCARA_MASTER", master),
     )
 }
 

@@ -26,6 +26,7 @@
 //! bits of the padded ones.
 
 use nalgebra::{DMatrix, SMatrix, SVector};
+use scara_robot::flush_subnormal;
 
 /// Largest state dimension of a controller block (literal IMC with `n1 = n2 = 6`: 6 + 6 + 4).
 pub const NX: usize = 16;
@@ -217,14 +218,17 @@ impl Block {
 
 impl Discrete {
     /// The state one step later, `Φ x + Γ w` (`x` with its padded states at 0, which stay
-    /// so), as `nx² + 4 nx` multiply-adds.
+    /// so), as `nx² + 4 nx` multiply-adds, each state flushed of subnormal numbers
+    /// ([`flush_subnormal`]: a zero of its sign below `f64::MIN_POSITIVE`).
     pub fn step(&self, x: &SVector<f64, NX>, w: &SVector<f64, NW>) -> SVector<f64, NX> {
         let n = self.nx;
         let phi_x = mat_vec(&self.phi, &x.as_slice()[..n], n);
         let gamma_w = mat_vec(&self.gamma, w.as_slice(), n);
         let mut next = *x;
         for i in 0..n {
-            next[i] = (phi_x[i] + self.phi_pad[i]) + gamma_w[i];
+            // Flushed of subnormal numbers (a state decaying towards zero: see
+            // `scara_robot::flush_subnormal`; the effect is below 2.3e-308).
+            next[i] = flush_subnormal((phi_x[i] + self.phi_pad[i]) + gamma_w[i]);
         }
         next
     }
@@ -370,12 +374,13 @@ impl<const N: usize> StepN<N> {
         let phi_x = mat_vec_fixed(&self.phi, &x.data.0[0]);
         let gamma_w = mat_vec_fixed(&self.gamma, &w);
         let next: [f64; N] = std::array::from_fn(|i| {
-            if N < NX {
+            // Flushed of subnormal numbers, as [`Discrete::step`].
+            flush_subnormal(if N < NX {
                 (phi_x[i] + self.phi_pad[i]) + gamma_w[i]
             } else {
                 // No padded columns: `phi_pad_i = −0`, and `v + (−0) = v` for every `v`.
                 phi_x[i] + gamma_w[i]
-            }
+            })
         });
         let finite = next.iter().all(|v| v.is_finite());
         if finite && write {

@@ -21,8 +21,9 @@
 //! its first read), and reused by the other reads and by the step, until an
 //! input, a parameter, the time or the state changes, or the angles they stand for do; what
 //! a step of size `h` needs (`Φ`, `Γ`, the predictor's matrices, the reference filter's
-//! `e^{−h/Tr}`) is computed once per step size. Both caches are pure functions of the model's
-//! state, so they never change a result. What depends only on the parameters (fixed after
+//! `e^{−h/Tr}`) is computed once per step size, for `h = sample_period` already at
+//! initialization (so that the first step costs what any step costs). Both caches are pure
+//! functions of the model's state, so they never change a result. What depends only on the parameters (fixed after
 //! initialization), the block specialised to its active state dimension
 //! ([`crate::lti::ActiveOutput`], [`crate::lti::ActiveStep`]), where each reference comes from
 //! and the master's algorithm, is decided once, at initialization.
@@ -759,6 +760,29 @@ fn new_step_data(block: &Block, p: &Params, h: f64) -> Result<StepData, String> 
 }
 
 impl ScaraController {
+    /// Computes into the cache what a step of `sample_period` needs (`Φ`, `Γ`: the matrix
+    /// exponential of the block; the predictor's matrices; the reference filters'
+    /// `e^{−h/Tr}`), once the parameters are fixed (`fmi2ExitInitializationMode`, a restored
+    /// initialized state), instead of at the first step of that size: a master that steps at
+    /// the sampling period (Model Exchange always; Co-Simulation with the communication step
+    /// equal to `sample_period`, 1 ms by default) finds it ready, so that its first
+    /// `fmi2DoStep` costs what any step costs (a real-time master's bound). Any other step
+    /// size is computed at its first step, as before. The cache is a pure function of the
+    /// parameters and the step size, so this changes no result; should the computation fail,
+    /// nothing is cached and the first step of that size fails with the same message.
+    fn prepare_sample_period(&mut self) {
+        if let Some(ready) = &self.ready {
+            // An error is the first step's to report (see above).
+            let _ = step_data(
+                &mut self.cache,
+                &mut self.cache_next,
+                &ready.block,
+                &self.p,
+                self.p.sample_period,
+            );
+        }
+    }
+
     /// The step from `t` to `t + h` of [`CoSimModel::do_step`] (and of a Model Exchange
     /// sample, [`crate::sampled`]): a failed step leaves the model as it was at `t`.
     #[inline(always)]
@@ -818,6 +842,7 @@ impl CoSimModel for ScaraController {
         self.notes = Notes::default();
         self.last_step = None;
         self.cache = [None, None];
+        self.prepare_sample_period();
         self.point = None;
         Ok(())
     }
@@ -1006,6 +1031,7 @@ impl Saved {
                 ));
             }
             c.ready = Some(ready);
+            c.prepare_sample_period();
         } else if c.last_step.is_some() {
             return Err(StateFormatError(
                 "a kept last step before initialization".into(),
@@ -1022,6 +1048,51 @@ mod tests {
 
     use super::*;
     use crate::variables::vr;
+
+    /// What a step of `sample_period` needs (the discretisation, the predictor's matrices,
+    /// the filters' exponentials) is computed at `fmi2ExitInitializationMode` and when an
+    /// initialized state is restored, so that the first step at that size computes nothing
+    /// (the cache is left as it was) and uses what the step would have computed itself.
+    #[test]
+    fn the_first_step_at_the_sample_period_finds_its_step_data_ready() {
+        let mut c = at_start::<ScaraController>().unwrap();
+        let h = c.p.sample_period;
+        let for_h = |c: &ScaraController| {
+            c.cache
+                .iter()
+                .flatten()
+                .find(|d| d.h.to_bits() == h.to_bits())
+                .cloned()
+        };
+        assert!(for_h(&c).is_none(), "nothing before initialization");
+        c.enter_initialization(0.0).unwrap();
+        c.exit_initialization(0.0).unwrap();
+        let ready = for_h(&c).expect("prepared at initialization");
+        let block = &c.ready.as_ref().unwrap().block;
+        assert_eq!(ready, new_step_data(block, &c.p, h).unwrap());
+        let (cache, next) = (c.cache.clone(), c.cache_next);
+        c.do_step(0.0, h).unwrap();
+        assert_eq!(
+            (&c.cache, c.cache_next),
+            (&cache, next),
+            "the step computed nothing"
+        );
+        // Restored from its serialized state, the stepped controller has it ready too.
+        let mut sim = Sim::<ScaraController>::new(fmi2_export::Interface::CoSimulation).unwrap();
+        sim.model = c.clone();
+        let restored = fmu_state::deserialize::<ScaraController>(&fmu_state::serialize(&sim))
+            .map_err(|e| e.0)
+            .unwrap();
+        assert_eq!(for_h(&restored.model), Some(ready));
+        // Another step size is computed at its first step, into the other slot.
+        c.do_step(h, 2.0 * h).unwrap();
+        assert!(c.cache.iter().flatten().any(|d| d.h == 2.0 * h));
+        assert_eq!(
+            for_h(&c),
+            for_h(&restored.model),
+            "the sample period's stays"
+        );
+    }
 
     /// A serialized state's Integers must lie within their variables' `min`/`max`, as
     /// `fmi2SetInteger` requires: a well-formed payload that carries an out-of-range switch

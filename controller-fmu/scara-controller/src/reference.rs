@@ -76,11 +76,13 @@ impl FilterStep {
     }
 
     /// The filter output one step later, for the output `r_f` now and the input `r_in`
-    /// held over the step: `r_f + (1 − e^{−h/T}) (r_in − r_f)`.
+    /// held over the step: `r_f + (1 − e^{−h/T}) (r_in − r_f)`, flushed of subnormal numbers
+    /// (an output decaying towards a zero input: `scara_robot::flush_subnormal`, an effect
+    /// below 2.3e-308 rad).
     #[inline]
     pub fn apply(&self, r_f: f64, r_in: f64) -> f64 {
         match self.decay_m1 {
-            Some(decay_m1) => r_f - decay_m1 * (r_in - r_f),
+            Some(decay_m1) => scara_robot::flush_subnormal(r_f - decay_m1 * (r_in - r_f)),
             None => r_in,
         }
     }

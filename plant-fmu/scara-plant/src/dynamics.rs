@@ -19,7 +19,7 @@
 //! the paper's equations are used as printed (`docs/design/paper-notes.md`, item 3).
 
 use nalgebra::{Matrix2, Vector2};
-pub use scara_robot::{DynamicsError, ScaraParams, tip_position};
+pub use scara_robot::{DynamicsError, ScaraParams, flush_subnormal, tip_position};
 
 /// `(sin, cos)` of the relative angle `θ2 - θ1`, the only angle the dynamics depend on.
 fn relative_sin_cos(q: &Vector2<f64>) -> (f64, f64) {

@@ -26,7 +26,7 @@
 
 use nalgebra::{SVector, Vector2};
 
-use crate::dynamics::{Coefficients, DynamicsError, ScaraParams, sin_cos};
+use crate::dynamics::{Coefficients, DynamicsError, ScaraParams, flush_subnormal, sin_cos};
 
 /// The state `[θ1, θ2, ω1, ω2]` [rad, rad, rad/s, rad/s].
 pub type State = SVector<f64, 4>;
@@ -322,8 +322,11 @@ fn rk_step(method: &Tableau, k: &Coefficients, y: &[f64; 4], tau: &[f64; 2], dt:
     combine(y, [(&increment, dt)])
 }
 
-/// `n` steps of `step` from `y`, each result checked finite: the loop of [`integrate`] and
-/// [`integrate_with`].
+/// `n` steps of `step` from `y`, each result flushed of subnormal numbers and checked finite:
+/// the loop of [`integrate`] and [`integrate_with`]. The flush
+/// ([`flush_subnormal`](crate::dynamics::flush_subnormal)) keeps a velocity or angle that
+/// decays towards zero over a long run off the slow subnormal arithmetic, changing it by less
+/// than 2.3e-308 (rad, rad/s).
 #[inline(always)]
 fn take_steps(
     mut y: [f64; 4],
@@ -331,7 +334,7 @@ fn take_steps(
     step: impl Fn(&[f64; 4]) -> [f64; 4],
 ) -> Result<State, DynamicsError> {
     for _ in 0..n {
-        y = step(&y);
+        y = step(&y).map(flush_subnormal);
         if !all_finite(&y) {
             return Err(DynamicsError::NonFinite);
         }
