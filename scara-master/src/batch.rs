@@ -110,9 +110,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 
 use crate::{
-    Fmu, MasterError, Scenario, Slave,
-    cli::{self, load_version_as},
-    logging,
+    Fmu, MasterError, Scenario, Slave, cli, logging,
     master::{CONTROLLER, PLANT, gauss_seidel_order, simulate_scenario_keeping_rows},
     metrics::{JointMetrics, Signal, joint_metrics},
     paper,
@@ -554,24 +552,11 @@ pub fn serve(
 /// The plant and controller archives of `args`: the paths given (checked: the right FMU, of
 /// `--fmi-version`), or the packaged ones.
 fn load(args: &cli::Batch) -> Result<(Fmu, Fmu), Box<dyn std::error::Error>> {
-    let version = args.fmi_version;
-    let plant = match &args.plant {
-        Some(path) => load_version_as(path, "--plant", &fmu_registry::plant::PLANT, version)?,
-        None => Fmu::packaged_version(fmu_registry::plant::PLANT.model_identifier, version)?,
-    };
-    let controller = match &args.controller {
-        Some(path) => load_version_as(
-            path,
-            "--controller",
-            &fmu_registry::controller::CONTROLLER,
-            version,
-        )?,
-        None => Fmu::packaged_version(
-            fmu_registry::controller::CONTROLLER.model_identifier,
-            version,
-        )?,
-    };
-    Ok((plant, controller))
+    cli::load_pair_as(
+        (args.plant.as_ref(), "--plant"),
+        (args.controller.as_ref(), "--controller"),
+        args.fmi_version,
+    )
 }
 
 /// `scara-master batch`: loads the archives, then [`serve`]s stdin on stdout. Exit status 0 at

@@ -1068,20 +1068,34 @@ pub fn load_version_as(
 }
 
 /// The plant and controller archives of `version`: the given paths (checked:
-/// [`load_version_as`]) or the packaged ones.
+/// [`load_version_as`]) or the packaged ones, for `closed-loop` and `paper`.
 fn load_pair(
     plant: Option<&PathBuf>,
     controller: Option<&PathBuf>,
     version: FmiVersion,
 ) -> Result<(Fmu, Fmu), Box<dyn std::error::Error>> {
+    load_pair_as(
+        (plant, "--plant-fmu"),
+        (controller, "--controller-fmu"),
+        version,
+    )
+}
+
+/// [`load_pair`] with the options' names the messages give (`batch` names them `--plant`
+/// and `--controller`).
+pub(crate) fn load_pair_as(
+    (plant, plant_option): (Option<&PathBuf>, &str),
+    (controller, controller_option): (Option<&PathBuf>, &str),
+    version: FmiVersion,
+) -> Result<(Fmu, Fmu), Box<dyn std::error::Error>> {
     let plant = match plant {
-        Some(path) => load_version_as(path, "--plant-fmu", &fmu_registry::plant::PLANT, version)?,
+        Some(path) => load_version_as(path, plant_option, &fmu_registry::plant::PLANT, version)?,
         None => Fmu::packaged_version(fmu_registry::plant::PLANT.model_identifier, version)?,
     };
     let controller = match controller {
         Some(path) => load_version_as(
             path,
-            "--controller-fmu",
+            controller_option,
             &fmu_registry::controller::CONTROLLER,
             version,
         )?,
