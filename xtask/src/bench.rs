@@ -27,7 +27,7 @@
 //! Timings are criterion's median with its 95 % confidence interval, read from
 //! `target/criterion/**/new/{benchmark,estimates}.json`; the other numbers from the
 //! `$SCARA_BENCH_OUT` files the benchmarks write. `--quick` shortens warm-up and measurement
-//! (1 s / 2 s instead of 3 s / 5 s per benchmark) for a smoke run; `--report-only` re-renders
+//! (0.5 s / 1 s instead of 3 s / 5 s per benchmark) for a smoke run; `--report-only` re-renders
 //! the report from the results in `target/criterion` and `target/bench` (a `cargo bench` run
 //! of single benchmarks since the last full run replaces their criterion numbers).
 
@@ -154,7 +154,7 @@ fn measure_all(
     }
     fs::create_dir_all(out)?;
     let timing: &[&str] = if quick {
-        &["--warm-up-time", "1", "--measurement-time", "2"]
+        &["--warm-up-time", "0.5", "--measurement-time", "1"]
     } else {
         &[]
     };

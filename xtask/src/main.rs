@@ -144,7 +144,7 @@ enum Cmd {
     /// Rust, integrator work-precision, scale) and the same coupled loop driven by FMPy; writes
     /// target/bench/report.md and, with --write-docs, docs/performance.md.
     Bench {
-        /// Shorter warm-up and measurement (1 s / 2 s per benchmark): a smoke run, whose report
+        /// Shorter warm-up and measurement (0.5 s / 1 s per benchmark): a smoke run, whose report
         /// goes to target/bench/report.md only
         #[arg(long, conflicts_with_all = ["report_only", "write_docs"])]
         quick: bool,
