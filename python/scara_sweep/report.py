@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -295,12 +295,13 @@ def _best_worst(df: pd.DataFrame, params: Sequence[str]) -> list[str]:
 QUANTILES: tuple[float, ...] = (1.0, 5.0, 50.0, 95.0, 99.0)
 
 
-def _quantiles(df: pd.DataFrame) -> list[str]:
-    """The spread of every metric per mode (ok points, defined values), for sweeps that are
-    no grid (Monte-Carlo): the ``QUANTILES`` (numpy's linear interpolation), which a
-    table of min/median/max and a histogram do not give for 10⁶ points."""
-    header = ["metric [unit]", *(f"p{q:g}" for q in QUANTILES), "defined"]
-    lines = ["## Quantiles per mode (ok points)", ""]
+def _per_mode_tables(df: pd.DataFrame, columns: Sequence[str],
+                     stats: Callable[[np.ndarray], Sequence[float]]) -> list[str]:
+    """One table per mode over its ok points: per metric (in its display unit), ``stats`` of
+    its finite values (one cell per name of ``columns``; empty cells when it has none) and
+    how many of the points have it defined."""
+    header = ["metric [unit]", *columns, "defined"]
+    lines: list[str] = []
     for mode in modes_of(df):
         sub = df[(df["mode"] == mode) & (df["status"] == "ok")]
         rows = []
@@ -309,10 +310,18 @@ def _quantiles(df: pd.DataFrame) -> list[str]:
                 continue
             v = _numeric(sub[name]) * m.scale
             fin = v[np.isfinite(v)]
-            qs = np.percentile(fin, QUANTILES) if fin.size else [None] * len(QUANTILES)
-            rows.append([m.header, *(_fmt(q) for q in qs), f"{fin.size}/{len(sub)}"])
+            cells = stats(fin) if fin.size else [None] * len(columns)
+            rows.append([m.header, *(_fmt(c) for c in cells), f"{fin.size}/{len(sub)}"])
         lines += [f"### {mode.upper()}", ""] + _table(header, rows) + [""]
     return lines
+
+
+def _quantiles(df: pd.DataFrame) -> list[str]:
+    """The spread of every metric per mode (ok points, defined values), for sweeps that are
+    no grid (Monte-Carlo): the ``QUANTILES`` (numpy's linear interpolation), which a
+    table of min/median/max and a histogram do not give for 10⁶ points."""
+    return ["## Quantiles per mode (ok points)", ""] + _per_mode_tables(
+        df, [f"p{q:g}" for q in QUANTILES], lambda fin: np.percentile(fin, QUANTILES))
 
 
 def _summary(df: pd.DataFrame, sweep: Any, params: list[str], grid: bool) -> str:
@@ -348,18 +357,8 @@ def _summary(df: pd.DataFrame, sweep: Any, params: list[str], grid: bool) -> str
             lines += ["", f"… and {len(failed) - MAX_FAILED_LISTED} more."]
 
     lines += ["", "## Metrics per mode (ok points)", ""]
-    for mode in modes_of(df):
-        sub = df[(df["mode"] == mode) & (df["status"] == "ok")]
-        rows = []
-        for name, m in METRICS.items():
-            if name not in sub.columns:
-                continue
-            v = _numeric(sub[name]) * m.scale
-            fin = v[np.isfinite(v)]
-            stats = [np.min(fin), np.median(fin), np.max(fin)] if fin.size else [None] * 3
-            rows.append([m.header, *(_fmt(s) for s in stats), f"{fin.size}/{len(sub)}"])
-        lines += [f"### {mode.upper()}", ""] + _table(["metric [unit]", "min", "median", "max", "defined"], rows)
-        lines.append("")
+    lines += _per_mode_tables(df, ["min", "median", "max"],
+                              lambda fin: [np.min(fin), np.median(fin), np.max(fin)])
     lines.append("Undefined values: settling time of a response that never settles, "
                  "deviation of a joint that has a step, and every metric of a failed point.")
 
